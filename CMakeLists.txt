@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(avspeech VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(AVSPEECH_WERROR "Treat compiler warnings as errors" OFF)
+option(AVSPEECH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Warnings apply to our code only; generated protobuf sources get their own target.
+add_library(avspeech_warnings INTERFACE)
+target_compile_options(avspeech_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+if(AVSPEECH_WERROR)
+  target_compile_options(avspeech_warnings INTERFACE -Werror)
+endif()
+
+if(AVSPEECH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ESPEAK_NG REQUIRED IMPORTED_TARGET espeak-ng)
+pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
+
+# Data files ship next to the binaries in the build tree and under share/ when installed;
+# programs look in AVSPEECH_DATA_DIR (overridable at run time with --data-dir / AVSPEECH_DATA).
+set(AVSPEECH_SOURCE_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+add_subdirectory(proto)
+add_subdirectory(common)
+add_subdirectory(server)
+add_subdirectory(client)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+add_subdirectory(bench)

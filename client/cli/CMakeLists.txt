@@ -1,0 +1,9 @@
+# avspeech: the command-line tool (offline speak/render/voices; server commands later).
+add_executable(avspeech
+  main.cpp
+  local_speech.cpp
+  render_command.cpp
+  speak_command.cpp
+  voices_command.cpp)
+target_include_directories(avspeech PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech PRIVATE avspeech_playback Boost::program_options avspeech_warnings)

@@ -1,0 +1,17 @@
+# The shared model: time, timeline, visemes and their mapping, text helpers.
+add_library(avspeech_common STATIC
+  data_files.cpp
+  json_line.cpp
+  log.cpp
+  proto_json.cpp
+  timeline.cpp
+  timeline_proto.cpp
+  utf8.cpp
+  viseme.cpp
+  viseme_mapping.cpp)
+target_include_directories(avspeech_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_common PUBLIC avspeech_proto PRIVATE avspeech_warnings)
+include(GNUInstallDirs)
+target_compile_definitions(avspeech_common PRIVATE
+  AVSPEECH_SOURCE_DATA_DIR="${AVSPEECH_SOURCE_DATA_DIR}"
+  AVSPEECH_INSTALLED_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/avspeech")

@@ -1,0 +1,121 @@
+#include "common/timeline.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace avspeech {
+namespace {
+
+void require(bool ok, const char* what) {
+  if (!ok) throw std::invalid_argument(std::string("timeline chunk rejected: ") + what);
+}
+
+// Segments of one kind must be sorted, non-overlapping, inside [begin, end] and must not
+// overlap the last segment already stored.
+template <typename Segment>
+void check_segments(const std::vector<Segment>& existing, const std::vector<Segment>& added,
+                    const TimelineChunk& chunk, const char* kind) {
+  SampleIndex previous_end = existing.empty() ? 0 : existing.back().end();
+  for (const auto& s : added) {
+    require(s.duration >= 0, kind);
+    require(s.start >= chunk.begin && s.end() <= chunk.end, kind);
+    require(s.start >= previous_end, kind);
+    previous_end = s.end();
+  }
+}
+
+// Point items (sentence starts, marks) lie in [begin, end), or exactly at the end of the
+// final chunk, in order.
+template <typename Point>
+void check_points(const std::vector<Point>& existing, const std::vector<Point>& added, const TimelineChunk& chunk,
+                  SampleIndex Point::*position, const char* kind) {
+  SampleIndex previous = existing.empty() ? 0 : existing.back().*position;
+  for (const auto& item : added) {
+    const SampleIndex p = item.*position;
+    require(p >= chunk.begin && (p < chunk.end || (chunk.final && p == chunk.end)), kind);
+    require(p >= previous, kind);
+    previous = p;
+  }
+}
+
+// The last segment starting at or before p, if p lies inside it.
+template <typename Segment>
+const Segment* segment_at(const std::vector<Segment>& segments, SampleIndex p) {
+  auto it = std::upper_bound(segments.begin(), segments.end(), p,
+                             [](SampleIndex pos, const Segment& s) { return pos < s.start; });
+  if (it == segments.begin()) return nullptr;
+  --it;
+  return p < it->end() ? &*it : nullptr;
+}
+
+template <typename T>
+void append_all(std::vector<T>& to, const std::vector<T>& from) {
+  to.insert(to.end(), from.begin(), from.end());
+}
+
+}  // namespace
+
+UtteranceTimeline::UtteranceTimeline(UtteranceId id, int sample_rate) : id_(id), sample_rate_(sample_rate) {
+  if (sample_rate <= 0) throw std::invalid_argument("sample rate must be positive");
+}
+
+void UtteranceTimeline::append(const TimelineChunk& chunk) {
+  require(!finished_, "utterance already finished");
+  require(chunk.begin == covered_end_, "does not start where the timeline ends");
+  require(chunk.end >= chunk.begin, "ends before it begins");
+  check_segments(phonemes_, chunk.phonemes, chunk, "phonemes");
+  check_segments(visemes_, chunk.visemes, chunk, "visemes");
+  check_segments(words_, chunk.words, chunk, "words");
+  for (const auto& v : chunk.visemes)
+    require(v.phoneme < phonemes_.size() + chunk.phonemes.size(), "viseme refers to an unknown phoneme");
+  check_points(sentences_, chunk.sentences, chunk, &SentenceStart::start, "sentences");
+  check_points(marks_, chunk.marks, chunk, &Mark::position, "marks");
+
+  append_all(phonemes_, chunk.phonemes);
+  append_all(visemes_, chunk.visemes);
+  append_all(words_, chunk.words);
+  append_all(sentences_, chunk.sentences);
+  append_all(marks_, chunk.marks);
+  covered_end_ = chunk.end;
+  finished_ = chunk.final;
+}
+
+const PhonemeSegment* UtteranceTimeline::phoneme_at(SampleIndex p) const { return segment_at(phonemes_, p); }
+
+std::optional<std::uint32_t> UtteranceTimeline::phoneme_index_at(SampleIndex p) const {
+  const PhonemeSegment* s = phoneme_at(p);
+  if (!s) return std::nullopt;
+  return static_cast<std::uint32_t>(s - phonemes_.data());
+}
+
+const VisemeSegment* UtteranceTimeline::viseme_segment_at(SampleIndex p) const { return segment_at(visemes_, p); }
+
+Viseme UtteranceTimeline::viseme_at(SampleIndex p) const {
+  const VisemeSegment* s = viseme_segment_at(p);
+  return s ? s->viseme : Viseme::sil;
+}
+
+const WordSegment* UtteranceTimeline::word_at(SampleIndex p) const { return segment_at(words_, p); }
+
+const SentenceStart* UtteranceTimeline::sentence_at(SampleIndex p) const {
+  if (p < 0 || (finished_ && p >= covered_end_)) return nullptr;
+  auto it = std::upper_bound(sentences_.begin(), sentences_.end(), p,
+                             [](SampleIndex pos, const SentenceStart& s) { return pos < s.start; });
+  if (it == sentences_.begin()) return nullptr;
+  return &*std::prev(it);
+}
+
+TimelineChunk UtteranceTimeline::as_chunk() const {
+  TimelineChunk c;
+  c.begin = 0;
+  c.end = covered_end_;
+  c.final = finished_;
+  c.phonemes = phonemes_;
+  c.visemes = visemes_;
+  c.words = words_;
+  c.sentences = sentences_;
+  c.marks = marks_;
+  return c;
+}
+
+}  // namespace avspeech

@@ -1,0 +1,66 @@
+#include "common/timeline_proto.hpp"
+
+#include <stdexcept>
+
+namespace avspeech {
+
+v1::TimelineChunk to_proto(const TimelineChunk& chunk, UtteranceId utterance, int sample_rate) {
+  v1::TimelineChunk m;
+  m.set_utterance(utterance);
+  m.set_sample_rate(sample_rate);
+  m.set_begin(chunk.begin);
+  m.set_end(chunk.end);
+  m.set_final(chunk.final);
+  for (const auto& p : chunk.phonemes) {
+    auto* out = m.add_phonemes();
+    out->set_ipa(p.ipa);
+    out->set_start(p.start);
+    out->set_duration(p.duration);
+  }
+  for (const auto& v : chunk.visemes) {
+    auto* out = m.add_visemes();
+    out->set_viseme(static_cast<v1::Viseme>(v.viseme));
+    out->set_start(v.start);
+    out->set_duration(v.duration);
+    out->set_phoneme(v.phoneme);
+  }
+  for (const auto& w : chunk.words) {
+    auto* out = m.add_words();
+    out->set_text(w.text);
+    out->set_text_begin(w.text_begin);
+    out->set_text_length(w.text_length);
+    out->set_start(w.start);
+    out->set_duration(w.duration);
+  }
+  for (const auto& s : chunk.sentences) {
+    auto* out = m.add_sentences();
+    out->set_text_begin(s.text_begin);
+    out->set_start(s.start);
+    out->set_question(s.question);
+  }
+  for (const auto& k : chunk.marks) {
+    auto* out = m.add_marks();
+    out->set_name(k.name);
+    out->set_position(k.position);
+  }
+  return m;
+}
+
+TimelineChunk from_proto(const v1::TimelineChunk& m) {
+  TimelineChunk c;
+  c.begin = m.begin();
+  c.end = m.end();
+  c.final = m.final();
+  for (const auto& p : m.phonemes()) c.phonemes.push_back({p.ipa(), p.start(), p.duration()});
+  for (const auto& v : m.visemes()) {
+    if (v.viseme() < 0 || static_cast<std::size_t>(v.viseme()) >= kVisemeCount)
+      throw std::invalid_argument("timeline chunk has an unknown viseme " + std::to_string(v.viseme()));
+    c.visemes.push_back({static_cast<Viseme>(v.viseme()), v.start(), v.duration(), v.phoneme()});
+  }
+  for (const auto& w : m.words()) c.words.push_back({w.text(), w.text_begin(), w.text_length(), w.start(), w.duration()});
+  for (const auto& s : m.sentences()) c.sentences.push_back({s.text_begin(), s.start(), s.question()});
+  for (const auto& k : m.marks()) c.marks.push_back({k.name(), k.position()});
+  return c;
+}
+
+}  // namespace avspeech

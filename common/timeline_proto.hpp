@@ -1,0 +1,12 @@
+#pragma once
+// Conversion between the timeline model and its protobuf form (wire and files).
+#include "avspeech/v1/timeline.pb.h"
+#include "common/timeline.hpp"
+
+namespace avspeech {
+
+v1::TimelineChunk to_proto(const TimelineChunk& chunk, UtteranceId utterance, int sample_rate);
+// Throws std::invalid_argument for values outside the model (unknown viseme, negative times).
+TimelineChunk from_proto(const v1::TimelineChunk& message);
+
+}  // namespace avspeech

@@ -1,0 +1,147 @@
+#include "common/viseme_mapping.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "avspeech/v1/data.pb.h"
+#include "common/proto_json.hpp"
+
+namespace avspeech {
+namespace {
+
+std::vector<Viseme> parse_visemes(const v1::PhonemeVisemes& entry) {
+  if (entry.visemes_size() < 1 || entry.visemes_size() > 2)
+    throw std::runtime_error("viseme mapping: \"" + entry.ipa() + "\" must list one or two visemes");
+  std::vector<Viseme> out;
+  for (const auto& name : entry.visemes()) {
+    auto v = viseme_from_name(name);
+    if (!v) throw std::runtime_error("viseme mapping: \"" + entry.ipa() + "\" names unknown viseme \"" + name + "\"");
+    out.push_back(*v);
+  }
+  return out;
+}
+
+template <typename Entries>
+void fill(std::unordered_map<std::string, std::vector<Viseme>>& table, const Entries& entries, std::size_t& longest) {
+  for (const auto& entry : entries) {
+    if (entry.ipa().empty()) throw std::runtime_error("viseme mapping: an entry has an empty ipa");
+    if (!table.emplace(entry.ipa(), parse_visemes(entry)).second)
+      throw std::runtime_error("viseme mapping: \"" + entry.ipa() + "\" is listed twice");
+    longest = std::max(longest, entry.ipa().size());
+  }
+}
+
+bool language_matches(std::string_view prefix, std::string_view language) {
+  return language.substr(0, prefix.size()) == prefix &&
+         (language.size() == prefix.size() || language[prefix.size()] == '-');
+}
+
+// eSpeak NG announces a switch of language inside an utterance as a phoneme "(xx)".
+bool is_language_switch(std::string_view ipa) {
+  return ipa.size() >= 3 && ipa.front() == '(' && ipa.back() == ')';
+}
+
+// Adjacent repeats are one shape; more than two shapes keep the first and the last
+// (the onset and the target of the movement).
+std::vector<Viseme> simplify(std::vector<Viseme> visemes) {
+  visemes.erase(std::unique(visemes.begin(), visemes.end()), visemes.end());
+  if (visemes.size() > 2) visemes = {visemes.front(), visemes.back()};
+  return visemes;
+}
+
+}  // namespace
+
+VisemeMapping VisemeMapping::load(const std::filesystem::path& file) {
+  v1::VisemeMapping message;
+  load_json_message(file, message);
+  return from_message(message);
+}
+
+VisemeMapping VisemeMapping::from_message(const v1::VisemeMapping& message) {
+  VisemeMapping m;
+  fill(m.general_, message.phonemes(), m.longest_key_);
+  for (const auto& language : message.languages()) {
+    Table table;
+    fill(table, language.phonemes(), m.longest_key_);
+    m.languages_.emplace_back(language.language(), std::move(table));
+  }
+  std::stable_sort(m.languages_.begin(), m.languages_.end(),
+                   [](const auto& a, const auto& b) { return a.first.size() > b.first.size(); });
+  m.strip_.assign(message.strip().begin(), message.strip().end());
+  m.ignore_.assign(message.ignore().begin(), message.ignore().end());
+  if (message.first_share() != 0.0) m.first_share_ = message.first_share();
+  if (!(m.first_share_ > 0.0 && m.first_share_ < 1.0))
+    throw std::runtime_error("viseme mapping: first_share must lie between 0 and 1");
+  const auto fallback = viseme_from_name(message.fallback().empty() ? "E" : message.fallback());
+  if (!fallback) throw std::runtime_error("viseme mapping: unknown fallback viseme \"" + message.fallback() + "\"");
+  m.fallback_ = {*fallback};
+  return m;
+}
+
+const VisemeMapping::Table* VisemeMapping::language_table(std::string_view language) const {
+  for (const auto& [code, table] : languages_)
+    if (language_matches(code, language)) return &table;
+  return nullptr;
+}
+
+const std::vector<Viseme>* VisemeMapping::find(const Table* language_table, const std::string& symbol) const {
+  if (language_table) {
+    if (auto it = language_table->find(symbol); it != language_table->end()) return &it->second;
+  }
+  if (auto it = general_.find(symbol); it != general_.end()) return &it->second;
+  return nullptr;
+}
+
+std::string VisemeMapping::strip_modifiers(std::string_view ipa) const {
+  std::string out(ipa);
+  for (const auto& mark : strip_) {
+    for (auto pos = out.find(mark); pos != std::string::npos; pos = out.find(mark, pos)) out.erase(pos, mark.size());
+  }
+  return out;
+}
+
+bool VisemeMapping::decompose(const Table* table, std::string_view symbol, std::vector<Viseme>& out) const {
+  std::size_t i = 0;
+  while (i < symbol.size()) {
+    std::size_t matched = 0;
+    for (std::size_t n = std::min(longest_key_, symbol.size() - i); n > 0 && matched == 0; --n) {
+      if (const auto* visemes = find(table, std::string(symbol.substr(i, n)))) {
+        out.insert(out.end(), visemes->begin(), visemes->end());
+        matched = n;
+      }
+    }
+    if (matched == 0) return false;
+    i += matched;
+  }
+  return !out.empty();
+}
+
+MappedPhoneme VisemeMapping::map(std::string_view ipa, std::string_view language) const {
+  using Kind = MappedPhoneme::Kind;
+  if (ipa.empty()) return {Kind::pause, {Viseme::sil}};
+  if (is_language_switch(ipa) || std::find(ignore_.begin(), ignore_.end(), ipa) != ignore_.end())
+    return {Kind::dropped, {}};
+
+  const Table* table = language_table(language);
+  if (const auto* visemes = find(table, std::string(ipa))) return {Kind::mapped, *visemes};
+  const std::string base = strip_modifiers(ipa);
+  if (base.empty()) return {Kind::dropped, {}};  // a lone modifier, such as a separate ʲ event
+  if (const auto* visemes = find(table, base)) return {Kind::mapped, *visemes};
+  std::vector<Viseme> parts;
+  if (decompose(table, base, parts)) return {Kind::mapped, simplify(std::move(parts))};
+  return {Kind::unknown, fallback_};
+}
+
+std::vector<VisemeSegment> VisemeMapping::segments(const PhonemeSegment& phoneme, std::uint32_t index,
+                                                   const MappedPhoneme& mapped) const {
+  if (mapped.visemes.empty()) return {};
+  if (mapped.visemes.size() == 1 || phoneme.duration < 2)
+    return {{mapped.visemes.front(), phoneme.start, phoneme.duration, index}};
+  SampleIndex first = std::llround(static_cast<double>(phoneme.duration) * first_share_);
+  first = std::clamp<SampleIndex>(first, 1, phoneme.duration - 1);
+  return {{mapped.visemes[0], phoneme.start, first, index},
+          {mapped.visemes[1], phoneme.start + first, phoneme.duration - first, index}};
+}
+
+}  // namespace avspeech

@@ -1,0 +1,57 @@
+#pragma once
+// IPA -> viseme mapping, loaded from a data file (data/visemes/espeak-ipa.json).
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include "common/timeline.hpp"
+#include "common/viseme.hpp"
+
+namespace avspeech {
+namespace v1 { class VisemeMapping; }
+
+struct MappedPhoneme {
+  enum class Kind {
+    pause,    // the empty phoneme: silence
+    mapped,   // found in the table, directly or after stripping modifiers / splitting
+    dropped,  // a pseudo-phoneme with no sound of its own, such as a language switch "(en)"
+    unknown,  // not mappable: `visemes` holds the fallback
+  };
+  Kind kind = Kind::unknown;
+  std::vector<Viseme> visemes;  // one or two
+};
+
+class VisemeMapping {
+ public:
+  static VisemeMapping load(const std::filesystem::path& file);
+  static VisemeMapping from_message(const v1::VisemeMapping& message);
+
+  // `language` is the voice's language code ("en-us", "ru"); language-specific entries win.
+  MappedPhoneme map(std::string_view ipa, std::string_view language) const;
+
+  // The viseme segments of one phoneme: the two-viseme split gives the first viseme
+  // `first_share` of the duration (at least one sample each when the phoneme allows it).
+  std::vector<VisemeSegment> segments(const PhonemeSegment& phoneme, std::uint32_t phoneme_index,
+                                      const MappedPhoneme& mapped) const;
+
+  double first_share() const { return first_share_; }
+
+ private:
+  using Table = std::unordered_map<std::string, std::vector<Viseme>>;
+  const std::vector<Viseme>* find(const Table* language_table, const std::string& symbol) const;
+  const Table* language_table(std::string_view language) const;
+  std::string strip_modifiers(std::string_view ipa) const;
+  bool decompose(const Table* language_table, std::string_view symbol, std::vector<Viseme>& out) const;
+
+  Table general_;
+  std::vector<std::pair<std::string, Table>> languages_;  // longest code first
+  std::vector<std::string> strip_;
+  std::vector<std::string> ignore_;
+  double first_share_ = 0.6;
+  std::vector<Viseme> fallback_;
+  std::size_t longest_key_ = 1;  // in bytes, bounds the decomposition search
+};
+
+}  // namespace avspeech

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package avspeech needs to build, test and run.
+# Idempotent and non-interactive: packages already present are skipped, so
+# running it twice costs one dpkg query.
+set -euo pipefail
+
+packages=(
+  # build
+  build-essential cmake pkg-config
+  # libraries
+  libboost-dev libboost-program-options-dev
+  libprotobuf-dev protobuf-compiler
+  libespeak-ng-dev espeak-ng-data espeak-ng
+  portaudio19-dev
+  libsdl2-dev libsdl2-ttf-dev fonts-dejavu-core
+  catch2
+  # runtime sound and display for machines without hardware
+  pulseaudio pulseaudio-utils libasound2-plugins alsa-utils
+  xvfb
+  # tests and benchmarks
+  python3-protobuf sox netcat-openbsd gnuplot-nox util-linux
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

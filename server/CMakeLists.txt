@@ -1,0 +1,3 @@
+add_subdirectory(speech)
+add_subdirectory(audio)
+add_subdirectory(playback)

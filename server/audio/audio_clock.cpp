@@ -1,0 +1,112 @@
+#include "server/audio/audio_clock.hpp"
+
+#include <cmath>
+
+namespace avspeech {
+namespace {
+constexpr std::int64_t kWindowNs = 4'000'000'000;    // ticks used for the rate estimate
+constexpr std::int64_t kMinFitSpanNs = 200'000'000;  // until then: nominal rate, raw DAC times
+constexpr std::int64_t kJumpNs = 5'000'000;          // a tick this far off the line resets the fit
+constexpr std::int64_t kPeriodicNs = 1'000'000'000;  // the longest time without an anchor
+constexpr std::size_t kHistory = 64;
+}  // namespace
+
+const char* reason_name(AudioAnchor::Reason reason) {
+  static constexpr const char* names[] = {"started", "ended",     "stopped",   "paused",
+                                          "resumed", "underrun", "recovered", "periodic"};
+  return names[static_cast<int>(reason)];
+}
+
+const char* state_name(PlaybackState state) {
+  static constexpr const char* names[] = {"stopped", "playing", "paused", "stalled"};
+  return names[static_cast<int>(state)];
+}
+
+AudioClock::AudioClock(AudioRenderer& renderer, int nominal_rate)
+    : renderer_(renderer), nominal_rate_(nominal_rate), rate_hz_(nominal_rate) {}
+
+void AudioClock::add_tick(const PlaybackEvent& e) {
+  if (fitted_ && std::llabs(time_of_frame(e.device_frame, e.dac_ns) - e.dac_ns) > kJumpNs) {
+    ticks_.clear();  // the device's timing jumped (xrun, suspend): start a new fit
+    fitted_ = false;
+  }
+  ticks_.push_back({e.dac_ns, e.device_frame});
+  while (ticks_.size() > 2 && ticks_.back().dac_ns - ticks_.front().dac_ns > kWindowNs) ticks_.pop_front();
+  if (ticks_.back().dac_ns - ticks_.front().dac_ns < kMinFitSpanNs) return;
+
+  // Least squares of time against frame, relative to the window's first tick.
+  const Tick origin = ticks_.front();
+  double sf = 0, st = 0, sff = 0, sft = 0;
+  for (const Tick& t : ticks_) {
+    const double f = static_cast<double>(t.device_frame - origin.device_frame);
+    const double y = static_cast<double>(t.dac_ns - origin.dac_ns);
+    sf += f; st += y; sff += f * f; sft += f * y;
+  }
+  const double n = static_cast<double>(ticks_.size());
+  const double denominator = n * sff - sf * sf;
+  if (denominator <= 0) return;
+  const double slope = (n * sft - sf * st) / denominator;
+  const double intercept = (st - slope * sf) / n;
+  if (!(slope > 0)) return;
+  ns_per_frame_ = slope;
+  base_frame_ = origin.device_frame;
+  base_ns_ = origin.dac_ns + std::llround(intercept);
+  fitted_ = true;
+  rate_hz_ = 1e9 / slope;
+}
+
+std::int64_t AudioClock::time_of_frame(std::int64_t device_frame, std::int64_t raw_dac_ns) const {
+  if (!fitted_) return raw_dac_ns;
+  return base_ns_ + std::llround(static_cast<double>(device_frame - base_frame_) * ns_per_frame_);
+}
+
+void AudioClock::issue(const PlaybackEvent& e, AudioAnchor::Reason reason, std::vector<AudioAnchor>& out) {
+  AudioAnchor a;
+  a.server_time = from_ns(time_of_frame(e.device_frame, e.dac_ns));
+  a.utterance = e.utterance;
+  a.position = e.position;
+  a.rate_millihertz = std::llround(rate_hz_ * 1000.0);
+  a.state = e.state;
+  a.reason = reason;
+  history_.push_back(a);
+  if (history_.size() > kHistory) history_.pop_front();
+  out.push_back(a);
+}
+
+std::vector<AudioAnchor> AudioClock::poll(ServerTime now) {
+  std::vector<AudioAnchor> out;
+  using Kind = PlaybackEvent::Kind;
+  using Reason = AudioAnchor::Reason;
+  while (auto e = renderer_.events().pop()) {
+    switch (e->kind) {
+      case Kind::tick: add_tick(*e); last_tick_ = *e; break;
+      case Kind::started: issue(*e, Reason::started, out); break;
+      case Kind::ended: issue(*e, Reason::ended, out); break;
+      case Kind::stopped: issue(*e, Reason::stopped, out); break;
+      case Kind::paused: issue(*e, Reason::paused, out); break;
+      case Kind::resumed: issue(*e, Reason::resumed, out); break;
+      case Kind::underrun: issue(*e, Reason::underrun, out); break;
+      case Kind::recovered: issue(*e, Reason::recovered, out); break;
+    }
+  }
+  const bool due = history_.empty() || to_ns(now) - to_ns(history_.back().server_time) >= kPeriodicNs;
+  // A tick older than the newest anchor would describe a state already superseded.
+  const bool fresh = last_tick_ && (history_.empty() || time_of_frame(last_tick_->device_frame, last_tick_->dac_ns) >
+                                                            to_ns(history_.back().server_time));
+  if (due && fresh) issue(*last_tick_, Reason::periodic, out);
+  return out;
+}
+
+AudioClock::Reading AudioClock::at(ServerTime t) const {
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
+    if (it->server_time <= t) return {it->utterance, it->position_at(t), it->state};
+  }
+  return {};
+}
+
+std::optional<AudioAnchor> AudioClock::latest() const {
+  if (history_.empty()) return std::nullopt;
+  return history_.back();
+}
+
+}  // namespace avspeech

@@ -1,0 +1,125 @@
+#include "server/audio/portaudio_sink.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <portaudio.h>
+
+namespace avspeech {
+namespace {
+
+// PortAudio's ALSA and JACK back ends print their probing of absent devices and servers
+// straight to stderr; that noise hides our own log. It is silenced only while PortAudio
+// probes; its error codes still say what failed.
+class QuietStderr {
+ public:
+  QuietStderr() : saved_(dup(STDERR_FILENO)) {
+    const int null = open("/dev/null", O_WRONLY);
+    if (null >= 0) {
+      dup2(null, STDERR_FILENO);
+      close(null);
+    }
+  }
+  ~QuietStderr() {
+    if (saved_ < 0) return;
+    dup2(saved_, STDERR_FILENO);
+    close(saved_);
+  }
+  QuietStderr(const QuietStderr&) = delete;
+  QuietStderr& operator=(const QuietStderr&) = delete;
+
+ private:
+  int saved_;
+};
+
+}  // namespace
+
+struct PortAudioCallback {
+  static int run(const void*, void* output, unsigned long frames, const PaStreamCallbackTimeInfo* time,
+                 PaStreamCallbackFlags, void* self) {
+    auto& sink = *static_cast<PortAudioSink*>(self);
+    const double ahead_s =
+        time && time->outputBufferDacTime > 0 ? time->outputBufferDacTime - time->currentTime : sink.latency_s_;
+    sink.on_buffer(static_cast<std::int16_t*>(output), frames, ahead_s);
+    return paContinue;
+  }
+};
+
+
+PortAudioSystem::PortAudioSystem() {
+  QuietStderr quiet;
+  if (const PaError e = Pa_Initialize(); e != paNoError)
+    throw std::runtime_error(std::string("PortAudio failed to initialise: ") + Pa_GetErrorText(e));
+}
+
+PortAudioSystem::~PortAudioSystem() { Pa_Terminate(); }
+
+std::vector<PortAudioSystem::Device> PortAudioSystem::output_devices() const {
+  std::vector<Device> out;
+  const PaDeviceIndex default_output = Pa_GetDefaultOutputDevice();
+  for (PaDeviceIndex i = 0; i < Pa_GetDeviceCount(); ++i) {
+    const PaDeviceInfo* info = Pa_GetDeviceInfo(i);
+    if (!info || info->maxOutputChannels < 1) continue;
+    const PaHostApiInfo* api = Pa_GetHostApiInfo(info->hostApi);
+    out.push_back({i, info->name ? info->name : "", api && api->name ? api->name : "", info->maxOutputChannels,
+                   info->defaultSampleRate, i == default_output});
+  }
+  return out;
+}
+
+PortAudioSink::PortAudioSink(Options options) : AudioSink(options.sample_rate, 1 << 16) {
+  PaDeviceIndex device = paNoDevice;
+  if (options.device.empty()) {
+    device = Pa_GetDefaultOutputDevice();
+    if (device == paNoDevice) throw std::runtime_error("PortAudio has no default output device");
+  } else {
+    for (const auto& d : system_.output_devices()) {
+      if (d.name == options.device) { device = d.index; break; }
+      if (d.name.find(options.device) != std::string::npos && device == paNoDevice) device = d.index;
+    }
+    if (device == paNoDevice) throw std::runtime_error("no PortAudio output device named \"" + options.device + "\"");
+  }
+  const PaDeviceInfo* info = Pa_GetDeviceInfo(device);
+  PaStreamParameters parameters{};
+  parameters.device = device;
+  parameters.channelCount = 1;
+  parameters.sampleFormat = paInt16;
+  parameters.suggestedLatency = options.latency_s > 0 ? options.latency_s : info->defaultLowOutputLatency;
+  PaStream* stream = nullptr;
+  PaError e;
+  {
+    QuietStderr quiet;
+    e = Pa_OpenStream(&stream, nullptr, &parameters, options.sample_rate, paFramesPerBufferUnspecified,
+                      paNoFlag, &PortAudioCallback::run, this);
+  }
+  if (e != paNoError)
+    throw std::runtime_error(std::string("cannot open PortAudio device \"") + info->name + "\": " + Pa_GetErrorText(e));
+  stream_ = stream;
+  if (const PaStreamInfo* si = Pa_GetStreamInfo(stream)) latency_s_ = si->outputLatency;
+  if ((e = Pa_StartStream(stream)) != paNoError) {
+    Pa_CloseStream(stream);
+    throw std::runtime_error(std::string("cannot start PortAudio device \"") + info->name + "\": " + Pa_GetErrorText(e));
+  }
+  const PaHostApiInfo* api = Pa_GetHostApiInfo(info->hostApi);
+  description_ = std::string("PortAudio device \"") + info->name + "\" (" + (api ? api->name : "?") + ", " +
+                 std::to_string(options.sample_rate) + " Hz, output latency " +
+                 std::to_string(static_cast<int>(std::lround(latency_s_ * 1000))) + " ms)";
+}
+
+PortAudioSink::~PortAudioSink() {
+  if (!stream_) return;
+  Pa_StopStream(static_cast<PaStream*>(stream_));
+  Pa_CloseStream(static_cast<PaStream*>(stream_));
+}
+
+void PortAudioSink::on_buffer(std::int16_t* out, unsigned long frames, double dac_ahead_s) {
+  // PortAudio's times share the stream's own clock; the distance from "now" to the DAC
+  // time is what carries over, so it is added to the steady clock read right here.
+  const std::int64_t dac_ns = to_ns(server_now()) + std::llround(std::max(dac_ahead_s, 0.0) * 1e9);
+  renderer().render(std::span(out, frames), dac_ns, 1e9 / sample_rate());
+}
+
+}  // namespace avspeech

@@ -1,0 +1,40 @@
+#pragma once
+// Connects the speech engine to an audio sink for one utterance: passes each timeline chunk
+// on to a listener, then writes the chunk's audio into the sink, waiting for room when the
+// sink is full (the engine thread waits; the audio callback never does).
+#include <atomic>
+#include <chrono>
+
+#include "server/audio/audio_sink.hpp"
+#include "server/speech/speech_engine.hpp"
+
+namespace avspeech {
+
+// Hears about utterances on the engine's thread; must not block for long.
+class TimelineListener {
+ public:
+  virtual ~TimelineListener() = default;
+  virtual void on_utterance_started(UtteranceId, int /*sample_rate*/, const VoiceInfo&) {}
+  virtual void on_timeline(UtteranceId, const TimelineChunk&) = 0;
+  virtual void on_utterance_finished(UtteranceId, const SynthesisOutcome&) = 0;
+};
+
+class SinkWriter final : public UtteranceConsumer {
+ public:
+  SinkWriter(AudioSink& sink, TimelineListener& listener,
+             std::chrono::milliseconds poll = std::chrono::milliseconds(2))
+      : sink_(sink), listener_(listener), poll_(poll) {}
+
+  void on_started(UtteranceId id, int sample_rate, const VoiceInfo& voice) override;
+  void on_timeline(UtteranceId id, const TimelineChunk& chunk) override;
+  bool on_audio(UtteranceId id, std::span<const std::int16_t> samples, const std::atomic<bool>& cancelled) override;
+  void on_finished(UtteranceId id, const SynthesisOutcome& outcome) override;
+
+ private:
+  AudioSink& sink_;
+  TimelineListener& listener_;
+  std::chrono::milliseconds poll_;
+  bool begun_ = false;
+};
+
+}  // namespace avspeech

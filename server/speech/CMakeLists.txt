@@ -1,0 +1,8 @@
+# Speech synthesis: the eSpeak NG adapter, the timeline it produces, the engine thread.
+add_library(avspeech_speech STATIC
+  espeak_library.cpp
+  speech_engine.cpp
+  timeline_builder.cpp
+  voice_lookup.cpp)
+target_include_directories(avspeech_speech PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_speech PUBLIC avspeech_common Threads::Threads PRIVATE PkgConfig::ESPEAK_NG avspeech_warnings)

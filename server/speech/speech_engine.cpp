@@ -1,0 +1,170 @@
+#include "server/speech/speech_engine.hpp"
+
+#include <future>
+#include <stdexcept>
+
+#include "common/utf8.hpp"
+#include "server/speech/espeak_library.hpp"
+#include "server/speech/timeline_builder.hpp"
+#include "server/speech/voice_lookup.hpp"
+
+namespace avspeech {
+
+// One synthesis call: pairs the library's chunks with the builder's final timeline and
+// hands audio to the consumer only once the timeline covering it has been handed over.
+class SpeechEngine::Synthesis final : public EngineChunkHandler {
+ public:
+  Synthesis(Job& job, TimelineBuilder& builder) : job_(job), builder_(builder) {}
+
+  bool on_chunk(std::span<const std::int16_t> audio, std::span<const EngineEvent> events) override {
+    held_.insert(held_.end(), audio.begin(), audio.end());
+    produced_ += static_cast<SampleIndex>(audio.size());
+    return deliver(builder_.add(events, produced_)) && !job_.cancelled.load();
+  }
+
+  bool finish() { return deliver(builder_.finish(produced_)); }
+  SampleIndex produced() const { return produced_; }
+
+ private:
+  bool deliver(const TimelineChunk& chunk) {
+    const bool has_items = !chunk.phonemes.empty() || !chunk.words.empty() || !chunk.sentences.empty() ||
+                           !chunk.marks.empty();
+    if (chunk.end == chunk.begin && !has_items && !chunk.final) return true;
+    job_.consumer->on_timeline(job_.id, chunk);
+    const auto count = static_cast<std::size_t>(chunk.end - released_);
+    const std::span<const std::int16_t> audio(held_.data(), std::min(count, held_.size()));
+    const bool keep_going = audio.empty() || job_.consumer->on_audio(job_.id, audio, job_.cancelled);
+    held_.erase(held_.begin(), held_.begin() + static_cast<std::ptrdiff_t>(audio.size()));
+    released_ = chunk.end;
+    return keep_going;
+  }
+
+  Job& job_;
+  TimelineBuilder& builder_;
+  std::vector<std::int16_t> held_;  // synthesized samples from `released_` on
+  SampleIndex released_ = 0;
+  SampleIndex produced_ = 0;
+};
+
+SpeechEngine::SpeechEngine(const VisemeMapping& mapping, Options options)
+    : mapping_(mapping), options_(std::move(options)) {
+  std::promise<void> ready;
+  auto started = ready.get_future();
+  thread_ = std::thread([this, &ready] { run(ready); });
+  try {
+    started.get();
+  } catch (...) {
+    thread_.join();
+    throw;
+  }
+}
+
+SpeechEngine::~SpeechEngine() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+    for (auto& job : queue_) job->cancelled = true;
+    if (running_) running_->cancelled = true;
+  }
+  wake_.notify_all();
+  thread_.join();
+}
+
+UtteranceId SpeechEngine::submit(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer) {
+  if (request.text.empty()) throw std::invalid_argument("text is empty");
+  if (request.text.size() > options_.limits.max_text_bytes)
+    throw std::invalid_argument("text is " + std::to_string(request.text.size()) + " bytes; the limit is " +
+                                std::to_string(options_.limits.max_text_bytes));
+  if (auto bad = utf8::first_invalid_byte(request.text))
+    throw std::invalid_argument("text is not valid UTF-8 (byte " + std::to_string(*bad) + ")");
+  if (request.text.find('\0') != std::string::npos) throw std::invalid_argument("text contains a NUL byte");
+  if (!request.voice.empty() && !find_voice(voices_, request.voice))
+    throw std::invalid_argument("unknown voice \"" + request.voice + "\"");
+  if (request.pitch < 0 || request.pitch > 100) throw std::invalid_argument("pitch must be 0..100");
+  if (request.volume < 0 || request.volume > 200) throw std::invalid_argument("volume must be 0..200");
+  if (request.rate_wpm <= 0) throw std::invalid_argument("rate must be positive");
+
+  auto job = std::make_shared<Job>();
+  job->request = std::move(request);
+  job->consumer = std::move(consumer);
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) throw std::runtime_error("speech engine is shutting down");
+    job->id = next_id_++;
+    queue_.push_back(job);
+  }
+  wake_.notify_one();
+  return job->id;
+}
+
+void SpeechEngine::cancel(UtteranceId id) {
+  std::lock_guard lock(mutex_);
+  if (running_ && running_->id == id) running_->cancelled = true;
+  for (auto& job : queue_)
+    if (job->id == id) job->cancelled = true;
+}
+
+void SpeechEngine::cancel_all() {
+  std::lock_guard lock(mutex_);
+  if (running_) running_->cancelled = true;
+  for (auto& job : queue_) job->cancelled = true;
+}
+
+std::size_t SpeechEngine::pending() const {
+  std::lock_guard lock(mutex_);
+  return queue_.size() + (running_ ? 1 : 0);
+}
+
+void SpeechEngine::run(std::promise<void>& ready) {
+  std::unique_ptr<EspeakLibrary> library;
+  try {
+    library = std::make_unique<EspeakLibrary>(options_.buffer_ms, options_.espeak_data);
+    sample_rate_ = library->sample_rate();
+    voices_ = library->voices();
+  } catch (...) {
+    ready.set_exception(std::current_exception());
+    return;
+  }
+  ready.set_value();
+
+  for (;;) {
+    std::shared_ptr<Job> job;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping, nothing left to report
+      job = queue_.front();
+      queue_.pop_front();
+      running_ = job;
+    }
+    speak(*library, *job);
+    std::lock_guard lock(mutex_);
+    running_.reset();
+  }
+}
+
+void SpeechEngine::speak(EspeakLibrary& library, Job& job) {
+  SynthesisOutcome outcome;
+  if (job.cancelled) {
+    outcome.end = SynthesisOutcome::End::cancelled;
+    job.consumer->on_finished(job.id, outcome);
+    return;
+  }
+  try {
+    const VoiceInfo& voice = library.configure(job.request);
+    TimelineBuilder builder(mapping_, voice.languages.empty() ? "" : voice.languages.front(), job.request.text,
+                            job.request.ssml);
+    job.consumer->on_started(job.id, sample_rate_, voice);
+    Synthesis synthesis(job, builder);
+    const bool completed = library.synthesize(job.request.text, job.request.ssml, synthesis) && synthesis.finish();
+    outcome.end = completed ? SynthesisOutcome::End::completed : SynthesisOutcome::End::cancelled;
+    outcome.samples = synthesis.produced();
+    outcome.unmapped = builder.unmapped();
+  } catch (const std::exception& e) {
+    outcome.end = SynthesisOutcome::End::failed;
+    outcome.error = e.what();
+  }
+  job.consumer->on_finished(job.id, outcome);
+}
+
+}  // namespace avspeech

@@ -1,0 +1,98 @@
+#pragma once
+// The speech engine: one thread that owns eSpeak NG and turns queued requests into audio
+// and timeline chunks, incrementally. Callers on other threads only queue and cancel.
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <span>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/timeline.hpp"
+#include "common/viseme_mapping.hpp"
+#include "server/speech/speech_request.hpp"
+
+namespace avspeech {
+
+struct SynthesisOutcome {
+  enum class End { completed, cancelled, failed };
+  End end = End::completed;
+  std::string error;                    // for failed
+  SampleIndex samples = 0;              // audio produced
+  std::vector<std::string> unmapped;    // phonemes the viseme mapping did not know
+};
+
+// Receives one utterance, on the engine's thread, in order: started, then timeline and
+// audio chunks (each timeline chunk before the audio it describes), then finished.
+class UtteranceConsumer {
+ public:
+  virtual ~UtteranceConsumer() = default;
+  virtual void on_started(UtteranceId, int /*sample_rate*/, const VoiceInfo&) {}
+  virtual void on_timeline(UtteranceId, const TimelineChunk&) = 0;
+  // Return false to stop synthesis of this utterance (it then ends as cancelled). A
+  // consumer that waits (for room in a sink) should give up once `cancelled` is set.
+  virtual bool on_audio(UtteranceId, std::span<const std::int16_t>, const std::atomic<bool>& cancelled) = 0;
+  virtual void on_finished(UtteranceId, const SynthesisOutcome&) = 0;
+};
+
+class SpeechEngine {
+ public:
+  struct Options {
+    int buffer_ms = 50;
+    std::filesystem::path espeak_data;  // empty = the system's
+    SpeechLimits limits;
+  };
+
+  // Starts the engine thread and waits until eSpeak NG is ready; throws if it cannot start.
+  SpeechEngine(const VisemeMapping& mapping, Options options);
+  ~SpeechEngine();
+  SpeechEngine(const SpeechEngine&) = delete;
+  SpeechEngine& operator=(const SpeechEngine&) = delete;
+
+  int sample_rate() const { return sample_rate_; }
+  const std::vector<VoiceInfo>& voices() const { return voices_; }
+
+  // Checks the request (throws std::invalid_argument with a readable reason: empty or
+  // over-long text, invalid UTF-8, unknown voice, pitch or volume out of range), then
+  // queues it. Returns the utterance's id.
+  UtteranceId submit(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer);
+
+  // Cancels a queued or running utterance; it ends with End::cancelled. Unknown ids are ignored.
+  void cancel(UtteranceId id);
+  void cancel_all();
+
+  // Number of utterances queued or running.
+  std::size_t pending() const;
+
+ private:
+  struct Job {
+    UtteranceId id;
+    SpeechRequest request;
+    std::shared_ptr<UtteranceConsumer> consumer;
+    std::atomic<bool> cancelled{false};
+  };
+  class Synthesis;
+
+  void run(std::promise<void>& ready);
+  void speak(class EspeakLibrary& library, Job& job);
+
+  const VisemeMapping& mapping_;
+  Options options_;
+  int sample_rate_ = 0;
+  std::vector<VoiceInfo> voices_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::shared_ptr<Job>> queue_;
+  std::shared_ptr<Job> running_;
+  bool stopping_ = false;
+  UtteranceId next_id_ = 1;
+  std::thread thread_;
+};
+
+}  // namespace avspeech

@@ -1,0 +1,33 @@
+#pragma once
+// What a caller asks the speech engine for, and what voices it offers.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace avspeech {
+
+struct SpeechRequest {
+  std::string text;      // UTF-8 plain text, or SSML when `ssml` is set
+  bool ssml = false;
+  std::string voice;     // name, identifier or language code; empty = the engine's default
+  int rate_wpm = 175;    // capped to the range that keeps eSpeak NG's events exact
+  int pitch = 50;        // 0..100
+  int volume = 100;      // 0..200
+};
+
+struct VoiceInfo {
+  std::string name;                    // "English (America)"
+  std::string identifier;              // "gmw/en-US"
+  std::vector<std::string> languages;  // most preferred first, e.g. {"en-us", "en"}
+  int gender = 0;                      // 0 unknown, 1 male, 2 female
+  int age = 0;
+};
+
+// Limits the engine enforces before synthesis starts.
+struct SpeechLimits {
+  static constexpr int kMinRateWpm = 80;
+  static constexpr int kMaxRateWpm = 449;  // from 450 wpm libsonic moves events off their audio
+  std::size_t max_text_bytes = 1 << 20;
+};
+
+}  // namespace avspeech

@@ -1,0 +1,57 @@
+#pragma once
+// Turns eSpeak NG's event stream into final timeline chunks. A phoneme's duration is known
+// only when the next one starts, so the builder tells its caller how far the timeline is
+// final ("released"): audio up to that sample may go to the sink, the rest waits.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/timeline.hpp"
+#include "common/utf8.hpp"
+#include "common/viseme_mapping.hpp"
+#include "server/speech/espeak_library.hpp"
+
+namespace avspeech {
+
+class TimelineBuilder {
+ public:
+  // `text` must outlive the builder; `language` selects language-specific mappings.
+  TimelineBuilder(const VisemeMapping& mapping, std::string language, std::string_view text, bool ssml);
+
+  // Feeds the events of one audio chunk; `audio_end` is the number of samples synthesized
+  // so far. Returns the chunk that became final (possibly empty, with begin == end).
+  TimelineChunk add(std::span<const EngineEvent> events, SampleIndex audio_end);
+
+  // Closes everything at `audio_end` and returns the final chunk.
+  TimelineChunk finish(SampleIndex audio_end);
+
+  // Phoneme symbols that the mapping could not map, in order of first appearance.
+  const std::vector<std::string>& unmapped() const { return unmapped_; }
+
+ private:
+  struct OpenPhoneme { std::string ipa; SampleIndex start; };
+  struct OpenWord { std::uint32_t text_begin, text_length; SampleIndex start; bool has_phoneme; };
+
+  void on_phoneme(const EngineEvent& e);
+  void on_word(const EngineEvent& e);
+  void close_phoneme(SampleIndex end);
+  void close_word(SampleIndex end);
+  bool is_question(std::uint32_t text_begin) const;
+  TimelineChunk take(SampleIndex end, bool final);
+
+  const VisemeMapping& mapping_;
+  std::string language_;
+  std::string_view text_;
+  utf8::CodePointIndex text_index_;
+  bool ssml_;
+
+  std::optional<OpenPhoneme> open_phoneme_;
+  std::optional<OpenWord> open_word_;
+  SampleIndex last_sample_ = 0;   // events never move backwards
+  SampleIndex released_ = 0;      // the timeline is final before this sample
+  std::uint32_t phoneme_count_ = 0;
+  TimelineChunk pending_;         // closed items not yet released
+  std::vector<std::string> unmapped_;
+};
+
+}  // namespace avspeech

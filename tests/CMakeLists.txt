@@ -1,0 +1,28 @@
+# One Catch2 (v2) binary per tests/test_*.cpp file, each registered with CTest, so a new
+# test file needs no edit here. Labels come from a "// ctest-labels: a;b" line in the file.
+find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
+
+add_library(avspeech_test_main STATIC catch_main.cpp support/test_support.cpp)
+target_include_directories(avspeech_test_main PUBLIC ${CATCH2_INCLUDE_DIR} ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_test_main PUBLIC avspeech_playback)
+target_compile_definitions(avspeech_test_main PUBLIC
+  AVSPEECH_SOURCE_DATA_DIR="${AVSPEECH_SOURCE_DATA_DIR}"
+  AVSPEECH_TEST_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts"
+  AVSPEECH_CLI="$<TARGET_FILE:avspeech>")
+
+file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(source ${test_sources})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE avspeech_test_main avspeech_warnings)
+  add_dependencies(${name} avspeech)
+  add_test(NAME ${name} COMMAND ${name})
+  file(STRINGS ${source} label_line REGEX "^// ctest-labels: ")
+  set(timeout 300)
+  if(label_line)
+    string(REPLACE "// ctest-labels: " "" labels "${label_line}")
+    set_tests_properties(${name} PROPERTIES LABELS "${labels}")
+  endif()
+  # test::skip_test() exits with 4: CTest reports that as skipped, not passed.
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} SKIP_RETURN_CODE 4)
+endforeach()

@@ -1,0 +1,76 @@
+#include "tests/support/test_support.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <future>
+#include <mutex>
+
+namespace avspeech::test {
+namespace {
+
+class Collector final : public UtteranceConsumer {
+ public:
+  explicit Collector(Rendered& out) : out_(out) {}
+  void on_started(UtteranceId id, int sample_rate, const VoiceInfo&) override {
+    out_.id = id;
+    out_.sample_rate = sample_rate;
+    out_.timeline = UtteranceTimeline(id, sample_rate);
+  }
+  void on_timeline(UtteranceId, const TimelineChunk& chunk) override {
+    out_.chunks.push_back(chunk);
+    out_.timeline.append(chunk);
+  }
+  bool on_audio(UtteranceId, std::span<const std::int16_t> samples, const std::atomic<bool>&) override {
+    const auto end = static_cast<SampleIndex>(out_.samples.size() + samples.size());
+    if (end > out_.timeline.covered_end()) out_.timeline_before_audio = false;
+    out_.samples.insert(out_.samples.end(), samples.begin(), samples.end());
+    return true;
+  }
+  void on_finished(UtteranceId, const SynthesisOutcome& outcome) override {
+    out_.outcome = outcome;
+    done_.set_value();
+  }
+  std::future<void> done() { return done_.get_future(); }
+
+ private:
+  Rendered& out_;
+  std::promise<void> done_;
+};
+
+}  // namespace
+
+void skip_test(const std::string& why) {
+  std::printf("SKIPPED: %s\n", why.c_str());
+  std::fflush(stdout);
+  std::_Exit(4);
+}
+
+const VisemeMapping& shipped_mapping() {
+  static const VisemeMapping mapping =
+      VisemeMapping::load(std::string(AVSPEECH_SOURCE_DATA_DIR) + "/visemes/espeak-ipa.json");
+  return mapping;
+}
+
+SpeechEngine& shared_engine() {
+  static SpeechEngine engine(shipped_mapping(), SpeechEngine::Options{});
+  return engine;
+}
+
+Rendered render(SpeechEngine& engine, SpeechRequest request) {
+  Rendered out;
+  auto collector = std::make_shared<Collector>(out);
+  auto done = collector->done();
+  engine.submit(std::move(request), collector);
+  done.wait();
+  return out;
+}
+
+Rendered render(SpeechRequest request) { return render(shared_engine(), std::move(request)); }
+
+Rendered render(const std::string& text) {
+  SpeechRequest r;
+  r.text = text;
+  return render(std::move(r));
+}
+
+}  // namespace avspeech::test

@@ -1,0 +1,37 @@
+#pragma once
+// Shared helpers for the tests: the shipped viseme mapping, an engine, and synthesis of a
+// whole utterance into memory.
+#include <string>
+#include <vector>
+
+#include "common/timeline.hpp"
+#include "common/viseme_mapping.hpp"
+#include "server/speech/speech_engine.hpp"
+
+namespace avspeech::test {
+
+// Catch2 v2 has no skip: this prints why and exits with 4, which CTest reports as skipped
+// (SKIP_RETURN_CODE in tests/CMakeLists.txt), never as passed.
+[[noreturn]] void skip_test(const std::string& why);
+
+const VisemeMapping& shipped_mapping();
+
+// One engine per test binary (eSpeak NG allows one owner per process).
+SpeechEngine& shared_engine();
+
+struct Rendered {
+  UtteranceId id = 0;
+  int sample_rate = 0;
+  std::vector<std::int16_t> samples;
+  std::vector<TimelineChunk> chunks;
+  UtteranceTimeline timeline{0, 1};
+  SynthesisOutcome outcome;
+  bool timeline_before_audio = true;  // every chunk arrived before the audio it covers
+};
+
+// Synthesizes `request` to the end and returns everything the engine produced.
+Rendered render(SpeechEngine& engine, SpeechRequest request);
+Rendered render(SpeechRequest request);
+Rendered render(const std::string& text);
+
+}  // namespace avspeech::test

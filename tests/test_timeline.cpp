@@ -1,0 +1,162 @@
+// The timeline model: the patent's worked example, chunked appends, rejected chunks.
+// ctest-labels: unit
+#include <catch2/catch.hpp>
+
+#include "common/timeline.hpp"
+
+using namespace avspeech;
+
+namespace {
+
+constexpr int kRate = 22050;
+SampleIndex ms(double v) { return ms_to_samples(v, kRate); }
+
+// US 5,657,426, FIG. 5: "First, a few practice questions": F 58 ms, RR 109 ms, S 147 ms, T 90 ms.
+TimelineChunk patent_example() {
+  TimelineChunk c;
+  c.begin = 0;
+  c.end = ms(404);
+  c.final = true;
+  const std::pair<const char*, Viseme> units[] = {{"f", Viseme::FF}, {"ɹ", Viseme::RR}, {"s", Viseme::SS}, {"t", Viseme::DD}};
+  const double durations[] = {58, 109, 147, 90};
+  double start = 0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    c.phonemes.push_back({units[i].first, ms(start), ms(start + durations[i]) - ms(start)});
+    c.visemes.push_back({units[i].second, ms(start), ms(start + durations[i]) - ms(start), static_cast<std::uint32_t>(i)});
+    start += durations[i];
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("the patent's worked example: lookups at the frames it names") {
+  UtteranceTimeline t(1, kRate);
+  t.append(patent_example());
+  CHECK(t.phoneme_at(ms(30))->ipa == "f");
+  CHECK(t.viseme_at(ms(30)) == Viseme::FF);
+  for (double frame : {62.0, 88.0, 125.0, 147.0}) {
+    INFO("frame at " << frame << " ms");
+    CHECK(t.viseme_at(ms(frame)) == Viseme::RR);
+    CHECK(t.phoneme_at(ms(frame))->ipa == "ɹ");
+  }
+  CHECK(t.viseme_at(ms(58)) == Viseme::RR);  // F ends at 58 ms: the boundary belongs to RR
+  CHECK(t.viseme_at(ms(167)) == Viseme::SS);
+  CHECK(t.viseme_at(ms(403.9)) == Viseme::DD);
+}
+
+TEST_CASE("before the first phoneme and after the last the face is at rest") {
+  UtteranceTimeline t(1, kRate);
+  TimelineChunk c = patent_example();
+  // Shift everything by 10 ms so that there is time before the first phoneme.
+  c.end += ms(10);
+  for (auto& p : c.phonemes) p.start += ms(10);
+  for (auto& v : c.visemes) v.start += ms(10);
+  t.append(c);
+  CHECK(t.phoneme_at(0) == nullptr);
+  CHECK(t.viseme_at(ms(5)) == Viseme::sil);
+  CHECK(t.phoneme_at(ms(414)) == nullptr);
+  CHECK(t.viseme_at(ms(414)) == Viseme::sil);
+  CHECK(t.viseme_at(ms(5000)) == Viseme::sil);
+  CHECK(t.viseme_at(-100) == Viseme::sil);
+}
+
+TEST_CASE("chunks appended while synthesis goes on give the same answers as one chunk") {
+  const TimelineChunk whole = patent_example();
+  UtteranceTimeline one(1, kRate), parts(2, kRate);
+  one.append(whole);
+  // Split at phoneme boundaries, as the engine does.
+  SampleIndex begin = 0;
+  for (std::size_t i = 0; i < whole.phonemes.size(); ++i) {
+    TimelineChunk c;
+    c.begin = begin;
+    c.end = whole.phonemes[i].end();
+    c.final = i + 1 == whole.phonemes.size();
+    c.phonemes = {whole.phonemes[i]};
+    c.visemes = {whole.visemes[i]};
+    parts.append(c);
+    begin = c.end;
+    CHECK(parts.covered_end() == c.end);
+  }
+  CHECK(parts.finished());
+  for (SampleIndex p = -10; p < whole.end + 10; p += 37) {
+    CHECK(one.viseme_at(p) == parts.viseme_at(p));
+    CHECK(one.phoneme_index_at(p) == parts.phoneme_index_at(p));
+  }
+}
+
+TEST_CASE("words, sentences and marks are found by position") {
+  UtteranceTimeline t(1, 1000);
+  TimelineChunk c;
+  c.end = 1000;
+  c.final = true;
+  c.words = {{"is", 0, 2, 0, 200}, {"it", 3, 2, 300, 200}};
+  c.sentences = {{0, 0, true}, {6, 600, false}};
+  c.marks = {{"smile", 300}, {"end", 1000}};
+  t.append(c);
+  CHECK(t.word_at(100)->text == "is");
+  CHECK(t.word_at(250) == nullptr);
+  CHECK(t.word_at(499)->text == "it");
+  CHECK(t.sentence_at(599)->question);
+  CHECK_FALSE(t.sentence_at(600)->question);
+  CHECK(t.sentence_at(1000) == nullptr);
+  CHECK(t.marks().size() == 2);
+}
+
+TEST_CASE("chunks that do not continue the timeline are rejected and change nothing") {
+  UtteranceTimeline t(1, 1000);
+  TimelineChunk first;
+  first.end = 100;
+  first.phonemes = {{"a", 0, 100}};
+  t.append(first);
+
+  TimelineChunk gap;
+  gap.begin = 150;
+  gap.end = 200;
+  CHECK_THROWS_AS(t.append(gap), std::invalid_argument);
+
+  TimelineChunk overlap;
+  overlap.begin = 100;
+  overlap.end = 200;
+  overlap.phonemes = {{"b", 50, 100}};
+  CHECK_THROWS_AS(t.append(overlap), std::invalid_argument);
+
+  TimelineChunk outside;
+  outside.begin = 100;
+  outside.end = 200;
+  outside.phonemes = {{"b", 150, 100}};
+  CHECK_THROWS_AS(t.append(outside), std::invalid_argument);
+
+  TimelineChunk bad_viseme_ref;
+  bad_viseme_ref.begin = 100;
+  bad_viseme_ref.end = 200;
+  bad_viseme_ref.visemes = {{Viseme::aa, 100, 100, 7}};
+  CHECK_THROWS_AS(t.append(bad_viseme_ref), std::invalid_argument);
+
+  CHECK(t.covered_end() == 100);
+  CHECK(t.phonemes().size() == 1);
+
+  TimelineChunk last;
+  last.begin = 100;
+  last.end = 200;
+  last.final = true;
+  t.append(last);
+  TimelineChunk after;
+  after.begin = 200;
+  after.end = 300;
+  CHECK_THROWS_AS(t.append(after), std::invalid_argument);
+}
+
+TEST_CASE("lookups stay logarithmic: a long timeline answers quickly and correctly") {
+  UtteranceTimeline t(1, 22050);
+  TimelineChunk c;
+  const int n = 200000;
+  c.end = static_cast<SampleIndex>(n) * 100;
+  c.final = true;
+  for (int i = 0; i < n; ++i) {
+    c.phonemes.push_back({"a", i * 100LL, 100});
+    c.visemes.push_back({static_cast<Viseme>(i % 15), i * 100LL, 100, static_cast<std::uint32_t>(i)});
+  }
+  t.append(c);
+  for (int i = 0; i < n; i += 997) CHECK(t.viseme_at(i * 100LL + 50) == static_cast<Viseme>(i % 15));
+}
