@@ -1,5 +1,6 @@
 #include "server/speech/speech_engine.hpp"
 
+#include <cstdlib>
 #include <future>
 #include <stdexcept>
 
@@ -12,14 +13,23 @@ namespace avspeech {
 
 // One synthesis call: pairs the library's chunks with the builder's final timeline and
 // hands audio to the consumer only once the timeline covering it has been handed over.
-class SpeechEngine::Synthesis final : public EngineChunkHandler {
+class SpeechEngine::Synthesis final : public EngineChunkHandler, public SynthesizedAudio {
  public:
   Synthesis(Job& job, TimelineBuilder& builder) : job_(job), builder_(builder) {}
 
   bool on_chunk(std::span<const std::int16_t> audio, std::span<const EngineEvent> events) override {
     held_.insert(held_.end(), audio.begin(), audio.end());
     produced_ += static_cast<SampleIndex>(audio.size());
-    return deliver(builder_.add(events, produced_)) && !job_.cancelled.load();
+    return deliver(builder_.add(events, produced_, this)) && !job_.cancelled.load();
+  }
+
+  SampleIndex trailing_silence_start(SampleIndex from, SampleIndex to) const override {
+    constexpr int kSilent = 64;  // about -54 dBFS: eSpeak NG's silences are digital zeros
+    from = std::max(from, released_);
+    to = std::min(to, produced_);
+    SampleIndex start = to;
+    while (start > from && std::abs(held_[static_cast<std::size_t>(start - 1 - released_)]) <= kSilent) --start;
+    return start;
   }
 
   bool finish() { return deliver(builder_.finish(produced_)); }
@@ -137,18 +147,20 @@ void SpeechEngine::run(std::promise<void>& ready) {
       queue_.pop_front();
       running_ = job;
     }
-    speak(*library, *job);
-    std::lock_guard lock(mutex_);
-    running_.reset();
+    const SynthesisOutcome outcome = speak(*library, *job);
+    {
+      std::lock_guard lock(mutex_);
+      running_.reset();
+    }
+    job->consumer->on_finished(job->id, outcome);
   }
 }
 
-void SpeechEngine::speak(EspeakLibrary& library, Job& job) {
+SynthesisOutcome SpeechEngine::speak(EspeakLibrary& library, Job& job) {
   SynthesisOutcome outcome;
   if (job.cancelled) {
     outcome.end = SynthesisOutcome::End::cancelled;
-    job.consumer->on_finished(job.id, outcome);
-    return;
+    return outcome;
   }
   try {
     const VoiceInfo& voice = library.configure(job.request);
@@ -164,7 +176,7 @@ void SpeechEngine::speak(EspeakLibrary& library, Job& job) {
     outcome.end = SynthesisOutcome::End::failed;
     outcome.error = e.what();
   }
-  job.consumer->on_finished(job.id, outcome);
+  return outcome;
 }
 
 }  // namespace avspeech

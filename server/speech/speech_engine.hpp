@@ -79,7 +79,7 @@ class SpeechEngine {
   class Synthesis;
 
   void run(std::promise<void>& ready);
-  void speak(class EspeakLibrary& library, Job& job);
+  SynthesisOutcome speak(class EspeakLibrary& library, Job& job);
 
   const VisemeMapping& mapping_;
   Options options_;

@@ -5,6 +5,11 @@
 namespace avspeech {
 namespace {
 
+// A pause is moved earlier only over at least 10 ms of silence, and leaves at least 5 ms
+// of the phoneme before it (both at 22050 Hz).
+constexpr SampleIndex kMinSilenceSamples = 220;
+constexpr SampleIndex kMinSoundSamples = 110;
+
 // Moves the leading items that end at or before `end` from `from` to `to`.
 template <typename Segment>
 void move_closed(std::vector<Segment>& from, std::vector<Segment>& to, SampleIndex end) {
@@ -46,12 +51,13 @@ TimelineBuilder::TimelineBuilder(const VisemeMapping& mapping, std::string langu
                                  bool ssml)
     : mapping_(mapping), language_(std::move(language)), text_(text), text_index_(text), ssml_(ssml) {}
 
-TimelineChunk TimelineBuilder::add(std::span<const EngineEvent> events, SampleIndex audio_end) {
+TimelineChunk TimelineBuilder::add(std::span<const EngineEvent> events, SampleIndex audio_end,
+                                   const SynthesizedAudio* audio) {
   for (EngineEvent e : events) {
     e.sample = std::clamp(e.sample, std::max(last_sample_, released_), std::max(audio_end, released_));
     last_sample_ = e.sample;
     switch (e.type) {
-      case EngineEvent::Type::phoneme: on_phoneme(e); break;
+      case EngineEvent::Type::phoneme: on_phoneme(e, audio); break;
       case EngineEvent::Type::word: on_word(e); break;
       case EngineEvent::Type::sentence: {
         const auto begin = static_cast<std::uint32_t>(std::max(e.text_position - 1, 0));
@@ -75,11 +81,18 @@ TimelineChunk TimelineBuilder::finish(SampleIndex audio_end) {
   return take(audio_end, true);
 }
 
-void TimelineBuilder::on_phoneme(const EngineEvent& e) {
+void TimelineBuilder::on_phoneme(EngineEvent e, const SynthesizedAudio* audio) {
   const MappedPhoneme mapped = mapping_.map(e.name, language_);
   if (mapped.kind == MappedPhoneme::Kind::dropped) return;
   const bool pause = mapped.kind == MappedPhoneme::Kind::pause;
   if (pause && open_phoneme_ && open_phoneme_->ipa.empty()) return;  // one pause, however eSpeak splits it
+  if (pause && open_phoneme_ && audio) {
+    // Keep at least kMinSound of the sounding phoneme, and never cross the open word's start.
+    SampleIndex floor = open_phoneme_->start + kMinSoundSamples;
+    if (open_word_) floor = std::max(floor, open_word_->start + kMinSoundSamples);
+    const SampleIndex silent_from = audio->trailing_silence_start(floor, e.sample);
+    if (e.sample - silent_from >= kMinSilenceSamples) e.sample = silent_from;
+  }
   close_phoneme(e.sample);
   open_phoneme_ = OpenPhoneme{e.name, e.sample};
   if (!open_word_) return;

@@ -13,6 +13,15 @@
 
 namespace avspeech {
 
+// Read access to the synthesized samples, so that boundaries can follow the sound.
+class SynthesizedAudio {
+ public:
+  virtual ~SynthesizedAudio() = default;
+  // The first sample of the silence that ends at `to` and starts no earlier than `from`
+  // (`to` itself when the sample before `to` is not silent).
+  virtual SampleIndex trailing_silence_start(SampleIndex from, SampleIndex to) const = 0;
+};
+
 class TimelineBuilder {
  public:
   // `text` must outlive the builder; `language` selects language-specific mappings.
@@ -20,7 +29,10 @@ class TimelineBuilder {
 
   // Feeds the events of one audio chunk; `audio_end` is the number of samples synthesized
   // so far. Returns the chunk that became final (possibly empty, with begin == end).
-  TimelineChunk add(std::span<const EngineEvent> events, SampleIndex audio_end);
+  // With `audio`, a pause begins where the sound before it actually stops: eSpeak NG
+  // lets a final consonant's event run on over up to ~50 ms of digital silence.
+  TimelineChunk add(std::span<const EngineEvent> events, SampleIndex audio_end,
+                    const SynthesizedAudio* audio = nullptr);
 
   // Closes everything at `audio_end` and returns the final chunk.
   TimelineChunk finish(SampleIndex audio_end);
@@ -32,7 +44,7 @@ class TimelineBuilder {
   struct OpenPhoneme { std::string ipa; SampleIndex start; };
   struct OpenWord { std::uint32_t text_begin, text_length; SampleIndex start; bool has_phoneme; };
 
-  void on_phoneme(const EngineEvent& e);
+  void on_phoneme(EngineEvent e, const SynthesizedAudio* audio);
   void on_word(const EngineEvent& e);
   void close_phoneme(SampleIndex end);
   void close_word(SampleIndex end);

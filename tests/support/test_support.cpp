@@ -18,7 +18,11 @@ class Collector final : public UtteranceConsumer {
   }
   void on_timeline(UtteranceId, const TimelineChunk& chunk) override {
     out_.chunks.push_back(chunk);
-    out_.timeline.append(chunk);
+    try {
+      out_.timeline.append(chunk);
+    } catch (const std::exception& e) {
+      out_.timeline_error = e.what();  // never throw into eSpeak NG's C callback
+    }
   }
   bool on_audio(UtteranceId, std::span<const std::int16_t> samples, const std::atomic<bool>&) override {
     const auto end = static_cast<SampleIndex>(out_.samples.size() + samples.size());

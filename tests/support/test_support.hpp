@@ -27,6 +27,7 @@ struct Rendered {
   UtteranceTimeline timeline{0, 1};
   SynthesisOutcome outcome;
   bool timeline_before_audio = true;  // every chunk arrived before the audio it covers
+  std::string timeline_error;         // why a chunk did not continue the timeline, if one did not
 };
 
 // Synthesizes `request` to the end and returns everything the engine produced.

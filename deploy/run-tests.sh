@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Builds avspeech and runs every test, on a fresh Debian 12 machine or an old one.
+#   deploy/run-tests.sh              Release-like build (warnings are errors), all tests
+#   deploy/run-tests.sh --sanitize   the same with AddressSanitizer + UndefinedBehaviorSanitizer
+# Extra arguments after the flags go to ctest (e.g. -L unit, -R clock).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+build_dir=build
+cmake_flags=(-DAVSPEECH_WERROR=ON)
+if [ "${1:-}" = "--sanitize" ]; then
+  shift
+  build_dir=build-sanitize
+  cmake_flags+=(-DAVSPEECH_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug)
+  export ASAN_OPTIONS="abort_on_error=0:halt_on_error=1:detect_leaks=1:strict_string_checks=1"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
+fi
+
+bash deploy/install-deps.sh
+cmake -S . -B "$build_dir" "${cmake_flags[@]}" >/dev/null
+cmake --build "$build_dir" -j"$(nproc)"
+cd "$build_dir"
+ctest --output-on-failure -j"$(nproc)" "$@"

@@ -1,0 +1,97 @@
+// The avspeech tool as a user runs it: speak on the virtual sink, render to files.
+// ctest-labels: cli
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include <google/protobuf/util/json_util.h>
+
+#include "avspeech/v1/timeline.pb.h"
+
+namespace {
+
+struct Result {
+  int status;
+  std::string out;
+};
+
+Result run(const std::string& arguments) {
+  const std::string command = std::string(AVSPEECH_CLI) + " " + arguments + " 2>/dev/null";
+  std::FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe);
+  std::string out;
+  std::array<char, 4096> buffer{};
+  while (std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::vector<std::string> lines_with(const std::string& text, const std::string& needle) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (line.find(needle) != std::string::npos) out.push_back(line);
+  return out;
+}
+
+double number(const std::string& line, const std::string& key) {
+  std::smatch m;
+  REQUIRE(std::regex_search(line, m, std::regex("\"" + key + "\":(-?[0-9.]+)")));
+  return std::stod(m[1]);
+}
+
+}  // namespace
+
+TEST_CASE("avspeech speak prints each phoneme once it is audible, in order") {
+  const Result r = run("speak 'First, a few practice questions.' --output virtual");
+  REQUIRE(r.status == 0);
+  const auto phonemes = lines_with(r.out, "\"event\":\"phoneme\"");
+  const auto visemes = lines_with(r.out, "\"event\":\"viseme\"");
+  REQUIRE(phonemes.size() >= 20);
+  CHECK(visemes.size() >= phonemes.size());
+  CHECK(phonemes[0].find("\"ipa\":\"f\"") != std::string::npos);
+  double previous = -1;
+  for (const auto& line : phonemes) {
+    const double start = number(line, "start_ms");
+    CHECK(start > previous);
+    CHECK(number(line, "clock_ms") >= start);  // printed only once the clock has reached it
+    previous = start;
+  }
+  CHECK(lines_with(r.out, "\"reason\":\"started\"").size() == 1);
+  CHECK(lines_with(r.out, "\"reason\":\"ended\"").size() == 1);
+  CHECK(lines_with(r.out, "\"event\":\"finished\"").size() == 1);
+}
+
+TEST_CASE("avspeech speak refuses an unknown voice with a clear message and status 1") {
+  const Result r = run("speak hello --voice xx-nowhere --output virtual");
+  CHECK(r.status == 1);
+  CHECK(r.out.find("unknown voice") != std::string::npos);
+}
+
+TEST_CASE("avspeech render writes a WAV file and a timeline that covers it exactly") {
+  const auto dir = std::filesystem::temp_directory_path() / ("avspeech-cli-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const auto wav = dir / "out.wav", json = dir / "out.json";
+  const Result r = run("render '<speak>Is it <mark name=\"m\"/>raining?</speak>' --ssml --voice en-us --rate 200 --wav " +
+                       wav.string() + " --timeline " + json.string());
+  REQUIRE(r.status == 0);
+  std::ifstream in(json);
+  std::stringstream text;
+  text << in.rdbuf();
+  avspeech::v1::TimelineChunk timeline;
+  REQUIRE(google::protobuf::util::JsonStringToMessage(text.str(), &timeline).ok());
+  CHECK(timeline.final());
+  CHECK(timeline.sample_rate() == 22050);
+  REQUIRE(timeline.marks_size() == 1);
+  CHECK(timeline.marks(0).name() == "m");
+  REQUIRE(timeline.sentences_size() >= 1);
+  CHECK(timeline.sentences(0).question());
+  const auto bytes = std::filesystem::file_size(wav);
+  CHECK(static_cast<std::int64_t>((bytes - 44) / 2) == timeline.end());
+  std::filesystem::remove_all(dir);
+}

@@ -1,0 +1,115 @@
+// eSpeak NG's timeline against its own audio: the pauses of the timeline must lie over the
+// silences of the samples, and the samples' silences over the timeline's pauses. A
+// timeline shifted by one audio chunk must fail the same check.
+// ctest-labels: speech
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <sstream>
+
+#include "tests/support/sample_texts.hpp"
+#include "tests/support/test_support.hpp"
+
+using namespace avspeech;
+
+namespace {
+
+struct Span {
+  SampleIndex begin, end;
+  SampleIndex length() const { return end - begin; }
+};
+
+// Runs where the loudest sample within ±2 ms stays below -40 dBFS.
+std::vector<Span> silences(const std::vector<std::int16_t>& samples, int rate, SampleIndex min_length) {
+  const int half_window = rate / 500;
+  const int threshold = 328;
+  std::vector<bool> loud(samples.size(), false);
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    if (std::abs(samples[i]) >= threshold) {
+      const std::size_t from = i > static_cast<std::size_t>(half_window) ? i - static_cast<std::size_t>(half_window) : 0;
+      const std::size_t to = std::min(samples.size(), i + static_cast<std::size_t>(half_window) + 1);
+      std::fill(loud.begin() + static_cast<std::ptrdiff_t>(from), loud.begin() + static_cast<std::ptrdiff_t>(to), true);
+    }
+  std::vector<Span> out;
+  for (std::size_t i = 0; i < samples.size();) {
+    if (loud[i]) { ++i; continue; }
+    std::size_t j = i;
+    while (j < samples.size() && !loud[j]) ++j;
+    if (static_cast<SampleIndex>(j - i) >= min_length) out.push_back({static_cast<SampleIndex>(i), static_cast<SampleIndex>(j)});
+    i = j;
+  }
+  return out;
+}
+
+// Empty when the timeline's pauses and the audio's silences agree; otherwise one line per
+// disagreement.
+std::vector<std::string> disagreements(const std::vector<PhonemeSegment>& phonemes,
+                                       const std::vector<std::int16_t>& samples, int rate, SampleIndex shift) {
+  const SampleIndex min_length = ms_to_samples(60, rate);
+  const SampleIndex late = ms_to_samples(15, rate), early = ms_to_samples(40, rate), tail = ms_to_samples(5, rate);
+  const auto quiet = silences(samples, rate, ms_to_samples(20, rate));
+  std::vector<Span> pauses;
+  for (const auto& p : phonemes)
+    if (p.is_pause() && p.duration >= min_length) pauses.push_back({p.start + shift, p.end() + shift});
+
+  std::vector<std::string> problems;
+  const auto ms = [&](SampleIndex s) { return std::to_string(static_cast<int>(samples_to_ms(s, rate))); };
+  for (const Span& pause : pauses) {
+    auto it = std::find_if(quiet.begin(), quiet.end(), [&](const Span& q) { return q.begin < pause.end && q.end > pause.begin; });
+    if (it == quiet.end()) {
+      problems.push_back("pause at " + ms(pause.begin) + " ms has sound under it");
+      continue;
+    }
+    if (it->begin > pause.begin + late) problems.push_back("pause at " + ms(pause.begin) + " ms: silence starts " + ms(it->begin - pause.begin) + " ms late");
+    if (it->begin < pause.begin - early) problems.push_back("pause at " + ms(pause.begin) + " ms: silence starts " + ms(pause.begin - it->begin) + " ms early");
+    if (it->end < pause.end - tail) problems.push_back("pause at " + ms(pause.begin) + " ms: sound returns " + ms(pause.end - it->end) + " ms before its end");
+  }
+  for (const Span& q : quiet) {
+    if (q.length() < min_length) continue;
+    const bool covered = std::any_of(pauses.begin(), pauses.end(), [&](const Span& p) { return q.begin < p.end && q.end > p.begin; });
+    if (!covered) problems.push_back("silence at " + ms(q.begin) + " ms (" + ms(q.length()) + " ms) has no pause");
+  }
+  return problems;
+}
+
+std::string join(const std::vector<std::string>& lines) {
+  std::ostringstream s;
+  for (const auto& l : lines) s << l << "\n";
+  return s.str();
+}
+
+}  // namespace
+
+TEST_CASE("pauses in the timeline lie over silence in the audio, and silences over pauses") {
+  const test::Rendered r = test::render(test::kParagraph);
+  REQUIRE(r.outcome.end == SynthesisOutcome::End::completed);
+  REQUIRE(r.timeline_error.empty());
+  REQUIRE(r.timeline.words().size() >= 200);
+  const auto& phonemes = r.timeline.phonemes();
+  const auto long_pauses = std::count_if(phonemes.begin(), phonemes.end(), [&](const PhonemeSegment& p) {
+    return p.is_pause() && p.duration >= ms_to_samples(60, r.sample_rate);
+  });
+  INFO(r.timeline.words().size() << " words, " << phonemes.size() << " phonemes, " << long_pauses
+                                 << " pauses of 60 ms or more, " << samples_to_ms(static_cast<SampleIndex>(r.samples.size()), r.sample_rate) << " ms of audio");
+  CHECK(long_pauses >= 20);
+  const auto problems = disagreements(phonemes, r.samples, r.sample_rate, 0);
+  INFO(join(problems));
+  CHECK(problems.empty());
+
+  SECTION("a timeline one audio chunk late or early fails the same check") {
+    const SampleIndex chunk = ms_to_samples(50, r.sample_rate);  // the engine's 50 ms eSpeak buffer
+    CHECK_FALSE(disagreements(phonemes, r.samples, r.sample_rate, chunk).empty());
+    CHECK_FALSE(disagreements(phonemes, r.samples, r.sample_rate, -chunk).empty());
+  }
+}
+
+TEST_CASE("the engine hands over every timeline chunk before the audio it covers") {
+  const test::Rendered r = test::render(test::kParagraph);
+  REQUIRE(r.outcome.end == SynthesisOutcome::End::completed);
+  CHECK(r.timeline_before_audio);
+  CHECK(r.timeline_error.empty());
+  CHECK(r.chunks.size() > 10);  // streamed, not delivered at the end
+  CHECK(r.timeline.covered_end() == static_cast<SampleIndex>(r.samples.size()));
+  CHECK(r.timeline.finished());
+}

@@ -1,0 +1,387 @@
+// PortAudio through a real sound server: a private PulseAudio whose default sink is a null
+// sink (tests/scripts/start-pulseaudio.sh), reached through ALSA's "default" PCM. While an
+// utterance plays, parec records the null sink's monitor. The recording must contain the
+// very samples that were played, and the audio clock, read every few ms, must advance at
+// the real playback rate and never go backwards.
+// ctest-labels: audio
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "server/audio/portaudio_sink.hpp"
+#include "server/playback/sink_writer.hpp"
+#include "server/playback/timeline_store.hpp"
+#include "tests/support/test_support.hpp"
+
+extern char** environ;
+
+using namespace avspeech;
+using namespace std::chrono_literals;
+
+namespace {
+
+std::string trim(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
+// Runs start-pulseaudio.sh and takes over the environment it prints ("export VAR=value"),
+// so that libpulse, ALSA's pulse plugin (and with it PortAudio) and parec all reach the
+// test server. Skips the test when PulseAudio cannot start here.
+void start_pulseaudio() {
+  const std::string command = std::string("'") + AVSPEECH_TEST_SCRIPTS_DIR + "/start-pulseaudio.sh' --print-env 2>&1";
+  std::FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) test::skip_test("PulseAudio could not start: cannot run " + command);
+  std::string status_lines;
+  std::vector<std::pair<std::string, std::string>> exports;
+  char line[4096];
+  while (std::fgets(line, sizeof line, pipe)) {
+    const std::string l = trim(line);
+    if (l.rfind("export ", 0) == 0) {
+      const std::string assignment = l.substr(7);
+      const auto eq = assignment.find('=');
+      if (eq != std::string::npos) exports.emplace_back(assignment.substr(0, eq), assignment.substr(eq + 1));
+    } else if (!l.empty()) {
+      status_lines += (status_lines.empty() ? "" : " / ") + l;
+    }
+  }
+  const int status = pclose(pipe);
+  if (status != 0 || exports.empty())
+    test::skip_test("PulseAudio could not start: " + (status_lines.empty() ? "no output from " + command : status_lines));
+  std::printf("%s\n", status_lines.c_str());
+  for (const auto& [name, value] : exports) setenv(name.c_str(), value.c_str(), 1);
+}
+
+// parec recording the default sink's monitor into a file: raw s16le mono at `rate`.
+class Recorder {
+ public:
+  Recorder(const std::filesystem::path& file, int rate) : file_(file) {
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    const std::string err = file.string() + ".err";
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    const std::string rate_arg = "--rate=" + std::to_string(rate);
+    // A short fragment: the data reaches the file within ~20 ms of being played, and the
+    // null sink renders in blocks of that size (it otherwise renders up to 2 s at once).
+    std::vector<std::string> args = {"parec",           "--device=@DEFAULT_MONITOR@", "--raw", "--format=s16le",
+                                     "--channels=1",    rate_arg,                      "--latency-msec=20",
+                                     "--client-name=avspeech-test"};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const int e = posix_spawnp(&pid_, "parec", &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (e != 0) throw std::runtime_error("cannot start parec: " + std::string(std::strerror(e)));
+  }
+  ~Recorder() {
+    stop();
+    std::error_code ignored;
+    std::filesystem::remove(file_, ignored);
+    std::filesystem::remove(file_.string() + ".err", ignored);
+  }
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  std::uintmax_t bytes() const {
+    std::error_code e;
+    const auto n = std::filesystem::file_size(file_, e);
+    return e ? 0 : n;
+  }
+  bool running() {
+    if (pid_ <= 0) return false;
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return false;
+    }
+    return true;
+  }
+  void stop() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGTERM);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
+  std::string errors() const {
+    std::ifstream in(file_.string() + ".err");
+    return trim(std::string(std::istreambuf_iterator<char>(in), {}));
+  }
+  std::vector<std::int16_t> samples() const {
+    std::ifstream in(file_, std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+    std::vector<std::int16_t> out(bytes.size() / 2);
+    for (std::size_t i = 0; i < out.size(); ++i)
+      out[i] = static_cast<std::int16_t>(static_cast<std::uint8_t>(bytes[2 * i]) |
+                                         (static_cast<std::uint8_t>(bytes[2 * i + 1]) << 8));
+    return out;
+  }
+
+ private:
+  std::filesystem::path file_;
+  pid_t pid_ = -1;
+};
+
+// Feeds the utterance into the sink through a SinkWriter and keeps the exact samples fed.
+class PlayAndKeep final : public UtteranceConsumer {
+ public:
+  PlayAndKeep(AudioSink& sink, TimelineListener& listener) : writer_(sink, listener) {}
+  void on_started(UtteranceId id, int sample_rate, const VoiceInfo& voice) override {
+    writer_.on_started(id, sample_rate, voice);
+  }
+  void on_timeline(UtteranceId id, const TimelineChunk& chunk) override { writer_.on_timeline(id, chunk); }
+  bool on_audio(UtteranceId id, std::span<const std::int16_t> samples, const std::atomic<bool>& cancelled) override {
+    if (!writer_.on_audio(id, samples, cancelled)) return false;
+    samples_.insert(samples_.end(), samples.begin(), samples.end());
+    return true;
+  }
+  void on_finished(UtteranceId id, const SynthesisOutcome& outcome) override {
+    writer_.on_finished(id, outcome);
+    outcome_ = outcome;
+    done_.set_value();
+  }
+  std::future<void> done() { return done_.get_future(); }
+  // Read only after done() is ready.
+  const std::vector<std::int16_t>& samples() const { return samples_; }
+  const SynthesisOutcome& outcome() const { return outcome_; }
+
+ private:
+  SinkWriter writer_;
+  std::vector<std::int16_t> samples_;
+  SynthesisOutcome outcome_;
+  std::promise<void> done_;
+};
+
+void fft(std::vector<std::complex<double>>& a, bool inverse) {
+  const std::size_t n = a.size();
+  for (std::size_t i = 1, j = 0; i < n; ++i) {
+    std::size_t bit = n >> 1;
+    for (; j & bit; bit >>= 1) j ^= bit;
+    j ^= bit;
+    if (i < j) std::swap(a[i], a[j]);
+  }
+  for (std::size_t len = 2; len <= n; len <<= 1) {
+    const double angle = 2 * M_PI / static_cast<double>(len) * (inverse ? 1 : -1);
+    const std::complex<double> step(std::cos(angle), std::sin(angle));
+    for (std::size_t i = 0; i < n; i += len) {
+      std::complex<double> w(1);
+      for (std::size_t k = 0; k < len / 2; ++k, w *= step) {
+        const auto u = a[i + k], v = a[i + k + len / 2] * w;
+        a[i + k] = u + v;
+        a[i + k + len / 2] = u - v;
+      }
+    }
+  }
+  if (inverse)
+    for (auto& x : a) x /= static_cast<double>(n);
+}
+
+struct Match {
+  double peak = 0;          // normalized cross-correlation at the best lag
+  std::size_t lag = 0;      // where `played` starts in `recording`, in samples
+  double runner_up = 0;     // best value more than 50 ms away from the peak
+};
+
+// Normalized cross-correlation of `played` against every full-overlap position in
+// `recording`: sum(x*y) / (|x| |y over the window|).
+Match best_match(const std::vector<std::int16_t>& played, const std::vector<std::int16_t>& recording, int rate) {
+  Match m;
+  if (played.empty() || recording.size() < played.size()) return m;
+  std::size_t n = 1;
+  while (n < recording.size() + played.size()) n <<= 1;
+  std::vector<std::complex<double>> x(n), y(n);
+  for (std::size_t i = 0; i < played.size(); ++i) x[i] = played[i];
+  for (std::size_t i = 0; i < recording.size(); ++i) y[i] = recording[i];
+  fft(x, false);
+  fft(y, false);
+  for (std::size_t i = 0; i < n; ++i) y[i] *= std::conj(x[i]);
+  fft(y, true);  // y[L] = sum_i played[i] * recording[L + i]
+  double xx = 0;
+  for (auto s : played) xx += static_cast<double>(s) * s;
+  std::vector<double> prefix(recording.size() + 1, 0.0);
+  for (std::size_t i = 0; i < recording.size(); ++i)
+    prefix[i + 1] = prefix[i] + static_cast<double>(recording[i]) * recording[i];
+  const std::size_t lags = recording.size() - played.size() + 1;
+  std::vector<double> ncc(lags, 0.0);
+  for (std::size_t lag = 0; lag < lags; ++lag) {
+    const double yy = prefix[lag + played.size()] - prefix[lag];
+    if (yy > 0 && xx > 0) ncc[lag] = y[lag].real() / std::sqrt(xx * yy);
+    if (ncc[lag] > m.peak) m = {ncc[lag], lag, 0};
+  }
+  const auto far = static_cast<std::size_t>(rate / 20);
+  for (std::size_t lag = 0; lag < lags; ++lag)
+    if ((lag + far < m.lag || lag > m.lag + far) && ncc[lag] > m.runner_up) m.runner_up = ncc[lag];
+  return m;
+}
+
+struct Fit {
+  double slope = 0, intercept = 0, max_residual = 0;
+};
+
+Fit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
+  const double n = static_cast<double>(x.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sx += x[i]; sy += y[i]; sxx += x[i] * x[i]; sxy += x[i] * y[i];
+  }
+  Fit f;
+  f.slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  f.intercept = (sy - f.slope * sx) / n;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    f.max_residual = std::max(f.max_residual, std::abs(y[i] - (f.intercept + f.slope * x[i])));
+  return f;
+}
+
+struct ClockReading {
+  ServerTime time;
+  AudioClock::Reading reading;
+};
+
+}  // namespace
+
+TEST_CASE("PortAudio plays through PulseAudio: the null sink hears the utterance and the clock keeps real time") {
+  start_pulseaudio();
+
+  SpeechEngine& engine = test::shared_engine();
+  const int rate = engine.sample_rate();
+  REQUIRE(rate == 22050);
+
+  PortAudioSink sink(PortAudioSink::Options{rate, "", 0.0});
+  std::printf("sink: %s; reported latency %.2f ms\n", sink.description().c_str(), sink.reported_latency_s() * 1e3);
+
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("avspeech-test-parec-" + std::to_string(getpid()) + ".raw");
+  Recorder recorder(file, rate);
+  // Wait until parec really records (100 ms of data) before anything is played.
+  {
+    const ServerTime give_up = server_now() + 10s;
+    while (recorder.bytes() < static_cast<std::uintmax_t>(rate / 10 * 2)) {
+      if (!recorder.running()) FAIL("parec exited: " << recorder.errors());
+      if (server_now() > give_up) FAIL("parec records nothing after 10 s: " << recorder.errors());
+      std::this_thread::sleep_for(5ms);
+    }
+  }
+
+  TimelineStore timelines;
+  auto player = std::make_shared<PlayAndKeep>(sink, timelines);
+  auto done = player->done();
+  SpeechRequest request;
+  request.text = "The quick brown fox jumps over the lazy dog. Then it runs all the way home, because it is late.";
+  const UtteranceId id = engine.submit(request, player);
+
+  // Poll the clock every few ms, as a server session would, until the end is heard. The
+  // parec file's growth is sampled too: it dates the recording on the server's clock.
+  std::vector<ClockReading> readings;
+  std::vector<AudioAnchor> anchors;
+  std::vector<std::pair<ServerTime, std::uintmax_t>> growth;
+  std::optional<AudioAnchor> started, ended;
+  const ServerTime give_up = server_now() + 60s;
+  for (;;) {
+    const ServerTime now = server_now();
+    for (const AudioAnchor& a : sink.clock().poll(now)) {
+      anchors.push_back(a);
+      if (a.utterance != id) continue;
+      if (a.reason == AudioAnchor::Reason::started && !started) started = a;
+      if (a.reason == AudioAnchor::Reason::ended) ended = a;
+      REQUIRE(a.reason != AudioAnchor::Reason::stopped);
+    }
+    readings.push_back({now, sink.clock().at(now)});
+    const auto bytes = recorder.bytes();
+    if (growth.empty() || bytes != growth.back().second) growth.emplace_back(now, bytes);
+    // The tail must reach the null sink, its monitor and the file too.
+    if (ended && now > ended->server_time + 300ms) break;
+    if (now > give_up) FAIL("no 'ended' anchor within 60 s (" << anchors.size() << " anchors)");
+    std::this_thread::sleep_for(3ms);
+  }
+  recorder.stop();
+  REQUIRE(done.wait_for(10s) == std::future_status::ready);
+  REQUIRE(player->outcome().end == SynthesisOutcome::End::completed);
+
+  const std::vector<std::int16_t>& played = player->samples();
+  const std::vector<std::int16_t> recording = recorder.samples();
+  REQUIRE(started);
+  REQUIRE(ended);
+  std::printf("utterance %llu: %zu samples (%.3f s) played; recording %zu samples (%.3f s)\n",
+              static_cast<unsigned long long>(id), played.size(), static_cast<double>(played.size()) / rate,
+              recording.size(), static_cast<double>(recording.size()) / rate);
+  for (const AudioAnchor& a : anchors)
+    std::printf("  anchor %-9s utterance %llu position %7lld state %-7s rate %.3f Hz at %+9.3f ms\n",
+                reason_name(a.reason), static_cast<unsigned long long>(a.utterance),
+                static_cast<long long>(a.position), state_name(a.state), static_cast<double>(a.rate_millihertz) / 1000,
+                static_cast<double>((a.server_time - started->server_time).count()) / 1e6);
+  CHECK(ended->position == static_cast<SampleIndex>(played.size()));
+  CHECK(ended->state == PlaybackState::stopped);
+  const double heard_s = static_cast<double>((ended->server_time - started->server_time).count()) * 1e-9;
+  std::printf("anchors: started to ended %.4f s for %.4f s of audio\n", heard_s,
+              static_cast<double>(played.size()) / rate);
+
+  {  // (a) the recording contains exactly the played samples
+    const Match m = best_match(played, recording, rate);
+    std::printf("cross-correlation: peak %.5f at lag %zu samples (%.2f ms into the recording); "
+                "best elsewhere %.5f\n",
+                m.peak, m.lag, static_cast<double>(m.lag) * 1000.0 / rate, m.runner_up);
+    CHECK(m.peak >= 0.9);
+    CHECK(m.runner_up < m.peak - 0.2);  // one clear match, not a smear
+
+    // Independent dating of the DAC: sample k of the recording reached the file at about
+    // growth-time - k / rate (monitor data arrives one parec fragment, <= 20 ms, ahead of
+    // its nominal play time or just after it). The earliest-arriving fragments bound it.
+    std::vector<double> offsets;  // server ns - nominal ns of the recording's first sample
+    for (const auto& [t, bytes] : growth)
+      if (bytes > 0)
+        offsets.push_back(static_cast<double>(to_ns(t)) - static_cast<double>(bytes / 2) * 1e9 / rate);
+    std::sort(offsets.begin(), offsets.end());
+    const double median = offsets[offsets.size() / 2];
+    const double utterance_in_recording_ns = median + static_cast<double>(m.lag) * 1e9 / rate;
+    std::printf("recording dates sample 0 at %+.1f ms from the clock's 'started' anchor (+-20 ms: parec "
+                "fragments; %zu file-growth samples)\n",
+                (utterance_in_recording_ns - static_cast<double>(to_ns(started->server_time))) / 1e6, offsets.size());
+  }
+
+  {  // (b) the audio clock advances at the real playback rate and never goes back
+    std::vector<double> t, position;
+    double last = -1, worst_step_back = 0;
+    std::size_t steps_back = 0;
+    for (const ClockReading& r : readings) {
+      if (r.reading.utterance != id) continue;
+      if (r.reading.position < last) {
+        ++steps_back;
+        worst_step_back = std::max(worst_step_back, last - r.reading.position);
+      }
+      last = r.reading.position;
+      if (r.reading.state != PlaybackState::playing) continue;
+      t.push_back(static_cast<double>((r.time - started->server_time).count()) * 1e-9);
+      position.push_back(r.reading.position);
+    }
+    REQUIRE(t.size() > 100);
+    const Fit f = fit_line(t, position);
+    std::printf("clock: %zu 'playing' readings over %.3f s; position slope %.2f samples/s (%+.3f%% of %d); "
+                "intercept %.1f samples; max residual %.1f samples (%.2f ms); %zu steps back (worst %.2f samples)\n",
+                t.size(), t.back() - t.front(), f.slope, (f.slope / rate - 1) * 100, rate, f.intercept,
+                f.max_residual, f.max_residual * 1000 / rate, steps_back, worst_step_back);
+    CHECK(std::abs(f.slope / rate - 1) < 0.01);
+    CHECK(steps_back == 0);
+  }
+}
