@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -30,9 +31,8 @@ constexpr std::string_view kCommonSample =
     "a b c d e f g h i j k l m n o p q r s t u v w x y z.";
 
 // Native text for languages whose own spelling the common sample cannot reach: other
-// scripts, and letters (ł, ř, ñ, ŋ...) outside English. Matched like the mapping's
-// language entries: "sr" matches "sr" and "sr-x", the longest code wins. Chinese
-// characters are left out: eSpeak NG 1.51 reads them as English ("Chinese letter").
+// scripts, and letters (ł, ř, ñ, ŋ...) outside English. Chinese characters only for
+// Cantonese: eSpeak NG 1.51's cmn and hak read them as English ("Chinese letter").
 struct NativeSample {
   std::string_view language;
   std::string_view text;
@@ -92,6 +92,9 @@ constexpr NativeSample kNativeSamples[] = {
     {"my", "မင်္ဂလာပါ။ နေကောင်းလား။ မြန်မာစကား ပြောပါတယ်။"},
     {"shn", "မႂ်ႇသုင်ၶႃႈ ၽႃႇသႃႇတႆး"},
     {"chr", "ᎣᏏᏲ. ᏙᎯᏧ? ᏣᎳᎩ ᎦᏬᏂᎯᏍᏗ."},
+    // English: the r-coloured and centring vowels, syllabic consonants and the glottal stop
+    {"en", "She measured the pleasure of singing near the fair, pure, far, north shore. Choice, boy, foot, good, "
+           "caught, hot, button, little, fire, hour, cure, bird, butter, judge, thing, wheat, yes, hat."},
     // Latin-script languages, for letters and spellings English lacks
     {"de", "Zwölf Boxkämpfer jagen Viktor quer über den großen Sylter Deich. Pfeffer, Zucker, ich, ach, Häuser, Bäume."},
     {"lb", "Moien, wéi geet et? Ech schwätzen Lëtzebuergesch. Äppel, Zuch, Kéis."},
@@ -153,23 +156,38 @@ constexpr NativeSample kNativeSamples[] = {
     {"jbo", "coi rodo mi'e .lojban. xu do klama"},
     {"qya", "Ai! laurië lantar lassi súrinen, yéni únótimë ve rámar aldaron."},
     {"sjn", "Mae govannen, mellon. Ennyn Durin aran Moria."},
+    {"yue", "你好，我哋講廣東話。一二三四五六七八九十。食咗飯未呀？今日天氣好好，出去行街。"},
+    {"yue-latn-jyutping", "nei5 hou2, ngo5 gong2 gwong2 dung1 waa2. zyu1, coi3, seoi2, jyut6, kwan4, ngaam1. 你好，我哋講廣東話。"},
     {"cmn-latn-pinyin", "Nǐ hǎo, wǒ shuō zhōngwén. Zhè, chī, shì, rè, zài, cí, sì, jī, qù, xué, lǜ."},
-    {"yue-latn-jyutping", "nei5 hou2, ngo5 gong2 gwong2 dung1 waa2. zyu1, coi3, seoi2, jyut6."},
 };
 
 bool language_matches(std::string_view code, std::string_view language) {
   return language.substr(0, code.size()) == code && (language.size() == code.size() || language[code.size()] == '-');
 }
 
-std::string sample_for(const VoiceInfo& voice) {
-  std::string text(kCommonSample);
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+// The native sample whose code is the voice's identifier ("sit/yue-Latn-jyutping" ->
+// "yue-latn-jyutping": both Cantonese voices report the language "yue"), else the
+// longest code matching the voice's language.
+const NativeSample* native_sample(const VoiceInfo& voice) {
+  const std::string tail = lower(voice.identifier.substr(voice.identifier.rfind('/') + 1));
+  for (const auto& sample : kNativeSamples)
+    if (sample.language == tail) return &sample;
   const std::string_view language = voice.languages.empty() ? std::string_view{} : voice.languages.front();
   const NativeSample* best = nullptr;
   for (const auto& sample : kNativeSamples)
     if (language_matches(sample.language, language) && (!best || sample.language.size() > best->language.size()))
       best = &sample;
-  if (best) text = std::string(best->text) + " " + text;
-  return text;
+  return best;
+}
+
+std::string sample_for(const VoiceInfo& voice) {
+  const NativeSample* native = native_sample(voice);
+  return native ? std::string(native->text) + " " + std::string(kCommonSample) : std::string(kCommonSample);
 }
 
 std::string describe(const VoiceInfo& voice) {
@@ -201,8 +219,9 @@ VoiceRun speak_in(const VoiceInfo& voice) {
     if (rendered.outcome.end != SynthesisOutcome::End::completed)
       run.error = "synthesis did not complete: " + rendered.outcome.error;
     run.unmapped = rendered.outcome.unmapped;
-    for (const auto& p : rendered.timeline.phonemes())
-      if (!p.is_pause()) ++run.phonemes[p.ipa];
+    for (const auto& chunk : rendered.chunks)
+      for (const auto& p : chunk.phonemes)
+        if (!p.is_pause()) ++run.phonemes[p.ipa];
   } catch (const std::exception& e) {
     run.error = e.what();
   }
