@@ -1,7 +1,8 @@
 # Generated C++ for every schema: the wire protocol and the data files share one definition.
 set(AVSPEECH_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/data.proto
-  ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/timeline.proto)
+  ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/timeline.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/protocol.proto)
 
 add_library(avspeech_proto STATIC)
 protobuf_generate(TARGET avspeech_proto

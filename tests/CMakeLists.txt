@@ -8,14 +8,17 @@ target_link_libraries(avspeech_test_main PUBLIC avspeech_playback)
 target_compile_definitions(avspeech_test_main PUBLIC
   AVSPEECH_SOURCE_DATA_DIR="${AVSPEECH_SOURCE_DATA_DIR}"
   AVSPEECH_TEST_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts"
-  AVSPEECH_CLI="$<TARGET_FILE:avspeech>")
+  AVSPEECH_CLI="$<TARGET_FILE:avspeech>"
+  AVSPEECH_DAEMON="$<TARGET_FILE:avspeechd>"
+  AVSPEECH_PYTHON_DIR="${PROJECT_SOURCE_DIR}/client/python"
+  AVSPEECH_PYTHON_GENERATED="${CMAKE_BINARY_DIR}/client/python/generated")
 
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(source ${test_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE avspeech_test_main avspeech_warnings)
-  add_dependencies(${name} avspeech)
+  add_dependencies(${name} avspeech avspeechd avspeech_python_proto)
   add_test(NAME ${name} COMMAND ${name})
   file(STRINGS ${source} label_line REGEX "^// ctest-labels: ")
   set(timeout 300)

@@ -2,8 +2,10 @@
 add_executable(avspeech
   main.cpp
   local_speech.cpp
+  remote_commands.cpp
+  remote_connection.cpp
   render_command.cpp
   speak_command.cpp
   voices_command.cpp)
 target_include_directories(avspeech PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech PRIVATE avspeech_playback Boost::program_options avspeech_warnings)
+target_link_libraries(avspeech PRIVATE avspeech_server Boost::program_options avspeech_warnings)

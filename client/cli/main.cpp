@@ -12,12 +12,25 @@ int main(int argc, char** argv) {
       {"speak", avspeech::cli::speak_command},
       {"render", avspeech::cli::render_command},
       {"voices", avspeech::cli::voices_command},
+      {"say", avspeech::cli::say_command},
+      {"stop", avspeech::cli::stop_command},
+      {"pause", avspeech::cli::pause_command},
+      {"resume", avspeech::cli::resume_command},
+      {"status", avspeech::cli::status_command},
+      {"expression", avspeech::cli::expression_command},
   };
   const std::string usage =
       "usage: avspeech COMMAND [options]\n"
       "  speak TEXT     play TEXT here and print each phoneme and viseme as it becomes audible\n"
       "  render TEXT    write TEXT's audio (--wav) and timeline (--timeline) without playing\n"
-      "  voices         list the installed voices\n"
+      "  voices         list the installed voices (the server's with --server)\n"
+      "  say TEXT       ask avspeechd to speak (--wait: until it has been heard)\n"
+      "  stop | pause | resume | status\n"
+      "                 control avspeechd and ask what it is doing\n"
+      "  expression EMOTION [--intensity N]\n"
+      "                 set the faces' emotion: neutral happy sad angry fearful disgusted surprised\n"
+      "Server commands take --server HOST:PORT (default 127.0.0.1:5710, or $AVSPEECH_SERVER)\n"
+      "and --token (or $AVSPEECH_TOKEN).\n"
       "Run `avspeech COMMAND --help` for a command's options.";
   if (argc < 2 || commands.find(argv[1]) == commands.end()) {
     std::cerr << usage << "\n";

@@ -34,11 +34,13 @@ int render_command(const std::vector<std::string>& args) {
     return 2;
   }
 
+  std::unique_ptr<WavFileSink> sink;  // outlives the engine, whose thread writes into it
   LocalSpeech local(speech);
   const int rate = local.engine->sample_rate();
   // Without --wav the audio still goes through a sink, into /dev/null.
-  WavFileSink wav(wav_path.empty() ? "/dev/null" : wav_path, rate);
-  TimelineStore store;
+  sink = std::make_unique<WavFileSink>(wav_path.empty() ? "/dev/null" : wav_path, rate);
+  WavFileSink& wav = *sink;
+  auto store = std::make_shared<TimelineStore>();
   UtteranceId id = 0;
   try {
     id = local.engine->submit(make_request(speech, text), std::make_shared<SinkWriter>(wav, store));
@@ -46,7 +48,7 @@ int render_command(const std::vector<std::string>& args) {
     std::cerr << "avspeech render: " << e.what() << "\n";
     return 1;
   }
-  const SynthesisOutcome outcome = store.wait_finished(id);
+  const SynthesisOutcome outcome = store->wait_finished(id);
   wav.close();
   if (outcome.end != SynthesisOutcome::End::completed) {
     std::cerr << "avspeech render: " << (outcome.error.empty() ? "cancelled" : outcome.error) << "\n";
@@ -54,7 +56,7 @@ int render_command(const std::vector<std::string>& args) {
   }
   if (!timeline_path.empty()) {
     v1::TimelineChunk message;
-    store.with_timeline(id, [&](const UtteranceTimeline& t) { message = to_proto(t.as_chunk(), id, rate); });
+    store->with_timeline(id, [&](const UtteranceTimeline& t) { message = to_proto(t.as_chunk(), id, rate); });
     google::protobuf::util::JsonPrintOptions json;
     json.add_whitespace = true;
     json.preserve_proto_field_names = true;

@@ -115,9 +115,10 @@ int speak_command(const std::vector<std::string>& args) {
   if (!parse_command_line(args, "usage: avspeech speak TEXT [options]", options, positional, status)) return status;
 
   SignalWaiter signals;  // before any thread starts, so all of them inherit the mask
+  std::unique_ptr<AudioSink> sink;  // outlives the engine, whose thread writes into it
   LocalSpeech local(speech);
-  auto sink = open_audio_output(audio, local.engine->sample_rate(), local.log);
-  TimelineStore store;
+  sink = open_audio_output(audio, local.engine->sample_rate(), local.log);
+  auto store = std::make_shared<TimelineStore>();
   UtteranceId id = 0;
   try {
     id = local.engine->submit(make_request(speech, text), std::make_shared<SinkWriter>(*sink, store));
@@ -126,7 +127,7 @@ int speak_command(const std::vector<std::string>& args) {
     return 1;
   }
 
-  AudibleReporter reporter(store, id);
+  AudibleReporter reporter(*store, id);
   bool audio_done = false;
   ServerTime last_progress = server_now();
   while (!audio_done) {
@@ -142,7 +143,7 @@ int speak_command(const std::vector<std::string>& args) {
       if (a.reason != AudioAnchor::Reason::periodic) last_progress = server_now();
     }
     reporter.report(sink->clock(), server_now());
-    if (const auto outcome = store.outcome(id)) {
+    if (const auto outcome = store->outcome(id)) {
       if (outcome->end == SynthesisOutcome::End::failed) {
         print(JsonLine().add("event", "error").add("message", outcome->error));
         return 1;
@@ -153,7 +154,7 @@ int speak_command(const std::vector<std::string>& args) {
         audio_done = true;
     }
   }
-  const SynthesisOutcome outcome = store.wait_finished(id);
+  const SynthesisOutcome outcome = store->wait_finished(id);
   JsonLine done;
   done.add("event", outcome.end == SynthesisOutcome::End::completed ? "finished" : "cancelled")
       .add("utterance", id)

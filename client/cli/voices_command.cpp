@@ -8,6 +8,8 @@
 namespace avspeech::cli {
 
 int voices_command(const std::vector<std::string>& args) {
+  for (const auto& a : args)
+    if (a == "--server" || a.rfind("--server=", 0) == 0) return remote_voices_command(args);
   SpeechOptions speech;
   boost::program_options::options_description options("voices options");
   add_speech_options(options, speech);

@@ -5,10 +5,10 @@
 namespace avspeech {
 
 void SinkWriter::on_started(UtteranceId id, int sample_rate, const VoiceInfo& voice) {
-  listener_.on_utterance_started(id, sample_rate, voice);
+  listener_->on_utterance_started(id, sample_rate, voice);
 }
 
-void SinkWriter::on_timeline(UtteranceId id, const TimelineChunk& chunk) { listener_.on_timeline(id, chunk); }
+void SinkWriter::on_timeline(UtteranceId id, const TimelineChunk& chunk) { listener_->on_timeline(id, chunk); }
 
 bool SinkWriter::on_audio(UtteranceId id, std::span<const std::int16_t> samples, const std::atomic<bool>& cancelled) {
   while (!begun_) {
@@ -33,7 +33,7 @@ void SinkWriter::on_finished(UtteranceId id, const SynthesisOutcome& outcome) {
     if (outcome.end != SynthesisOutcome::End::completed) sink_.flush();
     while (!sink_.end_utterance(id)) std::this_thread::sleep_for(poll_);
   }
-  listener_.on_utterance_finished(id, outcome);
+  listener_->on_utterance_finished(id, outcome);
 }
 
 }  // namespace avspeech

@@ -4,6 +4,7 @@
 // sink is full (the engine thread waits; the audio callback never does).
 #include <atomic>
 #include <chrono>
+#include <memory>
 
 #include "server/audio/audio_sink.hpp"
 #include "server/speech/speech_engine.hpp"
@@ -21,9 +22,9 @@ class TimelineListener {
 
 class SinkWriter final : public UtteranceConsumer {
  public:
-  SinkWriter(AudioSink& sink, TimelineListener& listener,
+  SinkWriter(AudioSink& sink, std::shared_ptr<TimelineListener> listener,
              std::chrono::milliseconds poll = std::chrono::milliseconds(2))
-      : sink_(sink), listener_(listener), poll_(poll) {}
+      : sink_(sink), listener_(std::move(listener)), poll_(poll) {}
 
   void on_started(UtteranceId id, int sample_rate, const VoiceInfo& voice) override;
   void on_timeline(UtteranceId id, const TimelineChunk& chunk) override;
@@ -32,7 +33,7 @@ class SinkWriter final : public UtteranceConsumer {
 
  private:
   AudioSink& sink_;
-  TimelineListener& listener_;
+  std::shared_ptr<TimelineListener> listener_;
   std::chrono::milliseconds poll_;
   bool begun_ = false;
 };

@@ -1,0 +1,102 @@
+#include "client/cli/remote_connection.hpp"
+
+#include <stdexcept>
+
+#include <google/protobuf/util/json_util.h>
+
+#include "server/net/tcp_server.hpp"
+
+namespace avspeech::cli {
+
+namespace asio = boost::asio;
+using asio::ip::tcp;
+
+std::string to_json(const google::protobuf::Message& message) {
+  std::string out;
+  google::protobuf::util::JsonPrintOptions options;
+  (void)google::protobuf::util::MessageToJsonString(message, &out, options);
+  return out;
+}
+
+RemoteConnection::RemoteConnection(const std::string& server, const std::string& token, const std::string& name,
+                                   std::chrono::milliseconds timeout)
+    : socket_(io_), decoder_(64 << 20), timeout_(timeout) {
+  const ListenAddress address = parse_listen_address(server);
+  tcp::resolver resolver(io_);
+  boost::system::error_code ec;
+  const auto endpoints = resolver.resolve(address.host, std::to_string(address.port), ec);
+  if (ec) throw std::runtime_error("cannot resolve " + server + ": " + ec.message());
+  asio::connect(socket_, endpoints, ec);
+  if (ec) throw std::runtime_error("cannot connect to avspeechd at " + server + ": " + ec.message());
+  socket_.set_option(tcp::no_delay(true));
+
+  v1::Envelope hello;
+  hello.mutable_hello()->set_protocol_version(1);
+  hello.mutable_hello()->set_role(v1::ROLE_CONTROL);
+  hello.mutable_hello()->set_client_name(name);
+  hello.mutable_hello()->set_token(token);
+  write(hello);
+  const auto answer = receive(timeout);
+  if (!answer) throw std::runtime_error("avspeechd at " + server + " did not answer the hello");
+  if (answer->has_error()) throw std::runtime_error("avspeechd refused the connection: " + answer->error().message());
+  if (!answer->has_welcome()) throw std::runtime_error("avspeechd answered the hello with something else");
+  welcome_ = answer->welcome();
+}
+
+void RemoteConnection::write(const v1::Envelope& message) {
+  const std::string frame = encode_frame(message, WireFormat::binary);
+  asio::write(socket_, asio::buffer(frame));
+}
+
+std::uint64_t RemoteConnection::send(v1::Request request) {
+  request.set_id(next_id_++);
+  v1::Envelope e;
+  *e.mutable_request() = request;
+  write(e);
+  return request.id();
+}
+
+std::optional<v1::Envelope> RemoteConnection::receive(std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    v1::Envelope message;
+    const auto r = decoder_.next(message);
+    if (r.kind == FrameDecoder::Result::Kind::message) return message;
+    if (r.kind != FrameDecoder::Result::Kind::need_more) throw std::runtime_error("bad message from avspeechd: " + r.error);
+    boost::system::error_code read_error = asio::error::would_block;
+    std::size_t n = 0;
+    socket_.async_read_some(asio::buffer(buffer_), [&](boost::system::error_code ec, std::size_t bytes) {
+      read_error = ec;
+      n = bytes;
+    });
+    io_.restart();
+    io_.run_until(deadline);
+    if (read_error == asio::error::would_block) {  // timed out: abandon the read
+      socket_.cancel();
+      io_.restart();
+      io_.run();
+      if (n > 0) decoder_.feed(std::string_view(buffer_.data(), n));
+      return std::nullopt;
+    }
+    if (read_error) throw std::runtime_error("connection to avspeechd closed: " + read_error.message());
+    decoder_.feed(std::string_view(buffer_.data(), n));
+  }
+}
+
+v1::Envelope RemoteConnection::await_answer(std::uint64_t id, std::chrono::milliseconds timeout,
+                                            const std::function<void(const v1::Envelope&)>& on_other) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) break;
+    auto message = receive(left);
+    if (!message) break;
+    if (message->has_result() && message->result().request_id() == id) return *message;
+    if (message->has_error() && (message->error().request_id() == id || message->error().request_id() == 0))
+      return *message;
+    if (on_other) on_other(*message);
+  }
+  throw std::runtime_error("avspeechd did not answer request " + std::to_string(id) + " in time");
+}
+
+}  // namespace avspeech::cli

@@ -1,0 +1,108 @@
+#include "common/framing.hpp"
+
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+#include <google/protobuf/util/json_util.h>
+
+namespace avspeech {
+namespace {
+
+google::protobuf::util::JsonPrintOptions print_options() {
+  google::protobuf::util::JsonPrintOptions o;
+  o.add_whitespace = false;
+  o.preserve_proto_field_names = false;  // canonical lowerCamelCase names
+  return o;
+}
+
+}  // namespace
+
+void append_frame(const google::protobuf::Message& message, WireFormat format, std::string& out) {
+  if (format == WireFormat::json) {
+    std::string json;
+    (void)google::protobuf::util::MessageToJsonString(message, &json, print_options());
+    out += json;
+    out += '\n';
+    return;
+  }
+  const std::size_t size = message.ByteSizeLong();
+  google::protobuf::io::StringOutputStream stream(&out);
+  google::protobuf::io::CodedOutputStream coded(&stream);
+  coded.WriteVarint32(static_cast<std::uint32_t>(size));
+  message.SerializeWithCachedSizes(&coded);
+}
+
+std::string encode_frame(const google::protobuf::Message& message, WireFormat format) {
+  std::string out;
+  append_frame(message, format, out);
+  return out;
+}
+
+FrameDecoder::FrameDecoder(std::size_t max_message_bytes) : max_message_bytes_(max_message_bytes) {}
+
+void FrameDecoder::feed(std::string_view bytes) {
+  if (failed_) return;
+  if (!format_ && !bytes.empty()) format_ = bytes.front() == '{' ? WireFormat::json : WireFormat::binary;
+  compact();
+  buffer_.append(bytes);
+}
+
+void FrameDecoder::compact() {
+  if (consumed_ > 0 && consumed_ * 2 >= buffer_.size()) {
+    buffer_.erase(0, consumed_);
+    consumed_ = 0;
+  }
+}
+
+FrameDecoder::Result FrameDecoder::next(v1::Envelope& out) {
+  if (failed_) return {Result::Kind::fatal, "the connection's framing was already lost"};
+  if (!format_) return {};
+  Result r = *format_ == WireFormat::json ? next_json(out) : next_binary(out);
+  if (r.kind == Result::Kind::fatal) failed_ = true;
+  return r;
+}
+
+FrameDecoder::Result FrameDecoder::next_binary(v1::Envelope& out) {
+  // A varint is at most 10 bytes; the limit makes 5 enough (sizes below 2^32).
+  std::uint64_t size = 0;
+  std::size_t i = consumed_;
+  int shift = 0;
+  for (;; ++i, shift += 7) {
+    if (i >= buffer_.size()) return {};
+    if (shift >= 64 || i - consumed_ >= 10) return {Result::Kind::fatal, "malformed length prefix"};
+    const auto byte = static_cast<std::uint8_t>(buffer_[i]);
+    size |= static_cast<std::uint64_t>(byte & 0x7F) << shift;
+    if ((byte & 0x80) == 0) break;
+  }
+  if (size > max_message_bytes_)
+    return {Result::Kind::fatal, "message of " + std::to_string(size) + " bytes is over the limit of " +
+                                     std::to_string(max_message_bytes_)};
+  const std::size_t body = i + 1;
+  if (buffer_.size() - body < size) return {};
+  consumed_ = body + static_cast<std::size_t>(size);
+  out.Clear();
+  if (!out.ParseFromArray(buffer_.data() + body, static_cast<int>(size)))
+    return {Result::Kind::bad_message, "message does not parse as avspeech.v1.Envelope"};
+  return {Result::Kind::message, {}};
+}
+
+FrameDecoder::Result FrameDecoder::next_json(v1::Envelope& out) {
+  const std::size_t newline = buffer_.find('\n', consumed_);
+  if (newline == std::string::npos) {
+    if (buffer_.size() - consumed_ > max_message_bytes_)
+      return {Result::Kind::fatal, "JSON line is over the limit of " + std::to_string(max_message_bytes_) + " bytes"};
+    return {};
+  }
+  const std::string_view line(buffer_.data() + consumed_, newline - consumed_);
+  consumed_ = newline + 1;
+  if (line.size() > max_message_bytes_)
+    return {Result::Kind::bad_message, "JSON line is over the limit of " + std::to_string(max_message_bytes_) + " bytes"};
+  if (line.find_first_not_of(" \t\r") == std::string_view::npos) return next_json(out);  // blank line
+  out.Clear();
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = true;
+  const auto status = google::protobuf::util::JsonStringToMessage(std::string(line), &out, options);
+  if (!status.ok()) return {Result::Kind::bad_message, "invalid JSON Envelope: " + std::string(status.message())};
+  return {Result::Kind::message, {}};
+}
+
+}  // namespace avspeech

@@ -1,0 +1,77 @@
+// avspeechd: the speech server. Speaks what control clients ask for and publishes, to
+// every display, the timeline and the audio clock of what it plays.
+#include <fstream>
+#include <iostream>
+
+#include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
+
+#include <boost/asio.hpp>
+
+#include "common/data_files.hpp"
+#include "server/daemon/daemon_options.hpp"
+#include "server/net/tcp_server.hpp"
+
+int main(int argc, char** argv) {
+  using namespace avspeech;
+  DaemonOptions options;
+  int status = 0;
+  if (!parse_daemon_options(argc, argv, options, status)) return status;
+  const auto level = parse_log_level(options.log_level);
+  if (!level) {
+    std::cerr << "avspeechd: unknown log level \"" << options.log_level << "\"\n";
+    return 2;
+  }
+  Logger log("avspeechd", *level);
+  try {
+    std::vector<ListenAddress> addresses;
+    bool beyond_loopback = false;
+    for (const auto& text : options.listen) {
+      addresses.push_back(parse_listen_address(text));
+      boost::system::error_code ec;
+      const auto address = boost::asio::ip::make_address(addresses.back().host, ec);
+      if (addresses.back().host != "localhost" && (ec || !address.is_loopback())) beyond_loopback = true;
+    }
+    if (beyond_loopback && options.service.token.empty()) {
+      log.error("listening beyond loopback needs --token: control clients must present it");
+      return 2;
+    }
+    if (!options.service.token.empty()) {
+      options.service.require_token_for_control = true;
+      options.service.require_token_for_display = !options.displays_without_token;
+    }
+
+    const VisemeMapping mapping = VisemeMapping::load(find_data_file("visemes/espeak-ipa.json", options.data_dir));
+    // The sink is declared before the engine so that it is destroyed after it: the engine's
+    // thread writes into the sink until the engine has joined it.
+    std::unique_ptr<AudioSink> sink;
+    SpeechEngine engine(mapping, SpeechEngine::Options{});
+    sink = open_audio_output(options.audio, engine.sample_rate(), log);
+
+    boost::asio::io_context io;
+    SpeechService service(io, engine, *sink, log, options.service);
+    TcpServer server(io, service, log, options.session, options.max_connections);
+    std::string ports;
+    for (const auto& address : addresses) {
+      const auto bound = server.listen(address);
+      log.info("listening on " + ListenAddress{bound.address().to_string(), bound.port()}.text());
+      ports += std::to_string(bound.port()) + "\n";
+    }
+    if (!options.port_file.empty()) std::ofstream(options.port_file) << ports;
+    service.start();
+
+    boost::asio::signal_set signals(io, SIGINT, SIGTERM);
+    signals.async_wait([&](boost::system::error_code ec, int signal) {
+      if (ec) return;
+      log.info(std::string("received ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + ": shutting down");
+      service.stop();
+      server.stop();
+      io.stop();
+    });
+    io.run();
+    log.info("stopped");
+    return 0;
+  } catch (const std::exception& e) {
+    log.error(e.what());
+    return 1;
+  }
+}

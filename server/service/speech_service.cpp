@@ -1,0 +1,412 @@
+#include "server/service/speech_service.hpp"
+
+#include "common/timeline_proto.hpp"
+
+namespace avspeech {
+
+namespace asio = boost::asio;
+
+v1::AudioAnchor to_proto(const AudioAnchor& a) {
+  v1::AudioAnchor m;
+  m.set_server_time_ns(to_ns(a.server_time));
+  m.set_utterance(a.utterance);
+  m.set_position(a.position);
+  m.set_rate_millihertz(a.rate_millihertz);
+  m.set_state(static_cast<v1::PlaybackState>(a.state));
+  m.set_reason(reason_name(a.reason));
+  return m;
+}
+
+// Carries the engine thread's news to the network thread. Shared with every SinkWriter so
+// it outlives the service if the engine is still finishing an utterance.
+class SpeechService::EngineBridge final : public TimelineListener {
+ public:
+  EngineBridge(asio::io_context& io, SpeechService* service) : io_(io), service_(service) {}
+  void detach() { service_ = nullptr; }  // network thread only
+
+  void on_timeline(UtteranceId id, const TimelineChunk& chunk) override {
+    post([id, chunk](SpeechService& s) { s.on_timeline(id, s.engine_.sample_rate(), chunk); });
+  }
+  void on_utterance_finished(UtteranceId id, const SynthesisOutcome& outcome) override {
+    post([id, outcome](SpeechService& s) { s.on_synthesized(id, outcome); });
+  }
+
+ private:
+  template <typename F>
+  void post(F f) {
+    asio::post(io_, [this, keep = shared_from_this_(), f = std::move(f)] {
+      if (service_) f(*service_);
+    });
+  }
+  std::shared_ptr<EngineBridge> shared_from_this_() { return self_.lock(); }
+
+  asio::io_context& io_;
+  SpeechService* service_;
+
+ public:
+  std::weak_ptr<EngineBridge> self_;
+};
+
+SpeechService::SpeechService(asio::io_context& io, SpeechEngine& engine, AudioSink& sink, Logger& log,
+                             ServiceOptions options)
+    : io_(io), engine_(engine), sink_(sink), log_(log), options_(std::move(options)),
+      bridge_(std::make_shared<EngineBridge>(io, this)), timer_(io) {
+  bridge_->self_ = bridge_;
+  expression_.set_emotion(v1::EMOTION_NEUTRAL);
+}
+
+SpeechService::~SpeechService() { bridge_->detach(); }
+
+void SpeechService::start() { poll_clock(); }
+
+void SpeechService::stop() {
+  stopped_ = true;
+  timer_.cancel();
+  engine_.cancel_all();
+  sink_.flush();
+}
+
+void SpeechService::on_message(ClientLink& link, const v1::Envelope& message) {
+  Client fresh;
+  fresh.link = &link;
+  auto [it, added] = clients_.try_emplace(link.link_id(), fresh);
+  Client& client = it->second;
+  if (client.role == v1::ROLE_UNSPECIFIED) {
+    if (!message.has_hello()) {
+      send_error(link, v1::ERROR_BAD_MESSAGE, "the first message must be a hello");
+      link.close_after_flush();
+      return;
+    }
+    on_hello(client, message.hello());
+    return;
+  }
+  if (message.has_request()) {
+    on_request(client, message.request());
+  } else if (message.has_hello()) {
+    send_error(link, v1::ERROR_BAD_MESSAGE, "hello was already received on this connection");
+  } else {
+    send_error(link, v1::ERROR_BAD_MESSAGE, "clients may send hello, clock_request and request messages only");
+  }
+}
+
+void SpeechService::on_disconnect(ClientLink& link) { clients_.erase(link.link_id()); }
+
+void SpeechService::on_hello(Client& client, const v1::Hello& hello) {
+  ClientLink& link = *client.link;
+  if (hello.protocol_version() != kProtocolVersion) {
+    send_error(link, v1::ERROR_VERSION_MISMATCH,
+               "this server speaks protocol version " + std::to_string(kProtocolVersion) + ", the client " +
+                   std::to_string(hello.protocol_version()));
+    link.close_after_flush();
+    return;
+  }
+  if (hello.role() != v1::ROLE_DISPLAY && hello.role() != v1::ROLE_CONTROL) {
+    send_error(link, v1::ERROR_BAD_MESSAGE, "hello must name a role: ROLE_DISPLAY or ROLE_CONTROL");
+    link.close_after_flush();
+    return;
+  }
+  const bool needs_token = hello.role() == v1::ROLE_CONTROL ? options_.require_token_for_control
+                                                            : options_.require_token_for_display;
+  if (needs_token && hello.token() != options_.token) {
+    send_error(link, v1::ERROR_UNAUTHORIZED,
+               hello.token().empty() ? "this server needs an access token" : "wrong access token");
+    log_.warn(link.peer() + ": refused, " + (hello.token().empty() ? "no token" : "wrong token"));
+    link.close_after_flush();
+    return;
+  }
+  client.role = hello.role();
+  client.name = hello.client_name();
+  log_.info(link.peer() + ": " + (client.role == v1::ROLE_DISPLAY ? "display" : "control") + " \"" + client.name +
+            "\" connected");
+
+  v1::Envelope welcome;
+  auto* w = welcome.mutable_welcome();
+  w->set_protocol_version(kProtocolVersion);
+  w->set_server_name(options_.name);
+  w->set_sample_rate(engine_.sample_rate());
+  *w->mutable_status() = status();
+  w->set_server_time_ns(to_ns(server_now()));
+  link.send(welcome);
+  if (client.role != v1::ROLE_DISPLAY) return;
+
+  // A display joining mid-utterance gets everything it needs to draw the right mouth now.
+  v1::Envelope e;
+  *e.mutable_expression() = expression_;
+  link.send(e);
+  for (const auto& [id, u] : utterances_) {
+    v1::Envelope t;
+    *t.mutable_timeline() = avspeech::to_proto(u.timeline.as_chunk(), id, u.timeline.sample_rate());
+    link.send(t);
+  }
+  for (const auto& anchor : recent_anchors_) {
+    v1::Envelope a;
+    *a.mutable_anchor() = anchor;
+    link.send(a);
+  }
+}
+
+void SpeechService::on_request(Client& client, const v1::Request& request) {
+  ClientLink& link = *client.link;
+  const auto done = [&] {
+    v1::Result r;
+    r.mutable_done();
+    r.set_request_id(request.id());
+    send_result(link, std::move(r));
+  };
+  const bool controls = request.has_speak() || request.has_stop() || request.has_pause() || request.has_resume() ||
+                        request.has_set_expression();
+  if (controls && client.role != v1::ROLE_CONTROL) {
+    send_error(link, v1::ERROR_UNAUTHORIZED, "displays may only ask for status, voices and events", request.id());
+    return;
+  }
+  switch (request.action_case()) {
+    case v1::Request::kSpeak: speak(client, request); break;
+    case v1::Request::kStop:
+      stop_all();
+      done();
+      break;
+    case v1::Request::kPause:
+      sink_.set_paused(true);
+      done();
+      break;
+    case v1::Request::kResume:
+      sink_.set_paused(false);
+      done();
+      break;
+    case v1::Request::kSetExpression: {
+      const auto& x = request.set_expression();
+      if (!v1::Emotion_IsValid(x.emotion()) || x.intensity_percent() > 100) {
+        send_error(link, v1::ERROR_INVALID_ARGUMENT, "expression needs a known emotion and an intensity of 0..100",
+                   request.id());
+        return;
+      }
+      expression_ = x;
+      expression_.set_server_time_ns(to_ns(server_now()));
+      v1::Envelope e;
+      *e.mutable_expression() = expression_;
+      broadcast_to_displays(e);
+      done();
+      break;
+    }
+    case v1::Request::kListVoices: {
+      v1::Result r;
+      r.set_request_id(request.id());
+      for (const VoiceInfo& v : engine_.voices()) {
+        auto* out = r.mutable_voices()->add_voices();
+        out->set_name(v.name);
+        out->set_identifier(v.identifier);
+        for (const auto& l : v.languages) out->add_languages(l);
+        out->set_gender(v.gender == 1 ? "male" : v.gender == 2 ? "female" : "unknown");
+      }
+      send_result(link, std::move(r));
+      break;
+    }
+    case v1::Request::kGetStatus: {
+      v1::Result r;
+      r.set_request_id(request.id());
+      *r.mutable_status() = status();
+      send_result(link, std::move(r));
+      break;
+    }
+    case v1::Request::kSubscribe:
+      client.subscribed = true;
+      client.word_events = request.subscribe().words();
+      done();
+      break;
+    case v1::Request::ACTION_NOT_SET:
+      send_error(link, v1::ERROR_BAD_MESSAGE, "request has no action", request.id());
+      break;
+  }
+}
+
+void SpeechService::speak(Client& client, const v1::Request& request) {
+  ClientLink& link = *client.link;
+  const v1::Speak& s = request.speak();
+  if (s.text().size() > options_.max_text_bytes) {
+    send_error(link, v1::ERROR_INVALID_ARGUMENT,
+               "text is " + std::to_string(s.text().size()) + " bytes; the limit is " +
+                   std::to_string(options_.max_text_bytes),
+               request.id());
+    return;
+  }
+  if (!s.interrupt() && utterances_.size() >= options_.max_queued_utterances) {
+    send_error(link, v1::ERROR_QUEUE_FULL,
+               "the speech queue holds " + std::to_string(utterances_.size()) + " utterances, its limit", request.id());
+    return;
+  }
+  SpeechRequest r;
+  r.text = s.text();
+  r.ssml = s.ssml();
+  r.voice = s.voice();
+  if (s.has_rate()) r.rate_wpm = s.rate();
+  if (s.has_pitch()) r.pitch = s.pitch();
+  if (s.has_volume()) r.volume = s.volume();
+  if (s.interrupt()) stop_all();
+  UtteranceId id = 0;
+  try {
+    id = engine_.submit(std::move(r), std::make_shared<SinkWriter>(sink_, bridge_));
+  } catch (const std::invalid_argument& e) {
+    send_error(link, v1::ERROR_INVALID_ARGUMENT, e.what(), request.id());
+    return;
+  } catch (const std::exception& e) {
+    send_error(link, v1::ERROR_SHUTTING_DOWN, e.what(), request.id());
+    return;
+  }
+  const auto position = static_cast<std::uint32_t>(utterances_.size());
+  utterances_.emplace(id, Utterance{id, request.id(), link.link_id(), UtteranceTimeline(id, engine_.sample_rate())});
+  v1::Result result;
+  result.set_request_id(request.id());
+  result.mutable_speak()->set_utterance(id);
+  result.mutable_speak()->set_queue_position(position);
+  send_result(link, std::move(result));
+}
+
+void SpeechService::stop_all() {
+  engine_.cancel_all();
+  sink_.flush();
+  sink_.set_paused(false);
+}
+
+void SpeechService::on_timeline(UtteranceId id, int sample_rate, const TimelineChunk& chunk) {
+  auto it = utterances_.find(id);
+  if (it == utterances_.end()) return;
+  try {
+    it->second.timeline.append(chunk);
+  } catch (const std::exception& e) {
+    log_.error("utterance " + std::to_string(id) + ": " + e.what());
+    return;
+  }
+  v1::Envelope m;
+  *m.mutable_timeline() = avspeech::to_proto(chunk, id, sample_rate);
+  broadcast_to_displays(m);
+}
+
+void SpeechService::on_synthesized(UtteranceId id, const SynthesisOutcome& outcome) {
+  auto it = utterances_.find(id);
+  if (it == utterances_.end()) return;
+  Utterance& u = it->second;
+  u.synthesized = true;
+  for (const auto& p : outcome.unmapped) log_.warn("phoneme \"" + p + "\" has no viseme mapping");
+  using End = SynthesisOutcome::End;
+  if (outcome.end == End::failed) {
+    end_utterance(id, v1::UtteranceEvent::FAILED, outcome.error);
+  } else if (!u.started && (outcome.end == End::cancelled || outcome.samples == 0)) {
+    // Nothing of it will be heard: there will be no anchor to end it.
+    end_utterance(id, outcome.end == End::cancelled ? v1::UtteranceEvent::CANCELLED : v1::UtteranceEvent::FINISHED);
+  }
+}
+
+void SpeechService::poll_clock() {
+  if (stopped_) return;
+  for (const AudioAnchor& a : sink_.clock().poll()) on_anchor(a);
+  report_words(server_now());
+  timer_.expires_after(options_.clock_poll);
+  timer_.async_wait([this](boost::system::error_code ec) {
+    if (!ec) poll_clock();
+  });
+}
+
+void SpeechService::on_anchor(const AudioAnchor& a) {
+  last_anchor_ = a;
+  v1::Envelope m;
+  *m.mutable_anchor() = to_proto(a);
+  recent_anchors_.push_back(m.anchor());
+  if (recent_anchors_.size() > 8) recent_anchors_.pop_front();
+  broadcast_to_displays(m);
+
+  auto it = utterances_.find(a.utterance);
+  if (it == utterances_.end()) return;
+  Utterance& u = it->second;
+  using Reason = AudioAnchor::Reason;
+  if (a.reason == Reason::started && !u.started) {
+    u.started = true;
+    v1::UtteranceEvent e;
+    e.set_kind(v1::UtteranceEvent::STARTED);
+    e.set_server_time_ns(to_ns(a.server_time));
+    send_event(u, e, false);
+  } else if (a.reason == Reason::ended) {
+    end_utterance(a.utterance, v1::UtteranceEvent::FINISHED);
+  } else if (a.reason == Reason::stopped) {
+    end_utterance(a.utterance, v1::UtteranceEvent::CANCELLED);
+  }
+}
+
+void SpeechService::report_words(ServerTime now) {
+  const AudioClock::Reading reading = sink_.clock().at(now);
+  auto it = utterances_.find(reading.utterance);
+  if (it == utterances_.end()) return;
+  Utterance& u = it->second;
+  const auto& words = u.timeline.words();
+  while (u.next_word < words.size() && static_cast<double>(words[u.next_word].start) <= reading.position) {
+    v1::UtteranceEvent e;
+    e.set_kind(v1::UtteranceEvent::WORD);
+    e.set_word(words[u.next_word].text);
+    e.set_position(words[u.next_word].start);
+    e.set_server_time_ns(to_ns(now));
+    send_event(u, e, true);
+    ++u.next_word;
+  }
+}
+
+void SpeechService::end_utterance(UtteranceId id, v1::UtteranceEvent::Kind kind, const std::string& message) {
+  auto it = utterances_.find(id);
+  if (it == utterances_.end()) return;
+  v1::UtteranceEvent e;
+  e.set_kind(kind);
+  e.set_server_time_ns(to_ns(server_now()));
+  e.set_message(message);
+  send_event(it->second, e, false);
+  // Displays keep their own copy of the timeline; the server forgets it once it is over.
+  utterances_.erase(it);
+}
+
+void SpeechService::send_error(ClientLink& link, v1::ErrorCode code, const std::string& message,
+                               std::uint64_t request_id) {
+  v1::Envelope e;
+  e.mutable_error()->set_code(code);
+  e.mutable_error()->set_message(message);
+  e.mutable_error()->set_request_id(request_id);
+  link.send(e);
+}
+
+void SpeechService::send_result(ClientLink& link, v1::Result result) {
+  v1::Envelope e;
+  *e.mutable_result() = std::move(result);
+  link.send(e);
+}
+
+void SpeechService::send_event(const Utterance& u, v1::UtteranceEvent event, bool word) {
+  event.set_utterance(u.id);
+  event.set_request_id(u.request_id);
+  v1::Envelope e;
+  *e.mutable_utterance_event() = std::move(event);
+  for (auto& [id, client] : clients_) {
+    const bool wants = word ? client.word_events : (client.subscribed || id == u.owner);
+    if (wants && client.role == v1::ROLE_CONTROL) client.link->send(e);
+  }
+}
+
+void SpeechService::broadcast_to_displays(const v1::Envelope& message) {
+  // Copy the links first: a send may drop a client that stopped reading.
+  std::vector<ClientLink*> displays;
+  for (auto& [id, client] : clients_)
+    if (client.role == v1::ROLE_DISPLAY) displays.push_back(client.link);
+  for (ClientLink* link : displays) link->send(message);
+}
+
+v1::Status SpeechService::status() const {
+  v1::Status s;
+  const AudioClock::Reading reading = sink_.clock().at(server_now());
+  s.set_state(static_cast<v1::PlaybackState>(sink_.paused() ? PlaybackState::paused : reading.state));
+  s.set_current_utterance(reading.state == PlaybackState::stopped ? 0 : reading.utterance);
+  std::uint32_t queued = 0;
+  for (const auto& [id, u] : utterances_)
+    if (!u.started && id != reading.utterance) ++queued;
+  s.set_queued_utterances(queued);
+  *s.mutable_expression() = expression_;
+  s.set_connections(static_cast<std::uint32_t>(clients_.size()));
+  s.set_audio_output(sink_.description());
+  return s;
+}
+
+}  // namespace avspeech

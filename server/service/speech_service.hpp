@@ -1,0 +1,107 @@
+#pragma once
+// The speech server's logic, on the network thread: handshakes and roles, the speech queue,
+// control requests, and publishing each utterance's timeline, the audio clock's anchors
+// and expression changes to every display. It never waits on the engine or the audio
+// callback: the engine's news arrives by asio::post, the clock is polled on a timer.
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
+
+#include <boost/asio.hpp>
+
+#include "common/log.hpp"
+#include "server/audio/audio_sink.hpp"
+#include "server/net/client_link.hpp"
+#include "server/playback/sink_writer.hpp"
+#include "server/speech/speech_engine.hpp"
+
+namespace avspeech {
+
+inline constexpr std::uint32_t kProtocolVersion = 1;
+
+struct ServiceOptions {
+  std::string name = "avspeechd";
+  std::string token;                   // empty = none
+  bool require_token_for_control = false;
+  bool require_token_for_display = false;
+  std::size_t max_text_bytes = 1 << 20;
+  std::size_t max_queued_utterances = 64;
+  std::chrono::milliseconds clock_poll{5};
+};
+
+class SpeechService final : public ClientHandler {
+ public:
+  SpeechService(boost::asio::io_context& io, SpeechEngine& engine, AudioSink& sink, Logger& log,
+                ServiceOptions options);
+  ~SpeechService() override;
+
+  void start();
+  void stop();  // cancels speech, stops the timer
+
+  void on_message(ClientLink& link, const v1::Envelope& message) override;
+  void on_disconnect(ClientLink& link) override;
+
+  std::size_t clients() const { return clients_.size(); }
+
+ private:
+  struct Client {
+    ClientLink* link = nullptr;
+    v1::Role role = v1::ROLE_UNSPECIFIED;
+    std::string name;
+    bool subscribed = false;
+    bool word_events = false;
+  };
+  struct Utterance {
+    UtteranceId id;
+    std::uint64_t request_id = 0;
+    std::uint64_t owner = 0;  // link id of the client that asked
+    UtteranceTimeline timeline;
+    bool synthesized = false;
+    bool started = false;
+    std::size_t next_word = 0;
+  };
+  class EngineBridge;
+
+  void on_hello(Client& client, const v1::Hello& hello);
+  void on_request(Client& client, const v1::Request& request);
+  void speak(Client& client, const v1::Request& request);
+  void stop_all();
+
+  // From the engine thread, via post.
+  void on_timeline(UtteranceId id, int sample_rate, const TimelineChunk& chunk);
+  void on_synthesized(UtteranceId id, const SynthesisOutcome& outcome);
+
+  void poll_clock();
+  void on_anchor(const AudioAnchor& anchor);
+  void report_words(ServerTime now);
+  void end_utterance(UtteranceId id, v1::UtteranceEvent::Kind kind, const std::string& message = {});
+
+  void send_error(ClientLink& link, v1::ErrorCode code, const std::string& message, std::uint64_t request_id = 0);
+  void send_result(ClientLink& link, v1::Result result);
+  void send_event(const Utterance& u, v1::UtteranceEvent event, bool word);
+  void broadcast_to_displays(const v1::Envelope& message);
+  v1::Status status() const;
+
+  boost::asio::io_context& io_;
+  SpeechEngine& engine_;
+  AudioSink& sink_;
+  Logger& log_;
+  ServiceOptions options_;
+  std::shared_ptr<EngineBridge> bridge_;
+  boost::asio::steady_timer timer_;
+  bool stopped_ = false;
+
+  std::map<std::uint64_t, Client> clients_;
+  std::map<UtteranceId, Utterance> utterances_;  // synthesizing, queued or playing
+  std::deque<v1::AudioAnchor> recent_anchors_;   // the newest few, for late joiners
+  std::optional<AudioAnchor> last_anchor_;
+  v1::Expression expression_;
+};
+
+v1::AudioAnchor to_proto(const AudioAnchor& anchor);
+
+}  // namespace avspeech
