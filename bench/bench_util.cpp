@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include <fcntl.h>
+#include <sched.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -33,7 +34,7 @@ std::string parse_args(const std::vector<std::string>& args, Config& config, std
       {"--requests", &config.requests},           {"--warmup-requests", &config.warmup_requests},
       {"--long-words", &config.long_words},       {"--cli-runs", &config.cli_runs},
       {"--sink-latency-ms", &config.sink_latency_ms}, {"--sink-period-ms", &config.sink_period_ms},
-      {"--buffer-ms", &config.buffer_ms}};
+      {"--buffer-ms", &config.buffer_ms},         {"--cpu", &config.cpu}};
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& name = args[i];
     if (name == "--help" || name == "-h") return "help";
@@ -52,7 +53,8 @@ std::string parse_args(const std::vector<std::string>& args, Config& config, std
     try {
       std::size_t used = 0;
       *it->second = std::stoi(value, &used);
-      if (used != value.size() || *it->second < 0) throw std::invalid_argument(value);
+      const int lowest = it->second == &config.cpu ? -1 : 0;
+      if (used != value.size() || *it->second < lowest) throw std::invalid_argument(value);
     } catch (const std::exception&) {
       return "invalid value for " + name + ": " + value;
     }
@@ -60,6 +62,23 @@ std::string parse_args(const std::vector<std::string>& args, Config& config, std
   if (config.rtf_calls < 1 || config.requests < 1 || config.rtf_processes < 1 || config.sink_period_ms < 1)
     return "--rtf-calls, --rtf-processes, --requests and --sink-period-ms must be at least 1";
   return {};
+}
+
+std::vector<int> allowed_cpus() {
+  std::vector<int> cpus;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &set)) cpus.push_back(c);
+  return cpus;
+}
+
+bool pin_to_cpu(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  return sched_setaffinity(0, sizeof set, &set) == 0;
 }
 
 std::int64_t wall_ns() {

@@ -8,7 +8,7 @@
 namespace avspeech::bench {
 
 struct Config {
-  int rtf_processes = 15;    // processes per side (raw library, SpeechEngine), interleaved
+  int rtf_processes = 25;    // processes per side (raw library, SpeechEngine), interleaved
   int rtf_calls = 3;         // timed paragraph calls per process, after one untimed warm-up call
   int requests = 200;        // latency requests per text
   int warmup_requests = 3;   // latency requests per text before those, reported apart
@@ -17,14 +17,20 @@ struct Config {
   int sink_latency_ms = 10;  // VirtualSink output latency
   int sink_period_ms = 5;    // VirtualSink wake-up period (its "buffer")
   int buffer_ms = 50;        // eSpeak NG chunk length, as SpeechEngine::Options' default
+  int cpu = -1;              // the CPU the speed measurements run on; -1 = the highest allowed one
   std::string json_path;
 
-  // The options a child process needs, as command-line arguments.
+  // The options a child process needs, as command-line arguments (without --cpu).
   std::vector<std::string> child_args() const;
 };
 
 // Parses `--name value` pairs into `config`; returns an error message, empty when fine.
 std::string parse_args(const std::vector<std::string>& args, Config& config, std::string& mode);
+
+// The CPUs this process may run on, and pinning this process (and the threads it starts
+// later) to one of them.
+std::vector<int> allowed_cpus();
+bool pin_to_cpu(int cpu);
 
 // Nanoseconds of the steady clock (the server's clock) and of this process's CPU time.
 std::int64_t wall_ns();

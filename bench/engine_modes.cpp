@@ -5,6 +5,7 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 
 #include "bench/bench_util.hpp"
 #include "bench/modes.hpp"
@@ -70,26 +71,35 @@ class CountingConsumer final : public UtteranceConsumer {
   SynthesisOutcome outcome_;
 };
 
+std::unique_ptr<SinkWriter> make_sink_writer(AudioSink& sink, const std::shared_ptr<TimelineStore>& store) {
+  return std::make_unique<SinkWriter>(sink, store);
+}
+
 // The real playback path (SinkWriter into a sink, timeline into a TimelineStore), with
 // the moments that matter stamped on the engine thread.
 class LatencyConsumer final : public UtteranceConsumer {
  public:
-  explicit LatencyConsumer(AudioSink& sink) : writer_(sink, store_) {}
+  explicit LatencyConsumer(AudioSink& sink)
+      : store_(std::make_shared<TimelineStore>()), writer_(make_sink_writer(sink, store_)) {}
 
   void on_started(UtteranceId id, int sample_rate, const VoiceInfo& voice) override {
     started_ns_ = to_ns(server_now());
-    writer_.on_started(id, sample_rate, voice);
+    writer_->on_started(id, sample_rate, voice);
   }
-  void on_timeline(UtteranceId id, const TimelineChunk& chunk) override { writer_.on_timeline(id, chunk); }
+  void on_timeline(UtteranceId id, const TimelineChunk& chunk) override { writer_->on_timeline(id, chunk); }
   bool on_audio(UtteranceId id, std::span<const std::int16_t> audio, const std::atomic<bool>& cancelled) override {
     if (handed_ns_.load() < 0) {
       handed_ns_ = to_ns(server_now());  // the first sample is being handed to the sink now
       notify();
     }
-    return writer_.on_audio(id, audio, cancelled);
+    return writer_->on_audio(id, audio, cancelled);
   }
   void on_finished(UtteranceId id, const SynthesisOutcome& outcome) override {
-    writer_.on_finished(id, outcome);
+    writer_->on_finished(id, outcome);
+    {
+      std::lock_guard lock(mutex_);
+      outcome_ = outcome;
+    }
     finished_ns_ = to_ns(server_now());
     notify();
   }
@@ -107,6 +117,12 @@ class LatencyConsumer final : public UtteranceConsumer {
   std::int64_t started_ns() const { return started_ns_.load(); }
   std::int64_t handed_ns() const { return handed_ns_.load(); }
   std::int64_t finished_ns() const { return finished_ns_.load(); }
+  std::string outcome_text() {
+    std::lock_guard lock(mutex_);
+    static constexpr const char* names[] = {"completed", "cancelled", "failed"};
+    return std::string(names[static_cast<int>(outcome_.end)]) + (outcome_.error.empty() ? "" : ": " + outcome_.error) +
+           ", " + std::to_string(outcome_.samples) + " samples";
+  }
 
  private:
   void notify() {
@@ -114,16 +130,18 @@ class LatencyConsumer final : public UtteranceConsumer {
     cv_.notify_all();
   }
 
-  TimelineStore store_;  // before writer_, which refers to it
-  SinkWriter writer_;
+  std::shared_ptr<TimelineStore> store_;  // before writer_, which refers to it
+  std::unique_ptr<SinkWriter> writer_;
   std::mutex mutex_;
   std::condition_variable cv_;
   std::atomic<std::int64_t> started_ns_{-1}, handed_ns_{-1}, finished_ns_{-1};
+  SynthesisOutcome outcome_;
 };
 
 }  // namespace
 
 int run_engine_rtf(const Config& config) {
+  if (config.cpu >= 0 && !pin_to_cpu(config.cpu)) std::cerr << "avspeech_bench: cannot pin to CPU " << config.cpu << "\n";
   const VisemeMapping mapping = VisemeMapping::load(find_data_file("visemes/espeak-ipa.json"));
   auto engine = make_engine(mapping, config);
   std::cout << "rate " << engine->sample_rate() << "\n";
@@ -214,7 +232,13 @@ int run_latency(const Config& config) {
         if (!ended) std::this_thread::sleep_for(1ms);
       }
       while (sink.queued() > 0 && server_now() < idle_deadline) std::this_thread::sleep_for(1ms);
-      if (!have_audio || dac < 0 || !finished) ++failures;
+      if (!have_audio || dac < 0 || !finished) {
+        ++failures;
+        const std::string outcome = finished ? "yes (" + consumer->outcome_text() + ")" : "no";
+        std::cerr << "avspeech_bench: " << c.name << " request " << k << " (utterance " << id
+                  << "): first audio " << (have_audio ? "yes" : "no") << ", started anchor "
+                  << (dac >= 0 ? "yes" : "no") << ", finished " << outcome << ", queued " << sink.queued() << "\n";
+      }
 
       const auto rel = [&](std::int64_t t) { return t < 0 ? -1 : t - t0; };
       const std::int64_t finished_at = consumer->finished_ns();

@@ -40,7 +40,7 @@ constexpr double kLatencyTargetMs = 5.0;
 const char* kUsage =
     "usage: avspeech_bench [--json FILE] [--rtf-processes N] [--rtf-calls N] [--requests N]\n"
     "                      [--warmup-requests N] [--long-words N] [--cli-runs N]\n"
-    "                      [--sink-latency-ms N] [--sink-period-ms N] [--buffer-ms N]\n"
+    "                      [--sink-latency-ms N] [--sink-period-ms N] [--buffer-ms N] [--cpu N]\n"
     "Prints synthesis speed (SpeechEngine against libespeak-ng used directly) and the latency\n"
     "from a speak request to the first sample at the sink and at the virtual DAC.\n";
 
@@ -93,13 +93,16 @@ std::vector<std::vector<std::string>> records(const std::string& output) {
 
 // Runs this program in `mode`; returns its records, or nullopt when it failed.
 std::optional<std::vector<std::vector<std::string>>> run_mode(const std::string& mode, const Config& config,
-                                                                std::string* raw_output = nullptr) {
+                                                                int cpu = -1) {
   std::vector<std::string> argv = {self_path(), "--mode", mode};
   for (auto& a : config.child_args()) argv.push_back(a);
+  if (cpu >= 0) {
+    argv.push_back("--cpu");
+    argv.push_back(std::to_string(cpu));
+  }
   Child child = spawn_piped(argv);
   std::string output;
   const int status = finish_child(child, output);
-  if (raw_output) *raw_output = output;
   if (status != 0) {
     std::cerr << "avspeech_bench: --mode " << mode << " exited with status " << status << "\n";
     return std::nullopt;
@@ -328,17 +331,35 @@ std::string side_json(const SideFigures& f) {
       .str();
 }
 
-int run_all(const Config& config) {
+int run_all(const Config& given) {
+  Config config = given;
   const Machine machine = describe_machine();
   const std::string load_before = load_average();
-  std::cerr << "avspeech_bench: synthesis speed (" << config.rtf_processes << " processes per side)...\n";
+  // Processes stay on the CPU they start on, and the CPUs of a VM need not be equally fast
+  // (here one was 30 % slower than the other): both sides run on one CPU, and each CPU's
+  // speed is shown.
+  const std::vector<int> cpus = allowed_cpus();
+  if (config.cpu < 0 && !cpus.empty()) config.cpu = cpus.back();
+  std::cerr << "avspeech_bench: per-CPU check...\n";
+  std::vector<std::pair<int, double>> cpu_speed;  // CPU, raw CPU ms per paragraph call
+  Config check = config;
+  check.rtf_calls = 1;
+  for (std::size_t i = 0; i < cpus.size() && i < 8; ++i) {
+    if (const auto recs = run_mode("raw-rtf", check, cpus[i])) {
+      Side s;
+      parse_rtf(*recs, s);
+      if (!s.calls.empty()) cpu_speed.push_back({cpus[i], static_cast<double>(s.calls.front().cpu_ns) * 1e-6});
+    }
+  }
+  std::cerr << "avspeech_bench: synthesis speed (" << config.rtf_processes << " processes per side, CPU "
+            << config.cpu << ")...\n";
   Side raw, engine;
   for (int i = 0; i < config.rtf_processes; ++i) {
     // Alternate which side goes first, so slow drifts of the machine hit both alike.
     for (int j = 0; j < 2; ++j) {
       const bool raw_turn = (i + j) % 2 == 0;
       Side& side = raw_turn ? raw : engine;
-      const auto recs = run_mode(raw_turn ? "raw-rtf" : "engine-rtf", config);
+      const auto recs = run_mode(raw_turn ? "raw-rtf" : "engine-rtf", config, config.cpu);
       if (!recs) {
         ++side.failed_processes;
         continue;
@@ -360,6 +381,7 @@ int run_all(const Config& config) {
   const double overhead_wall = (rf.rtf_wall.p50 / ef.rtf_wall.p50 - 1.0) * 100.0;
   const double overhead_vs_setup = (rf.rtf_cpu_with_setup.p50 / ef.rtf_cpu.p50 - 1.0) * 100.0;
   const double overhead_paired = paired_overhead(raw, engine);
+  const double overhead_best = (rf.rtf_cpu.max / ef.rtf_cpu.max - 1.0) * 100.0;  // fastest call of each side
   const std::size_t words = count_words(paragraph_text());
   const std::string long_value = long_text(static_cast<std::size_t>(config.long_words));
   const std::size_t long_words = count_words(long_value);
@@ -373,8 +395,12 @@ int run_all(const Config& config) {
 
   o << "1. Synthesis speed: paragraph of " << words << " words, " << fmt(rf.audio_s, 1) << " s of audio, voice "
     << (raw.voice.empty() ? "?" : raw.voice) << ", 175 wpm, " << config.buffer_ms << " ms chunks\n";
-  o << "   " << config.rtf_processes << " processes per side, each: 1 warm-up sentence, then " << config.rtf_calls
-    << " paragraph calls; median (min-max) of " << rf.rtf_cpu.n << " / " << ef.rtf_cpu.n << " calls\n";
+  o << "   " << config.rtf_processes << " processes per side, alternating, all on CPU " << config.cpu
+    << "; each: 1 warm-up sentence, then " << config.rtf_calls << " paragraph calls; median (min-max) of "
+    << rf.rtf_cpu.n << " / " << ef.rtf_cpu.n << " calls\n";
+  o << "   per-CPU check, raw CPU ms for one paragraph call:";
+  for (const auto& [cpu, ms] : cpu_speed) o << "  CPU " << cpu << ": " << fmt(ms, 1);
+  o << "\n";
   o << "   " << pad("", 40) << pad("audio s/CPU s", 22) << pad("audio s/wall s", 22) << "CPU ms/call\n";
   o << "   " << pad("libespeak-ng direct (counts samples)", 40) << pad(range(rf.rtf_cpu, 0), 22)
     << pad(range(rf.rtf_wall, 0), 22) << range(rf.cpu_ms, 1) << "\n";
@@ -386,9 +412,10 @@ int run_all(const Config& config) {
     << " %, wall " << (overhead_wall >= 0 ? "+" : "") << fmt(overhead_wall, 1) << " %   target <= "
     << fmt(kOverheadTargetPercent, 0) << " % (CPU): " << (overhead_cpu <= kOverheadTargetPercent ? "met" : "MISSED")
     << "\n";
-  o << "   CPU overhead, median of process pairs: " << (overhead_paired >= 0 ? "+" : "") << fmt(overhead_paired, 1)
-    << " %; against raw + its voice setup: " << (overhead_vs_setup >= 0 ? "+" : "") << fmt(overhead_vs_setup, 1)
-    << " %\n";
+  const auto signed_pct = [](double v) { return (v >= 0 ? "+" : "") + fmt(v, 1) + " %"; };
+  o << "   CPU overhead, other views: median of process pairs " << signed_pct(overhead_paired)
+    << "; fastest call of each side " << signed_pct(overhead_best) << "; against raw + its voice setup "
+    << signed_pct(overhead_vs_setup) << "\n";
   o << "   same samples on both sides: " << (same_audio ? "yes" : "NO") << " (" << audio_detail << ")\n";
   if (raw.failed_processes + engine.failed_processes > 0)
     o << "   failed processes: raw " << raw.failed_processes << ", engine " << engine.failed_processes << "\n";
@@ -448,9 +475,14 @@ int run_all(const Config& config) {
         .add("cli_runs", config.cli_runs)
         .add("sink_latency_ms", config.sink_latency_ms)
         .add("sink_period_ms", config.sink_period_ms)
-        .add("buffer_ms", config.buffer_ms);
+        .add("buffer_ms", config.buffer_ms)
+        .add("rtf_cpu", config.cpu);
+    std::string per_cpu;
+    for (const auto& [cpu, ms] : cpu_speed)
+      per_cpu += (per_cpu.empty() ? "" : ",") + JsonLine().add("cpu", cpu).add("raw_cpu_ms_per_call", ms).str();
     JsonLine rtf;
     rtf.add("paragraph_words", static_cast<std::uint64_t>(words))
+        .add_raw("per_cpu_check", "[" + per_cpu + "]")
         .add("audio_s", rf.audio_s)
         .add("voice", raw.voice)
         .add_raw("raw", side_json(rf))
@@ -464,6 +496,7 @@ int run_all(const Config& config) {
         .add("overhead_wall_percent", overhead_wall)
         .add("overhead_cpu_vs_raw_with_setup_percent", overhead_vs_setup)
         .add("overhead_cpu_paired_median_percent", overhead_paired)
+        .add("overhead_cpu_fastest_call_percent", overhead_best)
         .add("target_overhead_percent", kOverheadTargetPercent)
         .add("target_met", overhead_cpu <= kOverheadTargetPercent)
         .add("identical_sample_counts", same_audio)

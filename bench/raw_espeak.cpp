@@ -43,6 +43,7 @@ std::string engine_default_voice() {
 }  // namespace
 
 int run_raw_rtf(const Config& config) {
+  if (config.cpu >= 0 && !pin_to_cpu(config.cpu)) std::cerr << "avspeech_bench: cannot pin to CPU " << config.cpu << "\n";
   const int rate = espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, config.buffer_ms, nullptr,
                                      espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_PHONEME_IPA |
                                          espeakINITIALIZE_DONT_EXIT);

@@ -61,6 +61,7 @@ std::size_t count_code_points(std::string_view text) {
 }
 
 CodePointIndex::CodePointIndex(std::string_view text) : text_(text) {
+  offsets_.reserve(text.size() + 1);
   for (std::size_t i = 0; i < text.size(); i += step(text, i)) offsets_.push_back(static_cast<std::uint32_t>(i));
   offsets_.push_back(static_cast<std::uint32_t>(text.size()));
 }

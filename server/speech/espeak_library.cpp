@@ -91,12 +91,16 @@ const VoiceInfo& EspeakLibrary::configure(const SpeechRequest& request) {
   const std::string wanted = request.voice.empty() ? "en-us" : request.voice;
   const VoiceInfo* voice = find_voice(voices_, wanted);
   if (!voice) throw std::invalid_argument("unknown voice \"" + wanted + "\" (list the installed voices with `avspeech voices`)");
-  if (espeak_SetVoiceByName(voice->identifier.c_str()) != EE_OK &&
-      espeak_SetVoiceByName(voice->name.c_str()) != EE_OK) {
-    espeak_VOICE properties{};
-    properties.languages = voice->languages.empty() ? nullptr : voice->languages.front().c_str();
-    if (espeak_SetVoiceByProperties(&properties) != EE_OK)
-      throw std::invalid_argument("eSpeak NG could not load voice \"" + voice->identifier + "\"");
+  if (voice != loaded_voice_) {
+    loaded_voice_ = nullptr;
+    if (espeak_SetVoiceByName(voice->identifier.c_str()) != EE_OK &&
+        espeak_SetVoiceByName(voice->name.c_str()) != EE_OK) {
+      espeak_VOICE properties{};
+      properties.languages = voice->languages.empty() ? nullptr : voice->languages.front().c_str();
+      if (espeak_SetVoiceByProperties(&properties) != EE_OK)
+        throw std::invalid_argument("eSpeak NG could not load voice \"" + voice->identifier + "\"");
+    }
+    loaded_voice_ = voice;
   }
   const int rate = std::clamp(request.rate_wpm, SpeechLimits::kMinRateWpm, SpeechLimits::kMaxRateWpm);
   espeak_SetParameter(espeakRATE, rate, 0);
@@ -111,6 +115,7 @@ bool EspeakLibrary::synthesize(const std::string& text, bool ssml, EngineChunkHa
   unsigned int flags = espeakCHARS_UTF8 | espeakENDPAUSE | (ssml ? espeakSSML : 0u);
   const espeak_ERROR result =
       espeak_Synth(text.c_str(), text.size() + 1, 0, POS_CHARACTER, 0, flags, nullptr, &context);
+  if (ssml) loaded_voice_ = nullptr;  // SSML <voice> elements may have changed the library's voice
   if (result != EE_OK && !context.cancelled) throw std::runtime_error("eSpeak NG synthesis failed");
   return !context.cancelled;
 }

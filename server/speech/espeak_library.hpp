@@ -51,6 +51,7 @@ class EspeakLibrary {
  private:
   int sample_rate_ = 0;
   std::vector<VoiceInfo> voices_;
+  const VoiceInfo* loaded_voice_ = nullptr;  // loading a voice re-reads its dictionary: only on change
 };
 
 }  // namespace avspeech
