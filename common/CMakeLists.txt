@@ -1,6 +1,9 @@
 # The shared model: time, timeline, visemes and their mapping, text helpers.
 add_library(avspeech_common STATIC
+  clock_estimator.cpp
   data_files.cpp
+  framing.cpp
+  host_port.cpp
   json_line.cpp
   log.cpp
   proto_json.cpp

@@ -1,11 +1,11 @@
 # avspeech: the command-line tool (offline speak/render/voices; server commands later).
 add_executable(avspeech
+  clock_command.cpp
   main.cpp
   local_speech.cpp
   remote_commands.cpp
-  remote_connection.cpp
   render_command.cpp
   speak_command.cpp
   voices_command.cpp)
 target_include_directories(avspeech PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech PRIVATE avspeech_server Boost::program_options avspeech_warnings)
+target_link_libraries(avspeech PRIVATE avspeech_playback avspeech_client Boost::program_options avspeech_warnings)

@@ -17,5 +17,6 @@ int resume_command(const std::vector<std::string>& args);
 int status_command(const std::vector<std::string>& args);
 int remote_voices_command(const std::vector<std::string>& args);
 int expression_command(const std::vector<std::string>& args);
+int clock_command(const std::vector<std::string>& args);
 
 }  // namespace avspeech::cli

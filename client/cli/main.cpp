@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
       {"resume", avspeech::cli::resume_command},
       {"status", avspeech::cli::status_command},
       {"expression", avspeech::cli::expression_command},
+      {"clock", avspeech::cli::clock_command},
   };
   const std::string usage =
       "usage: avspeech COMMAND [options]\n"
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
       "                 control avspeechd and ask what it is doing\n"
       "  expression EMOTION [--intensity N]\n"
       "                 set the faces' emotion: neutral happy sad angry fearful disgusted surprised\n"
+      "  clock          estimate avspeechd's clock from here, as a display does\n"
       "Server commands take --server HOST:PORT (default 127.0.0.1:5710, or $AVSPEECH_SERVER)\n"
       "and --token (or $AVSPEECH_TOKEN).\n"
       "Run `avspeech COMMAND --help` for a command's options.";

@@ -5,7 +5,7 @@
 
 #include "client/cli/commands.hpp"
 #include "client/cli/local_speech.hpp"
-#include "client/cli/remote_connection.hpp"
+#include "client/net/server_connection.hpp"
 
 namespace po = boost::program_options;
 
@@ -28,6 +28,14 @@ void add_remote_options(po::options_description& d, RemoteOptions& o) {
       ("timeout-ms", po::value(&o.timeout_ms)->default_value(5000), "how long to wait for an answer");
 }
 
+ServerConnection::Options connection_options(const RemoteOptions& remote, const std::string& name) {
+  ServerConnection::Options o;
+  o.name = name;
+  o.token = remote.token;
+  o.timeout = std::chrono::milliseconds(remote.timeout_ms);
+  return o;
+}
+
 void print(const google::protobuf::Message& m) { std::cout << to_json(m) << std::endl; }
 
 // Sends one request and prints its answer; 0 when it was a Result.
@@ -37,7 +45,7 @@ int simple_request(const std::vector<std::string>& args, const std::string& usag
   add_remote_options(options, remote);
   int status = 0;
   if (!parse_command_line(args, usage, options, {}, status)) return status;
-  RemoteConnection connection(remote.server, remote.token, "avspeech", std::chrono::milliseconds(remote.timeout_ms));
+  ServerConnection connection(remote.server, connection_options(remote, "avspeech"));
   const auto id = connection.send(std::move(request));
   const v1::Envelope answer = connection.await_answer(id, std::chrono::milliseconds(remote.timeout_ms));
   print(answer);
@@ -67,7 +75,7 @@ int say_command(const std::vector<std::string>& args) {
   int status = 0;
   if (!parse_command_line(args, "usage: avspeech say TEXT [options]", options, positional, status)) return status;
 
-  RemoteConnection connection(remote.server, remote.token, "avspeech say", std::chrono::milliseconds(remote.timeout_ms));
+  ServerConnection connection(remote.server, connection_options(remote, "avspeech say"));
   v1::Request request;
   auto* speak = request.mutable_speak();
   speak->set_text(text);
@@ -156,7 +164,7 @@ int expression_command(const std::vector<std::string>& args) {
     std::cerr << "avspeech expression: unknown emotion \"" << emotion << "\" or intensity outside 0..100\n";
     return 2;
   }
-  RemoteConnection connection(remote.server, remote.token, "avspeech", std::chrono::milliseconds(remote.timeout_ms));
+  ServerConnection connection(remote.server, connection_options(remote, "avspeech"));
   v1::Request r;
   r.mutable_set_expression()->set_emotion(value);
   r.mutable_set_expression()->set_intensity_percent(static_cast<std::uint32_t>(intensity));

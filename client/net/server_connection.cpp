@@ -1,12 +1,13 @@
-#include "client/cli/remote_connection.hpp"
+#include "client/net/server_connection.hpp"
 
 #include <stdexcept>
 
 #include <google/protobuf/util/json_util.h>
 
-#include "server/net/tcp_server.hpp"
+#include "common/host_port.hpp"
+#include "common/time.hpp"
 
-namespace avspeech::cli {
+namespace avspeech {
 
 namespace asio = boost::asio;
 using asio::ip::tcp;
@@ -18,10 +19,9 @@ std::string to_json(const google::protobuf::Message& message) {
   return out;
 }
 
-RemoteConnection::RemoteConnection(const std::string& server, const std::string& token, const std::string& name,
-                                   std::chrono::milliseconds timeout)
-    : socket_(io_), decoder_(64 << 20), timeout_(timeout) {
-  const ListenAddress address = parse_listen_address(server);
+ServerConnection::ServerConnection(const std::string& server, Options options)
+    : options_(std::move(options)), socket_(io_), decoder_(64 << 20) {
+  const HostPort address = parse_host_port(server);
   tcp::resolver resolver(io_);
   boost::system::error_code ec;
   const auto endpoints = resolver.resolve(address.host, std::to_string(address.port), ec);
@@ -29,34 +29,36 @@ RemoteConnection::RemoteConnection(const std::string& server, const std::string&
   asio::connect(socket_, endpoints, ec);
   if (ec) throw std::runtime_error("cannot connect to avspeechd at " + server + ": " + ec.message());
   socket_.set_option(tcp::no_delay(true));
+  if (!options_.say_hello) return;
 
   v1::Envelope hello;
   hello.mutable_hello()->set_protocol_version(1);
-  hello.mutable_hello()->set_role(v1::ROLE_CONTROL);
-  hello.mutable_hello()->set_client_name(name);
-  hello.mutable_hello()->set_token(token);
-  write(hello);
-  const auto answer = receive(timeout);
+  hello.mutable_hello()->set_role(options_.role);
+  hello.mutable_hello()->set_client_name(options_.name);
+  hello.mutable_hello()->set_token(options_.token);
+  send(hello);
+  const auto answer = receive(options_.timeout);
   if (!answer) throw std::runtime_error("avspeechd at " + server + " did not answer the hello");
   if (answer->has_error()) throw std::runtime_error("avspeechd refused the connection: " + answer->error().message());
   if (!answer->has_welcome()) throw std::runtime_error("avspeechd answered the hello with something else");
   welcome_ = answer->welcome();
 }
 
-void RemoteConnection::write(const v1::Envelope& message) {
-  const std::string frame = encode_frame(message, WireFormat::binary);
-  asio::write(socket_, asio::buffer(frame));
-}
+void ServerConnection::write(std::string_view bytes) { asio::write(socket_, asio::buffer(bytes.data(), bytes.size())); }
 
-std::uint64_t RemoteConnection::send(v1::Request request) {
+void ServerConnection::send(const v1::Envelope& message) { write(encode_frame(message, options_.format)); }
+
+void ServerConnection::send_raw(std::string_view bytes) { write(bytes); }
+
+std::uint64_t ServerConnection::send(v1::Request request) {
   request.set_id(next_id_++);
   v1::Envelope e;
   *e.mutable_request() = request;
-  write(e);
+  send(e);
   return request.id();
 }
 
-std::optional<v1::Envelope> RemoteConnection::receive(std::chrono::milliseconds timeout) {
+std::optional<v1::Envelope> ServerConnection::receive(std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
     v1::Envelope message;
@@ -83,7 +85,7 @@ std::optional<v1::Envelope> RemoteConnection::receive(std::chrono::milliseconds 
   }
 }
 
-v1::Envelope RemoteConnection::await_answer(std::uint64_t id, std::chrono::milliseconds timeout,
+v1::Envelope ServerConnection::await_answer(std::uint64_t id, std::chrono::milliseconds timeout,
                                             const std::function<void(const v1::Envelope&)>& on_other) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
@@ -99,4 +101,29 @@ v1::Envelope RemoteConnection::await_answer(std::uint64_t id, std::chrono::milli
   throw std::runtime_error("avspeechd did not answer request " + std::to_string(id) + " in time");
 }
 
-}  // namespace avspeech::cli
+}  // namespace avspeech
+
+namespace avspeech {
+
+std::optional<ClockSample> ServerConnection::exchange_clock(std::chrono::milliseconds timeout,
+                                                           const std::function<void(const v1::Envelope&)>& on_other) {
+  v1::Envelope request;
+  const std::int64_t t1 = to_ns(server_now());
+  request.mutable_clock_request()->set_client_send_ns(t1);
+  send(request);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return std::nullopt;
+    auto message = receive(left);
+    const std::int64_t t4 = to_ns(server_now());
+    if (!message) return std::nullopt;
+    if (message->has_clock_reply() && message->clock_reply().client_send_ns() == t1) {
+      const auto& r = message->clock_reply();
+      return ClockSample{t1, r.server_receive_ns(), r.server_send_ns(), t4};
+    }
+    if (on_other) on_other(*message);
+  }
+}
+
+}  // namespace avspeech

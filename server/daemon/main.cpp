@@ -1,5 +1,6 @@
 // avspeechd: the speech server. Speaks what control clients ask for and publishes, to
 // every display, the timeline and the audio clock of what it plays.
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 
@@ -23,10 +24,10 @@ int main(int argc, char** argv) {
   }
   Logger log("avspeechd", *level);
   try {
-    std::vector<ListenAddress> addresses;
+    std::vector<HostPort> addresses;
     bool beyond_loopback = false;
     for (const auto& text : options.listen) {
-      addresses.push_back(parse_listen_address(text));
+      addresses.push_back(parse_host_port(text));
       boost::system::error_code ec;
       const auto address = boost::asio::ip::make_address(addresses.back().host, ec);
       if (addresses.back().host != "localhost" && (ec || !address.is_loopback())) beyond_loopback = true;
@@ -53,10 +54,15 @@ int main(int argc, char** argv) {
     std::string ports;
     for (const auto& address : addresses) {
       const auto bound = server.listen(address);
-      log.info("listening on " + ListenAddress{bound.address().to_string(), bound.port()}.text());
+      log.info("listening on " + HostPort{bound.address().to_string(), bound.port()}.text());
       ports += std::to_string(bound.port()) + "\n";
     }
-    if (!options.port_file.empty()) std::ofstream(options.port_file) << ports;
+    if (!options.port_file.empty()) {
+      // Written whole, then renamed, so that a reader never sees half a file.
+      const std::string partial = options.port_file + ".partial";
+      std::ofstream(partial) << ports;
+      std::rename(partial.c_str(), options.port_file.c_str());
+    }
     service.start();
 
     boost::asio::signal_set signals(io, SIGINT, SIGTERM);

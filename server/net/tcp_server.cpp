@@ -7,32 +7,11 @@ namespace avspeech {
 namespace asio = boost::asio;
 using asio::ip::tcp;
 
-std::string ListenAddress::text() const {
-  return (host.find(':') != std::string::npos ? "[" + host + "]" : host) + ":" + std::to_string(port);
-}
-
-ListenAddress parse_listen_address(const std::string& text) {
-  const auto colon = text.rfind(':');
-  if (colon == std::string::npos) throw std::invalid_argument("listen address \"" + text + "\" needs ADDRESS:PORT");
-  std::string host = text.substr(0, colon);
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
-  if (host.empty()) host = "0.0.0.0";
-  int port = -1;
-  try {
-    std::size_t used = 0;
-    port = std::stoi(text.substr(colon + 1), &used);
-    if (used != text.size() - colon - 1) port = -1;
-  } catch (const std::exception&) {
-  }
-  if (port < 0 || port > 65535) throw std::invalid_argument("listen address \"" + text + "\" has no valid port");
-  return {host, static_cast<std::uint16_t>(port)};
-}
-
 TcpServer::TcpServer(asio::io_context& io, ClientHandler& handler, Logger& log, SessionLimits limits,
                      std::size_t max_connections)
     : io_(io), handler_(handler), log_(log), limits_(limits), max_connections_(max_connections) {}
 
-tcp::endpoint TcpServer::listen(const ListenAddress& address) {
+tcp::endpoint TcpServer::listen(const HostPort& address) {
   tcp::resolver resolver(io_);
   const auto results = resolver.resolve(address.host, std::to_string(address.port),
                                         tcp::resolver::passive | tcp::resolver::numeric_service);

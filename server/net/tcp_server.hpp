@@ -10,18 +10,10 @@
 
 #include <boost/asio.hpp>
 
+#include "common/host_port.hpp"
 #include "server/net/session.hpp"
 
 namespace avspeech {
-
-struct ListenAddress {
-  std::string host;
-  std::uint16_t port = 0;
-  std::string text() const;
-};
-
-// "127.0.0.1:5710", "[::1]:5710", "0.0.0.0:5710", "localhost:5710". Throws std::invalid_argument.
-ListenAddress parse_listen_address(const std::string& text);
 
 class TcpServer final : public ClientHandler {
  public:
@@ -29,7 +21,7 @@ class TcpServer final : public ClientHandler {
             std::size_t max_connections);
 
   // Binds and starts accepting; returns the bound endpoint (port 0 picks a free port).
-  boost::asio::ip::tcp::endpoint listen(const ListenAddress& address);
+  boost::asio::ip::tcp::endpoint listen(const HostPort& address);
   void stop();
   std::size_t connections() const { return sessions_.size(); }
   bool all_loopback() const;

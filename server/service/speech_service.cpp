@@ -13,7 +13,10 @@ v1::AudioAnchor to_proto(const AudioAnchor& a) {
   m.set_position(a.position);
   m.set_rate_millihertz(a.rate_millihertz);
   m.set_state(static_cast<v1::PlaybackState>(a.state));
-  m.set_reason(reason_name(a.reason));
+  static constexpr v1::AnchorReason reasons[] = {v1::ANCHOR_STARTED, v1::ANCHOR_ENDED,   v1::ANCHOR_STOPPED,
+                                                 v1::ANCHOR_PAUSED,  v1::ANCHOR_RESUMED, v1::ANCHOR_UNDERRUN,
+                                                 v1::ANCHOR_RECOVERED, v1::ANCHOR_PERIODIC};
+  m.set_reason(reasons[static_cast<int>(a.reason)]);
   return m;
 }
 
@@ -289,10 +292,11 @@ void SpeechService::on_synthesized(UtteranceId id, const SynthesisOutcome& outco
   for (const auto& p : outcome.unmapped) log_.warn("phoneme \"" + p + "\" has no viseme mapping");
   using End = SynthesisOutcome::End;
   if (outcome.end == End::failed) {
-    end_utterance(id, v1::UtteranceEvent::FAILED, outcome.error);
+    end_utterance(id, v1::UtteranceEvent::FAILED, server_now(), outcome.error);
   } else if (!u.started && (outcome.end == End::cancelled || outcome.samples == 0)) {
     // Nothing of it will be heard: there will be no anchor to end it.
-    end_utterance(id, outcome.end == End::cancelled ? v1::UtteranceEvent::CANCELLED : v1::UtteranceEvent::FINISHED);
+    end_utterance(id, outcome.end == End::cancelled ? v1::UtteranceEvent::CANCELLED : v1::UtteranceEvent::FINISHED,
+                  server_now());
   }
 }
 
@@ -322,12 +326,11 @@ void SpeechService::on_anchor(const AudioAnchor& a) {
     u.started = true;
     v1::UtteranceEvent e;
     e.set_kind(v1::UtteranceEvent::STARTED);
-    e.set_server_time_ns(to_ns(a.server_time));
-    send_event(u, e, false);
+    send_event_at(a.server_time, u, e);
   } else if (a.reason == Reason::ended) {
-    end_utterance(a.utterance, v1::UtteranceEvent::FINISHED);
+    end_utterance(a.utterance, v1::UtteranceEvent::FINISHED, a.server_time);
   } else if (a.reason == Reason::stopped) {
-    end_utterance(a.utterance, v1::UtteranceEvent::CANCELLED);
+    end_utterance(a.utterance, v1::UtteranceEvent::CANCELLED, a.server_time);
   }
 }
 
@@ -348,14 +351,14 @@ void SpeechService::report_words(ServerTime now) {
   }
 }
 
-void SpeechService::end_utterance(UtteranceId id, v1::UtteranceEvent::Kind kind, const std::string& message) {
+void SpeechService::end_utterance(UtteranceId id, v1::UtteranceEvent::Kind kind, ServerTime at,
+                                  const std::string& message) {
   auto it = utterances_.find(id);
   if (it == utterances_.end()) return;
   v1::UtteranceEvent e;
   e.set_kind(kind);
-  e.set_server_time_ns(to_ns(server_now()));
   e.set_message(message);
-  send_event(it->second, e, false);
+  send_event_at(at, it->second, e);
   // Displays keep their own copy of the timeline; the server forgets it once it is over.
   utterances_.erase(it);
 }
@@ -373,6 +376,20 @@ void SpeechService::send_result(ClientLink& link, v1::Result result) {
   v1::Envelope e;
   *e.mutable_result() = std::move(result);
   link.send(e);
+}
+
+void SpeechService::send_event_at(ServerTime at, const Utterance& u, v1::UtteranceEvent event) {
+  event.set_server_time_ns(to_ns(at));
+  if (at <= server_now()) {
+    send_event(u, std::move(event), false);
+    return;
+  }
+  // The utterance may be forgotten by then: keep what send_event needs.
+  auto timer = std::make_shared<asio::steady_timer>(io_, at);
+  Utterance who{u.id, u.request_id, u.owner, UtteranceTimeline(u.id, 1)};
+  timer->async_wait([this, timer, who = std::move(who), event = std::move(event)](boost::system::error_code ec) {
+    if (!ec && !stopped_) send_event(who, event, false);
+  });
 }
 
 void SpeechService::send_event(const Utterance& u, v1::UtteranceEvent event, bool word) {

@@ -78,7 +78,10 @@ class SpeechService final : public ClientHandler {
   void poll_clock();
   void on_anchor(const AudioAnchor& anchor);
   void report_words(ServerTime now);
-  void end_utterance(UtteranceId id, v1::UtteranceEvent::Kind kind, const std::string& message = {});
+  // Sends the event when the anchor's DAC time comes, not when the anchor is issued
+  // (anchors run ahead by the output latency); `at` = now for events with no anchor.
+  void end_utterance(UtteranceId id, v1::UtteranceEvent::Kind kind, ServerTime at, const std::string& message = {});
+  void send_event_at(ServerTime at, const Utterance& u, v1::UtteranceEvent event);
 
   void send_error(ClientLink& link, v1::ErrorCode code, const std::string& message, std::uint64_t request_id = 0);
   void send_result(ClientLink& link, v1::Result result);

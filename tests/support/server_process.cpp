@@ -1,0 +1,78 @@
+#include "tests/support/server_process.hpp"
+
+#include <array>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace avspeech::test {
+
+ServerProcess::ServerProcess(std::vector<std::string> extra) {
+  char pattern[] = "/tmp/avspeechd-test-XXXXXX";
+  if (!mkdtemp(pattern)) throw std::runtime_error("mkdtemp failed");
+  dir_ = pattern;
+  const std::string port_file = dir_ + "/port";
+  std::vector<std::string> args = {AVSPEECH_DAEMON, "--listen", "127.0.0.1:0", "--port-file", port_file,
+                                   "--output", "virtual", "--log-level", "debug"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  pid_ = fork();
+  if (pid_ == 0) {
+    const std::string log = dir_ + "/stderr";
+    std::freopen(log.c_str(), "w", stderr);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  for (int i = 0; i < 500 && port_ == 0; ++i) {
+    std::ifstream in(port_file);
+    int port = 0;
+    if (in >> port) port_ = port;
+    else std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (port_ == 0) throw std::runtime_error("avspeechd did not start: " + log());
+}
+
+int ServerProcess::terminate() {
+  if (pid_ <= 0) return -1;
+  kill(pid_, SIGTERM);
+  int status = 0;
+  waitpid(pid_, &status, 0);
+  pid_ = -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+ServerProcess::~ServerProcess() {
+  terminate();
+  std::error_code ignored;
+  std::filesystem::remove_all(dir_, ignored);
+}
+
+std::string ServerProcess::log() const {
+  std::ifstream in(dir_ + "/stderr");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+CommandResult run_command(const std::string& command) {
+  std::FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return {-1, ""};
+  std::string out;
+  std::array<char, 4096> buffer{};
+  while (std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+}  // namespace avspeech::test

@@ -1,0 +1,301 @@
+// The Python client (client/python/avspeech_client.py) against a real avspeechd on
+// loopback, with the virtual audio sink: it must receive the timeline, estimate the
+// server's clock (here the same clock, so the offset is ~0) and print each phoneme, in
+// order, once its own estimate of the audio clock has reached it.
+// ctest-labels: python
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+extern char** environ;
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kPython = "/usr/bin/python3";
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// A scratch directory, removed at the end.
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name)
+      : path(fs::temp_directory_path() / (name + "-" + std::to_string(getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
+
+// Starts `args` with stdin from /dev/null and stdout, stderr into files.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  std::vector<std::string> copy = args;
+  std::vector<char*> argv;
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int e = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (e != 0) throw std::runtime_error("cannot start " + args[0] + ": " + std::strerror(e));
+  return pid;
+}
+
+// Waits for `pid` up to `timeout`; kills it if it is still running then. The exit status,
+// or -1 if it did not exit normally (killed, or by a signal).
+int wait_for(pid_t pid, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  int status = 0;
+  for (;;) {
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    if (r < 0) return -1;
+    if (std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+}
+
+// avspeechd on an ephemeral loopback port with the virtual sink. The destructor stops it
+// (SIGTERM, then SIGKILL if it does not exit within 5 s) even when a check failed.
+class Server {
+ public:
+  explicit Server(const fs::path& dir, const std::vector<std::string>& extra = {}) : dir_(dir) {
+    const fs::path port_file = dir / "port";
+    std::vector<std::string> args = {AVSPEECH_DAEMON, "--listen",      "127.0.0.1:0", "--port-file",
+                                     port_file.string(), "--output", "virtual"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    pid_ = spawn(args, dir / "server.out", dir / "server.err");
+    // The daemon writes the file once it listens; a complete line means it is all there.
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::string text = read_file(port_file);
+      if (const auto eol = text.find('\n'); eol != std::string::npos) {
+        port_ = std::stoi(text.substr(0, eol));
+        return;
+      }
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        throw std::runtime_error("avspeechd exited before it listened: " + log());
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    throw std::runtime_error("avspeechd wrote no port file within 20 s: " + log());
+  }
+  ~Server() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGTERM);
+    if (wait_for(pid_, 5s) == -1) std::cerr << "avspeechd did not stop cleanly on SIGTERM\n";
+  }
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  int port() const { return port_; }
+  std::string log() const { return read_file(dir_ / "server.err") + read_file(dir_ / "server.out"); }
+
+ private:
+  fs::path dir_;
+  pid_t pid_ = -1;
+  int port_ = 0;
+};
+
+struct Run {
+  int status = -1;
+  std::string out, err;
+};
+
+// Runs the Python client with `args` after the common ones.
+Run run_client(const fs::path& dir, int port, const std::vector<std::string>& args) {
+  std::vector<std::string> argv = {kPython,
+                                   std::string(AVSPEECH_PYTHON_DIR) + "/avspeech_client.py",
+                                   "--generated",
+                                   AVSPEECH_PYTHON_GENERATED,
+                                   "--server",
+                                   "127.0.0.1:" + std::to_string(port)};
+  argv.insert(argv.end(), args.begin(), args.end());
+  const fs::path out = dir / "client.out", err = dir / "client.err";
+  Run r;
+  r.status = wait_for(spawn(argv, out, err), 60s);
+  r.out = read_file(out);
+  r.err = read_file(err);
+  return r;
+}
+
+// The python the client must run on has protobuf (a declared dependency: not a skip).
+void require_python_protobuf(const fs::path& dir) {
+  const fs::path out = dir / "python.out", err = dir / "python.err";
+  const int status = wait_for(spawn({kPython, "-c", "import google.protobuf"}, out, err), 30s);
+  INFO("stderr: " << read_file(err));
+  if (status != 0)
+    FAIL(std::string(kPython) + " cannot import google.protobuf: install Debian's python3-protobuf "
+                                "(a build dependency of avspeech)");
+}
+
+std::vector<std::string> lines_with(const std::string& text, const std::string& needle) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (line.find(needle) != std::string::npos) out.push_back(line);
+  return out;
+}
+
+std::optional<double> number_or(const std::string& line, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(line, m, std::regex("\"" + key + "\":(-?[0-9.eE+-]+)"))) return std::nullopt;
+  return std::stod(m[1]);
+}
+
+double number(const std::string& line, const std::string& key) {
+  const auto n = number_or(line, key);
+  INFO("line: " << line);
+  REQUIRE(n);
+  return *n;
+}
+
+std::string text(const std::string& line, const std::string& key) {
+  std::smatch m;
+  INFO("line: " << line);
+  REQUIRE(std::regex_search(line, m, std::regex("\"" + key + "\":\"((?:[^\"\\\\]|\\\\.)*)\"")));
+  return m[1];
+}
+
+}  // namespace
+
+TEST_CASE("the Python client speaks through avspeechd and prints each phoneme when it is heard") {
+  TempDir dir("avspeech-python-client");
+  require_python_protobuf(dir.path);
+  Server server(dir.path);
+
+  const Run r = run_client(dir.path, server.port(), {"speak", "First, a few practice questions."});
+  INFO("client stdout:\n" << r.out << "\nclient stderr:\n" << r.err << "\nserver log:\n" << server.log());
+  REQUIRE(r.status == 0);
+
+  // The timeline arrived, in chunks that follow each other, the last one final.
+  const auto chunks = lines_with(r.out, "\"event\":\"timeline\"");
+  REQUIRE(!chunks.empty());
+  double covered = 0, chunk_phonemes = 0;
+  for (const auto& line : chunks) {
+    CHECK(number(line, "begin") == covered);
+    covered = number(line, "end");
+    chunk_phonemes += number(line, "phonemes");
+  }
+  CHECK(chunks.back().find("\"final\":true") != std::string::npos);
+
+  // Every phoneme printed once, in order, and the first sound is the "f" of "First".
+  const auto phonemes = lines_with(r.out, "\"event\":\"phoneme\"");
+  REQUIRE(phonemes.size() >= 20);
+  CHECK(static_cast<double>(phonemes.size()) == chunk_phonemes);
+  std::vector<std::string> spoken;
+  for (const auto& line : phonemes)
+    if (const std::string ipa = text(line, "ipa"); !ipa.empty()) spoken.push_back(ipa);
+  REQUIRE(!spoken.empty());
+  CHECK(spoken.front() == "f");
+
+  double previous_start = -1, previous_index = -1, max_late = 0, sum_late = 0, max_offset = 0, max_rtt = 0;
+  std::vector<double> lateness;
+  for (const auto& line : phonemes) {
+    INFO("line: " << line);
+    CHECK(number(line, "index") == previous_index + 1);
+    CHECK(number(line, "start") > previous_start);
+    // Printed only once the client's own clock says the phoneme is being heard.
+    CHECK(number(line, "position") >= number(line, "start"));
+    CHECK(number(line, "position_ms") >= number(line, "start_ms"));
+    // Client and server read the same CLOCK_MONOTONIC: the estimate must find ~0.
+    CHECK(std::abs(number(line, "offset_ms")) < 1.0);
+    CHECK(number(line, "rtt_ms") >= 0);
+    previous_index = number(line, "index");
+    previous_start = number(line, "start");
+    const double late = number(line, "late_ms");
+    lateness.push_back(late);
+    max_late = std::max(max_late, late);
+    sum_late += late;
+    max_offset = std::max(max_offset, std::abs(number(line, "offset_ms")));
+    max_rtt = std::max(max_rtt, number(line, "rtt_ms"));
+  }
+  std::sort(lateness.begin(), lateness.end());
+  const double median_late = lateness[lateness.size() / 2];
+  // Printed at the moment, not in a burst at the end (loose: the VM may be busy).
+  CHECK(median_late < 20.0);
+
+  const auto connected = lines_with(r.out, "\"event\":\"connected\"");
+  REQUIRE(connected.size() == 1);
+  CHECK(std::abs(number(connected[0], "offset_ms")) < 1.0);
+  CHECK(number(connected[0], "exchanges") >= 8);
+  CHECK(lines_with(r.out, "\"reason\":\"ANCHOR_STARTED\"").size() == 1);
+  CHECK(lines_with(r.out, "\"reason\":\"ANCHOR_ENDED\"").size() == 1);
+  const auto finished = lines_with(r.out, "\"event\":\"finished\"");
+  REQUIRE(finished.size() == 1);
+
+  std::cout << "python client: " << phonemes.size() << " phonemes in " << chunks.size() << " timeline chunk(s); "
+            << "clock offset " << number(finished[0], "offset_ms") << " ms (max |offset| " << max_offset
+            << " ms), round trip " << number(finished[0], "rtt_ms") << " ms (max " << max_rtt << " ms) after "
+            << number(finished[0], "exchanges") << " exchanges; lateness of the printed phonemes: median "
+            << median_late << " ms, mean " << sum_late / static_cast<double>(phonemes.size()) << " ms, max "
+            << max_late << " ms\n";
+}
+
+TEST_CASE("the Python client reports the server's errors and exits non-zero") {
+  TempDir dir("avspeech-python-client-errors");
+  require_python_protobuf(dir.path);
+  Server server(dir.path, {"--token", "sesame"});
+
+  SECTION("a control connection without the token is refused") {
+    const Run r = run_client(dir.path, server.port(), {"speak", "hello"});
+    INFO("client stdout:\n" << r.out << "\nclient stderr:\n" << r.err);
+    CHECK(r.status == 1);
+    CHECK(r.out.find("\"code\":\"ERROR_UNAUTHORIZED\"") != std::string::npos);
+    CHECK(r.err.find("needs an access token") != std::string::npos);
+  }
+  SECTION("an unknown voice is refused with the server's message") {
+    const Run r = run_client(dir.path, server.port(), {"--token", "sesame", "speak", "hello", "--voice", "xx-nowhere"});
+    INFO("client stdout:\n" << r.out << "\nclient stderr:\n" << r.err);
+    CHECK(r.status == 1);
+    CHECK(r.out.find("\"code\":\"ERROR_INVALID_ARGUMENT\"") != std::string::npos);
+    CHECK(r.out.find("unknown voice") != std::string::npos);
+  }
+  SECTION("no server: a clear message and status 3") {
+    // Nothing listens on port 1 (it would take root to).
+    const Run r = run_client(dir.path, 1, {"--timeout", "2", "speak", "hello"});
+    INFO("client stdout:\n" << r.out << "\nclient stderr:\n" << r.err);
+    CHECK(r.status == 3);
+    CHECK(r.err.find("cannot connect") != std::string::npos);
+  }
+}
