@@ -3,6 +3,8 @@
 // ctest-labels: server
 #include <catch2/catch.hpp>
 
+#include <cstdio>
+#include <fstream>
 #include <random>
 #include <thread>
 
@@ -434,4 +436,23 @@ TEST_CASE("the connection limit is enforced with a clear error; SIGTERM shuts do
   ServerConnection two(server.address(), as(v1::ROLE_DISPLAY));
   CHECK_THROWS_WITH(ServerConnection(server.address(), as(v1::ROLE_DISPLAY)), Catch::Contains("connections"));
   CHECK(server.terminate() == 0);
+}
+
+TEST_CASE("a config file takes the command line's option names") {
+  const std::string path = "/tmp/avspeechd-test-" + std::to_string(getpid()) + ".conf";
+  {
+    std::ofstream config(path);
+    config << "# a kiosk\nname = kiosk-7\nmax-connections = 1\n";
+  }
+  ServerProcess server({"--config", path});
+  ServerConnection one(server.address(), as(v1::ROLE_DISPLAY));
+  CHECK(one.welcome().server_name() == "kiosk-7");
+  CHECK_THROWS_WITH(ServerConnection(server.address(), as(v1::ROLE_DISPLAY)), Catch::Contains("connections"));
+  std::remove(path.c_str());
+}
+
+TEST_CASE("the example config in deploy/ parses") {
+  ServerProcess server({"--config", std::string(AVSPEECH_SOURCE_DATA_DIR) + "/../deploy/avspeechd.conf"});
+  ServerConnection one(server.address(), as(v1::ROLE_DISPLAY));
+  CHECK(one.welcome().server_name() == "avspeechd");
 }
