@@ -117,6 +117,11 @@ bool VisemeMapping::decompose(const Table* table, std::string_view symbol, std::
   return !out.empty();
 }
 
+std::optional<std::string> VisemeMapping::language_switch(std::string_view ipa) {
+  if (!is_language_switch(ipa)) return std::nullopt;
+  return std::string(ipa.substr(1, ipa.size() - 2));
+}
+
 MappedPhoneme VisemeMapping::map(std::string_view ipa, std::string_view language) const {
   using Kind = MappedPhoneme::Kind;
   if (ipa.empty()) return {Kind::pause, {Viseme::sil}};

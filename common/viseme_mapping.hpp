@@ -1,6 +1,7 @@
 #pragma once
 // IPA -> viseme mapping, loaded from a data file (data/visemes/espeak-ipa.json).
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -27,6 +28,10 @@ class VisemeMapping {
  public:
   static VisemeMapping load(const std::filesystem::path& file);
   static VisemeMapping from_message(const v1::VisemeMapping& message);
+
+  // eSpeak NG announces a switch of language inside an utterance as a phoneme "(xx)"
+  // (and the switch back as "(yy)"): the language switched to, or nullopt.
+  static std::optional<std::string> language_switch(std::string_view ipa);
 
   // `language` is the voice's language code ("en-us", "ru"); language-specific entries win.
   MappedPhoneme map(std::string_view ipa, std::string_view language) const;

@@ -161,3 +161,18 @@ TEST_CASE("a pause begins where the sound before it stops") {
     CHECK(t.phonemes()[2].duration == 110);
   }
 }
+
+TEST_CASE("a language switch inside an utterance changes the mapping of the words that follow") {
+  const std::string text = "мир y мир";
+  TimelineBuilder b(test::shipped_mapping(), "ru", text, false);
+  UtteranceTimeline t(1, 22050);
+  // Russian "y" (ы) is ih; after a switch to English, "y" is the rounded vowel again.
+  std::vector<EngineEvent> events = {phoneme("y", 0), phoneme("(en)", 100), phoneme("y", 100), phoneme("(ru)", 200),
+                                     phoneme("y", 200)};
+  t.append(b.add(events, 250));
+  t.append(b.finish(300));
+  REQUIRE(t.visemes().size() == 3);
+  CHECK(t.visemes()[0].viseme == Viseme::ih);
+  CHECK(t.visemes()[1].viseme == Viseme::ou);
+  CHECK(t.visemes()[2].viseme == Viseme::ih);
+}

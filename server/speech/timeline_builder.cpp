@@ -82,6 +82,10 @@ TimelineChunk TimelineBuilder::finish(SampleIndex audio_end) {
 }
 
 void TimelineBuilder::on_phoneme(EngineEvent e, const SynthesizedAudio* audio) {
+  if (auto language = VisemeMapping::language_switch(e.name)) {
+    language_ = std::move(*language);  // the words that follow use that language's mapping
+    return;
+  }
   const MappedPhoneme mapped = mapping_.map(e.name, language_);
   if (mapped.kind == MappedPhoneme::Kind::dropped) return;
   const bool pause = mapped.kind == MappedPhoneme::Kind::pause;
@@ -94,7 +98,7 @@ void TimelineBuilder::on_phoneme(EngineEvent e, const SynthesizedAudio* audio) {
     if (e.sample - silent_from >= kMinSilenceSamples) e.sample = silent_from;
   }
   close_phoneme(e.sample);
-  open_phoneme_ = OpenPhoneme{e.name, e.sample};
+  open_phoneme_ = OpenPhoneme{e.name, e.sample, language_};
   if (!open_word_) return;
   if (pause && open_word_->has_phoneme) close_word(e.sample);
   else if (!pause) open_word_->has_phoneme = true;
@@ -111,11 +115,11 @@ void TimelineBuilder::close_phoneme(SampleIndex end) {
   if (!open_phoneme_) return;
   OpenPhoneme open = std::move(*open_phoneme_);
   open_phoneme_.reset();
-  if (end <= open.start) return;  // 0 ms phonemes carry nothing visible
-  const MappedPhoneme mapped = mapping_.map(open.ipa, language_);
+  const MappedPhoneme mapped = mapping_.map(open.ipa, open.language);
   if (mapped.kind == MappedPhoneme::Kind::unknown &&
       std::find(unmapped_.begin(), unmapped_.end(), open.ipa) == unmapped_.end())
     unmapped_.push_back(open.ipa);
+  if (end <= open.start) return;  // 0 ms phonemes carry nothing visible
   PhonemeSegment segment{std::move(open.ipa), open.start, end - open.start};
   for (auto& v : mapping_.segments(segment, phoneme_count_, mapped)) pending_.visemes.push_back(v);
   pending_.phonemes.push_back(std::move(segment));

@@ -41,7 +41,7 @@ class TimelineBuilder {
   const std::vector<std::string>& unmapped() const { return unmapped_; }
 
  private:
-  struct OpenPhoneme { std::string ipa; SampleIndex start; };
+  struct OpenPhoneme { std::string ipa; SampleIndex start; std::string language; };
   struct OpenWord { std::uint32_t text_begin, text_length; SampleIndex start; bool has_phoneme; };
 
   void on_phoneme(EngineEvent e, const SynthesizedAudio* audio);
