@@ -12,31 +12,15 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "avspeech/v1/timeline.pb.h"
+#include "tests/support/server_process.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace {
 
-struct Result {
-  int status;
-  std::string out;
-};
+using avspeech::test::lines_with;
 
-Result run(const std::string& arguments) {
-  const std::string command = std::string(AVSPEECH_CLI) + " " + arguments + " 2>/dev/null";
-  std::FILE* pipe = popen(command.c_str(), "r");
-  REQUIRE(pipe);
-  std::string out;
-  std::array<char, 4096> buffer{};
-  while (std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-std::vector<std::string> lines_with(const std::string& text, const std::string& needle) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);)
-    if (line.find(needle) != std::string::npos) out.push_back(line);
-  return out;
+avspeech::test::CommandResult run(const std::string& arguments) {
+  return avspeech::test::run_command(std::string(AVSPEECH_CLI) + " " + arguments + " 2>/dev/null");
 }
 
 double number(const std::string& line, const std::string& key) {
@@ -48,7 +32,7 @@ double number(const std::string& line, const std::string& key) {
 }  // namespace
 
 TEST_CASE("avspeech speak prints each phoneme once it is audible, in order") {
-  const Result r = run("speak 'First, a few practice questions.' --output virtual");
+  const auto r = run("speak 'First, a few practice questions.' --output virtual");
   REQUIRE(r.status == 0);
   const auto phonemes = lines_with(r.out, "\"event\":\"phoneme\"");
   const auto visemes = lines_with(r.out, "\"event\":\"viseme\"");
@@ -68,7 +52,7 @@ TEST_CASE("avspeech speak prints each phoneme once it is audible, in order") {
 }
 
 TEST_CASE("avspeech speak refuses an unknown voice with a clear message and status 1") {
-  const Result r = run("speak hello --voice xx-nowhere --output virtual");
+  const auto r = run("speak hello --voice xx-nowhere --output virtual");
   CHECK(r.status == 1);
   CHECK(r.out.find("unknown voice") != std::string::npos);
 }
@@ -77,7 +61,7 @@ TEST_CASE("avspeech render writes a WAV file and a timeline that covers it exact
   const auto dir = std::filesystem::temp_directory_path() / ("avspeech-cli-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const auto wav = dir / "out.wav", json = dir / "out.json";
-  const Result r = run("render '<speak>Is it <mark name=\"m\"/>raining?</speak>' --ssml --voice en-us --rate 200 --wav " +
+  const auto r = run("render '<speak>Is it <mark name=\"m\"/>raining?</speak>' --ssml --voice en-us --rate 200 --wav " +
                        wav.string() + " --timeline " + json.string());
   REQUIRE(r.status == 0);
   std::ifstream in(json);

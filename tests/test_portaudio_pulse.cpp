@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -147,7 +148,7 @@ class Recorder {
 // Feeds the utterance into the sink through a SinkWriter and keeps the exact samples fed.
 class PlayAndKeep final : public UtteranceConsumer {
  public:
-  PlayAndKeep(AudioSink& sink, TimelineListener& listener) : writer_(sink, listener) {}
+  PlayAndKeep(AudioSink& sink, std::shared_ptr<TimelineListener> listener) : writer_(sink, std::move(listener)) {}
   void on_started(UtteranceId id, int sample_rate, const VoiceInfo& voice) override {
     writer_.on_started(id, sample_rate, voice);
   }
@@ -259,6 +260,153 @@ struct ClockReading {
   AudioClock::Reading reading;
 };
 
+// One utterance played through a fresh PortAudioSink while parec records.
+struct Attempt {
+  std::string sink;
+  UtteranceId id = 0;
+  std::vector<std::int16_t> played, recording;
+  std::vector<ClockReading> readings;
+  std::vector<AudioAnchor> anchors;
+  std::vector<std::pair<ServerTime, std::uintmax_t>> growth;  // the parec file's size over time
+  AudioAnchor started, ended;
+  std::uint64_t timing_jumps = 0;  // device stalls PortAudio's DAC times showed while it played
+  double largest_jump_ms = 0;
+};
+
+Attempt play_and_record(SpeechEngine& engine, int rate) {
+  Attempt out;
+  // The sink's default latency unless AVSPEECH_TEST_LATENCY_MS asks for another.
+  const char* latency_ms = std::getenv("AVSPEECH_TEST_LATENCY_MS");
+  PortAudioSink sink(PortAudioSink::Options{rate, "", latency_ms ? std::atof(latency_ms) / 1000 : 0.0});
+  out.sink = sink.description();
+
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("avspeech-test-parec-" + std::to_string(getpid()) + ".raw");
+  Recorder recorder(file, rate);
+  // Wait until parec really records (100 ms of data) before anything is played.
+  const ServerTime parec_give_up = server_now() + 10s;
+  while (recorder.bytes() < static_cast<std::uintmax_t>(rate / 10 * 2)) {
+    if (!recorder.running()) FAIL("parec exited: " << recorder.errors());
+    if (server_now() > parec_give_up) FAIL("parec records nothing after 10 s: " << recorder.errors());
+    std::this_thread::sleep_for(5ms);
+  }
+
+  auto player = std::make_shared<PlayAndKeep>(sink, std::make_shared<TimelineStore>());
+  auto done = player->done();
+  SpeechRequest request;
+  request.text = "The quick brown fox jumps over the lazy dog. Then it runs all the way home, because it is late.";
+  const std::uint64_t jumps_before = sink.timing_jumps();
+  out.id = engine.submit(request, player);
+
+  // Poll the clock every few ms, as a server session would, until the end is heard. The
+  // parec file's growth is sampled too: it dates the recording on the server's clock.
+  std::optional<AudioAnchor> started, ended;
+  const ServerTime give_up = server_now() + 60s;
+  for (;;) {
+    const ServerTime now = server_now();
+    for (const AudioAnchor& a : sink.clock().poll(now)) {
+      out.anchors.push_back(a);
+      if (a.utterance != out.id) continue;
+      if (a.reason == AudioAnchor::Reason::started && !started) started = a;
+      if (a.reason == AudioAnchor::Reason::ended) ended = a;
+      REQUIRE(a.reason != AudioAnchor::Reason::stopped);
+    }
+    out.readings.push_back({now, sink.clock().at(now)});
+    const auto bytes = recorder.bytes();
+    if (out.growth.empty() || bytes != out.growth.back().second) out.growth.emplace_back(now, bytes);
+    // The tail must reach the null sink, its monitor and the file too.
+    if (ended && now > ended->server_time + 300ms) break;
+    if (now > give_up) FAIL("no 'ended' anchor within 60 s (" << out.anchors.size() << " anchors)");
+    std::this_thread::sleep_for(3ms);
+  }
+  recorder.stop();
+  out.timing_jumps = sink.timing_jumps() - jumps_before;
+  out.largest_jump_ms = sink.largest_timing_jump_s() * 1e3;
+  REQUIRE(done.wait_for(10s) == std::future_status::ready);
+  REQUIRE(player->outcome().end == SynthesisOutcome::End::completed);
+  REQUIRE(started);
+  REQUIRE(ended);
+  out.started = *started;
+  out.ended = *ended;
+  out.played = player->samples();
+  out.recording = recorder.samples();
+  return out;
+}
+
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string one, five;
+  in >> one >> five;
+  return one + " " + five;
+}
+
+// Where the recording puts the utterance's first and last sample on the server's clock,
+// minus where the clock's 'started' and 'ended' anchors put them. Independent of PortAudio
+// but coarse: monitor data reaches the file up to a parec fragment / null sink block
+// (20 ms) ahead of its nominal play time.
+struct Dating {
+  double start_error_ms = 0, end_error_ms = 0;
+  double recording_rate = 0;  // how fast the file grew, samples per second of server time
+};
+
+Dating date_recording(const Attempt& a, const Match& m, int rate) {
+  std::vector<double> offsets;  // server ns - nominal ns of the recording's first sample
+  for (const auto& [t, bytes] : a.growth)
+    if (bytes > 0) offsets.push_back(static_cast<double>(to_ns(t)) - static_cast<double>(bytes / 2) * 1e9 / rate);
+  std::sort(offsets.begin(), offsets.end());
+  const double first_sample_ns = offsets[offsets.size() / 2];
+  const double start_ns = first_sample_ns + static_cast<double>(m.lag) * 1e9 / rate;
+  const double end_ns = start_ns + static_cast<double>(a.played.size()) * 1e9 / rate;
+  Dating d;
+  d.start_error_ms = (start_ns - static_cast<double>(to_ns(a.started.server_time))) / 1e6;
+  d.end_error_ms = (end_ns - static_cast<double>(to_ns(a.ended.server_time))) / 1e6;
+  std::vector<double> t, n;
+  for (const auto& [time, bytes] : a.growth) {
+    t.push_back(static_cast<double>((time - a.growth.front().first).count()) * 1e-9);
+    n.push_back(static_cast<double>(bytes / 2));
+  }
+  d.recording_rate = fit_line(t, n).slope;
+  return d;
+}
+
+// The clock's positions for the utterance: a line fitted over the 'playing' readings, and
+// any step backwards anywhere.
+struct ClockFit {
+  std::size_t readings = 0;
+  double span_s = 0;
+  Fit fit;
+  std::size_t steps_back = 0;
+  double worst_step_back = 0;
+};
+
+ClockFit fit_clock(const Attempt& a) {
+  std::vector<double> t, position;
+  ClockFit c;
+  double last = -1;
+  for (const ClockReading& r : a.readings) {
+    if (r.reading.utterance != a.id) continue;
+    if (r.reading.position < last) {
+      ++c.steps_back;
+      c.worst_step_back = std::max(c.worst_step_back, last - r.reading.position);
+    }
+    last = r.reading.position;
+    if (r.reading.state != PlaybackState::playing) continue;
+    t.push_back(static_cast<double>((r.time - a.started.server_time).count()) * 1e-9);
+    position.push_back(r.reading.position);
+  }
+  c.readings = t.size();
+  if (t.size() < 2) return c;
+  c.span_s = t.back() - t.front();
+  c.fit = fit_line(t, position);
+  return c;
+}
+
+// A clean play measures 0.9866 or 0.9999 (parec's 44.1 kHz -> 22.05 kHz decimation falls
+// between or on the null sink's samples); a skip of a few ms anywhere shifts the rest of
+// the utterance and has measured 0.93 and below.
+constexpr double kIntact = 0.95;
+constexpr int kAttempts = 3;
+
 }  // namespace
 
 TEST_CASE("PortAudio plays through PulseAudio: the null sink hears the utterance and the clock keeps real time") {
@@ -268,120 +416,82 @@ TEST_CASE("PortAudio plays through PulseAudio: the null sink hears the utterance
   const int rate = engine.sample_rate();
   REQUIRE(rate == 22050);
 
-  PortAudioSink sink(PortAudioSink::Options{rate, "", 0.0});
-  std::printf("sink: %s; reported latency %.2f ms\n", sink.description().c_str(), sink.reported_latency_s() * 1e3);
-
-  const auto file = std::filesystem::temp_directory_path() /
-                    ("avspeech-test-parec-" + std::to_string(getpid()) + ".raw");
-  Recorder recorder(file, rate);
-  // Wait until parec really records (100 ms of data) before anything is played.
-  {
-    const ServerTime give_up = server_now() + 10s;
-    while (recorder.bytes() < static_cast<std::uintmax_t>(rate / 10 * 2)) {
-      if (!recorder.running()) FAIL("parec exited: " << recorder.errors());
-      if (server_now() > give_up) FAIL("parec records nothing after 10 s: " << recorder.errors());
-      std::this_thread::sleep_for(5ms);
-    }
-  }
-
-  TimelineStore timelines;
-  auto player = std::make_shared<PlayAndKeep>(sink, timelines);
-  auto done = player->done();
-  SpeechRequest request;
-  request.text = "The quick brown fox jumps over the lazy dog. Then it runs all the way home, because it is late.";
-  const UtteranceId id = engine.submit(request, player);
-
-  // Poll the clock every few ms, as a server session would, until the end is heard. The
-  // parec file's growth is sampled too: it dates the recording on the server's clock.
-  std::vector<ClockReading> readings;
-  std::vector<AudioAnchor> anchors;
-  std::vector<std::pair<ServerTime, std::uintmax_t>> growth;
-  std::optional<AudioAnchor> started, ended;
-  const ServerTime give_up = server_now() + 60s;
-  for (;;) {
-    const ServerTime now = server_now();
-    for (const AudioAnchor& a : sink.clock().poll(now)) {
-      anchors.push_back(a);
-      if (a.utterance != id) continue;
-      if (a.reason == AudioAnchor::Reason::started && !started) started = a;
-      if (a.reason == AudioAnchor::Reason::ended) ended = a;
-      REQUIRE(a.reason != AudioAnchor::Reason::stopped);
-    }
-    readings.push_back({now, sink.clock().at(now)});
-    const auto bytes = recorder.bytes();
-    if (growth.empty() || bytes != growth.back().second) growth.emplace_back(now, bytes);
-    // The tail must reach the null sink, its monitor and the file too.
-    if (ended && now > ended->server_time + 300ms) break;
-    if (now > give_up) FAIL("no 'ended' anchor within 60 s (" << anchors.size() << " anchors)");
-    std::this_thread::sleep_for(3ms);
-  }
-  recorder.stop();
-  REQUIRE(done.wait_for(10s) == std::future_status::ready);
-  REQUIRE(player->outcome().end == SynthesisOutcome::End::completed);
-
-  const std::vector<std::int16_t>& played = player->samples();
-  const std::vector<std::int16_t> recording = recorder.samples();
-  REQUIRE(started);
-  REQUIRE(ended);
-  std::printf("utterance %llu: %zu samples (%.3f s) played; recording %zu samples (%.3f s)\n",
-              static_cast<unsigned long long>(id), played.size(), static_cast<double>(played.size()) / rate,
-              recording.size(), static_cast<double>(recording.size()) / rate);
-  for (const AudioAnchor& a : anchors)
-    std::printf("  anchor %-9s utterance %llu position %7lld state %-7s rate %.3f Hz at %+9.3f ms\n",
-                reason_name(a.reason), static_cast<unsigned long long>(a.utterance),
-                static_cast<long long>(a.position), state_name(a.state), static_cast<double>(a.rate_millihertz) / 1000,
-                static_cast<double>((a.server_time - started->server_time).count()) / 1e6);
-  CHECK(ended->position == static_cast<SampleIndex>(played.size()));
-  CHECK(ended->state == PlaybackState::stopped);
-  const double heard_s = static_cast<double>((ended->server_time - started->server_time).count()) * 1e-9;
-  std::printf("anchors: started to ended %.4f s for %.4f s of audio\n", heard_s,
-              static_cast<double>(played.size()) / rate);
-
-  {  // (a) the recording contains exactly the played samples
-    const Match m = best_match(played, recording, rate);
-    std::printf("cross-correlation: peak %.5f at lag %zu samples (%.2f ms into the recording); "
-                "best elsewhere %.5f\n",
+  // The audio path (PortAudio's thread, ALSA's pulse plugin and its thread, the daemon)
+  // can be starved on a loaded machine: the device stalls (its DAC times jump) and the
+  // sound skips, which is no fault of the code under test. Such an attempt is reported
+  // and played again; one that plays cleanly must pass every check, and three starved
+  // attempts in a row fail the test (a broken DAC time mapping would look like that too).
+  std::optional<Attempt> clean;
+  Match match;
+  std::vector<std::string> skipped;
+  for (int attempt = 1; attempt <= kAttempts && !clean; ++attempt) {
+    Attempt a = play_and_record(engine, rate);
+    const Match m = best_match(a.played, a.recording, rate);
+    const Dating d = date_recording(a, m, rate);
+    const ClockFit c = fit_clock(a);
+    std::printf("attempt %d: sink %s\n", attempt, a.sink.c_str());
+    std::printf("  utterance %llu: %zu samples (%.3f s) played; recording %zu samples (%.3f s)\n",
+                static_cast<unsigned long long>(a.id), a.played.size(), static_cast<double>(a.played.size()) / rate,
+                a.recording.size(), static_cast<double>(a.recording.size()) / rate);
+    for (const AudioAnchor& x : a.anchors)
+      std::printf("  anchor %-9s utterance %llu position %7lld state %-7s rate %.3f Hz at %+9.3f ms\n",
+                  reason_name(x.reason), static_cast<unsigned long long>(x.utterance),
+                  static_cast<long long>(x.position), state_name(x.state),
+                  static_cast<double>(x.rate_millihertz) / 1000,
+                  static_cast<double>((x.server_time - a.started.server_time).count()) / 1e6);
+    std::printf("  anchors: 'started' to 'ended' %.4f s for %.4f s of audio\n",
+                static_cast<double>((a.ended.server_time - a.started.server_time).count()) * 1e-9,
+                static_cast<double>(a.played.size()) / rate);
+    std::printf("  cross-correlation: peak %.5f at lag %zu samples (%.2f ms into the recording); best elsewhere %.5f\n",
                 m.peak, m.lag, static_cast<double>(m.lag) * 1000.0 / rate, m.runner_up);
-    CHECK(m.peak >= 0.9);
-    CHECK(m.runner_up < m.peak - 0.2);  // one clear match, not a smear
-
-    // Independent dating of the DAC: sample k of the recording reached the file at about
-    // growth-time - k / rate (monitor data arrives one parec fragment, <= 20 ms, ahead of
-    // its nominal play time or just after it). The earliest-arriving fragments bound it.
-    std::vector<double> offsets;  // server ns - nominal ns of the recording's first sample
-    for (const auto& [t, bytes] : growth)
-      if (bytes > 0)
-        offsets.push_back(static_cast<double>(to_ns(t)) - static_cast<double>(bytes / 2) * 1e9 / rate);
-    std::sort(offsets.begin(), offsets.end());
-    const double median = offsets[offsets.size() / 2];
-    const double utterance_in_recording_ns = median + static_cast<double>(m.lag) * 1e9 / rate;
-    std::printf("recording dates sample 0 at %+.1f ms from the clock's 'started' anchor (+-20 ms: parec "
-                "fragments; %zu file-growth samples)\n",
-                (utterance_in_recording_ns - static_cast<double>(to_ns(started->server_time))) / 1e6, offsets.size());
-  }
-
-  {  // (b) the audio clock advances at the real playback rate and never goes back
-    std::vector<double> t, position;
-    double last = -1, worst_step_back = 0;
-    std::size_t steps_back = 0;
-    for (const ClockReading& r : readings) {
-      if (r.reading.utterance != id) continue;
-      if (r.reading.position < last) {
-        ++steps_back;
-        worst_step_back = std::max(worst_step_back, last - r.reading.position);
-      }
-      last = r.reading.position;
-      if (r.reading.state != PlaybackState::playing) continue;
-      t.push_back(static_cast<double>((r.time - started->server_time).count()) * 1e-9);
-      position.push_back(r.reading.position);
+    std::printf("  recording dates sample 0 at %+.1f ms from the 'started' anchor, the end at %+.1f ms from 'ended' "
+                "(+-20 ms); the file grew at %.2f samples/s\n",
+                d.start_error_ms, d.end_error_ms, d.recording_rate);
+    std::printf("  clock: %zu 'playing' readings over %.3f s; position slope %.2f samples/s (%+.3f%% of %d); "
+                "max residual %.1f samples (%.2f ms); %zu steps back (worst %.2f samples)\n",
+                c.readings, c.span_s, c.fit.slope, (c.fit.slope / rate - 1) * 100, rate, c.fit.max_residual,
+                c.fit.max_residual * 1000 / rate, c.steps_back, c.worst_step_back);
+    std::printf("  device timing: %llu jumps of PortAudio's DAC times while playing (largest %.1f ms)\n",
+                static_cast<unsigned long long>(a.timing_jumps), a.largest_jump_ms);
+    if (m.peak >= kIntact && a.timing_jumps == 0) {
+      clean = std::move(a);
+      match = m;
+    } else {
+      char why[256];
+      std::snprintf(why, sizeof why, "attempt %d: correlation peak %.5f, %llu device stalls (largest %.1f ms), "
+                    "load average %s", attempt, m.peak, static_cast<unsigned long long>(a.timing_jumps),
+                    a.largest_jump_ms, load_average().c_str());
+      skipped.push_back(why);
+      std::printf("  => the audio path was starved: %s%s\n", why, attempt < kAttempts ? "; playing it again" : "");
     }
-    REQUIRE(t.size() > 100);
-    const Fit f = fit_line(t, position);
-    std::printf("clock: %zu 'playing' readings over %.3f s; position slope %.2f samples/s (%+.3f%% of %d); "
-                "intercept %.1f samples; max residual %.1f samples (%.2f ms); %zu steps back (worst %.2f samples)\n",
-                t.size(), t.back() - t.front(), f.slope, (f.slope / rate - 1) * 100, rate, f.intercept,
-                f.max_residual, f.max_residual * 1000 / rate, steps_back, worst_step_back);
-    CHECK(std::abs(f.slope / rate - 1) < 0.01);
-    CHECK(steps_back == 0);
+    std::fflush(stdout);
   }
+  if (!clean) {
+    std::string why;
+    for (const auto& s : skipped) why += "\n  " + s;
+    FAIL("no attempt played cleanly (the sound skipped or the device stalled every time)" << why);
+  }
+  const Attempt& a = *clean;
+
+  // (a) The recording holds exactly the samples played, in one place.
+  CHECK(match.peak >= kIntact);
+  CHECK(match.runner_up < match.peak - 0.2);
+  // The clock's 'started' and 'ended' agree with the recording's own dating (coarse: it
+  // catches a clock that is off by a device stall, not by a millisecond).
+  const Dating d = date_recording(a, match, rate);
+  CHECK(std::abs(d.start_error_ms) < 50);
+  CHECK(std::abs(d.end_error_ms) < 50);
+  CHECK(a.ended.position == static_cast<SampleIndex>(a.played.size()));
+  CHECK(a.ended.state == PlaybackState::stopped);
+
+  // (b) The clock advances at the real playback rate and never goes back.
+  const ClockFit c = fit_clock(a);
+  REQUIRE(c.readings > 100);
+  CHECK(std::abs(c.fit.slope / rate - 1) < 0.01);
+  CHECK(c.steps_back == 0);
+
+  std::printf("RESULT: correlation peak %.5f, lag %.2f ms; clock slope %.2f samples/s (%+.3f%%), %zu steps back; "
+              "dating %+.1f / %+.1f ms; %zu attempt(s) skipped\n",
+              match.peak, static_cast<double>(match.lag) * 1000.0 / rate, c.fit.slope, (c.fit.slope / rate - 1) * 100,
+              c.steps_back, d.start_error_ms, d.end_error_ms, skipped.size());
 }

@@ -27,7 +27,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "tests/support/server_process.hpp"
+#include "tests/support/test_support.hpp"
+
 extern char** environ;
+
+using avspeech::test::lines_with;
 
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
@@ -95,48 +100,6 @@ int wait_for(pid_t pid, std::chrono::milliseconds timeout) {
 
 // avspeechd on an ephemeral loopback port with the virtual sink. The destructor stops it
 // (SIGTERM, then SIGKILL if it does not exit within 5 s) even when a check failed.
-class Server {
- public:
-  explicit Server(const fs::path& dir, const std::vector<std::string>& extra = {}) : dir_(dir) {
-    const fs::path port_file = dir / "port";
-    std::vector<std::string> args = {AVSPEECH_DAEMON, "--listen",      "127.0.0.1:0", "--port-file",
-                                     port_file.string(), "--output", "virtual"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    pid_ = spawn(args, dir / "server.out", dir / "server.err");
-    // The daemon writes the file once it listens; a complete line means it is all there.
-    const auto deadline = std::chrono::steady_clock::now() + 20s;
-    while (std::chrono::steady_clock::now() < deadline) {
-      const std::string text = read_file(port_file);
-      if (const auto eol = text.find('\n'); eol != std::string::npos) {
-        port_ = std::stoi(text.substr(0, eol));
-        return;
-      }
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        throw std::runtime_error("avspeechd exited before it listened: " + log());
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    throw std::runtime_error("avspeechd wrote no port file within 20 s: " + log());
-  }
-  ~Server() {
-    if (pid_ <= 0) return;
-    kill(pid_, SIGTERM);
-    if (wait_for(pid_, 5s) == -1) std::cerr << "avspeechd did not stop cleanly on SIGTERM\n";
-  }
-  Server(const Server&) = delete;
-  Server& operator=(const Server&) = delete;
-
-  int port() const { return port_; }
-  std::string log() const { return read_file(dir_ / "server.err") + read_file(dir_ / "server.out"); }
-
- private:
-  fs::path dir_;
-  pid_t pid_ = -1;
-  int port_ = 0;
-};
-
 struct Run {
   int status = -1;
   std::string out, err;
@@ -169,14 +132,6 @@ void require_python_protobuf(const fs::path& dir) {
                                 "(a build dependency of avspeech)");
 }
 
-std::vector<std::string> lines_with(const std::string& text, const std::string& needle) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);)
-    if (line.find(needle) != std::string::npos) out.push_back(line);
-  return out;
-}
-
 std::optional<double> number_or(const std::string& line, const std::string& key) {
   std::smatch m;
   if (!std::regex_search(line, m, std::regex("\"" + key + "\":(-?[0-9.eE+-]+)"))) return std::nullopt;
@@ -202,7 +157,7 @@ std::string text(const std::string& line, const std::string& key) {
 TEST_CASE("the Python client speaks through avspeechd and prints each phoneme when it is heard") {
   TempDir dir("avspeech-python-client");
   require_python_protobuf(dir.path);
-  Server server(dir.path);
+  avspeech::test::ServerProcess server;
 
   const Run r = run_client(dir.path, server.port(), {"speak", "First, a few practice questions."});
   INFO("client stdout:\n" << r.out << "\nclient stderr:\n" << r.err << "\nserver log:\n" << server.log());
@@ -275,7 +230,7 @@ TEST_CASE("the Python client speaks through avspeechd and prints each phoneme wh
 TEST_CASE("the Python client reports the server's errors and exits non-zero") {
   TempDir dir("avspeech-python-client-errors");
   require_python_protobuf(dir.path);
-  Server server(dir.path, {"--token", "sesame"});
+  avspeech::test::ServerProcess server({"--token", "sesame"});
 
   SECTION("a control connection without the token is refused") {
     const Run r = run_client(dir.path, server.port(), {"speak", "hello"});

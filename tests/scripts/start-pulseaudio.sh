@@ -26,8 +26,8 @@
 # line goes to stderr:   eval "$(tests/scripts/start-pulseaudio.sh --print-env)"
 #
 # Settings (environment): AVSPEECH_PULSE_DIR (as above), AVSPEECH_PULSE_SINK (sink name,
-# default avspeech_null). Stop the server with: PULSE_SERVER=unix:<dir>/native pactl exit
-# (or kill "$(cat <dir>/pid)").
+# default avspeech_null). The server runs until killed (it refuses "pactl exit"):
+#   kill "$(cat <dir>/pid)"
 set -uo pipefail
 
 print_env=0

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <future>
 #include <mutex>
+#include <sstream>
 
 namespace avspeech::test {
 namespace {
@@ -47,6 +48,14 @@ void skip_test(const std::string& why) {
   std::printf("SKIPPED: %s\n", why.c_str());
   std::fflush(stdout);
   std::_Exit(4);
+}
+
+std::vector<std::string> lines_with(const std::string& text, const std::string& needle) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (line.find(needle) != std::string::npos) out.push_back(line);
+  return out;
 }
 
 const VisemeMapping& shipped_mapping() {

@@ -16,6 +16,9 @@ namespace avspeech::test {
 
 const VisemeMapping& shipped_mapping();
 
+// The lines of `text` that contain `needle` (for JSON-lines output).
+std::vector<std::string> lines_with(const std::string& text, const std::string& needle);
+
 // One engine per test binary (eSpeak NG allows one owner per process).
 SpeechEngine& shared_engine();
 
