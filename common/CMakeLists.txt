@@ -1,5 +1,17 @@
-# The shared model: time, timeline, visemes and their mapping, text helpers.
+# The shared model: time, timeline, visemes and their mapping, text helpers, and the face's
+# pose and mouth motion models (animation/).
 add_library(avspeech_common STATIC
+  animation/articulation_rules.cpp
+  animation/coarticulation_motion.cpp
+  animation/face_model.cpp
+  animation/keyed_motion.cpp
+  animation/motion_model.cpp
+  animation/pose.cpp
+  animation/shape_schedule.cpp
+  animation/spring_motion.cpp
+  animation/step_motion.cpp
+  anchor_proto.cpp
+  audio_anchor.cpp
   clock_estimator.cpp
   data_files.cpp
   framing.cpp

@@ -8,19 +8,7 @@ constexpr std::int64_t kWindowNs = 4'000'000'000;    // ticks used for the rate 
 constexpr std::int64_t kMinFitSpanNs = 200'000'000;  // until then: nominal rate, raw DAC times
 constexpr std::int64_t kJumpNs = 5'000'000;          // a tick this far off the line resets the fit
 constexpr std::int64_t kPeriodicNs = 1'000'000'000;  // the longest time without an anchor
-constexpr std::size_t kHistory = 64;
 }  // namespace
-
-const char* reason_name(AudioAnchor::Reason reason) {
-  static constexpr const char* names[] = {"started", "ended",     "stopped",   "paused",
-                                          "resumed", "underrun", "recovered", "periodic"};
-  return names[static_cast<int>(reason)];
-}
-
-const char* state_name(PlaybackState state) {
-  static constexpr const char* names[] = {"stopped", "playing", "paused", "stalled"};
-  return names[static_cast<int>(state)];
-}
 
 AudioClock::AudioClock(AudioRenderer& renderer, int nominal_rate)
     : renderer_(renderer), nominal_rate_(nominal_rate), rate_hz_(nominal_rate) {}
@@ -68,8 +56,7 @@ void AudioClock::issue(const PlaybackEvent& e, AudioAnchor::Reason reason, std::
   a.rate_millihertz = std::llround(rate_hz_ * 1000.0);
   a.state = e.state;
   a.reason = reason;
-  history_.push_back(a);
-  if (history_.size() > kHistory) history_.pop_front();
+  history_.add(a);
   out.push_back(a);
 }
 
@@ -89,24 +76,18 @@ std::vector<AudioAnchor> AudioClock::poll(ServerTime now) {
       case Kind::recovered: issue(*e, Reason::recovered, out); break;
     }
   }
-  const bool due = history_.empty() || to_ns(now) - to_ns(history_.back().server_time) >= kPeriodicNs;
+  const AudioAnchor* newest = history_.latest();
+  const bool due = !newest || to_ns(now) - to_ns(newest->server_time) >= kPeriodicNs;
   // A tick older than the newest anchor would describe a state already superseded.
-  const bool fresh = last_tick_ && (history_.empty() || time_of_frame(last_tick_->device_frame, last_tick_->dac_ns) >
-                                                            to_ns(history_.back().server_time));
+  const bool fresh =
+      last_tick_ && (!newest || time_of_frame(last_tick_->device_frame, last_tick_->dac_ns) > to_ns(newest->server_time));
   if (due && fresh) issue(*last_tick_, Reason::periodic, out);
   return out;
 }
 
-AudioClock::Reading AudioClock::at(ServerTime t) const {
-  for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
-    if (it->server_time <= t) return {it->utterance, it->position_at(t), it->state};
-  }
-  return {};
-}
-
 std::optional<AudioAnchor> AudioClock::latest() const {
-  if (history_.empty()) return std::nullopt;
-  return history_.back();
+  if (const AudioAnchor* a = history_.latest()) return *a;
+  return std::nullopt;
 }
 
 }  // namespace avspeech

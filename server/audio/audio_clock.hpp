@@ -7,7 +7,7 @@
 #include <optional>
 #include <vector>
 
-#include "server/audio/audio_anchor.hpp"
+#include "common/audio_anchor.hpp"
 #include "server/audio/audio_renderer.hpp"
 
 namespace avspeech {
@@ -20,14 +20,10 @@ class AudioClock {
   // first. Call it often (every few ms to 100 ms); `now` decides when a periodic anchor is due.
   std::vector<AudioAnchor> poll(ServerTime now = server_now());
 
-  struct Reading {
-    UtteranceId utterance = 0;
-    double position = 0;  // fractional sample
-    PlaybackState state = PlaybackState::stopped;
-  };
+  using Reading = AudioReading;
   // Uses the newest anchor at or before t: anchors are issued for DAC times that may
   // still lie in the future (the device's output latency).
-  Reading at(ServerTime t) const;
+  Reading at(ServerTime t) const { return history_.at(t); }
 
   std::optional<AudioAnchor> latest() const;
   double rate_hz() const { return rate_hz_; }
@@ -47,7 +43,7 @@ class AudioClock {
   std::int64_t base_ns_ = 0, base_frame_ = 0;
   double ns_per_frame_ = 0;
   std::optional<PlaybackEvent> last_tick_;
-  std::deque<AudioAnchor> history_;
+  AnchorHistory history_;
 };
 
 }  // namespace avspeech

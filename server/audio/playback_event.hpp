@@ -2,11 +2,10 @@
 // What the audio callback reports to the audio clock, through a lock-free ring.
 #include <cstdint>
 
+#include "common/audio_anchor.hpp"
 #include "common/time.hpp"
 
 namespace avspeech {
-
-enum class PlaybackState : std::uint8_t { stopped, playing, paused, stalled };
 
 struct PlaybackEvent {
   enum class Kind : std::uint8_t {

@@ -55,7 +55,7 @@ class PortAudioSink final : public AudioSink {
   // whether it was (false: the warm-up gave up and the renderer runs anyway).
   double warmup_s() const { return warmup_s_; }
   bool steady_at_start() const { return steady_at_start_; }
-  // Since the warm-up: how often a buffer's DAC time was off (by more than 10 ms) from
+  // Since the warm-up: how often a buffer's DAC time was off (by more than 2 ms) from
   // where the previous buffer's DAC time and length put it, and the largest such jump.
   // Each one means the device stalled (or skipped): the audio path was starved.
   std::uint64_t timing_jumps() const { return jumps_.load(std::memory_order_relaxed); }

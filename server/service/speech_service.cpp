@@ -1,24 +1,11 @@
 #include "server/service/speech_service.hpp"
 
+#include "common/anchor_proto.hpp"
 #include "common/timeline_proto.hpp"
 
 namespace avspeech {
 
 namespace asio = boost::asio;
-
-v1::AudioAnchor to_proto(const AudioAnchor& a) {
-  v1::AudioAnchor m;
-  m.set_server_time_ns(to_ns(a.server_time));
-  m.set_utterance(a.utterance);
-  m.set_position(a.position);
-  m.set_rate_millihertz(a.rate_millihertz);
-  m.set_state(static_cast<v1::PlaybackState>(a.state));
-  static constexpr v1::AnchorReason reasons[] = {v1::ANCHOR_STARTED, v1::ANCHOR_ENDED,   v1::ANCHOR_STOPPED,
-                                                 v1::ANCHOR_PAUSED,  v1::ANCHOR_RESUMED, v1::ANCHOR_UNDERRUN,
-                                                 v1::ANCHOR_RECOVERED, v1::ANCHOR_PERIODIC};
-  m.set_reason(reasons[static_cast<int>(a.reason)]);
-  return m;
-}
 
 // Carries the engine thread's news to the network thread. Shared with every SinkWriter so
 // it outlives the service if the engine is still finishing an utterance.
@@ -138,7 +125,7 @@ void SpeechService::on_hello(Client& client, const v1::Hello& hello) {
   link.send(e);
   for (const auto& [id, u] : utterances_) {
     v1::Envelope t;
-    *t.mutable_timeline() = avspeech::to_proto(u.timeline.as_chunk(), id, u.timeline.sample_rate());
+    *t.mutable_timeline() = to_proto(u.timeline.as_chunk(), id, u.timeline.sample_rate());
     link.send(t);
   }
   for (const auto& anchor : recent_anchors_) {
@@ -280,7 +267,7 @@ void SpeechService::on_timeline(UtteranceId id, int sample_rate, const TimelineC
     return;
   }
   v1::Envelope m;
-  *m.mutable_timeline() = avspeech::to_proto(chunk, id, sample_rate);
+  *m.mutable_timeline() = to_proto(chunk, id, sample_rate);
   broadcast_to_displays(m);
 }
 

@@ -105,6 +105,5 @@ class SpeechService final : public ClientHandler {
   v1::Expression expression_;
 };
 
-v1::AudioAnchor to_proto(const AudioAnchor& anchor);
 
 }  // namespace avspeech

@@ -1,0 +1,81 @@
+#pragma once
+// A face loaded from its data file (data/faces/*.json, schema avspeech.v1.Face): the pose and
+// dominance of each viseme, the pose offset of each expression, and the motion tunables.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "common/animation/pose.hpp"
+#include "common/viseme.hpp"
+
+namespace avspeech::v1 {
+class Face;
+}
+
+namespace avspeech::animation {
+
+enum class Expression : std::uint8_t { neutral, happy, sad, angry, fearful, disgusted, surprised };
+inline constexpr std::size_t kExpressionCount = 7;
+std::string_view expression_name(Expression e);
+std::optional<Expression> expression_from_name(std::string_view name);
+
+struct Dominance {
+  double lips = 0.5;
+  double jaw = 0.5;
+  double of(ParamGroup g) const { return g == ParamGroup::jaw ? jaw : lips; }
+};
+
+// Times in seconds, rates in rad/s. The defaults are the face.proto brackets.
+struct MotionTunables {
+  double lip_spring_omega = 100;
+  double jaw_spring_omega = 60;
+  double spring_lead = 1.7;
+  double min_shape = 0.070;
+  double min_closure = 0.040;
+  double closure_lead_share = 0.5;
+  double closure_lead_min = 0.040;
+  double closure_lead_max = 0.120;
+  double stop_release = 0.020;
+  double anticipation = 0.020;
+  double coarticulation_reach = 0.040;
+  double rounding_reach = 0.080;
+  double dominance_exponent = 1.0;
+  double dominance_cutoff = 4.0;
+  double closure_ramp = 0.025;
+  double max_transition = 0.150;
+  double spring_omega(ParamGroup g) const { return g == ParamGroup::jaw ? jaw_spring_omega : lip_spring_omega; }
+};
+
+class FaceModel {
+ public:
+  // Throws std::runtime_error naming the file and what is wrong: not JSON of the schema, a
+  // viseme or expression missing, unknown or repeated, a value out of range.
+  static FaceModel load(const std::filesystem::path& path);
+  // data/faces/default.json, found as find_data_file does (explicit dir, $AVSPEECH_DATA, ...).
+  static FaceModel load_default(const std::filesystem::path& data_dir = {});
+  // Same checks as load(); `source` names the face in error messages.
+  static FaceModel from_proto(const v1::Face& face, const std::string& source);
+
+  const std::string& name() const { return name_; }
+  const Pose& viseme_pose(Viseme v) const { return visemes_[static_cast<std::size_t>(v)]; }
+  const Dominance& dominance(Viseme v) const { return dominance_[static_cast<std::size_t>(v)]; }
+  const Pose& rest() const { return viseme_pose(Viseme::sil); }
+  const Pose& expression_offset(Expression e) const { return expressions_[static_cast<std::size_t>(e)]; }
+  const MotionTunables& tunables() const { return tunables_; }
+  MotionTunables& tunables() { return tunables_; }
+
+  // pose + offset(e) * intensity, clamped to the parameter ranges.
+  Pose with_expression(const Pose& pose, Expression e, double intensity) const;
+
+ private:
+  std::string name_;
+  std::array<Pose, kVisemeCount> visemes_{};
+  std::array<Dominance, kVisemeCount> dominance_{};
+  std::array<Pose, kExpressionCount> expressions_{};
+  MotionTunables tunables_;
+};
+
+}  // namespace avspeech::animation

@@ -1,0 +1,42 @@
+#pragma once
+// Step 1 of the pipeline: the timeline's viseme segments around an audio position as a run
+// of contiguous shapes in seconds, pauses and gaps as sil, the face at rest before the first
+// and after the last segment. Only a bounded neighbourhood of segments is read (binary
+// search), so each evaluation costs the same however long the utterance is.
+#include <cstddef>
+#include <vector>
+
+#include "common/timeline.hpp"
+#include "common/viseme.hpp"
+
+namespace avspeech::animation {
+
+// Start of the rest before the utterance and end of the rest after it.
+inline constexpr double kForever = 1e9;
+
+struct Shape {
+  Viseme viseme = Viseme::sil;
+  double start = 0;  // seconds of audio position
+  double end = 0;
+  bool stop = false;    // first shape of a stop consonant: eSpeak's event (its start) marks the release
+  double release = 0;   // that event, in seconds, as the timeline gave it
+  double duration() const { return end - start; }
+  bool endless() const { return start <= -kForever || end >= kForever; }
+};
+
+struct ShapeSchedule {
+  std::vector<Shape> shapes;  // contiguous: shapes[i].end == shapes[i + 1].start
+  // The shape holding t (the last one starting at or before t; the first when t is earlier).
+  std::size_t index_at(double t) const;
+  // Shapes [first, last) that overlap [from, to].
+  std::pair<std::size_t, std::size_t> range(double from, double to) const;
+};
+
+// True for IPA symbols that start with a stop closure (plosives and affricates).
+bool starts_with_stop(std::string_view ipa);
+
+// The shapes of `timeline` overlapping [from, to] (seconds), with `margin` more timeline
+// segments on each side. nullptr or an empty timeline gives one endless sil shape.
+ShapeSchedule gather_shapes(const UtteranceTimeline* timeline, double from, double to, std::size_t margin);
+
+}  // namespace avspeech::animation
