@@ -1,3 +1,6 @@
 add_subdirectory(net)
 add_subdirectory(cli)
 add_subdirectory(python)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/display/CMakeLists.txt)
+  add_subdirectory(display)
+endif()

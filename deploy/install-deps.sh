@@ -12,7 +12,7 @@ packages=(
   libprotobuf-dev protobuf-compiler
   libespeak-ng-dev espeak-ng-data espeak-ng
   portaudio19-dev
-  libsdl2-dev libsdl2-ttf-dev fonts-dejavu-core
+  libsdl2-dev libsdl2-ttf-dev libsdl2-image-dev fonts-dejavu-core
   catch2
   # runtime sound and display for machines without hardware
   pulseaudio pulseaudio-utils libasound2-plugins alsa-utils

@@ -1,5 +1,6 @@
 # One Catch2 (v2) binary per tests/test_*.cpp file, each registered with CTest, so a new
-# test file needs no edit here. Labels come from a "// ctest-labels: a;b" line in the file.
+# test file needs no edit here. Labels come from a "// ctest-labels: a;b" line in the file,
+# extra libraries to link from a "// ctest-link: lib1;lib2" line.
 find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 
 add_library(avspeech_test_main STATIC catch_main.cpp support/test_support.cpp support/server_process.cpp)
@@ -20,6 +21,11 @@ foreach(source ${test_sources})
   target_link_libraries(${name} PRIVATE avspeech_test_main avspeech_warnings)
   add_dependencies(${name} avspeech avspeechd avspeech_python_proto)
   add_test(NAME ${name} COMMAND ${name})
+  file(STRINGS ${source} link_line REGEX "^// ctest-link: ")
+  if(link_line)
+    string(REPLACE "// ctest-link: " "" extra_libraries "${link_line}")
+    target_link_libraries(${name} PRIVATE ${extra_libraries})
+  endif()
   file(STRINGS ${source} label_line REGEX "^// ctest-labels: ")
   set(timeout 300)
   if(label_line)
