@@ -80,6 +80,8 @@ Comparison run(double drift_ppm) {
     ++c.compared;
   }
   writer.join();
+  // Anchors run ahead by the latency: wait until the device has played past the last one.
+  std::this_thread::sleep_for(100ms);
   // Each discontinuity anchor must sit on the truth's own transition.
   for (const auto& a : c.anchors) {
     if (a.reason == AudioAnchor::Reason::periodic) continue;
