@@ -1,6 +1,7 @@
 # Generated C++ for every schema: the wire protocol and the data files share one definition.
 set(AVSPEECH_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/data.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/face.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/timeline.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/protocol.proto)
 
