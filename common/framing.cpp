@@ -41,9 +41,20 @@ FrameDecoder::FrameDecoder(std::size_t max_message_bytes) : max_message_bytes_(m
 
 void FrameDecoder::feed(std::string_view bytes) {
   if (failed_) return;
-  if (!format_ && !bytes.empty()) format_ = bytes.front() == '{' ? WireFormat::json : WireFormat::binary;
   compact();
   buffer_.append(bytes);
+  if (format_ || buffer_.size() - consumed_ < 1) return;
+  // A JSON line starts with '{' and then '"', '}', a space or a tab. A binary frame can
+  // start with '{' too (a 123-byte body), but then a field tag follows: hello's is 0x0A,
+  // a line feed, which a one-line JSON message cannot have there.
+  const char first = buffer_[consumed_];
+  if (first != '{') {
+    format_ = WireFormat::binary;
+  } else if (buffer_.size() - consumed_ >= 2) {
+    const char second = buffer_[consumed_ + 1];
+    const bool json = second == '"' || second == '}' || second == ' ' || second == '\t';
+    format_ = json ? WireFormat::json : WireFormat::binary;
+  }
 }
 
 void FrameDecoder::compact() {
@@ -98,8 +109,10 @@ FrameDecoder::Result FrameDecoder::next_json(v1::Envelope& out) {
     return {Result::Kind::bad_message, "JSON line is over the limit of " + std::to_string(max_message_bytes_) + " bytes"};
   if (line.find_first_not_of(" \t\r") == std::string_view::npos) return next_json(out);  // blank line
   out.Clear();
+  // Unknown names are refused, not skipped: JSON is typed by people, and a misspelt field
+  // or enum value should say so rather than be ignored.
   google::protobuf::util::JsonParseOptions options;
-  options.ignore_unknown_fields = true;
+  options.ignore_unknown_fields = false;
   const auto status = google::protobuf::util::JsonStringToMessage(std::string(line), &out, options);
   if (!status.ok()) return {Result::Kind::bad_message, "invalid JSON Envelope: " + std::string(status.message())};
   return {Result::Kind::message, {}};

@@ -456,3 +456,62 @@ TEST_CASE("the example config in deploy/ parses") {
   ServerConnection one(server.address(), as(v1::ROLE_DISPLAY));
   CHECK(one.welcome().server_name() == "avspeechd");
 }
+
+TEST_CASE("stop cancels what is queued too, and the stopped anchor names the sample reached") {
+  ServerProcess server;
+  ServerConnection display(server.address(), as(v1::ROLE_DISPLAY));
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+  const auto playing = speak(control, "This sentence is long enough to be stopped half way through its words.");
+  const auto queued = speak(control, "And this one waits.");
+  read_until(display, 5s, [&](const v1::Envelope& e) { return is_anchor(e, playing, v1::ANCHOR_STARTED); });
+  std::this_thread::sleep_for(800ms);
+  v1::Request stop;
+  stop.mutable_stop();
+  control.await_answer(control.send(stop), 2s);
+  std::optional<v1::AudioAnchor> stopped;
+  read_until(display, 3s, [&](const v1::Envelope& e) {
+    if (is_anchor(e, playing, v1::ANCHOR_STOPPED)) stopped = e.anchor();
+    return stopped.has_value();
+  });
+  REQUIRE(stopped);
+  CHECK(stopped->position() > 22050 / 2);       // about 0.8 s were heard ...
+  CHECK(stopped->position() < 22050 * 3 / 2);  // ... not everything buffered
+  bool queued_cancelled = false;
+  read_until(control, 3s, [&](const v1::Envelope& e) {
+    queued_cancelled = e.has_utterance_event() && e.utterance_event().utterance() == queued &&
+                       e.utterance_event().kind() == v1::UtteranceEvent::CANCELLED;
+    return queued_cancelled;
+  });
+  CHECK(queued_cancelled);
+  v1::Request status;
+  status.mutable_get_status();
+  CHECK(control.await_answer(control.send(status), 2s).result().status().queued_utterances() == 0);
+}
+
+TEST_CASE("framing: a binary first frame of 123 bytes is not taken for JSON; JSON refuses unknown names") {
+  ServerProcess server;
+  ServerConnection binary(server.address(), [] {
+    auto o = as(v1::ROLE_CONTROL);
+    o.say_hello = false;
+    return o;
+  }());
+  v1::Envelope hello;
+  hello.mutable_hello()->set_protocol_version(1);
+  hello.mutable_hello()->set_role(v1::ROLE_CONTROL);
+  hello.mutable_hello()->set_client_name("x");
+  const std::size_t base = hello.ByteSizeLong();
+  hello.mutable_hello()->set_client_name(std::string(1 + 123 - base, 'x'));
+  REQUIRE(hello.ByteSizeLong() == 123);
+  binary.send(hello);
+  const auto welcome = binary.receive(2s);
+  REQUIRE(welcome);
+  INFO(welcome->DebugString());
+  CHECK(welcome->has_welcome());
+
+  ServerConnection json(server.address(), as(v1::ROLE_CONTROL, WireFormat::json));
+  json.send_raw("{\"request\":{\"id\":\"3\",\"setExpression\":{\"emotion\":\"EMOTION_BOGUS\"}}}\n");
+  const auto answer = json.receive(2s);
+  REQUIRE(answer);
+  REQUIRE(answer->has_error());
+  CHECK(answer->error().code() == v1::ERROR_BAD_MESSAGE);
+}

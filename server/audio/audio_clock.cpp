@@ -7,7 +7,7 @@ namespace {
 constexpr std::int64_t kWindowNs = 4'000'000'000;    // ticks used for the rate estimate
 constexpr std::int64_t kMinFitSpanNs = 200'000'000;  // until then: nominal rate, raw DAC times
 constexpr std::int64_t kJumpNs = 5'000'000;          // a tick this far off the line resets the fit
-constexpr std::int64_t kPeriodicNs = 1'000'000'000;  // the longest time without an anchor
+constexpr std::int64_t kPeriodicNs = 900'000'000;  // under a second between anchors, ticks included
 }  // namespace
 
 AudioClock::AudioClock(AudioRenderer& renderer, int nominal_rate)

@@ -30,15 +30,16 @@ void AudioRenderer::apply_flush(std::int64_t dac_ns) {
   const std::uint64_t target = flush_to_.load(std::memory_order_acquire);
   if (target <= flushed_to_) return;
   flushed_to_ = target;
+  if (utterance_ != 0) {
+    // Reported before the skip: the position is the sample reached, not the one discarded to.
+    state_ = paused_.load(std::memory_order_acquire) ? PlaybackState::paused : PlaybackState::stopped;
+    emit(PlaybackEvent::Kind::stopped, dac_ns);
+    utterance_ = 0;
+  }
   samples_.skip_to(target);
   while (const Boundary* b = boundaries_.peek()) {
     if (b->ring_position >= target) break;
     boundaries_.pop();
-  }
-  if (utterance_ != 0) {
-    state_ = paused_.load(std::memory_order_acquire) ? PlaybackState::paused : PlaybackState::stopped;
-    emit(PlaybackEvent::Kind::stopped, dac_ns);
-    utterance_ = 0;
   }
 }
 

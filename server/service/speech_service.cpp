@@ -231,9 +231,10 @@ void SpeechService::speak(Client& client, const v1::Request& request) {
   if (s.has_rate()) r.rate_wpm = s.rate();
   if (s.has_pitch()) r.pitch = s.pitch();
   if (s.has_volume()) r.volume = s.volume();
-  if (s.interrupt()) stop_all();
   UtteranceId id = 0;
   try {
+    engine_.check(r);  // a refused interrupting request must not have stopped anything
+    if (s.interrupt()) stop_all();
     id = engine_.submit(std::move(r), std::make_shared<SinkWriter>(sink_, bridge_));
   } catch (const std::invalid_argument& e) {
     send_error(link, v1::ERROR_INVALID_ARGUMENT, e.what(), request.id());
@@ -255,6 +256,12 @@ void SpeechService::stop_all() {
   engine_.cancel_all();
   sink_.flush();
   sink_.set_paused(false);
+  // Utterances fully synthesized but not yet heard are dropped by the flush without an
+  // anchor: end them here. Those still synthesizing end when the engine reports them.
+  std::vector<UtteranceId> dropped;
+  for (const auto& [id, u] : utterances_)
+    if (u.synthesized && !u.started) dropped.push_back(id);
+  for (const UtteranceId id : dropped) end_utterance(id, v1::UtteranceEvent::CANCELLED, server_now());
 }
 
 void SpeechService::on_timeline(UtteranceId id, int sample_rate, const TimelineChunk& chunk) {

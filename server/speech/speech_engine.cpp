@@ -80,7 +80,7 @@ SpeechEngine::~SpeechEngine() {
   thread_.join();
 }
 
-UtteranceId SpeechEngine::submit(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer) {
+void SpeechEngine::check(const SpeechRequest& request) const {
   if (request.text.empty()) throw std::invalid_argument("text is empty");
   if (request.text.size() > options_.limits.max_text_bytes)
     throw std::invalid_argument("text is " + std::to_string(request.text.size()) + " bytes; the limit is " +
@@ -94,6 +94,10 @@ UtteranceId SpeechEngine::submit(SpeechRequest request, std::shared_ptr<Utteranc
   if (request.volume < 0 || request.volume > 200) throw std::invalid_argument("volume must be 0..200");
   if (request.rate_wpm <= 0) throw std::invalid_argument("rate must be positive");
 
+}
+
+UtteranceId SpeechEngine::submit(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer) {
+  check(request);
   auto job = std::make_shared<Job>();
   job->request = std::move(request);
   job->consumer = std::move(consumer);

@@ -61,6 +61,8 @@ class SpeechEngine {
   // over-long text, invalid UTF-8, unknown voice, pitch or volume out of range), then
   // queues it. Returns the utterance's id.
   UtteranceId submit(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer);
+  // The checks submit() makes, alone (for callers that must know before acting).
+  void check(const SpeechRequest& request) const;
 
   // Cancels a queued or running utterance; it ends with End::cancelled. Unknown ids are ignored.
   void cancel(UtteranceId id);

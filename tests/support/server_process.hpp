@@ -10,6 +10,7 @@ namespace avspeech::test {
 
 class ServerProcess {
  public:
+  // Listens on a free loopback port unless `extra_arguments` has its own --listen.
   explicit ServerProcess(std::vector<std::string> extra_arguments = {});
   ~ServerProcess();
   ServerProcess(const ServerProcess&) = delete;
@@ -33,5 +34,8 @@ struct CommandResult {
   std::string out;
 };
 CommandResult run_command(const std::string& command);
+
+// A loopback TCP port that was free a moment ago (for servers that must come back on it).
+int free_port();
 
 }  // namespace avspeech::test
