@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -50,7 +51,8 @@ std::string trim(std::string s) {
 // so that libpulse, ALSA's pulse plugin (and with it PortAudio) and parec all reach the
 // test server. Skips the test when PulseAudio cannot start here.
 void start_pulseaudio() {
-  const std::string command = std::string("'") + AVSPEECH_TEST_SCRIPTS_DIR + "/start-pulseaudio.sh' --print-env 2>&1";
+  const std::string command =
+      std::string("bash '") + AVSPEECH_TEST_SCRIPTS_DIR + "/start-pulseaudio.sh' --print-env 2>&1";
   std::FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) test::skip_test("PulseAudio could not start: cannot run " + command);
   std::string status_lines;
@@ -73,6 +75,14 @@ void start_pulseaudio() {
   for (const auto& [name, value] : exports) setenv(name.c_str(), value.c_str(), 1);
 }
 
+// PortAudio's ALSA probing (Pa_Initialize) loads ALSA's a52 plugin, hence libavcodec and
+// with it libgomp and libpixman, and Pa_Terminate unloads them again: under LeakSanitizer
+// what their constructors allocated then shows as ~12 KB leaked from "<unknown module>".
+// Holding these two loaded for the whole process keeps that memory reachable.
+void pin_unloaded_libraries() {
+  for (const char* library : {"libgomp.so.1", "libpixman-1.so.0"}) dlopen(library, RTLD_NOW | RTLD_NODELETE);
+}
+
 // parec recording the default sink's monitor into a file: raw s16le mono at `rate`.
 class Recorder {
  public:
@@ -85,14 +95,16 @@ class Recorder {
     posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
     const std::string rate_arg = "--rate=" + std::to_string(rate);
     // A short fragment: the data reaches the file within ~20 ms of being played, and the
-    // null sink renders in blocks of that size (it otherwise renders up to 2 s at once).
-    std::vector<std::string> args = {"parec",           "--device=@DEFAULT_MONITOR@", "--raw", "--format=s16le",
-                                     "--channels=1",    rate_arg,                      "--latency-msec=20",
+    // null sink renders in blocks of at most that (it otherwise renders up to 2 s at once).
+    // timeout(1) ends parec should this process die without stopping it (it passes our
+    // SIGTERM on to parec).
+    std::vector<std::string> args = {"timeout", "120", "parec", "--device=@DEFAULT_MONITOR@", "--raw",
+                                     "--format=s16le", "--channels=1", rate_arg, "--latency-msec=20",
                                      "--client-name=avspeech-test"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
-    const int e = posix_spawnp(&pid_, "parec", &actions, nullptr, argv.data(), environ);
+    const int e = posix_spawnp(&pid_, "timeout", &actions, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
     if (e != 0) throw std::runtime_error("cannot start parec: " + std::string(std::strerror(e)));
   }
@@ -353,11 +365,12 @@ Dating date_recording(const Attempt& a, const Match& m, int rate) {
   std::vector<double> offsets;  // server ns - nominal ns of the recording's first sample
   for (const auto& [t, bytes] : a.growth)
     if (bytes > 0) offsets.push_back(static_cast<double>(to_ns(t)) - static_cast<double>(bytes / 2) * 1e9 / rate);
+  Dating d;
+  if (offsets.empty()) return d;
   std::sort(offsets.begin(), offsets.end());
   const double first_sample_ns = offsets[offsets.size() / 2];
   const double start_ns = first_sample_ns + static_cast<double>(m.lag) * 1e9 / rate;
   const double end_ns = start_ns + static_cast<double>(a.played.size()) * 1e9 / rate;
-  Dating d;
   d.start_error_ms = (start_ns - static_cast<double>(to_ns(a.started.server_time))) / 1e6;
   d.end_error_ms = (end_ns - static_cast<double>(to_ns(a.ended.server_time))) / 1e6;
   std::vector<double> t, n;
@@ -411,6 +424,7 @@ constexpr int kAttempts = 3;
 
 TEST_CASE("PortAudio plays through PulseAudio: the null sink hears the utterance and the clock keeps real time") {
   start_pulseaudio();
+  pin_unloaded_libraries();
 
   SpeechEngine& engine = test::shared_engine();
   const int rate = engine.sample_rate();

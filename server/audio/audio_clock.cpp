@@ -14,9 +14,18 @@ AudioClock::AudioClock(AudioRenderer& renderer, int nominal_rate)
     : renderer_(renderer), nominal_rate_(nominal_rate), rate_hz_(nominal_rate) {}
 
 void AudioClock::add_tick(const PlaybackEvent& e) {
-  if (fitted_ && std::llabs(time_of_frame(e.device_frame, e.dac_ns) - e.dac_ns) > kJumpNs) {
-    ticks_.clear();  // the device's timing jumped (xrun, suspend): start a new fit
+  const bool jumped = fitted_ ? std::llabs(time_of_frame(e.device_frame, e.dac_ns) - e.dac_ns) > kJumpNs
+                              : !ticks_.empty() && std::llabs(e.dac_ns - ticks_.back().dac_ns -
+                                                              std::llround(static_cast<double>(e.device_frame -
+                                                                                               ticks_.back().device_frame) *
+                                                                           1e9 / nominal_rate_)) > kJumpNs;
+  if (jumped) {
+    // The device's timing jumped (a stall, an xrun): start a new fit at the nominal rate,
+    // and tell the clients at once rather than at the next periodic anchor.
+    ticks_.clear();
     fitted_ = false;
+    rate_hz_ = nominal_rate_;
+    anchor_now_ = true;
   }
   ticks_.push_back({e.dac_ns, e.device_frame});
   while (ticks_.size() > 2 && ticks_.back().dac_ns - ticks_.front().dac_ns > kWindowNs) ticks_.pop_front();
@@ -81,7 +90,10 @@ std::vector<AudioAnchor> AudioClock::poll(ServerTime now) {
   // A tick older than the newest anchor would describe a state already superseded.
   const bool fresh =
       last_tick_ && (!newest || time_of_frame(last_tick_->device_frame, last_tick_->dac_ns) > to_ns(newest->server_time));
-  if (due && fresh) issue(*last_tick_, Reason::periodic, out);
+  if ((due || anchor_now_) && fresh) {
+    issue(*last_tick_, Reason::periodic, out);
+    anchor_now_ = false;
+  }
   return out;
 }
 

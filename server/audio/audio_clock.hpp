@@ -43,6 +43,7 @@ class AudioClock {
   std::int64_t base_ns_ = 0, base_frame_ = 0;
   double ns_per_frame_ = 0;
   std::optional<PlaybackEvent> last_tick_;
+  bool anchor_now_ = false;  // the device's timing jumped: anchor anew at the next poll
   AnchorHistory history_;
 };
 

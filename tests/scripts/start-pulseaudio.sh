@@ -34,13 +34,16 @@ print_env=0
 case "${1:-}" in
   "") ;;
   --print-env) print_env=1 ;;
-  -h|--help) sed -n '2,32p' "$0"; exit 0 ;;
+  -h|--help) sed -n '2,/^set /{/^#/s/^# \{0,1\}//p}' "$0"; exit 0 ;;
   *) echo "start-pulseaudio: FAILED: unknown argument \"$1\" (see --help)" >&2; exit 2 ;;
 esac
 
 dir="${AVSPEECH_PULSE_DIR:-/tmp/avspeech-pulse-$(id -u)}"
 sink="${AVSPEECH_PULSE_SINK:-avspeech_null}"
 socket="$dir/native"
+case "$dir$sink" in
+  *[[:space:]]*) echo "start-pulseaudio: FAILED: AVSPEECH_PULSE_DIR and AVSPEECH_PULSE_SINK must not contain spaces" >&2; exit 2 ;;
+esac
 
 fail() {
   echo "start-pulseaudio: FAILED: $*" >&2
