@@ -24,7 +24,7 @@ void AnchorHistory::add(const AudioAnchor& anchor) {
 
 AudioReading AnchorHistory::at(ServerTime t) const {
   for (auto it = anchors_.rbegin(); it != anchors_.rend(); ++it)
-    if (it->server_time <= t) return {it->utterance, it->position_at(t), it->state};
+    if (it->server_time <= t) return {it->utterance, it->position_at(t), it->state, it->server_time};
   return {};
 }
 

@@ -36,6 +36,7 @@ struct AudioReading {
   UtteranceId utterance = 0;
   double position = 0;  // fractional sample
   PlaybackState state = PlaybackState::stopped;
+  ServerTime since{};  // the anchor's time: how long this state has held
 };
 
 // The newest anchors, in time order. Anchors are issued for DAC times that may still lie

@@ -1,0 +1,30 @@
+# The display's drawing: SDL2 wrappers and the parametric face.
+# (speech_state.* and server_link.* are added by the lead.)
+if(NOT TARGET PkgConfig::SDL2)
+  pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
+endif()
+if(NOT TARGET PkgConfig::SDL2_IMAGE)
+  pkg_check_modules(SDL2_IMAGE REQUIRED IMPORTED_TARGET SDL2_image)
+endif()
+if(NOT TARGET PkgConfig::SDL2_TTF)
+  pkg_check_modules(SDL2_TTF REQUIRED IMPORTED_TARGET SDL2_ttf)
+endif()
+
+add_library(avspeech_face_render STATIC
+  face_look.cpp
+  face_renderer.cpp
+  sdl.cpp)
+target_include_directories(avspeech_face_render PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_face_render
+  PUBLIC avspeech_common PkgConfig::SDL2 PkgConfig::SDL2_IMAGE PkgConfig::SDL2_TTF
+  PRIVATE avspeech_warnings)
+
+# The display's core, without SDL: what it knows of the server, its network link, and the
+# composition of one frame (motion models and expression).
+add_library(avspeech_display_core STATIC
+  expression_layer.cpp
+  frame_composer.cpp
+  server_link.cpp
+  speech_state.cpp)
+target_include_directories(avspeech_display_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_display_core PUBLIC avspeech_common Boost::boost Threads::Threads PRIVATE avspeech_warnings)

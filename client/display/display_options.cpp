@@ -1,0 +1,62 @@
+#include "client/display/display_options.hpp"
+
+#include <iostream>
+
+#include <boost/program_options.hpp>
+
+namespace po = boost::program_options;
+
+namespace avspeech {
+
+bool parse_display_options(int argc, char** argv, DisplayOptions& o, int& status) {
+  std::vector<std::string> snapshots;
+  po::options_description d("avspeech-display options");
+  d.add_options()
+      ("help,h", "show this help")
+      ("server", po::value(&o.server)->default_value(o.server), "avspeechd address HOST:PORT")
+      ("token", po::value(&o.token), "access token, if the server wants one from displays")
+      ("name", po::value(&o.name)->default_value(o.name), "name shown in the server's log")
+      ("headless", po::bool_switch(&o.headless), "draw offscreen (software rendering), for machines without a screen")
+      ("fullscreen", po::bool_switch(&o.fullscreen), "full screen, cursor hidden, screensaver inhibited (kiosks)")
+      ("width", po::value(&o.width)->default_value(o.width), "window or image width")
+      ("height", po::value(&o.height)->default_value(o.height), "window or image height")
+      ("fps", po::value(&o.fps)->default_value(0), "frame rate cap; 0 = vsync where available, else as fast as it can")
+      ("display-latency-ms", po::value(&o.display_latency_ms)->default_value(-1),
+       "time from drawing a frame to it being seen; default one frame period")
+      ("simulate-stalls", po::bool_switch(&o.simulate_stalls), "pause 28-117 ms between frames at random")
+      ("motion", po::value(&o.motion)->default_value(o.motion), "step, linear, cosine, spring or coarticulation")
+      ("face", po::value(&o.face), "face data file (default data/faces/default.json)")
+      ("data-dir", po::value(&o.data_dir), "directory holding faces/ and visemes/")
+      ("frame-log", po::value(&o.frame_log), "write one JSON line per frame to this file")
+      ("snapshot", po::value(&snapshots)->composing(), "AUDIO_MS=FILE.png: save the frame for that audio position")
+      ("snapshot-every", po::value(&o.snapshot_every), "headless: save a PNG into this directory every 2 s")
+      ("duration", po::value(&o.duration_s)->default_value(0), "exit after this many seconds (0 = never)")
+      ("captions", po::bool_switch(&o.captions), "show the sentence with the current word highlighted (key c)")
+      ("lipreading", po::bool_switch(&o.lipreading), "show the current phoneme and viseme (key l)")
+      ("status", po::bool_switch(&o.status), "show fps, clock offset, round trip and connection (key s)")
+      ("seed", po::value(&o.seed)->default_value(0), "random seed for --simulate-stalls (0 = random)")
+      ("log-level", po::value(&o.log_level)->default_value("info"), "debug, info, warning, error or off");
+  try {
+    po::variables_map vm;
+    po::store(po::parse_command_line(argc, argv, d), vm);
+    if (vm.count("help")) {
+      std::cout << "usage: avspeech-display [options]\n" << d << "\n";
+      status = 0;
+      return false;
+    }
+    po::notify(vm);
+    for (const auto& s : snapshots) {
+      const auto eq = s.find('=');
+      if (eq == std::string::npos) throw po::error("--snapshot wants AUDIO_MS=FILE.png, not \"" + s + "\"");
+      o.snapshots.push_back({std::stod(s.substr(0, eq)), s.substr(eq + 1)});
+    }
+    if (o.width < 16 || o.height < 16) throw po::error("the picture must be at least 16x16");
+  } catch (const std::exception& e) {
+    std::cerr << "avspeech-display: " << e.what() << "\n" << d << "\n";
+    status = 2;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace avspeech

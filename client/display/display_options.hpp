@@ -1,0 +1,38 @@
+#pragma once
+// avspeech-display's command line.
+#include <string>
+#include <vector>
+
+namespace avspeech {
+
+struct Snapshot {
+  double audio_ms = 0;  // of the current utterance
+  std::string path;
+};
+
+struct DisplayOptions {
+  std::string server = "127.0.0.1:5710";
+  std::string token;
+  std::string name = "avspeech-display";
+  bool headless = false;
+  bool fullscreen = false;
+  int width = 640, height = 480;
+  int fps = 0;                      // 0 = vsync where available, else uncapped
+  double display_latency_ms = -1;   // < 0: one frame period
+  bool simulate_stalls = false;     // random 28-117 ms pauses between frames, as in the patent
+  std::string motion = "coarticulation";
+  std::string face;                 // face data file; empty = data/faces/default.json
+  std::string data_dir;
+  std::string frame_log;            // one JSON line per frame
+  std::vector<Snapshot> snapshots;  // --snapshot AUDIO_MS=FILE.png
+  std::string snapshot_every;       // headless: DIR to save a PNG every few seconds
+  double duration_s = 0;            // stop after this long (0 = run until closed)
+  bool captions = false, lipreading = false, status = false;
+  std::string log_level = "info";
+  unsigned seed = 0;                // for the stalls; 0 = random
+};
+
+// Returns false after printing help or an error (`status` then holds the exit status).
+bool parse_display_options(int argc, char** argv, DisplayOptions& options, int& status);
+
+}  // namespace avspeech

@@ -1,0 +1,99 @@
+#include "client/display/expression_layer.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <string>
+
+namespace avspeech {
+namespace {
+
+constexpr double kBlinkSlot = 4.0;      // one blink in each slot of 4 s ...
+constexpr double kBlinkJitter = 3.0;    // ... at a moment within its first 3 s
+constexpr double kBlinkLength = 0.15;
+constexpr double kQuestionRamp = 0.25;  // brows rise over 250 ms and fall as the sentence ends
+constexpr double kQuestionBrows = 0.7;
+
+// A well-mixed 64-bit hash (splitmix64): the blink moment of a slot, without state.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+double smoothstep(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3 - 2 * x);
+}
+
+}  // namespace
+
+std::optional<EmotionSetting> parse_emotion_mark(std::string_view name) {
+  constexpr std::string_view prefix = "emotion:";
+  if (name.substr(0, prefix.size()) != prefix) return std::nullopt;
+  name.remove_prefix(prefix.size());
+  const auto colon = name.find(':');
+  const auto expression = animation::expression_from_name(name.substr(0, colon));
+  if (!expression) return std::nullopt;
+  int percent = 100;
+  if (colon != std::string_view::npos) {
+    const auto digits = name.substr(colon + 1);
+    if (std::from_chars(digits.data(), digits.data() + digits.size(), percent).ec != std::errc{}) return std::nullopt;
+  }
+  return EmotionSetting{*expression, std::clamp(percent, 0, 100) / 100.0};
+}
+
+double ExpressionLayer::blink(double t) const {
+  if (t < 0) return 0;
+  const auto slot = static_cast<std::int64_t>(std::floor(t / kBlinkSlot));
+  double amount = 0;
+  // The blink of this slot, or one of the previous slot still closing.
+  for (std::int64_t s = slot - 1; s <= slot; ++s) {
+    const double start = static_cast<double>(s) * kBlinkSlot +
+                         kBlinkJitter * static_cast<double>(mix(seed_ ^ static_cast<std::uint64_t>(s)) >> 11) / 0x1p53;
+    const double u = (t - start) / kBlinkLength;
+    if (u > 0 && u < 1) amount = std::max(amount, std::sin(u * 3.14159265358979323846));  // close, then open
+  }
+  return amount;
+}
+
+double ExpressionLayer::question_brows(const UtteranceTimeline* timeline, SampleIndex position) {
+  if (!timeline) return 0;
+  const SentenceStart* sentence = timeline->sentence_at(position);
+  if (!sentence || !sentence->question) return 0;
+  const double rate = timeline->sample_rate();
+  // The sentence ends where the next one starts, or with the utterance.
+  SampleIndex end = timeline->covered_end();
+  for (const auto& s : timeline->sentences())
+    if (s.start > sentence->start) {
+      end = s.start;
+      break;
+    }
+  const double in = static_cast<double>(position - sentence->start) / rate / kQuestionRamp;
+  const double out = static_cast<double>(end - position) / rate / kQuestionRamp;
+  return kQuestionBrows * smoothstep(in) * (timeline->finished() || end < timeline->covered_end() ? smoothstep(out) : 1.0);
+}
+
+EmotionSetting ExpressionLayer::emotion(const UtteranceTimeline* timeline, SampleIndex position, EmotionSetting server) {
+  if (!timeline) return server;
+  const auto& marks = timeline->marks();
+  for (auto it = marks.rbegin(); it != marks.rend(); ++it) {
+    if (it->position > position) continue;
+    if (auto setting = parse_emotion_mark(it->name)) return *setting;
+  }
+  return server;
+}
+
+animation::Pose ExpressionLayer::apply(const animation::FaceModel& face, animation::Pose pose,
+                                       const UtteranceTimeline* timeline, SampleIndex position, double local_seconds,
+                                       EmotionSetting server) const {
+  using animation::PoseParam;
+  const EmotionSetting e = emotion(timeline, position, server);
+  pose = face.with_expression(pose, e.expression, e.intensity);
+  pose[PoseParam::brow_raise] = std::min(1.0, pose[PoseParam::brow_raise] + question_brows(timeline, position));
+  pose[PoseParam::blink] = std::max(pose[PoseParam::blink], blink(local_seconds));
+  return pose;
+}
+
+}  // namespace avspeech

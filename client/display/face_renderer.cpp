@@ -1,0 +1,706 @@
+#include "client/display/face_renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace avspeech::display {
+namespace {
+
+using animation::Pose;
+using animation::PoseParam;
+constexpr double kPi = std::numbers::pi;
+
+double clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
+double lerp(double a, double b, double t) { return a + (b - a) * t; }
+double smoothstep(double e0, double e1, double x) {
+  const double t = clamp01((x - e0) / (e1 - e0));
+  return t * t * (3 - 2 * t);
+}
+
+Rgba with_alpha(Rgba c, std::uint8_t a) {
+  c.a = a;
+  return c;
+}
+Rgba shade(Rgba c, double k) {  // k < 1 darker
+  auto ch = [k](std::uint8_t v) {
+    return static_cast<std::uint8_t>(std::clamp(std::lround(v * k), 0L, 255L));
+  };
+  return {ch(c.r), ch(c.g), ch(c.b), c.a};
+}
+
+FPoint cubic(FPoint p0, FPoint p1, FPoint p2, FPoint p3, double t) {
+  const double u = 1 - t;
+  const double a = u * u * u, b = 3 * u * u * t, c = 3 * u * t * t, d = t * t * t;
+  return {a * p0.x + b * p1.x + c * p2.x + d * p3.x, a * p0.y + b * p1.y + c * p2.y + d * p3.y};
+}
+
+// Samples along [-1, 1], denser towards the ends where the contours curve most.
+constexpr int kMouthSamples = 41;
+double mouth_u(int i) { return -std::cos(kPi * i / (kMouthSamples - 1)); }
+
+}  // namespace
+
+FaceRenderer::FaceRenderer(FaceLook look) : look_(look) {
+  validate(look_);
+  vertices_.reserve(6000);
+  indices_.reserve(18000);
+}
+
+FaceRenderer::Placement FaceRenderer::placement(int width, int height) const {
+  const double view_h = look_.view_bottom - look_.view_top;
+  const double view_w = 2 * look_.view_half_width;
+  Placement p;
+  p.scale = std::min(height / view_h, width / view_w);
+  p.cx = width / 2.0;
+  p.cy = height / 2.0 - (look_.view_top + look_.view_bottom) / 2 * p.scale;
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------
+// primitives
+
+void FaceRenderer::add_vertex(FPoint p, Rgba c) {
+  SDL_Vertex v;
+  v.position = {static_cast<float>(p.x), static_cast<float>(p.y)};
+  v.color = {c.r, c.g, c.b, c.a};
+  v.tex_coord = {0, 0};
+  vertices_.push_back(v);
+}
+
+void FaceRenderer::fill_ellipse(FPoint c, double rx, double ry, Rgba colour, int segments) {
+  // Horizontal bands between mirrored halves rather than a fan: every triangle is short and
+  // wide, which keeps the software rasteriser's per-triangle bounding boxes small.
+  const int rows = std::max(4, segments / 2);
+  const int base = static_cast<int>(vertices_.size());
+  for (int i = 0; i <= rows; ++i) {
+    const double t = -kPi / 2 + kPi * i / rows;
+    const double x = rx * std::cos(t), y = c.y + ry * std::sin(t);
+    add_vertex({c.x - x, y}, colour);
+    add_vertex({c.x + x, y}, colour);
+  }
+  for (int i = 0; i < rows; ++i) {
+    const int a0 = base + 2 * i, b0 = a0 + 1, a1 = a0 + 2, b1 = a0 + 3;
+    indices_.insert(indices_.end(), {a0, b0, a1, a1, b0, b1});
+  }
+}
+
+void FaceRenderer::fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgba outer,
+                               int segments) {
+  const int base = static_cast<int>(vertices_.size());
+  add_vertex(c, inner);
+  for (int i = 0; i < segments; ++i) {
+    const double t = 2 * kPi * i / segments;
+    add_vertex({c.x + rx * std::cos(t), c.y + ry * std::sin(t)}, outer);
+  }
+  for (int i = 0; i < segments; ++i) {
+    indices_.push_back(base);
+    indices_.push_back(base + 1 + i);
+    indices_.push_back(base + 1 + (i + 1) % segments);
+  }
+}
+
+void FaceRenderer::fill_convex(std::span<const FPoint> pts, Rgba colour) {
+  if (pts.size() < 3) return;
+  const int base = static_cast<int>(vertices_.size());
+  for (const auto& p : pts) add_vertex(p, colour);
+  for (int i = 1; i + 1 < static_cast<int>(pts.size()); ++i) {
+    indices_.push_back(base);
+    indices_.push_back(base + i);
+    indices_.push_back(base + i + 1);
+  }
+}
+
+void FaceRenderer::fill_strip(std::span<const FPoint> a, std::span<const FPoint> b, Rgba colour) {
+  const int n = static_cast<int>(std::min(a.size(), b.size()));
+  if (n < 2) return;
+  const int base = static_cast<int>(vertices_.size());
+  for (int i = 0; i < n; ++i) {
+    add_vertex(a[i], colour);
+    add_vertex(b[i], colour);
+  }
+  for (int i = 0; i + 1 < n; ++i) {
+    const int a0 = base + 2 * i, b0 = a0 + 1, a1 = a0 + 2, b1 = a0 + 3;
+    indices_.insert(indices_.end(), {a0, b0, a1, a1, b0, b1});
+  }
+}
+
+void FaceRenderer::fill_ring(std::span<const FPoint> inner, std::span<const FPoint> outer,
+                             Rgba colour) {
+  const int n = static_cast<int>(std::min(inner.size(), outer.size()));
+  if (n < 3) return;
+  const int base = static_cast<int>(vertices_.size());
+  for (int i = 0; i < n; ++i) {
+    add_vertex(inner[i], colour);
+    add_vertex(outer[i], colour);
+  }
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    const int a0 = base + 2 * i, b0 = a0 + 1, a1 = base + 2 * j, b1 = a1 + 1;
+    indices_.insert(indices_.end(), {a0, b0, a1, a1, b0, b1});
+  }
+}
+
+void FaceRenderer::stroke(std::span<const FPoint> pts, std::span<const double> half_widths,
+                          Rgba colour) {
+  const int n = static_cast<int>(std::min(pts.size(), half_widths.size()));
+  if (n < 2) return;
+  const int base = static_cast<int>(vertices_.size());
+  for (int i = 0; i < n; ++i) {
+    const FPoint& p0 = pts[std::max(i - 1, 0)];
+    const FPoint& p1 = pts[std::min(i + 1, n - 1)];
+    double tx = p1.x - p0.x, ty = p1.y - p0.y;
+    const double len = std::hypot(tx, ty);
+    if (len > 0) tx /= len, ty /= len;
+    const double w = half_widths[i];
+    add_vertex({pts[i].x - ty * w, pts[i].y + tx * w}, colour);
+    add_vertex({pts[i].x + ty * w, pts[i].y - tx * w}, colour);
+  }
+  for (int i = 0; i + 1 < n; ++i) {
+    const int a0 = base + 2 * i, b0 = a0 + 1, a1 = a0 + 2, b1 = a0 + 3;
+    indices_.insert(indices_.end(), {a0, b0, a1, a1, b0, b1});
+  }
+}
+
+void FaceRenderer::flush(SDL_Renderer* renderer, double cx, double cy, double scale) {
+  if (indices_.empty()) return;
+  for (auto& v : vertices_) {
+    v.position.x = static_cast<float>(cx + v.position.x * scale);
+    v.position.y = static_cast<float>(cy + v.position.y * scale);
+  }
+  sdl::check(SDL_SetRenderDrawBlendMode(renderer, SDL_BLENDMODE_BLEND), "SDL_SetRenderDrawBlendMode");
+  sdl::check(SDL_RenderGeometry(renderer, nullptr, vertices_.data(),
+                                static_cast<int>(vertices_.size()), indices_.data(),
+                                static_cast<int>(indices_.size())),
+             "SDL_RenderGeometry");
+}
+
+// ---------------------------------------------------------------------------------------
+// the face
+
+void FaceRenderer::build(const Pose& pose) {
+  vertices_.clear();
+  indices_.clear();
+  build_head(pose);
+  build_eye(pose, -1);
+  build_eye(pose, +1);
+  build_brow(pose, -1);
+  build_brow(pose, +1);
+  build_nose();
+  build_mouth(pose);
+}
+
+void FaceRenderer::build_head(const Pose& pose) {
+  const FaceLook& L = look_;
+  const double rx = L.head_half_width, ry = 0.5;
+  const double chin = clamp01(pose[PoseParam::jaw]) * L.chin_drop;
+
+  // shirt and neck
+  const double nw = L.neck_half_width;
+  const FPoint neck[] = {{-nw, 0.25}, {nw, 0.25}, {nw * 1.12, 0.9}, {-nw * 1.12, 0.9}};
+  fill_convex(neck, L.skin_shadow);
+  fill_ellipse({0, L.shoulders_y + 0.42}, 0.66, 0.42, L.shirt, 96);
+  const double neck_at_shoulders = nw * (1 + 0.12 * (L.shoulders_y - 0.25) / 0.65);
+  fill_ellipse({0, L.shoulders_y + 0.004}, neck_at_shoulders, 0.06, L.skin_shadow, 48);
+  // shadow under the chin
+  fill_radial({0, ry + chin - 0.01}, nw * 1.3, 0.09, with_alpha(shade(L.skin_shadow, 0.86), 200),
+              with_alpha(shade(L.skin_shadow, 0.86), 0), 40);
+
+  // hair behind the head: a slightly larger outline from the crown down past the ears, ending
+  // in rounded points at the sides
+  {
+    a_.clear();
+    b_.clear();
+    const double hx = rx + L.hair_volume, hy = ry + L.hair_volume;
+    constexpr int rows = 40;
+    constexpr double end = 0.42;  // radians below the horizontal
+    for (int i = 0; i <= rows; ++i) {
+      const double t = -kPi / 2 + (kPi / 2 + end) * i / rows;
+      const double x = hx * std::cos(t), y = hy * std::sin(t) - 0.012;
+      a_.push_back({-x, y});
+      b_.push_back({x, y});
+    }
+    fill_strip(a_, b_, L.hair);
+  }
+
+  // a soft sheen on the hair
+  {
+    c_.clear();
+    w_.clear();
+    constexpr int n = 24;
+    for (int i = 0; i < n; ++i) {
+      const double t = kPi * (1.22 + 0.36 * i / (n - 1));
+      c_.push_back({(rx - 0.03) * std::cos(t), (ry - 0.005) * std::sin(t) - 0.01});
+      w_.push_back(0.012 * std::sin(kPi * i / (n - 1)));
+    }
+    stroke(c_, w_, with_alpha(shade(L.hair, 1.35), 70));
+  }
+
+  // ears
+  for (double side : {-1.0, 1.0}) {
+    const FPoint c{side * (rx - 0.004), L.ear_y};
+    fill_ellipse(c, L.ear_half_width, L.ear_half_height, L.skin_shadow, 32);
+    fill_ellipse({c.x + side * 0.012, c.y + 0.004}, L.ear_half_width * 0.5,
+                 L.ear_half_height * 0.62, L.ear_inner, 24);
+  }
+
+  // head outline: an egg, narrower towards the chin, the chin following the jaw; drawn as
+  // horizontal bands between the mirrored halves
+  {
+    a_.clear();
+    b_.clear();
+    constexpr int rows = 64;
+    for (int i = 0; i <= rows; ++i) {
+      const double t = -kPi / 2 + kPi * i / rows;
+      const double s = std::sin(t), c = std::cos(t);
+      const double low = std::max(0.0, s);
+      // fuller cheeks than an ellipse below the eyes, then a rounded chin
+      const double x = rx * std::pow(c, 1 - 0.3 * low) * (1 - L.chin_taper * low * low);
+      const double y = ry * s + chin * low * low * low;
+      a_.push_back({-x, y});
+      b_.push_back({x, y});
+    }
+    fill_strip(a_, b_, L.skin);
+  }
+
+  // fringe: the part of the head above a side-swept hairline
+  {
+    a_.clear();
+    b_.clear();
+    constexpr int n = 48;
+    for (int i = 0; i <= n; ++i) {
+      const double t = kPi + kPi * i / n;
+      const FPoint top{(rx + 0.006) * std::cos(t), (ry + 0.012) * std::sin(t)};
+      const double u = top.x / rx;
+      const double hairline = L.hairline + 0.19 * u * u - 0.035 * u + 0.03 * std::exp(-std::pow((u + 0.35) / 0.3, 2));
+      a_.push_back(top);
+      b_.push_back({top.x, std::max(top.y, hairline)});
+    }
+    fill_strip(a_, b_, L.hair);
+  }
+
+  // cheeks
+  for (double side : {-1.0, 1.0}) {
+    fill_radial({side * 0.205, 0.145}, 0.075, 0.048, L.blush, with_alpha(L.blush, 0), 40);
+  }
+}
+
+void FaceRenderer::build_eye(const Pose& pose, double side) {
+  const FaceLook& L = look_;
+  const double ex = side * L.eye_dx, ey = L.eye_y;
+  const double hw = L.eye_width / 2, hh = L.eye_height / 2;
+  constexpr int n = 25;
+  a_.clear();  // top contour, u = -1..1 (viewer's left to right)
+  b_.clear();  // bottom contour
+  for (int i = 0; i < n; ++i) {
+    const double u = -std::cos(kPi * i / (n - 1));
+    const double x = ex + u * hw;
+    const double tilt = -0.007 * u * side;  // outer corners slightly up
+    const double q = std::max(0.0, 1 - u * u);
+    // the top's highest point a little towards the nose
+    const double lift = 1 + 0.10 * (-u * side);
+    a_.push_back({x, ey - hh * std::pow(q, 0.72) * lift + tilt});
+    b_.push_back({x, ey + hh * 0.82 * std::pow(q, 0.9) + tilt});
+  }
+  fill_strip(a_, b_, L.eye_white);
+
+  const FPoint iris{ex, ey + 0.002};
+  fill_ellipse(iris, L.iris_radius * 1.06, L.iris_radius * 1.06, shade(L.iris, 0.62), 40);
+  fill_ellipse(iris, L.iris_radius, L.iris_radius, L.iris, 40);
+  fill_ellipse(iris, L.pupil_radius, L.pupil_radius, L.pupil, 32);
+  fill_ellipse({iris.x + L.iris_radius * 0.38, iris.y - L.iris_radius * 0.42}, L.pupil_radius * 0.42,
+               L.pupil_radius * 0.42, L.eye_highlight, 20);
+
+  // skin around the eye hides whatever of the iris lies outside the eye's outline
+  c_.clear();
+  d_.clear();
+  for (int i = 0; i < n; ++i) c_.push_back(a_[i]);
+  for (int i = n - 2; i > 0; --i) c_.push_back(b_[i]);
+  for (const auto& p : c_) {
+    const double ang = std::atan2((p.y - ey) / hh, (p.x - ex) / hw);
+    d_.push_back({ex + std::cos(ang) * hw * 1.5, ey + std::sin(ang) * hh * 2.3});
+  }
+  fill_ring(c_, d_, L.skin);
+
+  // upper lid: from above the top contour down to the lid edge
+  const double cover = lerp(L.lid_rest, 1.0, clamp01(pose[PoseParam::blink]));
+  c_.clear();
+  d_.clear();
+  w_.clear();
+  for (int i = 0; i < n; ++i) {
+    c_.push_back({a_[i].x, a_[i].y - 0.004});
+    d_.push_back({a_[i].x, lerp(a_[i].y, b_[i].y + 0.0015 * cover, cover)});
+  }
+  fill_strip(c_, d_, L.lid);
+  // crease above the lid
+  {
+    std::vector<FPoint>& crease = c_;
+    crease.clear();
+    w_.clear();
+    for (int i = 4; i < n - 3; ++i) {
+      const double u = -std::cos(kPi * i / (n - 1));
+      crease.push_back({a_[i].x, a_[i].y - 0.016 + 0.008 * u * u});
+      w_.push_back(0.0022 * std::sqrt(std::max(0.0, 1 - u * u)));
+    }
+    stroke(crease, w_, with_alpha(shade(L.lid, 0.82), 170));
+  }
+  // lower lid line
+  {
+    c_.clear();
+    w_.clear();
+    for (int i = 3; i < n - 3; ++i) {
+      const double u = -std::cos(kPi * i / (n - 1));
+      c_.push_back({b_[i].x, b_[i].y + 0.001});
+      w_.push_back(0.0018 * std::sqrt(std::max(0.0, 1 - u * u)));
+    }
+    stroke(c_, w_, with_alpha(shade(L.lid, 0.85), 200));
+  }
+  // lashes along the lid edge, heavier towards the outer corner, with a small flick
+  {
+    c_.clear();
+    w_.clear();
+    for (int i = 0; i < n; ++i) {
+      const double u = -std::cos(kPi * i / (n - 1));
+      const double outer = std::max(0.0, u * side);
+      c_.push_back(d_[i]);
+      w_.push_back(L.lash_width / 2 * (0.45 + 0.75 * outer) * std::pow(std::max(0.0, 1 - u * u), 0.25) + 0.0008);
+    }
+    const FPoint corner = side > 0 ? d_[n - 1] : d_[0];
+    const FPoint flick{corner.x + side * 0.014, corner.y - 0.010};
+    if (side > 0) {
+      c_.push_back(flick);
+      w_.push_back(0.0006);
+    } else {
+      c_.insert(c_.begin(), flick);
+      w_.insert(w_.begin(), 0.0006);
+    }
+    stroke(c_, w_, L.lash);
+  }
+}
+
+void FaceRenderer::build_brow(const Pose& pose, double side) {
+  const FaceLook& L = look_;
+  const double raise = std::clamp(pose[PoseParam::brow_raise], -1.0, 1.0);
+  const double furrow = clamp01(pose[PoseParam::brow_furrow]);
+  const double inner_x = side * (L.eye_dx - L.brow_width * 0.45);
+  const double outer_x = side * (L.eye_dx + L.brow_width * 0.55);
+  const double base = L.eye_y + L.brow_y;
+  const double arch = 0.017 + 0.008 * std::max(raise, 0.0);
+  constexpr int n = 20;
+  c_.clear();
+  w_.clear();
+  for (int i = 0; i < n; ++i) {
+    const double u = static_cast<double>(i) / (n - 1);  // 0 inner .. 1 outer
+    double x = lerp(inner_x, outer_x, u);
+    double y = base - arch * std::sin(kPi * (0.18 + 0.72 * u)) + 0.006 * u;
+    y -= raise * L.brow_raise_range * (1.0 - 0.25 * u);
+    const double inner_w = (1 - u) * (1 - u);
+    y += furrow * L.brow_furrow_range * inner_w;
+    x -= side * furrow * 0.012 * inner_w;
+    c_.push_back({x, y});
+    const double ends = std::min(1.0, u * 7 + 0.35) * std::min(1.0, (1 - u) * 5 + 0.2);
+    w_.push_back(L.brow_thickness / 2 * (0.5 + 0.5 * (1 - u)) * ends);
+  }
+  stroke(c_, w_, L.brow);
+}
+
+void FaceRenderer::build_nose() {
+  const FaceLook& L = look_;
+  const double ny = L.nose_y, hw = L.nose_width / 2;
+  constexpr int n = 14;
+  auto curve = [&](FPoint p0, FPoint p1, FPoint p2, FPoint p3, double width, Rgba colour) {
+    c_.clear();
+    w_.clear();
+    for (int i = 0; i < n; ++i) {
+      const double t = static_cast<double>(i) / (n - 1);
+      c_.push_back(cubic(p0, p1, p2, p3, t));
+      w_.push_back(width * (0.35 + 0.65 * std::sin(kPi * t)));
+    }
+    stroke(c_, w_, colour);
+  };
+  // soft shadow on one side of the bridge
+  curve({-0.022, ny - 0.085}, {-0.026, ny - 0.06}, {-0.032, ny - 0.035}, {-0.034, ny - 0.02},
+        0.0028, with_alpha(L.nose, 70));
+  // nostril wings and the tip's underside
+  for (double side : {-1.0, 1.0}) {
+    curve({side * hw * 0.82, ny - 0.022}, {side * hw * 1.12, ny - 0.008}, {side * hw * 1.02, ny + 0.010},
+          {side * hw * 0.55, ny + 0.007}, 0.0034, L.nose);
+  }
+  curve({-hw * 0.42, ny + 0.010}, {-hw * 0.2, ny + 0.019}, {hw * 0.2, ny + 0.019}, {hw * 0.42, ny + 0.010},
+        0.0032, L.nose);
+}
+
+void FaceRenderer::build_mouth(const Pose& pose) {
+  const FaceLook& L = look_;
+  const double jaw = clamp01(pose[PoseParam::jaw]);
+  const double spread = std::clamp(pose[PoseParam::spread], -1.0, 1.0);
+  const double prot = clamp01(pose[PoseParam::protrusion]);
+  const double raise = clamp01(pose[PoseParam::upper_lip_raise]);
+  const double tuck = clamp01(pose[PoseParam::lower_lip_tuck]);
+  const double closure = clamp01(pose[PoseParam::lip_closure]);
+  const double corners = std::clamp(pose[PoseParam::mouth_corners], -1.0, 1.0);
+  const double tongue = clamp01(pose[PoseParam::tongue]);
+  const double teeth = clamp01(pose[PoseParam::teeth]);
+
+  const double rounding = clamp01(std::max(-spread, 0.0) * 0.7 + prot * 0.5);
+  const double spreading = std::max(spread, 0.0);
+
+  // outer half-width: spread widens, rounding and protrusion narrow
+  const double w_out = L.mouth_width / 2 * (spread >= 0 ? 1 + 0.24 * spread : 1 + 0.36 * spread) *
+                       (1 - 0.18 * prot) * (1 - 0.05 * jaw);
+  // inner gap: the jaw opens it, rounded lips keep a small hole, closure seals it
+  const double open = L.max_opening * (jaw + 0.10 * prot * (1 - jaw)) * (1 - closure);
+  const double lift = 0.016 * raise * (1 - closure);
+  const double my = L.mouth_y;
+  const double y_u0 = my - 0.22 * open - lift;
+  double y_l0 = my + 0.78 * open;
+  // f/v: the lower lip comes up under the upper teeth
+  y_l0 = std::max(y_u0, lerp(y_l0, y_u0 + L.tooth_height * 0.42, tuck));
+  double corner_y = my + 0.35 * open - corners * L.corner_range;
+  corner_y = lerp(corner_y, (y_u0 + y_l0) / 2 - corners * L.corner_range, tuck);
+  const double w_in = w_out * (0.90 - 0.40 * rounding);
+  const double shape_p = 0.55 + 0.35 * spreading - 0.10 * rounding;
+  const double t_up = L.upper_lip_thickness * (1 + 0.5 * prot) * (1 - 0.2 * spreading) * (1 - 0.12 * closure);
+  const double t_low = L.lower_lip_thickness * (1 + 0.45 * prot) * (1 - 0.2 * spreading) *
+                       (1 - 0.40 * tuck) * (1 - 0.12 * closure);
+
+  auto profile = [&](double u) { return std::pow(std::max(0.0, 1 - u * u), shape_p); };
+  auto upper_in = [&](double x) { return corner_y + (y_u0 - corner_y) * profile(x / w_in); };
+  auto lower_in = [&](double x) { return corner_y + (y_l0 - corner_y) * profile(x / w_in); };
+  const double teeth_hw = L.teeth_width / 2;
+  auto teeth_window = [&](double x) {
+    const double v = x / teeth_hw;
+    return std::sqrt(std::max(0.0, 1 - v * v * v * v));
+  };
+
+  constexpr int n = kMouthSamples;
+  const double gap = y_l0 - y_u0;
+
+  // cavity
+  a_.clear();
+  b_.clear();
+  for (int i = 0; i < n; ++i) {
+    const double x = mouth_u(i) * w_in;
+    a_.push_back({x, upper_in(x)});
+    b_.push_back({x, lower_in(x)});
+  }
+  if (gap > 1e-5) fill_strip(a_, b_, L.cavity);
+
+  // tongue, lying on the floor of the mouth
+  if (tongue > 0.01 && gap > 1e-4) {
+    const double half = w_in * 0.72;
+    const double height = gap * (0.12 + 0.55 * tongue);
+    c_.clear();
+    d_.clear();
+    for (int i = 0; i < n; ++i) {
+      const double x = mouth_u(i) * half;
+      const double v = x / half;
+      const double bottom = lower_in(x) + 0.002;
+      c_.push_back({x, std::max(upper_in(x), bottom - 0.002 - height * std::sqrt(std::max(0.0, 1 - v * v)))});
+      d_.push_back({x, bottom});
+    }
+    fill_strip(c_, d_, L.tongue);
+  }
+
+  // lower teeth: shown by `teeth` as the jaw opens, hidden by a tucked lower lip
+  const double low_h = L.lower_tooth_height * teeth * (0.35 + 0.65 * jaw) * (1 - tuck);
+  if (low_h > 1e-4 && gap > 1e-4) {
+    c_.clear();
+    d_.clear();
+    for (int i = 0; i < n; ++i) {
+      const double x = mouth_u(i) * std::min(w_in, teeth_hw);
+      const double bottom = lower_in(x) + 0.002;
+      c_.push_back({x, std::max(upper_in(x), bottom - 0.002 - low_h * teeth_window(x))});
+      d_.push_back({x, bottom});
+    }
+    fill_strip(c_, d_, L.teeth);
+  }
+
+  // lower lip
+  c_.clear();
+  d_.clear();
+  for (int i = 0; i < n; ++i) {
+    const double u = mouth_u(i);
+    c_.push_back(b_[i]);
+    const double x = u * w_out;
+    d_.push_back({x, corner_y + (y_l0 - corner_y) * profile(u) + t_low * std::pow(std::max(0.0, 1 - u * u), 0.6)});
+  }
+  fill_strip(c_, d_, L.lower_lip);
+  // a soft highlight on the lower lip
+  {
+    const double top = lower_in(0), bottom = top + t_low;
+    fill_radial({w_out * 0.12, lerp(top, bottom, 0.45)}, w_out * 0.36, t_low * 0.28,
+                with_alpha(shade(L.lower_lip, 1.12), 110), with_alpha(shade(L.lower_lip, 1.12), 0), 32);
+  }
+
+  // upper teeth: hang from the upper lip, end at the lower lip unless it is tucked behind them
+  const double up_h = L.tooth_height * teeth;
+  if (up_h > 1e-4 && (gap > 1e-4 || tuck > 0.01)) {
+    c_.clear();
+    d_.clear();
+    for (int i = 0; i < n; ++i) {
+      const double x = mouth_u(i) * std::min(w_in, teeth_hw);
+      const double top = upper_in(x) - 0.002;
+      const double limit = lower_in(x) + tuck * L.tooth_height;
+      c_.push_back({x, top});
+      d_.push_back({x, std::clamp(top + 0.002 + up_h * teeth_window(x), top, std::max(top, limit))});
+    }
+    fill_strip(c_, d_, L.teeth);
+  }
+
+  // a high tongue (th, l) shows its tip between the teeth, in front of them
+  const double tip = smoothstep(0.3, 0.75, tongue);
+  if (tip > 0.01 && gap > 1e-4) {
+    const double half = std::min(w_in, teeth_hw) * 0.42;
+    const double height = (gap + tuck * L.tooth_height) * 0.55 * tip;
+    c_.clear();
+    d_.clear();
+    for (int i = 0; i < n; ++i) {
+      const double x = mouth_u(i) * half;
+      const double v = x / half;
+      const double bottom = lower_in(x) + 0.002;
+      c_.push_back({x, std::max(upper_in(x), bottom - 0.002 - height * std::pow(std::max(0.0, 1 - v * v), 0.6))});
+      d_.push_back({x, bottom});
+    }
+    fill_strip(c_, d_, L.tongue);
+  }
+
+  // upper lip with a cupid's bow
+  c_.clear();
+  d_.clear();
+  for (int i = 0; i < n; ++i) {
+    const double u = mouth_u(i);
+    const double x = u * w_out;
+    const double bow = 1 - 0.24 * std::exp(-std::pow(u / 0.13, 2)) + 0.06 * std::exp(-std::pow((std::abs(u) - 0.3) / 0.15, 2));
+    c_.push_back({x, corner_y + (y_u0 - corner_y) * profile(u) - t_up * std::pow(std::max(0.0, 1 - u * u), 0.55) * bow});
+    d_.push_back(a_[i]);
+  }
+  fill_strip(c_, d_, L.upper_lip);
+
+  // where closed lips meet
+  const double closed = 1 - smoothstep(0.0, 0.012, gap);
+  if (closed > 0.01) {
+    c_.clear();
+    w_.clear();
+    for (int i = 0; i < n; ++i) {
+      const double u = mouth_u(i);
+      c_.push_back({a_[i].x * 1.02, (a_[i].y + b_[i].y) / 2});
+      w_.push_back(0.0026 * closed * std::pow(std::max(0.0, 1 - u * u), 0.3) + 0.0006);
+    }
+    stroke(c_, w_, L.lip_line);
+  }
+  // smile/frown creases beyond the corners
+  const double crease = std::abs(corners);
+  if (crease > 0.15) {
+    for (double side : {-1.0, 1.0}) {
+      const FPoint p0{side * (w_out + 0.004), corner_y};
+      const FPoint p3{side * (w_out + 0.016), corner_y - 0.022 * (corners > 0 ? 1 : -1)};
+      c_.clear();
+      w_.clear();
+      for (int i = 0; i < 8; ++i) {
+        const double t = i / 7.0;
+        c_.push_back(cubic(p0, {p0.x + side * 0.008, p0.y}, {p3.x, p3.y + 0.01 * (corners > 0 ? 1 : -1)}, p3, t));
+        w_.push_back(0.0022 * std::sin(kPi * (0.15 + 0.7 * t)) * smoothstep(0.15, 0.6, crease));
+      }
+      stroke(c_, w_, with_alpha(L.lip_line, 150));
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// drawing
+
+void FaceRenderer::draw_aliased(SDL_Renderer* renderer, const Pose& pose, double cx, double cy,
+                                double scale) {
+  build(pose.clamped());
+  flush(renderer, cx, cy, scale);
+}
+
+void FaceRenderer::draw(SDL_Renderer* renderer, const Pose& pose, int width, int height) {
+  if (width <= 0 || height <= 0) return;
+  int factor = forced_factor_;
+  if (factor != 1 && factor != 2 && factor != 4) factor = (width * height <= 1024 * 768) ? 4 : 2;
+  SDL_RendererInfo info{};
+  if (SDL_GetRendererInfo(renderer, &info) == 0) {
+    auto fits = [&](int f) {
+      return (info.max_texture_width == 0 || width * f <= info.max_texture_width) &&
+             (info.max_texture_height == 0 || height * f <= info.max_texture_height);
+    };
+    while (factor > 1 && !fits(factor)) factor /= 2;
+    if (!(info.flags & SDL_RENDERER_TARGETTEXTURE)) factor = 1;
+  }
+  last_factor_ = factor;
+
+  const SDL_Rect dst{0, 0, width, height};
+  if (factor == 1) {
+    sdl::check(SDL_SetRenderDrawColor(renderer, look_.background.r, look_.background.g,
+                                      look_.background.b, 255), "SDL_SetRenderDrawColor");
+    sdl::check(SDL_SetRenderDrawBlendMode(renderer, SDL_BLENDMODE_NONE), "SDL_SetRenderDrawBlendMode");
+    sdl::check(SDL_RenderFillRect(renderer, &dst), "SDL_RenderFillRect");
+    const Placement p = placement(width, height);
+    draw_aliased(renderer, pose, p.cx, p.cy, p.scale);
+    return;
+  }
+
+  if (textures_for_ != renderer || tex_width_ != width || tex_height_ != height || tex_factor_ != factor) {
+    half_.reset();
+    full_.reset();
+    full_ = sdl::create_texture(renderer, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_TARGET,
+                                width * factor, height * factor);
+    sdl::check(SDL_SetTextureScaleMode(full_.get(), SDL_ScaleModeLinear), "SDL_SetTextureScaleMode");
+    sdl::check(SDL_SetTextureBlendMode(full_.get(), SDL_BLENDMODE_NONE), "SDL_SetTextureBlendMode");
+    if (factor == 4) {
+      half_ = sdl::create_texture(renderer, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_TARGET,
+                                  width * 2, height * 2);
+      sdl::check(SDL_SetTextureScaleMode(half_.get(), SDL_ScaleModeLinear), "SDL_SetTextureScaleMode");
+      sdl::check(SDL_SetTextureBlendMode(half_.get(), SDL_BLENDMODE_NONE), "SDL_SetTextureBlendMode");
+    }
+    textures_for_ = renderer;
+    tex_width_ = width;
+    tex_height_ = height;
+    tex_factor_ = factor;
+  }
+
+  {
+    sdl::TargetGuard guard(renderer);
+    sdl::check(SDL_SetRenderTarget(renderer, full_.get()), "SDL_SetRenderTarget");
+    sdl::check(SDL_SetRenderDrawColor(renderer, look_.background.r, look_.background.g,
+                                      look_.background.b, 255), "SDL_SetRenderDrawColor");
+    sdl::check(SDL_RenderClear(renderer), "SDL_RenderClear");
+    const Placement p = placement(width * factor, height * factor);
+    draw_aliased(renderer, pose, p.cx, p.cy, p.scale);
+    if (half_) {
+      sdl::check(SDL_SetRenderTarget(renderer, half_.get()), "SDL_SetRenderTarget");
+      sdl::check(SDL_RenderCopy(renderer, full_.get(), nullptr, nullptr), "SDL_RenderCopy");
+    }
+  }
+  sdl::check(SDL_RenderCopy(renderer, half_ ? half_.get() : full_.get(), nullptr, &dst), "SDL_RenderCopy");
+}
+
+// ---------------------------------------------------------------------------------------
+// offscreen
+
+OffscreenFace::OffscreenFace(int width, int height, FaceLook look)
+    : surface_(sdl::create_rgba_surface(width, height)),
+      renderer_(sdl::create_software_renderer(surface_.get())),
+      face_(look) {}
+
+void OffscreenFace::render(const Pose& pose) {
+  face_.draw(renderer_.get(), pose, surface_->w, surface_->h);
+  SDL_RenderPresent(renderer_.get());
+}
+
+std::span<const std::uint8_t> OffscreenFace::pixels() const {
+  return {static_cast<const std::uint8_t*>(surface_->pixels),
+          static_cast<std::size_t>(surface_->pitch) * static_cast<std::size_t>(surface_->h)};
+}
+
+Rgba OffscreenFace::pixel(int x, int y) const {
+  const auto* p = static_cast<const std::uint8_t*>(surface_->pixels) +
+                  static_cast<std::size_t>(y) * surface_->pitch + static_cast<std::size_t>(x) * 4;
+  return {p[0], p[1], p[2], p[3]};
+}
+
+void OffscreenFace::save_png(const std::filesystem::path& path) const { sdl::save_png(surface_.get(), path); }
+
+}  // namespace avspeech::display

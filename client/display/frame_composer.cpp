@@ -1,0 +1,54 @@
+#include "client/display/frame_composer.hpp"
+
+#include <algorithm>
+
+namespace avspeech {
+namespace {
+// When speech pauses, stalls or stops mid-word, the mouth relaxes to rest over this long
+// instead of staying frozen open.
+constexpr double kRelaxSeconds = 0.2;
+}  // namespace
+
+EmotionSetting emotion_of(const Expression& e) {
+  return {static_cast<animation::Expression>(std::clamp<int>(e.emotion, 0, animation::kExpressionCount - 1)),
+          e.intensity};
+}
+
+Frame FrameComposer::compose_at(const UtteranceTimeline* timeline, SampleIndex position, EmotionSetting emotion,
+                                double local_seconds) const {
+  Frame f;
+  f.timeline = timeline;
+  f.position = position;
+  f.state = PlaybackState::playing;
+  if (timeline) {
+    f.utterance = timeline->id();
+    f.phoneme = timeline->phoneme_at(position);
+    f.viseme = timeline->viseme_at(position);
+    f.word = timeline->word_at(position);
+  }
+  f.pose = expression_.apply(motion_.face(), motion_.evaluate(timeline, position), timeline, position, local_seconds,
+                             emotion);
+  return f;
+}
+
+Frame FrameComposer::compose(const SpeechView& view, double local_seconds) const {
+  const AudioReading& r = view.reading;
+  const auto position = static_cast<SampleIndex>(r.position);
+  Frame f = compose_at(view.timeline, position, emotion_of(view.expression), local_seconds);
+  f.state = r.state;
+  f.utterance = r.utterance;
+  if (r.state == PlaybackState::playing || !view.timeline) return f;
+  // Paused, stalled or stopped: ease from the pose of that moment to rest.
+  const Frame rest = compose_at(nullptr, 0, emotion_of(view.expression), local_seconds);
+  const double held = static_cast<double>(view.server_ns - to_ns(r.since)) * 1e-9;
+  const double t = std::clamp(held / kRelaxSeconds, 0.0, 1.0);
+  f.pose = animation::cosine_blend(f.pose, rest.pose, t);
+  if (r.state == PlaybackState::stopped) {
+    f.phoneme = nullptr;
+    f.viseme = Viseme::sil;
+    f.word = nullptr;
+  }
+  return f;
+}
+
+}  // namespace avspeech

@@ -1,0 +1,308 @@
+// Headless rendering of the parametric face: mouth opening per viseme, f/v teeth on the lower
+// lip, blinking, scale independence and anti-aliasing, measured on the pixels.
+// ctest-labels: display
+// ctest-link: avspeech_face_render
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <string>
+
+#include "client/display/face_renderer.hpp"
+#include "client/display/sdl.hpp"
+#include "common/animation/pose.hpp"
+
+using avspeech::animation::Pose;
+using avspeech::animation::PoseParam;
+using avspeech::display::FaceLook;
+using avspeech::display::OffscreenFace;
+using avspeech::display::Rgba;
+
+namespace {
+
+// Poses from research/visemes.md §4 (jaw, spread, protrusion, upper-lip raise, tuck, closure,
+// teeth, tongue); the face data file is not used here.
+Pose viseme(double jaw, double spread, double prot, double up, double tuck, double close,
+            double teeth, double tongue) {
+  Pose p;
+  p[PoseParam::jaw] = jaw;
+  p[PoseParam::spread] = spread;
+  p[PoseParam::protrusion] = prot;
+  p[PoseParam::upper_lip_raise] = up;
+  p[PoseParam::lower_lip_tuck] = tuck;
+  p[PoseParam::lip_closure] = close;
+  p[PoseParam::teeth] = teeth;
+  p[PoseParam::tongue] = tongue;
+  return p;
+}
+
+const std::map<std::string, Pose>& visemes() {
+  static const std::map<std::string, Pose> v = {
+      {"sil", viseme(0.03, 0, 0, 0, 0, 0.3, 0, 0)},
+      {"PP", viseme(0, 0, 0.1, 0, 0, 1.0, 0, 0)},
+      {"FF", viseme(0.08, 0.2, 0, 0.3, 1.0, 0, 0.8, 0)},
+      {"TH", viseme(0.25, 0.1, 0, 0.2, 0, 0, 0.9, 0.6)},
+      {"DD", viseme(0.2, 0.1, 0, 0.1, 0, 0, 0.6, 0.15)},
+      {"kk", viseme(0.25, 0, 0, 0.1, 0, 0, 0.5, 0)},
+      {"CH", viseme(0.15, -0.5, 0.6, 0.3, 0, 0, 0.8, 0)},
+      {"SS", viseme(0.08, 0.5, 0, 0.2, 0, 0, 1.0, 0)},
+      {"nn", viseme(0.2, 0.1, 0, 0.1, 0, 0, 0.6, 0.3)},
+      {"RR", viseme(0.2, -0.4, 0.4, 0.1, 0, 0, 0.4, 0)},
+      {"aa", viseme(1.0, 0.1, 0, 0.3, 0, 0, 0.6, 0.2)},
+      {"E", viseme(0.5, 0.5, 0, 0.2, 0, 0, 0.8, 0)},
+      {"ih", viseme(0.3, 0.8, 0, 0.2, 0, 0, 0.9, 0)},
+      {"oh", viseme(0.45, -0.7, 0.5, 0, 0, 0, 0.2, 0)},
+      {"ou", viseme(0.15, -1.0, 0.9, 0, 0, 0, 0, 0)},
+  };
+  return v;
+}
+
+// Cavity pixels: within 50 per channel of the cavity colour, i.e. roughly half covered or more
+// at the edges, so that counts at different sizes compare.
+constexpr int kCavityTol = 50;
+
+bool near(Rgba a, Rgba b, int tol) {
+  return std::abs(a.r - b.r) <= tol && std::abs(a.g - b.g) <= tol && std::abs(a.b - b.b) <= tol;
+}
+
+long count(const OffscreenFace& f, Rgba colour, int tol = 10) {
+  long n = 0;
+  for (int y = 0; y < f.height(); ++y)
+    for (int x = 0; x < f.width(); ++x)
+      if (near(f.pixel(x, y), colour, tol)) ++n;
+  return n;
+}
+
+// Pixels of `colour` in the mouth's neighbourhood only (the hair is dark too).
+long count_in_mouth(OffscreenFace& f, Rgba colour, int tol) {
+  const auto place = f.renderer().placement(f.width(), f.height());
+  const double my = place.cy + f.renderer().look().mouth_y * place.scale;
+  const int x0 = static_cast<int>(place.cx - 0.2 * place.scale), x1 = static_cast<int>(place.cx + 0.2 * place.scale);
+  const int y0 = static_cast<int>(my - 0.1 * place.scale), y1 = static_cast<int>(my + 0.2 * place.scale);
+  long n = 0;
+  for (int y = std::max(0, y0); y < std::min(f.height(), y1); ++y)
+    for (int x = std::max(0, x0); x < std::min(f.width(), x1); ++x)
+      if (near(f.pixel(x, y), colour, tol)) ++n;
+  return n;
+}
+
+std::filesystem::path png_dir() {
+  auto dir = std::filesystem::temp_directory_path() / "avspeech-face-render";
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// SDL as the display uses it without a screen: the offscreen (or dummy) video driver; the
+// drawing itself goes to a software renderer on a surface.
+struct HeadlessSdl {
+  HeadlessSdl() { avspeech::sdl::Context::prefer_headless_video(); }
+  avspeech::sdl::Context context{SDL_INIT_VIDEO};
+};
+
+// Columns where a run of teeth pixels has the upper lip right above it and the lower lip
+// right below it (no cavity between): the upper teeth resting on the lower lip, as in f/v.
+int teeth_on_lower_lip_columns(const OffscreenFace& f, const FaceLook& look) {
+  const int reach = std::max(2, f.height() / 120);
+  auto lip_within = [&](int x, int y, int step, Rgba lip) {
+    for (int k = 1; k <= reach; ++k) {
+      const int yy = y + step * k;
+      if (yy < 0 || yy >= f.height()) return false;
+      const Rgba p = f.pixel(x, yy);
+      if (near(p, lip, 14)) return true;
+      if (near(p, look.cavity, 50)) return false;
+    }
+    return false;
+  };
+  int columns = 0;
+  for (int x = 0; x < f.width(); ++x) {
+    for (int y = 0; y < f.height(); ++y) {
+      if (!near(f.pixel(x, y), look.teeth, 12)) continue;
+      int end = y;
+      while (end + 1 < f.height() && near(f.pixel(x, end + 1), look.teeth, 12)) ++end;
+      if (lip_within(x, y, -1, look.upper_lip) && lip_within(x, end, +1, look.lower_lip)) {
+        ++columns;
+        break;
+      }
+      y = end;
+    }
+  }
+  return columns;
+}
+
+// Within `tol` of a point strictly inside the segment between colours a and b: a blend.
+bool between(Rgba p, Rgba a, Rgba b, double tol = 5) {
+  if (near(p, a, 6) || near(p, b, 6)) return false;
+  const double d[3] = {double(b.r - a.r), double(b.g - a.g), double(b.b - a.b)};
+  const double v[3] = {double(p.r - a.r), double(p.g - a.g), double(p.b - a.b)};
+  const double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  const double t = (v[0] * d[0] + v[1] * d[1] + v[2] * d[2]) / dd;
+  if (t <= 0 || t >= 1) return false;
+  double e = 0;
+  for (int i = 0; i < 3; ++i) e += (v[i] - t * d[i]) * (v[i] - t * d[i]);
+  return std::sqrt(e) <= tol;
+}
+
+}  // namespace
+
+TEST_CASE("mouth opening ranks aa > E > ih > PP at any size, PP closed") {
+  HeadlessSdl sdl;
+  const FaceLook look;
+  const auto dir = png_dir();
+  std::map<std::string, double> share_small;
+  for (auto [w, h] : {std::pair{320, 240}, std::pair{1280, 960}}) {
+    OffscreenFace face(w, h);
+    std::map<std::string, long> cavity;
+    for (const auto& [name, pose] : visemes()) {
+      face.render(pose);
+      cavity[name] = count_in_mouth(face, look.cavity, kCavityTol);
+      if (w == 320) {
+        face.save_png(dir / ("viseme-" + name + ".png"));
+        share_small[name] = static_cast<double>(cavity[name]) / (w * h);
+      } else if (name == "aa" || name == "FF" || name == "PP" || name == "ou") {
+        face.save_png(dir / ("viseme-" + name + "-1280.png"));
+      }
+    }
+    std::cout << "cavity pixels at " << w << "x" << h << " (supersampling "
+              << face.renderer().last_supersampling() << "x):";
+    for (const auto& [name, n] : cavity) std::cout << ' ' << name << '=' << n;
+    std::cout << "\n";
+    CHECK(cavity["aa"] > cavity["E"]);
+    CHECK(cavity["E"] > cavity["ih"]);
+    CHECK(cavity["ih"] > cavity["PP"]);
+    CHECK(cavity["PP"] <= w * h / 20000);  // (almost) none
+    CHECK(cavity["ih"] > 10 * std::max(1L, cavity["PP"]));
+    if (w == 1280) {
+      for (const char* name : {"aa", "E", "ih"}) {
+        const double share = static_cast<double>(cavity[name]) / (w * h);
+        INFO(name << ": " << share << " of the image at 1280x960, " << share_small[name] << " at 320x240");
+        CHECK(std::abs(share - share_small[name]) <= 0.20 * share_small[name]);
+      }
+    }
+  }
+  std::cout << "PNGs in " << dir << "\n";
+}
+
+TEST_CASE("FF shows the upper teeth on the lower lip") {
+  HeadlessSdl sdl;
+  const FaceLook look;
+  for (auto [w, h] : {std::pair{320, 240}, std::pair{1280, 960}}) {
+    OffscreenFace face(w, h);
+    const double px_per_unit = face.renderer().placement(w, h).scale;
+    face.render(visemes().at("FF"));
+    const int ff = teeth_on_lower_lip_columns(face, look);
+    const long ff_teeth = count(face, look.teeth, 12);
+    face.render(visemes().at("aa"));
+    const int aa = teeth_on_lower_lip_columns(face, look);
+    face.render(visemes().at("PP"));
+    const int pp = teeth_on_lower_lip_columns(face, look);
+    std::cout << w << "x" << h << ": columns with teeth on the lower lip FF=" << ff << " aa=" << aa
+              << " PP=" << pp << "; FF teeth pixels " << ff_teeth << "\n";
+    // at least half the visible teeth width rests on the lip
+    CHECK(ff >= static_cast<int>(0.5 * look.teeth_width * px_per_unit));
+    CHECK(aa <= ff / 10);
+    CHECK(pp == 0);
+  }
+}
+
+TEST_CASE("a blink hides the eyes") {
+  HeadlessSdl sdl;
+  const FaceLook look;
+  OffscreenFace face(640, 480);
+  Pose open = visemes().at("sil");
+  Pose closed = open;
+  closed[PoseParam::blink] = 1;
+  Pose half = open;
+  half[PoseParam::blink] = 0.5;
+  face.render(open);
+  const long iris_open = count(face, look.iris, 12), white_open = count(face, look.eye_white, 4);
+  face.render(half);
+  const long iris_half = count(face, look.iris, 12);
+  face.save_png(png_dir() / "blink-half.png");
+  face.render(closed);
+  const long iris_closed = count(face, look.iris, 12), white_closed = count(face, look.eye_white, 4);
+  face.save_png(png_dir() / "blink-closed.png");
+  std::cout << "iris pixels: open " << iris_open << ", half " << iris_half << ", closed " << iris_closed
+            << "; eye white: open " << white_open << ", closed " << white_closed << "\n";
+  CHECK(iris_open > 500);
+  CHECK(iris_half < iris_open);
+  CHECK(iris_half > iris_closed);
+  CHECK(iris_closed <= 2);
+  CHECK(white_closed <= 2);
+}
+
+TEST_CASE("edges are anti-aliased") {
+  HeadlessSdl sdl;
+  const FaceLook look;
+  OffscreenFace face(320, 240);
+  face.render(visemes().at("aa"));
+  // at each change of colour some pixels lie between the two colours
+  int bg_hair = 0, lip_cavity = 0;
+  for (int x = 0; x < face.width(); ++x) {
+    for (int y = 0; y < face.height(); ++y) {
+      const Rgba p = face.pixel(x, y);
+      if (between(p, look.background, look.hair)) ++bg_hair;
+      if (between(p, look.upper_lip, look.cavity) || between(p, look.lower_lip, look.cavity)) ++lip_cavity;
+    }
+  }
+  std::cout << "intermediate pixels: background/hair " << bg_hair << ", lips/cavity " << lip_cavity << "\n";
+  CHECK(bg_hair > 50);
+  CHECK(lip_cavity > 20);
+
+  // and without supersampling there are (almost) none at the background/hair edge
+  face.renderer().set_supersampling(1);
+  face.render(visemes().at("aa"));
+  int aliased = 0;
+  for (int x = 0; x < face.width(); ++x)
+    for (int y = 0; y < face.height(); ++y)
+      if (between(face.pixel(x, y), look.background, look.hair)) ++aliased;
+  CHECK(aliased < bg_hair / 4);
+}
+
+TEST_CASE("render time per frame") {
+  HeadlessSdl sdl;
+  for (auto [w, h] : {std::pair{640, 480}, std::pair{1920, 1080}}) {
+    OffscreenFace face(w, h);
+    face.render(visemes().at("E"));  // textures made
+    constexpr int frames = 10;
+    const auto start = std::chrono::steady_clock::now();
+    int i = 0;
+    for (; i < frames; ++i) face.render(i % 2 ? visemes().at("aa") : visemes().at("ou"));
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / frames;
+    std::cout << "software render " << w << "x" << h << " (" << face.renderer().last_supersampling()
+              << "x supersampling): " << ms << " ms per frame\n";
+    CHECK(ms < 2000);
+  }
+}
+
+TEST_CASE("draw() through a window renderer matches the offscreen helper") {
+  HeadlessSdl sdl;
+  constexpr int w = 320, h = 240;
+  auto window = avspeech::sdl::create_window("face test", w, h, SDL_WINDOW_HIDDEN);
+  auto renderer = avspeech::sdl::create_renderer(window.get(), SDL_RENDERER_SOFTWARE | SDL_RENDERER_TARGETTEXTURE);
+  avspeech::display::FaceRenderer face;
+  const Pose& pose = visemes().at("E");
+  face.draw(renderer.get(), pose, w, h);
+  auto shot = avspeech::sdl::create_rgba_surface(w, h);
+  avspeech::sdl::check(SDL_RenderReadPixels(renderer.get(), nullptr, SDL_PIXELFORMAT_RGBA32, shot->pixels, shot->pitch),
+                       "SDL_RenderReadPixels");
+  SDL_RenderPresent(renderer.get());
+  OffscreenFace offscreen(w, h);
+  offscreen.render(pose);
+  long differing = 0;
+  for (int y = 0; y < h; ++y) {
+    const auto* row = static_cast<const std::uint8_t*>(shot->pixels) + y * shot->pitch;
+    for (int x = 0; x < w; ++x) {
+      const Rgba p{row[4 * x], row[4 * x + 1], row[4 * x + 2], 255};
+      if (!near(p, offscreen.pixel(x, y), 3)) ++differing;
+    }
+  }
+  CHECK(differing <= w * h / 1000);
+  // a second frame at another size re-creates the textures
+  face.draw(renderer.get(), visemes().at("aa"), w / 2, h / 2);
+  CHECK(face.last_supersampling() == 4);
+}
