@@ -1,0 +1,202 @@
+// avspeech-display: a talking face that follows avspeechd's speech on every frame. Each
+// frame asks what will be heard at the instant it is seen and draws that; nothing is
+// queued or accumulated, so a late frame is simply a correct frame drawn late.
+#include <filesystem>
+#include <iostream>
+#include <random>
+#include <thread>
+
+#include <SDL.h>
+
+#include "client/display/display_options.hpp"
+#include "client/display/face_renderer.hpp"
+#include "client/display/frame_composer.hpp"
+#include "client/display/frame_log.hpp"
+#include "client/display/sdl.hpp"
+#include "client/display/server_link.hpp"
+#include "common/data_files.hpp"
+
+namespace {
+
+using namespace avspeech;
+using Clock = std::chrono::steady_clock;
+
+// Where frames go: a window, or (headless) an offscreen surface.
+class Screen {
+ public:
+  Screen(const DisplayOptions& o, Logger& log) : headless_(o.headless) {
+    if (headless_) {
+      offscreen_ = std::make_unique<display::OffscreenFace>(o.width, o.height);
+      log.info("headless: drawing offscreen with the software renderer, " + std::to_string(o.width) + "x" +
+               std::to_string(o.height));
+      return;
+    }
+    video_ = std::make_unique<sdl::Context>(SDL_INIT_VIDEO);
+    Uint32 flags = SDL_WINDOW_RESIZABLE | SDL_WINDOW_ALLOW_HIGHDPI;
+    if (o.fullscreen) flags |= SDL_WINDOW_FULLSCREEN_DESKTOP;
+    window_ = sdl::create_window("avspeech", o.width, o.height, flags);
+    renderer_ = sdl::create_renderer(window_.get(), SDL_RENDERER_ACCELERATED | (o.fps == 0 ? SDL_RENDERER_PRESENTVSYNC : 0));
+    if (o.fullscreen) {
+      SDL_ShowCursor(SDL_DISABLE);
+      SDL_DisableScreenSaver();
+    }
+  }
+  bool headless() const { return headless_; }
+
+  void draw(const animation::Pose& pose) {
+    if (headless_) return offscreen_->render(pose);
+    int w = 0, h = 0;
+    SDL_GetRendererOutputSize(renderer_.get(), &w, &h);
+    face_.draw(renderer_.get(), pose, w, h);
+    SDL_RenderPresent(renderer_.get());
+  }
+  void save_png(const std::string& path) {
+    if (headless_) offscreen_->save_png(path);
+  }
+  void toggle_fullscreen() {
+    if (!window_) return;
+    const bool full = SDL_GetWindowFlags(window_.get()) & SDL_WINDOW_FULLSCREEN_DESKTOP;
+    SDL_SetWindowFullscreen(window_.get(), full ? 0 : SDL_WINDOW_FULLSCREEN_DESKTOP);
+    SDL_ShowCursor(full ? SDL_ENABLE : SDL_DISABLE);
+  }
+  void set_title(const std::string& title) {
+    if (window_) SDL_SetWindowTitle(window_.get(), title.c_str());
+  }
+
+ private:
+  bool headless_;
+  std::unique_ptr<sdl::Context> video_;
+  sdl::WindowPtr window_;
+  sdl::RendererPtr renderer_;
+  display::FaceRenderer face_;
+  std::unique_ptr<display::OffscreenFace> offscreen_;
+};
+
+// Snapshots: the frame for an exact audio position of the current utterance, drawn from the
+// same pure function as every frame, once the utterance has reached that position.
+class Snapshots {
+ public:
+  Snapshots(std::vector<Snapshot> wanted, int width, int height) : wanted_(std::move(wanted)), width_(width), height_(height) {}
+  void check(const FrameComposer& composer, const Frame& frame, const SpeechView& view, double local_seconds) {
+    if (!frame.timeline || frame.utterance == 0) return;
+    for (auto it = wanted_.begin(); it != wanted_.end();) {
+      const SampleIndex at = ms_to_samples(it->audio_ms, frame.timeline->sample_rate());
+      if (frame.position < at) {
+        ++it;
+        continue;
+      }
+      const Frame shot = composer.compose_at(frame.timeline, at, emotion_of(view.expression), local_seconds);
+      if (!offscreen_) offscreen_ = std::make_unique<display::OffscreenFace>(width_, height_);
+      offscreen_->render(shot.pose);
+      offscreen_->save_png(it->path);
+      it = wanted_.erase(it);
+    }
+  }
+
+ private:
+  std::vector<Snapshot> wanted_;
+  int width_, height_;
+  std::unique_ptr<display::OffscreenFace> offscreen_;
+};
+
+std::string status_text(const SpeechView& v, double fps) {
+  char text[256];
+  const char* connection = v.connection == ConnectionState::connected    ? "connected"
+                           : v.connection == ConnectionState::connecting ? "connecting"
+                                                                         : "disconnected";
+  std::snprintf(text, sizeof text, "avspeech  %.0f fps  offset %+.3f ms  rtt %.3f ms  bound %.3f ms  %s", fps,
+                v.offset_ns / 1e6, v.round_trip_ns / 1e6, v.error_bound_ns / 1e6, connection);
+  return text;
+}
+
+int run(const DisplayOptions& o, Logger& log) {
+  const auto face_path = o.face.empty() ? find_data_file("faces/default.json", o.data_dir) : std::filesystem::path(o.face);
+  const animation::FaceModel face = animation::FaceModel::load(face_path);
+  const auto motion = animation::make_motion_model(o.motion, face);
+  const ExpressionLayer expression;
+  const FrameComposer composer(*motion, expression);
+  SpeechState state;
+  ServerLink link({o.server, o.token, o.name}, state, log);
+  Screen screen(o, log);
+  std::unique_ptr<FrameLog> frame_log = o.frame_log.empty() ? nullptr : std::make_unique<FrameLog>(o.frame_log);
+  Snapshots snapshots(o.snapshots, o.width, o.height);
+  if (!o.snapshot_every.empty()) std::filesystem::create_directories(o.snapshot_every);
+
+  std::mt19937 random(o.seed ? o.seed : std::random_device{}());
+  std::uniform_int_distribution<int> stall_ms(28, 117);
+  const auto start = Clock::now();
+  const auto frame_period = std::chrono::nanoseconds(o.fps > 0 ? 1'000'000'000 / o.fps : 16'666'667);
+  const auto latency = o.display_latency_ms >= 0
+                           ? std::chrono::nanoseconds(static_cast<std::int64_t>(o.display_latency_ms * 1e6))
+                           : frame_period;
+  auto next_frame = start;
+  auto next_periodic_png = start;
+  double fps = 0;
+  auto last_frame = start;
+  bool running = true, show_status = o.status;
+  while (running) {
+    if (!screen.headless()) {
+      SDL_Event e;
+      while (SDL_PollEvent(&e)) {
+        if (e.type == SDL_QUIT) running = false;
+        if (e.type == SDL_KEYDOWN) {
+          switch (e.key.keysym.sym) {
+            case SDLK_ESCAPE:
+            case SDLK_q: running = false; break;
+            case SDLK_f: screen.toggle_fullscreen(); break;
+            case SDLK_s: show_status = !show_status; break;
+            default: break;
+          }
+        }
+      }
+    }
+    const auto now = Clock::now();
+    const double seconds = std::chrono::duration<double>(now - start).count();
+    if (o.duration_s > 0 && seconds >= o.duration_s) break;
+    fps = 0.9 * fps + 0.1 * (1.0 / std::max(1e-6, std::chrono::duration<double>(now - last_frame).count()));
+    last_frame = now;
+
+    // The instant this frame will be seen: now plus the display's latency.
+    const std::int64_t seen_local = to_ns(server_now()) + latency.count();
+    animation::Pose pose;
+    std::string title;
+    state.view(seen_local, [&](const SpeechView& view) {
+      const Frame frame = composer.compose(view, seconds);
+      pose = frame.pose;
+      if (frame_log) frame_log->write(seen_local, view, frame, frame.timeline ? frame.timeline->sample_rate() : 0);
+      snapshots.check(composer, frame, view, seconds);
+      if (show_status) title = status_text(view, fps);
+    });
+    screen.draw(pose);
+    if (show_status) screen.set_title(title);
+    if (!o.snapshot_every.empty() && now >= next_periodic_png) {
+      screen.save_png(o.snapshot_every + "/frame-" + std::to_string(static_cast<int>(seconds)) + ".png");
+      next_periodic_png = now + std::chrono::seconds(2);
+    }
+
+    if (o.simulate_stalls) std::this_thread::sleep_for(std::chrono::milliseconds(stall_ms(random)));
+    if (o.fps > 0) {
+      next_frame += frame_period;
+      if (next_frame < Clock::now()) next_frame = Clock::now();  // late: carry on, never catch up
+      std::this_thread::sleep_until(next_frame);
+    } else if (screen.headless()) {
+      std::this_thread::yield();
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  avspeech::DisplayOptions options;
+  int status = 0;
+  if (!avspeech::parse_display_options(argc, argv, options, status)) return status;
+  avspeech::Logger log("avspeech-display", avspeech::parse_log_level(options.log_level).value_or(avspeech::LogLevel::info));
+  try {
+    return run(options, log);
+  } catch (const std::exception& e) {
+    log.error(e.what());
+    return 1;
+  }
+}

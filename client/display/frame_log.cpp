@@ -1,0 +1,39 @@
+#include "client/display/frame_log.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+#include "common/json_line.hpp"
+
+namespace avspeech {
+
+FrameLog::FrameLog(const std::string& path) : file_(std::fopen(path.c_str(), "w"), &std::fclose) {
+  if (!file_) throw std::runtime_error("cannot create frame log " + path + ": " + std::strerror(errno));
+}
+
+void FrameLog::write(std::int64_t local_ns, const SpeechView& view, const Frame& frame, int sample_rate) {
+  std::string pose = "{";
+  for (const auto p : animation::all_params()) {
+    char value[32];
+    std::snprintf(value, sizeof value, "%s\"%.*s\":%.4f", pose.size() > 1 ? "," : "",
+                  static_cast<int>(animation::param_name(p).size()), animation::param_name(p).data(), frame.pose[p]);
+    pose += value;
+  }
+  pose += "}";
+  JsonLine line;
+  line.add("local_ns", local_ns)
+      .add("server_ns", view.server_ns)
+      .add("clock_bound_ns", view.error_bound_ns)
+      .add("utterance", frame.utterance)
+      .add("position", static_cast<std::int64_t>(frame.position))
+      .add("position_ms", sample_rate > 0 ? samples_to_ms(frame.position, sample_rate) : 0.0)
+      .add("state", state_name(frame.state))
+      .add("phoneme", frame.phoneme ? frame.phoneme->ipa : "")
+      .add("viseme", viseme_name(frame.viseme))
+      .add_raw("pose", pose);
+  std::fprintf(file_.get(), "%s\n", line.str().c_str());
+  std::fflush(file_.get());
+}
+
+}  // namespace avspeech

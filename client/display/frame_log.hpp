@@ -1,0 +1,21 @@
+#pragma once
+// --frame-log: one JSON line per frame (local time, estimated server time, utterance,
+// audio position used, phoneme, viseme and the pose), for measuring sync.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "client/display/frame_composer.hpp"
+
+namespace avspeech {
+
+class FrameLog {
+ public:
+  explicit FrameLog(const std::string& path);  // throws if it cannot create the file
+  void write(std::int64_t local_ns, const SpeechView& view, const Frame& frame, int sample_rate);
+
+ private:
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_;
+};
+
+}  // namespace avspeech
