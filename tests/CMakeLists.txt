@@ -11,6 +11,7 @@ target_compile_definitions(avspeech_test_main PUBLIC
   AVSPEECH_TEST_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts"
   AVSPEECH_CLI="$<TARGET_FILE:avspeech>"
   AVSPEECH_DAEMON="$<TARGET_FILE:avspeechd>"
+  AVSPEECH_DISPLAY="$<TARGET_FILE:avspeech-display>"
   AVSPEECH_PYTHON_DIR="${PROJECT_SOURCE_DIR}/client/python"
   AVSPEECH_PYTHON_GENERATED="${CMAKE_BINARY_DIR}/client/python/generated")
 
@@ -19,7 +20,7 @@ foreach(source ${test_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE avspeech_test_main avspeech_warnings)
-  add_dependencies(${name} avspeech avspeechd avspeech_python_proto)
+  add_dependencies(${name} avspeech avspeechd avspeech-display avspeech_python_proto)
   add_test(NAME ${name} COMMAND ${name})
   file(STRINGS ${source} link_line REGEX "^// ctest-link: ")
   if(link_line)
