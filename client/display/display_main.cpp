@@ -14,6 +14,7 @@
 #include "client/display/frame_log.hpp"
 #include "client/display/sdl.hpp"
 #include "client/display/server_link.hpp"
+#include "client/display/text_overlay.hpp"
 #include "common/data_files.hpp"
 
 namespace {
@@ -43,11 +44,13 @@ class Screen {
   }
   bool headless() const { return headless_; }
 
-  void draw(const animation::Pose& pose) {
-    if (headless_) return offscreen_->render(pose);
+  using Overlay = std::function<void(SDL_Renderer*, int, int)>;
+  void draw(const animation::Pose& pose, const Overlay& overlay) {
+    if (headless_) return offscreen_->render(pose, overlay);
     int w = 0, h = 0;
     SDL_GetRendererOutputSize(renderer_.get(), &w, &h);
     face_.draw(renderer_.get(), pose, w, h);
+    if (overlay) overlay(renderer_.get(), w, h);
     SDL_RenderPresent(renderer_.get());
   }
   void save_png(const std::string& path) {
@@ -99,14 +102,13 @@ class Snapshots {
   std::unique_ptr<display::OffscreenFace> offscreen_;
 };
 
-std::string status_text(const SpeechView& v, double fps) {
-  char text[256];
-  const char* connection = v.connection == ConnectionState::connected    ? "connected"
-                           : v.connection == ConnectionState::connecting ? "connecting"
-                                                                         : "disconnected";
-  std::snprintf(text, sizeof text, "avspeech  %.0f fps  offset %+.3f ms  rtt %.3f ms  bound %.3f ms  %s", fps,
-                v.offset_ns / 1e6, v.round_trip_ns / 1e6, v.error_bound_ns / 1e6, connection);
-  return text;
+std::unique_ptr<display::TextOverlay> open_overlay(const std::string& font, Logger& log) {
+  try {
+    return std::make_unique<display::TextOverlay>(font);
+  } catch (const std::exception& e) {
+    log.warn(std::string("no captions or status line: ") + e.what());
+    return nullptr;
+  }
 }
 
 int run(const DisplayOptions& o, Logger& log) {
@@ -133,7 +135,8 @@ int run(const DisplayOptions& o, Logger& log) {
   auto next_periodic_png = start;
   double fps = 0;
   auto last_frame = start;
-  bool running = true, show_status = o.status;
+  bool running = true, show_status = o.status, show_captions = o.captions, show_lipreading = o.lipreading;
+  const auto overlay = open_overlay(o.font, log);
   while (running) {
     if (!screen.headless()) {
       SDL_Event e;
@@ -145,6 +148,8 @@ int run(const DisplayOptions& o, Logger& log) {
             case SDLK_q: running = false; break;
             case SDLK_f: screen.toggle_fullscreen(); break;
             case SDLK_s: show_status = !show_status; break;
+            case SDLK_c: show_captions = !show_captions; break;
+            case SDLK_l: show_lipreading = !show_lipreading; break;
             default: break;
           }
         }
@@ -159,16 +164,20 @@ int run(const DisplayOptions& o, Logger& log) {
     // The instant this frame will be seen: now plus the display's latency.
     const std::int64_t seen_local = to_ns(server_now()) + latency.count();
     animation::Pose pose;
-    std::string title;
+    display::OverlayText text;
     state.view(seen_local, [&](const SpeechView& view) {
       const Frame frame = composer.compose(view, seconds);
       pose = frame.pose;
       if (frame_log) frame_log->write(seen_local, view, frame, frame.timeline ? frame.timeline->sample_rate() : 0);
       snapshots.check(composer, frame, view, seconds);
-      if (show_status) title = status_text(view, fps);
+      text = display::overlay_text(frame, view, fps);
     });
-    screen.draw(pose);
-    if (show_status) screen.set_title(title);
+    const bool any_text = overlay && (show_status || show_captions || show_lipreading);
+    screen.draw(pose, any_text ? Screen::Overlay([&](SDL_Renderer* r, int w, int h) {
+                  overlay->draw(r, w, h, text, show_captions, show_lipreading, show_status);
+                })
+                               : Screen::Overlay());
+    if (show_status) screen.set_title("avspeech  " + text.status);
     if (!o.snapshot_every.empty() && now >= next_periodic_png) {
       screen.save_png(o.snapshot_every + "/frame-" + std::to_string(static_cast<int>(seconds)) + ".png");
       next_periodic_png = now + std::chrono::seconds(2);

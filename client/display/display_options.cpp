@@ -34,6 +34,7 @@ bool parse_display_options(int argc, char** argv, DisplayOptions& o, int& status
       ("captions", po::bool_switch(&o.captions), "show the sentence with the current word highlighted (key c)")
       ("lipreading", po::bool_switch(&o.lipreading), "show the current phoneme and viseme (key l)")
       ("status", po::bool_switch(&o.status), "show fps, clock offset, round trip and connection (key s)")
+      ("font", po::value(&o.font)->default_value(o.font), "TrueType font for captions and the status line")
       ("seed", po::value(&o.seed)->default_value(0), "random seed for --simulate-stalls (0 = random)")
       ("log-level", po::value(&o.log_level)->default_value("info"), "debug, info, warning, error or off");
   try {

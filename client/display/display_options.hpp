@@ -28,6 +28,7 @@ struct DisplayOptions {
   std::string snapshot_every;       // headless: DIR to save a PNG every few seconds
   double duration_s = 0;            // stop after this long (0 = run until closed)
   bool captions = false, lipreading = false, status = false;
+  std::string font = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";  // fonts-dejavu-core
   std::string log_level = "info";
   unsigned seed = 0;                // for the stalls; 0 = random
 };

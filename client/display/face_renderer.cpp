@@ -685,8 +685,11 @@ OffscreenFace::OffscreenFace(int width, int height, FaceLook look)
       renderer_(sdl::create_software_renderer(surface_.get())),
       face_(look) {}
 
-void OffscreenFace::render(const Pose& pose) {
+void OffscreenFace::render(const Pose& pose) { render(pose, {}); }
+
+void OffscreenFace::render(const Pose& pose, const std::function<void(SDL_Renderer*, int, int)>& overlay) {
   face_.draw(renderer_.get(), pose, surface_->w, surface_->h);
+  if (overlay) overlay(renderer_.get(), surface_->w, surface_->h);
   SDL_RenderPresent(renderer_.get());
 }
 

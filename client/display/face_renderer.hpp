@@ -11,6 +11,7 @@
 #include <SDL.h>
 
 #include <filesystem>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -102,6 +103,8 @@ class OffscreenFace {
 
   // Renders `pose`; the result stays available through pixels()/surface()/save_png().
   void render(const animation::Pose& pose);
+  // The same, then `overlay(renderer, width, height)` draws on top before the frame is done.
+  void render(const animation::Pose& pose, const std::function<void(SDL_Renderer*, int, int)>& overlay);
 
   int width() const { return surface_->w; }
   int height() const { return surface_->h; }

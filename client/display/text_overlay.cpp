@@ -1,0 +1,113 @@
+#include "client/display/text_overlay.hpp"
+
+#include <cstdio>
+
+namespace avspeech::display {
+
+OverlayText overlay_text(const Frame& frame, const SpeechView& view, double fps) {
+  OverlayText t;
+  if (frame.timeline && frame.state != PlaybackState::stopped) {
+    const UtteranceTimeline& tl = *frame.timeline;
+    const SentenceStart* sentence = tl.sentence_at(frame.position);
+    SampleIndex from = sentence ? sentence->start : 0, to = tl.covered_end();
+    for (const auto& s : tl.sentences())
+      if (s.start > from) {
+        to = s.start;
+        break;
+      }
+    for (const auto& w : tl.words()) {
+      if (w.start < from || w.start >= to) continue;
+      std::string& part = &w == frame.word ? t.word : (frame.word && w.start > frame.word->start) || (!frame.word && w.start > frame.position) ? t.after : t.before;
+      if (&part == &t.word) {
+        part = w.text;
+      } else {
+        if (!part.empty()) part += ' ';
+        part += w.text;
+      }
+    }
+    if (frame.phoneme) t.phoneme = frame.phoneme->is_pause() ? "(pause)" : "/" + frame.phoneme->ipa + "/";
+    t.viseme = std::string(viseme_name(frame.viseme));
+  }
+  char status[200];
+  const char* connection = view.connection == ConnectionState::connected    ? "connected"
+                           : view.connection == ConnectionState::connecting ? "connecting"
+                                                                            : "disconnected";
+  std::snprintf(status, sizeof status, "%.0f fps   offset %+.3f ms   rtt %.3f ms   bound %.3f ms   %s", fps,
+                view.offset_ns / 1e6, view.round_trip_ns / 1e6, view.error_bound_ns / 1e6, connection);
+  t.status = status;
+  return t;
+}
+
+TextOverlay::TextOverlay(const std::string& font_path) : font_path_(font_path) {
+  sdl::open_font(font_path_, 12);  // fail now, not on the first frame
+}
+
+void TextOverlay::ensure_fonts(int height) {
+  const int size = std::max(10, height / 22);
+  if (size == font_height_) return;
+  font_height_ = size;
+  font_ = sdl::open_font(font_path_, size);
+  small_font_ = sdl::open_font(font_path_, std::max(9, size * 2 / 3));
+  before_ = {}, word_ = {}, after_ = {}, phoneme_ = {}, status_ = {};
+}
+
+TextOverlay::Cached& TextOverlay::text_texture(SDL_Renderer* renderer, Cached& slot, const std::string& text,
+                                               SDL_Color colour, TTF_Font* font) {
+  const int key = colour.r << 16 | colour.g << 8 | colour.b;
+  if (slot.texture && slot.text == text && slot.colour == key) return slot;
+  slot.text = text;
+  slot.colour = key;
+  slot.texture.reset();
+  slot.w = slot.h = 0;
+  if (text.empty()) return slot;
+  sdl::SurfacePtr surface(TTF_RenderUTF8_Blended(font, text.c_str(), colour));
+  if (!surface) return slot;
+  slot.texture.reset(SDL_CreateTextureFromSurface(renderer, surface.get()));
+  slot.w = surface->w;
+  slot.h = surface->h;
+  return slot;
+}
+
+void TextOverlay::draw(SDL_Renderer* renderer, int width, int height, const OverlayText& text, bool captions,
+                       bool lipreading, bool status) {
+  if (renderer != renderer_) {  // textures belong to one renderer
+    renderer_ = renderer;
+    font_height_ = 0;
+  }
+  ensure_fonts(height);
+  const auto blit = [&](const Cached& c, int x, int y) {
+    if (!c.texture) return;
+    const SDL_Rect to{x, y, c.w, c.h};
+    SDL_RenderCopy(renderer, c.texture.get(), nullptr, &to);
+  };
+  const auto band = [&](int y, int h) {
+    SDL_SetRenderDrawBlendMode(renderer, SDL_BLENDMODE_BLEND);
+    SDL_SetRenderDrawColor(renderer, 0, 0, 0, 140);
+    const SDL_Rect r{0, y, width, h};
+    SDL_RenderFillRect(renderer, &r);
+  };
+  if (captions && !(text.before.empty() && text.word.empty() && text.after.empty())) {
+    const auto& a = text_texture(renderer, before_, text.before.empty() ? "" : text.before + " ", {235, 235, 235, 255}, font_.get());
+    const auto& b = text_texture(renderer, word_, text.word, {255, 214, 10, 255}, font_.get());
+    const auto& c = text_texture(renderer, after_, text.after.empty() ? "" : " " + text.after, {235, 235, 235, 255}, font_.get());
+    const int total = a.w + b.w + c.w, line = std::max({a.h, b.h, c.h, font_height_});
+    const int y = height - line * 2 - (status ? line : 0);
+    band(y - line / 4, line + line / 2);
+    int x = std::max(4, (width - total) / 2);
+    blit(a, x, y);
+    blit(b, x += a.w, y);
+    blit(c, x + b.w, y);
+  }
+  if (lipreading && !text.viseme.empty()) {
+    const auto& p = text_texture(renderer, phoneme_, text.phoneme + "  " + text.viseme, {255, 255, 255, 255}, font_.get());
+    band(0, p.h + 8);
+    blit(p, 8, 4);
+  }
+  if (status) {
+    const auto& s = text_texture(renderer, status_, text.status, {220, 255, 220, 255}, small_font_.get());
+    band(height - s.h - 4, s.h + 4);
+    blit(s, 6, height - s.h - 2);
+  }
+}
+
+}  // namespace avspeech::display
