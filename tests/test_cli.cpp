@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -77,5 +78,25 @@ TEST_CASE("avspeech render writes a WAV file and a timeline that covers it exact
   CHECK(timeline.sentences(0).question());
   const auto bytes = std::filesystem::file_size(wav);
   CHECK(static_cast<std::int64_t>((bytes - 44) / 2) == timeline.end());
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("avspeech render --frames writes one PNG per video frame at the rate asked for") {
+  const auto dir = std::filesystem::temp_directory_path() / ("avspeech-frames-" + std::to_string(getpid()));
+  const auto json = dir / "t.json";
+  std::filesystem::create_directories(dir);
+  const auto r = run("render 'Hello there.' --frames " + dir.string() + " --fps 20 --width 160 --height 120 --timeline " +
+                     json.string());
+  REQUIRE(r.status == 0);
+  std::ifstream in(json);
+  std::stringstream text;
+  text << in.rdbuf();
+  avspeech::v1::TimelineChunk timeline;
+  REQUIRE(google::protobuf::util::JsonStringToMessage(text.str(), &timeline).ok());
+  const double seconds = static_cast<double>(timeline.end()) / timeline.sample_rate();
+  std::size_t pngs = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) pngs += e.path().extension() == ".png";
+  CHECK(pngs == static_cast<std::size_t>(std::ceil(seconds * 20)) + 1);
+  CHECK(std::filesystem::exists(dir / "frame-00000.png"));
   std::filesystem::remove_all(dir);
 }

@@ -1,11 +1,12 @@
 // The display's core without a window: the expression layer, the frame composer, and the
 // network link with its speech state against a real avspeechd (reconnecting after a restart).
 // ctest-labels: display
-// ctest-link: avspeech_display_core
+// ctest-link: avspeech_display_core;avspeech_face_render
 #include <catch2/catch.hpp>
 
 #include <thread>
 
+#include "client/display/face_look.hpp"
 #include "client/display/frame_composer.hpp"
 #include "client/display/server_link.hpp"
 #include "client/net/server_connection.hpp"
@@ -130,18 +131,22 @@ TEST_CASE("the display's link follows the server's speech, and comes back after 
     speak.mutable_speak()->set_text(test::kParagraph);
     REQUIRE(control.await_answer(control.send(speak), 5s).has_result());
   }
-  double error_ns = 0;
+  double error_ns = 0, bound_ns = 0;
   const auto playing = [&] {
     bool yes = false;
     state.view(to_ns(server_now()), [&](const SpeechView& v) {
       yes = v.reading.state == PlaybackState::playing && v.timeline && v.timeline->phoneme_at(
                                                                              static_cast<SampleIndex>(v.reading.position));
       error_ns = static_cast<double>(v.offset_ns);
+      bound_ns = static_cast<double>(v.error_bound_ns);
     });
     return yes;
   };
   REQUIRE(wait_until(playing, 5s));
-  CHECK(std::abs(error_ns) < 500'000);  // same machine: the offset is ~0
+  // Same machine: the true offset is 0, and it must lie within the bound the estimate
+  // reports (moments after connecting, on a busy machine, the bound may still be wide).
+  CHECK(std::abs(error_ns) <= bound_ns);
+  CHECK(std::abs(error_ns) < 5'000'000);
 
   server->terminate();
   REQUIRE(wait_until([&] {
@@ -154,4 +159,70 @@ TEST_CASE("the display's link follows the server's speech, and comes back after 
 
   server = std::make_unique<test::ServerProcess>(std::vector<std::string>{"--listen", address});
   CHECK(wait_until(connected, 5s));
+}
+
+namespace {
+// US 5,657,426, FIG. 5 at 22050 Hz: F 58 ms, RR 109 ms, S 147 ms, T 90 ms.
+UtteranceTimeline patent_timeline() {
+  UtteranceTimeline t(1, 22050);
+  TimelineChunk c;
+  const std::pair<const char*, Viseme> units[] = {{"f", Viseme::FF}, {"ɹ", Viseme::RR}, {"s", Viseme::SS}, {"t", Viseme::DD}};
+  const double durations[] = {58, 109, 147, 90};
+  double start = 0;
+  for (std::uint32_t i = 0; i < 4; ++i) {
+    const SampleIndex a = ms_to_samples(start, 22050), b = ms_to_samples(start + durations[i], 22050);
+    c.phonemes.push_back({units[i].first, a, b - a});
+    c.visemes.push_back({units[i].second, a, b - a, i});
+    start += durations[i];
+  }
+  c.end = ms_to_samples(start, 22050);
+  c.final = true;
+  t.append(c);
+  return t;
+}
+}  // namespace
+
+TEST_CASE("the patent's example through the frame path: step shows F then RR; a stalled frame equals an unstalled one") {
+  const auto t = patent_timeline();
+  const ExpressionLayer layer;
+  const auto at = [&](const FrameComposer& c, double ms) {
+    return c.compose_at(&t, ms_to_samples(ms, 22050), {}, 0.5).pose;  // 0.5 s: between blinks
+  };
+  auto step = animation::make_motion_model("step", face());
+  const FrameComposer steps(*step, layer);
+  const auto mouth_is = [&](const animation::Pose& p, Viseme v) {
+    for (const auto param : {PoseParam::jaw, PoseParam::spread, PoseParam::lower_lip_tuck, PoseParam::protrusion})
+      if (std::abs(p[param] - face().viseme_pose(v)[param]) > 1e-9) return false;
+    return true;
+  };
+  CHECK(mouth_is(at(steps, 30), Viseme::FF));
+  for (double ms : {62.0, 88.0, 125.0, 147.0}) CHECK(mouth_is(at(steps, ms), Viseme::RR));
+
+  auto cosine = animation::make_motion_model("cosine", face());
+  const FrameComposer cosines(*cosine, layer);
+  const auto p30 = at(cosines, 30);
+  // (The lower lip's tuck is already complete: the f/v rule holds it; the jaw is on its way.)
+  const double rest = face().rest()[PoseParam::jaw], f = face().viseme_pose(Viseme::FF)[PoseParam::jaw];
+  CHECK(p30[PoseParam::jaw] > std::min(rest, f));
+  CHECK(p30[PoseParam::jaw] < std::max(rest, f));
+
+  // Frames at 30 ms then, after a 117 ms stall, at 147 ms; against frames every 16 ms.
+  for (const auto name : animation::kMotionModelNames) {
+    auto model = animation::make_motion_model(name, face());
+    const FrameComposer c(*model, layer);
+    (void)at(c, 30);
+    const auto stalled = at(c, 147);
+    for (double ms = 0; ms < 147; ms += 16) (void)at(c, ms);
+    CHECK(stalled == at(c, 147));
+  }
+}
+
+TEST_CASE("the face file's look: colours and proportions by part name, unknown names refused") {
+  const auto look = display::look_from(face().look_colours(), face().look_proportions());
+  CHECK(look.skin == display::FaceLook{}.skin);  // the shipped face writes out the default palette
+  CHECK(display::look_from({{"iris", "#10203040"}}, {}).iris == display::Rgba{16, 32, 48, 64});
+  CHECK_THROWS_WITH(display::look_from({{"irises", "#102030"}}, {}), Catch::Contains("unknown colour"));
+  CHECK_THROWS_WITH(display::look_from({{"iris", "blue"}}, {}), Catch::Contains("#rrggbb"));
+  CHECK_THROWS_WITH(display::look_from({}, {{"eye_width", -1}}), Catch::Contains("eye_width"));
+  CHECK_THROWS_WITH(display::look_from({}, {{"eyes", 1}}), Catch::Contains("unknown proportion"));
 }

@@ -8,4 +8,4 @@ add_executable(avspeech
   speak_command.cpp
   voices_command.cpp)
 target_include_directories(avspeech PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech PRIVATE avspeech_playback avspeech_client Boost::program_options avspeech_warnings)
+target_link_libraries(avspeech PRIVATE avspeech_playback avspeech_client avspeech_display_core avspeech_face_render Boost::program_options avspeech_warnings)

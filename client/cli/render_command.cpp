@@ -1,10 +1,16 @@
 // avspeech render: synthesizes a text offline into a WAV file and its timeline as JSON.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
 #include <google/protobuf/util/json_util.h>
 
 #include "client/cli/commands.hpp"
+#include "client/display/face_renderer.hpp"
+#include "client/display/frame_composer.hpp"
+#include "common/data_files.hpp"
 #include "client/cli/local_speech.hpp"
 #include "common/timeline_proto.hpp"
 #include "server/audio/wav_file_sink.hpp"
@@ -13,24 +19,63 @@
 namespace po = boost::program_options;
 
 namespace avspeech::cli {
+namespace {
+
+struct FrameOptions {
+  std::string dir;
+  double fps = 30;
+  int width = 640, height = 480;
+  std::string motion = "coarticulation";
+};
+
+// One PNG per video frame at a fixed rate, drawn by the display's own face and motion code.
+int write_frames(const UtteranceTimeline& timeline, const FrameOptions& o, const std::string& data_dir) {
+  std::filesystem::create_directories(o.dir);
+  const auto face = animation::FaceModel::load(find_data_file("faces/default.json", data_dir));
+  const auto motion = animation::make_motion_model(o.motion, face);
+  const ExpressionLayer expression;
+  const FrameComposer composer(*motion, expression);
+  display::OffscreenFace offscreen(o.width, o.height, display::look_from(face.look_colours(), face.look_proportions()));
+  const double seconds = static_cast<double>(timeline.covered_end()) / timeline.sample_rate();
+  const auto frames = static_cast<int>(std::ceil(seconds * o.fps)) + 1;
+  for (int k = 0; k < frames; ++k) {
+    const double t = k / o.fps;
+    const Frame f = composer.compose_at(&timeline, static_cast<SampleIndex>(std::llround(t * timeline.sample_rate())),
+                                        {}, t);
+    offscreen.render(f.pose);
+    char name[32];
+    std::snprintf(name, sizeof name, "frame-%05d.png", k);
+    offscreen.save_png(std::filesystem::path(o.dir) / name);
+  }
+  std::cerr << "avspeech render: " << frames << " frames at " << o.fps << " fps in " << o.dir << "\n";
+  return 0;
+}
+
+}  // namespace
 
 int render_command(const std::vector<std::string>& args) {
   SpeechOptions speech;
   std::string text, wav_path, timeline_path;
+  FrameOptions frames;
   po::options_description options("render options");
   add_speech_options(options, speech);
   options.add_options()
       ("text", po::value(&text)->required(), "the text (or SSML with --ssml)")
       ("wav", po::value(&wav_path), "write the audio to this WAV file")
-      ("timeline", po::value(&timeline_path), "write the timeline to this JSON file (- for stdout)");
+      ("timeline", po::value(&timeline_path), "write the timeline to this JSON file (- for stdout)")
+      ("frames", po::value(&frames.dir), "write one PNG per video frame into this directory")
+      ("fps", po::value(&frames.fps)->default_value(30), "frame rate for --frames")
+      ("width", po::value(&frames.width)->default_value(640), "frame width for --frames")
+      ("height", po::value(&frames.height)->default_value(480), "frame height for --frames")
+      ("motion", po::value(&frames.motion)->default_value("coarticulation"), "mouth motion for --frames");
   po::positional_options_description positional;
   positional.add("text", 1);
   int status = 0;
   if (!parse_command_line(args, "usage: avspeech render TEXT --wav OUT.wav --timeline OUT.json", options, positional,
                           status))
     return status;
-  if (wav_path.empty() && timeline_path.empty()) {
-    std::cerr << "avspeech render: give --wav, --timeline or both\n";
+  if (wav_path.empty() && timeline_path.empty() && frames.dir.empty()) {
+    std::cerr << "avspeech render: give --wav, --timeline, --frames or several\n";
     return 2;
   }
 
@@ -74,6 +119,15 @@ int render_command(const std::vector<std::string>& args) {
     }
   }
   for (const auto& p : outcome.unmapped) local.log.warn("phoneme \"" + p + "\" has no viseme mapping");
+  if (!frames.dir.empty()) {
+    if (frames.fps <= 0 || frames.width < 16 || frames.height < 16) {
+      std::cerr << "avspeech render: --fps must be positive and frames at least 16x16\n";
+      return 2;
+    }
+    int result = 0;
+    store->with_timeline(id, [&](const UtteranceTimeline& t) { result = write_frames(t, frames, speech.data_dir); });
+    return result;
+  }
   return 0;
 }
 

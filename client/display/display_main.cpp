@@ -25,9 +25,9 @@ using Clock = std::chrono::steady_clock;
 // Where frames go: a window, or (headless) an offscreen surface.
 class Screen {
  public:
-  Screen(const DisplayOptions& o, Logger& log) : headless_(o.headless) {
+  Screen(const DisplayOptions& o, const display::FaceLook& look, Logger& log) : headless_(o.headless), face_(look) {
     if (headless_) {
-      offscreen_ = std::make_unique<display::OffscreenFace>(o.width, o.height);
+      offscreen_ = std::make_unique<display::OffscreenFace>(o.width, o.height, look);
       log.info("headless: drawing offscreen with the software renderer, " + std::to_string(o.width) + "x" +
                std::to_string(o.height));
       return;
@@ -79,7 +79,8 @@ class Screen {
 // same pure function as every frame, once the utterance has reached that position.
 class Snapshots {
  public:
-  Snapshots(std::vector<Snapshot> wanted, int width, int height) : wanted_(std::move(wanted)), width_(width), height_(height) {}
+  Snapshots(std::vector<Snapshot> wanted, int width, int height, display::FaceLook look)
+      : wanted_(std::move(wanted)), width_(width), height_(height), look_(look) {}
   void check(const FrameComposer& composer, const Frame& frame, const SpeechView& view, double local_seconds) {
     if (!frame.timeline || frame.utterance == 0) return;
     for (auto it = wanted_.begin(); it != wanted_.end();) {
@@ -89,7 +90,7 @@ class Snapshots {
         continue;
       }
       const Frame shot = composer.compose_at(frame.timeline, at, emotion_of(view.expression), local_seconds);
-      if (!offscreen_) offscreen_ = std::make_unique<display::OffscreenFace>(width_, height_);
+      if (!offscreen_) offscreen_ = std::make_unique<display::OffscreenFace>(width_, height_, look_);
       offscreen_->render(shot.pose);
       offscreen_->save_png(it->path);
       it = wanted_.erase(it);
@@ -99,6 +100,7 @@ class Snapshots {
  private:
   std::vector<Snapshot> wanted_;
   int width_, height_;
+  display::FaceLook look_;
   std::unique_ptr<display::OffscreenFace> offscreen_;
 };
 
@@ -119,9 +121,9 @@ int run(const DisplayOptions& o, Logger& log) {
   const FrameComposer composer(*motion, expression);
   SpeechState state;
   ServerLink link({o.server, o.token, o.name}, state, log);
-  Screen screen(o, log);
+  Screen screen(o, display::look_from(face.look_colours(), face.look_proportions()), log);
   std::unique_ptr<FrameLog> frame_log = o.frame_log.empty() ? nullptr : std::make_unique<FrameLog>(o.frame_log);
-  Snapshots snapshots(o.snapshots, o.width, o.height);
+  Snapshots snapshots(o.snapshots, o.width, o.height, display::look_from(face.look_colours(), face.look_proportions()));
   if (!o.snapshot_every.empty()) std::filesystem::create_directories(o.snapshot_every);
 
   std::mt19937 random(o.seed ? o.seed : std::random_device{}());

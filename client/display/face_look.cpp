@@ -1,5 +1,6 @@
 #include "client/display/face_look.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -27,6 +28,105 @@ void validate(const FaceLook& look) {
     throw std::invalid_argument("face look: max_opening and tooth heights must not be negative");
   if (look.lid_rest < 0 || look.lid_rest >= 1)
     throw std::invalid_argument("face look: lid_rest must lie in [0, 1)");
+}
+
+namespace {
+
+struct ColourField { const char* name; Rgba FaceLook::*member; };
+struct ProportionField { const char* name; double FaceLook::*member; };
+
+constexpr ColourField kColours[] = {
+    {"background", &FaceLook::background},
+    {"skin", &FaceLook::skin},
+    {"skin_shadow", &FaceLook::skin_shadow},
+    {"ear_inner", &FaceLook::ear_inner},
+    {"blush", &FaceLook::blush},
+    {"hair", &FaceLook::hair},
+    {"shirt", &FaceLook::shirt},
+    {"eye_white", &FaceLook::eye_white},
+    {"iris", &FaceLook::iris},
+    {"pupil", &FaceLook::pupil},
+    {"eye_highlight", &FaceLook::eye_highlight},
+    {"lid", &FaceLook::lid},
+    {"lash", &FaceLook::lash},
+    {"brow", &FaceLook::brow},
+    {"nose", &FaceLook::nose},
+    {"upper_lip", &FaceLook::upper_lip},
+    {"lower_lip", &FaceLook::lower_lip},
+    {"lip_line", &FaceLook::lip_line},
+    {"cavity", &FaceLook::cavity},
+    {"teeth", &FaceLook::teeth},
+    {"tongue", &FaceLook::tongue},
+};
+constexpr ProportionField kProportions[] = {
+    {"view_top", &FaceLook::view_top},
+    {"view_bottom", &FaceLook::view_bottom},
+    {"view_half_width", &FaceLook::view_half_width},
+    {"head_half_width", &FaceLook::head_half_width},
+    {"chin_taper", &FaceLook::chin_taper},
+    {"chin_drop", &FaceLook::chin_drop},
+    {"hairline", &FaceLook::hairline},
+    {"hair_volume", &FaceLook::hair_volume},
+    {"ear_y", &FaceLook::ear_y},
+    {"ear_half_width", &FaceLook::ear_half_width},
+    {"ear_half_height", &FaceLook::ear_half_height},
+    {"neck_half_width", &FaceLook::neck_half_width},
+    {"shoulders_y", &FaceLook::shoulders_y},
+    {"eye_y", &FaceLook::eye_y},
+    {"eye_dx", &FaceLook::eye_dx},
+    {"eye_width", &FaceLook::eye_width},
+    {"eye_height", &FaceLook::eye_height},
+    {"iris_radius", &FaceLook::iris_radius},
+    {"pupil_radius", &FaceLook::pupil_radius},
+    {"lid_rest", &FaceLook::lid_rest},
+    {"lash_width", &FaceLook::lash_width},
+    {"brow_y", &FaceLook::brow_y},
+    {"brow_width", &FaceLook::brow_width},
+    {"brow_thickness", &FaceLook::brow_thickness},
+    {"brow_raise_range", &FaceLook::brow_raise_range},
+    {"brow_furrow_range", &FaceLook::brow_furrow_range},
+    {"nose_y", &FaceLook::nose_y},
+    {"nose_width", &FaceLook::nose_width},
+    {"mouth_y", &FaceLook::mouth_y},
+    {"mouth_width", &FaceLook::mouth_width},
+    {"upper_lip_thickness", &FaceLook::upper_lip_thickness},
+    {"lower_lip_thickness", &FaceLook::lower_lip_thickness},
+    {"max_opening", &FaceLook::max_opening},
+    {"tooth_height", &FaceLook::tooth_height},
+    {"lower_tooth_height", &FaceLook::lower_tooth_height},
+    {"teeth_width", &FaceLook::teeth_width},
+    {"corner_range", &FaceLook::corner_range},
+};
+
+Rgba parse_colour(const std::string& name, const std::string& text) {
+  const auto bad = [&] { return std::invalid_argument("face look: colour " + name + " = \"" + text + "\" is not #rrggbb or #rrggbbaa"); };
+  if ((text.size() != 7 && text.size() != 9) || text[0] != '#') throw bad();
+  std::uint8_t v[4] = {0, 0, 0, 255};
+  for (std::size_t i = 0; i * 2 + 1 < text.size(); ++i) {
+    const std::string byte = text.substr(1 + i * 2, 2);
+    if (byte.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos) throw bad();
+    v[i] = static_cast<std::uint8_t>(std::stoi(byte, nullptr, 16));
+  }
+  return {v[0], v[1], v[2], v[3]};
+}
+
+}  // namespace
+
+FaceLook look_from(const std::map<std::string, std::string>& colours, const std::map<std::string, double>& proportions) {
+  FaceLook look;
+  for (const auto& [name, text] : colours) {
+    const auto* f = std::find_if(std::begin(kColours), std::end(kColours), [&](const ColourField& c) { return name == c.name; });
+    if (f == std::end(kColours)) throw std::invalid_argument("face look: unknown colour \"" + name + "\"");
+    look.*(f->member) = parse_colour(name, text);
+  }
+  for (const auto& [name, value] : proportions) {
+    const auto* f = std::find_if(std::begin(kProportions), std::end(kProportions),
+                                 [&](const ProportionField& p) { return name == p.name; });
+    if (f == std::end(kProportions)) throw std::invalid_argument("face look: unknown proportion \"" + name + "\"");
+    look.*(f->member) = value;
+  }
+  validate(look);
+  return look;
 }
 
 }  // namespace avspeech::display

@@ -7,6 +7,8 @@
 // Horizontal feature positions are distances from the centre line (eyes, brows, cheeks are
 // mirrored).
 #include <cstdint>
+#include <map>
+#include <string>
 
 namespace avspeech::display {
 
@@ -93,5 +95,9 @@ struct FaceLook {
 // Throws std::invalid_argument naming the first nonsensical size (non-positive widths,
 // negative heights, lid_rest outside [0, 1)).
 void validate(const FaceLook& look);
+
+// The defaults with the data file's colours and proportions over them. Throws
+// std::invalid_argument for an unknown part name or a colour that is not #rrggbb[aa].
+FaceLook look_from(const std::map<std::string, std::string>& colours, const std::map<std::string, double>& proportions);
 
 }  // namespace avspeech::display

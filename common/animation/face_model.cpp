@@ -147,6 +147,8 @@ FaceModel FaceModel::from_proto(const v1::Face& face, const std::string& source)
   tunable(t.has_max_transition_ms(), t.max_transition_ms(), ms, 1, 10000, o.max_transition, "max_transition_ms",
           source);
   if (o.closure_lead_min > o.closure_lead_max) fail(source, "motion.closure_lead_min_ms exceeds closure_lead_max_ms");
+  m.look_colours_.insert(face.look().colours().begin(), face.look().colours().end());
+  m.look_proportions_.insert(face.look().proportions().begin(), face.look().proportions().end());
   return m;
 }
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -67,6 +68,11 @@ class FaceModel {
   const MotionTunables& tunables() const { return tunables_; }
   MotionTunables& tunables() { return tunables_; }
 
+  // The look, as the data file gives it: colours ("#rrggbb[aa]") and proportions by part
+  // name. The display turns them into its drawing's FaceLook.
+  const std::map<std::string, std::string>& look_colours() const { return look_colours_; }
+  const std::map<std::string, double>& look_proportions() const { return look_proportions_; }
+
   // pose + offset(e) * intensity, clamped to the parameter ranges.
   Pose with_expression(const Pose& pose, Expression e, double intensity) const;
 
@@ -76,6 +82,8 @@ class FaceModel {
   std::array<Dominance, kVisemeCount> dominance_{};
   std::array<Pose, kExpressionCount> expressions_{};
   MotionTunables tunables_;
+  std::map<std::string, std::string> look_colours_;
+  std::map<std::string, double> look_proportions_;
 };
 
 }  // namespace avspeech::animation
