@@ -1,6 +1,7 @@
 # One Catch2 (v2) binary per tests/test_*.cpp file, each registered with CTest, so a new
 # test file needs no edit here. Labels come from a "// ctest-labels: a;b" line in the file,
-# extra libraries to link from a "// ctest-link: lib1;lib2" line.
+# extra libraries to link from a "// ctest-link: lib1;lib2" line, environment variables
+# from a "// ctest-env: NAME=value" line.
 find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 
 add_library(avspeech_test_main STATIC catch_main.cpp support/test_support.cpp support/server_process.cpp)
@@ -26,6 +27,11 @@ foreach(source ${test_sources})
   if(link_line)
     string(REPLACE "// ctest-link: " "" extra_libraries "${link_line}")
     target_link_libraries(${name} PRIVATE ${extra_libraries})
+  endif()
+  file(STRINGS ${source} env_line REGEX "^// ctest-env: ")
+  if(env_line)
+    string(REPLACE "// ctest-env: " "" test_environment "${env_line}")
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "${test_environment}")
   endif()
   file(STRINGS ${source} label_line REGEX "^// ctest-labels: ")
   set(timeout 300)

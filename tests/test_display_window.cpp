@@ -1,6 +1,10 @@
 // avspeech-display in a real window, under Xvfb (a real X server without a screen): it
 // opens its window, connects, and draws frames until --duration ends.
 // ctest-labels: display
+// Under LeakSanitizer, the X server's GL driver (Mesa, which SDL loads and unloads) leaves
+// allocations that LSan can only attribute to an "<unknown module>"; leaks in our own code
+// are covered by the headless display tests, which run with leak detection on.
+// ctest-env: ASAN_OPTIONS=detect_leaks=0:halt_on_error=1
 #include <catch2/catch.hpp>
 
 #include <fstream>
