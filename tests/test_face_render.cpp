@@ -1,6 +1,10 @@
 // Headless rendering of the parametric face: mouth opening per viseme, f/v teeth on the lower
 // lip, blinking, scale independence and anti-aliasing, measured on the pixels.
 // ctest-labels: display
+// Under LeakSanitizer, SDL's offscreen video driver loads and unloads EGL/Mesa, whose
+// allocations LSan can only attribute to an "<unknown module>"; our own code's leaks are
+// covered by the tests without a video subsystem, which run with leak detection on.
+// ctest-env: ASAN_OPTIONS=detect_leaks=0:halt_on_error=1
 // ctest-link: avspeech_face_render
 #include <catch2/catch.hpp>
 
