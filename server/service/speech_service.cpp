@@ -1,5 +1,7 @@
 #include "server/service/speech_service.hpp"
 
+#include <algorithm>
+
 #include "common/anchor_proto.hpp"
 #include "common/timeline_proto.hpp"
 
@@ -219,9 +221,11 @@ void SpeechService::speak(Client& client, const v1::Request& request) {
                request.id());
     return;
   }
-  if (!s.interrupt() && utterances_.size() >= options_.max_queued_utterances) {
+  const auto live = static_cast<std::size_t>(
+      std::count_if(utterances_.begin(), utterances_.end(), [](const auto& u) { return !u.second.ended; }));
+  if (!s.interrupt() && live >= options_.max_queued_utterances) {
     send_error(link, v1::ERROR_QUEUE_FULL,
-               "the speech queue holds " + std::to_string(utterances_.size()) + " utterances, its limit", request.id());
+               "the speech queue holds " + std::to_string(live) + " utterances, its limit", request.id());
     return;
   }
   SpeechRequest r;
@@ -243,7 +247,8 @@ void SpeechService::speak(Client& client, const v1::Request& request) {
     send_error(link, v1::ERROR_SHUTTING_DOWN, e.what(), request.id());
     return;
   }
-  const auto position = static_cast<std::uint32_t>(utterances_.size());
+  const auto position = static_cast<std::uint32_t>(
+      std::count_if(utterances_.begin(), utterances_.end(), [](const auto& u) { return !u.second.ended; }));
   utterances_.emplace(id, Utterance{id, request.id(), link.link_id(), UtteranceTimeline(id, engine_.sample_rate())});
   v1::Result result;
   result.set_request_id(request.id());
@@ -260,7 +265,7 @@ void SpeechService::stop_all() {
   // anchor: end them here. Those still synthesizing end when the engine reports them.
   std::vector<UtteranceId> dropped;
   for (const auto& [id, u] : utterances_)
-    if (u.synthesized && !u.started) dropped.push_back(id);
+    if (u.synthesized && !u.started && !u.ended) dropped.push_back(id);
   for (const UtteranceId id : dropped) end_utterance(id, v1::UtteranceEvent::CANCELLED, server_now());
 }
 
@@ -348,13 +353,23 @@ void SpeechService::report_words(ServerTime now) {
 void SpeechService::end_utterance(UtteranceId id, v1::UtteranceEvent::Kind kind, ServerTime at,
                                   const std::string& message) {
   auto it = utterances_.find(id);
-  if (it == utterances_.end()) return;
+  if (it == utterances_.end() || it->second.ended) return;
   v1::UtteranceEvent e;
   e.set_kind(kind);
   e.set_message(message);
   send_event_at(at, it->second, e);
-  // Displays keep their own copy of the timeline; the server forgets it once it is over.
-  utterances_.erase(it);
+  // Displays keep their own copy of the timeline; the server forgets it once it is over:
+  // not before `at`, so that a display joining in the output latency before the end still
+  // gets the timeline of what it is about to hear.
+  if (at <= server_now()) {
+    utterances_.erase(it);
+    return;
+  }
+  it->second.ended = true;
+  auto timer = std::make_shared<asio::steady_timer>(io_, at);
+  timer->async_wait([this, timer, id](boost::system::error_code ec) {
+    if (!ec) utterances_.erase(id);
+  });
 }
 
 void SpeechService::send_error(ClientLink& link, v1::ErrorCode code, const std::string& message,
@@ -412,7 +427,7 @@ v1::Status SpeechService::status() const {
   s.set_current_utterance(reading.state == PlaybackState::stopped ? 0 : reading.utterance);
   std::uint32_t queued = 0;
   for (const auto& [id, u] : utterances_)
-    if (!u.started && id != reading.utterance) ++queued;
+    if (!u.started && !u.ended && id != reading.utterance) ++queued;
   s.set_queued_utterances(queued);
   *s.mutable_expression() = expression_;
   s.set_connections(static_cast<std::uint32_t>(clients_.size()));

@@ -62,6 +62,7 @@ class SpeechService final : public ClientHandler {
     UtteranceTimeline timeline;
     bool synthesized = false;
     bool started = false;
+    bool ended = false;  // its end event is out; kept until its last sample is heard
     std::size_t next_word = 0;
   };
   class EngineBridge;
