@@ -35,7 +35,7 @@ int write_frames(const UtteranceTimeline& timeline, const FrameOptions& o, const
   const auto motion = animation::make_motion_model(o.motion, face);
   const ExpressionLayer expression;
   const FrameComposer composer(*motion, expression);
-  display::OffscreenFace offscreen(o.width, o.height, display::look_from(face.look_colours(), face.look_proportions()));
+  display::OffscreenFace offscreen(o.width, o.height, display::look_of(face));
   const double seconds = static_cast<double>(timeline.covered_end()) / timeline.sample_rate();
   const auto frames = static_cast<int>(std::ceil(seconds * o.fps)) + 1;
   for (int k = 0; k < frames; ++k) {

@@ -121,9 +121,9 @@ int run(const DisplayOptions& o, Logger& log) {
   const FrameComposer composer(*motion, expression);
   SpeechState state;
   ServerLink link({o.server, o.token, o.name}, state, log);
-  Screen screen(o, display::look_from(face.look_colours(), face.look_proportions()), log);
+  Screen screen(o, display::look_of(face), log);
   std::unique_ptr<FrameLog> frame_log = o.frame_log.empty() ? nullptr : std::make_unique<FrameLog>(o.frame_log);
-  Snapshots snapshots(o.snapshots, o.width, o.height, display::look_from(face.look_colours(), face.look_proportions()));
+  Snapshots snapshots(o.snapshots, o.width, o.height, display::look_of(face));
   if (!o.snapshot_every.empty()) std::filesystem::create_directories(o.snapshot_every);
 
   std::mt19937 random(o.seed ? o.seed : std::random_device{}());
@@ -167,14 +167,14 @@ int run(const DisplayOptions& o, Logger& log) {
     const std::int64_t seen_local = to_ns(server_now()) + latency.count();
     animation::Pose pose;
     display::OverlayText text;
+    const bool any_text = overlay && (show_status || show_captions || show_lipreading);
     state.view(seen_local, [&](const SpeechView& view) {
       const Frame frame = composer.compose(view, seconds);
       pose = frame.pose;
       if (frame_log) frame_log->write(seen_local, view, frame, frame.timeline ? frame.timeline->sample_rate() : 0);
       snapshots.check(composer, frame, view, seconds);
-      text = display::overlay_text(frame, view, fps);
+      if (any_text || show_status) text = display::overlay_text(frame, view, fps);
     });
-    const bool any_text = overlay && (show_status || show_captions || show_lipreading);
     screen.draw(pose, any_text ? Screen::Overlay([&](SDL_Renderer* r, int w, int h) {
                   overlay->draw(r, w, h, text, show_captions, show_lipreading, show_status);
                 })

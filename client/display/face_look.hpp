@@ -100,4 +100,10 @@ void validate(const FaceLook& look);
 // std::invalid_argument for an unknown part name or a colour that is not #rrggbb[aa].
 FaceLook look_from(const std::map<std::string, std::string>& colours, const std::map<std::string, double>& proportions);
 
+// The look a face data file describes.
+template <typename Face>
+FaceLook look_of(const Face& face) {
+  return look_from(face.look_colours(), face.look_proportions());
+}
+
 }  // namespace avspeech::display

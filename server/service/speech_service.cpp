@@ -239,7 +239,7 @@ void SpeechService::speak(Client& client, const v1::Request& request) {
   try {
     engine_.check(r);  // a refused interrupting request must not have stopped anything
     if (s.interrupt()) stop_all();
-    id = engine_.submit(std::move(r), std::make_shared<SinkWriter>(sink_, bridge_));
+    id = engine_.enqueue(std::move(r), std::make_shared<SinkWriter>(sink_, bridge_));
   } catch (const std::invalid_argument& e) {
     send_error(link, v1::ERROR_INVALID_ARGUMENT, e.what(), request.id());
     return;

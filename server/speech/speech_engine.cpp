@@ -98,6 +98,10 @@ void SpeechEngine::check(const SpeechRequest& request) const {
 
 UtteranceId SpeechEngine::submit(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer) {
   check(request);
+  return enqueue(std::move(request), std::move(consumer));
+}
+
+UtteranceId SpeechEngine::enqueue(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer) {
   auto job = std::make_shared<Job>();
   job->request = std::move(request);
   job->consumer = std::move(consumer);

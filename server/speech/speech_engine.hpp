@@ -61,8 +61,11 @@ class SpeechEngine {
   // over-long text, invalid UTF-8, unknown voice, pitch or volume out of range), then
   // queues it. Returns the utterance's id.
   UtteranceId submit(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer);
-  // The checks submit() makes, alone (for callers that must know before acting).
+  // The two halves of submit(), for callers that must act between them (an interrupting
+  // request stops what plays only once it is known to be valid): check, then enqueue a
+  // request that passed check().
   void check(const SpeechRequest& request) const;
+  UtteranceId enqueue(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer);
 
   // Cancels a queued or running utterance; it ends with End::cancelled. Unknown ids are ignored.
   void cancel(UtteranceId id);
