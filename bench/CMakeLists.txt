@@ -1,12 +1,6 @@
-# avspeech_bench: synthesis speed and request latency figures (not a test; see docs/benchmarks.md).
-#   cmake --build build --target avspeech_bench && build/bench/avspeech_bench
-add_executable(avspeech_bench
-  main.cpp
-  bench_util.cpp
-  engine_modes.cpp
-  raw_espeak.cpp
-  texts.cpp)
-target_include_directories(avspeech_bench PRIVATE ${PROJECT_SOURCE_DIR})
-# The raw mode drives libespeak-ng directly, in a process of its own.
-target_link_libraries(avspeech_bench PRIVATE avspeech_playback PkgConfig::ESPEAK_NG avspeech_warnings)
-target_compile_definitions(avspeech_bench PRIVATE AVSPEECH_BENCH_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+# Benchmarks: programs that print figures, never tests (see docs/benchmarks.md).
+# bench/run-suite.sh runs them all and writes the report.
+add_subdirectory(engine)          # avspeech_bench: synthesis speed, request latency
+add_subdirectory(render)          # avspeech_render_bench: time per frame
+add_subdirectory(many_displays)   # avspeech_many_displays: 1,000 light displays on one server
+add_subdirectory(sync)            # avspeech_jitter_proxy: the delaying TCP proxy of the sync runs

@@ -22,32 +22,56 @@ namespace avspeech::cli {
 namespace {
 
 struct FrameOptions {
-  std::string dir;
+  std::string dir;    // one PNG per frame
+  std::string poses;  // one TSV line per frame: time, phoneme, viseme and every pose parameter
   double fps = 30;
   int width = 640, height = 480;
   std::string motion = "coarticulation";
 };
 
-// One PNG per video frame at a fixed rate, drawn by the display's own face and motion code.
+// The video frames at a fixed rate, drawn (or only posed) by the display's own face and
+// motion code.
 int write_frames(const UtteranceTimeline& timeline, const FrameOptions& o, const std::string& data_dir) {
-  std::filesystem::create_directories(o.dir);
   const auto face = animation::FaceModel::load(find_data_file("faces/default.json", data_dir));
   const auto motion = animation::make_motion_model(o.motion, face);
   const ExpressionLayer expression;
   const FrameComposer composer(*motion, expression);
-  display::OffscreenFace offscreen(o.width, o.height, display::look_of(face));
+  std::unique_ptr<display::OffscreenFace> offscreen;
+  if (!o.dir.empty()) {
+    std::filesystem::create_directories(o.dir);
+    offscreen = std::make_unique<display::OffscreenFace>(o.width, o.height, display::look_of(face));
+  }
+  std::ofstream poses;
+  if (!o.poses.empty()) {
+    poses.open(o.poses);
+    poses << "# time_s\tphoneme\tviseme";
+    for (const auto p : animation::all_params()) poses << "\t" << animation::param_name(p);
+    poses << "\n";
+  }
   const double seconds = static_cast<double>(timeline.covered_end()) / timeline.sample_rate();
   const auto frames = static_cast<int>(std::ceil(seconds * o.fps)) + 1;
   for (int k = 0; k < frames; ++k) {
     const double t = k / o.fps;
     const Frame f = composer.compose_at(&timeline, static_cast<SampleIndex>(std::llround(t * timeline.sample_rate())),
                                         {}, t);
-    offscreen.render(f.pose);
+    if (poses.is_open()) {
+      poses << t << "\t" << (f.phoneme && !f.phoneme->ipa.empty() ? f.phoneme->ipa : "-") << "\t"
+            << viseme_name(f.viseme);
+      for (const auto p : animation::all_params()) poses << "\t" << f.pose[p];
+      poses << "\n";
+    }
+    if (!offscreen) continue;
+    offscreen->render(f.pose);
     char name[32];
     std::snprintf(name, sizeof name, "frame-%05d.png", k);
-    offscreen.save_png(std::filesystem::path(o.dir) / name);
+    offscreen->save_png(std::filesystem::path(o.dir) / name);
   }
-  std::cerr << "avspeech render: " << frames << " frames at " << o.fps << " fps in " << o.dir << "\n";
+  if (poses.is_open() && !poses) {
+    std::cerr << "avspeech render: cannot write " << o.poses << "\n";
+    return 1;
+  }
+  std::cerr << "avspeech render: " << frames << " frames at " << o.fps << " fps"
+            << (o.dir.empty() ? "" : " in " + o.dir) << (o.poses.empty() ? "" : ", poses in " + o.poses) << "\n";
   return 0;
 }
 
@@ -64,7 +88,8 @@ int render_command(const std::vector<std::string>& args) {
       ("wav", po::value(&wav_path), "write the audio to this WAV file")
       ("timeline", po::value(&timeline_path), "write the timeline to this JSON file (- for stdout)")
       ("frames", po::value(&frames.dir), "write one PNG per video frame into this directory")
-      ("fps", po::value(&frames.fps)->default_value(30), "frame rate for --frames")
+      ("poses", po::value(&frames.poses), "write each frame's phoneme, viseme and pose to this TSV file")
+      ("fps", po::value(&frames.fps)->default_value(30), "frame rate for --frames and --poses")
       ("width", po::value(&frames.width)->default_value(640), "frame width for --frames")
       ("height", po::value(&frames.height)->default_value(480), "frame height for --frames")
       ("motion", po::value(&frames.motion)->default_value("coarticulation"), "mouth motion for --frames");
@@ -74,8 +99,8 @@ int render_command(const std::vector<std::string>& args) {
   if (!parse_command_line(args, "usage: avspeech render TEXT --wav OUT.wav --timeline OUT.json", options, positional,
                           status))
     return status;
-  if (wav_path.empty() && timeline_path.empty() && frames.dir.empty()) {
-    std::cerr << "avspeech render: give --wav, --timeline, --frames or several\n";
+  if (wav_path.empty() && timeline_path.empty() && frames.dir.empty() && frames.poses.empty()) {
+    std::cerr << "avspeech render: give --wav, --timeline, --frames, --poses or several\n";
     return 2;
   }
 
@@ -119,7 +144,7 @@ int render_command(const std::vector<std::string>& args) {
     }
   }
   for (const auto& p : outcome.unmapped) local.log.warn("phoneme \"" + p + "\" has no viseme mapping");
-  if (!frames.dir.empty()) {
+  if (!frames.dir.empty() || !frames.poses.empty()) {
     if (frames.fps <= 0 || frames.width < 16 || frames.height < 16) {
       std::cerr << "avspeech render: --fps must be positive and frames at least 16x16\n";
       return 2;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "common/json_line.hpp"
+
 namespace avspeech {
 
 VirtualSink::VirtualSink(Options options)
@@ -73,6 +75,24 @@ std::optional<VirtualSink::Heard> VirtualSink::heard_at(ServerTime t) const {
   if (frame >= it->device_frame + it->frames) return std::nullopt;  // not consumed yet
   if (it->utterance == 0) return Heard{};
   return Heard{it->utterance, it->position + (frame - it->device_frame)};
+}
+
+void VirtualSink::write_record(std::ostream& out) const {
+  JsonLine header;
+  header.add("start_ns", to_ns(start_))
+      .add("latency_ns", static_cast<std::int64_t>(options_.latency.count()))
+      .add("frames_per_second", true_rate_)
+      .add("sample_rate", static_cast<std::int64_t>(options_.sample_rate));
+  out << header.str() << "\n";
+  std::lock_guard lock(record_mutex_);
+  for (const auto& run : record_) {
+    JsonLine line;
+    line.add("device_frame", run.device_frame)
+        .add("frames", run.frames)
+        .add("utterance", static_cast<std::int64_t>(run.utterance))
+        .add("position", run.position);
+    out << line.str() << "\n";
+  }
 }
 
 }  // namespace avspeech

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <mutex>
 #include <optional>
+#include <ostream>
 #include <thread>
 #include <vector>
 
@@ -35,6 +36,12 @@ class VirtualSink final : public AudioSink {
   // What was at the virtual DAC at t, from the device's own record (needs keep_record).
   std::optional<Heard> heard_at(ServerTime t) const;
   std::int64_t frames_played_by(ServerTime t) const;
+
+  // The whole record as JSON lines, for measuring sync offline: first the device's timing
+  // ({"start_ns","latency_ns","frames_per_second","sample_rate"}: device frame f is heard at
+  // start_ns + latency_ns + f * 1e9 / frames_per_second), then one line per run of frames
+  // ({"device_frame","frames","utterance","position"}; utterance 0 is silence).
+  void write_record(std::ostream& out) const;
 
  private:
   void run();

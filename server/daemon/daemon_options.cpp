@@ -27,6 +27,8 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
       ("device-latency-ms", po::value(&o.audio.device_latency_ms)->default_value(0), "suggested device latency")
       ("virtual-latency-ms", po::value(&o.audio.virtual_latency_ms)->default_value(50), "virtual sink output latency")
       ("virtual-drift-ppm", po::value(&o.audio.virtual_drift_ppm)->default_value(0), "virtual sink clock drift")
+      ("truth-log", po::value(&o.truth_log),
+       "virtual output: on exit, write what its DAC played when to this file (for measuring sync)")
       ("max-connections", po::value(&o.max_connections)->default_value(4096), "connections at once")
       ("max-message-kb", po::value(&max_message_kb)->default_value(2048), "largest message a client may send")
       ("max-text-kb", po::value(&o.service.max_text_bytes)->default_value(1024), "longest text to speak, KiB")
@@ -53,6 +55,7 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
     status = 2;
     return false;
   }
+  o.audio.keep_record = !o.truth_log.empty();
   if (o.listen.empty()) o.listen.push_back("127.0.0.1:5710");
   o.service.max_text_bytes *= 1024;
   o.session.max_message_bytes = max_message_kb * 1024;

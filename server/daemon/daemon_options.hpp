@@ -13,6 +13,7 @@ namespace avspeech {
 struct DaemonOptions {
   std::vector<std::string> listen;   // ADDRESS:PORT, repeatable; default 127.0.0.1:5710
   std::string port_file;             // write the bound ports here (for scripts using port 0)
+  std::string truth_log;             // virtual output: its DAC record, written on exit
   std::string data_dir;
   std::string log_level = "info";
   bool displays_without_token = true;

@@ -10,7 +10,22 @@
 
 #include "common/data_files.hpp"
 #include "server/daemon/daemon_options.hpp"
+#include "server/audio/virtual_sink.hpp"
 #include "server/net/tcp_server.hpp"
+
+namespace {
+
+// --truth-log: what the virtual DAC played when, the reference the sync benchmark measures
+// displays against.
+void write_truth_log(const avspeech::AudioSink& sink, const std::string& path, avspeech::Logger& log) {
+  const auto* device = dynamic_cast<const avspeech::VirtualSink*>(&sink);
+  if (!device) return log.warn("--truth-log: only the virtual sink keeps a record; nothing written");
+  std::ofstream out(path);
+  device->write_record(out);
+  if (!out) log.error("--truth-log: cannot write " + path);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace avspeech;
@@ -74,6 +89,7 @@ int main(int argc, char** argv) {
       io.stop();
     });
     io.run();
+    if (!options.truth_log.empty()) write_truth_log(*sink, options.truth_log, log);
     log.info("stopped");
     return 0;
   } catch (const std::exception& e) {

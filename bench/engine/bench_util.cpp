@@ -1,4 +1,4 @@
-#include "bench/bench_util.hpp"
+#include "bench/engine/bench_util.hpp"
 
 #include <algorithm>
 #include <cerrno>

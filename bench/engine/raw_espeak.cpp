@@ -10,9 +10,9 @@
 
 #include <espeak-ng/speak_lib.h>
 
-#include "bench/bench_util.hpp"
-#include "bench/modes.hpp"
-#include "bench/texts.hpp"
+#include "bench/engine/bench_util.hpp"
+#include "bench/engine/modes.hpp"
+#include "bench/engine/texts.hpp"
 
 namespace avspeech::bench {
 namespace {

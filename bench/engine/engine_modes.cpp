@@ -7,9 +7,9 @@
 #include <thread>
 #include <type_traits>
 
-#include "bench/bench_util.hpp"
-#include "bench/modes.hpp"
-#include "bench/texts.hpp"
+#include "bench/engine/bench_util.hpp"
+#include "bench/engine/modes.hpp"
+#include "bench/engine/texts.hpp"
 #include "common/data_files.hpp"
 #include "common/viseme_mapping.hpp"
 #include "server/audio/virtual_sink.hpp"

@@ -22,9 +22,9 @@
 #include <sys/utsname.h>
 #include <unistd.h>
 
-#include "bench/bench_util.hpp"
-#include "bench/modes.hpp"
-#include "bench/texts.hpp"
+#include "bench/engine/bench_util.hpp"
+#include "bench/engine/modes.hpp"
+#include "bench/engine/texts.hpp"
 #include "common/json_line.hpp"
 
 #ifndef AVSPEECH_BENCH_BUILD_TYPE

@@ -1,4 +1,4 @@
-#include "bench/texts.hpp"
+#include "bench/engine/texts.hpp"
 
 #include <array>
 #include <cctype>
