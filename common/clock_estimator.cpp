@@ -187,9 +187,11 @@ void ClockEstimator::estimate() {
     lo_drift = std::min(lo_drift, q.y);
     hi_drift = std::max(hi_drift, q.y);
   }
-  // The drift: the centre of mass of the consistent region, once the window is long enough to
-  // measure it; until then 0 (or the nearest consistent value).
-  const bool measured = span >= options_.drift_min_span;
+  // The drift: the centre of mass of the consistent region, once the window is long enough and
+  // the samples precise enough to measure it; until then the consistent drift nearest 0 (real
+  // clocks drift little, and the centroid of a wide region wanders with every sample).
+  const bool measured = span >= options_.drift_min_span &&
+                        (hi_drift - lo_drift) / 2 <= options_.drift_max_uncertainty_ppm * 1000;
   drift_ = std::clamp(measured ? centroid(p).y : 0.0, lo_drift, hi_drift);
   // The offset: the middle of the consistent offsets, over drifts near the estimate once it is
   // measured (older samples then count fully), over all consistent drifts before.
@@ -275,6 +277,7 @@ std::int64_t ClockEstimator::last_delay_ns() const { return last_delay_; }
 
 std::chrono::nanoseconds ClockEstimator::next_interval() const {
   if (accepted_ < static_cast<std::size_t>(std::max(options_.burst_samples, 0))) return options_.burst_interval;
+  if (error_bound(anchor_) > std::chrono::nanoseconds(options_.settled_bound).count()) return options_.unsettled_interval;
   return options_.interval;
 }
 

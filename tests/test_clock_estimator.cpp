@@ -262,7 +262,9 @@ TEST_CASE("one sample: the estimate is its offset, the bound half its delay") {
 TEST_CASE("small corrections are slewed, large ones stepped") {
   const std::int64_t t1 = 100 * kSecond;
   SECTION("slewed") {
-    ClockEstimator clock;
+    ClockEstimator::Options o;
+    o.slew_ppm = 500;
+    ClockEstimator clock(o);
     // A slow first reply (±10 ms), then a fast one showing the offset is 5 ms higher.
     clock.add({t1, t1 + 10 * kMs, t1 + 10 * kMs, t1 + 20 * kMs});
     const std::int64_t t2 = t1 + 30 * kMs;
@@ -427,16 +429,15 @@ TEST_CASE("everything at once") {
   s.down = uniform_ms(0.1, 15);
   s.late_fraction = 0.05;
   s.lost_fraction = 0.2;
-  SECTION("default window (64 samples)") {
-    const Result r = run_and_report(s);
-    CHECK(r.error_minute < 1500 * kUs);
-    CHECK(r.max_drift_error < 25);
-  }
-  SECTION("a longer window suits a jittery link") {
-    s.name = "all combined, window 256";
-    s.options.window = 256;
+  SECTION("default window (256 samples)") {
     const Result r = run_and_report(s);
     CHECK(r.error_minute < 1000 * kUs);
     CHECK(r.max_drift_error < 10);
+  }
+  SECTION("a short window (64 samples) is less precise but still within its bound") {
+    s.name = "all combined, window 64";
+    s.options.window = 64;
+    const Result r = run_and_report(s);
+    CHECK(r.error_minute < 1500 * kUs);
   }
 }

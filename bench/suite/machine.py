@@ -1,0 +1,50 @@
+"""What the figures were measured on: they mean little without it."""
+import datetime
+import os
+import platform
+import subprocess
+
+
+def _first(path, prefix):
+    try:
+        with open(path) as f:
+            for line in f:
+                if line.startswith(prefix):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "unknown"
+
+
+def load_average():
+    try:
+        with open("/proc/loadavg") as f:
+            return " ".join(f.read().split()[:3])
+    except OSError:
+        return "unknown"
+
+
+def describe():
+    memory_kb = _first("/proc/meminfo", "MemTotal").split()[0]
+    espeak = subprocess.run(["espeak-ng", "--version"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    return {
+        "date": datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
+        "nproc": os.cpu_count(),
+        "cpu_model": _first("/proc/cpuinfo", "model name"),
+        "memory_gib": round(int(memory_kb) / 1024 / 1024, 1) if memory_kb.isdigit() else "unknown",
+        "kernel": "%s %s %s" % (platform.system(), platform.release(), platform.machine()),
+        "os": _os_release(),
+        "espeak_ng": espeak.stdout.strip().split("  ")[0] if espeak.returncode == 0 else "unknown",
+        "load_average_start": load_average(),
+    }
+
+
+def _os_release():
+    try:
+        with open("/etc/os-release") as f:
+            for line in f:
+                if line.startswith("PRETTY_NAME="):
+                    return line.split("=", 1)[1].strip().strip('"')
+    except OSError:
+        pass
+    return "unknown"

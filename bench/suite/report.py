@@ -1,0 +1,182 @@
+"""The suite's report: Markdown with every figure beside its target, the machine and the
+date, and the plots. Built only from figures.json's content (what was measured)."""
+import math
+import os
+
+
+def _ms(value, digits=3):
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "n/a"
+    return "%.*f ms" % (digits, value)
+
+
+def _met(ok):
+    return "met" if ok else "**missed**"
+
+
+def _image(path, out, alt):
+    return "![%s](%s)" % (alt, os.path.relpath(path, out))
+
+
+def checks(figures):
+    """(what, measured, target, met) for every target the issue names."""
+    steps = figures["steps"]
+    rows = []
+    sync = steps.get("sync")
+    if sync:
+        for name, d in sync["displays"].items():
+            rows.append(("sync p99, %s" % d["title"], _ms(d["p99_ms"]), "≤ %g ms" % d["target_ms"],
+                         d["p99_ms"] <= d["target_ms"]))
+            rows.append(("frames after a stall over the target, %s" % name, str(d["frames_over_target"]), "0",
+                         d["frames_over_target"] == 0))
+    engine = steps.get("engine")
+    if engine:
+        for key, label in (("sentence", "one sentence"), ("long", "5,000-word text")):
+            case = engine["latency"].get(key)
+            if case:
+                p50 = case["first_sample_to_sink_ms"]["p50"]
+                rows.append(("request → first sample p50, %s" % label, _ms(p50), "≤ 5 ms", p50 <= 5.0))
+        rtf = engine["rtf"]
+        rows.append(("engine overhead over raw libespeak-ng (CPU)", "%+.1f %%" % rtf["overhead_cpu_percent"], "≤ 10 %",
+                     rtf["overhead_cpu_percent"] <= 10.0))
+    render = steps.get("render")
+    if render:
+        for r in render.get("results", []):
+            if r.get("width") == 640 and r.get("height") == 480:
+                p50 = r["render_ms"]["p50"]
+                rows.append(("render p50 640×480, %s" % r["motion"], _ms(p50), "≤ 2 ms", p50 <= 2.0))
+    many = steps.get("many_displays")
+    if many:
+        first = many.get("first_chunk_ms", {})
+        if "max" in first:
+            rows.append(("%d displays: all have the first chunk (max)" % many.get("displays", 0), _ms(first["max"], 1),
+                         "≤ 20 ms", first["max"] <= 20.0))
+        clock = many.get("clock_error_ms", {})
+        if "p99" in clock:
+            rows.append(("%d displays: clock error p99" % many.get("displays", 0), _ms(clock["p99"]), "≤ 1 ms",
+                         clock["p99"] <= 1.0))
+        memory = many.get("server", {}).get("peak_memory_mb")
+        if memory is not None:
+            rows.append(("server peak memory with %d displays" % many.get("displays", 0), "%.1f MB" % memory, "≤ 64 MB",
+                         memory <= 64.0))
+    return rows
+
+
+def summary(figures):
+    lines = ["%-62s %14s %10s  %s" % ("target", "measured", "target", "")]
+    for what, measured, target, ok in checks(figures):
+        lines.append("%-62s %14s %10s  %s" % (what[:62], measured, target, "met" if ok else "MISSED"))
+    for step, error in figures["errors"].items():
+        lines.append("step %s failed: %s" % (step, error))
+    return "\n".join(lines)
+
+
+def _sync_section(sync, out):
+    lines = ["## 1. Sync error", "",
+             "A server on the virtual sink and headless displays, each drawing as fast as it can with a random "
+             "28–117 ms stall before every frame. Error = the audio position a display used for a frame − the "
+             "position at the DAC at the instant the frame is seen (truth: the virtual DAC's own record, "
+             "`avspeechd --truth-log`). Every frame follows a stall.", "",
+             "| display | frames | \\|error\\| p50 | p99 | max | mean (signed) | frames over target | viseme = true viseme |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for d in sync["displays"].values():
+        lines.append("| %s | %d | %s | %s | %s | %s | %d (target %g ms) | %.1f %% of %d |" % (
+            d["title"], d["frames_playing"], _ms(d["p50_ms"]), _ms(d["p99_ms"]), _ms(d["max_ms"]),
+            _ms(d["mean_signed_ms"]), d["frames_over_target"], d["target_ms"], 100 * d["viseme_equal_share"],
+            d["viseme_frames"]))
+    if not sync["time_namespaces"]:
+        lines += ["", "Time namespaces were not available on this machine: the offset-clock display did not run."]
+    lines += ["", "Frames drawn while the DAC played but showing no speech: " + ", ".join(
+        "%s %d" % (n, d["frames_still_while_heard"]) for n, d in sync["displays"].items()) + ".", "",
+              _image(sync["plot_over_time"], out, "sync error over time"), "",
+              _image(sync["plot_histogram"], out, "sync error histogram"), ""]
+    return lines
+
+
+def _engine_section(engine):
+    latency, rtf = engine["latency"], engine["rtf"]
+    lines = ["## 2. Latency: Speak request → first sample at the sink", "",
+             "| text | requests | p50 | p99 | max | first sample at the DAC − latency, p50 |",
+             "|---|---:|---:|---:|---:|---:|"]
+    for key in ("sentence", "long"):
+        c = latency.get(key)
+        if not c:
+            continue
+        s = c["first_sample_to_sink_ms"]
+        lines.append("| %s | %d | %s | %s | %s | %s |" % (c["text"], s["n"], _ms(s["p50"]), _ms(s["p99"]),
+                                                          _ms(s["max"]), _ms(c["first_sample_at_dac_minus_latency_ms"]["p50"])))
+    cli = latency.get("espeak_ng_command")
+    if cli:
+        lines.append("| `espeak-ng --stdout`, first byte (same sentence) | %d | %s | %s | %s | |" % (
+            cli["first_byte_ms"]["n"], _ms(cli["first_byte_ms"]["p50"]), _ms(cli["first_byte_ms"]["p99"]),
+            _ms(cli["first_byte_ms"]["max"])))
+    lines += ["", "## 3. Synthesis throughput", "",
+              "Real-time factor = seconds of audio per second of CPU, median over %d processes per side, %d words "
+              "(%.1f s of audio), pinned to one CPU." % (engine["config"]["rtf_processes"], rtf["paragraph_words"],
+                                                         rtf["audio_s"]), "",
+              "| side | audio s / CPU s (median) |", "|---|---:|",
+              "| raw libespeak-ng | %.1f |" % rtf["raw"]["audio_s_per_cpu_s"]["p50"],
+              "| our engine | %.1f |" % rtf["engine"]["audio_s_per_cpu_s"]["p50"],
+              "", "Engine overhead: **%+.1f %%** of CPU (paired median %+.1f %%, fastest calls %+.1f %%)." % (
+                  rtf["overhead_cpu_percent"], rtf["overhead_cpu_paired_median_percent"],
+                  rtf["overhead_cpu_fastest_call_percent"]), ""]
+    return lines
+
+
+def _render_section(render):
+    lines = ["## 4. Rendering", "", render.get("method", ""), "",
+             "| size | motion | compose p50 | compose p99 | render p50 | render p99 | render max |",
+             "|---|---|---:|---:|---:|---:|---:|"]
+    for r in render.get("results", []):
+        lines.append("| %d×%d | %s | %s | %s | %s | %s | %s |" % (
+            r["width"], r["height"], r["motion"], _ms(r["compose_ms"]["p50"]), _ms(r["compose_ms"]["p99"]),
+            _ms(r["render_ms"]["p50"]), _ms(r["render_ms"]["p99"]), _ms(r["render_ms"]["max"])))
+    return lines + [""]
+
+
+def _many_section(many):
+    lines = ["## 5. Many displays", "",
+             "%d light display connections (each keeps a clock estimate and receives the timeline) on one server "
+             "while it speaks %d utterances." % (many.get("displays", 0), many.get("utterances", 0)), "",
+             "| figure | p50 | p99 | max |", "|---|---:|---:|---:|"]
+    for key, label in (("first_chunk_ms", "Speak request → a display's first timeline chunk"),
+                       ("clock_error_ms", "clock estimate error (|estimate − true|)")):
+        s = many.get(key, {})
+        if s:
+            lines.append("| %s | %s | %s | %s |" % (label, _ms(s.get("p50")), _ms(s.get("p99")), _ms(s.get("max"))))
+    server = many.get("server", {})
+    if server:
+        lines += ["", "Server: CPU %s %% of one core while speaking, peak memory (VmHWM) %s MB." % (
+            server.get("cpu_percent", "n/a"), server.get("peak_memory_mb", "n/a"))]
+    return lines + [""]
+
+
+def markdown(figures, out):
+    m = figures["machine"]
+    lines = ["# avspeech measurement report%s" % (" (smoke run: figures are not meaningful)" if figures["smoke"] else ""),
+             "", "Date: %s. Machine: %s CPUs (%s), %s GiB, %s, %s, eSpeak NG %s. Load average at start %s, at end %s." % (
+                 m["date"], m["nproc"], m["cpu_model"], m["memory_gib"], m["os"], m["kernel"], m["espeak_ng"],
+                 m["load_average_start"], m.get("load_average_end", "?")),
+             "", "Step durations: " + ", ".join("%s %.0f s" % kv for kv in figures["seconds"].items()) + ".", "",
+             "## Targets", "", "| target | measured | wanted | |", "|---|---:|---:|---|"]
+    for what, measured, target, ok in checks(figures):
+        lines.append("| %s | %s | %s | %s |" % (what, measured, target, _met(ok)))
+    for step, error in figures["errors"].items():
+        lines += ["", "**Step %s could not be measured:** %s" % (step, error)]
+    lines.append("")
+    steps = figures["steps"]
+    if "sync" in steps:
+        lines += _sync_section(steps["sync"], out)
+    if "engine" in steps:
+        lines += _engine_section(steps["engine"])
+    if "render" in steps:
+        lines += _render_section(steps["render"])
+    if "many_displays" in steps:
+        lines += _many_section(steps["many_displays"])
+    if "picture" in steps:
+        p = steps["picture"]
+        lines += ["## 6. A picture of the speech", "",
+                  "\"%s\" (%.2f s): the waveform as played, the phonemes and visemes of its timeline, and the mouth "
+                  "the display's own motion model (coarticulation) draws, sampled at 200 frames per second, on one "
+                  "time axis." % (p["sentence"], p["seconds"]), "", _image(p["png"], out, "speech picture"), ""]
+    return "\n".join(lines) + "\n"

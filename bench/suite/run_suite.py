@@ -1,0 +1,188 @@
+#!/usr/bin/python3
+"""The measurement suite: sync error, latency, synthesis throughput, rendering, many
+displays and a picture of the speech. Writes report.md, figures.json and PNG plots into
+--out. Started by bench/run-suite.sh, which installs and builds first.
+
+It is a benchmark: it prints figures and compares them with the targets; a missed target
+does not fail it. It exits non-zero only when a measurement could not be made."""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCE = os.path.normpath(os.path.join(HERE, "..", ".."))
+sys.path.insert(0, os.path.join(SOURCE, "bench", "sync"))
+
+import machine  # noqa: E402
+import plots  # noqa: E402
+import report  # noqa: E402
+import sync_analysis  # noqa: E402
+import sync_run  # noqa: E402
+
+SMOKE_TEXT = "Hello there. Is this face in sync with the sound?"
+PICTURE_SENTENCE = "Maybe five thin cats chose a huge bowl of cheese?"
+
+# (name, kind, target p99 in ms, the session it runs in)
+SYNC_DISPLAYS = [
+    ("loopback", "loopback", 1.0, "main"),
+    ("time-namespace", "namespace", 1.0, "main"),
+    ("jitter-proxy", "proxy", 3.0, "main"),
+    ("drift-150ppm", "loopback", 1.0, "drift"),
+]
+SYNC_TITLES = {
+    "loopback": "loopback",
+    "time-namespace": "monotonic clock offset by +1000 s (time namespace)",
+    "jitter-proxy": "behind a proxy delaying each direction by 0-20 ms",
+    "drift-150ppm": "loopback, the sink's clock drifting +150 ppm",
+}
+
+
+def log(text):
+    print(text, flush=True)
+
+
+def run_json(command, json_path, step_log):
+    """Runs a benchmark program that writes --json; its own output goes to step_log."""
+    with open(step_log, "w") as out:
+        done = subprocess.run(command + ["--json", json_path], stdout=out, stderr=subprocess.STDOUT)
+    if done.returncode != 0:
+        raise RuntimeError("%s exited with %d (see %s)" % (os.path.basename(command[0]), done.returncode, step_log))
+    with open(json_path) as f:
+        return json.load(f)
+
+
+def step_sync(args, binaries, out):
+    text = SMOKE_TEXT if args.smoke else open(os.path.join(SOURCE, "bench", "sync", "sync-text.txt")).read().strip()
+    namespaces = sync_run.time_namespaces_work()
+    figures = {"displays": {}, "sessions": {}, "time_namespaces": namespaces}
+    for session_name, drift in (("main", 0.0), ("drift", 150.0)):
+        wanted = [(n, k) for n, k, _, s in SYNC_DISPLAYS if s == session_name and (k != "namespace" or namespaces)]
+        directory = os.path.join(out, "sync", session_name)
+        log("sync: session '%s' (%s)" % (session_name, ", ".join(n for n, _ in wanted)))
+        figures["sessions"][session_name] = sync_run.run_session(binaries, directory, wanted, text, drift_ppm=drift,
+                                                                 settle_s=2.0 if args.smoke else 3.0, log=log)
+        truth = sync_analysis.Truth(os.path.join(directory, "truth.jsonl"))
+        timelines = sync_analysis.Timelines(os.path.join(directory, "timelines.jsonl"))
+        for entry in figures["sessions"][session_name]["displays"]:
+            name = entry["name"]
+            target = next(t for n, _, t, _ in SYNC_DISPLAYS if n == name)
+            series = os.path.join(out, "sync-error-%s.dat" % name)
+            result = sync_analysis.analyse_display(os.path.join(directory, "frames-%s.jsonl" % name),
+                                                   entry["local_minus_true_ns"], truth, timelines, target, series)
+            result.update({"title": SYNC_TITLES[name], "series": series})
+            figures["displays"][name] = result
+            log("  %-15s %5d frames  |error| p50 %.3f  p99 %.3f  max %.3f ms  viseme equal %.1f %%  over %g ms: %d"
+                % (name, result["frames_playing"], result["p50_ms"], result["p99_ms"], result["max_ms"],
+                   100 * result["viseme_equal_share"], target, result["frames_over_target"]))
+    if not namespaces:
+        log("  time namespaces are not available here (unshare -T failed): that display was not run")
+    shown = [(SYNC_TITLES[n], d["series"], d["target_ms"]) for n, d in figures["displays"].items()]
+    figures["plot_over_time"] = os.path.join(out, "sync-error-over-time.png")
+    figures["plot_histogram"] = os.path.join(out, "sync-error-histogram.png")
+    plots.sync_error_over_time(figures["plot_over_time"], shown)
+    plots.sync_error_histogram(figures["plot_histogram"], shown)
+    return figures
+
+
+def step_engine(args, binaries, out):
+    log("latency and throughput: avspeech_bench")
+    command = [os.path.join(args.build_dir, "bench", "engine", "avspeech_bench")]
+    if args.smoke:
+        command += ["--rtf-processes", "1", "--rtf-calls", "1", "--requests", "5", "--warmup-requests", "1",
+                    "--long-words", "500", "--cli-runs", "2"]
+    return run_json(command, os.path.join(out, "engine.json"), os.path.join(out, "engine.log"))
+
+
+def step_render(args, binaries, out):
+    log("rendering: avspeech_render_bench")
+    command = [os.path.join(args.build_dir, "bench", "render", "avspeech_render_bench"), "--data-dir", binaries.data_dir]
+    if args.smoke:
+        command += ["--frames", "20"]
+    return run_json(command, os.path.join(out, "render.json"), os.path.join(out, "render.log"))
+
+
+def step_many(args, binaries, out):
+    log("many displays: avspeech_many_displays")
+    command = [os.path.join(args.build_dir, "bench", "many_displays", "avspeech_many_displays"), "--daemon",
+               binaries.daemon]
+    if args.smoke:
+        command += ["--displays", "20", "--utterances", "1"]
+    return run_json(command, os.path.join(out, "many-displays.json"), os.path.join(out, "many-displays.log"))
+
+
+def _write_spans(path, spans, rate):
+    with open(path, "w") as f:
+        for label, start, duration in spans:
+            f.write("%.5f\t%.5f\t%s\n" % (start / rate, (start + duration) / rate, label or "_"))
+
+
+def step_picture(args, binaries, out):
+    log("picture of the speech: \"%s\"" % PICTURE_SENTENCE)
+    directory = os.path.join(out, "picture")
+    os.makedirs(directory, exist_ok=True)
+    wav, timeline, poses = (os.path.join(directory, n) for n in ("speech.wav", "timeline.json", "poses.tsv"))
+    subprocess.run([binaries.cli, "render", PICTURE_SENTENCE, "--wav", wav, "--timeline", timeline, "--poses", poses,
+                    "--fps", "200", "--data-dir", binaries.data_dir], check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL)
+    waveform = os.path.join(directory, "speech.dat")
+    subprocess.run(["sox", wav, waveform], check=True)
+    with open(timeline) as f:
+        chunk = json.load(f)
+    rate = chunk["sample_rate"]
+    _write_spans(os.path.join(directory, "phonemes.tsv"),
+                 [(p.get("ipa", ""), int(p.get("start", 0)), int(p.get("duration", 0))) for p in chunk.get("phonemes", [])],
+                 rate)
+    _write_spans(os.path.join(directory, "visemes.tsv"),
+                 [(v.get("viseme", "sil"), int(v.get("start", 0)), int(v.get("duration", 0)))
+                  for v in chunk.get("visemes", [])], rate)
+    png = os.path.join(out, "speech-picture.png")
+    plots.speech_picture(png, waveform, os.path.join(directory, "phonemes.tsv"), os.path.join(directory, "visemes.tsv"),
+                         poses, "\"%s\": sound, timeline and mouth on one time axis" % PICTURE_SENTENCE)
+    return {"sentence": PICTURE_SENTENCE, "png": png, "seconds": int(chunk.get("end", 0)) / rate}
+
+
+STEPS = [("sync", step_sync), ("engine", step_engine), ("render", step_render), ("many_displays", step_many),
+         ("picture", step_picture)]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--build-dir", default=os.path.join(SOURCE, "build"))
+    parser.add_argument("--out", default=os.path.join(SOURCE, "out", "bench-report"))
+    parser.add_argument("--smoke", action="store_true", help="a few seconds per step: checks the suite works")
+    parser.add_argument("--only", action="append", choices=[n for n, _ in STEPS], help="run only these steps")
+    args = parser.parse_args()
+    args.build_dir = os.path.abspath(args.build_dir)
+    out = os.path.abspath(args.out)
+    os.makedirs(out, exist_ok=True)
+    binaries = sync_run.Binaries(args.build_dir, SOURCE)
+    figures = {"machine": machine.describe(), "smoke": args.smoke, "steps": {}, "errors": {}, "seconds": {}}
+    log("avspeech measurement suite%s, %s, %s CPUs (%s), load %s" % (
+        " (smoke run)" if args.smoke else "", figures["machine"]["date"], figures["machine"]["nproc"],
+        figures["machine"]["cpu_model"], figures["machine"]["load_average_start"]))
+    for name, step in STEPS:
+        if args.only and name not in args.only:
+            continue
+        started = time.monotonic()
+        try:
+            figures["steps"][name] = step(args, binaries, out)
+        except Exception as e:  # a failed step is reported, and the others still run
+            figures["errors"][name] = str(e)
+            log("  %s FAILED: %s" % (name, e))
+        figures["seconds"][name] = round(time.monotonic() - started, 1)
+    figures["machine"]["load_average_end"] = machine.load_average()
+    with open(os.path.join(out, "figures.json"), "w") as f:
+        json.dump(figures, f, indent=1, default=str)
+    report_path = os.path.join(out, "report.md")
+    with open(report_path, "w") as f:
+        f.write(report.markdown(figures, out))
+    log("report: %s" % report_path)
+    log(report.summary(figures))
+    return 1 if figures["errors"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
