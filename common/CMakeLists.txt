@@ -30,3 +30,8 @@ include(GNUInstallDirs)
 target_compile_definitions(avspeech_common PRIVATE
   AVSPEECH_SOURCE_DATA_DIR="${AVSPEECH_SOURCE_DATA_DIR}"
   AVSPEECH_INSTALLED_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/avspeech")
+
+# Command line + config file parsing, shared by avspeechd and avspeech-display.
+add_library(avspeech_options_file STATIC options_file.cpp)
+target_include_directories(avspeech_options_file PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_options_file PUBLIC Boost::program_options PRIVATE avspeech_warnings)

@@ -18,5 +18,6 @@ int status_command(const std::vector<std::string>& args);
 int remote_voices_command(const std::vector<std::string>& args);
 int expression_command(const std::vector<std::string>& args);
 int clock_command(const std::vector<std::string>& args);
+int calibrate_command(const std::vector<std::string>& args);  // clicks for the displays' --calibrate
 
 }  // namespace avspeech::cli

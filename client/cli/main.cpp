@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
       {"status", avspeech::cli::status_command},
       {"expression", avspeech::cli::expression_command},
       {"clock", avspeech::cli::clock_command},
+      {"calibrate", avspeech::cli::calibrate_command},
   };
   const std::string usage =
       "usage: avspeech COMMAND [options]\n"
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
       "  expression EMOTION [--intensity N]\n"
       "                 set the faces' emotion: neutral happy sad angry fearful disgusted surprised\n"
       "  clock          estimate avspeechd's clock from here, as a display does\n"
+      "  calibrate [--clicks N] [--interval-ms N]\n"
+      "                 play clicks for the displays' flash-and-click calibration (--calibrate)\n"
       "Server commands take --server HOST:PORT (default 127.0.0.1:5710, or $AVSPEECH_SERVER)\n"
       "and --token (or $AVSPEECH_TOKEN).\n"
       "Run `avspeech COMMAND --help` for a command's options.";

@@ -52,6 +52,29 @@ int simple_request(const std::vector<std::string>& args, const std::string& usag
   return answer.has_result() ? 0 : 1;
 }
 
+// Prints the utterance's events until it has been heard to the end (or cancelled, or failed);
+// `early` are messages that arrived with the answer. Returns the exit status.
+int wait_until_heard(ServerConnection& connection, std::uint64_t utterance, const std::vector<v1::Envelope>& early) {
+  const auto finished = [&](const v1::Envelope& e) -> std::optional<int> {
+    if (!e.has_utterance_event() || e.utterance_event().utterance() != utterance) return std::nullopt;
+    print(e);
+    switch (e.utterance_event().kind()) {
+      case v1::UtteranceEvent::FINISHED: return 0;
+      case v1::UtteranceEvent::CANCELLED:
+      case v1::UtteranceEvent::FAILED: return 1;
+      default: return std::nullopt;
+    }
+  };
+  for (const auto& e : early)
+    if (auto done = finished(e)) return *done;
+  for (;;) {
+    // Speech can be long: wait as long as events keep the connection alive.
+    const auto message = connection.receive(std::chrono::hours(24));
+    if (!message) return 1;
+    if (auto done = finished(*message)) return *done;
+  }
+}
+
 }  // namespace
 
 int say_command(const std::vector<std::string>& args) {
@@ -92,25 +115,37 @@ int say_command(const std::vector<std::string>& args) {
   print(answer);
   if (!answer.has_result()) return 1;
   if (!wait) return 0;
-  const auto utterance = answer.result().speak().utterance();
-  const auto finished = [&](const v1::Envelope& e) -> std::optional<int> {
-    if (!e.has_utterance_event() || e.utterance_event().utterance() != utterance) return std::nullopt;
-    print(e);
-    switch (e.utterance_event().kind()) {
-      case v1::UtteranceEvent::FINISHED: return 0;
-      case v1::UtteranceEvent::CANCELLED:
-      case v1::UtteranceEvent::FAILED: return 1;
-      default: return std::nullopt;
-    }
-  };
-  for (const auto& e : early_events)
-    if (auto done = finished(e)) return *done;
-  for (;;) {
-    // Speech can be long: wait as long as events keep the connection alive.
-    const auto message = connection.receive(std::chrono::hours(24));
-    if (!message) return 1;
-    if (auto done = finished(*message)) return *done;
-  }
+  return wait_until_heard(connection, answer.result().speak().utterance(), early_events);
+}
+
+int calibrate_command(const std::vector<std::string>& args) {
+  RemoteOptions remote;
+  unsigned clicks = 0, interval_ms = 0;
+  bool interrupt = false, no_wait = false;
+  po::options_description options("calibrate options");
+  add_remote_options(options, remote);
+  options.add_options()
+      ("clicks", po::value(&clicks)->default_value(0), "how many clicks (0 = the server's default, 10)")
+      ("interval-ms", po::value(&interval_ms)->default_value(0), "time between clicks (0 = the server's default, 1000)")
+      ("interrupt", po::bool_switch(&interrupt), "stop what is playing and clear the queue first")
+      ("no-wait", po::bool_switch(&no_wait), "return once the clicks are queued");
+  int status = 0;
+  if (!parse_command_line(args, "usage: avspeech calibrate [--clicks N] [--interval-ms N] [options]\n"
+                                "Plays calibration clicks; displays started with --calibrate flash on each.",
+                          options, {}, status))
+    return status;
+  ServerConnection connection(remote.server, connection_options(remote, "avspeech calibrate"));
+  v1::Request request;
+  request.mutable_calibrate()->set_clicks(clicks);
+  request.mutable_calibrate()->set_interval_ms(interval_ms);
+  request.mutable_calibrate()->set_interrupt(interrupt);
+  std::vector<v1::Envelope> early_events;
+  const v1::Envelope answer = connection.await_answer(connection.send(request), std::chrono::milliseconds(remote.timeout_ms),
+                                                      [&](const v1::Envelope& e) { early_events.push_back(e); });
+  print(answer);
+  if (!answer.has_result()) return 1;
+  if (no_wait) return 0;
+  return wait_until_heard(connection, answer.result().calibrate().utterance(), early_events);
 }
 
 int stop_command(const std::vector<std::string>& args) {

@@ -1,6 +1,7 @@
 // avspeech-display: a talking face that follows avspeechd's speech on every frame. Each
 // frame asks what will be heard at the instant it is seen and draws that; nothing is
 // queued or accumulated, so a late frame is simply a correct frame drawn late.
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <random>
@@ -8,6 +9,7 @@
 
 #include <SDL.h>
 
+#include "client/display/calibration_flash.hpp"
 #include "client/display/display_options.hpp"
 #include "client/display/face_renderer.hpp"
 #include "client/display/frame_composer.hpp"
@@ -120,7 +122,12 @@ int run(const DisplayOptions& o, Logger& log) {
   const ExpressionLayer expression;
   const FrameComposer composer(*motion, expression);
   SpeechState state;
-  ServerLink link({o.server, o.token, o.name}, state, log);
+  ServerLink link({.server = o.server,
+                   .token = o.token,
+                   .name = o.name,
+                   .calibration_clicks = o.calibrate ? o.calibration_clicks : 0u,
+                   .calibration_interval = std::chrono::milliseconds(o.calibration_interval_ms)},
+                  state, log);
   Screen screen(o, display::look_of(face), log);
   std::unique_ptr<FrameLog> frame_log = o.frame_log.empty() ? nullptr : std::make_unique<FrameLog>(o.frame_log);
   Snapshots snapshots(o.snapshots, o.width, o.height, display::look_of(face));
@@ -130,9 +137,14 @@ int run(const DisplayOptions& o, Logger& log) {
   std::uniform_int_distribution<int> stall_ms(28, 117);
   const auto start = Clock::now();
   const auto frame_period = std::chrono::nanoseconds(o.fps > 0 ? 1'000'000'000 / o.fps : 16'666'667);
-  const auto latency = o.display_latency_ms >= 0
-                           ? std::chrono::nanoseconds(static_cast<std::int64_t>(o.display_latency_ms * 1e6))
-                           : frame_period;
+  // Up/Down change it in calibration mode.
+  double latency_ms = o.display_latency_ms >= 0 ? o.display_latency_ms : static_cast<double>(frame_period.count()) / 1e6;
+  const display::CalibrationFlash flash_rule(std::chrono::nanoseconds(std::llround(o.flash_ms * 1e6)));
+  if (o.calibrate)
+    log.info(std::string("calibration mode: the screen flashes white on each click; ") +
+             (o.token.empty() ? "waiting for clicks from `avspeech calibrate`"
+                              : "asking the server for clicks") +
+             "; Up/Down change the display latency by 5 ms");
   auto next_frame = start;
   auto next_periodic_png = start;
   double fps = 0;
@@ -152,6 +164,14 @@ int run(const DisplayOptions& o, Logger& log) {
             case SDLK_s: show_status = !show_status; break;
             case SDLK_c: show_captions = !show_captions; break;
             case SDLK_l: show_lipreading = !show_lipreading; break;
+            case SDLK_UP:
+            case SDLK_DOWN:
+              if (!o.calibrate) break;
+              latency_ms = std::max(0.0, std::round(latency_ms) + (e.key.keysym.sym == SDLK_UP ? 5 : -5));
+              log.info("display latency " + std::to_string(std::lround(latency_ms)) +
+                       " ms; to keep it, put `display-latency-ms = " + std::to_string(std::lround(latency_ms)) +
+                       "` in the display's config file");
+              break;
             default: break;
           }
         }
@@ -164,21 +184,30 @@ int run(const DisplayOptions& o, Logger& log) {
     last_frame = now;
 
     // The instant this frame will be seen: now plus the display's latency.
-    const std::int64_t seen_local = to_ns(server_now()) + latency.count();
+    const std::int64_t seen_local = to_ns(server_now()) + std::llround(latency_ms * 1e6);
     animation::Pose pose;
     display::OverlayText text;
-    const bool any_text = overlay && (show_status || show_captions || show_lipreading);
+    bool flash = false;
+    const bool any_text = overlay && (show_status || show_captions || show_lipreading || o.calibrate);
     state.view(seen_local, [&](const SpeechView& view) {
       const Frame frame = composer.compose(view, seconds);
       pose = frame.pose;
-      if (frame_log) frame_log->write(seen_local, view, frame, frame.timeline ? frame.timeline->sample_rate() : 0);
+      flash = o.calibrate && flash_rule.lit(frame);
+      if (frame_log)
+        frame_log->write(seen_local, view, frame, frame.timeline ? frame.timeline->sample_rate() : 0, flash);
       snapshots.check(composer, frame, view, seconds);
       if (any_text || show_status) text = display::overlay_text(frame, view, fps);
     });
-    screen.draw(pose, any_text ? Screen::Overlay([&](SDL_Renderer* r, int w, int h) {
-                  overlay->draw(r, w, h, text, show_captions, show_lipreading, show_status);
+    if (o.calibrate) {
+      char banner[120];
+      std::snprintf(banner, sizeof banner, "calibration: display latency %.0f ms (Up/Down: 5 ms)", latency_ms);
+      text.banner = banner;
+    }
+    screen.draw(pose, any_text || flash ? Screen::Overlay([&](SDL_Renderer* r, int w, int h) {
+                  if (flash) display::CalibrationFlash::draw(r, w, h);
+                  if (any_text) overlay->draw(r, w, h, text, show_captions, show_lipreading, show_status);
                 })
-                               : Screen::Overlay());
+                                        : Screen::Overlay());
     if (show_status) screen.set_title("avspeech  " + text.status);
     if (!o.snapshot_every.empty() && now >= next_periodic_png) {
       screen.save_png(o.snapshot_every + "/frame-" + std::to_string(static_cast<int>(seconds)) + ".png");

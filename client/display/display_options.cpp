@@ -2,7 +2,7 @@
 
 #include <iostream>
 
-#include <boost/program_options.hpp>
+#include "common/options_file.hpp"
 
 namespace po = boost::program_options;
 
@@ -10,11 +10,14 @@ namespace avspeech {
 
 bool parse_display_options(int argc, char** argv, DisplayOptions& o, int& status) {
   std::vector<std::string> snapshots;
-  po::options_description d("avspeech-display options");
+  std::string config;
+  po::options_description d("avspeech-display options (the config file takes the same names)");
   d.add_options()
       ("help,h", "show this help")
+      ("config", po::value(&config), "read options from this file (command line wins)")
       ("server", po::value(&o.server)->default_value(o.server), "avspeechd address HOST:PORT")
-      ("token", po::value(&o.token), "access token, if the server wants one from displays")
+      ("token", po::value(&o.token),
+       "access token, if the server wants one from displays; with --calibrate the display asks for clicks itself")
       ("name", po::value(&o.name)->default_value(o.name), "name shown in the server's log")
       ("headless", po::bool_switch(&o.headless), "draw offscreen (software rendering), for machines without a screen")
       ("fullscreen", po::bool_switch(&o.fullscreen), "full screen, cursor hidden, screensaver inhibited (kiosks)")
@@ -36,22 +39,29 @@ bool parse_display_options(int argc, char** argv, DisplayOptions& o, int& status
       ("status", po::bool_switch(&o.status), "show fps, clock offset, round trip and connection (key s)")
       ("font", po::value(&o.font)->default_value(o.font), "TrueType font for captions and the status line")
       ("seed", po::value(&o.seed)->default_value(0), "random seed for --simulate-stalls (0 = random)")
+      ("calibrate", po::bool_switch(&o.calibrate),
+       "calibration mode: flash white on each calibration click (avspeech calibrate, or asked for itself with "
+       "--token); Up/Down change --display-latency-ms by 5 ms")
+      ("flash-ms", po::value(&o.flash_ms)->default_value(o.flash_ms), "calibration mode: how long each flash lasts")
+      ("calibration-clicks", po::value(&o.calibration_clicks)->default_value(o.calibration_clicks),
+       "calibration mode with --token: clicks asked for at a time")
+      ("calibration-interval-ms", po::value(&o.calibration_interval_ms)->default_value(o.calibration_interval_ms),
+       "calibration mode with --token: time between clicks")
       ("log-level", po::value(&o.log_level)->default_value("info"), "debug, info, warning, error or off");
   try {
     po::variables_map vm;
-    po::store(po::parse_command_line(argc, argv, d), vm);
-    if (vm.count("help")) {
+    if (!read_options(argc, argv, d, vm)) {
       std::cout << "usage: avspeech-display [options]\n" << d << "\n";
       status = 0;
       return false;
     }
-    po::notify(vm);
     for (const auto& s : snapshots) {
       const auto eq = s.find('=');
       if (eq == std::string::npos) throw po::error("--snapshot wants AUDIO_MS=FILE.png, not \"" + s + "\"");
       o.snapshots.push_back({std::stod(s.substr(0, eq)), s.substr(eq + 1)});
     }
     if (o.width < 16 || o.height < 16) throw po::error("the picture must be at least 16x16");
+    if (o.flash_ms <= 0) throw po::error("--flash-ms must be positive");
   } catch (const std::exception& e) {
     std::cerr << "avspeech-display: " << e.what() << "\n" << d << "\n";
     status = 2;

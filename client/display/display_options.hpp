@@ -1,5 +1,6 @@
 #pragma once
-// avspeech-display's command line.
+// avspeech-display's options: the same names on the command line and in the config file
+// (`name = value` lines, see deploy/avspeech-display.conf); the command line wins.
 #include <string>
 #include <vector>
 
@@ -31,6 +32,11 @@ struct DisplayOptions {
   std::string font = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";  // fonts-dejavu-core
   std::string log_level = "info";
   unsigned seed = 0;                // for the stalls; 0 = random
+  // --calibrate: a white flash on each calibration click; Up/Down change the display latency.
+  bool calibrate = false;
+  double flash_ms = 100;            // how long each flash lasts (in audio time)
+  unsigned calibration_clicks = 10;       // asked for at a time (with --token)
+  unsigned calibration_interval_ms = 1000;
 };
 
 // Returns false after printing help or an error (`status` then holds the exit status).

@@ -12,7 +12,8 @@ FrameLog::FrameLog(const std::string& path) : file_(std::fopen(path.c_str(), "w"
   if (!file_) throw std::runtime_error("cannot create frame log " + path + ": " + std::strerror(errno));
 }
 
-void FrameLog::write(std::int64_t local_ns, const SpeechView& view, const Frame& frame, int sample_rate) {
+void FrameLog::write(std::int64_t local_ns, const SpeechView& view, const Frame& frame, int sample_rate,
+                     bool flash) {
   std::string pose = "{";
   for (const auto p : animation::all_params()) {
     char value[32];
@@ -31,6 +32,7 @@ void FrameLog::write(std::int64_t local_ns, const SpeechView& view, const Frame&
       .add("state", state_name(frame.state))
       .add("phoneme", frame.phoneme ? frame.phoneme->ipa : "")
       .add("viseme", viseme_name(frame.viseme))
+      .add("flash", flash)
       .add_raw("pose", pose);
   std::fprintf(file_.get(), "%s\n", line.str().c_str());
   std::fflush(file_.get());

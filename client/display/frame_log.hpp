@@ -1,6 +1,7 @@
 #pragma once
 // --frame-log: one JSON line per frame (local time, estimated server time, utterance,
-// audio position used, phoneme, viseme and the pose), for measuring sync.
+// audio position used, phoneme, viseme, the pose and whether it was a calibration flash),
+// for measuring sync.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -12,7 +13,7 @@ namespace avspeech {
 class FrameLog {
  public:
   explicit FrameLog(const std::string& path);  // throws if it cannot create the file
-  void write(std::int64_t local_ns, const SpeechView& view, const Frame& frame, int sample_rate);
+  void write(std::int64_t local_ns, const SpeechView& view, const Frame& frame, int sample_rate, bool flash);
 
  private:
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_;

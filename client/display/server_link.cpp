@@ -10,7 +10,7 @@ using asio::ip::tcp;
 
 ServerLink::ServerLink(Options options, SpeechState& state, Logger& log)
     : options_(std::move(options)), state_(state), log_(log), resolver_(io_), clock_timer_(io_), retry_timer_(io_),
-      retry_(options_.first_retry) {
+      retry_(options_.first_retry), calibration_timer_(io_) {
   asio::post(io_, [this] { connect(); });
   thread_ = std::thread([this] { io_.run(); });
 }
@@ -23,6 +23,7 @@ ServerLink::~ServerLink() {
 void ServerLink::connect() {
   ++generation_;
   welcomed_ = false;
+  calibration_request_ = calibration_utterance_ = 0;
   outgoing_.clear();
   decoder_ = FrameDecoder(64 << 20);
   state_.on_connecting();
@@ -71,6 +72,48 @@ void ServerLink::send_clock_request() {
   });
 }
 
+void ServerLink::request_calibration() {
+  if (options_.calibration_clicks == 0 || options_.token.empty() || calibration_refused_) return;
+  v1::Envelope e;
+  auto* request = e.mutable_request();
+  calibration_request_ = next_request_id_++;
+  request->set_id(calibration_request_);
+  request->mutable_calibrate()->set_clicks(options_.calibration_clicks);
+  request->mutable_calibrate()->set_interval_ms(static_cast<std::uint32_t>(options_.calibration_interval.count()));
+  write(encode_frame(e, WireFormat::binary));
+}
+
+void ServerLink::on_calibration_answer(const v1::Envelope& message) {
+  calibration_request_ = 0;
+  if (message.has_error()) {
+    calibration_refused_ = true;
+    log_.warn("the server will not play calibration clicks for this display (" + message.error().message() +
+              "): waiting for `avspeech calibrate`");
+    return;
+  }
+  calibration_utterance_ = message.result().calibrate().utterance();
+  log_.info("calibration clicks queued as utterance " + std::to_string(calibration_utterance_));
+  // Clicks dropped from the queue (stop) before they were heard never get an anchor: ask
+  // again once they are long overdue.
+  const auto expected = options_.calibration_interval * (options_.calibration_clicks + 1);
+  calibration_timer_.expires_after(expected * 2 + std::chrono::seconds(10));
+  const auto generation = generation_;
+  const auto utterance = calibration_utterance_;
+  calibration_timer_.async_wait([this, generation, utterance](boost::system::error_code ec) {
+    if (ec || generation != generation_ || utterance != calibration_utterance_) return;
+    calibration_utterance_ = 0;
+    request_calibration();
+  });
+}
+
+void ServerLink::on_calibration_anchor(const v1::AudioAnchor& anchor) {
+  if (calibration_utterance_ == 0 || anchor.utterance() != calibration_utterance_) return;
+  if (anchor.reason() != v1::ANCHOR_ENDED && anchor.reason() != v1::ANCHOR_STOPPED) return;
+  calibration_utterance_ = 0;
+  calibration_timer_.cancel();
+  request_calibration();  // queued now, it plays right after these clicks
+}
+
 void ServerLink::read() {
   const auto generation = generation_;
   socket_->async_read_some(asio::buffer(buffer_), [this, generation](boost::system::error_code ec, std::size_t n) {
@@ -91,10 +134,16 @@ void ServerLink::read() {
         retry_ = options_.first_retry;
         state_.on_connected(message.welcome());
         log_.info("connected to " + options_.server + " (\"" + message.welcome().server_name() + "\")");
+        request_calibration();
+      } else if ((message.has_result() || message.has_error()) && calibration_request_ != 0 &&
+                 (message.has_result() ? message.result().request_id() : message.error().request_id()) ==
+                     calibration_request_) {
+        on_calibration_answer(message);
       } else if (message.has_error()) {
         log_.warn("server: " + message.error().message());
         if (!welcomed_) return fail("refused: " + message.error().message());
       } else {
+        if (message.has_anchor()) on_calibration_anchor(message.anchor());
         state_.on_message(message);
       }
     }
@@ -123,6 +172,7 @@ void ServerLink::fail(const std::string& why) {
   boost::system::error_code ignored;
   if (socket_) socket_->close(ignored);
   clock_timer_.cancel();
+  calibration_timer_.cancel();
   state_.on_disconnected();
   // Exponential backoff with ±20 % jitter, so that many displays do not reconnect in step.
   std::uniform_real_distribution<double> spread(0.8, 1.2);

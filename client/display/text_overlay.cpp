@@ -48,7 +48,7 @@ void TextOverlay::ensure_fonts(int height) {
   font_height_ = size;
   font_ = sdl::open_font(font_path_, size);
   small_font_ = sdl::open_font(font_path_, std::max(9, size * 2 / 3));
-  before_ = {}, word_ = {}, after_ = {}, phoneme_ = {}, status_ = {};
+  before_ = {}, word_ = {}, after_ = {}, phoneme_ = {}, status_ = {}, banner_ = {};
 }
 
 TextOverlay::Cached& TextOverlay::text_texture(SDL_Renderer* renderer, Cached& slot, const std::string& text,
@@ -98,10 +98,17 @@ void TextOverlay::draw(SDL_Renderer* renderer, int width, int height, const Over
     blit(b, x += a.w, y);
     blit(c, x + b.w, y);
   }
+  int top = 0;
+  if (!text.banner.empty()) {
+    const auto& b = text_texture(renderer, banner_, text.banner, {255, 214, 10, 255}, small_font_.get());
+    band(0, b.h + 8);
+    blit(b, std::max(4, (width - b.w) / 2), 4);
+    top = b.h + 8;
+  }
   if (lipreading && !text.viseme.empty()) {
     const auto& p = text_texture(renderer, phoneme_, text.phoneme + "  " + text.viseme, {255, 255, 255, 255}, font_.get());
-    band(0, p.h + 8);
-    blit(p, 8, 4);
+    band(top, p.h + 8);
+    blit(p, 8, top + 4);
   }
   if (status) {
     const auto& s = text_texture(renderer, status_, text.status, {220, 255, 220, 255}, small_font_.get());

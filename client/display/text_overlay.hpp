@@ -1,6 +1,7 @@
 #pragma once
 // Words on screen: captions (the current sentence, the current word highlighted), the
-// lip-reading overlay (the phoneme and viseme being heard) and the status line. Text is
+// lip-reading overlay (the phoneme and viseme being heard), the status line and a banner
+// (calibration mode's instructions and display latency). Text is
 // rendered with SDL2_ttf and cached: a texture is made again only when its text changes.
 #include <string>
 
@@ -13,6 +14,7 @@ struct OverlayText {
   std::string before, word, after;  // the caption: the current sentence around its current word
   std::string phoneme, viseme;      // lip-reading
   std::string status;
+  std::string banner;               // shown whenever it is not empty, at the top
 };
 
 // What the overlays say for a frame (call with the SpeechState lock held: it reads the timeline).
@@ -40,7 +42,7 @@ class TextOverlay {
   int font_height_ = 0;
   sdl::FontPtr font_, small_font_;
   SDL_Renderer* renderer_ = nullptr;  // textures belong to this renderer
-  Cached before_, word_, after_, phoneme_, status_;
+  Cached before_, word_, after_, phoneme_, status_, banner_;
 };
 
 }  // namespace avspeech::display

@@ -57,9 +57,13 @@ std::int64_t AudioClock::time_of_frame(std::int64_t device_frame, std::int64_t r
   return base_ns_ + std::llround(static_cast<double>(device_frame - base_frame_) * ns_per_frame_);
 }
 
+std::int64_t AudioClock::heard_at(std::int64_t device_frame, std::int64_t raw_dac_ns) const {
+  return time_of_frame(device_frame, raw_dac_ns) + extra_latency_.count();
+}
+
 void AudioClock::issue(const PlaybackEvent& e, AudioAnchor::Reason reason, std::vector<AudioAnchor>& out) {
   AudioAnchor a;
-  a.server_time = from_ns(time_of_frame(e.device_frame, e.dac_ns));
+  a.server_time = from_ns(heard_at(e.device_frame, e.dac_ns));
   a.utterance = e.utterance;
   a.position = e.position;
   a.rate_millihertz = std::llround(rate_hz_ * 1000.0);
@@ -89,7 +93,7 @@ std::vector<AudioAnchor> AudioClock::poll(ServerTime now) {
   const bool due = !newest || to_ns(now) - to_ns(newest->server_time) >= kPeriodicNs;
   // A tick older than the newest anchor would describe a state already superseded.
   const bool fresh =
-      last_tick_ && (!newest || time_of_frame(last_tick_->device_frame, last_tick_->dac_ns) > to_ns(newest->server_time));
+      last_tick_ && (!newest || heard_at(last_tick_->device_frame, last_tick_->dac_ns) > to_ns(newest->server_time));
   if ((due || anchor_now_) && fresh) {
     issue(*last_tick_, Reason::periodic, out);
     anchor_now_ = false;

@@ -16,6 +16,12 @@ class AudioClock {
  public:
   AudioClock(AudioRenderer& renderer, int nominal_rate);
 
+  // Latency after the device that the device does not know of (an HDMI sink, a Bluetooth
+  // speaker): every DAC time this clock issues moves this much later, so every display
+  // shifts its face by it and events wait for it. Set before the first poll.
+  void set_extra_output_latency(Nanoseconds extra) { extra_latency_ = extra; }
+  Nanoseconds extra_output_latency() const { return extra_latency_; }
+
   // Drains the renderer's events; returns the anchors issued since the last call, oldest
   // first. Call it often (every few ms to 100 ms); `now` decides when a periodic anchor is due.
   std::vector<AudioAnchor> poll(ServerTime now = server_now());
@@ -32,6 +38,8 @@ class AudioClock {
   struct Tick { std::int64_t dac_ns, device_frame; };
   void add_tick(const PlaybackEvent& e);
   std::int64_t time_of_frame(std::int64_t device_frame, std::int64_t raw_dac_ns) const;
+  // When a frame is heard: the device's DAC time plus the extra latency.
+  std::int64_t heard_at(std::int64_t device_frame, std::int64_t raw_dac_ns) const;
   void issue(const PlaybackEvent& e, AudioAnchor::Reason reason, std::vector<AudioAnchor>& out);
 
   AudioRenderer& renderer_;
@@ -45,6 +53,7 @@ class AudioClock {
   std::optional<PlaybackEvent> last_tick_;
   bool anchor_now_ = false;  // the device's timing jumped: anchor anew at the next poll
   AnchorHistory history_;
+  Nanoseconds extra_latency_{0};
 };
 
 }  // namespace avspeech

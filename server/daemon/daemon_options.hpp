@@ -1,6 +1,7 @@
 #pragma once
 // avspeechd's options: the same names on the command line and in the config file
 // (`name = value` lines, see deploy/avspeechd.conf).
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@ struct DaemonOptions {
   std::vector<std::string> listen;   // ADDRESS:PORT, repeatable; default 127.0.0.1:5710
   std::string port_file;             // write the bound ports here (for scripts using port 0)
   std::string truth_log;             // virtual output: its DAC record, written on exit
+  std::chrono::milliseconds output_latency{0};  // after the device, unknown to it (HDMI, Bluetooth)
   std::string data_dir;
   std::string log_level = "info";
   bool displays_without_token = true;

@@ -62,6 +62,11 @@ int main(int argc, char** argv) {
     std::unique_ptr<AudioSink> sink;
     SpeechEngine engine(mapping, SpeechEngine::Options{});
     sink = open_audio_output(options.audio, engine.sample_rate(), log);
+    if (options.output_latency.count() > 0) {
+      sink->clock().set_extra_output_latency(options.output_latency);
+      log.info("extra output latency " + std::to_string(options.output_latency.count()) +
+               " ms: every published DAC time is that much later");
+    }
 
     boost::asio::io_context io;
     SpeechService service(io, engine, *sink, log, options.service);

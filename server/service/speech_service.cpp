@@ -4,6 +4,7 @@
 
 #include "common/anchor_proto.hpp"
 #include "common/timeline_proto.hpp"
+#include "server/playback/click_track_writer.hpp"
 
 namespace avspeech {
 
@@ -108,6 +109,10 @@ void SpeechService::on_hello(Client& client, const v1::Hello& hello) {
   }
   client.role = hello.role();
   client.name = hello.client_name();
+  // Calibration clicks interrupt nobody's speech but are heard by everyone: a display may
+  // ask for them only with what a control client would need.
+  client.may_calibrate = client.role == v1::ROLE_CONTROL ||
+                         (!hello.token().empty() && (!options_.require_token_for_control || hello.token() == options_.token));
   log_.info(link.peer() + ": " + (client.role == v1::ROLE_DISPLAY ? "display" : "control") + " \"" + client.name +
             "\" connected");
 
@@ -151,8 +156,14 @@ void SpeechService::on_request(Client& client, const v1::Request& request) {
     send_error(link, v1::ERROR_UNAUTHORIZED, "displays may only ask for status, voices and events", request.id());
     return;
   }
+  if (request.has_calibrate() && !client.may_calibrate) {
+    send_error(link, v1::ERROR_UNAUTHORIZED, "a display needs the control token to ask for calibration clicks",
+               request.id());
+    return;
+  }
   switch (request.action_case()) {
     case v1::Request::kSpeak: speak(client, request); break;
+    case v1::Request::kCalibrate: calibrate(client, request); break;
     case v1::Request::kStop:
       stop_all();
       done();
@@ -221,13 +232,6 @@ void SpeechService::speak(Client& client, const v1::Request& request) {
                request.id());
     return;
   }
-  const auto live = static_cast<std::size_t>(
-      std::count_if(utterances_.begin(), utterances_.end(), [](const auto& u) { return !u.second.ended; }));
-  if (!s.interrupt() && live >= options_.max_queued_utterances) {
-    send_error(link, v1::ERROR_QUEUE_FULL,
-               "the speech queue holds " + std::to_string(live) + " utterances, its limit", request.id());
-    return;
-  }
   SpeechRequest r;
   r.text = s.text();
   r.ssml = s.ssml();
@@ -235,26 +239,66 @@ void SpeechService::speak(Client& client, const v1::Request& request) {
   if (s.has_rate()) r.rate_wpm = s.rate();
   if (s.has_pitch()) r.pitch = s.pitch();
   if (s.has_volume()) r.volume = s.volume();
-  UtteranceId id = 0;
+  auto consumer = std::make_shared<SinkWriter>(sink_, bridge_);
+  if (auto accepted = enqueue(client, request, s.interrupt(), std::move(r), std::move(consumer))) {
+    v1::Result result;
+    result.set_request_id(request.id());
+    *result.mutable_speak() = *accepted;
+    send_result(link, std::move(result));
+  }
+}
+
+void SpeechService::calibrate(Client& client, const v1::Request& request) {
+  ClientLink& link = *client.link;
+  const v1::Calibrate& c = request.calibrate();
+  std::optional<ClickTrack> track;
   try {
-    engine_.check(r);  // a refused interrupting request must not have stopped anything
-    if (s.interrupt()) stop_all();
-    id = engine_.enqueue(std::move(r), std::make_shared<SinkWriter>(sink_, bridge_));
+    track.emplace(options_.calibration, c.clicks(), std::chrono::milliseconds(c.interval_ms()), engine_.sample_rate());
   } catch (const std::invalid_argument& e) {
     send_error(link, v1::ERROR_INVALID_ARGUMENT, e.what(), request.id());
     return;
+  }
+  auto consumer = std::make_shared<ClickTrackWriter>(std::move(*track), sink_, bridge_);
+  if (auto accepted =
+          enqueue(client, request, c.interrupt(), ClickTrackWriter::placeholder_request(), std::move(consumer))) {
+    log_.info(link.peer() + ": calibration clicks queued as utterance " + std::to_string(accepted->utterance()));
+    v1::Result result;
+    result.set_request_id(request.id());
+    *result.mutable_calibrate() = *accepted;
+    send_result(link, std::move(result));
+  }
+}
+
+std::optional<v1::SpeakAccepted> SpeechService::enqueue(Client& client, const v1::Request& request, bool interrupt,
+                                                        SpeechRequest speech,
+                                                        std::shared_ptr<UtteranceConsumer> consumer) {
+  ClientLink& link = *client.link;
+  const auto live = static_cast<std::size_t>(
+      std::count_if(utterances_.begin(), utterances_.end(), [](const auto& u) { return !u.second.ended; }));
+  if (!interrupt && live >= options_.max_queued_utterances) {
+    send_error(link, v1::ERROR_QUEUE_FULL,
+               "the speech queue holds " + std::to_string(live) + " utterances, its limit", request.id());
+    return std::nullopt;
+  }
+  UtteranceId id = 0;
+  try {
+    engine_.check(speech);  // a refused interrupting request must not have stopped anything
+    if (interrupt) stop_all();
+    id = engine_.enqueue(std::move(speech), std::move(consumer));
+  } catch (const std::invalid_argument& e) {
+    send_error(link, v1::ERROR_INVALID_ARGUMENT, e.what(), request.id());
+    return std::nullopt;
   } catch (const std::exception& e) {
     send_error(link, v1::ERROR_SHUTTING_DOWN, e.what(), request.id());
-    return;
+    return std::nullopt;
   }
   const auto position = static_cast<std::uint32_t>(
       std::count_if(utterances_.begin(), utterances_.end(), [](const auto& u) { return !u.second.ended; }));
   utterances_.emplace(id, Utterance{id, request.id(), link.link_id(), UtteranceTimeline(id, engine_.sample_rate())});
-  v1::Result result;
-  result.set_request_id(request.id());
-  result.mutable_speak()->set_utterance(id);
-  result.mutable_speak()->set_queue_position(position);
-  send_result(link, std::move(result));
+  v1::SpeakAccepted accepted;
+  accepted.set_utterance(id);
+  accepted.set_queue_position(position);
+  return accepted;
 }
 
 void SpeechService::stop_all() {

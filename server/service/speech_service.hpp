@@ -16,6 +16,7 @@
 #include "common/log.hpp"
 #include "server/audio/audio_sink.hpp"
 #include "server/net/client_link.hpp"
+#include "server/playback/click_track.hpp"
 #include "server/playback/sink_writer.hpp"
 #include "server/speech/speech_engine.hpp"
 
@@ -31,6 +32,7 @@ struct ServiceOptions {
   std::size_t max_text_bytes = 1 << 20;
   std::size_t max_queued_utterances = 64;
   std::chrono::milliseconds clock_poll{5};
+  ClickTrackOptions calibration;  // the Calibrate request's clicks
 };
 
 class SpeechService final : public ClientHandler {
@@ -54,6 +56,7 @@ class SpeechService final : public ClientHandler {
     std::string name;
     bool subscribed = false;
     bool word_events = false;
+    bool may_calibrate = false;  // control clients, and displays that presented the control token
   };
   struct Utterance {
     UtteranceId id;
@@ -70,6 +73,11 @@ class SpeechService final : public ClientHandler {
   void on_hello(Client& client, const v1::Hello& hello);
   void on_request(Client& client, const v1::Request& request);
   void speak(Client& client, const v1::Request& request);
+  void calibrate(Client& client, const v1::Request& request);
+  // What Speak and Calibrate share: the queue limit, the engine's check, interrupt and
+  // queueing. Sends the Error itself; returns what the Result should say.
+  std::optional<v1::SpeakAccepted> enqueue(Client& client, const v1::Request& request, bool interrupt,
+                                           SpeechRequest speech, std::shared_ptr<UtteranceConsumer> consumer);
   void stop_all();
 
   // From the engine thread, via post.

@@ -1,0 +1,31 @@
+#pragma once
+// --calibrate: the frames whose audio position lies within [click, click + flash length) of
+// a calibration click (a "calibration:click" mark, see docs/protocol.md, Calibrate) are a
+// full-screen white flash. Decided from the same position as the face, so flash and click
+// line up exactly when the display latency is right, and a person can judge it by eye.
+#include <chrono>
+#include <string_view>
+
+#include <SDL.h>
+
+#include "client/display/frame_composer.hpp"
+
+namespace avspeech::display {
+
+// The mark the server puts at each click's first sample (its name in the protocol).
+inline constexpr std::string_view kClickMark = "calibration:click";
+
+class CalibrationFlash {
+ public:
+  explicit CalibrationFlash(std::chrono::nanoseconds length) : length_(length) {}
+
+  // Whether `frame` is heard within a flash. Call with the SpeechState lock held.
+  bool lit(const Frame& frame) const;
+  // Draws the flash over the whole picture.
+  static void draw(SDL_Renderer* renderer, int width, int height);
+
+ private:
+  std::chrono::nanoseconds length_;
+};
+
+}  // namespace avspeech::display
