@@ -34,14 +34,44 @@ pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
 # Data files ship next to the binaries in the build tree and under share/ when installed;
 # programs look in AVSPEECH_DATA_DIR (overridable at run time with --data-dir / AVSPEECH_DATA).
 set(AVSPEECH_SOURCE_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+include(GNUInstallDirs)
 
 add_subdirectory(proto)
 add_subdirectory(common)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(data)
 
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 add_subdirectory(bench)
+
+# Installing: `cmake --install` and the .deb packages (cpack, deploy/debian/) use the same
+# rules. Components: data (viseme mapping, faces, proto files, docs), server, display, cli.
+install(TARGETS avspeech-display RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT display)
+install(DIRECTORY proto/avspeech DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/proto COMPONENT data
+        FILES_MATCHING PATTERN "*.proto")
+install(FILES README.md docs/architecture.md docs/protocol.md docs/kiosk.md
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/avspeech-data COMPONENT data)
+# Configuration and units: a /usr install (the packages) puts them where Debian does,
+# /etc/avspeech and /lib/systemd, any other prefix (/usr/local, /opt/avspeech) below itself.
+# Decided at install time, because cpack installs into a staging directory ending in /usr
+# and `cmake --install --prefix` may differ from the configured prefix.
+install(CODE [[
+  if(CMAKE_INSTALL_PREFIX MATCHES "(^|/)usr/?$")
+    set(avspeech_sysconf_dir ../etc)
+    set(avspeech_systemd_dir ../lib/systemd)
+    set(avspeech_bin_path /usr/bin)
+    set(avspeech_config_path /etc/avspeech)
+  else()
+    set(avspeech_sysconf_dir etc)
+    set(avspeech_systemd_dir lib/systemd)
+    set(avspeech_bin_path "${CMAKE_INSTALL_PREFIX}/bin")
+    set(avspeech_config_path "${CMAKE_INSTALL_PREFIX}/etc/avspeech")
+  endif()]] ALL_COMPONENTS)
+install(FILES deploy/avspeechd.conf DESTINATION \${avspeech_sysconf_dir}/avspeech COMPONENT server)
+install(FILES deploy/avspeech-display.conf DESTINATION \${avspeech_sysconf_dir}/avspeech COMPONENT display)
+add_subdirectory(deploy/systemd)
+include(deploy/debian/packages.cmake)

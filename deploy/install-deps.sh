@@ -19,6 +19,8 @@ packages=(
   xvfb
   # tests and benchmarks
   python3-protobuf sox netcat-openbsd gnuplot-nox util-linux
+  # packages: cpack's dpkg-shlibdeps, the install test's unit checks and maintainer scripts
+  dpkg-dev systemd adduser
 )
 
 missing=()

@@ -42,3 +42,30 @@ foreach(source ${test_sources})
   # test::skip_test() exits with 4: CTest reports that as skipped, not passed.
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} SKIP_RETURN_CODE 4)
 endforeach()
+
+# Shell tests: every tests/test_*.sh, run with bash in the build directory, with the same
+# "# ctest-labels: a;b" and "# ctest-env: NAME=value" lines as the C++ tests and exit code 4
+# for skipped. They find the build through AVSPEECH_BUILD_DIR, AVSPEECH_SOURCE_DIR,
+# AVSPEECH_DAEMON, AVSPEECH_CLI and AVSPEECH_DISPLAY.
+file(GLOB test_scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.sh)
+foreach(script ${test_scripts})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME ${name} COMMAND bash ${script} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set(test_environment
+    AVSPEECH_BUILD_DIR=${CMAKE_BINARY_DIR}
+    AVSPEECH_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+    AVSPEECH_DAEMON=$<TARGET_FILE:avspeechd>
+    AVSPEECH_CLI=$<TARGET_FILE:avspeech>
+    AVSPEECH_DISPLAY=$<TARGET_FILE:avspeech-display>)
+  file(STRINGS ${script} env_line REGEX "^# ctest-env: ")
+  if(env_line)
+    string(REPLACE "# ctest-env: " "" extra_environment "${env_line}")
+    list(APPEND test_environment ${extra_environment})
+  endif()
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${test_environment}" TIMEOUT 300 SKIP_RETURN_CODE 4)
+  file(STRINGS ${script} label_line REGEX "^# ctest-labels: ")
+  if(label_line)
+    string(REPLACE "# ctest-labels: " "" labels "${label_line}")
+    set_tests_properties(${name} PROPERTIES LABELS "${labels}")
+  endif()
+endforeach()

@@ -9,3 +9,4 @@ add_executable(avspeech
   voices_command.cpp)
 target_include_directories(avspeech PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech PRIVATE avspeech_playback avspeech_client avspeech_display_core avspeech_face_render Boost::program_options avspeech_warnings)
+install(TARGETS avspeech RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT cli)

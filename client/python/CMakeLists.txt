@@ -14,3 +14,9 @@ add_custom_command(
   DEPENDS ${proto_dir}/avspeech/v1/timeline.proto ${proto_dir}/avspeech/v1/protocol.proto ${proto_dir}/avspeech/v1/data.proto
   COMMENT "Generating Python protocol code")
 add_custom_target(avspeech_python_proto ALL DEPENDS ${outputs})
+
+# Installed with the generated code beside it; run as
+#   AVSPEECH_PYTHON_GENERATED=/usr/share/avspeech/python/generated python3 /usr/share/avspeech/python/avspeech_client.py
+install(FILES avspeech_client.py README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python COMPONENT cli)
+install(DIRECTORY ${generated}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python/generated COMPONENT cli
+        FILES_MATCHING PATTERN "*.py")

@@ -1,0 +1,133 @@
+#!/usr/bin/env bash
+# The .deb packages, end to end: cpack packages this build tree, apt-get installs the
+# packages on this machine, systemd-analyze verifies the installed units, then the installed
+# server (as its system user, with its installed config) and a headless installed display
+# (with its installed config) follow one sentence spoken by the installed `avspeech say`.
+# Everything is purged at the end, whatever the outcome. Needs root and dpkg (else skipped).
+# Not for the sanitizer build (what we ship is the normal build): label "package".
+# ctest-labels: package
+set -euo pipefail
+
+skip() { echo "SKIPPED: $*"; exit 4; }
+fail() { echo "FAILED: $*"; exit 1; }
+
+[ "$(id -u)" -eq 0 ] || skip "installing packages needs root"
+command -v dpkg >/dev/null && command -v apt-get >/dev/null || skip "no dpkg/apt-get on this machine"
+command -v cpack >/dev/null || skip "no cpack"
+
+build_dir=${AVSPEECH_BUILD_DIR:-$PWD}
+[ -f "$build_dir/CPackConfig.cmake" ] || fail "$build_dir has no CPackConfig.cmake (not a configured build directory)"
+packages=(avspeech-cli avspeech-display avspeech-server avspeech-data)
+# Marks packages this test installed, so a run killed half-way is cleaned up by the next.
+marker=/var/lib/avspeech-package-test.installed
+
+exec 9>/run/lock/avspeech-package-test.lock
+flock -w 600 9 || fail "another package test holds /run/lock/avspeech-package-test.lock"
+
+installed() { dpkg-query -W -f='${Status}\n' "$1" 2>/dev/null | grep -q 'install ok installed\|config-files'; }
+purge() {
+  local present=()
+  for p in "${packages[@]}"; do installed "$p" && present+=("$p"); done
+  if [ ${#present[@]} -gt 0 ]; then dpkg --purge "${present[@]}" >/dev/null; fi
+  rm -f "$marker"
+}
+for p in "${packages[@]}"; do
+  if installed "$p" && [ ! -f "$marker" ]; then
+    skip "$p is installed on this machine; the test would remove it"
+  fi
+done
+purge  # what a killed earlier run left behind
+
+work=$(mktemp -d /tmp/avspeech-package-test-XXXXXX)
+chmod 755 "$work"
+pids=()
+cleanup() {
+  for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
+  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+  purge
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+echo "== cpack in $build_dir"
+start=$SECONDS
+rm -f "$build_dir"/packages/*.deb
+(cd "$build_dir" && cpack --config CPackConfig.cmake -B "$build_dir/packages" >"$work/cpack.log" 2>&1) ||
+  { cat "$work/cpack.log"; fail "cpack failed"; }
+debs=("$build_dir"/packages/*.deb)
+echo "made ${#debs[@]} packages in $((SECONDS - start)) s:"
+for deb in "${debs[@]}"; do
+  echo "  $(basename "$deb"): $(dpkg-deb -f "$deb" Depends)"
+done
+[ ${#debs[@]} -eq ${#packages[@]} ] || fail "expected ${#packages[@]} packages"
+
+echo "== apt-get install"
+touch "$marker"
+DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${debs[@]}" >"$work/apt.log" 2>&1 ||
+  { cat "$work/apt.log"; fail "apt-get install failed"; }
+for path in /usr/bin/avspeechd /usr/bin/avspeech-display /usr/bin/avspeech \
+            /usr/share/avspeech/visemes/espeak-ipa.json /usr/share/avspeech/faces/default.json \
+            /usr/share/avspeech/proto/avspeech/v1/protocol.proto /usr/share/avspeech/python/avspeech_client.py \
+            /etc/avspeech/avspeechd.conf /etc/avspeech/avspeech-display.conf \
+            /lib/systemd/system/avspeechd.service /lib/systemd/system/avspeech-display.service \
+            /lib/systemd/user/avspeech-display.service; do
+  [ -e "$path" ] || fail "$path was not installed"
+done
+dpkg-query -W -f='${Conffiles}\n' avspeech-server | grep -q /etc/avspeech/avspeechd.conf || fail "avspeechd.conf is no conffile"
+dpkg-query -W -f='${Conffiles}\n' avspeech-display | grep -q /etc/avspeech/avspeech-display.conf ||
+  fail "avspeech-display.conf is no conffile"
+id -nG avspeech | grep -qw audio || fail "the system user avspeech is not in the audio group"
+echo "installed; user avspeech: $(id avspeech)"
+
+echo "== systemd-analyze verify"
+if command -v systemd-analyze >/dev/null; then
+  systemd-analyze verify /lib/systemd/system/avspeechd.service /lib/systemd/system/avspeech-display.service \
+    >"$work/verify.log" 2>&1 || { cat "$work/verify.log"; fail "systemd-analyze verify found problems"; }
+  cat "$work/verify.log"
+  echo "units verified"
+else
+  echo "no systemd-analyze here: units not verified"
+fi
+
+echo "== the installed programs speak one sentence"
+# As the service runs it: its user and groups, its config; the command line wins over the
+# config for the port and the audio output (no sound card in CI).
+install -d -o avspeech "$work/server"
+setpriv --reuid avspeech --regid avspeech --init-groups -- /usr/bin/avspeechd --config /etc/avspeech/avspeechd.conf \
+  --listen 127.0.0.1:0 --port-file "$work/server/port" --output virtual 2>"$work/server.log" &
+pids+=($!)
+for _ in $(seq 100); do [ -s "$work/server/port" ] && break; sleep 0.1; done
+[ -s "$work/server/port" ] || { cat "$work/server.log"; fail "the installed avspeechd did not start"; }
+address=127.0.0.1:$(head -n1 "$work/server/port")
+
+/usr/bin/avspeech-display --config /etc/avspeech/avspeech-display.conf --server "$address" --headless \
+  --width 320 --height 240 --fps 30 --frame-log "$work/frames.jsonl" --duration 30 2>"$work/display.log" &
+display_pid=$!
+pids+=("$display_pid")
+for _ in $(seq 100); do grep -q "connected to" "$work/display.log" && break; sleep 0.1; done
+grep -q "connected to" "$work/display.log" || { cat "$work/display.log"; fail "the installed display did not connect"; }
+
+/usr/bin/avspeech say "The installed server speaks, and the installed face follows." --server "$address" --wait \
+  >"$work/say.jsonl" || { cat "$work/say.jsonl" "$work/server.log"; fail "avspeech say --wait failed"; }
+utterance=$(grep -o '"utterance": *"[0-9]*"' "$work/say.jsonl" | head -n1 | grep -o '[0-9]\+')
+[ -n "$utterance" ] || { cat "$work/say.jsonl"; fail "no utterance id in the answer to say"; }
+grep -q FINISHED "$work/say.jsonl" || fail "the utterance did not finish"
+sleep 0.5  # the display's last frames of it
+kill "$display_pid"
+wait "$display_pid" 2>/dev/null || true
+
+playing=$(grep -c "\"utterance\":$utterance,.*\"state\":\"playing\"" "$work/frames.jsonl" || true)
+visemes=$(grep "\"utterance\":$utterance,.*\"state\":\"playing\"" "$work/frames.jsonl" |
+          grep -o '"viseme":"[^"]*"' | sort -u | grep -vc '"sil"' || true)
+echo "display: $(wc -l <"$work/frames.jsonl") frames, $playing while utterance $utterance played, $visemes visemes other than sil"
+[ "$playing" -gt 10 ] || { tail -n 5 "$work/frames.jsonl"; fail "the display did not follow the utterance"; }
+[ "$visemes" -ge 3 ] || fail "the display's mouth did not move"
+
+echo "== purge"
+cleanup
+trap - EXIT
+for path in /usr/bin/avspeechd /etc/avspeech /usr/share/avspeech /lib/systemd/system/avspeechd.service; do
+  [ ! -e "$path" ] || fail "$path is still there after the purge"
+done
+! getent passwd avspeech >/dev/null || fail "the user avspeech is still there after the purge"
+echo "purged: nothing of avspeech is left"
