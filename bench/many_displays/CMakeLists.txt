@@ -1,1 +1,24 @@
-# (filled in by the many_displays benchmark)
+# avspeech_many_displays: N light display clients (default 1,000) on one avspeechd while it
+# speaks: first-chunk latency, clock-estimate error, server CPU and peak memory (issue 5).
+#   cmake --build build --target avspeech_many_displays && build/bench/many_displays/avspeech_many_displays
+# Not a test: it prints figures and never fails because of them (see docs/benchmarks.md).
+add_executable(avspeech_many_displays
+  main.cpp
+  bench_options.cpp
+  control_link.cpp
+  daemon_process.cpp
+  figures.cpp
+  light_display.cpp
+  machine_info.cpp
+  process_stats.cpp
+  run_benchmark.cpp
+  # The statistics (nearest-rank percentiles) of the engine benchmark, shared, not copied.
+  ${PROJECT_SOURCE_DIR}/bench/engine/bench_util.cpp)
+target_include_directories(avspeech_many_displays PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_many_displays PRIVATE
+  avspeech_display_core avspeech_common Boost::boost Boost::program_options avspeech_warnings)
+target_compile_definitions(avspeech_many_displays PRIVATE
+  AVSPEECH_DAEMON_PATH="$<TARGET_FILE:avspeechd>"
+  AVSPEECH_MANY_DISPLAYS_TEXTS="${CMAKE_CURRENT_SOURCE_DIR}/sentences.txt")
+# It starts the daemon of this build tree by default.
+add_dependencies(avspeech_many_displays avspeechd)

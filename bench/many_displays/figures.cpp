@@ -1,0 +1,231 @@
+#include "bench/many_displays/figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include "bench/engine/bench_util.hpp"
+#include "common/json_line.hpp"
+
+namespace avspeech::many_displays {
+
+namespace {
+
+using bench::Summary;
+using bench::summarize;
+
+std::vector<double> magnitudes(std::vector<double> values) {
+  for (double& v : values) v = std::abs(v);
+  return values;
+}
+
+template <typename F>
+std::vector<double> pooled(const RunFigures& f, F values_of) {
+  std::vector<double> all;
+  for (const auto& u : f.utterances) {
+    const std::vector<double>& v = values_of(u);
+    all.insert(all.end(), v.begin(), v.end());
+  }
+  return all;
+}
+
+int total_missing(const RunFigures& f) {
+  int n = 0;
+  for (const auto& u : f.utterances) n += u.missing;
+  return n;
+}
+
+int total_incomplete(const RunFigures& f) {
+  int n = 0;
+  for (const auto& u : f.utterances) n += u.incomplete;
+  return n;
+}
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+std::string summary_cells(const Summary& s, int digits) {
+  std::ostringstream o;
+  o << std::setw(9) << fixed(s.p50, digits) << std::setw(9) << fixed(s.p99, digits) << std::setw(9)
+    << fixed(s.max, digits);
+  return o.str();
+}
+
+struct Target {
+  std::string name, key;
+  double target, value;
+  std::string unit;
+  bool met;
+};
+
+std::vector<Target> targets(const RunFigures& f) {
+  const Summary first = summarize(pooled(f, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_ms; }));
+  const Summary clock = summarize(magnitudes(f.clock_error_us));
+  const double peak_mb = static_cast<double>(f.server_memory_end.peak_kb) / 1024.0;
+  const bool everyone = total_missing(f) == 0 && f.displays_lost == 0 && first.n > 0;
+  return {
+      {"every display has the first chunk (max, from Speak)", "first_chunk_max_ms", kFirstChunkTargetMs,
+       everyone ? first.max : INFINITY, "ms", everyone && first.max <= kFirstChunkTargetMs},
+      {"clock-estimate error, p99 of |error|", "clock_error_p99_us", kClockErrorTargetUs, clock.p99, "us",
+       clock.n > 0 && clock.p99 <= kClockErrorTargetUs},
+      {"server peak memory (VmHWM)", "server_peak_memory_mb", kPeakMemoryTargetMb, peak_mb, "MB",
+       peak_mb <= kPeakMemoryTargetMb},
+  };
+}
+
+}  // namespace
+
+void print_report(const RunFigures& f, std::ostream& o) {
+  const auto& m = f.machine;
+  o << "avspeech_many_displays  " << m.date << "\n";
+  o << "machine: " << m.cpu_model << ", nproc " << m.nproc << ", " << m.kernel << "\n";
+  o << "load average before " << m.load_average << ", after " << f.load_average_after << "\n";
+  o << f.options.displays << " light displays (" << f.displays_ready << " ready), " << f.utterances.size()
+    << " utterances; connected, welcomed and clock-burst done in " << fixed(f.connect_s, 2) << " s (server CPU "
+    << fixed(f.server_cpu_connect_s, 2) << " s)\n\n";
+
+  o << "First timeline chunk at each display, ms (p50 / p99 / max over displays)\n";
+  o << "  utt  audio s  displays |  from Speak (kernel rx) | from Speak (read here) |  from STARTED (heard)\n";
+  const auto row = [&](const std::string& label, double audio_s, std::size_t n, const std::vector<double>& speak,
+                       const std::vector<double>& read, const std::vector<double>& started) {
+    o << std::setw(5) << label << std::setw(9) << (audio_s > 0 ? fixed(audio_s, 2) : std::string("")) << std::setw(10)
+      << n << " |" << summary_cells(summarize(speak), 2) << " |" << summary_cells(summarize(read), 2) << " |"
+      << summary_cells(summarize(started), 2) << "\n";
+  };
+  for (const auto& u : f.utterances)
+    row(std::to_string(u.id), u.audio_s, u.from_speak_ms.size(), u.from_speak_ms, u.from_speak_read_ms,
+        u.from_started_ms);
+  const auto all_speak = pooled(f, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_ms; });
+  row("all", 0, all_speak.size(), all_speak,
+      pooled(f, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_read_ms; }),
+      pooled(f, [](const UtteranceFigures& u) -> const auto& { return u.from_started_ms; }));
+  o << "  missing first chunks: " << total_missing(f) << ", timelines with a gap or no final chunk: "
+    << total_incomplete(f) << ", displays lost: " << f.displays_lost
+    << (f.first_loss.empty() ? "" : " (first: " + f.first_loss + ")") << "\n";
+  o << "  (kernel rx: the socket's receive stamp; read here: when this one-thread process got to that\n"
+       "   display, which adds its own queueing; from STARTED: negative = before the first sample is heard)\n\n";
+
+  const Summary error = summarize(magnitudes(f.clock_error_us));
+  const Summary signed_error = summarize(f.clock_error_us);
+  const Summary bound = summarize(f.clock_bound_us);
+  o << "Clock estimate (estimated server time − local time; the true offset is 0), us, " << error.n
+    << " readings\n";
+  o << "  |error| p50 " << fixed(error.p50, 1) << ", p99 " << fixed(error.p99, 1) << ", max " << fixed(error.max, 1)
+    << "; signed min " << fixed(signed_error.min, 1) << ", max " << fixed(signed_error.max, 1) << "\n";
+  o << "  error bound p50 " << fixed(bound.p50, 1) << ", p99 " << fixed(bound.p99, 1) << ", max "
+    << fixed(bound.max, 1) << "; error within its bound: " << f.clock_within_bound << " of " << error.n << "\n\n";
+
+  const double cpu_percent = f.speaking_s > 0 ? 100.0 * f.server_cpu_speaking_s / f.speaking_s : 0;
+  o << "Server (avspeechd)\n";
+  o << "  CPU while speaking: " << fixed(f.server_cpu_speaking_s, 2) << " s over " << fixed(f.speaking_s, 2)
+    << " s = " << fixed(cpu_percent, 1) << " % of one core (this process: " << fixed(f.own_cpu_speaking_s, 2)
+    << " s)\n";
+  o << "  memory: VmHWM " << fixed(static_cast<double>(f.server_memory_end.peak_kb) / 1024.0, 1)
+    << " MB, VmRSS at the end " << fixed(static_cast<double>(f.server_memory_end.rss_kb) / 1024.0, 1)
+    << " MB; VmRSS before the displays " << fixed(static_cast<double>(f.server_rss_before_displays_kb) / 1024.0, 1)
+    << " MB, with them (before speaking) " << fixed(static_cast<double>(f.server_rss_with_displays_kb) / 1024.0, 1)
+    << " MB\n";
+  o << "  shut down: " << f.daemon_exit << "\n\n";
+
+  o << "Targets (issue 5)\n";
+  for (const auto& t : targets(f))
+    o << "  " << std::left << std::setw(52) << t.name << std::right << std::setw(10) << fixed(t.value, 2) << " "
+      << t.unit << "  target <= " << fixed(t.target, 0) << " " << t.unit << "  " << (t.met ? "met" : "MISSED")
+      << "\n";
+}
+
+std::string report_json(const RunFigures& f) {
+  const auto& m = f.machine;
+  std::string per_utterance = "[";
+  for (const auto& u : f.utterances) {
+    if (per_utterance.size() > 1) per_utterance += ",";
+    per_utterance += JsonLine()
+                         .add("utterance", static_cast<std::uint64_t>(u.id))
+                         .add("text", u.text)
+                         .add("audio_s", u.audio_s)
+                         .add_raw("from_speak_ms", bench::summary_json(summarize(u.from_speak_ms)))
+                         .add_raw("from_speak_read_ms", bench::summary_json(summarize(u.from_speak_read_ms)))
+                         .add_raw("from_started_ms", bench::summary_json(summarize(u.from_started_ms)))
+                         .add("missing", u.missing)
+                         .add("incomplete", u.incomplete)
+                         .str();
+  }
+  per_utterance += "]";
+  std::string target_list = "[";
+  for (const auto& t : targets(f)) {
+    if (target_list.size() > 1) target_list += ",";
+    JsonLine j;
+    j.add("name", t.name).add("key", t.key).add("target", t.target).add("unit", t.unit).add("met", t.met);
+    if (std::isfinite(t.value)) j.add("value", t.value);
+    else j.add_raw("value", "null");
+    target_list += j.str();
+  }
+  target_list += "]";
+  const auto pooled_summary = [&](auto values_of) { return bench::summary_json(summarize(pooled(f, values_of))); };
+  return JsonLine()
+      .add("benchmark", "many_displays")
+      .add("date", m.date)
+      .add_raw("machine", JsonLine()
+                              .add("nproc", static_cast<std::int64_t>(m.nproc))
+                              .add("cpu_model", m.cpu_model)
+                              .add("kernel", m.kernel)
+                              .add("load_average_before", m.load_average)
+                              .add("load_average_after", f.load_average_after)
+                              .str())
+      .add_raw("config", JsonLine()
+                             .add("displays", f.options.displays)
+                             .add("utterances", f.options.utterances)
+                             .add("daemon", f.options.daemon)
+                             .add("connect_spacing_us", static_cast<std::int64_t>(f.options.connect_spacing.count()))
+                             .add("settle_ms", static_cast<std::int64_t>(f.options.settle.count()))
+                             .add("gap_ms", static_cast<std::int64_t>(f.options.gap.count()))
+                             .str())
+      .add_raw("connect", JsonLine()
+                              .add("displays_ready", f.displays_ready)
+                              .add("seconds", f.connect_s)
+                              .add("server_cpu_s", f.server_cpu_connect_s)
+                              .str())
+      .add_raw("first_chunk", JsonLine()
+                                  .add_raw("from_speak_ms", pooled_summary([](const UtteranceFigures& u) -> const auto& {
+                                             return u.from_speak_ms;
+                                           }))
+                                  .add_raw("from_speak_read_ms",
+                                           pooled_summary([](const UtteranceFigures& u) -> const auto& {
+                                             return u.from_speak_read_ms;
+                                           }))
+                                  .add_raw("from_started_ms", pooled_summary([](const UtteranceFigures& u) -> const auto& {
+                                             return u.from_started_ms;
+                                           }))
+                                  .add("missing", total_missing(f))
+                                  .add("incomplete", total_incomplete(f))
+                                  .add("displays_lost", f.displays_lost)
+                                  .add_raw("per_utterance", per_utterance)
+                                  .str())
+      .add_raw("clock", JsonLine()
+                            .add_raw("abs_error_us", bench::summary_json(summarize(magnitudes(f.clock_error_us))))
+                            .add_raw("error_us", bench::summary_json(summarize(f.clock_error_us)))
+                            .add_raw("bound_us", bench::summary_json(summarize(f.clock_bound_us)))
+                            .add("within_bound", f.clock_within_bound)
+                            .str())
+      .add_raw("server", JsonLine()
+                             .add("speaking_s", f.speaking_s)
+                             .add("cpu_s", f.server_cpu_speaking_s)
+                             .add("cpu_percent_of_one_core",
+                                  f.speaking_s > 0 ? 100.0 * f.server_cpu_speaking_s / f.speaking_s : 0.0)
+                             .add("vm_hwm_kb", f.server_memory_end.peak_kb)
+                             .add("vm_rss_end_kb", f.server_memory_end.rss_kb)
+                             .add("vm_rss_before_displays_kb", f.server_rss_before_displays_kb)
+                             .add("vm_rss_with_displays_kb", f.server_rss_with_displays_kb)
+                             .add("shutdown", f.daemon_exit)
+                             .str())
+      .add("own_cpu_speaking_s", f.own_cpu_speaking_s)
+      .add_raw("targets", target_list)
+      .str();
+}
+
+}  // namespace avspeech::many_displays

@@ -1,0 +1,218 @@
+#include "bench/many_displays/run_benchmark.hpp"
+
+#include <cstdlib>
+#include <iostream>
+#include <stdexcept>
+
+#include <boost/asio/redirect_error.hpp>
+#include <boost/asio/use_awaitable.hpp>
+
+#include "bench/engine/bench_util.hpp"
+#include "common/clock_estimator.hpp"
+
+namespace avspeech::many_displays {
+
+namespace asio = boost::asio;
+using asio::ip::tcp;
+using std::chrono::steady_clock;
+
+namespace {
+
+double ns_to_ms(std::int64_t ns) { return static_cast<double>(ns) / 1e6; }
+double ns_to_s(std::int64_t ns) { return static_cast<double>(ns) / 1e9; }
+
+}  // namespace
+
+Benchmark::Benchmark(asio::io_context& io, BenchOptions options, std::vector<std::string> texts, DaemonProcess& daemon)
+    : io_(io), options_(std::move(options)), texts_(std::move(texts)), daemon_(daemon), control_(io),
+      read_buffer_(256 * 1024) {}
+
+void Benchmark::abort(const std::string& why) {
+  if (abort_reason_.empty()) abort_reason_ = why;
+  close();
+}
+
+void Benchmark::close() {
+  control_.close();
+  for (auto& d : displays_) d->close();
+}
+
+std::string Benchmark::explain(const std::string& what) {
+  if (!abort_reason_.empty()) return abort_reason_;
+  if (!daemon_.running()) return "avspeechd " + daemon_.exit_reason() + " during the run (" + what + ")";
+  return what;
+}
+
+void Benchmark::check() {
+  if (!abort_reason_.empty()) throw std::runtime_error(abort_reason_);
+  if (!daemon_.running()) throw std::runtime_error("avspeechd " + daemon_.exit_reason());
+}
+
+asio::awaitable<void> Benchmark::sleep_until(steady_clock::time_point t) {
+  asio::steady_timer timer(io_, t);
+  boost::system::error_code ignored;
+  co_await timer.async_wait(asio::redirect_error(asio::use_awaitable, ignored));
+}
+
+std::int64_t Benchmark::server_cpu_ns() {
+  const auto t = cpu_time(daemon_.pid());
+  if (!t) check();
+  return t ? t->count() : 0;
+}
+
+asio::awaitable<tcp::endpoint> Benchmark::wait_for_daemon() {
+  const auto deadline = steady_clock::now() + std::chrono::seconds(15);
+  for (;;) {
+    check();
+    if (const auto port = daemon_.port())
+      co_return tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(*port));
+    if (steady_clock::now() > deadline) throw std::runtime_error("avspeechd did not write its port within 15 s");
+    co_await sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+asio::awaitable<void> Benchmark::connect_displays(tcp::endpoint server) {
+  const auto start = steady_clock::now();
+  const std::span<char> buffer(read_buffer_);
+  for (int i = 0; i < options_.displays; ++i) {
+    displays_.push_back(std::make_unique<LightDisplay>(io_, server, "light-display-" + std::to_string(i), buffer));
+    displays_.back()->start();
+    if (i % 50 == 0) check();
+    co_await sleep_until(start + options_.connect_spacing * (i + 1));
+  }
+}
+
+asio::awaitable<void> Benchmark::wait_until_ready() {
+  const auto deadline = steady_clock::now() + options_.ready_timeout;
+  const auto burst = static_cast<std::size_t>(ClockEstimator::Options{}.burst_samples);
+  for (;;) {
+    check();
+    int ready = 0, failed = 0;
+    const LightDisplay* first_failure = nullptr;
+    for (const auto& d : displays_) {
+      if (d->failed()) {
+        ++failed;
+        if (!first_failure) first_failure = d.get();
+      } else if (d->welcomed() && d->clock_samples() >= burst) {
+        ++ready;
+      }
+    }
+    if (failed > 0)
+      throw std::runtime_error(std::to_string(failed) + " of " + std::to_string(displays_.size()) +
+                               " displays could not connect (first: " + first_failure->failure() + ")");
+    if (ready == static_cast<int>(displays_.size())) co_return;
+    if (steady_clock::now() > deadline)
+      throw std::runtime_error("only " + std::to_string(ready) + " of " + std::to_string(displays_.size()) +
+                               " displays were welcomed with a clock estimate in time");
+    co_await sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+asio::awaitable<void> Benchmark::speak(std::size_t index, RunFigures& figures) {
+  Spoken s;
+  s.text = texts_[index % texts_.size()];
+  const std::uint64_t request_id = index + 1;
+  v1::Envelope request;
+  request.mutable_request()->set_id(request_id);
+  request.mutable_request()->mutable_speak()->set_text(s.text);
+  const auto deadline = steady_clock::now() + options_.utterance_timeout;
+  s.speak_sent_ns = to_ns(server_now());
+  co_await control_.send(request);
+  for (;;) {
+    const v1::Envelope m = co_await control_.receive(deadline);
+    check();
+    if (m.has_error() && m.error().request_id() == request_id)
+      throw std::runtime_error("Speak refused: " + m.error().message());
+    if (m.has_result() && m.result().request_id() == request_id) s.id = m.result().speak().utterance();
+    if (!m.has_utterance_event() || m.utterance_event().utterance() != s.id || s.id == 0) continue;
+    const auto& e = m.utterance_event();
+    if (e.kind() == v1::UtteranceEvent::STARTED) s.started_ns = e.server_time_ns();
+    if (e.kind() == v1::UtteranceEvent::FINISHED) {
+      s.finished_ns = e.server_time_ns();
+      break;
+    }
+    if (e.kind() == v1::UtteranceEvent::CANCELLED || e.kind() == v1::UtteranceEvent::FAILED)
+      throw std::runtime_error("utterance " + std::to_string(s.id) + " did not finish: " +
+                               v1::UtteranceEvent::Kind_Name(e.kind()) + " " + e.message());
+  }
+  spoken_.push_back(s);
+  read_clocks(figures);
+}
+
+void Benchmark::read_clocks(RunFigures& figures) const {
+  for (const auto& d : displays_) {
+    if (d->failed()) continue;
+    const std::int64_t now = to_ns(server_now());
+    const auto reading = d->clock_at(now);
+    if (!reading) continue;
+    figures.clock_error_us.push_back(static_cast<double>(reading->error_ns) / 1e3);
+    figures.clock_bound_us.push_back(static_cast<double>(reading->bound_ns) / 1e3);
+    if (std::abs(reading->error_ns) <= reading->bound_ns) ++figures.clock_within_bound;
+  }
+}
+
+void Benchmark::gather_arrivals(RunFigures& figures) const {
+  for (const Spoken& s : spoken_) {
+    UtteranceFigures u;
+    u.id = s.id;
+    u.text = s.text;
+    u.audio_s = s.started_ns > 0 ? ns_to_s(s.finished_ns - s.started_ns) : 0;
+    for (const auto& d : displays_) {
+      const TimelineArrival* a = d->arrival(s.id);
+      if (!a) {
+        ++u.missing;
+        continue;
+      }
+      if (!a->complete) ++u.incomplete;
+      u.from_speak_ms.push_back(ns_to_ms(a->first_chunk_kernel_ns - s.speak_sent_ns));
+      u.from_speak_read_ms.push_back(ns_to_ms(a->first_chunk_read_ns - s.speak_sent_ns));
+      if (s.started_ns > 0) u.from_started_ms.push_back(ns_to_ms(a->first_chunk_kernel_ns - s.started_ns));
+    }
+    figures.utterances.push_back(std::move(u));
+  }
+  for (const auto& d : displays_) {
+    if (!d->failed()) continue;
+    if (figures.displays_lost++ == 0) figures.first_loss = d->failure();
+  }
+}
+
+asio::awaitable<RunFigures> Benchmark::run() {
+  RunFigures f;
+  f.options = options_;
+  f.machine = describe_machine();
+  const tcp::endpoint server = co_await wait_for_daemon();
+  co_await control_.connect(server, steady_clock::now() + std::chrono::seconds(5));
+  co_await sleep_for(std::chrono::milliseconds(200));  // the daemon's start-up settles
+  if (const auto m = memory_use(daemon_.pid())) f.server_rss_before_displays_kb = m->rss_kb;
+
+  std::cerr << "connecting " << options_.displays << " displays to 127.0.0.1:" << server.port() << "\n";
+  const std::int64_t connect_wall0 = to_ns(server_now()), connect_cpu0 = server_cpu_ns();
+  co_await connect_displays(server);
+  co_await wait_until_ready();
+  f.displays_ready = static_cast<int>(displays_.size());
+  f.connect_s = ns_to_s(to_ns(server_now()) - connect_wall0);
+  f.server_cpu_connect_s = ns_to_s(server_cpu_ns() - connect_cpu0);
+  co_await sleep_for(options_.settle);
+  if (const auto m = memory_use(daemon_.pid())) f.server_rss_with_displays_kb = m->rss_kb;
+
+  std::cerr << "all ready after " << f.connect_s << " s; speaking " << options_.utterances << " utterances\n";
+  const std::int64_t wall0 = to_ns(server_now()), cpu0 = server_cpu_ns(), own0 = bench::process_cpu_ns();
+  for (int i = 0; i < options_.utterances; ++i) {
+    co_await speak(static_cast<std::size_t>(i), f);
+    std::cerr << "  utterance " << spoken_.back().id << " done\n";
+    if (i + 1 < options_.utterances) co_await sleep_for(options_.gap);
+  }
+  f.speaking_s = ns_to_s(to_ns(server_now()) - wall0);
+  f.server_cpu_speaking_s = ns_to_s(server_cpu_ns() - cpu0);
+  f.own_cpu_speaking_s = ns_to_s(bench::process_cpu_ns() - own0);
+  co_await sleep_for(options_.gap);
+  check();
+  read_clocks(f);  // and once more at the end
+  if (const auto m = memory_use(daemon_.pid())) f.server_memory_end = *m;
+  gather_arrivals(f);
+  f.load_average_after = load_average();
+  close();
+  co_return f;
+}
+
+}  // namespace avspeech::many_displays

@@ -1,0 +1,68 @@
+#pragma once
+// One run: the displays connect and get their clock estimates, the control connection
+// speaks the utterances one after another, and the figures are gathered. Everything runs
+// as one coroutine on the caller's io_context, next to the displays' own handlers.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
+
+#include <boost/asio.hpp>
+#include <boost/asio/awaitable.hpp>
+
+#include "bench/many_displays/bench_options.hpp"
+#include "bench/many_displays/control_link.hpp"
+#include "bench/many_displays/daemon_process.hpp"
+#include "bench/many_displays/figures.hpp"
+#include "bench/many_displays/light_display.hpp"
+
+namespace avspeech::many_displays {
+
+class Benchmark {
+ public:
+  Benchmark(boost::asio::io_context& io, BenchOptions options, std::vector<std::string> texts, DaemonProcess& daemon);
+
+  // Throws with the reason when the server dies, displays cannot connect, or abort() is called.
+  boost::asio::awaitable<RunFigures> run();
+  // Ends the run at its next step (a signal); `run` then throws `why`.
+  void abort(const std::string& why);
+  // Closes every connection, so that the io_context runs out of work.
+  void close();
+  // Why the run ended early, said plainly: the daemon's death or the abort, if either
+  // happened, rather than the lost connection they caused.
+  std::string explain(const std::string& what);
+
+ private:
+  boost::asio::awaitable<void> sleep_until(std::chrono::steady_clock::time_point t);
+  boost::asio::awaitable<void> sleep_for(std::chrono::nanoseconds d) {
+    return sleep_until(std::chrono::steady_clock::now() + d);
+  }
+  void check();  // throws if the daemon died or the run was aborted
+  boost::asio::awaitable<boost::asio::ip::tcp::endpoint> wait_for_daemon();
+  boost::asio::awaitable<void> connect_displays(boost::asio::ip::tcp::endpoint server);
+  boost::asio::awaitable<void> wait_until_ready();
+  boost::asio::awaitable<void> speak(std::size_t index, RunFigures& figures);
+  void read_clocks(RunFigures& figures) const;
+  void gather_arrivals(RunFigures& figures) const;
+  std::int64_t server_cpu_ns();
+
+  boost::asio::io_context& io_;
+  BenchOptions options_;
+  std::vector<std::string> texts_;
+  DaemonProcess& daemon_;
+  std::string abort_reason_;
+  ControlLink control_;
+  std::vector<char> read_buffer_;  // shared: a display uses it only within its own handler
+  std::vector<std::unique_ptr<LightDisplay>> displays_;
+
+  struct Spoken {
+    UtteranceId id = 0;
+    std::string text;
+    std::int64_t speak_sent_ns = 0;
+    std::int64_t started_ns = 0, finished_ns = 0;  // the events' DAC times
+  };
+  std::vector<Spoken> spoken_;
+};
+
+}  // namespace avspeech::many_displays
