@@ -34,7 +34,7 @@ def describe():
         "memory_gib": round(int(memory_kb) / 1024 / 1024, 1) if memory_kb.isdigit() else "unknown",
         "kernel": "%s %s %s" % (platform.system(), platform.release(), platform.machine()),
         "os": _os_release(),
-        "espeak_ng": espeak.stdout.strip().split("  ")[0] if espeak.returncode == 0 else "unknown",
+        "espeak_ng": _espeak_version(espeak.stdout) if espeak.returncode == 0 else "unknown",
         "load_average_start": load_average(),
     }
 
@@ -48,3 +48,9 @@ def _os_release():
     except OSError:
         pass
     return "unknown"
+
+
+def _espeak_version(text):
+    """"eSpeak NG text-to-speech: 1.51  Data at: ..." -> "1.51"."""
+    after = text.split("text-to-speech:", 1)[-1].split()
+    return after[0] if after else "unknown"

@@ -47,18 +47,14 @@ def checks(figures):
                 rows.append(("render p50 640×480, %s" % r["motion"], _ms(p50), "≤ 2 ms", p50 <= 2.0))
     many = steps.get("many_displays")
     if many:
-        first = many.get("first_chunk_ms", {})
-        if "max" in first:
-            rows.append(("%d displays: all have the first chunk (max)" % many.get("displays", 0), _ms(first["max"], 1),
-                         "≤ 20 ms", first["max"] <= 20.0))
-        clock = many.get("clock_error_ms", {})
-        if "p99" in clock:
-            rows.append(("%d displays: clock error p99" % many.get("displays", 0), _ms(clock["p99"]), "≤ 1 ms",
-                         clock["p99"] <= 1.0))
-        memory = many.get("server", {}).get("peak_memory_mb")
-        if memory is not None:
-            rows.append(("server peak memory with %d displays" % many.get("displays", 0), "%.1f MB" % memory, "≤ 64 MB",
-                         memory <= 64.0))
+        displays = many["config"]["displays"]
+        first = many["first_chunk"]["from_speak_ms"]
+        rows.append(("%d displays: every one has the first chunk (max from Speak)" % displays, _ms(first["max"], 1),
+                     "≤ 20 ms", first["max"] <= 20.0))
+        clock_p99 = many["clock"]["abs_error_us"]["p99"] / 1000
+        rows.append(("%d displays: clock error p99" % displays, _ms(clock_p99), "≤ 1 ms", clock_p99 <= 1.0))
+        memory = many["server"]["vm_hwm_kb"] / 1024
+        rows.append(("server peak memory with %d displays" % displays, "%.1f MB" % memory, "≤ 64 MB", memory <= 64.0))
     return rows
 
 
@@ -76,14 +72,19 @@ def _sync_section(sync, out):
              "A server on the virtual sink and headless displays, each drawing as fast as it can with a random "
              "28–117 ms stall before every frame. Error = the audio position a display used for a frame − the "
              "position at the DAC at the instant the frame is seen (truth: the virtual DAC's own record, "
-             "`avspeechd --truth-log`). Every frame follows a stall.", "",
-             "| display | frames | \\|error\\| p50 | p99 | max | mean (signed) | frames over target | viseme = true viseme |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "`avspeechd --truth-log`). Every frame follows a stall. " + " ".join(
+                 "Session '%s': %d characters spoken in %.1f s%s." % (
+                     name, session["text_characters"], session["speech_seconds"],
+                     ", the sink's clock drifting %+g ppm" % session["drift_ppm"] if session["drift_ppm"] else "")
+                 for name, session in sync["sessions"].items()), "",
+             "| display | frames | \\|error\\| p50 | p99 | max | mean (signed) | frames over 1 ms | over the target | "
+             "viseme = true viseme |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for d in sync["displays"].values():
-        lines.append("| %s | %d | %s | %s | %s | %s | %d (target %g ms) | %.1f %% of %d |" % (
+        lines.append("| %s | %d | %s | %s | %s | %s | %d | %d (target %g ms) | %.1f %% of %d |" % (
             d["title"], d["frames_playing"], _ms(d["p50_ms"]), _ms(d["p99_ms"]), _ms(d["max_ms"]),
-            _ms(d["mean_signed_ms"]), d["frames_over_target"], d["target_ms"], 100 * d["viseme_equal_share"],
-            d["viseme_frames"]))
+            _ms(d["mean_signed_ms"]), d["frames_over_1ms"], d["frames_over_target"], d["target_ms"],
+            100 * d["viseme_equal_share"], d["viseme_frames"]))
     if not sync["time_namespaces"]:
         lines += ["", "Time namespaces were not available on this machine: the offset-clock display did not run."]
     lines += ["", "Frames drawn while the DAC played but showing no speech: " + ", ".join(
@@ -135,19 +136,31 @@ def _render_section(render):
 
 
 def _many_section(many):
+    config, first, clock, server = many["config"], many["first_chunk"], many["clock"], many["server"]
     lines = ["## 5. Many displays", "",
-             "%d light display connections (each keeps a clock estimate and receives the timeline) on one server "
-             "while it speaks %d utterances." % (many.get("displays", 0), many.get("utterances", 0)), "",
+             "%d light display connections (each keeps the display's clock estimate and timeline state) on one "
+             "server while it speaks %d utterances; %d of %d displays ready in %.2f s." % (
+                 config["displays"], config["utterances"], many["connect"]["displays_ready"], config["displays"],
+                 many["connect"]["seconds"]), "",
              "| figure | p50 | p99 | max |", "|---|---:|---:|---:|"]
-    for key, label in (("first_chunk_ms", "Speak request → a display's first timeline chunk"),
-                       ("clock_error_ms", "clock estimate error (|estimate − true|)")):
-        s = many.get(key, {})
-        if s:
-            lines.append("| %s | %s | %s | %s |" % (label, _ms(s.get("p50")), _ms(s.get("p99")), _ms(s.get("max"))))
-    server = many.get("server", {})
-    if server:
-        lines += ["", "Server: CPU %s %% of one core while speaking, peak memory (VmHWM) %s MB." % (
-            server.get("cpu_percent", "n/a"), server.get("peak_memory_mb", "n/a"))]
+    rows = [("Speak written → a display's first timeline chunk (kernel receive time)", first["from_speak_ms"]),
+            ("the same, when the benchmark's one thread read it", first["from_speak_read_ms"]),
+            ("first chunk relative to the first sample heard (negative: before)", first["from_started_ms"])]
+    for label, s in rows:
+        lines.append("| %s | %s | %s | %s |" % (label, _ms(s["p50"], 2), _ms(s["p99"], 2), _ms(s["max"], 2)))
+    us = lambda key: clock[key]
+    lines.append("| clock estimate \\|error\\| | %s | %s | %s |" % (
+        _ms(us("abs_error_us")["p50"] / 1000), _ms(us("abs_error_us")["p99"] / 1000), _ms(us("abs_error_us")["max"] / 1000)))
+    lines.append("| the estimator's own bound | %s | %s | %s |" % (
+        _ms(us("bound_us")["p50"] / 1000), _ms(us("bound_us")["p99"] / 1000), _ms(us("bound_us")["max"] / 1000)))
+    lines += ["", "Chunks missing: %d, incomplete timelines: %d, displays lost: %d; clock readings within their "
+              "bound: %d of %d." % (first["missing"], first["incomplete"], first["displays_lost"], clock["within_bound"],
+                                    clock["abs_error_us"]["n"]),
+              "Server: %.1f %% of one core while speaking (%.2f CPU s in %.1f s); memory VmRSS %.1f MB before the "
+              "displays, %.1f MB with them, peak (VmHWM) %.1f MB." % (
+                  server["cpu_percent_of_one_core"], server["cpu_s"], server["speaking_s"],
+                  server["vm_rss_before_displays_kb"] / 1024, server["vm_rss_with_displays_kb"] / 1024,
+                  server["vm_hwm_kb"] / 1024)]
     return lines + [""]
 
 
