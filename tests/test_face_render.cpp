@@ -8,6 +8,7 @@
 // ctest-link: avspeech_face_render
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -15,6 +16,7 @@
 #include <iostream>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "client/display/face_renderer.hpp"
 #include "client/display/sdl.hpp"
@@ -170,8 +172,8 @@ TEST_CASE("mouth opening ranks aa > E > ih > PP at any size, PP closed") {
         face.save_png(dir / ("viseme-" + name + "-1280.png"));
       }
     }
-    std::cout << "cavity pixels at " << w << "x" << h << " (supersampling "
-              << face.renderer().last_supersampling() << "x):";
+    std::cout << "cavity pixels at " << w << "x" << h << " (anti-aliasing: " << face.renderer().antialiasing_method()
+              << "):";
     for (const auto& [name, n] : cavity) std::cout << ' ' << name << '=' << n;
     std::cout << "\n";
     CHECK(cavity["aa"] > cavity["E"]);
@@ -256,8 +258,8 @@ TEST_CASE("edges are anti-aliased") {
   CHECK(bg_hair > 50);
   CHECK(lip_cavity > 20);
 
-  // and without supersampling there are (almost) none at the background/hair edge
-  face.renderer().set_supersampling(1);
+  // and without anti-aliasing there are (almost) none at the background/hair edge
+  face.renderer().set_antialiasing(false);
   face.render(visemes().at("aa"));
   int aliased = 0;
   for (int x = 0; x < face.width(); ++x)
@@ -266,20 +268,23 @@ TEST_CASE("edges are anti-aliased") {
   CHECK(aliased < bg_hair / 4);
 }
 
+// Reports figures only: tests assert behaviour, never timing (bench/render measures it).
 TEST_CASE("render time per frame") {
   HeadlessSdl sdl;
   for (auto [w, h] : {std::pair{640, 480}, std::pair{1920, 1080}}) {
     OffscreenFace face(w, h);
-    face.render(visemes().at("E"));  // textures made
-    constexpr int frames = 10;
-    const auto start = std::chrono::steady_clock::now();
-    int i = 0;
-    for (; i < frames; ++i) face.render(i % 2 ? visemes().at("aa") : visemes().at("ou"));
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / frames;
-    std::cout << "software render " << w << "x" << h << " (" << face.renderer().last_supersampling()
-              << "x supersampling): " << ms << " ms per frame\n";
-    CHECK(ms < 2000);
+    face.render(visemes().at("E"));  // the unchanging layer made
+    std::vector<double> ms;
+    for (int i = 0; i < 20; ++i) {
+      const auto start = std::chrono::steady_clock::now();
+      face.render(i % 2 ? visemes().at("aa") : visemes().at("ou"));
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    }
+    std::sort(ms.begin(), ms.end());
+    std::cout << "software render " << w << "x" << h << " (" << face.renderer().antialiasing_method()
+              << "): p50 " << ms[ms.size() / 2] << " ms, max " << ms.back() << " ms per frame over " << ms.size()
+              << " frames\n";
+    CHECK(face.pixel(w / 2, h / 2).a == 255);
   }
 }
 
@@ -306,7 +311,19 @@ TEST_CASE("draw() through a window renderer matches the offscreen helper") {
     }
   }
   CHECK(differing <= w * h / 1000);
-  // a second frame at another size re-creates the textures
+  // a second frame at another size re-creates the texture and still matches
   face.draw(renderer.get(), visemes().at("aa"), w / 2, h / 2);
-  CHECK(face.last_supersampling() == 4);
+  avspeech::sdl::check(SDL_RenderReadPixels(renderer.get(), nullptr, SDL_PIXELFORMAT_RGBA32, shot->pixels, shot->pitch),
+                       "SDL_RenderReadPixels");
+  OffscreenFace smaller(w / 2, h / 2);
+  smaller.render(visemes().at("aa"));
+  long differing_small = 0;
+  for (int y = 0; y < h / 2; ++y) {
+    const auto* row = static_cast<const std::uint8_t*>(shot->pixels) + y * shot->pitch;
+    for (int x = 0; x < w / 2; ++x) {
+      const Rgba p{row[4 * x], row[4 * x + 1], row[4 * x + 2], 255};
+      if (!near(p, smaller.pixel(x, y), 3)) ++differing_small;
+    }
+  }
+  CHECK(differing_small <= w * h / 4000);
 }

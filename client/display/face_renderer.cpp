@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 namespace avspeech::display {
@@ -39,12 +40,56 @@ FPoint cubic(FPoint p0, FPoint p1, FPoint p2, FPoint p3, double t) {
 constexpr int kMouthSamples = 41;
 double mouth_u(int i) { return -std::cos(kPi * i / (kMouthSamples - 1)); }
 
+// Ellipses are polygons whose chords stray at most this far (pixels) from the true outline.
+constexpr double kMaxChordError = 0.08;
+
+// A pixel's channels moved towards `c` by `weight` / 256; the pixel stays opaque.
+void blend(std::uint8_t* p, Rgba c, int weight) {
+  const int keep = 256 - weight;
+  p[0] = static_cast<std::uint8_t>((c.r * weight + p[0] * keep) >> 8);
+  p[1] = static_cast<std::uint8_t>((c.g * weight + p[1] * keep) >> 8);
+  p[2] = static_cast<std::uint8_t>((c.b * weight + p[2] * keep) >> 8);
+  p[3] = 255;
+}
+
+void put(std::uint8_t* p, Rgba c) {
+  p[0] = c.r;
+  p[1] = c.g;
+  p[2] = c.b;
+  p[3] = 255;
+}
+
+double signed_area(std::span<const FPoint> pts) {
+  double a = 0;
+  for (std::size_t i = 0, n = pts.size(); i < n; ++i) {
+    const FPoint& p = pts[i];
+    const FPoint& q = pts[(i + 1) % n];
+    a += p.x * q.y - q.x * p.y;
+  }
+  return a / 2;
+}
+
 }  // namespace
 
 FaceRenderer::FaceRenderer(FaceLook look) : look_(look) {
   validate(look_);
-  vertices_.reserve(6000);
-  indices_.reserve(18000);
+  path_.reserve(1024);
+}
+
+void FaceRenderer::set_look(const FaceLook& look) {
+  validate(look);
+  look_ = look;
+  unchanging_.clear();
+}
+
+void FaceRenderer::set_antialiasing(bool on) {
+  if (on != antialias_) unchanging_.clear();
+  antialias_ = on;
+}
+
+std::string FaceRenderer::antialiasing_method() const {
+  return antialias_ ? "analytic: exact pixel coverage at the output resolution (no supersampling)"
+                    : "none (pixel centres)";
 }
 
 FaceRenderer::Placement FaceRenderer::placement(int width, int height) const {
@@ -58,94 +103,185 @@ FaceRenderer::Placement FaceRenderer::placement(int width, int height) const {
 }
 
 // ---------------------------------------------------------------------------------------
+// the rasterizer: each contour edge adds, to the cells of every scanline it crosses, how much
+// the coverage of the row changes from the cell before; a running sum along the row then
+// gives each pixel's covered area (non-zero winding, clamped to 1).
+
+void FaceRenderer::add_contour(std::span<const FPoint> pts, bool reversed) {
+  const Placement& p = canvas_.place;
+  const std::size_t n = pts.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const FPoint& q = pts[reversed ? n - 1 - i : i];
+    path_.push_back({p.cx + q.x * p.scale, p.cy + q.y * p.scale});
+  }
+  ends_.push_back(path_.size());
+}
+
+void FaceRenderer::accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows,
+                                   double max_x) {
+  if (ay == by) return;
+  double dir = 1;
+  if (ay > by) {
+    std::swap(ax, bx);
+    std::swap(ay, by);
+    dir = -1;
+  }
+  const double dxdy = (bx - ax) / (by - ay);
+  const int first = std::max(0, static_cast<int>(std::floor(ay)));
+  const int last = std::min(rows, static_cast<int>(std::ceil(by)));
+  for (int y = first; y < last; ++y) {
+    const double top = std::max<double>(y, ay), bottom = std::min<double>(y + 1, by);
+    if (bottom <= top) continue;
+    // Left of x = 0 and right of the box all cells are alike: clamping keeps the coverage.
+    const double x0 = std::clamp(ax + (top - ay) * dxdy, 0.0, max_x);
+    const double x1 = std::clamp(ax + (bottom - ay) * dxdy, 0.0, max_x);
+    const double lo = std::min(x0, x1), hi = std::max(x0, x1);
+    const double d = (bottom - top) * dir;
+    float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
+    // Area right of the edge from -inf to X, per unit of d: the edge crosses the scanline's
+    // height linearly from lo to hi.
+    const double span = hi - lo;
+    auto right_of_edge = [&](double X) {
+      if (X <= lo) return 0.0;
+      if (X >= hi) return span / 2 + (X - hi);
+      return (X - lo) * (X - lo) / (2 * span);
+    };
+    const int k0 = static_cast<int>(lo), k1 = static_cast<int>(hi) + 1;
+    double before = 0;
+    for (int k = k0; k <= k1 && k < stride; ++k) {
+      const double cell = span > 1e-9 ? right_of_edge(k + 1) - right_of_edge(k) : std::clamp(k + 1 - lo, 0.0, 1.0);
+      row[k] += static_cast<float>(d * cell - before);
+      before = d * cell;
+    }
+  }
+}
+
+void FaceRenderer::fill_path(Rgba colour) {
+  const Canvas& cv = canvas_;
+  if (path_.empty() || colour.a == 0) {
+    path_.clear();
+    ends_.clear();
+    return;
+  }
+  double min_x = path_[0].x, max_x = min_x, min_y = path_[0].y, max_y = min_y;
+  for (const auto& p : path_) {
+    min_x = std::min(min_x, p.x), max_x = std::max(max_x, p.x);
+    min_y = std::min(min_y, p.y), max_y = std::max(max_y, p.y);
+  }
+  const int x0 = std::max(0, static_cast<int>(std::floor(min_x)));
+  const int x1 = std::min(cv.width, static_cast<int>(std::ceil(max_x)) + 1);
+  const int y0 = std::max(0, static_cast<int>(std::floor(min_y)));
+  const int y1 = std::min(cv.height, static_cast<int>(std::ceil(max_y)) + 1);
+  if (x0 < x1 && y0 < y1) {
+    const int w = x1 - x0, h = y1 - y0, stride = w + 2;
+    coverage_.assign(static_cast<std::size_t>(stride) * h, 0.0f);
+    std::size_t begin = 0;
+    for (const std::size_t end : ends_) {
+      for (std::size_t i = begin; i < end; ++i) {
+        const FPoint& p = path_[i];
+        const FPoint& q = path_[i + 1 < end ? i + 1 : begin];
+        accumulate_edge(p.x - x0, p.y - y0, q.x - x0, q.y - y0, stride, h, w);
+      }
+      begin = end;
+    }
+    const int opacity = colour.a + (colour.a >> 7);  // 0..256
+    for (int y = 0; y < h; ++y) {
+      const float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
+      std::uint8_t* px = cv.pixels + static_cast<std::size_t>(y0 + y) * cv.pitch + static_cast<std::size_t>(x0) * 4;
+      float sum = 0;
+      for (int x = 0; x < w; ++x, px += 4) {
+        sum += row[x];
+        const float covered = std::min(1.0f, std::fabs(sum));
+        int weight = antialias_ ? static_cast<int>(covered * static_cast<float>(opacity) + 0.5f)
+                                : (covered >= 0.5f ? opacity : 0);
+        if (weight <= 0) continue;
+        if (weight >= 256) {
+          put(px, colour);
+        } else {
+          blend(px, colour, weight);
+        }
+      }
+    }
+  }
+  path_.clear();
+  ends_.clear();
+}
+
+// ---------------------------------------------------------------------------------------
 // primitives
 
-void FaceRenderer::add_vertex(FPoint p, Rgba c) {
-  SDL_Vertex v;
-  v.position = {static_cast<float>(p.x), static_cast<float>(p.y)};
-  v.color = {c.r, c.g, c.b, c.a};
-  v.tex_coord = {0, 0};
-  vertices_.push_back(v);
+void FaceRenderer::fill_ellipse(FPoint c, double rx, double ry, Rgba colour) {
+  const double r_px = std::max(rx, ry) * canvas_.place.scale;
+  // chord error r (1 - cos(pi / n)) ~ r pi^2 / (2 n^2)
+  const int n = std::clamp(static_cast<int>(std::ceil(kPi * std::sqrt(r_px / (2 * kMaxChordError)))), 12, 256);
+  e_.clear();
+  for (int i = 0; i < n; ++i) {
+    const double t = 2 * kPi * i / n;
+    e_.push_back({c.x + rx * std::cos(t), c.y + ry * std::sin(t)});
+  }
+  add_contour(e_);
+  fill_path(colour);
 }
 
-void FaceRenderer::fill_ellipse(FPoint c, double rx, double ry, Rgba colour, int segments) {
-  // Horizontal bands between mirrored halves rather than a fan: every triangle is short and
-  // wide, which keeps the software rasteriser's per-triangle bounding boxes small.
-  const int rows = std::max(4, segments / 2);
-  const int base = static_cast<int>(vertices_.size());
-  for (int i = 0; i <= rows; ++i) {
-    const double t = -kPi / 2 + kPi * i / rows;
-    const double x = rx * std::cos(t), y = c.y + ry * std::sin(t);
-    add_vertex({c.x - x, y}, colour);
-    add_vertex({c.x + x, y}, colour);
-  }
-  for (int i = 0; i < rows; ++i) {
-    const int a0 = base + 2 * i, b0 = a0 + 1, a1 = a0 + 2, b1 = a0 + 3;
-    indices_.insert(indices_.end(), {a0, b0, a1, a1, b0, b1});
-  }
-}
-
-void FaceRenderer::fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgba outer,
-                               int segments) {
-  const int base = static_cast<int>(vertices_.size());
-  add_vertex(c, inner);
-  for (int i = 0; i < segments; ++i) {
-    const double t = 2 * kPi * i / segments;
-    add_vertex({c.x + rx * std::cos(t), c.y + ry * std::sin(t)}, outer);
-  }
-  for (int i = 0; i < segments; ++i) {
-    indices_.push_back(base);
-    indices_.push_back(base + 1 + i);
-    indices_.push_back(base + 1 + (i + 1) % segments);
+// Colour and opacity change linearly with the elliptical radius, from `inner` at the centre
+// to `outer` at the outline: soft shapes that need no edge.
+void FaceRenderer::fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgba outer) {
+  const Canvas& cv = canvas_;
+  const Placement& p = cv.place;
+  const double cx = p.cx + c.x * p.scale, cy = p.cy + c.y * p.scale;
+  const double rxp = rx * p.scale, ryp = ry * p.scale;
+  const int x0 = std::max(0, static_cast<int>(std::floor(cx - rxp)));
+  const int x1 = std::min(cv.width, static_cast<int>(std::ceil(cx + rxp)) + 1);
+  const int y0 = std::max(0, static_cast<int>(std::floor(cy - ryp)));
+  const int y1 = std::min(cv.height, static_cast<int>(std::ceil(cy + ryp)) + 1);
+  for (int y = y0; y < y1; ++y) {
+    const double dy = (y + 0.5 - cy) / ryp;
+    std::uint8_t* px = cv.pixels + static_cast<std::size_t>(y) * cv.pitch + static_cast<std::size_t>(x0) * 4;
+    for (int x = x0; x < x1; ++x, px += 4) {
+      const double dx = (x + 0.5 - cx) / rxp;
+      const double r2 = dx * dx + dy * dy;
+      if (r2 >= 1) continue;
+      const double t = std::sqrt(r2);
+      const Rgba col{static_cast<std::uint8_t>(lerp(inner.r, outer.r, t) + 0.5),
+                     static_cast<std::uint8_t>(lerp(inner.g, outer.g, t) + 0.5),
+                     static_cast<std::uint8_t>(lerp(inner.b, outer.b, t) + 0.5), 255};
+      const int weight = static_cast<int>(lerp(inner.a, outer.a, t) * (256.0 / 255.0) + 0.5);
+      if (weight > 0) blend(px, col, std::min(weight, 256));
+    }
   }
 }
 
 void FaceRenderer::fill_convex(std::span<const FPoint> pts, Rgba colour) {
   if (pts.size() < 3) return;
-  const int base = static_cast<int>(vertices_.size());
-  for (const auto& p : pts) add_vertex(p, colour);
-  for (int i = 1; i + 1 < static_cast<int>(pts.size()); ++i) {
-    indices_.push_back(base);
-    indices_.push_back(base + i);
-    indices_.push_back(base + i + 1);
-  }
+  add_contour(pts);
+  fill_path(colour);
 }
 
+// The area between two contours sampled at matching points (a[i] across from b[i]).
 void FaceRenderer::fill_strip(std::span<const FPoint> a, std::span<const FPoint> b, Rgba colour) {
-  const int n = static_cast<int>(std::min(a.size(), b.size()));
+  const std::size_t n = std::min(a.size(), b.size());
   if (n < 2) return;
-  const int base = static_cast<int>(vertices_.size());
-  for (int i = 0; i < n; ++i) {
-    add_vertex(a[i], colour);
-    add_vertex(b[i], colour);
-  }
-  for (int i = 0; i + 1 < n; ++i) {
-    const int a0 = base + 2 * i, b0 = a0 + 1, a1 = a0 + 2, b1 = a0 + 3;
-    indices_.insert(indices_.end(), {a0, b0, a1, a1, b0, b1});
-  }
+  const Placement& p = canvas_.place;
+  for (std::size_t i = 0; i < n; ++i) path_.push_back({p.cx + a[i].x * p.scale, p.cy + a[i].y * p.scale});
+  for (std::size_t i = n; i-- > 0;) path_.push_back({p.cx + b[i].x * p.scale, p.cy + b[i].y * p.scale});
+  ends_.push_back(path_.size());
+  fill_path(colour);
 }
 
-void FaceRenderer::fill_ring(std::span<const FPoint> inner, std::span<const FPoint> outer,
-                             Rgba colour) {
-  const int n = static_cast<int>(std::min(inner.size(), outer.size()));
+void FaceRenderer::fill_ring(std::span<const FPoint> inner, std::span<const FPoint> outer, Rgba colour) {
+  const std::size_t n = std::min(inner.size(), outer.size());
   if (n < 3) return;
-  const int base = static_cast<int>(vertices_.size());
-  for (int i = 0; i < n; ++i) {
-    add_vertex(inner[i], colour);
-    add_vertex(outer[i], colour);
-  }
-  for (int i = 0; i < n; ++i) {
-    const int j = (i + 1) % n;
-    const int a0 = base + 2 * i, b0 = a0 + 1, a1 = base + 2 * j, b1 = a1 + 1;
-    indices_.insert(indices_.end(), {a0, b0, a1, a1, b0, b1});
-  }
+  add_contour(outer.first(n));
+  // opposite windings leave the inside of `inner` uncovered
+  const bool same_turn = (signed_area(inner.first(n)) > 0) == (signed_area(outer.first(n)) > 0);
+  add_contour(inner.first(n), same_turn);
+  fill_path(colour);
 }
 
-void FaceRenderer::stroke(std::span<const FPoint> pts, std::span<const double> half_widths,
-                          Rgba colour) {
+void FaceRenderer::stroke(std::span<const FPoint> pts, std::span<const double> half_widths, Rgba colour) {
   const int n = static_cast<int>(std::min(pts.size(), half_widths.size()));
   if (n < 2) return;
-  const int base = static_cast<int>(vertices_.size());
+  e_.clear();
   for (int i = 0; i < n; ++i) {
     const FPoint& p0 = pts[std::max(i - 1, 0)];
     const FPoint& p1 = pts[std::min(i + 1, n - 1)];
@@ -153,59 +289,40 @@ void FaceRenderer::stroke(std::span<const FPoint> pts, std::span<const double> h
     const double len = std::hypot(tx, ty);
     if (len > 0) tx /= len, ty /= len;
     const double w = half_widths[i];
-    add_vertex({pts[i].x - ty * w, pts[i].y + tx * w}, colour);
-    add_vertex({pts[i].x + ty * w, pts[i].y - tx * w}, colour);
+    e_.push_back({pts[i].x - ty * w, pts[i].y + tx * w});  // left side, forwards
+    e_.push_back({pts[i].x + ty * w, pts[i].y - tx * w});  // right side
   }
-  for (int i = 0; i + 1 < n; ++i) {
-    const int a0 = base + 2 * i, b0 = a0 + 1, a1 = a0 + 2, b1 = a0 + 3;
-    indices_.insert(indices_.end(), {a0, b0, a1, a1, b0, b1});
-  }
+  const Placement& p = canvas_.place;
+  for (int i = 0; i < n; ++i) path_.push_back({p.cx + e_[2 * i].x * p.scale, p.cy + e_[2 * i].y * p.scale});
+  for (int i = n; i-- > 0;) path_.push_back({p.cx + e_[2 * i + 1].x * p.scale, p.cy + e_[2 * i + 1].y * p.scale});
+  ends_.push_back(path_.size());
+  fill_path(colour);
 }
-
-void FaceRenderer::flush(SDL_Renderer* renderer, double cx, double cy, double scale) {
-  if (indices_.empty()) return;
-  for (auto& v : vertices_) {
-    v.position.x = static_cast<float>(cx + v.position.x * scale);
-    v.position.y = static_cast<float>(cy + v.position.y * scale);
-  }
-  sdl::check(SDL_SetRenderDrawBlendMode(renderer, SDL_BLENDMODE_BLEND), "SDL_SetRenderDrawBlendMode");
-  sdl::check(SDL_RenderGeometry(renderer, nullptr, vertices_.data(),
-                                static_cast<int>(vertices_.size()), indices_.data(),
-                                static_cast<int>(indices_.size())),
-             "SDL_RenderGeometry");
-}
-
-// ---------------------------------------------------------------------------------------
-// the face
-
-void FaceRenderer::build(const Pose& pose) {
-  vertices_.clear();
-  indices_.clear();
-  build_head(pose);
-  build_eye(pose, -1);
-  build_eye(pose, +1);
-  build_brow(pose, -1);
-  build_brow(pose, +1);
-  build_nose();
-  build_mouth(pose);
-}
-
-void FaceRenderer::build_head(const Pose& pose) {
+// Neck, shirt and the base of the neck: behind everything else, moved by no pose.
+void FaceRenderer::paint_neck_and_shirt() {
   const FaceLook& L = look_;
-  const double rx = L.head_half_width, ry = 0.5;
-  const double chin = clamp01(pose[PoseParam::jaw]) * L.chin_drop;
-
-  // shirt and neck
   const double nw = L.neck_half_width;
   const FPoint neck[] = {{-nw, 0.25}, {nw, 0.25}, {nw * 1.12, 0.9}, {-nw * 1.12, 0.9}};
   fill_convex(neck, L.skin_shadow);
-  fill_ellipse({0, L.shoulders_y + 0.42}, 0.66, 0.42, L.shirt, 96);
+  fill_ellipse({0, L.shoulders_y + 0.42}, 0.66, 0.42, L.shirt);
   const double neck_at_shoulders = nw * (1 + 0.12 * (L.shoulders_y - 0.25) / 0.65);
-  fill_ellipse({0, L.shoulders_y + 0.004}, neck_at_shoulders, 0.06, L.skin_shadow, 48);
-  // shadow under the chin
-  fill_radial({0, ry + chin - 0.01}, nw * 1.3, 0.09, with_alpha(shade(L.skin_shadow, 0.86), 200),
-              with_alpha(shade(L.skin_shadow, 0.86), 0), 40);
+  fill_ellipse({0, L.shoulders_y + 0.004}, neck_at_shoulders, 0.06, L.skin_shadow);
+}
 
+// The shadow under the chin follows the jaw.
+void FaceRenderer::paint_chin_shadow(const Pose& pose) {
+  const FaceLook& L = look_;
+  const double ry = 0.5;
+  const double chin = clamp01(pose[PoseParam::jaw]) * L.chin_drop;
+  fill_radial({0, ry + chin - 0.01}, L.neck_half_width * 1.3, 0.09, with_alpha(shade(L.skin_shadow, 0.86), 200),
+              with_alpha(shade(L.skin_shadow, 0.86), 0));
+}
+
+// The hair behind the head, its sheen and the ears: drawn after the chin shadow and before the
+// head, and moved by no pose.
+void FaceRenderer::paint_hair_and_ears() {
+  const FaceLook& L = look_;
+  const double rx = L.head_half_width, ry = 0.5;
   // hair behind the head: a slightly larger outline from the crown down past the ears, ending
   // in rounded points at the sides
   {
@@ -239,13 +356,29 @@ void FaceRenderer::build_head(const Pose& pose) {
   // ears
   for (double side : {-1.0, 1.0}) {
     const FPoint c{side * (rx - 0.004), L.ear_y};
-    fill_ellipse(c, L.ear_half_width, L.ear_half_height, L.skin_shadow, 32);
-    fill_ellipse({c.x + side * 0.012, c.y + 0.004}, L.ear_half_width * 0.5,
-                 L.ear_half_height * 0.62, L.ear_inner, 24);
+    fill_ellipse(c, L.ear_half_width, L.ear_half_height, L.skin_shadow);
+    fill_ellipse({c.x + side * 0.012, c.y + 0.004}, L.ear_half_width * 0.5, L.ear_half_height * 0.62, L.ear_inner);
   }
+}
 
-  // head outline: an egg, narrower towards the chin, the chin following the jaw; drawn as
-  // horizontal bands between the mirrored halves
+// Whether the chin shadow, whatever the jaw does, stays clear of the hair and the ears, so that
+// painting it after them changes nothing and they can go into the unchanging layer.
+bool FaceRenderer::hair_and_ears_unchanging() const {
+  const FaceLook& L = look_;
+  const double ry = 0.5;
+  const double shadow_top = ry - 0.01 - 0.09;
+  const double hair_bottom = (ry + L.hair_volume) * std::sin(0.42) - 0.012;
+  const double ear_bottom = L.ear_y + 0.004 + L.ear_half_height;
+  const double margin = 2 / canvas_.place.scale;  // anti-aliased edges reach a pixel further
+  return shadow_top > std::max(hair_bottom, ear_bottom) + margin;
+}
+
+void FaceRenderer::paint_head(const Pose& pose) {
+  const FaceLook& L = look_;
+  const double rx = L.head_half_width, ry = 0.5;
+  const double chin = clamp01(pose[PoseParam::jaw]) * L.chin_drop;
+
+  // head outline: an egg, narrower towards the chin, the chin following the jaw
   {
     a_.clear();
     b_.clear();
@@ -281,11 +414,11 @@ void FaceRenderer::build_head(const Pose& pose) {
 
   // cheeks
   for (double side : {-1.0, 1.0}) {
-    fill_radial({side * 0.205, 0.145}, 0.075, 0.048, L.blush, with_alpha(L.blush, 0), 40);
+    fill_radial({side * 0.205, 0.145}, 0.075, 0.048, L.blush, with_alpha(L.blush, 0));
   }
 }
 
-void FaceRenderer::build_eye(const Pose& pose, double side) {
+void FaceRenderer::paint_eye(const Pose& pose, double side) {
   const FaceLook& L = look_;
   const double ex = side * L.eye_dx, ey = L.eye_y;
   const double hw = L.eye_width / 2, hh = L.eye_height / 2;
@@ -305,11 +438,11 @@ void FaceRenderer::build_eye(const Pose& pose, double side) {
   fill_strip(a_, b_, L.eye_white);
 
   const FPoint iris{ex, ey + 0.002};
-  fill_ellipse(iris, L.iris_radius * 1.06, L.iris_radius * 1.06, shade(L.iris, 0.62), 40);
-  fill_ellipse(iris, L.iris_radius, L.iris_radius, L.iris, 40);
-  fill_ellipse(iris, L.pupil_radius, L.pupil_radius, L.pupil, 32);
+  fill_ellipse(iris, L.iris_radius * 1.06, L.iris_radius * 1.06, shade(L.iris, 0.62));
+  fill_ellipse(iris, L.iris_radius, L.iris_radius, L.iris);
+  fill_ellipse(iris, L.pupil_radius, L.pupil_radius, L.pupil);
   fill_ellipse({iris.x + L.iris_radius * 0.38, iris.y - L.iris_radius * 0.42}, L.pupil_radius * 0.42,
-               L.pupil_radius * 0.42, L.eye_highlight, 20);
+               L.pupil_radius * 0.42, L.eye_highlight);
 
   // skin around the eye hides whatever of the iris lies outside the eye's outline
   c_.clear();
@@ -378,7 +511,7 @@ void FaceRenderer::build_eye(const Pose& pose, double side) {
   }
 }
 
-void FaceRenderer::build_brow(const Pose& pose, double side) {
+void FaceRenderer::paint_brow(const Pose& pose, double side) {
   const FaceLook& L = look_;
   const double raise = std::clamp(pose[PoseParam::brow_raise], -1.0, 1.0);
   const double furrow = clamp01(pose[PoseParam::brow_furrow]);
@@ -404,7 +537,7 @@ void FaceRenderer::build_brow(const Pose& pose, double side) {
   stroke(c_, w_, L.brow);
 }
 
-void FaceRenderer::build_nose() {
+void FaceRenderer::paint_nose() {
   const FaceLook& L = look_;
   const double ny = L.nose_y, hw = L.nose_width / 2;
   constexpr int n = 14;
@@ -430,7 +563,7 @@ void FaceRenderer::build_nose() {
         0.0032, L.nose);
 }
 
-void FaceRenderer::build_mouth(const Pose& pose) {
+void FaceRenderer::paint_mouth(const Pose& pose) {
   const FaceLook& L = look_;
   const double jaw = clamp01(pose[PoseParam::jaw]);
   const double spread = std::clamp(pose[PoseParam::spread], -1.0, 1.0);
@@ -484,7 +617,18 @@ void FaceRenderer::build_mouth(const Pose& pose) {
     a_.push_back({x, upper_in(x)});
     b_.push_back({x, lower_in(x)});
   }
-  if (gap > 1e-5) fill_strip(a_, b_, L.cavity);
+  // Reaching a little under both lips, so that their anti-aliased edges blend with the
+  // cavity alone: along an edge two shapes share, the skin beneath would show through.
+  if (gap > 1e-5) {
+    const double under = 0.75 / canvas_.place.scale;
+    c_.clear();
+    d_.clear();
+    for (int i = 0; i < n; ++i) {
+      c_.push_back({a_[i].x, a_[i].y - under});
+      d_.push_back({b_[i].x, b_[i].y + under});
+    }
+    fill_strip(c_, d_, L.cavity);
+  }
 
   // tongue, lying on the floor of the mouth
   if (tongue > 0.01 && gap > 1e-4) {
@@ -530,7 +674,7 @@ void FaceRenderer::build_mouth(const Pose& pose) {
   {
     const double top = lower_in(0), bottom = top + t_low;
     fill_radial({w_out * 0.12, lerp(top, bottom, 0.45)}, w_out * 0.36, t_low * 0.28,
-                with_alpha(shade(L.lower_lip, 1.12), 110), with_alpha(shade(L.lower_lip, 1.12), 0), 32);
+                with_alpha(shade(L.lower_lip, 1.12), 110), with_alpha(shade(L.lower_lip, 1.12), 0));
   }
 
   // upper teeth: hang from the upper lip, end at the lower lip unless it is tucked behind them
@@ -610,71 +754,82 @@ void FaceRenderer::build_mouth(const Pose& pose) {
 // ---------------------------------------------------------------------------------------
 // drawing
 
-void FaceRenderer::draw_aliased(SDL_Renderer* renderer, const Pose& pose, double cx, double cy,
-                                double scale) {
-  build(pose.clamped());
-  flush(renderer, cx, cy, scale);
+void FaceRenderer::paint_unchanging(const Canvas& canvas) {
+  const std::size_t row_bytes = static_cast<std::size_t>(canvas.width) * 4;
+  if (!unchanging_.empty() && unchanging_width_ == canvas.width && unchanging_height_ == canvas.height) {
+    for (int y = 0; y < canvas.height; ++y)
+      std::memcpy(canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch, unchanging_.data() + y * row_bytes, row_bytes);
+    return;
+  }
+  for (int y = 0; y < canvas.height; ++y) {
+    std::uint8_t* px = canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch;
+    for (int x = 0; x < canvas.width; ++x, px += 4) put(px, look_.background);
+  }
+  paint_neck_and_shirt();
+  if (hair_and_ears_unchanging()) paint_hair_and_ears();
+  unchanging_.resize(row_bytes * canvas.height);
+  for (int y = 0; y < canvas.height; ++y)
+    std::memcpy(unchanging_.data() + y * row_bytes, canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch, row_bytes);
+  unchanging_width_ = canvas.width;
+  unchanging_height_ = canvas.height;
+}
+
+void FaceRenderer::paint(const Canvas& canvas, const Pose& pose) {
+  canvas_ = canvas;
+  const Pose p = pose.clamped();
+  paint_unchanging(canvas);
+  paint_chin_shadow(p);
+  if (!hair_and_ears_unchanging()) paint_hair_and_ears();
+  paint_head(p);
+  paint_eye(p, -1);
+  paint_eye(p, +1);
+  paint_brow(p, -1);
+  paint_brow(p, +1);
+  paint_nose();
+  paint_mouth(p);
+}
+
+void FaceRenderer::draw_into(SDL_Surface* surface, const Pose& pose) {
+  if (surface->w <= 0 || surface->h <= 0) return;
+  if (surface->format->format != SDL_PIXELFORMAT_RGBA32) {
+    if (!frame_ || frame_->w != surface->w || frame_->h != surface->h) {
+      frame_ = sdl::create_rgba_surface(surface->w, surface->h);
+      sdl::check(SDL_SetSurfaceBlendMode(frame_.get(), SDL_BLENDMODE_NONE), "SDL_SetSurfaceBlendMode");
+    }
+    draw_into(frame_.get(), pose);
+    sdl::check(SDL_BlitSurface(frame_.get(), nullptr, surface, nullptr), "SDL_BlitSurface");
+    return;
+  }
+  if (SDL_MUSTLOCK(surface)) sdl::check(SDL_LockSurface(surface), "SDL_LockSurface");
+  try {
+    paint({static_cast<std::uint8_t*>(surface->pixels), surface->pitch, surface->w, surface->h,
+           placement(surface->w, surface->h)},
+          pose);
+  } catch (...) {
+    if (SDL_MUSTLOCK(surface)) SDL_UnlockSurface(surface);
+    throw;
+  }
+  if (SDL_MUSTLOCK(surface)) SDL_UnlockSurface(surface);
 }
 
 void FaceRenderer::draw(SDL_Renderer* renderer, const Pose& pose, int width, int height) {
   if (width <= 0 || height <= 0) return;
-  int factor = forced_factor_;
-  if (factor != 1 && factor != 2 && factor != 4) factor = (width * height <= 1024 * 768) ? 4 : 2;
-  SDL_RendererInfo info{};
-  if (SDL_GetRendererInfo(renderer, &info) == 0) {
-    auto fits = [&](int f) {
-      return (info.max_texture_width == 0 || width * f <= info.max_texture_width) &&
-             (info.max_texture_height == 0 || height * f <= info.max_texture_height);
-    };
-    while (factor > 1 && !fits(factor)) factor /= 2;
-    if (!(info.flags & SDL_RENDERER_TARGETTEXTURE)) factor = 1;
+  if (!frame_ || frame_->w != width || frame_->h != height) {
+    frame_ = sdl::create_rgba_surface(width, height);
+    sdl::check(SDL_SetSurfaceBlendMode(frame_.get(), SDL_BLENDMODE_NONE), "SDL_SetSurfaceBlendMode");
   }
-  last_factor_ = factor;
-
+  draw_into(frame_.get(), pose);
+  if (!texture_ || texture_for_ != renderer || texture_width_ != width || texture_height_ != height) {
+    texture_.reset();
+    texture_ = sdl::create_texture(renderer, SDL_PIXELFORMAT_RGBA32, SDL_TEXTUREACCESS_STREAMING, width, height);
+    sdl::check(SDL_SetTextureBlendMode(texture_.get(), SDL_BLENDMODE_NONE), "SDL_SetTextureBlendMode");
+    texture_for_ = renderer;
+    texture_width_ = width;
+    texture_height_ = height;
+  }
+  sdl::check(SDL_UpdateTexture(texture_.get(), nullptr, frame_->pixels, frame_->pitch), "SDL_UpdateTexture");
   const SDL_Rect dst{0, 0, width, height};
-  if (factor == 1) {
-    sdl::check(SDL_SetRenderDrawColor(renderer, look_.background.r, look_.background.g,
-                                      look_.background.b, 255), "SDL_SetRenderDrawColor");
-    sdl::check(SDL_SetRenderDrawBlendMode(renderer, SDL_BLENDMODE_NONE), "SDL_SetRenderDrawBlendMode");
-    sdl::check(SDL_RenderFillRect(renderer, &dst), "SDL_RenderFillRect");
-    const Placement p = placement(width, height);
-    draw_aliased(renderer, pose, p.cx, p.cy, p.scale);
-    return;
-  }
-
-  if (textures_for_ != renderer || tex_width_ != width || tex_height_ != height || tex_factor_ != factor) {
-    half_.reset();
-    full_.reset();
-    full_ = sdl::create_texture(renderer, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_TARGET,
-                                width * factor, height * factor);
-    sdl::check(SDL_SetTextureScaleMode(full_.get(), SDL_ScaleModeLinear), "SDL_SetTextureScaleMode");
-    sdl::check(SDL_SetTextureBlendMode(full_.get(), SDL_BLENDMODE_NONE), "SDL_SetTextureBlendMode");
-    if (factor == 4) {
-      half_ = sdl::create_texture(renderer, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_TARGET,
-                                  width * 2, height * 2);
-      sdl::check(SDL_SetTextureScaleMode(half_.get(), SDL_ScaleModeLinear), "SDL_SetTextureScaleMode");
-      sdl::check(SDL_SetTextureBlendMode(half_.get(), SDL_BLENDMODE_NONE), "SDL_SetTextureBlendMode");
-    }
-    textures_for_ = renderer;
-    tex_width_ = width;
-    tex_height_ = height;
-    tex_factor_ = factor;
-  }
-
-  {
-    sdl::TargetGuard guard(renderer);
-    sdl::check(SDL_SetRenderTarget(renderer, full_.get()), "SDL_SetRenderTarget");
-    sdl::check(SDL_SetRenderDrawColor(renderer, look_.background.r, look_.background.g,
-                                      look_.background.b, 255), "SDL_SetRenderDrawColor");
-    sdl::check(SDL_RenderClear(renderer), "SDL_RenderClear");
-    const Placement p = placement(width * factor, height * factor);
-    draw_aliased(renderer, pose, p.cx, p.cy, p.scale);
-    if (half_) {
-      sdl::check(SDL_SetRenderTarget(renderer, half_.get()), "SDL_SetRenderTarget");
-      sdl::check(SDL_RenderCopy(renderer, full_.get(), nullptr, nullptr), "SDL_RenderCopy");
-    }
-  }
-  sdl::check(SDL_RenderCopy(renderer, half_ ? half_.get() : full_.get(), nullptr, &dst), "SDL_RenderCopy");
+  sdl::check(SDL_RenderCopy(renderer, texture_.get(), nullptr, &dst), "SDL_RenderCopy");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -688,7 +843,9 @@ OffscreenFace::OffscreenFace(int width, int height, FaceLook look)
 void OffscreenFace::render(const Pose& pose) { render(pose, {}); }
 
 void OffscreenFace::render(const Pose& pose, const std::function<void(SDL_Renderer*, int, int)>& overlay) {
-  face_.draw(renderer_.get(), pose, surface_->w, surface_->h);
+  // the face goes straight into the surface, under whatever the renderer draws next
+  sdl::check(SDL_RenderFlush(renderer_.get()), "SDL_RenderFlush");
+  face_.draw_into(surface_.get(), pose);
   if (overlay) overlay(renderer_.get(), surface_->w, surface_->h);
   SDL_RenderPresent(renderer_.get());
 }

@@ -1,18 +1,23 @@
 #pragma once
-// A 2D parametric face drawn with SDL_RenderGeometry for a given Pose, at any output size.
+// A 2D parametric face for a given Pose, at any output size.
 //
-// Anti-aliasing is by supersampling: the face is drawn into a render-target texture at 4x (or
-// 2x for large outputs) the output size and reduced in exact 2x steps with linear filtering,
-// so each output pixel is the box average of 4x4 (or 2x2) samples, on any SDL renderer.
+// The face is painted on the CPU at the output resolution by a scanline rasterizer that
+// computes, for every pixel, the exact share of its area each shape covers (signed-area
+// accumulation, non-zero winding): edges are anti-aliased analytically, without
+// supersampling, and look the same on every SDL renderer. The parts of the face that no pose
+// moves (background, neck, shirt, hair, ears) are painted once per size into a cached layer
+// that each frame starts from.
 //
 // Drawing order (back to front): background, shirt, neck, ears, hair, head, cheeks, eyes
 // (white, iris, pupil, skin mask, lids, lashes), brows, nose, mouth (cavity, tongue, lower
 // teeth, lower lip, upper teeth, upper lip, lip line).
 #include <SDL.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "client/display/face_look.hpp"
@@ -30,73 +35,92 @@ class FaceRenderer {
   explicit FaceRenderer(FaceLook look = {});
 
   const FaceLook& look() const { return look_; }
-  // Both validate() the look first.
-  void set_look(const FaceLook& look) {
-    validate(look);
-    look_ = look;
-  }
+  // validate()s the look first.
+  void set_look(const FaceLook& look);
 
-  // 0 = automatic (4x up to 1024x768 outputs, 2x beyond, limited by the renderer's maximum
-  // texture size); 1, 2 or 4 force a factor.
-  void set_supersampling(int factor) { forced_factor_ = factor; }
-  // The factor the last draw() used.
-  int last_supersampling() const { return last_factor_; }
+  // On by default; off paints every pixel in the colour of the shape covering its centre
+  // (for comparisons and tests).
+  void set_antialiasing(bool on);
+  bool antialiasing() const { return antialias_; }
+  // How edges are smoothed, for benchmark reports.
+  std::string antialiasing_method() const;
 
   // Draws the face for `pose` (clamped to the parameter ranges) into the rectangle
-  // (0, 0, width, height) of the renderer's current target, covering it completely. The
-  // renderer must support render-target textures (all SDL2 renderers here do). Throws
-  // sdl::Error when SDL fails. Textures are kept between calls and re-created only when the
-  // size or the renderer changes.
+  // (0, 0, width, height) of the renderer's current target, covering it completely: painted
+  // into a frame of our own, then copied through a streaming texture, which is re-created
+  // only when the size or the renderer changes. Throws sdl::Error when SDL fails.
   void draw(SDL_Renderer* renderer, const animation::Pose& pose, int width, int height);
 
-  // The face drawn directly (no supersampling) into the current target, scaled by `scale`
-  // pixels per face unit with the head centre at (cx, cy). For callers that do their own
-  // anti-aliasing; draw() uses it.
-  void draw_aliased(SDL_Renderer* renderer, const animation::Pose& pose, double cx, double cy,
-                    double scale);
+  // Paints the face for `pose` over the whole surface, straight into its pixels when it is
+  // SDL_PIXELFORMAT_RGBA32 (the surfaces of sdl::create_rgba_surface), through a frame of our
+  // own otherwise. A renderer drawing into the surface must have been flushed.
+  void draw_into(SDL_Surface* surface, const animation::Pose& pose);
 
-  // Where draw() puts the head centre and how many pixels a face unit is, for a given output.
+  // Where the face goes in an output: the head centre and how many pixels a face unit is.
   struct Placement {
     double cx = 0, cy = 0, scale = 1;
   };
   Placement placement(int width, int height) const;
 
  private:
-  void build(const animation::Pose& pose);
-  // primitives, in face units; all append to vertices_/indices_
-  void fill_ellipse(FPoint c, double rx, double ry, Rgba colour, int segments = 64);
-  void fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgba outer, int segments = 48);
+  // RGBA32 pixels being painted, with the face-unit to pixel mapping of the current draw.
+  struct Canvas {
+    std::uint8_t* pixels = nullptr;
+    int pitch = 0, width = 0, height = 0;
+    Placement place;
+  };
+
+  void paint(const Canvas& canvas, const animation::Pose& pose);
+  // The layer no pose changes, painted into the cache for this size when needed.
+  void paint_unchanging(const Canvas& canvas);
+  bool hair_and_ears_unchanging() const;
+
+  // primitives, in face units, painted at once into canvas_
+  void fill_ellipse(FPoint c, double rx, double ry, Rgba colour);
+  void fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgba outer);
   void fill_convex(std::span<const FPoint> pts, Rgba colour);
   void fill_strip(std::span<const FPoint> a, std::span<const FPoint> b, Rgba colour);
   void fill_ring(std::span<const FPoint> inner, std::span<const FPoint> outer, Rgba colour);
   void stroke(std::span<const FPoint> pts, std::span<const double> half_widths, Rgba colour);
-  void add_vertex(FPoint p, Rgba c);
-  void flush(SDL_Renderer* renderer, double cx, double cy, double scale);
 
-  void build_head(const animation::Pose& pose);
-  void build_eye(const animation::Pose& pose, double side);
-  void build_brow(const animation::Pose& pose, double side);
-  void build_nose();
-  void build_mouth(const animation::Pose& pose);
+  // the path being filled: closed contours in pixels
+  void add_contour(std::span<const FPoint> pts, bool reversed = false);
+  void fill_path(Rgba colour);
+  void accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows, double max_x);
+
+  void paint_neck_and_shirt();
+  void paint_hair_and_ears();
+  void paint_chin_shadow(const animation::Pose& pose);
+  void paint_head(const animation::Pose& pose);
+  void paint_eye(const animation::Pose& pose, double side);
+  void paint_brow(const animation::Pose& pose, double side);
+  void paint_nose();
+  void paint_mouth(const animation::Pose& pose);
 
   FaceLook look_;
-  int forced_factor_ = 0;
-  int last_factor_ = 0;
+  bool antialias_ = true;
+  Canvas canvas_;
 
   // reused between frames
-  std::vector<SDL_Vertex> vertices_;
-  std::vector<int> indices_;
-  std::vector<FPoint> a_, b_, c_, d_;
+  std::vector<FPoint> path_;        // every contour's points, in pixels
+  std::vector<std::size_t> ends_;   // where each contour ends in path_
+  std::vector<float> coverage_;     // per-cell coverage deltas over the path's bounding box
+  std::vector<FPoint> a_, b_, c_, d_, e_;
   std::vector<double> w_;
 
-  SDL_Renderer* textures_for_ = nullptr;
-  int tex_width_ = 0, tex_height_ = 0, tex_factor_ = 0;
-  sdl::TexturePtr full_;  // width*factor x height*factor
-  sdl::TexturePtr half_;  // width*factor/2 (factor 4 only)
+  // the unchanging layer, for one size (empty: paint it again)
+  std::vector<std::uint8_t> unchanging_;
+  int unchanging_width_ = 0, unchanging_height_ = 0;
+
+  // draw(): our frame and the texture it goes through
+  sdl::SurfacePtr frame_;
+  sdl::TexturePtr texture_;
+  SDL_Renderer* texture_for_ = nullptr;
+  int texture_width_ = 0, texture_height_ = 0;
 };
 
-// Renders faces without a window: a software renderer drawing into an RGBA surface.
-// Needs no SDL video subsystem.
+// Renders faces without a window: the face painted into an RGBA surface, with a software
+// renderer on the same surface for overlays. Needs no SDL video subsystem.
 class OffscreenFace {
  public:
   OffscreenFace(int width, int height, FaceLook look = {});
