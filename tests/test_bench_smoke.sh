@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# ctest-labels: bench
+# The measurement suite in its smoke mode: every step (sync sessions through the jitter
+# proxy and a time namespace, the engine, render and many-display benchmarks, the picture)
+# runs for a few seconds and the report comes out whole. It checks that the suite works,
+# never what it measures.
+set -euo pipefail
+out=$(mktemp -d /tmp/avspeech-bench-smoke.XXXXXX)
+trap 'rm -rf "$out"' EXIT
+
+if ! bash "$AVSPEECH_SOURCE_DIR/bench/run-suite.sh" --no-build --build-dir "$AVSPEECH_BUILD_DIR" --smoke \
+     --out "$out" > "$out/suite.log" 2>&1; then
+  cat "$out/suite.log"
+  echo "FAIL: the smoke run of the suite failed"
+  exit 1
+fi
+cat "$out/suite.log"
+
+fail=0
+for section in "## Targets" "## 1. Sync error" "## 2. Latency" "## 3. Synthesis throughput" "## 4. Rendering" \
+               "## 5. Many displays" "## 6. A picture of the speech"; do
+  grep -qF "$section" "$out/report.md" || { echo "FAIL: report.md has no \"$section\""; fail=1; }
+done
+for png in sync-error-over-time.png sync-error-histogram.png speech-picture.png; do
+  if [ "$(head -c 8 "$out/$png" 2>/dev/null | od -An -tx1 | tr -d ' \n')" != "89504e470d0a1a0a" ]; then
+    echo "FAIL: $png is missing or not a PNG"; fail=1
+  fi
+done
+# Every sync display drew frames while speech played, and each has a figure.
+for display in loopback jitter-proxy drift-150ppm; do
+  frames=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['steps']['sync']['displays'][sys.argv[2]]['frames_playing'])" "$out/figures.json" "$display")
+  [ "$frames" -gt 0 ] || { echo "FAIL: display $display drew no frame while speech played"; fail=1; }
+done
+grep -q "| met\|\*\*missed\*\*" "$out/report.md" || { echo "FAIL: no target was compared"; fail=1; }
+[ $fail = 0 ] && echo "PASS: the smoke run wrote a whole report"
+exit $fail
