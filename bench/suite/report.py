@@ -125,13 +125,17 @@ def _engine_section(engine):
 
 
 def _render_section(render):
-    lines = ["## 4. Rendering", "", render.get("method", ""), "",
-             "| size | motion | compose p50 | compose p99 | render p50 | render p99 | render max |",
-             "|---|---|---:|---:|---:|---:|---:|"]
-    for r in render.get("results", []):
-        lines.append("| %d×%d | %s | %s | %s | %s | %s | %s |" % (
+    lines = ["## 4. Rendering", "",
+             "Headless (`OffscreenFace`), %d frames per row walking through a fixed %.1f s timeline; anti-aliasing: "
+             "%s. Compose = the motion model and expression layer; render = drawing the face into the frame." % (
+                 render["frames"], render["timeline_seconds"], render["antialiasing"]), "",
+             "| size | motion | compose p50 | compose p99 | render p50 | render p99 | render max | render CPU p50 |",
+             "|---|---|---:|---:|---:|---:|---:|---:|"]
+    for r in render["results"]:
+        lines.append("| %d×%d | %s | %s | %s | %s | %s | %s | %s |" % (
             r["width"], r["height"], r["motion"], _ms(r["compose_ms"]["p50"]), _ms(r["compose_ms"]["p99"]),
-            _ms(r["render_ms"]["p50"]), _ms(r["render_ms"]["p99"]), _ms(r["render_ms"]["max"])))
+            _ms(r["render_ms"]["p50"]), _ms(r["render_ms"]["p99"]), _ms(r["render_ms"]["max"]),
+            _ms(r["render_cpu_ms"]["p50"])))
     return lines + [""]
 
 
