@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "client/net/server_connection.hpp"
+#include "common/calibration_mark.hpp"
 #include "common/timeline_proto.hpp"
 #include "tests/support/server_process.hpp"
 
@@ -28,7 +29,6 @@ using namespace std::chrono_literals;
 namespace {
 
 constexpr int kRate = 22050;
-const std::string kClickMark = "calibration:click";
 
 std::string temp_path(const std::string& what) {
   return "/tmp/avspeech-calibration-test-" + std::to_string(getpid()) + "-" + what;
@@ -148,7 +148,7 @@ Watched watch_until_ended(ServerConnection& watcher, std::uint64_t utterance, st
 std::vector<SampleIndex> click_marks(const UtteranceTimeline& timeline) {
   std::vector<SampleIndex> marks;
   for (const auto& m : timeline.marks())
-    if (m.name == kClickMark) marks.push_back(m.position);
+    if (m.name == kCalibrationClickMark) marks.push_back(m.position);
   return marks;
 }
 

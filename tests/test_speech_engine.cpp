@@ -1,9 +1,11 @@
 // The speech engine end to end with real eSpeak NG: words, sentences, marks, voices,
-// queueing and cancellation.
+// queueing and cancellation, and ready-made (generated) utterances in the same queue.
 // ctest-labels: speech
 #include <catch2/catch.hpp>
 
+#include <functional>
 #include <future>
+#include <stdexcept>
 #include <thread>
 
 #include "tests/support/sample_texts.hpp"
@@ -114,4 +116,191 @@ TEST_CASE("queued and running utterances can be cancelled; the next one is norma
   CHECK(a.end == SynthesisOutcome::End::completed);
   CHECK(a.samples > 22050 / 2);
   CHECK(engine.pending() == 0);
+}
+
+namespace {
+// A ready-made utterance of `chunks` timeline chunks of `chunk_samples` each, with a mark at
+// each chunk's start; sample s is s % 1000. `gap` > 0 makes every chunk after the first
+// begin that much too late (a broken source).
+class CountingSource final : public UtteranceSource {
+ public:
+  CountingSource(int sample_rate, int chunks, SampleIndex chunk_samples, SampleIndex gap = 0)
+      : sample_rate_(sample_rate), chunks_(chunks), chunk_samples_(chunk_samples), gap_(gap) {}
+  static std::int16_t value(SampleIndex s) { return static_cast<std::int16_t>(s % 1000); }
+  SampleIndex length() const { return chunks_ * chunk_samples_; }
+
+  int sample_rate() const override { return sample_rate_; }
+  TimelineChunk next_timeline() override {
+    TimelineChunk chunk;
+    chunk.begin = next_ * chunk_samples_ + (next_ > 0 ? gap_ : 0);
+    chunk.end = chunk.begin + chunk_samples_;
+    chunk.marks.push_back({"chunk", chunk.begin});
+    chunk.final = ++next_ == chunks_;
+    return chunk;
+  }
+  void fill(SampleIndex from, std::span<std::int16_t> out) override {
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = value(from + static_cast<SampleIndex>(i));
+  }
+
+ private:
+  int sample_rate_, chunks_;
+  SampleIndex chunk_samples_, gap_;
+  int next_ = 0;
+};
+
+// Writes down what the engine hands one utterance: started and finished into a log shared by
+// several utterances (all on the engine's thread, read by the test after `done`), and checks
+// that chunks follow each other, come before their audio, and (for generated audio) that the
+// samples are the source's. `on_audio_hook` runs after each piece, with the samples so far.
+class Journal final : public UtteranceConsumer {
+ public:
+  using Hook = std::function<void(UtteranceId, SampleIndex)>;
+  Journal(std::string name, std::vector<std::string>& log, bool counting_samples, Hook on_audio_hook = {})
+      : name_(std::move(name)), log_(log), counting_samples_(counting_samples), hook_(std::move(on_audio_hook)) {}
+
+  void on_started(UtteranceId, int sample_rate, const VoiceInfo&) override {
+    log_.push_back(name_ + " started");
+    rate = sample_rate;
+  }
+  void on_timeline(UtteranceId, const TimelineChunk& chunk) override {
+    if (chunk.begin != timeline_end) chunks_in_order = false;
+    timeline_end = chunk.end;
+    final_chunk = chunk.final;
+    ++chunks;
+  }
+  bool on_audio(UtteranceId id, std::span<const std::int16_t> samples, const std::atomic<bool>& cancelled) override {
+    if (cancelled) ++pieces_after_cancel;
+    if (received + static_cast<SampleIndex>(samples.size()) > timeline_end) audio_before_timeline = true;
+    if (counting_samples_)
+      for (std::size_t i = 0; i < samples.size(); ++i)
+        if (samples[i] != CountingSource::value(received + static_cast<SampleIndex>(i))) ++wrong_samples;
+    received += static_cast<SampleIndex>(samples.size());
+    ++pieces;
+    if (hook_) hook_(id, received);
+    saw_cancelled = cancelled;
+    return true;  // a consumer that never waits need not look at the flag: the engine does
+  }
+  void on_finished(UtteranceId, const SynthesisOutcome& outcome) override {
+    log_.push_back(name_ + " finished");
+    done.set_value(outcome);
+  }
+
+  std::promise<SynthesisOutcome> done;
+  int rate = 0, chunks = 0, pieces = 0, pieces_after_cancel = 0, wrong_samples = 0;
+  SampleIndex timeline_end = 0, received = 0;
+  bool chunks_in_order = true, final_chunk = false, audio_before_timeline = false, saw_cancelled = false;
+
+ private:
+  std::string name_;
+  std::vector<std::string>& log_;
+  bool counting_samples_;
+  Hook hook_;
+};
+}  // namespace
+
+TEST_CASE("a generated utterance takes its turn behind speech and plays like speech") {
+  SpeechEngine& engine = test::shared_engine();
+  std::vector<std::string> log;
+  auto speech = std::make_shared<Journal>("speech", log, false);
+  auto generated = std::make_shared<Journal>("generated", log, true);
+  auto speech_done = speech->done.get_future();
+  auto generated_done = generated->done.get_future();
+  auto source = std::make_shared<CountingSource>(engine.sample_rate(), 3, 5000);
+
+  SpeechRequest request;
+  request.text = "First the speech, then the generated sound.";
+  const UtteranceId speech_id = engine.submit(request, speech);
+  const UtteranceId generated_id = engine.enqueue_generated(source, generated);
+  CHECK(generated_id == speech_id + 1);  // numbered in the same sequence as speech
+
+  CHECK(speech_done.get().end == SynthesisOutcome::End::completed);
+  const SynthesisOutcome outcome = generated_done.get();
+  CHECK(outcome.end == SynthesisOutcome::End::completed);
+  CHECK(outcome.samples == source->length());
+  CHECK(log ==
+        std::vector<std::string>{"speech started", "speech finished", "generated started", "generated finished"});
+  CHECK(generated->rate == engine.sample_rate());
+  CHECK(generated->chunks == 3);
+  CHECK(generated->chunks_in_order);
+  CHECK(generated->final_chunk);
+  CHECK_FALSE(generated->audio_before_timeline);
+  CHECK(generated->received == source->length());
+  CHECK(generated->wrong_samples == 0);
+  CHECK(generated->pieces > generated->chunks);  // in pieces, not a whole chunk at a time
+  CHECK(engine.pending() == 0);
+}
+
+TEST_CASE("a generated utterance is cancelled like speech: mid-way, and while it waits") {
+  SpeechEngine& engine = test::shared_engine();
+  const int rate = engine.sample_rate();
+  std::vector<std::string> log;
+  // The speech in front holds the engine at its first audio until the queue is set up.
+  std::promise<void> release;
+  auto gate = release.get_future().share();
+  auto held = std::make_shared<Journal>("held", log, false, [gate](UtteranceId, SampleIndex) { gate.wait(); });
+  // Ten chunks of a second each; it cancels itself once past its first chunk.
+  auto playing = std::make_shared<Journal>("playing", log, true, [&engine, rate](UtteranceId id, SampleIndex so_far) {
+    if (so_far > rate) engine.cancel(id);
+  });
+  auto waiting = std::make_shared<Journal>("waiting", log, true);
+  auto after = std::make_shared<Journal>("after", log, false);
+  auto held_done = held->done.get_future();
+  auto playing_done = playing->done.get_future();
+  auto waiting_done = waiting->done.get_future();
+  auto after_done = after->done.get_future();
+  auto long_source = std::make_shared<CountingSource>(rate, 10, rate);
+
+  SpeechRequest request;
+  request.text = "Hold on.";
+  engine.submit(request, held);
+  engine.enqueue_generated(long_source, playing);
+  const UtteranceId waiting_id = engine.enqueue_generated(std::make_shared<CountingSource>(rate, 2, 1000), waiting);
+  request.text = "Still here.";
+  engine.submit(request, after);
+  engine.cancel(waiting_id);
+  release.set_value();
+
+  CHECK(held_done.get().end == SynthesisOutcome::End::completed);
+  const SynthesisOutcome mid_way = playing_done.get();
+  CHECK(mid_way.end == SynthesisOutcome::End::cancelled);
+  CHECK(mid_way.samples == playing->received);
+  CHECK(mid_way.samples > rate);
+  CHECK(mid_way.samples < long_source->length());
+  CHECK(playing->chunks == 2);
+  CHECK(playing->saw_cancelled);
+  CHECK(playing->pieces_after_cancel == 0);  // nothing handed over once it was cancelled
+  CHECK(playing->wrong_samples == 0);
+  const SynthesisOutcome queued = waiting_done.get();
+  CHECK(queued.end == SynthesisOutcome::End::cancelled);
+  CHECK(queued.samples == 0);
+  CHECK(after_done.get().end == SynthesisOutcome::End::completed);
+  CHECK(log == std::vector<std::string>{"held started", "held finished", "playing started", "playing finished",
+                                        "waiting finished", "after started", "after finished"});
+  CHECK(engine.pending() == 0);
+
+
+  // cancel_all, as stop and interrupt use it, stops one too.
+  auto stopped =
+      std::make_shared<Journal>("stopped", log, true, [&engine](UtteranceId, SampleIndex) { engine.cancel_all(); });
+  auto stopped_done = stopped->done.get_future();
+  engine.enqueue_generated(std::make_shared<CountingSource>(rate, 4, rate), stopped);
+  CHECK(stopped_done.get().end == SynthesisOutcome::End::cancelled);
+  CHECK(stopped->pieces == 1);
+}
+
+TEST_CASE("a generated utterance at another sample rate is refused; a broken one fails") {
+  SpeechEngine& engine = test::shared_engine();
+  std::vector<std::string> log;
+  auto refused = std::make_shared<Journal>("refused", log, true);
+  CHECK_THROWS_AS(engine.enqueue_generated(std::make_shared<CountingSource>(engine.sample_rate() * 2, 1, 100), refused),
+                  std::invalid_argument);
+
+  auto broken = std::make_shared<Journal>("broken", log, true);
+  auto broken_done = broken->done.get_future();
+  engine.enqueue_generated(std::make_shared<CountingSource>(engine.sample_rate(), 2, 1000, 10), broken);
+  const SynthesisOutcome outcome = broken_done.get();
+  CHECK(outcome.end == SynthesisOutcome::End::failed);
+  CHECK(outcome.error.find("does not follow") != std::string::npos);
+  CHECK(broken->received == 1000);  // the good first chunk was played
+  CHECK(log == std::vector<std::string>{"broken started", "broken finished"});
 }

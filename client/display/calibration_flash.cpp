@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "common/calibration_mark.hpp"
+
 namespace avspeech::display {
 
 bool CalibrationFlash::lit(const Frame& frame) const {
@@ -14,7 +16,7 @@ bool CalibrationFlash::lit(const Frame& frame) const {
   while (it != marks.begin()) {
     --it;
     if (frame.position - it->position >= flash) return false;
-    if (it->name == kClickMark) return true;
+    if (it->name == kCalibrationClickMark) return true;
   }
   return false;
 }

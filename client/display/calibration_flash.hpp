@@ -1,19 +1,15 @@
 #pragma once
 // --calibrate: the frames whose audio position lies within [click, click + flash length) of
-// a calibration click (a "calibration:click" mark, see docs/protocol.md, Calibrate) are a
+// a calibration click (a kCalibrationClickMark mark, see docs/protocol.md, Calibrate) are a
 // full-screen white flash. Decided from the same position as the face, so flash and click
 // line up exactly when the display latency is right, and a person can judge it by eye.
 #include <chrono>
-#include <string_view>
 
 #include <SDL.h>
 
 #include "client/display/frame_composer.hpp"
 
 namespace avspeech::display {
-
-// The mark the server puts at each click's first sample (its name in the protocol).
-inline constexpr std::string_view kClickMark = "calibration:click";
 
 class CalibrationFlash {
  public:

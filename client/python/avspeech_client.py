@@ -25,6 +25,11 @@ Speak), and prints JSON lines: each timeline chunk as it arrives and each phonem
 moment this client's own clock estimate says it is being heard. Exit status: 0 when the
 utterance has been heard to its end, 1 when the server refused or cancelled it, 2 for a
 usage error, 3 when the server could not be reached or stopped answering, 130 on Ctrl-C.
+
+  /usr/bin/python3 avspeech_client.py --server 127.0.0.1:5710 calibrate [--clicks N] [--interval-ms N]
+
+queues calibration clicks (Connection.calibrate) and prints their utterance's events
+until they have been heard, with the same exit statuses.
 """
 
 import argparse
@@ -210,6 +215,42 @@ class Connection:
                     self._pending.append((received_ns, message))
             if self.welcome is not None:
                 return self.welcome
+
+    def calibrate(self, request_id, clicks=0, interval_ms=0, interrupt=False, timeout=5.0):
+        """Asks for calibration clicks (docs/protocol.md, section 8.1; 0 means the server's
+        default) and waits for the answer: returns its SpeakAccepted (the clicks' utterance and
+        queue position). Other messages that arrive meanwhile are kept for receive(). Raises
+        ServerError if the server refuses."""
+        e = pb.Envelope()
+        e.request.id = request_id
+        e.request.calibrate.clicks = clicks
+        e.request.calibrate.interval_ms = interval_ms
+        e.request.calibrate.interrupt = interrupt
+        self.send(e)
+        return self._await_answer(request_id, timeout).calibrate
+
+    def _await_answer(self, request_id, timeout):
+        """The Result answering `request_id`, keeping everything else for receive()."""
+        deadline = time.monotonic() + timeout
+        kept = []
+        try:
+            while True:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise ProtocolError("%s: no answer to request %d within %.1f s" % (self.name, request_id, timeout))
+                batch = self.receive(left)
+                for i, (_, message) in enumerate(batch):
+                    kind = message.WhichOneof("message")
+                    answer = (kind == "result" and message.result.request_id == request_id) or \
+                             (kind == "error" and message.error.request_id == request_id)
+                    if answer:
+                        kept += batch[:i] + batch[i + 1:]
+                        if kind == "error":
+                            raise ServerError(message.error)
+                        return message.result
+                kept += batch
+        finally:
+            self._pending = kept + self._pending
 
     def has_pending(self):
         """True if receive() has messages to return without reading the socket."""
@@ -460,6 +501,32 @@ class Failure(Exception):
         self.fields = fields
 
 
+def reported(command):
+    """Runs command() and returns its exit status; the server's refusals, a broken connection
+    and failures end it with an "error" line, a message on stderr and status 1 or 3."""
+    try:
+        return command()
+    except ServerError as e:
+        print_json(event="error", code=e.code, message=e.message)
+        print("avspeech_client: the server refused: %s" % e.message, file=sys.stderr)
+        return 1
+    except ProtocolError as e:
+        print_json(event="error", code="CONNECTION", message=str(e))
+        print("avspeech_client: %s" % e, file=sys.stderr)
+        return 3
+    except Failure as e:
+        print_json(event="error", message=str(e), **e.fields)
+        print("avspeech_client: %s" % e, file=sys.stderr)
+        return e.status
+
+
+def ended_badly(event):
+    """The Failure for an utterance that was CANCELLED or FAILED."""
+    name = pb.UtteranceEvent.Kind.Name(event.kind)
+    return Failure("utterance %d %s%s" % (event.utterance, name.lower(), ": " + event.message if event.message else ""),
+                   1, utterance=event.utterance, kind=name)
+
+
 class SpeakCommand:
     """Speaks one text and reports what is heard, as JSON lines on stdout."""
 
@@ -484,36 +551,27 @@ class SpeakCommand:
 
     def run(self):
         try:
-            self.display = Connection(self.host, self.port, self.args.timeout, "display")
-            self.display.hello(pb.ROLE_DISPLAY, self.args.name + " (display)", self.args.token, self.args.timeout)
-            sample_rate = self.display.welcome.sample_rate
-            self.sync_clock()
-            print_json(event="connected", server=self.display.welcome.server_name, sample_rate=sample_rate,
-                       offset_ms=ms(self.clock.offset_ns()), rtt_ms=ms(self.clock.round_trip_ns()),
-                       exchanges=self.clock.count)
-            self.control = Connection(self.host, self.port, self.args.timeout, "control")
-            self.control.hello(pb.ROLE_CONTROL, self.args.name + " (control)", self.args.token, self.args.timeout)
-            self.send_speak()
-            return self.loop()
+            return reported(self.speak)
         except KeyboardInterrupt:
             self.interrupt()
             return 130
-        except ServerError as e:
-            print_json(event="error", code=e.code, message=e.message)
-            print("avspeech_client: the server refused: %s" % e.message, file=sys.stderr)
-            return 1
-        except ProtocolError as e:
-            print_json(event="error", code="CONNECTION", message=str(e))
-            print("avspeech_client: %s" % e, file=sys.stderr)
-            return 3
-        except Failure as e:
-            print_json(event="error", message=str(e), **e.fields)
-            print("avspeech_client: %s" % e, file=sys.stderr)
-            return e.status
         finally:
             for c in (self.control, self.display):
                 if c:
                     c.close()
+
+    def speak(self):
+        self.display = Connection(self.host, self.port, self.args.timeout, "display")
+        self.display.hello(pb.ROLE_DISPLAY, self.args.name + " (display)", self.args.token, self.args.timeout)
+        sample_rate = self.display.welcome.sample_rate
+        self.sync_clock()
+        print_json(event="connected", server=self.display.welcome.server_name, sample_rate=sample_rate,
+                   offset_ms=ms(self.clock.offset_ns()), rtt_ms=ms(self.clock.round_trip_ns()),
+                   exchanges=self.clock.count)
+        self.control = Connection(self.host, self.port, self.args.timeout, "control")
+        self.control.hello(pb.ROLE_CONTROL, self.args.name + " (control)", self.args.token, self.args.timeout)
+        self.send_speak()
+        return self.loop()
 
     def sync_clock(self):
         """The burst of exchanges, before anything is spoken."""
@@ -684,13 +742,10 @@ class SpeakCommand:
         if self.utterance is None or event.utterance != self.utterance:
             return  # (the Result naming our utterance always comes first on this connection)
         self.last_progress = time.monotonic()
-        name = pb.UtteranceEvent.Kind.Name(event.kind)
         if event.kind == pb.UtteranceEvent.FINISHED:
             self.finished_event = time.monotonic_ns()
         elif event.kind in (pb.UtteranceEvent.CANCELLED, pb.UtteranceEvent.FAILED):
-            raise Failure("utterance %d %s%s" % (event.utterance, name.lower(),
-                                                 ": " + event.message if event.message else ""),
-                          1, utterance=event.utterance, kind=name)
+            raise ended_badly(event)
 
     def report_heard(self):
         """Prints every phoneme of ours that the audio clock has reached by now (server time
@@ -722,6 +777,47 @@ class SpeakCommand:
         if self.finished_event is not None and self.ended_at is None:
             return time.monotonic_ns() - self.finished_event > 1_000_000_000
         return False
+
+
+# ---------------------------------------------------------------------------------------
+# The "calibrate" command
+
+
+class CalibrateCommand:
+    """Queues calibration clicks on a control connection and reports the clicks' utterance
+    events, as JSON lines, until they have been heard (FINISHED) or were cancelled."""
+
+    def __init__(self, args):
+        self.args = args
+
+    def run(self):
+        return reported(self.calibrate)
+
+    def calibrate(self):
+        a = self.args
+        with Connection(a.host, a.port, a.timeout, "control") as control:
+            control.hello(pb.ROLE_CONTROL, a.name, a.token, a.timeout)
+            accepted = control.calibrate(1, a.clicks, a.interval_ms, a.interrupt, a.timeout)
+            print_json(event="accepted", utterance=accepted.utterance, queue_position=accepted.queue_position)
+            return self.await_end(control, accepted.utterance)
+
+    def await_end(self, control, utterance):
+        # The clicks themselves last about clicks x interval: news may be that far apart.
+        patience = self.args.timeout + self.args.clicks * self.args.interval_ms / 1000
+        last_news = time.monotonic()
+        while time.monotonic() - last_news < patience:
+            for _, envelope in control.receive(0.1):
+                event = envelope.utterance_event
+                if envelope.WhichOneof("message") != "utterance_event" or event.utterance != utterance:
+                    continue
+                last_news = time.monotonic()
+                name = pb.UtteranceEvent.Kind.Name(event.kind)
+                print_json(event=name.lower(), utterance=utterance, server_time_ns=event.server_time_ns)
+                if event.kind == pb.UtteranceEvent.FINISHED:
+                    return 0
+                if event.kind in (pb.UtteranceEvent.CANCELLED, pb.UtteranceEvent.FAILED):
+                    raise ended_badly(event)
+        raise Failure("no news of utterance %d for %.1f s" % (utterance, patience), 3)
 
 
 # ---------------------------------------------------------------------------------------
@@ -767,6 +863,11 @@ def main(argv=None):
     speak.add_argument("--rate", type=int, help="words per minute (80..449)")
     speak.add_argument("--ssml", action="store_true", help="TEXT is SSML")
     speak.add_argument("--interrupt", action="store_true", help="stop what is playing first")
+    calibrate = commands.add_parser("calibrate", help="play calibration clicks and wait until they are heard")
+    calibrate.add_argument("--clicks", type=int, default=10, help="how many clicks, 1..600 (default 10)")
+    calibrate.add_argument("--interval-ms", type=int, default=1000,
+                           help="time between clicks, 200..10000 ms (default 1000)")
+    calibrate.add_argument("--interrupt", action="store_true", help="stop what is playing first")
     args = parser.parse_args(argv)
     try:
         args.host, args.port = parse_server(args.server)
@@ -780,6 +881,8 @@ def main(argv=None):
     signal.signal(signal.SIGTERM, _stop_on_sigterm)
     if args.command == "speak":
         return SpeakCommand(args).run()
+    if args.command == "calibrate":
+        return CalibrateCommand(args).run()
     return 2
 
 

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/calibration_mark.hpp"
+
 namespace avspeech {
 namespace {
 // The click's envelope falls to this fraction of its peak by its last sample: sharp onset,
@@ -15,7 +17,7 @@ constexpr double kEnvelopeEnd = 0.01;
 
 ClickTrack::ClickTrack(const ClickTrackOptions& o, std::uint32_t clicks, std::chrono::milliseconds interval,
                        int sample_rate)
-    : clicks_(clicks == 0 ? o.default_clicks : clicks) {
+    : sample_rate_(sample_rate), clicks_(clicks == 0 ? o.default_clicks : clicks) {
   if (interval.count() == 0) interval = o.default_interval;
   if (clicks_ == 0 || clicks_ > o.max_clicks)
     throw std::invalid_argument("clicks must be 1.." + std::to_string(o.max_clicks));
@@ -47,7 +49,7 @@ TimelineChunk ClickTrack::timeline() const {
   add_pause(0, first_click_);
   for (std::uint32_t k = 0; k < clicks_; ++k) {
     add_pause(click_at(k), k + 1 < clicks_ ? click_at(k + 1) : length_);
-    chunk.marks.push_back({std::string(kClickMarkName), click_at(k)});
+    chunk.marks.push_back({std::string(kCalibrationClickMark), click_at(k)});
   }
   return chunk;
 }
@@ -60,7 +62,7 @@ std::int16_t ClickTrack::click_sample(SampleIndex offset) const {
                                                std::cos(radians_per_sample_ * t)));
 }
 
-void ClickTrack::fill(SampleIndex from, std::span<std::int16_t> out) const {
+void ClickTrack::fill(SampleIndex from, std::span<std::int16_t> out) {
   for (std::size_t i = 0; i < out.size(); ++i) {
     const SampleIndex s = from + static_cast<SampleIndex>(i);
     const SampleIndex since_first = s - first_click_;

@@ -2,17 +2,17 @@
 // A calibration "utterance": silence with a short, sharp click every interval, generated
 // here (not by eSpeak NG) so that its first sample is known exactly. Its timeline is silence
 // (one pause phoneme and sil viseme per click) with a mark at each click's first sample;
-// displays flash on those marks and a person compares flash and click by eye and ear.
+// displays flash on those marks and a person compares flash and click by eye and ear. The
+// speech engine plays it as a ready-made utterance (SpeechEngine::enqueue_generated), so
+// the clicks take their turn in the queue and are cancelled like speech.
 #include <chrono>
 #include <cstdint>
 #include <span>
-#include <string_view>
 
 #include "common/timeline.hpp"
+#include "server/speech/speech_engine.hpp"
 
 namespace avspeech {
-
-inline constexpr std::string_view kClickMarkName = "calibration:click";
 
 // The click's sound and the track's defaults and limits (avspeechd's --calibration-* options).
 struct ClickTrackOptions {
@@ -27,24 +27,27 @@ struct ClickTrackOptions {
   std::chrono::milliseconds max_interval{10000};
 };
 
-class ClickTrack {
+class ClickTrack final : public UtteranceSource {
  public:
   // Throws std::invalid_argument when clicks or interval are outside the options' limits
   // (0 means the default).
   ClickTrack(const ClickTrackOptions& options, std::uint32_t clicks, std::chrono::milliseconds interval,
              int sample_rate);
 
+  int sample_rate() const override { return sample_rate_; }
   SampleIndex length() const { return length_; }
   std::uint32_t clicks() const { return clicks_; }
   SampleIndex click_at(std::uint32_t k) const { return first_click_ + k * interval_; }
   // The whole timeline, final, as one chunk.
   TimelineChunk timeline() const;
+  TimelineChunk next_timeline() override { return timeline(); }  // final: asked for once
   // Samples [from, from + out.size()) of the track.
-  void fill(SampleIndex from, std::span<std::int16_t> out) const;
+  void fill(SampleIndex from, std::span<std::int16_t> out) override;
 
  private:
   std::int16_t click_sample(SampleIndex offset) const;  // offset into one click
 
+  int sample_rate_;
   std::uint32_t clicks_;
   SampleIndex interval_, first_click_, click_samples_, length_;
   double radians_per_sample_, amplitude_, decay_per_sample_;

@@ -4,7 +4,6 @@
 
 #include "common/anchor_proto.hpp"
 #include "common/timeline_proto.hpp"
-#include "server/playback/click_track_writer.hpp"
 
 namespace avspeech {
 
@@ -251,16 +250,16 @@ void SpeechService::speak(Client& client, const v1::Request& request) {
 void SpeechService::calibrate(Client& client, const v1::Request& request) {
   ClientLink& link = *client.link;
   const v1::Calibrate& c = request.calibrate();
-  std::optional<ClickTrack> track;
+  std::shared_ptr<ClickTrack> track;
   try {
-    track.emplace(options_.calibration, c.clicks(), std::chrono::milliseconds(c.interval_ms()), engine_.sample_rate());
+    track = std::make_shared<ClickTrack>(options_.calibration, c.clicks(), std::chrono::milliseconds(c.interval_ms()),
+                                         engine_.sample_rate());
   } catch (const std::invalid_argument& e) {
     send_error(link, v1::ERROR_INVALID_ARGUMENT, e.what(), request.id());
     return;
   }
-  auto consumer = std::make_shared<ClickTrackWriter>(std::move(*track), sink_, bridge_);
-  if (auto accepted =
-          enqueue(client, request, c.interrupt(), ClickTrackWriter::placeholder_request(), std::move(consumer))) {
+  auto consumer = std::make_shared<SinkWriter>(sink_, bridge_);
+  if (auto accepted = enqueue(client, request, c.interrupt(), std::move(track), std::move(consumer))) {
     log_.info(link.peer() + ": calibration clicks queued as utterance " + std::to_string(accepted->utterance()));
     v1::Result result;
     result.set_request_id(request.id());
@@ -270,8 +269,7 @@ void SpeechService::calibrate(Client& client, const v1::Request& request) {
 }
 
 std::optional<v1::SpeakAccepted> SpeechService::enqueue(Client& client, const v1::Request& request, bool interrupt,
-                                                        SpeechRequest speech,
-                                                        std::shared_ptr<UtteranceConsumer> consumer) {
+                                                        EngineWork work, std::shared_ptr<UtteranceConsumer> consumer) {
   ClientLink& link = *client.link;
   const auto live = static_cast<std::size_t>(
       std::count_if(utterances_.begin(), utterances_.end(), [](const auto& u) { return !u.second.ended; }));
@@ -282,9 +280,12 @@ std::optional<v1::SpeakAccepted> SpeechService::enqueue(Client& client, const v1
   }
   UtteranceId id = 0;
   try {
-    engine_.check(speech);  // a refused interrupting request must not have stopped anything
+    auto* speech = std::get_if<SpeechRequest>(&work);
+    if (speech) engine_.check(*speech);  // a refused interrupting request must not have stopped anything
     if (interrupt) stop_all();
-    id = engine_.enqueue(std::move(speech), std::move(consumer));
+    id = speech ? engine_.enqueue(std::move(*speech), std::move(consumer))
+                : engine_.enqueue_generated(std::get<std::shared_ptr<UtteranceSource>>(std::move(work)),
+                                            std::move(consumer));
   } catch (const std::invalid_argument& e) {
     send_error(link, v1::ERROR_INVALID_ARGUMENT, e.what(), request.id());
     return std::nullopt;

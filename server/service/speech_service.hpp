@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
 
@@ -74,10 +75,12 @@ class SpeechService final : public ClientHandler {
   void on_request(Client& client, const v1::Request& request);
   void speak(Client& client, const v1::Request& request);
   void calibrate(Client& client, const v1::Request& request);
+  // What the engine is asked to play: speech, or a ready-made utterance (calibration clicks).
+  using EngineWork = std::variant<SpeechRequest, std::shared_ptr<UtteranceSource>>;
   // What Speak and Calibrate share: the queue limit, the engine's check, interrupt and
   // queueing. Sends the Error itself; returns what the Result should say.
   std::optional<v1::SpeakAccepted> enqueue(Client& client, const v1::Request& request, bool interrupt,
-                                           SpeechRequest speech, std::shared_ptr<UtteranceConsumer> consumer);
+                                           EngineWork work, std::shared_ptr<UtteranceConsumer> consumer);
   void stop_all();
 
   // From the engine thread, via post.

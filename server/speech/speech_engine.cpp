@@ -1,5 +1,6 @@
 #include "server/speech/speech_engine.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <future>
 #include <stdexcept>
@@ -105,6 +106,21 @@ UtteranceId SpeechEngine::enqueue(SpeechRequest request, std::shared_ptr<Utteran
   auto job = std::make_shared<Job>();
   job->request = std::move(request);
   job->consumer = std::move(consumer);
+  return push(std::move(job));
+}
+
+UtteranceId SpeechEngine::enqueue_generated(std::shared_ptr<UtteranceSource> source,
+                                            std::shared_ptr<UtteranceConsumer> consumer) {
+  if (source->sample_rate() != sample_rate_)
+    throw std::invalid_argument("a generated utterance at " + std::to_string(source->sample_rate()) +
+                                " Hz; the engine plays " + std::to_string(sample_rate_) + " Hz");
+  auto job = std::make_shared<Job>();
+  job->source = std::move(source);
+  job->consumer = std::move(consumer);
+  return push(std::move(job));
+}
+
+UtteranceId SpeechEngine::push(std::shared_ptr<Job> job) {
   {
     std::lock_guard lock(mutex_);
     if (stopping_) throw std::runtime_error("speech engine is shutting down");
@@ -155,7 +171,7 @@ void SpeechEngine::run(std::promise<void>& ready) {
       queue_.pop_front();
       running_ = job;
     }
-    const SynthesisOutcome outcome = speak(*library, *job);
+    const SynthesisOutcome outcome = perform(*library, *job);
     {
       std::lock_guard lock(mutex_);
       running_.reset();
@@ -164,26 +180,61 @@ void SpeechEngine::run(std::promise<void>& ready) {
   }
 }
 
-SynthesisOutcome SpeechEngine::speak(EspeakLibrary& library, Job& job) {
+SynthesisOutcome SpeechEngine::perform(EspeakLibrary& library, Job& job) {
   SynthesisOutcome outcome;
   if (job.cancelled) {
     outcome.end = SynthesisOutcome::End::cancelled;
     return outcome;
   }
   try {
-    const VoiceInfo& voice = library.configure(job.request);
-    TimelineBuilder builder(mapping_, voice.languages.empty() ? "" : voice.languages.front(), job.request.text,
-                            job.request.ssml);
-    job.consumer->on_started(job.id, sample_rate_, voice);
-    Synthesis synthesis(job, builder);
-    const bool completed = library.synthesize(job.request.text, job.request.ssml, synthesis) && synthesis.finish();
-    outcome.end = completed ? SynthesisOutcome::End::completed : SynthesisOutcome::End::cancelled;
-    outcome.samples = synthesis.produced();
-    outcome.unmapped = builder.unmapped();
+    return job.source ? play_generated(job) : speak(library, job);
   } catch (const std::exception& e) {
     outcome.end = SynthesisOutcome::End::failed;
     outcome.error = e.what();
   }
+  return outcome;
+}
+
+SynthesisOutcome SpeechEngine::speak(EspeakLibrary& library, Job& job) {
+  SynthesisOutcome outcome;
+  const VoiceInfo& voice = library.configure(job.request);
+  TimelineBuilder builder(mapping_, voice.languages.empty() ? "" : voice.languages.front(), job.request.text,
+                          job.request.ssml);
+  job.consumer->on_started(job.id, sample_rate_, voice);
+  Synthesis synthesis(job, builder);
+  const bool completed = library.synthesize(job.request.text, job.request.ssml, synthesis) && synthesis.finish();
+  outcome.end = completed ? SynthesisOutcome::End::completed : SynthesisOutcome::End::cancelled;
+  outcome.samples = synthesis.produced();
+  outcome.unmapped = builder.unmapped();
+  return outcome;
+}
+
+SynthesisOutcome SpeechEngine::play_generated(Job& job) {
+  UtteranceSource& source = *job.source;
+  const int rate = source.sample_rate();
+  job.consumer->on_started(job.id, rate, VoiceInfo{});
+  // Handed over in pieces as long as eSpeak NG's, so that a cancel is noticed as quickly.
+  const SampleIndex piece_samples = std::max<SampleIndex>(1, ms_to_samples(options_.buffer_ms, rate));
+  std::vector<std::int16_t> piece(static_cast<std::size_t>(piece_samples));
+  SynthesisOutcome outcome;
+  outcome.end = SynthesisOutcome::End::cancelled;
+  for (bool last = false; !last;) {
+    if (job.cancelled) return outcome;
+    const TimelineChunk chunk = source.next_timeline();
+    if (chunk.begin != outcome.samples || chunk.end < chunk.begin)
+      throw std::logic_error("a generated timeline chunk [" + std::to_string(chunk.begin) + ", " +
+                             std::to_string(chunk.end) + ") does not follow sample " + std::to_string(outcome.samples));
+    last = chunk.final;
+    job.consumer->on_timeline(job.id, chunk);
+    while (outcome.samples < chunk.end) {
+      const auto n = static_cast<std::size_t>(std::min(chunk.end - outcome.samples, piece_samples));
+      const std::span<std::int16_t> audio(piece.data(), n);
+      source.fill(outcome.samples, audio);
+      if (job.cancelled || !job.consumer->on_audio(job.id, audio, job.cancelled)) return outcome;
+      outcome.samples += static_cast<SampleIndex>(n);
+    }
+  }
+  outcome.end = SynthesisOutcome::End::completed;
   return outcome;
 }
 

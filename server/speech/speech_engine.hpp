@@ -1,6 +1,7 @@
 #pragma once
 // The speech engine: one thread that owns eSpeak NG and turns queued requests into audio
-// and timeline chunks, incrementally. Callers on other threads only queue and cancel.
+// and timeline chunks, incrementally. It also plays ready-made utterances (calibration
+// clicks) in the same queue. Callers on other threads only queue and cancel.
 #include <atomic>
 #include <condition_variable>
 #include <deque>
@@ -18,6 +19,8 @@
 #include "server/speech/speech_request.hpp"
 
 namespace avspeech {
+
+class EspeakLibrary;
 
 struct SynthesisOutcome {
   enum class End { completed, cancelled, failed };
@@ -38,6 +41,19 @@ class UtteranceConsumer {
   // consumer that waits (for room in a sink) should give up once `cancelled` is set.
   virtual bool on_audio(UtteranceId, std::span<const std::int16_t>, const std::atomic<bool>& cancelled) = 0;
   virtual void on_finished(UtteranceId, const SynthesisOutcome&) = 0;
+};
+
+// A ready-made utterance, played by the engine in place of synthesis so that it takes its
+// turn in the queue like speech. Asked on the engine's thread only, in this order: the next
+// timeline chunk, then the audio that chunk covers in pieces, until a chunk is final.
+class UtteranceSource {
+ public:
+  virtual ~UtteranceSource() = default;
+  virtual int sample_rate() const = 0;
+  // The chunk after the previous one (the first begins at sample 0); the last is final.
+  virtual TimelineChunk next_timeline() = 0;
+  // Samples [from, from + out.size()), all within chunks already handed over.
+  virtual void fill(SampleIndex from, std::span<std::int16_t> out) = 0;
 };
 
 class SpeechEngine {
@@ -66,6 +82,10 @@ class SpeechEngine {
   // request that passed check().
   void check(const SpeechRequest& request) const;
   UtteranceId enqueue(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer);
+  // Queues a ready-made utterance: no eSpeak NG call; the consumer gets the same calls as
+  // for speech (on_started with an empty VoiceInfo), from the source's timeline and audio.
+  // Throws std::invalid_argument when its sample rate is not the engine's (the sink's).
+  UtteranceId enqueue_generated(std::shared_ptr<UtteranceSource> source, std::shared_ptr<UtteranceConsumer> consumer);
 
   // Cancels a queued or running utterance; it ends with End::cancelled. Unknown ids are ignored.
   void cancel(UtteranceId id);
@@ -78,13 +98,17 @@ class SpeechEngine {
   struct Job {
     UtteranceId id;
     SpeechRequest request;
+    std::shared_ptr<UtteranceSource> source;  // set for a ready-made utterance
     std::shared_ptr<UtteranceConsumer> consumer;
     std::atomic<bool> cancelled{false};
   };
   class Synthesis;
 
+  UtteranceId push(std::shared_ptr<Job> job);
   void run(std::promise<void>& ready);
-  SynthesisOutcome speak(class EspeakLibrary& library, Job& job);
+  SynthesisOutcome perform(EspeakLibrary& library, Job& job);
+  SynthesisOutcome speak(EspeakLibrary& library, Job& job);
+  SynthesisOutcome play_generated(Job& job);
 
   const VisemeMapping& mapping_;
   Options options_;
