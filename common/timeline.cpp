@@ -118,4 +118,15 @@ TimelineChunk UtteranceTimeline::as_chunk() const {
   return c;
 }
 
+void extend(TimelineChunk& chunk, const TimelineChunk& next) {
+  const auto append = [](auto& into, const auto& from) { into.insert(into.end(), from.begin(), from.end()); };
+  chunk.end = next.end;
+  chunk.final = next.final;
+  append(chunk.phonemes, next.phonemes);
+  append(chunk.visemes, next.visemes);
+  append(chunk.words, next.words);
+  append(chunk.sentences, next.sentences);
+  append(chunk.marks, next.marks);
+}
+
 }  // namespace avspeech

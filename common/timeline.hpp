@@ -63,6 +63,10 @@ struct TimelineChunk {
   std::vector<Mark> marks;
 };
 
+// Appends `next`, the chunk that follows `chunk` (next.begin == chunk.end), to `chunk`: the
+// two as one message. Items keep their utterance-wide positions and indices.
+void extend(TimelineChunk& chunk, const TimelineChunk& next);
+
 class UtteranceTimeline {
  public:
   UtteranceTimeline(UtteranceId id, int sample_rate);

@@ -174,6 +174,12 @@ TEST_CASE("the Python client speaks through avspeechd and prints each phoneme wh
   }
   CHECK(chunks.back().find("\"final\":true") != std::string::npos);
 
+  // Calibration clicks: accepted, played through the speech queue, finished.
+  const Run c = run_client(dir.path, server.port(), {"calibrate", "--clicks", "2", "--interval-ms", "300"});
+  INFO("calibrate stdout:\n" << c.out << "\ncalibrate stderr:\n" << c.err);
+  CHECK(c.status == 0);
+  CHECK(lines_with(c.out, "\"event\":\"finished\"").size() == 1);
+
   // Every phoneme printed once, in order, and the first sound is the "f" of "First".
   const auto phonemes = lines_with(r.out, "\"event\":\"phoneme\"");
   REQUIRE(phonemes.size() >= 20);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "avspeech/v1/protocol.pb.h"
+#include "server/net/encoded_message.hpp"
 
 namespace avspeech {
 
@@ -17,6 +18,8 @@ class ClientLink {
   // Queues a message behind what is already queued. Never blocks; a client that does not
   // read is disconnected once its queue passes its bound.
   virtual void send(const v1::Envelope& message) = 0;
+  // The same for a message sent to many clients, encoded once.
+  virtual void send(const EncodedMessage& message) = 0;
   // Sends what is queued, then closes.
   virtual void close_after_flush() = 0;
 };

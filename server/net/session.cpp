@@ -76,8 +76,15 @@ void Session::on_read(std::size_t bytes, std::int64_t received_ns) {
 
 void Session::send(const v1::Envelope& message) {
   if (closed_ || closing_) return;
-  std::string frame;
-  append_frame(message, decoder_.format().value_or(WireFormat::binary), frame);
+  queue_frame(encode_frame(message, decoder_.format().value_or(WireFormat::binary)));
+}
+
+void Session::send(const EncodedMessage& message) {
+  if (closed_ || closing_) return;
+  queue_frame(message.frame(decoder_.format().value_or(WireFormat::binary)));
+}
+
+void Session::queue_frame(std::string frame) {
   bulk_bytes_ += frame.size();
   bulk_.push_back(std::move(frame));
   if (bulk_bytes_ > limits_.max_queued_bytes) {

@@ -34,6 +34,7 @@ class Session final : public ClientLink, public std::enable_shared_from_this<Ses
   std::string peer() const override { return peer_; }
   bool is_loopback() const override { return loopback_; }
   void send(const v1::Envelope& message) override;
+  void send(const EncodedMessage& message) override;
   void close_after_flush() override;
   void close();
 
@@ -41,6 +42,7 @@ class Session final : public ClientLink, public std::enable_shared_from_this<Ses
   void read();
   void on_read(std::size_t bytes, std::int64_t received_ns);
   void write();
+  void queue_frame(std::string frame);
   void send_error(v1::ErrorCode code, const std::string& message);
 
   boost::asio::ip::tcp::socket socket_;

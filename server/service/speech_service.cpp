@@ -85,6 +85,9 @@ void SpeechService::on_disconnect(ClientLink& link) { clients_.erase(link.link_i
 
 void SpeechService::on_hello(Client& client, const v1::Hello& hello) {
   ClientLink& link = *client.link;
+  // Before this client counts as a display: a joiner gets each timeline whole (below), so
+  // what is waiting to be published must reach the others first, not the joiner twice.
+  while (!unpublished_.empty()) publish_timeline(unpublished_.begin()->first, engine_.sample_rate());
   if (hello.protocol_version() != kProtocolVersion) {
     send_error(link, v1::ERROR_VERSION_MISMATCH,
                "this server speaks protocol version " + std::to_string(kProtocolVersion) + ", the client " +
@@ -323,8 +326,20 @@ void SpeechService::on_timeline(UtteranceId id, int sample_rate, const TimelineC
     log_.error("utterance " + std::to_string(id) + ": " + e.what());
     return;
   }
+  // Chunks that arrive while one waits to go out travel with it: a burst of synthesis
+  // reaches each display as one message, so a fan-out to many displays costs one encoding
+  // and one send per display for the burst, not one per chunk.
+  if (auto waiting = unpublished_.find(id); waiting != unpublished_.end()) return extend(waiting->second, chunk);
+  unpublished_.emplace(id, chunk);
+  asio::post(io_, [this, id, sample_rate] { publish_timeline(id, sample_rate); });
+}
+
+void SpeechService::publish_timeline(UtteranceId id, int sample_rate) {
+  auto waiting = unpublished_.find(id);
+  if (waiting == unpublished_.end()) return;
   v1::Envelope m;
-  *m.mutable_timeline() = to_proto(chunk, id, sample_rate);
+  *m.mutable_timeline() = to_proto(waiting->second, id, sample_rate);
+  unpublished_.erase(waiting);
   broadcast_to_displays(m);
 }
 
@@ -462,7 +477,8 @@ void SpeechService::broadcast_to_displays(const v1::Envelope& message) {
   std::vector<ClientLink*> displays;
   for (auto& [id, client] : clients_)
     if (client.role == v1::ROLE_DISPLAY) displays.push_back(client.link);
-  for (ClientLink* link : displays) link->send(message);
+  const EncodedMessage encoded(message);
+  for (ClientLink* link : displays) link->send(encoded);
 }
 
 v1::Status SpeechService::status() const {

@@ -85,6 +85,7 @@ class SpeechService final : public ClientHandler {
 
   // From the engine thread, via post.
   void on_timeline(UtteranceId id, int sample_rate, const TimelineChunk& chunk);
+  void publish_timeline(UtteranceId id, int sample_rate);
   void on_synthesized(UtteranceId id, const SynthesisOutcome& outcome);
 
   void poll_clock();
@@ -112,6 +113,8 @@ class SpeechService final : public ClientHandler {
 
   std::map<std::uint64_t, Client> clients_;
   std::map<UtteranceId, Utterance> utterances_;  // synthesizing, queued or playing
+  // Timeline chunks received from the engine and not yet broadcast: a burst goes out as one.
+  std::map<UtteranceId, TimelineChunk> unpublished_;
   std::deque<v1::AudioAnchor> recent_anchors_;   // the newest few, for late joiners
   std::optional<AudioAnchor> last_anchor_;
   v1::Expression expression_;
