@@ -160,3 +160,31 @@ TEST_CASE("lookups stay logarithmic: a long timeline answers quickly and correct
   t.append(c);
   for (int i = 0; i < n; i += 997) CHECK(t.viseme_at(i * 100LL + 50) == static_cast<Viseme>(i % 15));
 }
+
+TEST_CASE("chunks extended into one, as the server sends a burst, make the same timeline") {
+  const TimelineChunk whole = patent_example();
+  TimelineChunk merged;
+  SampleIndex begin = 0;
+  for (std::size_t i = 0; i < whole.phonemes.size(); ++i) {
+    TimelineChunk c;
+    c.begin = begin;
+    c.end = whole.phonemes[i].end();
+    c.final = i + 1 == whole.phonemes.size();
+    c.phonemes = {whole.phonemes[i]};
+    c.visemes = {whole.visemes[i]};
+    if (i == 0) merged = c;
+    else extend(merged, c);
+    begin = c.end;
+  }
+  CHECK(merged.begin == 0);
+  CHECK(merged.end == whole.end);
+  CHECK(merged.final);
+  REQUIRE(merged.phonemes.size() == whole.phonemes.size());
+  UtteranceTimeline one(1, kRate), from_merged(2, kRate);
+  one.append(whole);
+  from_merged.append(merged);
+  for (SampleIndex p = -10; p < whole.end + 10; p += 37) {
+    CHECK(one.viseme_at(p) == from_merged.viseme_at(p));
+    CHECK(one.phoneme_index_at(p) == from_merged.phoneme_index_at(p));
+  }
+}
