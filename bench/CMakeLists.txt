@@ -1,5 +1,6 @@
 # Benchmarks: programs that print figures, never tests (see docs/benchmarks.md).
 # bench/run-suite.sh runs them all and writes the report.
+add_subdirectory(support)         # avspeech_bench_support: statistics, clocks, the machine, for all of them
 add_subdirectory(engine)          # avspeech_bench: synthesis speed, request latency
 add_subdirectory(render)          # avspeech_render_bench: time per frame
 add_subdirectory(many_displays)   # avspeech_many_displays: 1,000 light displays on one server

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -93,6 +94,20 @@ long count_in_mouth(OffscreenFace& f, Rgba colour, int tol) {
   for (int y = std::max(0, y0); y < std::min(f.height(), y1); ++y)
     for (int x = std::max(0, x0); x < std::min(f.width(), x1); ++x)
       if (near(f.pixel(x, y), colour, tol)) ++n;
+  return n;
+}
+
+// Pixels of the RGBA32 `shot` (at least as large as `expected`) more than 3 per channel away
+// from `expected`'s.
+long differing_pixels(const SDL_Surface& shot, const OffscreenFace& expected) {
+  long n = 0;
+  for (int y = 0; y < expected.height(); ++y) {
+    const auto* row = static_cast<const std::uint8_t*>(shot.pixels) + y * shot.pitch;
+    for (int x = 0; x < expected.width(); ++x) {
+      const Rgba p{row[4 * x], row[4 * x + 1], row[4 * x + 2], 255};
+      if (!near(p, expected.pixel(x, y), 3)) ++n;
+    }
+  }
   return n;
 }
 
@@ -302,28 +317,43 @@ TEST_CASE("draw() through a window renderer matches the offscreen helper") {
   SDL_RenderPresent(renderer.get());
   OffscreenFace offscreen(w, h);
   offscreen.render(pose);
-  long differing = 0;
-  for (int y = 0; y < h; ++y) {
-    const auto* row = static_cast<const std::uint8_t*>(shot->pixels) + y * shot->pitch;
-    for (int x = 0; x < w; ++x) {
-      const Rgba p{row[4 * x], row[4 * x + 1], row[4 * x + 2], 255};
-      if (!near(p, offscreen.pixel(x, y), 3)) ++differing;
-    }
-  }
-  CHECK(differing <= w * h / 1000);
+  CHECK(differing_pixels(*shot, offscreen) <= w * h / 1000);
   // a second frame at another size re-creates the texture and still matches
   face.draw(renderer.get(), visemes().at("aa"), w / 2, h / 2);
   avspeech::sdl::check(SDL_RenderReadPixels(renderer.get(), nullptr, SDL_PIXELFORMAT_RGBA32, shot->pixels, shot->pitch),
                        "SDL_RenderReadPixels");
   OffscreenFace smaller(w / 2, h / 2);
   smaller.render(visemes().at("aa"));
-  long differing_small = 0;
-  for (int y = 0; y < h / 2; ++y) {
-    const auto* row = static_cast<const std::uint8_t*>(shot->pixels) + y * shot->pitch;
-    for (int x = 0; x < w / 2; ++x) {
-      const Rgba p{row[4 * x], row[4 * x + 1], row[4 * x + 2], 255};
-      if (!near(p, smaller.pixel(x, y), 3)) ++differing_small;
-    }
-  }
-  CHECK(differing_small <= w * h / 4000);
+  CHECK(differing_pixels(*shot, smaller) <= w * h / 4000);
+}
+
+TEST_CASE("draw(): the texture goes with its renderer, which may be destroyed before the face") {
+  // Software renderers on surfaces: no video subsystem needed. SDL frees a renderer's textures
+  // with it; destroying one of them again makes SDL report "Invalid texture" (or, where its
+  // memory was reused, free it twice).
+  constexpr int w = 160, h = 120;
+  const Pose& pose = visemes().at("E");
+  OffscreenFace expected(w, h);
+  expected.render(pose);
+  const auto first_target = avspeech::sdl::create_rgba_surface(w, h);
+  const auto second_target = avspeech::sdl::create_rgba_surface(w, h);
+  auto face = std::make_unique<avspeech::display::FaceRenderer>();
+  auto first = avspeech::sdl::create_software_renderer(first_target.get());
+  auto second = avspeech::sdl::create_software_renderer(second_target.get());  // alive together: two addresses
+  face->draw(first.get(), pose, w, h);
+  avspeech::sdl::check(SDL_RenderFlush(first.get()), "SDL_RenderFlush");
+  first.reset();  // frees the texture the face drew through
+
+  SDL_ClearError();
+  face->draw(second.get(), pose, w, h);
+  avspeech::sdl::check(SDL_RenderFlush(second.get()), "SDL_RenderFlush");
+  CHECK(std::string(SDL_GetError()).empty());
+  CHECK(differing_pixels(*second_target, expected) <= w * h / 1000);
+  face->draw(second.get(), pose, w / 2, h / 2);  // another size: a new texture of the same renderer
+  avspeech::sdl::check(SDL_RenderFlush(second.get()), "SDL_RenderFlush");
+  CHECK(std::string(SDL_GetError()).empty());
+
+  second.reset();  // the face outlives this renderer too: going, it must free nothing
+  face.reset();
+  CHECK(std::string(SDL_GetError()).empty());
 }

@@ -7,9 +7,11 @@
 #include <thread>
 #include <type_traits>
 
-#include "bench/engine/bench_util.hpp"
+#include "bench/engine/bench_config.hpp"
+#include "bench/engine/cpu_pinning.hpp"
 #include "bench/engine/modes.hpp"
 #include "bench/engine/texts.hpp"
+#include "bench/support/clocks.hpp"
 #include "common/data_files.hpp"
 #include "common/viseme_mapping.hpp"
 #include "server/audio/virtual_sink.hpp"

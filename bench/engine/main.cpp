@@ -7,7 +7,6 @@
 // the espeak-ng command, and reports.
 #include <algorithm>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -19,12 +18,15 @@
 
 #include <poll.h>
 #include <signal.h>
-#include <sys/utsname.h>
-#include <unistd.h>
 
-#include "bench/engine/bench_util.hpp"
+#include "bench/engine/bench_config.hpp"
+#include "bench/engine/child_process.hpp"
+#include "bench/engine/cpu_pinning.hpp"
 #include "bench/engine/modes.hpp"
 #include "bench/engine/texts.hpp"
+#include "bench/support/clocks.hpp"
+#include "bench/support/machine.hpp"
+#include "bench/support/statistics.hpp"
 #include "common/json_line.hpp"
 
 #ifndef AVSPEECH_BENCH_BUILD_TYPE
@@ -43,41 +45,6 @@ const char* kUsage =
     "                      [--sink-latency-ms N] [--sink-period-ms N] [--buffer-ms N] [--cpu N]\n"
     "Prints synthesis speed (SpeechEngine against libespeak-ng used directly) and the latency\n"
     "from a speak request to the first sample at the sink and at the virtual DAC.\n";
-
-struct Machine {
-  long nproc = 0;
-  std::string cpu_model, kernel, date;
-};
-
-// The load average (1, 5, 15 min): other work on the machine shows in wall-clock figures.
-std::string load_average() {
-  std::ifstream f("/proc/loadavg");
-  std::string a, b, c;
-  f >> a >> b >> c;
-  return a + " " + b + " " + c;
-}
-
-Machine describe_machine() {
-  Machine m;
-  m.nproc = sysconf(_SC_NPROCESSORS_ONLN);
-  std::ifstream cpuinfo("/proc/cpuinfo");
-  for (std::string line; std::getline(cpuinfo, line);) {
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      m.cpu_model = colon == std::string::npos ? line : line.substr(colon + 2);
-      break;
-    }
-  }
-  utsname u{};
-  if (uname(&u) == 0) m.kernel = std::string(u.sysname) + " " + u.release + " " + u.machine;
-  const std::time_t now = std::time(nullptr);
-  std::tm local{};
-  localtime_r(&now, &local);
-  char buf[64];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S%z", &local);
-  m.date = buf;
-  return m;
-}
 
 std::vector<std::vector<std::string>> records(const std::string& output) {
   std::vector<std::vector<std::string>> out;
@@ -334,7 +301,7 @@ std::string side_json(const SideFigures& f) {
 int run_all(const Config& given) {
   Config config = given;
   const Machine machine = describe_machine();
-  const std::string load_before = load_average();
+  const std::string& load_before = machine.load_average;
   // Processes stay on the CPU they start on, and the CPUs of a VM need not be equally fast
   // (here one was 30 % slower than the other): both sides run on one CPU, and each CPU's
   // speed is shown.

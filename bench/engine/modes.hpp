@@ -2,7 +2,7 @@
 // The benchmark's child-process modes. Each prints its raw measurements on stdout, one
 // record a line ("call ...", "lat ..."), for the parent to summarize; each owns eSpeak NG
 // alone in its process.
-#include "bench/engine/bench_util.hpp"
+#include "bench/engine/bench_config.hpp"
 
 namespace avspeech::bench {
 

@@ -10,9 +10,11 @@
 
 #include <espeak-ng/speak_lib.h>
 
-#include "bench/engine/bench_util.hpp"
+#include "bench/engine/bench_config.hpp"
+#include "bench/engine/cpu_pinning.hpp"
 #include "bench/engine/modes.hpp"
 #include "bench/engine/texts.hpp"
+#include "bench/support/clocks.hpp"
 
 namespace avspeech::bench {
 namespace {

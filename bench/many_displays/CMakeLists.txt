@@ -9,14 +9,11 @@ add_executable(avspeech_many_displays
   daemon_process.cpp
   figures.cpp
   light_display.cpp
-  machine_info.cpp
   process_stats.cpp
-  run_benchmark.cpp
-  # The statistics (nearest-rank percentiles) of the engine benchmark, shared, not copied.
-  ${PROJECT_SOURCE_DIR}/bench/engine/bench_util.cpp)
+  run_benchmark.cpp)
 target_include_directories(avspeech_many_displays PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_many_displays PRIVATE
-  avspeech_display_core avspeech_common Boost::boost Boost::program_options avspeech_warnings)
+  avspeech_bench_support avspeech_display_core avspeech_common Boost::boost Boost::program_options avspeech_warnings)
 target_compile_definitions(avspeech_many_displays PRIVATE
   AVSPEECH_DAEMON_PATH="$<TARGET_FILE:avspeechd>"
   AVSPEECH_MANY_DISPLAYS_TEXTS="${CMAKE_CURRENT_SOURCE_DIR}/sentences.txt")

@@ -6,7 +6,7 @@
 #include <ostream>
 #include <sstream>
 
-#include "bench/engine/bench_util.hpp"
+#include "bench/support/statistics.hpp"
 #include "common/json_line.hpp"
 
 namespace avspeech::many_displays {

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "bench/many_displays/bench_options.hpp"
-#include "bench/many_displays/machine_info.hpp"
 #include "bench/many_displays/process_stats.hpp"
+#include "bench/support/machine.hpp"
 #include "common/time.hpp"
 
 namespace avspeech::many_displays {
@@ -32,7 +32,7 @@ struct UtteranceFigures {
 
 struct RunFigures {
   BenchOptions options;
-  MachineInfo machine;
+  bench::Machine machine;
   std::string load_average_after;
   int displays_ready = 0;
   double connect_s = 0;             // first connect until every display was welcomed with a clock burst

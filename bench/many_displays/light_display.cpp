@@ -7,20 +7,12 @@
 
 #include <sys/socket.h>
 
+#include "bench/support/clocks.hpp"
+
 namespace avspeech::many_displays {
 
 namespace asio = boost::asio;
 using asio::ip::tcp;
-
-namespace {
-
-std::int64_t clock_ns(clockid_t clock) {
-  timespec t{};
-  clock_gettime(clock, &t);
-  return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
-}
-
-}  // namespace
 
 LightDisplay::LightDisplay(asio::io_context& io, tcp::endpoint server, std::string name, std::span<char> read_buffer)
     : socket_(io), server_(server), name_(std::move(name)), read_buffer_(read_buffer), clock_timer_(io) {}
@@ -113,7 +105,7 @@ void LightDisplay::on_readable() {
       std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
       // The stamp is wall-clock time: map it onto the steady clock through a pair of
       // readings taken now, so that a wall-clock step between runs cannot skew it.
-      const std::int64_t realtime_minus_steady = clock_ns(CLOCK_REALTIME) - clock_ns(CLOCK_MONOTONIC);
+      const std::int64_t realtime_minus_steady = bench::clock_ns(CLOCK_REALTIME) - bench::clock_ns(CLOCK_MONOTONIC);
       kernel_ns = std::min(read_ns, static_cast<std::int64_t>(stamp.tv_sec) * 1'000'000'000 + stamp.tv_nsec -
                                         realtime_minus_steady);
     }

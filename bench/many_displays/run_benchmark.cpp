@@ -7,7 +7,8 @@
 #include <boost/asio/redirect_error.hpp>
 #include <boost/asio/use_awaitable.hpp>
 
-#include "bench/engine/bench_util.hpp"
+#include "bench/support/clocks.hpp"
+#include "bench/support/machine.hpp"
 #include "common/clock_estimator.hpp"
 
 namespace avspeech::many_displays {
@@ -179,7 +180,7 @@ void Benchmark::gather_arrivals(RunFigures& figures) const {
 asio::awaitable<RunFigures> Benchmark::run() {
   RunFigures f;
   f.options = options_;
-  f.machine = describe_machine();
+  f.machine = bench::describe_machine();
   const tcp::endpoint server = co_await wait_for_daemon();
   co_await control_.connect(server, steady_clock::now() + std::chrono::seconds(5));
   co_await sleep_for(std::chrono::milliseconds(200));  // the daemon's start-up settles
@@ -210,7 +211,7 @@ asio::awaitable<RunFigures> Benchmark::run() {
   read_clocks(f);  // and once more at the end
   if (const auto m = memory_use(daemon_.pid())) f.server_memory_end = *m;
   gather_arrivals(f);
-  f.load_average_after = load_average();
+  f.load_average_after = bench::load_average();
   close();
   co_return f;
 }

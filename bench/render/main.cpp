@@ -2,7 +2,6 @@
 // and each motion model it walks through a fixed timeline at 60 fps and times, per frame,
 // (a) composing the frame (motion model and expression: FrameComposer::compose_at) and
 // (b) drawing it (OffscreenFace::render). Issue 5's target: p50 render <= 2 ms at 640x480.
-#include <ctime>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -10,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
-#include "bench/engine/bench_util.hpp"
 #include "bench/render/render_options.hpp"
+#include "bench/support/clocks.hpp"
+#include "bench/support/machine.hpp"
+#include "bench/support/statistics.hpp"
 #include "client/display/face_renderer.hpp"
 #include "client/display/frame_composer.hpp"
 #include "common/animation/face_model.hpp"
@@ -37,34 +36,6 @@ const char* kUsage =
     "                             [--data-dir DIR] [--timeline TIMELINE.json]\n"
     "Prints the time per frame (p50, p99, max) of composing the pose and of drawing the face\n"
     "headless, for each size and motion model.\n";
-
-std::string cpu_model() {
-  std::ifstream cpuinfo("/proc/cpuinfo");
-  for (std::string line; std::getline(cpuinfo, line);) {
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      return colon == std::string::npos ? line : line.substr(colon + 2);
-    }
-  }
-  return "unknown";
-}
-
-std::string local_date() {
-  const std::time_t now = std::time(nullptr);
-  std::tm local{};
-  localtime_r(&now, &local);
-  char buf[64];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S%z", &local);
-  return buf;
-}
-
-// Other work on the machine shows in the wall-clock figures.
-std::string load_average() {
-  std::ifstream f("/proc/loadavg");
-  std::string a, b, c;
-  f >> a >> b >> c;
-  return a + " " + b + " " + c;
-}
 
 UtteranceTimeline load_timeline(const std::string& path) {
   v1::TimelineChunk message;
@@ -137,8 +108,7 @@ int main(int argc, char** argv) {
     display::OffscreenFace probe(kTargetWidth, kTargetHeight, look);
     probe.render({});
     const std::string antialiasing = probe.renderer().antialiasing_method();
-    const std::string date = local_date(), cpu = cpu_model();
-    const long nproc = sysconf(_SC_NPROCESSORS_ONLN);
+    const bench::Machine machine = bench::describe_machine();
 
     std::vector<Row> rows;
     for (const auto& [w, h] : options.sizes) {
@@ -161,9 +131,9 @@ int main(int argc, char** argv) {
 
     std::ostringstream o;
     o << std::fixed << std::setprecision(3);
-    o << "avspeech_render_bench  " << date << "\n";
-    o << "machine: " << cpu << ", nproc " << nproc << ", build " << AVSPEECH_BENCH_BUILD_TYPE << ", load average "
-      << load_average() << "\n";
+    o << "avspeech_render_bench  " << machine.date << "\n";
+    o << "machine: " << machine.cpu_model << ", nproc " << machine.nproc << ", build " << AVSPEECH_BENCH_BUILD_TYPE
+      << ", load average " << bench::load_average() << "\n";
     o << "drawing: OffscreenFace (SDL software renderer surface), anti-aliasing: " << antialiasing << "\n";
     o << "timeline: " << timeline_path << " (" << std::setprecision(2) << seconds << " s), " << options.frames
       << " frames at 60 fps per row, wrapping around\n"
@@ -201,12 +171,12 @@ int main(int argc, char** argv) {
       const std::string json =
           JsonLine()
               .add("bench", "render")
-              .add("date", date)
+              .add("date", machine.date)
               .add_raw("machine", JsonLine()
-                                      .add("nproc", static_cast<std::int64_t>(nproc))
-                                      .add("cpu_model", cpu)
+                                      .add("nproc", static_cast<std::int64_t>(machine.nproc))
+                                      .add("cpu_model", machine.cpu_model)
                                       .add("build_type", AVSPEECH_BENCH_BUILD_TYPE)
-                                      .add("load_average", load_average())
+                                      .add("load_average", bench::load_average())
                                       .str())
               .add("antialiasing", antialiasing)
               .add("timeline", timeline_path)

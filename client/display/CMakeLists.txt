@@ -12,6 +12,7 @@ endif()
 
 add_library(avspeech_face_render STATIC
   face_look.cpp
+  coverage_raster.cpp
   face_renderer.cpp
   sdl.cpp)
 target_include_directories(avspeech_face_render PUBLIC ${PROJECT_SOURCE_DIR})

@@ -40,41 +40,9 @@ FPoint cubic(FPoint p0, FPoint p1, FPoint p2, FPoint p3, double t) {
 constexpr int kMouthSamples = 41;
 double mouth_u(int i) { return -std::cos(kPi * i / (kMouthSamples - 1)); }
 
-// Ellipses are polygons whose chords stray at most this far (pixels) from the true outline.
-constexpr double kMaxChordError = 0.08;
-
-// A pixel's channels moved towards `c` by `weight` / 256; the pixel stays opaque.
-void blend(std::uint8_t* p, Rgba c, int weight) {
-  const int keep = 256 - weight;
-  p[0] = static_cast<std::uint8_t>((c.r * weight + p[0] * keep) >> 8);
-  p[1] = static_cast<std::uint8_t>((c.g * weight + p[1] * keep) >> 8);
-  p[2] = static_cast<std::uint8_t>((c.b * weight + p[2] * keep) >> 8);
-  p[3] = 255;
-}
-
-void put(std::uint8_t* p, Rgba c) {
-  p[0] = c.r;
-  p[1] = c.g;
-  p[2] = c.b;
-  p[3] = 255;
-}
-
-double signed_area(std::span<const FPoint> pts) {
-  double a = 0;
-  for (std::size_t i = 0, n = pts.size(); i < n; ++i) {
-    const FPoint& p = pts[i];
-    const FPoint& q = pts[(i + 1) % n];
-    a += p.x * q.y - q.x * p.y;
-  }
-  return a / 2;
-}
-
 }  // namespace
 
-FaceRenderer::FaceRenderer(FaceLook look) : look_(look) {
-  validate(look_);
-  path_.reserve(1024);
-}
+FaceRenderer::FaceRenderer(FaceLook look) : look_(look) { validate(look_); }
 
 void FaceRenderer::set_look(const FaceLook& look) {
   validate(look);
@@ -83,13 +51,8 @@ void FaceRenderer::set_look(const FaceLook& look) {
 }
 
 void FaceRenderer::set_antialiasing(bool on) {
-  if (on != antialias_) unchanging_.clear();
-  antialias_ = on;
-}
-
-std::string FaceRenderer::antialiasing_method() const {
-  return antialias_ ? "analytic: exact pixel coverage at the output resolution (no supersampling)"
-                    : "none (pixel centres)";
+  if (on != raster_.antialiasing()) unchanging_.clear();
+  raster_.set_antialiasing(on);
 }
 
 FaceRenderer::Placement FaceRenderer::placement(int width, int height) const {
@@ -102,211 +65,15 @@ FaceRenderer::Placement FaceRenderer::placement(int width, int height) const {
   return p;
 }
 
-// ---------------------------------------------------------------------------------------
-// the rasterizer: each contour edge adds, to the cells of every scanline it crosses, how much
-// the coverage of the row changes from the cell before; a running sum along the row then
-// gives each pixel's covered area (non-zero winding, clamped to 1).
-
-void FaceRenderer::add_contour(std::span<const FPoint> pts, bool reversed) {
-  const Placement& p = canvas_.place;
-  const std::size_t n = pts.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const FPoint& q = pts[reversed ? n - 1 - i : i];
-    path_.push_back({p.cx + q.x * p.scale, p.cy + q.y * p.scale});
-  }
-  ends_.push_back(path_.size());
-}
-
-void FaceRenderer::accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows,
-                                   double max_x) {
-  if (ay == by) return;
-  double dir = 1;
-  if (ay > by) {
-    std::swap(ax, bx);
-    std::swap(ay, by);
-    dir = -1;
-  }
-  const double dxdy = (bx - ax) / (by - ay);
-  const int first = std::max(0, static_cast<int>(std::floor(ay)));
-  const int last = std::min(rows, static_cast<int>(std::ceil(by)));
-  for (int y = first; y < last; ++y) {
-    const double top = std::max<double>(y, ay), bottom = std::min<double>(y + 1, by);
-    if (bottom <= top) continue;
-    // Left of x = 0 and right of the box all cells are alike: clamping keeps the coverage.
-    const double x0 = std::clamp(ax + (top - ay) * dxdy, 0.0, max_x);
-    const double x1 = std::clamp(ax + (bottom - ay) * dxdy, 0.0, max_x);
-    const double lo = std::min(x0, x1), hi = std::max(x0, x1);
-    const double d = (bottom - top) * dir;
-    float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
-    // Area right of the edge from -inf to X, per unit of d: the edge crosses the scanline's
-    // height linearly from lo to hi.
-    const double span = hi - lo;
-    auto right_of_edge = [&](double X) {
-      if (X <= lo) return 0.0;
-      if (X >= hi) return span / 2 + (X - hi);
-      return (X - lo) * (X - lo) / (2 * span);
-    };
-    const int k0 = static_cast<int>(lo), k1 = static_cast<int>(hi) + 1;
-    double before = 0;
-    for (int k = k0; k <= k1 && k < stride; ++k) {
-      const double cell = span > 1e-9 ? right_of_edge(k + 1) - right_of_edge(k) : std::clamp(k + 1 - lo, 0.0, 1.0);
-      row[k] += static_cast<float>(d * cell - before);
-      before = d * cell;
-    }
-  }
-}
-
-void FaceRenderer::fill_path(Rgba colour) {
-  const Canvas& cv = canvas_;
-  if (path_.empty() || colour.a == 0) {
-    path_.clear();
-    ends_.clear();
-    return;
-  }
-  double min_x = path_[0].x, max_x = min_x, min_y = path_[0].y, max_y = min_y;
-  for (const auto& p : path_) {
-    min_x = std::min(min_x, p.x), max_x = std::max(max_x, p.x);
-    min_y = std::min(min_y, p.y), max_y = std::max(max_y, p.y);
-  }
-  const int x0 = std::max(0, static_cast<int>(std::floor(min_x)));
-  const int x1 = std::min(cv.width, static_cast<int>(std::ceil(max_x)) + 1);
-  const int y0 = std::max(0, static_cast<int>(std::floor(min_y)));
-  const int y1 = std::min(cv.height, static_cast<int>(std::ceil(max_y)) + 1);
-  if (x0 < x1 && y0 < y1) {
-    const int w = x1 - x0, h = y1 - y0, stride = w + 2;
-    coverage_.assign(static_cast<std::size_t>(stride) * h, 0.0f);
-    std::size_t begin = 0;
-    for (const std::size_t end : ends_) {
-      for (std::size_t i = begin; i < end; ++i) {
-        const FPoint& p = path_[i];
-        const FPoint& q = path_[i + 1 < end ? i + 1 : begin];
-        accumulate_edge(p.x - x0, p.y - y0, q.x - x0, q.y - y0, stride, h, w);
-      }
-      begin = end;
-    }
-    const int opacity = colour.a + (colour.a >> 7);  // 0..256
-    for (int y = 0; y < h; ++y) {
-      const float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
-      std::uint8_t* px = cv.pixels + static_cast<std::size_t>(y0 + y) * cv.pitch + static_cast<std::size_t>(x0) * 4;
-      float sum = 0;
-      for (int x = 0; x < w; ++x, px += 4) {
-        sum += row[x];
-        const float covered = std::min(1.0f, std::fabs(sum));
-        int weight = antialias_ ? static_cast<int>(covered * static_cast<float>(opacity) + 0.5f)
-                                : (covered >= 0.5f ? opacity : 0);
-        if (weight <= 0) continue;
-        if (weight >= 256) {
-          put(px, colour);
-        } else {
-          blend(px, colour, weight);
-        }
-      }
-    }
-  }
-  path_.clear();
-  ends_.clear();
-}
-
-// ---------------------------------------------------------------------------------------
-// primitives
-
-void FaceRenderer::fill_ellipse(FPoint c, double rx, double ry, Rgba colour) {
-  const double r_px = std::max(rx, ry) * canvas_.place.scale;
-  // chord error r (1 - cos(pi / n)) ~ r pi^2 / (2 n^2)
-  const int n = std::clamp(static_cast<int>(std::ceil(kPi * std::sqrt(r_px / (2 * kMaxChordError)))), 12, 256);
-  e_.clear();
-  for (int i = 0; i < n; ++i) {
-    const double t = 2 * kPi * i / n;
-    e_.push_back({c.x + rx * std::cos(t), c.y + ry * std::sin(t)});
-  }
-  add_contour(e_);
-  fill_path(colour);
-}
-
-// Colour and opacity change linearly with the elliptical radius, from `inner` at the centre
-// to `outer` at the outline: soft shapes that need no edge.
-void FaceRenderer::fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgba outer) {
-  const Canvas& cv = canvas_;
-  const Placement& p = cv.place;
-  const double cx = p.cx + c.x * p.scale, cy = p.cy + c.y * p.scale;
-  const double rxp = rx * p.scale, ryp = ry * p.scale;
-  const int x0 = std::max(0, static_cast<int>(std::floor(cx - rxp)));
-  const int x1 = std::min(cv.width, static_cast<int>(std::ceil(cx + rxp)) + 1);
-  const int y0 = std::max(0, static_cast<int>(std::floor(cy - ryp)));
-  const int y1 = std::min(cv.height, static_cast<int>(std::ceil(cy + ryp)) + 1);
-  for (int y = y0; y < y1; ++y) {
-    const double dy = (y + 0.5 - cy) / ryp;
-    std::uint8_t* px = cv.pixels + static_cast<std::size_t>(y) * cv.pitch + static_cast<std::size_t>(x0) * 4;
-    for (int x = x0; x < x1; ++x, px += 4) {
-      const double dx = (x + 0.5 - cx) / rxp;
-      const double r2 = dx * dx + dy * dy;
-      if (r2 >= 1) continue;
-      const double t = std::sqrt(r2);
-      const Rgba col{static_cast<std::uint8_t>(lerp(inner.r, outer.r, t) + 0.5),
-                     static_cast<std::uint8_t>(lerp(inner.g, outer.g, t) + 0.5),
-                     static_cast<std::uint8_t>(lerp(inner.b, outer.b, t) + 0.5), 255};
-      const int weight = static_cast<int>(lerp(inner.a, outer.a, t) * (256.0 / 255.0) + 0.5);
-      if (weight > 0) blend(px, col, std::min(weight, 256));
-    }
-  }
-}
-
-void FaceRenderer::fill_convex(std::span<const FPoint> pts, Rgba colour) {
-  if (pts.size() < 3) return;
-  add_contour(pts);
-  fill_path(colour);
-}
-
-// The area between two contours sampled at matching points (a[i] across from b[i]).
-void FaceRenderer::fill_strip(std::span<const FPoint> a, std::span<const FPoint> b, Rgba colour) {
-  const std::size_t n = std::min(a.size(), b.size());
-  if (n < 2) return;
-  const Placement& p = canvas_.place;
-  for (std::size_t i = 0; i < n; ++i) path_.push_back({p.cx + a[i].x * p.scale, p.cy + a[i].y * p.scale});
-  for (std::size_t i = n; i-- > 0;) path_.push_back({p.cx + b[i].x * p.scale, p.cy + b[i].y * p.scale});
-  ends_.push_back(path_.size());
-  fill_path(colour);
-}
-
-void FaceRenderer::fill_ring(std::span<const FPoint> inner, std::span<const FPoint> outer, Rgba colour) {
-  const std::size_t n = std::min(inner.size(), outer.size());
-  if (n < 3) return;
-  add_contour(outer.first(n));
-  // opposite windings leave the inside of `inner` uncovered
-  const bool same_turn = (signed_area(inner.first(n)) > 0) == (signed_area(outer.first(n)) > 0);
-  add_contour(inner.first(n), same_turn);
-  fill_path(colour);
-}
-
-void FaceRenderer::stroke(std::span<const FPoint> pts, std::span<const double> half_widths, Rgba colour) {
-  const int n = static_cast<int>(std::min(pts.size(), half_widths.size()));
-  if (n < 2) return;
-  e_.clear();
-  for (int i = 0; i < n; ++i) {
-    const FPoint& p0 = pts[std::max(i - 1, 0)];
-    const FPoint& p1 = pts[std::min(i + 1, n - 1)];
-    double tx = p1.x - p0.x, ty = p1.y - p0.y;
-    const double len = std::hypot(tx, ty);
-    if (len > 0) tx /= len, ty /= len;
-    const double w = half_widths[i];
-    e_.push_back({pts[i].x - ty * w, pts[i].y + tx * w});  // left side, forwards
-    e_.push_back({pts[i].x + ty * w, pts[i].y - tx * w});  // right side
-  }
-  const Placement& p = canvas_.place;
-  for (int i = 0; i < n; ++i) path_.push_back({p.cx + e_[2 * i].x * p.scale, p.cy + e_[2 * i].y * p.scale});
-  for (int i = n; i-- > 0;) path_.push_back({p.cx + e_[2 * i + 1].x * p.scale, p.cy + e_[2 * i + 1].y * p.scale});
-  ends_.push_back(path_.size());
-  fill_path(colour);
-}
 // Neck, shirt and the base of the neck: behind everything else, moved by no pose.
 void FaceRenderer::paint_neck_and_shirt() {
   const FaceLook& L = look_;
   const double nw = L.neck_half_width;
   const FPoint neck[] = {{-nw, 0.25}, {nw, 0.25}, {nw * 1.12, 0.9}, {-nw * 1.12, 0.9}};
-  fill_convex(neck, L.skin_shadow);
-  fill_ellipse({0, L.shoulders_y + 0.42}, 0.66, 0.42, L.shirt);
+  raster_.fill_convex(neck, L.skin_shadow);
+  raster_.fill_ellipse({0, L.shoulders_y + 0.42}, 0.66, 0.42, L.shirt);
   const double neck_at_shoulders = nw * (1 + 0.12 * (L.shoulders_y - 0.25) / 0.65);
-  fill_ellipse({0, L.shoulders_y + 0.004}, neck_at_shoulders, 0.06, L.skin_shadow);
+  raster_.fill_ellipse({0, L.shoulders_y + 0.004}, neck_at_shoulders, 0.06, L.skin_shadow);
 }
 
 // The shadow under the chin follows the jaw.
@@ -314,8 +81,8 @@ void FaceRenderer::paint_chin_shadow(const Pose& pose) {
   const FaceLook& L = look_;
   const double ry = 0.5;
   const double chin = clamp01(pose[PoseParam::jaw]) * L.chin_drop;
-  fill_radial({0, ry + chin - 0.01}, L.neck_half_width * 1.3, 0.09, with_alpha(shade(L.skin_shadow, 0.86), 200),
-              with_alpha(shade(L.skin_shadow, 0.86), 0));
+  raster_.fill_radial({0, ry + chin - 0.01}, L.neck_half_width * 1.3, 0.09,
+                      with_alpha(shade(L.skin_shadow, 0.86), 200), with_alpha(shade(L.skin_shadow, 0.86), 0));
 }
 
 // The hair behind the head, its sheen and the ears: drawn after the chin shadow and before the
@@ -337,7 +104,7 @@ void FaceRenderer::paint_hair_and_ears() {
       a_.push_back({-x, y});
       b_.push_back({x, y});
     }
-    fill_strip(a_, b_, L.hair);
+    raster_.fill_strip(a_, b_, L.hair);
   }
 
   // a soft sheen on the hair
@@ -350,14 +117,14 @@ void FaceRenderer::paint_hair_and_ears() {
       c_.push_back({(rx - 0.03) * std::cos(t), (ry - 0.005) * std::sin(t) - 0.01});
       w_.push_back(0.012 * std::sin(kPi * i / (n - 1)));
     }
-    stroke(c_, w_, with_alpha(shade(L.hair, 1.35), 70));
+    raster_.stroke(c_, w_, with_alpha(shade(L.hair, 1.35), 70));
   }
 
   // ears
   for (double side : {-1.0, 1.0}) {
     const FPoint c{side * (rx - 0.004), L.ear_y};
-    fill_ellipse(c, L.ear_half_width, L.ear_half_height, L.skin_shadow);
-    fill_ellipse({c.x + side * 0.012, c.y + 0.004}, L.ear_half_width * 0.5, L.ear_half_height * 0.62, L.ear_inner);
+    raster_.fill_ellipse(c, L.ear_half_width, L.ear_half_height, L.skin_shadow);
+    raster_.fill_ellipse({c.x + side * 0.012, c.y + 0.004}, L.ear_half_width * 0.5, L.ear_half_height * 0.62, L.ear_inner);
   }
 }
 
@@ -369,7 +136,7 @@ bool FaceRenderer::hair_and_ears_unchanging() const {
   const double shadow_top = ry - 0.01 - 0.09;
   const double hair_bottom = (ry + L.hair_volume) * std::sin(0.42) - 0.012;
   const double ear_bottom = L.ear_y + 0.004 + L.ear_half_height;
-  const double margin = 2 / canvas_.place.scale;  // anti-aliased edges reach a pixel further
+  const double margin = 2 / raster_.placement().scale;  // anti-aliased edges reach a pixel further
   return shadow_top > std::max(hair_bottom, ear_bottom) + margin;
 }
 
@@ -393,7 +160,7 @@ void FaceRenderer::paint_head(const Pose& pose) {
       a_.push_back({-x, y});
       b_.push_back({x, y});
     }
-    fill_strip(a_, b_, L.skin);
+    raster_.fill_strip(a_, b_, L.skin);
   }
 
   // fringe: the part of the head above a side-swept hairline
@@ -409,12 +176,12 @@ void FaceRenderer::paint_head(const Pose& pose) {
       a_.push_back(top);
       b_.push_back({top.x, std::max(top.y, hairline)});
     }
-    fill_strip(a_, b_, L.hair);
+    raster_.fill_strip(a_, b_, L.hair);
   }
 
   // cheeks
   for (double side : {-1.0, 1.0}) {
-    fill_radial({side * 0.205, 0.145}, 0.075, 0.048, L.blush, with_alpha(L.blush, 0));
+    raster_.fill_radial({side * 0.205, 0.145}, 0.075, 0.048, L.blush, with_alpha(L.blush, 0));
   }
 }
 
@@ -435,14 +202,14 @@ void FaceRenderer::paint_eye(const Pose& pose, double side) {
     a_.push_back({x, ey - hh * std::pow(q, 0.72) * lift + tilt});
     b_.push_back({x, ey + hh * 0.82 * std::pow(q, 0.9) + tilt});
   }
-  fill_strip(a_, b_, L.eye_white);
+  raster_.fill_strip(a_, b_, L.eye_white);
 
   const FPoint iris{ex, ey + 0.002};
-  fill_ellipse(iris, L.iris_radius * 1.06, L.iris_radius * 1.06, shade(L.iris, 0.62));
-  fill_ellipse(iris, L.iris_radius, L.iris_radius, L.iris);
-  fill_ellipse(iris, L.pupil_radius, L.pupil_radius, L.pupil);
-  fill_ellipse({iris.x + L.iris_radius * 0.38, iris.y - L.iris_radius * 0.42}, L.pupil_radius * 0.42,
-               L.pupil_radius * 0.42, L.eye_highlight);
+  raster_.fill_ellipse(iris, L.iris_radius * 1.06, L.iris_radius * 1.06, shade(L.iris, 0.62));
+  raster_.fill_ellipse(iris, L.iris_radius, L.iris_radius, L.iris);
+  raster_.fill_ellipse(iris, L.pupil_radius, L.pupil_radius, L.pupil);
+  raster_.fill_ellipse({iris.x + L.iris_radius * 0.38, iris.y - L.iris_radius * 0.42}, L.pupil_radius * 0.42,
+                       L.pupil_radius * 0.42, L.eye_highlight);
 
   // skin around the eye hides whatever of the iris lies outside the eye's outline
   c_.clear();
@@ -453,7 +220,7 @@ void FaceRenderer::paint_eye(const Pose& pose, double side) {
     const double ang = std::atan2((p.y - ey) / hh, (p.x - ex) / hw);
     d_.push_back({ex + std::cos(ang) * hw * 1.5, ey + std::sin(ang) * hh * 2.3});
   }
-  fill_ring(c_, d_, L.skin);
+  raster_.fill_ring(c_, d_, L.skin);
 
   // upper lid: from above the top contour down to the lid edge
   const double cover = lerp(L.lid_rest, 1.0, clamp01(pose[PoseParam::blink]));
@@ -464,7 +231,7 @@ void FaceRenderer::paint_eye(const Pose& pose, double side) {
     c_.push_back({a_[i].x, a_[i].y - 0.004});
     d_.push_back({a_[i].x, lerp(a_[i].y, b_[i].y + 0.0015 * cover, cover)});
   }
-  fill_strip(c_, d_, L.lid);
+  raster_.fill_strip(c_, d_, L.lid);
   // crease above the lid
   {
     std::vector<FPoint>& crease = c_;
@@ -475,7 +242,7 @@ void FaceRenderer::paint_eye(const Pose& pose, double side) {
       crease.push_back({a_[i].x, a_[i].y - 0.016 + 0.008 * u * u});
       w_.push_back(0.0022 * std::sqrt(std::max(0.0, 1 - u * u)));
     }
-    stroke(crease, w_, with_alpha(shade(L.lid, 0.82), 170));
+    raster_.stroke(crease, w_, with_alpha(shade(L.lid, 0.82), 170));
   }
   // lower lid line
   {
@@ -486,7 +253,7 @@ void FaceRenderer::paint_eye(const Pose& pose, double side) {
       c_.push_back({b_[i].x, b_[i].y + 0.001});
       w_.push_back(0.0018 * std::sqrt(std::max(0.0, 1 - u * u)));
     }
-    stroke(c_, w_, with_alpha(shade(L.lid, 0.85), 200));
+    raster_.stroke(c_, w_, with_alpha(shade(L.lid, 0.85), 200));
   }
   // lashes along the lid edge, heavier towards the outer corner, with a small flick
   {
@@ -507,7 +274,7 @@ void FaceRenderer::paint_eye(const Pose& pose, double side) {
       c_.insert(c_.begin(), flick);
       w_.insert(w_.begin(), 0.0006);
     }
-    stroke(c_, w_, L.lash);
+    raster_.stroke(c_, w_, L.lash);
   }
 }
 
@@ -534,7 +301,7 @@ void FaceRenderer::paint_brow(const Pose& pose, double side) {
     const double ends = std::min(1.0, u * 7 + 0.35) * std::min(1.0, (1 - u) * 5 + 0.2);
     w_.push_back(L.brow_thickness / 2 * (0.5 + 0.5 * (1 - u)) * ends);
   }
-  stroke(c_, w_, L.brow);
+  raster_.stroke(c_, w_, L.brow);
 }
 
 void FaceRenderer::paint_nose() {
@@ -549,7 +316,7 @@ void FaceRenderer::paint_nose() {
       c_.push_back(cubic(p0, p1, p2, p3, t));
       w_.push_back(width * (0.35 + 0.65 * std::sin(kPi * t)));
     }
-    stroke(c_, w_, colour);
+    raster_.stroke(c_, w_, colour);
   };
   // soft shadow on one side of the bridge
   curve({-0.022, ny - 0.085}, {-0.026, ny - 0.06}, {-0.032, ny - 0.035}, {-0.034, ny - 0.02},
@@ -620,14 +387,14 @@ void FaceRenderer::paint_mouth(const Pose& pose) {
   // Reaching a little under both lips, so that their anti-aliased edges blend with the
   // cavity alone: along an edge two shapes share, the skin beneath would show through.
   if (gap > 1e-5) {
-    const double under = 0.75 / canvas_.place.scale;
+    const double under = 0.75 / raster_.placement().scale;
     c_.clear();
     d_.clear();
     for (int i = 0; i < n; ++i) {
       c_.push_back({a_[i].x, a_[i].y - under});
       d_.push_back({b_[i].x, b_[i].y + under});
     }
-    fill_strip(c_, d_, L.cavity);
+    raster_.fill_strip(c_, d_, L.cavity);
   }
 
   // tongue, lying on the floor of the mouth
@@ -643,7 +410,7 @@ void FaceRenderer::paint_mouth(const Pose& pose) {
       c_.push_back({x, std::max(upper_in(x), bottom - 0.002 - height * std::sqrt(std::max(0.0, 1 - v * v)))});
       d_.push_back({x, bottom});
     }
-    fill_strip(c_, d_, L.tongue);
+    raster_.fill_strip(c_, d_, L.tongue);
   }
 
   // lower teeth: shown by `teeth` as the jaw opens, hidden by a tucked lower lip
@@ -657,7 +424,7 @@ void FaceRenderer::paint_mouth(const Pose& pose) {
       c_.push_back({x, std::max(upper_in(x), bottom - 0.002 - low_h * teeth_window(x))});
       d_.push_back({x, bottom});
     }
-    fill_strip(c_, d_, L.teeth);
+    raster_.fill_strip(c_, d_, L.teeth);
   }
 
   // lower lip
@@ -669,12 +436,12 @@ void FaceRenderer::paint_mouth(const Pose& pose) {
     const double x = u * w_out;
     d_.push_back({x, corner_y + (y_l0 - corner_y) * profile(u) + t_low * std::pow(std::max(0.0, 1 - u * u), 0.6)});
   }
-  fill_strip(c_, d_, L.lower_lip);
+  raster_.fill_strip(c_, d_, L.lower_lip);
   // a soft highlight on the lower lip
   {
     const double top = lower_in(0), bottom = top + t_low;
-    fill_radial({w_out * 0.12, lerp(top, bottom, 0.45)}, w_out * 0.36, t_low * 0.28,
-                with_alpha(shade(L.lower_lip, 1.12), 110), with_alpha(shade(L.lower_lip, 1.12), 0));
+    raster_.fill_radial({w_out * 0.12, lerp(top, bottom, 0.45)}, w_out * 0.36, t_low * 0.28,
+                        with_alpha(shade(L.lower_lip, 1.12), 110), with_alpha(shade(L.lower_lip, 1.12), 0));
   }
 
   // upper teeth: hang from the upper lip, end at the lower lip unless it is tucked behind them
@@ -689,7 +456,7 @@ void FaceRenderer::paint_mouth(const Pose& pose) {
       c_.push_back({x, top});
       d_.push_back({x, std::clamp(top + 0.002 + up_h * teeth_window(x), top, std::max(top, limit))});
     }
-    fill_strip(c_, d_, L.teeth);
+    raster_.fill_strip(c_, d_, L.teeth);
   }
 
   // a high tongue (th, l) shows its tip between the teeth, in front of them
@@ -706,7 +473,7 @@ void FaceRenderer::paint_mouth(const Pose& pose) {
       c_.push_back({x, std::max(upper_in(x), bottom - 0.002 - height * std::pow(std::max(0.0, 1 - v * v), 0.6))});
       d_.push_back({x, bottom});
     }
-    fill_strip(c_, d_, L.tongue);
+    raster_.fill_strip(c_, d_, L.tongue);
   }
 
   // upper lip with a cupid's bow
@@ -719,7 +486,7 @@ void FaceRenderer::paint_mouth(const Pose& pose) {
     c_.push_back({x, corner_y + (y_u0 - corner_y) * profile(u) - t_up * std::pow(std::max(0.0, 1 - u * u), 0.55) * bow});
     d_.push_back(a_[i]);
   }
-  fill_strip(c_, d_, L.upper_lip);
+  raster_.fill_strip(c_, d_, L.upper_lip);
 
   // where closed lips meet
   const double closed = 1 - smoothstep(0.0, 0.012, gap);
@@ -731,7 +498,7 @@ void FaceRenderer::paint_mouth(const Pose& pose) {
       c_.push_back({a_[i].x * 1.02, (a_[i].y + b_[i].y) / 2});
       w_.push_back(0.0026 * closed * std::pow(std::max(0.0, 1 - u * u), 0.3) + 0.0006);
     }
-    stroke(c_, w_, L.lip_line);
+    raster_.stroke(c_, w_, L.lip_line);
   }
   // smile/frown creases beyond the corners
   const double crease = std::abs(corners);
@@ -746,7 +513,7 @@ void FaceRenderer::paint_mouth(const Pose& pose) {
         c_.push_back(cubic(p0, {p0.x + side * 0.008, p0.y}, {p3.x, p3.y + 0.01 * (corners > 0 ? 1 : -1)}, p3, t));
         w_.push_back(0.0022 * std::sin(kPi * (0.15 + 0.7 * t)) * smoothstep(0.15, 0.6, crease));
       }
-      stroke(c_, w_, with_alpha(L.lip_line, 150));
+      raster_.stroke(c_, w_, with_alpha(L.lip_line, 150));
     }
   }
 }
@@ -761,10 +528,7 @@ void FaceRenderer::paint_unchanging(const Canvas& canvas) {
       std::memcpy(canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch, unchanging_.data() + y * row_bytes, row_bytes);
     return;
   }
-  for (int y = 0; y < canvas.height; ++y) {
-    std::uint8_t* px = canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch;
-    for (int x = 0; x < canvas.width; ++x, px += 4) put(px, look_.background);
-  }
+  raster_.fill(look_.background);
   paint_neck_and_shirt();
   if (hair_and_ears_unchanging()) paint_hair_and_ears();
   unchanging_.resize(row_bytes * canvas.height);
@@ -775,7 +539,7 @@ void FaceRenderer::paint_unchanging(const Canvas& canvas) {
 }
 
 void FaceRenderer::paint(const Canvas& canvas, const Pose& pose) {
-  canvas_ = canvas;
+  raster_.set_target(canvas, placement(canvas.width, canvas.height));
   const Pose p = pose.clamped();
   paint_unchanging(canvas);
   paint_chin_shadow(p);
@@ -802,9 +566,7 @@ void FaceRenderer::draw_into(SDL_Surface* surface, const Pose& pose) {
   }
   if (SDL_MUSTLOCK(surface)) sdl::check(SDL_LockSurface(surface), "SDL_LockSurface");
   try {
-    paint({static_cast<std::uint8_t*>(surface->pixels), surface->pitch, surface->w, surface->h,
-           placement(surface->w, surface->h)},
-          pose);
+    paint({static_cast<std::uint8_t*>(surface->pixels), surface->pitch, surface->w, surface->h}, pose);
   } catch (...) {
     if (SDL_MUSTLOCK(surface)) SDL_UnlockSurface(surface);
     throw;
@@ -819,11 +581,17 @@ void FaceRenderer::draw(SDL_Renderer* renderer, const Pose& pose, int width, int
     sdl::check(SDL_SetSurfaceBlendMode(frame_.get(), SDL_BLENDMODE_NONE), "SDL_SetSurfaceBlendMode");
   }
   draw_into(frame_.get(), pose);
-  if (!texture_ || texture_for_ != renderer || texture_width_ != width || texture_height_ != height) {
+  if (texture_for_ != renderer) {
+    // The old renderer, perhaps destroyed already, frees its texture: only let go of it.
     texture_.reset();
-    texture_ = sdl::create_texture(renderer, SDL_PIXELFORMAT_RGBA32, SDL_TEXTUREACCESS_STREAMING, width, height);
-    sdl::check(SDL_SetTextureBlendMode(texture_.get(), SDL_BLENDMODE_NONE), "SDL_SetTextureBlendMode");
     texture_for_ = renderer;
+  }
+  if (!texture_ || texture_width_ != width || texture_height_ != height) {
+    // `renderer` is alive (we are drawing with it), so its texture can be destroyed now.
+    if (texture_) SDL_DestroyTexture(texture_.release());
+    texture_.reset(
+        sdl::create_texture(renderer, SDL_PIXELFORMAT_RGBA32, SDL_TEXTUREACCESS_STREAMING, width, height).release());
+    sdl::check(SDL_SetTextureBlendMode(texture_.get(), SDL_BLENDMODE_NONE), "SDL_SetTextureBlendMode");
     texture_width_ = width;
     texture_height_ = height;
   }

@@ -1,0 +1,254 @@
+#include "client/display/coverage_raster.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace avspeech::display {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+double lerp(double a, double b, double t) { return a + (b - a) * t; }
+
+// Ellipses are polygons whose chords stray at most this far (pixels) from the true outline.
+constexpr double kMaxChordError = 0.08;
+
+// A pixel's channels moved towards `c` by `weight` / 256; the pixel stays opaque.
+void blend(std::uint8_t* p, Rgba c, int weight) {
+  const int keep = 256 - weight;
+  p[0] = static_cast<std::uint8_t>((c.r * weight + p[0] * keep) >> 8);
+  p[1] = static_cast<std::uint8_t>((c.g * weight + p[1] * keep) >> 8);
+  p[2] = static_cast<std::uint8_t>((c.b * weight + p[2] * keep) >> 8);
+  p[3] = 255;
+}
+
+void put(std::uint8_t* p, Rgba c) {
+  p[0] = c.r;
+  p[1] = c.g;
+  p[2] = c.b;
+  p[3] = 255;
+}
+
+double signed_area(std::span<const FPoint> pts) {
+  double a = 0;
+  for (std::size_t i = 0, n = pts.size(); i < n; ++i) {
+    const FPoint& p = pts[i];
+    const FPoint& q = pts[(i + 1) % n];
+    a += p.x * q.y - q.x * p.y;
+  }
+  return a / 2;
+}
+
+}  // namespace
+
+CoverageRaster::CoverageRaster() { path_.reserve(1024); }
+
+void CoverageRaster::set_target(const Canvas& canvas, const Placement& place) {
+  canvas_ = canvas;
+  place_ = place;
+}
+
+std::string CoverageRaster::antialiasing_method() const {
+  return antialias_ ? "analytic: exact pixel coverage at the output resolution (no supersampling)"
+                    : "none (pixel centres)";
+}
+
+void CoverageRaster::fill(Rgba colour) {
+  for (int y = 0; y < canvas_.height; ++y) {
+    std::uint8_t* px = canvas_.pixels + static_cast<std::size_t>(y) * canvas_.pitch;
+    for (int x = 0; x < canvas_.width; ++x, px += 4) put(px, colour);
+  }
+}
+
+FPoint CoverageRaster::to_pixels(FPoint q) const { return {place_.cx + q.x * place_.scale, place_.cy + q.y * place_.scale}; }
+
+// ---------------------------------------------------------------------------------------
+// the rasterizer: each contour edge adds, to the cells of every scanline it crosses, how much
+// the coverage of the row changes from the cell before; a running sum along the row then
+// gives each pixel's covered area (non-zero winding, clamped to 1).
+
+void CoverageRaster::add_contour(std::span<const FPoint> pts, bool reversed) {
+  const std::size_t n = pts.size();
+  for (std::size_t i = 0; i < n; ++i) path_.push_back(to_pixels(pts[reversed ? n - 1 - i : i]));
+  ends_.push_back(path_.size());
+}
+
+void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows,
+                                   double max_x) {
+  if (ay == by) return;
+  double dir = 1;
+  if (ay > by) {
+    std::swap(ax, bx);
+    std::swap(ay, by);
+    dir = -1;
+  }
+  const double dxdy = (bx - ax) / (by - ay);
+  const int first = std::max(0, static_cast<int>(std::floor(ay)));
+  const int last = std::min(rows, static_cast<int>(std::ceil(by)));
+  for (int y = first; y < last; ++y) {
+    const double top = std::max<double>(y, ay), bottom = std::min<double>(y + 1, by);
+    if (bottom <= top) continue;
+    // Left of x = 0 and right of the box all cells are alike: clamping keeps the coverage.
+    const double x0 = std::clamp(ax + (top - ay) * dxdy, 0.0, max_x);
+    const double x1 = std::clamp(ax + (bottom - ay) * dxdy, 0.0, max_x);
+    const double lo = std::min(x0, x1), hi = std::max(x0, x1);
+    const double d = (bottom - top) * dir;
+    float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
+    // Area right of the edge from -inf to X, per unit of d: the edge crosses the scanline's
+    // height linearly from lo to hi.
+    const double span = hi - lo;
+    auto right_of_edge = [&](double X) {
+      if (X <= lo) return 0.0;
+      if (X >= hi) return span / 2 + (X - hi);
+      return (X - lo) * (X - lo) / (2 * span);
+    };
+    const int k0 = static_cast<int>(lo), k1 = static_cast<int>(hi) + 1;
+    double before = 0;
+    for (int k = k0; k <= k1 && k < stride; ++k) {
+      const double cell = span > 1e-9 ? right_of_edge(k + 1) - right_of_edge(k) : std::clamp(k + 1 - lo, 0.0, 1.0);
+      row[k] += static_cast<float>(d * cell - before);
+      before = d * cell;
+    }
+  }
+}
+
+void CoverageRaster::fill_path(Rgba colour) {
+  const Canvas& cv = canvas_;
+  if (path_.empty() || colour.a == 0) {
+    path_.clear();
+    ends_.clear();
+    return;
+  }
+  double min_x = path_[0].x, max_x = min_x, min_y = path_[0].y, max_y = min_y;
+  for (const auto& p : path_) {
+    min_x = std::min(min_x, p.x), max_x = std::max(max_x, p.x);
+    min_y = std::min(min_y, p.y), max_y = std::max(max_y, p.y);
+  }
+  const int x0 = std::max(0, static_cast<int>(std::floor(min_x)));
+  const int x1 = std::min(cv.width, static_cast<int>(std::ceil(max_x)) + 1);
+  const int y0 = std::max(0, static_cast<int>(std::floor(min_y)));
+  const int y1 = std::min(cv.height, static_cast<int>(std::ceil(max_y)) + 1);
+  if (x0 < x1 && y0 < y1) {
+    const int w = x1 - x0, h = y1 - y0, stride = w + 2;
+    coverage_.assign(static_cast<std::size_t>(stride) * h, 0.0f);
+    std::size_t begin = 0;
+    for (const std::size_t end : ends_) {
+      for (std::size_t i = begin; i < end; ++i) {
+        const FPoint& p = path_[i];
+        const FPoint& q = path_[i + 1 < end ? i + 1 : begin];
+        accumulate_edge(p.x - x0, p.y - y0, q.x - x0, q.y - y0, stride, h, w);
+      }
+      begin = end;
+    }
+    const int opacity = colour.a + (colour.a >> 7);  // 0..256
+    for (int y = 0; y < h; ++y) {
+      const float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
+      std::uint8_t* px = cv.pixels + static_cast<std::size_t>(y0 + y) * cv.pitch + static_cast<std::size_t>(x0) * 4;
+      float sum = 0;
+      for (int x = 0; x < w; ++x, px += 4) {
+        sum += row[x];
+        const float covered = std::min(1.0f, std::fabs(sum));
+        int weight = antialias_ ? static_cast<int>(covered * static_cast<float>(opacity) + 0.5f)
+                                : (covered >= 0.5f ? opacity : 0);
+        if (weight <= 0) continue;
+        if (weight >= 256) {
+          put(px, colour);
+        } else {
+          blend(px, colour, weight);
+        }
+      }
+    }
+  }
+  path_.clear();
+  ends_.clear();
+}
+
+// ---------------------------------------------------------------------------------------
+// primitives
+
+void CoverageRaster::fill_ellipse(FPoint c, double rx, double ry, Rgba colour) {
+  const double r_px = std::max(rx, ry) * place_.scale;
+  // chord error r (1 - cos(pi / n)) ~ r pi^2 / (2 n^2)
+  const int n = std::clamp(static_cast<int>(std::ceil(kPi * std::sqrt(r_px / (2 * kMaxChordError)))), 12, 256);
+  outline_.clear();
+  for (int i = 0; i < n; ++i) {
+    const double t = 2 * kPi * i / n;
+    outline_.push_back({c.x + rx * std::cos(t), c.y + ry * std::sin(t)});
+  }
+  add_contour(outline_);
+  fill_path(colour);
+}
+
+void CoverageRaster::fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgba outer) {
+  const Canvas& cv = canvas_;
+  const Placement& p = place_;
+  const double cx = p.cx + c.x * p.scale, cy = p.cy + c.y * p.scale;
+  const double rxp = rx * p.scale, ryp = ry * p.scale;
+  const int x0 = std::max(0, static_cast<int>(std::floor(cx - rxp)));
+  const int x1 = std::min(cv.width, static_cast<int>(std::ceil(cx + rxp)) + 1);
+  const int y0 = std::max(0, static_cast<int>(std::floor(cy - ryp)));
+  const int y1 = std::min(cv.height, static_cast<int>(std::ceil(cy + ryp)) + 1);
+  for (int y = y0; y < y1; ++y) {
+    const double dy = (y + 0.5 - cy) / ryp;
+    std::uint8_t* px = cv.pixels + static_cast<std::size_t>(y) * cv.pitch + static_cast<std::size_t>(x0) * 4;
+    for (int x = x0; x < x1; ++x, px += 4) {
+      const double dx = (x + 0.5 - cx) / rxp;
+      const double r2 = dx * dx + dy * dy;
+      if (r2 >= 1) continue;
+      const double t = std::sqrt(r2);
+      const Rgba col{static_cast<std::uint8_t>(lerp(inner.r, outer.r, t) + 0.5),
+                     static_cast<std::uint8_t>(lerp(inner.g, outer.g, t) + 0.5),
+                     static_cast<std::uint8_t>(lerp(inner.b, outer.b, t) + 0.5), 255};
+      const int weight = static_cast<int>(lerp(inner.a, outer.a, t) * (256.0 / 255.0) + 0.5);
+      if (weight > 0) blend(px, col, std::min(weight, 256));
+    }
+  }
+}
+
+void CoverageRaster::fill_convex(std::span<const FPoint> pts, Rgba colour) {
+  if (pts.size() < 3) return;
+  add_contour(pts);
+  fill_path(colour);
+}
+
+void CoverageRaster::fill_strip(std::span<const FPoint> a, std::span<const FPoint> b, Rgba colour) {
+  const std::size_t n = std::min(a.size(), b.size());
+  if (n < 2) return;
+  for (std::size_t i = 0; i < n; ++i) path_.push_back(to_pixels(a[i]));
+  for (std::size_t i = n; i-- > 0;) path_.push_back(to_pixels(b[i]));
+  ends_.push_back(path_.size());
+  fill_path(colour);
+}
+
+void CoverageRaster::fill_ring(std::span<const FPoint> inner, std::span<const FPoint> outer, Rgba colour) {
+  const std::size_t n = std::min(inner.size(), outer.size());
+  if (n < 3) return;
+  add_contour(outer.first(n));
+  // opposite windings leave the inside of `inner` uncovered
+  const bool same_turn = (signed_area(inner.first(n)) > 0) == (signed_area(outer.first(n)) > 0);
+  add_contour(inner.first(n), same_turn);
+  fill_path(colour);
+}
+
+void CoverageRaster::stroke(std::span<const FPoint> pts, std::span<const double> half_widths, Rgba colour) {
+  const int n = static_cast<int>(std::min(pts.size(), half_widths.size()));
+  if (n < 2) return;
+  outline_.clear();
+  for (int i = 0; i < n; ++i) {
+    const FPoint& p0 = pts[std::max(i - 1, 0)];
+    const FPoint& p1 = pts[std::min(i + 1, n - 1)];
+    double tx = p1.x - p0.x, ty = p1.y - p0.y;
+    const double len = std::hypot(tx, ty);
+    if (len > 0) tx /= len, ty /= len;
+    const double w = half_widths[i];
+    outline_.push_back({pts[i].x - ty * w, pts[i].y + tx * w});  // left side, forwards
+    outline_.push_back({pts[i].x + ty * w, pts[i].y - tx * w});  // right side
+  }
+  for (int i = 0; i < n; ++i) path_.push_back(to_pixels(outline_[2 * i]));
+  for (int i = n; i-- > 0;) path_.push_back(to_pixels(outline_[2 * i + 1]));
+  ends_.push_back(path_.size());
+  fill_path(colour);
+}
+
+}  // namespace avspeech::display

@@ -1,0 +1,81 @@
+#pragma once
+// Paints filled shapes into RGBA32 pixels on the CPU, anti-aliased by exact coverage: a
+// scanline rasterizer computes, for every pixel, the share of its area a shape covers
+// (signed-area accumulation, non-zero winding), so edges are smooth without supersampling
+// and look the same on every SDL renderer.
+//
+// Shapes are given in the caller's units and mapped to pixels by a Placement; each one is
+// painted at once, over what is already there.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "client/display/face_look.hpp"
+
+namespace avspeech::display {
+
+struct FPoint {
+  double x = 0, y = 0;
+};
+
+// Where shapes go: a point p lands on the pixel (cx + p.x * scale, cy + p.y * scale).
+struct Placement {
+  double cx = 0, cy = 0, scale = 1;
+};
+
+// RGBA32 pixels (bytes R, G, B, A), rows of `pitch` bytes; painted pixels stay opaque.
+struct Canvas {
+  std::uint8_t* pixels = nullptr;
+  int pitch = 0, width = 0, height = 0;
+};
+
+class CoverageRaster {
+ public:
+  CoverageRaster();
+
+  // Where the following shapes go, until the next call. The pixels must stay valid meanwhile.
+  void set_target(const Canvas& canvas, const Placement& place);
+  const Canvas& canvas() const { return canvas_; }
+  const Placement& placement() const { return place_; }
+
+  // On by default; off paints every pixel in the colour of the shape covering its centre
+  // (for comparisons and tests).
+  void set_antialiasing(bool on) { antialias_ = on; }
+  bool antialiasing() const { return antialias_; }
+  // How edges are smoothed, for benchmark reports.
+  std::string antialiasing_method() const;
+
+  // Every pixel of the canvas, opaque.
+  void fill(Rgba colour);
+  void fill_ellipse(FPoint c, double rx, double ry, Rgba colour);
+  // Colour and opacity change linearly with the elliptical radius, from `inner` at the centre
+  // to `outer` at the outline: soft shapes that need no edge.
+  void fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgba outer);
+  void fill_convex(std::span<const FPoint> pts, Rgba colour);
+  // The area between two contours sampled at matching points (a[i] across from b[i]).
+  void fill_strip(std::span<const FPoint> a, std::span<const FPoint> b, Rgba colour);
+  // The area between two closed contours of as many points, whatever their windings.
+  void fill_ring(std::span<const FPoint> inner, std::span<const FPoint> outer, Rgba colour);
+  // A line through `pts`, half_widths[i] either side of pts[i].
+  void stroke(std::span<const FPoint> pts, std::span<const double> half_widths, Rgba colour);
+
+ private:
+  FPoint to_pixels(FPoint q) const;
+  // the path being filled: closed contours in pixels
+  void add_contour(std::span<const FPoint> pts, bool reversed = false);
+  void fill_path(Rgba colour);
+  void accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows, double max_x);
+
+  Canvas canvas_;
+  Placement place_;
+  bool antialias_ = true;
+
+  // reused between shapes
+  std::vector<FPoint> path_;        // every contour's points, in pixels
+  std::vector<std::size_t> ends_;   // where each contour ends in path_
+  std::vector<float> coverage_;     // per-cell coverage deltas over the path's bounding box
+  std::vector<FPoint> outline_;     // an ellipse's or a stroke's outline, before mapping
+};
+
+}  // namespace avspeech::display
