@@ -13,10 +13,13 @@
 #include "common/data_files.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
+#include "tests/support/test_support.hpp"
 
 using namespace avspeech;
 using namespace std::chrono_literals;
 using animation::PoseParam;
+
+using avspeech::test::wait_until;
 
 namespace {
 
@@ -40,15 +43,6 @@ UtteranceTimeline question_timeline() {
   c.marks = {{"emotion:happy:80", 1000}};
   t.append(c);
   return t;
-}
-
-bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds limit) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (condition()) return true;
-    std::this_thread::sleep_for(10ms);
-  }
-  return condition();
 }
 
 }  // namespace

@@ -26,6 +26,8 @@
 
 using namespace std::chrono_literals;
 
+using avspeech::test::wait_until;
+
 namespace {
 
 // The first IPv4 address of an interface that is up and is not loopback.
@@ -55,15 +57,6 @@ std::size_t count(const std::string& text, const std::string& needle) {
   std::size_t n = 0;
   for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
   return n;
-}
-
-bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds limit) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (condition()) return true;
-    std::this_thread::sleep_for(50ms);
-  }
-  return condition();
 }
 
 // A headless avspeech-display with its own frame log and stderr, stopped when it goes away.

@@ -1,5 +1,7 @@
 // The timeline model: the patent's worked example, chunked appends, rejected chunks.
 // ctest-labels: unit
+#include <vector>
+
 #include <catch2/catch.hpp>
 
 #include "common/timeline.hpp"
@@ -26,6 +28,23 @@ TimelineChunk patent_example() {
     start += durations[i];
   }
   return c;
+}
+
+// The example cut at its phoneme boundaries, as the engine sends it.
+std::vector<TimelineChunk> split_at_phonemes(const TimelineChunk& whole) {
+  std::vector<TimelineChunk> parts;
+  SampleIndex begin = 0;
+  for (std::size_t i = 0; i < whole.phonemes.size(); ++i) {
+    TimelineChunk c;
+    c.begin = begin;
+    c.end = whole.phonemes[i].end();
+    c.final = i + 1 == whole.phonemes.size();
+    c.phonemes = {whole.phonemes[i]};
+    c.visemes = {whole.visemes[i]};
+    parts.push_back(c);
+    begin = c.end;
+  }
+  return parts;
 }
 
 }  // namespace
@@ -65,17 +84,8 @@ TEST_CASE("chunks appended while synthesis goes on give the same answers as one 
   const TimelineChunk whole = patent_example();
   UtteranceTimeline one(1, kRate), parts(2, kRate);
   one.append(whole);
-  // Split at phoneme boundaries, as the engine does.
-  SampleIndex begin = 0;
-  for (std::size_t i = 0; i < whole.phonemes.size(); ++i) {
-    TimelineChunk c;
-    c.begin = begin;
-    c.end = whole.phonemes[i].end();
-    c.final = i + 1 == whole.phonemes.size();
-    c.phonemes = {whole.phonemes[i]};
-    c.visemes = {whole.visemes[i]};
+  for (const TimelineChunk& c : split_at_phonemes(whole)) {
     parts.append(c);
-    begin = c.end;
     CHECK(parts.covered_end() == c.end);
   }
   CHECK(parts.finished());
@@ -163,19 +173,9 @@ TEST_CASE("lookups stay logarithmic: a long timeline answers quickly and correct
 
 TEST_CASE("chunks extended into one, as the server sends a burst, make the same timeline") {
   const TimelineChunk whole = patent_example();
-  TimelineChunk merged;
-  SampleIndex begin = 0;
-  for (std::size_t i = 0; i < whole.phonemes.size(); ++i) {
-    TimelineChunk c;
-    c.begin = begin;
-    c.end = whole.phonemes[i].end();
-    c.final = i + 1 == whole.phonemes.size();
-    c.phonemes = {whole.phonemes[i]};
-    c.visemes = {whole.visemes[i]};
-    if (i == 0) merged = c;
-    else extend(merged, c);
-    begin = c.end;
-  }
+  const std::vector<TimelineChunk> parts = split_at_phonemes(whole);
+  TimelineChunk merged = parts.front();
+  for (std::size_t i = 1; i < parts.size(); ++i) extend(merged, parts[i]);
   CHECK(merged.begin == 0);
   CHECK(merged.end == whole.end);
   CHECK(merged.final);

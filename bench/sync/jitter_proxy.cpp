@@ -24,6 +24,7 @@
 #include <boost/program_options.hpp>
 
 #include "common/host_port.hpp"
+#include "common/options_file.hpp"
 
 namespace {
 
@@ -162,13 +163,11 @@ bool parse(int argc, char** argv, ProxyOptions& o, int& status) {
       ("seed", po::value(&o.seed)->default_value(0), "random seed (0 = random)");
   try {
     po::variables_map vm;
-    po::store(po::parse_command_line(argc, argv, d), vm);
-    if (vm.count("help")) {
+    if (!avspeech::read_options(argc, argv, d, vm, "")) {
       std::cout << d << "\n";
       status = 0;
       return false;
     }
-    po::notify(vm);
     if (o.max_delay_ms < 0) throw po::error("--max-delay-ms must not be negative");
   } catch (const po::error& e) {
     std::cerr << "avspeech_jitter_proxy: " << e.what() << "\n" << d << "\n";

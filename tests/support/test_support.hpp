@@ -1,6 +1,8 @@
 #pragma once
 // Shared helpers for the tests: the shipped viseme mapping, an engine, and synthesis of a
 // whole utterance into memory.
+#include <chrono>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,9 @@ const VisemeMapping& shipped_mapping();
 
 // The lines of `text` that contain `needle` (for JSON-lines output).
 std::vector<std::string> lines_with(const std::string& text, const std::string& needle);
+
+// Polls `condition` every 10 ms until it holds or `limit` has passed; returns its last value.
+bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds limit);
 
 // One engine per test binary (eSpeak NG allows one owner per process).
 SpeechEngine& shared_engine();
