@@ -35,6 +35,15 @@ TEST_CASE("words carry their text and sentences know whether they ask") {
   CHECK(covered == phonemes);
 }
 
+TEST_CASE("words eSpeak NG speaks with the one before them stay in the text of the words") {
+  // eSpeak NG 1.51 gives no WORD event for "the" here: "from the" becomes one word.
+  const auto r = test::render("Hello from the kiosk. Is the face in sync?");
+  REQUIRE(r.outcome.end == SynthesisOutcome::End::completed);
+  std::string spoken;
+  for (const auto& w : r.timeline.words()) spoken += (spoken.empty() ? "" : " ") + w.text;
+  CHECK(spoken == "Hello from the kiosk Is the face in sync");
+}
+
 TEST_CASE("SSML marks arrive at the word they precede") {
   SpeechRequest r;
   r.ssml = true;

@@ -1,5 +1,7 @@
 #include "server/speech/timeline_builder.hpp"
 
+#include <cctype>
+
 #include <algorithm>
 
 namespace avspeech {
@@ -106,9 +108,32 @@ void TimelineBuilder::on_phoneme(EngineEvent e, const SynthesizedAudio* audio) {
 
 void TimelineBuilder::on_word(const EngineEvent& e) {
   if (e.length <= 0) return;  // eSpeak NG repeats a stale word with length 0
+  if (open_word_) take_skipped_words(*open_word_, static_cast<std::uint32_t>(std::max(e.text_position - 1, 0)));
   close_word(e.sample);
   open_word_ = OpenWord{static_cast<std::uint32_t>(std::max(e.text_position - 1, 0)),
                         static_cast<std::uint32_t>(e.length), e.sample, false};
+}
+
+// eSpeak NG speaks some function words together with the word before them and reports
+// no WORD event for them ("from the kiosk" has events for "from" and "kiosk" only). The
+// open word then covers their text too, so that captions show every word of the text:
+// "from the" is one word, timed as eSpeak NG spoke it. Not across punctuation or markup.
+void TimelineBuilder::take_skipped_words(OpenWord& open, std::uint32_t next_begin) const {
+  const std::uint32_t end = open.text_begin + open.text_length;
+  if (next_begin <= end || next_begin > text_index_.size()) return;
+  const std::string_view gap = text_index_.substr(end, next_begin - end);
+  std::size_t last_letter = std::string_view::npos;
+  for (std::size_t i = 0; i < gap.size(); ++i) {
+    const auto c = static_cast<unsigned char>(gap[i]);
+    if (c == '<' || c == '&' || c == '.' || c == ',' || c == ';' || c == ':' || c == '!' || c == '?') return;
+    if (std::isalnum(c) || c >= 0x80 || c == '\'' || c == '-') last_letter = i;
+  }
+  if (last_letter == std::string_view::npos) return;
+  // Code points up to and including the last letter of the gap.
+  std::uint32_t points = 0;
+  for (std::size_t i = 0; i <= last_letter; ++i)
+    if ((static_cast<unsigned char>(gap[i]) & 0xC0) != 0x80) ++points;
+  open.text_length += points;
 }
 
 void TimelineBuilder::close_phoneme(SampleIndex end) {

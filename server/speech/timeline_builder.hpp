@@ -46,6 +46,7 @@ class TimelineBuilder {
 
   void on_phoneme(EngineEvent e, const SynthesizedAudio* audio);
   void on_word(const EngineEvent& e);
+  void take_skipped_words(OpenWord& open, std::uint32_t next_begin) const;
   void close_phoneme(SampleIndex end);
   void close_word(SampleIndex end);
   bool is_question(std::uint32_t text_begin) const;
