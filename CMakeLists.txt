@@ -11,6 +11,7 @@ endif()
 
 option(AVSPEECH_WERROR "Treat compiler warnings as errors" OFF)
 option(AVSPEECH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AVSPEECH_BENCHMARKS "Build the benchmarks (bench/)" ON)
 
 # Warnings apply to our code only; generated protobuf sources get their own target.
 add_library(avspeech_warnings INTERFACE)
@@ -46,7 +47,9 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
-add_subdirectory(bench)
+if(AVSPEECH_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
 
 # Installing: `cmake --install` and the .deb packages (cpack, deploy/debian/) use the same
 # rules. Components: data (viseme mapping, faces, proto files, docs), server, display, cli.

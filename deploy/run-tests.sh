@@ -4,7 +4,9 @@
 #   deploy/run-tests.sh --sanitize   the same with AddressSanitizer + UndefinedBehaviorSanitizer
 # Extra arguments after the flags go to ctest (e.g. -L unit, -R clock). The normal run
 # includes the package test (label "package": cpack, install, purge; as root only); the
-# sanitizer run leaves it out, since the sanitized build is not what we ship.
+# sanitizer run leaves it out, since the sanitized build is not what we ship, and leaves
+# out the benchmarks and their smoke run (label "bench": figures, not product code), which
+# keeps CI well under 20 minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -14,8 +16,8 @@ ctest_filter=()
 if [ "${1:-}" = "--sanitize" ]; then
   shift
   build_dir=build-sanitize
-  cmake_flags+=(-DAVSPEECH_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug)
-  ctest_filter=(-LE package)
+  cmake_flags+=(-DAVSPEECH_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DAVSPEECH_BENCHMARKS=OFF)
+  ctest_filter=(-LE "package|bench")
   export ASAN_OPTIONS="abort_on_error=0:halt_on_error=1:detect_leaks=1:strict_string_checks=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"

@@ -5,6 +5,10 @@
 # runs for a few seconds and the report comes out whole. It checks that the suite works,
 # never what it measures.
 set -euo pipefail
+if [ ! -x "$AVSPEECH_BUILD_DIR/bench/render/avspeech_render_bench" ]; then
+  echo "skipped: the benchmarks are not built here (AVSPEECH_BENCHMARKS=OFF)"
+  exit 4
+fi
 out=$(mktemp -d /tmp/avspeech-bench-smoke.XXXXXX)
 trap 'rm -rf "$out"' EXIT
 
