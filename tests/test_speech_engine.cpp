@@ -81,17 +81,20 @@ TEST_CASE("voices are listed with their languages and can be chosen") {
 namespace {
 class Recorder final : public UtteranceConsumer {
  public:
-  explicit Recorder(std::function<void()> on_first_audio = {}) : on_first_audio_(std::move(on_first_audio)) {}
+  // on_first_audio gets the utterance's id from the engine: the id submit() returns may not
+  // be stored yet when the engine thread gets there.
+  explicit Recorder(std::function<void(UtteranceId)> on_first_audio = {})
+      : on_first_audio_(std::move(on_first_audio)) {}
   void on_timeline(UtteranceId, const TimelineChunk&) override {}
-  bool on_audio(UtteranceId, std::span<const std::int16_t>, const std::atomic<bool>&) override {
-    if (on_first_audio_) std::exchange(on_first_audio_, {})();
+  bool on_audio(UtteranceId id, std::span<const std::int16_t>, const std::atomic<bool>&) override {
+    if (on_first_audio_) std::exchange(on_first_audio_, {})(id);
     return true;
   }
   void on_finished(UtteranceId, const SynthesisOutcome& outcome) override { done.set_value(outcome); }
   std::promise<SynthesisOutcome> done;
 
  private:
-  std::function<void()> on_first_audio_;
+  std::function<void(UtteranceId)> on_first_audio_;
 };
 }  // namespace
 
@@ -102,15 +105,14 @@ TEST_CASE("queued and running utterances can be cancelled; the next one is norma
   SpeechRequest long_request;
   long_request.text = long_text;
 
-  UtteranceId running_id = 0;
-  auto running = std::make_shared<Recorder>([&] { engine.cancel(running_id); });
+  auto running = std::make_shared<Recorder>([&](UtteranceId id) { engine.cancel(id); });
   auto queued = std::make_shared<Recorder>();
   auto after = std::make_shared<Recorder>();
   auto running_done = running->done.get_future();
   auto queued_done = queued->done.get_future();
   auto after_done = after->done.get_future();
 
-  running_id = engine.submit(long_request, running);
+  engine.submit(long_request, running);
   const UtteranceId queued_id = engine.submit(long_request, queued);
   engine.cancel(queued_id);
   SpeechRequest short_request;
