@@ -58,6 +58,14 @@ TEST_CASE("avspeech speak refuses an unknown voice with a clear message and stat
   CHECK(r.out.find("unknown voice") != std::string::npos);
 }
 
+// The timeline `avspeech render --timeline` wrote, as protobuf JSON.
+static bool read_timeline(const std::filesystem::path& path, avspeech::v1::TimelineChunk& timeline) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return google::protobuf::util::JsonStringToMessage(text.str(), &timeline).ok();
+}
+
 TEST_CASE("avspeech render writes a WAV file and a timeline that covers it exactly") {
   const auto dir = std::filesystem::temp_directory_path() / ("avspeech-cli-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
@@ -65,11 +73,8 @@ TEST_CASE("avspeech render writes a WAV file and a timeline that covers it exact
   const auto r = run("render '<speak>Is it <mark name=\"m\"/>raining?</speak>' --ssml --voice en-us --rate 200 --wav " +
                        wav.string() + " --timeline " + json.string());
   REQUIRE(r.status == 0);
-  std::ifstream in(json);
-  std::stringstream text;
-  text << in.rdbuf();
   avspeech::v1::TimelineChunk timeline;
-  REQUIRE(google::protobuf::util::JsonStringToMessage(text.str(), &timeline).ok());
+  REQUIRE(read_timeline(json, timeline));
   CHECK(timeline.final());
   CHECK(timeline.sample_rate() == 22050);
   REQUIRE(timeline.marks_size() == 1);
@@ -88,11 +93,8 @@ TEST_CASE("avspeech render --frames writes one PNG per video frame at the rate a
   const auto r = run("render 'Hello there.' --frames " + dir.string() + " --fps 20 --width 160 --height 120 --timeline " +
                      json.string());
   REQUIRE(r.status == 0);
-  std::ifstream in(json);
-  std::stringstream text;
-  text << in.rdbuf();
   avspeech::v1::TimelineChunk timeline;
-  REQUIRE(google::protobuf::util::JsonStringToMessage(text.str(), &timeline).ok());
+  REQUIRE(read_timeline(json, timeline));
   const double seconds = static_cast<double>(timeline.end()) / timeline.sample_rate();
   std::size_t pngs = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) pngs += e.path().extension() == ".png";
