@@ -64,6 +64,7 @@ void UtteranceTimeline::append(const TimelineChunk& chunk) {
   require(chunk.begin == covered_end_, "does not start where the timeline ends");
   require(chunk.end >= chunk.begin, "ends before it begins");
   check_segments(phonemes_, chunk.phonemes, chunk, "phonemes");
+  for (const auto& p : chunk.phonemes) require(p.closure >= 0 && p.closure <= p.duration, "phoneme closure");
   check_segments(visemes_, chunk.visemes, chunk, "visemes");
   check_segments(words_, chunk.words, chunk, "words");
   for (const auto& v : chunk.visemes)

@@ -12,11 +12,16 @@
 
 namespace avspeech {
 
+// A phoneme from where its sound starts to where the next one's starts. A stop starts at
+// its closure (the silence or voice bar while the lips or tongue are shut), and `closure`
+// says how long that lasts: the release (burst, aspiration) follows at start + closure.
 struct PhonemeSegment {
   std::string ipa;  // empty = pause
   SampleIndex start = 0;
   SampleIndex duration = 0;
+  SampleIndex closure = 0;  // stops: samples of closure from `start`; 0 for every other sound
   SampleIndex end() const { return start + duration; }
+  SampleIndex release() const { return start + closure; }
   bool is_pause() const { return ipa.empty(); }
 };
 

@@ -16,6 +16,7 @@ v1::TimelineChunk to_proto(const TimelineChunk& chunk, UtteranceId utterance, in
     out->set_ipa(p.ipa);
     out->set_start(p.start);
     out->set_duration(p.duration);
+    out->set_closure(p.closure);
   }
   for (const auto& v : chunk.visemes) {
     auto* out = m.add_visemes();
@@ -51,7 +52,7 @@ TimelineChunk from_proto(const v1::TimelineChunk& m) {
   c.begin = m.begin();
   c.end = m.end();
   c.final = m.final();
-  for (const auto& p : m.phonemes()) c.phonemes.push_back({p.ipa(), p.start(), p.duration()});
+  for (const auto& p : m.phonemes()) c.phonemes.push_back({p.ipa(), p.start(), p.duration(), p.closure()});
   for (const auto& v : m.visemes()) {
     if (v.viseme() < 0 || static_cast<std::size_t>(v.viseme()) >= kVisemeCount)
       throw std::invalid_argument("timeline chunk has an unknown viseme " + std::to_string(v.viseme()));

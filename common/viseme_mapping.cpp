@@ -73,6 +73,18 @@ VisemeMapping VisemeMapping::from_message(const v1::VisemeMapping& message) {
   if (message.first_share() != 0.0) m.first_share_ = message.first_share();
   if (!(m.first_share_ > 0.0 && m.first_share_ < 1.0))
     throw std::runtime_error("viseme mapping: first_share must lie between 0 and 1");
+  const auto& rules = message.boundaries();
+  const auto positive_or = [](double value, double fallback, const char* name) {
+    if (value < 0 || !std::isfinite(value))
+      throw std::runtime_error(std::string("viseme mapping: boundaries.") + name + " must not be negative");
+    return value > 0 ? value : fallback;
+  };
+  m.boundaries_.pause_min_silence_ms = positive_or(rules.pause_min_silence_ms(), m.boundaries_.pause_min_silence_ms,
+                                                   "pauseMinSilenceMs");
+  m.boundaries_.pause_min_sound_ms = positive_or(rules.pause_min_sound_ms(), m.boundaries_.pause_min_sound_ms,
+                                                 "pauseMinSoundMs");
+  m.boundaries_.rise_window_ms = positive_or(rules.rise_window_ms(), m.boundaries_.rise_window_ms, "riseWindowMs");
+  m.boundaries_.rise_margin_db = positive_or(rules.rise_margin_db(), m.boundaries_.rise_margin_db, "riseMarginDb");
   const auto fallback = viseme_from_name(message.fallback().empty() ? "E" : message.fallback());
   if (!fallback) throw std::runtime_error("viseme mapping: unknown fallback viseme \"" + message.fallback() + "\"");
   m.fallback_ = {*fallback};
@@ -147,6 +159,23 @@ std::vector<VisemeSegment> VisemeMapping::segments(const PhonemeSegment& phoneme
   first = std::clamp<SampleIndex>(first, 1, phoneme.duration - 1);
   return {{mapped.visemes[0], phoneme.start, first, index},
           {mapped.visemes[1], phoneme.start + first, phoneme.duration - first, index}};
+}
+
+}  // namespace avspeech
+
+namespace avspeech {
+
+std::vector<VisemeSegment> VisemeMapping::stop_segments(const PhonemeSegment& phoneme, std::uint32_t index,
+                                                        const MappedPhoneme& mapped, Viseme next) const {
+  if (mapped.visemes.empty()) return {};
+  const SampleIndex closure = std::clamp<SampleIndex>(phoneme.closure, 0, phoneme.duration);
+  if (closure <= 0) return segments(phoneme, index, mapped);
+  const Viseme shut = mapped.visemes.front();
+  Viseme released = mapped.visemes.back();
+  if (mapped.visemes.size() == 1 && released == Viseme::PP) released = next;
+  std::vector<VisemeSegment> out{{shut, phoneme.start, closure, index}};
+  if (closure < phoneme.duration) out.push_back({released, phoneme.start + closure, phoneme.duration - closure, index});
+  return out;
 }
 
 }  // namespace avspeech

@@ -24,6 +24,14 @@ struct MappedPhoneme {
   std::vector<Viseme> visemes;  // one or two
 };
 
+// BoundaryRules from the data file, in ms and dB (proto/avspeech/v1/data.proto explains each).
+struct BoundaryTunables {
+  double pause_min_silence_ms = 10;
+  double pause_min_sound_ms = 5;
+  double rise_window_ms = 10;
+  double rise_margin_db = 3;
+};
+
 class VisemeMapping {
  public:
   static VisemeMapping load(const std::filesystem::path& file);
@@ -42,6 +50,14 @@ class VisemeMapping {
                                       const MappedPhoneme& mapped) const;
 
   double first_share() const { return first_share_; }
+  const BoundaryTunables& boundaries() const { return boundaries_; }
+
+  // The viseme segments of a stop whose closure (its first `phoneme.closure` samples) is
+  // known: the closure shows the first viseme (PP for p b, the tongue's DD or kk for the
+  // others), the release the last one; a lone PP opens at the release, which then shows the
+  // sound that follows (`next`: its first viseme, sil for a pause or the end).
+  std::vector<VisemeSegment> stop_segments(const PhonemeSegment& phoneme, std::uint32_t phoneme_index,
+                                           const MappedPhoneme& mapped, Viseme next) const;
 
  private:
   using Table = std::unordered_map<std::string, std::vector<Viseme>>;
@@ -55,6 +71,7 @@ class VisemeMapping {
   std::vector<std::string> strip_;
   std::vector<std::string> ignore_;
   double first_share_ = 0.6;
+  BoundaryTunables boundaries_;
   std::vector<Viseme> fallback_;
   std::size_t longest_key_ = 1;  // in bytes, bounds the decomposition search
 };

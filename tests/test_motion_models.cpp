@@ -28,6 +28,8 @@ struct Unit {
   const char* ipa;
   Viseme viseme;
   double duration_ms;
+  double closure_ms = 0;           // a stop: its closure (viseme) comes first, then its release
+  Viseme release = Viseme::sil;    // ... showing this
 };
 
 // One final chunk from units laid end to end from `offset_ms`; "" is a pause (sil).
@@ -36,10 +38,17 @@ UtteranceTimeline make_timeline(const std::vector<Unit>& units, double offset_ms
   TimelineChunk c;
   double start = offset_ms;
   for (std::size_t i = 0; i < units.size(); ++i) {
-    const SampleIndex s = ms(start), e = ms(start + units[i].duration_ms);
-    c.phonemes.push_back({units[i].ipa, s, e - s});
-    c.visemes.push_back({units[i].viseme, s, e - s, static_cast<std::uint32_t>(i)});
-    start += units[i].duration_ms;
+    const Unit& u = units[i];
+    const SampleIndex s = ms(start), e = ms(start + u.duration_ms), r = ms(start + u.closure_ms);
+    const auto index = static_cast<std::uint32_t>(i);
+    c.phonemes.push_back({u.ipa, s, e - s, r - s});
+    if (u.closure_ms > 0) {
+      c.visemes.push_back({u.viseme, s, r - s, index});
+      c.visemes.push_back({u.release, r, e - r, index});
+    } else {
+      c.visemes.push_back({u.viseme, s, e - s, index});
+    }
+    start += u.duration_ms;
   }
   c.end = ms(start);
   c.final = true;
@@ -53,16 +62,17 @@ UtteranceTimeline patent_example(double offset_ms = 0) {
                        offset_ms);
 }
 
-// What eSpeak NG gives for "stop it, five" (en-us), rounded: a leading pause, stop events
-// at their release, a clause pause and the final pause.
+// The engine's timeline of "stop it, five" (en-us), rounded: a leading pause, each stop's
+// closure (silence) and release as spans of their own (p's release shows the vowel after
+// it), a clause pause and the final pause.
 UtteranceTimeline espeak_like() {
   return make_timeline({{"", Viseme::sil, 50},
                         {"s", Viseme::SS, 90},
-                        {"t", Viseme::DD, 50},
+                        {"t", Viseme::DD, 50, 30, Viseme::DD},
                         {"ɑː", Viseme::aa, 140},
-                        {"p", Viseme::PP, 70},
+                        {"p", Viseme::PP, 70, 40, Viseme::ih},
                         {"ɪ", Viseme::ih, 70},
-                        {"t", Viseme::DD, 60},
+                        {"t", Viseme::DD, 60, 40, Viseme::DD},
                         {"", Viseme::sil, 180},
                         {"f", Viseme::FF, 80},
                         {"a", Viseme::aa, 110},
@@ -304,59 +314,56 @@ TEST_CASE("spring: exact, whatever the frame rate, and equal to integrating the 
   CHECK(largest_step < 0.05);
 }
 
-TEST_CASE("hard rules: PP closes fully for at least the minimum, FF tucks fully, closure precedes the release") {
+TEST_CASE("hard rules: lips shut only while a bilabial sounds, fully, and not before its sound stops") {
+  // p's closure is 330..370 ms; m's murmur in "a ma" is 100 ms long.
   const auto t = espeak_like();
+  const auto m = make_timeline({{"", Viseme::sil, 100}, {"ə", Viseme::E, 120}, {"m", Viseme::PP, 100}, {"ɑ", Viseme::aa, 200},
+                                {"", Viseme::sil, 200}});
   const FaceModel& face = default_face();
-  const double min_closure_ms = face.tunables().min_closure * 1000;
-  const double p_release_ms = 50 + 90 + 50 + 140;  // eSpeak's event for p
   for (auto name : kMotionModelNames) {
     INFO(name);
     const auto model = make_motion_model(name, face);
-    double longest_closed = 0, run = 0, max_tuck_first_f = 0, max_tuck_v = 0;
-    double first_closed = -1;
-    for (double when = 0; when < 1400; when += 0.5) {
-      const Pose p = at(*model, t, when);
-      if (p[PoseParam::lip_closure] >= 1 - 1e-9) {
-        if (first_closed < 0 && when > 200) first_closed = when;
-        run += 0.5;
-        longest_closed = std::max(longest_closed, run);
-      } else {
-        run = 0;
+    for (const auto& [timeline, from, to] : {std::tuple{&t, 330.0, 370.0}, std::tuple{&m, 220.0, 320.0}}) {
+      INFO("bilabial sound " << from << ".." << to << " ms");
+      double first_full = -1, max_tuck_f = 0, max_tuck_v = 0;
+      for (double when = 0; when < 1400; when += 0.25) {
+        const Pose p = at(*model, *timeline, when);
+        const double closure = p[PoseParam::lip_closure];
+        // Shut (>= 0.8) only inside the bilabial's sound: never on the vowels around it.
+        if (closure >= 0.8) {
+          INFO("lips shut at " << when << " ms (" << closure << ")");
+          CHECK(when >= from);
+          CHECK(when <= to);
+        }
+        if (closure >= 1 - 1e-9 && first_full < 0) first_full = when;
+        if (when > 720 && when < 800) max_tuck_f = std::max(max_tuck_f, p[PoseParam::lower_lip_tuck]);
+        if (when > 980 && when < 1040) max_tuck_v = std::max(max_tuck_v, p[PoseParam::lower_lip_tuck]);
       }
-      if (when > 690 && when < 800) max_tuck_first_f = std::max(max_tuck_first_f, p[PoseParam::lower_lip_tuck]);
-      if (when > 940 && when < 1040) max_tuck_v = std::max(max_tuck_v, p[PoseParam::lower_lip_tuck]);
-    }
-    CHECK(longest_closed >= min_closure_ms);
-    CHECK(max_tuck_first_f >= 1 - 1e-9);
-    CHECK(max_tuck_v >= 1 - 1e-9);
-    if (std::string_view(name) != "step") {
-      // Lips sealed well before the p's release, as a real stop closure is.
-      INFO("first fully closed at " << first_closed << " ms, release at " << p_release_ms << " ms");
-      CHECK(first_closed > 200);
-      CHECK(first_closed <= p_release_ms - 20);
-      CHECK(at(*model, t, p_release_ms - 5)[PoseParam::lip_closure] >= 1 - 1e-9);
+      // Fully shut during the closure, and only once the sound has stopped.
+      CHECK(first_full >= from);
+      CHECK(first_full < to);
+      if (timeline == &t) {
+        CHECK(max_tuck_f >= 1 - 1e-9);
+        CHECK(max_tuck_v >= 1 - 1e-9);
+      }
     }
   }
 }
 
-TEST_CASE("rules: a stop's shape starts before its event; short shapes are lengthened to the minimum") {
+TEST_CASE("rules: the sound spans stay where the timeline has them; short shapes are lengthened to the minimum") {
   const auto t = espeak_like();
   MotionTunables tun = default_face().tunables();
-  tun.anticipation = 0;
   const ShapeSchedule s = rough_schedule(&t, 0.4, 1.0, 1.0, tun);
-  auto shape_of = [&](double event_ms) -> const Shape& {
-    for (const Shape& sh : s.shapes)
-      if (sh.stop && std::abs(sh.release - event_ms / 1000) < 1e-3) return sh;
-    FAIL("no stop at " << event_ms);
-    return s.shapes.front();
-  };
-  const Shape& p = shape_of(330);
-  CHECK(p.viseme == Viseme::PP);
-  CHECK(p.start == Approx(0.330 - 0.070).margin(1e-4));  // half of the 140 ms vowel before it
-  CHECK(p.end == Approx(0.330 + 0.020).margin(1e-4));    // its own shape lasts stop_release after the release
-  const Shape& first_t = shape_of(140);
-  CHECK(first_t.start == Approx(0.140 - 0.045).margin(1e-4));  // 40 ms lead, then the 70 ms minimum
   for (std::size_t i = 1; i < s.shapes.size(); ++i) CHECK(s.shapes[i].start == s.shapes[i - 1].end);
+  for (const Shape& sh : s.shapes) {
+    if (sh.endless()) continue;
+    const VisemeSegment* v = t.viseme_segment_at(ms(sh.sound_start * 1000 + 0.01));
+    if (!v) continue;  // the rest after the end
+    CHECK(sh.sound_start == Approx(static_cast<double>(v->start) / kRate));
+    CHECK(sh.sound_end == Approx(static_cast<double>(v->end()) / kRate));
+    CHECK(sh.start == Approx(sh.sound_start - tun.anticipation).margin(tun.min_shape));
+  }
+  tun.anticipation = 0;
   // A 30 ms d between two long vowels is lengthened to the minimum, from both sides.
   const auto short_d = make_timeline({{"a", Viseme::aa, 200}, {"ɾ", Viseme::DD, 30}, {"ə", Viseme::E, 200}});
   const ShapeSchedule s2 = rough_schedule(&short_d, 0.2, 1.0, 1.0, tun);
@@ -386,17 +393,20 @@ TEST_CASE("coarticulation: long vowels reach their targets, neighbours colour sh
   const auto t = espeak_like();
   const FaceModel& face = default_face();
   const auto co = make_motion_model("coarticulation", face);
-  // Centre of the 100 ms ɑː between t and p (after the rules and anticipation 140..240 ms):
-  // open, with the undershoot coarticulation gives; a long vowel reaches its target.
-  CHECK(at(*co, t, 190)[PoseParam::jaw] > 0.7);
-  const auto long_vowel = make_timeline({{"p", Viseme::PP, 80}, {"ɑː", Viseme::aa, 300}, {"p", Viseme::PP, 80}});
-  CHECK(at(*co, long_vowel, 120)[PoseParam::jaw] > 0.9);  // its centre after the rules
-  // Openings rank aa > ih > PP at their centres.
-  const double jaw_aa = at(*co, t, 190)[PoseParam::jaw];
-  const double jaw_ih = at(*co, t, 370)[PoseParam::jaw];
-  const double jaw_pp = at(*co, t, 300)[PoseParam::jaw];
+  // Centre of the 140 ms ɑː between t and p (190..330 ms, shown 20 ms early): open, with the
+  // undershoot coarticulation gives; a long vowel reaches its target.
+  CHECK(at(*co, t, 240)[PoseParam::jaw] > 0.65);
+  const auto long_vowel = make_timeline({{"p", Viseme::PP, 80, 60, Viseme::aa}, {"ɑː", Viseme::aa, 300},
+                                         {"p", Viseme::PP, 80, 60, Viseme::sil}});
+  CHECK(at(*co, long_vowel, 210)[PoseParam::jaw] > 0.9);  // its centre after the rules
+  // Openings at their centres: aa opens more than ih, and more than the 40 ms p closure
+  // after it, which keeps some of the open vowel's jaw (the lips shut all the same).
+  const double jaw_aa = at(*co, t, 240)[PoseParam::jaw];
+  const double jaw_ih = at(*co, t, 410)[PoseParam::jaw];  // ih from p's release (370) to t (470)
+  const double jaw_pp = at(*co, t, 330)[PoseParam::jaw];  // p's closure 330..370, shown 20 ms early
   CHECK(jaw_aa > jaw_ih);
-  CHECK(jaw_ih > jaw_pp);
+  CHECK(jaw_aa > jaw_pp + 0.3);
+  CHECK(at(*co, t, 350)[PoseParam::lip_closure] >= 1 - 1e-9);
   // Inside the long final pause the face settles to rest.
   CHECK(at(*co, t, 1200).distance(face.rest()) < 1e-12);
   // Continuous: no jump above what a fast lip move makes in 1 ms, except where a hard rule eases.
@@ -423,12 +433,12 @@ TEST_CASE("timeline chunks: a pose never depends on chunks far beyond its neighb
   second.end = c.end;
   second.final = true;
   for (std::size_t i = 0; i < c.phonemes.size(); ++i) (i < 8 ? first : second).phonemes.push_back(c.phonemes[i]);
-  for (std::size_t i = 0; i < c.visemes.size(); ++i) (i < 8 ? first : second).visemes.push_back(c.visemes[i]);
+  for (const auto& v : c.visemes) (v.phoneme < 8 ? first : second).visemes.push_back(v);
   growing.append(first);
   for (auto name : kMotionModelNames) {
     INFO(name);
     const auto model = make_motion_model(name, default_face());
-    for (double when : {100.0, 250.0, 330.0})  // far before the chunk boundary (720 ms)
+    for (double when : {100.0, 250.0, 330.0})  // far before the chunk boundary (710 ms)
       CHECK(at(*model, growing, when) == at(*model, whole, when));
   }
 }

@@ -20,7 +20,7 @@ EngineEvent mark(const char* name, SampleIndex at) { return {Type::mark, at, 0, 
 
 TEST_CASE("a chunk becomes final only up to the first phoneme or word still open") {
   const std::string text = "Hello?";
-  TimelineBuilder b(test::shipped_mapping(), "en-us", text, false);
+  TimelineBuilder b(test::shipped_mapping(), "en-us", text, false, 22050);
   UtteranceTimeline t(1, 22050);
 
   std::vector<EngineEvent> first = {sentence(1, 0), phoneme("", 0), word(1, 5, 100), phoneme("h", 120),
@@ -66,7 +66,7 @@ TEST_CASE("a chunk becomes final only up to the first phoneme or word still open
 
 TEST_CASE("eSpeak NG's quirks are filtered out") {
   const std::string text = "one two";
-  TimelineBuilder b(test::shipped_mapping(), "en-us", text, false);
+  TimelineBuilder b(test::shipped_mapping(), "en-us", text, false, 22050);
   std::vector<EngineEvent> events = {
       word(1, 3, 0),  phoneme("w", 0),   phoneme("ʌ", 100), phoneme("n", 200),
       phoneme("l", 300),                                       // 0 ms: dropped
@@ -92,7 +92,7 @@ TEST_CASE("eSpeak NG's quirks are filtered out") {
 
 TEST_CASE("marks land at their sample; unknown phonemes are reported") {
   const std::string text = "<speak>a <mark name=\"m\"/> b</speak>";
-  TimelineBuilder b(test::shipped_mapping(), "en-us", text, true);
+  TimelineBuilder b(test::shipped_mapping(), "en-us", text, true, 22050);
   std::vector<EngineEvent> events = {phoneme("a", 0), mark("m", 100), phoneme("ʭ", 100), phoneme("b", 200)};
   TimelineChunk c1 = b.add(events, 250);
   CHECK(c1.end == 200);
@@ -106,7 +106,7 @@ TEST_CASE("marks land at their sample; unknown phonemes are reported") {
 
 TEST_CASE("events that go backwards or past the audio are clamped, never reordered") {
   const std::string text = "x";
-  TimelineBuilder b(test::shipped_mapping(), "en-us", text, false);
+  TimelineBuilder b(test::shipped_mapping(), "en-us", text, false, 22050);
   UtteranceTimeline t(1, 22050);
   std::vector<EngineEvent> events = {phoneme("a", 100), phoneme("b", 50), phoneme("s", 5000)};
   t.append(b.add(events, 300));
@@ -123,6 +123,7 @@ class FakeAudio final : public SynthesizedAudio {
   SampleIndex trailing_silence_start(SampleIndex from, SampleIndex to) const override {
     return std::clamp(silent_from_, from, to);
   }
+  SampleIndex rise_start(SampleIndex, SampleIndex to, SampleIndex, double) const override { return to; }
 
  private:
   SampleIndex silent_from_;
@@ -134,7 +135,7 @@ TEST_CASE("a pause begins where the sound before it stops") {
   std::vector<EngineEvent> events = {word(1, 4, 0), phoneme("l", 0), phoneme("ɔ", 1000), phoneme("ŋ", 3000),
                                      phoneme("", 6000)};
   SECTION("50 ms of trailing silence moves the pause back") {
-    TimelineBuilder b(test::shipped_mapping(), "en-us", text, false);
+    TimelineBuilder b(test::shipped_mapping(), "en-us", text, false, 22050);
     const FakeAudio audio(6000 - 1100);
     UtteranceTimeline t(1, 22050);
     t.append(b.add(events, 6500, &audio));
@@ -145,7 +146,7 @@ TEST_CASE("a pause begins where the sound before it stops") {
     CHECK(t.words()[0].end() == 4900);
   }
   SECTION("under 10 ms of silence changes nothing") {
-    TimelineBuilder b(test::shipped_mapping(), "en-us", text, false);
+    TimelineBuilder b(test::shipped_mapping(), "en-us", text, false, 22050);
     const FakeAudio audio(6000 - 100);
     UtteranceTimeline t(1, 22050);
     t.append(b.add(events, 6500, &audio));
@@ -153,7 +154,7 @@ TEST_CASE("a pause begins where the sound before it stops") {
     CHECK(t.phonemes()[3].start == 6000);
   }
   SECTION("the phoneme keeps at least 5 ms") {
-    TimelineBuilder b(test::shipped_mapping(), "en-us", text, false);
+    TimelineBuilder b(test::shipped_mapping(), "en-us", text, false, 22050);
     const FakeAudio audio(0);
     UtteranceTimeline t(1, 22050);
     t.append(b.add(events, 6500, &audio));
@@ -162,9 +163,58 @@ TEST_CASE("a pause begins where the sound before it stops") {
   }
 }
 
+TEST_CASE("a stop's closure and release are separate viseme spans; a lone PP opens at the release") {
+  const std::string text = "apa ata";
+  TimelineBuilder b(test::shipped_mapping(), "en-us", text, false, 22050);
+  EngineEvent p = phoneme("p", 1000);
+  p.closure = 600;  // closure 1000..1600, release 1600..2000
+  EngineEvent t = phoneme("t", 4000);
+  t.closure = 500;
+  std::vector<EngineEvent> events = {phoneme("a", 0), p, phoneme("a", 2000), phoneme("", 3000), t, phoneme("a", 5000)};
+  UtteranceTimeline tl(1, 22050);
+  tl.append(b.add(events, 5500));
+  tl.append(b.finish(6000));
+  REQUIRE(tl.phonemes().size() == 6);
+  CHECK(tl.phonemes()[1].start == 1000);
+  CHECK(tl.phonemes()[1].closure == 600);
+  CHECK(tl.phonemes()[1].release() == 1600);
+  CHECK(tl.viseme_at(1200) == Viseme::PP);  // lips shut through the closure
+  CHECK(tl.viseme_at(1700) == Viseme::aa);  // open at the release: the burst leads into the vowel
+  CHECK(tl.viseme_segment_at(1700)->phoneme == 1);
+  CHECK(tl.viseme_at(4200) == Viseme::DD);  // the tongue's closure ...
+  CHECK(tl.viseme_at(4700) == Viseme::DD);  // ... and its release keep the stop's own shape
+}
+
+TEST_CASE("the pause rule's durations come from the mapping at the engine's rate") {
+  const std::string text = "long";
+  std::vector<EngineEvent> events = {word(1, 4, 0), phoneme("l", 0), phoneme("ɔ", 2000), phoneme("ŋ", 6000),
+                                     phoneme("", 12000)};
+  // At 44100 Hz, 10 ms is 441 samples: 400 samples of trailing silence do not move the pause.
+  class Silent final : public SynthesizedAudio {
+   public:
+    explicit Silent(SampleIndex from) : from_(from) {}
+    SampleIndex trailing_silence_start(SampleIndex from, SampleIndex to) const override {
+      return std::clamp(from_, from, to);
+    }
+    SampleIndex rise_start(SampleIndex, SampleIndex to, SampleIndex, double) const override { return to; }
+
+   private:
+    SampleIndex from_;
+  };
+  for (const auto& [silent_from, expected] : {std::pair<SampleIndex, SampleIndex>{12000 - 400, 12000},
+                                              std::pair<SampleIndex, SampleIndex>{12000 - 500, 11500}}) {
+    TimelineBuilder b(test::shipped_mapping(), "en-us", text, false, 44100);
+    const Silent audio(silent_from);
+    UtteranceTimeline t(1, 44100);
+    t.append(b.add(events, 13000, &audio));
+    t.append(b.finish(14000));
+    CHECK(t.phonemes()[3].start == expected);
+  }
+}
+
 TEST_CASE("a language switch inside an utterance changes the mapping of the words that follow") {
   const std::string text = "мир y мир";
-  TimelineBuilder b(test::shipped_mapping(), "ru", text, false);
+  TimelineBuilder b(test::shipped_mapping(), "ru", text, false, 22050);
   UtteranceTimeline t(1, 22050);
   // Russian "y" (ы) is ih; after a switch to English, "y" is the rounded vowel again.
   std::vector<EngineEvent> events = {phoneme("y", 0), phoneme("(en)", 100), phoneme("y", 100), phoneme("(ru)", 200),

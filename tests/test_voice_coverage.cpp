@@ -1,5 +1,6 @@
 // Every installed eSpeak NG voice speaks a sample in its own phonemes, and the shipped
-// IPA -> viseme mapping must know every phoneme it emits.
+// IPA -> viseme mapping must know every phoneme it emits; every phoneme event pairs with
+// the synthesizer's own start of that phoneme (PhonemeAligner).
 // ctest-labels: speech
 //
 // Run `test_voice_coverage "[.inventory]"` to print every voice's phoneme inventory with
@@ -204,6 +205,7 @@ struct VoiceRun {
   const VoiceInfo* voice = nullptr;
   std::string error;                       // the request failed
   std::vector<std::string> unmapped;       // from the engine's outcome
+  std::uint64_t unaligned = 0;             // phoneme events without a synthesizer start to pair with
   std::map<std::string, int> phonemes;     // sounding phonemes (pauses left out) and counts
 };
 
@@ -219,6 +221,7 @@ VoiceRun speak_in(const VoiceInfo& voice) {
     if (rendered.outcome.end != SynthesisOutcome::End::completed)
       run.error = "synthesis did not complete: " + rendered.outcome.error;
     run.unmapped = rendered.outcome.unmapped;
+    run.unaligned = rendered.outcome.unaligned;
     for (const auto& chunk : rendered.chunks)
       for (const auto& p : chunk.phonemes)
         if (!p.is_pause()) ++run.phonemes[p.ipa];
@@ -257,13 +260,15 @@ TEST_CASE("every installed voice speaks its sample and the mapping knows every p
   REQUIRE(voices.size() > 1);
   const auto& runs = all_runs();
 
-  std::vector<std::string> unmapped_lines, silent_lines, error_lines;
+  std::vector<std::string> unmapped_lines, silent_lines, error_lines, unaligned_lines;
   std::set<std::string> distinct;
   for (const auto& run : runs) {
     for (const auto& [ipa, count] : run.phonemes) distinct.insert(ipa);
     if (!run.error.empty()) error_lines.push_back(describe(*run.voice) + ": " + run.error);
     if (!run.unmapped.empty()) unmapped_lines.push_back(describe(*run.voice) + ": " + joined(run.unmapped));
     if (run.error.empty() && run.phonemes.empty()) silent_lines.push_back(describe(*run.voice));
+    if (run.unaligned > 0)
+      unaligned_lines.push_back(describe(*run.voice) + ": " + std::to_string(run.unaligned) + " phoneme events");
   }
   INFO(runs.size() << " voices, " << distinct.size() << " distinct phoneme symbols");
 
@@ -277,7 +282,11 @@ TEST_CASE("every installed voice speaks its sample and the mapping knows every p
   if (!silent_lines.empty()) FAIL_CHECK(report("voices whose sample produced no phonemes:", silent_lines));
   if (!unmapped_lines.empty())
     FAIL_CHECK(report("phonemes the viseme mapping cannot map, by voice:", unmapped_lines));
-  SUCCEED("every voice mapped every phoneme");
+  // eSpeak NG's phoneme starts (output hooks) and its PHONEME events pair one to one, once
+  // repeated starts are dropped, in every voice: the engine's boundaries rest on that.
+  if (!unaligned_lines.empty())
+    FAIL_CHECK(report("voices whose phoneme events did not all pair with a synthesizer start:", unaligned_lines));
+  SUCCEED("every voice mapped every phoneme, and every phoneme event paired with its start");
 }
 
 TEST_CASE("the coverage check can fail: unknown symbols are reported, per voice") {
@@ -288,7 +297,7 @@ TEST_CASE("the coverage check can fail: unknown symbols are reported, per voice"
 
   // The builder, as the engine drives it, lists such a symbol once in `unmapped`.
   const std::string text = "x";
-  TimelineBuilder builder(mapping, "en-us", text, false);
+  TimelineBuilder builder(mapping, "en-us", text, false, 22050);
   const EngineEvent events[] = {
       {EngineEvent::Type::phoneme, 0, 1, 0, "t"},
       {EngineEvent::Type::phoneme, 100, 1, 0, "ʭ"},

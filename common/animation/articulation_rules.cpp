@@ -20,26 +20,6 @@ void set_boundary(ShapeSchedule& s, std::size_t i, double b) {
 
 }  // namespace
 
-void apply_closure_lead(ShapeSchedule& schedule, const MotionTunables& t) {
-  auto& shapes = schedule.shapes;
-  if (shapes.size() < 2) return;
-  // Every new boundary is computed from the durations as they came, then all are applied.
-  std::vector<double> b(shapes.size());
-  for (std::size_t i = 1; i < shapes.size(); ++i) b[i] = shapes[i].start;
-  for (std::size_t i = 1; i < shapes.size(); ++i) {
-    if (!shapes[i].stop) continue;
-    const double before = shapes[i - 1].duration();
-    const double lead = std::min(std::clamp(t.closure_lead_share * before, t.closure_lead_min, t.closure_lead_max),
-                                 0.75 * before);
-    b[i] = std::min(b[i], shapes[i].start - lead);
-    // The stop's own shape ends shortly after the release; what follows takes the rest.
-    if (i + 1 < shapes.size() && shapes[i].duration() > t.stop_release)
-      b[i + 1] = std::min(b[i + 1], shapes[i].start + t.stop_release);
-  }
-  for (std::size_t i = 1; i < shapes.size(); ++i) b[i] = std::max(b[i], i > 1 ? b[i - 1] : b[i]);
-  for (std::size_t i = 1; i < shapes.size(); ++i) set_boundary(schedule, i, b[i]);
-}
-
 void apply_min_duration(ShapeSchedule& schedule, const MotionTunables& t) {
   auto& shapes = schedule.shapes;
   if (shapes.size() < 2 || t.min_shape <= 0) return;
@@ -63,52 +43,80 @@ void apply_anticipation(ShapeSchedule& schedule, double lead) {
   for (std::size_t i = 1; i < schedule.shapes.size(); ++i) set_boundary(schedule, i, schedule.shapes[i].start - lead);
 }
 
-double max_boundary_shift(const MotionTunables& t) {
-  return t.closure_lead_max + t.stop_release + t.min_shape + t.anticipation;
-}
+double max_boundary_shift(const MotionTunables& t) { return t.min_shape + t.anticipation; }
 
 ShapeSchedule rough_schedule(const UtteranceTimeline* timeline, double time, double back, double ahead,
                              const MotionTunables& t) {
   const double shift = max_boundary_shift(t);
   ShapeSchedule s = gather_shapes(timeline, time - back - shift, time + ahead + shift, kMarginSegments);
-  apply_closure_lead(s, t);
   apply_min_duration(s, t);
   apply_anticipation(s, t.anticipation);
   return s;
 }
 
-double hard_rule_reach(const MotionTunables& t) { return 2 * t.closure_ramp + t.min_closure; }
+double hard_rule_reach(const MotionTunables& t) { return t.closure_ramp + t.release_ramp; }
+
+namespace {
+
+// A bilabial's weight at `time` over its sound [from, to): 0 outside it; inside, shut fully
+// one closure ramp after it starts until one release ramp before it ends (both ramps shrink
+// in proportion when the sound is shorter than the two, so the lips still shut fully once).
+double closure_weight(double from, double to, double time, const MotionTunables& t) {
+  if (time <= from || time >= to) return 0;
+  double in = t.closure_ramp, out = t.release_ramp;
+  if (in + out > to - from) {
+    const double k = (to - from) / (in + out);
+    in *= k;
+    out *= k;
+  }
+  if (time < from + in) return cosine_ease((time - from) / in);
+  if (time > to - out) return cosine_ease((to - time) / out);
+  return 1;
+}
+
+// f/v: fully tucked from one ramp after the shape starts (or min_shape before it ends,
+// whichever is earlier) until it ends, easing in before and out after.
+double tuck_weight(const Shape& s, double time, const MotionTunables& t) {
+  const double hold_end = s.end;
+  const double hold_start = std::max(s.start, std::min(s.start + t.closure_ramp, s.end - t.min_shape));
+  if (time >= hold_start && time <= hold_end) return 1;
+  if (t.closure_ramp <= 0) return 0;
+  if (time < hold_start) return cosine_ease(1 - (hold_start - time) / t.closure_ramp);
+  return cosine_ease(1 - (time - hold_end) / t.closure_ramp);
+}
+
+}  // namespace
 
 HardRuleWeights hard_rule_weights(const ShapeSchedule& schedule, double time, const MotionTunables& t) {
   HardRuleWeights w;
-  const double reach = hard_rule_reach(t);
-  const auto [first, last] = schedule.range(time - reach, time + reach);
+  const double reach = std::max(hard_rule_reach(t), t.closure_ramp + t.min_shape);
+  const double moved = max_boundary_shift(t);  // shapes are found by where they show, the rules act on their sound
+  const auto [first, last] = schedule.range(time - reach - moved, time + reach + moved);
+  const auto& shapes = schedule.shapes;
   for (std::size_t i = first; i < last; ++i) {
-    const Shape& s = schedule.shapes[i];
-    if (s.viseme != Viseme::PP && s.viseme != Viseme::FF) continue;
-    // Fully formed from one ramp after the shape starts (or min_closure before it ends,
-    // whichever is earlier) until it ends, easing in before and out after.
-    const double hold_end = s.end;
-    const double hold_start = std::min(s.start + t.closure_ramp, s.end - t.min_closure);
-    double weight = 0;
-    if (time >= hold_start && time <= hold_end) weight = 1;
-    else if (t.closure_ramp > 0 && time < hold_start) weight = cosine_ease(1 - (hold_start - time) / t.closure_ramp);
-    else if (t.closure_ramp > 0) weight = cosine_ease(1 - (time - hold_end) / t.closure_ramp);
-    double& slot = s.viseme == Viseme::PP ? w.closure : w.tuck;
-    slot = std::max(slot, weight);
+    const Shape& s = shapes[i];
+    if (s.viseme == Viseme::FF) w.tuck = std::max(w.tuck, tuck_weight(s, time, t));
+    if (s.viseme != Viseme::PP) continue;
+    // Bilabials that follow each other (a p's closure and an m) are one closure of the lips.
+    if (i > 0 && shapes[i - 1].viseme == Viseme::PP && shapes[i - 1].sound_end == s.sound_start && i > first) continue;
+    std::size_t a = i, b = i;
+    while (a > 0 && shapes[a - 1].viseme == Viseme::PP && shapes[a - 1].sound_end == shapes[a].sound_start) --a;
+    while (b + 1 < shapes.size() && shapes[b + 1].viseme == Viseme::PP && shapes[b + 1].sound_start == shapes[b].sound_end) ++b;
+    w.closure = std::max(w.closure, closure_weight(shapes[a].sound_start, shapes[b].sound_end, time, t));
   }
   return w;
 }
 
 void apply_hard_rules(Pose& pose, const ShapeSchedule& schedule, double time, const MotionTunables& t) {
   const HardRuleWeights w = hard_rule_weights(schedule, time, t);
-  if (w.closure > 0) {
-    pose[PoseParam::lip_closure] += (1 - pose[PoseParam::lip_closure]) * w.closure;
-    pose[PoseParam::lower_lip_tuck] *= 1 - w.closure;
-  }
+  // Only a bilabial shuts the lips: the models' own closure (anticipation, carry-over, an
+  // interpolation still leaving a PP target) is held below open_lip_closure.
+  double& closure = pose[PoseParam::lip_closure];
+  closure = w.closure + (1 - w.closure) * std::min(closure, t.open_lip_closure);
+  pose[PoseParam::lower_lip_tuck] *= 1 - w.closure;
   if (w.tuck > 0) {
     pose[PoseParam::lower_lip_tuck] += (1 - pose[PoseParam::lower_lip_tuck]) * w.tuck;
-    pose[PoseParam::lip_closure] *= 1 - w.tuck;
+    closure *= 1 - w.tuck;
   }
 }
 

@@ -47,9 +47,14 @@ Pose CoarticulationMotion::speech_pose(const UtteranceTimeline& timeline, double
       } else if (t > shape.end) {
         d = a * kernel((t - shape.end) / tun.coarticulation_reach);
       } else if (shape.viseme == Viseme::sil) {
-        // The rest floor: weak at a pause's edges, in full command inside it.
+        // The rest floor: weak at a pause's edges, in full command inside it. It grows as
+        // the square of (1 - kernel), which starts flat: growing as (1 - kernel) itself, its
+        // slope jumped from alpha/reach outside the pause to (1 - alpha)/reach inside, a
+        // kink in every blended parameter where the pause's shape starts (lip spread at the
+        // end of "cheese", ~25 ms before the pause: the pause shape shows 20 ms early).
         const double depth = std::min(t - shape.start, shape.end - t);
-        d = a + (1 - a) * (1 - kernel(depth / tun.coarticulation_reach));
+        const double grown = 1 - kernel(depth / tun.coarticulation_reach);
+        d = a + (1 - a) * grown * grown;
       } else {
         d = a;
       }

@@ -9,8 +9,9 @@
 // theta = reach^-c, brought smoothly to exactly zero so that only nearby shapes count and the
 // face is exactly at rest away from speech. The lips of rounded visemes (ou oh CH RR) reach
 // further ahead (rounding_reach: anticipatory rounding). Rest (sil) has a small alpha as a
-// neighbour but takes over inside a pause the deeper one is into it: the rest floor.
-// The rules (closure lead, minimum duration, anticipation, PP/FF) apply.
+// neighbour but takes over inside a pause the deeper one is into it: the rest floor, growing
+// smoothly from the pause's edges.
+// The rules (minimum duration, anticipation, PP/FF) apply.
 #include "common/animation/motion_model.hpp"
 
 namespace avspeech::animation {

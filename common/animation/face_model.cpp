@@ -127,14 +127,6 @@ FaceModel FaceModel::from_proto(const v1::Face& face, const std::string& source)
   tunable(t.has_jaw_spring_omega(), t.jaw_spring_omega(), 1, 1, 10000, o.jaw_spring_omega, "jaw_spring_omega", source);
   tunable(t.has_spring_lead(), t.spring_lead(), 1, 0, 10, o.spring_lead, "spring_lead", source);
   tunable(t.has_min_shape_ms(), t.min_shape_ms(), ms, 0, 1000, o.min_shape, "min_shape_ms", source);
-  tunable(t.has_min_closure_ms(), t.min_closure_ms(), ms, 0, 1000, o.min_closure, "min_closure_ms", source);
-  tunable(t.has_closure_lead_share(), t.closure_lead_share(), 1, 0, 1, o.closure_lead_share, "closure_lead_share",
-          source);
-  tunable(t.has_closure_lead_min_ms(), t.closure_lead_min_ms(), ms, 0, 1000, o.closure_lead_min,
-          "closure_lead_min_ms", source);
-  tunable(t.has_closure_lead_max_ms(), t.closure_lead_max_ms(), ms, 0, 1000, o.closure_lead_max,
-          "closure_lead_max_ms", source);
-  tunable(t.has_stop_release_ms(), t.stop_release_ms(), ms, 0, 1000, o.stop_release, "stop_release_ms", source);
   tunable(t.has_anticipation_ms(), t.anticipation_ms(), ms, 0, 1000, o.anticipation, "anticipation_ms", source);
   tunable(t.has_coarticulation_reach_ms(), t.coarticulation_reach_ms(), ms, 1, 1000, o.coarticulation_reach,
           "coarticulation_reach_ms", source);
@@ -146,7 +138,8 @@ FaceModel FaceModel::from_proto(const v1::Face& face, const std::string& source)
   tunable(t.has_closure_ramp_ms(), t.closure_ramp_ms(), ms, 0, 1000, o.closure_ramp, "closure_ramp_ms", source);
   tunable(t.has_max_transition_ms(), t.max_transition_ms(), ms, 1, 10000, o.max_transition, "max_transition_ms",
           source);
-  if (o.closure_lead_min > o.closure_lead_max) fail(source, "motion.closure_lead_min_ms exceeds closure_lead_max_ms");
+  tunable(t.has_release_ramp_ms(), t.release_ramp_ms(), ms, 0, 1000, o.release_ramp, "release_ramp_ms", source);
+  tunable(t.has_open_lip_closure(), t.open_lip_closure(), 1, 0, 1, o.open_lip_closure, "open_lip_closure", source);
   m.look_colours_.insert(face.look().colours().begin(), face.look().colours().end());
   m.look_proportions_.insert(face.look().proportions().begin(), face.look().proportions().end());
   return m;

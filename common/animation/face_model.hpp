@@ -35,18 +35,15 @@ struct MotionTunables {
   double jaw_spring_omega = 60;
   double spring_lead = 1.7;
   double min_shape = 0.070;
-  double min_closure = 0.040;
-  double closure_lead_share = 0.5;
-  double closure_lead_min = 0.040;
-  double closure_lead_max = 0.120;
-  double stop_release = 0.020;
   double anticipation = 0.020;
   double coarticulation_reach = 0.040;
   double rounding_reach = 0.080;
   double dominance_exponent = 1.0;
   double dominance_cutoff = 4.0;
-  double closure_ramp = 0.025;
+  double closure_ramp = 0.012;
   double max_transition = 0.150;
+  double release_ramp = 0.006;
+  double open_lip_closure = 0.5;
   double spring_omega(ParamGroup g) const { return g == ParamGroup::jaw ? jaw_spring_omega : lip_spring_omega; }
 };
 

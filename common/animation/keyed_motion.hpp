@@ -3,7 +3,7 @@
 // patent's example: a shape's target is reached when its sound ends (at most
 // max_transition after it starts), so between 0 and 58 ms the face moves from rest to F and
 // between 58 and 167 ms from F to RR. Cosine uses s' = s0 + (s - s0)(1 - cos pi t)/2.
-// The rules (closure lead, minimum duration, anticipation, PP/FF) apply.
+// The rules (minimum duration, anticipation, PP/FF) apply.
 #include "common/animation/motion_model.hpp"
 
 namespace avspeech::animation {

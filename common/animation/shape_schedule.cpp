@@ -1,8 +1,6 @@
 #include "common/animation/shape_schedule.hpp"
 
 #include <algorithm>
-#include <array>
-#include <string_view>
 
 namespace avspeech::animation {
 
@@ -17,21 +15,13 @@ std::pair<std::size_t, std::size_t> ShapeSchedule::range(double from, double to)
   return {static_cast<std::size_t>(first - shapes.begin()), static_cast<std::size_t>(last - shapes.begin())};
 }
 
-bool starts_with_stop(std::string_view ipa) {
-  static constexpr std::array<std::string_view, 12> kStops = {"p", "b", "t", "d", "k", "g",
-                                                              "\u0261" /* ɡ */, "c", "\u025F" /* ɟ */, "q",
-                                                              "\u0288" /* ʈ */, "\u0256" /* ɖ */};
-  return std::any_of(kStops.begin(), kStops.end(), [&](std::string_view s) { return ipa.starts_with(s); });
-}
-
 ShapeSchedule gather_shapes(const UtteranceTimeline* timeline, double from, double to, std::size_t margin) {
   ShapeSchedule out;
   if (timeline == nullptr || timeline->visemes().empty()) {
-    out.shapes.push_back({Viseme::sil, -kForever, kForever, false, 0});
+    out.shapes.push_back({Viseme::sil, -kForever, kForever, -kForever, kForever});
     return out;
   }
   const auto& segments = timeline->visemes();
-  const auto& phonemes = timeline->phonemes();
   const double rate = timeline->sample_rate();
   const auto from_samples = static_cast<SampleIndex>(from * rate) - 1;
   const auto to_samples = static_cast<SampleIndex>(to * rate) + 1;
@@ -49,19 +39,14 @@ ShapeSchedule gather_shapes(const UtteranceTimeline* timeline, double from, doub
 
   auto seconds = [&](SampleIndex s) { return static_cast<double>(s) / rate; };
   out.shapes.reserve(static_cast<std::size_t>(2 * (last - first) + 2));
-  if (first == segments.begin()) out.shapes.push_back({Viseme::sil, -kForever, seconds(first->start), false, 0});
+  const auto rest = [&](double a, double b) { out.shapes.push_back({Viseme::sil, a, b, a, b}); };
+  if (first == segments.begin()) rest(-kForever, seconds(first->start));
   for (auto it = first; it != last; ++it) {
-    const double start = seconds(it->start);
-    if (!out.shapes.empty() && out.shapes.back().end < start)  // a gap: nothing sounds, rest
-      out.shapes.push_back({Viseme::sil, out.shapes.back().end, start, false, 0});
-    bool stop = false;
-    if (it->phoneme < phonemes.size()) {
-      const auto& ph = phonemes[it->phoneme];
-      stop = ph.start == it->start && starts_with_stop(ph.ipa);
-    }
-    out.shapes.push_back({it->viseme, start, seconds(it->end()), stop, start});
+    const double start = seconds(it->start), end = seconds(it->end());
+    if (!out.shapes.empty() && out.shapes.back().end < start) rest(out.shapes.back().end, start);  // a gap: nothing sounds
+    out.shapes.push_back({it->viseme, start, end, start, end});
   }
-  if (last == segments.end()) out.shapes.push_back({Viseme::sil, out.shapes.back().end, kForever, false, 0});
+  if (last == segments.end()) rest(out.shapes.back().end, kForever);
   return out;
 }
 

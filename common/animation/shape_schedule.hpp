@@ -16,10 +16,10 @@ inline constexpr double kForever = 1e9;
 
 struct Shape {
   Viseme viseme = Viseme::sil;
-  double start = 0;  // seconds of audio position
+  double start = 0;  // seconds of audio position: where the shape shows (the rules move it)
   double end = 0;
-  bool stop = false;    // first shape of a stop consonant: eSpeak's event (its start) marks the release
-  double release = 0;   // that event, in seconds, as the timeline gave it
+  double sound_start = 0;  // where its sound is, as the timeline gave it (the rules never move it)
+  double sound_end = 0;
   double duration() const { return end - start; }
   bool endless() const { return start <= -kForever || end >= kForever; }
 };
@@ -31,9 +31,6 @@ struct ShapeSchedule {
   // Shapes [first, last) that overlap [from, to].
   std::pair<std::size_t, std::size_t> range(double from, double to) const;
 };
-
-// True for IPA symbols that start with a stop closure (plosives and affricates).
-bool starts_with_stop(std::string_view ipa);
 
 // The shapes of `timeline` overlapping [from, to] (seconds), with `margin` more timeline
 // segments on each side. nullptr or an empty timeline gives one endless sil shape.

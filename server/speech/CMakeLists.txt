@@ -1,6 +1,7 @@
 # Speech synthesis: the eSpeak NG adapter, the timeline it produces, the engine thread.
 add_library(avspeech_speech STATIC
   espeak_library.cpp
+  phoneme_aligner.cpp
   speech_engine.cpp
   timeline_builder.cpp
   voice_lookup.cpp)

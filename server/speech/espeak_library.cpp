@@ -7,6 +7,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include <espeak-ng/espeak_ng.h>
 #include <espeak-ng/speak_lib.h>
 
 namespace avspeech {
@@ -24,11 +25,51 @@ std::vector<std::string> unpack_languages(const char* packed) {
   return out;
 }
 
-// Per-call state reached from the library's single global callback through user_data.
+// Per-call state reached from the library's single global callback through user_data,
+// and from its output hooks through `hooked_call` below.
 struct CallContext {
   EngineChunkHandler* handler;
   std::vector<EngineEvent> events;
+  std::vector<PhonemeStart> starts;  // reported since the last chunk
+  SampleIndex hooked_samples = 0;    // samples the output hooks have seen
+  SampleIndex delivered = 0;         // samples handed to the handler
+  bool starts_lost = false;
   bool cancelled = false;
+};
+
+// eSpeak NG's output hooks are plain C function pointers without a user pointer, called
+// from inside espeak_Synth on the calling thread. This pointer is how they find the call
+// they belong to: it is set only while one EspeakLibrary::synthesize call runs (HookedCall
+// below), on the one thread that owns the library, and is null at every other time. It is
+// the only mutable file-level state, it is private to this file, and nothing else reads it.
+CallContext* hooked_call = nullptr;
+
+// Where each phoneme's generation starts. The voiced, unvoiced and silence hooks are each
+// called once per output sample, so their count is the sample index.
+void on_phoneme_symbol(char* mnemonic, int type) {
+  if (!hooked_call || hooked_call->starts_lost) return;
+  hooked_call->starts.push_back({mnemonic ? mnemonic : "", type, hooked_call->hooked_samples});
+}
+void on_sample(short) {
+  if (hooked_call) ++hooked_call->hooked_samples;
+}
+
+// Installs the hooks for one synthesis call and removes them when it ends, however it ends.
+class HookedCall {
+ public:
+  explicit HookedCall(CallContext& call) : hooks_{on_phoneme_symbol, on_sample, on_sample, on_sample} {
+    hooked_call = &call;
+    espeak_ng_SetOutputHooks(&hooks_);  // the library keeps the pointer: hooks_ outlives the call
+  }
+  ~HookedCall() {
+    espeak_ng_SetOutputHooks(nullptr);
+    hooked_call = nullptr;
+  }
+  HookedCall(const HookedCall&) = delete;
+  HookedCall& operator=(const HookedCall&) = delete;
+
+ private:
+  espeak_ng_OUTPUT_HOOKS hooks_;
 };
 
 std::optional<EngineEvent::Type> event_type(espeak_EVENT_TYPE type) {
@@ -60,7 +101,15 @@ int synth_callback(short* wav, int sample_count, espeak_EVENT* events) {
   }
   const std::span<const std::int16_t> audio(reinterpret_cast<const std::int16_t*>(wav),
                                             static_cast<std::size_t>(std::max(sample_count, 0)));
-  if (!context->handler->on_chunk(audio, context->events)) {
+  context->delivered += static_cast<SampleIndex>(audio.size());
+  // Every sample of a chunk passed through the hooks before the chunk is handed over; a
+  // generator that bypasses them (Klatt voices) shows as a count that falls behind.
+  if (context->hooked_samples != context->delivered) context->starts_lost = true;
+  if (context->starts_lost) context->starts.clear();
+  const EngineChunk chunk{audio, context->events, context->starts, context->starts_lost};
+  const bool keep_going = context->handler->on_chunk(chunk);
+  context->starts.clear();
+  if (!keep_going) {
     context->cancelled = true;
     return 1;  // the only way to abort a SYNCHRONOUS call
   }
@@ -110,11 +159,15 @@ const VoiceInfo& EspeakLibrary::configure(const SpeechRequest& request) {
 }
 
 bool EspeakLibrary::synthesize(const std::string& text, bool ssml, EngineChunkHandler& handler) {
-  CallContext context{&handler, {}, false};
+  CallContext context{&handler, {}, {}};
   context.events.reserve(256);
+  context.starts.reserve(64);
   unsigned int flags = espeakCHARS_UTF8 | espeakENDPAUSE | (ssml ? espeakSSML : 0u);
-  const espeak_ERROR result =
-      espeak_Synth(text.c_str(), text.size() + 1, 0, POS_CHARACTER, 0, flags, nullptr, &context);
+  espeak_ERROR result = EE_OK;
+  {
+    const HookedCall hooked(context);
+    result = espeak_Synth(text.c_str(), text.size() + 1, 0, POS_CHARACTER, 0, flags, nullptr, &context);
+  }
   if (ssml) loaded_voice_ = nullptr;  // SSML <voice> elements may have changed the library's voice
   if (result != EE_OK && !context.cancelled) throw std::runtime_error("eSpeak NG synthesis failed");
   return !context.cancelled;

@@ -1,27 +1,34 @@
 #include "server/speech/speech_engine.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <future>
 #include <stdexcept>
 
 #include "common/utf8.hpp"
 #include "server/speech/espeak_library.hpp"
+#include "server/speech/phoneme_aligner.hpp"
 #include "server/speech/timeline_builder.hpp"
 #include "server/speech/voice_lookup.hpp"
 
 namespace avspeech {
 
-// One synthesis call: pairs the library's chunks with the builder's final timeline and
-// hands audio to the consumer only once the timeline covering it has been handed over.
+// One synthesis call: moves the library's events to where the sound changes (the aligner),
+// builds the final timeline from them, and hands audio to the consumer only once the
+// timeline covering it has been handed over. The aligner and the builder both say how far
+// their output is final; audio past the earlier of the two is held back.
 class SpeechEngine::Synthesis final : public EngineChunkHandler, public SynthesizedAudio {
  public:
-  Synthesis(Job& job, TimelineBuilder& builder) : job_(job), builder_(builder) {}
+  Synthesis(Job& job, PhonemeAligner& aligner, TimelineBuilder& builder)
+      : job_(job), aligner_(aligner), builder_(builder) {}
 
-  bool on_chunk(std::span<const std::int16_t> audio, std::span<const EngineEvent> events) override {
-    held_.insert(held_.end(), audio.begin(), audio.end());
-    produced_ += static_cast<SampleIndex>(audio.size());
-    return deliver(builder_.add(events, produced_, this)) && !job_.cancelled.load();
+  bool on_chunk(const EngineChunk& chunk) override {
+    held_.insert(held_.end(), chunk.audio.begin(), chunk.audio.end());
+    produced_ += static_cast<SampleIndex>(chunk.audio.size());
+    refined_.clear();
+    aligner_.add(chunk, produced_, this, refined_);
+    return deliver(builder_.add(refined_, aligner_.settled(), this)) && !job_.cancelled.load();
   }
 
   SampleIndex trailing_silence_start(SampleIndex from, SampleIndex to) const override {
@@ -33,10 +40,40 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
     return start;
   }
 
-  bool finish() { return deliver(builder_.finish(produced_)); }
+  SampleIndex rise_start(SampleIndex from, SampleIndex to, SampleIndex window, double margin_db) const override {
+    from = std::max(from, released_);
+    to = std::min(to, produced_);
+    if (to - from < 2) return std::max(to, from);
+    const SampleIndex step = std::max<SampleIndex>(1, window / 10);
+    std::vector<double> level;  // dB, at from, from + step, ..., to
+    for (SampleIndex t = from; t <= to; t += step) level.push_back(level_db(t, window));
+    const double lowest = *std::min_element(level.begin(), level.end());
+    if (level.back() - lowest <= 2 * margin_db) return to;
+    for (std::size_t i = level.size(); i-- > 0;)
+      if (level[i] <= lowest + margin_db) return std::min(to, from + static_cast<SampleIndex>(i) * step);
+    return from;
+  }
+
+  bool finish() {
+    refined_.clear();
+    aligner_.finish(produced_, this, refined_);
+    return deliver(builder_.add(refined_, produced_, this)) && deliver(builder_.finish(produced_));
+  }
   SampleIndex produced() const { return produced_; }
 
  private:
+  // The level (dB of the mean square) of the held samples within window/2 of t.
+  double level_db(SampleIndex t, SampleIndex window) const {
+    const SampleIndex lo = std::max(released_, t - window / 2), hi = std::min(produced_, t + window / 2);
+    if (hi <= lo) return 0;
+    double sum = 0;
+    for (SampleIndex i = lo; i < hi; ++i) {
+      const double x = held_[static_cast<std::size_t>(i - released_)];
+      sum += x * x;
+    }
+    return 10 * std::log10(sum / static_cast<double>(hi - lo) + 1.0);
+  }
+
   bool deliver(const TimelineChunk& chunk) {
     const bool has_items = !chunk.phonemes.empty() || !chunk.words.empty() || !chunk.sentences.empty() ||
                            !chunk.marks.empty();
@@ -51,7 +88,9 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
   }
 
   Job& job_;
+  PhonemeAligner& aligner_;
   TimelineBuilder& builder_;
+  std::vector<EngineEvent> refined_;
   std::vector<std::int16_t> held_;  // synthesized samples from `released_` on
   SampleIndex released_ = 0;
   SampleIndex produced_ = 0;
@@ -199,13 +238,16 @@ SynthesisOutcome SpeechEngine::speak(EspeakLibrary& library, Job& job) {
   SynthesisOutcome outcome;
   const VoiceInfo& voice = library.configure(job.request);
   TimelineBuilder builder(mapping_, voice.languages.empty() ? "" : voice.languages.front(), job.request.text,
-                          job.request.ssml);
+                          job.request.ssml, sample_rate_);
+  const BoundaryTunables& rules = mapping_.boundaries();
+  PhonemeAligner aligner({ms_to_samples(rules.rise_window_ms, sample_rate_), rules.rise_margin_db});
   job.consumer->on_started(job.id, sample_rate_, voice);
-  Synthesis synthesis(job, builder);
+  Synthesis synthesis(job, aligner, builder);
   const bool completed = library.synthesize(job.request.text, job.request.ssml, synthesis) && synthesis.finish();
   outcome.end = completed ? SynthesisOutcome::End::completed : SynthesisOutcome::End::cancelled;
   outcome.samples = synthesis.produced();
   outcome.unmapped = builder.unmapped();
+  outcome.unaligned = aligner.unpaired_events();
   return outcome;
 }
 

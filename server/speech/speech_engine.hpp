@@ -28,6 +28,9 @@ struct SynthesisOutcome {
   std::string error;                    // for failed
   SampleIndex samples = 0;              // audio produced
   std::vector<std::string> unmapped;    // phonemes the viseme mapping did not know
+  // Sounding phoneme events left where eSpeak NG put them: no synthesizer start to pair them with
+  // (the output hooks lost count, or a start and an event did not pair in order).
+  std::uint64_t unaligned = 0;
 };
 
 // Receives one utterance, on the engine's thread, in order: started, then timeline and

@@ -7,11 +7,6 @@
 namespace avspeech {
 namespace {
 
-// A pause is moved earlier only over at least 10 ms of silence, and leaves at least 5 ms
-// of the phoneme before it (both at 22050 Hz).
-constexpr SampleIndex kMinSilenceSamples = 220;
-constexpr SampleIndex kMinSoundSamples = 110;
-
 // Moves the leading items that end at or before `end` from `from` to `to`.
 template <typename Segment>
 void move_closed(std::vector<Segment>& from, std::vector<Segment>& to, SampleIndex end) {
@@ -50,8 +45,13 @@ bool is_question_mark(std::string_view cp) {
 }  // namespace
 
 TimelineBuilder::TimelineBuilder(const VisemeMapping& mapping, std::string language, std::string_view text,
-                                 bool ssml)
-    : mapping_(mapping), language_(std::move(language)), text_(text), text_index_(text), ssml_(ssml) {}
+                                 bool ssml, int sample_rate)
+    : mapping_(mapping),
+      language_(std::move(language)),
+      text_index_(text),
+      ssml_(ssml),
+      min_pause_silence_(ms_to_samples(mapping.boundaries().pause_min_silence_ms, sample_rate)),
+      min_pause_sound_(ms_to_samples(mapping.boundaries().pause_min_sound_ms, sample_rate)) {}
 
 TimelineChunk TimelineBuilder::add(std::span<const EngineEvent> events, SampleIndex audio_end,
                                    const SynthesizedAudio* audio) {
@@ -78,7 +78,7 @@ TimelineChunk TimelineBuilder::add(std::span<const EngineEvent> events, SampleIn
 
 TimelineChunk TimelineBuilder::finish(SampleIndex audio_end) {
   audio_end = std::max({audio_end, last_sample_, released_});
-  close_phoneme(audio_end);
+  close_phoneme(audio_end, Viseme::sil);
   close_word(audio_end);
   return take(audio_end, true);
 }
@@ -93,14 +93,14 @@ void TimelineBuilder::on_phoneme(EngineEvent e, const SynthesizedAudio* audio) {
   const bool pause = mapped.kind == MappedPhoneme::Kind::pause;
   if (pause && open_phoneme_ && open_phoneme_->ipa.empty()) return;  // one pause, however eSpeak splits it
   if (pause && open_phoneme_ && audio) {
-    // Keep at least kMinSound of the sounding phoneme, and never cross the open word's start.
-    SampleIndex floor = open_phoneme_->start + kMinSoundSamples;
-    if (open_word_) floor = std::max(floor, open_word_->start + kMinSoundSamples);
+    // Keep some of the sounding phoneme (its closure too), and never cross the open word's start.
+    SampleIndex floor = open_phoneme_->start + std::max(open_phoneme_->closure, min_pause_sound_);
+    if (open_word_) floor = std::max(floor, open_word_->start + min_pause_sound_);
     const SampleIndex silent_from = audio->trailing_silence_start(floor, e.sample);
-    if (e.sample - silent_from >= kMinSilenceSamples) e.sample = silent_from;
+    if (e.sample - silent_from >= min_pause_silence_) e.sample = silent_from;
   }
-  close_phoneme(e.sample);
-  open_phoneme_ = OpenPhoneme{e.name, e.sample, language_};
+  close_phoneme(e.sample, mapped.visemes.empty() ? Viseme::sil : mapped.visemes.front());
+  open_phoneme_ = OpenPhoneme{e.name, e.sample, e.closure, language_};
   if (!open_word_) return;
   if (pause && open_word_->has_phoneme) close_word(e.sample);
   else if (!pause) open_word_->has_phoneme = true;
@@ -136,7 +136,7 @@ void TimelineBuilder::take_skipped_words(OpenWord& open, std::uint32_t next_begi
   open.text_length += points;
 }
 
-void TimelineBuilder::close_phoneme(SampleIndex end) {
+void TimelineBuilder::close_phoneme(SampleIndex end, Viseme next) {
   if (!open_phoneme_) return;
   OpenPhoneme open = std::move(*open_phoneme_);
   open_phoneme_.reset();
@@ -145,8 +145,9 @@ void TimelineBuilder::close_phoneme(SampleIndex end) {
       std::find(unmapped_.begin(), unmapped_.end(), open.ipa) == unmapped_.end())
     unmapped_.push_back(open.ipa);
   if (end <= open.start) return;  // 0 ms phonemes carry nothing visible
-  PhonemeSegment segment{std::move(open.ipa), open.start, end - open.start};
-  for (auto& v : mapping_.segments(segment, phoneme_count_, mapped)) pending_.visemes.push_back(v);
+  PhonemeSegment segment{std::move(open.ipa), open.start, end - open.start,
+                         std::clamp<SampleIndex>(open.closure, 0, end - open.start)};
+  for (auto& v : mapping_.stop_segments(segment, phoneme_count_, mapped, next)) pending_.visemes.push_back(v);
   pending_.phonemes.push_back(std::move(segment));
   ++phoneme_count_;
 }

@@ -10,25 +10,20 @@
 #include "common/utf8.hpp"
 #include "common/viseme_mapping.hpp"
 #include "server/speech/espeak_library.hpp"
+#include "server/speech/synthesized_audio.hpp"
 
 namespace avspeech {
 
-// Read access to the synthesized samples, so that boundaries can follow the sound.
-class SynthesizedAudio {
- public:
-  virtual ~SynthesizedAudio() = default;
-  // The first sample of the silence that ends at `to` and starts no earlier than `from`
-  // (`to` itself when the sample before `to` is not silent).
-  virtual SampleIndex trailing_silence_start(SampleIndex from, SampleIndex to) const = 0;
-};
-
 class TimelineBuilder {
  public:
-  // `text` must outlive the builder; `language` selects language-specific mappings.
-  TimelineBuilder(const VisemeMapping& mapping, std::string language, std::string_view text, bool ssml);
+  // `language` selects language-specific mappings; `sample_rate` converts the mapping's
+  // boundary rules (durations) to samples.
+  TimelineBuilder(const VisemeMapping& mapping, std::string language, std::string_view text, bool ssml,
+                  int sample_rate);
 
-  // Feeds the events of one audio chunk; `audio_end` is the number of samples synthesized
-  // so far. Returns the chunk that became final (possibly empty, with begin == end).
+  // Feeds events (PhonemeAligner's refined ones: a phoneme's `closure` is kept) up to
+  // `audio_end`, the sample before which no later event can lie. Returns the chunk that
+  // became final (possibly empty, with begin == end).
   // With `audio`, a pause begins where the sound before it actually stops: eSpeak NG
   // lets a final consonant's event run on over up to ~50 ms of digital silence.
   TimelineChunk add(std::span<const EngineEvent> events, SampleIndex audio_end,
@@ -41,22 +36,23 @@ class TimelineBuilder {
   const std::vector<std::string>& unmapped() const { return unmapped_; }
 
  private:
-  struct OpenPhoneme { std::string ipa; SampleIndex start; std::string language; };
+  struct OpenPhoneme { std::string ipa; SampleIndex start; SampleIndex closure; std::string language; };
   struct OpenWord { std::uint32_t text_begin, text_length; SampleIndex start; bool has_phoneme; };
 
   void on_phoneme(EngineEvent e, const SynthesizedAudio* audio);
   void on_word(const EngineEvent& e);
   void take_skipped_words(OpenWord& open, std::uint32_t next_begin) const;
-  void close_phoneme(SampleIndex end);
+  void close_phoneme(SampleIndex end, Viseme next);
   void close_word(SampleIndex end);
   bool is_question(std::uint32_t text_begin) const;
   TimelineChunk take(SampleIndex end, bool final);
 
   const VisemeMapping& mapping_;
   std::string language_;
-  std::string_view text_;
   utf8::CodePointIndex text_index_;
   bool ssml_;
+  SampleIndex min_pause_silence_;  // pause_min_silence_ms at the engine's rate
+  SampleIndex min_pause_sound_;    // pause_min_sound_ms at the engine's rate
 
   std::optional<OpenPhoneme> open_phoneme_;
   std::optional<OpenWord> open_word_;
