@@ -49,6 +49,8 @@ if(BUILD_TESTING)
 endif()
 if(AVSPEECH_BENCHMARKS)
   add_subdirectory(bench)
+elseif(BUILD_TESTING)
+  add_subdirectory(bench/acoustic)  # the tests use its detector
 endif()
 
 # Installing: `cmake --install` and the .deb packages (cpack, deploy/debian/) use the same

@@ -5,3 +5,4 @@ add_subdirectory(engine)          # avspeech_bench: synthesis speed, request lat
 add_subdirectory(render)          # avspeech_render_bench: time per frame
 add_subdirectory(many_displays)   # avspeech_many_displays: 1,000 light displays on one server
 add_subdirectory(sync)            # avspeech_jitter_proxy: the delaying TCP proxy of the sync runs
+add_subdirectory(acoustic)        # avspeech_acoustic_check: boundaries and lips against the audio itself

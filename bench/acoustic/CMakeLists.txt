@@ -1,0 +1,14 @@
+# The acoustic check: timeline boundaries and the mouth's motion against the recording
+# itself, independent of eSpeak NG. The library is also built for the tests (the detector's
+# own test, the frame-level lips test) when the benchmarks are not.
+add_library(avspeech_acoustic STATIC
+  acoustic_check.cpp
+  band_levels.cpp
+  level_change.cpp)
+target_include_directories(avspeech_acoustic PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_acoustic PUBLIC avspeech_common PRIVATE avspeech_warnings)
+
+if(AVSPEECH_BENCHMARKS)
+  add_executable(avspeech_acoustic_check main.cpp)
+  target_link_libraries(avspeech_acoustic_check PRIVATE avspeech_acoustic avspeech_common avspeech_warnings)
+endif()

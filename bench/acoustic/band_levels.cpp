@@ -1,0 +1,118 @@
+#include "bench/acoustic/band_levels.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstring>
+#include <fstream>
+#include <numbers>
+#include <stdexcept>
+
+namespace avspeech::acoustic {
+namespace {
+
+std::uint32_t u32(const char* p) {
+  return static_cast<std::uint32_t>(static_cast<unsigned char>(p[0])) |
+         static_cast<std::uint32_t>(static_cast<unsigned char>(p[1])) << 8 |
+         static_cast<std::uint32_t>(static_cast<unsigned char>(p[2])) << 16 |
+         static_cast<std::uint32_t>(static_cast<unsigned char>(p[3])) << 24;
+}
+std::uint16_t u16(const char* p) {
+  return static_cast<std::uint16_t>(static_cast<unsigned char>(p[0]) | static_cast<unsigned char>(p[1]) << 8);
+}
+
+// In-place iterative radix-2 FFT (size a power of two).
+void fft(std::vector<std::complex<double>>& a) {
+  const std::size_t n = a.size();
+  for (std::size_t i = 1, j = 0; i < n; ++i) {
+    std::size_t bit = n >> 1;
+    for (; j & bit; bit >>= 1) j ^= bit;
+    j ^= bit;
+    if (i < j) std::swap(a[i], a[j]);
+  }
+  for (std::size_t len = 2; len <= n; len <<= 1) {
+    const double angle = -2 * std::numbers::pi / static_cast<double>(len);
+    const std::complex<double> step(std::cos(angle), std::sin(angle));
+    for (std::size_t i = 0; i < n; i += len) {
+      std::complex<double> w(1);
+      for (std::size_t k = 0; k < len / 2; ++k) {
+        const auto u = a[i + k], v = a[i + k + len / 2] * w;
+        a[i + k] = u + v;
+        a[i + k + len / 2] = u - v;
+        w *= step;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Recording read_wav(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() < 12 || bytes.compare(0, 4, "RIFF") != 0 || bytes.compare(8, 4, "WAVE") != 0)
+    throw std::runtime_error(path.string() + ": not a WAV file");
+  Recording r;
+  bool format_ok = false;
+  for (std::size_t at = 12; at + 8 <= bytes.size();) {
+    const std::string id = bytes.substr(at, 4);
+    const std::size_t size = u32(bytes.data() + at + 4);
+    const char* body = bytes.data() + at + 8;
+    if (at + 8 + size > bytes.size() && id != "data") break;
+    if (id == "fmt ") {
+      format_ok = size >= 16 && u16(body) == 1 && u16(body + 2) == 1 && u16(body + 14) == 16;
+      r.sample_rate = static_cast<int>(u32(body + 4));
+    } else if (id == "data") {
+      const std::size_t n = std::min(size, bytes.size() - at - 8) / 2;
+      r.samples.resize(n);
+      std::memcpy(r.samples.data(), body, n * 2);
+    }
+    at += 8 + size + (size & 1);
+  }
+  if (!format_ok || r.sample_rate <= 0) throw std::runtime_error(path.string() + ": not 16-bit mono PCM");
+  return r;
+}
+
+BandLevels::BandLevels(const Recording& recording) {
+  const int rate = recording.sample_rate;
+  const auto window = static_cast<std::size_t>(std::lround(kWindowSeconds * rate));
+  std::size_t n = 1;
+  while (n < window) n <<= 1;
+  std::vector<double> hann(window);
+  double power_gain = 0;
+  for (std::size_t i = 0; i < window; ++i) {
+    hann[i] = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * (static_cast<double>(i) + 0.5) / static_cast<double>(window));
+    power_gain += hann[i] * hann[i];
+  }
+  const double bin_hz = static_cast<double>(rate) / static_cast<double>(n);
+  const auto bin = [&](double hz) { return std::min<std::size_t>(n / 2, static_cast<std::size_t>(hz / bin_hz)); };
+  const std::array<std::pair<std::size_t, std::size_t>, kBandCount> bands = {
+      {{0, n / 2}, {0, bin(400)}, {bin(800), bin(3500)}, {bin(3500), bin(8000)}}};
+  const auto total = recording.samples.size();
+  const auto frames = static_cast<std::size_t>(recording.seconds() / kHopSeconds) + 1;
+  levels_.resize(frames);
+  std::vector<std::complex<double>> buffer(n);
+  for (std::size_t k = 0; k < frames; ++k) {
+    const auto centre = static_cast<long long>(std::llround(static_cast<double>(k) * kHopSeconds * rate));
+    std::fill(buffer.begin(), buffer.end(), 0.0);
+    for (std::size_t i = 0; i < window; ++i) {
+      const long long s = centre - static_cast<long long>(window / 2) + static_cast<long long>(i);
+      if (s >= 0 && static_cast<std::size_t>(s) < total) buffer[i] = hann[i] * recording.samples[static_cast<std::size_t>(s)];
+    }
+    fft(buffer);
+    for (std::size_t b = 0; b < kBandCount; ++b) {
+      double energy = 0;
+      for (std::size_t j = bands[b].first; j <= bands[b].second; ++j) energy += std::norm(buffer[j]);
+      // Parseval: one-sided spectrum, normalised to the mean square of the windowed frame.
+      levels_[k][b] = 10 * std::log10(2 * energy / (static_cast<double>(n) * power_gain) + 1.0);
+    }
+  }
+}
+
+double BandLevels::at(Band b, double seconds) const {
+  if (levels_.empty()) return 0;
+  const auto k = static_cast<long long>(std::llround(seconds / kHopSeconds));
+  return level(b, static_cast<std::size_t>(std::clamp<long long>(k, 0, static_cast<long long>(levels_.size()) - 1)));
+}
+
+}  // namespace avspeech::acoustic

@@ -1,0 +1,45 @@
+#pragma once
+// The level of a recording, in dB, every millisecond, overall and in frequency bands (an
+// FFT over a 10 ms Hann window), and reading the 16-bit mono WAV files `avspeech render`
+// writes. The measurement side of the acoustic check: it knows nothing of eSpeak NG.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+namespace avspeech::acoustic {
+
+struct Recording {
+  int sample_rate = 0;
+  std::vector<std::int16_t> samples;
+  double seconds() const { return sample_rate > 0 ? static_cast<double>(samples.size()) / sample_rate : 0; }
+};
+
+// Throws std::runtime_error unless the file is PCM, 16 bits, one channel.
+Recording read_wav(const std::filesystem::path& path);
+
+// Bands after Liu's landmark detector (JASA 100, 1996), up to 8 kHz.
+enum class Band : std::uint8_t {
+  all,   // 0 .. Nyquist
+  low,   // 0 .. 400 Hz: voicing
+  mid,   // 800 .. 3500 Hz: the formants of vowels and sonorants
+  high,  // 3500 .. 8000 Hz: frication and bursts
+};
+inline constexpr std::size_t kBandCount = 4;
+
+class BandLevels {
+ public:
+  static constexpr double kHopSeconds = 0.001;
+  static constexpr double kWindowSeconds = 0.010;
+  explicit BandLevels(const Recording& recording);
+
+  std::size_t frames() const { return levels_.size(); }
+  // dB (of the mean square, 0 dB = one unit of the 16-bit scale) of frame k, centred at k ms.
+  double level(Band b, std::size_t k) const { return levels_[k][static_cast<std::size_t>(b)]; }
+  double at(Band b, double seconds) const;
+
+ private:
+  std::vector<std::array<double, kBandCount>> levels_;
+};
+
+}  // namespace avspeech::acoustic

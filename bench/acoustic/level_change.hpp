@@ -1,0 +1,26 @@
+#pragma once
+// Where a level changes: the landmark the acoustic check compares a timeline boundary with.
+// The level of one band (1 ms frames) over a window is fitted with flat - ramp - flat
+// (least squares over every ramp start and end); a rise's landmark is where its ramp
+// starts, a fall's where its ramp ends: where a sound starts, and where the sound before a
+// quieter one has stopped. A gradual change (an onset transition) is found at its start.
+// The analysis window smears a change; part of that is taken off (level_change.cpp).
+#include <optional>
+
+#include "bench/acoustic/band_levels.hpp"
+
+namespace avspeech::acoustic {
+
+enum class Change { rise, fall };
+
+struct LevelChange {
+  double landmark = 0;  // seconds
+  double ramp_start = 0, ramp_end = 0;  // the fitted ramp, smear removed
+  double before_db = 0, after_db = 0;
+};
+
+// The largest change of `direction` within [from, to] (seconds) by at least `min_db`.
+std::optional<LevelChange> find_change(const BandLevels& levels, Band band, Change direction, double from, double to,
+                                       double min_db);
+
+}  // namespace avspeech::acoustic
