@@ -23,6 +23,11 @@ constexpr double kMinChangeDb = 6;  // a landmark is a level change of at least 
 
 double ms(double seconds) { return seconds * 1000; }
 
+bool bilabial_at(const std::vector<PhonemeSegment>& ph, std::size_t i) {
+  const std::string& ipa = ph[i].ipa;
+  return ipa.starts_with("p") || ipa.starts_with("b") || ipa.starts_with("m");
+}
+
 }  // namespace
 
 SoundClass classify(std::string_view ipa) {
@@ -164,11 +169,18 @@ LipReport check_lips(const BandLevels& levels, const UtteranceTimeline& timeline
         }
       }
     }
-    const bool bilabial = p.ipa.starts_with("p") || p.ipa.starts_with("b") || p.ipa.starts_with("m");
-    if (!bilabial) continue;
+    if (!bilabial_at(ph, i)) continue;
     ++r.bilabials;
-    const double closure_end = p.closure > 0 ? sec(p.release()) : end;
-    const auto [lo, hi] = frames_in(start, closure_end);
+    const auto closure_end_of = [&](const PhonemeSegment& q) { return q.closure > 0 ? sec(q.release()) : sec(q.end()); };
+    const double closure_end = closure_end_of(p);
+    // Bilabials that follow each other ("im Bambus": m, then b's closure) are one closure of
+    // the lips: a frame anywhere in it counts for each.
+    double run_start = start, run_end = closure_end;
+    for (std::size_t k = i; k > 0 && bilabial_at(ph, k - 1) && closure_end_of(ph[k - 1]) == sec(ph[k].start); --k)
+      run_start = sec(ph[k - 1].start);
+    for (std::size_t k = i; k + 1 < ph.size() && bilabial_at(ph, k + 1) && closure_end_of(ph[k]) == sec(ph[k + 1].start); ++k)
+      run_end = closure_end_of(ph[k + 1]);
+    const auto [lo, hi] = frames_in(run_start, run_end);
     const auto first_shut = std::find_if(lo, hi, [](const PoseFrame& f) { return f.lip_closure >= kFullyShut; });
     if (first_shut == hi) {
       ++r.never_shut;

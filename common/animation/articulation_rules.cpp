@@ -59,13 +59,14 @@ double hard_rule_reach(const MotionTunables& t) { return t.closure_ramp + t.rele
 namespace {
 
 // A bilabial's weight at `time` over its sound [from, to): 0 outside it; inside, shut fully
-// one closure ramp after it starts until one release ramp before it ends (both ramps shrink
-// in proportion when the sound is shorter than the two, so the lips still shut fully once).
+// one closure ramp after it starts until one release ramp before it ends. A short sound
+// (eSpeak NG's b closures can be 9 ms) shrinks both ramps so that the lips stay fully shut
+// for at least half of it, which a frame every 5 ms still sees.
 double closure_weight(double from, double to, double time, const MotionTunables& t) {
   if (time <= from || time >= to) return 0;
   double in = t.closure_ramp, out = t.release_ramp;
-  if (in + out > to - from) {
-    const double k = (to - from) / (in + out);
+  if (in + out > (to - from) / 2) {
+    const double k = (to - from) / 2 / (in + out);
     in *= k;
     out *= k;
   }

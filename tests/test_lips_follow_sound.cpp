@@ -1,0 +1,74 @@
+// The mouth against the sound, at frame level, as a user gets it: `avspeech render --wav
+// --timeline --poses` for every motion model, judged against the loudness of the WAV
+// (bench/acoustic's check): no frame with the lips shut while a vowel sounds (within 15 dB
+// of its peak), every p b m fully shut during its closure, and a p or b fully shut only once
+// the vowel before it has died away.
+// ctest-labels: cli
+// ctest-link: avspeech_acoustic
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <sstream>
+
+#include "avspeech/v1/timeline.pb.h"
+#include "bench/acoustic/acoustic_check.hpp"
+#include "common/animation/motion_model.hpp"
+#include "common/proto_json.hpp"
+#include "common/timeline_proto.hpp"
+#include "tests/support/server_process.hpp"
+
+using namespace avspeech;
+using namespace avspeech::acoustic;
+
+namespace {
+
+struct Case {
+  const char* voice;
+  const char* text;
+};
+
+constexpr Case kCases[] = {
+    {"en-us", "Papa, father."},
+    {"en-us", "Maybe five thin cats chose a huge bowl of cheese?"},
+    {"en-us", "Mama made a plum pie, and Bob kept the map by the lamp."},
+    {"de", "Bitte ein Bier, Papa, am Abend im Bambus."},
+};
+
+}  // namespace
+
+TEST_CASE("every motion model keeps the lips open on sounding vowels and shuts them on every bilabial") {
+  const auto dir = std::filesystem::temp_directory_path() / ("avspeech-lips-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  int vowel_frames = 0, bilabials = 0;
+  for (const Case& c : kCases) {
+    for (auto model : animation::kMotionModelNames) {
+      INFO(c.voice << ": \"" << c.text << "\", motion " << model);
+      const auto wav = dir / "speech.wav", timeline_path = dir / "timeline.json", poses = dir / "poses.tsv";
+      const auto r = test::run_command(std::string(AVSPEECH_CLI) + " render '" + c.text + "' --voice " + c.voice +
+                                       " --wav " + wav.string() + " --timeline " + timeline_path.string() +
+                                       " --poses " + poses.string() + " --fps 200 --motion " + std::string(model) +
+                                       " --data-dir " AVSPEECH_SOURCE_DATA_DIR " 2>&1");
+      REQUIRE(r.status == 0);
+      v1::TimelineChunk message;
+      load_json_message(timeline_path, message);
+      UtteranceTimeline timeline(1, message.sample_rate());
+      timeline.append(from_proto(message));
+      const Recording recording = read_wav(wav);
+      const BandLevels levels(recording);
+      const LipReport report = check_lips(levels, timeline, read_poses(poses.string()));
+      std::ostringstream problems;
+      for (const auto& p : report.problems) problems << p << "\n";
+      INFO(problems.str());
+      CHECK(report.vowel_frames > 20);
+      CHECK(report.bilabials >= 2);
+      CHECK(report.shut_on_vowel == 0);
+      CHECK(report.never_shut == 0);
+      CHECK(report.shut_before_silence == 0);
+      vowel_frames += report.vowel_frames;
+      bilabials += report.bilabials;
+    }
+  }
+  std::filesystem::remove_all(dir);
+  INFO(vowel_frames << " frames on sounding vowels, " << bilabials << " bilabials");
+  CHECK(bilabials >= 5 * 20);
+}
