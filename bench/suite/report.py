@@ -3,6 +3,8 @@ date, and the plots. Built only from figures.json's content (what was measured).
 import math
 import os
 
+import acoustic_step
+
 
 def _ms(value, digits=3):
     if value is None or (isinstance(value, float) and math.isnan(value)):
@@ -55,7 +57,7 @@ def checks(figures):
         rows.append(("%d displays: clock error p99" % displays, _ms(clock_p99), "≤ 1 ms", clock_p99 <= 1.0))
         memory = many["server"]["vm_hwm_kb"] / 1024
         rows.append(("server peak memory with %d displays" % displays, "%.1f MB" % memory, "≤ 64 MB", memory <= 64.0))
-    return rows
+    return rows + acoustic_step.checks(steps.get("acoustic"))
 
 
 def summary(figures):
@@ -196,4 +198,6 @@ def markdown(figures, out):
                   "\"%s\" (%.2f s): the waveform as played, the phonemes and visemes of its timeline, and the mouth "
                   "the display's own motion model (coarticulation) draws, sampled at 200 frames per second, on one "
                   "time axis." % (p["sentence"], p["seconds"]), "", _image(p["png"], out, "speech picture"), ""]
+    if "acoustic" in steps:
+        lines += acoustic_step.section(steps["acoustic"], out)
     return "\n".join(lines) + "\n"

@@ -16,6 +16,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.normpath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, os.path.join(SOURCE, "bench", "sync"))
 
+import acoustic_step  # noqa: E402
 import machine  # noqa: E402
 import plots  # noqa: E402
 import report  # noqa: E402
@@ -145,7 +146,7 @@ def step_picture(args, binaries, out):
 
 
 STEPS = [("sync", step_sync), ("engine", step_engine), ("render", step_render), ("many_displays", step_many),
-         ("picture", step_picture)]
+         ("picture", step_picture), ("acoustic", lambda a, b, o: acoustic_step.run(a, b, o, SOURCE, log))]
 
 
 def main():
