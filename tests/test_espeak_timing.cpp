@@ -113,3 +113,34 @@ TEST_CASE("the engine hands over every timeline chunk before the audio it covers
   CHECK(r.timeline.covered_end() == static_cast<SampleIndex>(r.samples.size()));
   CHECK(r.timeline.finished());
 }
+
+TEST_CASE("a voiceless stop starts where the sound stops: its closure lies over the silence before its release") {
+  const test::Rendered r = test::render(test::kParagraph);
+  REQUIRE(r.outcome.end == SynthesisOutcome::End::completed);
+  CHECK(r.outcome.unaligned == 0);
+  const int rate = r.sample_rate;
+  const auto peak = [&](SampleIndex from, SampleIndex to) {
+    int p = 0;
+    for (SampleIndex i = std::max<SampleIndex>(from, 0); i < std::min<SampleIndex>(to, static_cast<SampleIndex>(r.samples.size())); ++i)
+      p = std::max(p, std::abs(static_cast<int>(r.samples[static_cast<std::size_t>(i)])));
+    return p;
+  };
+  const int silent = 328;  // -40 dBFS
+  const SampleIndex ms1 = ms_to_samples(1, rate), ms3 = ms_to_samples(3, rate), ms5 = ms_to_samples(5, rate);
+  int stops = 0;
+  std::vector<std::string> problems;
+  const auto& ph = r.timeline.phonemes();
+  for (std::size_t i = 1; i < ph.size(); ++i) {
+    const PhonemeSegment& s = ph[i];
+    if (s.ipa != "p" && s.ipa != "t" && s.ipa != "k") continue;
+    if (ph[i - 1].is_pause() || s.closure < ms_to_samples(10, rate) || s.closure >= s.duration) continue;
+    ++stops;
+    const auto at = [&](SampleIndex x) { return std::to_string(static_cast<int>(samples_to_ms(x, rate))) + " ms"; };
+    if (peak(s.start + ms1, s.release() - ms1) > silent) problems.push_back(s.ipa + " at " + at(s.start) + ": sound inside its closure");
+    if (peak(s.start - ms5, s.start) <= silent) problems.push_back(s.ipa + " at " + at(s.start) + ": already silent before its closure");
+    if (peak(s.release(), s.release() + ms3) <= silent) problems.push_back(s.ipa + " at " + at(s.start) + ": no burst at its release");
+  }
+  INFO(stops << " voiceless stops after a sound\n" << join(problems));
+  CHECK(stops >= 40);
+  CHECK(problems.empty());
+}

@@ -78,7 +78,7 @@ class AudibleReporter {
       };
       for (; next_phoneme_ < t.phonemes().size() && t.phonemes()[next_phoneme_].start <= heard; ++next_phoneme_) {
         const auto& p = t.phonemes()[next_phoneme_];
-        print(line("phoneme", p.start, p.duration).add("ipa", p.ipa));
+        print(line("phoneme", p.start, p.duration).add("ipa", p.ipa).add("closure_ms", samples_to_ms(p.closure, rate)));
       }
       for (; next_viseme_ < t.visemes().size() && t.visemes()[next_viseme_].start <= heard; ++next_viseme_) {
         const auto& v = t.visemes()[next_viseme_];

@@ -765,6 +765,7 @@ class SpeakCommand:
                            viseme=visemes[0] if visemes else None, visemes=visemes,
                            start=p.start, start_ms=round(timeline.ms(p.start), 3),
                            duration_ms=round(timeline.ms(p.duration), 3),
+                           closure_ms=round(timeline.ms(p.closure), 3),
                            position=int(position), position_ms=round(timeline.ms(position), 3),
                            late_ms=round(timeline.ms(position - p.start), 3),
                            server_time_ns=now_server, offset_ms=ms(self.clock.offset_ns()),

@@ -62,13 +62,16 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
   SampleIndex produced() const { return produced_; }
 
  private:
-  // The level (dB of the mean square) of the held samples within window/2 of t.
+  // The level (dB of the mean square) of the held samples within window/2 of t, after a
+  // first-order pre-emphasis (x[i] - 0.95 x[i-1]): a nasal's murmur and a voice bar sound
+  // mostly below 400 Hz, the vowel after them in its formants, so the opening shows as soon
+  // as the formants grow rather than once the whole level has.
   double level_db(SampleIndex t, SampleIndex window) const {
-    const SampleIndex lo = std::max(released_, t - window / 2), hi = std::min(produced_, t + window / 2);
+    const SampleIndex lo = std::max(released_ + 1, t - window / 2), hi = std::min(produced_, t + window / 2);
     if (hi <= lo) return 0;
     double sum = 0;
     for (SampleIndex i = lo; i < hi; ++i) {
-      const double x = held_[static_cast<std::size_t>(i - released_)];
+      const double x = held_[static_cast<std::size_t>(i - released_)] - 0.95 * held_[static_cast<std::size_t>(i - 1 - released_)];
       sum += x * x;
     }
     return 10 * std::log10(sum / static_cast<double>(hi - lo) + 1.0);
