@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "common/proto_json.hpp"
+
 namespace avspeech {
 
 v1::TimelineChunk to_proto(const TimelineChunk& chunk, UtteranceId utterance, int sample_rate) {
@@ -62,6 +64,14 @@ TimelineChunk from_proto(const v1::TimelineChunk& m) {
   for (const auto& s : m.sentences()) c.sentences.push_back({s.text_begin(), s.start(), s.question()});
   for (const auto& k : m.marks()) c.marks.push_back({k.name(), k.position()});
   return c;
+}
+
+UtteranceTimeline read_timeline_file(const std::filesystem::path& path) {
+  v1::TimelineChunk message;
+  load_json_message(path, message);
+  UtteranceTimeline timeline(message.utterance(), message.sample_rate());
+  timeline.append(from_proto(message));
+  return timeline;
 }
 
 }  // namespace avspeech

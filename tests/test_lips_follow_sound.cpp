@@ -10,10 +10,8 @@
 #include <filesystem>
 #include <sstream>
 
-#include "avspeech/v1/timeline.pb.h"
 #include "bench/acoustic/acoustic_check.hpp"
 #include "common/animation/motion_model.hpp"
-#include "common/proto_json.hpp"
 #include "common/timeline_proto.hpp"
 #include "tests/support/server_process.hpp"
 
@@ -49,10 +47,7 @@ TEST_CASE("every motion model keeps the lips open on sounding vowels and shuts t
                                        " --poses " + poses.string() + " --fps 200 --motion " + std::string(model) +
                                        " --data-dir " AVSPEECH_SOURCE_DATA_DIR " 2>&1");
       REQUIRE(r.status == 0);
-      v1::TimelineChunk message;
-      load_json_message(timeline_path, message);
-      UtteranceTimeline timeline(1, message.sample_rate());
-      timeline.append(from_proto(message));
+      const UtteranceTimeline timeline = read_timeline_file(timeline_path);
       const Recording recording = read_wav(wav);
       const BandLevels levels(recording);
       const LipReport report = check_lips(levels, timeline, read_poses(poses.string()));

@@ -190,21 +190,10 @@ TEST_CASE("the pause rule's durations come from the mapping at the engine's rate
   std::vector<EngineEvent> events = {word(1, 4, 0), phoneme("l", 0), phoneme("ɔ", 2000), phoneme("ŋ", 6000),
                                      phoneme("", 12000)};
   // At 44100 Hz, 10 ms is 441 samples: 400 samples of trailing silence do not move the pause.
-  class Silent final : public SynthesizedAudio {
-   public:
-    explicit Silent(SampleIndex from) : from_(from) {}
-    SampleIndex trailing_silence_start(SampleIndex from, SampleIndex to) const override {
-      return std::clamp(from_, from, to);
-    }
-    SampleIndex rise_start(SampleIndex, SampleIndex to, SampleIndex, double) const override { return to; }
-
-   private:
-    SampleIndex from_;
-  };
   for (const auto& [silent_from, expected] : {std::pair<SampleIndex, SampleIndex>{12000 - 400, 12000},
                                               std::pair<SampleIndex, SampleIndex>{12000 - 500, 11500}}) {
     TimelineBuilder b(test::shipped_mapping(), "en-us", text, false, 44100);
-    const Silent audio(silent_from);
+    const FakeAudio audio(silent_from);
     UtteranceTimeline t(1, 44100);
     t.append(b.add(events, 13000, &audio));
     t.append(b.finish(14000));

@@ -39,13 +39,6 @@ double percentile(std::vector<double> v, double p) {
   return v[std::clamp<std::size_t>(rank, 1, v.size()) - 1];
 }
 
-UtteranceTimeline load_timeline(const std::string& path) {
-  v1::TimelineChunk message;
-  load_json_message(path, message);
-  UtteranceTimeline t(message.utterance(), message.sample_rate());
-  t.append(from_proto(message));
-  return t;
-}
 
 int usage() {
   std::cerr << "usage: avspeech_acoustic_check --case LABEL WAV TIMELINE [--poses LABEL MODEL POSES]... "
@@ -88,7 +81,7 @@ int main(int argc, char** argv) {
     for (const Case& c : cases) {
       const Recording recording = read_wav(c.wav);
       const BandLevels levels(recording);
-      const UtteranceTimeline timeline = load_timeline(c.timeline);
+      const UtteranceTimeline timeline = read_timeline_file(c.timeline);
       const auto offsets_found = measure_boundaries(levels, timeline);
       std::map<std::string, std::vector<double>> by_class;
       std::map<std::string, int> missed;

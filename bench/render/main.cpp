@@ -37,13 +37,6 @@ const char* kUsage =
     "Prints the time per frame (p50, p99, max) of composing the pose and of drawing the face\n"
     "headless, for each size and motion model.\n";
 
-UtteranceTimeline load_timeline(const std::string& path) {
-  v1::TimelineChunk message;
-  load_json_message(path, message);
-  UtteranceTimeline timeline(message.utterance(), message.sample_rate());
-  timeline.append(from_proto(message));
-  return timeline;
-}
 
 struct Row {
   int width = 0, height = 0;
@@ -103,7 +96,7 @@ int main(int argc, char** argv) {
     const display::FaceLook look = display::look_of(face_model);
     const std::string timeline_path =
         options.timeline_path.empty() ? std::string(AVSPEECH_RENDER_BENCH_TIMELINE) : options.timeline_path;
-    const UtteranceTimeline timeline = load_timeline(timeline_path);
+    const UtteranceTimeline timeline = read_timeline_file(timeline_path);
     const double seconds = static_cast<double>(timeline.covered_end()) / timeline.sample_rate();
     display::OffscreenFace probe(kTargetWidth, kTargetHeight, look);
     probe.render({});
