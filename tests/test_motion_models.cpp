@@ -461,3 +461,20 @@ TEST_CASE("evaluation cost per frame stays small and flat on a long utterance") 
     CHECK(us < 500);
   }
 }
+
+TEST_CASE("coarticulation: no kink in the lips where a pause begins (the end of \"cheese\")") {
+  // iː z, then the pause: the rest floor takes over from where the pause's shape starts.
+  const auto t = make_timeline({{"iː", Viseme::ih, 200}, {"z", Viseme::SS, 100}, {"", Viseme::sil, 400}});
+  const auto co = make_motion_model("coarticulation", default_face());
+  const auto spread = [&](double when_ms) { return co->evaluate_at(&t, when_ms / 1000)[PoseParam::spread]; };
+  // The largest change of slope (per ms, over 0.5 ms steps) from 40 ms before to 60 ms after
+  // the pause's shape starts (300 ms, shown 20 ms early).
+  double largest = 0, at = 0;
+  const double h = 0.5;
+  for (double when = 240; when < 340; when += h) {
+    const double bend = std::abs(spread(when + h) - 2 * spread(when) + spread(when - h)) / h;
+    if (bend > largest) largest = bend, at = when;
+  }
+  INFO("largest change of the spread's slope: " << largest << " per ms, at " << at << " ms");
+  CHECK(largest < 0.004);
+}
