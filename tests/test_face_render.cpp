@@ -1,5 +1,6 @@
 // Headless rendering of the parametric face: mouth opening per viseme, f/v teeth on the lower
-// lip, blinking, scale independence and anti-aliasing, measured on the pixels.
+// lip, no skin showing through inside the mouth, blinking, scale independence, anti-aliasing,
+// whole opaque frames and drawing through a window's renderer, measured on the pixels.
 // ctest-labels: display
 // Under LeakSanitizer, SDL's offscreen video driver loads and unloads EGL/Mesa, whose
 // allocations LSan can only attribute to an "<unknown module>"; our own code's leaks are
@@ -9,7 +10,6 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -20,12 +20,15 @@
 #include <vector>
 
 #include "client/display/face_renderer.hpp"
+#include "client/display/mouth_geometry.hpp"
+#include "client/display/renderer_face.hpp"
 #include "client/display/sdl.hpp"
 #include "common/animation/pose.hpp"
 
 using avspeech::animation::Pose;
 using avspeech::animation::PoseParam;
 using avspeech::display::FaceLook;
+using avspeech::display::FPoint;
 using avspeech::display::OffscreenFace;
 using avspeech::display::Rgba;
 
@@ -167,7 +170,91 @@ bool between(Rgba p, Rgba a, Rgba b, double tol = 5) {
   return std::sqrt(e) <= tol;
 }
 
+// The mouth's silhouette in pixels: the upper lip's outer edge, then the lower lip's
+// backwards.
+std::vector<FPoint> mouth_silhouette(OffscreenFace& f, const Pose& pose) {
+  const auto m = avspeech::display::mouth_outlines(pose.clamped(), f.renderer().look());
+  const auto place = f.renderer().placement(f.width(), f.height());
+  std::vector<FPoint> poly;
+  for (const auto& p : m.upper_lip.a) poly.push_back({place.cx + p.x * place.scale, place.cy + p.y * place.scale});
+  for (auto it = m.lower_lip.b.rbegin(); it != m.lower_lip.b.rend(); ++it)
+    poly.push_back({place.cx + it->x * place.scale, place.cy + it->y * place.scale});
+  return poly;
+}
+
+bool inside(const std::vector<FPoint>& poly, FPoint q) {
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+    if ((poly[i].y > q.y) != (poly[j].y > q.y) &&
+        q.x < (poly[j].x - poly[i].x) * (q.y - poly[i].y) / (poly[j].y - poly[i].y) + poly[i].x)
+      in = !in;
+  return in;
+}
+
+double distance_to_outline(const std::vector<FPoint>& poly, FPoint q) {
+  double best = 1e9;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const double dx = poly[i].x - poly[j].x, dy = poly[i].y - poly[j].y;
+    const double len2 = dx * dx + dy * dy;
+    const double t = len2 > 0 ? std::clamp(((q.x - poly[j].x) * dx + (q.y - poly[j].y) * dy) / len2, 0.0, 1.0) : 0;
+    best = std::min(best, std::hypot(q.x - poly[j].x - t * dx, q.y - poly[j].y - t * dy));
+  }
+  return best;
+}
+
 }  // namespace
+
+TEST_CASE("no skin shows through inside the mouth, where the lips meet each other or the cavity") {
+  HeadlessSdl sdl;
+  // Skin pure green, everything in the mouth without green: any green inside the mouth's
+  // silhouette is skin showing through.
+  FaceLook look;
+  look.skin = {0, 255, 0};
+  look.upper_lip = {200, 0, 40};
+  look.lower_lip = {230, 0, 60};
+  look.lip_line = {120, 0, 30};
+  look.cavity = {40, 0, 10};
+  look.teeth = {250, 0, 250};
+  look.tongue = {250, 0, 120};
+  int worst = 0;
+  std::string worst_at;
+  for (auto [w, h] : {std::pair{320, 240}, std::pair{640, 480}, std::pair{1280, 960}}) {
+    int worst_here = 0;
+    std::string worst_here_at;
+    OffscreenFace face(w, h, look);
+    for (const auto& [name, viseme_pose] : visemes()) {
+      for (const double corners : {0.0, 1.0, -1.0}) {
+        Pose pose = viseme_pose;
+        pose[PoseParam::mouth_corners] = corners;
+        face.render(pose);
+        const auto poly = mouth_silhouette(face, pose);
+        for (int y = 0; y < h; ++y)
+          for (int x = 0; x < w; ++x) {
+            const FPoint centre{x + 0.5, y + 0.5};
+            // whole pixels inside the silhouette only (a pixel's half-diagonal is 0.71)
+            if (!inside(poly, centre) || distance_to_outline(poly, centre) < 0.75) continue;
+            const int green = face.pixel(x, y).g;
+            if (green > worst_here) {
+              worst_here = green;
+              worst_here_at = name + " corners " + std::to_string(static_cast<int>(corners)) + " at pixel " +
+                              std::to_string(x) + "," + std::to_string(y);
+            }
+          }
+      }
+    }
+    std::cout << "most skin showing inside the mouth at " << w << "x" << h << ": " << worst_here * 100 / 255
+              << " % of a pixel (" << worst_here_at << ")\n";
+    if (worst_here > worst) {
+      worst = worst_here;
+      worst_at = std::to_string(w) + "x" + std::to_string(h) + " " + worst_here_at;
+    }
+  }
+  INFO("worst " << worst << "/255 at " << worst_at);
+  // Painted one over the other, two shapes sharing an edge let up to 25 % of the skin
+  // beneath show on it (the lips at the corners did). What is left is at the mouth's tips,
+  // thinner there than a pixel, whose edge pixels blend with the skin by right.
+  CHECK(worst <= 10);  // 4 %
+}
 
 TEST_CASE("mouth opening ranks aa > E > ih > PP at any size, PP closed") {
   HeadlessSdl sdl;
@@ -283,34 +370,40 @@ TEST_CASE("edges are anti-aliased") {
   CHECK(aliased < bg_hair / 4);
 }
 
-// Reports figures only: tests assert behaviour, never timing (bench/render measures it).
-TEST_CASE("render time per frame") {
+// (How long a frame takes is bench/render's figure, not a test's.)
+TEST_CASE("every frame covers the whole output, opaque, and depends on its pose alone") {
   HeadlessSdl sdl;
   for (auto [w, h] : {std::pair{640, 480}, std::pair{1920, 1080}}) {
     OffscreenFace face(w, h);
-    face.render(visemes().at("E"));  // the unchanging layer made
-    std::vector<double> ms;
-    for (int i = 0; i < 20; ++i) {
-      const auto start = std::chrono::steady_clock::now();
-      face.render(i % 2 ? visemes().at("aa") : visemes().at("ou"));
-      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-    }
-    std::sort(ms.begin(), ms.end());
-    std::cout << "software render " << w << "x" << h << " (" << face.renderer().antialiasing_method()
-              << "): p50 " << ms[ms.size() / 2] << " ms, max " << ms.back() << " ms per frame over " << ms.size()
-              << " frames\n";
-    CHECK(face.pixel(w / 2, h / 2).a == 255);
+    const auto frame = [&](const Pose& pose) {
+      face.render(pose);
+      return std::vector<std::uint8_t>(face.pixels().begin(), face.pixels().end());
+    };
+    // a surface that starts transparent black: every pixel must be painted
+    const auto first = frame(visemes().at("aa"));
+    long transparent = 0;
+    for (std::size_t i = 3; i < first.size(); i += 4) transparent += first[i] != 255;
+    CHECK(transparent == 0);
+    // the cached unchanging layer carries nothing of one frame into the next
+    const auto other = frame(visemes().at("ou"));
+    CHECK(other != first);
+    CHECK(frame(visemes().at("aa")) == first);
+    // nor does a frame of another size in between (the layer is made again for it, and again
+    // on the way back)
+    const auto smaller = avspeech::sdl::create_rgba_surface(w / 2, h / 2);
+    face.renderer().draw_into(smaller.get(), visemes().at("aa"));
+    CHECK(frame(visemes().at("ou")) == other);
   }
 }
 
-TEST_CASE("draw() through a window renderer matches the offscreen helper") {
+TEST_CASE("a RendererFace draws through a window renderer what the offscreen helper draws") {
   HeadlessSdl sdl;
   constexpr int w = 320, h = 240;
   auto window = avspeech::sdl::create_window("face test", w, h, SDL_WINDOW_HIDDEN);
   auto renderer = avspeech::sdl::create_renderer(window.get(), SDL_RENDERER_SOFTWARE | SDL_RENDERER_TARGETTEXTURE);
-  avspeech::display::FaceRenderer face;
+  avspeech::display::RendererFace face(renderer.get());
   const Pose& pose = visemes().at("E");
-  face.draw(renderer.get(), pose, w, h);
+  face.draw(pose, w, h);
   auto shot = avspeech::sdl::create_rgba_surface(w, h);
   avspeech::sdl::check(SDL_RenderReadPixels(renderer.get(), nullptr, SDL_PIXELFORMAT_RGBA32, shot->pixels, shot->pitch),
                        "SDL_RenderReadPixels");
@@ -319,7 +412,7 @@ TEST_CASE("draw() through a window renderer matches the offscreen helper") {
   offscreen.render(pose);
   CHECK(differing_pixels(*shot, offscreen) <= w * h / 1000);
   // a second frame at another size re-creates the texture and still matches
-  face.draw(renderer.get(), visemes().at("aa"), w / 2, h / 2);
+  face.draw(visemes().at("aa"), w / 2, h / 2);
   avspeech::sdl::check(SDL_RenderReadPixels(renderer.get(), nullptr, SDL_PIXELFORMAT_RGBA32, shot->pixels, shot->pitch),
                        "SDL_RenderReadPixels");
   OffscreenFace smaller(w / 2, h / 2);
@@ -327,33 +420,35 @@ TEST_CASE("draw() through a window renderer matches the offscreen helper") {
   CHECK(differing_pixels(*shot, smaller) <= w * h / 4000);
 }
 
-TEST_CASE("draw(): the texture goes with its renderer, which may be destroyed before the face") {
+TEST_CASE("a RendererFace per renderer: a new renderer where a destroyed one was gets a texture of its own") {
   // Software renderers on surfaces: no video subsystem needed. SDL frees a renderer's textures
-  // with it; destroying one of them again makes SDL report "Invalid texture" (or, where its
-  // memory was reused, free it twice).
+  // with it; a face that took a new renderer at a freed one's address for the old one would
+  // draw through a freed texture ("Invalid texture", or worse where its memory was reused).
   constexpr int w = 160, h = 120;
   const Pose& pose = visemes().at("E");
   OffscreenFace expected(w, h);
   expected.render(pose);
-  const auto first_target = avspeech::sdl::create_rgba_surface(w, h);
-  const auto second_target = avspeech::sdl::create_rgba_surface(w, h);
-  auto face = std::make_unique<avspeech::display::FaceRenderer>();
-  auto first = avspeech::sdl::create_software_renderer(first_target.get());
-  auto second = avspeech::sdl::create_software_renderer(second_target.get());  // alive together: two addresses
-  face->draw(first.get(), pose, w, h);
-  avspeech::sdl::check(SDL_RenderFlush(first.get()), "SDL_RenderFlush");
-  first.reset();  // frees the texture the face drew through
-
-  SDL_ClearError();
-  face->draw(second.get(), pose, w, h);
-  avspeech::sdl::check(SDL_RenderFlush(second.get()), "SDL_RenderFlush");
-  CHECK(std::string(SDL_GetError()).empty());
-  CHECK(differing_pixels(*second_target, expected) <= w * h / 1000);
-  face->draw(second.get(), pose, w / 2, h / 2);  // another size: a new texture of the same renderer
-  avspeech::sdl::check(SDL_RenderFlush(second.get()), "SDL_RenderFlush");
-  CHECK(std::string(SDL_GetError()).empty());
-
-  second.reset();  // the face outlives this renderer too: going, it must free nothing
-  face.reset();
-  CHECK(std::string(SDL_GetError()).empty());
+  SDL_Renderer* first_address = nullptr;
+  bool same_address = false;
+  for (int round = 0; round < 3; ++round) {
+    const auto target = avspeech::sdl::create_rgba_surface(w, h);
+    auto renderer = avspeech::sdl::create_software_renderer(target.get());
+    if (round == 0) first_address = renderer.get();
+    same_address = same_address || (round > 0 && renderer.get() == first_address);
+    {
+      avspeech::display::RendererFace face(renderer.get());
+      SDL_ClearError();
+      face.draw(pose, w, h);
+      avspeech::sdl::check(SDL_RenderFlush(renderer.get()), "SDL_RenderFlush");
+      CHECK(std::string(SDL_GetError()).empty());
+      CHECK(differing_pixels(*target, expected) <= w * h / 1000);
+      face.draw(pose, w / 2, h / 2);  // another size: a new texture of the same renderer
+      avspeech::sdl::check(SDL_RenderFlush(renderer.get()), "SDL_RenderFlush");
+      CHECK(std::string(SDL_GetError()).empty());
+    }  // the face and its texture go first, while the renderer lives
+    renderer.reset();
+    CHECK(std::string(SDL_GetError()).empty());
+  }
+  // (Whether the allocator hands out the same address again is its business; it usually does.)
+  std::cout << "a later renderer at the first one's address: " << (same_address ? "yes" : "no") << "\n";
 }

@@ -12,8 +12,15 @@ endif()
 
 add_library(avspeech_face_render STATIC
   face_look.cpp
+  outline.cpp
+  head_geometry.cpp
+  eye_geometry.cpp
+  brow_geometry.cpp
+  nose_geometry.cpp
+  mouth_geometry.cpp
   coverage_raster.cpp
   face_renderer.cpp
+  renderer_face.cpp
   sdl.cpp)
 target_include_directories(avspeech_face_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_face_render

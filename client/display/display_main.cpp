@@ -12,6 +12,7 @@
 #include "client/display/calibration_flash.hpp"
 #include "client/display/display_options.hpp"
 #include "client/display/face_renderer.hpp"
+#include "client/display/renderer_face.hpp"
 #include "client/display/frame_composer.hpp"
 #include "client/display/frame_log.hpp"
 #include "client/display/sdl.hpp"
@@ -27,7 +28,7 @@ using Clock = std::chrono::steady_clock;
 // Where frames go: a window, or (headless) an offscreen surface.
 class Screen {
  public:
-  Screen(const DisplayOptions& o, const display::FaceLook& look, Logger& log) : headless_(o.headless), face_(look) {
+  Screen(const DisplayOptions& o, const display::FaceLook& look, Logger& log) : headless_(o.headless) {
     if (headless_) {
       offscreen_ = std::make_unique<display::OffscreenFace>(o.width, o.height, look);
       log.info("headless: drawing offscreen with the software renderer, " + std::to_string(o.width) + "x" +
@@ -39,6 +40,7 @@ class Screen {
     if (o.fullscreen) flags |= SDL_WINDOW_FULLSCREEN_DESKTOP;
     window_ = sdl::create_window("avspeech", o.width, o.height, flags);
     renderer_ = sdl::create_renderer(window_.get(), SDL_RENDERER_ACCELERATED | (o.fps == 0 ? SDL_RENDERER_PRESENTVSYNC : 0));
+    face_ = std::make_unique<display::RendererFace>(renderer_.get(), look);
     if (o.fullscreen) {
       SDL_ShowCursor(SDL_DISABLE);
       SDL_DisableScreenSaver();
@@ -51,7 +53,7 @@ class Screen {
     if (headless_) return offscreen_->render(pose, overlay);
     int w = 0, h = 0;
     SDL_GetRendererOutputSize(renderer_.get(), &w, &h);
-    face_.draw(renderer_.get(), pose, w, h);
+    face_->draw(pose, w, h);
     if (overlay) overlay(renderer_.get(), w, h);
     SDL_RenderPresent(renderer_.get());
   }
@@ -73,7 +75,7 @@ class Screen {
   std::unique_ptr<sdl::Context> video_;
   sdl::WindowPtr window_;
   sdl::RendererPtr renderer_;
-  display::FaceRenderer face_;
+  std::unique_ptr<display::RendererFace> face_;  // goes before its renderer
   std::unique_ptr<display::OffscreenFace> offscreen_;
 };
 

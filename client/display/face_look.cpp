@@ -28,6 +28,20 @@ void validate(const FaceLook& look) {
     throw std::invalid_argument("face look: max_opening and tooth heights must not be negative");
   if (look.lid_rest < 0 || look.lid_rest >= 1)
     throw std::invalid_argument("face look: lid_rest must lie in [0, 1)");
+  // Shares by which something shrinks: at 1 or more it would vanish or turn inside out.
+  auto share = [](double v, const char* name) {
+    if (!(v >= 0 && v < 1)) throw std::invalid_argument(std::string("face look: ") + name + " must lie in [0, 1), got " + std::to_string(v));
+  };
+  share(look.mouth_rounding_narrowing, "mouth_rounding_narrowing");
+  share(look.mouth_protrusion_narrowing, "mouth_protrusion_narrowing");
+  share(look.mouth_jaw_narrowing, "mouth_jaw_narrowing");
+  share(look.lower_lip_tuck_thinning, "lower_lip_tuck_thinning");
+  share(look.lip_spread_thinning, "lip_spread_thinning");
+  share(look.lip_press_thinning, "lip_press_thinning");
+  positive(look.mouth_inner_width - look.mouth_rounded_inner_narrowing, "mouth_inner_width - mouth_rounded_inner_narrowing");
+  positive(look.lip_profile_exponent - look.lip_profile_rounding, "lip_profile_exponent - lip_profile_rounding");
+  if (look.upper_lip_opening_share < 0 || look.upper_lip_opening_share > 1)
+    throw std::invalid_argument("face look: upper_lip_opening_share must lie in [0, 1]");
 }
 
 namespace {
@@ -80,11 +94,15 @@ constexpr ProportionField kProportions[] = {
     {"pupil_radius", &FaceLook::pupil_radius},
     {"lid_rest", &FaceLook::lid_rest},
     {"lash_width", &FaceLook::lash_width},
+    {"eye_tilt", &FaceLook::eye_tilt},
     {"brow_y", &FaceLook::brow_y},
     {"brow_width", &FaceLook::brow_width},
     {"brow_thickness", &FaceLook::brow_thickness},
     {"brow_raise_range", &FaceLook::brow_raise_range},
     {"brow_furrow_range", &FaceLook::brow_furrow_range},
+    {"brow_arch", &FaceLook::brow_arch},
+    {"brow_arch_raise", &FaceLook::brow_arch_raise},
+    {"brow_furrow_pull", &FaceLook::brow_furrow_pull},
     {"nose_y", &FaceLook::nose_y},
     {"nose_width", &FaceLook::nose_width},
     {"mouth_y", &FaceLook::mouth_y},
@@ -96,6 +114,27 @@ constexpr ProportionField kProportions[] = {
     {"lower_tooth_height", &FaceLook::lower_tooth_height},
     {"teeth_width", &FaceLook::teeth_width},
     {"corner_range", &FaceLook::corner_range},
+    {"mouth_spread_widening", &FaceLook::mouth_spread_widening},
+    {"mouth_rounding_narrowing", &FaceLook::mouth_rounding_narrowing},
+    {"mouth_protrusion_narrowing", &FaceLook::mouth_protrusion_narrowing},
+    {"mouth_jaw_narrowing", &FaceLook::mouth_jaw_narrowing},
+    {"mouth_inner_width", &FaceLook::mouth_inner_width},
+    {"mouth_rounded_inner_narrowing", &FaceLook::mouth_rounded_inner_narrowing},
+    {"lip_rounding_by_spread", &FaceLook::lip_rounding_by_spread},
+    {"lip_rounding_by_protrusion", &FaceLook::lip_rounding_by_protrusion},
+    {"lip_profile_exponent", &FaceLook::lip_profile_exponent},
+    {"lip_profile_spread", &FaceLook::lip_profile_spread},
+    {"lip_profile_rounding", &FaceLook::lip_profile_rounding},
+    {"protruded_opening", &FaceLook::protruded_opening},
+    {"upper_lip_opening_share", &FaceLook::upper_lip_opening_share},
+    {"upper_lip_raise_range", &FaceLook::upper_lip_raise_range},
+    {"corner_drop", &FaceLook::corner_drop},
+    {"tucked_lip_height", &FaceLook::tucked_lip_height},
+    {"lower_lip_tuck_thinning", &FaceLook::lower_lip_tuck_thinning},
+    {"upper_lip_protrusion_thickening", &FaceLook::upper_lip_protrusion_thickening},
+    {"lower_lip_protrusion_thickening", &FaceLook::lower_lip_protrusion_thickening},
+    {"lip_spread_thinning", &FaceLook::lip_spread_thinning},
+    {"lip_press_thinning", &FaceLook::lip_press_thinning},
 };
 
 Rgba parse_colour(const std::string& name, const std::string& text) {

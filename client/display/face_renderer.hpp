@@ -1,10 +1,12 @@
 #pragma once
 // A 2D parametric face for a given Pose, at any output size.
 //
-// The face is painted on the CPU at the output resolution by a CoverageRaster (exact-coverage
-// anti-aliasing, the same on every SDL renderer). The parts of the face that no pose moves
-// (background, neck, shirt, hair, ears) are painted once per size into a cached layer that
-// each frame starts from.
+// The face's parts are outlines made by pure functions of the pose and the face's look
+// (head_geometry, eye_geometry, brow_geometry, nose_geometry, mouth_geometry); this class
+// only fills and strokes them, in their colours, on the CPU at the output resolution through
+// a CoverageRaster (exact-coverage anti-aliasing, the same on every SDL renderer). The parts
+// that no pose moves (background, neck, shirt, hair, ears) are painted once per size into a
+// cached layer that each frame starts from.
 //
 // Drawing order (back to front): background, shirt, neck, ears, hair, head, cheeks, eyes
 // (white, iris, pupil, skin mask, lids, lashes), brows, nose, mouth (cavity, tongue, lower
@@ -41,19 +43,10 @@ class FaceRenderer {
   // How edges are smoothed, for benchmark reports.
   std::string antialiasing_method() const { return raster_.antialiasing_method(); }
 
-  // Draws the face for `pose` (clamped to the parameter ranges) into the rectangle
-  // (0, 0, width, height) of the renderer's current target, covering it completely: painted
-  // into a frame of our own, then copied through a streaming texture, which is re-created
-  // only when the size or the renderer changes. Throws sdl::Error when SDL fails.
-  // The texture belongs to `renderer`, which frees it when destroyed: the renderer may go
-  // before this FaceRenderer. Renderers are told apart by address, so a renderer created
-  // where a destroyed one was would be taken for it: replace a renderer together with its
-  // FaceRenderer.
-  void draw(SDL_Renderer* renderer, const animation::Pose& pose, int width, int height);
-
-  // Paints the face for `pose` over the whole surface, straight into its pixels when it is
-  // SDL_PIXELFORMAT_RGBA32 (the surfaces of sdl::create_rgba_surface), through a frame of our
-  // own otherwise. A renderer drawing into the surface must have been flushed.
+  // Paints the face for `pose` (clamped to the parameter ranges) over the whole surface,
+  // straight into its pixels when it is SDL_PIXELFORMAT_RGBA32 (the surfaces of
+  // sdl::create_rgba_surface), through a frame of our own otherwise. A renderer drawing into
+  // the surface must have been flushed.
   void draw_into(SDL_Surface* surface, const animation::Pose& pose);
 
   // Where the face goes in an output: the head centre and how many pixels a face unit is.
@@ -66,35 +59,23 @@ class FaceRenderer {
   void paint_unchanging(const Canvas& canvas);
   bool hair_and_ears_unchanging() const;
 
-  void paint_neck_and_shirt();
+  void paint_body();
   void paint_hair_and_ears();
   void paint_chin_shadow(const animation::Pose& pose);
   void paint_head(const animation::Pose& pose);
-  void paint_eye(const animation::Pose& pose, double side);
-  void paint_brow(const animation::Pose& pose, double side);
+  void paint_eye(const animation::Pose& pose, Side side);
+  void paint_brow(const animation::Pose& pose, Side side);
   void paint_nose();
   void paint_mouth(const animation::Pose& pose);
 
   FaceLook look_;
   CoverageRaster raster_;  // shapes in face units, painted into the current canvas
 
-  // the shapes' points, reused between frames
-  std::vector<FPoint> a_, b_, c_, d_;
-  std::vector<double> w_;
-
   // the unchanging layer, for one size (empty: paint it again)
   std::vector<std::uint8_t> unchanging_;
   int unchanging_width_ = 0, unchanging_height_ = 0;
 
-  // draw(): our frame and the texture it goes through. The handle frees nothing: SDL frees a
-  // texture with its renderer, so it is destroyed here only while drawing with that renderer.
-  struct FreedByItsRenderer {
-    void operator()(SDL_Texture*) const {}
-  };
-  sdl::SurfacePtr frame_;
-  std::unique_ptr<SDL_Texture, FreedByItsRenderer> texture_;
-  SDL_Renderer* texture_for_ = nullptr;
-  int texture_width_ = 0, texture_height_ = 0;
+  sdl::SurfacePtr frame_;  // draw_into() a surface of another format: painted here first
 };
 
 // Renders faces without a window: the face painted into an RGBA surface, with a software
