@@ -97,12 +97,27 @@ TEST_CASE("a paused or stopped utterance relaxes the mouth instead of freezing i
   view.server_ns = 200'000'000;
   const Frame speaking = composer.compose(view, 0);
   CHECK(speaking.viseme == Viseme::ih);
+  // paused 200 ms in
   view.reading.state = PlaybackState::paused;
-  view.server_ns = view.server_ns + 1'000'000'000;  // a second into the pause
+  view.reading.since = from_ns(200'000'000);
+  view.server_ns = 200'000'000 + 1'000'000'000;  // a second into the pause
   const Frame paused = composer.compose(view, 0);
   const Frame rest = composer.compose_at(nullptr, 0, {}, 0);
   CHECK(paused.pose.distance(rest.pose) < 1e-9);
   CHECK(speaking.pose.distance(rest.pose) > 0.05);
+  CHECK(paused.viseme == Viseme::ih);  // still what was heard when it paused
+  // 50 ms into the pause the mouth is on its way to rest
+  view.server_ns = 200'000'000 + 50'000'000;
+  const Frame relaxing = composer.compose(view, 0);
+  CHECK(relaxing.pose.distance(rest.pose) > 1e-3);
+  CHECK(relaxing.pose.distance(rest.pose) < speaking.pose.distance(rest.pose));
+  // stopped: the same, and nothing is heard any more
+  view.reading.state = PlaybackState::stopped;
+  view.server_ns = 200'000'000 + 1'000'000'000;
+  const Frame stopped = composer.compose(view, 0);
+  CHECK(stopped.pose.distance(rest.pose) < 1e-9);
+  CHECK(stopped.viseme == Viseme::sil);
+  CHECK(stopped.phoneme == nullptr);
 }
 
 TEST_CASE("the display's link follows the server's speech, and comes back after a restart") {
@@ -213,7 +228,7 @@ TEST_CASE("the patent's example through the frame path: step shows F then RR; a 
 
 TEST_CASE("the face file's look: colours and proportions by part name, unknown names refused") {
   const auto look = display::look_from(face().look_colours(), face().look_proportions());
-  CHECK(look.skin == display::FaceLook{}.skin);  // the shipped face writes out the default palette
+  CHECK(look == display::FaceLook{});  // the shipped face writes out the built-in look, every name
   CHECK(display::look_from({{"iris", "#10203040"}}, {}).iris == display::Rgba{16, 32, 48, 64});
   CHECK_THROWS_WITH(display::look_from({{"irises", "#102030"}}, {}), Catch::Contains("unknown colour"));
   CHECK_THROWS_WITH(display::look_from({{"iris", "blue"}}, {}), Catch::Contains("#rrggbb"));
