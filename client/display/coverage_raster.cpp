@@ -209,21 +209,12 @@ void CoverageRaster::fill_convex(std::span<const FPoint> pts, Rgba colour) {
   fill_path(colour);
 }
 
-void CoverageRaster::add_strip(std::span<const FPoint> a, std::span<const FPoint> b) {
+void CoverageRaster::fill_strip(std::span<const FPoint> a, std::span<const FPoint> b, Rgba colour) {
   const std::size_t n = std::min(a.size(), b.size());
   if (n < 2) return;
   for (std::size_t i = 0; i < n; ++i) path_.push_back(to_pixels(a[i]));
   for (std::size_t i = n; i-- > 0;) path_.push_back(to_pixels(b[i]));
   ends_.push_back(path_.size());
-}
-
-void CoverageRaster::fill_strip(std::span<const FPoint> a, std::span<const FPoint> b, Rgba colour) {
-  add_strip(a, b);
-  fill_path(colour);
-}
-
-void CoverageRaster::fill(std::span<const Strip> strips, Rgba colour) {
-  for (const Strip& s : strips) add_strip(s.a, s.b);
   fill_path(colour);
 }
 

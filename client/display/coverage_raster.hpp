@@ -63,15 +63,11 @@ class CoverageRaster {
   void fill(const Ellipse& e, Rgba colour) { fill_ellipse(e.centre, e.rx, e.ry, colour); }
   void fill_radial(const Ellipse& e, Rgba inner, Rgba outer) { fill_radial(e.centre, e.rx, e.ry, inner, outer); }
   void stroke(const Stroke& s, Rgba colour) { stroke(s.points, s.half_widths, colour); }
-  // Several strips as one shape, all wound alike (a[] one way, b[] the other): along an edge
-  // two of them share, each pixel is covered exactly, with no seam.
-  void fill(std::span<const Strip> strips, Rgba colour);
 
  private:
   FPoint to_pixels(FPoint q) const;
   // the path being filled: closed contours in pixels
   void add_contour(std::span<const FPoint> pts, bool reversed = false);
-  void add_strip(std::span<const FPoint> a, std::span<const FPoint> b);
   void fill_path(Rgba colour);
   void accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows, double max_x);
 

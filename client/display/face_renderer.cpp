@@ -147,7 +147,7 @@ void FaceRenderer::paint_mouth(const Pose& pose) {
   const MouthOutlines m = mouth_outlines(pose, L);
   const double pixel = 1 / raster_.placement().scale;
   const Rgba lips = mix(L.upper_lip, L.lower_lip);
-  raster_.fill(corners_of(m, kCornerReach * pixel, kCornerInset * pixel), lips);
+  for (const Strip& corner : corners_of(m, kCornerReach * pixel, kCornerInset * pixel)) raster_.fill(corner, lips);
   const Strip between_lips = m.opening ? *m.opening : Strip{m.upper_lip.b, m.lower_lip.a};
   raster_.fill(grown(between_lips, kUnderPixels * pixel), m.opening ? L.cavity : lips);
   if (m.tongue) raster_.fill(*m.tongue, L.tongue);

@@ -64,8 +64,14 @@ struct MouthShape {
 
   double gap() const { return y_lower - y_upper; }
   double profile(double u) const { return std::pow(std::max(0.0, 1 - u * u), profile_p); }
-  double upper_in(double x) const { return corner_y + (y_upper - corner_y) * profile(x / w_in); }
-  double lower_in(double x) const { return corner_y + (y_lower - corner_y) * profile(x / w_in); }
+  // The upper and the lower lip's inner edge at x.
+  struct Inner {
+    double upper, lower;
+  };
+  Inner inner_at(double x) const {
+    const double p = profile(x / w_in);
+    return {corner_y + (y_upper - corner_y) * p, corner_y + (y_lower - corner_y) * p};
+  }
   // The front teeth's visible height across the arch: flat in front, rounded at the sides.
   double teeth_window(double x) const {
     const double v = x / teeth_hw;
@@ -113,11 +119,12 @@ MouthShape shape_of(const Pose& pose, const FaceLook& L) {
 
 // The lips' inner edges: a the upper lip's, b the lower lip's.
 Strip inner_edges(const MouthShape& m) {
-  Strip s;
+  Strip s = Strip::with_room(kMouthSamples);
   for (int i = 0; i < kMouthSamples; ++i) {
     const double x = across(i, kMouthSamples) * m.w_in;
-    s.a.push_back({x, m.upper_in(x)});
-    s.b.push_back({x, m.lower_in(x)});
+    const auto inner = m.inner_at(x);
+    s.a.push_back({x, inner.upper});
+    s.b.push_back({x, inner.lower});
   }
   return s;
 }
@@ -126,11 +133,12 @@ Strip inner_edges(const MouthShape& m) {
 // height(x) tall, but never above the upper lip's inner edge.
 template <typename Height>
 Strip standing_on_lower_lip(const MouthShape& m, double half_width, Height height) {
-  Strip s;
+  Strip s = Strip::with_room(kMouthSamples);
   for (int i = 0; i < kMouthSamples; ++i) {
     const double x = across(i, kMouthSamples) * half_width;
-    const double bottom = m.lower_in(x) + kUnderLip;
-    s.a.push_back({x, std::max(m.upper_in(x), bottom - kUnderLip - height(x))});
+    const auto inner = m.inner_at(x);
+    const double bottom = inner.lower + kUnderLip;
+    s.a.push_back({x, std::max(inner.upper, bottom - kUnderLip - height(x))});
     s.b.push_back({x, bottom});
   }
   return s;
@@ -154,7 +162,7 @@ std::optional<Strip> lower_teeth_of(const MouthShape& m, const FaceLook& L) {
 }
 
 Strip lower_lip_of(const MouthShape& m, const Strip& inner) {
-  Strip s;
+  Strip s = Strip::with_room(kMouthSamples);
   s.a = inner.b;
   for (int i = 0; i < kMouthSamples; ++i) {
     const double u = across(i, kMouthSamples);
@@ -166,7 +174,7 @@ Strip lower_lip_of(const MouthShape& m, const Strip& inner) {
 }
 
 Ellipse lower_lip_sheen(const MouthShape& m) {
-  const double top = m.lower_in(0), bottom = top + m.t_low;
+  const double top = m.inner_at(0).lower, bottom = top + m.t_low;
   return {{m.w_out * kSheenX, lerp(top, bottom, kSheenDepth)}, m.w_out * kSheenWidth, m.t_low * kSheenHeight};
 }
 
@@ -174,11 +182,12 @@ Ellipse lower_lip_sheen(const MouthShape& m) {
 std::optional<Strip> upper_teeth_of(const MouthShape& m, const FaceLook& L) {
   const double up_h = L.tooth_height * m.teeth;
   if (up_h <= 1e-4 || (m.gap() <= kPartGap && m.tuck <= 0.01)) return std::nullopt;
-  Strip s;
+  Strip s = Strip::with_room(kMouthSamples);
   for (int i = 0; i < kMouthSamples; ++i) {
     const double x = across(i, kMouthSamples) * std::min(m.w_in, m.teeth_hw);
-    const double top = m.upper_in(x) - kUnderLip;
-    const double limit = m.lower_in(x) + m.tuck * L.tooth_height;
+    const auto inner = m.inner_at(x);
+    const double top = inner.upper - kUnderLip;
+    const double limit = inner.lower + m.tuck * L.tooth_height;
     s.a.push_back({x, top});
     s.b.push_back({x, std::clamp(top + kUnderLip + up_h * m.teeth_window(x), top, std::max(top, limit))});
   }
@@ -197,7 +206,7 @@ std::optional<Strip> tongue_tip_of(const MouthShape& m, const FaceLook& L) {
 }
 
 Strip upper_lip_of(const MouthShape& m, const Strip& inner) {
-  Strip s;
+  Strip s = Strip::with_room(kMouthSamples);
   for (int i = 0; i < kMouthSamples; ++i) {
     const double u = across(i, kMouthSamples);
     const double x = u * m.w_out;
@@ -213,7 +222,7 @@ Strip upper_lip_of(const MouthShape& m, const Strip& inner) {
 std::optional<Stroke> lip_line_of(const MouthShape& m, const Strip& inner) {
   const double closed = 1 - smoothstep(0.0, kLineFade, m.gap());
   if (closed <= 0.01) return std::nullopt;
-  Stroke s;
+  Stroke s = Stroke::with_room(kMouthSamples);
   for (int i = 0; i < kMouthSamples; ++i) {
     const double u = across(i, kMouthSamples);
     s.points.push_back({inner.a[i].x * kLineReach, (inner.a[i].y + inner.b[i].y) / 2});
@@ -231,7 +240,7 @@ std::vector<Stroke> creases_of(const MouthShape& m) {
     const double sx = sign(side);
     const FPoint p0{sx * (m.w_out + kCreaseGap), m.corner_y};
     const FPoint p3{sx * (m.w_out + kCreaseReach), m.corner_y - kCreaseRise * up};
-    Stroke s;
+    Stroke s = Stroke::with_room(kCreaseSamples);
     for (int i = 0; i < kCreaseSamples; ++i) {
       const double t = i / static_cast<double>(kCreaseSamples - 1);
       s.points.push_back(cubic(p0, {p0.x + sx * kCreaseOut, p0.y}, {p3.x, p3.y + kCreaseBend * up}, p3, t));

@@ -18,12 +18,25 @@ using Contour = std::vector<FPoint>;
 // The area between two contours sampled at matching points: a[i] lies across from b[i].
 struct Strip {
   Contour a, b;
+  // Empty, with room for n points a side (a frame makes dozens: one allocation each).
+  static Strip with_room(std::size_t n) {
+    Strip s;
+    s.a.reserve(n);
+    s.b.reserve(n);
+    return s;
+  }
 };
 
 // A line through `points`, half_widths[i] either side of points[i].
 struct Stroke {
   Contour points;
   std::vector<double> half_widths;
+  static Stroke with_room(std::size_t n) {
+    Stroke s;
+    s.points.reserve(n);
+    s.half_widths.reserve(n);
+    return s;
+  }
 };
 
 struct Ellipse {
