@@ -58,8 +58,7 @@ EyeOutlines eye_outlines(const animation::Pose& pose, const FaceLook& L, Side si
   e.crease = Stroke::with_room(n);
   e.lower_lid = Stroke::with_room(n);
   e.lashes = Stroke::with_room(n + 1);
-  e.surround.inner.reserve(2 * n);
-  e.surround.outer.reserve(2 * n);
+  reserve_both(e.surround.inner, e.surround.outer, 2 * n);
   Contour& top = e.white.a;
   Contour& bottom = e.white.b;
   for (int i = 0; i < n; ++i) {

@@ -15,14 +15,20 @@ struct FPoint {
 
 using Contour = std::vector<FPoint>;
 
+// Room for n items in both (outlines are built point by point, dozens of them a frame: one
+// allocation each rather than one per doubling).
+template <typename T, typename U>
+void reserve_both(std::vector<T>& x, std::vector<U>& y, std::size_t n) {
+  x.reserve(n);
+  y.reserve(n);
+}
+
 // The area between two contours sampled at matching points: a[i] lies across from b[i].
 struct Strip {
   Contour a, b;
-  // Empty, with room for n points a side (a frame makes dozens: one allocation each).
   static Strip with_room(std::size_t n) {
     Strip s;
-    s.a.reserve(n);
-    s.b.reserve(n);
+    reserve_both(s.a, s.b, n);
     return s;
   }
 };
@@ -33,8 +39,7 @@ struct Stroke {
   std::vector<double> half_widths;
   static Stroke with_room(std::size_t n) {
     Stroke s;
-    s.points.reserve(n);
-    s.half_widths.reserve(n);
+    reserve_both(s.points, s.half_widths, n);
     return s;
   }
 };
