@@ -31,7 +31,7 @@ Stroke brow_outline(const animation::Pose& pose, const FaceLook& L, Side side_) 
   const double outer_x = side * (L.eye_dx + L.brow_width * kOuterShare);
   const double base = L.eye_y + L.brow_y;
   const double arch = L.brow_arch + L.brow_arch_raise * std::max(raise, 0.0);
-  Stroke s = Stroke::with_room(kBrowSamples);
+  Stroke s = with_room<Stroke>(kBrowSamples);
   for (int i = 0; i < kBrowSamples; ++i) {
     const double u = static_cast<double>(i) / (kBrowSamples - 1);  // 0 inner .. 1 outer
     double x = lerp(inner_x, outer_x, u);

@@ -53,12 +53,13 @@ EyeOutlines eye_outlines(const animation::Pose& pose, const FaceLook& L, Side si
   const double ex = side * L.eye_dx, ey = L.eye_y;
   const double hw = L.eye_width / 2, hh = L.eye_height / 2;
   EyeOutlines e;
-  e.white = Strip::with_room(n);
-  e.upper_lid = Strip::with_room(n);
-  e.crease = Stroke::with_room(n);
-  e.lower_lid = Stroke::with_room(n);
-  e.lashes = Stroke::with_room(n + 1);
-  reserve_both(e.surround.inner, e.surround.outer, 2 * n);
+  e.white = with_room<Strip>(n);
+  e.upper_lid = with_room<Strip>(n);
+  e.crease = with_room<Stroke>(n);
+  e.lower_lid = with_room<Stroke>(n);
+  e.lashes = with_room<Stroke>(n + 1);
+  e.surround.inner.reserve(2 * n);
+  e.surround.outer.reserve(2 * n);
   Contour& top = e.white.a;
   Contour& bottom = e.white.b;
   for (int i = 0; i < n; ++i) {

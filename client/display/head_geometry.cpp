@@ -59,8 +59,8 @@ BodyOutlines body_outlines(const FaceLook& L) {
 HairOutlines hair_outlines(const FaceLook& L) {
   const double rx = L.head_half_width, ry = kHeadHalfHeight;
   HairOutlines h;
-  h.behind = Strip::with_room(kHairRows + 1);
-  h.sheen = Stroke::with_room(kSheenSamples);
+  h.behind = with_room<Strip>(kHairRows + 1);
+  h.sheen = with_room<Stroke>(kSheenSamples);
   const double hx = rx + L.hair_volume, hy = ry + L.hair_volume;
   for (int i = 0; i <= kHairRows; ++i) {
     const double t = -kPi / 2 + (kPi / 2 + kHairEnd) * i / kHairRows;
@@ -99,8 +99,8 @@ HeadOutlines head_outlines(const animation::Pose& pose, const FaceLook& L) {
   const double rx = L.head_half_width, ry = kHeadHalfHeight;
   const double chin = clamp01(pose[PoseParam::jaw]) * L.chin_drop;
   HeadOutlines h;
-  h.outline = Strip::with_room(kHeadRows + 1);
-  h.fringe = Strip::with_room(kFringeSamples + 1);
+  h.outline = with_room<Strip>(kHeadRows + 1);
+  h.fringe = with_room<Strip>(kFringeSamples + 1);
   for (int i = 0; i <= kHeadRows; ++i) {
     const double t = -kPi / 2 + kPi * i / kHeadRows;
     const double s = std::sin(t), c = std::cos(t);

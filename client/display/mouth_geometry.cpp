@@ -119,7 +119,7 @@ MouthShape shape_of(const Pose& pose, const FaceLook& L) {
 
 // The lips' inner edges: a the upper lip's, b the lower lip's.
 Strip inner_edges(const MouthShape& m) {
-  Strip s = Strip::with_room(kMouthSamples);
+  Strip s = with_room<Strip>(kMouthSamples);
   for (int i = 0; i < kMouthSamples; ++i) {
     const double x = across(i, kMouthSamples) * m.w_in;
     const auto inner = m.inner_at(x);
@@ -133,7 +133,7 @@ Strip inner_edges(const MouthShape& m) {
 // height(x) tall, but never above the upper lip's inner edge.
 template <typename Height>
 Strip standing_on_lower_lip(const MouthShape& m, double half_width, Height height) {
-  Strip s = Strip::with_room(kMouthSamples);
+  Strip s = with_room<Strip>(kMouthSamples);
   for (int i = 0; i < kMouthSamples; ++i) {
     const double x = across(i, kMouthSamples) * half_width;
     const auto inner = m.inner_at(x);
@@ -162,7 +162,7 @@ std::optional<Strip> lower_teeth_of(const MouthShape& m, const FaceLook& L) {
 }
 
 Strip lower_lip_of(const MouthShape& m, const Strip& inner) {
-  Strip s = Strip::with_room(kMouthSamples);
+  Strip s = with_room<Strip>(kMouthSamples);
   s.a = inner.b;
   for (int i = 0; i < kMouthSamples; ++i) {
     const double u = across(i, kMouthSamples);
@@ -182,7 +182,7 @@ Ellipse lower_lip_sheen(const MouthShape& m) {
 std::optional<Strip> upper_teeth_of(const MouthShape& m, const FaceLook& L) {
   const double up_h = L.tooth_height * m.teeth;
   if (up_h <= 1e-4 || (m.gap() <= kPartGap && m.tuck <= 0.01)) return std::nullopt;
-  Strip s = Strip::with_room(kMouthSamples);
+  Strip s = with_room<Strip>(kMouthSamples);
   for (int i = 0; i < kMouthSamples; ++i) {
     const double x = across(i, kMouthSamples) * std::min(m.w_in, m.teeth_hw);
     const auto inner = m.inner_at(x);
@@ -206,7 +206,7 @@ std::optional<Strip> tongue_tip_of(const MouthShape& m, const FaceLook& L) {
 }
 
 Strip upper_lip_of(const MouthShape& m, const Strip& inner) {
-  Strip s = Strip::with_room(kMouthSamples);
+  Strip s = with_room<Strip>(kMouthSamples);
   for (int i = 0; i < kMouthSamples; ++i) {
     const double u = across(i, kMouthSamples);
     const double x = u * m.w_out;
@@ -222,7 +222,7 @@ Strip upper_lip_of(const MouthShape& m, const Strip& inner) {
 std::optional<Stroke> lip_line_of(const MouthShape& m, const Strip& inner) {
   const double closed = 1 - smoothstep(0.0, kLineFade, m.gap());
   if (closed <= 0.01) return std::nullopt;
-  Stroke s = Stroke::with_room(kMouthSamples);
+  Stroke s = with_room<Stroke>(kMouthSamples);
   for (int i = 0; i < kMouthSamples; ++i) {
     const double u = across(i, kMouthSamples);
     s.points.push_back({inner.a[i].x * kLineReach, (inner.a[i].y + inner.b[i].y) / 2});
@@ -240,7 +240,7 @@ std::vector<Stroke> creases_of(const MouthShape& m) {
     const double sx = sign(side);
     const FPoint p0{sx * (m.w_out + kCreaseGap), m.corner_y};
     const FPoint p3{sx * (m.w_out + kCreaseReach), m.corner_y - kCreaseRise * up};
-    Stroke s = Stroke::with_room(kCreaseSamples);
+    Stroke s = with_room<Stroke>(kCreaseSamples);
     for (int i = 0; i < kCreaseSamples; ++i) {
       const double t = i / static_cast<double>(kCreaseSamples - 1);
       s.points.push_back(cubic(p0, {p0.x + sx * kCreaseOut, p0.y}, {p3.x, p3.y + kCreaseBend * up}, p3, t));

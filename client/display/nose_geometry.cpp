@@ -13,7 +13,7 @@ constexpr double kEndWidth = 0.35;
 
 // A cubic curve as a stroke of `width` at its middle.
 Stroke curve(FPoint p0, FPoint p1, FPoint p2, FPoint p3, double width) {
-  Stroke s = Stroke::with_room(kSamples);
+  Stroke s = with_room<Stroke>(kSamples);
   for (int i = 0; i < kSamples; ++i) {
     const double t = static_cast<double>(i) / (kSamples - 1);
     s.points.push_back(cubic(p0, p1, p2, p3, t));

@@ -15,34 +15,33 @@ struct FPoint {
 
 using Contour = std::vector<FPoint>;
 
-// Room for n items in both (outlines are built point by point, dozens of them a frame: one
-// allocation each rather than one per doubling).
-template <typename T, typename U>
-void reserve_both(std::vector<T>& x, std::vector<U>& y, std::size_t n) {
-  x.reserve(n);
-  y.reserve(n);
-}
-
 // The area between two contours sampled at matching points: a[i] lies across from b[i].
 struct Strip {
   Contour a, b;
-  static Strip with_room(std::size_t n) {
-    Strip s;
-    reserve_both(s.a, s.b, n);
-    return s;
-  }
 };
 
 // A line through `points`, half_widths[i] either side of points[i].
 struct Stroke {
   Contour points;
   std::vector<double> half_widths;
-  static Stroke with_room(std::size_t n) {
-    Stroke s;
-    reserve_both(s.points, s.half_widths, n);
-    return s;
-  }
 };
+
+// An empty Strip or Stroke with room for n points (outlines are built point by point,
+// dozens a frame: one allocation each rather than one per doubling).
+inline void reserve(Strip& s, std::size_t n) {
+  s.a.reserve(n);
+  s.b.reserve(n);
+}
+inline void reserve(Stroke& s, std::size_t n) {
+  s.points.reserve(n);
+  s.half_widths.reserve(n);
+}
+template <typename Outline>
+Outline with_room(std::size_t n) {
+  Outline o;
+  reserve(o, n);
+  return o;
+}
 
 struct Ellipse {
   FPoint centre;
