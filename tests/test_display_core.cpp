@@ -10,6 +10,8 @@
 #include "client/display/frame_composer.hpp"
 #include "client/display/server_link.hpp"
 #include "client/net/server_connection.hpp"
+#include "common/anchor_proto.hpp"
+#include "common/timeline_proto.hpp"
 #include "common/data_files.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
@@ -89,10 +91,9 @@ TEST_CASE("a paused or stopped utterance relaxes the mouth instead of freezing i
   auto model = animation::make_motion_model("coarticulation", face());
   const ExpressionLayer layer;
   const FrameComposer composer(*model, layer);
-  auto t = question_timeline();
   SpeechView view;
   view.clock_ready = true;
-  view.timeline = &t;
+  view.timeline = std::make_shared<const UtteranceTimeline>(question_timeline());
   view.reading = {1, 200, PlaybackState::playing, from_ns(0)};
   view.server_ns = 200'000'000;
   const Frame speaking = composer.compose(view, 0);
@@ -120,6 +121,52 @@ TEST_CASE("a paused or stopped utterance relaxes the mouth instead of freezing i
   CHECK(stopped.phoneme == nullptr);
 }
 
+TEST_CASE("a view's timeline stays as it was while chunks arrive, and is copied only while a view holds it") {
+  SpeechState state;
+  state.on_connected(v1::Welcome{});
+  state.add_clock_sample({1000, 1000, 1000, 1000});  // server clock = local clock
+  AudioAnchor started;
+  started.utterance = 7;
+  started.rate_millihertz = 1'000'000;  // 1 kHz
+  started.state = PlaybackState::playing;
+  started.reason = AudioAnchor::Reason::started;
+  v1::Envelope anchor;
+  *anchor.mutable_anchor() = to_proto(started);
+  state.on_message(anchor);
+  const auto chunk = [](SampleIndex begin, SampleIndex end) {
+    TimelineChunk c;
+    c.begin = begin;
+    c.end = end;
+    c.phonemes = {{"a", begin, end - begin}};
+    c.visemes = {{Viseme::aa, begin, end - begin, static_cast<std::uint32_t>(begin / 1000)}};
+    v1::Envelope e;
+    *e.mutable_timeline() = to_proto(c, 7, 1000);
+    return e;
+  };
+  state.on_message(chunk(0, 1000));
+  const std::int64_t at = 500'000'000;  // 0.5 s: sample 500
+
+  SpeechView held = state.view(at);
+  REQUIRE(held.timeline);
+  CHECK(held.reading.utterance == 7);
+  CHECK(held.timeline->covered_end() == 1000);
+  state.on_message(chunk(1000, 2000));  // arrives while the frame works with `held`
+  CHECK(held.timeline->covered_end() == 1000);
+  CHECK(held.timeline->phonemes().size() == 1);
+  SpeechView later = state.view(at);
+  CHECK(later.timeline->covered_end() == 2000);
+  CHECK(later.timeline.get() != held.timeline.get());  // the chunk went into a copy
+
+  // Once no view holds it, the next chunk is appended in place: no copy per frame.
+  const UtteranceTimeline* address = later.timeline.get();
+  held = {};
+  later = {};
+  state.on_message(chunk(2000, 3000));
+  const SpeechView now = state.view(at);
+  CHECK(now.timeline->covered_end() == 3000);
+  CHECK(now.timeline.get() == address);
+}
+
 TEST_CASE("the display's link follows the server's speech, and comes back after a restart") {
   const int port = test::free_port();
   const std::string address = "127.0.0.1:" + std::to_string(port);
@@ -128,9 +175,8 @@ TEST_CASE("the display's link follows the server's speech, and comes back after 
   SpeechState state;
   ServerLink link({address, "", "test display", 100ms, 400ms}, state, log);
   const auto connected = [&] {
-    bool yes = false;
-    state.view(to_ns(server_now()), [&](const SpeechView& v) { yes = v.connection == ConnectionState::connected && v.clock_ready; });
-    return yes;
+    const SpeechView v = state.view(to_ns(server_now()));
+    return v.connection == ConnectionState::connected && v.clock_ready;
   };
   REQUIRE(wait_until(connected, 5s));
 
@@ -142,14 +188,11 @@ TEST_CASE("the display's link follows the server's speech, and comes back after 
   }
   double error_ns = 0, bound_ns = 0;
   const auto playing = [&] {
-    bool yes = false;
-    state.view(to_ns(server_now()), [&](const SpeechView& v) {
-      yes = v.reading.state == PlaybackState::playing && v.timeline && v.timeline->phoneme_at(
-                                                                             static_cast<SampleIndex>(v.reading.position));
-      error_ns = static_cast<double>(v.offset_ns);
-      bound_ns = static_cast<double>(v.error_bound_ns);
-    });
-    return yes;
+    const SpeechView v = state.view(to_ns(server_now()));
+    error_ns = static_cast<double>(v.offset_ns);
+    bound_ns = static_cast<double>(v.error_bound_ns);
+    return v.reading.state == PlaybackState::playing && v.timeline &&
+           v.timeline->phoneme_at(static_cast<SampleIndex>(v.reading.position));
   };
   REQUIRE(wait_until(playing, 5s));
   // Same machine: the true offset is 0, and it must lie within the bound the estimate
@@ -158,13 +201,9 @@ TEST_CASE("the display's link follows the server's speech, and comes back after 
   CHECK(std::abs(error_ns) < 5'000'000);
 
   server->terminate();
-  REQUIRE(wait_until([&] {
-    bool down = false;
-    state.view(to_ns(server_now()), [&](const SpeechView& v) { down = v.connection != ConnectionState::connected; });
-    return down;
-  }, 5s));
+  REQUIRE(wait_until([&] { return state.view(to_ns(server_now())).connection != ConnectionState::connected; }, 5s));
   // Disconnected: nothing is heard, the face rests.
-  state.view(to_ns(server_now()), [&](const SpeechView& v) { CHECK(v.reading.state == PlaybackState::stopped); });
+  CHECK(state.view(to_ns(server_now())).reading.state == PlaybackState::stopped);
 
   server = std::make_unique<test::ServerProcess>(std::vector<std::string>{"--listen", address});
   CHECK(wait_until(connected, 5s));

@@ -39,11 +39,9 @@ const TimelineArrival* LightDisplay::arrival(UtteranceId utterance) const {
 }
 
 std::optional<ClockReading> LightDisplay::clock_at(std::int64_t local_ns) const {
-  std::optional<ClockReading> reading;
-  state_.view(local_ns, [&](const SpeechView& v) {
-    if (v.clock_ready) reading = ClockReading{v.server_ns - local_ns, v.error_bound_ns};
-  });
-  return reading;
+  const SpeechView v = state_.view(local_ns);
+  if (!v.clock_ready) return std::nullopt;
+  return ClockReading{v.server_ns - local_ns, v.error_bound_ns};
 }
 
 void LightDisplay::on_connected() {

@@ -38,6 +38,17 @@ target_include_directories(avspeech_display_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_display_core PUBLIC avspeech_common Boost::boost Threads::Threads PRIVATE avspeech_warnings)
 
 # avspeech-display: the window (or headless) frame loop.
-add_executable(avspeech-display calibration_flash.cpp display_main.cpp display_options.cpp frame_log.cpp text_overlay.cpp)
+add_executable(avspeech-display
+  calibration_flash.cpp
+  display_latency.cpp
+  display_main.cpp
+  display_options.cpp
+  frame_log.cpp
+  frame_loop.cpp
+  frame_pacer.cpp
+  key_controls.cpp
+  screen.cpp
+  snapshots.cpp
+  text_overlay.cpp)
 target_include_directories(avspeech-display PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech-display PRIVATE avspeech_display_core avspeech_face_render avspeech_options_file avspeech_warnings)

@@ -15,7 +15,7 @@ class CalibrationFlash {
  public:
   explicit CalibrationFlash(std::chrono::nanoseconds length) : length_(length) {}
 
-  // Whether `frame` is heard within a flash. Call with the SpeechState lock held.
+  // Whether `frame` is heard within a flash (it reads the frame's timeline).
   bool lit(const Frame& frame) const;
   // Draws the flash over the whole picture.
   static void draw(SDL_Renderer* renderer, int width, int height);

@@ -2,11 +2,27 @@
 
 #include <iostream>
 
+#include "client/display/frame_pacer.hpp"
+#include "client/display/snapshots.hpp"
 #include "common/options_file.hpp"
 
 namespace po = boost::program_options;
 
 namespace avspeech {
+namespace {
+
+std::string stalls_help() {
+  return "pause " + std::to_string(display::FramePacer::kShortestStall.count()) + "-" +
+         std::to_string(display::FramePacer::kLongestStall.count()) +
+         " ms before every frame at random, as long as the patent's frames take";
+}
+
+std::string snapshot_every_help() {
+  return "headless: save a PNG into this directory every " +
+         std::to_string(display::PeriodicSnapshots::kPeriod.count()) + " s";
+}
+
+}  // namespace
 
 bool parse_display_options(int argc, char** argv, DisplayOptions& o, int& status) {
   std::vector<std::string> snapshots;
@@ -26,13 +42,13 @@ bool parse_display_options(int argc, char** argv, DisplayOptions& o, int& status
       ("fps", po::value(&o.fps)->default_value(0), "frame rate cap; 0 = vsync where available, else as fast as it can")
       ("display-latency-ms", po::value(&o.display_latency_ms)->default_value(-1),
        "time from drawing a frame to it being seen; default one frame period")
-      ("simulate-stalls", po::bool_switch(&o.simulate_stalls), "pause 28-117 ms between frames at random")
+      ("simulate-stalls", po::bool_switch(&o.simulate_stalls), stalls_help().c_str())
       ("motion", po::value(&o.motion)->default_value(o.motion), "step, linear, cosine, spring or coarticulation")
       ("face", po::value(&o.face), "face data file (default data/faces/default.json)")
       ("data-dir", po::value(&o.data_dir), "directory holding faces/ and visemes/")
       ("frame-log", po::value(&o.frame_log), "write one JSON line per frame to this file")
       ("snapshot", po::value(&snapshots)->composing(), "AUDIO_MS=FILE.png: save the frame for that audio position")
-      ("snapshot-every", po::value(&o.snapshot_every), "headless: save a PNG into this directory every 2 s")
+      ("snapshot-every", po::value(&o.snapshot_every), snapshot_every_help().c_str())
       ("duration", po::value(&o.duration_s)->default_value(0), "exit after this many seconds (0 = never)")
       ("captions", po::bool_switch(&o.captions), "show the sentence with the current word highlighted (key c)")
       ("lipreading", po::bool_switch(&o.lipreading), "show the current phoneme and viseme (key l)")

@@ -20,7 +20,7 @@ struct DisplayOptions {
   int width = 640, height = 480;
   int fps = 0;                      // 0 = vsync where available, else uncapped
   double display_latency_ms = -1;   // < 0: one frame period
-  bool simulate_stalls = false;     // random 28-117 ms pauses between frames, as in the patent
+  bool simulate_stalls = false;     // random pauses between frames, as long as the patent's frames take (FramePacer)
   std::string motion = "coarticulation";
   std::string face;                 // face data file; empty = data/faces/default.json
   std::string data_dir;

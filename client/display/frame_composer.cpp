@@ -34,7 +34,7 @@ Frame FrameComposer::compose_at(const UtteranceTimeline* timeline, SampleIndex p
 Frame FrameComposer::compose(const SpeechView& view, double local_seconds) const {
   const AudioReading& r = view.reading;
   const auto position = static_cast<SampleIndex>(r.position);
-  Frame f = compose_at(view.timeline, position, emotion_of(view.expression), local_seconds);
+  Frame f = compose_at(view.timeline.get(), position, emotion_of(view.expression), local_seconds);
   f.state = r.state;
   f.utterance = r.utterance;
   if (r.state == PlaybackState::playing || !view.timeline) return f;

@@ -12,7 +12,9 @@ struct Frame {
   UtteranceId utterance = 0;
   SampleIndex position = 0;
   PlaybackState state = PlaybackState::stopped;
-  const UtteranceTimeline* timeline = nullptr;  // valid while the SpeechState lock is held
+  // These point into the timeline the frame was composed from (a SpeechView's, which keeps
+  // it unchanged while it lives).
+  const UtteranceTimeline* timeline = nullptr;
   const PhonemeSegment* phoneme = nullptr;
   Viseme viseme = Viseme::sil;
   const WordSegment* word = nullptr;

@@ -35,10 +35,9 @@ std::chrono::nanoseconds SpeechState::next_clock_interval() const {
 }
 
 void SpeechState::on_message(const v1::Envelope& message) {
+  if (message.has_timeline()) return on_timeline(message.timeline());
   std::lock_guard lock(mutex_);
-  if (message.has_timeline()) {
-    on_timeline(message.timeline());
-  } else if (message.has_anchor()) {
+  if (message.has_anchor()) {
     anchors_.add(from_proto(message.anchor()));
   } else if (message.has_expression()) {
     expression_.emotion = message.expression().emotion();
@@ -46,25 +45,55 @@ void SpeechState::on_message(const v1::Envelope& message) {
   }
 }
 
-void SpeechState::on_timeline(const v1::TimelineChunk& message) {
-  const UtteranceId id = message.utterance();
-  auto it = timelines_.find(id);
-  if (it == timelines_.end() || message.begin() == 0) {
-    // New, or everything so far again (as a late joiner gets it): start afresh.
-    if (message.sample_rate() <= 0) return;
-    it = timelines_.insert_or_assign(id, UtteranceTimeline(id, message.sample_rate())).first;
-    while (timelines_.size() > kept_utterances_) timelines_.erase(timelines_.begin());
-    it = timelines_.find(id);
-    if (it == timelines_.end()) return;
-  }
+namespace {
+// False for a chunk that does not continue what we have (a missed one): we keep what we have.
+bool append_to(UtteranceTimeline& timeline, const TimelineChunk& chunk) {
   try {
-    it->second.append(from_proto(message));
+    timeline.append(chunk);
+    return true;
   } catch (const std::invalid_argument&) {
-    // A chunk that does not continue what we have (a missed one): keep what we have.
+    return false;
   }
 }
+}  // namespace
 
-SpeechView SpeechState::make_view(std::int64_t local_ns) const {
+// Only the network thread writes timelines, so it reads them without the lock; it takes the
+// lock to change what the frame loop can see, and copies a lent timeline outside it.
+void SpeechState::on_timeline(const v1::TimelineChunk& message) {
+  const TimelineChunk chunk = from_proto(message);
+  const UtteranceId id = message.utterance();
+  std::shared_ptr<Lent> lent;
+  {
+    std::lock_guard lock(mutex_);
+    auto it = timelines_.find(id);
+    if (it == timelines_.end() || message.begin() == 0) {
+      // New, or everything so far again (as a late joiner gets it): start afresh.
+      if (message.sample_rate() <= 0) return;
+      it = timelines_.insert_or_assign(id, std::make_shared<Lent>(UtteranceTimeline(id, message.sample_rate()))).first;
+      while (timelines_.size() > kept_utterances_) timelines_.erase(timelines_.begin());
+      it = timelines_.find(id);
+      if (it == timelines_.end()) return;
+    }
+    if (it->second->views.load(std::memory_order_acquire) == 0) {
+      append_to(it->second->timeline, chunk);
+      return;
+    }
+    lent = it->second;
+  }
+  auto copy = std::make_shared<Lent>(lent->timeline);
+  if (!append_to(copy->timeline, chunk)) return;
+  std::lock_guard lock(mutex_);
+  if (auto it = timelines_.find(id); it != timelines_.end() && it->second == lent) it->second = std::move(copy);
+}
+
+std::shared_ptr<const UtteranceTimeline> SpeechState::lend(const std::shared_ptr<Lent>& lent) {
+  lent->views.fetch_add(1, std::memory_order_relaxed);  // under the lock, as every append
+  // The handle keeps `lent` alive, even once a copy has replaced it or it is forgotten.
+  return {&lent->timeline, [lent](const UtteranceTimeline*) { lent->views.fetch_sub(1, std::memory_order_release); }};
+}
+
+SpeechView SpeechState::view(std::int64_t local_ns) const {
+  std::lock_guard lock(mutex_);
   SpeechView v;
   v.connection = connection_;
   v.clock_ready = clock_.ready();
@@ -75,7 +104,7 @@ SpeechView SpeechState::make_view(std::int64_t local_ns) const {
   v.offset_ns = v.server_ns - local_ns;
   v.round_trip_ns = clock_.min_delay_ns();
   v.reading = anchors_.at(from_ns(v.server_ns));
-  if (auto it = timelines_.find(v.reading.utterance); it != timelines_.end()) v.timeline = &it->second;
+  if (auto it = timelines_.find(v.reading.utterance); it != timelines_.end()) v.timeline = lend(it->second);
   return v;
 }
 

@@ -1,8 +1,11 @@
 #pragma once
 // What a display knows about the server: its clock estimate, the recent anchors, the
 // timelines of recent utterances and the expression. The network thread writes it; the
-// frame loop reads it, under one short lock, through a view of one instant.
+// frame loop takes a view of one instant out of it under one short lock, and works with
+// that view outside the lock.
+#include <atomic>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -30,7 +33,9 @@ struct SpeechView {
   std::int64_t offset_ns = 0;
   std::int64_t round_trip_ns = 0;
   AudioReading reading;             // what is heard then
-  const UtteranceTimeline* timeline = nullptr;  // of reading.utterance, if known
+  // Of reading.utterance, if known; it does not change while the view holds it (a chunk that
+  // arrives meanwhile goes into a copy).
+  std::shared_ptr<const UtteranceTimeline> timeline;
   Expression expression;
 };
 
@@ -46,15 +51,21 @@ class SpeechState {
   std::chrono::nanoseconds next_clock_interval() const;
   void on_message(const v1::Envelope& message);  // timeline, anchor, expression; others ignored
 
-  // Frame loop: `f(const SpeechView&)` runs under the lock for the local steady time `local_ns`.
-  template <typename F>
-  void view(std::int64_t local_ns, F&& f) const {
-    std::lock_guard lock(mutex_);
-    f(make_view(local_ns));
-  }
+  // Frame loop: what is known for the local steady time `local_ns`, taken under the lock,
+  // which it holds for no more than that. Copies no timeline.
+  SpeechView view(std::int64_t local_ns) const;
 
  private:
-  SpeechView make_view(std::int64_t local_ns) const;
+  // A timeline and how many views hold it: the network thread appends to it in place only
+  // while none does (views are lent under the lock, returned with a release that the
+  // append's acquire sees), and otherwise to a copy, made outside the lock, that takes its
+  // place.
+  struct Lent {
+    explicit Lent(UtteranceTimeline t) : timeline(std::move(t)) {}
+    UtteranceTimeline timeline;
+    std::atomic<int> views{0};
+  };
+  static std::shared_ptr<const UtteranceTimeline> lend(const std::shared_ptr<Lent>& lent);
   void on_timeline(const v1::TimelineChunk& chunk);
 
   mutable std::mutex mutex_;
@@ -62,7 +73,7 @@ class SpeechState {
   ConnectionState connection_ = ConnectionState::connecting;
   ClockEstimator clock_;
   AnchorHistory anchors_;
-  std::map<UtteranceId, UtteranceTimeline> timelines_;
+  std::map<UtteranceId, std::shared_ptr<Lent>> timelines_;
   Expression expression_;
 };
 

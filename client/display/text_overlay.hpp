@@ -17,7 +17,7 @@ struct OverlayText {
   std::string banner;               // shown whenever it is not empty, at the top
 };
 
-// What the overlays say for a frame (call with the SpeechState lock held: it reads the timeline).
+// What the overlays say for a frame (it reads the frame's timeline, which its view keeps).
 OverlayText overlay_text(const Frame& frame, const SpeechView& view, double fps);
 
 class TextOverlay {

@@ -1,0 +1,51 @@
+#pragma once
+// When the next frame starts, and how fast frames come.
+//
+// At --fps N a frame starts every 1/N s; a late one is followed at once and the schedule
+// carries on from there (frames are never hurried to catch up). Without --fps a window's
+// frames wait for the vertical refresh (vsync) and headless ones follow each other at once.
+// --simulate-stalls pauses before each frame as long as the patent's face generator takes to
+// make one (US 5,657,426: "the times for the face generator to generate a face configuration
+// range from 28 to 117 milliseconds"), so that frames come at the irregular, unpredictable
+// intervals the design must stay in sync through.
+#include <chrono>
+#include <random>
+
+namespace avspeech::display {
+
+class FramePacer {
+ public:
+  using Clock = std::chrono::steady_clock;
+  static constexpr std::chrono::milliseconds kShortestStall{28}, kLongestStall{117};
+  // The refresh assumed when frames follow vsync, for the default display latency.
+  static constexpr std::chrono::nanoseconds kAssumedRefreshPeriod{16'666'667};  // 60 Hz
+
+  // `fps` 0: no schedule of our own. `seed` 0: a random one.
+  FramePacer(int fps, bool headless, bool simulate_stalls, unsigned seed, Clock::time_point start);
+
+  // 1/fps, or kAssumedRefreshPeriod.
+  std::chrono::nanoseconds period() const { return period_; }
+  // Between one frame and the next.
+  void wait();
+
+ private:
+  bool scheduled_, headless_, stalls_;
+  std::chrono::nanoseconds period_;
+  Clock::time_point next_;
+  std::mt19937 random_;
+  std::uniform_int_distribution<int> stall_ms_;
+};
+
+// Frames per second, smoothed over the last ten or so.
+class FpsMeter {
+ public:
+  explicit FpsMeter(FramePacer::Clock::time_point start) : last_(start) {}
+  void frame_at(FramePacer::Clock::time_point now);
+  double fps() const { return fps_; }
+
+ private:
+  FramePacer::Clock::time_point last_;
+  double fps_ = 0;
+};
+
+}  // namespace avspeech::display
