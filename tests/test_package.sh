@@ -68,6 +68,7 @@ DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${
 for path in /usr/bin/avspeechd /usr/bin/avspeech-display /usr/bin/avspeech \
             /usr/share/avspeech/visemes/espeak-ipa.json /usr/share/avspeech/faces/default.json \
             /usr/share/avspeech/proto/avspeech/v1/protocol.proto /usr/share/avspeech/python/avspeech_client.py \
+            /usr/share/avspeech/python/avspeech_cli.py \
             /etc/avspeech/avspeechd.conf /etc/avspeech/avspeech-display.conf \
             /lib/systemd/system/avspeechd.service /lib/systemd/system/avspeech-display.service \
             /lib/systemd/user/avspeech-display.service; do

@@ -1,7 +1,8 @@
-// The Python client (client/python/avspeech_client.py) against a real avspeechd on
-// loopback, with the virtual audio sink: it must receive the timeline, estimate the
+// The Python client against a real avspeechd on loopback, with the virtual audio sink: its
+// command line (client/python/avspeech_cli.py) must receive the timeline, estimate the
 // server's clock (here the same clock, so the offset is ~0) and print each phoneme, in
-// order, once its own estimate of the audio clock has reached it.
+// order, once its own estimate of the audio clock has reached it; its library
+// (avspeech_client.py) must serve a program of its own without the command line.
 // ctest-labels: python
 #include <catch2/catch.hpp>
 
@@ -108,7 +109,7 @@ struct Run {
 // Runs the Python client with `args` after the common ones.
 Run run_client(const fs::path& dir, int port, const std::vector<std::string>& args) {
   std::vector<std::string> argv = {kPython,
-                                   std::string(AVSPEECH_PYTHON_DIR) + "/avspeech_client.py",
+                                   std::string(AVSPEECH_PYTHON_DIR) + "/avspeech_cli.py",
                                    "--generated",
                                    AVSPEECH_PYTHON_GENERATED,
                                    "--server",
@@ -231,6 +232,62 @@ TEST_CASE("the Python client speaks through avspeechd and prints each phoneme wh
             << number(finished[0], "exchanges") << " exchanges; lateness of the printed phonemes: median "
             << median_late << " ms, mean " << sum_late / static_cast<double>(phonemes.size()) << " ms, max "
             << max_late << " ms\n";
+}
+
+TEST_CASE("the Python library alone: a display connection, the clock, the timeline of a spoken text") {
+  TempDir dir("avspeech-python-library");
+  require_python_protobuf(dir.path);
+  avspeech::test::ServerProcess server;
+  // A program of its own, as README.md's "As a library" shows: nothing of avspeech_cli.py.
+  const fs::path program = dir.path / "use_library.py";
+  std::ofstream(program) << R"(import sys, time
+sys.path.insert(0, sys.argv[1])
+import avspeech_client as av
+assert not hasattr(av, "main") and "avspeech_cli" not in sys.modules
+av.load_protocol(sys.argv[2])
+port = int(sys.argv[3])
+display = av.Connection("127.0.0.1", port, name="display")
+display.hello(av.pb.ROLE_DISPLAY, "library test")
+clock, timelines = av.ClockEstimator(), {}
+for _ in range(4):
+    e = av.pb.Envelope()
+    e.clock_request.client_send_ns = time.monotonic_ns()
+    display.send(e)
+    deadline = time.monotonic() + 5
+    while time.monotonic() < deadline:
+        replies = [(t4, m.clock_reply) for t4, m in display.receive(0.5) if m.WhichOneof("message") == "clock_reply"]
+        if replies:
+            t4, r = replies[0]
+            clock.add(r.client_send_ns, r.server_receive_ns, r.server_send_ns, t4)
+            break
+control = av.Connection("127.0.0.1", port, name="control")
+control.hello(av.pb.ROLE_CONTROL, "library test")
+e = av.pb.Envelope()
+e.request.id = 1
+e.request.speak.text = "Hello."
+control.send(e)
+deadline = time.monotonic() + 10
+while time.monotonic() < deadline and not any(t.final for t in timelines.values()):
+    for _, m in display.receive(0.2):
+        if m.WhichOneof("message") == "timeline":
+            c = m.timeline
+            timelines.setdefault(c.utterance, av.Timeline(c.utterance, c.sample_rate)).append(c)
+t = next(iter(timelines.values()))
+print("exchanges %d offset_ns %d phonemes %d final %s" % (clock.count, clock.offset_ns(), len(t.phonemes), t.final))
+)";
+  const fs::path out = dir.path / "library.out", err = dir.path / "library.err";
+  const int status = wait_for(spawn({kPython, program.string(), AVSPEECH_PYTHON_DIR, AVSPEECH_PYTHON_GENERATED,
+                                     std::to_string(server.port())},
+                                    out, err),
+                              30s);
+  const std::string printed = read_file(out);
+  INFO("stdout: " << printed << "\nstderr: " << read_file(err));
+  REQUIRE(status == 0);
+  std::smatch m;
+  REQUIRE(std::regex_search(printed, m, std::regex(R"(exchanges (\d+) offset_ns (-?\d+) phonemes (\d+) final True)")));
+  CHECK(std::stoi(m[1]) == 4);
+  CHECK(std::abs(std::stoll(m[2])) < 5'000'000);  // the same machine's clock
+  CHECK(std::stoi(m[3]) >= 3);                      // h, @, l, oU and the pause
 }
 
 TEST_CASE("the Python client reports the server's errors and exits non-zero") {

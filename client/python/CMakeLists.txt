@@ -15,8 +15,10 @@ add_custom_command(
   COMMENT "Generating Python protocol code")
 add_custom_target(avspeech_python_proto ALL DEPENDS ${outputs})
 
-# Installed with the generated code beside it; run as
-#   AVSPEECH_PYTHON_GENERATED=/usr/share/avspeech/python/generated python3 /usr/share/avspeech/python/avspeech_client.py
+# The library (avspeech_client.py) and the command line (avspeech_cli.py), installed with the
+# generated code beside them; run as
+#   AVSPEECH_PYTHON_GENERATED=/usr/share/avspeech/python/generated python3 /usr/share/avspeech/python/avspeech_cli.py
 install(FILES avspeech_client.py README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python COMPONENT cli)
+install(PROGRAMS avspeech_cli.py DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python COMPONENT cli)
 install(DIRECTORY ${generated}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python/generated COMPONENT cli
         FILES_MATCHING PATTERN "*.py")

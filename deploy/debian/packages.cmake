@@ -42,7 +42,7 @@ set(CPACK_DEBIAN_DISPLAY_PACKAGE_CONTROL_EXTRA
     ${debian_dir}/avspeech-display/postinst ${debian_dir}/avspeech-display/prerm
     ${debian_dir}/avspeech-display/postrm ${debian_dir}/avspeech-display/conffiles)
 
-set(CPACK_COMPONENT_CLI_DESCRIPTION "avspeech command-line tool and Python client\n avspeech: speak, render or list voices offline; say, pause, stop, calibrate and more\n on a running avspeechd. The Python client is in /usr/share/avspeech/python.")
+set(CPACK_COMPONENT_CLI_DESCRIPTION "avspeech command-line tool and Python client\n avspeech: speak, render or list voices offline; say, pause, stop, calibrate and more\n on a running avspeechd. The Python client (library avspeech_client.py, command line\n avspeech_cli.py) is in /usr/share/avspeech/python.")
 set(CPACK_COMPONENT_CLI_DEPENDS data)
 set(CPACK_DEBIAN_CLI_PACKAGE_NAME avspeech-cli)
 set(CPACK_DEBIAN_CLI_PACKAGE_DEPENDS "espeak-ng-data")
