@@ -228,8 +228,10 @@ TEST_CASE("no skin shows through inside the mouth, where the lips meet each othe
         pose[PoseParam::mouth_corners] = corners;
         face.render(pose);
         const auto poly = mouth_silhouette(face, pose);
-        for (int y = 0; y < h; ++y)
-          for (int x = 0; x < w; ++x) {
+        double x0 = w, x1 = 0, y0 = h, y1 = 0;
+        for (const FPoint& p : poly) x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+        for (int y = std::max(0, static_cast<int>(y0)); y < std::min(h, static_cast<int>(y1) + 1); ++y)
+          for (int x = std::max(0, static_cast<int>(x0)); x < std::min(w, static_cast<int>(x1) + 1); ++x) {
             const FPoint centre{x + 0.5, y + 0.5};
             // whole pixels inside the silhouette only (a pixel's half-diagonal is 0.71)
             if (!inside(poly, centre) || distance_to_outline(poly, centre) < 0.75) continue;

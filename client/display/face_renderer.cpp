@@ -36,7 +36,8 @@ Rgba fading(Rgba c) { return with_alpha(c, 0); }
 // colour; and at each corner, where the lips meet between the inner and the outer corner
 // point, the mouth's silhouette (from the upper lip's outer edge to the lower lip's) is
 // painted first, in the lips' colour, from the tip to kCornerReach pixels inside the inner
-// corner. Only at the silhouette's own edge, near the tips, does that colour blend in.
+// corner, and kCornerInset pixels inside the silhouette's edge, so that it changes little of
+// the edge's own blend with the skin (the tips, thinner than a pixel, still blend as drawn).
 constexpr double kUnderPixels = 0.75;
 constexpr double kCornerReach = 1.5;
 constexpr double kCornerInset = 0.5;
@@ -47,8 +48,8 @@ Rgba mix(Rgba a, Rgba b) {
   return {m(a.r, b.r), m(a.g, b.g), m(a.b, b.b), 255};
 }
 
-// The mouth's silhouette at both corners: its cells from the tip to `reach` (face units)
-// inside the inner corner.
+// The mouth's silhouette, shrunk by `inset`, at both corners: its cells from the tip to
+// `reach` inside the inner corner (face units).
 std::array<Strip, 2> corners_of(const MouthOutlines& m, double reach, double inset) {
   const Strip silhouette = shrunk({m.upper_lip.a, m.lower_lip.b}, inset);
   const double inner_corner = std::abs(m.upper_lip.b.front().x);
