@@ -139,20 +139,27 @@ void CoverageRaster::fill_path(Rgba colour) {
       begin = end;
     }
     const int opacity = colour.a + (colour.a >> 7);  // 0..256
+    const auto weight_of = [&](float sum) {
+      const float covered = std::min(1.0f, std::fabs(sum));
+      return antialias_ ? static_cast<int>(covered * static_cast<float>(opacity) + 0.5f) : (covered >= 0.5f ? opacity : 0);
+    };
     for (int y = 0; y < h; ++y) {
       const float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
       std::uint8_t* px = cv.pixels + static_cast<std::size_t>(y0 + y) * cv.pitch + static_cast<std::size_t>(x0) * 4;
       float sum = 0;
-      for (int x = 0; x < w; ++x, px += 4) {
+      for (int x = 0; x < w;) {
         sum += row[x];
-        const float covered = std::min(1.0f, std::fabs(sum));
-        int weight = antialias_ ? static_cast<int>(covered * static_cast<float>(opacity) + 0.5f)
-                                : (covered >= 0.5f ? opacity : 0);
-        if (weight <= 0) continue;
+        const int weight = weight_of(sum);
+        // The cells after it that no edge crosses are covered alike: one run, one weight.
+        int end = x + 1;
+        while (end < w && row[end] == 0.0f) ++end;
         if (weight >= 256) {
-          put(px, colour);
+          for (; x < end; ++x, px += 4) put(px, colour);
+        } else if (weight > 0) {
+          for (; x < end; ++x, px += 4) blend(px, colour, weight);
         } else {
-          blend(px, colour, weight);
+          px += 4 * (end - x);
+          x = end;
         }
       }
     }
