@@ -12,8 +12,15 @@ endif()
 
 add_library(avspeech_face_render STATIC
   face_look.cpp
+  outline.cpp
+  head_geometry.cpp
+  eye_geometry.cpp
+  brow_geometry.cpp
+  nose_geometry.cpp
+  mouth_geometry.cpp
   coverage_raster.cpp
   face_renderer.cpp
+  renderer_face.cpp
   sdl.cpp)
 target_include_directories(avspeech_face_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_face_render
@@ -31,6 +38,17 @@ target_include_directories(avspeech_display_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_display_core PUBLIC avspeech_common Boost::boost Threads::Threads PRIVATE avspeech_warnings)
 
 # avspeech-display: the window (or headless) frame loop.
-add_executable(avspeech-display calibration_flash.cpp display_main.cpp display_options.cpp frame_log.cpp text_overlay.cpp)
+add_executable(avspeech-display
+  calibration_flash.cpp
+  display_latency.cpp
+  display_main.cpp
+  display_options.cpp
+  frame_log.cpp
+  frame_loop.cpp
+  frame_pacer.cpp
+  key_controls.cpp
+  screen.cpp
+  snapshots.cpp
+  text_overlay.cpp)
 target_include_directories(avspeech-display PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech-display PRIVATE avspeech_display_core avspeech_face_render avspeech_options_file avspeech_warnings)

@@ -12,12 +12,9 @@
 #include <vector>
 
 #include "client/display/face_look.hpp"
+#include "client/display/outline.hpp"
 
 namespace avspeech::display {
-
-struct FPoint {
-  double x = 0, y = 0;
-};
 
 // Where shapes go: a point p lands on the pixel (cx + p.x * scale, cy + p.y * scale).
 struct Placement {
@@ -59,6 +56,13 @@ class CoverageRaster {
   void fill_ring(std::span<const FPoint> inner, std::span<const FPoint> outer, Rgba colour);
   // A line through `pts`, half_widths[i] either side of pts[i].
   void stroke(std::span<const FPoint> pts, std::span<const double> half_widths, Rgba colour);
+
+  // The same for the outlines' value types.
+  void fill(const Strip& s, Rgba colour) { fill_strip(s.a, s.b, colour); }
+  void fill(const Ring& r, Rgba colour) { fill_ring(r.inner, r.outer, colour); }
+  void fill(const Ellipse& e, Rgba colour) { fill_ellipse(e.centre, e.rx, e.ry, colour); }
+  void fill_radial(const Ellipse& e, Rgba inner, Rgba outer) { fill_radial(e.centre, e.rx, e.ry, inner, outer); }
+  void stroke(const Stroke& s, Rgba colour) { stroke(s.points, s.half_widths, colour); }
 
  private:
   FPoint to_pixels(FPoint q) const;
