@@ -19,6 +19,7 @@ add_library(avspeech_common STATIC
   json_line.cpp
   log.cpp
   proto_json.cpp
+  socket_receive.cpp
   timeline.cpp
   timeline_proto.cpp
   utf8.cpp

@@ -20,9 +20,16 @@ std::string encode_frame(const google::protobuf::Message& message, WireFormat fo
 
 class FrameDecoder {
  public:
+  // The largest size protobuf can parse: 2 GiB - 1. Larger limits are refused.
+  static constexpr std::size_t kMaxLimit = 0x7FFFFFFF;
+
+  // Throws std::invalid_argument for a limit of 0 or over kMaxLimit.
   explicit FrameDecoder(std::size_t max_message_bytes);
 
   void feed(std::string_view bytes);
+  // Changes the limit for the frames not yet begun (a server allows a peer larger frames
+  // once it has said hello); same range as the constructor's.
+  void set_max_message_bytes(std::size_t max_message_bytes);
 
   struct Result {
     enum class Kind {
@@ -33,6 +40,10 @@ class FrameDecoder {
     };
     Kind kind = Kind::need_more;
     std::string error;
+    // bad_message: ERROR_INVALID_ARGUMENT when the frame is an Envelope but for a text that
+    // is not UTF-8, with the id of the request it holds; otherwise ERROR_BAD_MESSAGE and 0.
+    v1::ErrorCode code = v1::ERROR_BAD_MESSAGE;
+    std::uint64_t request_id = 0;
   };
   Result next(v1::Envelope& out);
 

@@ -11,7 +11,7 @@ packages=(
   libboost-dev libboost-program-options-dev
   libprotobuf-dev protobuf-compiler
   libespeak-ng-dev espeak-ng-data espeak-ng
-  portaudio19-dev
+  portaudio19-dev libasound2-dev
   libsdl2-dev libsdl2-ttf-dev libsdl2-image-dev fonts-dejavu-core
   catch2
   # runtime sound and display for machines without hardware

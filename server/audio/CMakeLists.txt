@@ -1,5 +1,6 @@
 # Audio output and the audio clock: the callback's renderer, three sinks, the clock.
 add_library(avspeech_audio STATIC
+  alsa_configuration.cpp
   audio_clock.cpp
   audio_output.cpp
   audio_renderer.cpp
@@ -7,4 +8,4 @@ add_library(avspeech_audio STATIC
   virtual_sink.cpp
   wav_file_sink.cpp)
 target_include_directories(avspeech_audio PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_audio PUBLIC avspeech_common Threads::Threads PRIVATE PkgConfig::PORTAUDIO avspeech_warnings)
+target_link_libraries(avspeech_audio PUBLIC avspeech_common Threads::Threads PRIVATE PkgConfig::PORTAUDIO PkgConfig::ALSA avspeech_warnings)

@@ -9,6 +9,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "server/audio/alsa_configuration.hpp"
+
 #include <portaudio.h>
 
 namespace avspeech {
@@ -64,6 +66,7 @@ struct PortAudioCallback {
 
 
 PortAudioSystem::PortAudioSystem() {
+  if (const auto problem = alsa_configuration_problem()) throw std::runtime_error(*problem);
   QuietStderr quiet;
   if (const PaError e = Pa_Initialize(); e != paNoError)
     throw std::runtime_error(std::string("PortAudio failed to initialise: ") + Pa_GetErrorText(e));

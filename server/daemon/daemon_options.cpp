@@ -1,6 +1,10 @@
 #include "server/daemon/daemon_options.hpp"
 
+#include <fstream>
 #include <iostream>
+#include <limits>
+
+#include <sys/resource.h>
 
 #include "common/options_file.hpp"
 
@@ -9,8 +13,9 @@ namespace po = boost::program_options;
 namespace avspeech {
 
 bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) {
-  std::string config;
+  std::string config, token_file;
   std::size_t max_message_kb = 0, max_queue_kb = 0;
+  int hello_timeout_ms = 0, frame_timeout_ms = 0;
   int output_latency_ms = 0, click_ms = 0, lead_in_ms = 0;
   double click_volume_percent = 0;
   ClickTrackOptions& clicks = o.service.calibration;
@@ -21,9 +26,13 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
       ("listen", po::value(&o.listen)->composing(), "ADDRESS:PORT to listen on, repeatable (default 127.0.0.1:5710)")
       ("port-file", po::value(&o.port_file), "write the bound port(s) to this file, one per line")
       ("token", po::value(&o.service.token), "access token that control clients must present")
+      ("token-file", po::value(&token_file),
+       "read the access token from this file's first line (keeps it out of the process list)")
       ("displays-without-token", po::value(&o.displays_without_token)->default_value(true),
        "let displays connect without the token (read-only)")
       ("name", po::value(&o.service.name)->default_value("avspeechd"), "server name sent to clients")
+      ("default-voice", po::value(&o.service.default_voice),
+       "voice for Speak requests that name none (checked at start; default: eSpeak NG's)")
       ("output", po::value(&o.audio.output)->default_value("auto"), "audio output: auto, portaudio or virtual")
       ("device", po::value(&o.audio.device), "PortAudio output device name (default: the default device)")
       ("device-latency-ms", po::value(&o.audio.device_latency_ms)->default_value(0), "suggested device latency")
@@ -42,7 +51,13 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
        "silence before the first calibration click")
       ("truth-log", po::value(&o.truth_log),
        "virtual output: on exit, write what its DAC played when to this file (for measuring sync)")
-      ("max-connections", po::value(&o.max_connections)->default_value(4096), "connections at once")
+      ("max-connections", po::value(&o.max_connections)->default_value(4096),
+       "clients at once that do not hold the token (those that do always get in)")
+      ("max-unauthenticated", po::value(&o.connections.max_unauthenticated)->default_value(64),
+       "connections that have not said hello yet; a new one closes the oldest")
+      ("hello-timeout-ms", po::value(&hello_timeout_ms)->default_value(10000), "time a client has to say hello")
+      ("frame-timeout-ms", po::value(&frame_timeout_ms)->default_value(30000),
+       "time to finish a message once begun, either way (slow or stalled peers are dropped)")
       ("max-message-kb", po::value(&max_message_kb)->default_value(2048), "largest message a client may send")
       ("max-text-kb", po::value(&o.service.max_text_bytes)->default_value(1024), "longest text to speak, KiB")
       ("max-queue-kb", po::value(&max_queue_kb)->default_value(8192), "unsent data per client before it is dropped")
@@ -61,6 +76,27 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
     if (lead_in_ms < 0 || lead_in_ms > 10000) throw po::error("--calibration-lead-in-ms must be 0..10000");
     if (click_volume_percent < 0 || click_volume_percent > 100)
       throw po::error("--calibration-click-volume must be 0..100");
+    const auto in_range = [](const char* name, std::size_t value, std::size_t lo, std::size_t hi) {
+      if (value < lo || value > hi)
+        throw po::error(std::string("--") + name + " must be " + std::to_string(lo) + ".." + std::to_string(hi) +
+                        ", not " + std::to_string(value));
+    };
+    in_range("max-message-kb", max_message_kb, 1, 64 * 1024);
+    in_range("max-queue-kb", max_queue_kb, 1, 1024 * 1024);
+    in_range("max-text-kb", o.service.max_text_bytes, 1, 1024);  // the engine's own cap is 1 MiB
+    in_range("max-connections", o.max_connections, 1, 1'000'000);
+    in_range("max-unauthenticated", o.connections.max_unauthenticated, 1, 100'000);
+    in_range("max-queued-utterances", o.service.max_queued_utterances, 1, 100'000);
+    in_range("hello-timeout-ms", static_cast<std::size_t>(std::max(hello_timeout_ms, 0)), 100, 3'600'000);
+    in_range("frame-timeout-ms", static_cast<std::size_t>(std::max(frame_timeout_ms, 0)), 100, 3'600'000);
+    if (!token_file.empty()) {
+      if (!o.service.token.empty()) throw po::error("give --token or --token-file, not both");
+      std::ifstream in(token_file);
+      if (!in || !std::getline(in, o.service.token)) throw po::error("--token-file: cannot read " + token_file);
+      while (!o.service.token.empty() && (o.service.token.back() == '\r' || o.service.token.back() == ' '))
+        o.service.token.pop_back();
+      if (o.service.token.empty()) throw po::error("--token-file: " + token_file + " holds no token");
+    }
   } catch (const po::error& e) {
     std::cerr << "avspeechd: " << e.what() << "\n" << d << "\n";
     status = 2;
@@ -75,7 +111,35 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
   o.service.max_text_bytes *= 1024;
   o.session.max_message_bytes = max_message_kb * 1024;
   o.session.max_queued_bytes = max_queue_kb * 1024;
+  o.session.hello_timeout = std::chrono::milliseconds(hello_timeout_ms);
+  o.session.frame_timeout = std::chrono::milliseconds(frame_timeout_ms);
+  o.service.max_clients = o.max_connections;
+  o.connections.max_sockets = o.max_connections + kTokenHolderReserve + o.connections.max_unauthenticated;
   return true;
+}
+
+std::optional<std::string> fit_to_descriptor_limit(DaemonOptions& o) {
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0) return std::nullopt;
+  if (limit.rlim_cur < limit.rlim_max) {
+    limit.rlim_cur = limit.rlim_max;
+    if (setrlimit(RLIMIT_NOFILE, &limit) != 0) getrlimit(RLIMIT_NOFILE, &limit);
+  }
+  if (limit.rlim_cur == RLIM_INFINITY) return std::nullopt;
+  const auto available = static_cast<std::size_t>(limit.rlim_cur);
+  const std::size_t needed = o.connections.max_sockets + kDescriptorsBesidesConnections;
+  if (needed <= available) return std::nullopt;
+  // Keep the proportions: a quarter for peers that have not said hello, a little for token holders.
+  const std::size_t room = available > kDescriptorsBesidesConnections ? available - kDescriptorsBesidesConnections : 0;
+  if (room < 8) throw std::runtime_error("the open-file limit (" + std::to_string(available) + ") is too low to serve");
+  o.connections.max_unauthenticated = std::min(o.connections.max_unauthenticated, std::max<std::size_t>(room / 4, 1));
+  const std::size_t reserve = std::min(kTokenHolderReserve, room / 8);
+  o.max_connections = room - o.connections.max_unauthenticated - reserve;
+  o.service.max_clients = o.max_connections;
+  o.connections.max_sockets = room;
+  return "the open-file limit is " + std::to_string(available) + " (raise LimitNOFILE or ulimit -n for more): serving " +
+         std::to_string(o.max_connections) + " clients without the token, " + std::to_string(reserve) +
+         " more with it and " + std::to_string(o.connections.max_unauthenticated) + " connections before their hello";
 }
 
 }  // namespace avspeech

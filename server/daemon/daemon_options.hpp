@@ -2,11 +2,12 @@
 // avspeechd's options: the same names on the command line and in the config file
 // (`name = value` lines, see deploy/avspeechd.conf).
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "server/audio/audio_output.hpp"
-#include "server/net/session.hpp"
+#include "server/net/tcp_server.hpp"
 #include "server/service/speech_service.hpp"
 
 namespace avspeech {
@@ -22,8 +23,18 @@ struct DaemonOptions {
   AudioOutputOptions audio;
   ServiceOptions service;
   SessionLimits session;
-  std::size_t max_connections = 4096;
+  ConnectionLimits connections;
+  std::size_t max_connections = 4096;  // clients without the token (ServiceOptions::max_clients)
 };
+
+// How many descriptors the server needs beyond its connections (engine, audio, log, timers).
+inline constexpr std::size_t kDescriptorsBesidesConnections = 32;
+// Connections kept for clients holding the token beyond --max-connections.
+inline constexpr std::size_t kTokenHolderReserve = 16;
+
+// Fits the connection limits to the open-file limit (raising the soft limit to the hard one
+// first); returns a sentence for the log when it had to lower them, or nothing.
+std::optional<std::string> fit_to_descriptor_limit(DaemonOptions& options);
 
 // Parses argv (and the --config file it names). Returns false after printing help or an
 // error; `status` is then the exit status.

@@ -38,7 +38,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   Logger log("avspeechd", *level);
+  const ProtobufLogRoute protobuf_log(log);  // one bad message, one rate-limited debug line
   try {
+    if (const auto fitted = fit_to_descriptor_limit(options)) log.warn(*fitted);
     std::vector<HostPort> addresses;
     bool beyond_loopback = false;
     for (const auto& text : options.listen) {
@@ -61,6 +63,17 @@ int main(int argc, char** argv) {
     // thread writes into the sink until the engine has joined it.
     std::unique_ptr<AudioSink> sink;
     SpeechEngine engine(mapping, SpeechEngine::Options{});
+    if (!options.service.default_voice.empty()) {
+      SpeechRequest probe;
+      probe.text = "a";
+      probe.voice = options.service.default_voice;
+      try {
+        engine.check(probe);
+      } catch (const std::invalid_argument& e) {
+        log.error(std::string("--default-voice: ") + e.what());
+        return 2;
+      }
+    }
     sink = open_audio_output(options.audio, engine.sample_rate(), log);
     if (options.output_latency.count() > 0) {
       sink->clock().set_extra_output_latency(options.output_latency);
@@ -70,7 +83,7 @@ int main(int argc, char** argv) {
 
     boost::asio::io_context io;
     SpeechService service(io, engine, *sink, log, options.service);
-    TcpServer server(io, service, log, options.session, options.max_connections);
+    TcpServer server(io, service, log, options.session, options.connections);
     std::string ports;
     for (const auto& address : addresses) {
       const auto bound = server.listen(address);

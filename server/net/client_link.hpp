@@ -1,6 +1,10 @@
 #pragma once
 // What the speech service sees of a connected client: a way to send it messages and to
 // end the connection. Sessions implement it; tests can too.
+//
+// No method calls back into the ClientHandler before it returns: a send that overflows the
+// client's queue, or a close, ends the connection later (on_disconnect comes by post), so a
+// handler may send to its clients while it walks its list of them.
 #include <cstdint>
 #include <string>
 
@@ -13,14 +17,21 @@ class ClientLink {
  public:
   virtual ~ClientLink() = default;
   virtual std::uint64_t link_id() const = 0;
-  virtual std::string peer() const = 0;
+  virtual std::string peer() const = 0;     // address:port, for the log
+  virtual std::string address() const = 0;  // the peer's address alone (what per-address limits count)
   virtual bool is_loopback() const = 0;
   // Queues a message behind what is already queued. Never blocks; a client that does not
   // read is disconnected once its queue passes its bound.
   virtual void send(const v1::Envelope& message) = 0;
   // The same for a message sent to many clients, encoded once.
   virtual void send(const EncodedMessage& message) = 0;
-  // Sends what is queued, then closes.
+  // Queues a message that does not count against the queue's bound: a joiner's catch-up,
+  // which may be larger than the bound and must reach it whole.
+  virtual void send_uncounted(const v1::Envelope& message) = 0;
+  // The client's hello was accepted: it may now send larger messages and exchange clocks,
+  // and its hello deadline no longer applies.
+  virtual void admit() = 0;
+  // Sends what is queued, then closes (within a short deadline, even if the peer does not read).
   virtual void close_after_flush() = 0;
 };
 

@@ -1,7 +1,8 @@
 #pragma once
 // One message for many clients: framed once per wire format, on first use, and shared, so a
-// broadcast to a thousand displays serializes it once (or twice, if some speak JSON).
-#include <optional>
+// broadcast to a thousand displays serializes it once (or twice, if some speak JSON) and
+// their send queues hold one copy of it between them.
+#include <memory>
 #include <string>
 
 #include "avspeech/v1/protocol.pb.h"
@@ -9,19 +10,21 @@
 
 namespace avspeech {
 
+using SharedFrame = std::shared_ptr<const std::string>;
+
 class EncodedMessage {
  public:
   explicit EncodedMessage(const v1::Envelope& message) : message_(message) {}
 
-  const std::string& frame(WireFormat format) const {
+  const SharedFrame& frame(WireFormat format) const {
     auto& cached = format == WireFormat::json ? json_ : binary_;
-    if (!cached) cached = encode_frame(message_, format);
-    return *cached;
+    if (!cached) cached = std::make_shared<const std::string>(encode_frame(message_, format));
+    return cached;
   }
 
  private:
   const v1::Envelope& message_;
-  mutable std::optional<std::string> binary_, json_;
+  mutable SharedFrame binary_, json_;
 };
 
 }  // namespace avspeech

@@ -1,5 +1,10 @@
 #include "server/net/session.hpp"
 
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+
+#include "common/socket_receive.hpp"
 #include "common/time.hpp"
 
 namespace avspeech {
@@ -7,112 +12,177 @@ namespace avspeech {
 namespace asio = boost::asio;
 using asio::ip::tcp;
 
+namespace {
+
+// What a pending clock reply will take on the wire (for the queue's accounting).
+std::size_t clock_reply_bytes(WireFormat format) { return format == WireFormat::json ? 140 : 40; }
+
+}  // namespace
+
 Session::Session(tcp::socket socket, std::uint64_t id, ClientHandler& handler, Logger& log, SessionLimits limits)
     : socket_(std::move(socket)), id_(id), handler_(handler), log_(log), limits_(limits),
-      decoder_(limits.max_message_bytes) {
+      decoder_(std::min(limits.max_hello_bytes, limits.max_message_bytes)), deadline_timer_(socket_.get_executor()),
+      connected_at_(Clock::now()) {
   boost::system::error_code ec;
   const auto remote = socket_.remote_endpoint(ec);
   if (!ec) {
-    peer_ = remote.address().to_string() + ":" + std::to_string(remote.port());
+    address_ = remote.address().to_string();
+    peer_ = address_ + ":" + std::to_string(remote.port());
     loopback_ = remote.address().is_loopback();
   }
   socket_.set_option(tcp::no_delay(true), ec);
+  socket_.non_blocking(true, ec);
+  enable_receive_timestamps(socket_.native_handle());
 }
 
-void Session::start() { read(); }
-
-void Session::reject(const v1::Envelope& message) {
-  // The client's format is known only from its first byte: answer once it has spoken.
-  closing_ = true;
-  auto self = shared_from_this();
-  socket_.async_read_some(asio::buffer(read_buffer_), [this, self, message](boost::system::error_code ec, std::size_t n) {
-    if (!ec && n > 0) decoder_.feed(std::string_view(read_buffer_.data(), n));
-    append_frame(message, decoder_.format().value_or(WireFormat::binary), writing_);
-    write_in_progress_ = true;
-    asio::async_write(socket_, asio::buffer(writing_), [this, self](boost::system::error_code, std::size_t) { close(); });
-  });
+void Session::start() {
+  arm_deadline();
+  read();
 }
 
 void Session::read() {
-  auto self = shared_from_this();
-  socket_.async_read_some(asio::buffer(read_buffer_), [this, self](boost::system::error_code ec, std::size_t n) {
-    const std::int64_t received_ns = to_ns(server_now());  // t2: before anything else is done
+  if (closed_ || closing_ || reading_ || paused_) return;
+  reading_ = true;
+  socket_.async_wait(tcp::socket::wait_read, [this, self = shared_from_this()](boost::system::error_code ec) {
+    reading_ = false;
+    if (closed_) return;
     if (ec) {
-      if (ec != asio::error::eof && ec != asio::error::operation_aborted) log_.debug(peer_ + ": read: " + ec.message());
+      if (ec != asio::error::operation_aborted) log_.peer(address_, LogLevel::debug, peer_ + ": wait: " + ec.message());
       close();
       return;
     }
-    on_read(n, received_ns);
-    if (!closed_ && !closing_) read();
+    on_readable();
   });
 }
 
-void Session::on_read(std::size_t bytes, std::int64_t received_ns) {
-  decoder_.feed(std::string_view(read_buffer_.data(), bytes));
+void Session::on_readable() {
+  const Received r = receive_stamped(socket_.native_handle(), read_buffer_);
+  if (r.bytes < 0 && (r.error == EAGAIN || r.error == EWOULDBLOCK || r.error == EINTR)) return read();
+  if (r.bytes <= 0) {
+    if (r.bytes < 0) log_.peer(address_, LogLevel::debug, peer_ + ": read: " + std::strerror(r.error));
+    close();
+    return;
+  }
+  // t2 of any clock request in these bytes: when they reached the socket, not when this
+  // thread woke up to read them.
+  decoder_.feed(std::string_view(read_buffer_.data(), static_cast<std::size_t>(r.bytes)));
+  process(r.arrival_ns());
+  arm_deadline();
+  read();
+}
+
+void Session::process(std::int64_t received_ns) {
   v1::Envelope message;
-  for (;;) {
+  bool progressed = false;
+  while (!closed_ && !closing_) {
+    if (reply_backlog() > limits_.max_reply_backlog) {
+      paused_ = true;  // resumed by write() once the peer has read enough
+      break;
+    }
     const FrameDecoder::Result r = decoder_.next(message);
     using Kind = FrameDecoder::Result::Kind;
-    if (r.kind == Kind::need_more) return;
+    if (r.kind == Kind::need_more) break;
+    progressed = true;
     if (r.kind == Kind::bad_message) {
-      send_error(v1::ERROR_BAD_MESSAGE, r.error);
+      send_error(r.code, r.error, r.request_id);
+      if (!admitted_) close_after_flush();  // before the hello only a hello will do
       continue;
     }
     if (r.kind == Kind::fatal) {
-      log_.info(peer_ + ": " + r.error + "; closing");
+      log_.peer(address_, LogLevel::info, peer_ + ": " + r.error + "; closing");
       send_error(r.error.find("limit") != std::string::npos ? v1::ERROR_TOO_LARGE : v1::ERROR_BAD_MESSAGE, r.error);
       close_after_flush();
       return;
     }
-    if (message.has_clock_request()) {
+    if (message.has_clock_request() && admitted_) {
       clock_replies_.push_back({message.clock_request().client_send_ns(), received_ns});
+      if (queued_bytes() > limits_.max_queued_bytes + allowance_) return drop(LogLevel::warning, "clock requests piling up");
       write();
       continue;
     }
     handler_.on_message(*this, message);
-    if (closed_ || closing_) return;
   }
+  if (progressed || decoder_.buffered() == 0) partial_since_.reset();
+  if (decoder_.buffered() > 0 && !partial_since_ && !paused_) partial_since_ = Clock::now();
+}
+
+void Session::admit() {
+  if (admitted_) return;
+  admitted_ = true;
+  decoder_.set_max_message_bytes(limits_.max_message_bytes);
 }
 
 void Session::send(const v1::Envelope& message) {
   if (closed_ || closing_) return;
-  queue_frame(encode_frame(message, decoder_.format().value_or(WireFormat::binary)));
+  queue(std::make_shared<const std::string>(encode_frame(message, format())), Traffic::reply);
 }
 
 void Session::send(const EncodedMessage& message) {
   if (closed_ || closing_) return;
-  queue_frame(message.frame(decoder_.format().value_or(WireFormat::binary)));
+  queue(message.frame(format()), Traffic::broadcast);
 }
 
-void Session::queue_frame(std::string frame) {
-  bulk_bytes_ += frame.size();
-  bulk_.push_back(std::move(frame));
-  if (bulk_bytes_ > limits_.max_queued_bytes) {
-    log_.warn(peer_ + ": not reading (" + std::to_string(bulk_bytes_ / 1024) + " KiB queued); dropping the client");
-    close();
-    return;
-  }
+void Session::send_uncounted(const v1::Envelope& message) {
+  if (closed_ || closing_) return;
+  queue(std::make_shared<const std::string>(encode_frame(message, format())), Traffic::uncounted);
+}
+
+std::size_t Session::reply_backlog() const { return reply_bytes_ + clock_replies_.size() * clock_reply_bytes(format()); }
+
+std::size_t Session::queued_bytes() const { return bulk_bytes_ + clock_replies_.size() * clock_reply_bytes(format()); }
+
+void Session::queue(SharedFrame frame, Traffic traffic) {
+  const std::size_t size = frame->size();
+  bulk_bytes_ += size;
+  if (traffic == Traffic::reply) reply_bytes_ += size;
+  if (traffic == Traffic::uncounted) allowance_ += size;
+  bulk_.push_back({std::move(frame), traffic});
+  if (queued_bytes() > limits_.max_queued_bytes + allowance_)
+    return drop(LogLevel::warning, "not reading (" + std::to_string(queued_bytes() / 1024) + " KiB queued)");
   write();
 }
 
-void Session::send_error(v1::ErrorCode code, const std::string& text) {
+void Session::send_error(v1::ErrorCode code, const std::string& text, std::uint64_t request_id) {
   v1::Envelope e;
   e.mutable_error()->set_code(code);
   e.mutable_error()->set_message(text);
+  e.mutable_error()->set_request_id(request_id);
   send(e);
 }
 
+void Session::drop(LogLevel level, const std::string& why) {
+  log_.peer(address_, level, peer_ + ": " + why + "; dropping the client");
+  close();
+}
+
 void Session::close_after_flush() {
-  if (closed_) return;
+  if (closed_ || closing_) return;
   closing_ = true;
-  if (!write_in_progress_ && bulk_.empty() && clock_replies_.empty()) close();
+  closing_since_ = Clock::now();
+  arm_deadline();
+  if (!write_in_progress_) write();
 }
 
 void Session::write() {
   if (write_in_progress_ || closed_) return;
-  writing_.clear();
-  const WireFormat format = decoder_.format().value_or(WireFormat::binary);
-  // Clock replies first, stamped now: as late as possible before they go out.
+  clock_out_.clear();
+  in_flight_.clear();
+  buffers_.clear();
+  // Bulk data in slices small enough that a clock reply never waits long behind it, sent
+  // from the queued frames themselves (shared with other clients, not copied).
+  constexpr std::size_t kSlice = 64 * 1024;
+  std::size_t slice = 0;
+  while (!bulk_.empty() && slice < kSlice) {
+    Queued& q = bulk_.front();
+    slice += q.frame->size();
+    bulk_bytes_ -= q.frame->size();
+    if (q.traffic == Traffic::reply) reply_bytes_ -= q.frame->size();
+    in_flight_.push_back(std::move(q.frame));
+    bulk_.pop_front();
+  }
+  if (bulk_bytes_ <= limits_.max_queued_bytes) allowance_ = 0;
+  // Clock replies go first, stamped last: as close to the write as possible.
+  const WireFormat wire = format();
   while (!clock_replies_.empty()) {
     v1::Envelope e;
     auto* reply = e.mutable_clock_reply();
@@ -120,40 +190,89 @@ void Session::write() {
     reply->set_server_receive_ns(clock_replies_.front().t2);
     reply->set_server_send_ns(to_ns(server_now()));
     clock_replies_.pop_front();
-    append_frame(e, format, writing_);
+    append_frame(e, wire, clock_out_);
   }
-  // Then bulk data in slices small enough that a clock reply never waits long behind it.
-  constexpr std::size_t kSlice = 64 * 1024;
-  while (!bulk_.empty() && writing_.size() < kSlice) {
-    bulk_bytes_ -= bulk_.front().size();
-    writing_ += bulk_.front();
-    bulk_.pop_front();
-  }
-  if (writing_.empty()) {
+  if (!clock_out_.empty()) buffers_.emplace_back(asio::buffer(clock_out_));
+  for (const auto& f : in_flight_) buffers_.emplace_back(asio::buffer(*f));
+  if (buffers_.empty()) {
+    write_since_.reset();
     if (closing_) close();
+    else if (paused_) {  // everything was read: serve the requests that waited
+      paused_ = false;
+      process(to_ns(server_now()));
+      read();
+    }
     return;
   }
   write_in_progress_ = true;
-  auto self = shared_from_this();
-  asio::async_write(socket_, asio::buffer(writing_), [this, self](boost::system::error_code ec, std::size_t) {
+  write_since_ = Clock::now();
+  arm_deadline();
+  asio::async_write(socket_, buffers_, [this, self = shared_from_this()](boost::system::error_code ec, std::size_t) {
     write_in_progress_ = false;
+    if (closed_) return;
     if (ec) {
+      log_.peer(address_, LogLevel::debug, peer_ + ": write: " + ec.message());
       close();
       return;
     }
+    write_since_.reset();
+    if (paused_ && reply_backlog() <= limits_.max_reply_backlog / 2) {
+      paused_ = false;
+      process(to_ns(server_now()));
+      read();
+    }
     write();
+    arm_deadline();
   });
+}
+
+void Session::arm_deadline() {
+  if (closed_) return;
+  std::optional<Clock::time_point> due;
+  const auto earliest = [&](std::optional<Clock::time_point> t) {
+    if (t && (!due || *t < *due)) due = t;
+  };
+  if (!admitted_) earliest(connected_at_ + limits_.hello_timeout);
+  if (partial_since_) earliest(*partial_since_ + limits_.frame_timeout);
+  if (write_since_) earliest(*write_since_ + limits_.frame_timeout);
+  if (closing_since_) earliest(*closing_since_ + limits_.close_timeout);
+  if (due == armed_for_) return;
+  armed_for_ = due;
+  if (!due) {
+    deadline_timer_.cancel();
+    return;
+  }
+  deadline_timer_.expires_at(*due);
+  deadline_timer_.async_wait([this, self = shared_from_this()](boost::system::error_code ec) {
+    if (!ec && !closed_) on_deadline();
+  });
+}
+
+void Session::on_deadline() {
+  const auto now = Clock::now();
+  armed_for_.reset();
+  if (closing_since_ && now >= *closing_since_ + limits_.close_timeout) return close();
+  if (!admitted_ && now >= connected_at_ + limits_.hello_timeout)
+    return drop(LogLevel::info, "no hello within " + std::to_string(limits_.hello_timeout.count()) + " ms");
+  if (partial_since_ && now >= *partial_since_ + limits_.frame_timeout)
+    return drop(LogLevel::info, "a frame unfinished for " + std::to_string(limits_.frame_timeout.count()) + " ms");
+  if (write_since_ && now >= *write_since_ + limits_.frame_timeout)
+    return drop(LogLevel::warning, "not reading (no progress for " + std::to_string(limits_.frame_timeout.count()) + " ms)");
+  arm_deadline();
 }
 
 void Session::close() {
   if (closed_) return;
   closed_ = true;
   boost::system::error_code ignored;
+  deadline_timer_.cancel();
   socket_.shutdown(tcp::socket::shutdown_both, ignored);
   socket_.close(ignored);
   bulk_.clear();
   clock_replies_.clear();
-  handler_.on_disconnect(*this);
+  bulk_bytes_ = reply_bytes_ = 0;
+  // Never from inside a call the handler made: it may be walking its clients.
+  asio::post(socket_.get_executor(), [this, self = shared_from_this()] { handler_.on_disconnect(*this); });
 }
 
 }  // namespace avspeech

@@ -1,10 +1,20 @@
 #pragma once
-// One client connection: framing, a bounded send queue, and the clock exchange, which is
-// answered here, ahead of any queued bulk data, with its receive time stamped as soon as
-// the bytes are read and its send time stamped just before the write.
+// One client connection: framing, a bounded send queue, deadlines, and the clock exchange,
+// which is answered here, ahead of any queued bulk data, with its receive time the kernel's
+// stamp of the request's arrival and its send time stamped just before the write.
+//
+// What a peer can make the server hold is bounded: before its hello, frames of a few KiB
+// and a deadline to say hello; then frames up to the message limit, each to be finished
+// within a deadline once begun; answers not yet read pause the reading of its requests
+// (so asking and never reading costs it, not the server); and everything unsent is bounded
+// by the queue limit, past which it is dropped. A session never calls back into its handler
+// from a call the handler made: closes are posted.
+#include <chrono>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
 
@@ -17,8 +27,13 @@
 namespace avspeech {
 
 struct SessionLimits {
-  std::size_t max_message_bytes = 2 << 20;   // incoming
-  std::size_t max_queued_bytes = 8 << 20;    // outgoing, before the client is dropped
+  std::size_t max_message_bytes = 2 << 20;    // incoming, once admitted
+  std::size_t max_hello_bytes = 4 << 10;      // incoming, before the hello is accepted
+  std::size_t max_queued_bytes = 8 << 20;     // outgoing, before the client is dropped
+  std::size_t max_reply_backlog = 64 << 10;   // unread answers past which its requests wait
+  std::chrono::milliseconds hello_timeout{10000};  // from connect to an accepted hello
+  std::chrono::milliseconds frame_timeout{30000};  // to finish a frame once begun, either way
+  std::chrono::milliseconds close_timeout{2000};   // to flush the last words before closing
 };
 
 class Session final : public ClientLink, public std::enable_shared_from_this<Session> {
@@ -27,39 +42,71 @@ class Session final : public ClientLink, public std::enable_shared_from_this<Ses
           SessionLimits limits);
 
   void start();
-  // Sends `message` and closes: for connections refused at accept time.
-  void reject(const v1::Envelope& message);
 
   std::uint64_t link_id() const override { return id_; }
   std::string peer() const override { return peer_; }
+  std::string address() const override { return address_; }
   bool is_loopback() const override { return loopback_; }
   void send(const v1::Envelope& message) override;
   void send(const EncodedMessage& message) override;
+  void send_uncounted(const v1::Envelope& message) override;
+  void admit() override;
   void close_after_flush() override;
+
+  bool admitted() const { return admitted_; }
+  // Closes now; the handler hears of it by post, never from inside this call.
   void close();
 
  private:
+  enum class Traffic { reply, broadcast, uncounted };
+  struct Queued {
+    SharedFrame frame;
+    Traffic traffic;
+  };
+
+  WireFormat format() const { return decoder_.format().value_or(WireFormat::binary); }
   void read();
-  void on_read(std::size_t bytes, std::int64_t received_ns);
+  void on_readable();
+  void process(std::int64_t received_ns);
+  void queue(SharedFrame frame, Traffic traffic);
   void write();
-  void queue_frame(std::string frame);
-  void send_error(v1::ErrorCode code, const std::string& message);
+  void send_error(v1::ErrorCode code, const std::string& message, std::uint64_t request_id = 0);
+  void drop(LogLevel level, const std::string& why);
+  std::size_t reply_backlog() const;
+  std::size_t queued_bytes() const;
+  void arm_deadline();
+  void on_deadline();
 
   boost::asio::ip::tcp::socket socket_;
   std::uint64_t id_;
   ClientHandler& handler_;
   Logger& log_;
   SessionLimits limits_;
-  std::string peer_;
+  std::string peer_, address_;
   bool loopback_ = false;
   FrameDecoder decoder_;
   std::array<char, 16384> read_buffer_{};
+  boost::asio::steady_timer deadline_timer_;
+  std::optional<std::chrono::steady_clock::time_point> armed_for_;
+
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point connected_at_;
+  std::optional<Clock::time_point> partial_since_;  // a frame begun and not finished
+  std::optional<Clock::time_point> write_since_;    // the write in progress began
+  std::optional<Clock::time_point> closing_since_;
 
   struct PendingClockReply { std::int64_t t1, t2; };
   std::deque<PendingClockReply> clock_replies_;
-  std::deque<std::string> bulk_;
+  std::deque<Queued> bulk_;
   std::size_t bulk_bytes_ = 0;
-  std::string writing_;
+  std::size_t reply_bytes_ = 0;
+  std::size_t allowance_ = 0;  // uncounted bytes queued since the queue was last within its bound
+  std::string clock_out_;                 // the clock replies of the write in progress
+  std::vector<SharedFrame> in_flight_;    // its bulk frames
+  std::vector<boost::asio::const_buffer> buffers_;
+  bool reading_ = false;
+  bool paused_ = false;   // reading waits until the peer has read its answers
+  bool admitted_ = false;
   bool write_in_progress_ = false;
   bool closing_ = false;
   bool closed_ = false;

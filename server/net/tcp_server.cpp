@@ -2,14 +2,34 @@
 
 #include <stdexcept>
 
+#include <fcntl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 namespace avspeech {
 
 namespace asio = boost::asio;
 using asio::ip::tcp;
 
-TcpServer::TcpServer(asio::io_context& io, ClientHandler& handler, Logger& log, SessionLimits limits,
-                     std::size_t max_connections)
-    : io_(io), handler_(handler), log_(log), limits_(limits), max_connections_(max_connections) {}
+namespace {
+
+bool out_of_descriptors(const boost::system::error_code& ec) {
+  return ec == asio::error::no_descriptors || ec.value() == ENFILE || ec == asio::error::no_buffer_space ||
+         ec == asio::error::no_memory;
+}
+
+int open_reserve() { return ::open("/dev/null", O_RDONLY | O_CLOEXEC); }
+
+}  // namespace
+
+TcpServer::TcpServer(asio::io_context& io, ClientHandler& handler, Logger& log, SessionLimits session_limits,
+                     ConnectionLimits limits)
+    : io_(io), handler_(handler), log_(log), session_limits_(session_limits), limits_(limits),
+      reserve_fd_(open_reserve()) {}
+
+TcpServer::~TcpServer() {
+  if (reserve_fd_ >= 0) ::close(reserve_fd_);
+}
 
 tcp::endpoint TcpServer::listen(const HostPort& address) {
   tcp::resolver resolver(io_);
@@ -20,6 +40,7 @@ tcp::endpoint TcpServer::listen(const HostPort& address) {
   auto acceptor = std::make_unique<tcp::acceptor>(io_);
   acceptor->open(endpoint.protocol());
   acceptor->set_option(tcp::acceptor::reuse_address(true));
+  acceptor->non_blocking(true);  // for the reserve descriptor's accept-and-close
   boost::system::error_code ec;
   acceptor->bind(endpoint, ec);
   if (ec) throw std::runtime_error("cannot listen on " + address.text() + ": " + ec.message());
@@ -38,30 +59,67 @@ bool TcpServer::all_loopback() const {
 
 void TcpServer::accept(tcp::acceptor& acceptor) {
   acceptor.async_accept([this, &acceptor](boost::system::error_code ec, tcp::socket socket) {
-    if (stopped_) return;
-    if (ec) {
-      log_.warn("accept: " + ec.message());
-      if (ec == asio::error::operation_aborted) return;
-    } else {
-      auto session = std::make_shared<Session>(std::move(socket), next_id_++, *this, log_, limits_);
-      if (sessions_.size() >= max_connections_) {
-        v1::Envelope e;
-        e.mutable_error()->set_code(v1::ERROR_TOO_MANY_CONNECTIONS);
-        e.mutable_error()->set_message("the server has " + std::to_string(sessions_.size()) +
-                                       " connections, its limit");
-        log_.warn("refusing " + session->peer() + ": connection limit reached");
-        session->reject(e);
-      } else {
-        sessions_.emplace(session->link_id(), session);
-        log_.debug("connection from " + session->peer());
-        session->start();
-      }
-    }
+    if (stopped_ || ec == asio::error::operation_aborted) return;
+    if (ec) return on_accept_error(acceptor, ec);
+    on_accepted(std::move(socket));
     accept(acceptor);
   });
 }
 
+void TcpServer::on_accepted(tcp::socket socket) {
+  auto session = std::make_shared<Session>(std::move(socket), next_id_++, *this, log_, session_limits_);
+  const bool full = sessions_.size() >= limits_.max_sockets;
+  if (full && unauthenticated_.empty()) {
+    log_.peer("accept", LogLevel::warning,
+              "refusing " + session->peer() + ": " + std::to_string(sessions_.size()) + " connections open, the limit");
+    session->close();  // not in sessions_: its disconnect is ignored
+    return;
+  }
+  if (full || unauthenticated_.size() >= limits_.max_unauthenticated) {
+    // The oldest connection that has not said hello makes room: idle sockets cannot crowd out clients.
+    const auto oldest = unauthenticated_.begin();
+    log_.peer("accept", LogLevel::info, "closing " + oldest->second->peer() + ": the oldest of " +
+                                            std::to_string(unauthenticated_.size()) + " connections without a hello");
+    oldest->second->close();
+    unauthenticated_.erase(oldest);
+  }
+  sessions_.emplace(session->link_id(), session);
+  unauthenticated_.emplace(session->link_id(), session.get());
+  log_.peer(session->address(), LogLevel::debug, "connection from " + session->peer());
+  session->start();
+}
+
+void TcpServer::on_accept_error(tcp::acceptor& acceptor, const boost::system::error_code& ec) {
+  if (out_of_descriptors(ec)) {
+    if (!unauthenticated_.empty()) {
+      // Free one for the waiting client at the expense of the oldest that has not said hello.
+      unauthenticated_.begin()->second->close();
+      unauthenticated_.erase(unauthenticated_.begin());
+    } else if (reserve_fd_ >= 0) {
+      // Take the waiting connection with the reserve and close it: its client hears "no"
+      // at once, and the backlog does not keep the listener readable (a busy loop).
+      ::close(reserve_fd_);
+      const int fd = ::accept4(acceptor.native_handle(), nullptr, nullptr, SOCK_CLOEXEC);
+      if (fd >= 0) ::close(fd);
+      reserve_fd_ = open_reserve();
+    }
+  }
+  log_.peer("accept", LogLevel::warning,
+            "accept: " + ec.message() + "; accepting again in " + std::to_string(limits_.accept_backoff.count()) + " ms");
+  auto timer = std::make_shared<asio::steady_timer>(io_, limits_.accept_backoff);
+  timer->async_wait([this, timer, &acceptor](boost::system::error_code wait_ec) {
+    if (!wait_ec && !stopped_) accept(acceptor);
+  });
+}
+
+void TcpServer::on_message(ClientLink& link, const v1::Envelope& message) {
+  handler_.on_message(link, message);
+  const auto it = unauthenticated_.find(link.link_id());
+  if (it != unauthenticated_.end() && it->second->admitted()) unauthenticated_.erase(it);
+}
+
 void TcpServer::on_disconnect(ClientLink& link) {
+  unauthenticated_.erase(link.link_id());
   auto it = sessions_.find(link.link_id());
   if (it == sessions_.end()) return;  // a refused connection
   auto keep = it->second;             // the session outlives this call
@@ -75,8 +133,7 @@ void TcpServer::stop() {
     boost::system::error_code ignored;
     a->close(ignored);
   }
-  auto sessions = sessions_;
-  for (auto& [id, session] : sessions) session->close_after_flush();
+  for (auto& [id, session] : sessions_) session->close_after_flush();  // closes later, never from here
 }
 
 }  // namespace avspeech

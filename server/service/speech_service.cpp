@@ -42,7 +42,7 @@ class SpeechService::EngineBridge final : public TimelineListener {
 SpeechService::SpeechService(asio::io_context& io, SpeechEngine& engine, AudioSink& sink, Logger& log,
                              ServiceOptions options)
     : io_(io), engine_(engine), sink_(sink), log_(log), options_(std::move(options)),
-      bridge_(std::make_shared<EngineBridge>(io, this)), timer_(io) {
+      bridge_(std::make_shared<EngineBridge>(io, this)), timer_(io), token_guard_(options_.token_guard) {
   bridge_->self_ = bridge_;
   expression_.set_emotion(v1::EMOTION_NEUTRAL);
 }
@@ -81,42 +81,77 @@ void SpeechService::on_message(ClientLink& link, const v1::Envelope& message) {
   }
 }
 
-void SpeechService::on_disconnect(ClientLink& link) { clients_.erase(link.link_id()); }
+void SpeechService::on_disconnect(ClientLink& link) {
+  const auto it = clients_.find(link.link_id());
+  if (it == clients_.end()) return;
+  if (it->second.role != v1::ROLE_UNSPECIFIED && !it->second.holds_token) --admitted_without_token_;
+  clients_.erase(it);
+}
+
+bool SpeechService::refuse_hello(Client& client, const v1::Hello& hello) {
+  ClientLink& link = *client.link;
+  const auto refuse = [&](v1::ErrorCode code, const std::string& why) {
+    send_error(link, code, why);
+    link.close_after_flush();
+    return true;
+  };
+  if (hello.protocol_version() != kProtocolVersion)
+    return refuse(v1::ERROR_VERSION_MISMATCH, "this server speaks protocol version " + std::to_string(kProtocolVersion) +
+                                                  ", the client " + std::to_string(hello.protocol_version()));
+  if (hello.role() != v1::ROLE_DISPLAY && hello.role() != v1::ROLE_CONTROL)
+    return refuse(v1::ERROR_BAD_MESSAGE, "hello must name a role: ROLE_DISPLAY or ROLE_CONTROL");
+  const bool needs_token = hello.role() == v1::ROLE_CONTROL ? options_.require_token_for_control
+                                                            : options_.require_token_for_display;
+  const bool token_configured = !options_.token.empty();
+  if (token_configured && (needs_token || !hello.token().empty())) {
+    const auto now = TokenGuard::Clock::now();
+    if (const auto wait = token_guard_.wait(link.address(), now); wait.count() > 0) {
+      log_.peer(link.address(), LogLevel::debug, link.peer() + ": refused, throttled after failed token attempts");
+      return refuse(v1::ERROR_UNAUTHORIZED, "too many failed token attempts from this address; try again in " +
+                                                std::to_string((wait.count() + 999) / 1000) + " s");
+    }
+    if (!hello.token().empty()) {
+      if (tokens_equal(hello.token(), options_.token)) {
+        client.holds_token = true;
+        token_guard_.succeeded(link.address());
+      } else {
+        const auto wait = token_guard_.failed(link.address(), now);
+        log_.peer(link.address(), LogLevel::warning,
+                  link.peer() + ": refused, wrong token" +
+                      (wait.count() > 0 ? "; its token is not checked for " + std::to_string(wait.count()) + " ms" : ""));
+        return refuse(v1::ERROR_UNAUTHORIZED, "wrong access token");
+      }
+    }
+  }
+  if (needs_token && !client.holds_token) {
+    log_.peer(link.address(), LogLevel::warning, link.peer() + ": refused, no token");
+    return refuse(v1::ERROR_UNAUTHORIZED, "this server needs an access token");
+  }
+  if (!client.holds_token && admitted_without_token_ >= options_.max_clients) {
+    log_.peer(link.address(), LogLevel::warning, link.peer() + ": refused, connection limit reached");
+    return refuse(v1::ERROR_TOO_MANY_CONNECTIONS,
+                  "the server has " + std::to_string(admitted_without_token_) + " connections, its limit");
+  }
+  return false;
+}
 
 void SpeechService::on_hello(Client& client, const v1::Hello& hello) {
   ClientLink& link = *client.link;
   // Before this client counts as a display: a joiner gets each timeline whole (below), so
   // what is waiting to be published must reach the others first, not the joiner twice.
   while (!unpublished_.empty()) publish_timeline(unpublished_.begin()->first, engine_.sample_rate());
-  if (hello.protocol_version() != kProtocolVersion) {
-    send_error(link, v1::ERROR_VERSION_MISMATCH,
-               "this server speaks protocol version " + std::to_string(kProtocolVersion) + ", the client " +
-                   std::to_string(hello.protocol_version()));
-    link.close_after_flush();
-    return;
-  }
-  if (hello.role() != v1::ROLE_DISPLAY && hello.role() != v1::ROLE_CONTROL) {
-    send_error(link, v1::ERROR_BAD_MESSAGE, "hello must name a role: ROLE_DISPLAY or ROLE_CONTROL");
-    link.close_after_flush();
-    return;
-  }
-  const bool needs_token = hello.role() == v1::ROLE_CONTROL ? options_.require_token_for_control
-                                                            : options_.require_token_for_display;
-  if (needs_token && hello.token() != options_.token) {
-    send_error(link, v1::ERROR_UNAUTHORIZED,
-               hello.token().empty() ? "this server needs an access token" : "wrong access token");
-    log_.warn(link.peer() + ": refused, " + (hello.token().empty() ? "no token" : "wrong token"));
-    link.close_after_flush();
-    return;
-  }
+  if (refuse_hello(client, hello)) return;
   client.role = hello.role();
   client.name = hello.client_name();
+  if (!client.holds_token) ++admitted_without_token_;
+  link.admit();
   // Calibration clicks interrupt nobody's speech but are heard by everyone: a display may
   // ask for them only with what a control client would need.
   client.may_calibrate = client.role == v1::ROLE_CONTROL ||
-                         (!hello.token().empty() && (!options_.require_token_for_control || hello.token() == options_.token));
-  log_.info(link.peer() + ": " + (client.role == v1::ROLE_DISPLAY ? "display" : "control") + " \"" + client.name +
-            "\" connected");
+                         (!hello.token().empty() && (!options_.require_token_for_control || client.holds_token));
+  log_.peer(link.address(), LogLevel::info,
+            link.peer() + ": " + (client.role == v1::ROLE_DISPLAY ? "display" : "control") + " \"" +
+                printable(client.name, 128) + "\" connected");
 
   v1::Envelope welcome;
   auto* w = welcome.mutable_welcome();
@@ -128,19 +163,20 @@ void SpeechService::on_hello(Client& client, const v1::Hello& hello) {
   link.send(welcome);
   if (client.role != v1::ROLE_DISPLAY) return;
 
-  // A display joining mid-utterance gets everything it needs to draw the right mouth now.
+  // A display joining mid-utterance gets everything it needs to draw the right mouth now,
+  // however large: it does not count against its queue's bound.
   v1::Envelope e;
   *e.mutable_expression() = expression_;
-  link.send(e);
+  link.send_uncounted(e);
   for (const auto& [id, u] : utterances_) {
     v1::Envelope t;
     *t.mutable_timeline() = to_proto(u.timeline.as_chunk(), id, u.timeline.sample_rate());
-    link.send(t);
+    link.send_uncounted(t);
   }
   for (const auto& anchor : recent_anchors_) {
     v1::Envelope a;
     *a.mutable_anchor() = anchor;
-    link.send(a);
+    link.send_uncounted(a);
   }
 }
 
@@ -237,7 +273,7 @@ void SpeechService::speak(Client& client, const v1::Request& request) {
   SpeechRequest r;
   r.text = s.text();
   r.ssml = s.ssml();
-  r.voice = s.voice();
+  r.voice = s.voice().empty() ? options_.default_voice : s.voice();
   if (s.has_rate()) r.rate_wpm = s.rate();
   if (s.has_pitch()) r.pitch = s.pitch();
   if (s.has_volume()) r.volume = s.volume();
@@ -274,8 +310,7 @@ void SpeechService::calibrate(Client& client, const v1::Request& request) {
 std::optional<v1::SpeakAccepted> SpeechService::enqueue(Client& client, const v1::Request& request, bool interrupt,
                                                         EngineWork work, std::shared_ptr<UtteranceConsumer> consumer) {
   ClientLink& link = *client.link;
-  const auto live = static_cast<std::size_t>(
-      std::count_if(utterances_.begin(), utterances_.end(), [](const auto& u) { return !u.second.ended; }));
+  const std::size_t live = live_utterances();
   if (!interrupt && live >= options_.max_queued_utterances) {
     send_error(link, v1::ERROR_QUEUE_FULL,
                "the speech queue holds " + std::to_string(live) + " utterances, its limit", request.id());
@@ -296,8 +331,7 @@ std::optional<v1::SpeakAccepted> SpeechService::enqueue(Client& client, const v1
     send_error(link, v1::ERROR_SHUTTING_DOWN, e.what(), request.id());
     return std::nullopt;
   }
-  const auto position = static_cast<std::uint32_t>(
-      std::count_if(utterances_.begin(), utterances_.end(), [](const auto& u) { return !u.second.ended; }));
+  const auto position = static_cast<std::uint32_t>(live_utterances());
   utterances_.emplace(id, Utterance{id, request.id(), link.link_id(), UtteranceTimeline(id, engine_.sample_rate())});
   v1::SpeakAccepted accepted;
   accepted.set_utterance(id);
@@ -305,10 +339,18 @@ std::optional<v1::SpeakAccepted> SpeechService::enqueue(Client& client, const v1
   return accepted;
 }
 
+std::size_t SpeechService::live_utterances() const {
+  return static_cast<std::size_t>(std::count_if(utterances_.begin(), utterances_.end(),
+                                                [](const auto& u) { return !u.second.ended && !u.second.cancelled; }));
+}
+
 void SpeechService::stop_all() {
   engine_.cancel_all();
   sink_.flush();
   sink_.set_paused(false);
+  // From now on none of them is playing or queued, though the clock reports the stop only
+  // once the flush reaches the device.
+  for (auto& [id, u] : utterances_) u.cancelled = true;
   // Utterances fully synthesized but not yet heard are dropped by the flush without an
   // anchor: end them here. Those still synthesizing end when the engine reports them.
   std::vector<UtteranceId> dropped;
@@ -405,8 +447,18 @@ void SpeechService::report_words(ServerTime now) {
     e.set_word(words[u.next_word].text);
     e.set_position(words[u.next_word].start);
     e.set_server_time_ns(to_ns(now));
-    send_event(u, e, true);
+    send_event(u, e, EventAudience::word_subscribers);
     ++u.next_word;
+  }
+  const auto& marks = u.timeline.marks();
+  while (u.next_mark < marks.size() && static_cast<double>(marks[u.next_mark].position) <= reading.position) {
+    v1::UtteranceEvent e;
+    e.set_kind(v1::UtteranceEvent::MARK);
+    e.set_mark(marks[u.next_mark].name);
+    e.set_position(marks[u.next_mark].position);
+    e.set_server_time_ns(to_ns(now));
+    send_event(u, e, EventAudience::owner_and_subscribers);
+    ++u.next_mark;
   }
 }
 
@@ -450,45 +502,48 @@ void SpeechService::send_result(ClientLink& link, v1::Result result) {
 void SpeechService::send_event_at(ServerTime at, const Utterance& u, v1::UtteranceEvent event) {
   event.set_server_time_ns(to_ns(at));
   if (at <= server_now()) {
-    send_event(u, std::move(event), false);
+    send_event(u, std::move(event), EventAudience::owner_and_subscribers);
     return;
   }
   // The utterance may be forgotten by then: keep what send_event needs.
   auto timer = std::make_shared<asio::steady_timer>(io_, at);
   Utterance who{u.id, u.request_id, u.owner, UtteranceTimeline(u.id, 1)};
   timer->async_wait([this, timer, who = std::move(who), event = std::move(event)](boost::system::error_code ec) {
-    if (!ec && !stopped_) send_event(who, event, false);
+    if (!ec && !stopped_) send_event(who, event, EventAudience::owner_and_subscribers);
   });
 }
 
-void SpeechService::send_event(const Utterance& u, v1::UtteranceEvent event, bool word) {
+void SpeechService::send_event(const Utterance& u, v1::UtteranceEvent event, EventAudience audience) {
   event.set_utterance(u.id);
   event.set_request_id(u.request_id);
   v1::Envelope e;
   *e.mutable_utterance_event() = std::move(event);
+  // Safe while sending: a send never drops a client from clients_ before it returns (ClientLink).
   for (auto& [id, client] : clients_) {
-    const bool wants = word ? client.word_events : (client.subscribed || id == u.owner);
+    const bool wants = audience == EventAudience::word_subscribers ? client.word_events
+                                                                    : (client.subscribed || id == u.owner);
     if (wants && client.role == v1::ROLE_CONTROL) client.link->send(e);
   }
 }
 
 void SpeechService::broadcast_to_displays(const v1::Envelope& message) {
-  // Copy the links first: a send may drop a client that stopped reading.
-  std::vector<ClientLink*> displays;
-  for (auto& [id, client] : clients_)
-    if (client.role == v1::ROLE_DISPLAY) displays.push_back(client.link);
   const EncodedMessage encoded(message);
-  for (ClientLink* link : displays) link->send(encoded);
+  for (auto& [id, client] : clients_)
+    if (client.role == v1::ROLE_DISPLAY) client.link->send(encoded);
 }
 
 v1::Status SpeechService::status() const {
   v1::Status s;
   const AudioClock::Reading reading = sink_.clock().at(server_now());
-  s.set_state(static_cast<v1::PlaybackState>(sink_.paused() ? PlaybackState::paused : reading.state));
-  s.set_current_utterance(reading.state == PlaybackState::stopped ? 0 : reading.utterance);
+  // A stopped utterance still at the DAC for the last few milliseconds is over for clients.
+  const auto current = utterances_.find(reading.utterance);
+  const bool cancelled = current != utterances_.end() && current->second.cancelled;
+  const PlaybackState state = cancelled ? PlaybackState::stopped : reading.state;
+  s.set_state(static_cast<v1::PlaybackState>(sink_.paused() ? PlaybackState::paused : state));
+  s.set_current_utterance(state == PlaybackState::stopped ? 0 : reading.utterance);
   std::uint32_t queued = 0;
   for (const auto& [id, u] : utterances_)
-    if (!u.started && !u.ended && id != reading.utterance) ++queued;
+    if (!u.started && !u.ended && !u.cancelled && id != reading.utterance) ++queued;
   s.set_queued_utterances(queued);
   *s.mutable_expression() = expression_;
   s.set_connections(static_cast<std::uint32_t>(clients_.size()));

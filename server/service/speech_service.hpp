@@ -19,6 +19,7 @@
 #include "server/net/client_link.hpp"
 #include "server/playback/click_track.hpp"
 #include "server/playback/sink_writer.hpp"
+#include "server/service/token_guard.hpp"
 #include "server/speech/speech_engine.hpp"
 
 namespace avspeech {
@@ -30,8 +31,13 @@ struct ServiceOptions {
   std::string token;                   // empty = none
   bool require_token_for_control = false;
   bool require_token_for_display = false;
+  std::string default_voice;            // empty = eSpeak NG's default
   std::size_t max_text_bytes = 1 << 20;
   std::size_t max_queued_utterances = 64;
+  // Clients at once that do not hold the token; those that do always get in (the server's
+  // socket limit bounds them).
+  std::size_t max_clients = 4096;
+  TokenGuard::Options token_guard;
   std::chrono::milliseconds clock_poll{5};
   ClickTrackOptions calibration;  // the Calibrate request's clicks
 };
@@ -58,6 +64,7 @@ class SpeechService final : public ClientHandler {
     bool subscribed = false;
     bool word_events = false;
     bool may_calibrate = false;  // control clients, and displays that presented the control token
+    bool holds_token = false;
   };
   struct Utterance {
     UtteranceId id;
@@ -67,7 +74,9 @@ class SpeechService final : public ClientHandler {
     bool synthesized = false;
     bool started = false;
     bool ended = false;  // its end event is out; kept until its last sample is heard
+    bool cancelled = false;  // by stop or interrupt: no longer playing or queued, whatever the clock says yet
     std::size_t next_word = 0;
+    std::size_t next_mark = 0;
   };
   class EngineBridge;
 
@@ -82,6 +91,7 @@ class SpeechService final : public ClientHandler {
   std::optional<v1::SpeakAccepted> enqueue(Client& client, const v1::Request& request, bool interrupt,
                                            EngineWork work, std::shared_ptr<UtteranceConsumer> consumer);
   void stop_all();
+  std::size_t live_utterances() const;  // synthesizing, queued or playing, and not cancelled
 
   // From the engine thread, via post.
   void on_timeline(UtteranceId id, int sample_rate, const TimelineChunk& chunk);
@@ -90,7 +100,7 @@ class SpeechService final : public ClientHandler {
 
   void poll_clock();
   void on_anchor(const AudioAnchor& anchor);
-  void report_words(ServerTime now);
+  void report_words(ServerTime now);  // and marks
   // Sends the event when the anchor's DAC time comes, not when the anchor is issued
   // (anchors run ahead by the output latency); `at` = now for events with no anchor.
   void end_utterance(UtteranceId id, v1::UtteranceEvent::Kind kind, ServerTime at, const std::string& message = {});
@@ -98,7 +108,9 @@ class SpeechService final : public ClientHandler {
 
   void send_error(ClientLink& link, v1::ErrorCode code, const std::string& message, std::uint64_t request_id = 0);
   void send_result(ClientLink& link, v1::Result result);
-  void send_event(const Utterance& u, v1::UtteranceEvent event, bool word);
+  enum class EventAudience { owner_and_subscribers, word_subscribers };
+  void send_event(const Utterance& u, v1::UtteranceEvent event, EventAudience audience);
+  bool refuse_hello(Client& client, const v1::Hello& hello);  // sends the Error and closes; true if refused
   void broadcast_to_displays(const v1::Envelope& message);
   v1::Status status() const;
 
@@ -112,6 +124,8 @@ class SpeechService final : public ClientHandler {
   bool stopped_ = false;
 
   std::map<std::uint64_t, Client> clients_;
+  std::size_t admitted_without_token_ = 0;  // clients whose hello was accepted, without the token
+  TokenGuard token_guard_;
   std::map<UtteranceId, Utterance> utterances_;  // synthesizing, queued or playing
   // Timeline chunks received from the engine and not yet broadcast: a burst goes out as one.
   std::map<UtteranceId, TimelineChunk> unpublished_;

@@ -14,18 +14,28 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 namespace avspeech::test {
 
-ServerProcess::ServerProcess(std::vector<std::string> extra) {
+std::string daemon_path() {
+  const char* other = std::getenv("AVSPEECH_TEST_DAEMON");
+  return other && *other ? other : AVSPEECH_DAEMON;
+}
+
+ServerProcess::ServerProcess(std::vector<std::string> extra, Launch launch) {
   char pattern[] = "/tmp/avspeechd-test-XXXXXX";
   if (!mkdtemp(pattern)) throw std::runtime_error("mkdtemp failed");
   dir_ = pattern;
   const std::string port_file = dir_ + "/port";
-  std::vector<std::string> args = {AVSPEECH_DAEMON, "--port-file", port_file, "--output", "virtual", "--log-level", "debug"};
+  std::vector<std::string> args = {daemon_path(), "--port-file", port_file, "--log-level", "debug"};
+  if (std::find(extra.begin(), extra.end(), "--output") == extra.end()) {
+    args.push_back("--output");
+    args.push_back("virtual");
+  }
   if (std::find(extra.begin(), extra.end(), "--listen") == extra.end()) {
     args.push_back("--listen");
     args.push_back("127.0.0.1:0");
@@ -35,6 +45,11 @@ ServerProcess::ServerProcess(std::vector<std::string> extra) {
   if (pid_ == 0) {
     const std::string log = dir_ + "/stderr";
     std::freopen(log.c_str(), "w", stderr);
+    if (launch.open_file_limit > 0) {
+      const rlimit limit{launch.open_file_limit, launch.open_file_limit};
+      setrlimit(RLIMIT_NOFILE, &limit);
+    }
+    for (auto& variable : launch.environment) putenv(variable.data());
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);

@@ -8,16 +8,27 @@
 
 namespace avspeech::test {
 
+// The avspeechd under test: this build's, or $AVSPEECH_TEST_DAEMON (to run the tests against
+// another build, e.g. to see a regression test fail on the code before its fix).
+std::string daemon_path();
+
+// How the process is started, beyond its arguments.
+struct Launch {
+  unsigned long open_file_limit = 0;    // RLIMIT_NOFILE for the server; 0 = inherited
+  std::vector<std::string> environment;  // NAME=value, added to the inherited environment
+};
+
 class ServerProcess {
  public:
   // Listens on a free loopback port unless `extra_arguments` has its own --listen.
-  explicit ServerProcess(std::vector<std::string> extra_arguments = {});
+  explicit ServerProcess(std::vector<std::string> extra_arguments = {}, Launch launch = {});
   ~ServerProcess();
   ServerProcess(const ServerProcess&) = delete;
   ServerProcess& operator=(const ServerProcess&) = delete;
 
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   int port() const { return port_; }
+  pid_t pid() const { return pid_; }
   // Sends SIGTERM and returns the exit status (for the clean-shutdown test).
   int terminate();
   std::string log() const;  // what it wrote to stderr so far

@@ -1,0 +1,429 @@
+// avspeechd against hostile clients, over real TCP on loopback: clients that stop reading,
+// floods before and after the hello, idle and half-open sockets, running out of descriptors,
+// forged log lines and token guessing. Each case is the regression test of a defect found by
+// probing the server as an attacker would (issue 10): none may crash, starve or flood it.
+// ctest-labels: server
+#include <catch2/catch.hpp>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "client/net/server_connection.hpp"
+#include "common/time.hpp"
+#include "tests/support/sample_texts.hpp"
+#include "tests/support/server_process.hpp"
+
+using namespace avspeech;
+using namespace std::chrono_literals;
+using test::ServerProcess;
+
+namespace {
+
+// A client socket that does exactly what the test says and nothing else: no hello, no
+// reading unless asked. Non-blocking, so that a server that stops reading cannot hang the test.
+class RawSocket {
+ public:
+  explicit RawSocket(int port, int receive_buffer = 0) : fd_(socket(AF_INET, SOCK_STREAM, 0)) {
+    if (receive_buffer > 0) setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer, sizeof receive_buffer);
+    const int one = 1;
+    setsockopt(fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    a.sin_port = htons(static_cast<std::uint16_t>(port));
+    if (connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) throw std::runtime_error("connect failed");
+    fcntl(fd_, F_SETFL, fcntl(fd_, F_GETFL) | O_NONBLOCK);
+  }
+  ~RawSocket() { ::close(fd_); }
+  RawSocket(const RawSocket&) = delete;
+  RawSocket& operator=(const RawSocket&) = delete;
+
+  // Sends as much of `bytes` as the server takes within `limit`; returns how much it took.
+  std::size_t send(std::string_view bytes, std::chrono::milliseconds limit = 2000ms) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    std::size_t sent = 0;
+    while (sent < bytes.size()) {
+      const ssize_t n = ::send(fd_, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+      if (n > 0) {
+        sent += static_cast<std::size_t>(n);
+        continue;
+      }
+      if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) break;
+      if (std::chrono::steady_clock::now() >= deadline) break;
+      pollfd p{fd_, POLLOUT, 0};
+      poll(&p, 1, 10);
+    }
+    return sent;
+  }
+  // Reads (and keeps) everything until the server closes or `limit` passes; true if it closed.
+  bool closed_within(std::chrono::milliseconds limit) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    char buffer[65536];
+    for (;;) {
+      const ssize_t n = recv(fd_, buffer, sizeof buffer, 0);
+      if (n == 0) return true;
+      if (n > 0) {
+        received_.append(buffer, static_cast<std::size_t>(n));
+        continue;
+      }
+      if (errno != EAGAIN && errno != EWOULDBLOCK) return true;  // reset
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) return false;
+      pollfd p{fd_, POLLIN, 0};
+      poll(&p, 1, static_cast<int>(std::min<long>(left.count(), 50)));
+    }
+  }
+  const std::string& received() const { return received_; }
+
+ private:
+  int fd_;
+  std::string received_;
+};
+
+std::string frame(const v1::Envelope& e, WireFormat format = WireFormat::binary) { return encode_frame(e, format); }
+
+v1::Envelope hello(v1::Role role, const std::string& name = "hostile", const std::string& token = {}) {
+  v1::Envelope e;
+  e.mutable_hello()->set_protocol_version(1);
+  e.mutable_hello()->set_role(role);
+  e.mutable_hello()->set_client_name(name);
+  e.mutable_hello()->set_token(token);
+  return e;
+}
+
+v1::Envelope request(std::uint64_t id, const std::function<void(v1::Request&)>& fill) {
+  v1::Envelope e;
+  e.mutable_request()->set_id(id);
+  fill(*e.mutable_request());
+  return e;
+}
+
+v1::Envelope clock_request() {
+  v1::Envelope e;
+  e.mutable_clock_request()->set_client_send_ns(to_ns(server_now()));
+  return e;
+}
+
+ServerConnection::Options as(v1::Role role, std::string token = {}, WireFormat format = WireFormat::binary) {
+  ServerConnection::Options o;
+  o.role = role;
+  o.token = std::move(token);
+  o.format = format;
+  o.name = role == v1::ROLE_DISPLAY ? "honest display" : "honest control";
+  return o;
+}
+
+// What /proc says about the server.
+std::int64_t status_kb(pid_t pid, const std::string& field) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(field + ":", 0) == 0) return std::stoll(line.substr(field.size() + 1));
+  return -1;
+}
+std::int64_t rss_kb(pid_t pid) { return status_kb(pid, "VmRSS"); }
+std::size_t open_descriptors(pid_t pid) {
+  std::error_code ec;
+  const std::filesystem::directory_iterator fds("/proc/" + std::to_string(pid) + "/fd", ec);
+  return ec ? 0 : static_cast<std::size_t>(std::distance(fds, std::filesystem::directory_iterator{}));
+}
+double cpu_seconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::istringstream fields(stat.substr(stat.rfind(')') + 2));
+  std::string skip;
+  for (int field = 3; field < 14; ++field) fields >> skip;
+  double user = 0, system = 0;
+  fields >> user >> system;
+  return (user + system) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+std::size_t count(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + needle.size())) ++n;
+  return n;
+}
+
+// The server still serves: a new control client is welcomed and answers a status request.
+void check_serving(const ServerProcess& server, const std::string& token = {}) {
+  ServerConnection c(server.address(), as(v1::ROLE_CONTROL, token));
+  v1::Request status;
+  status.mutable_get_status();
+  CHECK(c.await_answer(c.send(status), 3s).has_result());
+}
+
+}  // namespace
+
+TEST_CASE("subscribed control clients that stop reading are dropped, and the server lives on") {
+  // Their queues overflow while the server sends them utterance events: the drop must not
+  // pull them out of the client list the event loop is walking. (A plain build may survive
+  // that by luck; the sanitizer build reports the use after free.)
+  ServerProcess server({"--max-queue-kb", "4"});
+  const std::size_t baseline = open_descriptors(server.pid());
+  std::vector<std::unique_ptr<RawSocket>> sleepers;
+  for (int i = 0; i < 12; ++i) {
+    sleepers.push_back(std::make_unique<RawSocket>(server.port(), 2048));
+    sleepers.back()->send(frame(hello(v1::ROLE_CONTROL, "sleeper")) +
+                          frame(request(1, [](v1::Request& r) { r.mutable_subscribe()->set_words(true); })));
+  }
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+  // Bursts of events: queue many short utterances, then stop them all (a CANCELLED each).
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (std::chrono::steady_clock::now() < deadline && open_descriptors(server.pid()) > baseline + 1) {
+    for (int i = 0; i < 30; ++i) {
+      v1::Request speak;
+      speak.mutable_speak()->set_text("one");
+      control.send(speak);
+    }
+    v1::Request stop;
+    stop.mutable_stop();
+    REQUIRE_NOTHROW(control.await_answer(control.send(stop), 5s, {}));
+    while (control.receive(1ms)) {
+    }
+  }
+
+  CHECK(open_descriptors(server.pid()) <= baseline + 1);  // every sleeper dropped, the controller not
+  check_serving(server);
+  CHECK(server.terminate() == 0);  // not a crash
+}
+
+TEST_CASE("clock requests cannot grow the server's memory, before or after the hello") {
+  ServerProcess server({"--max-queue-kb", "256"});
+  const std::int64_t before = rss_kb(server.pid());
+  std::string burst;
+  for (int i = 0; i < 100000; ++i) burst += frame(clock_request());
+  SECTION("before the hello: refused") {
+    RawSocket flood(server.port(), 4096);
+    for (int i = 0; i < 20; ++i) flood.send(burst, 100ms);
+    CHECK(flood.closed_within(3s));
+    CHECK_THAT(flood.received(), Catch::Contains("hello"));
+  }
+  SECTION("after the hello, by a client that never reads") {
+    RawSocket flood(server.port(), 4096);
+    flood.send(frame(hello(v1::ROLE_DISPLAY)));
+    for (int i = 0; i < 20; ++i) flood.send(burst, 100ms);
+  }
+  const std::int64_t grown = rss_kb(server.pid()) - before;
+  std::printf("clock flood: the server grew by %lld KiB\n", static_cast<long long>(grown));
+  CHECK(grown < 4 * 1024);
+  check_serving(server);
+}
+
+TEST_CASE("idle sockets do not count as clients: they cannot lock out a display or a token holder") {
+  ServerProcess server({"--token", "sesame", "--max-connections", "12"});
+  std::vector<std::unique_ptr<RawSocket>> idle;
+  for (int i = 0; i < 40; ++i) idle.push_back(std::make_unique<RawSocket>(server.port()));
+  std::this_thread::sleep_for(200ms);
+  CHECK_NOTHROW(ServerConnection(server.address(), as(v1::ROLE_DISPLAY)));
+  CHECK_NOTHROW(ServerConnection(server.address(), as(v1::ROLE_CONTROL, "sesame")));
+}
+
+TEST_CASE("idle and half-open sockets are closed by deadlines, and a token holder always gets in") {
+  ServerProcess server({"--token", "sesame", "--max-connections", "4", "--max-unauthenticated", "8",
+                        "--hello-timeout-ms", "1000", "--frame-timeout-ms", "1000"});
+  const std::size_t baseline = open_descriptors(server.pid());
+  std::vector<std::unique_ptr<RawSocket>> idle;
+  for (int i = 0; i < 50; ++i) idle.push_back(std::make_unique<RawSocket>(server.port()));
+  std::this_thread::sleep_for(200ms);
+  CHECK(open_descriptors(server.pid()) <= baseline + 8);  // the oldest idle ones were closed
+  ServerConnection display(server.address(), as(v1::ROLE_DISPLAY));
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL, "sesame"));
+
+  // Token-less displays fill the connection limit; a token holder still gets in.
+  std::vector<std::unique_ptr<ServerConnection>> displays;
+  for (int i = 0; i < 3; ++i) displays.push_back(std::make_unique<ServerConnection>(server.address(), as(v1::ROLE_DISPLAY)));
+  CHECK_THROWS_WITH(ServerConnection(server.address(), as(v1::ROLE_DISPLAY)), Catch::Contains("connections"));
+  CHECK_NOTHROW(ServerConnection(server.address(), as(v1::ROLE_CONTROL, "sesame")));
+
+  // A frame begun and never finished, before and after the hello: closed by the deadline.
+  RawSocket slow_hello(server.port());
+  slow_hello.send(std::string("\x30\x0a\x02", 3));
+  RawSocket slow_frame(server.port());
+  slow_frame.send(frame(hello(v1::ROLE_CONTROL, "slow", "sesame")) + std::string("\xff\xff\x3f\x0a", 4));
+  CHECK(slow_hello.closed_within(3s));
+  CHECK(slow_frame.closed_within(3s));
+  // A frame too large for a hello is refused at once, before anything is buffered.
+  RawSocket big_hello(server.port());
+  big_hello.send(std::string("\x80\x80\x10", 3));  // 262144 bytes announced
+  CHECK(big_hello.closed_within(1s));
+  // And every idle socket is closed once its hello is overdue.
+  for (auto& s : idle) CHECK(s->closed_within(3s));
+  std::this_thread::sleep_for(200ms);
+  CHECK(open_descriptors(server.pid()) <= baseline + 6);
+}
+
+TEST_CASE("token-less displays that ask and never read pin little memory") {
+  ServerProcess server({"--token", "sesame"});
+  const std::int64_t before = rss_kb(server.pid());
+  std::vector<std::unique_ptr<RawSocket>> greedy;
+  std::string asks = frame(hello(v1::ROLE_DISPLAY, "greedy"));
+  for (int i = 0; i < 400; ++i) asks += frame(request(i + 1, [](v1::Request& r) { r.mutable_list_voices(); }));
+  for (int i = 0; i < 60; ++i) {
+    greedy.push_back(std::make_unique<RawSocket>(server.port(), 4096));
+    greedy.back()->send(asks, 200ms);
+  }
+  std::this_thread::sleep_for(1s);
+  const std::int64_t grown = rss_kb(server.pid()) - before;
+  std::printf("60 greedy displays: the server grew by %lld KiB\n", static_cast<long long>(grown));
+  CHECK(grown < 16 * 1024);
+  check_serving(server, "sesame");
+}
+
+TEST_CASE("out of descriptors, the server backs off instead of spinning, and recovers") {
+  ServerProcess server({}, test::Launch{64, {}});
+  std::vector<std::unique_ptr<RawSocket>> hogs;
+  for (int i = 0; i < 120; ++i) hogs.push_back(std::make_unique<RawSocket>(server.port()));
+  const double cpu_before = cpu_seconds(server.pid());
+  const std::size_t log_before = server.log().size();
+  std::this_thread::sleep_for(2s);
+  const double cpu = cpu_seconds(server.pid()) - cpu_before;
+  const std::size_t logged = server.log().size() - log_before;
+  std::printf("descriptors exhausted: %.2f s of CPU and %zu bytes of log in 2 s\n", cpu, logged);
+  CHECK(cpu < 0.3);
+  CHECK(logged < 16 * 1024);
+  hogs.clear();
+  std::this_thread::sleep_for(300ms);
+  check_serving(server);
+}
+
+TEST_CASE("peer-supplied text cannot forge log lines, and floods of bad input do not flood the log") {
+  ServerProcess server({"--token", "sesame"});
+  {
+    ServerConnection c(server.address(), [] {
+      auto o = as(v1::ROLE_DISPLAY);
+      o.name = "mallory\n2030-01-01T00:00:00.000Z avspeechd error: forged";
+      return o;
+    }());
+  }
+  std::this_thread::sleep_for(100ms);
+  CHECK(server.log().find("\n2030-01-01") == std::string::npos);
+
+  // Hellos whose client_name is not UTF-8, thousands on one connection.
+  std::string bad = frame(hello(v1::ROLE_DISPLAY, "XXXX"));
+  bad.replace(bad.find("XXXX"), 4, "\xff\xfe\xfd\xfc");
+  std::string flood;
+  for (int i = 0; i < 3000; ++i) flood += bad;
+  const std::size_t before = server.log().size();
+  RawSocket s(server.port());
+  s.send(flood);
+  s.closed_within(1s);
+  const std::size_t grown = server.log().size() - before;
+  std::printf("3000 invalid hellos wrote %zu bytes of log\n", grown);
+  CHECK(grown < 16 * 1024);
+}
+
+TEST_CASE("wrong tokens are throttled per address, and the token may come from a file") {
+  const std::string path = "/tmp/avspeechd-token-" + std::to_string(getpid());
+  std::ofstream(path) << "open-sesame-42\n";
+  ServerProcess server({"--token-file", path});
+  std::ifstream cmdline("/proc/" + std::to_string(server.pid()) + "/cmdline");
+  const std::string arguments((std::istreambuf_iterator<char>(cmdline)), std::istreambuf_iterator<char>());
+  CHECK(arguments.find("open-sesame-42") == std::string::npos);
+  check_serving(server, "open-sesame-42");
+
+  const std::size_t log_before = server.log().size();
+  int refused_as_wrong = 0, refused_as_throttled = 0;
+  for (int i = 0; i < 200; ++i) {
+    try {
+      ServerConnection guess(server.address(), as(v1::ROLE_CONTROL, "guess-" + std::to_string(i)));
+    } catch (const std::runtime_error& e) {
+      const std::string why = e.what();
+      if (why.find("wrong access token") != std::string::npos) ++refused_as_wrong;
+      if (why.find("too many") != std::string::npos) ++refused_as_throttled;
+    }
+  }
+  std::printf("200 guesses: %d checked, %d throttled\n", refused_as_wrong, refused_as_throttled);
+  CHECK(refused_as_wrong <= 10);
+  CHECK(refused_as_throttled >= 190);
+  // While throttled, even the right token is not checked; the log says so briefly.
+  CHECK_THROWS_WITH(ServerConnection(server.address(), as(v1::ROLE_CONTROL, "open-sesame-42")),
+                    Catch::Contains("too many"));
+  CHECK(count(server.log().substr(log_before), "\n") < 30);
+  std::remove(path.c_str());
+
+  const auto both = test::run_command("timeout 10 " + test::daemon_path() + " --token a --token-file " + path +
+                                      " --output virtual --listen 127.0.0.1:0 2>&1");
+  CHECK(both.status == 2);
+  CHECK_THAT(both.out, Catch::Contains("token-file"));
+}
+
+TEST_CASE("invalid UTF-8 in a Speak is an invalid argument of that request, in binary and in JSON") {
+  ServerProcess server;
+  ServerConnection c(server.address(), as(v1::ROLE_CONTROL));
+  v1::Envelope e = request(5, [](v1::Request& r) { r.mutable_speak()->set_text("XXXX"); });
+  std::string bytes = frame(e);
+  bytes.replace(bytes.find("XXXX"), 4, "\xff\xfe\xfd\xfc");
+  c.send_raw(bytes);
+  const auto answer = c.await_answer(5, 3s);
+  CHECK(answer.error().code() == v1::ERROR_INVALID_ARGUMENT);
+  CHECK(answer.error().request_id() == 5);
+  CHECK_THAT(answer.error().message(), Catch::Contains("UTF-8"));
+
+  ServerConnection j(server.address(), as(v1::ROLE_CONTROL, {}, WireFormat::json));
+  j.send_raw("{\"request\":{\"id\":\"6\",\"speak\":{\"text\":\"caf\xe9\"}}}\n");
+  const auto json_answer = j.await_answer(6, 3s);
+  CHECK(json_answer.error().code() == v1::ERROR_INVALID_ARGUMENT);
+  CHECK(json_answer.error().request_id() == 6);
+  check_serving(server);  // and nothing else happened
+}
+
+TEST_CASE("a display whose catch-up exceeds its queue limit still joins") {
+  ServerProcess server({"--max-queue-kb", "2"});
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+  v1::Request speak;
+  speak.mutable_speak()->set_text(test::kParagraph);
+  REQUIRE(control.await_answer(control.send(speak), 5s).has_result());
+  std::this_thread::sleep_for(1500ms);
+  ServerConnection late(server.address(), as(v1::ROLE_DISPLAY));
+  std::size_t timeline_bytes = 0, anchors = 0;
+  const auto deadline = std::chrono::steady_clock::now() + 2s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    const auto m = late.receive(500ms);  // throws if the server dropped it
+    if (!m) continue;
+    if (m->has_timeline()) timeline_bytes += m->ByteSizeLong();
+    if (m->has_anchor()) ++anchors;
+  }
+  std::printf("catch-up: %zu bytes of timeline, %zu anchors\n", timeline_bytes, anchors);
+  CHECK(timeline_bytes > 2048);
+  CHECK(anchors > 0);
+  CHECK(count(server.log(), "dropping the client") == 0);
+}
+
+TEST_CASE("size options are range-checked at start") {
+  for (const char* bad : {"--max-message-kb 4194304", "--max-message-kb 0", "--max-queue-kb 0",
+                          "--max-queue-kb 99999999999", "--max-text-kb 2048", "--max-connections 0"}) {
+    INFO(bad);
+    const auto r = test::run_command("timeout 10 " + test::daemon_path() + " " + bad +
+                                     " --output virtual --listen 127.0.0.1:0 2>&1");
+    CHECK(r.status == 2);
+    CHECK_THAT(r.out, Catch::Contains(std::string(bad).substr(2, std::string(bad).find(' ') - 2)));
+  }
+}
+
+TEST_CASE("an empty ALSA configuration is reported, not an abort") {
+  const std::string empty = "/tmp/avspeechd-empty-alsa-" + std::to_string(getpid()) + ".conf";
+  std::ofstream{empty};
+  const std::string daemon = "ALSA_CONFIG_PATH=" + empty + " timeout 20 " + test::daemon_path() +
+                             " --listen 127.0.0.1:0 --log-level info";
+  const auto portaudio = test::run_command(daemon + " --output portaudio 2>&1");
+  INFO(portaudio.out);
+  CHECK(portaudio.status == 1);
+  CHECK_THAT(portaudio.out, Catch::Contains("ALSA"));
+  {  // auto falls back to the virtual sink and says why
+    ServerProcess server({"--output", "auto"}, test::Launch{0, {"ALSA_CONFIG_PATH=" + empty}});
+    check_serving(server);
+    CHECK_THAT(server.log(), Catch::Contains("ALSA") && Catch::Contains("virtual sink"));
+  }
+  std::remove(empty.c_str());
+}
