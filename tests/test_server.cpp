@@ -396,7 +396,7 @@ TEST_CASE("bad input on one connection never disturbs another client") {
       const auto at = frame.find("XXXX");
       frame.replace(at, 4, "\xff\xfe\xfd\xfc");
       c.send_raw(frame);
-      expect_error_or_close(c, v1::ERROR_BAD_MESSAGE);
+      expect_error_or_close(c, v1::ERROR_INVALID_ARGUMENT);  // of request 5 (test_hostile_clients checks the id)
       ServerConnection j(server.address(), as(v1::ROLE_CONTROL, WireFormat::json));
       j.send_raw("{\"request\":{\"id\":\"6\",\"speak\":{\"text\":\"\xff\xfe\"}}}\n");
       expect_error_or_close(j, std::nullopt);
@@ -408,14 +408,16 @@ TEST_CASE("bad input on one connection never disturbs another client") {
       CHECK(answer.error().code() == v1::ERROR_INVALID_ARGUMENT);
       CHECK_THAT(answer.error().message(), Catch::Contains("limit"));
     }
-    {  // a client that never reads: it asks for much and reads nothing until it is dropped
+    {  // a client that asks for much and reads nothing for a while: its requests wait (the server
+       // stops reading them past 64 KiB of unread answers), and once it reads it loses nothing
       ServerConnection c(server.address(), as(v1::ROLE_CONTROL));
       v1::Request voices;
       voices.mutable_list_voices();
       for (int i = 0; i < 400; ++i) c.send(voices);
       std::this_thread::sleep_for(1s);
-      // Its socket is closed by now: reading drains what the kernel held, then ends.
-      CHECK_THROWS(read_until(c, 10s, [](const v1::Envelope&) { return false; }));
+      int answers = 0;
+      read_until(c, 20s, [&](const v1::Envelope& e) { return e.has_result() && ++answers == 400; });
+      CHECK(answers == 400);
     }
   }
   std::this_thread::sleep_for(1500ms);
@@ -427,7 +429,6 @@ TEST_CASE("bad input on one connection never disturbs another client") {
   CHECK(answered > 50);
   CHECK(worst_round_trip < 250'000'000);     // never stalled behind the others
   CHECK(longest_anchor_gap < 1'500'000'000);  // anchors at least once a second, throughout
-  CHECK(server.log().find("dropping the client") != std::string::npos);
 }
 
 TEST_CASE("the connection limit is enforced with a clear error; SIGTERM shuts down cleanly") {

@@ -10,7 +10,8 @@ namespace avspeech::many_displays {
 namespace asio = boost::asio;
 using asio::ip::tcp;
 
-ControlLink::ControlLink(asio::io_context& io) : socket_(io), deadline_timer_(io) {}
+ControlLink::ControlLink(asio::io_context& io, std::string token)
+    : socket_(io), deadline_timer_(io), token_(std::move(token)) {}
 
 void ControlLink::arm(Deadline deadline) {
   timed_out_ = false;
@@ -36,6 +37,7 @@ asio::awaitable<void> ControlLink::connect(tcp::endpoint server, Deadline deadli
   hello.mutable_hello()->set_protocol_version(1);
   hello.mutable_hello()->set_role(v1::ROLE_CONTROL);
   hello.mutable_hello()->set_client_name("avspeech_many_displays control");
+  hello.mutable_hello()->set_token(token_);
   co_await send(hello);
   for (;;) {
     const v1::Envelope reply = co_await receive(deadline);

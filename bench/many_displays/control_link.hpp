@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <string>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
 
@@ -18,7 +19,7 @@ class ControlLink {
  public:
   using Deadline = std::chrono::steady_clock::time_point;
 
-  explicit ControlLink(boost::asio::io_context& io);
+  explicit ControlLink(boost::asio::io_context& io, std::string token = {});
 
   // Connects and says hello as a control client; throws unless welcomed by `deadline`.
   boost::asio::awaitable<void> connect(boost::asio::ip::tcp::endpoint server, Deadline deadline);
@@ -37,6 +38,7 @@ class ControlLink {
   std::uint64_t armed_ = 0;  // which arm() the timer belongs to
   FrameDecoder decoder_{64 << 20};
   std::array<char, 65536> buffer_{};
+  std::string token_;
 };
 
 }  // namespace avspeech::many_displays

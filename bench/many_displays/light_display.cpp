@@ -7,7 +7,7 @@
 
 #include <sys/socket.h>
 
-#include "bench/support/clocks.hpp"
+#include "common/socket_receive.hpp"
 
 namespace avspeech::many_displays {
 
@@ -51,8 +51,7 @@ void LightDisplay::on_connected() {
   socket_.set_option(tcp::no_delay(true), ec);
   // The kernel stamps each received segment: the arrival time of a chunk, independent of
   // how long this one thread took to get round to this display.
-  const int on = 1;
-  setsockopt(socket_.native_handle(), SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
+  enable_receive_timestamps(socket_.native_handle());
   socket_.non_blocking(true, ec);
   v1::Envelope hello;
   hello.mutable_hello()->set_protocol_version(1);
@@ -83,32 +82,16 @@ void LightDisplay::wait_readable() {
 
 void LightDisplay::on_readable() {
   for (;;) {
-    iovec data{read_buffer_.data(), read_buffer_.size()};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
-    msghdr header{};
-    header.msg_iov = &data;
-    header.msg_iovlen = 1;
-    header.msg_control = control;
-    header.msg_controllen = sizeof control;
-    const ssize_t n = recvmsg(socket_.native_handle(), &header, MSG_DONTWAIT);
-    const std::int64_t read_ns = to_ns(server_now());  // t4: before anything else is done
+    const Received got = receive_stamped(socket_.native_handle(), read_buffer_);
+    const std::int64_t read_ns = got.read_ns;  // t4: before anything else is done
+    const long n = got.bytes;
     if (n < 0) {
-      if (errno == EAGAIN || errno == EWOULDBLOCK) break;
-      if (errno == EINTR) continue;
-      return fail(std::string("connection lost: ") + std::strerror(errno));
+      if (got.error == EAGAIN || got.error == EWOULDBLOCK) break;
+      if (got.error == EINTR) continue;
+      return fail(std::string("connection lost: ") + std::strerror(got.error));
     }
     if (n == 0) return fail("the server closed the connection");
-    std::int64_t kernel_ns = read_ns;
-    for (cmsghdr* c = CMSG_FIRSTHDR(&header); c; c = CMSG_NXTHDR(&header, c)) {
-      if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_TIMESTAMPNS) continue;
-      timespec stamp{};
-      std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
-      // The stamp is wall-clock time: map it onto the steady clock through a pair of
-      // readings taken now, so that a wall-clock step between runs cannot skew it.
-      const std::int64_t realtime_minus_steady = bench::clock_ns(CLOCK_REALTIME) - bench::clock_ns(CLOCK_MONOTONIC);
-      kernel_ns = std::min(read_ns, static_cast<std::int64_t>(stamp.tv_sec) * 1'000'000'000 + stamp.tv_nsec -
-                                        realtime_minus_steady);
-    }
+    const std::int64_t kernel_ns = got.arrival_ns();
     decoder_.feed(std::string_view(read_buffer_.data(), static_cast<std::size_t>(n)));
     v1::Envelope message;
     for (;;) {

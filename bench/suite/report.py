@@ -3,6 +3,8 @@ date, and the plots. Built only from figures.json's content (what was measured).
 import math
 import os
 
+import soak_step
+
 
 def _ms(value, digits=3):
     if value is None or (isinstance(value, float) and math.isnan(value)):
@@ -190,6 +192,8 @@ def markdown(figures, out):
         lines += _render_section(steps["render"])
     if "many_displays" in steps:
         lines += _many_section(steps["many_displays"])
+    if "soak" in steps:
+        lines += soak_step.section(steps["soak"], out)
     if "picture" in steps:
         p = steps["picture"]
         lines += ["## 6. A picture of the speech", "",

@@ -15,10 +15,12 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.normpath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, os.path.join(SOURCE, "bench", "sync"))
+sys.path.insert(0, os.path.join(SOURCE, "bench", "soak"))
 
 import machine  # noqa: E402
 import plots  # noqa: E402
 import report  # noqa: E402
+import soak_step  # noqa: E402
 import sync_analysis  # noqa: E402
 import sync_run  # noqa: E402
 
@@ -146,6 +148,8 @@ def step_picture(args, binaries, out):
 
 STEPS = [("sync", step_sync), ("engine", step_engine), ("render", step_render), ("many_displays", step_many),
          ("picture", step_picture)]
+# Run only when --only names them (an hour by default).
+ON_DEMAND = [("soak", lambda args, binaries, out: soak_step.run(args, binaries, out, log))]
 
 
 def main():
@@ -153,7 +157,10 @@ def main():
     parser.add_argument("--build-dir", default=os.path.join(SOURCE, "build"))
     parser.add_argument("--out", default=os.path.join(SOURCE, "out", "bench-report"))
     parser.add_argument("--smoke", action="store_true", help="a few seconds per step: checks the suite works")
-    parser.add_argument("--only", action="append", choices=[n for n, _ in STEPS], help="run only these steps")
+    parser.add_argument("--only", action="append", choices=[n for n, _ in STEPS + ON_DEMAND],
+                        help="run only these steps (soak runs only when named)")
+    parser.add_argument("--soak-minutes", type=float, default=60, help="soak: how long (smoke: 0.5)")
+    parser.add_argument("--soak-displays", type=int, default=200, help="soak: displays connected throughout")
     args = parser.parse_args()
     args.build_dir = os.path.abspath(args.build_dir)
     out = os.path.abspath(args.out)
@@ -163,8 +170,8 @@ def main():
     log("avspeech measurement suite%s, %s, %s CPUs (%s), load %s" % (
         " (smoke run)" if args.smoke else "", figures["machine"]["date"], figures["machine"]["nproc"],
         figures["machine"]["cpu_model"], figures["machine"]["load_average_start"]))
-    for name, step in STEPS:
-        if args.only and name not in args.only:
+    for name, step in STEPS + ON_DEMAND:
+        if (args.only or name in dict(ON_DEMAND)) and name not in (args.only or []):
             continue
         started = time.monotonic()
         try:

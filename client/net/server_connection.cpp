@@ -1,10 +1,13 @@
 #include "client/net/server_connection.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <stdexcept>
 
 #include <google/protobuf/util/json_util.h>
 
 #include "common/host_port.hpp"
+#include "common/socket_receive.hpp"
 #include "common/time.hpp"
 
 namespace avspeech {
@@ -29,6 +32,7 @@ ServerConnection::ServerConnection(const std::string& server, Options options)
   asio::connect(socket_, endpoints, ec);
   if (ec) throw std::runtime_error("cannot connect to avspeechd at " + server + ": " + ec.message());
   socket_.set_option(tcp::no_delay(true));
+  enable_receive_timestamps(socket_.native_handle());  // t4 of a clock reply: when it arrived
   if (!options_.say_hello) return;
 
   v1::Envelope hello;
@@ -65,23 +69,24 @@ std::optional<v1::Envelope> ServerConnection::receive(std::chrono::milliseconds 
     const auto r = decoder_.next(message);
     if (r.kind == FrameDecoder::Result::Kind::message) return message;
     if (r.kind != FrameDecoder::Result::Kind::need_more) throw std::runtime_error("bad message from avspeechd: " + r.error);
-    boost::system::error_code read_error = asio::error::would_block;
-    std::size_t n = 0;
-    socket_.async_read_some(asio::buffer(buffer_), [&](boost::system::error_code ec, std::size_t bytes) {
-      read_error = ec;
-      n = bytes;
-    });
+    boost::system::error_code wait_error = asio::error::would_block;
+    socket_.async_wait(tcp::socket::wait_read, [&](boost::system::error_code ec) { wait_error = ec; });
     io_.restart();
     io_.run_until(deadline);
-    if (read_error == asio::error::would_block) {  // timed out: abandon the read
+    if (wait_error == asio::error::would_block) {  // timed out: abandon the wait
       socket_.cancel();
       io_.restart();
       io_.run();
-      if (n > 0) decoder_.feed(std::string_view(buffer_.data(), n));
       return std::nullopt;
     }
-    if (read_error) throw std::runtime_error("connection to avspeechd closed: " + read_error.message());
-    decoder_.feed(std::string_view(buffer_.data(), n));
+    if (wait_error) throw std::runtime_error("connection to avspeechd closed: " + wait_error.message());
+    const Received got = receive_stamped(socket_.native_handle(), buffer_);
+    if (got.bytes < 0 && (got.error == EAGAIN || got.error == EWOULDBLOCK || got.error == EINTR)) continue;
+    if (got.bytes <= 0)
+      throw std::runtime_error(std::string("connection to avspeechd closed: ") +
+                               (got.bytes == 0 ? "End of file" : std::strerror(got.error)));
+    last_arrival_ns_ = got.arrival_ns();
+    decoder_.feed(std::string_view(buffer_.data(), static_cast<std::size_t>(got.bytes)));
   }
 }
 
@@ -116,8 +121,8 @@ std::optional<ClockSample> ServerConnection::exchange_clock(std::chrono::millise
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) return std::nullopt;
     auto message = receive(left);
-    const std::int64_t t4 = to_ns(server_now());
     if (!message) return std::nullopt;
+    const std::int64_t t4 = last_arrival_ns_;  // the kernel's stamp of the bytes that held it
     if (message->has_clock_reply() && message->clock_reply().client_send_ns() == t1) {
       const auto& r = message->clock_reply();
       return ClockSample{t1, r.server_receive_ns(), r.server_send_ns(), t4};

@@ -57,6 +57,7 @@ class ServerConnection {
   std::array<char, 65536> buffer_{};
   v1::Welcome welcome_;
   std::uint64_t next_id_ = 1;
+  std::int64_t last_arrival_ns_ = 0;  // when the bytes of the last read reached the socket
 };
 
 std::string to_json(const google::protobuf::Message& message);
