@@ -17,8 +17,8 @@ packages=(
   # runtime sound and display for machines without hardware
   pulseaudio pulseaudio-utils libasound2-plugins alsa-utils
   xvfb
-  # tests and benchmarks
-  python3-protobuf sox netcat-openbsd gnuplot-nox util-linux
+  # tests and benchmarks; clang and its libFuzzer runtime for fuzz/run-fuzzers.sh
+  python3-protobuf sox netcat-openbsd gnuplot-nox util-linux clang libclang-rt-14-dev
   # packages: cpack's dpkg-shlibdeps, the install test's unit checks and maintainer scripts
   dpkg-dev systemd adduser
 )
