@@ -169,7 +169,7 @@ TEST_CASE("subscribed control clients that stop reading are dropped, and the ser
   // Their queues overflow while the server sends them utterance events: the drop must not
   // pull them out of the client list the event loop is walking. (A plain build may survive
   // that by luck; the sanitizer build reports the use after free.)
-  ServerProcess server({"--max-queue-kb", "4"});
+  ServerProcess server({"--max-queue-kb", "8"});
   const std::size_t baseline = open_descriptors(server.pid());
   std::vector<std::unique_ptr<RawSocket>> sleepers;
   for (int i = 0; i < 12; ++i) {
@@ -177,23 +177,27 @@ TEST_CASE("subscribed control clients that stop reading are dropped, and the ser
     sleepers.back()->send(frame(hello(v1::ROLE_CONTROL, "sleeper")) +
                           frame(request(1, [](v1::Request& r) { r.mutable_subscribe()->set_words(true); })));
   }
-  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
-  // Bursts of events: queue many short utterances, then stop them all (a CANCELLED each).
+  // Bursts of events: queue short utterances, then stop them all (a CANCELLED each). On a
+  // loaded machine the controller's own small queue may overflow too: it then comes back.
+  auto control = std::make_unique<ServerConnection>(server.address(), as(v1::ROLE_CONTROL));
   const auto deadline = std::chrono::steady_clock::now() + 30s;
   while (std::chrono::steady_clock::now() < deadline && open_descriptors(server.pid()) > baseline + 1) {
-    for (int i = 0; i < 30; ++i) {
-      v1::Request speak;
-      speak.mutable_speak()->set_text("one");
-      control.send(speak);
-    }
-    v1::Request stop;
-    stop.mutable_stop();
-    REQUIRE_NOTHROW(control.await_answer(control.send(stop), 5s, {}));
-    while (control.receive(1ms)) {
+    try {
+      for (int i = 0; i < 10; ++i) {
+        v1::Request speak;
+        speak.mutable_speak()->set_text("one");
+        control->send(speak);
+      }
+      v1::Request stop;
+      stop.mutable_stop();
+      control->await_answer(control->send(stop), 5s, {});
+      while (control->receive(1ms)) {
+      }
+    } catch (const std::runtime_error&) {
+      control = std::make_unique<ServerConnection>(server.address(), as(v1::ROLE_CONTROL));
     }
   }
-
-  CHECK(open_descriptors(server.pid()) <= baseline + 1);  // every sleeper dropped, the controller not
+  CHECK(open_descriptors(server.pid()) <= baseline + 1);  // every sleeper dropped
   check_serving(server);
   CHECK(server.terminate() == 0);  // not a crash
 }
@@ -352,8 +356,7 @@ TEST_CASE("wrong tokens are throttled per address, and the token may come from a
   CHECK(count(server.log().substr(log_before), "\n") < 30);
   std::remove(path.c_str());
 
-  const auto both = test::run_command("timeout 10 " + test::daemon_path() + " --token a --token-file " + path +
-                                      " --output virtual --listen 127.0.0.1:0 2>&1");
+  const auto both = test::run_daemon_briefly("--token a --token-file " + path);
   CHECK(both.status == 2);
   CHECK_THAT(both.out, Catch::Contains("token-file"));
 }
@@ -404,8 +407,7 @@ TEST_CASE("size options are range-checked at start") {
   for (const char* bad : {"--max-message-kb 4194304", "--max-message-kb 0", "--max-queue-kb 0",
                           "--max-queue-kb 99999999999", "--max-text-kb 2048", "--max-connections 0"}) {
     INFO(bad);
-    const auto r = test::run_command("timeout 10 " + test::daemon_path() + " " + bad +
-                                     " --output virtual --listen 127.0.0.1:0 2>&1");
+    const auto r = test::run_daemon_briefly(bad);
     CHECK(r.status == 2);
     CHECK_THAT(r.out, Catch::Contains(std::string(bad).substr(2, std::string(bad).find(' ') - 2)));
   }

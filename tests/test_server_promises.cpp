@@ -90,8 +90,7 @@ TEST_CASE("the default voice is configurable and checked at start") {
   CHECK(implicit == german);
   CHECK(implicit != english);
 
-  const auto bad = test::run_command("timeout 20 " + test::daemon_path() +
-                                     " --default-voice xx-nowhere --output virtual --listen 127.0.0.1:0 2>&1");
+  const auto bad = test::run_daemon_briefly("--default-voice xx-nowhere");
   CHECK(bad.status == 2);
   CHECK_THAT(bad.out, Catch::Contains("xx-nowhere"));
 }

@@ -102,25 +102,25 @@ bool SpeechService::refuse_hello(Client& client, const v1::Hello& hello) {
     return refuse(v1::ERROR_BAD_MESSAGE, "hello must name a role: ROLE_DISPLAY or ROLE_CONTROL");
   const bool needs_token = hello.role() == v1::ROLE_CONTROL ? options_.require_token_for_control
                                                             : options_.require_token_for_display;
-  const bool token_configured = !options_.token.empty();
-  if (token_configured && (needs_token || !hello.token().empty())) {
+  // A token that is sent is checked, also where it is not needed (a display that may watch
+  // without one): it decides calibration rights, so guessing it is throttled all the same.
+  if (!options_.token.empty() && !hello.token().empty()) {
     const auto now = TokenGuard::Clock::now();
     if (const auto wait = token_guard_.wait(link.address(), now); wait.count() > 0) {
-      log_.peer(link.address(), LogLevel::debug, link.peer() + ": refused, throttled after failed token attempts");
-      return refuse(v1::ERROR_UNAUTHORIZED, "too many failed token attempts from this address; try again in " +
-                                                std::to_string((wait.count() + 999) / 1000) + " s");
-    }
-    if (!hello.token().empty()) {
-      if (tokens_equal(hello.token(), options_.token)) {
-        client.holds_token = true;
-        token_guard_.succeeded(link.address());
-      } else {
-        const auto wait = token_guard_.failed(link.address(), now);
-        log_.peer(link.address(), LogLevel::warning,
-                  link.peer() + ": refused, wrong token" +
-                      (wait.count() > 0 ? "; its token is not checked for " + std::to_string(wait.count()) + " ms" : ""));
-        return refuse(v1::ERROR_UNAUTHORIZED, "wrong access token");
-      }
+      log_.peer(link.address(), LogLevel::debug, link.peer() + ": token not checked, throttled after failed attempts");
+      if (needs_token)
+        return refuse(v1::ERROR_UNAUTHORIZED, "too many failed token attempts from this address; try again in " +
+                                                  std::to_string((wait.count() + 999) / 1000) + " s");
+    } else if (tokens_equal(hello.token(), options_.token)) {
+      client.holds_token = true;
+      token_guard_.succeeded(link.address());
+    } else {
+      const auto penalty = token_guard_.failed(link.address(), now);
+      log_.peer(link.address(), LogLevel::warning,
+                link.peer() + ": wrong token" +
+                    (penalty.count() > 0 ? "; its tokens are not checked for " + std::to_string(penalty.count()) + " ms"
+                                         : ""));
+      if (needs_token) return refuse(v1::ERROR_UNAUTHORIZED, "wrong access token");
     }
   }
   if (needs_token && !client.holds_token) {
@@ -440,26 +440,21 @@ void SpeechService::report_words(ServerTime now) {
   auto it = utterances_.find(reading.utterance);
   if (it == utterances_.end()) return;
   Utterance& u = it->second;
+  const auto report = [&](v1::UtteranceEvent::Kind kind, const std::string& name, SampleIndex position) {
+    v1::UtteranceEvent e;
+    e.set_kind(kind);
+    (kind == v1::UtteranceEvent::WORD ? e.mutable_word() : e.mutable_mark())->assign(name);
+    e.set_position(position);
+    e.set_server_time_ns(to_ns(now));
+    send_event(u, e, kind == v1::UtteranceEvent::WORD ? EventAudience::word_subscribers : EventAudience::subscribers);
+  };
+  const auto heard = [&](SampleIndex position) { return static_cast<double>(position) <= reading.position; };
   const auto& words = u.timeline.words();
-  while (u.next_word < words.size() && static_cast<double>(words[u.next_word].start) <= reading.position) {
-    v1::UtteranceEvent e;
-    e.set_kind(v1::UtteranceEvent::WORD);
-    e.set_word(words[u.next_word].text);
-    e.set_position(words[u.next_word].start);
-    e.set_server_time_ns(to_ns(now));
-    send_event(u, e, EventAudience::word_subscribers);
-    ++u.next_word;
-  }
+  for (; u.next_word < words.size() && heard(words[u.next_word].start); ++u.next_word)
+    report(v1::UtteranceEvent::WORD, words[u.next_word].text, words[u.next_word].start);
   const auto& marks = u.timeline.marks();
-  while (u.next_mark < marks.size() && static_cast<double>(marks[u.next_mark].position) <= reading.position) {
-    v1::UtteranceEvent e;
-    e.set_kind(v1::UtteranceEvent::MARK);
-    e.set_mark(marks[u.next_mark].name);
-    e.set_position(marks[u.next_mark].position);
-    e.set_server_time_ns(to_ns(now));
-    send_event(u, e, EventAudience::owner_and_subscribers);
-    ++u.next_mark;
-  }
+  for (; u.next_mark < marks.size() && heard(marks[u.next_mark].position); ++u.next_mark)
+    report(v1::UtteranceEvent::MARK, marks[u.next_mark].name, marks[u.next_mark].position);
 }
 
 void SpeechService::end_utterance(UtteranceId id, v1::UtteranceEvent::Kind kind, ServerTime at,
@@ -521,6 +516,7 @@ void SpeechService::send_event(const Utterance& u, v1::UtteranceEvent event, Eve
   // Safe while sending: a send never drops a client from clients_ before it returns (ClientLink).
   for (auto& [id, client] : clients_) {
     const bool wants = audience == EventAudience::word_subscribers ? client.word_events
+                       : audience == EventAudience::subscribers    ? client.subscribed
                                                                     : (client.subscribed || id == u.owner);
     if (wants && client.role == v1::ROLE_CONTROL) client.link->send(e);
   }

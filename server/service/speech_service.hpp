@@ -108,7 +108,7 @@ class SpeechService final : public ClientHandler {
 
   void send_error(ClientLink& link, v1::ErrorCode code, const std::string& message, std::uint64_t request_id = 0);
   void send_result(ClientLink& link, v1::Result result);
-  enum class EventAudience { owner_and_subscribers, word_subscribers };
+  enum class EventAudience { owner_and_subscribers, subscribers, word_subscribers };
   void send_event(const Utterance& u, v1::UtteranceEvent event, EventAudience audience);
   bool refuse_hello(Client& client, const v1::Hello& hello);  // sends the Error and closes; true if refused
   void broadcast_to_displays(const v1::Envelope& message);

@@ -110,4 +110,8 @@ CommandResult run_command(const std::string& command) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
+CommandResult run_daemon_briefly(const std::string& arguments) {
+  return run_command("timeout 20 " + daemon_path() + " " + arguments + " --output virtual --listen 127.0.0.1:0 2>&1");
+}
+
 }  // namespace avspeech::test

@@ -45,6 +45,9 @@ struct CommandResult {
   std::string out;
 };
 CommandResult run_command(const std::string& command);
+// Runs the daemon under test with `arguments` on the virtual sink and a free port, for at most
+// 20 s (for options it must refuse at start), with its stderr in `out`.
+CommandResult run_daemon_briefly(const std::string& arguments);
 
 // A loopback TCP port that was free a moment ago (for servers that must come back on it).
 int free_port();
