@@ -169,7 +169,7 @@ TEST_CASE("subscribed control clients that stop reading are dropped, and the ser
   // Their queues overflow while the server sends them utterance events: the drop must not
   // pull them out of the client list the event loop is walking. (A plain build may survive
   // that by luck; the sanitizer build reports the use after free.)
-  ServerProcess server({"--max-queue-kb", "8"});
+  ServerProcess server({"--max-queue-kb", "4"});
   const std::size_t baseline = open_descriptors(server.pid());
   std::vector<std::unique_ptr<RawSocket>> sleepers;
   for (int i = 0; i < 12; ++i) {
@@ -183,7 +183,7 @@ TEST_CASE("subscribed control clients that stop reading are dropped, and the ser
   const auto deadline = std::chrono::steady_clock::now() + 30s;
   while (std::chrono::steady_clock::now() < deadline && open_descriptors(server.pid()) > baseline + 1) {
     try {
-      for (int i = 0; i < 10; ++i) {
+      for (int i = 0; i < 30; ++i) {
         v1::Request speak;
         speak.mutable_speak()->set_text("one");
         control->send(speak);
