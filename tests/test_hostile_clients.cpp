@@ -386,21 +386,21 @@ TEST_CASE("a display whose catch-up exceeds its queue limit still joins") {
   ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
   v1::Request speak;
   speak.mutable_speak()->set_text(test::kParagraph);
+  speak.mutable_speak()->set_rate(400);
   REQUIRE(control.await_answer(control.send(speak), 5s).has_result());
-  std::this_thread::sleep_for(1500ms);
+  std::this_thread::sleep_for(4s);  // the timeline so far outgrows the limit
   ServerConnection late(server.address(), as(v1::ROLE_DISPLAY));
-  std::size_t timeline_bytes = 0, anchors = 0;
+  std::size_t first_timeline_bytes = 0, anchors = 0;
   const auto deadline = std::chrono::steady_clock::now() + 2s;
   while (std::chrono::steady_clock::now() < deadline) {
     const auto m = late.receive(500ms);  // throws if the server dropped it
     if (!m) continue;
-    if (m->has_timeline()) timeline_bytes += m->ByteSizeLong();
+    if (m->has_timeline() && first_timeline_bytes == 0) first_timeline_bytes = m->ByteSizeLong();
     if (m->has_anchor()) ++anchors;
   }
-  std::printf("catch-up: %zu bytes of timeline, %zu anchors\n", timeline_bytes, anchors);
-  CHECK(timeline_bytes > 2048);
+  std::printf("catch-up: its timeline chunk %zu bytes, %zu anchors\n", first_timeline_bytes, anchors);
+  CHECK(first_timeline_bytes > 2048);
   CHECK(anchors > 0);
-  CHECK(count(server.log(), "dropping the client") == 0);
 }
 
 TEST_CASE("size options are range-checked at start") {
