@@ -157,11 +157,17 @@ std::size_t count(const std::string& text, const std::string& needle) {
 
 // The server still serves: a new control client is welcomed and answers a status request.
 void check_serving(const ServerProcess& server, const std::string& token = {}) {
-  ServerConnection c(server.address(), as(v1::ROLE_CONTROL, token));
+  auto o = as(v1::ROLE_CONTROL, token);
+  o.timeout = 15s;  // a sanitizer build on a loaded machine is slow
+  ServerConnection c(server.address(), o);
   v1::Request status;
   status.mutable_get_status();
-  CHECK(c.await_answer(c.send(status), 3s).has_result());
+  CHECK(c.await_answer(c.send(status), 15s).has_result());
 }
+
+// For the tests that weigh the server's memory: in a sanitizer build, AddressSanitizer keeps
+// freed memory in quarantine (256 MiB by default), which would count as growth.
+const test::Launch kMeasurableMemory{0, {"ASAN_OPTIONS=quarantine_size_mb=1:halt_on_error=1:detect_leaks=1"}};
 
 }  // namespace
 
@@ -180,7 +186,7 @@ TEST_CASE("subscribed control clients that stop reading are dropped, and the ser
   // Bursts of events: queue short utterances, then stop them all (a CANCELLED each). On a
   // loaded machine the controller's own small queue may overflow too: it then comes back.
   auto control = std::make_unique<ServerConnection>(server.address(), as(v1::ROLE_CONTROL));
-  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  const auto deadline = std::chrono::steady_clock::now() + 60s;  // seconds, unless the machine is loaded
   while (std::chrono::steady_clock::now() < deadline && open_descriptors(server.pid()) > baseline + 1) {
     try {
       for (int i = 0; i < 30; ++i) {
@@ -203,7 +209,7 @@ TEST_CASE("subscribed control clients that stop reading are dropped, and the ser
 }
 
 TEST_CASE("clock requests cannot grow the server's memory, before or after the hello") {
-  ServerProcess server({"--max-queue-kb", "256"});
+  ServerProcess server({"--max-queue-kb", "256"}, kMeasurableMemory);
   const std::int64_t before = rss_kb(server.pid());
   std::string burst;
   for (int i = 0; i < 100000; ++i) burst += frame(clock_request());
@@ -268,7 +274,7 @@ TEST_CASE("idle and half-open sockets are closed by deadlines, and a token holde
 }
 
 TEST_CASE("token-less displays that ask and never read pin little memory") {
-  ServerProcess server({"--token", "sesame"});
+  ServerProcess server({"--token", "sesame"}, kMeasurableMemory);
   const std::int64_t before = rss_kb(server.pid());
   std::vector<std::unique_ptr<RawSocket>> greedy;
   std::string asks = frame(hello(v1::ROLE_DISPLAY, "greedy"));
