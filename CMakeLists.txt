@@ -12,6 +12,7 @@ endif()
 option(AVSPEECH_WERROR "Treat compiler warnings as errors" OFF)
 option(AVSPEECH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AVSPEECH_BENCHMARKS "Build the benchmarks (bench/)" ON)
+option(AVSPEECH_FUZZ "Build only the libFuzzer targets (fuzz/; needs clang): see fuzz/run-fuzzers.sh" OFF)
 
 # Warnings apply to our code only; generated protobuf sources get their own target.
 add_library(avspeech_warnings INTERFACE)
@@ -20,6 +21,10 @@ if(AVSPEECH_WERROR)
   target_compile_options(avspeech_warnings INTERFACE -Werror)
 endif()
 
+if(AVSPEECH_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(AVSPEECH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
@@ -31,6 +36,8 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ESPEAK_NG REQUIRED IMPORTED_TARGET espeak-ng)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
+# alsa-lib: to check its configuration before PortAudio starts (server/audio/alsa_configuration.hpp).
+pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
 
 # Data files ship next to the binaries in the build tree and under share/ when installed;
 # programs look in AVSPEECH_DATA_DIR (overridable at run time with --data-dir / AVSPEECH_DATA).
@@ -40,6 +47,10 @@ include(GNUInstallDirs)
 add_subdirectory(proto)
 add_subdirectory(common)
 add_subdirectory(server)
+if(AVSPEECH_FUZZ)
+  add_subdirectory(fuzz)  # the fuzz targets alone: no clients, tests, benchmarks or packages
+  return()
+endif()
 add_subdirectory(client)
 add_subdirectory(data)
 

@@ -11,14 +11,14 @@ packages=(
   libboost-dev libboost-program-options-dev
   libprotobuf-dev protobuf-compiler
   libespeak-ng-dev espeak-ng-data espeak-ng
-  portaudio19-dev
+  portaudio19-dev libasound2-dev
   libsdl2-dev libsdl2-ttf-dev libsdl2-image-dev fonts-dejavu-core
   catch2
   # runtime sound and display for machines without hardware
   pulseaudio pulseaudio-utils libasound2-plugins alsa-utils
   xvfb
-  # tests and benchmarks
-  python3-protobuf sox netcat-openbsd gnuplot-nox util-linux
+  # tests and benchmarks; clang and its libFuzzer runtime for fuzz/run-fuzzers.sh
+  python3-protobuf sox netcat-openbsd gnuplot-nox util-linux clang libclang-rt-14-dev
   # packages: cpack's dpkg-shlibdeps, the install test's unit checks and maintainer scripts
   dpkg-dev systemd adduser
 )

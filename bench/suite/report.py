@@ -4,6 +4,7 @@ import math
 import os
 
 import acoustic_step
+import soak_step
 
 
 def _ms(value, digits=3):
@@ -192,6 +193,8 @@ def markdown(figures, out):
         lines += _render_section(steps["render"])
     if "many_displays" in steps:
         lines += _many_section(steps["many_displays"])
+    if "soak" in steps:
+        lines += soak_step.section(steps["soak"], out)
     if "picture" in steps:
         p = steps["picture"]
         lines += ["## 6. A picture of the speech", "",
