@@ -6,7 +6,7 @@ find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 
 add_library(avspeech_test_main STATIC catch_main.cpp support/test_support.cpp support/server_process.cpp)
 target_include_directories(avspeech_test_main PUBLIC ${CATCH2_INCLUDE_DIR} ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_test_main PUBLIC avspeech_playback avspeech_client)
+target_link_libraries(avspeech_test_main PUBLIC avspeech_playback avspeech_client avspeech_client_core)
 target_compile_definitions(avspeech_test_main PUBLIC
   AVSPEECH_SOURCE_DATA_DIR="${AVSPEECH_SOURCE_DATA_DIR}"
   AVSPEECH_TEST_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts"

@@ -1,0 +1,89 @@
+#pragma once
+// What a display knows of the server, as a plain state machine: the clock estimate, the
+// audio clock's anchors, the timelines of recent utterances and the server's expression,
+// and what is heard at any instant of the display's own clock. No threads, sockets or
+// protobuf: the native display's network thread, the benchmarks' light displays and the
+// browser display (through WebAssembly) all feed it, so the rules a display follows are
+// written once, here (docs/protocol.md section 7, "the display's rules").
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+
+#include "common/animation/face_model.hpp"
+#include "common/audio_anchor.hpp"
+#include "common/clock_estimator.hpp"
+#include "common/timeline.hpp"
+
+namespace avspeech {
+
+enum class ConnectionState { connecting, connected, disconnected };
+
+// The face's emotion as the server last set it (SetExpression).
+struct ServerExpression {
+  animation::Expression emotion = animation::Expression::neutral;
+  double intensity = 0;  // 0..1
+};
+
+// One instant as a frame sees it.
+struct SpeechView {
+  ConnectionState connection = ConnectionState::connecting;
+  bool clock_ready = false;
+  std::int64_t server_ns = 0;  // the estimate of server time at the instant asked for
+  std::int64_t error_bound_ns = 0;
+  std::int64_t offset_ns = 0;
+  std::int64_t round_trip_ns = 0;
+  AudioReading reading;  // what is heard then
+  // The timeline of reading.utterance, if known. Shared: a view taken out of a lock stays
+  // valid after chunks arrive (the model replaces, never changes, a timeline it handed out).
+  std::shared_ptr<const UtteranceTimeline> timeline;
+  ServerExpression expression;
+};
+
+// What became of a timeline chunk (for logs and tests).
+enum class ChunkOutcome {
+  started,   // the first chunk of a new utterance, or a late joiner's whole timeline
+  extended,  // it continued the timeline
+  repeated,  // it covered only samples already known: ignored
+  gap,       // it began after the end of what is known (a chunk was missed): ignored
+  invalid,   // it does not fit the model (unsorted, overlapping items): ignored
+};
+
+class DisplayModel {
+ public:
+  explicit DisplayModel(std::size_t kept_utterances = 8, ClockEstimator::Options clock = {});
+
+  void on_connecting();
+  // A (re)started server has new utterances and a new audio clock: the old ones go.
+  void on_connected();
+  // Nothing is heard from a server we cannot hear from: the face rests.
+  void on_disconnected();
+  ConnectionState connection() const { return connection_; }
+
+  void add_clock_sample(const ClockSample& sample);
+  std::chrono::nanoseconds next_clock_interval() const { return clock_.next_interval(); }
+  const ClockEstimator& clock() const { return clock_; }
+
+  void add_anchor(const AudioAnchor& anchor);
+  // The late-join and continuation rules: a chunk that begins where the known timeline ends
+  // extends it; one that begins at 0 for an unknown utterance (or for one known only in part,
+  // as a joiner's whole-so-far timeline does) starts it afresh; a chunk overlapping the end
+  // contributes only what lies beyond it; a chunk wholly within it is a repeat; one after
+  // a gap is ignored, keeping what is known.
+  ChunkOutcome add_timeline(UtteranceId utterance, int sample_rate, const TimelineChunk& chunk);
+  void set_expression(ServerExpression expression) { expression_ = expression; }
+
+  // What is heard at the display's steady time `local_ns`.
+  SpeechView view(std::int64_t local_ns) const;
+  std::shared_ptr<const UtteranceTimeline> timeline(UtteranceId utterance) const;
+
+ private:
+  std::size_t kept_utterances_;
+  ConnectionState connection_ = ConnectionState::connecting;
+  ClockEstimator clock_;
+  AnchorHistory anchors_;
+  std::map<UtteranceId, std::shared_ptr<const UtteranceTimeline>> timelines_;
+  ServerExpression expression_;
+};
+
+}  // namespace avspeech

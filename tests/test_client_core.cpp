@@ -1,0 +1,246 @@
+// The client core on its own, without sockets: the display model's rules for timelines
+// (start, continue, late-join bundle, repeat, gap), its views that outlive later chunks,
+// and the protocol state machine's hello, clock exchange, answers and refusals, fed
+// byte by byte.
+// ctest-labels: unit
+#include <catch2/catch.hpp>
+
+#include "client/core/display_model.hpp"
+#include "client/core/model_messages.hpp"
+#include "client/core/protocol_client.hpp"
+#include "common/framing.hpp"
+#include "common/protocol_constants.hpp"
+
+using namespace avspeech;
+
+namespace {
+
+// A chunk of `n` 100-sample phonemes starting at `begin`, each its own viseme.
+TimelineChunk chunk(SampleIndex begin, int n, bool final = false, std::uint32_t first_index = 0) {
+  TimelineChunk c;
+  c.begin = begin;
+  c.end = begin + 100 * n;
+  c.final = final;
+  for (int i = 0; i < n; ++i) {
+    const SampleIndex start = begin + 100 * i;
+    c.phonemes.push_back({"a", start, 100});
+    c.visemes.push_back({Viseme::aa, start, 100, first_index + static_cast<std::uint32_t>(i)});
+  }
+  return c;
+}
+
+TimelineChunk joined(const TimelineChunk& a, const TimelineChunk& b) {
+  TimelineChunk whole = a;
+  extend(whole, b);
+  return whole;
+}
+
+}  // namespace
+
+TEST_CASE("display model: the timeline rules") {
+  DisplayModel model(2);
+  model.on_connected();
+  CHECK(model.add_timeline(1, 22050, chunk(0, 3)) == ChunkOutcome::started);
+  CHECK(model.add_timeline(1, 22050, chunk(300, 2, false, 3)) == ChunkOutcome::extended);
+  CHECK(model.timeline(1)->covered_end() == 500);
+
+  SECTION("a repeat of what is known changes nothing") {
+    CHECK(model.add_timeline(1, 22050, chunk(300, 2, false, 3)) == ChunkOutcome::repeated);
+    CHECK(model.add_timeline(1, 22050, joined(chunk(0, 3), chunk(300, 2, false, 3))) == ChunkOutcome::repeated);
+    CHECK(model.timeline(1)->phonemes().size() == 5);
+  }
+  SECTION("a late joiner's whole timeline that reaches further takes what lies beyond") {
+    const TimelineChunk whole = joined(joined(chunk(0, 3), chunk(300, 2, false, 3)), chunk(500, 2, false, 5));
+    CHECK(model.add_timeline(1, 22050, whole) == ChunkOutcome::started);
+    CHECK(model.timeline(1)->covered_end() == 700);
+    CHECK(model.timeline(1)->phonemes().size() == 7);
+  }
+  SECTION("a chunk overlapping the known end contributes only what lies beyond it") {
+    CHECK(model.add_timeline(1, 22050, joined(chunk(300, 2, false, 3), chunk(500, 1, true, 5))) ==
+          ChunkOutcome::extended);
+    CHECK(model.timeline(1)->covered_end() == 600);
+    CHECK(model.timeline(1)->finished());
+    CHECK(model.timeline(1)->phonemes().size() == 6);
+  }
+  SECTION("a chunk after a gap is ignored, keeping what is known") {
+    CHECK(model.add_timeline(1, 22050, chunk(600, 1, false, 6)) == ChunkOutcome::gap);
+    CHECK(model.timeline(1)->covered_end() == 500);
+  }
+  SECTION("an utterance first seen mid-way waits for a chunk from its start") {
+    CHECK(model.add_timeline(2, 22050, chunk(400, 1)) == ChunkOutcome::gap);
+    CHECK(model.timeline(2) == nullptr);
+  }
+  SECTION("only the newest utterances are kept") {
+    CHECK(model.add_timeline(2, 22050, chunk(0, 1)) == ChunkOutcome::started);
+    CHECK(model.add_timeline(3, 22050, chunk(0, 1)) == ChunkOutcome::started);
+    CHECK(model.timeline(1) == nullptr);
+    CHECK(model.timeline(3) != nullptr);
+  }
+  SECTION("a chunk that does not fit the model is refused") {
+    TimelineChunk bad = chunk(500, 2, false, 5);
+    std::swap(bad.phonemes[0], bad.phonemes[1]);
+    CHECK(model.add_timeline(1, 22050, bad) == ChunkOutcome::invalid);
+    CHECK(model.add_timeline(1, 0, chunk(500, 1)) == ChunkOutcome::invalid);
+    CHECK(model.timeline(1)->covered_end() == 500);
+  }
+  SECTION("a new server (welcome) forgets the old one's utterances and anchors") {
+    model.on_connected();
+    CHECK(model.timeline(1) == nullptr);
+  }
+}
+
+TEST_CASE("display model: a view keeps its timeline while later chunks arrive") {
+  DisplayModel model;
+  model.on_connected();
+  model.add_clock_sample({1000, 1000, 1000, 1000});  // offset 0
+  model.add_anchor({from_ns(0), 7, 0, 22'050'000, PlaybackState::playing, AudioAnchor::Reason::started});
+  model.add_timeline(7, 22050, chunk(0, 2));
+  const SpeechView held = model.view(1000);
+  REQUIRE(held.timeline);
+  CHECK(held.reading.utterance == 7);
+  const UtteranceTimeline* before = held.timeline.get();
+  model.add_timeline(7, 22050, chunk(200, 2, true, 2));
+  // The held view still sees exactly what it saw; a new view sees the extended timeline.
+  CHECK(held.timeline->covered_end() == 200);
+  CHECK(held.timeline->phonemes().size() == 2);
+  const SpeechView fresh = model.view(1000);
+  CHECK(fresh.timeline->covered_end() == 400);
+  CHECK(fresh.timeline.get() != before);
+  // Nobody holds the old one now: the next chunk of a new utterance extends in place.
+  model.add_timeline(8, 22050, chunk(0, 1));
+  const UtteranceTimeline* only = model.timeline(8).get();
+  model.add_timeline(8, 22050, chunk(100, 1, true, 1));
+  CHECK(model.timeline(8).get() == only);
+}
+
+TEST_CASE("display model: what is heard, from the clock and the anchors") {
+  DisplayModel model;
+  CHECK_FALSE(model.view(5).clock_ready);
+  model.on_connected();
+  // The server's clock is 1 s ahead of this client's; the exchange took 2 us each way.
+  model.add_clock_sample({10'000, 1'000'012'000, 1'000'013'000, 15'000});
+  model.add_anchor({from_ns(1'000'000'000), 3, 100, 22'050'000, PlaybackState::playing, AudioAnchor::Reason::started});
+  model.add_timeline(3, 22050, chunk(0, 50));
+  // 0.1 s after the anchor: 100 + 2205 samples in.
+  const SpeechView v = model.view(100'012'500);
+  REQUIRE(v.clock_ready);
+  CHECK(v.offset_ns == 1'000'000'000);
+  CHECK(v.reading.utterance == 3);
+  CHECK(v.reading.position == Approx(2305).margin(0.5));
+  CHECK(v.timeline->phoneme_index_at(2305) == 23u);
+  model.on_disconnected();
+  CHECK(model.view(100'012'500).reading.utterance == 0);  // no anchors: nothing is heard, the face rests
+}
+
+TEST_CASE("display model: timelines, anchors and expressions from protocol messages") {
+  DisplayModel model;
+  model.on_connected();
+  v1::Envelope e;
+  e.mutable_expression()->set_emotion(v1::EMOTION_SAD);
+  e.mutable_expression()->set_intensity_percent(250);
+  CHECK(apply(model, e));
+  model.add_clock_sample({0, 0, 0, 0});
+  CHECK(model.view(0).expression.emotion == animation::Expression::sad);
+  CHECK(model.view(0).expression.intensity == 1.0);
+  v1::Envelope other;
+  other.mutable_result()->set_request_id(4);
+  CHECK_FALSE(apply(model, other));
+}
+
+namespace {
+
+struct Recorder final : ProtocolClient::Listener {
+  std::vector<v1::Welcome> welcomes;
+  std::vector<v1::Error> refusals;
+  std::vector<ClockSample> samples;
+  std::vector<v1::Envelope> messages;
+  std::chrono::nanoseconds interval{std::chrono::milliseconds(30)};
+  void on_welcome(const v1::Welcome& w) override { welcomes.push_back(w); }
+  void on_refused(const v1::Error& e) override { refusals.push_back(e); }
+  void on_clock_sample(const ClockSample& s) override { samples.push_back(s); }
+  void on_message(const v1::Envelope& m) override { messages.push_back(m); }
+  std::chrono::nanoseconds next_clock_interval() override { return interval; }
+};
+
+std::vector<v1::Envelope> decode(const std::string& bytes, WireFormat format) {
+  FrameDecoder decoder(1 << 20);
+  decoder.feed(bytes);
+  std::vector<v1::Envelope> out;
+  v1::Envelope m;
+  while (decoder.next(m).kind == FrameDecoder::Result::Kind::message) out.push_back(m);
+  CHECK(decoder.format() == format);
+  return out;
+}
+
+// Feeds `bytes` one byte at a time, as the slowest network would.
+bool trickle(ProtocolClient& client, const std::string& bytes, std::int64_t at) {
+  for (const char c : bytes)
+    if (!client.received(std::string_view(&c, 1), at)) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("protocol client: hello, the clock exchange, answers and other messages, byte by byte") {
+  for (const WireFormat format : {WireFormat::binary, WireFormat::json}) {
+    Recorder listener;
+    ProtocolClient client({v1::ROLE_DISPLAY, "test display", "secret", format, true}, listener);
+    client.connected(0);
+    const auto sent = decode(client.take_output(1'000), format);
+    REQUIRE(sent.size() == 2);
+    CHECK(sent[0].hello().protocol_version() == protocol::kVersion);
+    CHECK(sent[0].hello().role() == v1::ROLE_DISPLAY);
+    CHECK(sent[0].hello().token() == "secret");
+    CHECK(sent[1].clock_request().client_send_ns() == 1'000);  // stamped at take_output()
+    CHECK(client.next_tick_ns() == 1'000 + 30'000'000);
+
+    std::string from_server;
+    v1::Envelope welcome, reply, anchor;
+    welcome.mutable_welcome()->set_sample_rate(22050);
+    reply.mutable_clock_reply()->set_client_send_ns(1'000);
+    reply.mutable_clock_reply()->set_server_receive_ns(5'000);
+    reply.mutable_clock_reply()->set_server_send_ns(6'000);
+    anchor.mutable_anchor()->set_utterance(9);
+    for (const auto& m : {welcome, reply, anchor}) append_frame(m, format, from_server);
+    REQUIRE(trickle(client, from_server, 9'000));
+    CHECK(client.welcomed());
+    CHECK(listener.welcomes.size() == 1);
+    REQUIRE(listener.samples.size() == 1);
+    CHECK(listener.samples[0].t4 == 9'000);
+    CHECK(listener.samples[0].delay() == 7'000);
+    REQUIRE(listener.messages.size() == 1);
+    CHECK(listener.messages[0].anchor().utterance() == 9);
+
+    // The next exchange comes when the listener's interval says.
+    client.tick(1'000 + 29'999'999);
+    CHECK_FALSE(client.has_output());
+    client.tick(1'000 + 30'000'000);
+    CHECK(client.has_output());
+    CHECK(decode(client.take_output(31'000'500), format).at(0).clock_request().client_send_ns() == 31'000'500);
+
+    v1::Request status;
+    status.mutable_get_status();
+    CHECK(client.request(status) == 1);
+    CHECK(client.request(status) == 2);
+    CHECK(decode(client.take_output(0), format).at(1).request().id() == 2);
+  }
+}
+
+TEST_CASE("protocol client: a refused hello, and a broken stream, stop it") {
+  Recorder listener;
+  ProtocolClient client({}, listener);
+  client.connected(0);
+  (void)client.take_output(0);
+  CHECK_FALSE(client.has_output());  // a control client keeps no clock unless asked
+  v1::Envelope refusal;
+  refusal.mutable_error()->set_code(v1::ERROR_UNAUTHORIZED);
+  refusal.mutable_error()->set_message("this server needs an access token");
+  CHECK_FALSE(client.received(encode_frame(refusal, WireFormat::binary), 0));
+  CHECK(listener.refusals.size() == 1);
+  CHECK(client.failure().find("access token") != std::string::npos);
+
+  client.connected(0);  // a new connection starts clean
+  CHECK(client.failure().empty());
+  CHECK_FALSE(client.received(std::string("\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff", 11), 0));
+  CHECK(client.failure().find("bad data") != std::string::npos);
+}
