@@ -6,7 +6,10 @@ namespace avspeech {
 namespace {
 constexpr std::int64_t kWindowNs = 4'000'000'000;    // ticks used for the rate estimate
 constexpr std::int64_t kMinFitSpanNs = 200'000'000;  // until then: nominal rate, raw DAC times
-constexpr std::int64_t kJumpNs = 5'000'000;          // a tick this far off the line resets the fit
+// A tick whose DAC time lies this far off the fitted line means the device's timing jumped
+// (a stall, an xrun, a resumed suspend): the fit starts anew. Device DAC times scatter by
+// well under 1 ms about the line (docs/benchmarks.md), so 5 ms never fires on jitter alone.
+constexpr std::int64_t kOffLineJumpNs = 5'000'000;
 constexpr std::int64_t kPeriodicNs = 900'000'000;  // under a second between anchors, ticks included
 }  // namespace
 
@@ -14,11 +17,11 @@ AudioClock::AudioClock(AudioRenderer& renderer, int nominal_rate)
     : renderer_(renderer), nominal_rate_(nominal_rate), rate_hz_(nominal_rate) {}
 
 void AudioClock::add_tick(const PlaybackEvent& e) {
-  const bool jumped = fitted_ ? std::llabs(time_of_frame(e.device_frame, e.dac_ns) - e.dac_ns) > kJumpNs
+  const bool jumped = fitted_ ? std::llabs(time_of_frame(e.device_frame, e.dac_ns) - e.dac_ns) > kOffLineJumpNs
                               : !ticks_.empty() && std::llabs(e.dac_ns - ticks_.back().dac_ns -
                                                               std::llround(static_cast<double>(e.device_frame -
                                                                                                ticks_.back().device_frame) *
-                                                                           1e9 / nominal_rate_)) > kJumpNs;
+                                                                           1e9 / nominal_rate_)) > kOffLineJumpNs;
   if (jumped) {
     // The device's timing jumped (a stall, an xrun): start a new fit at the nominal rate,
     // and tell the clients at once rather than at the next periodic anchor.

@@ -47,7 +47,7 @@ constexpr std::int64_t kWarmupLimitNs = 3'000'000'000;
 // Once playing, a buffer whose DAC time is this far from where the previous buffer put it
 // counts as a timing jump. Through ALSA's pulse plugin successive buffers agree within
 // 0.1 ms typically and 0.8 ms at worst while nothing stalls.
-constexpr std::int64_t kJumpNs = 2'000'000;
+constexpr std::int64_t kBufferJumpNs = 2'000'000;
 
 }  // namespace
 
@@ -178,7 +178,7 @@ void PortAudioSink::on_buffer(std::int16_t* out, unsigned long frames, double da
     steady_at_start_ = steady;
     playing_since_ns_.store(now_ns, std::memory_order_relaxed);
     playing_.store(true, std::memory_order_release);
-  } else if (const std::int64_t jump = std::llabs(dac_ns - expected_dac_ns_); jump > kJumpNs) {
+  } else if (const std::int64_t jump = std::llabs(dac_ns - expected_dac_ns_); jump > kBufferJumpNs) {
     jumps_.fetch_add(1, std::memory_order_relaxed);
     if (jump > largest_jump_ns_.load(std::memory_order_relaxed)) largest_jump_ns_.store(jump, std::memory_order_relaxed);
   }
