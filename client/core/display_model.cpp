@@ -47,7 +47,8 @@ TimelineChunk beyond(const TimelineChunk& chunk, SampleIndex from) {
 
 }  // namespace
 
-ChunkOutcome DisplayModel::add_timeline(UtteranceId utterance, int sample_rate, const TimelineChunk& chunk) {
+std::variant<ChunkOutcome, DisplayModel::Extension> DisplayModel::begin_timeline(UtteranceId utterance, int sample_rate,
+                                                                                const TimelineChunk& chunk) {
   if (sample_rate <= 0 || chunk.end < chunk.begin) return ChunkOutcome::invalid;
   auto it = timelines_.find(utterance);
   if (it == timelines_.end() || (chunk.begin == 0 && chunk.end > it->second->covered_end())) {
@@ -65,25 +66,46 @@ ChunkOutcome DisplayModel::add_timeline(UtteranceId utterance, int sample_rate, 
   const SampleIndex known = it->second->covered_end();
   if (chunk.end <= known) return ChunkOutcome::repeated;
   if (chunk.begin > known) return ChunkOutcome::gap;
-  // A timeline someone still looks at (a frame's view, taken under its owner's lock) is
-  // replaced by an extended copy; one nobody else holds is extended in place. The count is
-  // read under the same lock the views are taken under; the fence pairs with the release
-  // of the last other owner, so its reads are over before this writes.
-  std::shared_ptr<const UtteranceTimeline>& held = it->second;
-  std::shared_ptr<UtteranceTimeline> target;
-  if (held.use_count() == 1) {
+  TimelineChunk part = chunk.begin == known ? chunk : beyond(chunk, known);
+  // Views are taken under the caller's lock, as this runs: a count of one means no view holds
+  // the timeline, and the fence pairs with the release of the last view that did, so its
+  // reads are over before the append writes.
+  if (it->second.use_count() == 1) {
     std::atomic_thread_fence(std::memory_order_acquire);
-    target = std::const_pointer_cast<UtteranceTimeline>(held);
-  } else {
-    target = std::make_shared<UtteranceTimeline>(*held);
+    try {
+      std::const_pointer_cast<UtteranceTimeline>(it->second)->append(part);
+    } catch (const std::invalid_argument&) {
+      return ChunkOutcome::invalid;
+    }
+    return ChunkOutcome::extended;
   }
+  return Extension{utterance, it->second, std::move(part), nullptr};
+}
+
+ChunkOutcome DisplayModel::build(Extension& e) {
   try {
-    target->append(chunk.begin == known ? chunk : beyond(chunk, known));
+    auto extended = std::make_shared<UtteranceTimeline>(*e.base);
+    extended->append(e.part);
+    e.extended = std::move(extended);
+    return ChunkOutcome::extended;
   } catch (const std::invalid_argument&) {
     return ChunkOutcome::invalid;
   }
-  held = std::move(target);
-  return ChunkOutcome::extended;
+}
+
+void DisplayModel::finish_timeline(Extension e) {
+  // Installed only over the timeline it was built from (a welcome may have forgotten it).
+  auto it = timelines_.find(e.utterance);
+  if (e.extended && it != timelines_.end() && it->second == e.base) it->second = std::move(e.extended);
+}
+
+ChunkOutcome DisplayModel::add_timeline(UtteranceId utterance, int sample_rate, const TimelineChunk& chunk) {
+  auto begun = begin_timeline(utterance, sample_rate, chunk);
+  if (auto* outcome = std::get_if<ChunkOutcome>(&begun)) return *outcome;
+  Extension& extension = std::get<Extension>(begun);
+  const ChunkOutcome outcome = build(extension);
+  finish_timeline(std::move(extension));
+  return outcome;
 }
 
 std::shared_ptr<const UtteranceTimeline> DisplayModel::timeline(UtteranceId utterance) const {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <variant>
 
 #include "common/animation/face_model.hpp"
 #include "common/audio_anchor.hpp"
@@ -71,6 +72,21 @@ class DisplayModel {
   // contributes only what lies beyond it; a chunk wholly within it is a repeat; one after
   // a gap is ignored, keeping what is known.
   ChunkOutcome add_timeline(UtteranceId utterance, int sample_rate, const TimelineChunk& chunk);
+
+  // The same in two steps, for a caller that guards the model with a lock its frames take
+  // views under: a timeline a view still holds is extended in a copy, and that copy can be
+  // made outside the lock. begin_timeline() (under the lock) applies the chunk at once
+  // when it can and returns the outcome; otherwise it returns the extension to build().
+  struct Extension {
+    UtteranceId utterance = 0;
+    std::shared_ptr<const UtteranceTimeline> base;  // the timeline as the view holds it
+    TimelineChunk part;                             // what is new in the chunk
+    std::shared_ptr<UtteranceTimeline> extended;    // base + part, once built
+  };
+  std::variant<ChunkOutcome, Extension> begin_timeline(UtteranceId utterance, int sample_rate,
+                                                       const TimelineChunk& chunk);
+  static ChunkOutcome build(Extension& extension);  // no lock needed
+  void finish_timeline(Extension extension);        // under the lock again
   void set_expression(ServerExpression expression) { expression_ = expression; }
 
   // What is heard at the display's steady time `local_ns`.
