@@ -35,3 +35,10 @@ target_compile_definitions(avspeech_common PRIVATE
 add_library(avspeech_options_file STATIC options_file.cpp)
 target_include_directories(avspeech_options_file PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_options_file PUBLIC Boost::program_options PRIVATE avspeech_warnings)
+
+# MQTT (libmosquitto): the fleet's broker connection and topic names, shared by avspeechd
+# and the tools that command a fleet.
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
+add_library(avspeech_mqtt STATIC mqtt/broker_address.cpp mqtt/fleet_topics.cpp mqtt/mqtt_connection.cpp)
+target_include_directories(avspeech_mqtt PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_mqtt PUBLIC PkgConfig::MOSQUITTO Threads::Threads PRIVATE avspeech_warnings)

@@ -3,7 +3,8 @@ set(AVSPEECH_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/data.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/face.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/timeline.proto
-  ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/protocol.proto)
+  ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/protocol.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/fleet.proto)
 
 add_library(avspeech_proto STATIC)
 protobuf_generate(TARGET avspeech_proto

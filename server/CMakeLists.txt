@@ -10,4 +10,9 @@ add_library(avspeech_server STATIC
 target_include_directories(avspeech_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_server PUBLIC avspeech_playback Boost::boost PRIVATE avspeech_warnings)
 
+# Fleet control: the MQTT bridge, a control client inside avspeechd.
+add_library(avspeech_fleet STATIC fleet/fleet_bridge.cpp fleet/fleet_options.cpp fleet/seen_commands.cpp)
+target_include_directories(avspeech_fleet PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_fleet PUBLIC avspeech_server avspeech_mqtt Boost::program_options PRIVATE avspeech_warnings)
+
 add_subdirectory(daemon)

@@ -1,6 +1,7 @@
 # avspeech: the command-line tool (offline speak/render/voices; server commands later).
 add_executable(avspeech
   clock_command.cpp
+  fleet_command.cpp
   main.cpp
   local_speech.cpp
   remote_commands.cpp
@@ -8,5 +9,5 @@ add_executable(avspeech
   speak_command.cpp
   voices_command.cpp)
 target_include_directories(avspeech PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech PRIVATE avspeech_playback avspeech_client avspeech_display_core avspeech_face_render Boost::program_options avspeech_warnings)
+target_link_libraries(avspeech PRIVATE avspeech_playback avspeech_client avspeech_mqtt avspeech_display_core avspeech_face_render Boost::program_options avspeech_warnings)
 install(TARGETS avspeech RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT cli)

@@ -20,4 +20,7 @@ int expression_command(const std::vector<std::string>& args);
 int clock_command(const std::vector<std::string>& args);
 int calibrate_command(const std::vector<std::string>& args);  // clicks for the displays' --calibrate
 
+// Commands for a fleet of kiosks, through their MQTT broker.
+int fleet_command(const std::vector<std::string>& args);
+
 }  // namespace avspeech::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
       {"expression", avspeech::cli::expression_command},
       {"clock", avspeech::cli::clock_command},
       {"calibrate", avspeech::cli::calibrate_command},
+      {"fleet", avspeech::cli::fleet_command},
   };
   const std::string usage =
       "usage: avspeech COMMAND [options]\n"
@@ -34,6 +35,8 @@ int main(int argc, char** argv) {
       "  clock          estimate avspeechd's clock from here, as a display does\n"
       "  calibrate [--clicks N] [--interval-ms N]\n"
       "                 play clicks for the displays' flash-and-click calibration (--calibrate)\n"
+      "  fleet [--kiosk K | --group G] say TEXT | stop | pause | resume | status | ...\n"
+      "                 command kiosks through their MQTT broker (--broker mqtt://HOST)\n"
       "Server commands take --server HOST:PORT (default 127.0.0.1:5710, or $AVSPEECH_SERVER)\n"
       "and --token (or $AVSPEECH_TOKEN).\n"
       "Run `avspeech COMMAND --help` for a command's options.";

@@ -8,8 +8,8 @@ namespace avspeech {
 AudioRenderer::AudioRenderer(int sample_rate, std::size_t ring_samples)
     : sample_rate_(sample_rate), samples_(ring_samples), boundaries_(256), events_(8192) {}
 
-bool AudioRenderer::begin_utterance(UtteranceId id) {
-  return boundaries_.push({Boundary::Kind::begin, id, samples_.write_position()});
+bool AudioRenderer::begin_utterance(UtteranceId id, std::int64_t not_before_dac_ns) {
+  return boundaries_.push({Boundary::Kind::begin, id, samples_.write_position(), not_before_dac_ns});
 }
 
 std::size_t AudioRenderer::write(std::span<const std::int16_t> samples) { return samples_.write(samples); }
@@ -48,6 +48,7 @@ void AudioRenderer::apply_boundaries(std::int64_t dac_ns) {
     if (b->ring_position != samples_.read_position()) return;
     if (b->kind == Boundary::Kind::begin) {
       if (samples_.readable() == 0) return;  // "started" means its first sample is heard
+      if (b->not_before_dac_ns > dac_ns) return;  // scheduled for later
       utterance_ = b->utterance;
       utterance_base_ = b->ring_position;
       state_ = PlaybackState::playing;
@@ -59,6 +60,14 @@ void AudioRenderer::apply_boundaries(std::int64_t dac_ns) {
     }
     boundaries_.pop();
   }
+}
+
+std::size_t AudioRenderer::frames_before_scheduled_start(std::int64_t dac_ns, double frame_ns) const {
+  const Boundary* b = boundaries_.peek();
+  if (!b || b->kind != Boundary::Kind::begin || b->ring_position != samples_.read_position() ||
+      b->not_before_dac_ns <= dac_ns)
+    return 0;
+  return static_cast<std::size_t>(std::ceil(static_cast<double>(b->not_before_dac_ns - dac_ns) / frame_ns));
 }
 
 std::size_t AudioRenderer::render(std::span<std::int16_t> out, std::int64_t dac_ns, double frame_ns,
@@ -99,6 +108,14 @@ std::size_t AudioRenderer::render(std::span<std::int16_t> out, std::int64_t dac_
   std::size_t k = 0;
   while (k < out.size()) {
     apply_boundaries(time_of(k));
+    if (const std::size_t wait = frames_before_scheduled_start(time_of(k), frame_ns); wait > 0) {
+      const std::size_t n = std::min(wait, out.size() - k);
+      std::fill_n(out.begin() + static_cast<std::ptrdiff_t>(k), n, std::int16_t{0});
+      record(n, 0, 0);
+      device_frame_ += static_cast<std::int64_t>(n);
+      k += n;
+      continue;
+    }
     const Boundary* next = boundaries_.peek();
     const std::uint64_t until_boundary =
         next ? next->ring_position - samples_.read_position() : std::numeric_limits<std::uint64_t>::max();

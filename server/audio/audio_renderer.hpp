@@ -27,7 +27,10 @@ class AudioRenderer {
   int sample_rate() const { return sample_rate_; }
 
   // Writer side (one producer thread at a time).
-  bool begin_utterance(UtteranceId id);          // false when the boundary queue is full
+  // false when the boundary queue is full. With `not_before_dac_ns` (> 0) the utterance's
+  // first sample is played by the first device frame whose DAC time is at or after it
+  // (silence until then), so that several machines can start together.
+  bool begin_utterance(UtteranceId id, std::int64_t not_before_dac_ns = 0);
   std::size_t write(std::span<const std::int16_t> samples);
   bool end_utterance(UtteranceId id);
   std::size_t writable() const { return samples_.writable(); }
@@ -54,11 +57,15 @@ class AudioRenderer {
     enum class Kind : std::uint8_t { begin, end } kind;
     UtteranceId utterance;
     std::uint64_t ring_position;
+    std::int64_t not_before_dac_ns = 0;  // begin: a scheduled start
   };
 
   void emit(PlaybackEvent::Kind kind, std::int64_t dac_ns);
   void apply_flush(std::int64_t dac_ns);
   void apply_boundaries(std::int64_t dac_ns);
+  // Frames of silence still due before a scheduled start at the read position, from the
+  // frame heard at `dac_ns` on (0 when none is due).
+  std::size_t frames_before_scheduled_start(std::int64_t dac_ns, double frame_ns) const;
 
   const int sample_rate_;
   SpscRing<std::int16_t> samples_;

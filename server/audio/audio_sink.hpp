@@ -3,6 +3,7 @@
 // and keeps an AudioClock; implementations differ only in what drives the renderer: a
 // PortAudio device, a virtual device paced by the steady clock, or a WAV file.
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -21,7 +22,11 @@ class AudioSink {
   int sample_rate() const { return renderer_.sample_rate(); }
 
   // Writer side: one thread at a time. write() never blocks; it takes what fits.
-  bool begin_utterance(UtteranceId id) { return renderer_.begin_utterance(id); }
+  // `not_before`: a scheduled start (see AudioRenderer::begin_utterance), as a DAC time:
+  // the extra output latency (AudioClock) not included.
+  bool begin_utterance(UtteranceId id, std::optional<ServerTime> not_before = std::nullopt) {
+    return renderer_.begin_utterance(id, not_before ? to_ns(*not_before) : 0);
+  }
   virtual std::size_t write(std::span<const std::int16_t> samples) { return renderer_.write(samples); }
   bool end_utterance(UtteranceId id) { return renderer_.end_utterance(id); }
 

@@ -13,6 +13,7 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
   std::size_t max_message_kb = 0, max_queue_kb = 0;
   int output_latency_ms = 0, click_ms = 0, lead_in_ms = 0;
   double click_volume_percent = 0;
+  int mqtt_keepalive_s = 0;
   ClickTrackOptions& clicks = o.service.calibration;
   po::options_description d("avspeechd options (the config file takes the same names)");
   d.add_options()
@@ -49,6 +50,7 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
       ("max-queued-utterances", po::value(&o.service.max_queued_utterances)->default_value(64), "speech queue length")
       ("data-dir", po::value(&o.data_dir), "directory holding visemes/espeak-ipa.json")
       ("log-level", po::value(&o.log_level)->default_value("info"), "debug, info, warning, error or off");
+  fleet::add_fleet_options(d, o.fleet, mqtt_keepalive_s);
   try {
     po::variables_map vm;
     if (!read_options(argc, argv, d, vm)) {
@@ -61,6 +63,7 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
     if (lead_in_ms < 0 || lead_in_ms > 10000) throw po::error("--calibration-lead-in-ms must be 0..10000");
     if (click_volume_percent < 0 || click_volume_percent > 100)
       throw po::error("--calibration-click-volume must be 0..100");
+    fleet::finish_fleet_options(argc, argv, o.fleet, mqtt_keepalive_s);
   } catch (const po::error& e) {
     std::cerr << "avspeechd: " << e.what() << "\n" << d << "\n";
     status = 2;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "server/audio/audio_output.hpp"
+#include "server/fleet/fleet_options.hpp"
 #include "server/net/session.hpp"
 #include "server/service/speech_service.hpp"
 
@@ -22,6 +23,7 @@ struct DaemonOptions {
   AudioOutputOptions audio;
   ServiceOptions service;
   SessionLimits session;
+  fleet::FleetOptions fleet;
   std::size_t max_connections = 4096;
 };
 

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <optional>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
 
@@ -11,6 +13,7 @@
 #include "common/data_files.hpp"
 #include "server/daemon/daemon_options.hpp"
 #include "server/audio/virtual_sink.hpp"
+#include "server/fleet/fleet_bridge.hpp"
 #include "server/net/tcp_server.hpp"
 
 namespace {
@@ -84,11 +87,21 @@ int main(int argc, char** argv) {
       std::rename(partial.c_str(), options.port_file.c_str());
     }
     service.start();
+    // The fleet's MQTT bridge, when a broker is configured: a control client of the service.
+    std::optional<mqtt::MosquittoLibrary> mosquitto;
+    std::optional<fleet::FleetBridge> fleet;
+    if (options.fleet.enabled()) {
+      mosquitto.emplace();
+      fleet.emplace(io, service, *mosquitto, options.fleet, options.service.token, AVSPEECH_VERSION, log,
+                    std::numeric_limits<std::uint64_t>::max());
+      fleet->start();
+    }
 
     boost::asio::signal_set signals(io, SIGINT, SIGTERM);
     signals.async_wait([&](boost::system::error_code ec, int signal) {
       if (ec) return;
       log.info(std::string("received ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + ": shutting down");
+      if (fleet) fleet->stop();
       service.stop();
       server.stop();
       io.stop();

@@ -12,7 +12,7 @@ void SinkWriter::on_timeline(UtteranceId id, const TimelineChunk& chunk) { liste
 
 bool SinkWriter::on_audio(UtteranceId id, std::span<const std::int16_t> samples, const std::atomic<bool>& cancelled) {
   while (!begun_) {
-    begun_ = sink_.begin_utterance(id);
+    begun_ = sink_.begin_utterance(id, start_dac_);
     if (!begun_) {
       if (cancelled) return false;
       std::this_thread::sleep_for(poll_);

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <optional>
 
 #include "server/audio/audio_sink.hpp"
 #include "server/speech/speech_engine.hpp"
@@ -22,9 +23,11 @@ class TimelineListener {
 
 class SinkWriter final : public UtteranceConsumer {
  public:
+  // `start_dac`: the utterance's first sample plays at this DAC time, not before.
   SinkWriter(AudioSink& sink, std::shared_ptr<TimelineListener> listener,
+             std::optional<ServerTime> start_dac = std::nullopt,
              std::chrono::milliseconds poll = std::chrono::milliseconds(2))
-      : sink_(sink), listener_(std::move(listener)), poll_(poll) {}
+      : sink_(sink), listener_(std::move(listener)), start_dac_(start_dac), poll_(poll) {}
 
   void on_started(UtteranceId id, int sample_rate, const VoiceInfo& voice) override;
   void on_timeline(UtteranceId id, const TimelineChunk& chunk) override;
@@ -34,6 +37,7 @@ class SinkWriter final : public UtteranceConsumer {
  private:
   AudioSink& sink_;
   std::shared_ptr<TimelineListener> listener_;
+  std::optional<ServerTime> start_dac_;
   std::chrono::milliseconds poll_;
   bool begun_ = false;
 };

@@ -9,6 +9,11 @@ namespace avspeech {
 
 namespace asio = boost::asio;
 
+namespace {
+// A scheduled start holds the queue until it comes: no further ahead than this.
+constexpr auto kMaxScheduleAhead = std::chrono::hours(1);
+}  // namespace
+
 // Carries the engine thread's news to the network thread. Shared with every SinkWriter so
 // it outlives the service if the engine is still finishing an utterance.
 class SpeechService::EngineBridge final : public TimelineListener {
@@ -241,7 +246,9 @@ void SpeechService::speak(Client& client, const v1::Request& request) {
   if (s.has_rate()) r.rate_wpm = s.rate();
   if (s.has_pitch()) r.pitch = s.pitch();
   if (s.has_volume()) r.volume = s.volume();
-  auto consumer = std::make_shared<SinkWriter>(sink_, bridge_);
+  std::optional<ServerTime> start_dac;
+  if (s.has_start_at_server_ns() && !scheduled_start(link, request, s.start_at_server_ns(), start_dac)) return;
+  auto consumer = std::make_shared<SinkWriter>(sink_, bridge_, start_dac);
   if (auto accepted = enqueue(client, request, s.interrupt(), std::move(r), std::move(consumer))) {
     v1::Result result;
     result.set_request_id(request.id());
@@ -261,7 +268,9 @@ void SpeechService::calibrate(Client& client, const v1::Request& request) {
     send_error(link, v1::ERROR_INVALID_ARGUMENT, e.what(), request.id());
     return;
   }
-  auto consumer = std::make_shared<SinkWriter>(sink_, bridge_);
+  std::optional<ServerTime> start_dac;
+  if (c.has_start_at_server_ns() && !scheduled_start(link, request, c.start_at_server_ns(), start_dac)) return;
+  auto consumer = std::make_shared<SinkWriter>(sink_, bridge_, start_dac);
   if (auto accepted = enqueue(client, request, c.interrupt(), std::move(track), std::move(consumer))) {
     log_.info(link.peer() + ": calibration clicks queued as utterance " + std::to_string(accepted->utterance()));
     v1::Result result;
@@ -269,6 +278,23 @@ void SpeechService::calibrate(Client& client, const v1::Request& request) {
     *result.mutable_calibrate() = *accepted;
     send_result(link, std::move(result));
   }
+}
+
+bool SpeechService::scheduled_start(ClientLink& link, const v1::Request& request, std::int64_t heard_at_ns,
+                                    std::optional<ServerTime>& start_dac) {
+  const ServerTime heard_at = from_ns(heard_at_ns);
+  const ServerTime now = server_now();
+  if (heard_at <= now || heard_at - now > kMaxScheduleAhead) {
+    send_error(link, v1::ERROR_INVALID_ARGUMENT,
+               heard_at <= now ? "the start time has passed (" + std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(now - heard_at).count()) +
+                                     " ms ago)"
+                               : "the start time is more than an hour ahead",
+               request.id());
+    return false;
+  }
+  // The sink schedules by DAC time; what is heard comes the extra output latency later.
+  start_dac = heard_at - sink_.clock().extra_output_latency();
+  return true;
 }
 
 std::optional<v1::SpeakAccepted> SpeechService::enqueue(Client& client, const v1::Request& request, bool interrupt,

@@ -82,6 +82,10 @@ class SpeechService final : public ClientHandler {
   std::optional<v1::SpeakAccepted> enqueue(Client& client, const v1::Request& request, bool interrupt,
                                            EngineWork work, std::shared_ptr<UtteranceConsumer> consumer);
   void stop_all();
+  // Checks a start_at_server_ns and turns it into the sink's DAC time; sends the Error and
+  // returns false when it is past or too far ahead.
+  bool scheduled_start(ClientLink& link, const v1::Request& request, std::int64_t heard_at_ns,
+                       std::optional<ServerTime>& start_dac);
 
   // From the engine thread, via post.
   void on_timeline(UtteranceId id, int sample_rate, const TimelineChunk& chunk);

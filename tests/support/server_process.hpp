@@ -18,6 +18,7 @@ class ServerProcess {
 
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   int port() const { return port_; }
+  pid_t pid() const { return pid_; }
   // Sends SIGTERM and returns the exit status (for the clean-shutdown test).
   int terminate();
   std::string log() const;  // what it wrote to stderr so far

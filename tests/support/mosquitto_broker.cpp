@@ -1,0 +1,89 @@
+#include "tests/support/mosquitto_broker.hpp"
+
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <thread>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "tests/support/server_process.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace avspeech::test {
+namespace {
+
+bool accepts_connections(int port) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  address.sin_port = htons(static_cast<std::uint16_t>(port));
+  const bool ok = connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+  close(fd);
+  return ok;
+}
+
+}  // namespace
+
+MosquittoBroker::MosquittoBroker(const User* user) {
+  if (run_command("command -v mosquitto >/dev/null 2>&1 || test -x /usr/sbin/mosquitto").status != 0)
+    skip_test("mosquitto is not installed (deploy/install-deps.sh installs it)");
+  char pattern[] = "/tmp/avspeech-broker-XXXXXX";
+  if (!mkdtemp(pattern)) throw std::runtime_error("mkdtemp failed");
+  dir_ = pattern;
+  // Started as root, mosquitto drops to its own user, which must read the password file.
+  std::filesystem::permissions(dir_, std::filesystem::perms::owner_all | std::filesystem::perms::group_read |
+                                         std::filesystem::perms::group_exec | std::filesystem::perms::others_read |
+                                         std::filesystem::perms::others_exec);
+  port_ = free_port();
+  std::ofstream conf(dir_ + "/mosquitto.conf");
+  conf << "listener " << port_ << " 127.0.0.1\npersistence false\nlog_dest stderr\n";
+  if (user) {
+    const std::string passwords = dir_ + "/passwords";
+    std::ofstream(passwords).close();
+    if (run_command("mosquitto_passwd -b " + passwords + " '" + user->name + "' '" + user->password + "' 2>&1").status != 0)
+      throw std::runtime_error("mosquitto_passwd failed");
+    std::filesystem::permissions(passwords, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write |
+                                                std::filesystem::perms::group_read | std::filesystem::perms::others_read);
+    conf << "allow_anonymous false\npassword_file " << passwords << "\n";
+  } else {
+    conf << "allow_anonymous true\n";
+  }
+  conf.close();
+  start();
+}
+
+MosquittoBroker::~MosquittoBroker() {
+  stop();
+  std::error_code ignored;
+  std::filesystem::remove_all(dir_, ignored);
+}
+
+void MosquittoBroker::start() {
+  pid_ = fork();
+  if (pid_ == 0) {
+    std::freopen((dir_ + "/log").c_str(), "a", stderr);
+    const char* binary = std::filesystem::exists("/usr/sbin/mosquitto") ? "/usr/sbin/mosquitto" : "mosquitto";
+    execlp(binary, binary, "-c", (dir_ + "/mosquitto.conf").c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  if (!wait_until([&] { return accepts_connections(port_); }, std::chrono::seconds(10)))
+    throw std::runtime_error("mosquitto did not start on port " + std::to_string(port_));
+}
+
+void MosquittoBroker::stop() {
+  if (pid_ <= 0) return;
+  kill(pid_, SIGKILL);
+  waitpid(pid_, nullptr, 0);
+  pid_ = -1;
+}
+
+}  // namespace avspeech::test

@@ -1,0 +1,33 @@
+#pragma once
+// A real Mosquitto broker for a test: on a free loopback port, anonymous or with one user,
+// killed when the guard goes away. restart() brings it back on the same port.
+#include <string>
+
+#include <sys/types.h>
+
+namespace avspeech::test {
+
+class MosquittoBroker {
+ public:
+  struct User {
+    std::string name, password;
+  };
+  // Skips the test (exit 4) when mosquitto is not installed.
+  explicit MosquittoBroker(const User* user = nullptr);
+  ~MosquittoBroker();
+  MosquittoBroker(const MosquittoBroker&) = delete;
+  MosquittoBroker& operator=(const MosquittoBroker&) = delete;
+
+  int port() const { return port_; }
+  std::string url() const { return "mqtt://127.0.0.1:" + std::to_string(port_); }
+  void stop();   // SIGKILL: the broker vanishes, as a crashed one would
+  void start();  // on the same port
+  void restart() { stop(); start(); }
+
+ private:
+  std::string dir_;
+  int port_ = 0;
+  pid_t pid_ = -1;
+};
+
+}  // namespace avspeech::test
