@@ -56,7 +56,7 @@ endif()
 install(TARGETS avspeech-display RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT display)
 install(DIRECTORY proto/avspeech DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/proto COMPONENT data
         FILES_MATCHING PATTERN "*.proto")
-install(FILES README.md docs/architecture.md docs/protocol.md docs/kiosk.md
+install(FILES README.md docs/architecture.md docs/protocol.md docs/kiosk.md docs/fleet.md
         DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/avspeech-data COMPONENT data)
 # Configuration and units: a /usr install (the packages) puts them where Debian does,
 # /etc/avspeech and /lib/systemd, any other prefix (/usr/local, /opt/avspeech) below itself.

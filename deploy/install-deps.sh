@@ -14,11 +14,14 @@ packages=(
   portaudio19-dev
   libsdl2-dev libsdl2-ttf-dev libsdl2-image-dev fonts-dejavu-core
   catch2
+  libmosquitto-dev
   # runtime sound and display for machines without hardware
   pulseaudio pulseaudio-utils libasound2-plugins alsa-utils
   xvfb
   # tests and benchmarks
   python3-protobuf sox netcat-openbsd gnuplot-nox util-linux
+  # fleet tests and benchmark: a real broker, its tools, and the Python client's MQTT library
+  mosquitto mosquitto-clients python3-paho-mqtt
   # packages: cpack's dpkg-shlibdeps, the install test's unit checks and maintainer scripts
   dpkg-dev systemd adduser
 )

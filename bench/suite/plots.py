@@ -61,6 +61,16 @@ def sync_error_histogram(png, displays, bin_ms=1000.0 / 22050):
     _run(png[:-4] + ".gp", script)
 
 
+def start_offsets_histogram(png, offsets_dat, title, bin_ms=0.005):
+    """offsets_dat: one signed offset in ms per line."""
+    script = "\n".join([
+        TERMINAL % 500, "set output %s" % _quote(png), "set title %s" % _quote(title), "set grid",
+        "set xlabel 'offset (ms)'", "set ylabel 'kiosks'", "set style fill solid 0.6 noborder",
+        "set boxwidth %g absolute" % bin_ms, "bin_width = %g" % bin_ms, "bin(x) = bin_width * floor(x / bin_width + 0.5)",
+        "plot %s using (bin($1)):(1.0) smooth frequency with boxes lc rgb '#1f77b4' notitle" % _quote(offsets_dat)]) + "\n"
+    _run(png[:-4] + ".gp", script)
+
+
 def speech_picture(png, waveform_dat, phonemes_tsv, visemes_tsv, poses_tsv, title):
     """Waveform, phoneme and viseme tracks and the mouth's opening, on one time axis.
 

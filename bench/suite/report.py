@@ -55,6 +55,11 @@ def checks(figures):
         rows.append(("%d displays: clock error p99" % displays, _ms(clock_p99), "≤ 1 ms", clock_p99 <= 1.0))
         memory = many["server"]["vm_hwm_kb"] / 1024
         rows.append(("server peak memory with %d displays" % displays, "%.1f MB" % memory, "≤ 64 MB", memory <= 64.0))
+    fleet = steps.get("fleet")
+    if fleet:
+        worst = fleet["start_at"]["abs_offset_ms"]["max"]
+        rows.append(("%d kiosks, startAt: latest start − the time asked for" % fleet["kiosks"], _ms(worst),
+                     "≤ 5 ms", worst <= 5.0))
     return rows
 
 
@@ -168,6 +173,30 @@ def _many_section(many):
     return lines + [""]
 
 
+def _fleet_section(fleet, out):
+    rt, arrival, at, memory = (fleet["broker_round_trip_ms"], fleet["on_arrival_spread_ms"], fleet["start_at"],
+                               fleet["memory_per_kiosk_mb"])
+    lines = ["## 6. A fleet on one broker", "",
+             "%d avspeechd kiosks on the virtual sink, all on one Mosquitto broker on loopback (%d came online in "
+             "%.1f s); %d rounds of one speak command on the fleet topic run on arrival, and one with a startAt %d ms "
+             "ahead. Each kiosk's STARTED time is its own audio clock's anchor; all kiosks share this machine's "
+             "steady clock, so they compare directly." % (
+                 fleet["kiosks"], fleet["kiosks"], fleet["online_after_s"], fleet["rounds"], fleet["lead_ms"]), "",
+             "| figure | p50 | p99 | max |", "|---|---:|---:|---:|",
+             "| broker round trip (QoS 1 publish → back to its own subscriber) | %s | %s | %s |" % (
+                 _ms(rt["p50"]), _ms(rt["p99"]), _ms(rt["max"])),
+             "| on arrival: spread of STARTED across the kiosks, per round | %s | | %s |" % (
+                 _ms(arrival["p50"], 1), _ms(arrival["max"], 1)),
+             "| startAt: spread of STARTED across the kiosks, per round | %s | | %s |" % (
+                 _ms(at["spread_ms"]["p50"]), _ms(at["spread_ms"]["max"])),
+             "| startAt: \\|STARTED − the time asked for\\|, every kiosk and round | %s | %s | %s |" % (
+                 _ms(at["abs_offset_ms"]["p50"]), _ms(at["abs_offset_ms"]["p99"]), _ms(at["abs_offset_ms"]["max"])),
+             "", "Memory per kiosk process: RSS p50 %.1f MB (max %.1f MB); PSS p50 %.1f MB, all %d kiosks %.0f MB." % (
+                 memory["rss_p50"], memory["rss_max"], memory["pss_p50"], fleet["kiosks"], memory["pss_total"]), "",
+             _image(fleet["plot"], out, "startAt offsets"), ""]
+    return lines
+
+
 def markdown(figures, out):
     m = figures["machine"]
     lines = ["# avspeech measurement report%s" % (" (smoke run: figures are not meaningful)" if figures["smoke"] else ""),
@@ -190,9 +219,11 @@ def markdown(figures, out):
         lines += _render_section(steps["render"])
     if "many_displays" in steps:
         lines += _many_section(steps["many_displays"])
+    if "fleet" in steps:
+        lines += _fleet_section(steps["fleet"], out)
     if "picture" in steps:
         p = steps["picture"]
-        lines += ["## 6. A picture of the speech", "",
+        lines += ["## 7. A picture of the speech", "",
                   "\"%s\" (%.2f s): the waveform as played, the phonemes and visemes of its timeline, and the mouth "
                   "the display's own motion model (coarticulation) draws, sampled at 200 frames per second, on one "
                   "time axis." % (p["sentence"], p["seconds"]), "", _image(p["png"], out, "speech picture"), ""]

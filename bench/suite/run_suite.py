@@ -15,10 +15,12 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.normpath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, os.path.join(SOURCE, "bench", "sync"))
+sys.path.insert(0, os.path.join(SOURCE, "bench", "fleet"))
 
 import machine  # noqa: E402
 import plots  # noqa: E402
 import report  # noqa: E402
+import fleet_run  # noqa: E402
 import sync_analysis  # noqa: E402
 import sync_run  # noqa: E402
 
@@ -144,8 +146,18 @@ def step_picture(args, binaries, out):
     return {"sentence": PICTURE_SENTENCE, "png": png, "seconds": int(chunk.get("end", 0)) / rate}
 
 
+def step_fleet(args, binaries, out):
+    kiosks, rounds = (5, 1) if args.smoke else (100, 5)
+    log("fleet: %d avspeechd kiosks on one Mosquitto broker, %d rounds" % (kiosks, rounds))
+    figures = fleet_run.run(binaries.daemon, os.path.join(out, "fleet"), kiosks=kiosks, rounds=rounds, log=log)
+    figures["plot"] = os.path.join(out, "fleet-start-offsets.png")
+    plots.start_offsets_histogram(figures["plot"], figures["start_at"]["offsets_file"],
+                                  "%d kiosks, %d startAt commands: STARTED time − the time asked for" % (kiosks, rounds))
+    return figures
+
+
 STEPS = [("sync", step_sync), ("engine", step_engine), ("render", step_render), ("many_displays", step_many),
-         ("picture", step_picture)]
+         ("fleet", step_fleet), ("picture", step_picture)]
 
 
 def main():

@@ -42,10 +42,10 @@ set(CPACK_DEBIAN_DISPLAY_PACKAGE_CONTROL_EXTRA
     ${debian_dir}/avspeech-display/postinst ${debian_dir}/avspeech-display/prerm
     ${debian_dir}/avspeech-display/postrm ${debian_dir}/avspeech-display/conffiles)
 
-set(CPACK_COMPONENT_CLI_DESCRIPTION "avspeech command-line tool and Python client\n avspeech: speak, render or list voices offline; say, pause, stop, calibrate and more\n on a running avspeechd. The Python client is in /usr/share/avspeech/python.")
+set(CPACK_COMPONENT_CLI_DESCRIPTION "avspeech command-line tool and Python client\n avspeech: speak, render or list voices offline; say, pause, stop, calibrate and more\n on a running avspeechd; fleet commands through an MQTT broker. The Python client is in /usr/share/avspeech/python.")
 set(CPACK_COMPONENT_CLI_DEPENDS data)
 set(CPACK_DEBIAN_CLI_PACKAGE_NAME avspeech-cli)
 set(CPACK_DEBIAN_CLI_PACKAGE_DEPENDS "espeak-ng-data")
-set(CPACK_DEBIAN_CLI_PACKAGE_SUGGESTS "python3, python3-protobuf")
+set(CPACK_DEBIAN_CLI_PACKAGE_SUGGESTS "python3, python3-protobuf, python3-paho-mqtt")
 
 include(CPack)
