@@ -273,6 +273,19 @@ TEST_CASE("bad credentials: the kiosk says so in its log and keeps serving its o
   }
 }
 
+TEST_CASE("TLS: a kiosk with the broker's CA and its client certificate joins over mqtts; without the certificate it cannot") {
+  MosquittoBroker broker(nullptr, true);
+  const auto& tls = *broker.tls();
+  ServerProcess kiosk(kiosk_arguments(broker, "secure", {}, {"--mqtt-ca-file", tls.ca_file, "--mqtt-cert-file",
+                                                            tls.client_cert_file, "--mqtt-key-file", tls.client_key_file}));
+  ServerProcess refused(kiosk_arguments(broker, "plain", {}, {"--mqtt-ca-file", tls.ca_file}));
+  CHECK(test::wait_until([&] { return kiosk.log().find("fleet: connected") != std::string::npos; }, std::chrono::seconds(10)));
+  CHECK(test::wait_until([&] { return refused.log().find("fleet: ") != std::string::npos &&
+                                      refused.log().find("reconnecting") != std::string::npos; },
+                         std::chrono::seconds(10)));
+  CHECK(refused.log().find("fleet: connected") == std::string::npos);
+}
+
 TEST_CASE("the password is refused on the command line") {
   const auto r = test::run_command(std::string(AVSPEECH_DAEMON) + " --mqtt-broker mqtt://127.0.0.1:1 --mqtt-password x 2>&1");
   CHECK(r.status == 2);

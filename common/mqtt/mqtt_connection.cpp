@@ -1,5 +1,8 @@
 #include "common/mqtt/mqtt_connection.hpp"
 
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <stdexcept>
 
 #include <mosquitto.h>
@@ -7,7 +10,11 @@
 namespace avspeech::mqtt {
 namespace {
 
-std::string error_text(int code) { return code == MOSQ_ERR_ERRNO ? "connection error" : mosquitto_strerror(code); }
+// For MOSQ_ERR_ERRNO the reason is in errno, read at once on the thread that failed.
+std::string error_text(int code, int error_number = 0) {
+  if (code == MOSQ_ERR_ERRNO) return error_number ? std::strerror(error_number) : "connection error";
+  return mosquitto_strerror(code);
+}
 
 void check(int code, const std::string& what) {
   if (code != MOSQ_ERR_SUCCESS) throw std::runtime_error("MQTT: " + what + ": " + error_text(code));
@@ -61,29 +68,57 @@ Connection::Connection(const MosquittoLibrary&, ConnectionOptions options, Handl
   mosquitto_disconnect_callback_set(client_, &Connection::on_disconnect_callback);
   mosquitto_message_callback_set(client_, &Connection::on_message_callback);
   mosquitto_publish_callback_set(client_, &Connection::on_publish_callback);
+  mosquitto_log_callback_set(client_, &Connection::on_log_callback);
 }
 
 Connection::~Connection() {
-  if (started_) {
+  if (thread_.joinable()) {
+    stopping_ = true;
     mosquitto_disconnect(client_);  // a clean disconnect: the broker does not send the will
-    mosquitto_loop_stop(client_, false);
+    changed_.notify_all();
+    thread_.join();
   }
   mosquitto_destroy(client_);
 }
 
 void Connection::start() {
-  // libmosquitto looks the host name up inside this call, synchronously: avspeechd calls it
-  // once at start-up, before its network thread runs; every reconnect happens on
-  // libmosquitto's own thread.
-  const int code = mosquitto_connect_async(client_, options_.broker.host.c_str(), options_.broker.port,
-                                           static_cast<int>(options_.keepalive.count()));
-  if (code != MOSQ_ERR_SUCCESS) {
-    // Not fatal: the thread below retries with backoff.
-    std::lock_guard lock(mutex_);
-    last_failure_ = "cannot reach " + options_.broker.url() + ": " + error_text(code);
+  mosquitto_threaded_set(client_, true);  // publish() and subscribe() come from other threads
+  thread_ = std::thread([this] { run(); });
+}
+
+void Connection::run() {
+  auto delay = options_.reconnect_min;
+  for (bool first = true; !stopping_; first = false) {
+    connected_this_attempt_ = false;
+    // Asynchronous connects: the TCP connection completes inside mosquitto_loop(), which
+    // returns every second, so that stopping never waits for a slow connect.
+    errno = 0;
+    const int host = first ? mosquitto_connect_async(client_, options_.broker.host.c_str(), options_.broker.port,
+                                                     static_cast<int>(options_.keepalive.count()))
+                           : mosquitto_reconnect_async(client_);
+    int code = host;
+    if (code == MOSQ_ERR_SUCCESS) {
+      while (!stopping_ && (code = mosquitto_loop(client_, 1000, 1)) == MOSQ_ERR_SUCCESS) {
+      }
+    }
+    const int error_number = errno;
+    if (stopping_) break;
+    if (connected_this_attempt_) delay = options_.reconnect_min;
+    report_failure("cannot reach " + options_.broker.url() + ": " + error_text(code, error_number), false);
+    std::unique_lock lock(mutex_);
+    changed_.wait_for(lock, delay, [&] { return stopping_.load(); });
+    delay = std::min(delay * 2, options_.reconnect_max);
   }
-  check(mosquitto_loop_start(client_), "cannot start its thread");
-  started_ = true;
+}
+
+void Connection::report_failure(const std::string& why, bool refused) {
+  {
+    std::lock_guard lock(mutex_);
+    last_failure_ = why;
+    if (reported_failure_ == why) return;
+    reported_failure_ = why;
+  }
+  handler_.on_disconnected(why, refused);
 }
 
 bool Connection::subscribe(const std::string& pattern, int qos) {
@@ -117,14 +152,16 @@ std::string Connection::last_failure() const {
 
 void Connection::on_connect_callback(mosquitto*, void* self, int code) {
   auto& c = *static_cast<Connection*>(self);
+  if (code != 0) return c.report_failure(std::string("the broker refused the connection: ") + mosquitto_connack_string(code), true);
   {
     std::lock_guard lock(c.mutex_);
-    c.connected_ = code == 0;
-    c.last_failure_ = code == 0 ? "" : std::string("the broker refused the connection: ") + mosquitto_connack_string(code);
+    c.connected_ = true;
+    c.connected_this_attempt_ = true;
+    c.last_failure_.clear();
+    c.reported_failure_.clear();  // a later failure is news again
   }
   c.changed_.notify_all();
-  if (code == 0) c.handler_.on_connected();
-  else c.handler_.on_disconnected(c.last_failure(), true);
+  c.handler_.on_connected();
 }
 
 void Connection::on_disconnect_callback(mosquitto*, void* self, int code) {
@@ -137,8 +174,8 @@ void Connection::on_disconnect_callback(mosquitto*, void* self, int code) {
     if (was_connected && code != 0) c.last_failure_ = "connection lost: " + error_text(code);
   }
   c.changed_.notify_all();
-  // A refusal was reported by the connect callback already; a disconnect we asked for is no news.
-  if (was_connected && code != 0) c.handler_.on_disconnected(c.last_failure(), false);
+  // A disconnect we asked for is no news; a lost connection is reported once.
+  if (was_connected && code != 0) c.report_failure(c.last_failure(), false);
 }
 
 void Connection::on_message_callback(mosquitto*, void* self, const mosquitto_message* m) {
@@ -147,6 +184,13 @@ void Connection::on_message_callback(mosquitto*, void* self, const mosquitto_mes
                   std::string(static_cast<const char*>(m->payload), static_cast<std::size_t>(std::max(m->payloadlen, 0))),
                   m->qos, m->retain};
   c.handler_.on_message(message);
+}
+
+void Connection::on_log_callback(mosquitto*, void* self, int level, const char* text) {
+  // Why a TLS handshake failed is only in libmosquitto's log (OpenSSL's reason).
+  if (!(level & MOSQ_LOG_ERR) || !text) return;
+  auto& c = *static_cast<Connection*>(self);
+  if (!c.connected()) c.report_failure(text, false);
 }
 
 void Connection::on_publish_callback(mosquitto*, void* self, int message_id) {

@@ -1,10 +1,11 @@
 #pragma once
-// One connection to an MQTT broker, through libmosquitto. libmosquitto runs a thread of its
-// own: connecting (name lookup, TCP, TLS) and reconnecting with backoff happen there, never
-// on the owner's thread. What arrives is handed to the owner's Handler on that thread, and
+// One connection to an MQTT broker, through libmosquitto, on a thread of its own:
+// connecting (name lookup, TCP, TLS) and reconnecting with backoff happen there, never on
+// the owner's thread. What arrives is handed to the owner's Handler on that thread, and
 // the owner passes it on (avspeechd posts it to its network thread). publish() and
 // subscribe() may be called from any thread: in threaded mode libmosquitto only queues the
 // packet, under its own short lock.
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -12,6 +13,7 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <thread>
 
 #include "common/mqtt/broker_address.hpp"
 
@@ -63,19 +65,20 @@ class Connection {
    public:
     virtual ~Handler() = default;
     virtual void on_connected() = 0;  // each time the broker accepts us: subscribe here
-    // The connection went, or the broker refused it (`refused`: bad credentials, not
-    // authorised, bad client id); libmosquitto keeps retrying with backoff either way.
+    // The connection went, an attempt failed, or the broker refused it (`refused`: bad
+    // credentials, not authorised, bad client id); retried with backoff either way. Each
+    // distinct reason is reported once, not at every retry.
     virtual void on_disconnected(const std::string& why, bool refused) = 0;
     virtual void on_message(const Message& message) = 0;
   };
 
   // Throws std::runtime_error when the options cannot be applied (e.g. unreadable TLS files).
   Connection(const MosquittoLibrary& library, ConnectionOptions options, Handler& handler);
-  ~Connection();  // disconnects (the will is not sent) and joins libmosquitto's thread
+  ~Connection();  // disconnects (the will is not sent) and joins the connection's thread
   Connection(const Connection&) = delete;
   Connection& operator=(const Connection&) = delete;
 
-  void start();  // connects in the background; returns at once
+  void start();  // starts the thread, which connects; returns at once
   // Both return false when not connected (nothing is queued then).
   bool subscribe(const std::string& pattern, int qos);
   // `message_id` (if given) receives the id to wait for with wait_published().
@@ -90,20 +93,27 @@ class Connection {
   std::string last_failure() const;
 
  private:
+  void run();  // the connection's thread
+  void report_failure(const std::string& why, bool refused);
+
   static void on_connect_callback(mosquitto*, void* self, int code);
   static void on_disconnect_callback(mosquitto*, void* self, int code);
   static void on_message_callback(mosquitto*, void* self, const ::mosquitto_message* message);
   static void on_publish_callback(mosquitto*, void* self, int message_id);
+  static void on_log_callback(mosquitto*, void* self, int level, const char* text);
 
   ConnectionOptions options_;
   Handler& handler_;
   mosquitto* client_ = nullptr;
-  bool started_ = false;
+  std::thread thread_;
+  std::atomic<bool> stopping_{false};
 
   mutable std::mutex mutex_;  // guards the fields below, read by tools' threads
   std::condition_variable changed_;
   bool connected_ = false;
   std::string last_failure_;
+  std::string reported_failure_;  // the last one handed to the handler: each is said once
+  bool connected_this_attempt_ = false;
   std::set<int> acknowledged_;
 };
 

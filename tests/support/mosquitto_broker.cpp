@@ -31,9 +31,25 @@ bool accepts_connections(int port) {
   return ok;
 }
 
+// A CA, and a server and a client certificate it signs, in `dir`.
+MosquittoBroker::Tls make_certificates(const std::string& dir) {
+  const std::string script =
+      "cd '" + dir + "' && "
+      "openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=avspeech-test-ca -keyout ca.key -out ca.pem && "
+      "openssl req -newkey rsa:2048 -nodes -subj /CN=127.0.0.1 -keyout server.key -out server.csr && "
+      "printf 'subjectAltName=IP:127.0.0.1' > server.ext && "
+      "openssl x509 -req -in server.csr -CA ca.pem -CAkey ca.key -CAcreateserial -days 2 -extfile server.ext "
+      "-out server.pem && "
+      "openssl req -newkey rsa:2048 -nodes -subj /CN=kiosk -keyout client.key -out client.csr && "
+      "openssl x509 -req -in client.csr -CA ca.pem -CAkey ca.key -CAcreateserial -days 2 -out client.pem && "
+      "chmod 644 *.key";
+  if (run_command("(" + script + ") >/dev/null 2>&1").status != 0) throw std::runtime_error("openssl failed");
+  return {dir + "/ca.pem", dir + "/client.pem", dir + "/client.key"};
+}
+
 }  // namespace
 
-MosquittoBroker::MosquittoBroker(const User* user) {
+MosquittoBroker::MosquittoBroker(const User* user, bool tls) {
   if (run_command("command -v mosquitto >/dev/null 2>&1 || test -x /usr/sbin/mosquitto").status != 0)
     skip_test("mosquitto is not installed (deploy/install-deps.sh installs it)");
   char pattern[] = "/tmp/avspeech-broker-XXXXXX";
@@ -46,6 +62,11 @@ MosquittoBroker::MosquittoBroker(const User* user) {
   port_ = free_port();
   std::ofstream conf(dir_ + "/mosquitto.conf");
   conf << "listener " << port_ << " 127.0.0.1\npersistence false\nlog_dest stderr\n";
+  if (tls) {
+    tls_ = make_certificates(dir_);
+    conf << "cafile " << dir_ << "/ca.pem\ncertfile " << dir_ << "/server.pem\nkeyfile " << dir_
+         << "/server.key\nrequire_certificate true\n";
+  }
   if (user) {
     const std::string passwords = dir_ + "/passwords";
     std::ofstream(passwords).close();
