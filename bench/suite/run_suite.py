@@ -16,11 +16,13 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.normpath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, os.path.join(SOURCE, "bench", "sync"))
 sys.path.insert(0, os.path.join(SOURCE, "bench", "soak"))
+sys.path.insert(0, os.path.join(SOURCE, "bench", "fleet"))
 
 import acoustic_step  # noqa: E402
 import machine  # noqa: E402
 import plots  # noqa: E402
 import report  # noqa: E402
+import fleet_run  # noqa: E402
 import soak_step  # noqa: E402
 import sync_analysis  # noqa: E402
 import sync_run  # noqa: E402
@@ -147,8 +149,18 @@ def step_picture(args, binaries, out):
     return {"sentence": PICTURE_SENTENCE, "png": png, "seconds": int(chunk.get("end", 0)) / rate}
 
 
+def step_fleet(args, binaries, out):
+    kiosks, rounds = (5, 1) if args.smoke else (100, 5)
+    log("fleet: %d avspeechd kiosks on one Mosquitto broker, %d rounds" % (kiosks, rounds))
+    figures = fleet_run.run(binaries.daemon, os.path.join(out, "fleet"), kiosks=kiosks, rounds=rounds, log=log)
+    figures["plot"] = os.path.join(out, "fleet-start-offsets.png")
+    plots.start_offsets_histogram(figures["plot"], figures["start_at"]["offsets_file"],
+                                  "%d kiosks, %d startAt commands: STARTED time − the time asked for" % (kiosks, rounds))
+    return figures
+
+
 STEPS = [("sync", step_sync), ("engine", step_engine), ("render", step_render), ("many_displays", step_many),
-         ("picture", step_picture), ("acoustic", lambda a, b, o: acoustic_step.run(a, b, o, SOURCE, log))]
+         ("fleet", step_fleet), ("picture", step_picture), ("acoustic", lambda a, b, o: acoustic_step.run(a, b, o, SOURCE, log))]
 # Run only when --only names them (an hour by default).
 ON_DEMAND = [("soak", lambda args, binaries, out: soak_step.run(args, binaries, out, log))]
 

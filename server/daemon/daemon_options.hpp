@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "server/audio/audio_output.hpp"
+#include "server/fleet/fleet_options.hpp"
 #include "server/net/tcp_server.hpp"
 #include "server/service/speech_service.hpp"
 
@@ -24,6 +25,7 @@ struct DaemonOptions {
   ServiceOptions service;
   SessionLimits session;
   ConnectionLimits connections;
+  fleet::FleetOptions fleet;
   std::size_t max_connections = 4096;  // clients without the token (ServiceOptions::max_clients)
 };
 
