@@ -85,6 +85,13 @@ std::string encode_frame(const google::protobuf::Message& message, WireFormat fo
   return out;
 }
 
+std::string encode_message(const google::protobuf::Message& message, WireFormat format) {
+  std::string out;
+  if (format == WireFormat::json) (void)google::protobuf::util::MessageToJsonString(message, &out, print_options());
+  else message.SerializeToString(&out);
+  return out;
+}
+
 FrameDecoder::FrameDecoder(std::size_t max_message_bytes) : max_message_bytes_(max_message_bytes) {
   check_limit(max_message_bytes);
 }
@@ -145,15 +152,38 @@ FrameDecoder::Result FrameDecoder::next_binary(v1::Envelope& out) {
   const std::size_t body = i + 1;
   if (buffer_.size() - body < size) return {};
   consumed_ = body + static_cast<std::size_t>(size);
+  return parse(std::string_view(buffer_.data() + body, static_cast<std::size_t>(size)), WireFormat::binary, out);
+}
+
+FrameDecoder::Result FrameDecoder::parse(std::string_view message, WireFormat format, v1::Envelope& out) {
   out.Clear();
-  if (out.ParseFromArray(buffer_.data() + body, static_cast<int>(size))) return {Result::Kind::message, {}};
-  const std::string_view frame(buffer_.data() + body, static_cast<std::size_t>(size));
-  if (const auto field = invalid_utf8_field(*v1::Envelope::descriptor(), frame)) {
-    const std::uint64_t id = request_id_in(frame);
-    return {Result::Kind::bad_message, *field + " is not valid UTF-8",
-            id != 0 ? v1::ERROR_INVALID_ARGUMENT : v1::ERROR_BAD_MESSAGE, id};
+  if (format == WireFormat::binary) {
+    if (out.ParseFromArray(message.data(), static_cast<int>(message.size()))) return {Result::Kind::message, {}};
+    if (const auto field = invalid_utf8_field(*v1::Envelope::descriptor(), message)) {
+      const std::uint64_t id = request_id_in(message);
+      return {Result::Kind::bad_message, *field + " is not valid UTF-8",
+              id != 0 ? v1::ERROR_INVALID_ARGUMENT : v1::ERROR_BAD_MESSAGE, id};
+    }
+    return {Result::Kind::bad_message, "message does not parse as avspeech.v1.Envelope"};
   }
-  return {Result::Kind::bad_message, "message does not parse as avspeech.v1.Envelope"};
+  // Unknown names are refused, not skipped: JSON is typed by people, and a misspelt field
+  // or enum value should say so rather than be ignored.
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = false;
+  if (const auto bad = utf8::first_invalid_byte(message)) {
+    // Not UTF-8, so not JSON; but if it is a request once the bad bytes are blanked out, the
+    // error is that request's invalid argument, and names its id.
+    std::string blanked(message);
+    for (auto at = utf8::first_invalid_byte(blanked); at; at = utf8::first_invalid_byte(blanked)) blanked[*at] = '?';
+    const std::string error = "the line is not valid UTF-8 (byte " + std::to_string(*bad) + ")";
+    if (google::protobuf::util::JsonStringToMessage(blanked, &out, options).ok() && out.has_request() &&
+        out.request().id() != 0)
+      return {Result::Kind::bad_message, error, v1::ERROR_INVALID_ARGUMENT, out.request().id()};
+    return {Result::Kind::bad_message, error};
+  }
+  const auto status = google::protobuf::util::JsonStringToMessage(std::string(message), &out, options);
+  if (!status.ok()) return {Result::Kind::bad_message, "invalid JSON Envelope: " + std::string(status.message())};
+  return {Result::Kind::message, {}};
 }
 
 FrameDecoder::Result FrameDecoder::next_json(v1::Envelope& out) {
@@ -168,25 +198,7 @@ FrameDecoder::Result FrameDecoder::next_json(v1::Envelope& out) {
   if (line.size() > max_message_bytes_)  // however much of it one read brought: always fatal
     return {Result::Kind::fatal, "JSON line is over the limit of " + std::to_string(max_message_bytes_) + " bytes"};
   if (line.find_first_not_of(" \t\r") == std::string_view::npos) return next_json(out);  // blank line
-  out.Clear();
-  // Unknown names are refused, not skipped: JSON is typed by people, and a misspelt field
-  // or enum value should say so rather than be ignored.
-  google::protobuf::util::JsonParseOptions options;
-  options.ignore_unknown_fields = false;
-  if (const auto bad = utf8::first_invalid_byte(line)) {
-    // Not UTF-8, so not JSON; but if it is a request once the bad bytes are blanked out, the
-    // error is that request's invalid argument, and names its id.
-    std::string blanked(line);
-    for (auto at = utf8::first_invalid_byte(blanked); at; at = utf8::first_invalid_byte(blanked)) blanked[*at] = '?';
-    const std::string error = "the line is not valid UTF-8 (byte " + std::to_string(*bad) + ")";
-    if (google::protobuf::util::JsonStringToMessage(blanked, &out, options).ok() && out.has_request() &&
-        out.request().id() != 0)
-      return {Result::Kind::bad_message, error, v1::ERROR_INVALID_ARGUMENT, out.request().id()};
-    return {Result::Kind::bad_message, error};
-  }
-  const auto status = google::protobuf::util::JsonStringToMessage(std::string(line), &out, options);
-  if (!status.ok()) return {Result::Kind::bad_message, "invalid JSON Envelope: " + std::string(status.message())};
-  return {Result::Kind::message, {}};
+  return parse(line, WireFormat::json, out);
 }
 
 }  // namespace avspeech

@@ -17,6 +17,9 @@ enum class WireFormat { binary, json };
 // Appends one framed message to `out`.
 void append_frame(const google::protobuf::Message& message, WireFormat format, std::string& out);
 std::string encode_frame(const google::protobuf::Message& message, WireFormat format);
+// One message without its framing (no length prefix, no newline): for transports that
+// carry messages rather than a byte stream, such as WebSocket.
+std::string encode_message(const google::protobuf::Message& message, WireFormat format);
 
 class FrameDecoder {
  public:
@@ -46,6 +49,9 @@ class FrameDecoder {
     std::uint64_t request_id = 0;
   };
   Result next(v1::Envelope& out);
+  // One whole message, as next() parses a frame's body: protobuf wire format or one JSON
+  // text. Never `fatal` or `need_more`.
+  static Result parse(std::string_view message, WireFormat format, v1::Envelope& out);
 
   std::optional<WireFormat> format() const { return format_; }
   std::size_t buffered() const { return buffer_.size() - consumed_; }

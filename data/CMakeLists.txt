@@ -4,3 +4,8 @@ install(DIRECTORY visemes faces
         DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech
         COMPONENT data
         FILES_MATCHING PATTERN "*.json")
+# The browser display and control page (avspeechd --web-listen serves them).
+install(DIRECTORY web
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech
+        COMPONENT data
+        FILES_MATCHING PATTERN "*.html" PATTERN "*.js" PATTERN "*.css" PATTERN "*.svg" PATTERN "*.wasm")

@@ -4,12 +4,21 @@ add_subdirectory(playback)
 
 # The network side of avspeechd: sessions, the TCP server, the speech service.
 add_library(avspeech_server STATIC
+  net/connection_deadlines.cpp
+  net/connection_registry.cpp
+  net/outgoing_queue.cpp
   net/session.cpp
   net/tcp_server.cpp
   service/speech_service.cpp
   service/token_guard.cpp)
 target_include_directories(avspeech_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_server PUBLIC avspeech_playback Boost::boost PRIVATE avspeech_warnings)
+
+# The web listener: the browser display's pages over HTTP and the protocol over WebSocket
+# (Boost.Beast, header-only, part of Debian's libboost-dev).
+add_library(avspeech_web STATIC web/http_session.cpp web/static_files.cpp web/web_server.cpp web/websocket_session.cpp)
+target_include_directories(avspeech_web PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_web PUBLIC avspeech_server PRIVATE avspeech_warnings)
 
 # Fleet control: the MQTT bridge, a control client inside avspeechd.
 add_library(avspeech_fleet STATIC fleet/fleet_bridge.cpp fleet/fleet_options.cpp fleet/seen_commands.cpp)

@@ -1,5 +1,6 @@
 #include "server/daemon/daemon_options.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -19,13 +20,25 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
   int output_latency_ms = 0, click_ms = 0, lead_in_ms = 0;
   double click_volume_percent = 0;
   int mqtt_keepalive_s = 0;
+  int web_idle_timeout_s = 0;
+  std::string web_root;
   ClickTrackOptions& clicks = o.service.calibration;
   po::options_description d("avspeechd options (the config file takes the same names)");
   d.add_options()
       ("help,h", "show this help")
       ("config", po::value(&config), "read options from this file (command line wins)")
       ("listen", po::value(&o.listen)->composing(), "ADDRESS:PORT to listen on, repeatable (default 127.0.0.1:5710)")
-      ("port-file", po::value(&o.port_file), "write the bound port(s) to this file, one per line")
+      ("port-file", po::value(&o.port_file),
+       "write the bound port(s) to this file, one per line: the TCP ports, then \"web PORT\" lines")
+      ("web-listen", po::value(&o.web_listen)->composing(),
+       "ADDRESS:PORT for the browser display (/) and control page (/control) and their WebSocket (/ws), "
+       "repeatable (default 127.0.0.1:5711; none: no web)")
+      ("web-root", po::value(&web_root), "directory of the web pages (default: the data directory's web/)")
+      ("web-allowed-origin", po::value(&o.web.allowed_origins)->composing(),
+       "a page origin besides the server's own that may open the WebSocket (e.g. https://kiosk.example.org "
+       "behind a TLS proxy), repeatable")
+      ("web-idle-timeout-s", po::value(&web_idle_timeout_s)->default_value(30),
+       "a silent WebSocket is pinged after this long, and dropped after twice this")
       ("token", po::value(&o.service.token), "access token that control clients must present")
       ("token-file", po::value(&token_file),
        "read the access token from this file's first line (keeps it out of the process list)")
@@ -111,6 +124,10 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
   clicks.lead_in = std::chrono::milliseconds(lead_in_ms);
   clicks.click_volume = click_volume_percent / 100;
   if (o.listen.empty()) o.listen.push_back("127.0.0.1:5710");
+  if (o.web_listen.empty()) o.web_listen.push_back("127.0.0.1:5711");
+  if (o.web_listen.size() == 1 && o.web_listen.front() == "none") o.web_listen.clear();
+  o.web.root = web_root;  // empty: found beside the other data files at start
+  o.web.idle_timeout = std::chrono::seconds(std::clamp(web_idle_timeout_s, 5, 3600));
   o.service.max_text_bytes *= 1024;
   o.session.max_message_bytes = max_message_kb * 1024;
   o.session.max_queued_bytes = max_queue_kb * 1024;

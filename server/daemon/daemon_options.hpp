@@ -10,6 +10,7 @@
 #include "server/fleet/fleet_options.hpp"
 #include "server/net/tcp_server.hpp"
 #include "server/service/speech_service.hpp"
+#include "server/web/web_server.hpp"
 
 namespace avspeech {
 
@@ -26,6 +27,9 @@ struct DaemonOptions {
   SessionLimits session;
   ConnectionLimits connections;
   fleet::FleetOptions fleet;
+  // The browser display and control page: HTTP + WebSocket (default 127.0.0.1:5711; "none": off).
+  std::vector<std::string> web_listen;
+  web::WebOptions web;
   std::size_t max_connections = 4096;  // clients without the token (ServiceOptions::max_clients)
 };
 

@@ -15,6 +15,7 @@
 #include "server/audio/virtual_sink.hpp"
 #include "server/fleet/fleet_bridge.hpp"
 #include "server/net/tcp_server.hpp"
+#include "server/web/web_server.hpp"
 
 namespace {
 
@@ -44,14 +45,19 @@ int main(int argc, char** argv) {
   const ProtobufLogRoute protobuf_log(log);  // one bad message, one rate-limited debug line
   try {
     if (const auto fitted = fit_to_descriptor_limit(options)) log.warn(*fitted);
-    std::vector<HostPort> addresses;
     bool beyond_loopback = false;
-    for (const auto& text : options.listen) {
-      addresses.push_back(parse_host_port(text));
-      boost::system::error_code ec;
-      const auto address = boost::asio::ip::make_address(addresses.back().host, ec);
-      if (addresses.back().host != "localhost" && (ec || !address.is_loopback())) beyond_loopback = true;
-    }
+    const auto parse_addresses = [&](const std::vector<std::string>& texts) {
+      std::vector<HostPort> parsed;
+      for (const auto& text : texts) {
+        parsed.push_back(parse_host_port(text));
+        boost::system::error_code ec;
+        const auto address = boost::asio::ip::make_address(parsed.back().host, ec);
+        if (parsed.back().host != "localhost" && (ec || !address.is_loopback())) beyond_loopback = true;
+      }
+      return parsed;
+    };
+    const std::vector<HostPort> addresses = parse_addresses(options.listen);
+    const std::vector<HostPort> web_addresses = parse_addresses(options.web_listen);
     if (beyond_loopback && options.service.token.empty()) {
       log.error("listening beyond loopback needs --token: control clients must present it");
       return 2;
@@ -86,12 +92,23 @@ int main(int argc, char** argv) {
 
     boost::asio::io_context io;
     SpeechService service(io, engine, *sink, log, options.service);
-    TcpServer server(io, service, log, options.session, options.connections);
+    // Every connection, TCP or WebSocket, is counted by one registry and passed to the service.
+    ConnectionRegistry connections(service, log, options.connections);
+    TcpServer server(io, connections, log, options.session);
     std::string ports;
     for (const auto& address : addresses) {
       const auto bound = server.listen(address);
       log.info("listening on " + HostPort{bound.address().to_string(), bound.port()}.text());
       ports += std::to_string(bound.port()) + "\n";
+    }
+    if (options.web.root.empty() && !web_addresses.empty())
+      options.web.root = find_data_file("web/index.html", options.data_dir).parent_path();
+    web::WebServer web(io, connections, log, options.session, options.web);
+    for (const auto& address : web_addresses) {
+      const auto bound = web.listen(address);
+      log.info("browser display at http://" + HostPort{bound.address().to_string(), bound.port()}.text() +
+               "/ (control page: /control)");
+      ports += "web " + std::to_string(bound.port()) + "\n";
     }
     if (!options.port_file.empty()) {
       // Written whole, then renamed, so that a reader never sees half a file.
@@ -117,6 +134,8 @@ int main(int argc, char** argv) {
       if (fleet) fleet->stop();
       service.stop();
       server.stop();
+      web.stop();
+      connections.close_all();
       io.stop();
     });
     io.run();

@@ -22,7 +22,8 @@ std::size_t clock_reply_bytes(WireFormat format) { return format == WireFormat::
 Session::Session(tcp::socket socket, std::uint64_t id, ClientHandler& handler, Logger& log, SessionLimits limits)
     : socket_(std::move(socket)), id_(id), handler_(handler), log_(log), limits_(limits),
       decoder_(std::min(limits.max_hello_bytes, limits.max_message_bytes)), deadline_timer_(socket_.get_executor()),
-      connected_at_(Clock::now()) {
+      deadlines_(Clock::now()),
+      outgoing_({limits.max_queued_bytes, limits.max_reply_backlog}, clock_reply_bytes(WireFormat::binary)) {
   boost::system::error_code ec;
   const auto remote = socket_.remote_endpoint(ec);
   if (!ec) {
@@ -74,8 +75,9 @@ void Session::on_readable() {
 void Session::process(std::int64_t received_ns) {
   v1::Envelope message;
   bool progressed = false;
+  outgoing_.set_clock_reply_bytes(clock_reply_bytes(format()));
   while (!closed_ && !closing_) {
-    if (reply_backlog() > limits_.max_reply_backlog) {
+    if (outgoing_.requests_should_wait()) {
       paused_ = true;  // resumed by write() once the peer has read enough
       break;
     }
@@ -95,20 +97,21 @@ void Session::process(std::int64_t received_ns) {
       return;
     }
     if (message.has_clock_request() && admitted_) {
-      clock_replies_.push_back({message.clock_request().client_send_ns(), received_ns});
-      if (queued_bytes() > limits_.max_queued_bytes + allowance_) return drop(LogLevel::warning, "clock requests piling up");
+      if (!outgoing_.push_clock_reply({message.clock_request().client_send_ns(), received_ns}))
+        return drop(LogLevel::warning, "clock requests piling up");
       write();
       continue;
     }
     handler_.on_message(*this, message);
   }
-  if (progressed || decoder_.buffered() == 0) partial_since_.reset();
-  if (decoder_.buffered() > 0 && !partial_since_ && !paused_) partial_since_ = Clock::now();
+  if (progressed || decoder_.buffered() == 0) deadlines_.frame_done();
+  if (decoder_.buffered() > 0 && !paused_) deadlines_.frame_begun(Clock::now());
 }
 
 void Session::admit() {
   if (admitted_) return;
   admitted_ = true;
+  deadlines_.admitted();
   decoder_.set_max_message_bytes(limits_.max_message_bytes);
 }
 
@@ -127,18 +130,9 @@ void Session::send_uncounted(const v1::Envelope& message) {
   queue(std::make_shared<const std::string>(encode_frame(message, format())), Traffic::uncounted);
 }
 
-std::size_t Session::reply_backlog() const { return reply_bytes_ + clock_replies_.size() * clock_reply_bytes(format()); }
-
-std::size_t Session::queued_bytes() const { return bulk_bytes_ + clock_replies_.size() * clock_reply_bytes(format()); }
-
 void Session::queue(SharedFrame frame, Traffic traffic) {
-  const std::size_t size = frame->size();
-  bulk_bytes_ += size;
-  if (traffic == Traffic::reply) reply_bytes_ += size;
-  if (traffic == Traffic::uncounted) allowance_ += size;
-  bulk_.push_back({std::move(frame), traffic});
-  if (queued_bytes() > limits_.max_queued_bytes + allowance_)
-    return drop(LogLevel::warning, "not reading (" + std::to_string(queued_bytes() / 1024) + " KiB queued)");
+  if (!outgoing_.push(std::move(frame), traffic))
+    return drop(LogLevel::warning, "not reading (" + std::to_string(outgoing_.queued_bytes() / 1024) + " KiB queued)");
   write();
 }
 
@@ -158,7 +152,7 @@ void Session::drop(LogLevel level, const std::string& why) {
 void Session::close_after_flush() {
   if (closed_ || closing_) return;
   closing_ = true;
-  closing_since_ = Clock::now();
+  deadlines_.closing(Clock::now());
   arm_deadline();
   if (!write_in_progress_) write();
 }
@@ -171,31 +165,21 @@ void Session::write() {
   // Bulk data in slices small enough that a clock reply never waits long behind it, sent
   // from the queued frames themselves (shared with other clients, not copied).
   constexpr std::size_t kSlice = 64 * 1024;
-  std::size_t slice = 0;
-  while (!bulk_.empty() && slice < kSlice) {
-    Queued& q = bulk_.front();
-    slice += q.frame->size();
-    bulk_bytes_ -= q.frame->size();
-    if (q.traffic == Traffic::reply) reply_bytes_ -= q.frame->size();
-    in_flight_.push_back(std::move(q.frame));
-    bulk_.pop_front();
-  }
-  if (bulk_bytes_ <= limits_.max_queued_bytes) allowance_ = 0;
+  in_flight_ = outgoing_.take_frames(kSlice);
   // Clock replies go first, stamped last: as close to the write as possible.
   const WireFormat wire = format();
-  while (!clock_replies_.empty()) {
+  for (const auto& pending : outgoing_.take_clock_replies()) {
     v1::Envelope e;
     auto* reply = e.mutable_clock_reply();
-    reply->set_client_send_ns(clock_replies_.front().t1);
-    reply->set_server_receive_ns(clock_replies_.front().t2);
+    reply->set_client_send_ns(pending.t1);
+    reply->set_server_receive_ns(pending.t2);
     reply->set_server_send_ns(to_ns(server_now()));
-    clock_replies_.pop_front();
     append_frame(e, wire, clock_out_);
   }
   if (!clock_out_.empty()) buffers_.emplace_back(asio::buffer(clock_out_));
   for (const auto& f : in_flight_) buffers_.emplace_back(asio::buffer(*f));
   if (buffers_.empty()) {
-    write_since_.reset();
+    deadlines_.write_done();
     if (closing_) close();
     else if (paused_) {  // everything was read: serve the requests that waited
       paused_ = false;
@@ -205,7 +189,7 @@ void Session::write() {
     return;
   }
   write_in_progress_ = true;
-  write_since_ = Clock::now();
+  deadlines_.write_begun(Clock::now());
   arm_deadline();
   asio::async_write(socket_, buffers_, [this, self = shared_from_this()](boost::system::error_code ec, std::size_t) {
     write_in_progress_ = false;
@@ -215,8 +199,8 @@ void Session::write() {
       close();
       return;
     }
-    write_since_.reset();
-    if (paused_ && reply_backlog() <= limits_.max_reply_backlog / 2) {
+    deadlines_.write_done();
+    if (paused_ && outgoing_.requests_may_resume()) {
       paused_ = false;
       process(to_ns(server_now()));
       read();
@@ -228,14 +212,7 @@ void Session::write() {
 
 void Session::arm_deadline() {
   if (closed_) return;
-  std::optional<Clock::time_point> due;
-  const auto earliest = [&](std::optional<Clock::time_point> t) {
-    if (t && (!due || *t < *due)) due = t;
-  };
-  if (!admitted_) earliest(connected_at_ + limits_.hello_timeout);
-  if (partial_since_) earliest(*partial_since_ + limits_.frame_timeout);
-  if (write_since_) earliest(*write_since_ + limits_.frame_timeout);
-  if (closing_since_) earliest(*closing_since_ + limits_.close_timeout);
+  const auto due = deadlines_.next(limits_);
   if (due == armed_for_) return;
   armed_for_ = due;
   if (!due) {
@@ -249,15 +226,19 @@ void Session::arm_deadline() {
 }
 
 void Session::on_deadline() {
-  const auto now = Clock::now();
   armed_for_.reset();
-  if (closing_since_ && now >= *closing_since_ + limits_.close_timeout) return close();
-  if (!admitted_ && now >= connected_at_ + limits_.hello_timeout)
-    return drop(LogLevel::info, "no hello within " + std::to_string(limits_.hello_timeout.count()) + " ms");
-  if (partial_since_ && now >= *partial_since_ + limits_.frame_timeout)
-    return drop(LogLevel::info, "a frame unfinished for " + std::to_string(limits_.frame_timeout.count()) + " ms");
-  if (write_since_ && now >= *write_since_ + limits_.frame_timeout)
-    return drop(LogLevel::warning, "not reading (no progress for " + std::to_string(limits_.frame_timeout.count()) + " ms)");
+  using Expired = ConnectionDeadlines::Expired;
+  switch (deadlines_.expired(Clock::now(), limits_)) {
+    case Expired::closing: return close();
+    case Expired::hello:
+      return drop(LogLevel::info, "no hello within " + std::to_string(limits_.hello_timeout.count()) + " ms");
+    case Expired::frame:
+      return drop(LogLevel::info, "a frame unfinished for " + std::to_string(limits_.frame_timeout.count()) + " ms");
+    case Expired::write:
+      return drop(LogLevel::warning,
+                  "not reading (no progress for " + std::to_string(limits_.frame_timeout.count()) + " ms)");
+    case Expired::none: break;
+  }
   arm_deadline();
 }
 
@@ -268,9 +249,7 @@ void Session::close() {
   deadline_timer_.cancel();
   socket_.shutdown(tcp::socket::shutdown_both, ignored);
   socket_.close(ignored);
-  bulk_.clear();
-  clock_replies_.clear();
-  bulk_bytes_ = reply_bytes_ = 0;
+  outgoing_.clear();
   // Never from inside a call the handler made: it may be walking its clients.
   asio::post(socket_.get_executor(), [this, self = shared_from_this()] { handler_.on_disconnect(*this); });
 }

@@ -23,20 +23,13 @@
 #include "common/framing.hpp"
 #include "common/log.hpp"
 #include "server/net/client_link.hpp"
+#include "server/net/connection_deadlines.hpp"
+#include "server/net/connection_registry.hpp"
+#include "server/net/outgoing_queue.hpp"
 
 namespace avspeech {
 
-struct SessionLimits {
-  std::size_t max_message_bytes = 2 << 20;    // incoming, once admitted
-  std::size_t max_hello_bytes = 4 << 10;      // incoming, before the hello is accepted
-  std::size_t max_queued_bytes = 8 << 20;     // outgoing, before the client is dropped
-  std::size_t max_reply_backlog = 64 << 10;   // unread answers past which its requests wait
-  std::chrono::milliseconds hello_timeout{10000};  // from connect to an accepted hello
-  std::chrono::milliseconds frame_timeout{30000};  // to finish a frame once begun, either way
-  std::chrono::milliseconds close_timeout{2000};   // to flush the last words before closing
-};
-
-class Session final : public ClientLink, public std::enable_shared_from_this<Session> {
+class Session final : public ClientLink, public ManagedConnection, public std::enable_shared_from_this<Session> {
  public:
   Session(boost::asio::ip::tcp::socket socket, std::uint64_t id, ClientHandler& handler, Logger& log,
           SessionLimits limits);
@@ -51,18 +44,16 @@ class Session final : public ClientLink, public std::enable_shared_from_this<Ses
   void send(const EncodedMessage& message) override;
   void send_uncounted(const v1::Envelope& message) override;
   void admit() override;
-  void close_after_flush() override;
+  void close_after_flush() override;  // ClientLink and ManagedConnection
 
-  bool admitted() const { return admitted_; }
+  // ManagedConnection
+  ClientLink& link() override { return *this; }
+  bool admitted() const override { return admitted_; }
   // Closes now; the handler hears of it by post, never from inside this call.
-  void close();
+  void close() override;
 
  private:
-  enum class Traffic { reply, broadcast, uncounted };
-  struct Queued {
-    SharedFrame frame;
-    Traffic traffic;
-  };
+  using Traffic = OutgoingQueue::Traffic;
 
   WireFormat format() const { return decoder_.format().value_or(WireFormat::binary); }
   void read();
@@ -72,8 +63,6 @@ class Session final : public ClientLink, public std::enable_shared_from_this<Ses
   void write();
   void send_error(v1::ErrorCode code, const std::string& message, std::uint64_t request_id = 0);
   void drop(LogLevel level, const std::string& why);
-  std::size_t reply_backlog() const;
-  std::size_t queued_bytes() const;
   void arm_deadline();
   void on_deadline();
 
@@ -89,18 +78,9 @@ class Session final : public ClientLink, public std::enable_shared_from_this<Ses
   boost::asio::steady_timer deadline_timer_;
   std::optional<std::chrono::steady_clock::time_point> armed_for_;
 
-  using Clock = std::chrono::steady_clock;
-  Clock::time_point connected_at_;
-  std::optional<Clock::time_point> partial_since_;  // a frame begun and not finished
-  std::optional<Clock::time_point> write_since_;    // the write in progress began
-  std::optional<Clock::time_point> closing_since_;
-
-  struct PendingClockReply { std::int64_t t1, t2; };
-  std::deque<PendingClockReply> clock_replies_;
-  std::deque<Queued> bulk_;
-  std::size_t bulk_bytes_ = 0;
-  std::size_t reply_bytes_ = 0;
-  std::size_t allowance_ = 0;  // uncounted bytes queued since the queue was last within its bound
+  using Clock = ConnectionDeadlines::Clock;
+  ConnectionDeadlines deadlines_;
+  OutgoingQueue outgoing_;
   std::string clock_out_;                 // the clock replies of the write in progress
   std::vector<SharedFrame> in_flight_;    // its bulk frames
   std::vector<boost::asio::const_buffer> buffers_;

@@ -22,10 +22,8 @@ int open_reserve() { return ::open("/dev/null", O_RDONLY | O_CLOEXEC); }
 
 }  // namespace
 
-TcpServer::TcpServer(asio::io_context& io, ClientHandler& handler, Logger& log, SessionLimits session_limits,
-                     ConnectionLimits limits)
-    : io_(io), handler_(handler), log_(log), session_limits_(session_limits), limits_(limits),
-      reserve_fd_(open_reserve()) {}
+TcpServer::TcpServer(asio::io_context& io, ConnectionRegistry& registry, Logger& log, SessionLimits session_limits)
+    : io_(io), registry_(registry), log_(log), session_limits_(session_limits), reserve_fd_(open_reserve()) {}
 
 TcpServer::~TcpServer() {
   if (reserve_fd_ >= 0) ::close(reserve_fd_);
@@ -67,37 +65,17 @@ void TcpServer::accept(tcp::acceptor& acceptor) {
 }
 
 void TcpServer::on_accepted(tcp::socket socket) {
-  auto session = std::make_shared<Session>(std::move(socket), next_id_++, *this, log_, session_limits_);
-  const bool full = sessions_.size() >= limits_.max_sockets;
-  if (full && unauthenticated_.empty()) {
-    log_.peer("accept", LogLevel::warning,
-              "refusing " + session->peer() + ": " + std::to_string(sessions_.size()) + " connections open, the limit");
-    session->close();  // not in sessions_: its disconnect is ignored
-    return;
-  }
-  if (full || unauthenticated_.size() >= limits_.max_unauthenticated) {
-    // The oldest connection that has not said hello makes room: idle sockets cannot crowd out clients.
-    const auto oldest = unauthenticated_.begin();
-    log_.peer("accept", LogLevel::info, "closing " + oldest->second->peer() + ": the oldest of " +
-                                            std::to_string(unauthenticated_.size()) + " connections without a hello");
-    oldest->second->close();
-    unauthenticated_.erase(oldest);
-  }
-  sessions_.emplace(session->link_id(), session);
-  unauthenticated_.emplace(session->link_id(), session.get());
-  log_.peer(session->address(), LogLevel::debug, "connection from " + session->peer());
+  auto session = std::make_shared<Session>(std::move(socket), registry_.next_id(), registry_, log_, session_limits_);
+  if (!registry_.add(session)) return session->close();  // not registered: its disconnect is ignored
   session->start();
 }
 
 void TcpServer::on_accept_error(tcp::acceptor& acceptor, const boost::system::error_code& ec) {
   if (out_of_descriptors(ec)) {
-    if (!unauthenticated_.empty()) {
-      // Free one for the waiting client at the expense of the oldest that has not said hello.
-      unauthenticated_.begin()->second->close();
-      unauthenticated_.erase(unauthenticated_.begin());
-    } else if (reserve_fd_ >= 0) {
-      // Take the waiting connection with the reserve and close it: its client hears "no"
-      // at once, and the backlog does not keep the listener readable (a busy loop).
+    // Free one for the waiting client at the expense of the oldest that has not said hello;
+    // failing that, take the waiting connection with the reserve and close it: its client
+    // hears "no" at once, and the backlog does not keep the listener readable (a busy loop).
+    if (!registry_.free_one() && reserve_fd_ >= 0) {
       ::close(reserve_fd_);
       const int fd = ::accept4(acceptor.native_handle(), nullptr, nullptr, SOCK_CLOEXEC);
       if (fd >= 0) ::close(fd);
@@ -105,26 +83,12 @@ void TcpServer::on_accept_error(tcp::acceptor& acceptor, const boost::system::er
     }
   }
   log_.peer("accept", LogLevel::warning,
-            "accept: " + ec.message() + "; accepting again in " + std::to_string(limits_.accept_backoff.count()) + " ms");
-  auto timer = std::make_shared<asio::steady_timer>(io_, limits_.accept_backoff);
+            "accept: " + ec.message() + "; accepting again in " +
+                std::to_string(registry_.limits().accept_backoff.count()) + " ms");
+  auto timer = std::make_shared<asio::steady_timer>(io_, registry_.limits().accept_backoff);
   timer->async_wait([this, timer, &acceptor](boost::system::error_code wait_ec) {
     if (!wait_ec && !stopped_) accept(acceptor);
   });
-}
-
-void TcpServer::on_message(ClientLink& link, const v1::Envelope& message) {
-  handler_.on_message(link, message);
-  const auto it = unauthenticated_.find(link.link_id());
-  if (it != unauthenticated_.end() && it->second->admitted()) unauthenticated_.erase(it);
-}
-
-void TcpServer::on_disconnect(ClientLink& link) {
-  unauthenticated_.erase(link.link_id());
-  auto it = sessions_.find(link.link_id());
-  if (it == sessions_.end()) return;  // a refused connection
-  auto keep = it->second;             // the session outlives this call
-  sessions_.erase(it);
-  handler_.on_disconnect(link);
 }
 
 void TcpServer::stop() {
@@ -133,7 +97,6 @@ void TcpServer::stop() {
     boost::system::error_code ignored;
     a->close(ignored);
   }
-  for (auto& [id, session] : sessions_) session->close_after_flush();  // closes later, never from here
 }
 
 }  // namespace avspeech

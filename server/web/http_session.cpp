@@ -15,14 +15,15 @@ void add_page_headers(http::fields& f) {
   f.set("Cross-Origin-Resource-Policy", "same-origin");
   f.set("X-Content-Type-Options", "nosniff");
   f.set("Referrer-Policy", "no-referrer");
-  f.set(http::field::content_security_policy,
+  f.set("Content-Security-Policy",
         "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; connect-src 'self'; img-src 'self' data:; "
         "style-src 'self'; frame-ancestors 'none'");
 }
 
-HttpSession::HttpSession(boost::asio::ip::tcp::socket socket, const StaticFiles& files, UpgradeHandler on_upgrade,
-                         HttpLimits limits, Logger& log)
-    : stream_(std::move(socket)), files_(files), on_upgrade_(std::move(on_upgrade)), limits_(limits), log_(log) {
+HttpSession::HttpSession(boost::asio::ip::tcp::socket socket, const StaticFiles& files, OriginCheck origin_allowed,
+                         UpgradeHandler on_upgrade, HttpLimits limits, Logger& log)
+    : stream_(std::move(socket)), files_(files), origin_allowed_(std::move(origin_allowed)),
+      on_upgrade_(std::move(on_upgrade)), limits_(limits), log_(log) {
   boost::system::error_code ec;
   const auto remote = stream_.socket().remote_endpoint(ec);
   if (!ec) peer_ = remote.address().to_string() + ":" + std::to_string(remote.port());
@@ -54,6 +55,14 @@ void HttpSession::on_request(beast::error_code ec) {
   UpgradeRequest request = parser_->release();
   if (beast::websocket::is_upgrade(request)) {
     if (request.target() != "/ws") return refuse(http::status::not_found, "WebSocket endpoint is /ws");
+    const auto origin = request[http::field::origin];
+    const auto host = request[http::field::host];
+    if (!origin_allowed_(std::string_view(origin.data(), origin.size()), std::string_view(host.data(), host.size()))) {
+      log_.peer(peer_.substr(0, peer_.rfind(':')), LogLevel::warning,
+                "web " + peer_ + ": WebSocket from origin " + printable(std::string_view(origin.data(), origin.size()), 200) +
+                    " refused");
+      return refuse(http::status::forbidden, "this origin may not open the WebSocket");
+    }
     stream_.expires_never();
     on_upgrade_(std::move(stream_), std::move(request));
     return;

@@ -19,6 +19,9 @@ namespace avspeech::web {
 using UpgradeRequest = boost::beast::http::request<boost::beast::http::empty_body>;
 // Called with the connection and the request that asks to upgrade it.
 using UpgradeHandler = std::function<void(boost::beast::tcp_stream, UpgradeRequest)>;
+// Whether a page from `origin` (the request's Origin header; empty when it has none) may
+// open the WebSocket. Browsers always send it; other clients need not.
+using OriginCheck = std::function<bool(std::string_view origin, std::string_view host)>;
 
 struct HttpLimits {
   std::size_t max_header_bytes = 8 << 10;
@@ -27,8 +30,8 @@ struct HttpLimits {
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(boost::asio::ip::tcp::socket socket, const StaticFiles& files, UpgradeHandler on_upgrade,
-              HttpLimits limits, Logger& log);
+  HttpSession(boost::asio::ip::tcp::socket socket, const StaticFiles& files, OriginCheck origin_allowed,
+              UpgradeHandler on_upgrade, HttpLimits limits, Logger& log);
   void start();
 
  private:
@@ -42,6 +45,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   boost::beast::flat_buffer buffer_;
   std::optional<boost::beast::http::request_parser<boost::beast::http::empty_body>> parser_;
   const StaticFiles& files_;
+  OriginCheck origin_allowed_;
   UpgradeHandler on_upgrade_;
   HttpLimits limits_;
   Logger& log_;

@@ -1,0 +1,60 @@
+#pragma once
+// avspeechd's web listener (--web-listen): the browser display and the control page from
+// the installed web directory over HTTP, and the protocol over a WebSocket at /ws, on the
+// same io_context as the TCP server. WebSocket clients are counted with the TCP ones
+// (ConnectionRegistry) and meet the same limits; HTTP connections that only fetch pages
+// have a ceiling and a deadline of their own.
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
+
+#include <boost/asio.hpp>
+
+#include "common/host_port.hpp"
+#include "common/log.hpp"
+#include "server/net/connection_deadlines.hpp"
+#include "server/net/connection_registry.hpp"
+#include "server/web/http_session.hpp"
+#include "server/web/static_files.hpp"
+
+namespace avspeech::web {
+
+struct WebOptions {
+  std::filesystem::path root;                 // the web directory (data/web)
+  std::vector<std::string> allowed_origins;   // besides the page's own (http(s)://HOST of the request)
+  std::size_t max_page_connections = 256;     // HTTP connections not (yet) upgraded
+  std::chrono::seconds idle_timeout{30};      // a silent WebSocket is pinged, and dropped after twice this
+  HttpLimits http;
+};
+
+class WebServer {
+ public:
+  WebServer(boost::asio::io_context& io, ConnectionRegistry& registry, Logger& log, SessionLimits session_limits,
+            WebOptions options);
+
+  boost::asio::ip::tcp::endpoint listen(const HostPort& address);
+  void stop();
+  bool all_loopback() const;
+
+  // The page's own origin, or one listed: what a browser's Origin header must be.
+  bool origin_allowed(std::string_view origin, std::string_view host) const;
+
+ private:
+  void accept(boost::asio::ip::tcp::acceptor& acceptor);
+  void on_upgrade(boost::beast::tcp_stream stream, UpgradeRequest request);
+
+  boost::asio::io_context& io_;
+  ConnectionRegistry& registry_;
+  Logger& log_;
+  SessionLimits session_limits_;
+  WebOptions options_;
+  StaticFiles files_;
+  std::vector<std::unique_ptr<boost::asio::ip::tcp::acceptor>> acceptors_;
+  std::shared_ptr<int> page_connections_ = std::make_shared<int>(0);  // live HTTP sessions
+  bool stopped_ = false;
+};
+
+}  // namespace avspeech::web

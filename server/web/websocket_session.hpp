@@ -1,0 +1,88 @@
+#pragma once
+// One browser (or any WebSocket client) speaking the avspeech protocol: one protocol message
+// per WebSocket message, canonical JSON in text messages or protobuf in binary ones, the
+// same Hello, roles, tokens, clock exchange and requests as on TCP. The same limits apply
+// as to a TCP session (SessionLimits: hello deadline, message sizes, the bounded queue,
+// answers that pause its requests), through the same OutgoingQueue and ConnectionDeadlines;
+// a peer that sends nothing for the idle timeout is pinged, and dropped if it stays silent.
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
+
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include "common/framing.hpp"
+#include "common/log.hpp"
+#include "server/net/client_link.hpp"
+#include "server/net/connection_deadlines.hpp"
+#include "server/net/connection_registry.hpp"
+#include "server/net/outgoing_queue.hpp"
+#include "server/web/http_session.hpp"
+
+namespace avspeech::web {
+
+class WebSocketSession final : public ClientLink,
+                               public ManagedConnection,
+                               public std::enable_shared_from_this<WebSocketSession> {
+ public:
+  WebSocketSession(boost::beast::tcp_stream stream, std::uint64_t id, ClientHandler& handler, Logger& log,
+                   SessionLimits limits, std::chrono::seconds idle_timeout);
+
+  // Completes the upgrade `request` asked for, then reads.
+  void start(UpgradeRequest request);
+
+  std::uint64_t link_id() const override { return id_; }
+  std::string peer() const override { return peer_; }
+  std::string address() const override { return address_; }
+  bool is_loopback() const override { return loopback_; }
+  void send(const v1::Envelope& message) override;
+  void send(const EncodedMessage& message) override;
+  void send_uncounted(const v1::Envelope& message) override;
+  void admit() override;
+  void close_after_flush() override;
+
+  ClientLink& link() override { return *this; }
+  bool admitted() const override { return admitted_; }
+  void close() override;
+
+ private:
+  using Traffic = OutgoingQueue::Traffic;
+  using Clock = ConnectionDeadlines::Clock;
+
+  void read();
+  void on_message(std::int64_t received_ns);
+  void queue(SharedFrame message, Traffic traffic);
+  void write();
+  void send_error(v1::ErrorCode code, const std::string& message, std::uint64_t request_id = 0);
+  void drop(LogLevel level, const std::string& why);
+  void arm_deadline();
+  void on_deadline();
+
+  boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
+  std::uint64_t id_;
+  ClientHandler& handler_;
+  Logger& log_;
+  SessionLimits limits_;
+  std::string peer_, address_;
+  bool loopback_ = false;
+  WireFormat format_ = WireFormat::json;  // what the client last sent: answers go the same way
+  boost::beast::flat_buffer buffer_;
+  boost::asio::steady_timer deadline_timer_;
+  std::optional<Clock::time_point> armed_for_;
+  ConnectionDeadlines deadlines_;
+  OutgoingQueue outgoing_;
+  std::deque<SharedFrame> writing_;  // what the current write and the ones after it send
+  bool accepted_ = false;
+  bool reading_ = false;
+  bool paused_ = false;
+  bool admitted_ = false;
+  bool write_in_progress_ = false;
+  bool closing_ = false;
+  bool closed_ = false;
+};
+
+}  // namespace avspeech::web
