@@ -16,9 +16,12 @@ target_link_libraries(avspeech_server PUBLIC avspeech_playback Boost::boost PRIV
 
 # The web listener: the browser display's pages over HTTP and the protocol over WebSocket
 # (Boost.Beast, header-only, part of Debian's libboost-dev).
-add_library(avspeech_web STATIC web/http_session.cpp web/static_files.cpp web/web_server.cpp web/websocket_session.cpp)
+add_library(avspeech_web STATIC web/http_session.cpp web/static_files.cpp web/web_content.cpp web/web_server.cpp
+  web/websocket_session.cpp)
 target_include_directories(avspeech_web PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_web PUBLIC avspeech_server PRIVATE avspeech_warnings)
+# Run from the build tree, the server also serves the WebAssembly face built there (web/).
+target_compile_definitions(avspeech_web PRIVATE AVSPEECH_BUILD_WEB_DIR="${CMAKE_BINARY_DIR}/web")
 
 # Fleet control: the MQTT bridge, a control client inside avspeechd.
 add_library(avspeech_fleet STATIC fleet/fleet_bridge.cpp fleet/fleet_options.cpp fleet/seen_commands.cpp)

@@ -124,9 +124,10 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
   clicks.lead_in = std::chrono::milliseconds(lead_in_ms);
   clicks.click_volume = click_volume_percent / 100;
   if (o.listen.empty()) o.listen.push_back("127.0.0.1:5710");
+  o.web_listen_given = !o.web_listen.empty();
   if (o.web_listen.empty()) o.web_listen.push_back("127.0.0.1:5711");
   if (o.web_listen.size() == 1 && o.web_listen.front() == "none") o.web_listen.clear();
-  o.web.root = web_root;  // empty: found beside the other data files at start
+  if (!web_root.empty()) o.web.roots.push_back(web_root);  // none: found beside the other data files at start
   o.web.idle_timeout = std::chrono::seconds(std::clamp(web_idle_timeout_s, 5, 3600));
   o.service.max_text_bytes *= 1024;
   o.session.max_message_bytes = max_message_kb * 1024;

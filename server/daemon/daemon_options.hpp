@@ -29,6 +29,7 @@ struct DaemonOptions {
   fleet::FleetOptions fleet;
   // The browser display and control page: HTTP + WebSocket (default 127.0.0.1:5711; "none": off).
   std::vector<std::string> web_listen;
+  bool web_listen_given = false;  // the default address may be taken (another server): then no web, not an exit
   web::WebOptions web;
   std::size_t max_connections = 4096;  // clients without the token (ServiceOptions::max_clients)
 };

@@ -15,6 +15,7 @@
 #include "server/audio/virtual_sink.hpp"
 #include "server/fleet/fleet_bridge.hpp"
 #include "server/net/tcp_server.hpp"
+#include "server/web/web_content.hpp"
 #include "server/web/web_server.hpp"
 
 namespace {
@@ -101,14 +102,18 @@ int main(int argc, char** argv) {
       log.info("listening on " + HostPort{bound.address().to_string(), bound.port()}.text());
       ports += std::to_string(bound.port()) + "\n";
     }
-    if (options.web.root.empty() && !web_addresses.empty())
-      options.web.root = find_data_file("web/index.html", options.data_dir).parent_path();
+    if (!web_addresses.empty()) web::gather_web_content(options.web, options.data_dir, log);
     web::WebServer web(io, connections, log, options.session, options.web);
     for (const auto& address : web_addresses) {
-      const auto bound = web.listen(address);
-      log.info("browser display at http://" + HostPort{bound.address().to_string(), bound.port()}.text() +
-               "/ (control page: /control)");
-      ports += "web " + std::to_string(bound.port()) + "\n";
+      try {
+        const auto bound = web.listen(address);
+        log.info("browser display at http://" + HostPort{bound.address().to_string(), bound.port()}.text() +
+                 "/ (control page: /control)");
+        ports += "web " + std::to_string(bound.port()) + "\n";
+      } catch (const std::runtime_error& e) {
+        if (options.web_listen_given) throw;
+        log.warn(std::string(e.what()) + " (another avspeechd?); no browser display: give --web-listen to choose");
+      }
     }
     if (!options.port_file.empty()) {
       // Written whole, then renamed, so that a reader never sees half a file.

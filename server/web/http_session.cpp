@@ -71,6 +71,15 @@ void HttpSession::on_request(beast::error_code ec) {
     return refuse(http::status::method_not_allowed, "GET or HEAD only");
   const auto file = files_.find(std::string_view(request.target().data(), request.target().size()));
   if (!file) return refuse(http::status::not_found, "not found");
+  if (file->text) {
+    http::response<http::string_body> response{http::status::ok, request.version()};
+    add_page_headers(response);
+    response.set(http::field::content_type, file->content_type);
+    if (request.method() == http::verb::get) response.body() = *file->text;
+    response.content_length(file->text->size());
+    response.keep_alive(request.keep_alive());
+    return reply(std::move(response));
+  }
   http::file_body::value_type body;
   body.open(file->path.c_str(), beast::file_mode::scan, ec);
   if (ec) return refuse(http::status::not_found, "not found");

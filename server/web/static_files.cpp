@@ -6,7 +6,19 @@
 
 namespace avspeech::web {
 
-StaticFiles::StaticFiles(std::filesystem::path root) : root_(std::move(root)) {}
+StaticFiles::StaticFiles(std::vector<std::filesystem::path> roots) : roots_(std::move(roots)) {}
+
+void StaticFiles::add_text(std::string target, std::string text, std::string content_type) {
+  texts_[std::move(target)] = {std::move(text), std::move(content_type)};
+}
+
+bool plain_name(std::string_view name) {
+  return !name.empty() && name.front() != '.' && name.find("..") == std::string_view::npos &&
+         std::all_of(name.begin(), name.end(), [](char c) {
+           return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '-' ||
+                  c == '_';
+         });
+}
 
 std::string content_type_of(const std::filesystem::path& path) {
   static constexpr std::array<std::pair<std::string_view, std::string_view>, 9> types{{
@@ -31,18 +43,16 @@ std::optional<StaticFile> StaticFiles::find(std::string_view target) const {
   if (target == "/" || target.empty()) target = "/index.html";
   else if (target == "/control" || target == "/control/") target = "/control.html";
   if (!target.starts_with('/')) return std::nullopt;
+  if (const auto text = texts_.find(target); text != texts_.end())
+    return StaticFile{{}, &text->second.first, text->second.second};
   const std::string_view name = target.substr(1);
-  // One level of plain names: letters, digits and . - _ only, not starting with a dot.
-  const bool plain = !name.empty() && name.front() != '.' &&
-                     std::all_of(name.begin(), name.end(), [](char c) {
-                       return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
-                              c == '-' || c == '_';
-                     });
-  if (!plain || name.find("..") != std::string_view::npos) return std::nullopt;
-  std::filesystem::path path = root_ / std::string(name);
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
-  return StaticFile{path, content_type_of(path)};
+  if (!plain_name(name)) return std::nullopt;
+  for (const auto& root : roots_) {
+    std::filesystem::path path = root / std::string(name);
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(path, ec)) return StaticFile{path, nullptr, content_type_of(path)};
+  }
+  return std::nullopt;
 }
 
 }  // namespace avspeech::web

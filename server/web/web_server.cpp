@@ -12,7 +12,9 @@ using asio::ip::tcp;
 WebServer::WebServer(asio::io_context& io, ConnectionRegistry& registry, Logger& log, SessionLimits session_limits,
                      WebOptions options)
     : io_(io), registry_(registry), log_(log), session_limits_(session_limits), options_(std::move(options)),
-      files_(options_.root) {}
+      files_(options_.roots) {
+  for (const auto& [name, text] : options_.faces) files_.add_text("/face/" + name, text, "text/plain; charset=utf-8");
+}
 
 tcp::endpoint WebServer::listen(const HostPort& address) {
   tcp::resolver resolver(io_);

@@ -5,6 +5,7 @@
 // (ConnectionRegistry) and meet the same limits; HTTP connections that only fetch pages
 // have a ceiling and a deadline of their own.
 #include <chrono>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,7 +24,8 @@
 namespace avspeech::web {
 
 struct WebOptions {
-  std::filesystem::path root;                 // the web directory (data/web)
+  std::vector<std::filesystem::path> roots;   // the web directories (data/web, the built face), searched in order
+  std::map<std::string, std::string> faces;   // name → face text (face_text.hpp), served as /face/NAME
   std::vector<std::string> allowed_origins;   // besides the page's own (http(s)://HOST of the request)
   std::size_t max_page_connections = 256;     // HTTP connections not (yet) upgraded
   std::chrono::seconds idle_timeout{30};      // a silent WebSocket is pinged, and dropped after twice this

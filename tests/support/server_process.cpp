@@ -40,6 +40,10 @@ ServerProcess::ServerProcess(std::vector<std::string> extra, Launch launch) {
     args.push_back("--listen");
     args.push_back("127.0.0.1:0");
   }
+  if (std::find(extra.begin(), extra.end(), "--web-listen") == extra.end()) {
+    args.push_back("--web-listen");
+    args.push_back("127.0.0.1:0");
+  }
   args.insert(args.end(), extra.begin(), extra.end());
   pid_ = fork();
   if (pid_ == 0) {
@@ -59,8 +63,13 @@ ServerProcess::ServerProcess(std::vector<std::string> extra, Launch launch) {
   for (int i = 0; i < 500 && port_ == 0; ++i) {
     std::ifstream in(port_file);
     int port = 0;
-    if (in >> port) port_ = port;
-    else std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (in >> port) {
+      port_ = port;
+      for (std::string word; in >> word;)
+        if (word == "web") in >> web_port_;
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
   }
   if (port_ == 0) throw std::runtime_error("avspeechd did not start: " + log());
 }

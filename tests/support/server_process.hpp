@@ -28,6 +28,7 @@ class ServerProcess {
 
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   int port() const { return port_; }
+  int web_port() const { return web_port_; }  // the browser display's HTTP/WebSocket port
   pid_t pid() const { return pid_; }
   // Sends SIGTERM and returns the exit status (for the clean-shutdown test).
   int terminate();
@@ -36,6 +37,7 @@ class ServerProcess {
  private:
   pid_t pid_ = -1;
   int port_ = 0;
+  int web_port_ = 0;
   std::string dir_;
 };
 

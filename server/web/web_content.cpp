@@ -1,0 +1,22 @@
+#include "server/web/web_content.hpp"
+
+#include "common/data_files.hpp"
+
+namespace avspeech::web {
+
+void gather_web_content(WebOptions& options, const std::filesystem::path& data_dir, Logger& log) {
+  if (options.roots.empty()) options.roots.push_back(find_data_file("web/index.html", data_dir).parent_path());
+#ifdef AVSPEECH_BUILD_WEB_DIR
+  // Run from the build tree: the face module is built there, not in the source's data/web.
+  const std::filesystem::path built = AVSPEECH_BUILD_WEB_DIR;
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(built / "avspeech_face.wasm", ec)) options.roots.push_back(built);
+#endif
+  bool found = false;
+  for (const auto& root : options.roots) found = found || std::filesystem::is_regular_file(root / "avspeech_face.wasm");
+  if (!found)
+    log.warn("the browser display's face (avspeech_face.wasm) is in none of the web directories; the page will say so");
+
+}
+
+}  // namespace avspeech::web

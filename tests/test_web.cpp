@@ -1,0 +1,277 @@
+// avspeechd's web listener over real TCP: the pages, with cross-origin isolation and no way
+// out of the web directory; the protocol over WebSocket (hello, clock, speech for a display,
+// text and binary messages); and bad input there as over TCP: a foreign origin, garbage
+// before the hello, an oversize message, a wrong token, idle sockets pushed out by the same
+// limits as TCP ones, and a display that stops reading dropped without harm to another.
+// ctest-labels: server;web
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
+
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include "client/net/server_connection.hpp"
+#include "common/framing.hpp"
+#include "tests/support/server_process.hpp"
+#include "tests/support/test_support.hpp"
+
+using namespace avspeech;
+using namespace std::chrono_literals;
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using test::ServerProcess;
+
+namespace {
+
+http::response<http::string_body> get(int port, const std::string& target, http::verb verb = http::verb::get,
+                                      std::size_t header_padding = 0) {
+  asio::io_context io;
+  beast::tcp_stream stream(io);
+  stream.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
+  http::request<http::string_body> request{verb, target, 11};
+  request.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+  if (header_padding) request.set("X-Padding", std::string(header_padding, 'x'));
+  http::write(stream, request);
+  beast::flat_buffer buffer;
+  http::response<http::string_body> response;
+  http::read(stream, buffer, response);
+  return response;
+}
+
+// A WebSocket client of the protocol, blocking, for tests.
+class WebSocketClient {
+ public:
+  // `receive_buffer`: a small kernel buffer, so that a client that stops reading is felt at once.
+  explicit WebSocketClient(int port, const std::string& origin = "", int receive_buffer = 0) : ws_(io_) {
+    auto& socket = beast::get_lowest_layer(ws_).socket();
+    socket.open(asio::ip::tcp::v4());
+    if (receive_buffer > 0) socket.set_option(asio::socket_base::receive_buffer_size(receive_buffer));
+    socket.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
+    ws_.set_option(websocket::stream_base::decorator([origin](websocket::request_type& r) {
+      if (!origin.empty()) r.set(http::field::origin, origin);
+    }));
+    ws_.handshake("127.0.0.1:" + std::to_string(port), "/ws");
+  }
+
+  void send_json(const v1::Envelope& e) {
+    ws_.text(true);
+    ws_.write(asio::buffer(encode_message(e, WireFormat::json)));
+  }
+  void send_binary(const v1::Envelope& e) {
+    ws_.binary(true);
+    ws_.write(asio::buffer(encode_message(e, WireFormat::binary)));
+  }
+  void send_raw_text(const std::string& text) {
+    ws_.text(true);
+    ws_.write(asio::buffer(text));
+  }
+
+  // The next message, or nullopt when the server closed the connection.
+  std::optional<v1::Envelope> receive() {
+    beast::flat_buffer buffer;
+    beast::error_code ec;
+    ws_.read(buffer, ec);
+    if (ec) {
+      closed_with_ = ec;
+      return std::nullopt;
+    }
+    v1::Envelope e;
+    const auto data = buffer.cdata();
+    const auto r = FrameDecoder::parse(std::string_view(static_cast<const char*>(data.data()), data.size()),
+                                       ws_.got_text() ? WireFormat::json : WireFormat::binary, e);
+    REQUIRE(r.kind == FrameDecoder::Result::Kind::message);
+    return e;
+  }
+  std::optional<v1::Envelope> receive_where(const std::function<bool(const v1::Envelope&)>& wanted) {
+    for (;;) {
+      auto m = receive();
+      if (!m || wanted(*m)) return m;
+    }
+  }
+  beast::error_code closed_with() const { return closed_with_; }
+  websocket::close_reason reason() const { return ws_.reason(); }
+
+ private:
+  asio::io_context io_;
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::error_code closed_with_;
+};
+
+v1::Envelope hello(v1::Role role, const std::string& token = "") {
+  v1::Envelope e;
+  e.mutable_hello()->set_protocol_version(1);
+  e.mutable_hello()->set_role(role);
+  e.mutable_hello()->set_client_name("web test");
+  e.mutable_hello()->set_token(token);
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("the pages: display and control, cross-origin isolated, nothing outside the web directory") {
+  ServerProcess server;
+  REQUIRE(server.web_port() > 0);
+  const auto page = get(server.web_port(), "/");
+  CHECK(page.result() == http::status::ok);
+  CHECK(page[http::field::content_type] == "text/html; charset=utf-8");
+  CHECK(page["Cross-Origin-Opener-Policy"] == "same-origin");
+  CHECK(page["Cross-Origin-Embedder-Policy"] == "require-corp");
+  CHECK(page.body().find("<canvas") != std::string::npos);
+  const auto control = get(server.web_port(), "/control?token=x");
+  CHECK(control.result() == http::status::ok);
+  CHECK(control.body().find("control.js") != std::string::npos);
+  CHECK(get(server.web_port(), "/protocol.js")[http::field::content_type] == "text/javascript; charset=utf-8");
+  for (const char* target : {"/../data/visemes/espeak-ipa.json", "/%2e%2e/x", "/.hidden", "/nope.js", "//etc/passwd"})
+    CHECK(get(server.web_port(), target).result() == http::status::not_found);
+  CHECK(get(server.web_port(), "/", http::verb::post).result() == http::status::method_not_allowed);
+  CHECK(get(server.web_port(), "/", http::verb::get, 20000).result() == http::status::payload_too_large);
+}
+
+TEST_CASE("the protocol over WebSocket: hello, clock, and a display's timeline and anchors, in text or binary") {
+  ServerProcess server;
+  WebSocketClient display(server.web_port(), "http://127.0.0.1:" + std::to_string(server.web_port()));
+  display.send_json(hello(v1::ROLE_DISPLAY));
+  v1::Envelope clock;
+  clock.mutable_clock_request()->set_client_send_ns(12345);
+  display.send_json(clock);
+  const auto welcome = display.receive_where([](const v1::Envelope& e) { return e.has_welcome(); });
+  REQUIRE(welcome);
+  CHECK(welcome->welcome().sample_rate() == 22050);
+  const auto reply = display.receive_where([](const v1::Envelope& e) { return e.has_clock_reply(); });
+  REQUIRE(reply);
+  CHECK(reply->clock_reply().client_send_ns() == 12345);
+  CHECK(reply->clock_reply().server_send_ns() >= reply->clock_reply().server_receive_ns());
+
+  WebSocketClient control(server.web_port());  // no Origin: not a browser, the token rules alone apply
+  control.send_binary(hello(v1::ROLE_CONTROL));
+  REQUIRE(control.receive_where([](const v1::Envelope& e) { return e.has_welcome(); }));
+  v1::Envelope speak;
+  speak.mutable_request()->set_id(7);
+  speak.mutable_request()->mutable_speak()->set_text("Over the web.");
+  control.send_binary(speak);
+  const auto accepted = control.receive_where([](const v1::Envelope& e) { return e.has_result(); });
+  REQUIRE(accepted);
+  CHECK(accepted->result().request_id() == 7);
+  const std::uint64_t utterance = accepted->result().speak().utterance();
+  const auto chunk = display.receive_where([](const v1::Envelope& e) { return e.has_timeline(); });
+  REQUIRE(chunk);
+  CHECK(chunk->timeline().utterance() == utterance);
+  const auto started = display.receive_where([&](const v1::Envelope& e) {
+    return e.has_anchor() && e.anchor().utterance() == utterance && e.anchor().reason() == v1::ANCHOR_STARTED;
+  });
+  CHECK(started);
+}
+
+TEST_CASE("bad input over WebSocket gets what it gets over TCP") {
+  ServerProcess server({"--token", "right", "--max-unauthenticated", "3"});
+  const int port = server.web_port();
+  SECTION("a page of another origin may not open the WebSocket") {
+    CHECK_THROWS(WebSocketClient(port, "http://evil.example.org"));
+  }
+  SECTION("garbage before the hello: an error, then the server closes") {
+    WebSocketClient c(port);
+    c.send_raw_text("{nonsense");
+    const auto error = c.receive();
+    REQUIRE(error);
+    CHECK(error->error().code() == v1::ERROR_BAD_MESSAGE);
+    CHECK_FALSE(c.receive());
+  }
+  SECTION("a message over the hello's size limit closes the connection (1009)") {
+    WebSocketClient c(port);
+    c.send_raw_text("{\"hello\":{\"clientName\":\"" + std::string(8000, 'x') + "\"}}");
+    CHECK_FALSE(c.receive());
+    CHECK(c.reason().code == websocket::close_code::too_big);
+  }
+  SECTION("a wrong token is refused like over TCP") {
+    WebSocketClient c(port);
+    c.send_json(hello(v1::ROLE_CONTROL, "wrong"));
+    const auto refused = c.receive();
+    REQUIRE(refused);
+    CHECK(refused->error().code() == v1::ERROR_UNAUTHORIZED);
+    CHECK_FALSE(c.receive());
+  }
+  SECTION("sockets that never say hello are pushed out by newcomers, TCP and WebSocket counted together") {
+    std::vector<std::unique_ptr<WebSocketClient>> idle;
+    for (int i = 0; i < 3; ++i) idle.push_back(std::make_unique<WebSocketClient>(port));
+    ServerConnection tcp(server.address(), {.role = v1::ROLE_CONTROL, .token = "right"});  // a fourth: the oldest goes
+    CHECK_FALSE(idle.front()->receive());
+    WebSocketClient real(port);
+    real.send_json(hello(v1::ROLE_CONTROL, "right"));
+    CHECK(real.receive_where([](const v1::Envelope& e) { return e.has_welcome(); }));
+  }
+}
+
+TEST_CASE("a WebSocket display that stops reading is dropped; another display is not disturbed") {
+  ServerProcess server({"--max-queue-kb", "64"});  // a burst fits; a reader that never reads overflows it
+  const int port = server.web_port();
+  WebSocketClient stuck(port, "", 2048);
+  stuck.send_json(hello(v1::ROLE_DISPLAY));
+  REQUIRE(stuck.receive_where([](const v1::Envelope& e) { return e.has_welcome(); }));
+  WebSocketClient reader(port);
+  reader.send_json(hello(v1::ROLE_DISPLAY));
+  REQUIRE(reader.receive_where([](const v1::Envelope& e) { return e.has_welcome(); }));
+  // The reader reads all the time, on a thread of its own, keeping the anchors' starts.
+  std::mutex mutex;
+  std::vector<std::uint64_t> started;
+  std::thread reading([&] {
+    while (const auto m = reader.receive()) {
+      if (m->has_anchor() && m->anchor().reason() == v1::ANCHOR_STARTED) {
+        const std::lock_guard lock(mutex);
+        started.push_back(m->anchor().utterance());
+      }
+    }
+  });
+  // However the test ends, the server goes first (closing the reader's connection), then the thread.
+  struct JoinAfterServer {
+    ServerProcess& server;
+    std::thread& thread;
+    ~JoinAfterServer() {
+      server.terminate();
+      thread.join();
+    }
+  } join_after_server{server, reading};
+  const auto started_seen = [&](std::uint64_t utterance) {
+    const std::lock_guard lock(mutex);
+    return std::find(started.begin(), started.end(), utterance) != started.end();
+  };
+  ServerConnection control(server.address(), {});
+  // Bursts of short utterances: timelines and anchors for every display, until the stuck
+  // one's queue overflows (seconds, unless the machine is loaded).
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  std::size_t bursts = 0;
+  while (server.log().find("not reading") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+    for (int i = 0; i < 20; ++i) {
+      v1::Request speak;
+      speak.mutable_speak()->set_text("A short one for the displays.");
+      control.send(speak);
+    }
+    v1::Request stop;
+    stop.mutable_stop();
+    control.await_answer(control.send(stop), 5s, {});
+    while (control.receive(1ms)) {
+    }
+    ++bursts;
+  }
+  INFO(bursts << " bursts");
+  CHECK(server.log().find("ws 127.0.0.1") != std::string::npos);
+  CHECK(server.log().find("not reading") != std::string::npos);
+  // The reader was served throughout and still is.
+  v1::Request speak;
+  speak.mutable_speak()->set_text("Still here.");
+  const auto accepted = control.await_answer(control.send(speak), 10s, {});
+  INFO(server.log());
+  REQUIRE(accepted.has_result());
+  const std::uint64_t utterance = accepted.result().speak().utterance();
+  const auto wait_until = std::chrono::steady_clock::now() + 20s;
+  while (!started_seen(utterance) && std::chrono::steady_clock::now() < wait_until) std::this_thread::sleep_for(20ms);
+  CHECK(started_seen(utterance));
+}
