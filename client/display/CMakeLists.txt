@@ -10,7 +10,9 @@ if(NOT TARGET PkgConfig::SDL2_TTF)
   pkg_check_modules(SDL2_TTF REQUIRED IMPORTED_TARGET SDL2_ttf)
 endif()
 
-add_library(avspeech_face_render STATIC
+# The face as geometry, then pixels, with no window system: what the native display and the
+# browser display's WebAssembly (web/wasm/) both draw with.
+add_library(avspeech_face_paint STATIC
   face_look.cpp
   outline.cpp
   head_geometry.cpp
@@ -19,12 +21,18 @@ add_library(avspeech_face_render STATIC
   nose_geometry.cpp
   mouth_geometry.cpp
   coverage_raster.cpp
+  face_painter.cpp)
+target_include_directories(avspeech_face_paint PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_face_paint PUBLIC avspeech_common PRIVATE avspeech_warnings)
+
+# The face on SDL surfaces and renderers.
+add_library(avspeech_face_render STATIC
   face_renderer.cpp
   renderer_face.cpp
   sdl.cpp)
 target_include_directories(avspeech_face_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_face_render
-  PUBLIC avspeech_common PkgConfig::SDL2 PkgConfig::SDL2_IMAGE PkgConfig::SDL2_TTF
+  PUBLIC avspeech_face_paint PkgConfig::SDL2 PkgConfig::SDL2_IMAGE PkgConfig::SDL2_TTF
   PRIVATE avspeech_warnings)
 
 # The display's core, without SDL: what it knows of the server, its network link, and the

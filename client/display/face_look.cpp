@@ -153,12 +153,17 @@ Rgba parse_colour(const std::string& name, const std::string& text) {
 
 FaceLook look_from(const std::map<std::string, std::string>& colours, const std::map<std::string, double>& proportions) {
   FaceLook look;
-  for (const auto& [name, text] : colours) {
+  // (named, not bound: clang 14, emscripten's, captures no structured binding)
+  for (const auto& colour : colours) {
+    const std::string& name = colour.first;
+    const std::string& text = colour.second;
     const auto* f = std::find_if(std::begin(kColours), std::end(kColours), [&](const ColourField& c) { return name == c.name; });
     if (f == std::end(kColours)) throw std::invalid_argument("face look: unknown colour \"" + name + "\"");
     look.*(f->member) = parse_colour(name, text);
   }
-  for (const auto& [name, value] : proportions) {
+  for (const auto& proportion : proportions) {
+    const std::string& name = proportion.first;
+    const double value = proportion.second;
     const auto* f = std::find_if(std::begin(kProportions), std::end(kProportions),
                                  [&](const ProportionField& p) { return name == p.name; });
     if (f == std::end(kProportions)) throw std::invalid_argument("face look: unknown proportion \"" + name + "\"");

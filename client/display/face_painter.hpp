@@ -1,0 +1,71 @@
+#pragma once
+// A 2D parametric face for a given Pose, painted into RGBA pixels at any size, with no
+// window system: the native display paints SDL surfaces through it (face_renderer.hpp), the
+// browser display a WebAssembly buffer that becomes the canvas's image.
+//
+// The face's parts are outlines made by pure functions of the pose and the face's look
+// (head_geometry, eye_geometry, brow_geometry, nose_geometry, mouth_geometry); this class
+// only fills and strokes them, in their colours, on the CPU at the output resolution through
+// a CoverageRaster (exact-coverage anti-aliasing). The parts that no pose moves (background,
+// neck, shirt, hair, ears) are painted once per size into a cached layer that each frame
+// starts from.
+//
+// Drawing order (back to front): background, shirt, neck, ears, hair, head, cheeks, eyes
+// (white, iris, pupil, skin mask, lids, lashes), brows, nose, mouth (cavity, tongue, lower
+// teeth, lower lip, upper teeth, upper lip, lip line).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "client/display/coverage_raster.hpp"
+#include "client/display/face_look.hpp"
+#include "common/animation/pose.hpp"
+
+namespace avspeech::display {
+
+class FacePainter {
+ public:
+  explicit FacePainter(FaceLook look = {});
+
+  const FaceLook& look() const { return look_; }
+  // validate()s the look first.
+  void set_look(const FaceLook& look);
+
+  // On by default; off paints every pixel in the colour of the shape covering its centre
+  // (for comparisons and tests).
+  void set_antialiasing(bool on);
+  bool antialiasing() const { return raster_.antialiasing(); }
+  // How edges are smoothed, for benchmark reports.
+  std::string antialiasing_method() const { return raster_.antialiasing_method(); }
+
+  // Paints the face for `pose` (clamped to the parameter ranges) over the whole canvas
+  // (R, G, B, A bytes per pixel).
+  void paint(const Canvas& canvas, const animation::Pose& pose);
+
+  // Where the face goes in an output: the head centre and how many pixels a face unit is.
+  using Placement = display::Placement;
+  Placement placement(int width, int height) const;
+
+ private:
+  // The layer no pose changes, painted into the cache for this size when needed.
+  void paint_unchanging(const Canvas& canvas);
+  bool hair_and_ears_unchanging() const;
+
+  void paint_body();
+  void paint_hair_and_ears();
+  void paint_chin_shadow(const animation::Pose& pose);
+  void paint_head(const animation::Pose& pose);
+  void paint_eye(const animation::Pose& pose, Side side);
+  void paint_brow(const animation::Pose& pose, Side side);
+  void paint_nose();
+  void paint_mouth(const animation::Pose& pose);
+
+  FaceLook look_;
+  CoverageRaster raster_;  // shapes in face units, painted into the current canvas
+
+  // the unchanging layer, for one size (empty: paint it again)
+  std::vector<std::uint8_t> unchanging_;
+  int unchanging_width_ = 0, unchanging_height_ = 0;
+};
+
+}  // namespace avspeech::display
