@@ -15,6 +15,8 @@ packages=(
   libsdl2-dev libsdl2-ttf-dev libsdl2-image-dev fonts-dejavu-core
   catch2
   libmosquitto-dev
+  # io_uring: the server sends a broadcast to all its clients in one system call
+  liburing-dev
   # runtime sound and display for machines without hardware
   pulseaudio pulseaudio-utils libasound2-plugins alsa-utils
   xvfb
@@ -22,6 +24,9 @@ packages=(
   python3-protobuf sox netcat-openbsd gnuplot-nox util-linux clang libclang-rt-14-dev
   # fleet tests and benchmark: a real broker, its tools, and the Python client's MQTT library
   mosquitto mosquitto-clients python3-paho-mqtt
+  # the browser display: emscripten compiles its face to WebAssembly (its JS optimizer needs
+  # Debian's acorn), chromium runs it in the tests and benchmark, node (with its npm) drives it
+  emscripten node-acorn binaryen chromium nodejs
   # packages: cpack's dpkg-shlibdeps, the install test's unit checks and maintainer scripts
   dpkg-dev systemd adduser
 )
@@ -31,8 +36,20 @@ for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 
+# The browser tests' automation library (playwright-core, pinned by tests/web/package-lock.json),
+# from the npm registry; it drives Debian's chromium and never downloads a browser.
+install_browser_tests() {
+  local web_tests
+  web_tests="$(cd "$(dirname "$0")/../tests/web" && pwd)"
+  if [ ! -d "$web_tests/node_modules/playwright-core" ]; then
+    echo "install-deps: npm ci in tests/web (playwright-core)"
+    PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --prefix "$web_tests" --no-audit --no-fund --loglevel=error
+  fi
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
+  install_browser_tests
   exit 0
 fi
 
@@ -42,3 +59,4 @@ SUDO=""
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+install_browser_tests
