@@ -7,12 +7,16 @@ add_library(avspeech_server STATIC
   net/connection_deadlines.cpp
   net/connection_registry.cpp
   net/outgoing_queue.cpp
+  net/send_batch.cpp
   net/session.cpp
   net/tcp_server.cpp
   service/speech_service.cpp
   service/token_guard.cpp)
 target_include_directories(avspeech_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_server PUBLIC avspeech_playback Boost::boost PRIVATE avspeech_warnings)
+# liburing (Debian's liburing-dev): the sessions' writes that start together are submitted
+# together, one system call for all of them (server/net/send_batch.hpp).
+pkg_check_modules(LIBURING REQUIRED IMPORTED_TARGET liburing)
+target_link_libraries(avspeech_server PUBLIC avspeech_playback Boost::boost PRIVATE PkgConfig::LIBURING avspeech_warnings)
 
 # The web listener: the browser display's pages over HTTP and the protocol over WebSocket
 # (Boost.Beast, header-only, part of Debian's libboost-dev).

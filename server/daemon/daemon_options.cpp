@@ -65,6 +65,8 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
        "silence before the first calibration click")
       ("truth-log", po::value(&o.truth_log),
        "virtual output: on exit, write what its DAC played when to this file (for measuring sync)")
+      ("send-batch", po::value(&o.send_batch)->default_value(true),
+       "send the TCP writes that start together in one io_uring submission (off: one system call each)")
       ("max-connections", po::value(&o.max_connections)->default_value(4096),
        "clients at once that do not hold the token (those that do always get in)")
       ("max-unauthenticated", po::value(&o.connections.max_unauthenticated)->default_value(64),

@@ -31,6 +31,7 @@ struct DaemonOptions {
   std::vector<std::string> web_listen;
   bool web_listen_given = false;  // the default address may be taken (another server): then no web, not an exit
   web::WebOptions web;
+  bool send_batch = true;  // TCP writes that start together in one io_uring submission
   std::size_t max_connections = 4096;  // clients without the token (ServiceOptions::max_clients)
 };
 

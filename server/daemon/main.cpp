@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
     SpeechService service(io, engine, *sink, log, options.service);
     // Every connection, TCP or WebSocket, is counted by one registry and passed to the service.
     ConnectionRegistry connections(service, log, options.connections);
-    TcpServer server(io, connections, log, options.session);
+    TcpServer server(io, connections, log, options.session, options.send_batch);
     std::string ports;
     for (const auto& address : addresses) {
       const auto bound = server.listen(address);

@@ -19,8 +19,10 @@ std::size_t clock_reply_bytes(WireFormat format) { return format == WireFormat::
 
 }  // namespace
 
-Session::Session(tcp::socket socket, std::uint64_t id, ClientHandler& handler, Logger& log, SessionLimits limits)
+Session::Session(tcp::socket socket, std::uint64_t id, ClientHandler& handler, Logger& log, SessionLimits limits,
+                 SendBatch* batch)
     : socket_(std::move(socket)), id_(id), handler_(handler), log_(log), limits_(limits),
+      batch_(batch && batch->enabled() ? batch : nullptr),
       decoder_(std::min(limits.max_hello_bytes, limits.max_message_bytes)), deadline_timer_(socket_.get_executor()),
       deadlines_(Clock::now()),
       outgoing_({limits.max_queued_bytes, limits.max_reply_backlog}, clock_reply_bytes(WireFormat::binary)) {
@@ -191,23 +193,56 @@ void Session::write() {
   write_in_progress_ = true;
   deadlines_.write_begun(Clock::now());
   arm_deadline();
-  asio::async_write(socket_, buffers_, [this, self = shared_from_this()](boost::system::error_code ec, std::size_t) {
+  // Clock replies are stamped for this very moment: they never wait for the batch's turn.
+  if (batch_ && clock_out_.empty()) {
+    in_batch_ = true;
+    batch_->add(socket_.native_handle(), buffers_, [this, self = shared_from_this()](long result) { on_batched(result); });
+    return;
+  }
+  write_rest();
+}
+
+void Session::write_rest() {
+  asio::async_write(socket_, buffers_,
+                    [this, self = shared_from_this()](boost::system::error_code ec, std::size_t) { on_written(ec); });
+}
+
+void Session::on_batched(long result) {
+  in_batch_ = false;
+  if (closed_) {
     write_in_progress_ = false;
-    if (closed_) return;
-    if (ec) {
-      log_.peer(address_, LogLevel::debug, peer_ + ": write: " + ec.message());
-      close();
-      return;
-    }
-    deadlines_.write_done();
-    if (paused_ && outgoing_.requests_may_resume()) {
-      paused_ = false;
-      process(to_ns(server_now()));
-      read();
-    }
-    write();
-    arm_deadline();
-  });
+    boost::system::error_code ignored;
+    socket_.close(ignored);  // kept open for the batch: the number must not be reused under it
+    return;
+  }
+  if (result < 0 && result != -EAGAIN && result != -EWOULDBLOCK && result != -EINTR && result != -ECANCELED)
+    return on_written(boost::system::error_code(static_cast<int>(-result), boost::system::system_category()));
+  // What the socket did not take goes the usual way.
+  std::size_t sent = result > 0 ? static_cast<std::size_t>(result) : 0;
+  std::size_t whole = 0;
+  while (whole < buffers_.size() && sent >= buffers_[whole].size()) sent -= buffers_[whole++].size();
+  buffers_.erase(buffers_.begin(), buffers_.begin() + static_cast<std::ptrdiff_t>(whole));
+  if (buffers_.empty()) return on_written({});
+  buffers_.front() += sent;
+  write_rest();
+}
+
+void Session::on_written(const boost::system::error_code& ec) {
+  write_in_progress_ = false;
+  if (closed_) return;
+  if (ec) {
+    log_.peer(address_, LogLevel::debug, peer_ + ": write: " + ec.message());
+    close();
+    return;
+  }
+  deadlines_.write_done();
+  if (paused_ && outgoing_.requests_may_resume()) {
+    paused_ = false;
+    process(to_ns(server_now()));
+    read();
+  }
+  write();
+  arm_deadline();
 }
 
 void Session::arm_deadline() {
@@ -248,7 +283,7 @@ void Session::close() {
   boost::system::error_code ignored;
   deadline_timer_.cancel();
   socket_.shutdown(tcp::socket::shutdown_both, ignored);
-  socket_.close(ignored);
+  if (!in_batch_) socket_.close(ignored);  // else once the batch has sent (on_batched)
   outgoing_.clear();
   // Never from inside a call the handler made: it may be walking its clients.
   asio::post(socket_.get_executor(), [this, self = shared_from_this()] { handler_.on_disconnect(*this); });

@@ -26,13 +26,16 @@
 #include "server/net/connection_deadlines.hpp"
 #include "server/net/connection_registry.hpp"
 #include "server/net/outgoing_queue.hpp"
+#include "server/net/send_batch.hpp"
 
 namespace avspeech {
 
 class Session final : public ClientLink, public ManagedConnection, public std::enable_shared_from_this<Session> {
  public:
+  // `batch`: where writes that start together are sent together (null, or disabled: one
+  // write per session as it starts).
   Session(boost::asio::ip::tcp::socket socket, std::uint64_t id, ClientHandler& handler, Logger& log,
-          SessionLimits limits);
+          SessionLimits limits, SendBatch* batch = nullptr);
 
   void start();
 
@@ -61,6 +64,9 @@ class Session final : public ClientLink, public ManagedConnection, public std::e
   void process(std::int64_t received_ns);
   void queue(SharedFrame frame, Traffic traffic);
   void write();
+  void write_rest();                       // buffers_, by asio::async_write
+  void on_batched(long result);            // what the batch's send took of buffers_
+  void on_written(const boost::system::error_code& ec);
   void send_error(v1::ErrorCode code, const std::string& message, std::uint64_t request_id = 0);
   void drop(LogLevel level, const std::string& why);
   void arm_deadline();
@@ -71,6 +77,7 @@ class Session final : public ClientLink, public ManagedConnection, public std::e
   ClientHandler& handler_;
   Logger& log_;
   SessionLimits limits_;
+  SendBatch* batch_;
   std::string peer_, address_;
   bool loopback_ = false;
   FrameDecoder decoder_;
@@ -88,6 +95,7 @@ class Session final : public ClientLink, public ManagedConnection, public std::e
   bool paused_ = false;   // reading waits until the peer has read its answers
   bool admitted_ = false;
   bool write_in_progress_ = false;
+  bool in_batch_ = false;  // buffers_ wait in the batch: the descriptor stays open until it has sent
   bool closing_ = false;
   bool closed_ = false;
 };

@@ -22,8 +22,14 @@ int open_reserve() { return ::open("/dev/null", O_RDONLY | O_CLOEXEC); }
 
 }  // namespace
 
-TcpServer::TcpServer(asio::io_context& io, ConnectionRegistry& registry, Logger& log, SessionLimits session_limits)
-    : io_(io), registry_(registry), log_(log), session_limits_(session_limits), reserve_fd_(open_reserve()) {}
+TcpServer::TcpServer(asio::io_context& io, ConnectionRegistry& registry, Logger& log, SessionLimits session_limits,
+                     bool batch_writes)
+    : io_(io), registry_(registry), log_(log), session_limits_(session_limits), batch_(io),
+      batch_writes_(batch_writes && batch_.enabled()), reserve_fd_(open_reserve()) {
+  log_.info(batch_writes_ ? "fan-out: writes that start together go out in one io_uring submission"
+                          : "fan-out: one system call per client write (" +
+                                (batch_writes ? batch_.disabled_because() : std::string("--send-batch off")) + ")");
+}
 
 TcpServer::~TcpServer() {
   if (reserve_fd_ >= 0) ::close(reserve_fd_);
@@ -65,7 +71,9 @@ void TcpServer::accept(tcp::acceptor& acceptor) {
 }
 
 void TcpServer::on_accepted(tcp::socket socket) {
-  auto session = std::make_shared<Session>(std::move(socket), registry_.next_id(), registry_, log_, session_limits_);
+  auto session =
+      std::make_shared<Session>(std::move(socket), registry_.next_id(), registry_, log_, session_limits_,
+                                                    batch_writes_ ? &batch_ : nullptr);
   if (!registry_.add(session)) return session->close();  // not registered: its disconnect is ignored
   session->start();
 }

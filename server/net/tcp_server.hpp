@@ -17,13 +17,16 @@
 
 #include "common/host_port.hpp"
 #include "server/net/connection_registry.hpp"
+#include "server/net/send_batch.hpp"
 #include "server/net/session.hpp"
 
 namespace avspeech {
 
 class TcpServer final {
  public:
-  TcpServer(boost::asio::io_context& io, ConnectionRegistry& registry, Logger& log, SessionLimits session_limits);
+  // `batch_writes`: writes that start together go out together (SendBatch), where io_uring allows.
+  TcpServer(boost::asio::io_context& io, ConnectionRegistry& registry, Logger& log, SessionLimits session_limits,
+            bool batch_writes = true);
   ~TcpServer();
 
   // Binds and starts accepting; returns the bound endpoint (port 0 picks a free port).
@@ -41,6 +44,8 @@ class TcpServer final {
   Logger& log_;
   SessionLimits session_limits_;
   std::vector<std::unique_ptr<boost::asio::ip::tcp::acceptor>> acceptors_;
+  SendBatch batch_;  // the sessions' writes that start together go out together
+  bool batch_writes_;
   int reserve_fd_ = -1;
   bool stopped_ = false;
 };
