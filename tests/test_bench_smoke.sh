@@ -21,9 +21,10 @@ fi
 cat "$out/suite.log"
 
 fail=0
-for section in "## Targets" "## 1. Sync error" "## 2. Latency" "## 3. Synthesis throughput" "## 4. Rendering" \
-               "## 5. Many displays" "## 6. A picture of the speech"; do
-  grep -qF "$section" "$out/report.md" || { echo "FAIL: report.md has no \"$section\""; fail=1; }
+# Sections are found by title: their numbers change whenever a step is added.
+for section in "Targets" "Sync error" "Latency" "Synthesis throughput" "Rendering" "Many displays" \
+               "A fleet on one broker" "The timeline against the sound" "A picture of the speech"; do
+  grep -qE "^## ([0-9]+\. )?$section" "$out/report.md" || { echo "FAIL: report.md has no section \"$section\""; fail=1; }
 done
 for png in sync-error-over-time.png sync-error-histogram.png speech-picture.png; do
   if [ "$(head -c 8 "$out/$png" 2>/dev/null | od -An -tx1 | tr -d ' \n')" != "89504e470d0a1a0a" ]; then
