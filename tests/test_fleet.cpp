@@ -26,19 +26,12 @@
 #include "tests/support/test_support.hpp"
 
 using namespace avspeech;
+using test::kiosk_arguments;
 using test::MosquittoBroker;
 using test::ServerProcess;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-std::vector<std::string> kiosk_arguments(const MosquittoBroker& broker, const std::string& kiosk,
-                                         std::vector<std::string> groups = {}, std::vector<std::string> extra = {}) {
-  std::vector<std::string> args = {"--mqtt-broker", broker.url(), "--mqtt-kiosk", kiosk, "--mqtt-keepalive-s", "5"};
-  for (const auto& g : groups) args.insert(args.end(), {"--mqtt-group", g});
-  args.insert(args.end(), extra.begin(), extra.end());
-  return args;
-}
 
 // A script's view of the fleet: a connection to the broker that publishes commands and
 // watches every status and event.

@@ -15,10 +15,11 @@ add_custom_command(
   COMMENT "Generating Python protocol code")
 add_custom_target(avspeech_python_proto ALL DEPENDS ${outputs})
 
-# The library (avspeech_client.py) and the command line (avspeech_cli.py), installed with the
+# The libraries (avspeech_client.py; avspeech_fleet.py, the fleet through MQTT) and the command
+# line (avspeech_cli.py), installed with the
 # generated code beside them; run as
 #   AVSPEECH_PYTHON_GENERATED=/usr/share/avspeech/python/generated python3 /usr/share/avspeech/python/avspeech_cli.py
-install(FILES avspeech_client.py README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python COMPONENT cli)
+install(FILES avspeech_client.py avspeech_fleet.py README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python COMPONENT cli)
 install(PROGRAMS avspeech_cli.py DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python COMPONENT cli)
 install(DIRECTORY ${generated}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python/generated COMPONENT cli
         FILES_MATCHING PATTERN "*.py")

@@ -107,4 +107,12 @@ void MosquittoBroker::stop() {
   pid_ = -1;
 }
 
+std::vector<std::string> kiosk_arguments(const MosquittoBroker& broker, const std::string& kiosk,
+                                         std::vector<std::string> groups, std::vector<std::string> extra) {
+  std::vector<std::string> args = {"--mqtt-broker", broker.url(), "--mqtt-kiosk", kiosk, "--mqtt-keepalive-s", "5"};
+  for (const auto& g : groups) args.insert(args.end(), {"--mqtt-group", g});
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
 }  // namespace avspeech::test

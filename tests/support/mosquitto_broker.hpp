@@ -3,6 +3,7 @@
 // killed when the guard goes away. restart() brings it back on the same port.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <sys/types.h>
 
@@ -37,5 +38,9 @@ class MosquittoBroker {
   pid_t pid_ = -1;
   std::optional<Tls> tls_;
 };
+
+// avspeechd's options for a kiosk of `broker`'s fleet named `kiosk`, in `groups`.
+std::vector<std::string> kiosk_arguments(const MosquittoBroker& broker, const std::string& kiosk,
+                                         std::vector<std::string> groups = {}, std::vector<std::string> extra = {});
 
 }  // namespace avspeech::test
