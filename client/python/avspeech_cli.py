@@ -24,8 +24,7 @@ import sys
 import time
 
 import avspeech_client as av
-from avspeech_client import DEFAULT_PORT, AnchorTracker, ClockEstimator, Connection, ProtocolError, ServerError, \
-    Timeline
+from avspeech_client import DEFAULT_PORT, AnchorTracker, Connection, DisplayModel, ProtocolError, ServerError
 
 # The generated protocol module (avspeech.v1.protocol_pb2), once main() has loaded it.
 pb = None
@@ -85,9 +84,7 @@ class SpeakCommand:
     def __init__(self, args):
         self.args = args
         self.host, self.port = args.host, args.port
-        self.clock = ClockEstimator()
-        self.anchors = AnchorTracker()
-        self.timelines = {}       # utterance -> Timeline
+        self.model = DisplayModel()  # the display's rules: clock, anchors, timelines
         self.pending_chunks = []  # chunk lines that arrived before we knew our utterance
         self.utterance = None     # ours, once the Speak request was accepted
         self.request_id = 1
@@ -115,11 +112,12 @@ class SpeakCommand:
     def speak(self):
         self.display = Connection(self.host, self.port, self.args.timeout, "display")
         self.display.hello(pb.ROLE_DISPLAY, self.args.name + " (display)", self.args.token, self.args.timeout)
+        self.model.on_connected()
         sample_rate = self.display.welcome.sample_rate
         self.sync_clock()
         print_json(event="connected", server=self.display.welcome.server_name, sample_rate=sample_rate,
-                   offset_ms=ms(self.clock.offset_ns()), rtt_ms=ms(self.clock.round_trip_ns()),
-                   exchanges=self.clock.count)
+                   offset_ms=ms(self.model.clock.offset_ns()), rtt_ms=ms(self.model.clock.round_trip_ns()),
+                   exchanges=self.model.clock.count)
         self.control = Connection(self.host, self.port, self.args.timeout, "control")
         self.control.hello(pb.ROLE_CONTROL, self.args.name + " (control)", self.args.token, self.args.timeout)
         self.send_speak()
@@ -128,7 +126,7 @@ class SpeakCommand:
     def sync_clock(self):
         """The burst of exchanges, before anything is spoken."""
         deadline = time.monotonic() + self.args.timeout
-        while self.clock.count < self.clock.burst:
+        while self.model.clock.count < self.model.clock.burst:
             if time.monotonic() > deadline:
                 raise ProtocolError("display: no clock replies within %.1f s" % self.args.timeout)
             self.pump(0.05)
@@ -151,7 +149,7 @@ class SpeakCommand:
         cancel one utterance, and Stop would also drop what others queued)."""
         print_json(event="interrupted", utterance=self.utterance)
         try:
-            anchor = self.anchors.at(self.clock.server_now())
+            anchor = self.model.anchors.at(self.model.clock.server_now())
             if self.control and self.utterance and anchor and anchor.utterance == self.utterance \
                     and anchor.state == pb.PLAYBACK_PLAYING:
                 e = pb.Envelope()
@@ -167,11 +165,11 @@ class SpeakCommand:
         while True:
             done = self.report_heard()
             if done:
-                timeline = self.timelines.get(self.utterance)
+                timeline = self.model.timelines.get(self.utterance)
                 print_json(event="finished", utterance=self.utterance,
                            duration_ms=round(timeline.ms(timeline.end), 3) if timeline else 0,
-                           phonemes=self.next_phoneme, offset_ms=ms(self.clock.offset_ns()),
-                           rtt_ms=ms(self.clock.round_trip_ns()), exchanges=self.clock.count)
+                           phonemes=self.next_phoneme, offset_ms=ms(self.model.clock.offset_ns()),
+                           rtt_ms=ms(self.model.clock.round_trip_ns()), exchanges=self.model.clock.count)
                 return 0
             if time.monotonic() - self.last_progress > self.args.timeout:
                 raise Failure("nothing happened for %.1f s (no timeline, anchor or event)" % self.args.timeout, 3)
@@ -193,14 +191,14 @@ class SpeakCommand:
     def clock_wait(self):
         if self.clock_sent is not None:
             return 1.0
-        due = self.clock_replied + self.clock.next_interval_ns() - time.monotonic_ns()
+        due = self.clock_replied + self.model.clock.next_interval_ns() - time.monotonic_ns()
         return max(0.0, due / 1e9)
 
     def maybe_send_clock_request(self):
         now = time.monotonic_ns()
         if self.clock_sent is not None and now - self.clock_sent < 2_000_000_000:
             return  # one outstanding at a time; a reply lost for 2 s is given up
-        if now < self.clock_replied + self.clock.next_interval_ns():
+        if now < self.clock_replied + self.model.clock.next_interval_ns():
             return
         e = pb.Envelope()
         self.clock_sent = time.monotonic_ns()
@@ -210,15 +208,15 @@ class SpeakCommand:
     def wait_seconds(self):
         """How long the loop may sleep: until the next phoneme of ours is due, the next
         anchor takes effect, or 50 ms, whichever is first."""
-        now_server = self.clock.server_now()
+        now_server = self.model.clock.server_now()
         wake = now_server + 50_000_000
-        timeline = self.timelines.get(self.utterance)
-        anchor = self.anchors.at(now_server)
+        timeline = self.model.timelines.get(self.utterance)
+        anchor = self.model.anchors.at(now_server)
         if timeline and anchor and anchor.utterance == self.utterance and self.next_phoneme < len(timeline.phonemes):
             due = AnchorTracker.time_of(anchor, timeline.phonemes[self.next_phoneme].start)
             if due is not None:
                 wake = min(wake, due)
-        upcoming = self.anchors.next_after(now_server)
+        upcoming = self.model.anchors.next_after(now_server)
         if upcoming is not None:
             wake = min(wake, upcoming)
         if self.ended_at is not None:
@@ -232,7 +230,7 @@ class SpeakCommand:
             if self.clock_sent is not None and r.client_send_ns == self.clock_sent:
                 self.clock_sent = None
             self.clock_replied = received_ns
-            self.clock.add(r.client_send_ns, r.server_receive_ns, r.server_send_ns, received_ns)
+            self.model.clock.add(r.client_send_ns, r.server_receive_ns, r.server_send_ns, received_ns)
         elif kind == "timeline":
             self.on_timeline(envelope.timeline)
         elif kind == "anchor":
@@ -248,11 +246,9 @@ class SpeakCommand:
         # welcome (already handled) and expression need nothing here.
 
     def on_timeline(self, chunk):
-        timeline = self.timelines.get(chunk.utterance)
-        if timeline is None:
-            timeline = self.timelines[chunk.utterance] = Timeline(chunk.utterance, chunk.sample_rate)
-        if not timeline.append(chunk):
-            return
+        if self.model.add_timeline(chunk) not in (av.STARTED, av.EXTENDED):
+            return  # a repeat, a gap or a misfit: nothing new
+        timeline = self.model.timelines[chunk.utterance]
         self.last_progress = time.monotonic()
         line = dict(event="timeline", utterance=chunk.utterance, begin=chunk.begin, end=chunk.end,
                     begin_ms=round(timeline.ms(chunk.begin), 3), end_ms=round(timeline.ms(chunk.end), 3),
@@ -264,13 +260,13 @@ class SpeakCommand:
             print_json(**line)
 
     def on_anchor(self, anchor):
-        self.anchors.add(anchor)
+        self.model.anchors.add(anchor)
         self.last_progress = time.monotonic()  # the server is playing (maybe others' speech first)
         if self.utterance is not None and anchor.utterance == self.utterance:
             print_json(event="anchor", utterance=anchor.utterance, reason=pb.AnchorReason.Name(anchor.reason),
                        state=pb.PlaybackState.Name(anchor.state), position=anchor.position,
                        server_time_ns=anchor.server_time_ns, rate_mhz=anchor.rate_millihertz,
-                       ahead_ms=ms(anchor.server_time_ns - self.clock.server_now()))
+                       ahead_ms=ms(anchor.server_time_ns - self.model.clock.server_now()))
             if anchor.reason == pb.ANCHOR_ENDED:
                 self.ended_at = anchor.server_time_ns
             elif anchor.reason == pb.ANCHOR_STOPPED:
@@ -286,7 +282,7 @@ class SpeakCommand:
             if line["utterance"] == self.utterance:
                 print_json(**line)
         self.pending_chunks = []
-        for anchor in self.anchors.all():
+        for anchor in self.model.anchors.all():
             if anchor.utterance == self.utterance and anchor.reason == pb.ANCHOR_ENDED:
                 self.ended_at = anchor.server_time_ns
 
@@ -302,9 +298,9 @@ class SpeakCommand:
     def report_heard(self):
         """Prints every phoneme of ours that the audio clock has reached by now (server time
         from our own clock estimate). True once the utterance has been heard to its end."""
-        now_server = self.clock.server_now()
-        anchor = self.anchors.at(now_server)
-        timeline = self.timelines.get(self.utterance)
+        now_server = self.model.clock.server_now()
+        anchor = self.model.anchors.at(now_server)
+        timeline = self.model.timelines.get(self.utterance)
         if timeline and anchor and anchor.utterance == self.utterance:
             while self.next_phoneme < len(timeline.phonemes):
                 i = self.next_phoneme
@@ -320,8 +316,8 @@ class SpeakCommand:
                            closure_ms=round(timeline.ms(p.closure), 3),
                            position=int(position), position_ms=round(timeline.ms(position), 3),
                            late_ms=round(timeline.ms(position - p.start), 3),
-                           server_time_ns=now_server, offset_ms=ms(self.clock.offset_ns()),
-                           rtt_ms=ms(self.clock.round_trip_ns()), anchor=pb.AnchorReason.Name(anchor.reason))
+                           server_time_ns=now_server, offset_ms=ms(self.model.clock.offset_ns()),
+                           rtt_ms=ms(self.model.clock.round_trip_ns()), anchor=pb.AnchorReason.Name(anchor.reason))
                 self.next_phoneme += 1
         if self.ended_at is not None and now_server >= self.ended_at:
             return True  # its last sample has been heard
