@@ -1,6 +1,7 @@
-# The shared model: time, timeline, visemes and their mapping, text helpers, and the face's
-# pose and mouth motion models (animation/).
-add_library(avspeech_common STATIC
+# The shared model without protobuf, threads or sockets: time, timeline, visemes, audio
+# anchors, clock estimation, and the face's pose, model and mouth motion (animation/). The
+# client core that the browser display compiles to WebAssembly is built on it alone.
+add_library(avspeech_model STATIC
   animation/articulation_rules.cpp
   animation/coarticulation_motion.cpp
   animation/face_model.cpp
@@ -10,9 +11,18 @@ add_library(avspeech_common STATIC
   animation/shape_schedule.cpp
   animation/spring_motion.cpp
   animation/step_motion.cpp
-  anchor_proto.cpp
   audio_anchor.cpp
   clock_estimator.cpp
+  timeline.cpp
+  viseme.cpp)
+target_include_directories(avspeech_model PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_model PRIVATE avspeech_warnings)
+
+# The rest of the shared code: protobuf conversions and files, framing, the face file,
+# data files, text helpers, logging, kernel receive stamps.
+add_library(avspeech_common STATIC
+  animation/face_file.cpp
+  anchor_proto.cpp
   data_files.cpp
   framing.cpp
   host_port.cpp
@@ -20,13 +30,11 @@ add_library(avspeech_common STATIC
   log.cpp
   proto_json.cpp
   socket_receive.cpp
-  timeline.cpp
   timeline_proto.cpp
   utf8.cpp
-  viseme.cpp
   viseme_mapping.cpp)
 target_include_directories(avspeech_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_common PUBLIC avspeech_proto PRIVATE avspeech_warnings)
+target_link_libraries(avspeech_common PUBLIC avspeech_model avspeech_proto PRIVATE avspeech_warnings)
 include(GNUInstallDirs)
 target_compile_definitions(avspeech_common PRIVATE
   AVSPEECH_SOURCE_DATA_DIR="${AVSPEECH_SOURCE_DATA_DIR}"

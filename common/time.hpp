@@ -1,6 +1,8 @@
 #pragma once
-// Time as value types. Server time is the server's steady clock in integer nanoseconds;
-// audio positions are integer sample indices at an utterance's sample rate.
+// Time as value types. Server time is the server's steady clock in integer nanoseconds; a
+// client's own steady clock is local time, a type of its own (the two differ by an offset
+// that only the clock estimate knows: another machine, another time namespace); audio
+// positions are integer sample indices at an utterance's sample rate.
 #include <chrono>
 #include <cstdint>
 
@@ -20,6 +22,25 @@ inline ServerTime server_now() { return std::chrono::time_point_cast<Nanoseconds
 
 inline std::int64_t to_ns(ServerTime t) { return t.time_since_epoch().count(); }
 inline ServerTime from_ns(std::int64_t ns) { return ServerTime{Nanoseconds{ns}}; }
+
+// A client's steady clock: it reads the same steady clock as the server's does, but its
+// readings are not server time, so it is a clock of its own and its time points do not mix
+// with ServerTime (ClockEstimator maps one onto the other).
+struct LocalClock {
+  using rep = Nanoseconds::rep;
+  using period = Nanoseconds::period;
+  using duration = Nanoseconds;
+  using time_point = std::chrono::time_point<LocalClock, Nanoseconds>;
+  static constexpr bool is_steady = true;
+  static time_point now() noexcept {
+    return time_point(std::chrono::duration_cast<Nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()));
+  }
+};
+using LocalTime = LocalClock::time_point;
+
+inline LocalTime local_now() { return LocalClock::now(); }
+inline std::int64_t to_ns(LocalTime t) { return t.time_since_epoch().count(); }
+inline LocalTime local_from_ns(std::int64_t ns) { return LocalTime{Nanoseconds{ns}}; }
 
 // Conversions between samples and durations round to nearest, in integer arithmetic.
 constexpr Nanoseconds samples_to_duration(SampleIndex samples, int sample_rate) {

@@ -1,7 +1,7 @@
 // The client core on its own, without sockets: the display model's rules for timelines
-// (start, continue, late-join bundle, repeat, gap), its views that outlive later chunks,
-// and the protocol state machine's hello, clock exchange, answers and refusals, fed
-// byte by byte.
+// (start, continue, late-join bundle, overlap, repeat, final, gap), its views that outlive
+// later chunks, and the protocol state machine's hello, clock exchange (warm-up, matching
+// replies by t1), answers and refusals, fed byte by byte.
 // ctest-labels: unit
 #include <catch2/catch.hpp>
 
@@ -51,9 +51,22 @@ TEST_CASE("display model: the timeline rules") {
   }
   SECTION("a late joiner's whole timeline that reaches further takes what lies beyond") {
     const TimelineChunk whole = joined(joined(chunk(0, 3), chunk(300, 2, false, 3)), chunk(500, 2, false, 5));
-    CHECK(model.add_timeline(1, 22050, whole) == ChunkOutcome::started);
+    CHECK(model.add_timeline(1, 22050, whole) == ChunkOutcome::extended);
     CHECK(model.timeline(1)->covered_end() == 700);
     CHECK(model.timeline(1)->phonemes().size() == 7);
+    CHECK(model.timeline(1)->phonemes()[5].start == 500);
+  }
+  SECTION("an empty final chunk at the known end closes the timeline; after the final one, nothing more") {
+    TimelineChunk last;
+    last.begin = last.end = 500;
+    last.final = true;
+    last.marks = {{"done", 500}};
+    CHECK(model.add_timeline(1, 22050, last) == ChunkOutcome::extended);
+    CHECK(model.timeline(1)->finished());
+    CHECK(model.timeline(1)->marks().size() == 1);
+    CHECK(model.add_timeline(1, 22050, last) == ChunkOutcome::repeated);
+    CHECK(model.add_timeline(1, 22050, chunk(500, 1, true, 5)) == ChunkOutcome::invalid);
+    CHECK(model.timeline(1)->covered_end() == 500);
   }
   SECTION("a chunk overlapping the known end contributes only what lies beyond it") {
     CHECK(model.add_timeline(1, 22050, joined(chunk(300, 2, false, 3), chunk(500, 1, true, 5))) ==
@@ -95,7 +108,7 @@ TEST_CASE("display model: a view keeps its timeline while later chunks arrive") 
   model.add_clock_sample({1000, 1000, 1000, 1000});  // offset 0
   model.add_anchor({from_ns(0), 7, 0, 22'050'000, PlaybackState::playing, AudioAnchor::Reason::started});
   model.add_timeline(7, 22050, chunk(0, 2));
-  const SpeechView held = model.view(1000);
+  const SpeechView held = model.view(local_from_ns(1000));
   REQUIRE(held.timeline);
   CHECK(held.reading.utterance == 7);
   const UtteranceTimeline* before = held.timeline.get();
@@ -103,7 +116,7 @@ TEST_CASE("display model: a view keeps its timeline while later chunks arrive") 
   // The held view still sees exactly what it saw; a new view sees the extended timeline.
   CHECK(held.timeline->covered_end() == 200);
   CHECK(held.timeline->phonemes().size() == 2);
-  const SpeechView fresh = model.view(1000);
+  const SpeechView fresh = model.view(local_from_ns(1000));
   CHECK(fresh.timeline->covered_end() == 400);
   CHECK(fresh.timeline.get() != before);
   // Nobody holds the old one now: the next chunk of a new utterance extends in place.
@@ -115,21 +128,23 @@ TEST_CASE("display model: a view keeps its timeline while later chunks arrive") 
 
 TEST_CASE("display model: what is heard, from the clock and the anchors") {
   DisplayModel model;
-  CHECK_FALSE(model.view(5).clock_ready);
+  CHECK_FALSE(model.view(local_from_ns(5)).clock_ready);
   model.on_connected();
   // The server's clock is 1 s ahead of this client's; the exchange took 2 us each way.
   model.add_clock_sample({10'000, 1'000'012'000, 1'000'013'000, 15'000});
   model.add_anchor({from_ns(1'000'000'000), 3, 100, 22'050'000, PlaybackState::playing, AudioAnchor::Reason::started});
   model.add_timeline(3, 22050, chunk(0, 50));
   // 0.1 s after the anchor: 100 + 2205 samples in.
-  const SpeechView v = model.view(100'012'500);
+  const SpeechView v = model.view(local_from_ns(100'012'500));
   REQUIRE(v.clock_ready);
   CHECK(v.offset_ns == 1'000'000'000);
   CHECK(v.reading.utterance == 3);
   CHECK(v.reading.position == Approx(2305).margin(0.5));
   CHECK(v.timeline->phoneme_index_at(2305) == 23u);
+  CHECK(model.heard_at(from_ns(1'100'000'000)).reading.utterance == 3);  // by the rules alone
+  CHECK(model.heard_at(from_ns(999'999'999)).reading.utterance == 0);    // before the anchor
   model.on_disconnected();
-  CHECK(model.view(100'012'500).reading.utterance == 0);  // no anchors: nothing is heard, the face rests
+  CHECK(model.view(local_from_ns(100'012'500)).reading.utterance == 0);  // no anchors: nothing is heard, the face rests
 }
 
 TEST_CASE("display model: timelines, anchors and expressions from protocol messages") {
@@ -140,8 +155,8 @@ TEST_CASE("display model: timelines, anchors and expressions from protocol messa
   e.mutable_expression()->set_intensity_percent(250);
   CHECK(apply(model, e));
   model.add_clock_sample({0, 0, 0, 0});
-  CHECK(model.view(0).expression.emotion == animation::Expression::sad);
-  CHECK(model.view(0).expression.intensity == 1.0);
+  CHECK(model.view(local_from_ns(0)).expression.expression == animation::Expression::sad);
+  CHECK(model.view(local_from_ns(0)).expression.intensity == 1.0);
   v1::Envelope other;
   other.mutable_result()->set_request_id(4);
   CHECK_FALSE(apply(model, other));
@@ -186,37 +201,53 @@ TEST_CASE("protocol client: hello, the clock exchange, answers and other message
     Recorder listener;
     ProtocolClient client({v1::ROLE_DISPLAY, "test display", "secret", format, true}, listener);
     client.connected(0);
-    const auto sent = decode(client.take_output(1'000), format);
-    REQUIRE(sent.size() == 2);
-    CHECK(sent[0].hello().protocol_version() == protocol::kVersion);
-    CHECK(sent[0].hello().role() == v1::ROLE_DISPLAY);
-    CHECK(sent[0].hello().token() == "secret");
-    CHECK(sent[1].clock_request().client_send_ns() == 1'000);  // stamped at take_output()
-    CHECK(client.next_tick_ns() == 1'000 + 30'000'000);
+    // The first write: the hello, with the clock exchange's warm-up; the real request is a
+    // write of its own, stamped when it is taken.
+    const auto first = decode(client.take_output(1'000), format);
+    REQUIRE(first.size() == 2);
+    CHECK(first[0].hello().protocol_version() == protocol::kVersion);
+    CHECK(first[0].hello().role() == v1::ROLE_DISPLAY);
+    CHECK(first[0].hello().token() == "secret");
+    CHECK(first[1].clock_request().client_send_ns() == 1'000);
+    CHECK(client.has_output());
+    CHECK_FALSE(client.next_tick_ns());
+    const auto second = decode(client.take_output(1'500), format);
+    REQUIRE(second.size() == 1);
+    CHECK(second[0].clock_request().client_send_ns() == 1'500);  // stamped at take_output()
+    CHECK_FALSE(client.has_output());
+    CHECK(client.next_tick_ns() == 1'500 + 30'000'000);
 
     std::string from_server;
-    v1::Envelope welcome, reply, anchor;
+    v1::Envelope welcome, warm_up_reply, reply, stranger, anchor;
     welcome.mutable_welcome()->set_sample_rate(22050);
-    reply.mutable_clock_reply()->set_client_send_ns(1'000);
+    warm_up_reply.mutable_clock_reply()->set_client_send_ns(1'000);
+    warm_up_reply.mutable_clock_reply()->set_server_receive_ns(4'000);
+    warm_up_reply.mutable_clock_reply()->set_server_send_ns(4'500);
+    reply.mutable_clock_reply()->set_client_send_ns(1'500);
     reply.mutable_clock_reply()->set_server_receive_ns(5'000);
     reply.mutable_clock_reply()->set_server_send_ns(6'000);
+    stranger.mutable_clock_reply()->set_client_send_ns(7);  // not a request of ours
     anchor.mutable_anchor()->set_utterance(9);
-    for (const auto& m : {welcome, reply, anchor}) append_frame(m, format, from_server);
+    for (const auto& m : {welcome, warm_up_reply, reply, stranger, anchor}) append_frame(m, format, from_server);
     REQUIRE(trickle(client, from_server, 9'000));
     CHECK(client.welcomed());
     CHECK(listener.welcomes.size() == 1);
-    REQUIRE(listener.samples.size() == 1);
+    REQUIRE(listener.samples.size() == 1);  // the warm-up's reply is dropped
+    CHECK(listener.samples[0].t1 == 1'500);
     CHECK(listener.samples[0].t4 == 9'000);
-    CHECK(listener.samples[0].delay() == 7'000);
-    REQUIRE(listener.messages.size() == 1);
-    CHECK(listener.messages[0].anchor().utterance() == 9);
+    CHECK(listener.samples[0].delay() == 6'500);
+    REQUIRE(listener.messages.size() == 2);
+    CHECK(listener.messages[0].clock_reply().client_send_ns() == 7);
+    CHECK(listener.messages[1].anchor().utterance() == 9);
 
-    // The next exchange comes when the listener's interval says.
-    client.tick(1'000 + 29'999'999);
+    // The next exchange comes when the listener's interval says, warmed up again.
+    client.tick(1'500 + 29'999'999);
     CHECK_FALSE(client.has_output());
-    client.tick(1'000 + 30'000'000);
+    client.tick(1'500 + 30'000'000);
     CHECK(client.has_output());
     CHECK(decode(client.take_output(31'000'500), format).at(0).clock_request().client_send_ns() == 31'000'500);
+    CHECK(decode(client.take_output(31'000'900), format).at(0).clock_request().client_send_ns() == 31'000'900);
+    CHECK(client.next_tick_ns() == 31'000'900 + 30'000'000);
 
     v1::Request status;
     status.mutable_get_status();
@@ -224,6 +255,41 @@ TEST_CASE("protocol client: hello, the clock exchange, answers and other message
     CHECK(client.request(status) == 2);
     CHECK(decode(client.take_output(0), format).at(1).request().id() == 2);
   }
+}
+
+TEST_CASE("protocol client: an exchange asked for at once, without a warm-up when told so") {
+  Recorder listener;
+  ProtocolClient::Options options;
+  options.warm_up_clock = false;
+  ProtocolClient client(options, listener);
+  client.connected(0);
+  (void)client.take_output(0);
+  CHECK_FALSE(client.has_output());
+  client.exchange_clock();
+  const auto sent = decode(client.take_output(42), WireFormat::binary);
+  REQUIRE(sent.size() == 1);
+  CHECK(sent[0].clock_request().client_send_ns() == 42);
+  CHECK_FALSE(client.next_tick_ns());  // one exchange, no schedule
+}
+
+TEST_CASE("protocol client: without the handshake, the welcome and errors are messages like any other") {
+  Recorder listener;
+  ProtocolClient::Options options;
+  options.handshake = false;
+  ProtocolClient client(options, listener);
+  client.connected(0);
+  CHECK_FALSE(client.has_output());  // it says no hello of its own
+  v1::Envelope error, welcome;
+  error.mutable_error()->set_code(v1::ERROR_BAD_MESSAGE);
+  welcome.mutable_welcome();
+  std::string bytes;
+  append_frame(error, WireFormat::binary, bytes);
+  append_frame(welcome, WireFormat::binary, bytes);
+  CHECK(client.received(bytes, 0));
+  REQUIRE(listener.messages.size() == 2);
+  CHECK(listener.messages[0].has_error());
+  CHECK(listener.messages[1].has_welcome());
+  CHECK(client.welcomed());
 }
 
 TEST_CASE("protocol client: a refused hello, and a broken stream, stop it") {

@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "client/display/face_look.hpp"
-#include "client/display/frame_composer.hpp"
+#include "client/core/frame_composer.hpp"
 #include "client/display/server_link.hpp"
 #include "client/net/server_connection.hpp"
 #include "common/anchor_proto.hpp"
@@ -123,7 +123,7 @@ TEST_CASE("a paused or stopped utterance relaxes the mouth instead of freezing i
 
 TEST_CASE("a view's timeline stays as it was while chunks arrive, and is copied only while a view holds it") {
   SpeechState state;
-  state.on_connected(v1::Welcome{});
+  state.on_connected();
   state.add_clock_sample({1000, 1000, 1000, 1000});  // server clock = local clock
   AudioAnchor started;
   started.utterance = 7;
@@ -144,7 +144,7 @@ TEST_CASE("a view's timeline stays as it was while chunks arrive, and is copied 
     return e;
   };
   state.on_message(chunk(0, 1000));
-  const std::int64_t at = 500'000'000;  // 0.5 s: sample 500
+  const LocalTime at = local_from_ns(500'000'000);  // 0.5 s: sample 500
 
   SpeechView held = state.view(at);
   REQUIRE(held.timeline);
@@ -175,7 +175,7 @@ TEST_CASE("the display's link follows the server's speech, and comes back after 
   SpeechState state;
   ServerLink link({address, "", "test display", 100ms, 400ms}, state, log);
   const auto connected = [&] {
-    const SpeechView v = state.view(to_ns(server_now()));
+    const SpeechView v = state.view(local_now());
     return v.connection == ConnectionState::connected && v.clock_ready;
   };
   REQUIRE(wait_until(connected, 5s));
@@ -188,7 +188,7 @@ TEST_CASE("the display's link follows the server's speech, and comes back after 
   }
   double error_ns = 0, bound_ns = 0;
   const auto playing = [&] {
-    const SpeechView v = state.view(to_ns(server_now()));
+    const SpeechView v = state.view(local_now());
     error_ns = static_cast<double>(v.offset_ns);
     bound_ns = static_cast<double>(v.error_bound_ns);
     return v.reading.state == PlaybackState::playing && v.timeline &&
@@ -201,9 +201,9 @@ TEST_CASE("the display's link follows the server's speech, and comes back after 
   CHECK(std::abs(error_ns) < 5'000'000);
 
   server->terminate();
-  REQUIRE(wait_until([&] { return state.view(to_ns(server_now())).connection != ConnectionState::connected; }, 5s));
+  REQUIRE(wait_until([&] { return state.view(local_now()).connection != ConnectionState::connected; }, 5s));
   // Disconnected: nothing is heard, the face rests.
-  CHECK(state.view(to_ns(server_now())).reading.state == PlaybackState::stopped);
+  CHECK(state.view(local_now()).reading.state == PlaybackState::stopped);
 
   server = std::make_unique<test::ServerProcess>(std::vector<std::string>{"--listen", address});
   CHECK(wait_until(connected, 5s));

@@ -11,7 +11,7 @@ add_library(avspeech_light_clients STATIC
   process_stats.cpp)
 target_include_directories(avspeech_light_clients PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_light_clients PUBLIC
-  avspeech_bench_support avspeech_display_core avspeech_common Boost::boost PRIVATE avspeech_warnings)
+  avspeech_bench_support avspeech_client avspeech_common Boost::boost PRIVATE avspeech_warnings)
 
 add_executable(avspeech_many_displays
   main.cpp

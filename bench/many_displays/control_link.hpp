@@ -1,9 +1,10 @@
 #pragma once
-// The benchmark's control connection, on the same io_context as the displays: hello, speak,
-// and the Results and UtteranceEvents that come back, awaited as coroutines with deadlines.
-#include <array>
+// The benchmark's control connection, on the same io_context as the displays: the client
+// core's AsyncConnection (hello as a control client), with the messages it receives kept in
+// order and awaited as coroutines with deadlines.
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <string>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
@@ -11,11 +12,11 @@
 #include <boost/asio.hpp>
 #include <boost/asio/awaitable.hpp>
 
-#include "common/framing.hpp"
+#include "client/net/async_connection.hpp"
 
 namespace avspeech::many_displays {
 
-class ControlLink {
+class ControlLink : AsyncConnection::Listener {
  public:
   using Deadline = std::chrono::steady_clock::time_point;
 
@@ -23,22 +24,28 @@ class ControlLink {
 
   // Connects and says hello as a control client; throws unless welcomed by `deadline`.
   boost::asio::awaitable<void> connect(boost::asio::ip::tcp::endpoint server, Deadline deadline);
+  // Queues the message for the connection (it is written at once).
   boost::asio::awaitable<void> send(const v1::Envelope& message);
   // The next message; throws on a timeout, a lost connection or bad data.
   boost::asio::awaitable<v1::Envelope> receive(Deadline deadline);
   void close();
 
  private:
-  // Cancels the socket's operations at `deadline`, so that an await cannot hang.
-  void arm(Deadline deadline);
+  // AsyncConnection::Listener: the news wakes a waiting receive().
+  void on_welcome(const v1::Welcome&) override { wake_.cancel(); }
+  void on_refused(const v1::Error& error) override { refusal_ = error.message(); }
+  void on_message(const v1::Envelope& message) override;
+  void on_disconnected(const std::string& why, std::optional<std::chrono::milliseconds>) override;
+  // Waits until there is news or `deadline` passes; false at the deadline.
+  boost::asio::awaitable<bool> wait(Deadline deadline);
 
-  boost::asio::ip::tcp::socket socket_;
-  boost::asio::steady_timer deadline_timer_;
-  bool timed_out_ = false;
-  std::uint64_t armed_ = 0;  // which arm() the timer belongs to
-  FrameDecoder decoder_{64 << 20};
-  std::array<char, 65536> buffer_{};
+  boost::asio::io_context& io_;
   std::string token_;
+  std::unique_ptr<AsyncConnection> connection_;
+  boost::asio::steady_timer wake_;  // a receive() waits on it; news cancels it
+  std::deque<v1::Envelope> inbox_;
+  std::string lost_;
+  std::string refusal_;
 };
 
 }  // namespace avspeech::many_displays

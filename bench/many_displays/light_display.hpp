@@ -1,11 +1,12 @@
 #pragma once
-// One light display: a protocol client without a window. It connects, says hello as a
-// display, keeps the display's own SpeechState (clock estimate from a burst and then
-// periodic exchanges, anchors, timelines) exactly as avspeech-display's ServerLink feeds it,
-// and records when the first TimelineChunk of each utterance reached it. Many of them share
-// one io_context and one read buffer; none of them reconnects (a lost display is a finding).
+// One light display: the client core without a window. Its AsyncConnection connects, says
+// hello as a display and keeps the clock exchange going exactly as avspeech-display's does
+// (the same ProtocolClient: kernel receive stamps, a warm-up, the estimator's cadence); its
+// DisplayModel keeps what a display knows (clock estimate, anchors, timelines, by the same
+// rules); and it records when the first TimelineChunk of each utterance reached it. Many of
+// them share one io_context and one read buffer; none of them reconnects (a lost display is
+// a finding).
 #include <cstdint>
-#include <deque>
 #include <optional>
 #include <span>
 #include <string>
@@ -15,8 +16,8 @@
 
 #include <boost/asio.hpp>
 
-#include "client/display/speech_state.hpp"
-#include "common/framing.hpp"
+#include "client/core/display_model.hpp"
+#include "client/net/async_connection.hpp"
 #include "common/time.hpp"
 
 namespace avspeech::many_displays {
@@ -39,45 +40,39 @@ struct ClockReading {
   std::int64_t bound_ns = 0;  // the estimator's own bound on that error
 };
 
-class LightDisplay {
+class LightDisplay : AsyncConnection::Listener {
  public:
   LightDisplay(boost::asio::io_context& io, boost::asio::ip::tcp::endpoint server, std::string name,
                std::span<char> read_buffer);
   LightDisplay(const LightDisplay&) = delete;
   LightDisplay& operator=(const LightDisplay&) = delete;
 
-  void start();
-  void close();
+  void start() { connection_.start(); }
+  void close() { connection_.close(); }
 
   bool welcomed() const { return welcomed_; }
   bool failed() const { return !failure_.empty(); }
   const std::string& failure() const { return failure_; }
   std::size_t clock_samples() const { return clock_samples_; }
   const TimelineArrival* arrival(UtteranceId utterance) const;
-  // The clock estimate at local steady time `local_ns`; nullopt before the first exchange.
-  std::optional<ClockReading> clock_at(std::int64_t local_ns) const;
+  // The clock estimate at the local instant `local`; nullopt before the first exchange.
+  std::optional<ClockReading> clock_at(LocalTime local) const;
 
  private:
-  void on_connected();
-  void wait_readable();
-  void on_readable();
-  void handle(const v1::Envelope& message, std::int64_t read_ns, std::int64_t kernel_ns);
-  void on_timeline(const v1::TimelineChunk& chunk, std::int64_t read_ns, std::int64_t kernel_ns);
-  void send_clock_request();
-  void write(std::string frame);
+  // AsyncConnection::Listener
+  void on_welcome(const v1::Welcome& welcome) override;
+  void on_clock_sample(const ClockSample& sample) override;
+  std::chrono::nanoseconds next_clock_interval() override { return model_.next_clock_interval(); }
+  void on_message(const v1::Envelope& message) override;
+  void on_disconnected(const std::string& why, std::optional<std::chrono::milliseconds> retry_in) override;
+
+  void on_timeline(const v1::TimelineChunk& chunk);
   void fail(const std::string& why);
 
-  boost::asio::ip::tcp::socket socket_;
-  boost::asio::ip::tcp::endpoint server_;
-  std::string name_;
-  std::span<char> read_buffer_;
-  boost::asio::steady_timer clock_timer_;
-  FrameDecoder decoder_{64 << 20};
-  SpeechState state_;
-  std::deque<std::string> outgoing_;  // the front is being written
+  AsyncConnection connection_;
+  DisplayModel model_;
   std::vector<TimelineArrival> arrivals_;
   bool welcomed_ = false;
-  bool closed_ = false;
   std::size_t clock_samples_ = 0;
   std::string failure_;
 };

@@ -117,7 +117,7 @@ asio::awaitable<void> Benchmark::speak(std::size_t index, RunFigures& figures) {
   request.mutable_request()->set_id(request_id);
   request.mutable_request()->mutable_speak()->set_text(s.text);
   const auto deadline = steady_clock::now() + options_.utterance_timeout;
-  s.speak_sent_ns = to_ns(server_now());
+  s.speak_sent_ns = to_ns(local_now());
   co_await control_.send(request);
   for (;;) {
     const v1::Envelope m = co_await control_.receive(deadline);
@@ -143,8 +143,7 @@ asio::awaitable<void> Benchmark::speak(std::size_t index, RunFigures& figures) {
 void Benchmark::read_clocks(RunFigures& figures) const {
   for (const auto& d : displays_) {
     if (d->failed()) continue;
-    const std::int64_t now = to_ns(server_now());
-    const auto reading = d->clock_at(now);
+    const auto reading = d->clock_at(local_now());
     if (!reading) continue;
     figures.clock_error_us.push_back(static_cast<double>(reading->error_ns) / 1e3);
     figures.clock_bound_us.push_back(static_cast<double>(reading->bound_ns) / 1e3);
@@ -167,6 +166,7 @@ void Benchmark::gather_arrivals(RunFigures& figures) const {
       if (!a->complete) ++u.incomplete;
       u.from_speak_ms.push_back(ns_to_ms(a->first_chunk_kernel_ns - s.speak_sent_ns));
       u.from_speak_read_ms.push_back(ns_to_ms(a->first_chunk_read_ns - s.speak_sent_ns));
+      // (The displays run on the server's machine, so their local clock reads server time.)
       if (s.started_ns > 0) u.from_started_ms.push_back(ns_to_ms(a->first_chunk_kernel_ns - s.started_ns));
     }
     figures.utterances.push_back(std::move(u));
@@ -187,23 +187,23 @@ asio::awaitable<RunFigures> Benchmark::run() {
   if (const auto m = memory_use(daemon_.pid())) f.server_rss_before_displays_kb = m->rss_kb;
 
   std::cerr << "connecting " << options_.displays << " displays to 127.0.0.1:" << server.port() << "\n";
-  const std::int64_t connect_wall0 = to_ns(server_now()), connect_cpu0 = server_cpu_ns();
+  const std::int64_t connect_wall0 = to_ns(local_now()), connect_cpu0 = server_cpu_ns();
   co_await connect_displays(server);
   co_await wait_until_ready();
   f.displays_ready = static_cast<int>(displays_.size());
-  f.connect_s = ns_to_s(to_ns(server_now()) - connect_wall0);
+  f.connect_s = ns_to_s(to_ns(local_now()) - connect_wall0);
   f.server_cpu_connect_s = ns_to_s(server_cpu_ns() - connect_cpu0);
   co_await sleep_for(options_.settle);
   if (const auto m = memory_use(daemon_.pid())) f.server_rss_with_displays_kb = m->rss_kb;
 
   std::cerr << "all ready after " << f.connect_s << " s; speaking " << options_.utterances << " utterances\n";
-  const std::int64_t wall0 = to_ns(server_now()), cpu0 = server_cpu_ns(), own0 = bench::process_cpu_ns();
+  const std::int64_t wall0 = to_ns(local_now()), cpu0 = server_cpu_ns(), own0 = bench::process_cpu_ns();
   for (int i = 0; i < options_.utterances; ++i) {
     co_await speak(static_cast<std::size_t>(i), f);
     std::cerr << "  utterance " << spoken_.back().id << " done\n";
     if (i + 1 < options_.utterances) co_await sleep_for(options_.gap);
   }
-  f.speaking_s = ns_to_s(to_ns(server_now()) - wall0);
+  f.speaking_s = ns_to_s(to_ns(local_now()) - wall0);
   f.server_cpu_speaking_s = ns_to_s(server_cpu_ns() - cpu0);
   f.own_cpu_speaking_s = ns_to_s(bench::process_cpu_ns() - own0);
   co_await sleep_for(options_.gap);

@@ -14,7 +14,7 @@
 #include "bench/support/machine.hpp"
 #include "bench/support/statistics.hpp"
 #include "client/display/face_renderer.hpp"
-#include "client/display/frame_composer.hpp"
+#include "client/core/frame_composer.hpp"
 #include "common/animation/face_model.hpp"
 #include "common/animation/motion_model.hpp"
 #include "common/data_files.hpp"

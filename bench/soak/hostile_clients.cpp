@@ -3,6 +3,7 @@
 #include <array>
 #include <vector>
 
+#include "client/core/protocol_client.hpp"
 #include "common/framing.hpp"
 
 namespace avspeech::soak {
@@ -12,15 +13,6 @@ using asio::ip::tcp;
 using namespace std::chrono_literals;
 
 namespace {
-
-v1::Envelope hello(v1::Role role, const std::string& name, const std::string& token = {}) {
-  v1::Envelope e;
-  e.mutable_hello()->set_protocol_version(1);
-  e.mutable_hello()->set_role(role);
-  e.mutable_hello()->set_client_name(name);
-  e.mutable_hello()->set_token(token);
-  return e;
-}
 
 // One misbehaving connection; it keeps itself alive through its handlers.
 struct Connection : std::enable_shared_from_this<Connection> {
@@ -84,7 +76,7 @@ void HostileClients::spawn_non_reader() {
   // A display without the token that asks for the voices again and again and reads nothing
   // (nor the timelines and anchors it is sent): the server stops reading it, then drops it
   // when its queue or its write deadline runs out.
-  std::string out = encode_frame(hello(v1::ROLE_DISPLAY, "soak non-reader"), WireFormat::binary);
+  std::string out = encode_frame(hello_message(v1::ROLE_DISPLAY, "soak non-reader"), WireFormat::binary);
   for (int i = 0; i < 300; ++i) {
     v1::Envelope voices;
     voices.mutable_request()->set_id(static_cast<std::uint64_t>(i) + 1);
@@ -112,7 +104,7 @@ void HostileClients::spawn_idle() {
 
 void HostileClients::spawn_half_frame() {
   // A display that begins a 1 MB frame and sends no more of it: the frame deadline closes it.
-  std::string out = encode_frame(hello(v1::ROLE_DISPLAY, "soak half frame"), WireFormat::binary);
+  std::string out = encode_frame(hello_message(v1::ROLE_DISPLAY, "soak half frame"), WireFormat::binary);
   out += std::string("\x80\x80\x40\x0a\x05", 5);
   ++counts_.half_frames;
   connection(std::move(out), 45s, true);
@@ -120,7 +112,7 @@ void HostileClients::spawn_half_frame() {
 
 void HostileClients::spawn_wrong_token() {
   ++counts_.wrong_tokens;
-  connection(encode_frame(hello(v1::ROLE_CONTROL, "soak guesser", "guess-" + std::to_string(counts_.wrong_tokens)),
+  connection(encode_frame(hello_message(v1::ROLE_CONTROL, "soak guesser", "guess-" + std::to_string(counts_.wrong_tokens)),
                           WireFormat::binary),
              2s, true);
 }

@@ -95,7 +95,7 @@ void Soak::sample(SoakFigures& f, double t_s, std::int64_t& last_cpu_ns, std::in
   if (const auto m = many_displays::memory_use(daemon_.pid())) s.rss_kb = m->rss_kb;
   s.descriptors = open_descriptors(daemon_.pid());
   const std::int64_t cpu = many_displays::cpu_time(daemon_.pid()).value_or(std::chrono::nanoseconds(0)).count();
-  const std::int64_t wall = to_ns(server_now());
+  const std::int64_t wall = to_ns(local_now());
   if (last_wall_ns > 0) s.cpu_percent = 100.0 * static_cast<double>(cpu - last_cpu_ns) / static_cast<double>(wall - last_wall_ns);
   last_cpu_ns = cpu;
   last_wall_ns = wall;

@@ -1,5 +1,7 @@
-// avspeech clock: estimates avspeechd's clock from here, as a display does, and prints the
-// estimate: the offset (server - local), its error bound, the round trip and the drift.
+// avspeech clock: estimates avspeechd's clock from here, as a display does (the same
+// ProtocolClient exchange: t1 at the write, t4 the kernel's receive stamp, a warm-up before
+// each; the estimator's cadence), and prints the estimate: the offset (server - local), its
+// error bound, the round trip and the drift.
 #include <iostream>
 #include <thread>
 
@@ -40,7 +42,7 @@ int clock_command(const std::vector<std::string>& args) {
     std::cerr << "avspeech clock: no clock replies from " << server << "\n";
     return 1;
   }
-  const std::int64_t now = to_ns(server_now());
+  const std::int64_t now = to_ns(local_now());
   std::cout << JsonLine()
                    .add("local_ns", now)
                    .add("server_ns", estimator.to_server(now))

@@ -9,7 +9,7 @@
 
 #include "client/cli/commands.hpp"
 #include "client/display/face_renderer.hpp"
-#include "client/display/frame_composer.hpp"
+#include "client/core/frame_composer.hpp"
 #include "common/data_files.hpp"
 #include "client/cli/local_speech.hpp"
 #include "common/timeline_proto.hpp"

@@ -51,7 +51,7 @@ std::variant<ChunkOutcome, DisplayModel::Extension> DisplayModel::begin_timeline
                                                                                 const TimelineChunk& chunk) {
   if (sample_rate <= 0 || chunk.end < chunk.begin) return ChunkOutcome::invalid;
   auto it = timelines_.find(utterance);
-  if (it == timelines_.end() || (chunk.begin == 0 && chunk.end > it->second->covered_end())) {
+  if (it == timelines_.end()) {
     if (chunk.begin != 0) return ChunkOutcome::gap;  // joined after the start: wait for a whole one
     auto fresh = std::make_shared<UtteranceTimeline>(utterance, sample_rate);
     try {
@@ -63,9 +63,11 @@ std::variant<ChunkOutcome, DisplayModel::Extension> DisplayModel::begin_timeline
     while (timelines_.size() > kept_utterances_) timelines_.erase(timelines_.begin());
     return ChunkOutcome::started;
   }
-  const SampleIndex known = it->second->covered_end();
-  if (chunk.end <= known) return ChunkOutcome::repeated;
+  const UtteranceTimeline& timeline = *it->second;
+  const SampleIndex known = timeline.covered_end();
   if (chunk.begin > known) return ChunkOutcome::gap;
+  const bool closes = chunk.end == known && chunk.final && !timeline.finished();
+  if (chunk.end < known || (chunk.end == known && !closes)) return ChunkOutcome::repeated;
   TimelineChunk part = chunk.begin == known ? chunk : beyond(chunk, known);
   // Views are taken under the caller's lock, as this runs: a count of one means no view holds
   // the timeline, and the fence pairs with the release of the last view that did, so its
@@ -113,18 +115,29 @@ std::shared_ptr<const UtteranceTimeline> DisplayModel::timeline(UtteranceId utte
   return it == timelines_.end() ? nullptr : it->second;
 }
 
-SpeechView DisplayModel::view(std::int64_t local_ns) const {
+SpeechView DisplayModel::heard_at(ServerTime t) const {
   SpeechView v;
   v.connection = connection_;
-  v.clock_ready = clock_.ready();
   v.expression = expression_;
-  if (!v.clock_ready) return v;
-  v.server_ns = clock_.to_server(local_ns);
+  v.server_ns = to_ns(t);
+  v.reading = anchors_.at(t);
+  v.timeline = timeline(v.reading.utterance);
+  return v;
+}
+
+SpeechView DisplayModel::view(LocalTime local) const {
+  if (!clock_.ready()) {
+    SpeechView v;
+    v.connection = connection_;
+    v.expression = expression_;
+    return v;
+  }
+  const std::int64_t local_ns = to_ns(local);
+  SpeechView v = heard_at(from_ns(clock_.to_server(local_ns)));
+  v.clock_ready = true;
   v.error_bound_ns = clock_.error_bound(local_ns);
   v.offset_ns = v.server_ns - local_ns;
   v.round_trip_ns = clock_.min_delay_ns();
-  v.reading = anchors_.at(from_ns(v.server_ns));
-  v.timeline = timeline(v.reading.utterance);
   return v;
 }
 

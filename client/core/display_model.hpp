@@ -20,17 +20,11 @@ namespace avspeech {
 
 enum class ConnectionState { connecting, connected, disconnected };
 
-// The face's emotion as the server last set it (SetExpression).
-struct ServerExpression {
-  animation::Expression emotion = animation::Expression::neutral;
-  double intensity = 0;  // 0..1
-};
-
 // One instant as a frame sees it.
 struct SpeechView {
   ConnectionState connection = ConnectionState::connecting;
   bool clock_ready = false;
-  std::int64_t server_ns = 0;  // the estimate of server time at the instant asked for
+  std::int64_t server_ns = 0;  // server time at the instant asked for (an estimate, for a local instant)
   std::int64_t error_bound_ns = 0;
   std::int64_t offset_ns = 0;
   std::int64_t round_trip_ns = 0;
@@ -38,7 +32,7 @@ struct SpeechView {
   // The timeline of reading.utterance, if known. Shared: a view taken out of a lock stays
   // valid after chunks arrive (the model replaces, never changes, a timeline it handed out).
   std::shared_ptr<const UtteranceTimeline> timeline;
-  ServerExpression expression;
+  EmotionSetting expression;  // as the server last set it (SetExpression)
 };
 
 // What became of a timeline chunk (for logs and tests).
@@ -66,11 +60,13 @@ class DisplayModel {
   const ClockEstimator& clock() const { return clock_; }
 
   void add_anchor(const AudioAnchor& anchor);
-  // The late-join and continuation rules: a chunk that begins where the known timeline ends
-  // extends it; one that begins at 0 for an unknown utterance (or for one known only in part,
-  // as a joiner's whole-so-far timeline does) starts it afresh; a chunk overlapping the end
-  // contributes only what lies beyond it; a chunk wholly within it is a repeat; one after
-  // a gap is ignored, keeping what is known.
+  // The timeline rules (docs/protocol.md, section 7.1): an unknown utterance starts with a
+  // chunk that begins at 0 (a late joiner's whole-so-far timeline, or the first chunk), and
+  // a chunk of it that begins later is a gap; a chunk that begins at or before the known end
+  // and reaches beyond it contributes what starts at or after that end; one that reaches no
+  // further is a repeat (unless it is the final chunk ending exactly there: it closes the
+  // timeline); one that begins after the known end is a gap, ignored, keeping what is known.
+  // Only the `kept_utterances` newest (highest) utterance ids are kept.
   ChunkOutcome add_timeline(UtteranceId utterance, int sample_rate, const TimelineChunk& chunk);
 
   // The same in two steps, for a caller that guards the model with a lock its frames take
@@ -87,10 +83,13 @@ class DisplayModel {
                                                        const TimelineChunk& chunk);
   static ChunkOutcome build(Extension& extension);  // no lock needed
   void finish_timeline(Extension extension);        // under the lock again
-  void set_expression(ServerExpression expression) { expression_ = expression; }
+  void set_expression(EmotionSetting expression) { expression_ = expression; }
 
-  // What is heard at the display's steady time `local_ns`.
-  SpeechView view(std::int64_t local_ns) const;
+  // What is heard at the display's own instant `local`, through the clock estimate.
+  SpeechView view(LocalTime local) const;
+  // What is heard at server time `t` by the anchor and timeline rules alone (no clock: the
+  // clock fields stay 0). view() is this at the estimate's server time.
+  SpeechView heard_at(ServerTime t) const;
   std::shared_ptr<const UtteranceTimeline> timeline(UtteranceId utterance) const;
 
  private:
@@ -99,7 +98,7 @@ class DisplayModel {
   ClockEstimator clock_;
   AnchorHistory anchors_;
   std::map<UtteranceId, std::shared_ptr<const UtteranceTimeline>> timelines_;
-  ServerExpression expression_;
+  EmotionSetting expression_;
 };
 
 }  // namespace avspeech

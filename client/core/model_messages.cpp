@@ -8,20 +8,23 @@
 
 namespace avspeech {
 
-ServerExpression from_proto(const v1::Expression& e) {
+EmotionSetting from_proto(const v1::Expression& e) {
   const int emotion = v1::Emotion_IsValid(e.emotion()) ? e.emotion() : 0;
   return {static_cast<animation::Expression>(std::clamp<int>(emotion, 0, animation::kExpressionCount - 1)),
           std::min(e.intensity_percent(), 100u) / 100.0};
 }
 
+std::optional<TimelineMessage> timeline_of(const v1::TimelineChunk& message) {
+  try {
+    return TimelineMessage{message.utterance(), message.sample_rate(), from_proto(message)};
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
+}
+
 bool apply(DisplayModel& model, const v1::Envelope& message) {
   if (message.has_timeline()) {
-    const auto& t = message.timeline();
-    try {
-      model.add_timeline(t.utterance(), t.sample_rate(), from_proto(t));
-    } catch (const std::invalid_argument&) {
-      // Values outside the model (an unknown viseme): the chunk is dropped like any other misfit.
-    }
+    if (const auto t = timeline_of(message.timeline())) model.add_timeline(t->utterance, t->sample_rate, t->chunk);
     return true;
   }
   if (message.has_anchor()) {

@@ -1,8 +1,26 @@
 #include "client/core/protocol_client.hpp"
 
+#include <algorithm>
+
 #include "common/protocol_constants.hpp"
 
 namespace avspeech {
+namespace {
+
+// Clock requests remembered while their replies are awaited: more unanswered than this
+// means replies are being lost, and the oldest are given up.
+constexpr std::size_t kMaxUnansweredClockRequests = 16;
+
+}  // namespace
+
+v1::Envelope hello_message(v1::Role role, const std::string& name, const std::string& token) {
+  v1::Envelope hello;
+  hello.mutable_hello()->set_protocol_version(protocol::kVersion);
+  hello.mutable_hello()->set_role(role);
+  hello.mutable_hello()->set_client_name(name);
+  hello.mutable_hello()->set_token(token);
+  return hello;
+}
 
 ProtocolClient::ProtocolClient(Options options, Listener& listener)
     : options_(std::move(options)), listener_(listener), decoder_(protocol::kMaxServerMessageBytes) {}
@@ -11,14 +29,11 @@ void ProtocolClient::connected(std::int64_t) {
   decoder_ = FrameDecoder(protocol::kMaxServerMessageBytes);
   output_.clear();
   welcomed_ = false;
+  warmed_up_ = false;
   next_clock_ns_.reset();
+  unanswered_.clear();
   failure_.clear();
-  v1::Envelope hello;
-  hello.mutable_hello()->set_protocol_version(protocol::kVersion);
-  hello.mutable_hello()->set_role(options_.role);
-  hello.mutable_hello()->set_client_name(options_.name);
-  hello.mutable_hello()->set_token(options_.token);
-  send(hello);
+  if (options_.handshake) send(hello_message(options_.role, options_.name, options_.token));
   // The first exchange goes with the hello: the estimate is ready by the welcome.
   clock_due_ = options_.keep_clock;
 }
@@ -40,13 +55,24 @@ void ProtocolClient::tick(std::int64_t now_ns) {
   }
 }
 
+void ProtocolClient::append_clock_request(std::int64_t t1, bool warm_up) {
+  v1::Envelope request;
+  request.mutable_clock_request()->set_client_send_ns(t1);
+  append_frame(request, options_.format, output_);
+  unanswered_.push_back({t1, warm_up});
+  while (unanswered_.size() > kMaxUnansweredClockRequests) unanswered_.pop_front();
+}
+
 std::string ProtocolClient::take_output(std::int64_t now_ns) {
-  if (clock_due_) {
+  if (clock_due_ && options_.warm_up_clock && !warmed_up_) {
+    // Whatever waits goes first, with the warm-up; the real request is the next write.
+    warmed_up_ = true;
+    append_clock_request(now_ns, true);
+  } else if (clock_due_) {
     clock_due_ = false;
-    v1::Envelope request;
-    request.mutable_clock_request()->set_client_send_ns(now_ns);  // t1: the last moment before the write
-    append_frame(request, options_.format, output_);
-    next_clock_ns_ = now_ns + listener_.next_clock_interval().count();
+    warmed_up_ = false;
+    append_clock_request(now_ns, false);  // t1: the last moment before the write
+    if (options_.keep_clock) next_clock_ns_ = now_ns + listener_.next_clock_interval().count();
   }
   return std::exchange(output_, {});
 }
@@ -67,14 +93,24 @@ bool ProtocolClient::received(std::string_view bytes, std::int64_t received_ns) 
   }
 }
 
+bool ProtocolClient::take_clock_reply(const v1::ClockReply& reply, std::int64_t received_ns) {
+  const auto sent = std::find_if(unanswered_.begin(), unanswered_.end(),
+                                 [&](const SentClockRequest& s) { return s.t1 == reply.client_send_ns(); });
+  if (sent == unanswered_.end()) return false;
+  const bool warm_up = sent->warm_up;
+  unanswered_.erase(unanswered_.begin(), std::next(sent));  // the server answers in order
+  if (!warm_up)
+    listener_.on_clock_sample({reply.client_send_ns(), reply.server_receive_ns(), reply.server_send_ns(), received_ns});
+  return true;
+}
+
 void ProtocolClient::dispatch(const v1::Envelope& message, std::int64_t received_ns) {
-  if (message.has_clock_reply()) {
-    const auto& c = message.clock_reply();
-    listener_.on_clock_sample({c.client_send_ns(), c.server_receive_ns(), c.server_send_ns(), received_ns});
-  } else if (message.has_welcome()) {
+  if (message.has_clock_reply() && take_clock_reply(message.clock_reply(), received_ns)) return;
+  if (message.has_welcome() && !welcomed_) {
     welcomed_ = true;
     listener_.on_welcome(message.welcome());
-  } else if (message.has_error() && !welcomed_) {
+    if (!options_.handshake) listener_.on_message(message);
+  } else if (message.has_error() && !welcomed_ && options_.handshake) {
     failure_ = "refused: " + message.error().message();
     listener_.on_refused(message.error());
   } else if (message.has_hello() || message.has_request() || message.has_clock_request()) {

@@ -2,10 +2,20 @@
 // The client side of the avspeech protocol as a state machine fed with bytes and times: it
 // says hello, keeps the clock exchange going, matches answers to requests and hands every
 // other message on. It has no socket, thread or clock of its own: a transport (client/net/:
-// Asio with reconnection for the display and the benchmarks, blocking for the CLI) moves
-// the bytes and says what time it is, so the same rules run in every client.
+// AsyncConnection on an io_context for the display and the benchmarks, the blocking
+// ServerConnection for the CLI and the tests) moves the bytes and says what time it is, so
+// the same rules run in every client.
+//
+// The clock exchange, as measured on loopback (docs/benchmarks.md, 2026-12-16): t1 is stamped
+// as the request is handed to the transport (take_output), t4 is the time the transport
+// gives with the bytes (the kernel's receive stamp where it has one), and every exchange is
+// preceded by a throw-away request in a write of its own, so that the real one goes down a
+// warm path (a first send after idling reached the server ~40 us later than one right after
+// another, which biased the offset by +15 us). Replies are matched to requests by t1: a
+// warm-up's reply is dropped, a reply to a request this client did not make is passed on.
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -24,9 +34,13 @@ class ProtocolClient {
     std::string token;
     WireFormat format = WireFormat::binary;
     bool keep_clock = false;  // exchange clocks: a burst, then as the listener's estimator asks
+    // false: no hello, and an Error before a Welcome is a message like any other (a test that
+    // says its own hello, or misbehaves on purpose).
+    bool handshake = true;
+    bool warm_up_clock = true;  // a throw-away request before each exchange (see above)
   };
 
-  // Called from inside received() and tick(), on the transport's thread.
+  // Called from inside received() and take_output(), on the transport's thread.
   class Listener {
    public:
     virtual ~Listener() = default;
@@ -43,20 +57,26 @@ class ProtocolClient {
   ProtocolClient(Options options, Listener& listener);
 
   // A fresh connection: forgets the last one's state and queues the hello (and, with
-  // keep_clock, the first clock request).
+  // keep_clock, the first clock exchange).
   void connected(std::int64_t now_ns);
   // Bytes that arrived at `received_ns` (this host's steady clock, as early as the transport
   // knows it: the kernel's receive stamp where it has one). False once the stream is broken
-  // (framing lost, or data the server should never send); the transport closes then.
+  // (framing lost, a refusal, data the server should never send); the transport closes then.
   bool received(std::string_view bytes, std::int64_t received_ns);
-  // The bytes to write now, with any clock request stamped `now_ns` (t1 as late as the
-  // transport can give it). Empty when nothing is waiting.
+
+  // The next write: the bytes to write now, with any clock request stamped `now_ns` (t1 as
+  // late as the transport can give it). Each call's bytes are one write of their own, made
+  // before the next call: a clock exchange takes two (the warm-up, then the real request).
+  // Call until has_output() is false. Empty when nothing is waiting.
   std::string take_output(std::int64_t now_ns);
   bool has_output() const { return !output_.empty() || clock_due_; }
 
   // Queues a request with a fresh id; returns the id.
   std::uint64_t request(v1::Request request);
   void send(const v1::Envelope& message);
+  void send_raw(std::string_view bytes) { output_.append(bytes); }
+  // One clock exchange as soon as the transport writes (as well as any kept schedule).
+  void exchange_clock() { clock_due_ = true; }
 
   // Keeping the clock fed: when tick() is next due (nullopt: nothing scheduled).
   std::optional<std::int64_t> next_tick_ns() const { return next_clock_ns_; }
@@ -68,16 +88,29 @@ class ProtocolClient {
 
  private:
   void dispatch(const v1::Envelope& message, std::int64_t received_ns);
+  void append_clock_request(std::int64_t t1, bool warm_up);
+  // True for a reply to one of our requests (a real one's goes to the listener).
+  bool take_clock_reply(const v1::ClockReply& reply, std::int64_t received_ns);
+
+  struct SentClockRequest {
+    std::int64_t t1 = 0;
+    bool warm_up = false;
+  };
 
   Options options_;
   Listener& listener_;
   FrameDecoder decoder_;
   std::string output_;
   bool welcomed_ = false;
-  bool clock_due_ = false;                   // a clock request waits for take_output()
+  bool clock_due_ = false;    // a clock exchange waits for take_output()
+  bool warmed_up_ = false;    // its warm-up has been handed out
   std::optional<std::int64_t> next_clock_ns_;
+  std::deque<SentClockRequest> unanswered_;  // oldest first; replies overtaken are forgotten
   std::uint64_t next_request_id_ = 1;
   std::string failure_;
 };
+
+// The Hello a client sends first (protocol version, role, name, token).
+v1::Envelope hello_message(v1::Role role, const std::string& name, const std::string& token = {});
 
 }  // namespace avspeech

@@ -1,5 +1,4 @@
 # The display's drawing: SDL2 wrappers and the parametric face.
-# (speech_state.* and server_link.* are added by the lead.)
 if(NOT TARGET PkgConfig::SDL2)
   pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
 endif()
@@ -27,15 +26,15 @@ target_link_libraries(avspeech_face_render
   PUBLIC avspeech_common PkgConfig::SDL2 PkgConfig::SDL2_IMAGE PkgConfig::SDL2_TTF
   PRIVATE avspeech_warnings)
 
-# The display's core, without SDL: what it knows of the server, its network link, and the
-# composition of one frame (motion models and expression).
+# The display's side of the client core, without SDL: the speech state its two threads
+# share (a locked DisplayModel) and its network link (an AsyncConnection on a thread of its
+# own, with the calibration clicks). What a frame shows is the core's (client/core/).
 add_library(avspeech_display_core STATIC
-  expression_layer.cpp
-  frame_composer.cpp
   server_link.cpp
   speech_state.cpp)
 target_include_directories(avspeech_display_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_display_core PUBLIC avspeech_common Boost::boost Threads::Threads PRIVATE avspeech_warnings)
+target_link_libraries(avspeech_display_core PUBLIC avspeech_client avspeech_client_core avspeech_display_model Threads::Threads
+  PRIVATE avspeech_warnings)
 
 # avspeech-display: the window (or headless) frame loop.
 add_executable(avspeech-display

@@ -7,7 +7,7 @@
 
 #include <SDL.h>
 
-#include "client/display/frame_composer.hpp"
+#include "client/core/frame_composer.hpp"
 
 namespace avspeech::display {
 

@@ -3,8 +3,8 @@
 // state; the main thread draws.
 #include <filesystem>
 
+#include "client/core/frame_composer.hpp"
 #include "client/display/display_options.hpp"
-#include "client/display/frame_composer.hpp"
 #include "client/display/frame_loop.hpp"
 #include "client/display/screen.hpp"
 #include "client/display/server_link.hpp"

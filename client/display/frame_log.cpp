@@ -12,7 +12,7 @@ FrameLog::FrameLog(const std::string& path) : file_(std::fopen(path.c_str(), "w"
   if (!file_) throw std::runtime_error("cannot create frame log " + path + ": " + std::strerror(errno));
 }
 
-void FrameLog::write(std::int64_t local_ns, const SpeechView& view, const Frame& frame, int sample_rate,
+void FrameLog::write(LocalTime seen, const SpeechView& view, const Frame& frame, int sample_rate,
                      bool flash) {
   std::string pose = "{";
   for (const auto p : animation::all_params()) {
@@ -23,7 +23,7 @@ void FrameLog::write(std::int64_t local_ns, const SpeechView& view, const Frame&
   }
   pose += "}";
   JsonLine line;
-  line.add("local_ns", local_ns)
+  line.add("local_ns", to_ns(seen))
       .add("server_ns", view.server_ns)
       .add("clock_bound_ns", view.error_bound_ns)
       .add("utterance", frame.utterance)

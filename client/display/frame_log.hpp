@@ -6,14 +6,14 @@
 #include <memory>
 #include <string>
 
-#include "client/display/frame_composer.hpp"
+#include "client/core/frame_composer.hpp"
 
 namespace avspeech {
 
 class FrameLog {
  public:
   explicit FrameLog(const std::string& path);  // throws if it cannot create the file
-  void write(std::int64_t local_ns, const SpeechView& view, const Frame& frame, int sample_rate, bool flash);
+  void write(LocalTime seen, const SpeechView& view, const Frame& frame, int sample_rate, bool flash);
 
  private:
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_;

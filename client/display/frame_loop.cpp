@@ -57,11 +57,11 @@ bool FrameLoop::frame() {
   if (o_.duration_s > 0 && seconds >= o_.duration_s) return false;
   fps_.frame_at(now);
 
-  const std::int64_t seen_local = to_ns(server_now()) + latency_.ns();
-  const SpeechView view = state_.view(seen_local);
+  const LocalTime seen = local_now() + Nanoseconds(latency_.ns());  // this display's clock, not server time
+  const SpeechView view = state_.view(seen);
   const Shown shown = compose(view, seconds);
   const Frame& f = shown.frame;
-  if (frame_log_) frame_log_->write(seen_local, view, f, f.timeline ? f.timeline->sample_rate() : 0, shown.flash);
+  if (frame_log_) frame_log_->write(seen, view, f, f.timeline ? f.timeline->sample_rate() : 0, shown.flash);
   position_snapshots_.take(composer_, f, view, seconds);
   draw(shown);
   periodic_snapshots_.take(screen_, now, seconds);

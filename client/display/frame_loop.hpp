@@ -16,7 +16,7 @@
 #include "client/display/calibration_flash.hpp"
 #include "client/display/display_latency.hpp"
 #include "client/display/display_options.hpp"
-#include "client/display/frame_composer.hpp"
+#include "client/core/frame_composer.hpp"
 #include "client/display/frame_log.hpp"
 #include "client/display/frame_pacer.hpp"
 #include "client/display/key_controls.hpp"

@@ -1,12 +1,12 @@
 #pragma once
-// The display's connection to avspeechd, on its own network thread: connects, says hello
-// as a display, keeps the clock estimate fed (a burst, then periodically), passes every
-// message on to the SpeechState, and reconnects with backoff when the server goes away.
-// In calibration mode with the control token it also keeps calibration clicks coming: a
-// new Calibrate request whenever the previous clicks have been heard.
-#include <atomic>
-#include <memory>
-#include <random>
+// The display's link to avspeechd: its own network thread, running an AsyncConnection
+// (client/net/: hello as a display, the clock exchange at the estimator's cadence with
+// kernel receive stamps and a warm-up, reconnection with backoff and jitter) whose news goes
+// into the SpeechState. In calibration mode with the control token it also keeps
+// calibration clicks coming: a new Calibrate request whenever the previous clicks have been
+// heard.
+#include <chrono>
+#include <cstdint>
 #include <string>
 #include <thread>
 
@@ -15,12 +15,12 @@
 #include <boost/asio.hpp>
 
 #include "client/display/speech_state.hpp"
-#include "common/framing.hpp"
+#include "client/net/async_connection.hpp"
 #include "common/log.hpp"
 
 namespace avspeech {
 
-class ServerLink {
+class ServerLink : AsyncConnection::Listener {
  public:
   struct Options {
     std::string server = "127.0.0.1:5710";
@@ -39,35 +39,28 @@ class ServerLink {
   ServerLink& operator=(const ServerLink&) = delete;
 
  private:
-  void connect();
-  void on_connected();
-  void read();
-  void send_clock_request();
+  // AsyncConnection::Listener, on the network thread.
+  void on_connecting() override;
+  void on_welcome(const v1::Welcome& welcome) override;
+  void on_refused(const v1::Error& error) override;
+  void on_clock_sample(const ClockSample& sample) override { state_.add_clock_sample(sample); }
+  std::chrono::nanoseconds next_clock_interval() override { return state_.next_clock_interval(); }
+  void on_message(const v1::Envelope& message) override;
+  void on_disconnected(const std::string& why, std::optional<std::chrono::milliseconds> retry_in) override;
+
   void request_calibration();
   void on_calibration_answer(const v1::Envelope& message);
   void on_calibration_anchor(const v1::AudioAnchor& anchor);
-  void write(std::string frame);
-  void fail(const std::string& why);
 
   Options options_;
   SpeechState& state_;
   Logger& log_;
   boost::asio::io_context io_;
-  boost::asio::ip::tcp::resolver resolver_;
-  std::unique_ptr<boost::asio::ip::tcp::socket> socket_;
-  boost::asio::steady_timer clock_timer_;
-  boost::asio::steady_timer retry_timer_;
-  FrameDecoder decoder_{64 << 20};
-  std::array<char, 65536> buffer_{};
-  std::deque<std::string> outgoing_;
-  bool welcomed_ = false;
-  std::chrono::milliseconds retry_;
-  std::mt19937 jitter_{std::random_device{}()};
-  std::uint64_t generation_ = 0;  // handlers of an old connection ignore themselves
+  AsyncConnection connection_;
   boost::asio::steady_timer calibration_timer_;
-  std::uint64_t next_request_id_ = 1;
   std::uint64_t calibration_request_ = 0;    // the Calibrate awaiting its answer
   std::uint64_t calibration_utterance_ = 0;  // the clicks queued or playing
+  std::uint64_t welcomes_ = 0;               // a timer of an earlier connection ignores itself
   bool calibration_refused_ = false;
   std::thread thread_;
 };

@@ -16,7 +16,7 @@ void PositionSnapshots::take(const FrameComposer& composer, const Frame& frame, 
       ++it;
       continue;
     }
-    const Frame shot = composer.compose_at(frame.timeline, at, emotion_of(view.expression), local_seconds);
+    const Frame shot = composer.compose_at(frame.timeline, at, view.expression, local_seconds);
     if (!offscreen_) offscreen_ = std::make_unique<OffscreenFace>(width_, height_, look_);
     offscreen_->render(shot.pose);
     offscreen_->save_png(it->path);

@@ -9,7 +9,7 @@
 
 #include "client/display/display_options.hpp"
 #include "client/display/face_renderer.hpp"
-#include "client/display/frame_composer.hpp"
+#include "client/core/frame_composer.hpp"
 #include "client/display/screen.hpp"
 
 namespace avspeech::display {

@@ -1,5 +1,6 @@
 #include "client/display/text_overlay.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace avspeech::display {

@@ -5,7 +5,7 @@
 // rendered with SDL2_ttf and cached: a texture is made again only when its text changes.
 #include <string>
 
-#include "client/display/frame_composer.hpp"
+#include "client/core/frame_composer.hpp"
 #include "client/display/sdl.hpp"
 
 namespace avspeech::display {

@@ -1,4 +1,5 @@
-# Connections to avspeechd for the tools (and tests).
-add_library(avspeech_client STATIC server_connection.cpp)
+# The transports beside the client core (client/core/): AsyncConnection on a given
+# io_context (the display, the benchmarks), ServerConnection blocking (the CLI, the tests).
+add_library(avspeech_client STATIC async_connection.cpp server_connection.cpp)
 target_include_directories(avspeech_client PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_client PUBLIC avspeech_common Boost::boost PRIVATE avspeech_warnings)
+target_link_libraries(avspeech_client PUBLIC avspeech_client_core avspeech_common Boost::boost PRIVATE avspeech_warnings)

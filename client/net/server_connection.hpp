@@ -1,7 +1,11 @@
 #pragma once
-// A connection to avspeechd for tools and tests: connect, hello, then send messages and
-// wait for answers, with timeouts. Blocking; not for a frame loop.
+// A blocking connection to avspeechd for tools and tests, beside the client core: connect,
+// hello (through ProtocolClient), then send messages and wait for answers, with timeouts.
+// Reads take the kernel's receive stamps, so a clock exchange here is as exact as a
+// display's (the same ProtocolClient stamps t1 and warms the path up). Not for a frame loop.
+#include <array>
 #include <chrono>
+#include <deque>
 #include <functional>
 #include <optional>
 #include <string>
@@ -10,12 +14,12 @@
 
 #include <boost/asio.hpp>
 
+#include "client/core/protocol_client.hpp"
 #include "common/clock_estimator.hpp"
-#include "common/framing.hpp"
 
 namespace avspeech {
 
-class ServerConnection {
+class ServerConnection : ProtocolClient::Listener {
  public:
   struct Options {
     v1::Role role = v1::ROLE_CONTROL;
@@ -23,12 +27,15 @@ class ServerConnection {
     std::string token;
     WireFormat format = WireFormat::binary;
     std::chrono::milliseconds timeout{5000};
-    bool say_hello = true;  // false: connect only (tests that misbehave)
+    // false: connect only; every message, the Welcome and Errors included, comes out of
+    // receive() (tests that say their own hello or misbehave).
+    bool say_hello = true;
   };
 
   // Connects to HOST:PORT and says hello; throws std::runtime_error with the server's
   // own reason when it refuses (version, token, connection limit).
   ServerConnection(const std::string& server, Options options);
+  ServerConnection(ServerConnection&&) = delete;
 
   const v1::Welcome& welcome() const { return welcome_; }
 
@@ -42,22 +49,31 @@ class ServerConnection {
   // Waits for the Result or Error answering request `id`; other messages go to `on_other`.
   v1::Envelope await_answer(std::uint64_t id, std::chrono::milliseconds timeout,
                             const std::function<void(const v1::Envelope&)>& on_other = {});
-  // One four-timestamp exchange (t1, t4 on this process's steady clock); other messages
-  // that arrive meanwhile go to `on_other`.
+  // One four-timestamp exchange (t1, t4 on this process's steady clock, t4 the kernel's
+  // receive stamp); other messages that arrive meanwhile go to `on_other`.
   std::optional<ClockSample> exchange_clock(std::chrono::milliseconds timeout,
                                             const std::function<void(const v1::Envelope&)>& on_other = {});
 
  private:
-  void write(std::string_view bytes);
+  using Deadline = std::chrono::steady_clock::time_point;
+  void flush();
+  // Reads once, waiting until `deadline`; false if nothing came by then.
+  bool read_until(Deadline deadline);
+
+  void on_welcome(const v1::Welcome& welcome) override { welcome_ = welcome; }
+  void on_refused(const v1::Error& error) override { refusal_ = error; }
+  void on_clock_sample(const ClockSample& sample) override { samples_.push_back(sample); }
+  void on_message(const v1::Envelope& message) override { inbox_.push_back(message); }
 
   Options options_;
   boost::asio::io_context io_;
   boost::asio::ip::tcp::socket socket_;
-  FrameDecoder decoder_;
+  ProtocolClient protocol_;
   std::array<char, 65536> buffer_{};
   v1::Welcome welcome_;
-  std::uint64_t next_id_ = 1;
-  std::int64_t last_arrival_ns_ = 0;  // when the bytes of the last read reached the socket
+  std::optional<v1::Error> refusal_;
+  std::deque<v1::Envelope> inbox_;
+  std::deque<ClockSample> samples_;
 };
 
 std::string to_json(const google::protobuf::Message& message);

@@ -1,6 +1,7 @@
 #pragma once
-// A face loaded from its data file (data/faces/*.json, schema avspeech.v1.Face): the pose and
-// dominance of each viseme, the pose offset of each expression, and the motion tunables.
+// A face: the pose and dominance of each viseme, the pose offset of each expression, the
+// motion tunables and the look, as a face file gives them (data/faces/*.json, schema
+// avspeech.v1.Face, read by face_file.cpp).
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -22,6 +23,20 @@ enum class Expression : std::uint8_t { neutral, happy, sad, angry, fearful, disg
 inline constexpr std::size_t kExpressionCount = 7;
 std::string_view expression_name(Expression e);
 std::optional<Expression> expression_from_name(std::string_view name);
+
+}  // namespace avspeech::animation
+
+namespace avspeech {
+
+// An expression and how strongly it shows: what SetExpression or an emotion mark says.
+struct EmotionSetting {
+  animation::Expression expression = animation::Expression::neutral;
+  double intensity = 0;  // 0..1
+};
+
+}  // namespace avspeech
+
+namespace avspeech::animation {
 
 struct Dominance {
   double lips = 0.5;
@@ -47,8 +62,24 @@ struct MotionTunables {
   double spring_omega(ParamGroup g) const { return g == ParamGroup::jaw ? jaw_spring_omega : lip_spring_omega; }
 };
 
+// A face's content as its data file gives it, before its values are checked.
+struct FaceParts {
+  std::string name;
+  std::array<Pose, kVisemeCount> visemes{};
+  std::array<Dominance, kVisemeCount> dominance{};
+  std::array<Pose, kExpressionCount> expressions{};  // offsets, added to a pose
+  MotionTunables tunables;
+  std::map<std::string, std::string> look_colours;
+  std::map<std::string, double> look_proportions;
+};
+
 class FaceModel {
  public:
+  // Throws std::runtime_error naming `source` and what is wrong: a viseme pose outside the
+  // parameter ranges, an expression offset outside -2..2, a dominance outside (0, 1].
+  FaceModel(FaceParts parts, const std::string& source);
+
+  // Reading the data file (face_file.cpp, which needs protobuf; the model itself does not).
   // Throws std::runtime_error naming the file and what is wrong: not JSON of the schema, a
   // viseme or expression missing, unknown or repeated, a value out of range.
   static FaceModel load(const std::filesystem::path& path);
@@ -57,30 +88,24 @@ class FaceModel {
   // Same checks as load(); `source` names the face in error messages.
   static FaceModel from_proto(const v1::Face& face, const std::string& source);
 
-  const std::string& name() const { return name_; }
-  const Pose& viseme_pose(Viseme v) const { return visemes_[static_cast<std::size_t>(v)]; }
-  const Dominance& dominance(Viseme v) const { return dominance_[static_cast<std::size_t>(v)]; }
+  const std::string& name() const { return parts_.name; }
+  const Pose& viseme_pose(Viseme v) const { return parts_.visemes[static_cast<std::size_t>(v)]; }
+  const Dominance& dominance(Viseme v) const { return parts_.dominance[static_cast<std::size_t>(v)]; }
   const Pose& rest() const { return viseme_pose(Viseme::sil); }
-  const Pose& expression_offset(Expression e) const { return expressions_[static_cast<std::size_t>(e)]; }
-  const MotionTunables& tunables() const { return tunables_; }
-  MotionTunables& tunables() { return tunables_; }
+  const Pose& expression_offset(Expression e) const { return parts_.expressions[static_cast<std::size_t>(e)]; }
+  const MotionTunables& tunables() const { return parts_.tunables; }
+  MotionTunables& tunables() { return parts_.tunables; }
 
   // The look, as the data file gives it: colours ("#rrggbb[aa]") and proportions by part
   // name. The display turns them into its drawing's FaceLook.
-  const std::map<std::string, std::string>& look_colours() const { return look_colours_; }
-  const std::map<std::string, double>& look_proportions() const { return look_proportions_; }
+  const std::map<std::string, std::string>& look_colours() const { return parts_.look_colours; }
+  const std::map<std::string, double>& look_proportions() const { return parts_.look_proportions; }
 
   // pose + offset(e) * intensity, clamped to the parameter ranges.
   Pose with_expression(const Pose& pose, Expression e, double intensity) const;
 
  private:
-  std::string name_;
-  std::array<Pose, kVisemeCount> visemes_{};
-  std::array<Dominance, kVisemeCount> dominance_{};
-  std::array<Pose, kExpressionCount> expressions_{};
-  MotionTunables tunables_;
-  std::map<std::string, std::string> look_colours_;
-  std::map<std::string, double> look_proportions_;
+  FaceParts parts_;
 };
 
 }  // namespace avspeech::animation

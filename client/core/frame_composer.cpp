@@ -1,4 +1,4 @@
-#include "client/display/frame_composer.hpp"
+#include "client/core/frame_composer.hpp"
 
 #include <algorithm>
 
@@ -8,11 +8,6 @@ namespace {
 // instead of staying frozen open.
 constexpr double kRelaxSeconds = 0.2;
 }  // namespace
-
-EmotionSetting emotion_of(const Expression& e) {
-  return {static_cast<animation::Expression>(std::clamp<int>(e.emotion, 0, animation::kExpressionCount - 1)),
-          e.intensity};
-}
 
 Frame FrameComposer::compose_at(const UtteranceTimeline* timeline, SampleIndex position, EmotionSetting emotion,
                                 double local_seconds) const {
@@ -34,12 +29,12 @@ Frame FrameComposer::compose_at(const UtteranceTimeline* timeline, SampleIndex p
 Frame FrameComposer::compose(const SpeechView& view, double local_seconds) const {
   const AudioReading& r = view.reading;
   const auto position = static_cast<SampleIndex>(r.position);
-  Frame f = compose_at(view.timeline.get(), position, emotion_of(view.expression), local_seconds);
+  Frame f = compose_at(view.timeline.get(), position, view.expression, local_seconds);
   f.state = r.state;
   f.utterance = r.utterance;
   if (r.state == PlaybackState::playing || !view.timeline) return f;
   // Paused, stalled or stopped: ease from the pose of that moment to rest.
-  const Frame rest = compose_at(nullptr, 0, emotion_of(view.expression), local_seconds);
+  const Frame rest = compose_at(nullptr, 0, view.expression, local_seconds);
   const double held = static_cast<double>(view.server_ns - to_ns(r.since)) * 1e-9;
   const double t = std::clamp(held / kRelaxSeconds, 0.0, 1.0);
   f.pose = animation::cosine_blend(f.pose, rest.pose, t);

@@ -1,4 +1,4 @@
-#include "client/display/expression_layer.hpp"
+#include "client/core/expression_layer.hpp"
 
 #include <algorithm>
 #include <charconv>

@@ -15,11 +15,6 @@
 
 namespace avspeech {
 
-struct EmotionSetting {
-  animation::Expression expression = animation::Expression::neutral;
-  double intensity = 0;  // 0..1
-};
-
 // "emotion:happy:60" -> happy, 0.6; nullopt for other marks.
 std::optional<EmotionSetting> parse_emotion_mark(std::string_view name);
 

@@ -2,8 +2,8 @@
 // What one frame shows, from what is heard at the instant it will be seen: the utterance and
 // audio position, the phoneme, viseme and word there, and the face's pose. A pure function
 // of that instant, shared by the window, snapshots and offline rendering.
-#include "client/display/expression_layer.hpp"
-#include "client/display/speech_state.hpp"
+#include "client/core/expression_layer.hpp"
+#include "client/core/display_model.hpp"
 #include "common/animation/motion_model.hpp"
 
 namespace avspeech {
@@ -36,7 +36,5 @@ class FrameComposer {
   const animation::MotionModel& motion_;
   const ExpressionLayer& expression_;
 };
-
-EmotionSetting emotion_of(const Expression& server_expression);
 
 }  // namespace avspeech
