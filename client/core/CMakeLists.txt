@@ -55,3 +55,16 @@ endforeach()
 
 add_executable(avspeech_display_model_alone display_model_alone.cpp)
 target_link_libraries(avspeech_display_model_alone PRIVATE avspeech_display_model avspeech_warnings)
+
+# The sources of the WebAssembly-ready core, for tests/test_display_model_wasm.sh, which
+# compiles the program above with emscripten (when it is installed) and runs it under node.
+set(wasm_sources)
+foreach(core_target avspeech_model avspeech_display_model avspeech_display_model_alone)
+  get_target_property(directory ${core_target} SOURCE_DIR)
+  get_target_property(sources ${core_target} SOURCES)
+  foreach(source IN LISTS sources)
+    list(APPEND wasm_sources ${directory}/${source})
+  endforeach()
+endforeach()
+list(JOIN wasm_sources "\n" wasm_sources_text)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/display_model_alone_sources.txt "${wasm_sources_text}\n")
