@@ -119,6 +119,10 @@ void FrameDecoder::compact() {
   }
 }
 
+FrameDecoder::Result FrameDecoder::too_large(std::string error) {
+  return {Result::Kind::fatal, std::move(error), v1::ERROR_TOO_LARGE};
+}
+
 FrameDecoder::Result FrameDecoder::next(v1::Envelope& out) {
   if (failed_) return {Result::Kind::fatal, "the connection's framing was already lost"};
   if (!format_) return {};
@@ -140,8 +144,8 @@ FrameDecoder::Result FrameDecoder::next_binary(v1::Envelope& out) {
     if ((byte & 0x80) == 0) break;
   }
   if (size > max_message_bytes_)
-    return {Result::Kind::fatal, "message of " + std::to_string(size) + " bytes is over the limit of " +
-                                     std::to_string(max_message_bytes_)};
+    return too_large("message of " + std::to_string(size) + " bytes is over the limit of " +
+                     std::to_string(max_message_bytes_));
   const std::size_t body = i + 1;
   if (buffer_.size() - body < size) return {};
   consumed_ = body + static_cast<std::size_t>(size);
@@ -160,13 +164,13 @@ FrameDecoder::Result FrameDecoder::next_json(v1::Envelope& out) {
   const std::size_t newline = buffer_.find('\n', consumed_);
   if (newline == std::string::npos) {
     if (buffer_.size() - consumed_ > max_message_bytes_)
-      return {Result::Kind::fatal, "JSON line is over the limit of " + std::to_string(max_message_bytes_) + " bytes"};
+      return too_large("JSON line is over the limit of " + std::to_string(max_message_bytes_) + " bytes");
     return {};
   }
   const std::string_view line(buffer_.data() + consumed_, newline - consumed_);
   consumed_ = newline + 1;
   if (line.size() > max_message_bytes_)  // however much of it one read brought: always fatal
-    return {Result::Kind::fatal, "JSON line is over the limit of " + std::to_string(max_message_bytes_) + " bytes"};
+    return too_large("JSON line is over the limit of " + std::to_string(max_message_bytes_) + " bytes");
   if (line.find_first_not_of(" \t\r") == std::string_view::npos) return next_json(out);  // blank line
   out.Clear();
   // Unknown names are refused, not skipped: JSON is typed by people, and a misspelt field

@@ -40,8 +40,9 @@ class FrameDecoder {
     };
     Kind kind = Kind::need_more;
     std::string error;
-    // bad_message: ERROR_INVALID_ARGUMENT when the frame is an Envelope but for a text that
-    // is not UTF-8, with the id of the request it holds; otherwise ERROR_BAD_MESSAGE and 0.
+    // What the peer is told. bad_message: ERROR_INVALID_ARGUMENT when the frame is an
+    // Envelope but for a text that is not UTF-8, with the id of the request it holds;
+    // fatal: ERROR_TOO_LARGE for a frame over the limit; otherwise ERROR_BAD_MESSAGE and 0.
     v1::ErrorCode code = v1::ERROR_BAD_MESSAGE;
     std::uint64_t request_id = 0;
   };
@@ -51,6 +52,7 @@ class FrameDecoder {
   std::size_t buffered() const { return buffer_.size() - consumed_; }
 
  private:
+  static Result too_large(std::string error);
   Result next_binary(v1::Envelope& out);
   Result next_json(v1::Envelope& out);
   void compact();

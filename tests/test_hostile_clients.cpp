@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include "client/net/server_connection.hpp"
+#include "common/protocol_constants.hpp"
 #include "common/time.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
@@ -96,7 +97,7 @@ std::string frame(const v1::Envelope& e, WireFormat format = WireFormat::binary)
 
 v1::Envelope hello(v1::Role role, const std::string& name = "hostile", const std::string& token = {}) {
   v1::Envelope e;
-  e.mutable_hello()->set_protocol_version(1);
+  e.mutable_hello()->set_protocol_version(protocol::kVersion);
   e.mutable_hello()->set_role(role);
   e.mutable_hello()->set_client_name(name);
   e.mutable_hello()->set_token(token);

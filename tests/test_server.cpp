@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "client/net/server_connection.hpp"
+#include "common/protocol_constants.hpp"
 #include "common/timeline_proto.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
@@ -497,7 +498,7 @@ TEST_CASE("framing: a binary first frame of 123 bytes is not taken for JSON; JSO
     return o;
   }());
   v1::Envelope hello;
-  hello.mutable_hello()->set_protocol_version(1);
+  hello.mutable_hello()->set_protocol_version(protocol::kVersion);
   hello.mutable_hello()->set_role(v1::ROLE_CONTROL);
   hello.mutable_hello()->set_client_name("x");
   const std::size_t base = hello.ByteSizeLong();

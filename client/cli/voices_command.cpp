@@ -23,7 +23,7 @@ int voices_command(const std::vector<std::string>& args) {
                      .add("name", v.name)
                      .add("identifier", v.identifier)
                      .add_raw("languages", "[" + languages + "]")
-                     .add("gender", v.gender == 1 ? "male" : v.gender == 2 ? "female" : "unknown")
+                     .add("gender", gender_name(v.gender))
                      .str()
               << "\n";
   }

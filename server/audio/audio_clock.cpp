@@ -78,18 +78,12 @@ void AudioClock::issue(const PlaybackEvent& e, AudioAnchor::Reason reason, std::
 
 std::vector<AudioAnchor> AudioClock::poll(ServerTime now) {
   std::vector<AudioAnchor> out;
-  using Kind = PlaybackEvent::Kind;
-  using Reason = AudioAnchor::Reason;
   while (auto e = renderer_.events().pop()) {
-    switch (e->kind) {
-      case Kind::tick: add_tick(*e); last_tick_ = *e; break;
-      case Kind::started: issue(*e, Reason::started, out); break;
-      case Kind::ended: issue(*e, Reason::ended, out); break;
-      case Kind::stopped: issue(*e, Reason::stopped, out); break;
-      case Kind::paused: issue(*e, Reason::paused, out); break;
-      case Kind::resumed: issue(*e, Reason::resumed, out); break;
-      case Kind::underrun: issue(*e, Reason::underrun, out); break;
-      case Kind::recovered: issue(*e, Reason::recovered, out); break;
+    if (e->kind == AudioAnchor::Reason::periodic) {
+      add_tick(*e);
+      last_tick_ = *e;
+    } else {
+      issue(*e, e->kind, out);
     }
   }
   const AudioAnchor* newest = history_.latest();
@@ -98,7 +92,7 @@ std::vector<AudioAnchor> AudioClock::poll(ServerTime now) {
   const bool fresh =
       last_tick_ && (!newest || heard_at(last_tick_->device_frame, last_tick_->dac_ns) > to_ns(newest->server_time));
   if ((due || anchor_now_) && fresh) {
-    issue(*last_tick_, Reason::periodic, out);
+    issue(*last_tick_, AudioAnchor::Reason::periodic, out);
     anchor_now_ = false;
   }
   return out;

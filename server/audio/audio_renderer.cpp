@@ -90,7 +90,7 @@ std::size_t AudioRenderer::render(std::span<std::int16_t> out, std::int64_t dac_
   };
 
   apply_flush(dac_ns);
-  emit(PlaybackEvent::Kind::tick, dac_ns);
+  emit(PlaybackEvent::Kind::periodic, dac_ns);
 
   if (paused_.load(std::memory_order_acquire)) {
     if (state_ != PlaybackState::paused) {

@@ -8,17 +8,11 @@
 namespace avspeech {
 
 struct PlaybackEvent {
-  enum class Kind : std::uint8_t {
-    tick,       // one device buffer: its first frame's DAC time, for the rate estimate
-    started,    // first sample of an utterance at the DAC
-    ended,      // the utterance's last sample has been played
-    stopped,    // the rest of the utterance was discarded (stop, interrupt)
-    paused,
-    resumed,
-    underrun,   // no samples while an utterance was playing: position stands still
-    recovered,  // samples again after an underrun
-  };
-  Kind kind = Kind::tick;
+  // What happened at this frame, in the anchors' own words: each event but `periodic`
+  // becomes the anchor of that reason. `periodic` is one device buffer (its first frame's
+  // DAC time, for the rate estimate); the newest of them becomes the periodic anchor.
+  using Kind = AudioAnchor::Reason;
+  Kind kind = Kind::periodic;
   PlaybackState state = PlaybackState::stopped;  // state from this frame on
   std::int64_t dac_ns = 0;                       // server time at which `device_frame` is heard
   std::int64_t device_frame = 0;                 // frames the device has played since it opened

@@ -3,6 +3,7 @@
 #include <google/protobuf/util/time_util.h>
 
 #include "common/proto_json.hpp"
+#include "common/protocol_constants.hpp"
 
 namespace avspeech::fleet {
 
@@ -72,7 +73,7 @@ FleetBridge::~FleetBridge() {
 
 void FleetBridge::start() {
   v1::Envelope hello;
-  hello.mutable_hello()->set_protocol_version(1);
+  hello.mutable_hello()->set_protocol_version(protocol::kVersion);
   hello.mutable_hello()->set_role(v1::ROLE_CONTROL);
   hello.mutable_hello()->set_client_name("fleet (" + broker_url_ + ")");
   hello.mutable_hello()->set_token(token_);

@@ -90,7 +90,7 @@ void Session::process(std::int64_t received_ns) {
     }
     if (r.kind == Kind::fatal) {
       log_.peer(address_, LogLevel::info, peer_ + ": " + r.error + "; closing");
-      send_error(r.error.find("limit") != std::string::npos ? v1::ERROR_TOO_LARGE : v1::ERROR_BAD_MESSAGE, r.error);
+      send_error(r.code, r.error);
       close_after_flush();
       return;
     }

@@ -3,16 +3,12 @@
 #include <algorithm>
 
 #include "common/anchor_proto.hpp"
+#include "common/protocol_constants.hpp"
 #include "common/timeline_proto.hpp"
 
 namespace avspeech {
 
 namespace asio = boost::asio;
-
-namespace {
-// A scheduled start holds the queue until it comes: no further ahead than this.
-constexpr auto kMaxScheduleAhead = std::chrono::hours(1);
-}  // namespace
 
 // Carries the engine thread's news to the network thread. Shared with every SinkWriter so
 // it outlives the service if the engine is still finishing an utterance.
@@ -100,8 +96,8 @@ bool SpeechService::refuse_hello(Client& client, const v1::Hello& hello) {
     link.close_after_flush();
     return true;
   };
-  if (hello.protocol_version() != kProtocolVersion)
-    return refuse(v1::ERROR_VERSION_MISMATCH, "this server speaks protocol version " + std::to_string(kProtocolVersion) +
+  if (hello.protocol_version() != protocol::kVersion)
+    return refuse(v1::ERROR_VERSION_MISMATCH, "this server speaks protocol version " + std::to_string(protocol::kVersion) +
                                                   ", the client " + std::to_string(hello.protocol_version()));
   if (hello.role() != v1::ROLE_DISPLAY && hello.role() != v1::ROLE_CONTROL)
     return refuse(v1::ERROR_BAD_MESSAGE, "hello must name a role: ROLE_DISPLAY or ROLE_CONTROL");
@@ -160,7 +156,7 @@ void SpeechService::on_hello(Client& client, const v1::Hello& hello) {
 
   v1::Envelope welcome;
   auto* w = welcome.mutable_welcome();
-  w->set_protocol_version(kProtocolVersion);
+  w->set_protocol_version(protocol::kVersion);
   w->set_server_name(options_.name);
   w->set_sample_rate(engine_.sample_rate());
   *w->mutable_status() = status();
@@ -242,7 +238,7 @@ void SpeechService::on_request(Client& client, const v1::Request& request) {
         out->set_name(v.name);
         out->set_identifier(v.identifier);
         for (const auto& l : v.languages) out->add_languages(l);
-        out->set_gender(v.gender == 1 ? "male" : v.gender == 2 ? "female" : "unknown");
+        out->set_gender(std::string(gender_name(v.gender)));
       }
       send_result(link, std::move(r));
       break;
@@ -320,7 +316,7 @@ bool SpeechService::scheduled_start(ClientLink& link, const v1::Request& request
                                     std::optional<ServerTime>& start_dac) {
   const ServerTime heard_at = from_ns(heard_at_ns);
   const ServerTime now = server_now();
-  if (heard_at <= now || heard_at - now > kMaxScheduleAhead) {
+  if (heard_at <= now || heard_at - now > protocol::kMaxScheduleAhead) {
     send_error(link, v1::ERROR_INVALID_ARGUMENT,
                heard_at <= now ? "the start time has passed (" + std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(now - heard_at).count()) +
                                      " ms ago)"
@@ -442,7 +438,7 @@ void SpeechService::on_anchor(const AudioAnchor& a) {
   v1::Envelope m;
   *m.mutable_anchor() = to_proto(a);
   recent_anchors_.push_back(m.anchor());
-  if (recent_anchors_.size() > 8) recent_anchors_.pop_front();
+  if (recent_anchors_.size() > protocol::kAnchorsForJoiners) recent_anchors_.pop_front();
   broadcast_to_displays(m);
 
   auto it = utterances_.find(a.utterance);
@@ -561,7 +557,7 @@ v1::Status SpeechService::status() const {
   const auto current = utterances_.find(reading.utterance);
   const bool cancelled = current != utterances_.end() && current->second.cancelled;
   const PlaybackState state = cancelled ? PlaybackState::stopped : reading.state;
-  s.set_state(static_cast<v1::PlaybackState>(sink_.paused() ? PlaybackState::paused : state));
+  s.set_state(to_proto(sink_.paused() ? PlaybackState::paused : state));
   s.set_current_utterance(state == PlaybackState::stopped ? 0 : reading.utterance);
   std::uint32_t queued = 0;
   for (const auto& [id, u] : utterances_)

@@ -24,8 +24,6 @@
 
 namespace avspeech {
 
-inline constexpr std::uint32_t kProtocolVersion = 1;
-
 struct ServiceOptions {
   std::string name = "avspeechd";
   std::string token;                   // empty = none

@@ -116,6 +116,15 @@ int synth_callback(short* wav, int sample_count, espeak_EVENT* events) {
   return 0;
 }
 
+// espeak_VOICE.gender: 0 not specified, 1 male, 2 female (speak_lib.h).
+VoiceGender gender_of(unsigned char espeak_gender) {
+  switch (espeak_gender) {
+    case 1: return VoiceGender::male;
+    case 2: return VoiceGender::female;
+    default: return VoiceGender::unknown;
+  }
+}
+
 }  // namespace
 
 EspeakLibrary::EspeakLibrary(int buffer_ms, const std::filesystem::path& data_dir) {
@@ -127,7 +136,7 @@ EspeakLibrary::EspeakLibrary(int buffer_ms, const std::filesystem::path& data_di
   espeak_SetSynthCallback(synth_callback);
   for (const espeak_VOICE** v = espeak_ListVoices(nullptr); v && *v; ++v) {
     VoiceInfo info{(*v)->name ? (*v)->name : "", (*v)->identifier ? (*v)->identifier : "",
-                   unpack_languages((*v)->languages), (*v)->gender, (*v)->age};
+                   unpack_languages((*v)->languages), gender_of((*v)->gender), (*v)->age};
     // MBROLA voices are listed even when their databases are not installed.
     if (info.identifier.rfind("mb/", 0) == 0) continue;
     voices_.push_back(std::move(info));

@@ -2,6 +2,7 @@
 // What a caller asks the speech engine for, and what voices it offers.
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace avspeech {
@@ -15,11 +16,23 @@ struct SpeechRequest {
   int volume = 100;      // 0..200
 };
 
+enum class VoiceGender : std::uint8_t { unknown, male, female };
+
+// "male", "female" or "unknown": the protocol's Voice.gender.
+constexpr std::string_view gender_name(VoiceGender gender) {
+  switch (gender) {
+    case VoiceGender::male: return "male";
+    case VoiceGender::female: return "female";
+    case VoiceGender::unknown: break;
+  }
+  return "unknown";
+}
+
 struct VoiceInfo {
   std::string name;                    // "English (America)"
   std::string identifier;              // "gmw/en-US"
   std::vector<std::string> languages;  // most preferred first, e.g. {"en-us", "en"}
-  int gender = 0;                      // 0 unknown, 1 male, 2 female
+  VoiceGender gender = VoiceGender::unknown;
   int age = 0;
 };
 
