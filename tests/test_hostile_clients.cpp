@@ -412,7 +412,7 @@ TEST_CASE("a display whose catch-up exceeds its queue limit still joins") {
 
 TEST_CASE("size options are range-checked at start") {
   for (const char* bad : {"--max-message-kb 4194304", "--max-message-kb 0", "--max-queue-kb 0",
-                          "--max-queue-kb 99999999999", "--max-text-kb 2048", "--max-connections 0"}) {
+                          "--max-queue-kb 99999999999", "--max-text-kb 2049", "--max-connections 0"}) {
     INFO(bad);
     const auto r = test::run_daemon_briefly(bad);
     CHECK(r.status == 2);

@@ -517,3 +517,24 @@ TEST_CASE("framing: a binary first frame of 123 bytes is not taken for JSON; JSO
   REQUIRE(answer->has_error());
   CHECK(answer->error().code() == v1::ERROR_BAD_MESSAGE);
 }
+
+TEST_CASE("--max-text-kb above 1024 lets a text longer than 1 MiB be spoken, and still refuses one over it") {
+  ServerProcess server({"--max-text-kb", "1536"});
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+  std::string text;
+  while (text.size() < (1u << 20) + (1u << 18)) text += std::string(test::kParagraph) + " ";  // 1.25 MiB
+  const auto accepted = control.await_answer(control.send(speak_request(text)), 30s);
+  INFO(accepted.DebugString().substr(0, 300));
+  REQUIRE(accepted.has_result());
+  CHECK(accepted.result().has_speak());
+  v1::Request stop;
+  stop.mutable_stop();
+  CHECK(control.await_answer(control.send(stop), 30s).result().has_done());
+
+  text.resize(1536 * 1024 + 1, 'a');
+  const auto refused = control.await_answer(control.send(speak_request(text)), 30s);
+  REQUIRE(refused.has_error());
+  CHECK(refused.error().code() == v1::ERROR_INVALID_ARGUMENT);
+  CHECK(refused.error().message() == "text is " + std::to_string(text.size()) + " bytes; the limit is " +
+                                         std::to_string(1536 * 1024));
+}

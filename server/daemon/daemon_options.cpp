@@ -85,7 +85,9 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
     };
     in_range("max-message-kb", max_message_kb, 1, 64 * 1024);
     in_range("max-queue-kb", max_queue_kb, 1, 1024 * 1024);
-    in_range("max-text-kb", o.service.max_text_bytes, 1, 1024);  // the engine's own cap is 1 MiB
+    // A late joiner gets an utterance's timeline in one message, which clients take up to
+    // protocol::kMaxServerMessageBytes: 2 MiB of English text makes some 52 MB of it.
+    in_range("max-text-kb", o.service.max_text_bytes, 1, 2048);
     in_range("max-connections", o.max_connections, 1, 1'000'000);
     in_range("max-unauthenticated", o.connections.max_unauthenticated, 1, 100'000);
     in_range("max-queued-utterances", o.service.max_queued_utterances, 1, 100'000);

@@ -65,7 +65,9 @@ int main(int argc, char** argv) {
     // The sink is declared before the engine so that it is destroyed after it: the engine's
     // thread writes into the sink until the engine has joined it.
     std::unique_ptr<AudioSink> sink;
-    SpeechEngine engine(mapping, SpeechEngine::Options{});
+    SpeechEngine::Options engine_options;
+    engine_options.limits.max_text_bytes = options.service.max_text_bytes;
+    SpeechEngine engine(mapping, engine_options);
     if (!options.service.default_voice.empty()) {
       SpeechRequest probe;
       probe.text = "a";
