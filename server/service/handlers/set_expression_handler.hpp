@@ -1,0 +1,20 @@
+#pragma once
+// SetExpression: the face's emotion and its intensity, for every display from now on.
+#include "server/service/face_expression.hpp"
+#include "server/service/request_handler.hpp"
+
+namespace avspeech {
+
+class SetExpressionHandler final : public RequestHandler {
+ public:
+  explicit SetExpressionHandler(FaceExpression& expression) : expression_(expression) {}
+
+  std::vector<v1::Request::ActionCase> actions() const override { return {v1::Request::kSetExpression}; }
+  Permission permission() const override { return Permission::control; }
+  void handle(ServiceClient& client, const v1::Request& request, Reply& reply) override;
+
+ private:
+  FaceExpression& expression_;
+};
+
+}  // namespace avspeech

@@ -1,0 +1,153 @@
+#include "server/service/speech_queue.hpp"
+
+#include "common/protocol_constants.hpp"
+#include "common/timeline_proto.hpp"
+#include "server/playback/sink_writer.hpp"
+
+namespace avspeech {
+
+namespace asio = boost::asio;
+
+// Carries the engine thread's news to the network thread. Shared with every SinkWriter so
+// it outlives the queue if the engine is still finishing an utterance.
+class SpeechQueue::EngineBridge final : public TimelineListener,
+                                        public std::enable_shared_from_this<EngineBridge> {
+ public:
+  EngineBridge(asio::io_context& io, SpeechQueue* queue) : io_(io), queue_(queue) {}
+  void detach() { queue_ = nullptr; }  // network thread only
+
+  void on_timeline(UtteranceId id, const TimelineChunk& chunk) override {
+    post([id, chunk](SpeechQueue& q) { q.on_timeline(id, chunk); });
+  }
+  void on_utterance_finished(UtteranceId id, const SynthesisOutcome& outcome) override {
+    post([id, outcome](SpeechQueue& q) { q.on_synthesized(id, outcome); });
+  }
+
+ private:
+  template <typename F>
+  void post(F f) {
+    asio::post(io_, [this, keep = shared_from_this(), f = std::move(f)] {
+      if (queue_) f(*queue_);
+    });
+  }
+
+  asio::io_context& io_;
+  SpeechQueue* queue_;
+};
+
+SpeechQueue::SpeechQueue(asio::io_context& io, SpeechEngine& engine, AudioSink& sink, Utterances& utterances,
+                         Clients& clients, Logger& log, std::size_t max_queued_utterances)
+    : io_(io), engine_(engine), sink_(sink), utterances_(utterances), clients_(clients), log_(log),
+      max_queued_(max_queued_utterances), bridge_(std::make_shared<EngineBridge>(io, this)) {}
+
+SpeechQueue::~SpeechQueue() { bridge_->detach(); }
+
+std::optional<ServerTime> SpeechQueue::start_dac(Reply& reply, std::int64_t heard_at_ns) {
+  const ServerTime heard_at = from_ns(heard_at_ns);
+  const ServerTime now = server_now();
+  if (heard_at <= now) {
+    const auto late = std::chrono::duration_cast<std::chrono::milliseconds>(now - heard_at);
+    reply.error(v1::ERROR_INVALID_ARGUMENT, "the start time has passed (" + std::to_string(late.count()) + " ms ago)");
+    return std::nullopt;
+  }
+  if (heard_at - now > protocol::kMaxScheduleAhead) {
+    reply.error(v1::ERROR_INVALID_ARGUMENT, "the start time is more than an hour ahead");
+    return std::nullopt;
+  }
+  // The sink schedules by DAC time; what is heard comes the extra output latency later.
+  return heard_at - sink_.clock().extra_output_latency();
+}
+
+std::optional<v1::SpeakAccepted> SpeechQueue::enqueue(Reply& reply, Work work, bool interrupt,
+                                                      std::optional<std::int64_t> heard_at_ns) {
+  std::optional<ServerTime> start;
+  if (heard_at_ns && !(start = start_dac(reply, *heard_at_ns))) return std::nullopt;
+  const std::size_t live = utterances_.live();
+  if (!interrupt && live >= max_queued_) {
+    reply.error(v1::ERROR_QUEUE_FULL, "the speech queue holds " + std::to_string(live) + " utterances, its limit");
+    return std::nullopt;
+  }
+  auto consumer = std::make_shared<SinkWriter>(sink_, bridge_, start);
+  UtteranceId id = 0;
+  try {
+    auto* speech = std::get_if<SpeechRequest>(&work);
+    if (speech) engine_.check(*speech);  // a refused interrupting request must not have stopped anything
+    if (interrupt) stop_all();
+    id = speech ? engine_.enqueue(std::move(*speech), std::move(consumer))
+                : engine_.enqueue_generated(std::get<std::shared_ptr<UtteranceSource>>(std::move(work)),
+                                            std::move(consumer));
+  } catch (const std::invalid_argument& e) {
+    reply.error(v1::ERROR_INVALID_ARGUMENT, e.what());
+    return std::nullopt;
+  } catch (const std::exception& e) {
+    reply.error(v1::ERROR_SHUTTING_DOWN, e.what());
+    return std::nullopt;
+  }
+  const auto position = static_cast<std::uint32_t>(utterances_.live());
+  utterances_.add(id, {reply.request_id(), reply.link().link_id()}, engine_.sample_rate());
+  v1::SpeakAccepted accepted;
+  accepted.set_utterance(id);
+  accepted.set_queue_position(position);
+  return accepted;
+}
+
+void SpeechQueue::stop_all() {
+  engine_.cancel_all();
+  sink_.flush();
+  sink_.set_paused(false);
+  // From now on none of them is playing or queued, though the clock reports the stop only
+  // once the flush reaches the device.
+  utterances_.cancel_all();
+}
+
+void SpeechQueue::shut_down() {
+  engine_.cancel_all();
+  sink_.flush();
+}
+
+void SpeechQueue::on_timeline(UtteranceId id, const TimelineChunk& chunk) {
+  Utterance* u = utterances_.find(id);
+  if (!u) return;
+  try {
+    u->timeline.append(chunk);
+  } catch (const std::exception& e) {
+    log_.error("utterance " + std::to_string(id) + ": " + e.what());
+    return;
+  }
+  // Chunks that arrive while one waits to go out travel with it: a burst of synthesis
+  // reaches each display as one message, so a fan-out to many displays costs one encoding
+  // and one send per display for the burst, not one per chunk.
+  if (auto waiting = unpublished_.find(id); waiting != unpublished_.end()) return extend(waiting->second, chunk);
+  unpublished_.emplace(id, chunk);
+  asio::post(io_, [this, id] { publish_timeline(id); });
+}
+
+void SpeechQueue::publish_pending() {
+  while (!unpublished_.empty()) publish_timeline(unpublished_.begin()->first);
+}
+
+void SpeechQueue::publish_timeline(UtteranceId id) {
+  auto waiting = unpublished_.find(id);
+  if (waiting == unpublished_.end()) return;
+  v1::Envelope m;
+  *m.mutable_timeline() = to_proto(waiting->second, id, engine_.sample_rate());
+  unpublished_.erase(waiting);
+  clients_.broadcast_to_displays(m);
+}
+
+void SpeechQueue::on_synthesized(UtteranceId id, const SynthesisOutcome& outcome) {
+  Utterance* u = utterances_.find(id);
+  if (!u) return;
+  u->synthesized = true;
+  for (const auto& p : outcome.unmapped) log_.warn("phoneme \"" + p + "\" has no viseme mapping");
+  using End = SynthesisOutcome::End;
+  if (outcome.end == End::failed) {
+    utterances_.end(id, v1::UtteranceEvent::FAILED, server_now(), outcome.error);
+  } else if (!u->started && (outcome.end == End::cancelled || outcome.samples == 0)) {
+    // Nothing of it will be heard: there will be no anchor to end it.
+    utterances_.end(id, outcome.end == End::cancelled ? v1::UtteranceEvent::CANCELLED : v1::UtteranceEvent::FINISHED,
+                    server_now());
+  }
+}
+
+}  // namespace avspeech

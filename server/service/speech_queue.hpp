@@ -1,0 +1,76 @@
+#pragma once
+// Speech into the engine, timelines out. A request's text (or a ready-made utterance: the
+// calibration clicks) goes into the engine's queue within the queue's limit, to be heard as
+// soon as its turn comes or at a given time; what the engine reports comes back by post to
+// the network thread, where each timeline chunk is kept with its utterance and broadcast to
+// the displays (before its audio can be heard: synthesis runs ahead of playback).
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <variant>
+
+#include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
+
+#include <boost/asio.hpp>
+
+#include "common/log.hpp"
+#include "server/audio/audio_sink.hpp"
+#include "server/service/clients.hpp"
+#include "server/service/reply.hpp"
+#include "server/service/utterances.hpp"
+#include "server/speech/speech_engine.hpp"
+
+namespace avspeech {
+
+class SpeechQueue {
+ public:
+  // What the engine is asked to play: speech, or a ready-made utterance.
+  using Work = std::variant<SpeechRequest, std::shared_ptr<UtteranceSource>>;
+
+  SpeechQueue(boost::asio::io_context& io, SpeechEngine& engine, AudioSink& sink, Utterances& utterances,
+              Clients& clients, Logger& log, std::size_t max_queued_utterances);
+  ~SpeechQueue();
+  SpeechQueue(const SpeechQueue&) = delete;
+  SpeechQueue& operator=(const SpeechQueue&) = delete;
+
+  // Queues `work` for the client and request that `reply` answers; its first sample is heard
+  // at `heard_at_ns` (server time), or when its turn comes. Checks, in this order, the start
+  // time, the queue's limit (not for an interrupting request) and the request itself; only
+  // then does an interrupting request stop what plays. On refusal it sends the Error through
+  // `reply` and returns nothing; otherwise it returns what the Result should say.
+  std::optional<v1::SpeakAccepted> enqueue(Reply& reply, Work work, bool interrupt,
+                                           std::optional<std::int64_t> heard_at_ns);
+  // Stop (or an interrupt): cancels everything synthesizing, queued or playing.
+  void stop_all();
+  // Broadcasts the chunks waiting to go out. Called before a display is added: a joiner
+  // gets each timeline whole, so what waits must reach the others first, not it twice.
+  void publish_pending();
+  // The service is stopping: the engine's work is cancelled and the sink emptied.
+  void shut_down();
+
+  int sample_rate() const { return engine_.sample_rate(); }
+
+ private:
+  class EngineBridge;
+  // The sink's DAC time for a first sample heard at `heard_at_ns`; sends the Error and returns
+  // nothing when that is past or too far ahead.
+  std::optional<ServerTime> start_dac(Reply& reply, std::int64_t heard_at_ns);
+  // From the engine thread, by post.
+  void on_timeline(UtteranceId id, const TimelineChunk& chunk);
+  void publish_timeline(UtteranceId id);
+  void on_synthesized(UtteranceId id, const SynthesisOutcome& outcome);
+
+  boost::asio::io_context& io_;
+  SpeechEngine& engine_;
+  AudioSink& sink_;
+  Utterances& utterances_;
+  Clients& clients_;
+  Logger& log_;
+  std::size_t max_queued_;
+  std::shared_ptr<EngineBridge> bridge_;
+  // Timeline chunks received from the engine and not yet broadcast: a burst goes out as one.
+  std::map<UtteranceId, TimelineChunk> unpublished_;
+};
+
+}  // namespace avspeech

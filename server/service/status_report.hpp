@@ -1,0 +1,25 @@
+#pragma once
+// The server's Status (Welcome, GetStatus): what plays now and how much waits, the face's
+// expression, the connections and the audio output.
+#include "server/audio/audio_sink.hpp"
+#include "server/service/clients.hpp"
+#include "server/service/face_expression.hpp"
+#include "server/service/utterances.hpp"
+
+namespace avspeech {
+
+class StatusReport {
+ public:
+  StatusReport(AudioSink& sink, const Utterances& utterances, const FaceExpression& expression, const Clients& clients)
+      : sink_(sink), utterances_(utterances), expression_(expression), clients_(clients) {}
+
+  v1::Status now() const;
+
+ private:
+  AudioSink& sink_;
+  const Utterances& utterances_;
+  const FaceExpression& expression_;
+  const Clients& clients_;
+};
+
+}  // namespace avspeech

@@ -1,0 +1,122 @@
+#include "server/service/utterances.hpp"
+
+#include <algorithm>
+#include <memory>
+#include <vector>
+
+namespace avspeech {
+
+namespace asio = boost::asio;
+
+Utterances::Utterances(asio::io_context& io, Clients& clients) : io_(io), clients_(clients) {}
+
+Utterance& Utterances::add(UtteranceId id, UtteranceOrigin origin, int sample_rate) {
+  return utterances_.emplace(id, Utterance{id, origin, UtteranceTimeline(id, sample_rate)}).first->second;
+}
+
+Utterance* Utterances::find(UtteranceId id) {
+  const auto it = utterances_.find(id);
+  return it == utterances_.end() ? nullptr : &it->second;
+}
+
+const Utterance* Utterances::find(UtteranceId id) const {
+  const auto it = utterances_.find(id);
+  return it == utterances_.end() ? nullptr : &it->second;
+}
+
+std::size_t Utterances::live() const {
+  return static_cast<std::size_t>(
+      std::count_if(utterances_.begin(), utterances_.end(), [](const auto& u) { return u.second.live(); }));
+}
+
+std::uint32_t Utterances::waiting(UtteranceId current) const {
+  std::uint32_t n = 0;
+  for (const auto& [id, u] : utterances_)
+    if (!u.started && u.live() && id != current) ++n;
+  return n;
+}
+
+void Utterances::cancel_all() {
+  for (auto& [id, u] : utterances_) u.cancelled = true;
+  std::vector<UtteranceId> dropped;
+  for (const auto& [id, u] : utterances_)
+    if (u.synthesized && !u.started && !u.ended) dropped.push_back(id);
+  for (const UtteranceId id : dropped) end(id, v1::UtteranceEvent::CANCELLED, server_now());
+}
+
+void Utterances::started(UtteranceId id, ServerTime at) {
+  Utterance* u = find(id);
+  if (!u || u->started) return;
+  u->started = true;
+  v1::UtteranceEvent e;
+  e.set_kind(v1::UtteranceEvent::STARTED);
+  send_at(at, {u->id, u->origin}, e);
+}
+
+void Utterances::end(UtteranceId id, v1::UtteranceEvent::Kind kind, ServerTime at, const std::string& message) {
+  auto it = utterances_.find(id);
+  if (it == utterances_.end() || it->second.ended) return;
+  v1::UtteranceEvent e;
+  e.set_kind(kind);
+  e.set_message(message);
+  send_at(at, {id, it->second.origin}, e);
+  if (at <= server_now()) {
+    utterances_.erase(it);
+    return;
+  }
+  it->second.ended = true;
+  auto timer = std::make_shared<asio::steady_timer>(io_, at);
+  timer->async_wait([this, timer, id](boost::system::error_code ec) {
+    if (!ec) utterances_.erase(id);
+  });
+}
+
+void Utterances::report_heard(UtteranceId id, double position, ServerTime now) {
+  Utterance* u = find(id);
+  if (!u) return;
+  const EventAddress to{u->id, u->origin};
+  const auto report = [&](v1::UtteranceEvent::Kind kind, const std::string& name, SampleIndex at) {
+    v1::UtteranceEvent e;
+    e.set_kind(kind);
+    (kind == v1::UtteranceEvent::WORD ? e.mutable_word() : e.mutable_mark())->assign(name);
+    e.set_position(at);
+    e.set_server_time_ns(to_ns(now));
+    send(to, e, kind == v1::UtteranceEvent::WORD ? Audience::word_subscribers : Audience::subscribers);
+  };
+  const auto heard = [&](SampleIndex at) { return static_cast<double>(at) <= position; };
+  const auto& words = u->timeline.words();
+  for (; u->next_word < words.size() && heard(words[u->next_word].start); ++u->next_word)
+    report(v1::UtteranceEvent::WORD, words[u->next_word].text, words[u->next_word].start);
+  const auto& marks = u->timeline.marks();
+  for (; u->next_mark < marks.size() && heard(marks[u->next_mark].position); ++u->next_mark)
+    report(v1::UtteranceEvent::MARK, marks[u->next_mark].name, marks[u->next_mark].position);
+}
+
+void Utterances::send_at(ServerTime at, const EventAddress& to, v1::UtteranceEvent event) {
+  event.set_server_time_ns(to_ns(at));
+  if (at <= server_now()) {
+    send(to, std::move(event), Audience::owner_and_subscribers);
+    return;
+  }
+  auto timer = std::make_shared<asio::steady_timer>(io_, at);
+  timer->async_wait([this, timer, to, event = std::move(event)](boost::system::error_code ec) {
+    if (!ec && !stopped_) send(to, event, Audience::owner_and_subscribers);
+  });
+}
+
+void Utterances::send(const EventAddress& to, v1::UtteranceEvent event, Audience audience) {
+  event.set_utterance(to.utterance);
+  event.set_request_id(to.origin.request_id);
+  v1::Envelope e;
+  *e.mutable_utterance_event() = std::move(event);
+  clients_.send_to_controls(e, [&](const ServiceClient& client) {
+    switch (audience) {
+      case Audience::word_subscribers: return client.word_events;
+      case Audience::subscribers: return client.subscribed;
+      case Audience::owner_and_subscribers: return client.subscribed || client.id() == to.origin.owner;
+    }
+    return false;
+  });
+}
+
+}  // namespace avspeech
