@@ -2,12 +2,17 @@
 # test file needs no edit here. Labels come from a "// ctest-labels: a;b" line in the file,
 # extra libraries to link from a "// ctest-link: lib1;lib2" line, environment variables
 # from a "// ctest-env: NAME=value" line.
+#
+# Each test builds against what it uses and nothing more, so that a change to one part
+# relinks only the tests of that part: the libraries of the folders it includes from (the
+# table below), and, as build dependencies, only the programs it runs (named by the
+# AVSPEECH_DAEMON, AVSPEECH_CLI and AVSPEECH_DISPLAY macros, or test::ServerProcess).
 find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 
 add_library(avspeech_test_main STATIC catch_main.cpp support/test_support.cpp support/server_process.cpp
   support/mosquitto_broker.cpp)
 target_include_directories(avspeech_test_main PUBLIC ${CATCH2_INCLUDE_DIR} ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_test_main PUBLIC avspeech_playback avspeech_client avspeech_client_core)
+target_link_libraries(avspeech_test_main PUBLIC avspeech_speech)
 target_compile_definitions(avspeech_test_main PUBLIC
   AVSPEECH_SOURCE_DATA_DIR="${AVSPEECH_SOURCE_DATA_DIR}"
   AVSPEECH_TEST_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts"
@@ -17,12 +22,40 @@ target_compile_definitions(avspeech_test_main PUBLIC
   AVSPEECH_PYTHON_DIR="${PROJECT_SOURCE_DIR}/client/python"
   AVSPEECH_PYTHON_GENERATED="${CMAKE_BINARY_DIR}/client/python/generated")
 
+# Included folder -> the library that holds it (pairs: a regular expression on the
+# #include lines, then the library).
+set(included_libraries
+  "#include \"client/net/" avspeech_client
+  "#include \"client/core/" avspeech_client_core
+  "#include \"server/(audio|playback)/" avspeech_playback
+  "#include \"server/(net|service)/" avspeech_server)
+# Program -> what in a test's source runs it.
+set(run_programs
+  avspeechd "AVSPEECH_DAEMON|tests/support/server_process.hpp"
+  avspeech "AVSPEECH_CLI"
+  avspeech-display "AVSPEECH_DISPLAY"
+  avspeech_python_proto "AVSPEECH_PYTHON_GENERATED")
+
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(source ${test_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE avspeech_test_main avspeech_warnings)
-  add_dependencies(${name} avspeech avspeechd avspeech-display avspeech_python_proto)
+  file(READ ${source} text)
+  set(pairs ${included_libraries})
+  while(pairs)
+    list(POP_FRONT pairs pattern library)
+    if(text MATCHES "${pattern}")
+      target_link_libraries(${name} PRIVATE ${library})
+    endif()
+  endwhile()
+  set(pairs ${run_programs})
+  while(pairs)
+    list(POP_FRONT pairs program pattern)
+    if(text MATCHES "${pattern}")
+      add_dependencies(${name} ${program})
+    endif()
+  endwhile()
   add_test(NAME ${name} COMMAND ${name})
   file(STRINGS ${source} link_line REGEX "^// ctest-link: ")
   if(link_line)
