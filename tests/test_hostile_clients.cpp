@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include "client/net/server_connection.hpp"
+#include "common/protocol_constants.hpp"
 #include "common/time.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
@@ -96,7 +97,7 @@ std::string frame(const v1::Envelope& e, WireFormat format = WireFormat::binary)
 
 v1::Envelope hello(v1::Role role, const std::string& name = "hostile", const std::string& token = {}) {
   v1::Envelope e;
-  e.mutable_hello()->set_protocol_version(1);
+  e.mutable_hello()->set_protocol_version(protocol::kVersion);
   e.mutable_hello()->set_role(role);
   e.mutable_hello()->set_client_name(name);
   e.mutable_hello()->set_token(token);
@@ -411,7 +412,7 @@ TEST_CASE("a display whose catch-up exceeds its queue limit still joins") {
 
 TEST_CASE("size options are range-checked at start") {
   for (const char* bad : {"--max-message-kb 4194304", "--max-message-kb 0", "--max-queue-kb 0",
-                          "--max-queue-kb 99999999999", "--max-text-kb 2048", "--max-connections 0"}) {
+                          "--max-queue-kb 99999999999", "--max-text-kb 2049", "--max-connections 0"}) {
     INFO(bad);
     const auto r = test::run_daemon_briefly(bad);
     CHECK(r.status == 2);
