@@ -14,6 +14,7 @@
 
 #include "common/data_files.hpp"
 #include "common/framing.hpp"
+#include "common/protocol_constants.hpp"
 #include "server/audio/virtual_sink.hpp"
 #include "server/service/speech_service.hpp"
 
@@ -102,7 +103,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // Clean up for the next input: stop speech as a control client would, then hang up.
   FakeLink admin(w.next_link++);
   v1::Envelope hello;
-  hello.mutable_hello()->set_protocol_version(1);
+  hello.mutable_hello()->set_protocol_version(protocol::kVersion);
   hello.mutable_hello()->set_role(v1::ROLE_CONTROL);
   hello.mutable_hello()->set_token("sesame");
   w.service.on_message(admin, hello);
