@@ -2,7 +2,8 @@ add_subdirectory(speech)
 add_subdirectory(audio)
 add_subdirectory(playback)
 
-# The network side of avspeechd: sessions, the TCP server, the speech service.
+# The network side of avspeechd: sessions, the TCP server, the speech service and its
+# request handlers.
 add_library(avspeech_server STATIC
   net/connection_deadlines.cpp
   net/connection_registry.cpp
@@ -10,8 +11,23 @@ add_library(avspeech_server STATIC
   net/send_batch.cpp
   net/session.cpp
   net/tcp_server.cpp
+  service/admission.cpp
+  service/anchor_feed.cpp
+  service/clients.cpp
+  service/handlers/calibrate_handler.cpp
+  service/handlers/get_status_handler.cpp
+  service/handlers/list_voices_handler.cpp
+  service/handlers/pause_resume_handler.cpp
+  service/handlers/set_expression_handler.cpp
+  service/handlers/speak_handler.cpp
+  service/handlers/stop_handler.cpp
+  service/handlers/subscribe_handler.cpp
+  service/reply.cpp
+  service/speech_queue.cpp
   service/speech_service.cpp
-  service/token_guard.cpp)
+  service/status_report.cpp
+  service/token_guard.cpp
+  service/utterances.cpp)
 target_include_directories(avspeech_server PUBLIC ${PROJECT_SOURCE_DIR})
 # liburing (Debian's liburing-dev): the sessions' writes that start together are submitted
 # together, one system call for all of them (server/net/send_batch.hpp).
