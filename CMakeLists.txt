@@ -30,6 +30,24 @@ if(AVSPEECH_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Data files ship next to the binaries in the build tree and under share/ when installed;
+# programs look in AVSPEECH_DATA_DIR (overridable at run time with --data-dir / AVSPEECH_DATA).
+set(AVSPEECH_SOURCE_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+include(GNUInstallDirs)
+
+if(EMSCRIPTEN)
+  # The browser display's WebAssembly face alone (client/web/ runs this build with emcmake):
+  # the protobuf-free shared model, the client core and the face painter, nothing else.
+  # The page's C interface reports errors it catches, so exceptions must work.
+  add_compile_options(-fexceptions)
+  add_link_options(-fexceptions)
+  add_subdirectory(common)
+  add_subdirectory(client/core)
+  add_subdirectory(client/display)
+  add_subdirectory(client/web)
+  return()
+endif()
+
 find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
@@ -38,11 +56,6 @@ pkg_check_modules(ESPEAK_NG REQUIRED IMPORTED_TARGET espeak-ng)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
 # alsa-lib: to check its configuration before PortAudio starts (server/audio/alsa_configuration.hpp).
 pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
-
-# Data files ship next to the binaries in the build tree and under share/ when installed;
-# programs look in AVSPEECH_DATA_DIR (overridable at run time with --data-dir / AVSPEECH_DATA).
-set(AVSPEECH_SOURCE_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
-include(GNUInstallDirs)
 
 add_subdirectory(proto)
 add_subdirectory(common)

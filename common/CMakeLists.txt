@@ -5,6 +5,7 @@ add_library(avspeech_model STATIC
   animation/articulation_rules.cpp
   animation/coarticulation_motion.cpp
   animation/face_model.cpp
+  animation/face_text.cpp
   animation/keyed_motion.cpp
   animation/motion_model.cpp
   animation/pose.cpp
@@ -13,10 +14,14 @@ add_library(avspeech_model STATIC
   animation/step_motion.cpp
   audio_anchor.cpp
   clock_estimator.cpp
+  json_line.cpp
   timeline.cpp
   viseme.cpp)
 target_include_directories(avspeech_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_model PRIVATE avspeech_warnings)
+if(EMSCRIPTEN)
+  return()  # the browser display's build needs the model alone
+endif()
 
 # The rest of the shared code: protobuf conversions and files, framing, the face file,
 # data files, text helpers, logging, kernel receive stamps.
@@ -26,7 +31,6 @@ add_library(avspeech_common STATIC
   data_files.cpp
   framing.cpp
   host_port.cpp
-  json_line.cpp
   log.cpp
   proto_json.cpp
   socket_receive.cpp

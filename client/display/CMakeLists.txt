@@ -1,16 +1,6 @@
-# The display's drawing: SDL2 wrappers and the parametric face.
-if(NOT TARGET PkgConfig::SDL2)
-  pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
-endif()
-if(NOT TARGET PkgConfig::SDL2_IMAGE)
-  pkg_check_modules(SDL2_IMAGE REQUIRED IMPORTED_TARGET SDL2_image)
-endif()
-if(NOT TARGET PkgConfig::SDL2_TTF)
-  pkg_check_modules(SDL2_TTF REQUIRED IMPORTED_TARGET SDL2_ttf)
-endif()
-
-# The face as geometry, then pixels, with no window system: what the native display and the
-# browser display's WebAssembly (web/wasm/) both draw with.
+# The display's drawing: the parametric face as geometry, then pixels, with no window system
+# (what the native display and the browser display's WebAssembly, client/web/, both draw
+# with), and SDL2 around it.
 add_library(avspeech_face_paint STATIC
   face_look.cpp
   outline.cpp
@@ -22,7 +12,20 @@ add_library(avspeech_face_paint STATIC
   coverage_raster.cpp
   face_painter.cpp)
 target_include_directories(avspeech_face_paint PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_face_paint PUBLIC avspeech_common PRIVATE avspeech_warnings)
+target_link_libraries(avspeech_face_paint PUBLIC avspeech_model PRIVATE avspeech_warnings)
+if(EMSCRIPTEN)
+  return()  # the browser display's build: the painter alone
+endif()
+
+if(NOT TARGET PkgConfig::SDL2)
+  pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
+endif()
+if(NOT TARGET PkgConfig::SDL2_IMAGE)
+  pkg_check_modules(SDL2_IMAGE REQUIRED IMPORTED_TARGET SDL2_image)
+endif()
+if(NOT TARGET PkgConfig::SDL2_TTF)
+  pkg_check_modules(SDL2_TTF REQUIRED IMPORTED_TARGET SDL2_ttf)
+endif()
 
 # The face on SDL surfaces and renderers.
 add_library(avspeech_face_render STATIC
@@ -31,7 +34,7 @@ add_library(avspeech_face_render STATIC
   sdl.cpp)
 target_include_directories(avspeech_face_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_face_render
-  PUBLIC avspeech_face_paint PkgConfig::SDL2 PkgConfig::SDL2_IMAGE PkgConfig::SDL2_TTF
+  PUBLIC avspeech_face_paint avspeech_common PkgConfig::SDL2 PkgConfig::SDL2_IMAGE PkgConfig::SDL2_TTF
   PRIVATE avspeech_warnings)
 
 # The display's side of the client core, without SDL: the speech state its two threads

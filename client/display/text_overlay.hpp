@@ -5,20 +5,12 @@
 // rendered with SDL2_ttf and cached: a texture is made again only when its text changes.
 #include <string>
 
-#include "client/core/frame_composer.hpp"
+#include "client/core/overlay_text.hpp"
 #include "client/display/sdl.hpp"
 
 namespace avspeech::display {
 
-struct OverlayText {
-  std::string before, word, after;  // the caption: the current sentence around its current word
-  std::string phoneme, viseme;      // lip-reading
-  std::string status;
-  std::string banner;               // shown whenever it is not empty, at the top
-};
 
-// What the overlays say for a frame (it reads the frame's timeline, which its view keeps).
-OverlayText overlay_text(const Frame& frame, const SpeechView& view, double fps);
 
 class TextOverlay {
  public:

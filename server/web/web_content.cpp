@@ -1,5 +1,7 @@
 #include "server/web/web_content.hpp"
 
+#include "common/animation/face_model.hpp"
+#include "common/animation/face_text.hpp"
 #include "common/data_files.hpp"
 
 namespace avspeech::web {
@@ -17,6 +19,17 @@ void gather_web_content(WebOptions& options, const std::filesystem::path& data_d
   if (!found)
     log.warn("the browser display's face (avspeech_face.wasm) is in none of the web directories; the page will say so");
 
+  const auto faces = find_data_file("faces/default.json", data_dir).parent_path();
+  for (const auto& entry : std::filesystem::directory_iterator(faces)) {
+    if (entry.path().extension() != ".json") continue;
+    const std::string name = entry.path().stem().string();
+    if (!plain_name(name)) continue;
+    try {
+      options.faces[name] = animation::face_text(animation::FaceModel::load(entry.path()));
+    } catch (const std::exception& e) {
+      log.warn(std::string("browser display: face left out: ") + e.what());
+    }
+  }
 }
 
 }  // namespace avspeech::web

@@ -1,0 +1,54 @@
+# The browser display's C++ half: the client core and the face painter behind a C interface
+# for the page's JavaScript (browser_exports.cpp). Built twice from the same sources: here,
+# natively, for the tests; and by emscripten into web/avspeech_face.{js,wasm}, which
+# avspeechd serves beside data/web/ (a separate CMake run of this source tree in
+# wasm/, configured with emcmake: see the EMSCRIPTEN branch of the top-level CMakeLists.txt).
+add_library(avspeech_browser_display STATIC browser_display.cpp browser_exports.cpp wire_names.cpp)
+target_include_directories(avspeech_browser_display PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_browser_display PUBLIC avspeech_display_model avspeech_face_paint PRIVATE avspeech_warnings)
+
+if(EMSCRIPTEN)
+  add_executable(avspeech_face browser_entry.cpp)
+  target_link_libraries(avspeech_face PRIVATE avspeech_browser_display avspeech_warnings)
+  # An ES module exporting createFaceModule(); the C functions reached through cwrap; the
+  # memory grows with the canvas.
+  target_link_options(avspeech_face PRIVATE
+    -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createFaceModule -sENVIRONMENT=web
+    -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0
+    "-sEXPORTED_RUNTIME_METHODS=[cwrap,HEAPU8,HEAPF64]" "-sEXPORTED_FUNCTIONS=[_main,_malloc,_free]")
+  # The exports live in a static library: keep every one of them.
+  target_link_options(avspeech_face PRIVATE "LINKER:--whole-archive" $<TARGET_FILE:avspeech_browser_display>
+                      "LINKER:--no-whole-archive")
+  return()
+endif()
+
+# The WebAssembly build, when emscripten is here (deploy/install-deps.sh installs it). Not in
+# the sanitizer build, which checks native code. The emscripten cache (its libc and libc++
+# for wasm, built at first use) is the user's, shared by every build tree.
+find_program(AVSPEECH_EMCMAKE emcmake)
+option(AVSPEECH_WEB_FACE "Build the browser display's WebAssembly face (needs emscripten)" ON)
+if(AVSPEECH_WEB_FACE AND AVSPEECH_EMCMAKE AND NOT AVSPEECH_SANITIZE)
+  include(ExternalProject)
+  # emscripten 3.1.6's JS optimizer finds Debian's acorn only through NODE_PATH.
+  set(emscripten_env ${CMAKE_COMMAND} -E env NODE_PATH=/usr/share/nodejs)
+  set(werror OFF)
+  if(AVSPEECH_WERROR)
+    set(werror ON)
+  endif()
+  ExternalProject_Add(avspeech_face_wasm
+    SOURCE_DIR ${PROJECT_SOURCE_DIR}
+    BINARY_DIR ${CMAKE_BINARY_DIR}/wasm
+    CONFIGURE_COMMAND ${emscripten_env} ${AVSPEECH_EMCMAKE} ${CMAKE_COMMAND} -S <SOURCE_DIR> -B <BINARY_DIR>
+                      -DCMAKE_BUILD_TYPE=Release -DAVSPEECH_WERROR=${werror}
+    BUILD_COMMAND ${emscripten_env} ${CMAKE_COMMAND} --build <BINARY_DIR> -j2
+    INSTALL_COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/web
+    COMMAND ${CMAKE_COMMAND} -E copy <BINARY_DIR>/client/web/avspeech_face.js <BINARY_DIR>/client/web/avspeech_face.wasm
+            ${CMAKE_BINARY_DIR}/web/
+    BUILD_ALWAYS ON
+    BUILD_BYPRODUCTS ${CMAKE_BINARY_DIR}/web/avspeech_face.js ${CMAKE_BINARY_DIR}/web/avspeech_face.wasm)
+  install(FILES ${CMAKE_BINARY_DIR}/web/avspeech_face.js ${CMAKE_BINARY_DIR}/web/avspeech_face.wasm
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/web COMPONENT data)
+else()
+  message(WARNING "emscripten (emcmake) not found or not wanted: the browser display's face is not built, "
+                  "and the page served at --web-listen will say so")
+endif()
