@@ -17,7 +17,9 @@ if [ "${1:-}" = "--sanitize" ]; then
   shift
   build_dir=build-sanitize
   cmake_flags+=(-DAVSPEECH_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DAVSPEECH_BENCHMARKS=OFF)
-  ctest_filter=(-LE "package|bench")
+  # (and not the browser test: the WebAssembly face is not built with the sanitizers, which
+  # check native code; the native half of the browser display is tested by test_browser_display)
+  ctest_filter=(-LE "package|bench|browser")
   export ASAN_OPTIONS="abort_on_error=0:halt_on_error=1:detect_leaks=1:strict_string_checks=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"

@@ -1,0 +1,149 @@
+// The browser display in a real headless chromium, against a running avspeechd (started by
+// tests/test_browser_display.sh): the page loads cross-origin isolated and draws the face;
+// while the server speaks, its per-frame log (the --frame-log fields) is written for the
+// shell test to judge against the virtual DAC's record; the page redraws the native
+// renderer's frames for the same poses; it comes back after the server restarts; a page
+// refused for a wrong token says so and stops retrying.
+//
+//   node check_display.mjs --phase speak|restart|token --web-port N --tcp-port N --cli PATH
+//                          --out DIR [--native-frames DIR --native-poses FILE]
+import { execFile } from "node:child_process";
+import { readFileSync, writeFileSync } from "node:fs";
+import { promisify } from "node:util";
+import { inflateSync } from "node:zlib";
+import { launchBrowser, openDisplay, parseArgs } from "./browser.mjs";
+
+const args = parseArgs(process.argv.slice(2));
+const run = promisify(execFile);
+const failures = [];
+const check = (ok, what) => { console.log((ok ? "ok   " : "FAIL ") + what); if (!ok) failures.push(what); };
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+const url = (query = "") => `http://127.0.0.1:${args["web-port"]}/${query}`;
+
+// An 8-bit RGBA, non-interlaced PNG (as SDL_image writes them) into its pixels.
+function decodePng(bytes) {
+  let at = 8, width = 0, height = 0;
+  const data = [];
+  while (at < bytes.length) {
+    const length = bytes.readUInt32BE(at);
+    const type = bytes.toString("ascii", at + 4, at + 8);
+    const body = bytes.subarray(at + 8, at + 8 + length);
+    if (type === "IHDR") {
+      width = body.readUInt32BE(0);
+      height = body.readUInt32BE(4);
+      if (body[8] !== 8 || body[9] !== 6 || body[12] !== 0) throw new Error("not an 8-bit RGBA PNG");
+    } else if (type === "IDAT") data.push(body);
+    at += 12 + length;
+  }
+  const raw = inflateSync(Buffer.concat(data));
+  const stride = width * 4, out = new Uint8Array(stride * height);
+  for (let y = 0; y < height; y++) {
+    const filter = raw[y * (stride + 1)];
+    const line = raw.subarray(y * (stride + 1) + 1, (y + 1) * (stride + 1));
+    for (let x = 0; x < stride; x++) {
+      const a = x >= 4 ? out[y * stride + x - 4] : 0, b = y ? out[(y - 1) * stride + x] : 0;
+      const c = x >= 4 && y ? out[(y - 1) * stride + x - 4] : 0;
+      const p = a + b - c, pa = Math.abs(p - a), pb = Math.abs(p - b), pc = Math.abs(p - c);
+      const predictor = [0, a, b, (a + b) >> 1, pa <= pb && pa <= pc ? a : pb <= pc ? b : c][filter];
+      out[y * stride + x] = (line[x] + predictor) & 255;
+    }
+  }
+  return { width, height, pixels: out };
+}
+
+async function speakPhase(browser) {
+  const { page, errors } = await openDisplay(browser, url("?status=1&captions=1"));
+  check(await page.evaluate(() => crossOriginIsolated), "the page is cross-origin isolated (performance.now() to 5 us)");
+  // The face is drawn: the canvas is not one colour.
+  const colours = await page.evaluate(() => {
+    const c = document.getElementById("face");
+    const data = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+    const seen = new Set();
+    for (let i = 0; i < data.length; i += 4 * 97) seen.add((data[i] << 16) | (data[i + 1] << 8) | data[i + 2]);
+    return seen.size;
+  });
+  check(colours > 20, `the canvas shows a face (${colours} colours sampled)`);
+
+  await sleep(2000);  // the clock exchange's first burst settled, as for a display that was already watching
+  await page.evaluate(() => window.avspeech.startFrameLog());
+  const text = readFileSync(args["text-file"], "utf8").trim();
+  await run(args.cli, ["say", text, "--wait", "--server", `127.0.0.1:${args["tcp-port"]}`]);
+  await sleep(500);
+  const log = await page.evaluate(() => ({ ...window.avspeech.takeFrameLog(), timeOrigin: performance.timeOrigin }));
+  writeFileSync(`${args.out}/browser-frames.jsonl`, log.lines.join("\n") + "\n");
+  writeFileSync(`${args.out}/browser-origin.json`, JSON.stringify({ time_origin_ms: log.timeOrigin }));
+  const frames = log.lines.map((l) => JSON.parse(l));
+  const playing = frames.filter((f) => f.state === "playing");
+  check(playing.length > 20, `frames drawn while speaking: ${playing.length} of ${frames.length}`);
+  const fields = ["local_ns", "server_ns", "clock_bound_ns", "utterance", "position", "position_ms", "state", "phoneme",
+                  "viseme", "flash", "pose"];
+  check(frames.every((f) => fields.every((k) => k in f)), "every frame log line has the --frame-log fields");
+  const visemes = new Set(playing.map((f) => f.viseme));
+  check(visemes.size >= 4, `the mouth moved through ${visemes.size} visemes`);
+  let monotonic = true;
+  for (let i = 1; i < playing.length; i++)
+    if (playing[i].utterance === playing[i - 1].utterance && playing[i].position < playing[i - 1].position) monotonic = false;
+  check(monotonic, "positions only move forward within an utterance");
+
+  // The same face as the native renderer's: the page paints the poses `avspeech render`
+  // drew (poses.tsv gives them to 6 digits, so a pixel may differ by a level or two).
+  if (args["native-poses"]) {
+    const rows = readFileSync(args["native-poses"], "utf8").split("\n").filter((l) => l && !l.startsWith("#"));
+    let compared = 0, differing = 0, worst = 0, total = 0;
+    for (const k of [0, Math.floor(rows.length / 3), Math.floor((2 * rows.length) / 3)]) {
+      const pose = rows[k].split("\t").slice(3).map(Number);
+      const native = decodePng(readFileSync(`${args["native-frames"]}/frame-${String(k).padStart(5, "0")}.png`));
+      const browserPixels = await page.evaluate(([p, w, h]) => window.avspeech.poseOf(p, w, h),
+                                                [pose, native.width, native.height]);
+      for (let i = 0; i < native.pixels.length; i += 4) {
+        let d = 0;
+        for (let c = 0; c < 4; c++) d = Math.max(d, Math.abs(native.pixels[i + c] - browserPixels[i + c]));
+        if (d) differing++;
+        worst = Math.max(worst, d);
+        total++;
+      }
+      compared++;
+    }
+    writeFileSync(`${args.out}/browser-vs-native.json`, JSON.stringify({ frames: compared, pixels: total, differing, worst }));
+    check(compared === 3 && differing / total < 0.002 && worst <= 8,
+          `the browser paints the native renderer's frames: ${differing} of ${total} pixels differ, by at most ${worst} levels`);
+  }
+  check(errors.length === 0, "no page errors" + (errors.length ? ": " + errors.join("; ") : ""));
+  await page.close();
+}
+
+// The server has just gone away (the shell test stops it and starts it again at the same
+// ports); the page must come back by itself.
+async function restartPhase(browser) {
+  const { page } = await openDisplay(browser, url());
+  writeFileSync(`${args.out}/restart-ready`, "");
+  await page.waitForFunction(() => !window.avspeech.connected, null, { timeout: 20000 });
+  check(true, "the page saw the server go");
+  await page.waitForFunction(() => window.avspeech.connected, null, { timeout: 30000 });
+  const before = await page.evaluate(() => window.avspeech.frames);
+  await sleep(300);
+  const after = await page.evaluate(() => window.avspeech.frames);
+  check(after > before, "after the restart the page is connected again and drawing");
+  await page.close();
+}
+
+async function tokenPhase(browser) {
+  const page = await browser.newPage();
+  await page.goto(url("?token=wrong"));
+  await page.waitForFunction(() => document.getElementById("notice").textContent.includes("refused"), null,
+                             { timeout: 15000 });
+  const notice = await page.evaluate(() => document.getElementById("notice").textContent);
+  check(/token/.test(notice), `a display with a wrong token is told so: "${notice}"`);
+  await page.close();
+}
+
+const browser = await launchBrowser();
+try {
+  const phases = { speak: speakPhase, restart: restartPhase, token: tokenPhase };
+  await phases[args.phase](browser);
+} catch (e) {
+  check(false, `${args.phase}: ${e.message}`);
+} finally {
+  await browser.close();
+}
+process.exit(failures.length ? 1 : 0);
