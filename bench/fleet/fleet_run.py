@@ -160,7 +160,7 @@ def run(daemon, out_dir, kiosks=100, rounds=5, lead_ms=1500, log=print):
         for i in range(kiosks):
             name = "k%03d" % i
             processes.append(subprocess.Popen(
-                [daemon, "--output", "virtual", "--listen", "127.0.0.1:0", "--log-level", "warning",
+                [daemon, "--output", "virtual", "--listen", "127.0.0.1:0", "--web-listen", "none", "--log-level", "warning",
                  "--mqtt-broker", "mqtt://127.0.0.1:%d" % port, "--mqtt-kiosk", name, "--mqtt-group", "bench"],
                 stdout=subprocess.DEVNULL, stderr=open(os.path.join(out_dir, "kiosk-%s.log" % name), "w")))
         if not fleet.wait(lambda: len(fleet.online()) >= kiosks, 120):

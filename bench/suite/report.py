@@ -30,8 +30,12 @@ def checks(figures):
         for name, d in sync["displays"].items():
             rows.append(("sync p99, %s" % d["title"], _ms(d["p99_ms"]), "≤ %g ms" % d["target_ms"],
                          d["p99_ms"] <= d["target_ms"]))
-            rows.append(("frames after a stall over the target, %s" % name, str(d["frames_over_target"]), "0",
-                         d["frames_over_target"] == 0))
+            if "browser" not in d:  # browsers draw at their own pace, with no stalls made for the test
+                rows.append(("frames after a stall over the target, %s" % name, str(d["frames_over_target"]), "0",
+                             d["frames_over_target"] == 0))
+            elif d["browser"]["canvas"] == [1920, 1080]:
+                p50 = d["browser"]["frame_p50_ms"]
+                rows.append(("browser frame p50 (WebAssembly pose + paint), 1920×1080", _ms(p50), "≤ 4 ms", p50 <= 4.0))
     engine = steps.get("engine")
     if engine:
         for key, label in (("sentence", "one sentence"), ("long", "5,000-word text")):
@@ -95,6 +99,17 @@ def _sync_section(sync, out):
             100 * d["viseme_equal_share"], d["viseme_frames"]))
     if not sync["time_namespaces"]:
         lines += ["", "Time namespaces were not available on this machine: the offset-clock display did not run."]
+    browsers = [(n, d) for n, d in sync["displays"].items() if "browser" in d]
+    if browsers:
+        lines += ["", "Browser displays: Debian's headless chromium (software rendering) showing avspeechd's page, "
+                  "the face drawn by the WebAssembly module, at its own frame rate (no stalls are made). Their clock is "
+                  "`performance.now()` (5 µs resolution, the page cross-origin isolated); the truth maps it to the "
+                  "server's through the page's time origin. Time the module took per frame (pose and paint, without "
+                  "the canvas upload): " + "; ".join(
+                      "%d×%d p50 %s, p99 %s (%d frames)" % (d["browser"]["canvas"][0], d["browser"]["canvas"][1],
+                                                            _ms(d["browser"]["frame_p50_ms"]),
+                                                            _ms(d["browser"]["frame_p99_ms"]), d["browser"]["frames"])
+                      for _, d in browsers) + "."]
     lines += ["", "Frames drawn while the DAC played but showing no speech: " + ", ".join(
         "%s %d" % (n, d["frames_still_while_heard"]) for n, d in sync["displays"].items()) + ".", "",
               _image(sync["plot_over_time"], out, "sync error over time"), "",

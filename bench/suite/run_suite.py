@@ -36,12 +36,16 @@ SYNC_DISPLAYS = [
     ("time-namespace", "namespace", 1.0, "main"),
     ("jitter-proxy", "proxy", 3.0, "main"),
     ("drift-150ppm", "loopback", 1.0, "drift"),
+    ("browser-640x480", "browser", 1.0, "main"),
+    ("browser-1920x1080", "browser-1080", 1.0, "main"),
 ]
 SYNC_TITLES = {
     "loopback": "loopback",
     "time-namespace": "monotonic clock offset by +1000 s (time namespace)",
     "jitter-proxy": "behind a proxy delaying each direction by 0-20 ms",
     "drift-150ppm": "loopback, the sink's clock drifting +150 ppm",
+    "browser-640x480": "headless chromium, 640×480 (performance.now() to 5 µs, cross-origin isolated)",
+    "browser-1920x1080": "headless chromium, 1920×1080",
 }
 
 
@@ -78,6 +82,17 @@ def step_sync(args, binaries, out):
             result = sync_analysis.analyse_display(os.path.join(directory, "frames-%s.jsonl" % name),
                                                    entry["local_minus_true_ns"], truth, timelines, target, series)
             result.update({"title": SYNC_TITLES[name], "series": series})
+            if "browser_info" in entry:
+                with open(entry["browser_info"]) as f:
+                    info = json.load(f)
+                times = info["frame_times_ms"]
+                result["browser"] = {"canvas": info["canvas"], "cross_origin_isolated": info["cross_origin_isolated"],
+                                     "frames": len(times), "frame_p50_ms": sync_analysis.percentile(times, 50),
+                                     "frame_p99_ms": sync_analysis.percentile(times, 99),
+                                     "page_errors": info["page_errors"]}
+                log("  %-15s WebAssembly pose + paint per frame at %dx%d: p50 %.2f  p99 %.2f ms (%d frames)"
+                    % (name, info["canvas"][0], info["canvas"][1], result["browser"]["frame_p50_ms"],
+                       result["browser"]["frame_p99_ms"], len(times)))
             figures["displays"][name] = result
             log("  %-15s %5d frames  |error| p50 %.3f  p99 %.3f  max %.3f ms  viseme equal %.1f %%  over %g ms: %d"
                 % (name, result["frames_playing"], result["p50_ms"], result["p99_ms"], result["max_ms"],

@@ -28,6 +28,21 @@ class Binaries:
         self.generated = os.path.join(build_dir, "client", "python", "generated")
         self.recorder = os.path.join(source_dir, "bench", "sync", "record_timelines.py")
         self.data_dir = os.path.join(source_dir, "data")
+        self.browser_driver = os.path.join(source_dir, "bench", "web", "browser_display.mjs")
+
+# Browser display kinds: the page's size in CSS pixels (one canvas pixel each).
+BROWSER_SIZES = {"browser": (640, 480), "browser-1080": (1920, 1080)}
+
+
+def browser_local_minus_true_ns(info_path):
+    """The page's clock (performance.now()) is chromium's CLOCK_MONOTONIC counted from the
+    page's time origin, which the page gives as wall-clock time; so the page's time minus
+    the server's (CLOCK_MONOTONIC) is (CLOCK_REALTIME - CLOCK_MONOTONIC) - time origin,
+    exact to the origin's resolution (a few microseconds)."""
+    with open(info_path) as f:
+        origin_ns = round(json.load(f)["time_origin_ms"] * 1e6)
+    wall_minus_monotonic = time.clock_gettime_ns(time.CLOCK_REALTIME) - time.clock_gettime_ns(time.CLOCK_MONOTONIC)
+    return wall_minus_monotonic - origin_ns
 
 
 def time_namespaces_work():
@@ -82,15 +97,19 @@ def run_session(binaries, directory, displays, text, drift_ppm=0.0, latency_ms=5
         if os.path.isfile(stale) and not stale.endswith("processes.log"):
             os.remove(stale)
     server = start([binaries.daemon, "--output", "virtual", "--listen", "127.0.0.1:0", "--port-file", port_file,
+                    "--web-listen", "127.0.0.1:0",
                     "--virtual-latency-ms", str(latency_ms), "--virtual-drift-ppm", str(drift_ppm),
                     "--truth-log", os.path.join(directory, "truth.jsonl"), "--data-dir", binaries.data_dir,
                     "--log-level", "warning"], "server")
     try:
         port = int(wait_for_file(port_file, server))
         address = "127.0.0.1:%d" % port
+        with open(port_file) as f:
+            web_port = next(int(line.split()[1]) for line in f if line.startswith("web "))
         recorder = start(["/usr/bin/python3", binaries.recorder, "--server", address, "--out",
                           os.path.join(directory, "timelines.jsonl"), "--generated", binaries.generated], "recorder")
         session = {"drift_ppm": drift_ppm, "latency_ms": latency_ms, "text_characters": len(text), "displays": []}
+        browsers = []
         for index, (name, kind) in enumerate(displays):
             target = address
             prefix = []
@@ -100,6 +119,15 @@ def run_session(binaries, directory, displays, text, drift_ppm=0.0, latency_ms=5
                 proxy = start([binaries.proxy, "--to", address, "--port-file", proxy_port_file, "--max-delay-ms", "20",
                                "--seed", str(seed + 100 + index)], "proxy " + name)
                 target = "127.0.0.1:%s" % wait_for_file(proxy_port_file, proxy)
+            elif kind in BROWSER_SIZES:
+                width, height = BROWSER_SIZES[kind]
+                info = os.path.join(directory, "browser-%s.json" % name)
+                start(["node", binaries.browser_driver, "--url", "http://127.0.0.1:%d/?name=bench+%s" % (web_port, name),
+                       "--width", str(width), "--height", str(height),
+                       "--frames", os.path.join(directory, "frames-%s.jsonl" % name), "--info", info], "display " + name)
+                session["displays"].append({"name": name, "kind": kind, "browser_info": info})
+                browsers.append((info + ".ready", processes[-1][1]))
+                continue
             elif kind == "namespace":
                 prefix = ["unshare", "-T", "--monotonic", str(NAMESPACE_OFFSET_S), "--fork", "--kill-child=SIGTERM"]
                 offset_ns = NAMESPACE_OFFSET_S * 1_000_000_000
@@ -108,6 +136,8 @@ def run_session(binaries, directory, displays, text, drift_ppm=0.0, latency_ms=5
                             "--frame-log", os.path.join(directory, "frames-%s.jsonl" % name),
                             "--log-level", "warning"], "display " + name)
             session["displays"].append({"name": name, "kind": kind, "local_minus_true_ns": offset_ns})
+        for ready, process in browsers:  # chromium started, the page connected and drawing
+            wait_for_file(ready, process, 90)
         time.sleep(settle_s)  # connections made, clock estimates settled
         log("  speaking %d characters to %d display(s)%s" %
             (len(text), len(displays), " with the sink drifting %+g ppm" % drift_ppm if drift_ppm else ""))
@@ -123,6 +153,9 @@ def run_session(binaries, directory, displays, text, drift_ppm=0.0, latency_ms=5
                 stop(p)
         stop(recorder)
         stop(server)
+        for entry in session["displays"]:
+            if "browser_info" in entry:
+                entry["local_minus_true_ns"] = browser_local_minus_true_ns(entry["browser_info"])
         if server.returncode != 0:
             raise RuntimeError("avspeechd exited with status %d (see %s)" % (server.returncode, logs.name))
         with open(os.path.join(directory, "session.json"), "w") as f:
