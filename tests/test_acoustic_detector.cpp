@@ -5,12 +5,15 @@
 // ctest-link: avspeech_acoustic
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
 
 #include "bench/acoustic/acoustic_check.hpp"
 #include "bench/acoustic/level_change.hpp"
+#include "bench/acoustic/spectral_shape.hpp"
+#include "bench/acoustic/spectral_transition.hpp"
 
 using namespace avspeech;
 using namespace avspeech::acoustic;
@@ -121,4 +124,101 @@ TEST_CASE("the lips check counts shut lips on a sounding vowel and bilabials tha
   CHECK(g.vowel_frames > 70);
   CHECK(check_lips(levels, t, late).shut_on_vowel >= 3);
   CHECK(check_lips(levels, t, never).never_shut == 1);
+}
+
+namespace {
+
+// A formant synthesizer: a 120 Hz pulse train (its pitch falling slowly, as speech's does)
+// through four cascaded resonators whose frequencies hold, then move linearly from
+// `from` to `to` over `ramp_s` starting at `onset_s`, then hold: a liquid or glide and the
+// vowel after it, with a transition whose onset is known exactly.
+struct Formants {
+  double f1, f2, f3, f4;
+};
+Recording formant_transition(Formants from, Formants to, double onset_s, double ramp_s, double total_s) {
+  Recording r{kRate, {}};
+  const auto n = static_cast<std::size_t>(total_s * kRate);
+  constexpr std::array<double, 4> bandwidth = {80, 100, 150, 200};
+  std::array<double, 4> y1{}, y2{};
+  double phase = 0, source = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / kRate;
+    const double u = std::clamp((t - onset_s) / std::max(ramp_s, 1e-9), 0.0, 1.0);
+    const std::array<double, 4> f = {from.f1 + (to.f1 - from.f1) * u, from.f2 + (to.f2 - from.f2) * u,
+                                     from.f3 + (to.f3 - from.f3) * u, from.f4 + (to.f4 - from.f4) * u};
+    const double f0 = 125 - 20 * t / total_s;
+    phase += f0 / kRate;
+    double x = 0;
+    if (phase >= 1) {
+      phase -= 1;
+      x = 1;
+    }
+    source = 0.97 * source + x;  // a glottal pulse's falling spectrum
+    double v = source;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const double rr = std::exp(-std::numbers::pi * bandwidth[k] / kRate);
+      const double b = 2 * rr * std::cos(2 * std::numbers::pi * f[k] / kRate), c = -rr * rr;
+      const double out = (1 - b - c) * v + b * y1[k] + c * y2[k];
+      y2[k] = y1[k];
+      y1[k] = out;
+      v = out;
+    }
+    r.samples.push_back(static_cast<std::int16_t>(std::clamp(3000 * v, -32000.0, 32000.0)));
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("the spectral shape finds where a formant transition starts, where the level hardly changes") {
+  struct Case {
+    const char* name;
+    Formants from, to;
+    double ramp_s;
+  };
+  // Formant targets after Peterson & Barney and Espy-Wilson's liquids (Hz).
+  const Case cases[] = {
+      {"l -> a", {360, 1000, 2700, 3500}, {750, 1250, 2600, 3600}, 0.040},
+      {"r -> e", {400, 1100, 1600, 3300}, {580, 1800, 2600, 3500}, 0.050},
+      {"w -> i", {320, 700, 2300, 3300}, {280, 2250, 2950, 3600}, 0.070},
+      {"j -> u", {270, 2200, 3000, 3700}, {320, 900, 2300, 3400}, 0.060},
+      {"l -> i, abrupt (a lateral release)", {360, 1000, 2700, 3500}, {280, 2250, 2950, 3600}, 0.0},
+  };
+  std::vector<double> mid_band_change;
+  constexpr double kOnset = 0.200;
+  for (const Case& c : cases) {
+    const Recording r = formant_transition(c.from, c.to, kOnset, c.ramp_s, 0.450);
+    const SpectralShape shape(r);
+    const BandLevels levels(r);
+    // The check's window for a vowel after a liquid (25 ms before the claimed boundary, 60
+    // after), the claim 20 ms early to 10 ms late: the onset found does not move with it.
+    for (const double claim : {kOnset - 0.020, kOnset - 0.010, kOnset, kOnset + 0.010, kOnset + 0.020}) {
+      const auto found = find_transition(shape, claim - 0.025, claim + 0.060, 3);
+      REQUIRE(found);
+      INFO(c.name << ": onset at " << kOnset * 1000 << " ms, claim " << claim * 1000 << ", found "
+                  << found->onset * 1000 << " .. " << found->end * 1000 << " ms, " << found->change_db << " dB");
+      CHECK(found->change_db >= 3);
+      if (claim > kOnset + 0.015) {
+        // Only 5 ms of the window lie before the onset, less than the 20 ms analysis
+        // window's smear: the onset is found late, but the claim still shows 7 ms late or more.
+        CHECK(claim - found->onset >= 0.007);
+      } else if (c.ramp_s > 0) {
+        // A glide: within 5 ms with at least 25 ms of the window before its onset, within 9
+        // with 15 ms (a glide that starts slowly in the shape is found a little late).
+        CHECK(std::abs(found->onset - kOnset) <= (claim > kOnset ? 0.009 : 0.005));
+      } else {
+        // A step (no glide) is found up to 10 ms early: the smear, which a glide does not show.
+        CHECK((found->onset <= kOnset + 0.002 && found->onset >= kOnset - 0.010));
+      }
+    }
+    // What the level alone sees of the same change (the formants' band, 30 ms either side).
+    mid_band_change.push_back(
+        std::abs(levels.at(Band::mid, kOnset + c.ramp_s + 0.030) - levels.at(Band::mid, kOnset - 0.030)));
+  }
+  // w -> i changes the formants' band level by about as little as the level detector's
+  // threshold (6 dB): the shape sees it at 14 dB.
+  CHECK(*std::min_element(mid_band_change.begin(), mid_band_change.end()) < 6.5);
+  // A steady vowel whose pitch falls has no transition of 3 dB.
+  const Recording steady = formant_transition({700, 1200, 2600, 3500}, {700, 1200, 2600, 3500}, kOnset, 0.040, 0.450);
+  CHECK_FALSE(find_transition(SpectralShape(steady), 0.100, 0.300, 3));
 }

@@ -5,7 +5,10 @@ add_library(avspeech_acoustic STATIC
   acoustic_check.cpp
   band_levels.cpp
   fft.cpp
-  level_change.cpp)
+  level_change.cpp
+  short_time_spectrum.cpp
+  spectral_shape.cpp
+  spectral_transition.cpp)
 target_include_directories(avspeech_acoustic PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_acoustic PUBLIC avspeech_common PRIVATE avspeech_warnings)
 

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "bench/acoustic/level_change.hpp"
+#include "bench/acoustic/spectral_transition.hpp"
 
 namespace avspeech::acoustic {
 namespace {
@@ -20,12 +21,37 @@ constexpr double kShut = 0.8;       // lip_closure from which the lips count as 
 constexpr double kFullyShut = 0.95;
 constexpr double kSoundingDb = 15;  // a vowel sounds while within this of its peak
 constexpr double kMinChangeDb = 6;  // a landmark is a level change of at least this
+constexpr double kMinShapeChangeDb = 3;  // ... or a change of the spectrum's shape (RMS over its bands)
 
 double ms(double seconds) { return seconds * 1000; }
 
 bool bilabial_at(const std::vector<PhonemeSegment>& ph, std::size_t i) {
   const std::string& ipa = ph[i].ipa;
   return ipa.starts_with("p") || ipa.starts_with("b") || ipa.starts_with("m");
+}
+
+// The run of voiced frames within [from, to] that overlaps [middle, to] most.
+std::pair<double, double> voiced_stretch(const BandLevels& levels, double from, double to, double middle) {
+  constexpr double kVoicedDb = 20;
+  const double hop = BandLevels::kHopSeconds;
+  double peak = -1e9;
+  for (double t = from; t <= to; t += hop) peak = std::max(peak, levels.at(Band::low, t));
+  std::pair<double, double> best{from, to};
+  double best_overlap = -1;
+  for (double t = from; t <= to;) {
+    if (levels.at(Band::low, t) < peak - kVoicedDb) {
+      t += hop;
+      continue;
+    }
+    const double start = t;
+    while (t <= to && levels.at(Band::low, t) >= peak - kVoicedDb) t += hop;
+    const double overlap = std::min(t, to) - std::max(start, middle);
+    if (overlap > best_overlap) {
+      best_overlap = overlap;
+      best = {start, t - hop};
+    }
+  }
+  return best;
 }
 
 }  // namespace
@@ -52,11 +78,16 @@ const std::vector<std::string>& measured_classes() {
   return classes;
 }
 
-std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const UtteranceTimeline& timeline) {
+std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const SpectralShape& shape,
+                                              const UtteranceTimeline& timeline) {
   const auto& ph = timeline.phonemes();
   const double rate = timeline.sample_rate();
   const auto sec = [&](SampleIndex s) { return static_cast<double>(s) / rate; };
   std::vector<BoundaryOffset> out;
+  // Every search window is fixed around the boundary it checks, its reach chosen by the two
+  // classes alone: nothing else the timeline says (its other boundaries, a stop's release,
+  // the sounds' lengths) moves it, so a boundary placed wrong by up to the reach is found
+  // wrong by as much.
   constexpr double kReach = 0.040;
   for (std::size_t i = 1; i < ph.size(); ++i) {
     const PhonemeSegment& prev = ph[i - 1];
@@ -64,46 +95,49 @@ std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const U
     if (prev.end() != cur.start) continue;  // a gap: no boundary between the two
     const SoundClass a = classify(prev.ipa), b = classify(cur.ipa);
     const double boundary = sec(cur.start);
-    // Search between the middles of the two sounds, at most kReach from the boundary.
-    // (After a stop, from its release: the burst is a change of its own.)
-    const double prev_middle = prev.closure > 0 ? sec(prev.release()) + 0.002 : sec(prev.start) + sec(prev.duration) / 2;
-    const double from = std::max(prev_middle, boundary - kReach);
-    const double to = std::min(sec(cur.closure > 0 ? cur.release() : cur.start + cur.duration / 2), boundary + kReach);
-    const auto measure = [&](const char* what, Band band, Change change, double t, double lo, double hi) {
-      const auto found = find_change(levels, band, change, lo, hi, kMinChangeDb);
+    const auto level = [&](const char* what, Band band, Change change, double t, double before, double after) {
+      const auto found = find_change(levels, band, change, t - before, t + after, kMinChangeDb);
       out.push_back({what, cur.ipa, t, found ? std::optional<double>(found->landmark) : std::nullopt});
+    };
+    const auto spectral = [&](const char* what, double t, double before, double after) {
+      // A formant transition is a change between two voiced sounds: the fit sees only the
+      // voiced stretch of the window that holds most of the part after the boundary (a
+      // stop's closure and burst before a short liquid, "tɹuː", would be a change of their
+      // own). Voiced: the voicing band within kVoicedDb of its peak in the window.
+      const auto [lo, hi] = voiced_stretch(levels, t - before, t + after, t);
+      const auto found = find_transition(shape, lo, hi, kMinShapeChangeDb);
+      out.push_back({what, cur.ipa, t, found ? std::optional<double>(found->onset) : std::nullopt});
     };
     const bool sounding_before = a != SoundClass::pause;
     switch (b) {
       case SoundClass::stop:
-        if (sounding_before) measure("stop closure", Band::all, Change::fall, boundary, from, to);
-        if (cur.closure > 0 && cur.closure < cur.duration) {
-          const double release = sec(cur.release());
-          measure("stop release", Band::high, Change::rise, release, std::max(boundary, release - kReach),
-                  std::min(sec(cur.end()), release + kReach));
-        }
+        if (sounding_before) level("stop closure", Band::all, Change::fall, boundary, kReach, kReach);
+        if (cur.closure > 0 && cur.closure < cur.duration)
+          level("stop release", Band::high, Change::rise, sec(cur.release()), 0.025, 0.025);
         break;
       case SoundClass::nasal:
-        if (a == SoundClass::vowel) measure("nasal", Band::mid, Change::fall, boundary, from, to);
+        if (a == SoundClass::vowel) level("nasal", Band::mid, Change::fall, boundary, kReach, kReach);
         break;
       case SoundClass::liquid:
-        if (a == SoundClass::vowel) measure("liquid/glide", Band::mid, Change::fall, boundary, from, to);
+        if (a == SoundClass::vowel) level("liquid/glide", Band::mid, Change::fall, boundary, kReach, kReach);
         break;
       case SoundClass::fricative:
         if (a == SoundClass::vowel || a == SoundClass::pause || a == SoundClass::stop)
-          measure("fricative", Band::high, Change::rise, boundary, from, to);
+          level("fricative", Band::high, Change::rise, boundary, kReach, 0.020);
         break;
       case SoundClass::vowel:
-        // After a release or frication, the whole level rises with the voice (the formants'
-        // band alone already rises through an aspiration); after a sonorant, the formants'.
-        if (a == SoundClass::stop) measure("vowel after stop", Band::all, Change::rise, boundary, from, to);
-        else if (a == SoundClass::nasal) measure("vowel after nasal", Band::mid, Change::rise, boundary, from, to);
-        else if (a == SoundClass::liquid) measure("vowel after liquid/glide", Band::mid, Change::rise, boundary, from, to);
-        else if (a == SoundClass::fricative) measure("vowel after fricative", Band::all, Change::rise, boundary, from, to);
+        // After a stop, the voice's onset (the burst and an aspiration have no energy under
+        // 400 Hz); after a fricative, the whole level rises with the voice; after a nasal
+        // the formants' level rises out of the murmur; after a liquid or glide the level
+        // hardly changes, the formants move: where their transition starts.
+        if (a == SoundClass::stop) level("vowel after stop", Band::all, Change::rise, boundary, 0.015, kReach);
+        else if (a == SoundClass::nasal) level("vowel after nasal", Band::mid, Change::rise, boundary, kReach, 0.025);
+        else if (a == SoundClass::liquid) spectral("vowel after liquid/glide", boundary, 0.025, 0.060);
+        else if (a == SoundClass::fricative)
+          level("vowel after fricative", Band::all, Change::rise, boundary, kReach, kReach);
         break;
       case SoundClass::pause:
-        if (sounding_before && cur.duration > 0)
-          measure("pause", Band::all, Change::fall, boundary, from, std::min(sec(cur.end()), boundary + kReach));
+        if (sounding_before && cur.duration > 0) level("pause", Band::all, Change::fall, boundary, kReach, kReach);
         break;
       case SoundClass::other: break;
     }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bench/acoustic/band_levels.hpp"
+#include "bench/acoustic/spectral_shape.hpp"
 #include "common/timeline.hpp"
 
 namespace avspeech::acoustic {
@@ -29,7 +30,8 @@ struct BoundaryOffset {
 };
 
 // Every boundary of `timeline` the check knows how to measure.
-std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const UtteranceTimeline& timeline);
+std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const SpectralShape& shape,
+                                              const UtteranceTimeline& timeline);
 
 // The classes in report order.
 const std::vector<std::string>& measured_classes();

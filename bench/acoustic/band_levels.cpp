@@ -1,13 +1,11 @@
 #include "bench/acoustic/band_levels.hpp"
 
-#include "bench/acoustic/fft.hpp"
+#include "bench/acoustic/short_time_spectrum.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <cstring>
 #include <fstream>
-#include <numbers>
 #include <stdexcept>
 
 namespace avspeech::acoustic {
@@ -52,39 +50,21 @@ Recording read_wav(const std::filesystem::path& path) {
 }
 
 BandLevels::BandLevels(const Recording& recording) {
-  const int rate = recording.sample_rate;
-  const auto window = static_cast<std::size_t>(std::lround(kWindowSeconds * rate));
-  std::size_t n = 1;
-  while (n < window) n <<= 1;
-  std::vector<double> hann(window);
-  double power_gain = 0;
-  for (std::size_t i = 0; i < window; ++i) {
-    hann[i] = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * (static_cast<double>(i) + 0.5) / static_cast<double>(window));
-    power_gain += hann[i] * hann[i];
-  }
-  const double bin_hz = static_cast<double>(rate) / static_cast<double>(n);
-  const auto bin = [&](double hz) { return std::min<std::size_t>(n / 2, static_cast<std::size_t>(hz / bin_hz)); };
-  const std::array<std::pair<std::size_t, std::size_t>, kBandCount> bands = {
-      {{0, n / 2}, {0, bin(400)}, {bin(800), bin(3500)}, {bin(3500), bin(8000)}}};
-  const auto total = recording.samples.size();
-  const auto frames = static_cast<std::size_t>(recording.seconds() / kHopSeconds) + 1;
-  levels_.resize(frames);
-  std::vector<std::complex<double>> buffer(n);
-  for (std::size_t k = 0; k < frames; ++k) {
-    const auto centre = static_cast<long long>(std::llround(static_cast<double>(k) * kHopSeconds * rate));
-    std::fill(buffer.begin(), buffer.end(), 0.0);
-    for (std::size_t i = 0; i < window; ++i) {
-      const long long s = centre - static_cast<long long>(window / 2) + static_cast<long long>(i);
-      if (s >= 0 && static_cast<std::size_t>(s) < total) buffer[i] = hann[i] * recording.samples[static_cast<std::size_t>(s)];
+  std::array<std::pair<std::size_t, std::size_t>, kBandCount> bands{};
+  for_each_spectrum(recording, kWindowSeconds, kHopSeconds, 0, [&](const SpectrumFrame& f) {
+    const std::size_t n = f.bins->size();
+    if (f.index == 0) {
+      const auto bin = [&](double hz) { return std::min<std::size_t>(n / 2, static_cast<std::size_t>(hz / f.bin_hz)); };
+      bands = {{{0, n / 2}, {0, bin(400)}, {bin(800), bin(3500)}, {bin(3500), bin(8000)}}};
     }
-    fft(buffer);
+    auto& level = levels_.emplace_back();
     for (std::size_t b = 0; b < kBandCount; ++b) {
       double energy = 0;
-      for (std::size_t j = bands[b].first; j <= bands[b].second; ++j) energy += std::norm(buffer[j]);
+      for (std::size_t j = bands[b].first; j <= bands[b].second; ++j) energy += std::norm((*f.bins)[j]);
       // Parseval: one-sided spectrum, normalised to the mean square of the windowed frame.
-      levels_[k][b] = 10 * std::log10(2 * energy / (static_cast<double>(n) * power_gain) + 1.0);
+      level[b] = 10 * std::log10(2 * energy / (static_cast<double>(n) * f.power_gain) + 1.0);
     }
-  }
+  });
 }
 
 double BandLevels::at(Band b, double seconds) const {

@@ -81,8 +81,9 @@ int main(int argc, char** argv) {
     for (const Case& c : cases) {
       const Recording recording = read_wav(c.wav);
       const BandLevels levels(recording);
+      const SpectralShape shape(recording);
       const UtteranceTimeline timeline = read_timeline_file(c.timeline);
-      const auto offsets_found = measure_boundaries(levels, timeline);
+      const auto offsets_found = measure_boundaries(levels, shape, timeline);
       std::map<std::string, std::vector<double>> by_class;
       std::map<std::string, int> missed;
       for (const auto& b : offsets_found) {
