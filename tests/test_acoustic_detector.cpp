@@ -193,7 +193,7 @@ TEST_CASE("the spectral shape finds where a formant transition starts, where the
     // The check's window for a vowel after a liquid (25 ms before the claimed boundary, 60
     // after), the claim 20 ms early to 10 ms late: the onset found does not move with it.
     for (const double claim : {kOnset - 0.020, kOnset - 0.010, kOnset, kOnset + 0.010, kOnset + 0.020}) {
-      const auto found = find_transition(shape, claim - 0.025, claim + 0.060, 3);
+      const auto found = find_transition(shape, claim - 0.025, claim + 0.035, 3);
       REQUIRE(found);
       INFO(c.name << ": onset at " << kOnset * 1000 << " ms, claim " << claim * 1000 << ", found "
                   << found->onset * 1000 << " .. " << found->end * 1000 << " ms, " << found->change_db << " dB");

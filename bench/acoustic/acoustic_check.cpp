@@ -132,7 +132,7 @@ std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const S
         // hardly changes, the formants move: where their transition starts.
         if (a == SoundClass::stop) level("vowel after stop", Band::all, Change::rise, boundary, 0.015, kReach);
         else if (a == SoundClass::nasal) level("vowel after nasal", Band::mid, Change::rise, boundary, kReach, 0.025);
-        else if (a == SoundClass::liquid) spectral("vowel after liquid/glide", boundary, 0.025, 0.060);
+        else if (a == SoundClass::liquid) spectral("vowel after liquid/glide", boundary, 0.025, 0.035);
         else if (a == SoundClass::fricative)
           level("vowel after fricative", Band::all, Change::rise, boundary, kReach, kReach);
         break;
