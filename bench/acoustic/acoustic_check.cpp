@@ -30,21 +30,29 @@ bool bilabial_at(const std::vector<PhonemeSegment>& ph, std::size_t i) {
   return ipa.starts_with("p") || ipa.starts_with("b") || ipa.starts_with("m");
 }
 
-// The run of voiced frames within [from, to] that overlaps [middle, to] most.
+// The run of voiced frames within [from, to] that overlaps [middle, to] most. Voiced: the
+// voicing band's envelope (its maximum within 6 ms, about a pitch period: a 10 ms window's
+// level dips by 10-15 dB between glottal pulses) within kVoicedDb of its peak in the window.
 std::pair<double, double> voiced_stretch(const BandLevels& levels, double from, double to, double middle) {
-  constexpr double kVoicedDb = 20;
+  constexpr double kVoicedDb = 25, kEnvelope = 0.006;
   const double hop = BandLevels::kHopSeconds;
+  const auto envelope = [&](double t) {
+    double e = -1e9;
+    for (double u = t - kEnvelope; u <= t + kEnvelope + 1e-9; u += hop) e = std::max(e, levels.at(Band::low, u));
+    return e;
+  };
   double peak = -1e9;
-  for (double t = from; t <= to; t += hop) peak = std::max(peak, levels.at(Band::low, t));
+  for (double t = from; t <= to; t += hop) peak = std::max(peak, envelope(t));
+  const auto voiced = [&](double t) { return envelope(t) >= peak - kVoicedDb; };
   std::pair<double, double> best{from, to};
   double best_overlap = -1;
   for (double t = from; t <= to;) {
-    if (levels.at(Band::low, t) < peak - kVoicedDb) {
+    if (!voiced(t)) {
       t += hop;
       continue;
     }
     const double start = t;
-    while (t <= to && levels.at(Band::low, t) >= peak - kVoicedDb) t += hop;
+    while (t <= to && voiced(t)) t += hop;
     const double overlap = std::min(t, to) - std::max(start, middle);
     if (overlap > best_overlap) {
       best_overlap = overlap;
@@ -119,7 +127,9 @@ std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const S
         if (a == SoundClass::vowel) level("nasal", Band::mid, Change::fall, boundary, kReach, kReach);
         break;
       case SoundClass::liquid:
-        if (a == SoundClass::vowel) level("liquid/glide", Band::mid, Change::fall, boundary, kReach, kReach);
+        // Where the vowel's formants start moving toward the liquid or glide (which may be
+        // as short as 15 ms: the move out of it can start 15 ms after its boundary).
+        if (a == SoundClass::vowel) spectral("liquid/glide", boundary, kReach, 0.025);
         break;
       case SoundClass::fricative:
         if (a == SoundClass::vowel || a == SoundClass::pause || a == SoundClass::stop)
