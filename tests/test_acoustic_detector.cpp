@@ -222,3 +222,26 @@ TEST_CASE("the spectral shape finds where a formant transition starts, where the
   const Recording steady = formant_transition({700, 1200, 2600, 3500}, {700, 1200, 2600, 3500}, kOnset, 0.040, 0.450);
   CHECK_FALSE(find_transition(SpectralShape(steady), 0.100, 0.300, 3));
 }
+
+TEST_CASE("a weak fricative after a bright vowel: its high band does not rise, its share of the level does") {
+  Synth s;
+  // A vowel with harmonics up to 8 kHz (a front vowel's upper formants), then, after a 12 ms
+  // gap of silence (as eSpeak NG leaves before many fricatives), frication weaker above
+  // 3.5 kHz than the vowel was, but now most of the level.
+  s.add(0.200, [](double t, double) {
+    double v = 0;  // harmonics of 120 Hz up to 8 kHz, falling 6 dB per octave
+    for (int h = 1; h * 120.0 < 8000; ++h) v += std::sin(2 * std::numbers::pi * 120.0 * h * t) / h;
+    return 2500 * v;
+  });
+  s.add(0.012, [](double, double) { return 0.0; });
+  s.add(0.150, [&](double, double) { return 150 * s.hiss(); });
+  const BandLevels levels(s.r);
+  INFO("high band: vowel " << levels.at(Band::high, 0.150) << " dB, fricative " << levels.at(Band::high, 0.280) << " dB");
+  REQUIRE(levels.at(Band::high, 0.280) < levels.at(Band::high, 0.150));
+  CHECK_FALSE(find_change(levels, Band::high, Change::rise, 0.212 - 0.040, 0.212 + 0.020, 6));
+  const auto share = find_change(levels, Band::high_share, Change::rise, 0.212 - 0.040, 0.212 + 0.020, 6);
+  REQUIRE(share);
+  INFO("the share rises at " << share->landmark * 1000 << " ms (frication from 212)");
+  // Frames whose window reaches into the gap are left out: found up to 4 ms late.
+  CHECK(std::abs(share->landmark - 0.212) <= 0.004);
+}

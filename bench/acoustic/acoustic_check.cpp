@@ -132,7 +132,10 @@ std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const S
         if (a == SoundClass::vowel) spectral("liquid/glide", boundary, kReach, 0.025);
         break;
       case SoundClass::fricative:
-        if (a == SoundClass::vowel || a == SoundClass::pause || a == SoundClass::stop)
+        // Frication taking over: after a vowel, the high band's share of the level rises;
+        // after silence or a stop's release, the high band itself.
+        if (a == SoundClass::vowel) level("fricative", Band::high_share, Change::rise, boundary, kReach, 0.020);
+        if (a == SoundClass::pause || a == SoundClass::stop)
           level("fricative", Band::high, Change::rise, boundary, kReach, 0.020);
         break;
       case SoundClass::vowel:

@@ -50,7 +50,7 @@ Recording read_wav(const std::filesystem::path& path) {
 }
 
 BandLevels::BandLevels(const Recording& recording) {
-  std::array<std::pair<std::size_t, std::size_t>, kBandCount> bands{};
+  std::array<std::pair<std::size_t, std::size_t>, 4> bands{};  // all, low, mid, high
   for_each_spectrum(recording, kWindowSeconds, kHopSeconds, 0, [&](const SpectrumFrame& f) {
     const std::size_t n = f.bins->size();
     if (f.index == 0) {
@@ -58,13 +58,30 @@ BandLevels::BandLevels(const Recording& recording) {
       bands = {{{0, n / 2}, {0, bin(400)}, {bin(800), bin(3500)}, {bin(3500), bin(8000)}}};
     }
     auto& level = levels_.emplace_back();
-    for (std::size_t b = 0; b < kBandCount; ++b) {
+    for (std::size_t b = 0; b < bands.size(); ++b) {
       double energy = 0;
       for (std::size_t j = bands[b].first; j <= bands[b].second; ++j) energy += std::norm((*f.bins)[j]);
       // Parseval: one-sided spectrum, normalised to the mean square of the windowed frame.
       level[b] = 10 * std::log10(2 * energy / (static_cast<double>(n) * f.power_gain) + 1.0);
     }
   });
+  constexpr double kSilentDb = 20;
+  const auto all = static_cast<std::size_t>(Band::all), high = static_cast<std::size_t>(Band::high),
+             share = static_cast<std::size_t>(Band::high_share);
+  // Frames whose window reaches into digital silence (within half a window of a silent
+  // frame) count as silent too: a sound cut off at the gap splatters over every band.
+  const auto half_window = static_cast<std::size_t>(kWindowSeconds / kHopSeconds / 2);
+  std::vector<bool> silent(levels_.size(), false);
+  for (std::size_t k = 0; k < levels_.size(); ++k) {
+    if (levels_[k][all] >= kSilentDb) continue;
+    for (std::size_t j = k > half_window ? k - half_window : 0; j <= std::min(levels_.size() - 1, k + half_window); ++j)
+      silent[j] = true;
+  }
+  double last_share = 0;
+  for (std::size_t k = 0; k < levels_.size(); ++k) {
+    if (!silent[k]) last_share = levels_[k][high] - levels_[k][all];
+    levels_[k][share] = last_share;
+  }
 }
 
 double BandLevels::at(Band b, double seconds) const {

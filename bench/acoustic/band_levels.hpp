@@ -24,8 +24,16 @@ enum class Band : std::uint8_t {
   low,   // 0 .. 400 Hz: voicing
   mid,   // 800 .. 3500 Hz: the formants of vowels and sonorants
   high,  // 3500 .. 8000 Hz: frication and bursts
+  // Not a band: high - all, the share of the level above 3.5 kHz, which rises where
+  // frication takes over from a voice even when the high band itself does not (a vowel's
+  // upper harmonics can be louder there than a weak fricative: de "ɪç"). In digital silence
+  // the share means nothing: a silent frame (all under 20 dB, or a window reaching into
+  // such silence) keeps the last sounding one's,
+  // so that frication after a gap (eSpeak NG puts 12 ms of silence before many fricatives)
+  // shows where it starts.
+  high_share,
 };
-inline constexpr std::size_t kBandCount = 4;
+inline constexpr std::size_t kBandCount = 5;
 
 class BandLevels {
  public:
