@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <future>
 #include <stdexcept>
@@ -45,8 +46,22 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
     to = std::min(to, produced_);
     if (to - from < 2) return std::max(to, from);
     const SampleIndex step = std::max<SampleIndex>(1, window / 10);
+    // The windows overlap tenfold: one running sum of the pre-emphasized squares over the
+    // whole span gives each window's energy at once (summed window by window, this was the
+    // engine's largest cost of its own: 1.1 % of its CPU in a profile, eSpeak NG 90 %).
+    const SampleIndex first = std::max(released_ + 1, from - window / 2);
+    const SampleIndex last = std::min(produced_, to + window / 2);
+    // In integers (20 x[i] - 19 x[i-1] is 20 times the pre-emphasized sample, exactly): an
+    // integer running sum has no floating-point add's latency to wait for at every sample.
+    std::vector<std::int64_t> energy(1, 0);
+    energy.reserve(static_cast<std::size_t>(std::max<SampleIndex>(0, last - first)) + 1);
+    for (SampleIndex i = first; i < last; ++i) {
+      const std::int64_t x = 20 * std::int64_t{held_[static_cast<std::size_t>(i - released_)]} -
+                             19 * std::int64_t{held_[static_cast<std::size_t>(i - 1 - released_)]};
+      energy.push_back(energy.back() + x * x);
+    }
     std::vector<double> level;  // dB, at from, from + step, ..., to
-    for (SampleIndex t = from; t <= to; t += step) level.push_back(level_db(t, window));
+    for (SampleIndex t = from; t <= to; t += step) level.push_back(level_db(energy, t, window, first, last));
     const double lowest = *std::min_element(level.begin(), level.end());
     if (level.back() - lowest <= 2 * margin_db) return to;
     for (std::size_t i = level.size(); i-- > 0;)
@@ -65,15 +80,15 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
   // The level (dB of the mean square) of the held samples within window/2 of t, after a
   // first-order pre-emphasis (x[i] - 0.95 x[i-1]): a nasal's murmur and a voice bar sound
   // mostly below 400 Hz, the vowel after them in its formants, so the opening shows as soon
-  // as the formants grow rather than once the whole level has.
-  double level_db(SampleIndex t, SampleIndex window) const {
-    const SampleIndex lo = std::max(released_ + 1, t - window / 2), hi = std::min(produced_, t + window / 2);
+  // as the formants grow rather than once the whole level has. `energy`: the running sum of
+  // 400 times those squares from sample `first` (energy[0] = 0) up to `last`.
+  static double level_db(const std::vector<std::int64_t>& energy, SampleIndex t, SampleIndex window, SampleIndex first,
+                         SampleIndex last) {
+    const SampleIndex lo = std::max(first, t - window / 2), hi = std::min(last, t + window / 2);
     if (hi <= lo) return 0;
-    double sum = 0;
-    for (SampleIndex i = lo; i < hi; ++i) {
-      const double x = held_[static_cast<std::size_t>(i - released_)] - 0.95 * held_[static_cast<std::size_t>(i - 1 - released_)];
-      sum += x * x;
-    }
+    const double sum =
+        static_cast<double>(energy[static_cast<std::size_t>(hi - first)] - energy[static_cast<std::size_t>(lo - first)]) /
+        400.0;  // (20 x)^2 = 400 x^2
     return 10 * std::log10(sum / static_cast<double>(hi - lo) + 1.0);
   }
 
