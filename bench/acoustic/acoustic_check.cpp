@@ -86,74 +86,99 @@ const std::vector<std::string>& measured_classes() {
   return classes;
 }
 
+namespace {
+
+// What each boundary is in the sound, by the classes of the two sounds alone, and the window
+// searched for it: fixed around the boundary (`before` and `after` it, seconds), so that
+// nothing else the timeline says (its other boundaries, a stop's release, the sounds'
+// lengths) moves it, and a boundary placed wrong by up to the reach is found wrong by as
+// much. docs/benchmarks.md says why each is the point the mouth must follow.
+struct Landmark {
+  const char* measured;
+  std::optional<Band> band;  // a level change in this band; none: the spectral shape's transition onset
+                             // (then `change` is unused)
+  Change change;
+  double before, after;
+};
+// The sound before stops: the whole level's fall, where it ends.
+constexpr Landmark kStopClosure{"stop closure", Band::all, Change::fall, 0.040, 0.040};
+// The burst: the high band's rise, where it starts.
+constexpr Landmark kStopRelease{"stop release", Band::high, Change::rise, 0.025, 0.025};
+// The murmur: the formants' level falls (the nasal tract takes over), where the fall ends.
+constexpr Landmark kNasal{"nasal", Band::mid, Change::fall, 0.040, 0.040};
+// The vowel's formants start moving toward the liquid or glide (it may be as short as 15 ms:
+// the move out of it can start 15 ms after its boundary).
+constexpr Landmark kLiquid{"liquid/glide", std::nullopt, Change::rise, 0.040, 0.025};
+// Frication taking over: after a vowel, the high band's share of the level rises...
+constexpr Landmark kFricativeAfterVowel{"fricative", Band::high_share, Change::rise, 0.040, 0.020};
+// ... after silence or a stop's release, the high band itself.
+constexpr Landmark kFricative{"fricative", Band::high, Change::rise, 0.040, 0.020};
+// The voice: the whole level rises, where it starts; searched from 15 ms before, as a stop's
+// burst comes 14.5 ms or more before the vowel (eSpeak NG, six languages) and is a rise of
+// its own.
+constexpr Landmark kVowelAfterStop{"vowel after stop", Band::all, Change::rise, 0.015, 0.040};
+// Out of the murmur, the formants' level rises, where it starts.
+constexpr Landmark kVowelAfterNasal{"vowel after nasal", Band::mid, Change::rise, 0.040, 0.025};
+// The formants start moving from the liquid or glide toward the vowel, where the level
+// hardly changes; up to 35 ms after (a short vowel's own end is a larger change).
+constexpr Landmark kVowelAfterLiquid{"vowel after liquid/glide", std::nullopt, Change::rise, 0.025, 0.035};
+// The voice after frication: the whole level rises, where it starts.
+constexpr Landmark kVowelAfterFricative{"vowel after fricative", Band::all, Change::rise, 0.040, 0.040};
+// The sound stops: the whole level's fall, where it ends.
+constexpr Landmark kPause{"pause", Band::all, Change::fall, 0.040, 0.040};
+
+const Landmark* landmark_of(SoundClass a, SoundClass b) {
+  switch (b) {
+    case SoundClass::stop: return a != SoundClass::pause ? &kStopClosure : nullptr;
+    case SoundClass::nasal: return a == SoundClass::vowel ? &kNasal : nullptr;
+    case SoundClass::liquid: return a == SoundClass::vowel ? &kLiquid : nullptr;
+    case SoundClass::fricative:
+      if (a == SoundClass::vowel) return &kFricativeAfterVowel;
+      return a == SoundClass::pause || a == SoundClass::stop ? &kFricative : nullptr;
+    case SoundClass::vowel:
+      switch (a) {
+        case SoundClass::stop: return &kVowelAfterStop;
+        case SoundClass::nasal: return &kVowelAfterNasal;
+        case SoundClass::liquid: return &kVowelAfterLiquid;
+        case SoundClass::fricative: return &kVowelAfterFricative;
+        default: return nullptr;
+      }
+    case SoundClass::pause: return a != SoundClass::pause ? &kPause : nullptr;
+    default: return nullptr;
+  }
+}
+
+}  // namespace
+
 std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const SpectralShape& shape,
                                               const UtteranceTimeline& timeline) {
   const auto& ph = timeline.phonemes();
   const double rate = timeline.sample_rate();
   const auto sec = [&](SampleIndex s) { return static_cast<double>(s) / rate; };
   std::vector<BoundaryOffset> out;
-  // Every search window is fixed around the boundary it checks, its reach chosen by the two
-  // classes alone: nothing else the timeline says (its other boundaries, a stop's release,
-  // the sounds' lengths) moves it, so a boundary placed wrong by up to the reach is found
-  // wrong by as much.
-  constexpr double kReach = 0.040;
+  const auto measure = [&](const Landmark& l, const std::string& ipa, double t) {
+    std::optional<double> found;
+    if (l.band) {
+      if (const auto change = find_change(levels, *l.band, l.change, t - l.before, t + l.after, kMinChangeDb))
+        found = change->landmark;
+    } else {
+      // A formant transition is a change between two voiced sounds: the fit sees only the
+      // voiced stretch of the window that holds most of the part after the boundary (a
+      // stop's closure and burst before a short liquid, "tɹuː", are changes of their own).
+      const auto [lo, hi] = voiced_stretch(levels, t - l.before, t + l.after, t);
+      if (const auto transition = find_transition(shape, lo, hi, kMinShapeChangeDb)) found = transition->onset;
+    }
+    out.push_back({l.measured, ipa, t, found});
+  };
   for (std::size_t i = 1; i < ph.size(); ++i) {
     const PhonemeSegment& prev = ph[i - 1];
     const PhonemeSegment& cur = ph[i];
     if (prev.end() != cur.start) continue;  // a gap: no boundary between the two
     const SoundClass a = classify(prev.ipa), b = classify(cur.ipa);
-    const double boundary = sec(cur.start);
-    const auto level = [&](const char* what, Band band, Change change, double t, double before, double after) {
-      const auto found = find_change(levels, band, change, t - before, t + after, kMinChangeDb);
-      out.push_back({what, cur.ipa, t, found ? std::optional<double>(found->landmark) : std::nullopt});
-    };
-    const auto spectral = [&](const char* what, double t, double before, double after) {
-      // A formant transition is a change between two voiced sounds: the fit sees only the
-      // voiced stretch of the window that holds most of the part after the boundary (a
-      // stop's closure and burst before a short liquid, "tɹuː", would be a change of their
-      // own). Voiced: the voicing band within kVoicedDb of its peak in the window.
-      const auto [lo, hi] = voiced_stretch(levels, t - before, t + after, t);
-      const auto found = find_transition(shape, lo, hi, kMinShapeChangeDb);
-      out.push_back({what, cur.ipa, t, found ? std::optional<double>(found->onset) : std::nullopt});
-    };
-    const bool sounding_before = a != SoundClass::pause;
-    switch (b) {
-      case SoundClass::stop:
-        if (sounding_before) level("stop closure", Band::all, Change::fall, boundary, kReach, kReach);
-        if (cur.closure > 0 && cur.closure < cur.duration)
-          level("stop release", Band::high, Change::rise, sec(cur.release()), 0.025, 0.025);
-        break;
-      case SoundClass::nasal:
-        if (a == SoundClass::vowel) level("nasal", Band::mid, Change::fall, boundary, kReach, kReach);
-        break;
-      case SoundClass::liquid:
-        // Where the vowel's formants start moving toward the liquid or glide (which may be
-        // as short as 15 ms: the move out of it can start 15 ms after its boundary).
-        if (a == SoundClass::vowel) spectral("liquid/glide", boundary, kReach, 0.025);
-        break;
-      case SoundClass::fricative:
-        // Frication taking over: after a vowel, the high band's share of the level rises;
-        // after silence or a stop's release, the high band itself.
-        if (a == SoundClass::vowel) level("fricative", Band::high_share, Change::rise, boundary, kReach, 0.020);
-        if (a == SoundClass::pause || a == SoundClass::stop)
-          level("fricative", Band::high, Change::rise, boundary, kReach, 0.020);
-        break;
-      case SoundClass::vowel:
-        // After a stop, the voice's onset (the burst and an aspiration have no energy under
-        // 400 Hz); after a fricative, the whole level rises with the voice; after a nasal
-        // the formants' level rises out of the murmur; after a liquid or glide the level
-        // hardly changes, the formants move: where their transition starts.
-        if (a == SoundClass::stop) level("vowel after stop", Band::all, Change::rise, boundary, 0.015, kReach);
-        else if (a == SoundClass::nasal) level("vowel after nasal", Band::mid, Change::rise, boundary, kReach, 0.025);
-        else if (a == SoundClass::liquid) spectral("vowel after liquid/glide", boundary, 0.025, 0.035);
-        else if (a == SoundClass::fricative)
-          level("vowel after fricative", Band::all, Change::rise, boundary, kReach, kReach);
-        break;
-      case SoundClass::pause:
-        if (sounding_before && cur.duration > 0) level("pause", Band::all, Change::fall, boundary, kReach, kReach);
-        break;
-      case SoundClass::other: break;
-    }
+    if (b == SoundClass::pause && cur.duration == 0) continue;
+    if (const Landmark* l = landmark_of(a, b)) measure(*l, cur.ipa, sec(cur.start));
+    if (b == SoundClass::stop && cur.closure > 0 && cur.closure < cur.duration)
+      measure(kStopRelease, cur.ipa, sec(cur.release()));
   }
   return out;
 }

@@ -1,8 +1,9 @@
 #pragma once
 // The project's own check of a timeline against its audio, independent of eSpeak NG's
 // marks: for each boundary the timeline puts between two phonemes, find in the recording
-// the level change that boundary should be (by the classes of the two sounds, from their
-// IPA), and measure timeline - landmark. And at frame level: the mouth a motion model drew
+// the change that boundary should be (by the classes of the two sounds, from their IPA: a
+// level change in a band, or where the spectrum's shape starts to move between two voiced
+// sounds), in a window fixed around the boundary, and measure timeline - landmark. And at frame level: the mouth a motion model drew
 // against the loudness of the recording (lips shut on a sounding vowel, bilabials that
 // never shut, closures complete before the sound stops).
 #include <map>
