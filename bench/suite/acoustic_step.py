@@ -100,9 +100,11 @@ def section(acoustic, out):
     """The report's section: every language and class, the lips, the plot."""
     lines = ["## The timeline against the sound (acoustic check)", "",
              "`avspeech render` per language (%s words); for each boundary the timeline puts between two sounds, "
-             "the level change it should be, found in the recording alone (bench/acoustic/: band levels, a "
-             "flat–ramp–flat fit; a rise's landmark where it starts, a fall's where it ends). Offset = timeline − "
-             "landmark; *missed*: no change of that kind (≥ 6 dB) within 40 ms." % ", ".join(
+             "the change it should be, found in the recording alone within a window fixed around it by the two "
+             "classes (bench/acoustic/: band levels, or between two voiced sounds the spectrum's shape; a "
+             "flat–ramp–flat fit; a rise's and a formant transition's landmark where it starts, a fall's where it "
+             "ends). Offset = timeline − landmark; *missed*: no change of that kind (≥ 6 dB in level, ≥ 3 dB RMS in "
+             "shape) in the window." % ", ".join(
                  "%s %d" % kv for kv in acoustic["words"].items()), "",
              "| language | boundary | n | missed | signed p50 | \\|offset\\| p50 | p90 | max |",
              "|---|---|---:|---:|---:|---:|---:|---:|"]
