@@ -245,3 +245,33 @@ TEST_CASE("a weak fricative after a bright vowel: its high band does not rise, i
   // Frames whose window reaches into the gap are left out: found up to 4 ms late.
   CHECK(std::abs(share->landmark - 0.212) <= 0.004);
 }
+
+TEST_CASE("the spectral shape finds where a transition into a liquid or glide arrives") {
+  struct Case {
+    const char* name;
+    Formants from, to;
+    double ramp_s;
+  };
+  const Case cases[] = {
+      {"a -> l", {750, 1250, 2600, 3600}, {360, 1000, 2700, 3500}, 0.030},
+      {"e -> r", {580, 1800, 2600, 3500}, {400, 1100, 1600, 3300}, 0.040},
+      {"i -> w", {280, 2250, 2950, 3600}, {320, 700, 2300, 3300}, 0.040},
+      {"u -> j", {320, 900, 2300, 3400}, {270, 2200, 3000, 3700}, 0.030},
+  };
+  for (const Case& c : cases) {
+    const double arrival = 0.200 + c.ramp_s;
+    const Recording r = formant_transition(c.from, c.to, 0.200, c.ramp_s, 0.450);
+    const SpectralShape shape(r);
+    // The check's window for a liquid after a vowel: 40 ms before its boundary, 25 after.
+    for (const double claim : {arrival - 0.010, arrival, arrival + 0.010}) {
+      const auto found = find_transition(shape, claim - 0.040, claim + 0.025, 3);
+      REQUIRE(found);
+      INFO(c.name << ": arrives at " << arrival * 1000 << " ms, claim " << claim * 1000 << ", found "
+                  << found->onset * 1000 << " .. " << found->end * 1000 << " ms");
+      // Transitions of 30-40 ms arrive within 6 ms. (A long glide's shape saturates before
+      // its formants arrive: 60-70 ms glides are found to end up to ~20 ms early, which is
+      // why a vowel's onset, not its arrival, is what the check measures after a liquid.)
+      CHECK(std::abs(found->end - arrival) <= 0.006);
+    }
+  }
+}

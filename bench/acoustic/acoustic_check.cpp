@@ -93,11 +93,13 @@ namespace {
 // nothing else the timeline says (its other boundaries, a stop's release, the sounds'
 // lengths) moves it, and a boundary placed wrong by up to the reach is found wrong by as
 // much. docs/benchmarks.md says why each is the point the mouth must follow.
+// A consonant starts where its constriction is complete (a level's fall, where it ends; a
+// formant transition, where it arrives), a vowel where the sound before it is released (a
+// rise, or a transition, where it starts).
 struct Landmark {
   const char* measured;
-  std::optional<Band> band;  // a level change in this band; none: the spectral shape's transition onset
-                             // (then `change` is unused)
-  Change change;
+  std::optional<Band> band;  // a level change in this band; none: a change of the spectrum's shape
+  Change change;             // rise: where it starts; fall: where it ends (the shape: where it arrives)
   double before, after;
 };
 // The sound before stops: the whole level's fall, where it ends.
@@ -106,9 +108,9 @@ constexpr Landmark kStopClosure{"stop closure", Band::all, Change::fall, 0.040, 
 constexpr Landmark kStopRelease{"stop release", Band::high, Change::rise, 0.025, 0.025};
 // The murmur: the formants' level falls (the nasal tract takes over), where the fall ends.
 constexpr Landmark kNasal{"nasal", Band::mid, Change::fall, 0.040, 0.040};
-// The vowel's formants start moving toward the liquid or glide (it may be as short as 15 ms:
-// the move out of it can start 15 ms after its boundary).
-constexpr Landmark kLiquid{"liquid/glide", std::nullopt, Change::rise, 0.040, 0.025};
+// The formants arrive at the liquid's or glide's: the end of the vowel's transition toward it
+// (it may be as short as 15 ms: the move out of it can start 15 ms after its boundary).
+constexpr Landmark kLiquid{"liquid/glide", std::nullopt, Change::fall, 0.040, 0.025};
 // Frication taking over: after a vowel, the high band's share of the level rises...
 constexpr Landmark kFricativeAfterVowel{"fricative", Band::high_share, Change::rise, 0.040, 0.020};
 // ... after silence or a stop's release, the high band itself.
@@ -166,7 +168,8 @@ std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const S
       // voiced stretch of the window that holds most of the part after the boundary (a
       // stop's closure and burst before a short liquid, "tɹuː", are changes of their own).
       const auto [lo, hi] = voiced_stretch(levels, t - l.before, t + l.after, t);
-      if (const auto transition = find_transition(shape, lo, hi, kMinShapeChangeDb)) found = transition->onset;
+      if (const auto transition = find_transition(shape, lo, hi, kMinShapeChangeDb))
+        found = l.change == Change::rise ? transition->onset : transition->end;
     }
     out.push_back({l.measured, ipa, t, found});
   };
