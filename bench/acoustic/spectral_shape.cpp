@@ -1,5 +1,6 @@
 #include "bench/acoustic/spectral_shape.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -14,9 +15,10 @@ double hz_of_mel(double m) { return 700 * (std::pow(10, m / 2595) - 1); }
 }  // namespace
 
 SpectralShape::SpectralShape(const Recording& recording) {
-  // A 512-point FFT (the 10 ms window zero-padded: 43 Hz bins) so that the lowest bands,
-  // ~100 Hz wide, still span a few bins.
+  // A 512-point FFT (the window zero-padded: 43 Hz bins) so that the lowest bands, ~100 Hz
+  // wide, still span a few bins.
   std::vector<std::vector<double>> weights;  // per band, per bin
+  std::vector<Vector> raw;                   // per frame, before the smoothing
   std::array<std::array<double, kBands>, kCoefficients> dct{};
   for (std::size_t c = 0; c < kCoefficients; ++c)
     for (std::size_t j = 0; j < kBands; ++j)
@@ -48,13 +50,25 @@ SpectralShape::SpectralShape(const Recording& recording) {
       log_energy[j] = 10 * std::log10(2 * e / (static_cast<double>(f.bins->size()) * f.power_gain) + 1.0);
       mean += log_energy[j] / kBands;
     }
-    Vector& shape = shapes_.emplace_back();
+    Vector& shape = raw.emplace_back();
     for (std::size_t c = 0; c < kCoefficients; ++c) {
       double sum = 0;
       for (std::size_t j = 0; j < kBands; ++j) sum += dct[c][j] * (log_energy[j] - mean);
       shape[c] = sum;
     }
   });
+  // The mean over +-kSmoothing frames; at the recording's ends, over the frames there are
+  // (the first and last frames repeated), so that the smoothing is the same everywhere.
+  const auto count = static_cast<long long>(raw.size());
+  shapes_.resize(raw.size());
+  for (long long k = 0; k < count; ++k) {
+    Vector sum{};
+    for (long long j = k - static_cast<long long>(kSmoothing); j <= k + static_cast<long long>(kSmoothing); ++j) {
+      const auto& v = raw[static_cast<std::size_t>(std::clamp<long long>(j, 0, count - 1))];
+      for (std::size_t c = 0; c < kCoefficients; ++c) sum[c] += v[c];
+    }
+    for (std::size_t c = 0; c < kCoefficients; ++c) shapes_[static_cast<std::size_t>(k)][c] = sum[c] / (2 * kSmoothing + 1);
+  }
 }
 
 }  // namespace avspeech::acoustic

@@ -11,6 +11,7 @@ namespace avspeech::acoustic {
 
 std::optional<SpectralTransition> find_transition(const SpectralShape& shape, double from, double to, double min_db) {
   constexpr std::size_t D = SpectralShape::kCoefficients;
+  constexpr auto S = static_cast<long long>(SpectralShape::kSmoothing);
   const double hop = BandLevels::kHopSeconds;
   const auto first = static_cast<long long>(std::ceil(std::max(0.0, from) / hop));
   const auto last = std::min(static_cast<long long>(std::floor(to / hop)), static_cast<long long>(shape.frames()) - 1);
@@ -19,45 +20,46 @@ std::optional<SpectralTransition> find_transition(const SpectralShape& shape, do
   // stretch, starts: at the voice's onset); the part after is at least 3 ms (it arrives).
   constexpr long long kMinAfter = 3;
   if (n < 8) return std::nullopt;
-  // Prefix sums per coefficient of y_i and i * y_i, and of |y_i|^2, so that each candidate
-  // ramp is fitted in O(D).
-  std::vector<std::array<double, D>> s0(static_cast<std::size_t>(n + 1)), s1(static_cast<std::size_t>(n + 1));
+  std::vector<std::array<double, D>> y(static_cast<std::size_t>(n));
+  std::array<double, D> y_sum{};
   double total_square = 0;
   for (long long i = 0; i < n; ++i) {
-    const auto& y = shape.at(static_cast<std::size_t>(first + i));
+    y[static_cast<std::size_t>(i)] = shape.at(static_cast<std::size_t>(first + i));
     for (std::size_t d = 0; d < D; ++d) {
-      s0[static_cast<std::size_t>(i + 1)][d] = s0[static_cast<std::size_t>(i)][d] + y[d];
-      s1[static_cast<std::size_t>(i + 1)][d] = s1[static_cast<std::size_t>(i)][d] + static_cast<double>(i) * y[d];
-      total_square += y[d] * y[d];
+      y_sum[d] += y[static_cast<std::size_t>(i)][d];
+      total_square += y[static_cast<std::size_t>(i)][d] * y[static_cast<std::size_t>(i)][d];
     }
   }
-  const auto sum = [&](const auto& s, long long a, long long b, std::size_t d) {  // over [a, b)
-    return s[static_cast<std::size_t>(b)][d] - s[static_cast<std::size_t>(a)][d];
-  };
+  // The model is flat - ramp - flat before the shape's smoothing: u(j) = 1 before the ramp,
+  // falling linearly to 0 across it, 0 after, over frames j = -S .. n-1+S; the frames seen
+  // are its mean over +-S, fitted as a u_s + b (1 - u_s). So the ramp found is the sound's,
+  // not the smoothing's.
   const long long max_ramp = static_cast<long long>(0.120 / hop);
+  std::vector<double> cumulative(static_cast<std::size_t>(n + 2 * S + 1)), smoothed(static_cast<std::size_t>(n));
   double best = std::numeric_limits<double>::infinity();
   std::optional<SpectralTransition> found;
   for (long long k1 = 0; k1 < n - kMinAfter; ++k1) {
     for (long long k2 = k1; k2 < std::min(n - kMinAfter, k1 + max_ramp); ++k2) {
-      // y_i ~ a u_i + b (1 - u_i): u = 1 before k1, falls linearly to 0 at k2, 0 after.
-      const double L = static_cast<double>(k2 - k1);
-      double ramp_u = 0, ramp_uu = 0;  // sums over the ramp [k1, k2]
-      if (k2 > k1) {
-        ramp_u = (L + 1) / 2;
-        ramp_uu = (L + 1) * (2 * L + 1) / (6 * L);
+      for (long long j = -S; j < n + S; ++j) {
+        const double u = j < k1 ? 1.0 : j >= k2 ? 0.0 : static_cast<double>(k2 - j) / static_cast<double>(k2 - k1);
+        cumulative[static_cast<std::size_t>(j + S + 1)] = cumulative[static_cast<std::size_t>(j + S)] + u;
       }
-      const double uu = static_cast<double>(k1) + ramp_uu;
-      const double uv = ramp_u - ramp_uu;
-      const double vv = static_cast<double>(n - 1 - k2) + (L + 1 - 2 * ramp_u + ramp_uu);
+      double uu = 0, vv = 0, uv = 0;
+      for (long long i = 0; i < n; ++i) {
+        const double us = (cumulative[static_cast<std::size_t>(i + 2 * S + 1)] - cumulative[static_cast<std::size_t>(i)]) /
+                          static_cast<double>(2 * S + 1);
+        smoothed[static_cast<std::size_t>(i)] = us;
+        uu += us * us;
+        vv += (1 - us) * (1 - us);
+        uv += us * (1 - us);
+      }
       const double det = uu * vv - uv * uv;
       if (det <= 1e-9) continue;
       double sse = total_square, change = 0;
       for (std::size_t d = 0; d < D; ++d) {
-        double ramp_uy = 0;
-        if (k2 > k1)
-          ramp_uy = (static_cast<double>(k2) * sum(s0, k1, k2 + 1, d) - sum(s1, k1, k2 + 1, d)) / L;
-        const double uy = sum(s0, 0, k1, d) + ramp_uy;
-        const double vy = sum(s0, k1, n, d) - ramp_uy;
+        double uy = 0;
+        for (long long i = 0; i < n; ++i) uy += smoothed[static_cast<std::size_t>(i)] * y[static_cast<std::size_t>(i)][d];
+        const double vy = y_sum[d] - uy;
         const double a = (uy * vv - vy * uv) / det, b = (vy * uu - uy * uv) / det;
         sse += -2 * (a * uy + b * vy) + a * a * uu + 2 * a * b * uv + b * b * vv;
         change += (b - a) * (b - a);
