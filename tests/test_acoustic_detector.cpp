@@ -95,6 +95,11 @@ TEST_CASE("the detector's classes of sound come from the IPA") {
   CHECK(classify("j") == SoundClass::liquid);
   CHECK(classify("ð") == SoundClass::fricative);
   CHECK(classify("ʁ") == SoundClass::liquid);
+  // Laterals, taps and trills touch: measured by their level, not their formants.
+  CHECK(classify("l") == SoundClass::lateral);
+  CHECK(classify("ɭ") == SoundClass::lateral);
+  CHECK(classify("ɾ") == SoundClass::lateral);
+  CHECK(classify("r") == SoundClass::lateral);
 }
 
 TEST_CASE("the lips check counts shut lips on a sounding vowel and bilabials that never shut") {

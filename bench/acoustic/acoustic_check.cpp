@@ -71,7 +71,8 @@ SoundClass classify(std::string_view ipa) {
     return SoundClass::vowel;
   if (starts_with_any(ipa, {"p", "b", "t", "d", "k", "ɡ", "g", "c", "ɟ", "q", "ʈ", "ɖ", "ʔ"})) return SoundClass::stop;
   if (starts_with_any(ipa, {"m", "n", "ŋ", "ɲ", "ɳ", "ɴ", "ɱ"})) return SoundClass::nasal;
-  if (starts_with_any(ipa, {"l", "ɫ", "ɭ", "ʎ", "r", "ɾ", "ɹ", "ʁ", "ʀ", "ɻ", "w", "j", "ɥ", "ɰ", "ʋ"}))
+  if (starts_with_any(ipa, {"l", "ɫ", "ɭ", "ʎ", "r", "ɾ", "ʀ"})) return SoundClass::lateral;
+  if (starts_with_any(ipa, {"ɹ", "ʁ", "ɻ", "w", "j", "ɥ", "ɰ", "ʋ"}))
     return SoundClass::liquid;
   if (starts_with_any(ipa, {"f", "v", "θ", "ð", "s", "z", "ʃ", "ʒ", "ç", "x", "ɣ", "χ", "h", "ɦ", "β", "ɸ", "ʂ", "ʐ", "ɕ",
                             "ʑ", "ʝ"}))
@@ -108,9 +109,16 @@ constexpr Landmark kStopClosure{"stop closure", Band::all, Change::fall, 0.040, 
 constexpr Landmark kStopRelease{"stop release", Band::high, Change::rise, 0.025, 0.025};
 // The murmur: the formants' level falls (the nasal tract takes over), where the fall ends.
 constexpr Landmark kNasal{"nasal", Band::mid, Change::fall, 0.040, 0.040};
-// The formants arrive at the liquid's or glide's: the end of the vowel's transition toward it
-// (it may be as short as 15 ms: the move out of it can start 15 ms after its boundary).
+// A glide or approximant (no contact) is complete where the formants arrive at its own: the
+// end of the vowel's transition toward it (it may be as short as 15 ms: the move out of it
+// can start 15 ms after its boundary).
 constexpr Landmark kLiquid{"liquid/glide", std::nullopt, Change::fall, 0.040, 0.025};
+// A lateral, tap or trill is complete where the tongue touches: an abrupt consonantal
+// landmark (Stevens, Acoustic Phonetics, 1998, ch. 9; Liu 1996), the formants' level falling
+// as the side channel or the contact takes over, like a nasal's murmur (ru "ə r": 64 to 47
+// dB between 11,102.5 and 11,105 ms). Its spectrum is no steady shape to arrive at: a trill
+// alternates contact and opening every 20-30 ms, and a lateral's formants jump at the contact.
+constexpr Landmark kLateral{"liquid/glide", Band::mid, Change::fall, 0.040, 0.025};
 // Frication taking over: after a vowel, the high band's share of the level rises...
 constexpr Landmark kFricativeAfterVowel{"fricative", Band::high_share, Change::rise, 0.040, 0.020};
 // ... after silence or a stop's release, the high band itself.
@@ -122,7 +130,10 @@ constexpr Landmark kVowelAfterStop{"vowel after stop", Band::all, Change::rise, 
 // Out of the murmur, the formants' level rises, where it starts.
 constexpr Landmark kVowelAfterNasal{"vowel after nasal", Band::mid, Change::rise, 0.040, 0.025};
 // The formants start moving from the liquid or glide toward the vowel, where the level
-// hardly changes; up to 35 ms after (a short vowel's own end is a larger change).
+// hardly changes; up to 35 ms after (a short vowel's own end is a larger change). Out of a
+// lateral, tap or trill too: eSpeak NG releases its contact gradually, with no abrupt rise
+// (fr "a l ɛ": the formants' level climbs from 47 to 66 dB between 1,795 and 1,845 ms, F1
+// 400 to 500 Hz at 1,822), so the onset of the move toward the vowel is its start.
 constexpr Landmark kVowelAfterLiquid{"vowel after liquid/glide", std::nullopt, Change::rise, 0.025, 0.035};
 // The voice after frication: the whole level rises, where it starts.
 constexpr Landmark kVowelAfterFricative{"vowel after fricative", Band::all, Change::rise, 0.040, 0.040};
@@ -134,6 +145,7 @@ const Landmark* landmark_of(SoundClass a, SoundClass b) {
     case SoundClass::stop: return a != SoundClass::pause ? &kStopClosure : nullptr;
     case SoundClass::nasal: return a == SoundClass::vowel ? &kNasal : nullptr;
     case SoundClass::liquid: return a == SoundClass::vowel ? &kLiquid : nullptr;
+    case SoundClass::lateral: return a == SoundClass::vowel ? &kLateral : nullptr;
     case SoundClass::fricative:
       if (a == SoundClass::vowel) return &kFricativeAfterVowel;
       return a == SoundClass::pause || a == SoundClass::stop ? &kFricative : nullptr;
@@ -141,7 +153,8 @@ const Landmark* landmark_of(SoundClass a, SoundClass b) {
       switch (a) {
         case SoundClass::stop: return &kVowelAfterStop;
         case SoundClass::nasal: return &kVowelAfterNasal;
-        case SoundClass::liquid: return &kVowelAfterLiquid;
+        case SoundClass::liquid:
+        case SoundClass::lateral: return &kVowelAfterLiquid;
         case SoundClass::fricative: return &kVowelAfterFricative;
         default: return nullptr;
       }

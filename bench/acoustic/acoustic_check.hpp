@@ -18,7 +18,10 @@
 
 namespace avspeech::acoustic {
 
-enum class SoundClass { pause, vowel, stop, nasal, liquid, fricative, other };
+// liquid: a glide or approximant (w j ɹ ʁ ...), made without contact; lateral: a lateral,
+// tap or trill (l ɭ ɾ r ...), whose tongue touches the palate or ridge. Both are reported as
+// "liquid/glide", but their landmarks differ (acoustic_check.cpp).
+enum class SoundClass { pause, vowel, stop, nasal, liquid, lateral, fricative, other };
 // By the phoneme's IPA (its first symbol; affricates are stops): the check's own table.
 SoundClass classify(std::string_view ipa);
 
