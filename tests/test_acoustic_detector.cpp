@@ -5,6 +5,7 @@
 // ctest-link: avspeech_acoustic
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -100,6 +101,37 @@ TEST_CASE("the detector's classes of sound come from the IPA") {
   CHECK(classify("ɭ") == SoundClass::lateral);
   CHECK(classify("ɾ") == SoundClass::lateral);
   CHECK(classify("r") == SoundClass::lateral);
+}
+
+TEST_CASE("a vowel after a voiceless fricative as loud as its onset is found where its formants appear") {
+  // es "s e": 200 ms of hiss, then a vowel as loud overall, which swells by 10 dB only from
+  // 20 ms into it. The whole level first rises over 15 ms late; the formants' level (7 dB:
+  // the hiss has little energy at 800-3500 Hz) at once.
+  Synth s;
+  s.add(0.200, [&](double, double) { return 1000 * s.hiss(); });
+  s.add(0.020, [](double t, double) { return 1000 * harmonic(t, 4000); });
+  s.add(0.200, [](double t, double u) { return 1000 * harmonic(t, 4000) * (1 + 2 * std::min(1.0, u * 5)); });
+  const BandLevels levels(s.r);
+  const SpectralShape shape(s.r);
+  UtteranceTimeline t(1, kRate);
+  TimelineChunk c;
+  c.phonemes = {{"s", 0, 4410}, {"e", 4410, 4851}};
+  c.visemes = {{Viseme::SS, 0, 4410, 0}, {Viseme::E, 4410, 4851, 1}};
+  c.end = 9261;
+  c.final = true;
+  t.append(c);
+  const auto whole = find_change(levels, Band::all, Change::rise, 0.160, 0.280, 6);
+  REQUIRE(whole);
+  CHECK(whole->landmark > 0.215);
+  const auto offsets = measure_boundaries(levels, shape, t);
+  const auto vowel = std::find_if(offsets.begin(), offsets.end(),
+                                  [](const BoundaryOffset& b) { return b.measured == "vowel after fricative"; });
+  REQUIRE(vowel != offsets.end());
+  REQUIRE(vowel->landmark);
+  INFO("the vowel's formants appear at 200 ms, found at " << *vowel->landmark * 1000 << " ms; the whole level rises at "
+                                                          << whole->landmark * 1000);
+  // Within 8 ms: one ramp fitted over the step and the swell after it starts a little late.
+  CHECK(std::abs(*vowel->landmark - 0.200) <= 0.008);
 }
 
 TEST_CASE("the lips check counts shut lips on a sounding vowel and bilabials that never shut") {

@@ -135,12 +135,26 @@ constexpr Landmark kVowelAfterNasal{"vowel after nasal", Band::mid, Change::rise
 // (fr "a l ɛ": the formants' level climbs from 47 to 66 dB between 1,795 and 1,845 ms, F1
 // 400 to 500 Hz at 1,822), so the onset of the move toward the vowel is its start.
 constexpr Landmark kVowelAfterLiquid{"vowel after liquid/glide", std::nullopt, Change::rise, 0.025, 0.035};
-// The voice after frication: the whole level rises, where it starts.
+// The voice after a voiced fricative, which voices through: the whole level rises as the
+// frication gives way, where the rise starts.
 constexpr Landmark kVowelAfterFricative{"vowel after fricative", Band::all, Change::rise, 0.040, 0.040};
+// After a voiceless one, where the voice starts exciting the formants: their level rises,
+// where it starts (as out of a nasal). The whole level need not rise there: es "s e", the s
+// is 62-65 dB and the e's first periods 62-66 dB, and the whole level's rise found was the
+// vowel's own crescendo, 22 ms after its formants appear (800-3500 Hz: 45 to 53 dB within
+// 2.5 ms, where the s's 3-4.4 kHz peaks give way to 500, 1800, 2400 Hz). Not the voicing
+// band: an open vowel's F1 lies above it (fr "f a", 800 Hz), and eSpeak NG's voiceless
+// fricatives can carry 50 dB below 400 Hz, so that rise came 26 ms late.
+constexpr Landmark kVowelAfterVoicelessFricative{"vowel after fricative", Band::mid, Change::rise, 0.040, 0.040};
+
+bool voiceless_fricative(std::string_view ipa) {
+  return starts_with_any(ipa, {"f", "θ", "s", "ʃ", "ç", "x", "χ", "h", "ɸ", "ʂ", "ɕ"});
+}
 // The sound stops: the whole level's fall, where it ends.
 constexpr Landmark kPause{"pause", Band::all, Change::fall, 0.040, 0.040};
 
-const Landmark* landmark_of(SoundClass a, SoundClass b) {
+const Landmark* landmark_of(std::string_view before, std::string_view after) {
+  const SoundClass a = classify(before), b = classify(after);
   switch (b) {
     case SoundClass::stop: return a != SoundClass::pause ? &kStopClosure : nullptr;
     case SoundClass::nasal: return a == SoundClass::vowel ? &kNasal : nullptr;
@@ -155,7 +169,8 @@ const Landmark* landmark_of(SoundClass a, SoundClass b) {
         case SoundClass::nasal: return &kVowelAfterNasal;
         case SoundClass::liquid:
         case SoundClass::lateral: return &kVowelAfterLiquid;
-        case SoundClass::fricative: return &kVowelAfterFricative;
+        case SoundClass::fricative:
+          return voiceless_fricative(before) ? &kVowelAfterVoicelessFricative : &kVowelAfterFricative;
         default: return nullptr;
       }
     case SoundClass::pause: return a != SoundClass::pause ? &kPause : nullptr;
@@ -190,9 +205,9 @@ std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const S
     const PhonemeSegment& prev = ph[i - 1];
     const PhonemeSegment& cur = ph[i];
     if (prev.end() != cur.start) continue;  // a gap: no boundary between the two
-    const SoundClass a = classify(prev.ipa), b = classify(cur.ipa);
+    const SoundClass b = classify(cur.ipa);
     if (b == SoundClass::pause && cur.duration == 0) continue;
-    if (const Landmark* l = landmark_of(a, b)) measure(*l, cur.ipa, sec(cur.start));
+    if (const Landmark* l = landmark_of(prev.ipa, cur.ipa)) measure(*l, cur.ipa, sec(cur.start));
     if (b == SoundClass::stop && cur.closure > 0 && cur.closure < cur.duration)
       measure(kStopRelease, cur.ipa, sec(cur.release()));
   }
