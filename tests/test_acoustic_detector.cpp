@@ -205,14 +205,16 @@ Recording formant_transition(Formants from, Formants to, double onset_s, double 
   return r;
 }
 
+// One synthetic transition: its name, the formants it moves between, and how long it takes.
+struct Case {
+  const char* name;
+  Formants from, to;
+  double ramp_s;
+};
+
 }  // namespace
 
 TEST_CASE("the spectral shape finds where a formant transition starts, where the level hardly changes") {
-  struct Case {
-    const char* name;
-    Formants from, to;
-    double ramp_s;
-  };
   // Formant targets after Peterson & Barney and Espy-Wilson's liquids (Hz).
   const Case cases[] = {
       {"l -> a", {360, 1000, 2700, 3500}, {750, 1250, 2600, 3600}, 0.040},
@@ -284,11 +286,6 @@ TEST_CASE("a weak fricative after a bright vowel: its high band does not rise, i
 }
 
 TEST_CASE("the spectral shape finds where a transition into a liquid or glide arrives") {
-  struct Case {
-    const char* name;
-    Formants from, to;
-    double ramp_s;
-  };
   const Case cases[] = {
       {"a -> l", {750, 1250, 2600, 3600}, {360, 1000, 2700, 3500}, 0.030},
       {"e -> r", {580, 1800, 2600, 3500}, {400, 1100, 1600, 3300}, 0.040},
