@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "bench/acoustic/level_change.hpp"
+#include "bench/acoustic/spectral_transition.hpp"
 
 namespace avspeech::acoustic {
 namespace {
@@ -20,12 +21,45 @@ constexpr double kShut = 0.8;       // lip_closure from which the lips count as 
 constexpr double kFullyShut = 0.95;
 constexpr double kSoundingDb = 15;  // a vowel sounds while within this of its peak
 constexpr double kMinChangeDb = 6;  // a landmark is a level change of at least this
+constexpr double kMinShapeChangeDb = 3;  // ... or a change of the spectrum's shape (RMS over its bands)
 
 double ms(double seconds) { return seconds * 1000; }
 
 bool bilabial_at(const std::vector<PhonemeSegment>& ph, std::size_t i) {
   const std::string& ipa = ph[i].ipa;
   return ipa.starts_with("p") || ipa.starts_with("b") || ipa.starts_with("m");
+}
+
+// The run of voiced frames within [from, to] that overlaps [middle, to] most. Voiced: the
+// voicing band's envelope (its maximum within 6 ms, about a pitch period: a 10 ms window's
+// level dips by 10-15 dB between glottal pulses) within kVoicedDb of its peak in the window.
+std::pair<double, double> voiced_stretch(const BandLevels& levels, double from, double to, double middle) {
+  constexpr double kVoicedDb = 25, kEnvelope = 0.006;
+  const double hop = BandLevels::kHopSeconds;
+  const auto envelope = [&](double t) {
+    double e = -1e9;
+    for (double u = t - kEnvelope; u <= t + kEnvelope + 1e-9; u += hop) e = std::max(e, levels.at(Band::low, u));
+    return e;
+  };
+  double peak = -1e9;
+  for (double t = from; t <= to; t += hop) peak = std::max(peak, envelope(t));
+  const auto voiced = [&](double t) { return envelope(t) >= peak - kVoicedDb; };
+  std::pair<double, double> best{from, to};
+  double best_overlap = -1;
+  for (double t = from; t <= to;) {
+    if (!voiced(t)) {
+      t += hop;
+      continue;
+    }
+    const double start = t;
+    while (t <= to && voiced(t)) t += hop;
+    const double overlap = std::min(t, to) - std::max(start, middle);
+    if (overlap > best_overlap) {
+      best_overlap = overlap;
+      best = {start, t - hop};
+    }
+  }
+  return best;
 }
 
 }  // namespace
@@ -37,7 +71,8 @@ SoundClass classify(std::string_view ipa) {
     return SoundClass::vowel;
   if (starts_with_any(ipa, {"p", "b", "t", "d", "k", "ɡ", "g", "c", "ɟ", "q", "ʈ", "ɖ", "ʔ"})) return SoundClass::stop;
   if (starts_with_any(ipa, {"m", "n", "ŋ", "ɲ", "ɳ", "ɴ", "ɱ"})) return SoundClass::nasal;
-  if (starts_with_any(ipa, {"l", "ɫ", "ɭ", "ʎ", "r", "ɾ", "ɹ", "ʁ", "ʀ", "ɻ", "w", "j", "ɥ", "ɰ", "ʋ"}))
+  if (starts_with_any(ipa, {"l", "ɫ", "ɭ", "ʎ", "r", "ɾ", "ʀ"})) return SoundClass::lateral;
+  if (starts_with_any(ipa, {"ɹ", "ʁ", "ɻ", "w", "j", "ɥ", "ɰ", "ʋ"}))
     return SoundClass::liquid;
   if (starts_with_any(ipa, {"f", "v", "θ", "ð", "s", "z", "ʃ", "ʒ", "ç", "x", "ɣ", "χ", "h", "ɦ", "β", "ɸ", "ʂ", "ʐ", "ɕ",
                             "ʑ", "ʝ"}))
@@ -52,61 +87,129 @@ const std::vector<std::string>& measured_classes() {
   return classes;
 }
 
-std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const UtteranceTimeline& timeline) {
+namespace {
+
+// What each boundary is in the sound, by the classes of the two sounds alone, and the window
+// searched for it: fixed around the boundary (`before` and `after` it, seconds), so that
+// nothing else the timeline says (its other boundaries, a stop's release, the sounds'
+// lengths) moves it, and a boundary placed wrong by up to the reach is found wrong by as
+// much. docs/benchmarks.md says why each is the point the mouth must follow.
+// A consonant starts where its constriction is complete (a level's fall, where it ends; a
+// formant transition, where it arrives), a vowel where the sound before it is released (a
+// rise, or a transition, where it starts).
+struct Landmark {
+  const char* measured;
+  std::optional<Band> band;  // a level change in this band; none: a change of the spectrum's shape
+  Change change;             // rise: where it starts; fall: where it ends (the shape: where it arrives)
+  double before, after;
+};
+// The sound before stops: the whole level's fall, where it ends.
+constexpr Landmark kStopClosure{"stop closure", Band::all, Change::fall, 0.040, 0.040};
+// The burst: the high band's rise, where it starts.
+constexpr Landmark kStopRelease{"stop release", Band::high, Change::rise, 0.025, 0.025};
+// The murmur: the formants' level falls (the nasal tract takes over), where the fall ends.
+constexpr Landmark kNasal{"nasal", Band::mid, Change::fall, 0.040, 0.040};
+// A glide or approximant (no contact) is complete where the formants arrive at its own: the
+// end of the vowel's transition toward it (it may be as short as 15 ms: the move out of it
+// can start 15 ms after its boundary).
+constexpr Landmark kLiquid{"liquid/glide", std::nullopt, Change::fall, 0.040, 0.025};
+// A lateral, tap or trill is complete where the tongue touches: an abrupt consonantal
+// landmark (Stevens, Acoustic Phonetics, 1998, ch. 9; Liu 1996), the formants' level falling
+// as the side channel or the contact takes over, like a nasal's murmur (ru "ə r": 64 to 47
+// dB between 11,102.5 and 11,105 ms). Its spectrum is no steady shape to arrive at: a trill
+// alternates contact and opening every 20-30 ms, and a lateral's formants jump at the contact.
+constexpr Landmark kLateral{"liquid/glide", Band::mid, Change::fall, 0.040, 0.025};
+// Frication taking over: after a vowel, the high band's share of the level rises...
+constexpr Landmark kFricativeAfterVowel{"fricative", Band::high_share, Change::rise, 0.040, 0.020};
+// ... after silence or a stop's release, the high band itself.
+constexpr Landmark kFricative{"fricative", Band::high, Change::rise, 0.040, 0.020};
+// The voice: the whole level rises, where it starts; searched from 15 ms before, as a stop's
+// burst comes 14.5 ms or more before the vowel (eSpeak NG, six languages) and is a rise of
+// its own.
+constexpr Landmark kVowelAfterStop{"vowel after stop", Band::all, Change::rise, 0.015, 0.040};
+// Out of the murmur, the formants' level rises, where it starts.
+constexpr Landmark kVowelAfterNasal{"vowel after nasal", Band::mid, Change::rise, 0.040, 0.025};
+// The formants start moving from the liquid or glide toward the vowel, where the level
+// hardly changes; up to 35 ms after (a short vowel's own end is a larger change). Out of a
+// lateral, tap or trill too: eSpeak NG releases its contact gradually, with no abrupt rise
+// (fr "a l ɛ": the formants' level climbs from 47 to 66 dB between 1,795 and 1,845 ms, F1
+// 400 to 500 Hz at 1,822), so the onset of the move toward the vowel is its start.
+constexpr Landmark kVowelAfterLiquid{"vowel after liquid/glide", std::nullopt, Change::rise, 0.025, 0.035};
+// The voice after a voiced fricative, which voices through: the whole level rises as the
+// frication gives way, where the rise starts.
+constexpr Landmark kVowelAfterFricative{"vowel after fricative", Band::all, Change::rise, 0.040, 0.040};
+// After a voiceless one, where the voice starts exciting the formants: their level rises,
+// where it starts (as out of a nasal). The whole level need not rise there: es "s e", the s
+// is 62-65 dB and the e's first periods 62-66 dB, and the whole level's rise found was the
+// vowel's own crescendo, 22 ms after its formants appear (800-3500 Hz: 45 to 53 dB within
+// 2.5 ms, where the s's 3-4.4 kHz peaks give way to 500, 1800, 2400 Hz). Not the voicing
+// band: an open vowel's F1 lies above it (fr "f a", 800 Hz), and eSpeak NG's voiceless
+// fricatives can carry 50 dB below 400 Hz, so that rise came 26 ms late.
+constexpr Landmark kVowelAfterVoicelessFricative{"vowel after fricative", Band::mid, Change::rise, 0.040, 0.040};
+
+bool voiceless_fricative(std::string_view ipa) {
+  return starts_with_any(ipa, {"f", "θ", "s", "ʃ", "ç", "x", "χ", "h", "ɸ", "ʂ", "ɕ"});
+}
+// The sound stops: the whole level's fall, where it ends.
+constexpr Landmark kPause{"pause", Band::all, Change::fall, 0.040, 0.040};
+
+const Landmark* landmark_of(std::string_view before, std::string_view after) {
+  const SoundClass a = classify(before), b = classify(after);
+  switch (b) {
+    case SoundClass::stop: return a != SoundClass::pause ? &kStopClosure : nullptr;
+    case SoundClass::nasal: return a == SoundClass::vowel ? &kNasal : nullptr;
+    case SoundClass::liquid: return a == SoundClass::vowel ? &kLiquid : nullptr;
+    case SoundClass::lateral: return a == SoundClass::vowel ? &kLateral : nullptr;
+    case SoundClass::fricative:
+      if (a == SoundClass::vowel) return &kFricativeAfterVowel;
+      return a == SoundClass::pause || a == SoundClass::stop ? &kFricative : nullptr;
+    case SoundClass::vowel:
+      switch (a) {
+        case SoundClass::stop: return &kVowelAfterStop;
+        case SoundClass::nasal: return &kVowelAfterNasal;
+        case SoundClass::liquid:
+        case SoundClass::lateral: return &kVowelAfterLiquid;
+        case SoundClass::fricative:
+          return voiceless_fricative(before) ? &kVowelAfterVoicelessFricative : &kVowelAfterFricative;
+        default: return nullptr;
+      }
+    case SoundClass::pause: return a != SoundClass::pause ? &kPause : nullptr;
+    default: return nullptr;
+  }
+}
+
+}  // namespace
+
+std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const SpectralShape& shape,
+                                              const UtteranceTimeline& timeline) {
   const auto& ph = timeline.phonemes();
   const double rate = timeline.sample_rate();
   const auto sec = [&](SampleIndex s) { return static_cast<double>(s) / rate; };
   std::vector<BoundaryOffset> out;
-  constexpr double kReach = 0.040;
+  const auto measure = [&](const Landmark& l, const std::string& ipa, double t) {
+    std::optional<double> found;
+    if (l.band) {
+      if (const auto change = find_change(levels, *l.band, l.change, t - l.before, t + l.after, kMinChangeDb))
+        found = change->landmark;
+    } else {
+      // A formant transition is a change between two voiced sounds: the fit sees only the
+      // voiced stretch of the window that holds most of the part after the boundary (a
+      // stop's closure and burst before a short liquid, "tɹuː", are changes of their own).
+      const auto [lo, hi] = voiced_stretch(levels, t - l.before, t + l.after, t);
+      if (const auto transition = find_transition(shape, lo, hi, kMinShapeChangeDb))
+        found = l.change == Change::rise ? transition->onset : transition->end;
+    }
+    out.push_back({l.measured, ipa, t, found});
+  };
   for (std::size_t i = 1; i < ph.size(); ++i) {
     const PhonemeSegment& prev = ph[i - 1];
     const PhonemeSegment& cur = ph[i];
     if (prev.end() != cur.start) continue;  // a gap: no boundary between the two
-    const SoundClass a = classify(prev.ipa), b = classify(cur.ipa);
-    const double boundary = sec(cur.start);
-    // Search between the middles of the two sounds, at most kReach from the boundary.
-    // (After a stop, from its release: the burst is a change of its own.)
-    const double prev_middle = prev.closure > 0 ? sec(prev.release()) + 0.002 : sec(prev.start) + sec(prev.duration) / 2;
-    const double from = std::max(prev_middle, boundary - kReach);
-    const double to = std::min(sec(cur.closure > 0 ? cur.release() : cur.start + cur.duration / 2), boundary + kReach);
-    const auto measure = [&](const char* what, Band band, Change change, double t, double lo, double hi) {
-      const auto found = find_change(levels, band, change, lo, hi, kMinChangeDb);
-      out.push_back({what, cur.ipa, t, found ? std::optional<double>(found->landmark) : std::nullopt});
-    };
-    const bool sounding_before = a != SoundClass::pause;
-    switch (b) {
-      case SoundClass::stop:
-        if (sounding_before) measure("stop closure", Band::all, Change::fall, boundary, from, to);
-        if (cur.closure > 0 && cur.closure < cur.duration) {
-          const double release = sec(cur.release());
-          measure("stop release", Band::high, Change::rise, release, std::max(boundary, release - kReach),
-                  std::min(sec(cur.end()), release + kReach));
-        }
-        break;
-      case SoundClass::nasal:
-        if (a == SoundClass::vowel) measure("nasal", Band::mid, Change::fall, boundary, from, to);
-        break;
-      case SoundClass::liquid:
-        if (a == SoundClass::vowel) measure("liquid/glide", Band::mid, Change::fall, boundary, from, to);
-        break;
-      case SoundClass::fricative:
-        if (a == SoundClass::vowel || a == SoundClass::pause || a == SoundClass::stop)
-          measure("fricative", Band::high, Change::rise, boundary, from, to);
-        break;
-      case SoundClass::vowel:
-        // After a release or frication, the whole level rises with the voice (the formants'
-        // band alone already rises through an aspiration); after a sonorant, the formants'.
-        if (a == SoundClass::stop) measure("vowel after stop", Band::all, Change::rise, boundary, from, to);
-        else if (a == SoundClass::nasal) measure("vowel after nasal", Band::mid, Change::rise, boundary, from, to);
-        else if (a == SoundClass::liquid) measure("vowel after liquid/glide", Band::mid, Change::rise, boundary, from, to);
-        else if (a == SoundClass::fricative) measure("vowel after fricative", Band::all, Change::rise, boundary, from, to);
-        break;
-      case SoundClass::pause:
-        if (sounding_before && cur.duration > 0)
-          measure("pause", Band::all, Change::fall, boundary, from, std::min(sec(cur.end()), boundary + kReach));
-        break;
-      case SoundClass::other: break;
-    }
+    const SoundClass b = classify(cur.ipa);
+    if (b == SoundClass::pause && cur.duration == 0) continue;
+    if (const Landmark* l = landmark_of(prev.ipa, cur.ipa)) measure(*l, cur.ipa, sec(cur.start));
+    if (b == SoundClass::stop && cur.closure > 0 && cur.closure < cur.duration)
+      measure(kStopRelease, cur.ipa, sec(cur.release()));
   }
   return out;
 }
