@@ -5,12 +5,16 @@
 // ctest-link: avspeech_acoustic
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
 
 #include "bench/acoustic/acoustic_check.hpp"
 #include "bench/acoustic/level_change.hpp"
+#include "bench/acoustic/spectral_shape.hpp"
+#include "bench/acoustic/spectral_transition.hpp"
 
 using namespace avspeech;
 using namespace avspeech::acoustic;
@@ -92,6 +96,42 @@ TEST_CASE("the detector's classes of sound come from the IPA") {
   CHECK(classify("j") == SoundClass::liquid);
   CHECK(classify("ð") == SoundClass::fricative);
   CHECK(classify("ʁ") == SoundClass::liquid);
+  // Laterals, taps and trills touch: measured by their level, not their formants.
+  CHECK(classify("l") == SoundClass::lateral);
+  CHECK(classify("ɭ") == SoundClass::lateral);
+  CHECK(classify("ɾ") == SoundClass::lateral);
+  CHECK(classify("r") == SoundClass::lateral);
+}
+
+TEST_CASE("a vowel after a voiceless fricative as loud as its onset is found where its formants appear") {
+  // es "s e": 200 ms of hiss, then a vowel as loud overall, which swells by 10 dB only from
+  // 20 ms into it. The whole level first rises over 15 ms late; the formants' level (7 dB:
+  // the hiss has little energy at 800-3500 Hz) at once.
+  Synth s;
+  s.add(0.200, [&](double, double) { return 1000 * s.hiss(); });
+  s.add(0.020, [](double t, double) { return 1000 * harmonic(t, 4000); });
+  s.add(0.200, [](double t, double u) { return 1000 * harmonic(t, 4000) * (1 + 2 * std::min(1.0, u * 5)); });
+  const BandLevels levels(s.r);
+  const SpectralShape shape(s.r);
+  UtteranceTimeline t(1, kRate);
+  TimelineChunk c;
+  c.phonemes = {{"s", 0, 4410}, {"e", 4410, 4851}};
+  c.visemes = {{Viseme::SS, 0, 4410, 0}, {Viseme::E, 4410, 4851, 1}};
+  c.end = 9261;
+  c.final = true;
+  t.append(c);
+  const auto whole = find_change(levels, Band::all, Change::rise, 0.160, 0.280, 6);
+  REQUIRE(whole);
+  CHECK(whole->landmark > 0.215);
+  const auto offsets = measure_boundaries(levels, shape, t);
+  const auto vowel = std::find_if(offsets.begin(), offsets.end(),
+                                  [](const BoundaryOffset& b) { return b.measured == "vowel after fricative"; });
+  REQUIRE(vowel != offsets.end());
+  REQUIRE(vowel->landmark);
+  INFO("the vowel's formants appear at 200 ms, found at " << *vowel->landmark * 1000 << " ms; the whole level rises at "
+                                                          << whole->landmark * 1000);
+  // Within 8 ms: one ramp fitted over the step and the swell after it starts a little late.
+  CHECK(std::abs(*vowel->landmark - 0.200) <= 0.008);
 }
 
 TEST_CASE("the lips check counts shut lips on a sounding vowel and bilabials that never shut") {
@@ -121,4 +161,151 @@ TEST_CASE("the lips check counts shut lips on a sounding vowel and bilabials tha
   CHECK(g.vowel_frames > 70);
   CHECK(check_lips(levels, t, late).shut_on_vowel >= 3);
   CHECK(check_lips(levels, t, never).never_shut == 1);
+}
+
+namespace {
+
+// A formant synthesizer: a 120 Hz pulse train (its pitch falling slowly, as speech's does)
+// through four cascaded resonators whose frequencies hold, then move linearly from
+// `from` to `to` over `ramp_s` starting at `onset_s`, then hold: a liquid or glide and the
+// vowel after it, with a transition whose onset is known exactly.
+struct Formants {
+  double f1, f2, f3, f4;
+};
+Recording formant_transition(Formants from, Formants to, double onset_s, double ramp_s, double total_s) {
+  Recording r{kRate, {}};
+  const auto n = static_cast<std::size_t>(total_s * kRate);
+  constexpr std::array<double, 4> bandwidth = {80, 100, 150, 200};
+  std::array<double, 4> y1{}, y2{};
+  double phase = 0, source = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / kRate;
+    const double u = std::clamp((t - onset_s) / std::max(ramp_s, 1e-9), 0.0, 1.0);
+    const std::array<double, 4> f = {from.f1 + (to.f1 - from.f1) * u, from.f2 + (to.f2 - from.f2) * u,
+                                     from.f3 + (to.f3 - from.f3) * u, from.f4 + (to.f4 - from.f4) * u};
+    const double f0 = 125 - 20 * t / total_s;
+    phase += f0 / kRate;
+    double x = 0;
+    if (phase >= 1) {
+      phase -= 1;
+      x = 1;
+    }
+    source = 0.97 * source + x;  // a glottal pulse's falling spectrum
+    double v = source;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const double rr = std::exp(-std::numbers::pi * bandwidth[k] / kRate);
+      const double b = 2 * rr * std::cos(2 * std::numbers::pi * f[k] / kRate), c = -rr * rr;
+      const double out = (1 - b - c) * v + b * y1[k] + c * y2[k];
+      y2[k] = y1[k];
+      y1[k] = out;
+      v = out;
+    }
+    r.samples.push_back(static_cast<std::int16_t>(std::clamp(3000 * v, -32000.0, 32000.0)));
+  }
+  return r;
+}
+
+// One synthetic transition: its name, the formants it moves between, and how long it takes.
+struct Case {
+  const char* name;
+  Formants from, to;
+  double ramp_s;
+};
+
+}  // namespace
+
+TEST_CASE("the spectral shape finds where a formant transition starts, where the level hardly changes") {
+  // Formant targets after Peterson & Barney and Espy-Wilson's liquids (Hz).
+  const Case cases[] = {
+      {"l -> a", {360, 1000, 2700, 3500}, {750, 1250, 2600, 3600}, 0.040},
+      {"r -> e", {400, 1100, 1600, 3300}, {580, 1800, 2600, 3500}, 0.050},
+      {"w -> i", {320, 700, 2300, 3300}, {280, 2250, 2950, 3600}, 0.070},
+      {"j -> u", {270, 2200, 3000, 3700}, {320, 900, 2300, 3400}, 0.060},
+      {"l -> i, abrupt (a lateral release)", {360, 1000, 2700, 3500}, {280, 2250, 2950, 3600}, 0.0},
+  };
+  std::vector<double> mid_band_change;
+  constexpr double kOnset = 0.200;
+  for (const Case& c : cases) {
+    const Recording r = formant_transition(c.from, c.to, kOnset, c.ramp_s, 0.450);
+    const SpectralShape shape(r);
+    const BandLevels levels(r);
+    // The check's window for a vowel after a liquid (25 ms before the claimed boundary, 60
+    // after), the claim 20 ms early to 10 ms late: the onset found does not move with it.
+    for (const double claim : {kOnset - 0.020, kOnset - 0.010, kOnset, kOnset + 0.010, kOnset + 0.020}) {
+      const auto found = find_transition(shape, claim - 0.025, claim + 0.035, 3);
+      REQUIRE(found);
+      INFO(c.name << ": onset at " << kOnset * 1000 << " ms, claim " << claim * 1000 << ", found "
+                  << found->onset * 1000 << " .. " << found->end * 1000 << " ms, " << found->change_db << " dB");
+      CHECK(found->change_db >= 3);
+      if (claim > kOnset + 0.015) {
+        // Only 5 ms of the window lie before the onset, less than the 20 ms analysis
+        // window's smear: the onset is found late, but the claim still shows 7 ms late or more.
+        CHECK(claim - found->onset >= 0.007);
+      } else if (c.ramp_s > 0) {
+        // A glide: within 5 ms with at least 25 ms of the window before its onset, within 9
+        // with 15 ms (a glide that starts slowly in the shape is found a little late).
+        CHECK(std::abs(found->onset - kOnset) <= (claim > kOnset ? 0.009 : 0.005));
+      } else {
+        // A step (no glide) is found up to 10 ms early: the smear, which a glide does not show.
+        CHECK((found->onset <= kOnset + 0.002 && found->onset >= kOnset - 0.010));
+      }
+    }
+    // What the level alone sees of the same change (the formants' band, 30 ms either side).
+    mid_band_change.push_back(
+        std::abs(levels.at(Band::mid, kOnset + c.ramp_s + 0.030) - levels.at(Band::mid, kOnset - 0.030)));
+  }
+  // w -> i changes the formants' band level by about as little as the level detector's
+  // threshold (6 dB): the shape sees it at 14 dB.
+  CHECK(*std::min_element(mid_band_change.begin(), mid_band_change.end()) < 6.5);
+  // A steady vowel whose pitch falls has no transition of 3 dB.
+  const Recording steady = formant_transition({700, 1200, 2600, 3500}, {700, 1200, 2600, 3500}, kOnset, 0.040, 0.450);
+  CHECK_FALSE(find_transition(SpectralShape(steady), 0.100, 0.300, 3));
+}
+
+TEST_CASE("a weak fricative after a bright vowel: its high band does not rise, its share of the level does") {
+  Synth s;
+  // A vowel with harmonics up to 8 kHz (a front vowel's upper formants), then, after a 12 ms
+  // gap of silence (as eSpeak NG leaves before many fricatives), frication weaker above
+  // 3.5 kHz than the vowel was, but now most of the level.
+  s.add(0.200, [](double t, double) {
+    double v = 0;  // harmonics of 120 Hz up to 8 kHz, falling 6 dB per octave
+    for (int h = 1; h * 120.0 < 8000; ++h) v += std::sin(2 * std::numbers::pi * 120.0 * h * t) / h;
+    return 2500 * v;
+  });
+  s.add(0.012, [](double, double) { return 0.0; });
+  s.add(0.150, [&](double, double) { return 150 * s.hiss(); });
+  const BandLevels levels(s.r);
+  INFO("high band: vowel " << levels.at(Band::high, 0.150) << " dB, fricative " << levels.at(Band::high, 0.280) << " dB");
+  REQUIRE(levels.at(Band::high, 0.280) < levels.at(Band::high, 0.150));
+  CHECK_FALSE(find_change(levels, Band::high, Change::rise, 0.212 - 0.040, 0.212 + 0.020, 6));
+  const auto share = find_change(levels, Band::high_share, Change::rise, 0.212 - 0.040, 0.212 + 0.020, 6);
+  REQUIRE(share);
+  INFO("the share rises at " << share->landmark * 1000 << " ms (frication from 212)");
+  // Frames whose window reaches into the gap are left out: found up to 4 ms late.
+  CHECK(std::abs(share->landmark - 0.212) <= 0.004);
+}
+
+TEST_CASE("the spectral shape finds where a transition into a liquid or glide arrives") {
+  const Case cases[] = {
+      {"a -> l", {750, 1250, 2600, 3600}, {360, 1000, 2700, 3500}, 0.030},
+      {"e -> r", {580, 1800, 2600, 3500}, {400, 1100, 1600, 3300}, 0.040},
+      {"i -> w", {280, 2250, 2950, 3600}, {320, 700, 2300, 3300}, 0.040},
+      {"u -> j", {320, 900, 2300, 3400}, {270, 2200, 3000, 3700}, 0.030},
+  };
+  for (const Case& c : cases) {
+    const double arrival = 0.200 + c.ramp_s;
+    const Recording r = formant_transition(c.from, c.to, 0.200, c.ramp_s, 0.450);
+    const SpectralShape shape(r);
+    // The check's window for a liquid after a vowel: 40 ms before its boundary, 25 after.
+    for (const double claim : {arrival - 0.010, arrival, arrival + 0.010}) {
+      const auto found = find_transition(shape, claim - 0.040, claim + 0.025, 3);
+      REQUIRE(found);
+      INFO(c.name << ": arrives at " << arrival * 1000 << " ms, claim " << claim * 1000 << ", found "
+                  << found->onset * 1000 << " .. " << found->end * 1000 << " ms");
+      // Transitions of 30-40 ms arrive within 6 ms. (A long glide's shape saturates before
+      // its formants arrive: 60-70 ms glides are found to end up to ~20 ms early, which is
+      // why a vowel's onset, not its arrival, is what the check measures after a liquid.)
+      CHECK(std::abs(found->end - arrival) <= 0.006);
+    }
+  }
 }

@@ -1,8 +1,9 @@
 #pragma once
 // The project's own check of a timeline against its audio, independent of eSpeak NG's
 // marks: for each boundary the timeline puts between two phonemes, find in the recording
-// the level change that boundary should be (by the classes of the two sounds, from their
-// IPA), and measure timeline - landmark. And at frame level: the mouth a motion model drew
+// the change that boundary should be (by the classes of the two sounds, from their IPA: a
+// level change in a band, or where the spectrum's shape starts to move between two voiced
+// sounds), in a window fixed around the boundary, and measure timeline - landmark. And at frame level: the mouth a motion model drew
 // against the loudness of the recording (lips shut on a sounding vowel, bilabials that
 // never shut, closures complete before the sound stops).
 #include <map>
@@ -12,11 +13,15 @@
 #include <vector>
 
 #include "bench/acoustic/band_levels.hpp"
+#include "bench/acoustic/spectral_shape.hpp"
 #include "common/timeline.hpp"
 
 namespace avspeech::acoustic {
 
-enum class SoundClass { pause, vowel, stop, nasal, liquid, fricative, other };
+// liquid: a glide or approximant (w j ɹ ʁ ...), made without contact; lateral: a lateral,
+// tap or trill (l ɭ ɾ r ...), whose tongue touches the palate or ridge. Both are reported as
+// "liquid/glide", but their landmarks differ (acoustic_check.cpp).
+enum class SoundClass { pause, vowel, stop, nasal, liquid, lateral, fricative, other };
 // By the phoneme's IPA (its first symbol; affricates are stops): the check's own table.
 SoundClass classify(std::string_view ipa);
 
@@ -29,7 +34,8 @@ struct BoundaryOffset {
 };
 
 // Every boundary of `timeline` the check knows how to measure.
-std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const UtteranceTimeline& timeline);
+std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const SpectralShape& shape,
+                                              const UtteranceTimeline& timeline);
 
 // The classes in report order.
 const std::vector<std::string>& measured_classes();
