@@ -5,6 +5,8 @@
 #     virtual audio sink and says so in its log.
 #   - Picture: a window when there is a screen ($DISPLAY or $WAYLAND_DISPLAY); otherwise the
 #     display runs headless and saves a PNG every 2 s into out/demo-frames/ (said below).
+#   - Browser: the same face in any browser at http://127.0.0.1:5711/ (printed below; the
+#     control page is at /control).
 # A second display can join from another terminal or machine:
 #   build/client/display/avspeech-display --server HOST:5710
 #   deploy/run-demo.sh ["text to speak"]
@@ -13,18 +15,23 @@ cd "$(dirname "$0")/.."
 
 text="${1:-First, a few practice questions. Is this working? Yes: the face follows the voice, frame by frame.}"
 port="${AVSPEECH_DEMO_PORT:-5710}"
+web_port="${AVSPEECH_DEMO_WEB_PORT:-5711}"
 
 bash deploy/install-deps.sh
 cmake -S . -B build -DAVSPEECH_WERROR=ON >/dev/null
 cmake --build build -j"$(nproc)" --target avspeechd avspeech avspeech-display
+# The browser display's WebAssembly face (built when emscripten is installed, as install-deps does).
+cmake --build build -j"$(nproc)" --target avspeech_face_wasm 2>/dev/null ||
+  echo "run-demo: the browser display's face could not be built; the native display still runs"
 
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; }
 trap cleanup EXIT
 
-build/server/daemon/avspeechd --listen "127.0.0.1:$port" &
+build/server/daemon/avspeechd --listen "127.0.0.1:$port" --web-listen "127.0.0.1:$web_port" &
 pids+=($!)
 sleep 0.5
+echo "run-demo: the browser display: open http://127.0.0.1:$web_port/ (control page: http://127.0.0.1:$web_port/control)"
 
 display_args=(--server "127.0.0.1:$port" --captions --status)
 if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
