@@ -11,7 +11,7 @@
 // frame is seen; default one frame), scale (canvas pixels per CSS pixel; default the
 // device's, at most 2). Keys as on the native display: c captions, l lip reading,
 // s status, f full screen.
-import { Connection, nowNs } from "./protocol.js";
+import { endpointUrl } from "./protocol.js";
 import createFaceModule from "./avspeech_face.js";
 
 const params = new URLSearchParams(location.search);
@@ -75,12 +75,13 @@ async function start() {
   let clockTimer = null;
   const n = (v) => Number(v || 0);  // int64 fields are strings in the JSON mapping; absent is 0
 
-  function sendClockRequest(connection) {
-    connection.send({ clockRequest: { clientSendNs: String(nowNs()) } });
-  }
-  function scheduleClock(connection) {
+  // The connection runs in a worker (connection_worker.js), so that clock replies are stamped
+  // as they arrive, whatever a frame is doing on this thread.
+  const worker = new Worker("connection_worker.js", { type: "module" });
+  const sendClockRequest = () => worker.postMessage({ clock: true });
+  function scheduleClock() {
     clearTimeout(clockTimer);
-    clockTimer = setTimeout(() => { sendClockRequest(connection); scheduleClock(connection); }, api.nextClockMs(display));
+    clockTimer = setTimeout(() => { sendClockRequest(); scheduleClock(); }, api.nextClockMs(display));
   }
 
   function addChunk(chunk) {
@@ -93,50 +94,53 @@ async function start() {
     return api.chunkAdd(display, n(chunk.utterance), chunk.sampleRate || sampleRate);
   }
 
-  const connection = new Connection({
-    role: "ROLE_DISPLAY",
-    name: params.get("name") || "browser display",
-    token: params.get("token") || "",
-    handlers: {
-      onOpen() { api.connection(display, 0); },
-      onWelcome(welcome) {
-        sampleRate = welcome.sampleRate || sampleRate;
-        page.connected = true;
-        api.connection(display, 1);
-        const expression = welcome.status && welcome.status.expression;
-        if (expression) api.expression(display, expression.emotion || "EMOTION_NEUTRAL", n(expression.intensityPercent) / 100);
-        sendClockRequest(connection);
-        scheduleClock(connection);
-      },
-      onMessage(envelope, receivedNs) {
-        if (envelope.clockReply) {
-          const r = envelope.clockReply;
-          api.clockSample(display, n(r.clientSendNs), n(r.serverReceiveNs), n(r.serverSendNs), Number(receivedNs));
-        } else if (envelope.anchor) {
-          const a = envelope.anchor;
-          api.anchor(display, n(a.serverTimeNs), n(a.utterance), n(a.position), n(a.rateMillihertz),
-                     a.state || "PLAYBACK_STOPPED", a.reason || "ANCHOR_PERIODIC");
-        } else if (envelope.timeline) {
-          addChunk(envelope.timeline);
-        } else if (envelope.expression) {
-          const e = envelope.expression;
-          api.expression(display, e.emotion || "EMOTION_NEUTRAL", n(e.intensityPercent) / 100);
-        }
-      },
-      onClose() {
-        page.connected = false;
-        clearTimeout(clockTimer);
-        api.connection(display, 2);
-      },
-      onState(text) { connectionText = text; },
-      onRefused(error) {
-        showNotice("the server refused this display: " + (error.message || error.code) +
-                   (error.code === "ERROR_UNAUTHORIZED" ? " (add ?token=... to the address)" : ""));
-        return error.code === "ERROR_UNAUTHORIZED" || error.code === "ERROR_VERSION_MISMATCH";
-      },
+  const handlers = {
+    onOpen() { api.connection(display, 0); },
+    onWelcome(welcome) {
+      sampleRate = welcome.sampleRate || sampleRate;
+      page.connected = true;
+      api.connection(display, 1);
+      const expression = welcome.status && welcome.status.expression;
+      if (expression) api.expression(display, expression.emotion || "EMOTION_NEUTRAL", n(expression.intensityPercent) / 100);
+      sendClockRequest();
+      scheduleClock();
     },
-  });
-  connection.connect();
+    onMessage(envelope, receivedNs) {
+      if (envelope.clockReply) {
+        const r = envelope.clockReply;
+        api.clockSample(display, n(r.clientSendNs), n(r.serverReceiveNs), n(r.serverSendNs), receivedNs);
+      } else if (envelope.anchor) {
+        const a = envelope.anchor;
+        api.anchor(display, n(a.serverTimeNs), n(a.utterance), n(a.position), n(a.rateMillihertz),
+                   a.state || "PLAYBACK_STOPPED", a.reason || "ANCHOR_PERIODIC");
+      } else if (envelope.timeline) {
+        addChunk(envelope.timeline);
+      } else if (envelope.expression) {
+        const e = envelope.expression;
+        api.expression(display, e.emotion || "EMOTION_NEUTRAL", n(e.intensityPercent) / 100);
+      }
+    },
+    onClose() {
+      page.connected = false;
+      clearTimeout(clockTimer);
+      api.connection(display, 2);
+    },
+    onRefused(error) {
+      showNotice("the server refused this display: " + (error.message || error.code) +
+                 (error.code === "ERROR_UNAUTHORIZED" ? " (add ?token=... to the address)" : ""));
+    },
+  };
+  worker.onmessage = ({ data }) => {
+    if (data.open) handlers.onOpen();
+    else if (data.welcome) handlers.onWelcome(data.welcome);
+    else if (data.message) handlers.onMessage(data.message, data.receivedNs);
+    else if (data.close) handlers.onClose();
+    else if (data.state) connectionText = data.text;
+    else if (data.refused) handlers.onRefused(data.refused);
+  };
+  worker.onerror = (e) => { page.error = "connection worker: " + e.message; showNotice(page.error); };
+  worker.postMessage({ start: { url: endpointUrl(), role: "ROLE_DISPLAY", name: params.get("name") || "browser display",
+                                token: params.get("token") || "", timeOriginMs: performance.timeOrigin } });
 
   // How long after it is drawn a frame is seen: one refresh by default (drawn now, shown at
   // the next), as on the native display; measured from the animation frames' spacing.

@@ -13,8 +13,9 @@ export function endpointUrl() {
 export class Connection {
   // role: "ROLE_DISPLAY" or "ROLE_CONTROL"; handlers: onWelcome(welcome), onMessage(envelope,
   // receivedNs), onState(text, connected), onRefused(error) -> true to stop retrying.
-  constructor({ url = endpointUrl(), role, name, token = "", handlers = {} }) {
-    Object.assign(this, { url, role, name, token, handlers });
+  // now: this page's clock in BigInt nanoseconds (a worker passes the page's, not its own).
+  constructor({ url = endpointUrl(), role, name, token = "", handlers = {}, now = nowNs }) {
+    Object.assign(this, { url, role, name, token, handlers, now });
     this.firstRetryMs = 250;
     this.maxRetryMs = 5000;
     this.retryMs = this.firstRetryMs;
@@ -37,7 +38,7 @@ export class Connection {
       if (this.handlers.onOpen) this.handlers.onOpen();
     };
     socket.onmessage = (event) => {
-      const receivedNs = nowNs();  // t4 for a clock reply: before anything else
+      const receivedNs = this.now();  // t4 for a clock reply: before anything else
       let envelope;
       try {
         envelope = JSON.parse(event.data);

@@ -8,6 +8,10 @@ export async function launchBrowser() {
   return chromium.launch({
     executablePath: CHROMIUM,
     headless: true,
+    // The benchmark's display writes its log on SIGTERM: the browser must outlive the signal.
+    handleSIGTERM: false,
+    handleSIGINT: false,
+    handleSIGHUP: false,
     // root in a container has no user namespaces for chromium's sandbox
     args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
   });
