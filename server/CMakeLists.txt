@@ -7,6 +7,7 @@ add_subdirectory(playback)
 add_library(avspeech_server STATIC
   net/connection_deadlines.cpp
   net/connection_registry.cpp
+  net/listening.cpp
   net/outgoing_queue.cpp
   net/send_batch.cpp
   net/session.cpp

@@ -247,21 +247,12 @@ void Session::on_written(const boost::system::error_code& ec) {
 
 void Session::arm_deadline() {
   if (closed_) return;
-  const auto due = deadlines_.next(limits_);
-  if (due == armed_for_) return;
-  armed_for_ = due;
-  if (!due) {
-    deadline_timer_.cancel();
-    return;
-  }
-  deadline_timer_.expires_at(*due);
-  deadline_timer_.async_wait([this, self = shared_from_this()](boost::system::error_code ec) {
-    if (!ec && !closed_) on_deadline();
+  deadline_timer_.arm(deadlines_.next(limits_), [this, self = shared_from_this()] {
+    if (!closed_) on_deadline();
   });
 }
 
 void Session::on_deadline() {
-  armed_for_.reset();
   using Expired = ConnectionDeadlines::Expired;
   switch (deadlines_.expired(Clock::now(), limits_)) {
     case Expired::closing: return close();

@@ -24,6 +24,7 @@
 #include "common/log.hpp"
 #include "server/net/client_link.hpp"
 #include "server/net/connection_deadlines.hpp"
+#include "server/net/deadline_timer.hpp"
 #include "server/net/connection_registry.hpp"
 #include "server/net/outgoing_queue.hpp"
 #include "server/net/send_batch.hpp"
@@ -82,8 +83,7 @@ class Session final : public ClientLink, public ManagedConnection, public std::e
   bool loopback_ = false;
   FrameDecoder decoder_;
   std::array<char, 16384> read_buffer_{};
-  boost::asio::steady_timer deadline_timer_;
-  std::optional<std::chrono::steady_clock::time_point> armed_for_;
+  DeadlineTimer deadline_timer_;
 
   using Clock = ConnectionDeadlines::Clock;
   ConnectionDeadlines deadlines_;

@@ -1,10 +1,12 @@
 #include "server/net/tcp_server.hpp"
 
-#include <stdexcept>
-
 #include <fcntl.h>
 #include <sys/socket.h>
 #include <unistd.h>
+
+#include <stdexcept>
+
+#include "server/net/listening.hpp"
 
 namespace avspeech {
 
@@ -36,30 +38,14 @@ TcpServer::~TcpServer() {
 }
 
 tcp::endpoint TcpServer::listen(const HostPort& address) {
-  tcp::resolver resolver(io_);
-  const auto results = resolver.resolve(address.host, std::to_string(address.port),
-                                        tcp::resolver::passive | tcp::resolver::numeric_service);
-  if (results.empty()) throw std::runtime_error("cannot resolve " + address.text());
-  const tcp::endpoint endpoint = *results.begin();
-  auto acceptor = std::make_unique<tcp::acceptor>(io_);
-  acceptor->open(endpoint.protocol());
-  acceptor->set_option(tcp::acceptor::reuse_address(true));
-  acceptor->non_blocking(true);  // for the reserve descriptor's accept-and-close
-  boost::system::error_code ec;
-  acceptor->bind(endpoint, ec);
-  if (ec) throw std::runtime_error("cannot listen on " + address.text() + ": " + ec.message());
-  acceptor->listen(asio::socket_base::max_listen_connections);
+  auto acceptor = open_listening(io_, address, "listen", true);
   const tcp::endpoint bound = acceptor->local_endpoint();
   acceptors_.push_back(std::move(acceptor));
   accept(*acceptors_.back());
   return bound;
 }
 
-bool TcpServer::all_loopback() const {
-  for (const auto& a : acceptors_)
-    if (!a->local_endpoint().address().is_loopback()) return false;
-  return true;
-}
+bool TcpServer::all_loopback() const { return avspeech::all_loopback(acceptors_); }
 
 void TcpServer::accept(tcp::acceptor& acceptor) {
   acceptor.async_accept([this, &acceptor](boost::system::error_code ec, tcp::socket socket) {

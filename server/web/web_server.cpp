@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "server/net/listening.hpp"
+
 #include "server/web/websocket_session.hpp"
 
 namespace avspeech::web {
@@ -17,29 +19,14 @@ WebServer::WebServer(asio::io_context& io, ConnectionRegistry& registry, Logger&
 }
 
 tcp::endpoint WebServer::listen(const HostPort& address) {
-  tcp::resolver resolver(io_);
-  const auto results = resolver.resolve(address.host, std::to_string(address.port),
-                                        tcp::resolver::passive | tcp::resolver::numeric_service);
-  if (results.empty()) throw std::runtime_error("cannot resolve " + address.text());
-  const tcp::endpoint endpoint = *results.begin();
-  auto acceptor = std::make_unique<tcp::acceptor>(io_);
-  acceptor->open(endpoint.protocol());
-  acceptor->set_option(tcp::acceptor::reuse_address(true));
-  boost::system::error_code ec;
-  acceptor->bind(endpoint, ec);
-  if (ec) throw std::runtime_error("cannot listen for the web on " + address.text() + ": " + ec.message());
-  acceptor->listen(asio::socket_base::max_listen_connections);
+  auto acceptor = open_listening(io_, address, "listen for the web");
   const tcp::endpoint bound = acceptor->local_endpoint();
   acceptors_.push_back(std::move(acceptor));
   accept(*acceptors_.back());
   return bound;
 }
 
-bool WebServer::all_loopback() const {
-  for (const auto& a : acceptors_)
-    if (!a->local_endpoint().address().is_loopback()) return false;
-  return true;
-}
+bool WebServer::all_loopback() const { return avspeech::all_loopback(acceptors_); }
 
 bool WebServer::origin_allowed(std::string_view origin, std::string_view host) const {
   if (origin.empty()) return true;  // not a browser: like any TCP client, the token decides

@@ -19,6 +19,7 @@
 #include "common/log.hpp"
 #include "server/net/client_link.hpp"
 #include "server/net/connection_deadlines.hpp"
+#include "server/net/deadline_timer.hpp"
 #include "server/net/connection_registry.hpp"
 #include "server/net/outgoing_queue.hpp"
 #include "server/web/http_session.hpp"
@@ -71,8 +72,7 @@ class WebSocketSession final : public ClientLink,
   bool loopback_ = false;
   WireFormat format_ = WireFormat::json;  // what the client last sent: answers go the same way
   boost::beast::flat_buffer buffer_;
-  boost::asio::steady_timer deadline_timer_;
-  std::optional<Clock::time_point> armed_for_;
+  DeadlineTimer deadline_timer_;
   ConnectionDeadlines deadlines_;
   OutgoingQueue outgoing_;
   std::deque<SharedFrame> writing_;  // what the current write and the ones after it send

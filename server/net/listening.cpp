@@ -1,0 +1,33 @@
+#include "server/net/listening.hpp"
+
+#include <stdexcept>
+
+namespace avspeech {
+
+using boost::asio::ip::tcp;
+
+std::unique_ptr<tcp::acceptor> open_listening(boost::asio::io_context& io, const HostPort& address,
+                                              const std::string& what, bool non_blocking) {
+  tcp::resolver resolver(io);
+  const auto results = resolver.resolve(address.host, std::to_string(address.port),
+                                        tcp::resolver::passive | tcp::resolver::numeric_service);
+  if (results.empty()) throw std::runtime_error("cannot resolve " + address.text());
+  const tcp::endpoint endpoint = *results.begin();
+  auto acceptor = std::make_unique<tcp::acceptor>(io);
+  acceptor->open(endpoint.protocol());
+  acceptor->set_option(tcp::acceptor::reuse_address(true));
+  if (non_blocking) acceptor->non_blocking(true);
+  boost::system::error_code ec;
+  acceptor->bind(endpoint, ec);
+  if (ec) throw std::runtime_error("cannot " + what + " on " + address.text() + ": " + ec.message());
+  acceptor->listen(boost::asio::socket_base::max_listen_connections);
+  return acceptor;
+}
+
+bool all_loopback(const std::vector<std::unique_ptr<tcp::acceptor>>& acceptors) {
+  for (const auto& a : acceptors)
+    if (!a->local_endpoint().address().is_loopback()) return false;
+  return true;
+}
+
+}  // namespace avspeech
