@@ -22,4 +22,21 @@ ConnectionDeadlines::Expired ConnectionDeadlines::expired(Clock::time_point now,
   return Expired::none;
 }
 
+std::optional<DeadlineDrop> deadline_drop(ConnectionDeadlines::Expired expired, const SessionLimits& limits) {
+  using Expired = ConnectionDeadlines::Expired;
+  switch (expired) {
+    case Expired::hello:
+      return DeadlineDrop{LogLevel::info, "no hello within " + std::to_string(limits.hello_timeout.count()) + " ms"};
+    case Expired::frame:
+      return DeadlineDrop{LogLevel::info,
+                          "a frame unfinished for " + std::to_string(limits.frame_timeout.count()) + " ms"};
+    case Expired::write:
+      return DeadlineDrop{LogLevel::warning,
+                          "not reading (no progress for " + std::to_string(limits.frame_timeout.count()) + " ms)"};
+    case Expired::closing:
+    case Expired::none: break;
+  }
+  return std::nullopt;
+}
+
 }  // namespace avspeech

@@ -4,6 +4,9 @@
 // TCP and the WebSocket sessions keep one of these and arm one timer from it.
 #include <chrono>
 #include <optional>
+#include <string>
+
+#include "common/log.hpp"
 
 namespace avspeech {
 
@@ -44,5 +47,13 @@ class ConnectionDeadlines {
   std::optional<Clock::time_point> write_since_;    // the write in progress began
   std::optional<Clock::time_point> closing_since_;
 };
+
+// Why a connection whose deadline passed is dropped, for its log line: none for `none` and
+// `closing` (a closing connection is closed, not dropped).
+struct DeadlineDrop {
+  LogLevel level;
+  std::string why;
+};
+std::optional<DeadlineDrop> deadline_drop(ConnectionDeadlines::Expired expired, const SessionLimits& limits);
 
 }  // namespace avspeech

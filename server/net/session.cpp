@@ -253,18 +253,9 @@ void Session::arm_deadline() {
 }
 
 void Session::on_deadline() {
-  using Expired = ConnectionDeadlines::Expired;
-  switch (deadlines_.expired(Clock::now(), limits_)) {
-    case Expired::closing: return close();
-    case Expired::hello:
-      return drop(LogLevel::info, "no hello within " + std::to_string(limits_.hello_timeout.count()) + " ms");
-    case Expired::frame:
-      return drop(LogLevel::info, "a frame unfinished for " + std::to_string(limits_.frame_timeout.count()) + " ms");
-    case Expired::write:
-      return drop(LogLevel::warning,
-                  "not reading (no progress for " + std::to_string(limits_.frame_timeout.count()) + " ms)");
-    case Expired::none: break;
-  }
+  const auto expired = deadlines_.expired(Clock::now(), limits_);
+  if (expired == ConnectionDeadlines::Expired::closing) return close();
+  if (const auto d = deadline_drop(expired, limits_)) return drop(d->level, d->why);
   arm_deadline();
 }
 
