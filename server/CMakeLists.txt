@@ -5,6 +5,11 @@ add_subdirectory(playback)
 # The network side of avspeechd: sessions, the TCP server, the speech service and its
 # request handlers.
 add_library(avspeech_server STATIC
+  net/connection_deadlines.cpp
+  net/connection_registry.cpp
+  net/listening.cpp
+  net/outgoing_queue.cpp
+  net/send_batch.cpp
   net/session.cpp
   net/tcp_server.cpp
   service/admission.cpp
@@ -25,7 +30,19 @@ add_library(avspeech_server STATIC
   service/token_guard.cpp
   service/utterances.cpp)
 target_include_directories(avspeech_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_server PUBLIC avspeech_playback Boost::boost PRIVATE avspeech_warnings)
+# liburing (Debian's liburing-dev): the sessions' writes that start together are submitted
+# together, one system call for all of them (server/net/send_batch.hpp).
+pkg_check_modules(LIBURING REQUIRED IMPORTED_TARGET liburing)
+target_link_libraries(avspeech_server PUBLIC avspeech_playback Boost::boost PRIVATE PkgConfig::LIBURING avspeech_warnings)
+
+# The web listener: the browser display's pages over HTTP and the protocol over WebSocket
+# (Boost.Beast, header-only, part of Debian's libboost-dev).
+add_library(avspeech_web STATIC web/http_session.cpp web/static_files.cpp web/web_content.cpp web/web_server.cpp
+  web/websocket_session.cpp)
+target_include_directories(avspeech_web PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_web PUBLIC avspeech_server PRIVATE avspeech_warnings)
+# Run from the build tree, the server also serves the WebAssembly face built there (web/).
+target_compile_definitions(avspeech_web PRIVATE AVSPEECH_BUILD_WEB_DIR="${CMAKE_BINARY_DIR}/web")
 
 # Fleet control: the MQTT bridge, a control client inside avspeechd.
 add_library(avspeech_fleet STATIC fleet/fleet_bridge.cpp fleet/fleet_options.cpp fleet/seen_commands.cpp)

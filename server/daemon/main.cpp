@@ -15,6 +15,8 @@
 #include "server/audio/virtual_sink.hpp"
 #include "server/fleet/fleet_bridge.hpp"
 #include "server/net/tcp_server.hpp"
+#include "server/web/web_content.hpp"
+#include "server/web/web_server.hpp"
 
 namespace {
 
@@ -44,14 +46,19 @@ int main(int argc, char** argv) {
   const ProtobufLogRoute protobuf_log(log);  // one bad message, one rate-limited debug line
   try {
     if (const auto fitted = fit_to_descriptor_limit(options)) log.warn(*fitted);
-    std::vector<HostPort> addresses;
     bool beyond_loopback = false;
-    for (const auto& text : options.listen) {
-      addresses.push_back(parse_host_port(text));
-      boost::system::error_code ec;
-      const auto address = boost::asio::ip::make_address(addresses.back().host, ec);
-      if (addresses.back().host != "localhost" && (ec || !address.is_loopback())) beyond_loopback = true;
-    }
+    const auto parse_addresses = [&](const std::vector<std::string>& texts) {
+      std::vector<HostPort> parsed;
+      for (const auto& text : texts) {
+        parsed.push_back(parse_host_port(text));
+        boost::system::error_code ec;
+        const auto address = boost::asio::ip::make_address(parsed.back().host, ec);
+        if (parsed.back().host != "localhost" && (ec || !address.is_loopback())) beyond_loopback = true;
+      }
+      return parsed;
+    };
+    const std::vector<HostPort> addresses = parse_addresses(options.listen);
+    const std::vector<HostPort> web_addresses = parse_addresses(options.web_listen);
     if (beyond_loopback && options.service.token.empty()) {
       log.error("listening beyond loopback needs --token: control clients must present it");
       return 2;
@@ -88,12 +95,27 @@ int main(int argc, char** argv) {
 
     boost::asio::io_context io;
     SpeechService service(io, engine, *sink, log, options.service);
-    TcpServer server(io, service, log, options.session, options.connections);
+    // Every connection, TCP or WebSocket, is counted by one registry and passed to the service.
+    ConnectionRegistry connections(service, log, options.connections);
+    TcpServer server(io, connections, log, options.session, options.send_batch);
     std::string ports;
     for (const auto& address : addresses) {
       const auto bound = server.listen(address);
       log.info("listening on " + HostPort{bound.address().to_string(), bound.port()}.text());
       ports += std::to_string(bound.port()) + "\n";
+    }
+    if (!web_addresses.empty()) web::gather_web_content(options.web, options.data_dir, log);
+    web::WebServer web(io, connections, log, options.session, options.web);
+    for (const auto& address : web_addresses) {
+      try {
+        const auto bound = web.listen(address);
+        log.info("browser display at http://" + HostPort{bound.address().to_string(), bound.port()}.text() +
+                 "/ (control page: /control)");
+        ports += "web " + std::to_string(bound.port()) + "\n";
+      } catch (const std::runtime_error& e) {
+        if (options.web_listen_given) throw;
+        log.warn(std::string(e.what()) + " (another avspeechd?); no browser display: give --web-listen to choose");
+      }
     }
     if (!options.port_file.empty()) {
       // Written whole, then renamed, so that a reader never sees half a file.
@@ -119,6 +141,8 @@ int main(int argc, char** argv) {
       if (fleet) fleet->stop();
       service.stop();
       server.stop();
+      web.stop();
+      connections.close_all();
       io.stop();
     });
     io.run();

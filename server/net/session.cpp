@@ -19,10 +19,13 @@ std::size_t clock_reply_bytes(WireFormat format) { return format == WireFormat::
 
 }  // namespace
 
-Session::Session(tcp::socket socket, std::uint64_t id, ClientHandler& handler, Logger& log, SessionLimits limits)
+Session::Session(tcp::socket socket, std::uint64_t id, ClientHandler& handler, Logger& log, SessionLimits limits,
+                 SendBatch* batch)
     : socket_(std::move(socket)), id_(id), handler_(handler), log_(log), limits_(limits),
+      batch_(batch && batch->enabled() ? batch : nullptr),
       decoder_(std::min(limits.max_hello_bytes, limits.max_message_bytes)), deadline_timer_(socket_.get_executor()),
-      connected_at_(Clock::now()) {
+      deadlines_(Clock::now()),
+      outgoing_({limits.max_queued_bytes, limits.max_reply_backlog}, clock_reply_bytes(WireFormat::binary)) {
   boost::system::error_code ec;
   const auto remote = socket_.remote_endpoint(ec);
   if (!ec) {
@@ -74,8 +77,9 @@ void Session::on_readable() {
 void Session::process(std::int64_t received_ns) {
   v1::Envelope message;
   bool progressed = false;
+  outgoing_.set_clock_reply_bytes(clock_reply_bytes(format()));
   while (!closed_ && !closing_) {
-    if (reply_backlog() > limits_.max_reply_backlog) {
+    if (outgoing_.requests_should_wait()) {
       paused_ = true;  // resumed by write() once the peer has read enough
       break;
     }
@@ -95,20 +99,21 @@ void Session::process(std::int64_t received_ns) {
       return;
     }
     if (message.has_clock_request() && admitted_) {
-      clock_replies_.push_back({message.clock_request().client_send_ns(), received_ns});
-      if (queued_bytes() > limits_.max_queued_bytes + allowance_) return drop(LogLevel::warning, "clock requests piling up");
+      if (!outgoing_.push_clock_reply({message.clock_request().client_send_ns(), received_ns}))
+        return drop(LogLevel::warning, "clock requests piling up");
       write();
       continue;
     }
     handler_.on_message(*this, message);
   }
-  if (progressed || decoder_.buffered() == 0) partial_since_.reset();
-  if (decoder_.buffered() > 0 && !partial_since_ && !paused_) partial_since_ = Clock::now();
+  if (progressed || decoder_.buffered() == 0) deadlines_.frame_done();
+  if (decoder_.buffered() > 0 && !paused_) deadlines_.frame_begun(Clock::now());
 }
 
 void Session::admit() {
   if (admitted_) return;
   admitted_ = true;
+  deadlines_.admitted();
   decoder_.set_max_message_bytes(limits_.max_message_bytes);
 }
 
@@ -127,18 +132,9 @@ void Session::send_uncounted(const v1::Envelope& message) {
   queue(std::make_shared<const std::string>(encode_frame(message, format())), Traffic::uncounted);
 }
 
-std::size_t Session::reply_backlog() const { return reply_bytes_ + clock_replies_.size() * clock_reply_bytes(format()); }
-
-std::size_t Session::queued_bytes() const { return bulk_bytes_ + clock_replies_.size() * clock_reply_bytes(format()); }
-
 void Session::queue(SharedFrame frame, Traffic traffic) {
-  const std::size_t size = frame->size();
-  bulk_bytes_ += size;
-  if (traffic == Traffic::reply) reply_bytes_ += size;
-  if (traffic == Traffic::uncounted) allowance_ += size;
-  bulk_.push_back({std::move(frame), traffic});
-  if (queued_bytes() > limits_.max_queued_bytes + allowance_)
-    return drop(LogLevel::warning, "not reading (" + std::to_string(queued_bytes() / 1024) + " KiB queued)");
+  if (!outgoing_.push(std::move(frame), traffic))
+    return drop(LogLevel::warning, "not reading (" + std::to_string(outgoing_.queued_bytes() / 1024) + " KiB queued)");
   write();
 }
 
@@ -158,7 +154,7 @@ void Session::drop(LogLevel level, const std::string& why) {
 void Session::close_after_flush() {
   if (closed_ || closing_) return;
   closing_ = true;
-  closing_since_ = Clock::now();
+  deadlines_.closing(Clock::now());
   arm_deadline();
   if (!write_in_progress_) write();
 }
@@ -171,31 +167,21 @@ void Session::write() {
   // Bulk data in slices small enough that a clock reply never waits long behind it, sent
   // from the queued frames themselves (shared with other clients, not copied).
   constexpr std::size_t kSlice = 64 * 1024;
-  std::size_t slice = 0;
-  while (!bulk_.empty() && slice < kSlice) {
-    Queued& q = bulk_.front();
-    slice += q.frame->size();
-    bulk_bytes_ -= q.frame->size();
-    if (q.traffic == Traffic::reply) reply_bytes_ -= q.frame->size();
-    in_flight_.push_back(std::move(q.frame));
-    bulk_.pop_front();
-  }
-  if (bulk_bytes_ <= limits_.max_queued_bytes) allowance_ = 0;
+  in_flight_ = outgoing_.take_frames(kSlice);
   // Clock replies go first, stamped last: as close to the write as possible.
   const WireFormat wire = format();
-  while (!clock_replies_.empty()) {
+  for (const auto& pending : outgoing_.take_clock_replies()) {
     v1::Envelope e;
     auto* reply = e.mutable_clock_reply();
-    reply->set_client_send_ns(clock_replies_.front().t1);
-    reply->set_server_receive_ns(clock_replies_.front().t2);
+    reply->set_client_send_ns(pending.t1);
+    reply->set_server_receive_ns(pending.t2);
     reply->set_server_send_ns(to_ns(server_now()));
-    clock_replies_.pop_front();
     append_frame(e, wire, clock_out_);
   }
   if (!clock_out_.empty()) buffers_.emplace_back(asio::buffer(clock_out_));
   for (const auto& f : in_flight_) buffers_.emplace_back(asio::buffer(*f));
   if (buffers_.empty()) {
-    write_since_.reset();
+    deadlines_.write_done();
     if (closing_) close();
     else if (paused_) {  // everything was read: serve the requests that waited
       paused_ = false;
@@ -205,59 +191,71 @@ void Session::write() {
     return;
   }
   write_in_progress_ = true;
-  write_since_ = Clock::now();
+  deadlines_.write_begun(Clock::now());
   arm_deadline();
-  asio::async_write(socket_, buffers_, [this, self = shared_from_this()](boost::system::error_code ec, std::size_t) {
+  // Clock replies are stamped for this very moment: they never wait for the batch's turn.
+  if (batch_ && clock_out_.empty()) {
+    in_batch_ = true;
+    batch_->add(socket_.native_handle(), buffers_, [this, self = shared_from_this()](long result) { on_batched(result); });
+    return;
+  }
+  write_rest();
+}
+
+void Session::write_rest() {
+  asio::async_write(socket_, buffers_,
+                    [this, self = shared_from_this()](boost::system::error_code ec, std::size_t) { on_written(ec); });
+}
+
+void Session::on_batched(long result) {
+  in_batch_ = false;
+  if (closed_) {
     write_in_progress_ = false;
-    if (closed_) return;
-    if (ec) {
-      log_.peer(address_, LogLevel::debug, peer_ + ": write: " + ec.message());
-      close();
-      return;
-    }
-    write_since_.reset();
-    if (paused_ && reply_backlog() <= limits_.max_reply_backlog / 2) {
-      paused_ = false;
-      process(to_ns(server_now()));
-      read();
-    }
-    write();
-    arm_deadline();
-  });
+    boost::system::error_code ignored;
+    socket_.close(ignored);  // kept open for the batch: the number must not be reused under it
+    return;
+  }
+  if (result < 0 && result != -EAGAIN && result != -EWOULDBLOCK && result != -EINTR && result != -ECANCELED)
+    return on_written(boost::system::error_code(static_cast<int>(-result), boost::system::system_category()));
+  // What the socket did not take goes the usual way.
+  std::size_t sent = result > 0 ? static_cast<std::size_t>(result) : 0;
+  std::size_t whole = 0;
+  while (whole < buffers_.size() && sent >= buffers_[whole].size()) sent -= buffers_[whole++].size();
+  buffers_.erase(buffers_.begin(), buffers_.begin() + static_cast<std::ptrdiff_t>(whole));
+  if (buffers_.empty()) return on_written({});
+  buffers_.front() += sent;
+  write_rest();
+}
+
+void Session::on_written(const boost::system::error_code& ec) {
+  write_in_progress_ = false;
+  if (closed_) return;
+  if (ec) {
+    log_.peer(address_, LogLevel::debug, peer_ + ": write: " + ec.message());
+    close();
+    return;
+  }
+  deadlines_.write_done();
+  if (paused_ && outgoing_.requests_may_resume()) {
+    paused_ = false;
+    process(to_ns(server_now()));
+    read();
+  }
+  write();
+  arm_deadline();
 }
 
 void Session::arm_deadline() {
   if (closed_) return;
-  std::optional<Clock::time_point> due;
-  const auto earliest = [&](std::optional<Clock::time_point> t) {
-    if (t && (!due || *t < *due)) due = t;
-  };
-  if (!admitted_) earliest(connected_at_ + limits_.hello_timeout);
-  if (partial_since_) earliest(*partial_since_ + limits_.frame_timeout);
-  if (write_since_) earliest(*write_since_ + limits_.frame_timeout);
-  if (closing_since_) earliest(*closing_since_ + limits_.close_timeout);
-  if (due == armed_for_) return;
-  armed_for_ = due;
-  if (!due) {
-    deadline_timer_.cancel();
-    return;
-  }
-  deadline_timer_.expires_at(*due);
-  deadline_timer_.async_wait([this, self = shared_from_this()](boost::system::error_code ec) {
-    if (!ec && !closed_) on_deadline();
+  deadline_timer_.arm(deadlines_.next(limits_), [this, self = shared_from_this()] {
+    if (!closed_) on_deadline();
   });
 }
 
 void Session::on_deadline() {
-  const auto now = Clock::now();
-  armed_for_.reset();
-  if (closing_since_ && now >= *closing_since_ + limits_.close_timeout) return close();
-  if (!admitted_ && now >= connected_at_ + limits_.hello_timeout)
-    return drop(LogLevel::info, "no hello within " + std::to_string(limits_.hello_timeout.count()) + " ms");
-  if (partial_since_ && now >= *partial_since_ + limits_.frame_timeout)
-    return drop(LogLevel::info, "a frame unfinished for " + std::to_string(limits_.frame_timeout.count()) + " ms");
-  if (write_since_ && now >= *write_since_ + limits_.frame_timeout)
-    return drop(LogLevel::warning, "not reading (no progress for " + std::to_string(limits_.frame_timeout.count()) + " ms)");
+  const auto expired = deadlines_.expired(Clock::now(), limits_);
+  if (expired == ConnectionDeadlines::Expired::closing) return close();
+  if (const auto d = deadline_drop(expired, limits_)) return drop(d->level, d->why);
   arm_deadline();
 }
 
@@ -267,10 +265,8 @@ void Session::close() {
   boost::system::error_code ignored;
   deadline_timer_.cancel();
   socket_.shutdown(tcp::socket::shutdown_both, ignored);
-  socket_.close(ignored);
-  bulk_.clear();
-  clock_replies_.clear();
-  bulk_bytes_ = reply_bytes_ = 0;
+  if (!in_batch_) socket_.close(ignored);  // else once the batch has sent (on_batched)
+  outgoing_.clear();
   // Never from inside a call the handler made: it may be walking its clients.
   asio::post(socket_.get_executor(), [this, self = shared_from_this()] { handler_.on_disconnect(*this); });
 }
