@@ -7,6 +7,7 @@
 #     DAC really played at the instant the frame was for (its --truth-log), as the
 #     benchmark does for native displays, and against the timeline (the viseme heard);
 #   - it paints the native renderer's frames for the same poses;
+#   - the control page speaks (queued, started, finished) and sets the expression;
 #   - it comes back by itself after the server restarts;
 #   - a display refused for a wrong token says so on the page.
 set -euo pipefail
@@ -81,7 +82,12 @@ sys.exit(0 if ok else 1)
 EOF
 fi
 
-# 2. A restart of the server at the same ports: the page comes back by itself.
+# 2. The control page speaks and sets the expression.
+start_server 0 0
+node "$web/check_display.mjs" --phase control --web-port "$web_port" --out "$out" || fail=1
+stop_server
+
+# 3. A restart of the server at the same ports: the page comes back by itself.
 start_server 0 0
 ports=("$tcp_port" "$web_port")
 node "$web/check_display.mjs" --phase restart --web-port "$web_port" --out "$out" &
@@ -93,7 +99,7 @@ start_server "${ports[0]}" "${ports[1]}"
 wait "$checker" || fail=1
 stop_server
 
-# 3. A server that wants the token from displays too: a wrong one is refused, and the page says so.
+# 4. A server that wants the token from displays too: a wrong one is refused, and the page says so.
 echo "s3cret-token-for-the-test" > "$out/token"
 start_server 0 0 --token-file "$out/token" --displays-without-token false
 node "$web/check_display.mjs" --phase token --web-port "$web_port" --out "$out" || fail=1

@@ -3,9 +3,10 @@
 // while the server speaks, its per-frame log (the --frame-log fields) is written for the
 // shell test to judge against the virtual DAC's record; the page redraws the native
 // renderer's frames for the same poses; it comes back after the server restarts; a page
-// refused for a wrong token says so and stops retrying.
+// refused for a wrong token says so and stops retrying; the control page speaks and sets
+// the expression.
 //
-//   node check_display.mjs --phase speak|restart|token --web-port N --tcp-port N --cli PATH
+//   node check_display.mjs --phase speak|restart|token|control --web-port N --tcp-port N --cli PATH
 //                          --out DIR [--native-frames DIR --native-poses FILE]
 import { execFile } from "node:child_process";
 import { readFileSync, writeFileSync } from "node:fs";
@@ -127,6 +128,28 @@ async function restartPhase(browser) {
   await page.close();
 }
 
+// The control page speaks through the server, and sets the face's expression.
+async function controlPhase(browser) {
+  const page = await browser.newPage();
+  const errors = [];
+  page.on("pageerror", (e) => errors.push(String(e)));
+  await page.goto(url("control"));
+  await page.waitForSelector("#connection.connected", { timeout: 15000 });
+  await page.fill("#text", "The control page speaks.");
+  await page.click("#speak");
+  await page.waitForFunction(() => /utterance \d+: finished/.test(document.getElementById("events").textContent), null,
+                             { timeout: 30000 });
+  const events = await page.evaluate(() => document.getElementById("events").textContent);
+  check(/queued/.test(events) && /started/.test(events) && /finished/.test(events),
+        "the control page's text was queued, started and finished");
+  await page.click('#emotions button[data-emotion="happy"]');
+  await page.waitForFunction(() => (document.querySelector('#status-list dd[data-field="expression"]') || {}).textContent === "happy",
+                             null, { timeout: 10000 });
+  check(true, "the control page set the expression (the status says happy)");
+  check(errors.length === 0, "no page errors on the control page" + (errors.length ? ": " + errors.join("; ") : ""));
+  await page.close();
+}
+
 async function tokenPhase(browser) {
   const page = await browser.newPage();
   await page.goto(url("?token=wrong"));
@@ -139,7 +162,7 @@ async function tokenPhase(browser) {
 
 const browser = await launchBrowser();
 try {
-  const phases = { speak: speakPhase, restart: restartPhase, token: tokenPhase };
+  const phases = { speak: speakPhase, restart: restartPhase, token: tokenPhase, control: controlPhase };
   await phases[args.phase](browser);
 } catch (e) {
   check(false, `${args.phase}: ${e.message}`);
