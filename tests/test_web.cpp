@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -211,7 +212,9 @@ TEST_CASE("bad input over WebSocket gets what it gets over TCP") {
 }
 
 TEST_CASE("a WebSocket display that stops reading is dropped; another display is not disturbed") {
-  ServerProcess server({"--max-queue-kb", "64"});  // a burst fits; a reader that never reads overflows it
+  // A queue that one turn's broadcasts fit in: a display that reads keeps up, one that never
+  // reads overflows it.
+  ServerProcess server({"--max-queue-kb", "64"});
   const int port = server.web_port();
   WebSocketClient stuck(port, "", 2048);
   stuck.send_json(hello(v1::ROLE_DISPLAY));
@@ -222,8 +225,10 @@ TEST_CASE("a WebSocket display that stops reading is dropped; another display is
   // The reader reads all the time, on a thread of its own, keeping the anchors' starts.
   std::mutex mutex;
   std::vector<std::uint64_t> started;
+  std::atomic<std::size_t> timelines{0};
   std::thread reading([&] {
     while (const auto m = reader.receive()) {
+      if (m->has_timeline()) ++timelines;
       if (m->has_anchor() && m->anchor().reason() == v1::ANCHOR_STARTED) {
         const std::lock_guard lock(mutex);
         started.push_back(m->anchor().utterance());
@@ -244,24 +249,24 @@ TEST_CASE("a WebSocket display that stops reading is dropped; another display is
     return std::find(started.begin(), started.end(), utterance) != started.end();
   };
   ServerConnection control(server.address(), {});
-  // Bursts of short utterances: timelines and anchors for every display, until the stuck
-  // one's queue overflows (seconds, unless the machine is loaded).
-  const auto deadline = std::chrono::steady_clock::now() + 60s;
-  std::size_t bursts = 0;
+  // Bursts of short utterances, each stopped once its first timeline chunk has gone out to
+  // the displays (however slow the server, a sanitizer build several times slower), until
+  // the stuck one's queue overflows.
+  const auto deadline = std::chrono::steady_clock::now() + 90s;
   while (server.log().find("not reading") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+    const std::size_t before = timelines.load();
     for (int i = 0; i < 20; ++i) {
       v1::Request speak;
       speak.mutable_speak()->set_text("A short one for the displays.");
       control.send(speak);
     }
+    test::wait_until([&] { return timelines.load() > before; }, 3s);
     v1::Request stop;
     stop.mutable_stop();
-    control.await_answer(control.send(stop), 5s, {});
+    control.await_answer(control.send(stop), 10s, {});
     while (control.receive(1ms)) {
     }
-    ++bursts;
   }
-  INFO(bursts << " bursts");
   CHECK(server.log().find("ws 127.0.0.1") != std::string::npos);
   CHECK(server.log().find("not reading") != std::string::npos);
   // The reader was served throughout and still is.
