@@ -43,4 +43,14 @@ class ClientHandler {
   virtual void on_disconnect(ClientLink& link) = 0;
 };
 
+// An Error for `link` (with the id of the request it answers, 0 for none): how every part
+// of the server refuses something.
+inline void send_error(ClientLink& link, v1::ErrorCode code, const std::string& message, std::uint64_t request_id = 0) {
+  v1::Envelope e;
+  e.mutable_error()->set_code(code);
+  e.mutable_error()->set_message(message);
+  e.mutable_error()->set_request_id(request_id);
+  link.send(e);
+}
+
 }  // namespace avspeech

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <string>
 #include <vector>
 
 #include "server/net/encoded_message.hpp"
@@ -41,6 +42,8 @@ class OutgoingQueue {
   // Reading requests waits while answers pile up unread; it goes on once half are read.
   bool requests_should_wait() const { return reply_backlog() > limits_.max_reply_backlog; }
   bool requests_may_resume() const { return reply_backlog() <= limits_.max_reply_backlog / 2; }
+  // Why a client whose queue went over its bound is dropped, for the log.
+  std::string overflow_reason() const { return "not reading (" + std::to_string(queued_bytes() / 1024) + " KiB queued)"; }
   std::size_t queued_bytes() const { return frame_bytes_ + clock_replies_.size() * clock_reply_bytes_; }
   void set_clock_reply_bytes(std::size_t bytes) { clock_reply_bytes_ = bytes; }
   void clear();

@@ -88,13 +88,13 @@ void Session::process(std::int64_t received_ns) {
     if (r.kind == Kind::need_more) break;
     progressed = true;
     if (r.kind == Kind::bad_message) {
-      send_error(r.code, r.error, r.request_id);
+      avspeech::send_error(*this, r.code, r.error, r.request_id);
       if (!admitted_) close_after_flush();  // before the hello only a hello will do
       continue;
     }
     if (r.kind == Kind::fatal) {
       log_.peer(address_, LogLevel::info, peer_ + ": " + r.error + "; closing");
-      send_error(r.code, r.error);
+      avspeech::send_error(*this, r.code, r.error);
       close_after_flush();
       return;
     }
@@ -134,16 +134,8 @@ void Session::send_uncounted(const v1::Envelope& message) {
 
 void Session::queue(SharedFrame frame, Traffic traffic) {
   if (!outgoing_.push(std::move(frame), traffic))
-    return drop(LogLevel::warning, "not reading (" + std::to_string(outgoing_.queued_bytes() / 1024) + " KiB queued)");
+    return drop(LogLevel::warning, outgoing_.overflow_reason());
   write();
-}
-
-void Session::send_error(v1::ErrorCode code, const std::string& text, std::uint64_t request_id) {
-  v1::Envelope e;
-  e.mutable_error()->set_code(code);
-  e.mutable_error()->set_message(text);
-  e.mutable_error()->set_request_id(request_id);
-  send(e);
 }
 
 void Session::drop(LogLevel level, const std::string& why) {

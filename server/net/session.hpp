@@ -68,7 +68,6 @@ class Session final : public ClientLink, public ManagedConnection, public std::e
   void write_rest();                       // buffers_, by asio::async_write
   void on_batched(long result);            // what the batch's send took of buffers_
   void on_written(const boost::system::error_code& ec);
-  void send_error(v1::ErrorCode code, const std::string& message, std::uint64_t request_id = 0);
   void drop(LogLevel level, const std::string& why);
   void arm_deadline();
   void on_deadline();

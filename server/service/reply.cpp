@@ -21,12 +21,5 @@ void Reply::error(v1::ErrorCode code, const std::string& message) {
   send_error(link_, code, message, request_id_);
 }
 
-void send_error(ClientLink& link, v1::ErrorCode code, const std::string& message, std::uint64_t request_id) {
-  v1::Envelope e;
-  e.mutable_error()->set_code(code);
-  e.mutable_error()->set_message(message);
-  e.mutable_error()->set_request_id(request_id);
-  link.send(e);
-}
 
 }  // namespace avspeech

@@ -27,7 +27,5 @@ class Reply {
   int answers_ = 0;
 };
 
-// An Error that answers no request (request_id 0): a refused hello, a message not allowed.
-void send_error(ClientLink& link, v1::ErrorCode code, const std::string& message, std::uint64_t request_id = 0);
 
 }  // namespace avspeech

@@ -84,7 +84,7 @@ void WebSocketSession::on_message(std::int64_t received_ns) {
   const FrameDecoder::Result r = FrameDecoder::parse(bytes, format_, message);
   buffer_.consume(buffer_.size());
   if (r.kind != FrameDecoder::Result::Kind::message) {
-    send_error(r.code, r.error, r.request_id);
+    avspeech::send_error(*this, r.code, r.error, r.request_id);
     if (!admitted_) close_after_flush();  // before the hello only a hello will do
     return;
   }
@@ -123,16 +123,8 @@ void WebSocketSession::send_uncounted(const v1::Envelope& message) {
 
 void WebSocketSession::queue(SharedFrame message, Traffic traffic) {
   if (!outgoing_.push(std::move(message), traffic))
-    return drop(LogLevel::warning, "not reading (" + std::to_string(outgoing_.queued_bytes() / 1024) + " KiB queued)");
+    return drop(LogLevel::warning, outgoing_.overflow_reason());
   write();
-}
-
-void WebSocketSession::send_error(v1::ErrorCode code, const std::string& text, std::uint64_t request_id) {
-  v1::Envelope e;
-  e.mutable_error()->set_code(code);
-  e.mutable_error()->set_message(text);
-  e.mutable_error()->set_request_id(request_id);
-  send(e);
 }
 
 void WebSocketSession::write() {

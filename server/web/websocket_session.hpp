@@ -58,7 +58,6 @@ class WebSocketSession final : public ClientLink,
   void on_message(std::int64_t received_ns);
   void queue(SharedFrame message, Traffic traffic);
   void write();
-  void send_error(v1::ErrorCode code, const std::string& message, std::uint64_t request_id = 0);
   void drop(LogLevel level, const std::string& why);
   void arm_deadline();
   void on_deadline();
