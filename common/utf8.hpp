@@ -14,6 +14,11 @@ namespace avspeech::utf8 {
 // beyond U+10FFFF count as malformed), or nullopt when the whole text is valid.
 std::optional<std::size_t> first_invalid_byte(std::string_view text);
 
+// How many bytes at the end of `text` begin a character that is not complete yet (0..3): a
+// lead byte and the continuation bytes after it, fewer than it announces. Text that arrives
+// in pieces is validated without them; they wait for the rest of their character.
+std::size_t incomplete_tail(std::string_view text);
+
 // Splits valid UTF-8 into its code points, each as its own string.
 std::vector<std::string_view> code_points(std::string_view text);
 

@@ -1,6 +1,6 @@
 # The data files every program reads (the IPA→viseme mapping, the faces), installed where
 # common/data_files.cpp looks beside an installed binary: <prefix>/share/avspeech.
-install(DIRECTORY visemes faces
+install(DIRECTORY visemes faces speech
         DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech
         COMPONENT data
         FILES_MATCHING PATTERN "*.json")

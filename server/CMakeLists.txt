@@ -1,3 +1,4 @@
+add_subdirectory(stream)
 add_subdirectory(speech)
 add_subdirectory(audio)
 add_subdirectory(playback)
@@ -22,6 +23,7 @@ add_library(avspeech_server STATIC
   service/handlers/set_expression_handler.cpp
   service/handlers/speak_handler.cpp
   service/handlers/stop_handler.cpp
+  service/handlers/stream_handler.cpp
   service/handlers/subscribe_handler.cpp
   service/reply.cpp
   service/speech_queue.cpp

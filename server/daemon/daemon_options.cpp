@@ -16,6 +16,8 @@ namespace avspeech {
 bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) {
   std::string config, token_file;
   std::size_t max_message_kb = 0, max_queue_kb = 0;
+  std::size_t stream_buffer_kb = 0, stream_fragment_kb = 0;
+  int stream_idle_ms = 0;
   int hello_timeout_ms = 0, frame_timeout_ms = 0;
   int output_latency_ms = 0, click_ms = 0, lead_in_ms = 0;
   double click_volume_percent = 0;
@@ -78,6 +80,13 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
       ("max-text-kb", po::value(&o.service.max_text_bytes)->default_value(1024), "longest text to speak, KiB")
       ("max-queue-kb", po::value(&max_queue_kb)->default_value(8192), "unsent data per client before it is dropped")
       ("max-queued-utterances", po::value(&o.service.max_queued_utterances)->default_value(64), "speech queue length")
+      ("stream-buffer-kb", po::value(&stream_buffer_kb)->default_value(64),
+       "streamed text per stream that has arrived and is not yet spoken, KiB (more is refused: QUEUE_FULL)")
+      ("stream-fragment-kb", po::value(&stream_fragment_kb)->default_value(16), "largest AppendStream fragment, KiB")
+      ("max-streams-per-client", po::value(&o.service.streams.max_per_client)->default_value(4),
+       "streams one connection may have open")
+      ("stream-idle-ms", po::value(&stream_idle_ms)->default_value(30000),
+       "an open stream that gets no text for this long is closed (what arrived is spoken)")
       ("data-dir", po::value(&o.data_dir), "directory holding visemes/espeak-ipa.json")
       ("log-level", po::value(&o.log_level)->default_value("info"), "debug, info, warning, error or off");
   fleet::add_fleet_options(d, o.fleet, mqtt_keepalive_s);
@@ -106,6 +115,10 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
     in_range("max-connections", o.max_connections, 1, 1'000'000);
     in_range("max-unauthenticated", o.connections.max_unauthenticated, 1, 100'000);
     in_range("max-queued-utterances", o.service.max_queued_utterances, 1, 100'000);
+    in_range("stream-buffer-kb", stream_buffer_kb, 1, 2048);
+    in_range("stream-fragment-kb", stream_fragment_kb, 1, 2048);
+    in_range("max-streams-per-client", o.service.streams.max_per_client, 1, 1000);
+    in_range("stream-idle-ms", static_cast<std::size_t>(std::max(stream_idle_ms, 0)), 100, 3'600'000);
     in_range("hello-timeout-ms", static_cast<std::size_t>(std::max(hello_timeout_ms, 0)), 100, 3'600'000);
     in_range("frame-timeout-ms", static_cast<std::size_t>(std::max(frame_timeout_ms, 0)), 100, 3'600'000);
     if (!token_file.empty()) {
@@ -134,6 +147,9 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
   if (!web_root.empty()) o.web.roots.push_back(web_root);  // none: found beside the other data files at start
   o.web.idle_timeout = std::chrono::seconds(std::clamp(web_idle_timeout_s, 5, 3600));
   o.service.max_text_bytes *= 1024;
+  o.service.streams.max_unspoken_bytes = stream_buffer_kb * 1024;
+  o.service.streams.max_fragment_bytes = stream_fragment_kb * 1024;
+  o.service.streams.idle_timeout = std::chrono::milliseconds(stream_idle_ms);
   o.session.max_message_bytes = max_message_kb * 1024;
   o.session.max_queued_bytes = max_queue_kb * 1024;
   o.session.hello_timeout = std::chrono::milliseconds(hello_timeout_ms);

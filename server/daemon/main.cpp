@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
     }
 
     const VisemeMapping mapping = VisemeMapping::load(find_data_file("visemes/espeak-ipa.json", options.data_dir));
+    options.service.streams.rules = StreamRules::load(find_data_file("speech/streaming.json", options.data_dir));
     // The sink is declared before the engine so that it is destroyed after it: the engine's
     // thread writes into the sink until the engine has joined it.
     std::unique_ptr<AudioSink> sink;

@@ -33,6 +33,8 @@ class SinkWriter final : public UtteranceConsumer {
   void on_timeline(UtteranceId id, const TimelineChunk& chunk) override;
   bool on_audio(UtteranceId id, std::span<const std::int16_t> samples, const std::atomic<bool>& cancelled) override;
   void on_finished(UtteranceId id, const SynthesisOutcome& outcome) override;
+  // The sink plays one utterance at a time: what it holds unplayed is this one's.
+  std::size_t unplayed_samples() const override { return begun_ ? sink_.queued() : 0; }
 
  private:
   AudioSink& sink_;

@@ -31,6 +31,8 @@ class RequestHandler {
   virtual void handle(ServiceClient& client, const v1::Request& request, Reply& reply) = 0;
   // The client's connection has ended (its record goes after this returns).
   virtual void on_client_gone(const ServiceClient& /*client*/) {}
+  // The service is stopping: timers end, nothing more is sent.
+  virtual void stop() {}
 };
 
 }  // namespace avspeech

@@ -6,8 +6,18 @@
 
 #include "server/playback/click_track.hpp"
 #include "server/service/token_guard.hpp"
+#include "server/stream/stream_rules.hpp"
 
 namespace avspeech {
+
+// Streamed speech (OpenStream): the limits that keep one streamer from hurting the others.
+struct StreamOptions {
+  StreamRules rules;                        // when to cut (data/speech/streaming.json)
+  std::size_t max_unspoken_bytes = 64 * 1024;  // per stream, arrived and not yet spoken
+  std::size_t max_fragment_bytes = 16 * 1024;  // per AppendStream
+  std::size_t max_per_client = 4;           // open streams on one connection
+  std::chrono::milliseconds idle_timeout{30'000};  // an open stream without a fragment this long ends
+};
 
 struct ServiceOptions {
   std::string name = "avspeechd";
@@ -23,6 +33,7 @@ struct ServiceOptions {
   TokenGuard::Options token_guard;
   std::chrono::milliseconds clock_poll{5};
   ClickTrackOptions calibration;  // the Calibrate request's clicks
+  StreamOptions streams;
 };
 
 }  // namespace avspeech

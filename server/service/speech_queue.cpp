@@ -70,12 +70,17 @@ std::optional<v1::SpeakAccepted> SpeechQueue::enqueue(Reply& reply, Work work, b
   auto consumer = std::make_shared<SinkWriter>(sink_, bridge_, start);
   UtteranceId id = 0;
   try {
-    auto* speech = std::get_if<SpeechRequest>(&work);
-    if (speech) engine_.check(*speech);  // a refused interrupting request must not have stopped anything
+    // A refused interrupting request must not have stopped anything: check, then stop, then queue.
+    if (auto* speech = std::get_if<SpeechRequest>(&work)) engine_.check(*speech);
+    if (auto* stream = std::get_if<StreamWork>(&work)) engine_.check_settings(stream->settings);
     if (interrupt) stop_all();
-    id = speech ? engine_.enqueue(std::move(*speech), std::move(consumer))
-                : engine_.enqueue_generated(std::get<std::shared_ptr<UtteranceSource>>(std::move(work)),
-                                            std::move(consumer));
+    if (auto* speech = std::get_if<SpeechRequest>(&work)) {
+      id = engine_.enqueue(std::move(*speech), std::move(consumer));
+    } else if (auto* stream = std::get_if<StreamWork>(&work)) {
+      id = engine_.enqueue_stream(std::move(stream->settings), std::move(stream->text), std::move(consumer));
+    } else {
+      id = engine_.enqueue_generated(std::get<std::shared_ptr<UtteranceSource>>(std::move(work)), std::move(consumer));
+    }
   } catch (const std::invalid_argument& e) {
     reply.error(v1::ERROR_INVALID_ARGUMENT, e.what());
     return std::nullopt;

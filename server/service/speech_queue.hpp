@@ -25,8 +25,13 @@ namespace avspeech {
 
 class SpeechQueue {
  public:
-  // What the engine is asked to play: speech, or a ready-made utterance.
-  using Work = std::variant<SpeechRequest, std::shared_ptr<UtteranceSource>>;
+  // Speech whose text is still arriving: the voice and prosody now, the text in the stream.
+  struct StreamWork {
+    SpeechRequest settings;
+    std::shared_ptr<TextStream> text;
+  };
+  // What the engine is asked to play: speech, a ready-made utterance, or a stream.
+  using Work = std::variant<SpeechRequest, std::shared_ptr<UtteranceSource>, StreamWork>;
 
   SpeechQueue(boost::asio::io_context& io, SpeechEngine& engine, AudioSink& sink, Utterances& utterances,
               Clients& clients, Logger& log, std::size_t max_queued_utterances);

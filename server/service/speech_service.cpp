@@ -11,6 +11,7 @@
 #include "server/service/handlers/set_expression_handler.hpp"
 #include "server/service/handlers/speak_handler.hpp"
 #include "server/service/handlers/stop_handler.hpp"
+#include "server/service/handlers/stream_handler.hpp"
 #include "server/service/handlers/subscribe_handler.hpp"
 #include "server/service/reply.hpp"
 
@@ -26,6 +27,8 @@ SpeechService::SpeechService(boost::asio::io_context& io, SpeechEngine& engine, 
       anchors_(io, sink.clock(), utterances_, clients_, options_.clock_poll),
       status_(sink, utterances_, expression_, clients_) {
   add(std::make_unique<SpeakHandler>(queue_, options_.default_voice, options_.max_text_bytes));
+  add(std::make_unique<StreamHandler>(io, queue_, log, options_.streams, options_.default_voice,
+                                      options_.max_text_bytes));
   add(std::make_unique<CalibrateHandler>(queue_, options_.calibration, log));
   add(std::make_unique<StopHandler>(queue_));
   add(std::make_unique<PauseResumeHandler>(sink));
@@ -47,6 +50,7 @@ void SpeechService::add(std::unique_ptr<RequestHandler> handler) {
 void SpeechService::start() { anchors_.start(); }
 
 void SpeechService::stop() {
+  for (const auto& handler : handlers_) handler->stop();
   anchors_.stop();
   utterances_.stop();
   queue_.shut_down();

@@ -6,4 +6,4 @@ add_library(avspeech_speech STATIC
   timeline_builder.cpp
   voice_lookup.cpp)
 target_include_directories(avspeech_speech PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_speech PUBLIC avspeech_common Threads::Threads PRIVATE PkgConfig::ESPEAK_NG avspeech_warnings)
+target_link_libraries(avspeech_speech PUBLIC avspeech_common avspeech_stream Threads::Threads PRIVATE PkgConfig::ESPEAK_NG avspeech_warnings)

@@ -19,10 +19,20 @@ namespace avspeech {
 // builds the final timeline from them, and hands audio to the consumer only once the
 // timeline covering it has been handed over. The aligner and the builder both say how far
 // their output is final; audio past the earlier of the two is held back.
+namespace {
+// Where a synthesis call's output lies in its utterance: a streamed utterance is several
+// calls, each counting its samples and text from 0.
+struct Placement {
+  SampleIndex first_sample = 0;
+  std::uint32_t first_code_point = 0;
+  bool last = true;  // the call's final chunk is the utterance's
+};
+}  // namespace
+
 class SpeechEngine::Synthesis final : public EngineChunkHandler, public SynthesizedAudio {
  public:
-  Synthesis(Job& job, PhonemeAligner& aligner, TimelineBuilder& builder)
-      : job_(job), aligner_(aligner), builder_(builder) {}
+  Synthesis(Job& job, PhonemeAligner& aligner, TimelineBuilder& builder, Placement placement = Placement{})
+      : job_(job), aligner_(aligner), builder_(builder), placement_(placement) {}
 
   bool on_chunk(const EngineChunk& chunk) override {
     held_.insert(held_.end(), chunk.audio.begin(), chunk.audio.end());
@@ -95,8 +105,8 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
   bool deliver(const TimelineChunk& chunk) {
     const bool has_items = !chunk.phonemes.empty() || !chunk.words.empty() || !chunk.sentences.empty() ||
                            !chunk.marks.empty();
-    if (chunk.end == chunk.begin && !has_items && !chunk.final) return true;
-    job_.consumer->on_timeline(job_.id, chunk);
+    if (chunk.end == chunk.begin && !has_items && (!chunk.final || !placement_.last)) return true;
+    job_.consumer->on_timeline(job_.id, placed(chunk));
     const auto count = static_cast<std::size_t>(chunk.end - released_);
     const std::span<const std::int16_t> audio(held_.data(), std::min(count, held_.size()));
     const bool keep_going = audio.empty() || job_.consumer->on_audio(job_.id, audio, job_.cancelled);
@@ -105,9 +115,31 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
     return keep_going;
   }
 
+  TimelineChunk placed(const TimelineChunk& chunk) const {
+    TimelineChunk out = chunk;
+    out.final = chunk.final && placement_.last;
+    const SampleIndex d = placement_.first_sample;
+    if (d == 0 && placement_.first_code_point == 0) return out;
+    out.begin += d;
+    out.end += d;
+    for (auto& p : out.phonemes) p.start += d;
+    for (auto& v : out.visemes) v.start += d;
+    for (auto& w : out.words) {
+      w.start += d;
+      w.text_begin += placement_.first_code_point;
+    }
+    for (auto& s : out.sentences) {
+      s.start += d;
+      s.text_begin += placement_.first_code_point;
+    }
+    for (auto& m : out.marks) m.position += d;
+    return out;
+  }
+
   Job& job_;
   PhonemeAligner& aligner_;
   TimelineBuilder& builder_;
+  const Placement placement_;
   std::vector<EngineEvent> refined_;
   std::vector<std::int16_t> held_;  // synthesized samples from `released_` on
   SampleIndex released_ = 0;
@@ -140,18 +172,21 @@ SpeechEngine::~SpeechEngine() {
 
 void SpeechEngine::check(const SpeechRequest& request) const {
   if (request.text.empty()) throw std::invalid_argument("text is empty");
+  check_settings(request);
   if (request.text.size() > options_.limits.max_text_bytes)
     throw std::invalid_argument("text is " + std::to_string(request.text.size()) + " bytes; the limit is " +
                                 std::to_string(options_.limits.max_text_bytes));
   if (auto bad = utf8::first_invalid_byte(request.text))
     throw std::invalid_argument("text is not valid UTF-8 (byte " + std::to_string(*bad) + ")");
   if (request.text.find('\0') != std::string::npos) throw std::invalid_argument("text contains a NUL byte");
+}
+
+void SpeechEngine::check_settings(const SpeechRequest& request) const {
   if (!request.voice.empty() && !find_voice(voices_, request.voice))
     throw std::invalid_argument("unknown voice \"" + request.voice + "\"");
   if (request.pitch < 0 || request.pitch > 100) throw std::invalid_argument("pitch must be 0..100");
   if (request.volume < 0 || request.volume > 200) throw std::invalid_argument("volume must be 0..200");
   if (request.rate_wpm <= 0) throw std::invalid_argument("rate must be positive");
-
 }
 
 UtteranceId SpeechEngine::submit(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer) {
@@ -162,6 +197,17 @@ UtteranceId SpeechEngine::submit(SpeechRequest request, std::shared_ptr<Utteranc
 UtteranceId SpeechEngine::enqueue(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer) {
   auto job = std::make_shared<Job>();
   job->request = std::move(request);
+  job->consumer = std::move(consumer);
+  return push(std::move(job));
+}
+
+UtteranceId SpeechEngine::enqueue_stream(SpeechRequest settings, std::shared_ptr<TextStream> text,
+                                         std::shared_ptr<UtteranceConsumer> consumer) {
+  settings.text.clear();
+  settings.ssml = text->ssml();
+  auto job = std::make_shared<Job>();
+  job->request = std::move(settings);
+  job->stream = std::move(text);
   job->consumer = std::move(consumer);
   return push(std::move(job));
 }
@@ -229,6 +275,7 @@ void SpeechEngine::run(std::promise<void>& ready) {
       running_ = job;
     }
     const SynthesisOutcome outcome = perform(*library, *job);
+    if (job->stream) job->stream->end();
     {
       std::lock_guard lock(mutex_);
       running_.reset();
@@ -244,7 +291,8 @@ SynthesisOutcome SpeechEngine::perform(EspeakLibrary& library, Job& job) {
     return outcome;
   }
   try {
-    return job.source ? play_generated(job) : speak(library, job);
+    if (job.source) return play_generated(job);
+    return job.stream ? speak_stream(library, job) : speak(library, job);
   } catch (const std::exception& e) {
     outcome.end = SynthesisOutcome::End::failed;
     outcome.error = e.what();
@@ -266,6 +314,49 @@ SynthesisOutcome SpeechEngine::speak(EspeakLibrary& library, Job& job) {
   outcome.samples = synthesis.produced();
   outcome.unmapped = builder.unmapped();
   outcome.unaligned = aligner.unpaired_events();
+  return outcome;
+}
+
+SynthesisOutcome SpeechEngine::speak_stream(EspeakLibrary& library, Job& job) {
+  SynthesisOutcome outcome;
+  const VoiceInfo voice = library.configure(job.request);
+  const std::string language = voice.languages.empty() ? "" : voice.languages.front();
+  const BoundaryTunables& rules = mapping_.boundaries();
+  job.consumer->on_started(job.id, sample_rate_, voice);
+  const auto low_water = static_cast<std::size_t>(ms_to_samples(job.stream->low_water().count(), sample_rate_));
+  const auto running_low = [&] { return job.consumer->unplayed_samples() < low_water; };
+  std::uint32_t phonemes = 0;
+  for (;;) {
+    std::optional<TextStream::Piece> piece = job.stream->next_piece(job.cancelled, running_low);
+    if (!piece) break;
+    // Each piece is its own call, so that its audio, events and phoneme starts agree (an
+    // SSML <voice> in an earlier piece may have left another voice selected).
+    library.configure(job.request);
+    TimelineBuilder builder(mapping_, language, piece->text, job.request.ssml, sample_rate_, phonemes);
+    PhonemeAligner aligner({ms_to_samples(rules.rise_window_ms, sample_rate_), rules.rise_margin_db});
+    Synthesis synthesis(job, aligner, builder, Placement{outcome.samples, piece->first_code_point, piece->last});
+    const bool completed = library.synthesize(piece->text, job.request.ssml, synthesis) && synthesis.finish();
+    outcome.samples += synthesis.produced();
+    phonemes = builder.phoneme_count();
+    for (const auto& p : builder.unmapped())
+      if (std::find(outcome.unmapped.begin(), outcome.unmapped.end(), p) == outcome.unmapped.end())
+        outcome.unmapped.push_back(p);
+    outcome.unaligned += aligner.unpaired_events();
+    if (!completed) {
+      outcome.end = SynthesisOutcome::End::cancelled;
+      return outcome;
+    }
+    if (piece->last) return outcome;
+  }
+  if (job.cancelled) {
+    outcome.end = SynthesisOutcome::End::cancelled;
+    return outcome;
+  }
+  // The stream closed after its last piece was spoken: the timeline ends where that piece did.
+  TimelineChunk end;
+  end.begin = end.end = outcome.samples;
+  end.final = true;
+  job.consumer->on_timeline(job.id, end);
   return outcome;
 }
 

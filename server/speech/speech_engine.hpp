@@ -17,6 +17,7 @@
 #include "common/timeline.hpp"
 #include "common/viseme_mapping.hpp"
 #include "server/speech/speech_request.hpp"
+#include "server/stream/text_stream.hpp"
 
 namespace avspeech {
 
@@ -44,6 +45,9 @@ class UtteranceConsumer {
   // consumer that waits (for room in a sink) should give up once `cancelled` is set.
   virtual bool on_audio(UtteranceId, std::span<const std::int16_t>, const std::atomic<bool>& cancelled) = 0;
   virtual void on_finished(UtteranceId, const SynthesisOutcome&) = 0;
+  // Samples handed over and not yet played: a streamed utterance takes a clause (rather
+  // than wait for its sentence to end) only when its sound is about to run out.
+  virtual std::size_t unplayed_samples() const { return 0; }
 };
 
 // A ready-made utterance, played by the engine in place of synthesis so that it takes its
@@ -85,6 +89,14 @@ class SpeechEngine {
   // request that passed check().
   void check(const SpeechRequest& request) const;
   UtteranceId enqueue(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer);
+  // check() without the text: the voice and the prosody of a stream, whose text comes later.
+  void check_settings(const SpeechRequest& settings) const;
+  // Queues a streamed utterance: `settings` (voice, prosody; its text is ignored) for the
+  // text that arrives in `text`, spoken piece by piece as one utterance: one on_started, one
+  // continuous timeline whose word offsets count from the start of the whole streamed text,
+  // one on_finished. When its turn comes it waits for text as long as the stream is open.
+  UtteranceId enqueue_stream(SpeechRequest settings, std::shared_ptr<TextStream> text,
+                             std::shared_ptr<UtteranceConsumer> consumer);
   // Queues a ready-made utterance: no eSpeak NG call; the consumer gets the same calls as
   // for speech (on_started with an empty VoiceInfo), from the source's timeline and audio.
   // Throws std::invalid_argument when its sample rate is not the engine's (the sink's).
@@ -102,6 +114,7 @@ class SpeechEngine {
     UtteranceId id;
     SpeechRequest request;
     std::shared_ptr<UtteranceSource> source;  // set for a ready-made utterance
+    std::shared_ptr<TextStream> stream;       // set for a streamed one
     std::shared_ptr<UtteranceConsumer> consumer;
     std::atomic<bool> cancelled{false};
   };
@@ -111,6 +124,7 @@ class SpeechEngine {
   void run(std::promise<void>& ready);
   SynthesisOutcome perform(EspeakLibrary& library, Job& job);
   SynthesisOutcome speak(EspeakLibrary& library, Job& job);
+  SynthesisOutcome speak_stream(EspeakLibrary& library, Job& job);
   SynthesisOutcome play_generated(Job& job);
 
   const VisemeMapping& mapping_;

@@ -45,13 +45,14 @@ bool is_question_mark(std::string_view cp) {
 }  // namespace
 
 TimelineBuilder::TimelineBuilder(const VisemeMapping& mapping, std::string language, std::string_view text,
-                                 bool ssml, int sample_rate)
+                                 bool ssml, int sample_rate, std::uint32_t first_phoneme)
     : mapping_(mapping),
       language_(std::move(language)),
       text_index_(text),
       ssml_(ssml),
       min_pause_silence_(ms_to_samples(mapping.boundaries().pause_min_silence_ms, sample_rate)),
-      min_pause_sound_(ms_to_samples(mapping.boundaries().pause_min_sound_ms, sample_rate)) {}
+      min_pause_sound_(ms_to_samples(mapping.boundaries().pause_min_sound_ms, sample_rate)),
+      phoneme_count_(first_phoneme) {}
 
 TimelineChunk TimelineBuilder::add(std::span<const EngineEvent> events, SampleIndex audio_end,
                                    const SynthesizedAudio* audio) {

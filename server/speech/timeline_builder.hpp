@@ -17,9 +17,11 @@ namespace avspeech {
 class TimelineBuilder {
  public:
   // `language` selects language-specific mappings; `sample_rate` converts the mapping's
-  // boundary rules (durations) to samples.
+  // boundary rules (durations) to samples. `first_phoneme`: the index of this text's first
+  // phoneme in the utterance (a streamed utterance is built piece by piece), which the
+  // viseme spans refer to.
   TimelineBuilder(const VisemeMapping& mapping, std::string language, std::string_view text, bool ssml,
-                  int sample_rate);
+                  int sample_rate, std::uint32_t first_phoneme = 0);
 
   // Feeds events (PhonemeAligner's refined ones: a phoneme's `closure` is kept) up to
   // `audio_end`, the sample before which no later event can lie. Returns the chunk that
@@ -34,6 +36,8 @@ class TimelineBuilder {
 
   // Phoneme symbols that the mapping could not map, in order of first appearance.
   const std::vector<std::string>& unmapped() const { return unmapped_; }
+  // The utterance's phonemes so far, `first_phoneme` included.
+  std::uint32_t phoneme_count() const { return phoneme_count_; }
 
  private:
   struct OpenPhoneme { std::string ipa; SampleIndex start; SampleIndex closure; std::string language; };

@@ -1,0 +1,196 @@
+#include "server/stream/piece_cutter.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+
+#include "common/utf8.hpp"
+
+namespace avspeech {
+namespace {
+
+bool is_one_of(std::string_view cp, std::initializer_list<std::string_view> set) {
+  return std::find(set.begin(), set.end(), cp) != set.end();
+}
+// Ends a sentence only when whitespace (or nothing yet) follows: "3.14", "e.g.x".
+bool is_spaced_sentence_end(std::string_view cp) { return is_one_of(cp, {".", "!", "?", "\u2026"}); }
+// Ends a sentence whatever follows (CJK and Arabic punctuation).
+bool is_tight_sentence_end(std::string_view cp) { return is_one_of(cp, {"\u3002", "\uFF01", "\uFF1F", "\u061F"}); }
+bool is_spaced_clause_end(std::string_view cp) { return is_one_of(cp, {",", ";", ":", "\u2014", "\u2013"}); }
+bool is_tight_clause_end(std::string_view cp) { return is_one_of(cp, {"\uFF0C", "\uFF1B", "\uFF1A", "\u3001"}); }
+bool is_closer(std::string_view cp) {
+  return is_one_of(cp, {"\"", "'", ")", "]", "\u201D", "\u2019", "\u00BB", "\u300D", "\u300F"});
+}
+bool is_space(std::string_view cp) {
+  return cp == " " || cp == "\n" || cp == "\t" || cp == "\r" || cp == "\u00A0" || cp == "\u3000";
+}
+bool is_ascii_letter(std::string_view cp) { return cp.size() == 1 && std::isalpha(static_cast<unsigned char>(cp[0])); }
+bool is_ascii_digit(std::string_view cp) { return cp.size() == 1 && std::isdigit(static_cast<unsigned char>(cp[0])); }
+bool is_letter(std::string_view cp) { return is_ascii_letter(cp) || (cp.size() > 1 && !is_space(cp)); }
+
+// Follows SSML markup through the text: whether a position is inside a tag, an entity or an
+// element (other than <speak>), where no cut may fall.
+class MarkupState {
+ public:
+  explicit MarkupState(bool ssml) : ssml_(ssml) {}
+  // Takes code point `cp` (the text from `rest` on follows it) and says whether it belongs to markup.
+  bool take(std::string_view cp, std::string_view rest) {
+    if (!ssml_) return false;
+    if (in_tag_) {
+      if (quote_ != '\0') {
+        if (cp.size() == 1 && cp[0] == quote_) quote_ = '\0';
+      } else if (cp == "\"" || cp == "'") {
+        quote_ = cp[0];
+      } else if (cp == ">") {
+        in_tag_ = false;
+        if (!closing_ && !self_closing_ && counts_) ++depth_;
+        if (closing_ && counts_ && depth_ > 0) --depth_;
+      } else {
+        self_closing_ = cp == "/";
+      }
+      return true;
+    }
+    if (in_entity_) {
+      in_entity_ = cp != ";";
+      return true;
+    }
+    if (cp == "<") {
+      in_tag_ = true;
+      closing_ = rest.starts_with("/");
+      self_closing_ = false;
+      const std::string_view name = closing_ ? rest.substr(1) : rest;
+      // <speak> wraps the whole stream; <?xml ...?> and <!-- --> open nothing.
+      counts_ = !name.starts_with("speak") && !name.starts_with("?") && !name.starts_with("!");
+      return true;
+    }
+    if (cp == "&") {
+      in_entity_ = true;
+      return true;
+    }
+    return false;
+  }
+  bool outside() const { return !in_tag_ && !in_entity_ && depth_ == 0; }
+
+ private:
+  bool ssml_;
+  bool in_tag_ = false, in_entity_ = false, closing_ = false, self_closing_ = false, counts_ = false;
+  char quote_ = '\0';
+  int depth_ = 0;
+};
+
+std::string lower_ascii(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return std::tolower(c); });
+  return out;
+}
+
+// The word that ends just before code point `end` (letters and inner periods: "e.g").
+bool period_ends_sentence(const std::vector<std::string_view>& cps, std::size_t period,
+                          const std::vector<std::string>& abbreviations) {
+  std::size_t begin = period;
+  while (begin > 0 && (is_letter(cps[begin - 1]) || (cps[begin - 1] == "." && begin >= 2 && is_letter(cps[begin - 2]))))
+    --begin;
+  if (begin == period) return period == 0 || !is_ascii_digit(cps[period - 1]);  // "3." may be "3.14"
+  if (period - begin == 1) return false;  // an initial: "J. Smith"
+  std::string word;
+  for (std::size_t i = begin; i < period; ++i) word += cps[i];
+  word = lower_ascii(word);
+  return std::find(abbreviations.begin(), abbreviations.end(), word) == abbreviations.end();
+}
+
+}  // namespace
+
+Boundaries find_boundaries(std::string_view text, bool ssml, const std::vector<std::string>& abbreviations) {
+  const std::vector<std::string_view> cps = utf8::code_points(text);
+  std::vector<std::size_t> offset(cps.size() + 1, 0);
+  for (std::size_t i = 0; i < cps.size(); ++i) offset[i + 1] = offset[i] + cps[i].size();
+
+  Boundaries found;
+  MarkupState markup(ssml);
+  const auto after_closers = [&](std::size_t i) {
+    while (i < cps.size() && (is_closer(cps[i]) || is_spaced_sentence_end(cps[i]))) ++i;
+    return i;
+  };
+  const auto first_letter_after = [&](std::size_t i) {
+    while (i < cps.size() && is_space(cps[i])) ++i;
+    return i < cps.size() ? cps[i] : std::string_view{};
+  };
+  for (std::size_t i = 0; i < cps.size(); ++i) {
+    const std::string_view cp = cps[i];
+    const bool was_outside = markup.outside();
+    if (markup.take(cp, text.substr(offset[i + 1])) || !was_outside) continue;
+    if (is_tight_sentence_end(cp) || is_tight_clause_end(cp)) {
+      const std::size_t end = after_closers(i + 1);
+      found.clause = found.word = offset[end];
+      if (is_tight_sentence_end(cp)) found.sentence = offset[end];
+      i = end - 1;
+      continue;
+    }
+    if (is_spaced_sentence_end(cp)) {
+      const std::size_t end = after_closers(i + 1);
+      const bool at_end = end == cps.size();
+      if (!at_end && !is_space(cps[end])) {
+        i = end - 1;
+        continue;
+      }
+      // "etc. and": a lower-case word after the period goes on with the sentence.
+      const std::string_view next = first_letter_after(end);
+      const bool goes_on = is_ascii_letter(next) && std::islower(static_cast<unsigned char>(next[0]));
+      const bool period = cp == ".";
+      if (!goes_on && (!period || period_ends_sentence(cps, i, abbreviations))) {
+        found.sentence = found.clause = found.word = offset[end];
+      } else if (!at_end) {
+        found.word = offset[end];
+      }
+      i = end - 1;
+      continue;
+    }
+    if (is_spaced_clause_end(cp)) {
+      const std::size_t end = after_closers(i + 1);
+      const bool spaced = end < cps.size() && is_space(cps[end]);
+      // At the very end, a comma after a word is a clause end ("1,000" has a digit before it).
+      const bool trailing = end == cps.size() && i > 0 && is_letter(cps[i - 1]);
+      if (spaced || trailing) found.clause = found.word = offset[end];
+      i = end - 1;
+      continue;
+    }
+    if (is_space(cp) && i > 0 && !is_space(cps[i - 1])) found.word = offset[i];
+  }
+  found.end_is_safe = markup.outside();
+  return found;
+}
+
+std::size_t choose_cut(std::string_view text, const CutSituation& situation, const StreamRules& rules, bool ssml) {
+  if (text.empty()) return 0;
+  const Boundaries b = find_boundaries(text, ssml, rules.abbreviations);
+  if (situation.closed) return text.size();
+  if (b.sentence > 0) return b.sentence;
+  if (text.size() >= rules.max_piece_bytes) {
+    if (b.clause > 0) return b.clause;
+    if (b.word > 0) return b.word;
+    return b.end_is_safe ? text.size() : 0;
+  }
+  if (!situation.running_low) return 0;
+  if (situation.idle >= rules.flush_idle && b.end_is_safe) return text.size();
+  if ((situation.idle >= rules.word_idle || situation.held >= rules.word_hold) && b.word > 0) return b.word;
+  if ((situation.idle >= rules.clause_idle || situation.held >= rules.clause_hold) && b.clause > 0) return b.clause;
+  return 0;
+}
+
+bool is_speakable(std::string_view piece, bool ssml) {
+  MarkupState markup(ssml);
+  const std::vector<std::string_view> cps = utf8::code_points(piece);
+  std::size_t offset = 0;
+  for (const std::string_view cp : cps) {
+    offset += cp.size();
+    if (ssml && cp == "<") return true;  // a mark or a break is worth a call
+    if (markup.take(cp, piece.substr(offset))) continue;
+    if (is_space(cp) || is_closer(cp) || is_spaced_sentence_end(cp) || is_tight_sentence_end(cp) ||
+        is_spaced_clause_end(cp) || is_tight_clause_end(cp))
+      continue;
+    return true;
+  }
+  return false;
+}
+
+}  // namespace avspeech

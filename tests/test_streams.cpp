@@ -1,0 +1,312 @@
+// Streamed speech over real TCP (issue 13, docs/protocol.md section 8.2): text that arrives
+// in fragments, split anywhere, spoken as one utterance; stalls, abandon, interrupt, stop,
+// the idle timeout, the limits, SSML marks and JSON lines as typed into nc.
+// ctest-labels: server
+#include <catch2/catch.hpp>
+
+#include <thread>
+
+#include "client/net/server_connection.hpp"
+#include "common/timeline_proto.hpp"
+#include "common/utf8.hpp"
+#include "tests/support/server_process.hpp"
+
+using namespace avspeech;
+using namespace std::chrono_literals;
+using test::ServerProcess;
+
+namespace {
+
+ServerConnection::Options as(v1::Role role) {
+  ServerConnection::Options o;
+  o.role = role;
+  o.name = role == v1::ROLE_DISPLAY ? "test display" : "test streamer";
+  return o;
+}
+
+void subscribe(ServerConnection& control) {
+  v1::Request r;
+  r.mutable_subscribe()->set_words(true);
+  REQUIRE(control.await_answer(control.send(r), 5s).has_result());
+}
+
+v1::Envelope open_stream(ServerConnection& control, const std::string& first = {}, bool ssml = false) {
+  v1::Request r;
+  r.mutable_open_stream()->set_text(first);
+  r.mutable_open_stream()->set_ssml(ssml);
+  return control.await_answer(control.send(r), 5s);
+}
+
+std::uint64_t open_ok(ServerConnection& control, const std::string& first = {}, bool ssml = false) {
+  const v1::Envelope answer = open_stream(control, first, ssml);
+  REQUIRE(answer.has_result());
+  REQUIRE(answer.result().has_stream());
+  return answer.result().stream().utterance();
+}
+
+v1::Envelope append(ServerConnection& control, std::uint64_t stream, std::string_view bytes) {
+  v1::Request r;
+  r.mutable_append_stream()->set_stream(stream);
+  r.mutable_append_stream()->set_utf8(std::string(bytes));
+  return control.await_answer(control.send(r), 5s);
+}
+
+v1::Envelope close_stream(ServerConnection& control, std::uint64_t stream) {
+  v1::Request r;
+  r.mutable_close_stream()->set_stream(stream);
+  return control.await_answer(control.send(r), 5s);
+}
+
+v1::Request speak_request(const std::string& text, bool interrupt = false) {
+  v1::Request r;
+  r.mutable_speak()->set_text(text);
+  r.mutable_speak()->set_interrupt(interrupt);
+  return r;
+}
+
+// The utterance events of one utterance that a subscribed connection receives until its end.
+struct Heard {
+  int started = 0, finished = 0, cancelled = 0, failed = 0;
+  std::vector<std::string> words, marks;
+  bool ended() const { return finished + cancelled + failed > 0; }
+};
+
+void take_event(const v1::Envelope& m, std::uint64_t utterance, Heard& heard) {
+  if (!m.has_utterance_event() || m.utterance_event().utterance() != utterance) return;
+  switch (m.utterance_event().kind()) {
+    case v1::UtteranceEvent::STARTED: ++heard.started; break;
+    case v1::UtteranceEvent::FINISHED: ++heard.finished; break;
+    case v1::UtteranceEvent::CANCELLED: ++heard.cancelled; break;
+    case v1::UtteranceEvent::FAILED: ++heard.failed; break;
+    case v1::UtteranceEvent::WORD: heard.words.push_back(m.utterance_event().word()); break;
+    case v1::UtteranceEvent::MARK: heard.marks.push_back(m.utterance_event().mark()); break;
+    default: break;
+  }
+}
+
+// Reads until the utterance has ended and then a little longer (a second end event would show).
+Heard listen(ServerConnection& c, std::uint64_t utterance, Heard heard = {}, std::chrono::milliseconds limit = 30s) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  std::optional<std::chrono::steady_clock::time_point> linger;
+  while (std::chrono::steady_clock::now() < (linger ? *linger : deadline)) {
+    auto m = c.receive(50ms);
+    if (m) take_event(*m, utterance, heard);
+    if (heard.ended() && !linger) linger = std::chrono::steady_clock::now() + 300ms;
+  }
+  return heard;
+}
+
+// Everything a display receives about one utterance, assembled as the client core does.
+UtteranceTimeline timeline_seen(ServerConnection& display, std::uint64_t utterance, std::chrono::milliseconds limit) {
+  UtteranceTimeline timeline(utterance, 22050);
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (!timeline.finished() && std::chrono::steady_clock::now() < deadline) {
+    auto m = display.receive(100ms);
+    if (m && m->has_timeline() && m->timeline().utterance() == utterance) timeline.append(from_proto(m->timeline()));
+  }
+  return timeline;
+}
+
+// The text's code points [begin, begin + length).
+std::string code_points(const std::string& text, std::uint32_t begin, std::uint32_t length) {
+  return std::string(utf8::CodePointIndex(text).substr(begin, length));
+}
+
+}  // namespace
+
+TEST_CASE("a stream split at every byte of a multi-byte text is one utterance with the whole text's words") {
+  ServerProcess server;
+  ServerConnection display(server.address(), as(v1::ROLE_DISPLAY));
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+  subscribe(control);
+  const std::string text = "Gr\u00FC\u00DFe aus M\u00FCnchen, sagte sie. \u00C7a va tr\u00E8s bien? Danke sch\u00F6n.";
+  const std::uint64_t stream = open_ok(control);
+  Heard heard;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const v1::Envelope answer = append(control, stream, text.substr(i, 1));
+    REQUIRE(answer.has_result());
+    CHECK(answer.result().appended().received_bytes() == i + 1);
+  }
+  const v1::Envelope closed = close_stream(control, stream);
+  REQUIRE(closed.has_result());
+  CHECK(closed.result().appended().closed());
+  heard = listen(control, stream, heard);
+  CHECK(heard.started == 1);
+  CHECK(heard.finished == 1);
+  CHECK(heard.cancelled + heard.failed == 0);
+
+  const UtteranceTimeline timeline = timeline_seen(display, stream, 10s);
+  REQUIRE(timeline.finished());
+  REQUIRE(timeline.words().size() >= 9);
+  for (const auto& w : timeline.words()) CHECK(code_points(text, w.text_begin, w.text_length) == w.text);
+  CHECK(timeline.words().front().text == "Gr\u00FC\u00DFe");
+  CHECK(timeline.words().back().text == "sch\u00F6n");
+  REQUIRE(timeline.sentences().size() >= 3);
+  CHECK(std::count_if(timeline.sentences().begin(), timeline.sentences().end(),
+                      [](const SentenceStart& s) { return s.question; }) == 1);
+}
+
+TEST_CASE("speech starts before the stream closes, waits through a stall, and goes on") {
+  ServerProcess server;
+  ServerConnection display(server.address(), as(v1::ROLE_DISPLAY));
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+  subscribe(control);
+  const std::uint64_t stream = open_ok(control, "The first sentence is here. And the sec");
+  Heard heard;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (heard.started == 0 && std::chrono::steady_clock::now() < deadline)
+    if (auto m = control.receive(50ms)) take_event(*m, stream, heard);
+  REQUIRE(heard.started == 1);  // heard while the stream is open and its second sentence unfinished
+
+  // The first sentence lasts under two seconds; then the speech waits for text, the stream
+  // open, the anchors saying the position stands still.
+  bool stalled = false;
+  const auto stall_until = std::chrono::steady_clock::now() + 3s;
+  while (std::chrono::steady_clock::now() < stall_until) {
+    if (auto m = display.receive(50ms)) {
+      if (m->has_anchor() && m->anchor().utterance() == stream && m->anchor().reason() == v1::ANCHOR_UNDERRUN)
+        stalled = true;
+      if (m->has_utterance_event()) take_event(*m, stream, heard);
+    }
+    if (auto m = control.receive(1ms)) take_event(*m, stream, heard);
+  }
+  CHECK(stalled);
+  CHECK_FALSE(heard.ended());
+  REQUIRE(append(control, stream, "ond one follows.").has_result());
+  REQUIRE(close_stream(control, stream).has_result());
+  heard = listen(control, stream, heard);
+  CHECK(heard.started == 1);
+  CHECK(heard.finished == 1);
+  std::string words;
+  for (const auto& w : heard.words) words += w + "|";
+  INFO(words);
+  CHECK(std::find(heard.words.begin(), heard.words.end(), "second") != heard.words.end());
+  CHECK(std::find(heard.words.begin(), heard.words.end(), "follows") != heard.words.end());
+}
+
+TEST_CASE("a stream whose connection goes is spoken up to what arrived, then ends; so is an idle one") {
+  ServerProcess server({"--stream-idle-ms", "400"});
+  ServerConnection listener(server.address(), as(v1::ROLE_CONTROL));
+  subscribe(listener);
+  std::uint64_t abandoned = 0;
+  {
+    ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+    abandoned = open_ok(control, "This was sent before the client left, and");
+  }
+  Heard heard = listen(listener, abandoned);
+  CHECK(heard.started == 1);
+  CHECK(heard.finished == 1);
+  CHECK(std::find(heard.words.begin(), heard.words.end(), "left") != heard.words.end());
+  CHECK(server.log().find("ended without closing it") != std::string::npos);
+
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+  const std::uint64_t idle = open_ok(control, "Nobody closes this stream");
+  heard = listen(listener, idle);
+  CHECK(heard.finished == 1);
+  CHECK(std::find(heard.words.begin(), heard.words.end(), "stream") != heard.words.end());
+  CHECK(server.log().find("no text for 400 ms") != std::string::npos);
+  const v1::Envelope late = append(control, idle, "more");
+  REQUIRE(late.has_error());
+  CHECK(late.error().code() == v1::ERROR_INVALID_ARGUMENT);
+}
+
+TEST_CASE("an interrupting Speak and Stop end a stream; later fragments are refused") {
+  ServerProcess server;
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+  subscribe(control);
+  const std::uint64_t stream = open_ok(control, "A stream that is interrupted while it speaks. It goes on and on.");
+  Heard heard;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (heard.started == 0 && std::chrono::steady_clock::now() < deadline)
+    if (auto m = control.receive(50ms)) take_event(*m, stream, heard);
+  REQUIRE(heard.started == 1);
+  const v1::Envelope spoken = control.await_answer(control.send(speak_request("Now me.", true)), 5s);
+  REQUIRE(spoken.has_result());
+  heard = listen(control, stream, heard, 5s);
+  CHECK(heard.cancelled == 1);
+  CHECK(heard.finished == 0);
+  const v1::Envelope late = append(control, stream, " More.");
+  REQUIRE(late.has_error());
+  CHECK(late.error().code() == v1::ERROR_INVALID_ARGUMENT);
+
+  const std::uint64_t second = open_ok(control, "Stopped before long. This is not heard.");
+  v1::Request stop;
+  stop.mutable_stop();
+  REQUIRE(control.await_answer(control.send(stop), 5s).has_result());
+  heard = listen(control, second, {}, 5s);
+  CHECK(heard.cancelled == 1);
+  CHECK(append(control, second, "x").has_error());
+}
+
+TEST_CASE("stream limits: fragment size, unspoken text, streams per connection, bad text, another's stream") {
+  ServerProcess server({"--stream-buffer-kb", "1", "--stream-fragment-kb", "1", "--max-streams-per-client", "2"});
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+  ServerConnection other(server.address(), as(v1::ROLE_CONTROL));
+  // A long utterance first: the streams wait behind it, so their text stays unspoken.
+  REQUIRE(control.await_answer(control.send(speak_request(std::string(40, 'a') + " long utterance first.")), 5s)
+              .has_result());
+  const std::uint64_t stream = open_ok(control);
+
+  const v1::Envelope huge = append(control, stream, std::string(1025, 'x'));
+  REQUIRE(huge.has_error());
+  CHECK(huge.error().code() == v1::ERROR_TOO_LARGE);
+  REQUIRE(append(control, stream, std::string(600, 'y')).has_result());
+  const v1::Envelope full = append(control, stream, std::string(600, 'z'));
+  REQUIRE(full.has_error());
+  CHECK(full.error().code() == v1::ERROR_QUEUE_FULL);
+  CHECK(full.error().message().find("again") != std::string::npos);
+
+  const v1::Envelope bad = append(control, stream, "\xC3\x28");
+  REQUIRE(bad.has_error());
+  CHECK(bad.error().code() == v1::ERROR_INVALID_ARGUMENT);
+  const v1::Envelope theirs = append(other, stream, "mine now");
+  REQUIRE(theirs.has_error());
+  CHECK(theirs.error().message().find("another connection") != std::string::npos);
+
+  open_ok(control);
+  const v1::Envelope third = open_stream(control);
+  REQUIRE(third.has_error());
+  CHECK(third.error().code() == v1::ERROR_QUEUE_FULL);
+  // Nothing of that touched anyone else.
+  const v1::Envelope status = [&] {
+    v1::Request r;
+    r.mutable_get_status();
+    return other.await_answer(other.send(r), 5s);
+  }();
+  CHECK(status.has_result());
+  CHECK(open_ok(other) > 0);
+}
+
+TEST_CASE("SSML marks inside a stream are honoured, split across fragments") {
+  ServerProcess server;
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+  subscribe(control);
+  const std::string ssml =
+      "<speak>Hello <mark name=\"first\"/> there. Next <prosody rate=\"slow\">slowly, <mark name=\"second\"/> "
+      "said.</prosody> End.</speak>";
+  const std::uint64_t stream = open_ok(control, {}, true);
+  for (std::size_t i = 0; i < ssml.size(); i += 7) REQUIRE(append(control, stream, ssml.substr(i, 7)).has_result());
+  REQUIRE(close_stream(control, stream).has_result());
+  const Heard heard = listen(control, stream);
+  CHECK(heard.finished == 1);
+  CHECK(heard.marks == std::vector<std::string>{"first", "second"});
+}
+
+TEST_CASE("JSON lines typed into nc stream speech") {
+  ServerProcess server;
+  // What docs/protocol.md shows: stream 0 is this connection's newest open stream.
+  const std::string lines =
+      "{\"hello\":{\"protocolVersion\":1,\"role\":\"ROLE_CONTROL\",\"clientName\":\"nc\"}}\\n"
+      "{\"request\":{\"id\":1,\"subscribe\":{}}}\\n"
+      "{\"request\":{\"id\":2,\"openStream\":{}}}\\n"
+      "{\"request\":{\"id\":3,\"appendStream\":{\"text\":\"Hello from a \"}}}\\n"
+      "{\"request\":{\"id\":4,\"appendStream\":{\"text\":\"shell. How are\"}}}\\n"
+      "{\"request\":{\"id\":5,\"closeStream\":{\"text\":\" you?\"}}}\\n";
+  const auto result = test::run_command("(printf '" + lines + "'; sleep 6) | timeout 10 nc -N 127.0.0.1 " +
+                                        std::to_string(server.port()) + " 2>&1");
+  INFO(result.out);
+  CHECK(result.out.find("\"appended\"") != std::string::npos);
+  CHECK(result.out.find("\"STARTED\"") != std::string::npos);
+  CHECK(result.out.find("\"FINISHED\"") != std::string::npos);
+  CHECK(result.out.find("\"error\"") == std::string::npos);
+}
