@@ -92,7 +92,7 @@ TEST_CASE("a sentence goes at once; a clause only once the text has stalled") {
   CHECK(piece->text == "First sentence.");
   CHECK(piece->first_code_point == 0);
   CHECK_FALSE(piece->last);
-  CHECK(std::chrono::steady_clock::now() - t0 < 30ms);
+  // (That it came at once, without waiting for any time rule, is choose_cut's: tested there.)
   piece = s.next_piece(kNotCancelled, always_low);  // waits for the clause rule
   REQUIRE(piece);
   CHECK(piece->text == " Then,");

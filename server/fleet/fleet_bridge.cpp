@@ -186,7 +186,8 @@ std::optional<std::string> FleetBridge::apply_times(v1::FleetCommand& command) {
   const std::int64_t at = to_ns(now.server + std::chrono::duration_cast<Nanoseconds>(to_wall(command.start_at()) - now.wall));
   if (r.has_speak()) r.mutable_speak()->set_start_at_server_ns(at);
   else if (r.has_calibrate()) r.mutable_calibrate()->set_start_at_server_ns(at);
-  else return "startAt is for speak and calibrate only";
+  else if (r.has_open_stream()) r.mutable_open_stream()->set_start_at_server_ns(at);
+  else return "startAt is for speak, openStream and calibrate only";
   return std::nullopt;
 }
 
@@ -245,6 +246,7 @@ void FleetBridge::on_result(const v1::Result& result) {
   }
   if (result.has_speak()) utterances_[result.speak().utterance()] = origin;
   if (result.has_calibrate()) utterances_[result.calibrate().utterance()] = origin;
+  if (result.has_stream()) utterances_[result.stream().utterance()] = origin;
   if (origin.command_id.empty()) return;  // the bridge's own subscribe
   v1::FleetEvent event;
   event.set_command_id(origin.command_id);
