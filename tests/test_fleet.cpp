@@ -347,3 +347,27 @@ TEST_CASE("startAt: kiosks start at the wall-clock time asked for, together") {
     CHECK(e.error().message().find("passed") != std::string::npos);
   }
 }
+
+TEST_CASE("a stream through the fleet topic: opened, fed and closed by three commands, one utterance") {
+  MosquittoBroker broker;
+  ServerProcess kiosk(kiosk_arguments(broker, "hall", {}));
+  Observer fleet(broker);
+  fleet.status_where("hall", online);
+  const std::string topic = fleet.topics.fleet_command();
+  fleet.command(topic, R"({"id":"open","request":{"openStream":{"text":"Welcome, everyone. "}}})");
+  const auto opened = fleet.event_where([](const v1::FleetEvent& x) { return x.command_id() == "open" && x.has_result(); });
+  const UtteranceId utterance = opened.result().stream().utterance();
+  REQUIRE(utterance > 0);
+  // No stream named: each kiosk's newest open stream of the fleet.
+  fleet.command(topic, R"({"id":"more","request":{"appendStream":{"text":"The tour "}}})");
+  fleet.command(topic, R"({"id":"end","request":{"closeStream":{"text":"starts now."}}})");
+  CHECK(fleet.event_where([](const v1::FleetEvent& x) { return x.command_id() == "end" && x.has_result(); })
+            .result()
+            .appended()
+            .closed());
+  fleet.event_where([&](const v1::FleetEvent& x) {
+    return x.command_id() == "open" && is_kind(x, v1::UtteranceEvent::FINISHED) && x.utterance_event().utterance() == utterance;
+  });
+  CHECK(std::count_if(fleet.events.begin(), fleet.events.end(),
+                      [](const v1::FleetEvent& x) { return is_kind(x, v1::UtteranceEvent::STARTED); }) == 1);
+}
