@@ -84,6 +84,15 @@ void take_event(const v1::Envelope& m, std::uint64_t utterance, Heard& heard) {
   }
 }
 
+// Reads until the utterance has started (at most 5 s).
+Heard until_started(ServerConnection& c, std::uint64_t utterance) {
+  Heard heard;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (heard.started == 0 && std::chrono::steady_clock::now() < deadline)
+    if (auto m = c.receive(50ms)) take_event(*m, utterance, heard);
+  return heard;
+}
+
 // Reads until the utterance has ended and then a little longer (a second end event would show).
 Heard listen(ServerConnection& c, std::uint64_t utterance, Heard heard = {}, std::chrono::milliseconds limit = 30s) {
   const auto deadline = std::chrono::steady_clock::now() + limit;
@@ -152,10 +161,7 @@ TEST_CASE("speech starts before the stream closes, waits through a stall, and go
   ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
   subscribe(control);
   const std::uint64_t stream = open_ok(control, "The first sentence is here. And the sec");
-  Heard heard;
-  const auto deadline = std::chrono::steady_clock::now() + 5s;
-  while (heard.started == 0 && std::chrono::steady_clock::now() < deadline)
-    if (auto m = control.receive(50ms)) take_event(*m, stream, heard);
+  Heard heard = until_started(control, stream);
   REQUIRE(heard.started == 1);  // heard while the stream is open and its second sentence unfinished
 
   // The first sentence lasts under two seconds; then the speech waits for text, the stream
@@ -215,10 +221,7 @@ TEST_CASE("an interrupting Speak and Stop end a stream; later fragments are refu
   ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
   subscribe(control);
   const std::uint64_t stream = open_ok(control, "A stream that is interrupted while it speaks. It goes on and on.");
-  Heard heard;
-  const auto deadline = std::chrono::steady_clock::now() + 5s;
-  while (heard.started == 0 && std::chrono::steady_clock::now() < deadline)
-    if (auto m = control.receive(50ms)) take_event(*m, stream, heard);
+  Heard heard = until_started(control, stream);
   REQUIRE(heard.started == 1);
   const v1::Envelope spoken = control.await_answer(control.send(speak_request("Now me.", true)), 5s);
   REQUIRE(spoken.has_result());
