@@ -51,6 +51,8 @@ TEST_CASE("a sentence ends at its punctuation when whitespace, or nothing yet, f
 TEST_CASE("periods that do not end a sentence") {
   CHECK(cuts("It costs 3.14 dollars").sentence.empty());
   CHECK(cuts("Pi is 3.").sentence.empty());  // may be 3.14 still arriving
+  CHECK(cuts("It costs 12. Then").sentence == "It costs 12.");
+  CHECK(cuts("Chapter 12. and").sentence.empty());
   CHECK(cuts("Ask Mr. Smith").sentence.empty());
   CHECK(cuts("Ask DR. Smith").sentence.empty());
   CHECK(cuts("J. Smith came").sentence.empty());

@@ -84,13 +84,15 @@ std::string lower_ascii(std::string_view s) {
   return out;
 }
 
-// The word that ends just before code point `end` (letters and inner periods: "e.g").
-bool period_ends_sentence(const std::vector<std::string_view>& cps, std::size_t period,
+// Whether the period at code point `period` ends its sentence, by the word before it (letters
+// and inner periods: "e.g"). `spaced`: whitespace follows it.
+bool period_ends_sentence(const std::vector<std::string_view>& cps, std::size_t period, bool spaced,
                           const std::vector<std::string>& abbreviations) {
   std::size_t begin = period;
   while (begin > 0 && (is_letter(cps[begin - 1]) || (cps[begin - 1] == "." && begin >= 2 && is_letter(cps[begin - 2]))))
     --begin;
-  if (begin == period) return period == 0 || !is_ascii_digit(cps[period - 1]);  // "3." may be "3.14"
+  // After a number: "It costs 12. Then" ends there, but "3." as the last to arrive may be "3.14".
+  if (begin == period) return period == 0 || !is_ascii_digit(cps[period - 1]) || spaced;
   if (period - begin == 1) return false;  // an initial: "J. Smith"
   std::string word;
   for (std::size_t i = begin; i < period; ++i) word += cps[i];
@@ -137,7 +139,7 @@ Boundaries find_boundaries(std::string_view text, bool ssml, const std::vector<s
       const std::string_view next = first_letter_after(end);
       const bool goes_on = is_ascii_letter(next) && std::islower(static_cast<unsigned char>(next[0]));
       const bool period = cp == ".";
-      if (!goes_on && (!period || period_ends_sentence(cps, i, abbreviations))) {
+      if (!goes_on && (!period || period_ends_sentence(cps, i, !at_end, abbreviations))) {
         found.sentence = found.clause = found.word = offset[end];
       } else if (!at_end) {
         found.word = offset[end];
