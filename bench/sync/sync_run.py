@@ -78,9 +78,18 @@ def stop(process, seconds=10):
         process.wait()
 
 
+def say_with_cli(binaries, address, text):
+    """How a session speaks unless told otherwise: one `avspeech say --wait`."""
+    say = subprocess.run([binaries.cli, "say", text, "--wait", "--server", address], stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True)
+    if say.returncode != 0:
+        raise RuntimeError("avspeech say failed (%d): %s" % (say.returncode, say.stdout[-2000:]))
+
+
 def run_session(binaries, directory, displays, text, drift_ppm=0.0, latency_ms=50, seed=1, settle_s=3.0,
-                log=print):
-    """displays: list of (name, kind) with kind in "loopback", "namespace", "proxy"."""
+                log=print, speaker=say_with_cli):
+    """displays: list of (name, kind) with kind in "loopback", "namespace", "proxy".
+    speaker(binaries, address, text) speaks the text and returns once it has been heard."""
     os.makedirs(directory, exist_ok=True)
     processes = []
     logs = open(os.path.join(directory, "processes.log"), "w")
@@ -142,11 +151,8 @@ def run_session(binaries, directory, displays, text, drift_ppm=0.0, latency_ms=5
         log("  speaking %d characters to %d display(s)%s" %
             (len(text), len(displays), " with the sink drifting %+g ppm" % drift_ppm if drift_ppm else ""))
         started = time.monotonic()
-        say = subprocess.run([binaries.cli, "say", text, "--wait", "--server", address], stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True)
+        speaker(binaries, address, text)
         session["speech_seconds"] = time.monotonic() - started
-        if say.returncode != 0:
-            raise RuntimeError("avspeech say failed (%d): %s" % (say.returncode, say.stdout[-2000:]))
         time.sleep(1.0)  # the last frames after the end
         for name, p in processes:
             if p is not server and p is not recorder:
