@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ctest-labels: bench
 # The measurement suite in its smoke mode: every step (sync sessions through the jitter
-# proxy and a time namespace, the engine, render and many-display benchmarks, the picture)
+# proxy and a time namespace, the engine, render and many-display benchmarks, the picture,
+# streamed speech)
 # runs for a few seconds and the report comes out whole. It checks that the suite works,
 # never what it measures.
 set -euo pipefail
@@ -23,10 +24,11 @@ cat "$out/suite.log"
 fail=0
 # Sections are found by title: their numbers change whenever a step is added.
 for section in "Targets" "Sync error" "Latency" "Synthesis throughput" "Rendering" "Many displays" \
-               "A fleet on one broker" "The timeline against the sound" "A picture of the speech"; do
+               "A fleet on one broker" "The timeline against the sound" "A picture of the speech" "Streamed speech"; do
   grep -qE "^## ([0-9]+\. )?$section" "$out/report.md" || { echo "FAIL: report.md has no section \"$section\""; fail=1; }
 done
-for png in sync-error-over-time.png sync-error-histogram.png speech-picture.png; do
+for png in sync-error-over-time.png sync-error-histogram.png speech-picture.png stream-latency-gaps.png \
+           stream-sync-error.png; do
   if [ "$(head -c 8 "$out/$png" 2>/dev/null | od -An -tx1 | tr -d ' \n')" != "89504e470d0a1a0a" ]; then
     echo "FAIL: $png is missing or not a PNG"; fail=1
   fi
@@ -36,6 +38,9 @@ for display in loopback jitter-proxy drift-150ppm; do
   frames=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['steps']['sync']['displays'][sys.argv[2]]['frames_playing'])" "$out/figures.json" "$display")
   [ "$frames" -gt 0 ] || { echo "FAIL: display $display drew no frame while speech played"; fail=1; }
 done
+# Every part of the stream step ran (a part that fails leaves the others' figures).
+/usr/bin/python3 -c "import json,sys; e=json.load(open(sys.argv[1]))['steps'].get('stream', {'errors': 'the step failed'})['errors']; print(e) if e else None; sys.exit(1 if e else 0)" \
+  "$out/figures.json" || { echo "FAIL: a part of the stream step failed"; fail=1; }
 grep -q "| met\|\*\*missed\*\*" "$out/report.md" || { echo "FAIL: no target was compared"; fail=1; }
 [ $fail = 0 ] && echo "PASS: the smoke run wrote a whole report"
 exit $fail

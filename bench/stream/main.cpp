@@ -1,0 +1,203 @@
+// avspeech_stream_gaps: the silence a streamed utterance has at each punctuation boundary,
+// against the same text spoken in one call (bench step "stream", docs/benchmarks.md).
+//   avspeech_stream_gaps --case LABEL TEXT SCHEDULE... [--tsv FILE] [--json FILE]
+//                        [--threshold 64] [--min-ms 20]
+// For each case: the text in one Speak call, then streamed (SpeechEngine::enqueue_stream,
+// the feeder's SCHEDULE replayed into its TextStream), then in one call again; in each the
+// silent runs (|sample| <= threshold for >= min-ms), and at each boundary the longest one.
+// eSpeak NG 1.51 differs from call to call within a process, so the two one-call runs show
+// how much of a difference is its own. A stream's gap also counts the time the imagined
+// DAC waited for its samples there (capture_consumer.hpp).
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bench/stream/capture_consumer.hpp"
+#include "bench/stream/fragment_replay.hpp"
+#include "bench/stream/silent_gaps.hpp"
+#include "common/data_files.hpp"
+#include "common/json_line.hpp"
+#include "common/viseme_mapping.hpp"
+#include "server/stream/stream_rules.hpp"
+#include "server/stream/text_stream.hpp"
+
+using namespace avspeech;
+using namespace avspeech::bench;
+
+namespace {
+
+struct Case {
+  std::string label, text_path, schedule_path;
+};
+
+struct Options {
+  std::vector<Case> cases;
+  std::string tsv_path, json_path;
+  int threshold = 64;
+  double min_ms = 20;
+};
+
+// One run of a text: its audio's pauses at each boundary (keyed by the next word's start).
+struct Run {
+  std::map<std::uint32_t, Boundary> boundaries;
+  std::map<std::uint32_t, double> pause_ms, waited_ms;
+  SampleIndex samples = 0;
+  double waited_elsewhere_ms = 0;  // underruns not inside a pause
+  std::string problem;             // timeline error or an outcome other than completed
+};
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Run measure(const CaptureConsumer& capture, const std::string& text, const Options& options) {
+  Run run;
+  const int rate = capture.timeline().sample_rate();
+  const double ms_per_sample = 1000.0 / rate;
+  run.samples = static_cast<SampleIndex>(capture.samples().size());
+  run.problem = capture.timeline_error();
+  if (capture.outcome().end != SynthesisOutcome::End::completed)
+    run.problem += (run.problem.empty() ? "" : "; ") + std::string("not completed: ") + capture.outcome().error;
+  const auto runs = silent_runs(capture.samples(), options.threshold,
+                                static_cast<SampleIndex>(options.min_ms / ms_per_sample));
+  std::vector<bool> underrun_counted(capture.underruns().size(), false);
+  for (const Boundary& b : punctuation_boundaries(capture.timeline(), text)) {
+    const auto pause = pause_in(runs, b.from, b.to);
+    run.boundaries[b.next_word_begin] = b;
+    run.pause_ms[b.next_word_begin] = pause ? static_cast<double>(pause->length) * ms_per_sample : 0.0;
+    double waited = 0;
+    for (std::size_t i = 0; pause && i < capture.underruns().size(); ++i) {
+      const auto& u = capture.underruns()[i];
+      if (u.at >= pause->start && u.at <= pause->end()) {
+        waited += u.ms;
+        underrun_counted[i] = true;
+      }
+    }
+    run.waited_ms[b.next_word_begin] = waited;
+  }
+  for (std::size_t i = 0; i < capture.underruns().size(); ++i)
+    if (!underrun_counted[i]) run.waited_elsewhere_ms += capture.underruns()[i].ms;
+  return run;
+}
+
+Run one_call(SpeechEngine& engine, const std::string& text, const Options& options) {
+  auto capture = std::make_shared<CaptureConsumer>();
+  SpeechRequest request;
+  request.text = text;
+  engine.submit(request, capture);
+  capture->wait();
+  return measure(*capture, text, options);
+}
+
+Run streamed(SpeechEngine& engine, const StreamRules& rules, const std::string& text, const Case& c,
+             const Options& options, int& refusals) {
+  auto capture = std::make_shared<CaptureConsumer>();
+  auto stream = std::make_shared<TextStream>(rules, StreamLimits{}, false);
+  FragmentReplay replay(stream, read_schedule(c.schedule_path));
+  engine.enqueue_stream(SpeechRequest{}, stream, capture);
+  replay.start();
+  capture->wait();
+  replay.join();
+  refusals = replay.refusals();
+  Run run = measure(*capture, text, options);
+  if (!replay.failure().empty()) run.problem += (run.problem.empty() ? "" : "; ") + replay.failure();
+  return run;
+}
+
+int usage() {
+  std::cerr << "usage: avspeech_stream_gaps --case LABEL TEXT SCHEDULE... [--tsv FILE] [--json FILE] "
+               "[--threshold 64] [--min-ms 20]\n";
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--case" && i + 3 < argc) {
+      options.cases.push_back({argv[i + 1], argv[i + 2], argv[i + 3]});
+      i += 3;
+    } else if (a == "--tsv" && i + 1 < argc) {
+      options.tsv_path = argv[++i];
+    } else if (a == "--json" && i + 1 < argc) {
+      options.json_path = argv[++i];
+    } else if (a == "--threshold" && i + 1 < argc) {
+      options.threshold = std::stoi(argv[++i]);
+    } else if (a == "--min-ms" && i + 1 < argc) {
+      options.min_ms = std::stod(argv[++i]);
+    } else {
+      return usage();
+    }
+  }
+  if (options.cases.empty()) return usage();
+  try {
+    const VisemeMapping mapping = VisemeMapping::load(find_data_file("visemes/espeak-ipa.json"));
+    const StreamRules rules = StreamRules::load(find_data_file("speech/streaming.json"));
+    SpeechEngine engine(mapping, SpeechEngine::Options{});
+    std::ofstream tsv;
+    if (!options.tsv_path.empty()) {
+      tsv.open(options.tsv_path);
+      tsv << "# case\tnext_word\tpunctuation\tone_call_a_ms\tstream_ms\tstream_waited_ms\tone_call_b_ms\n";
+    }
+    std::string cases_json;
+    std::printf("%-10s %10s %10s %10s %10s %12s\n", "case", "boundaries", "matched", "refusals", "waited ms",
+                "problems");
+    for (const Case& c : options.cases) {
+      const std::string text = read_text(c.text_path);
+      int refusals = 0;
+      const Run a = one_call(engine, text, options);
+      const Run s = streamed(engine, rules, text, c, options, refusals);
+      const Run b = one_call(engine, text, options);
+      int matched = 0;
+      double waited = s.waited_elsewhere_ms;
+      for (const auto& [word, boundary] : a.boundaries) {
+        if (!s.boundaries.count(word) || !b.boundaries.count(word)) continue;
+        ++matched;
+        waited += s.waited_ms.at(word);
+        if (tsv)
+          tsv << c.label << "\t" << word << "\t" << boundary.punctuation << "\t" << a.pause_ms.at(word) << "\t"
+              << s.pause_ms.at(word) << "\t" << s.waited_ms.at(word) << "\t" << b.pause_ms.at(word) << "\n";
+      }
+      const std::string problems = a.problem + (a.problem.empty() || s.problem.empty() ? "" : "; ") + s.problem +
+                                   (b.problem.empty() ? "" : "; " + b.problem);
+      std::printf("%-10s %10zu %10d %10d %10.1f %12s\n", c.label.c_str(), a.boundaries.size(), matched, refusals,
+                  waited, problems.empty() ? "none" : problems.c_str());
+      cases_json += (cases_json.empty() ? "" : ",") + JsonLine()
+                                                         .add("label", c.label)
+                                                         .add("boundaries", static_cast<std::int64_t>(a.boundaries.size()))
+                                                         .add("stream_boundaries", static_cast<std::int64_t>(s.boundaries.size()))
+                                                         .add("matched", matched)
+                                                         .add("refusals", refusals)
+                                                         .add("one_call_samples", static_cast<std::int64_t>(a.samples))
+                                                         .add("stream_samples", static_cast<std::int64_t>(s.samples))
+                                                         .add("waited_ms", waited)
+                                                         .add("waited_outside_pauses_ms", s.waited_elsewhere_ms)
+                                                         .add("problems", problems)
+                                                         .str();
+    }
+    if (!options.json_path.empty()) {
+      std::ofstream json(options.json_path);
+      json << JsonLine()
+                  .add("threshold", options.threshold)
+                  .add("min_ms", options.min_ms)
+                  .add("sample_rate", engine.sample_rate())
+                  .add_raw("cases", "[" + cases_json + "]")
+                  .str()
+           << "\n";
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "avspeech_stream_gaps: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
