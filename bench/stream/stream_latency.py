@@ -52,21 +52,22 @@ def stream_run(connection, ids, text, rng):
     shape = token_feeder.Shape(stalls_after_byte=terminator + 2)
     fragments, rate = token_feeder.schedule(text, rng, shape)
     feeder = token_feeder.StreamFeeder(connection, fragments, request_base=ids.take(100_000))
+    holding = fragment_holding(fragments, terminator)
+    after = fragment_holding(fragments, terminator + 1)
     feeder.start()
-    if not token_feeder.run_feeders([feeder], lambda: "STARTED" in feeder.events, 30):
+    # Fed on until the character after the terminator has been sent too (it may come after STARTED).
+    heard = lambda: "STARTED" in feeder.events and feeder.sent_ns[after] is not None
+    if not token_feeder.run_feeders([feeder], heard, 30):
         raise RuntimeError("a stream was not heard within 30 s")
     if feeder.error:
         raise RuntimeError("the feeder failed: %s" % feeder.error)
     if "STARTED" not in feeder.events:
         raise RuntimeError("stream %s ended without STARTED: %s" % (feeder.utterance, feeder.events))
     started = feeder.events["STARTED"]
-    holding = fragment_holding(fragments, terminator)
-    after = fragment_holding(fragments, terminator + 1)
     _stop(connection, ids, feeder.utterance)
-    after_sent = feeder.sent_ns[after]
     return {"sentence": sentence, "tokens_per_s": rate, "fragments_before": holding + 1,
             "terminator_ms": (started - feeder.sent_ns[holding]) / 1e6,
-            "after_terminator_ms": (started - after_sent) / 1e6 if after_sent else None,
+            "after_terminator_ms": (started - feeder.sent_ns[after]) / 1e6,
             "same_fragment": holding == after, "feed_s": (feeder.sent_ns[holding] - feeder.opened_ns) / 1e9}
 
 

@@ -20,15 +20,15 @@ class Sampler(threading.Thread):
         super().__init__(daemon=True)
         self.server = server
         self.samples = []  # (monotonic s, cpu s, VmRSS kB)
-        self._stop = threading.Event()
+        self._stopping = threading.Event()
 
     def run(self):
-        while not self._stop.is_set():
+        while not self._stopping.is_set():
             self.samples.append((time.monotonic(), self.server.cpu_s(), self.server.memory_kb()["VmRSS"]))
-            self._stop.wait(SAMPLE_S)
+            self._stopping.wait(SAMPLE_S)
 
     def finish(self):
-        self._stop.set()
+        self._stopping.set()
         self.join()
 
     def cpu_percent(self, start, end):
