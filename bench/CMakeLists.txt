@@ -8,3 +8,4 @@ add_subdirectory(fanout)         # avspeech_fanout_bench: one message to 1,000 T
 add_subdirectory(soak)            # avspeech_soak: displays, reconnects and hostile clients for an hour
 add_subdirectory(sync)            # avspeech_jitter_proxy: the delaying TCP proxy of the sync runs
 add_subdirectory(acoustic)        # avspeech_acoustic_check: boundaries and lips against the audio itself
+add_subdirectory(stream)          # avspeech_stream_gaps: a streamed utterance's pauses against one call

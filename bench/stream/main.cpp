@@ -144,6 +144,9 @@ int main(int argc, char** argv) {
     const VisemeMapping mapping = VisemeMapping::load(find_data_file("visemes/espeak-ipa.json"));
     const StreamRules rules = StreamRules::load(find_data_file("speech/streaming.json"));
     SpeechEngine engine(mapping, SpeechEngine::Options{});
+    // eSpeak NG's first call in a process is unlike the later ones (research/espeak.md): not a
+    // fair reference for any of them.
+    one_call(engine, "Warming up, once.", options);
     std::ofstream tsv;
     if (!options.tsv_path.empty()) {
       tsv.open(options.tsv_path);

@@ -92,11 +92,27 @@ def _write_case(directory, label, text, shape, index):
     return ["--case", label, text_path, schedule_path], stalls
 
 
+def _is_sentence_end(punctuation):
+    return punctuation[-1] in ".!?\u2026"
+
+
+def _gap_figures(rows):
+    """Pauses in the samples (a: one call before the stream, b: after it), and apart from
+    them the DAC's waits for samples (the text stalled while the sound ran out)."""
+    waits = [r["waited"] for r in rows if r["waited"] > 0]
+    return {"n": len(rows), "one_call_ms": _summary([r["one_a"] for r in rows]),
+            "stream_minus_a_ms": _summary([r["stream"] - r["one_a"] for r in rows]),
+            "abs_stream_minus_a_ms": _summary([abs(r["stream"] - r["one_a"]) for r in rows]),
+            "abs_stream_minus_b_ms": _summary([abs(r["stream"] - r["one_b"]) for r in rows]),
+            "abs_b_minus_a_ms": _summary([abs(r["one_b"] - r["one_a"]) for r in rows]),
+            "boundaries_waited": len(waits), "waited_max_ms": max(waits) if waits else 0.0}
+
+
 def _gaps(build_dir, out, answers, smoke, log):
     directory = os.path.join(out, "stream", "gaps")
     os.makedirs(directory, exist_ok=True)
     scenarios = {"fast": token_feeder.Shape(stall_every_tokens=0), "stalls": token_feeder.Shape(stall_every_tokens=25)}
-    texts = answers[:1] if smoke else answers
+    texts = [". ".join(answers[0].split(". ")[:2]) + "."] if smoke else answers
     command = [os.path.join(build_dir, "bench", "stream", "avspeech_stream_gaps")]
     stalls = {}
     for name, shape in scenarios.items():
@@ -127,30 +143,21 @@ def _gaps(build_dir, out, answers, smoke, log):
     figures["scenarios"] = {}
     for name in scenarios:
         mine = [r for r in rows if r["scenario"] == name]
-        kinds = {"sentence": [r for r in mine if r["punctuation"][-1] in ".!?\u2026"],
-                 "clause": [r for r in mine if r["punctuation"][-1] not in ".!?\u2026"]}
-        figures["scenarios"][name] = {
-            kind: {"n": len(these), "one_call_ms": _summary([r["one_a"] for r in these]),
-                   "stream_minus_one_call_ms": _summary([r["stream"] + r["waited"] - r["one_a"] for r in these]),
-                   "abs_stream_minus_one_call_ms": _summary([abs(r["stream"] + r["waited"] - r["one_a"]) for r in these]),
-                   "one_call_b_minus_a_ms": _summary([r["one_b"] - r["one_a"] for r in these]),
-                   "abs_one_call_b_minus_a_ms": _summary([abs(r["one_b"] - r["one_a"]) for r in these]),
-                   "waited_ms": _summary([r["waited"] for r in these]),
-                   "boundaries_waited": sum(1 for r in these if r["waited"] > 0)}
-            for kind, these in kinds.items()}
-        fast_sentences = figures["scenarios"][name]["sentence"]
-        log("  %-6s sentence boundaries %3d: stream - one call p50 %+.1f  p90 %+.1f  max %+.1f ms; one call twice: "
-            "|b - a| p90 %.1f ms" % (name, fast_sentences["n"], fast_sentences["stream_minus_one_call_ms"]["p50"],
-                                     fast_sentences["stream_minus_one_call_ms"]["p90"],
-                                     fast_sentences["stream_minus_one_call_ms"]["max"],
-                                     fast_sentences["abs_one_call_b_minus_a_ms"]["p90"]))
+        kinds = {"sentence": [r for r in mine if _is_sentence_end(r["punctuation"])],
+                 "clause": [r for r in mine if not _is_sentence_end(r["punctuation"])]}
+        figures["scenarios"][name] = {kind: _gap_figures(these) for kind, these in kinds.items()}
+        k = figures["scenarios"][name]["sentence"]
+        log("  %-6s sentence boundaries %3d: |stream - one call before| p50 %.1f  p90 %.1f  max %.1f ms, "
+            "|stream - one call after| p90 %.1f ms; |one call after - before| p90 %.1f ms; the DAC waited at %d" % (
+                name, k["n"], k["abs_stream_minus_a_ms"]["p50"], k["abs_stream_minus_a_ms"]["p90"],
+                k["abs_stream_minus_a_ms"]["max"], k["abs_stream_minus_b_ms"]["p90"], k["abs_b_minus_a_ms"]["p90"],
+                k["boundaries_waited"]))
     series = os.path.join(directory, "differences.dat")
     with open(series, "w") as f:
-        f.write("# index\tstream - one call a (ms)\tone call b - a (ms)\tscenario\tkind\n")
+        f.write("# index\tstream - one call before (ms)\tone call after - before (ms)\tscenario\tkind\n")
         for i, r in enumerate(rows):
-            kind = "sentence" if r["punctuation"][-1] in ".!?\u2026" else "clause"
-            f.write("%d\t%.2f\t%.2f\t%s\t%s\n" % (i, r["stream"] + r["waited"] - r["one_a"], r["one_b"] - r["one_a"],
-                                                 r["scenario"], kind))
+            kind = "sentence" if _is_sentence_end(r["punctuation"]) else "clause"
+            f.write("%d\t%.2f\t%.2f\t%s\t%s\n" % (i, r["stream"] - r["one_a"], r["one_b"] - r["one_a"], r["scenario"], kind))
     figures["series"] = series
     figures["rows"] = len(rows)
     return figures
@@ -210,7 +217,7 @@ def _load(binaries, out, answers, smoke, log):
         figures = stream_load.run(server, answers, streams, window_s, SEED, os.path.join(out, "stream", "load.dat"),
                                   log)
     log("  avspeechd: %.1f %% of a core while %d feeders sent (%s s), %s %% after; VmRSS max %.1f MB, VmHWM %.1f MB" % (
-        figures["cpu_percent_feeding"], streams, figures["feeding_s"],
+        figures["cpu_percent_feeding"], streams, figures["feeding_s"] or "the whole window,",
         "%.1f" % figures["cpu_percent_after_feeding"] if figures["cpu_percent_after_feeding"] is not None else "n/a",
         figures["vm_rss_max_kb"] / 1024, figures["vm_hwm_kb"] / 1024))
     return figures
@@ -254,10 +261,12 @@ def checks(stream):
                          "≤ %g ms" % LATENCY_TARGET_MS, extra <= LATENCY_TARGET_MS))
     gaps = parts.get("gaps")
     if gaps:
-        s = gaps["scenarios"]["fast"]["sentence"]
-        worst = s["abs_stream_minus_one_call_ms"]["p90"]
-        rows.append(("stream: |pause − one call's| at sentence ends, text faster than speech, p90 (n %d)" % s["n"],
-                     _ms(worst), "≤ %g ms" % GAP_TARGET_MS, worst <= GAP_TARGET_MS))
+        k = gaps["scenarios"]["fast"]["sentence"]
+        for key, which in (("abs_stream_minus_a_ms", "before"), ("abs_stream_minus_b_ms", "after")):
+            p90 = k[key]["p90"]
+            rows.append(("stream: |pause − one call's| at sentence ends, text faster than speech, p90 (n %d), the "
+                         "call %s the stream" % (k["n"], which), _ms(p90), "≤ %g ms" % GAP_TARGET_MS,
+                         p90 <= GAP_TARGET_MS))
     sync = parts.get("sync")
     if sync:
         for name, d in sync["displays"].items():
@@ -310,24 +319,26 @@ def section(stream, out):
                   "At the engine (avspeech_stream_gaps: SpeechEngine::enqueue_stream, the feeder's schedule replayed "
                   "into its TextStream, the audio captured on an imagined DAC paced by the steady clock). Each answer "
                   "is spoken in one call, streamed, and in one call again; at every punctuation boundary the pause is "
-                  "the longest silent run (|sample| ≤ %d for ≥ %g ms) from the word before to the word after, plus, "
-                  "for the stream, the time the DAC waited for samples there. eSpeak NG 1.51 differs from call to call "
-                  "in a process, so the second one-call run shows how much of a difference is its own. *fast*: no "
+                  "the longest silent run (|sample| ≤ %d for ≥ %g ms) from the word before to the word after; apart "
+                  "from it, the time the DAC waited for the stream's samples there. eSpeak NG 1.51 differs from call to call "
+                  "in a process, so the two one-call runs show how much of a difference is its own. *fast*: no "
                   "stalls (text faster than speech: pieces are whole sentences); *stalls*: a stall every 25 tokens "
                   "on average (%d in all), where the server may cut clauses and the sound may run out." % (
                       gaps["threshold"], gaps["min_ms"], gaps["stalls"]["stalls"]), "",
-                  "| feeder | boundary | n | one-call pause p50 | stream − one call p50 | p90 | max | \\|stream − one "
-                  "call\\| p90 | one call twice: \\|b − a\\| p50 | p90 | max | boundaries where the DAC waited |",
-                  "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+                  "| feeder | boundary | n | one-call pause p50 | stream − call before: p50 | \\|…\\| p50 | \\|…\\| p90 "
+                  "| \\|…\\| max | \\|stream − call after\\| p50 | p90 | max | \\|call after − call before\\| p50 | "
+                  "p90 | max | the DAC waited: boundaries | longest wait |",
+                  "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
         for scenario, kinds in gaps["scenarios"].items():
             for kind, k in kinds.items():
                 if not k["n"]:
                     continue
-                diff, spread = k["stream_minus_one_call_ms"], k["abs_one_call_b_minus_a_ms"]
-                lines.append("| %s | %s | %d | %s | %+.1f ms | %+.1f ms | %+.1f ms | %s | %s | %s | %s | %d |" % (
-                    scenario, kind, k["n"], _ms(k["one_call_ms"]["p50"]), diff["p50"], diff["p90"], diff["max"],
-                    _ms(k["abs_stream_minus_one_call_ms"]["p90"]), _ms(spread["p50"]), _ms(spread["p90"]),
-                    _ms(spread["max"]), k["boundaries_waited"]))
+                a, b, spread = k["abs_stream_minus_a_ms"], k["abs_stream_minus_b_ms"], k["abs_b_minus_a_ms"]
+                lines.append("| %s | %s | %d | %s | %+.1f ms | %s | %s | %s | %s | %s | %s | %s | %s | %s | %d | %s |" % (
+                    scenario, kind, k["n"], _ms(k["one_call_ms"]["p50"]), k["stream_minus_a_ms"]["p50"],
+                    _ms(a["p50"]), _ms(a["p90"]), _ms(a["max"]), _ms(b["p50"]), _ms(b["p90"]), _ms(b["max"]),
+                    _ms(spread["p50"]), _ms(spread["p90"]), _ms(spread["max"]), k["boundaries_waited"],
+                    _ms(k["waited_max_ms"])))
         problems = [c for c in gaps["cases"] if c["problems"]]
         lines += ["", "Cases: %d; boundaries matched in all three runs: %d%s." % (
             len(gaps["cases"]), gaps["rows"], "; problems: " + "; ".join("%s: %s" % (c["label"], c["problems"])
@@ -355,8 +366,9 @@ def section(stream, out):
                       load["streams"], load["fragments"], load["window_s"], load["accepted"], load["heard"],
                       load["finished"], load["refusals"], len(load["errors"])), "",
                   "| avspeechd | |", "|---|---:|",
-                  "| CPU while the feeders sent (%s s) | %s %% of a core |" % (load["feeding_s"],
-                                                                          "%.1f" % load["cpu_percent_feeding"]),
+                  "| CPU while the feeders sent (%s) | %.1f %% of a core |" % (
+                      "%.1f s" % load["feeding_s"] if load["feeding_s"] is not None else "all of the window",
+                      load["cpu_percent_feeding"]),
                   "| CPU after (one stream speaking, the rest waiting) | %s |" % (
                       "%.1f %% of a core" % load["cpu_percent_after_feeding"]
                       if load["cpu_percent_after_feeding"] is not None else "n/a"),
@@ -376,7 +388,7 @@ def _plot(png, latency_dat, differences_dat):
         plots.TERMINAL % 500, "set output %s" % q(png), "set encoding utf8", "set multiplot layout 1,2",
         "set grid", "set key bottom right",
         "set title 'First sentence: sent -> first sample at the DAC (cumulative)'", "set xlabel 'ms'",
-        "set ylabel 'share of runs'",
+        "set ylabel 'share of runs'", "set yrange [0:1]",
         "plot %s using 1:(1.0) smooth cnorm with steps lw 2 title 'stream (terminator fragment)', "
         "'' using 3:(1.0) smooth cnorm with steps lw 2 title 'plain Speak'" % q(latency_dat),
         "set title 'Pause at each boundary: stream - one call (clipped to ±30 ms)'", "set xlabel 'boundary'",
