@@ -216,8 +216,9 @@ def _load(binaries, out, answers, smoke, log):
     with stream_server.Server(binaries, os.path.join(out, "stream"), "load") as server:
         figures = stream_load.run(server, answers, streams, window_s, SEED, os.path.join(out, "stream", "load.dat"),
                                   log)
-    log("  avspeechd: %.1f %% of a core while %d feeders sent (%s s), %s %% after; VmRSS max %.1f MB, VmHWM %.1f MB" % (
-        figures["cpu_percent_feeding"], streams, figures["feeding_s"] or "the whole window,",
+    log("  avspeechd: %.1f %% of a core while %d feeders sent (%s), %s %% after; VmRSS max %.1f MB, VmHWM %.1f MB" % (
+        figures["cpu_percent_feeding"], streams,
+        "%.1f s" % figures["feeding_s"] if figures["feeding_s"] is not None else "all of the window",
         "%.1f" % figures["cpu_percent_after_feeding"] if figures["cpu_percent_after_feeding"] is not None else "n/a",
         figures["vm_rss_max_kb"] / 1024, figures["vm_hwm_kb"] / 1024))
     return figures
