@@ -394,9 +394,10 @@ def _plot(png, latency_dat, differences_dat):
         "'' using 3:(1.0) smooth cnorm with steps lw 2 title 'plain Speak'" % q(latency_dat),
         "set title 'Pause at each boundary: stream - one call (clipped to ±30 ms)'", "set xlabel 'boundary'",
         "set ylabel 'ms'", "set yrange [-30:30]", "set key top left",
-        "plot %s using 1:(strcol(4) eq 'fast' ? $2 : NaN) with points pt 7 ps 0.5 title 'stream - one call, fast', "
-        "'' using 1:(strcol(4) eq 'stalls' ? $2 : NaN) with points pt 6 ps 0.5 title 'stream - one call, stalls', "
-        "'' using 1:3 with points pt 1 ps 0.5 lc rgb '#888888' title 'one call twice (b - a)', "
+        "plot %s using 1:(strcol(4) eq 'fast' ? $2 : NaN) with points pt 7 ps 0.5 title 'stream - call before, fast', "
+        "'' using 1:(strcol(4) eq 'stalls' ? $2 : NaN) with points pt 6 ps 0.5 title 'stream - call before, stalls', "
+        "'' using 1:($2 - $3) with points pt 2 ps 0.5 lc rgb '#ff7f0e' title 'stream - call after', "
+        "'' using 1:3 with points pt 1 ps 0.5 lc rgb '#888888' title 'call after - call before', "
         "%g with lines dt 2 lc rgb '#d62728' title '±%g ms', -%g with lines dt 2 lc rgb '#d62728' notitle" % (
             q(differences_dat), GAP_TARGET_MS, GAP_TARGET_MS, GAP_TARGET_MS),
         "unset multiplot"]) + "\n"
