@@ -5,7 +5,7 @@ import os
 
 import acoustic_step
 import soak_step
-import stream_step
+import stream_report
 
 
 def _ms(value, digits=3):
@@ -68,7 +68,7 @@ def checks(figures):
         worst = fleet["start_at"]["abs_offset_ms"]["max"]
         rows.append(("%d kiosks, startAt: latest start − the time asked for" % fleet["kiosks"], _ms(worst),
                      "≤ 5 ms", worst <= 5.0))
-    return rows + acoustic_step.checks(steps.get("acoustic")) + stream_step.checks(steps.get("stream"))
+    return rows + acoustic_step.checks(steps.get("acoustic")) + stream_report.checks(steps.get("stream"))
 
 
 def summary(figures):
@@ -251,5 +251,5 @@ def markdown(figures, out):
     if "acoustic" in steps:
         lines += acoustic_step.section(steps["acoustic"], out)
     if "stream" in steps:
-        lines += stream_step.section(steps["stream"], out)
+        lines += stream_report.section(steps["stream"], out)
     return "\n".join(lines) + "\n"
