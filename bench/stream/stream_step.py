@@ -1,0 +1,246 @@
+"""The suite's stream step: streamed speech (issue 13), text arriving as a chat model sends
+it (token_feeder.py), in four parts:
+
+  latency  first sentence complete -> its first sample at the DAC, against a plain Speak of
+           the same sentence (stream_latency.py), over a real avspeechd;
+  gaps     the silence at each punctuation boundary of a streamed text against the same
+           text in one call, measured on the samples (avspeech_stream_gaps, at the engine);
+  sync     the sync step's measurement (headless displays against the virtual DAC's truth)
+           with the utterance coming from a stream, stalls included;
+  load     avspeechd's CPU and memory with 20 streams queued behind each other
+           (stream_load.py).
+
+Its rows for the targets table, its report section and its plot are in stream_report.py."""
+import json
+import os
+import subprocess
+
+import avspeech_client as av
+import plots
+import stream_latency
+import stream_load
+import stream_report
+import stream_server
+import sync_analysis
+import sync_run
+import token_feeder
+
+SYNC_DISPLAYS = [("stream-loopback", "loopback", 1.0), ("stream-jitter-proxy", "proxy", 3.0)]
+SYNC_TITLES = {"stream-loopback": "streamed, loopback",
+               "stream-jitter-proxy": "streamed, behind a proxy delaying each direction by 0-20 ms"}
+SEED = 13
+
+
+def _answers(source):
+    with open(os.path.join(source, "bench", "stream", "answers.txt"), encoding="utf-8") as f:
+        return [line.strip() for line in f if line.strip() and not line.startswith("#")]
+
+
+def _summary(values):
+    values = [v for v in values if v is not None]
+    pct = lambda p: sync_analysis.percentile(values, p)
+    return {"n": len(values), "p50": pct(50), "p90": pct(90), "p99": pct(99),
+            "min": min(values) if values else float("nan"), "max": max(values) if values else float("nan")}
+
+
+# --- part 1 -------------------------------------------------------------------------------
+
+def _latency(binaries, out, answers, runs, log):
+    log("stream: latency, %d streams and as many plain Speaks of their first sentence" % runs)
+    with stream_server.Server(binaries, os.path.join(out, "stream"), "latency", latency_ms=20) as server:
+        results = stream_latency.run(server, answers, runs, SEED, log)
+    spoke_clause_first = [r for r in results if r["terminator_ms"] < 0]
+    kept = [r for r in results if r["terminator_ms"] >= 0]
+    figures = {
+        "runs": len(results), "sink_latency_ms": 20, "spoke_clause_first": len(spoke_clause_first),
+        "stream_ms": _summary([r["terminator_ms"] for r in kept]),
+        "after_terminator_ms": _summary([r["after_terminator_ms"] for r in kept]),
+        "speak_ms": _summary([r["speak_ms"] for r in kept]),
+        "difference_ms": _summary([r["terminator_ms"] - r["speak_ms"] for r in kept]),
+        "same_fragment_share": sum(1 for r in kept if r["same_fragment"]) / len(kept) if kept else float("nan"),
+        "tokens_per_s": _summary([r["tokens_per_s"] for r in results]),
+        "feed_s": _summary([r["feed_s"] for r in results]),
+    }
+    series = os.path.join(out, "stream", "latency.dat")
+    with open(series, "w") as f:
+        f.write("# stream_ms (terminator fragment)\tafter_terminator_ms\tspeak_ms\n")
+        for r in kept:
+            f.write("%.3f\t%s\t%.3f\n" % (r["terminator_ms"], "%.3f" % r["after_terminator_ms"]
+                                          if r["after_terminator_ms"] is not None else "NaN", r["speak_ms"]))
+    figures["series"] = series
+    log("  stream: first sentence heard p50 %.1f  p99 %.1f ms after its terminator was sent; plain Speak p50 %.1f  "
+        "p99 %.1f ms; difference p50 %+.1f ms" % (figures["stream_ms"]["p50"], figures["stream_ms"]["p99"],
+                                                   figures["speak_ms"]["p50"], figures["speak_ms"]["p99"],
+                                                   figures["difference_ms"]["p50"]))
+    return figures
+
+
+# --- part 2 -------------------------------------------------------------------------------
+
+def _write_case(directory, label, text, shape, index):
+    fragments, _ = token_feeder.schedule(text, token_feeder.rng_for(SEED + 3, index), shape)
+    text_path, schedule_path = (os.path.join(directory, "%s.%s" % (label, e)) for e in ("txt", "schedule"))
+    with open(text_path, "wb") as f:
+        f.write(text.encode("utf-8"))
+    with open(schedule_path, "w") as f:
+        f.write("# at_s\tfragment (UTF-8, hex)\n")
+        for fragment in fragments:
+            f.write("%.4f\t%s\n" % (fragment.at_s, fragment.data.hex()))
+    stalls = sum(1 for a, b in zip(fragments, fragments[1:]) if b.at_s - a.at_s >= shape.stall_s[0])
+    return ["--case", label, text_path, schedule_path], stalls
+
+
+def _is_sentence_end(punctuation):
+    return punctuation[-1] in ".!?\u2026"
+
+
+def _gap_figures(rows):
+    """Pauses in the samples (a: one call before the stream, b: after it), and apart from
+    them the DAC's waits for samples (the text stalled while the sound ran out)."""
+    waits = [r["waited"] for r in rows if r["waited"] > 0]
+    return {"n": len(rows), "one_call_ms": _summary([r["one_a"] for r in rows]),
+            "stream_minus_a_ms": _summary([r["stream"] - r["one_a"] for r in rows]),
+            "abs_stream_minus_a_ms": _summary([abs(r["stream"] - r["one_a"]) for r in rows]),
+            "abs_stream_minus_b_ms": _summary([abs(r["stream"] - r["one_b"]) for r in rows]),
+            "abs_b_minus_a_ms": _summary([abs(r["one_b"] - r["one_a"]) for r in rows]),
+            "boundaries_waited": len(waits), "waited_max_ms": max(waits) if waits else 0.0}
+
+
+def _gaps(build_dir, out, answers, smoke, log):
+    directory = os.path.join(out, "stream", "gaps")
+    os.makedirs(directory, exist_ok=True)
+    scenarios = {"fast": token_feeder.Shape(stall_every_tokens=0), "stalls": token_feeder.Shape(stall_every_tokens=25)}
+    texts = [". ".join(answers[0].split(". ")[:2]) + "."] if smoke else answers
+    command = [os.path.join(build_dir, "bench", "stream", "avspeech_stream_gaps")]
+    stalls = {}
+    for name, shape in scenarios.items():
+        stalls[name] = 0
+        for i, text in enumerate(texts):
+            arguments, n = _write_case(directory, "%s-%d" % (name, i + 1), text, shape, i)
+            command += arguments
+            stalls[name] += n
+    log("stream: gaps at the engine, %d answers fed fast and %d with stalls (%d stalls of 0.5-3 s)" % (
+        len(texts), len(texts), stalls["stalls"]))
+    tsv, json_path = os.path.join(directory, "gaps.tsv"), os.path.join(directory, "gaps.json")
+    with open(os.path.join(directory, "gaps.log"), "w") as step_log:
+        done = subprocess.run(command + ["--tsv", tsv, "--json", json_path], stdout=step_log,
+                              stderr=subprocess.STDOUT)
+    if done.returncode != 0:
+        raise RuntimeError("avspeech_stream_gaps exited with %d (see %s)" % (done.returncode, step_log.name))
+    with open(json_path) as f:
+        figures = json.load(f)
+    rows = []
+    with open(tsv) as f:
+        for line in f:
+            if line.startswith("#"):
+                continue
+            label, word, punctuation, a, s, waited, b = line.rstrip("\n").split("\t")
+            rows.append({"scenario": label.split("-")[0], "case": label, "punctuation": punctuation,
+                         "one_a": float(a), "stream": float(s), "waited": float(waited), "one_b": float(b)})
+    figures["stalls"] = stalls
+    figures["scenarios"] = {}
+    for name in scenarios:
+        mine = [r for r in rows if r["scenario"] == name]
+        kinds = {"sentence": [r for r in mine if _is_sentence_end(r["punctuation"])],
+                 "clause": [r for r in mine if not _is_sentence_end(r["punctuation"])]}
+        figures["scenarios"][name] = {kind: _gap_figures(these) for kind, these in kinds.items()}
+        k = figures["scenarios"][name]["sentence"]
+        log("  %-6s sentence boundaries %3d: |stream - one call before| p50 %.1f  p90 %.1f  max %.1f ms, "
+            "|stream - one call after| p90 %.1f ms; |one call after - before| p90 %.1f ms; the DAC waited at %d" % (
+                name, k["n"], k["abs_stream_minus_a_ms"]["p50"], k["abs_stream_minus_a_ms"]["p90"],
+                k["abs_stream_minus_a_ms"]["max"], k["abs_stream_minus_b_ms"]["p90"], k["abs_b_minus_a_ms"]["p90"],
+                k["boundaries_waited"]))
+    series = os.path.join(directory, "differences.dat")
+    with open(series, "w") as f:
+        f.write("# index\tstream - one call before (ms)\tone call after - before (ms)\tscenario\tkind\n")
+        for i, r in enumerate(rows):
+            kind = "sentence" if _is_sentence_end(r["punctuation"]) else "clause"
+            f.write("%d\t%.2f\t%.2f\t%s\t%s\n" % (i, r["stream"] - r["one_a"], r["one_b"] - r["one_a"], r["scenario"], kind))
+    figures["series"] = series
+    figures["rows"] = len(rows)
+    return figures
+
+
+# --- part 3 -------------------------------------------------------------------------------
+
+def _stream_speaker(shape, seed):
+    def speak(binaries, address, text):
+        host, port = address.rsplit(":", 1)
+        with av.Connection(host, int(port), name="bench stream sync") as connection:
+            connection.hello(av.pb.ROLE_CONTROL, "bench stream sync")
+            fragments, _ = token_feeder.schedule(text, token_feeder.rng_for(seed, 0), shape)
+            feeder = token_feeder.StreamFeeder(connection, fragments)
+            feeder.start()
+            token_feeder.run_feeders([feeder], lambda: False, 600)
+            if feeder.error or "FINISHED" not in feeder.events:
+                raise RuntimeError("the streamed utterance did not finish: %s %s" % (feeder.error, feeder.events))
+    return speak
+
+
+def _sync(binaries, out, answers, smoke, log):
+    text = answers[0].split(". ")[0] + ". " + answers[1].split(". ")[0] + "." if smoke else " ".join(answers[:2])
+    shape = token_feeder.Shape(stall_every_tokens=30)
+    fragments, _ = token_feeder.schedule(text, token_feeder.rng_for(SEED + 5, 0), shape)
+    stalls = sum(1 for a, b in zip(fragments, fragments[1:]) if b.at_s - a.at_s >= shape.stall_s[0])
+    directory = os.path.join(out, "stream", "sync")
+    log("stream: sync, %d characters streamed (%d fragments, %d stalls) to %d displays" % (
+        len(text), len(fragments), stalls, len(SYNC_DISPLAYS)))
+    session = sync_run.run_session(binaries, directory, [(n, k) for n, k, _ in SYNC_DISPLAYS], text,
+                                   settle_s=2.0 if smoke else 3.0, log=log, speaker=_stream_speaker(shape, SEED + 5))
+    truth = sync_analysis.Truth(os.path.join(directory, "truth.jsonl"))
+    timelines = sync_analysis.Timelines(os.path.join(directory, "timelines.jsonl"))
+    figures = {"session": session, "stalls": stalls, "fragments": len(fragments), "displays": {}}
+    for entry in session["displays"]:
+        name = entry["name"]
+        target = next(t for n, _, t in SYNC_DISPLAYS if n == name)
+        series = os.path.join(out, "sync-error-%s.dat" % name)
+        result = sync_analysis.analyse_display(os.path.join(directory, "frames-%s.jsonl" % name),
+                                               entry["local_minus_true_ns"], truth, timelines, target, series)
+        result.update({"title": SYNC_TITLES[name], "series": series})
+        figures["displays"][name] = result
+        log("  %-20s %5d frames  |error| p50 %.3f  p99 %.3f  max %.3f ms" % (
+            name, result["frames_playing"], result["p50_ms"], result["p99_ms"], result["max_ms"]))
+    figures["plot"] = os.path.join(out, "stream-sync-error.png")
+    plots.sync_error_over_time(figures["plot"], [(d["title"], d["series"], d["target_ms"])
+                                                 for d in figures["displays"].values()])
+    return figures
+
+
+# --- part 4 -------------------------------------------------------------------------------
+
+def _load(binaries, out, answers, smoke, log):
+    streams, window_s = (3, 4.0) if smoke else (20, 45.0)
+    log("stream: load, %d control clients streaming at once, %.0f s" % (streams, window_s))
+    with stream_server.Server(binaries, os.path.join(out, "stream"), "load") as server:
+        figures = stream_load.run(server, answers, streams, window_s, SEED, os.path.join(out, "stream", "load.dat"),
+                                  log)
+    log("  avspeechd: %.1f %% of a core while %d feeders sent (%s), %s %% after; VmRSS max %.1f MB, VmHWM %.1f MB" % (
+        figures["cpu_percent_feeding"], streams,
+        "%.1f s" % figures["feeding_s"] if figures["feeding_s"] is not None else "all of the window",
+        "%.1f" % figures["cpu_percent_after_feeding"] if figures["cpu_percent_after_feeding"] is not None else "n/a",
+        figures["vm_rss_max_kb"] / 1024, figures["vm_hwm_kb"] / 1024))
+    return figures
+
+
+# --- the step -----------------------------------------------------------------------------
+
+def run(args, binaries, out, source, log):
+    av.load_protocol(binaries.generated)
+    answers = _answers(source)
+    figures = {"parts": {}, "errors": {}}
+    parts = [("latency", lambda: _latency(binaries, out, answers, 3 if args.smoke else 40, log)),
+             ("gaps", lambda: _gaps(args.build_dir, out, answers, args.smoke, log)),
+             ("sync", lambda: _sync(binaries, out, answers, args.smoke, log)),
+             ("load", lambda: _load(binaries, out, answers, args.smoke, log))]
+    for name, part in parts:
+        try:
+            figures["parts"][name] = part()
+        except Exception as e:  # one part failing leaves the others' figures
+            figures["errors"][name] = "%s: %s" % (type(e).__name__, e)
+            log("  stream %s FAILED: %s" % (name, e))
+    if "latency" in figures["parts"] and "gaps" in figures["parts"]:
+        figures["plot"] = os.path.join(out, "stream-latency-gaps.png")
+        stream_report.plot(figures["plot"], figures["parts"]["latency"]["series"], figures["parts"]["gaps"]["series"])
+    if figures["errors"] and not figures["parts"]:
+        raise RuntimeError("; ".join("%s: %s" % kv for kv in figures["errors"].items()))
+    return figures
