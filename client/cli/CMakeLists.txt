@@ -5,8 +5,11 @@ add_executable(avspeech
   main.cpp
   local_speech.cpp
   remote_commands.cpp
+  remote_options.cpp
   render_command.cpp
   speak_command.cpp
+  stdin_stream.cpp
+  utterance_events.cpp
   voices_command.cpp)
 target_include_directories(avspeech PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech PRIVATE avspeech_playback avspeech_client avspeech_mqtt avspeech_display_core avspeech_face_render Boost::program_options avspeech_warnings)

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
       "  render TEXT    write TEXT's audio (--wav) and timeline (--timeline) without playing\n"
       "  voices         list the installed voices (the server's with --server)\n"
       "  say TEXT       ask avspeechd to speak (--wait: until it has been heard)\n"
+      "  say --stream   speak standard input as it arrives, as one utterance (some-chat-tool | avspeech say --stream)\n"
       "  stop | pause | resume | status\n"
       "                 control avspeechd and ask what it is doing\n"
       "  expression EMOTION [--intensity N]\n"

@@ -1,42 +1,17 @@
 // The scripting commands: they talk to a running avspeechd and print what it answers as
 // JSON lines (the protocol's own canonical JSON). Exit status 0 = it worked.
-#include <cstdlib>
 #include <iostream>
 
 #include "client/cli/commands.hpp"
 #include "client/cli/local_speech.hpp"
-#include "client/net/server_connection.hpp"
+#include "client/cli/remote_options.hpp"
+#include "client/cli/stdin_stream.hpp"
+#include "client/cli/utterance_events.hpp"
 
 namespace po = boost::program_options;
 
 namespace avspeech::cli {
 namespace {
-
-struct RemoteOptions {
-  std::string server;
-  std::string token;
-  int timeout_ms = 5000;
-};
-
-void add_remote_options(po::options_description& d, RemoteOptions& o) {
-  const char* server = std::getenv("AVSPEECH_SERVER");
-  const char* token = std::getenv("AVSPEECH_TOKEN");
-  d.add_options()
-      ("server", po::value(&o.server)->default_value(server ? server : "127.0.0.1:5710"),
-       "avspeechd address HOST:PORT (or $AVSPEECH_SERVER)")
-      ("token", po::value(&o.token)->default_value(token ? token : "", ""), "access token (or $AVSPEECH_TOKEN)")
-      ("timeout-ms", po::value(&o.timeout_ms)->default_value(5000), "how long to wait for an answer");
-}
-
-ServerConnection::Options connection_options(const RemoteOptions& remote, const std::string& name) {
-  ServerConnection::Options o;
-  o.name = name;
-  o.token = remote.token;
-  o.timeout = std::chrono::milliseconds(remote.timeout_ms);
-  return o;
-}
-
-void print(const google::protobuf::Message& m) { std::cout << to_json(m) << std::endl; }
 
 // Sends one request and prints its answer; 0 when it was a Result.
 int simple_request(const std::vector<std::string>& args, const std::string& usage, v1::Request request) {
@@ -47,73 +22,67 @@ int simple_request(const std::vector<std::string>& args, const std::string& usag
   if (!parse_command_line(args, usage, options, {}, status)) return status;
   ServerConnection connection(remote.server, connection_options(remote, "avspeech"));
   const auto id = connection.send(std::move(request));
-  const v1::Envelope answer = connection.await_answer(id, std::chrono::milliseconds(remote.timeout_ms));
+  const v1::Envelope answer = connection.await_answer(id, remote.timeout());
   print(answer);
   return answer.has_result() ? 0 : 1;
 }
 
-// Prints the utterance's events until it has been heard to the end (or cancelled, or failed);
-// `early` are messages that arrived with the answer. Returns the exit status.
-int wait_until_heard(ServerConnection& connection, std::uint64_t utterance, const std::vector<v1::Envelope>& early) {
-  const auto finished = [&](const v1::Envelope& e) -> std::optional<int> {
-    if (!e.has_utterance_event() || e.utterance_event().utterance() != utterance) return std::nullopt;
-    print(e);
-    switch (e.utterance_event().kind()) {
-      case v1::UtteranceEvent::FINISHED: return 0;
-      case v1::UtteranceEvent::CANCELLED:
-      case v1::UtteranceEvent::FAILED: return 1;
-      default: return std::nullopt;
-    }
-  };
-  for (const auto& e : early)
-    if (auto done = finished(e)) return *done;
-  for (;;) {
-    // Speech can be long: wait as long as events keep the connection alive.
-    const auto message = connection.receive(std::chrono::hours(24));
-    if (!message) return 1;
-    if (auto done = finished(*message)) return *done;
-  }
+// Sends `request` and returns its answer; messages that come before it go to `early`.
+v1::Envelope ask(ServerConnection& connection, const v1::Request& request, const RemoteOptions& remote,
+                 std::vector<v1::Envelope>& early) {
+  return connection.await_answer(connection.send(request), remote.timeout(),
+                                 [&](const v1::Envelope& e) { early.push_back(e); });
 }
 
 }  // namespace
 
 int say_command(const std::vector<std::string>& args) {
   RemoteOptions remote;
-  std::string text, voice;
-  int rate = 0, pitch = -1, volume = -1;
-  bool ssml = false, interrupt = false, wait = false;
+  VoiceOptions voice;
+  std::string text;
+  bool wait = false, stream = false, words = false;
   po::options_description options("say options");
   add_remote_options(options, remote);
+  add_voice_options(options, voice);
   options.add_options()
-      ("text", po::value(&text)->required(), "the text (or SSML with --ssml)")
-      ("voice", po::value(&voice), "voice name, identifier or language code")
-      ("rate", po::value(&rate), "words per minute (80..449)")
-      ("pitch", po::value(&pitch), "0..100")
-      ("volume", po::value(&volume), "0..200")
-      ("ssml", po::bool_switch(&ssml), "the text is SSML")
-      ("interrupt", po::bool_switch(&interrupt), "stop what is playing and clear the queue first")
-      ("wait", po::bool_switch(&wait), "print the utterance's events until it has been heard to the end");
+      ("text", po::value(&text), "the text (or SSML with --ssml); with --stream, a first fragment")
+      ("stream", po::bool_switch(&stream), "speak standard input as it arrives, as one utterance, until its end "
+       "(waits as --wait does)")
+      ("wait", po::bool_switch(&wait), "print the utterance's events until it has been heard to the end")
+      ("words", po::bool_switch(&words), "with --wait or --stream: also print an event for every word heard");
   po::positional_options_description positional;
   positional.add("text", 1);
   int status = 0;
-  if (!parse_command_line(args, "usage: avspeech say TEXT [options]", options, positional, status)) return status;
+  const std::string usage = "usage: avspeech say TEXT [options]\n       some-chat-tool | avspeech say --stream [options]";
+  if (!parse_command_line(args, usage, options, positional, status)) return status;
+  if (text.empty() && !stream) {
+    std::cerr << "avspeech say: no text (give TEXT, or --stream to read standard input)\n" << usage << "\n";
+    return 2;
+  }
 
   ServerConnection connection(remote.server, connection_options(remote, "avspeech say"));
-  v1::Request request;
-  auto* speak = request.mutable_speak();
-  speak->set_text(text);
-  speak->set_ssml(ssml);
-  speak->set_voice(voice);
-  speak->set_interrupt(interrupt);
-  if (rate > 0) speak->set_rate(rate);
-  if (pitch >= 0) speak->set_pitch(pitch);
-  if (volume >= 0) speak->set_volume(volume);
-  const auto id = connection.send(request);
   std::vector<v1::Envelope> early_events;
-  const v1::Envelope answer = connection.await_answer(id, std::chrono::milliseconds(remote.timeout_ms),
-                                                      [&](const v1::Envelope& e) { early_events.push_back(e); });
+  if (words && (wait || stream)) {
+    v1::Request subscribe;
+    subscribe.mutable_subscribe()->set_words(true);
+    const v1::Envelope answer = ask(connection, subscribe, remote, early_events);
+    if (!answer.has_result()) {
+      print(answer);
+      return refused(answer);
+    }
+  }
+  v1::Request request;
+  if (stream) {
+    set_voice_fields(voice, *request.mutable_open_stream());
+    request.mutable_open_stream()->set_text(text);
+  } else {
+    set_voice_fields(voice, *request.mutable_speak());
+    request.mutable_speak()->set_text(text);
+  }
+  const v1::Envelope answer = ask(connection, request, remote, early_events);
   print(answer);
-  if (!answer.has_result()) return 1;
+  if (!answer.has_result()) return refused(answer);
+  if (stream) return stream_standard_input(connection, answer.result().stream().utterance(), early_events, remote.timeout());
   if (!wait) return 0;
   return wait_until_heard(connection, answer.result().speak().utterance(), early_events);
 }
@@ -140,10 +109,9 @@ int calibrate_command(const std::vector<std::string>& args) {
   request.mutable_calibrate()->set_interval_ms(interval_ms);
   request.mutable_calibrate()->set_interrupt(interrupt);
   std::vector<v1::Envelope> early_events;
-  const v1::Envelope answer = connection.await_answer(connection.send(request), std::chrono::milliseconds(remote.timeout_ms),
-                                                      [&](const v1::Envelope& e) { early_events.push_back(e); });
+  const v1::Envelope answer = ask(connection, request, remote, early_events);
   print(answer);
-  if (!answer.has_result()) return 1;
+  if (!answer.has_result()) return refused(answer);
   if (no_wait) return 0;
   return wait_until_heard(connection, answer.result().calibrate().utterance(), early_events);
 }
@@ -204,7 +172,7 @@ int expression_command(const std::vector<std::string>& args) {
   r.mutable_set_expression()->set_emotion(value);
   r.mutable_set_expression()->set_intensity_percent(static_cast<std::uint32_t>(intensity));
   const auto id = connection.send(r);
-  const v1::Envelope answer = connection.await_answer(id, std::chrono::milliseconds(remote.timeout_ms));
+  const v1::Envelope answer = connection.await_answer(id, remote.timeout());
   print(answer);
   return answer.has_result() ? 0 : 1;
 }

@@ -46,6 +46,10 @@ class ServerConnection : ProtocolClient::Listener {
   // The next message, or nullopt after `timeout` without one. Throws when the connection
   // closes or the server sends something unparsable.
   std::optional<v1::Envelope> receive(std::chrono::milliseconds timeout);
+  // For waiting on this connection beside other files (poll(2)): messages may come when its
+  // socket is readable, or without reading when has_pending().
+  int native_handle() { return socket_.native_handle(); }
+  bool has_pending() const { return !inbox_.empty(); }
   // Waits for the Result or Error answering request `id`; other messages go to `on_other`.
   v1::Envelope await_answer(std::uint64_t id, std::chrono::milliseconds timeout,
                             const std::function<void(const v1::Envelope&)>& on_other = {});
