@@ -13,6 +13,12 @@ usage error, 3 when the server could not be reached or stopped answering, 130 on
 
 queues calibration clicks (Connection.calibrate) and prints their utterance's events
 until they have been heard, with the same exit statuses.
+
+  /usr/bin/python3 avspeech_cli.py say "Hello there." [--words]
+  some-chat-tool | /usr/bin/python3 avspeech_cli.py say --stream [--voice de]
+
+speaks a text, or standard input as it arrives as one streamed utterance
+(StreamedSpeech), on a control connection alone, and prints the utterance's events.
 """
 
 import argparse
@@ -329,7 +335,49 @@ class SpeakCommand:
 
 
 # ---------------------------------------------------------------------------------------
-# The "calibrate" command
+# Commands on a control connection alone: "calibrate" and "say"
+
+
+def print_accepted(accepted):
+    print_json(event="accepted", utterance=accepted.utterance, queue_position=accepted.queue_position)
+
+
+def print_event(event):
+    """One UtteranceEvent as a JSON line: started, word, mark, finished, cancelled, failed."""
+    fields = dict(event=pb.UtteranceEvent.Kind.Name(event.kind).lower(), utterance=event.utterance,
+                  server_time_ns=event.server_time_ns)
+    if event.kind == pb.UtteranceEvent.WORD:
+        fields.update(word=event.word, position=event.position)
+    elif event.kind == pb.UtteranceEvent.MARK:
+        fields.update(mark=event.mark, position=event.position)
+    elif event.message:
+        fields.update(message=event.message)
+    print_json(**fields)
+
+
+def await_end(control, utterance, patience=None):
+    """Prints the utterance's events until it has been heard (0) or was cancelled or failed
+    (raises Failure); gives up after `patience` seconds without news of it (None: never, as
+    long as the connection lives: speech may last minutes between STARTED and FINISHED)."""
+    last_news = time.monotonic()
+    while patience is None or time.monotonic() - last_news < patience:
+        for _, envelope in control.receive(0.1 if patience else 1.0):
+            event = envelope.utterance_event
+            if envelope.WhichOneof("message") != "utterance_event" or event.utterance != utterance:
+                continue
+            last_news = time.monotonic()
+            print_event(event)
+            if event.kind == pb.UtteranceEvent.FINISHED:
+                return 0
+            if event.kind in (pb.UtteranceEvent.CANCELLED, pb.UtteranceEvent.FAILED):
+                raise ended_badly(event)
+    raise Failure("no news of utterance %d for %.1f s" % (utterance, patience), 3)
+
+
+def control_connection(args):
+    control = Connection(args.host, args.port, args.timeout, "control")
+    control.hello(pb.ROLE_CONTROL, args.name, args.token, args.timeout)
+    return control
 
 
 class CalibrateCommand:
@@ -344,29 +392,67 @@ class CalibrateCommand:
 
     def calibrate(self):
         a = self.args
-        with Connection(a.host, a.port, a.timeout, "control") as control:
-            control.hello(pb.ROLE_CONTROL, a.name, a.token, a.timeout)
+        with control_connection(a) as control:
             accepted = control.calibrate(1, a.clicks, a.interval_ms, a.interrupt, a.timeout)
-            print_json(event="accepted", utterance=accepted.utterance, queue_position=accepted.queue_position)
-            return self.await_end(control, accepted.utterance)
+            print_accepted(accepted)
+            # The clicks themselves last about clicks x interval: news may be that far apart.
+            return await_end(control, accepted.utterance, a.timeout + a.clicks * a.interval_ms / 1000)
 
-    def await_end(self, control, utterance):
-        # The clicks themselves last about clicks x interval: news may be that far apart.
-        patience = self.args.timeout + self.args.clicks * self.args.interval_ms / 1000
-        last_news = time.monotonic()
-        while time.monotonic() - last_news < patience:
-            for _, envelope in control.receive(0.1):
-                event = envelope.utterance_event
-                if envelope.WhichOneof("message") != "utterance_event" or event.utterance != utterance:
-                    continue
-                last_news = time.monotonic()
-                name = pb.UtteranceEvent.Kind.Name(event.kind)
-                print_json(event=name.lower(), utterance=utterance, server_time_ns=event.server_time_ns)
-                if event.kind == pb.UtteranceEvent.FINISHED:
-                    return 0
-                if event.kind in (pb.UtteranceEvent.CANCELLED, pb.UtteranceEvent.FAILED):
-                    raise ended_badly(event)
-        raise Failure("no news of utterance %d for %.1f s" % (utterance, patience), 3)
+
+# os.read() takes at most this much of standard input for one fragment: a chat tool writes a
+# few bytes at a time, and bigger reads only happen after the server made us wait.
+STDIN_READ_BYTES = 4096
+
+
+def stdin_fragments(speech, control, fd):
+    """Standard input as it arrives: each os.read() is one fragment (bytes, split anywhere, even
+    inside a character), never waiting for a line or the end. The utterance's events are
+    taken (printed) while the input keeps us waiting."""
+    while True:
+        ready = [control] if control.has_pending() else select.select([fd, control], [], [])[0]
+        if control in ready:
+            speech.handle(control.receive(0.0))
+        if fd in ready:
+            data = os.read(fd, STDIN_READ_BYTES)
+            if not data:
+                return
+            yield data
+
+
+class SayCommand:
+    """Speaks TEXT, or with --stream standard input as it arrives (as one streamed utterance),
+    on a control connection alone, and prints the utterance's events as JSON lines until it
+    has been heard."""
+
+    def __init__(self, args):
+        self.args = args
+        self.speech = {name: getattr(args, name) for name in ("ssml", "voice", "rate", "pitch", "volume", "interrupt")}
+
+    def run(self):
+        return reported(self.say)
+
+    def say(self):
+        with control_connection(self.args) as control:
+            return self.stream(control) if self.args.stream else self.speak(control)
+
+    def speak(self, control):
+        if self.args.words:
+            control.ask(pb.Request(subscribe=pb.Subscribe(words=True)), self.args.timeout)
+        request = pb.Request(speak=pb.Speak(text=self.args.text, **{k: v for k, v in self.speech.items() if v is not None}))
+        accepted = control.ask(request, self.args.timeout).speak
+        print_accepted(accepted)
+        return await_end(control, accepted.utterance)
+
+    def stream(self, control):
+        speech = av.StreamedSpeech(control, words=self.args.words, on_accepted=print_accepted, on_event=print_event,
+                                   timeout=self.args.timeout, **self.speech)
+        try:
+            speech.run(stdin_fragments(speech, control, sys.stdin.fileno()), wait=False)
+        except av.UtteranceEnded as e:
+            raise ended_badly(e.event)
+        print_json(event="closed", utterance=speech.utterance, received_bytes=speech.state.received_bytes,
+                   retries=speech.retries)
+        return 0 if speech.ending is not None else await_end(control, speech.utterance)
 
 
 # ---------------------------------------------------------------------------------------
@@ -412,6 +498,18 @@ def main(argv=None):
     speak.add_argument("--rate", type=int, help="words per minute (80..449)")
     speak.add_argument("--ssml", action="store_true", help="TEXT is SSML")
     speak.add_argument("--interrupt", action="store_true", help="stop what is playing first")
+    say = commands.add_parser("say", help="speak TEXT, or standard input as it arrives (--stream), and print the "
+                                          "utterance's events until it has been heard")
+    say.add_argument("text", nargs="?", default="", help="the text (not with --stream)")
+    say.add_argument("--stream", action="store_true",
+                     help="speak standard input as it arrives, as one utterance (some-chat-tool | ... say --stream)")
+    say.add_argument("--voice", help="voice name or language (default: the server's)")
+    say.add_argument("--rate", type=int, help="words per minute (80..449)")
+    say.add_argument("--pitch", type=int, help="0..100")
+    say.add_argument("--volume", type=int, help="0..200")
+    say.add_argument("--ssml", action="store_true", help="the text is SSML")
+    say.add_argument("--interrupt", action="store_true", help="stop what is playing first")
+    say.add_argument("--words", action="store_true", help="also print an event for every word heard")
     calibrate = commands.add_parser("calibrate", help="play calibration clicks and wait until they are heard")
     calibrate.add_argument("--clicks", type=int, default=10, help="how many clicks, 1..600 (default 10)")
     calibrate.add_argument("--interval-ms", type=int, default=1000,
@@ -434,6 +532,10 @@ def main(argv=None):
         return SpeakCommand(args).run()
     if args.command == "calibrate":
         return CalibrateCommand(args).run()
+    if args.command == "say":
+        if bool(args.text) == args.stream:
+            parser.error("say takes TEXT or --stream (standard input), one of the two")
+        return SayCommand(args).run()
     return 2
 
 

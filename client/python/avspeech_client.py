@@ -7,6 +7,9 @@ is avspeech_cli.py.
 
   Connection      one TCP connection: Hello / Welcome, then Envelopes in and out,
                   varint-length-delimited protobuf, read without blocking.
+  StreamedSpeech  text that is still arriving (a chat model's tokens), spoken as one
+                  utterance: Connection.speak_stream(fragments) and, for asyncio,
+                  Connection.speak_stream_async(fragments).
   ClockEstimator  NTP-style four-timestamp exchanges; maps this machine's
                   time.monotonic_ns() to the server's clock.
   Timeline        the phonemes and visemes of one utterance, built from TimelineChunk
@@ -18,6 +21,7 @@ See README.md for the protocol they implement. load_protocol() first imports the
 code (the module globals pb and tl).
 """
 
+import asyncio
 import bisect
 import collections
 import importlib
@@ -142,6 +146,7 @@ class Connection:
         self._buffer = bytearray()  # bytes received, not yet a whole message
         self._pending = []          # messages read but not yet returned by receive()
         self._closed = False
+        self._last_request_id = 0
         try:
             self._socket = socket.create_connection((host, port), timeout=timeout)
         except OSError as e:
@@ -199,18 +204,42 @@ class Connection:
             if self.welcome is not None:
                 return self.welcome
 
+    def next_request_id(self):
+        """A request id not used yet by this connection's own calls (1, 2, ...); callers that pick
+        their ids themselves should not mix them with these."""
+        self._last_request_id += 1
+        return self._last_request_id
+
+    def speak_stream(self, fragments, wait=True, **options):
+        """Speaks an iterable of str or bytes fragments as one utterance (see StreamedSpeech, which
+        takes the options); returns the StreamedSpeech, its `ending` the FINISHED event if `wait`."""
+        return StreamedSpeech(self, **options).run(fragments, wait)
+
+    async def speak_stream_async(self, fragments, wait=True, **options):
+        """speak_stream() for asyncio: `fragments` may be an async iterable (or a plain one)."""
+        return await StreamedSpeech(self, **options).run_async(fragments, wait)
+
+    def ask(self, request, timeout=5.0):
+        """Sends a pb.Request (an id of 0 gets next_request_id()) and waits for its answer: returns
+        the Result. Other messages that arrive meanwhile are kept for receive(). Raises
+        ServerError if the server refuses."""
+        if not request.id:
+            request.id = self.next_request_id()
+        e = pb.Envelope()
+        e.request.CopyFrom(request)
+        self.send(e)
+        return self._await_answer(request.id, timeout)
+
     def calibrate(self, request_id, clicks=0, interval_ms=0, interrupt=False, timeout=5.0):
         """Asks for calibration clicks (docs/protocol.md, section 8.1; 0 means the server's
         default) and waits for the answer: returns its SpeakAccepted (the clicks' utterance and
         queue position). Other messages that arrive meanwhile are kept for receive(). Raises
         ServerError if the server refuses."""
-        e = pb.Envelope()
-        e.request.id = request_id
-        e.request.calibrate.clicks = clicks
-        e.request.calibrate.interval_ms = interval_ms
-        e.request.calibrate.interrupt = interrupt
-        self.send(e)
-        return self._await_answer(request_id, timeout).calibrate
+        r = pb.Request(id=request_id)
+        r.calibrate.clicks = clicks
+        r.calibrate.interval_ms = interval_ms
+        r.calibrate.interrupt = interrupt
+        return self.ask(r, timeout).calibrate
 
     def _await_answer(self, request_id, timeout):
         """The Result answering `request_id`, keeping everything else for receive()."""
@@ -281,6 +310,250 @@ class Connection:
             del self._buffer[:start + length]
             out.append((received_ns, envelope))
         return out
+
+
+# ---------------------------------------------------------------------------------------
+# Streamed speech (docs/protocol.md): OpenStream, AppendStream for each fragment,
+# CloseStream; the server speaks the text as it arrives, as one utterance.
+
+
+class UtteranceEnded(Exception):
+    """The utterance was cancelled (stopped, interrupted) or failed: `event` is its UtteranceEvent."""
+
+    def __init__(self, event):
+        self.event = event
+        self.kind = pb.UtteranceEvent.Kind.Name(event.kind)
+        super().__init__("utterance %d %s%s" % (event.utterance, self.kind.lower(),
+                                                ": " + event.message if event.message else ""))
+
+
+_NEXT_FRAGMENT = object()  # a step of StreamedSpeech._steps(): "give me the next fragment"
+_NO_MORE = object()        # the answer to it once the fragments have run out
+
+
+class StreamedSpeech:
+    """One streamed utterance on a control connection. run(fragments) (or, in asyncio,
+    run_async) sends OpenStream, one AppendStream for each fragment (a str is sent as whole
+    characters; bytes as they are, any split of UTF-8 text, even inside a character) and
+    CloseStream at the end, then, with `wait`, takes the utterance's events until it has been
+    heard. Nothing is lost however fast fragments come: a fragment the server cannot hold yet
+    (ERROR_QUEUE_FULL, the stream's unspoken text at its bound) is sent again `retry_interval`
+    seconds later. Long fragments go in pieces of at most FRAGMENT_BYTES.
+
+    Options: ssml, voice, rate, pitch, volume, interrupt, start_at_server_ns (as for Speak);
+    words (subscribe, so that WORD events come too: the subscription stays for the
+    connection); on_accepted(SpeakAccepted) once the stream is open; on_event(UtteranceEvent)
+    for each event of the utterance as it is read; timeout (seconds for each answer).
+
+    Afterwards: utterance (its id), queue_position, state (the last StreamState: received_bytes,
+    unspoken_bytes, closed), events (the utterance's UtteranceEvents), ending (the FINISHED event,
+    once heard), retries (fragments sent again after ERROR_QUEUE_FULL). Raises ServerError when
+    the server refuses, UtteranceEnded when the utterance is cancelled or fails, ProtocolError
+    when the connection breaks or an answer does not come in time.
+
+    The logic is one generator of steps (_steps) that run() and run_async() drive: a number is
+    "receive for up to that many seconds", _NEXT_FRAGMENT asks for a fragment."""
+
+    def __init__(self, connection, ssml=False, voice="", rate=None, pitch=None, volume=None, interrupt=False,
+                 start_at_server_ns=None, words=False, on_accepted=None, on_event=None, timeout=5.0,
+                 retry_interval=0.05):
+        self.connection = connection
+        self.speech = dict(ssml=ssml, voice=voice, rate=rate, pitch=pitch, volume=volume, interrupt=interrupt,
+                           start_at_server_ns=start_at_server_ns)
+        self.words = words
+        self.on_accepted, self.on_event = on_accepted, on_event
+        self.timeout, self.retry_interval = timeout, retry_interval
+        self._open_id = None
+        self.utterance = None
+        self.queue_position = None
+        self.state = None
+        self.events = []
+        self.ending = None
+        self.retries = 0
+
+    def run(self, fragments, wait=True):
+        """Streams `fragments` (an iterable of str or bytes) and returns self. Events that come
+        while the iterable keeps us waiting are taken when the next fragment goes out."""
+        source = iter(fragments)
+        steps = self._steps(wait)
+        step = _advance(steps, None)
+        while step is not None:
+            step = _advance(steps, next(source, _NO_MORE) if step is _NEXT_FRAGMENT else self.connection.receive(step))
+        return self
+
+    async def run_async(self, fragments, wait=True):
+        """run() for asyncio: `fragments` may be an async iterable or a plain one. The connection
+        is waited on with the event loop, never blocking it, and events are taken as they come,
+        also while the fragments keep us waiting."""
+        if hasattr(fragments, "__aiter__"):
+            source = fragments.__aiter__()
+
+            async def next_fragment():
+                try:
+                    return await source.__anext__()
+                except StopAsyncIteration:
+                    return _NO_MORE
+        else:
+            source = iter(fragments)
+
+            async def next_fragment():
+                return next(source, _NO_MORE)
+        steps = self._steps(wait)
+        step = _advance(steps, None)
+        while step is not None:
+            if step is _NEXT_FRAGMENT:
+                reply = await self._while_taking_events(next_fragment())
+            else:
+                reply = self.connection.receive(0.0) if await _readable(self.connection, step) else []
+            step = _advance(steps, reply)
+        return self
+
+    def handle(self, messages):
+        """Takes (received_ns, Envelope) pairs read from the connection meanwhile (a program with
+        its own loop, as avspeech_cli.py's `say --stream`, calls it): records and reports the
+        utterance's events; raises UtteranceEnded if it was cancelled or failed. Returns the
+        answers (Results and Errors) among them."""
+        answers = []
+        for _, message in messages:
+            kind = message.WhichOneof("message")
+            if kind in ("result", "error"):
+                answers.append(message)
+                if kind == "result" and message.result.request_id == self._open_id:
+                    self.utterance = message.result.stream.utterance  # before the events that follow it
+                    self.queue_position = message.result.stream.queue_position
+            elif kind == "utterance_event" and message.utterance_event.utterance == self.utterance:
+                event = message.utterance_event
+                self.events.append(event)
+                if self.on_event:
+                    self.on_event(event)
+                if event.kind == pb.UtteranceEvent.FINISHED:
+                    self.ending = event
+                elif event.kind in (pb.UtteranceEvent.CANCELLED, pb.UtteranceEvent.FAILED):
+                    self.ending = event
+                    raise UtteranceEnded(event)
+        return answers
+
+    # -- the steps ------------------------------------------------------------------------
+
+    def _steps(self, wait):
+        if self.words:
+            yield from self._ask(lambda r: setattr(r.subscribe, "words", True))
+        accepted = (yield from self._ask(self._open)).stream
+        if self.on_accepted:
+            self.on_accepted(accepted)
+        while True:
+            fragment = yield _NEXT_FRAGMENT
+            if fragment is _NO_MORE:
+                break
+            for piece in _pieces(fragment):
+                yield from self._append(piece)
+        self.state = (yield from self._ask(lambda r: setattr(r.close_stream, "stream", self.utterance))).appended
+        while wait and self.ending is None:
+            self.handle((yield 1.0))  # as long as it speaks: a dead server closes the connection
+
+    def _open(self, request):
+        self._open_id = request.id
+        o = request.open_stream
+        for name, value in self.speech.items():
+            if value is not None:
+                setattr(o, name, value)
+
+    def _append(self, fragment):
+        def fill(request):
+            request.append_stream.stream = self.utterance
+            if isinstance(fragment, str):
+                request.append_stream.text = fragment
+            else:
+                request.append_stream.utf8 = bytes(fragment)
+        while True:
+            try:
+                self.state = (yield from self._ask(fill)).appended
+                return
+            except ServerError as e:
+                if e.code != "ERROR_QUEUE_FULL":
+                    raise
+                self.retries += 1
+                until = time.monotonic() + self.retry_interval
+                while time.monotonic() < until:
+                    self.handle((yield until - time.monotonic()))
+
+    def _ask(self, fill):
+        """Sends a request (fill(request) sets its action) and receives until its answer: returns
+        the Result, raises ServerError for an Error."""
+        e = pb.Envelope()
+        e.request.id = request_id = self.connection.next_request_id()
+        fill(e.request)
+        self.connection.send(e)
+        deadline = time.monotonic() + self.timeout
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise ProtocolError("%s: no answer to request %d within %.1f s" %
+                                    (self.connection.name, request_id, self.timeout))
+            for answer in self.handle((yield left)):
+                kind = answer.WhichOneof("message")
+                if kind == "error" and answer.error.request_id in (request_id, 0):
+                    raise ServerError(answer.error)
+                if kind == "result" and answer.result.request_id == request_id:
+                    return answer.result
+
+    async def _while_taking_events(self, awaitable):
+        """Awaits `awaitable` (the next fragment), taking the connection's messages meanwhile."""
+        task = asyncio.ensure_future(awaitable)
+        try:
+            while True:
+                readable = asyncio.ensure_future(_readable(self.connection))
+                await asyncio.wait({task, readable}, return_when=asyncio.FIRST_COMPLETED)
+                if readable.done():
+                    self.handle(self.connection.receive(0.0))
+                else:
+                    readable.cancel()
+                    await asyncio.gather(readable, return_exceptions=True)  # its reader is removed
+                if task.done():
+                    return task.result()
+        finally:
+            if not task.done():
+                task.cancel()
+                await asyncio.gather(task, return_exceptions=True)
+
+
+def _advance(steps, reply):
+    """The next step of a StreamedSpeech._steps() generator given `reply` to the last one, or
+    None once it is done."""
+    try:
+        return steps.send(reply)
+    except StopIteration:
+        return None
+
+
+# The most one AppendStream carries: no more than the smallest stream buffer and fragment
+# limit a server may have (1 KiB), so that a fragment always fits once the stream's unspoken
+# text has been spoken. Longer fragments go in pieces (a str of at most 256 characters is at
+# most 1 KiB of UTF-8).
+FRAGMENT_BYTES = 1024
+
+
+def _pieces(fragment):
+    """`fragment` (str or bytes) in pieces of at most FRAGMENT_BYTES of UTF-8; none if empty."""
+    step = FRAGMENT_BYTES // 4 if isinstance(fragment, str) else FRAGMENT_BYTES
+    return [fragment[i:i + step] for i in range(0, len(fragment), step)]
+
+
+async def _readable(connection, timeout=None):
+    """True once `connection` has something to read (waited for with the running event loop),
+    False after `timeout` seconds."""
+    if connection.has_pending():
+        return True
+    loop = asyncio.get_running_loop()
+    ready = asyncio.Event()
+    loop.add_reader(connection.fileno(), ready.set)
+    try:
+        await asyncio.wait_for(ready.wait(), timeout)
+        return True
+    except asyncio.TimeoutError:
+        return False
+    finally:
+        loop.remove_reader(connection.fileno())
 
 
 # ---------------------------------------------------------------------------------------
