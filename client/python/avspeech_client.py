@@ -382,9 +382,10 @@ class StreamedSpeech:
         return self
 
     async def run_async(self, fragments, wait=True):
-        """run() for asyncio: `fragments` may be an async iterable or a plain one. The connection
-        is waited on with the event loop, never blocking it, and events are taken as they come,
-        also while the fragments keep us waiting."""
+        """run() for asyncio: `fragments` may be an async iterable or a plain one (read on the
+        loop, so it should not block). The connection is waited on with the event loop, never
+        blocking it, and events are taken as they come, also while the fragments keep us
+        waiting."""
         if hasattr(fragments, "__aiter__"):
             source = fragments.__aiter__()
 
