@@ -3,6 +3,7 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
+#include <iostream>
 #include <optional>
 #include <stdexcept>
 #include <string_view>
@@ -25,6 +26,10 @@ constexpr std::size_t kReadBytes = 1024;
 // sent again this much later: speech takes tens of milliseconds a word to use text up, so a
 // shorter wait only asks more often, a longer one could let the speech run dry.
 constexpr std::chrono::milliseconds kRetryAfter{50};
+// A stream that was stopped is forgotten at once, so its appends are refused before its
+// CANCELLED event comes (once the sound has stopped): this long is given to the event, which
+// says why better than the refusal does.
+constexpr std::chrono::milliseconds kEndEventGrace{1000};
 
 class StdinStream {
  public:
@@ -78,15 +83,25 @@ class StdinStream {
     for (;;) {
       const v1::Envelope answer = ask(request);
       if (answer.has_result()) return std::nullopt;
-      if (ended_) return ended_;  // the stream was stopped: that is what to report
-      if (answer.error().code() == v1::ERROR_QUEUE_FULL) {
+      if (answer.has_error() && answer.error().code() == v1::ERROR_QUEUE_FULL && !ended_) {
+        if (!told_to_wait_)
+          std::cerr << "avspeech: stream " << stream_ << ": the server holds as much unspoken text as it takes; "
+                    << "the rest follows as it is spoken\n";
+        told_to_wait_ = true;
         pause(kRetryAfter);
-        if (ended_) return ended_;
-        continue;
+        if (!ended_) continue;
       }
-      print(answer);
-      return refused(answer);
+      return failure(answer);
     }
+  }
+
+  // The exit status after `answer` refused a fragment: the utterance's end if it has ended
+  // (stopped, interrupted), else the refusal.
+  int failure(const v1::Envelope& answer) {
+    if (!ended_) pause(kEndEventGrace);
+    if (ended_) return *ended_;
+    print(answer);
+    return refused(answer);
   }
 
   // Lets `time` pass, printing the utterance's events meanwhile.
@@ -101,9 +116,9 @@ class StdinStream {
     v1::Request request;
     request.mutable_close_stream()->set_stream(stream_);
     const v1::Envelope answer = ask(request);
+    if (!answer.has_result()) return failure(answer);
     if (ended_) return *ended_;
     print(answer);  // StreamState: received_bytes says how much of the input the server took
-    if (!answer.has_result()) return refused(answer);
     return wait_until_heard(connection_, stream_, {});
   }
 
@@ -111,6 +126,7 @@ class StdinStream {
   const std::uint64_t stream_;
   const std::chrono::milliseconds timeout_;
   std::optional<int> ended_;  // the exit status, once the utterance has ended
+  bool told_to_wait_ = false;  // said once that the server makes us wait
 };
 
 }  // namespace
