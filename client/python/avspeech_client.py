@@ -474,9 +474,7 @@ class StreamedSpeech:
                 if e.code != "ERROR_QUEUE_FULL":
                     raise
                 self.retries += 1
-                until = time.monotonic() + self.retry_interval
-                while time.monotonic() < until:
-                    self.handle((yield until - time.monotonic()))
+                yield from self._listen(self.retry_interval)
 
     def _ask(self, fill):
         """Sends a request (fill(request) sets its action) and receives until its answer: returns
@@ -494,9 +492,19 @@ class StreamedSpeech:
             for answer in self.handle((yield left)):
                 kind = answer.WhichOneof("message")
                 if kind == "error" and answer.error.request_id in (request_id, 0):
+                    if self.utterance is not None and answer.error.code != pb.ERROR_QUEUE_FULL:
+                        # A stopped stream is refused before its CANCELLED event comes (once the
+                        # sound has stopped): the event, raised as UtteranceEnded, says why better.
+                        yield from self._listen(END_EVENT_GRACE)
                     raise ServerError(answer.error)
                 if kind == "result" and answer.result.request_id == request_id:
                     return answer.result
+
+    def _listen(self, seconds):
+        """Takes the connection's messages for `seconds`, or until the utterance has ended."""
+        until = time.monotonic() + seconds
+        while self.ending is None and time.monotonic() < until:
+            self.handle((yield until - time.monotonic()))
 
     async def _while_taking_events(self, awaitable):
         """Awaits `awaitable` (the next fragment), taking the connection's messages meanwhile."""
@@ -516,6 +524,10 @@ class StreamedSpeech:
             if not task.done():
                 task.cancel()
                 await asyncio.gather(task, return_exceptions=True)
+
+
+# How long a refused fragment waits for the utterance's end event before the refusal is raised.
+END_EVENT_GRACE = 1.0
 
 
 def _advance(steps, reply):
