@@ -20,4 +20,8 @@ inline constexpr const char* kParagraph =
     "she promised to return, and the following spring a small book appeared in the village shop, "
     "with a drawing of the lighthouse on its cover.";
 
+// Four languages' letters in 24 bytes of UTF-8: two- and three-byte characters, for fragments
+// that split characters.
+inline constexpr const char* kMultiByteText = "Grüße, 東京. Ça va?";
+
 }  // namespace avspeech::test

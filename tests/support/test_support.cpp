@@ -2,10 +2,19 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <future>
 #include <mutex>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
+
+#include <unistd.h>
+
+#include <google/protobuf/util/json_util.h>
+
+#include "avspeech/v1/timeline.pb.h"
 
 namespace avspeech::test {
 namespace {
@@ -57,6 +66,25 @@ std::vector<std::string> lines_with(const std::string& text, const std::string& 
   for (std::string line; std::getline(in, line);)
     if (line.find(needle) != std::string::npos) out.push_back(line);
   return out;
+}
+
+std::vector<std::string> words_rendered(const std::string& cli, const std::string& text) {
+  const std::string timeline_file =
+      std::filesystem::temp_directory_path() / ("avspeech-words-" + std::to_string(getpid()) + ".json");
+  std::string quoted = "'";
+  for (const char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  quoted += "'";
+  const int status = std::system((cli + " render " + quoted + " --timeline " + timeline_file + " >/dev/null 2>&1").c_str());
+  std::ifstream in(timeline_file);
+  std::stringstream json;
+  json << in.rdbuf();
+  std::filesystem::remove(timeline_file);
+  v1::TimelineChunk timeline;
+  if (status != 0 || !google::protobuf::util::JsonStringToMessage(json.str(), &timeline).ok())
+    throw std::runtime_error("avspeech render could not say \"" + text + "\"");
+  std::vector<std::string> words;
+  for (const auto& w : timeline.words()) words.push_back(w.text());
+  return words;
 }
 
 bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds limit) {

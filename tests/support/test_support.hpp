@@ -21,6 +21,11 @@ const VisemeMapping& shipped_mapping();
 // The lines of `text` that contain `needle` (for JSON-lines output).
 std::vector<std::string> lines_with(const std::string& text, const std::string& needle);
 
+// The words of `text` as an ordinary Speak of it is heard (the timeline of `cli render`, the
+// same engine and default voice as the server's, faster than real time): what the words of
+// the same text streamed must be.
+std::vector<std::string> words_rendered(const std::string& cli, const std::string& text);
+
 // Polls `condition` every 10 ms until it holds or `limit` has passed; returns its last value.
 bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds limit);
 
