@@ -109,6 +109,29 @@ TEST_CASE("say --stream: stopped while the text still comes, it says so and exit
   CHECK(said.count(v1::UtteranceEvent::FINISHED) == 0);
 }
 
+TEST_CASE("say --stream: a stream the server ended for want of text fails only if text came after") {
+  ServerProcess server({"--stream-idle-ms", "300"});
+  SECTION("more text: exit 1, saying that the rest was not spoken") {
+    PipedProcess say(say_stream(server));
+    REQUIRE(say.write("Hello there."));
+    std::this_thread::sleep_for(2500ms);  // ended after 300 ms without text, and heard
+    say.write(" And this comes too late.");
+    say.close_input();
+    const int status = say.wait(30s);
+    INFO("stdout:\n" << say.out() << "\nstderr:\n" << say.err());
+    CHECK(status == 1);
+    CHECK(say.err().find("the rest was not spoken") != std::string::npos);
+    CHECK(Said(say.out()).count(v1::UtteranceEvent::FINISHED) == 1);
+  }
+  SECTION("no more text: all of it was heard, exit 0") {
+    PipedProcess say(say_stream(server));
+    REQUIRE(say.write("Hello there."));
+    std::this_thread::sleep_for(2500ms);
+    say.close_input();
+    CHECK(say.wait(30s) == 0);
+  }
+}
+
 TEST_CASE("say --stream: a server whose stream buffer is full makes it wait and send again; nothing is lost") {
   // 1 KiB of unspoken text at most, and nothing of the stream is taken while it waits in the
   // queue behind another utterance: the 1.3 KB text, written at once, cannot all go in.

@@ -39,15 +39,16 @@ class StdinStream {
   int run(const std::vector<v1::Envelope>& early) {
     for (const auto& e : early) see(e);
     std::array<char, kReadBytes> buffer{};
-    while (!ended_) {
+    for (;;) {
+      if (ended_ && *ended_ != 0) return *ended_;  // stopped or interrupted while text was still coming
       if (!input_ready()) continue;
       const ssize_t n = ::read(STDIN_FILENO, buffer.data(), buffer.size());
       if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
       if (n < 0) throw std::runtime_error(std::string("cannot read standard input: ") + std::strerror(errno));
       if (n == 0) return close();
+      if (ended_) return cut_short();
       if (auto failed = append(std::string_view(buffer.data(), static_cast<std::size_t>(n)))) return *failed;
     }
-    return *ended_;  // stopped or interrupted while text was still coming
   }
 
  private:
@@ -63,7 +64,7 @@ class StdinStream {
   // (false, the events printed).
   bool input_ready() {
     while (connection_.has_pending()) see(*connection_.receive(timeout_));
-    if (ended_) return false;
+    if (ended_ && *ended_ != 0) return false;
     std::array<pollfd, 2> files{{{STDIN_FILENO, POLLIN, 0}, {connection_.native_handle(), POLLIN, 0}}};
     if (::poll(files.data(), files.size(), -1) < 0) {
       if (errno == EINTR) return false;
@@ -71,7 +72,7 @@ class StdinStream {
     }
     if (files[1].revents != 0)
       if (auto message = connection_.receive(timeout_)) see(*message);  // throws if the server closed
-    return files[0].revents != 0 && !ended_;
+    return files[0].revents != 0;
   }
 
   // Sends one fragment until the server takes it: on ERROR_QUEUE_FULL it waits and sends the
@@ -91,17 +92,26 @@ class StdinStream {
         pause(kRetryAfter);
         if (!ended_) continue;
       }
-      return failure(answer);
+      return failure(answer, true);
     }
   }
 
-  // The exit status after `answer` refused a fragment: the utterance's end if it has ended
-  // (stopped, interrupted), else the refusal.
-  int failure(const v1::Envelope& answer) {
+  // The exit status after `answer` refused a fragment (`text_lost`) or the close: the
+  // utterance's end if it has ended (stopped, interrupted; or finished, which only loses the
+  // text that was refused), else the refusal.
+  int failure(const v1::Envelope& answer, bool text_lost) {
     if (!ended_) pause(kEndEventGrace);
-    if (ended_) return *ended_;
+    if (ended_) return *ended_ == 0 && text_lost ? cut_short() : *ended_;
     print(answer);
     return refused(answer);
+  }
+
+  // The utterance finished while text was still coming: the server ended the stream (it does
+  // when no text comes for a while), and what came since is not spoken.
+  int cut_short() {
+    std::cerr << "avspeech: stream " << stream_ << " ended before its input did (the server ends a stream that "
+              << "gets no text for a while): the rest was not spoken\n";
+    return 1;
   }
 
   // Lets `time` pass, printing the utterance's events meanwhile.
@@ -116,7 +126,7 @@ class StdinStream {
     v1::Request request;
     request.mutable_close_stream()->set_stream(stream_);
     const v1::Envelope answer = ask(request);
-    if (!answer.has_result()) return failure(answer);
+    if (!answer.has_result()) return failure(answer, false);
     if (ended_) return *ended_;
     print(answer);  // StreamState: received_bytes says how much of the input the server took
     return wait_until_heard(connection_, stream_, {});

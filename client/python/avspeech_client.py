@@ -448,7 +448,8 @@ class StreamedSpeech:
                 break
             for piece in _pieces(fragment):
                 yield from self._append(piece)
-        self.state = (yield from self._ask(lambda r: setattr(r.close_stream, "stream", self.utterance))).appended
+        if self.ending is None:  # (finished already: the server ends a stream that gets no text for a while)
+            self.state = (yield from self._ask(lambda r: setattr(r.close_stream, "stream", self.utterance))).appended
         while wait and self.ending is None:
             self.handle((yield 1.0))  # as long as it speaks: a dead server closes the connection
 
