@@ -71,6 +71,9 @@ TEST_CASE("limits: unspoken text, the whole text, a closed stream") {
   s.close();
   CHECK(s.append("x")->kind == StreamRefusal::Kind::not_open);
 
+  TextStream big(quick_rules(), {10, 100}, false);
+  CHECK(big.append("12345678901")->kind == StreamRefusal::Kind::too_large);  // could never fit
+
   TextStream t(quick_rules(), {100, 12}, false);
   REQUIRE_FALSE(t.append("0123456789"));
   CHECK(t.append("abc")->kind == StreamRefusal::Kind::too_long);

@@ -28,11 +28,17 @@ std::optional<StreamRefusal> TextStream::append(std::string_view bytes) {
                                                             std::to_string(received_ + bytes.size()) +
                                                             " bytes; the limit is " +
                                                             std::to_string(limits_.max_total_bytes)};
-  if (unspoken_.size() + bytes.size() > limits_.max_unspoken_bytes)
+  if (bytes.size() > limits_.max_unspoken_bytes)
+    return StreamRefusal{StreamRefusal::Kind::too_large,
+                         "the fragment is " + std::to_string(bytes.size()) + " bytes, more than the stream's buffer of " +
+                             std::to_string(limits_.max_unspoken_bytes) + ": send it in smaller pieces"};
+  if (unspoken_.size() + bytes.size() > limits_.max_unspoken_bytes) {
+    last_fragment_ = Clock::now();
     return StreamRefusal{StreamRefusal::Kind::buffer_full,
                          "the stream holds " + std::to_string(unspoken_.size()) +
                              " bytes not yet spoken; its limit is " + std::to_string(limits_.max_unspoken_bytes) +
                              ": send the fragment again once some is spoken"};
+  }
   if (bytes.find('\0') != std::string_view::npos)
     return StreamRefusal{StreamRefusal::Kind::invalid_text, "the fragment contains a NUL byte"};
   // The character still arriving from the last fragment, completed by this one, must be valid too.

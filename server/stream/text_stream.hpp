@@ -27,6 +27,7 @@ struct StreamRefusal {
   enum class Kind {
     invalid_text,  // not UTF-8, or a NUL byte
     buffer_full,   // too much unspoken text: send it again once some is spoken
+    too_large,     // larger than the whole buffer: it can never fit, send it in pieces
     too_long,      // the whole stream's text would pass its limit
     not_open,      // closed, or its utterance is over
   };

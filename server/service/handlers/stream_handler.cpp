@@ -20,6 +20,7 @@ std::string_view fragment_of(const Message& m) {
 v1::ErrorCode error_code(StreamRefusal::Kind kind) {
   switch (kind) {
     case StreamRefusal::Kind::buffer_full: return v1::ERROR_QUEUE_FULL;
+    case StreamRefusal::Kind::too_large: return v1::ERROR_TOO_LARGE;
     case StreamRefusal::Kind::invalid_text:
     case StreamRefusal::Kind::too_long:
     case StreamRefusal::Kind::not_open: break;
@@ -165,7 +166,8 @@ void StreamHandler::watch_idle() {
     if (ec) return;
     for (auto& [id, stream] : streams_) {
       const TextStream::State s = stream.text->state();
-      if (s.closed || s.over || stream.text->idle_for() < options_.idle_timeout) continue;
+      // Text still waiting to be spoken (a stream queued behind others) is not idleness.
+      if (s.closed || s.over || s.unspoken_bytes > 0 || stream.text->idle_for() < options_.idle_timeout) continue;
       stream.text->close();
       log_.info("stream " + std::to_string(id) + ": no text for " +
                 std::to_string(options_.idle_timeout.count()) + " ms; closed, what arrived is spoken");
