@@ -310,3 +310,44 @@ TEST_CASE("protocol client: a refused hello, and a broken stream, stop it") {
   CHECK_FALSE(client.received(std::string("\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff", 11), 0));
   CHECK(client.failure().find("bad data") != std::string::npos);
 }
+
+TEST_CASE("protocol client: on a message transport, one unframed message each way") {
+  for (const WireFormat format : {WireFormat::binary, WireFormat::json}) {
+    Recorder listener;
+    ProtocolClient::Options options;
+    options.role = v1::ROLE_DISPLAY;
+    options.format = format;
+    options.keep_clock = true;
+    options.framing = ProtocolClient::Framing::messages;
+    ProtocolClient client(options, listener);
+    client.connected(0);
+    // The hello and the warm-up, each a message of its own; then the real request.
+    const auto parse = [&](const std::string& message) {
+      v1::Envelope e;
+      REQUIRE(FrameDecoder::parse(message, format, e).kind == FrameDecoder::Result::Kind::message);
+      return e;
+    };
+    const auto first = client.take_messages(1'000);
+    REQUIRE(first.size() == 2);
+    CHECK(parse(first[0]).hello().role() == v1::ROLE_DISPLAY);
+    CHECK(parse(first[1]).clock_request().client_send_ns() == 1'000);
+    const auto second = client.take_messages(1'500);
+    REQUIRE(second.size() == 1);
+    CHECK(parse(second[0]).clock_request().client_send_ns() == 1'500);
+    CHECK_FALSE(client.has_output());
+
+    v1::Envelope welcome, reply;
+    welcome.mutable_welcome()->set_sample_rate(22050);
+    reply.mutable_clock_reply()->set_client_send_ns(1'500);
+    reply.mutable_clock_reply()->set_server_receive_ns(5'000);
+    reply.mutable_clock_reply()->set_server_send_ns(6'000);
+    CHECK(client.received_message(encode_message(welcome, format), format, 8'000));
+    CHECK(client.received_message(encode_message(reply, format), format, 9'000));
+    CHECK(client.welcomed());
+    REQUIRE(listener.samples.size() == 1);
+    CHECK(listener.samples[0].t4 == 9'000);
+
+    CHECK_FALSE(client.received_message("\xff\xff", WireFormat::binary, 0));  // not an Envelope
+    CHECK(client.failure().find("bad data") != std::string::npos);
+  }
+}

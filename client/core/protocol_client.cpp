@@ -38,7 +38,10 @@ void ProtocolClient::connected(std::int64_t) {
   clock_due_ = options_.keep_clock;
 }
 
-void ProtocolClient::send(const v1::Envelope& message) { append_frame(message, options_.format, output_); }
+void ProtocolClient::send(const v1::Envelope& message) {
+  output_.push_back(options_.framing == Framing::stream ? encode_frame(message, options_.format)
+                                                        : encode_message(message, options_.format));
+}
 
 std::uint64_t ProtocolClient::request(v1::Request request) {
   request.set_id(next_request_id_++);
@@ -58,12 +61,12 @@ void ProtocolClient::tick(std::int64_t now_ns) {
 void ProtocolClient::append_clock_request(std::int64_t t1, bool warm_up) {
   v1::Envelope request;
   request.mutable_clock_request()->set_client_send_ns(t1);
-  append_frame(request, options_.format, output_);
+  send(request);
   unanswered_.push_back({t1, warm_up});
   while (unanswered_.size() > kMaxUnansweredClockRequests) unanswered_.pop_front();
 }
 
-std::string ProtocolClient::take_output(std::int64_t now_ns) {
+void ProtocolClient::add_due_clock_request(std::int64_t now_ns) {
   if (clock_due_ && options_.warm_up_clock && !warmed_up_) {
     // Whatever waits goes first, with the warm-up; the real request is the next write.
     warmed_up_ = true;
@@ -74,6 +77,18 @@ std::string ProtocolClient::take_output(std::int64_t now_ns) {
     append_clock_request(now_ns, false);  // t1: the last moment before the write
     if (options_.keep_clock) next_clock_ns_ = now_ns + listener_.next_clock_interval().count();
   }
+}
+
+std::string ProtocolClient::take_output(std::int64_t now_ns) {
+  add_due_clock_request(now_ns);
+  std::string bytes;
+  for (const std::string& piece : output_) bytes += piece;
+  output_.clear();
+  return bytes;
+}
+
+std::vector<std::string> ProtocolClient::take_messages(std::int64_t now_ns) {
+  add_due_clock_request(now_ns);
   return std::exchange(output_, {});
 }
 
@@ -91,6 +106,18 @@ bool ProtocolClient::received(std::string_view bytes, std::int64_t received_ns) 
     dispatch(message, received_ns);
     if (!failure_.empty()) return false;
   }
+}
+
+bool ProtocolClient::received_message(std::string_view bytes, WireFormat format, std::int64_t received_ns) {
+  if (!failure_.empty()) return false;
+  v1::Envelope message;
+  const auto r = FrameDecoder::parse(bytes, format, message);
+  if (r.kind != FrameDecoder::Result::Kind::message) {
+    failure_ = "bad data from the server: " + r.error;
+    return false;
+  }
+  dispatch(message, received_ns);
+  return failure_.empty();
 }
 
 bool ProtocolClient::take_clock_reply(const v1::ClockReply& reply, std::int64_t received_ns) {

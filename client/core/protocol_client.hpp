@@ -4,7 +4,9 @@
 // other message on. It has no socket, thread or clock of its own: a transport (client/net/:
 // AsyncConnection on an io_context for the display and the benchmarks, the blocking
 // ServerConnection for the CLI and the tests) moves the bytes and says what time it is, so
-// the same rules run in every client.
+// the same rules run in every client. A byte stream (TCP) carries framed messages (varint
+// length or JSON lines); a message transport (WebSocket, client/net/websocket_connection.*)
+// carries one message per transport message, unframed: Options::framing says which.
 //
 // The clock exchange, as measured on loopback (docs/benchmarks.md, 2026-12-16): t1 is stamped
 // as the request is handed to the transport (take_output), t4 is the time the transport
@@ -19,6 +21,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "avspeech/v1/protocol.pb.h"
 #include "common/clock_estimator.hpp"
@@ -28,6 +31,10 @@ namespace avspeech {
 
 class ProtocolClient {
  public:
+  enum class Framing {
+    stream,    // received() and take_output(): bytes with the protocol's framing
+    messages,  // received_message() and take_messages(): one message each, unframed
+  };
   struct Options {
     v1::Role role = v1::ROLE_CONTROL;
     std::string name = "avspeech";
@@ -38,6 +45,7 @@ class ProtocolClient {
     // says its own hello, or misbehaves on purpose).
     bool handshake = true;
     bool warm_up_clock = true;  // a throw-away request before each exchange (see above)
+    Framing framing = Framing::stream;
   };
 
   // Called from inside received() and take_output(), on the transport's thread.
@@ -63,18 +71,25 @@ class ProtocolClient {
   // knows it: the kernel's receive stamp where it has one). False once the stream is broken
   // (framing lost, a refusal, data the server should never send); the transport closes then.
   bool received(std::string_view bytes, std::int64_t received_ns);
+  // Framing::messages: one whole message, in `format` (a WebSocket text message is JSON, a
+  // binary one protobuf). False as for received().
+  bool received_message(std::string_view message, WireFormat format, std::int64_t received_ns);
 
   // The next write: the bytes to write now, with any clock request stamped `now_ns` (t1 as
   // late as the transport can give it). Each call's bytes are one write of their own, made
   // before the next call: a clock exchange takes two (the warm-up, then the real request).
   // Call until has_output() is false. Empty when nothing is waiting.
   std::string take_output(std::int64_t now_ns);
+  // Framing::messages: the same, as the messages to write one after another (the next call
+  // comes once they are all written).
+  std::vector<std::string> take_messages(std::int64_t now_ns);
   bool has_output() const { return !output_.empty() || clock_due_; }
 
   // Queues a request with a fresh id; returns the id.
   std::uint64_t request(v1::Request request);
   void send(const v1::Envelope& message);
-  void send_raw(std::string_view bytes) { output_.append(bytes); }
+  // Framing::stream: bytes as they are; Framing::messages: one message as it is.
+  void send_raw(std::string_view bytes) { output_.emplace_back(bytes); }
   // One clock exchange as soon as the transport writes (as well as any kept schedule).
   void exchange_clock() { clock_due_ = true; }
 
@@ -89,6 +104,8 @@ class ProtocolClient {
  private:
   void dispatch(const v1::Envelope& message, std::int64_t received_ns);
   void append_clock_request(std::int64_t t1, bool warm_up);
+  // Adds the clock request that is due, if one is (see take_output).
+  void add_due_clock_request(std::int64_t now_ns);
   // True for a reply to one of our requests (a real one's goes to the listener).
   bool take_clock_reply(const v1::ClockReply& reply, std::int64_t received_ns);
 
@@ -100,7 +117,7 @@ class ProtocolClient {
   Options options_;
   Listener& listener_;
   FrameDecoder decoder_;
-  std::string output_;
+  std::vector<std::string> output_;  // what waits to be written: framed (stream) or one message each
   bool welcomed_ = false;
   bool clock_due_ = false;    // a clock exchange waits for take_output()
   bool warmed_up_ = false;    // its warm-up has been handed out
