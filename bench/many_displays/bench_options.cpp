@@ -17,7 +17,9 @@ bool parse_bench_options(int argc, char** argv, BenchOptions& o, int& status) {
       "latency, clock-estimate error, server CPU and peak memory against the targets of issue 5");
   d.add_options()
       ("help,h", "show this help")
-      ("displays", po::value(&o.displays)->default_value(o.displays), "light display connections")
+      ("displays", po::value(&o.displays)->default_value(o.displays), "light display connections on TCP")
+      ("websocket-displays", po::value(&o.websocket_displays)->default_value(o.websocket_displays),
+       "light displays on the WebSocket listener besides them (reported side by side)")
       ("utterances", po::value(&o.utterances)->default_value(o.utterances), "utterances spoken, one after another")
       ("daemon", po::value(&o.daemon)->default_value(o.daemon), "the avspeechd to start")
       ("texts", po::value(&o.texts)->default_value(o.texts), "file of texts to speak, one per line")
@@ -36,8 +38,8 @@ bool parse_bench_options(int argc, char** argv, BenchOptions& o, int& status) {
       return false;
     }
     po::notify(vm);
-    if (o.displays < 1 || o.utterances < 1 || spacing_us < 0 || settle_ms < 0 || gap_ms < 0)
-      throw po::error("--displays and --utterances must be at least 1, the times not negative");
+    if (o.displays < 1 || o.utterances < 1 || o.websocket_displays < 0 || spacing_us < 0 || settle_ms < 0 || gap_ms < 0)
+      throw po::error("--displays and --utterances must be at least 1, --websocket-displays and the times not negative");
   } catch (const po::error& e) {
     std::cerr << "avspeech_many_displays: " << e.what() << "\n" << d << "\n";
     status = 2;

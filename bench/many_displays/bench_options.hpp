@@ -7,7 +7,11 @@
 namespace avspeech::many_displays {
 
 struct BenchOptions {
-  int displays = 1000;
+  int displays = 1000;  // on TCP
+  // Besides them, displays on the server's WebSocket listener (started with --web-listen),
+  // connected among the TCP ones (evenly spread, so they are as far down the server's
+  // broadcast as the TCP displays) and reported beside them.
+  int websocket_displays = 0;
   int utterances = 5;
   std::string daemon = AVSPEECH_DAEMON_PATH;
   std::string texts = AVSPEECH_MANY_DISPLAYS_TEXTS;

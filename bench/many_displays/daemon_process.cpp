@@ -65,6 +65,17 @@ std::optional<int> DaemonProcess::port() const {
   return std::nullopt;
 }
 
+std::optional<int> DaemonProcess::web_port() const {
+  std::ifstream in(port_file_);  // one port a line: the TCP listeners', then "web PORT" for each web listener
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream words(line);
+    std::string kind;
+    int port = 0;
+    if (words >> kind >> port && kind == "web" && port > 0) return port;
+  }
+  return std::nullopt;
+}
+
 void DaemonProcess::reaped(int status) {
   pid_ = -1;
   if (WIFEXITED(status))

@@ -25,6 +25,8 @@ class DaemonProcess {
   pid_t pid() const { return pid_; }
   // The port it listens on, once it has written it.
   std::optional<int> port() const;
+  // The web listener's port (when started with --web-listen), once it has written it.
+  std::optional<int> web_port() const;
   // False once it has exited (reaped here; the reason is in exit_reason()).
   bool running();
   std::string exit_reason() const { return exit_reason_; }

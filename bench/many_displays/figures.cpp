@@ -22,7 +22,7 @@ std::vector<double> magnitudes(std::vector<double> values) {
 }
 
 template <typename F>
-std::vector<double> pooled(const RunFigures& f, F values_of) {
+std::vector<double> pooled(const TransportFigures& f, F values_of) {
   std::vector<double> all;
   for (const auto& u : f.utterances) {
     const std::vector<double>& v = values_of(u);
@@ -31,13 +31,13 @@ std::vector<double> pooled(const RunFigures& f, F values_of) {
   return all;
 }
 
-int total_missing(const RunFigures& f) {
+int total_missing(const TransportFigures& f) {
   int n = 0;
   for (const auto& u : f.utterances) n += u.missing;
   return n;
 }
 
-int total_incomplete(const RunFigures& f) {
+int total_incomplete(const TransportFigures& f) {
   int n = 0;
   for (const auto& u : f.utterances) n += u.incomplete;
   return n;
@@ -63,11 +63,13 @@ struct Target {
   bool met;
 };
 
+// Issue 5's targets, for the TCP displays (the first transport).
 std::vector<Target> targets(const RunFigures& f) {
-  const Summary first = summarize(pooled(f, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_ms; }));
-  const Summary clock = summarize(magnitudes(f.clock_error_us));
+  const TransportFigures& tcp = f.transports.front();
+  const Summary first = summarize(pooled(tcp, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_ms; }));
+  const Summary clock = summarize(magnitudes(tcp.clock_error_us));
   const double peak_mb = static_cast<double>(f.server_memory_end.peak_kb) / 1024.0;
-  const bool everyone = total_missing(f) == 0 && f.displays_lost == 0 && first.n > 0;
+  const bool everyone = total_missing(tcp) == 0 && tcp.displays_lost == 0 && first.n > 0;
   return {
       {"every display has the first chunk (max, from Speak)", "first_chunk_max_ms", kFirstChunkTargetMs,
        everyone ? first.max : INFINITY, "ms", everyone && first.max <= kFirstChunkTargetMs},
@@ -78,17 +80,9 @@ std::vector<Target> targets(const RunFigures& f) {
   };
 }
 
-}  // namespace
-
-void print_report(const RunFigures& f, std::ostream& o) {
-  const auto& m = f.machine;
-  o << "avspeech_many_displays  " << m.date << "\n";
-  o << "machine: " << m.cpu_model << ", nproc " << m.nproc << ", " << m.kernel << "\n";
-  o << "load average before " << m.load_average << ", after " << f.load_average_after << "\n";
-  o << f.options.displays << " light displays (" << f.displays_ready << " ready), " << f.utterances.size()
-    << " utterances; connected, welcomed and clock-burst done in " << fixed(f.connect_s, 2) << " s (server CPU "
-    << fixed(f.server_cpu_connect_s, 2) << " s)\n\n";
-
+// One transport's displays: their first chunks and their clocks.
+void print_transport(const TransportFigures& t, std::ostream& o) {
+  o << t.displays << " " << transport_name(t.transport) << " displays\n";
   o << "First timeline chunk at each display, ms (p50 / p99 / max over displays)\n";
   o << "  utt  audio s  displays |  from Speak (kernel rx) | from Speak (read here) |  from STARTED (heard)\n";
   const auto row = [&](const std::string& label, double audio_s, std::size_t n, const std::vector<double>& speak,
@@ -97,28 +91,42 @@ void print_report(const RunFigures& f, std::ostream& o) {
       << n << " |" << summary_cells(summarize(speak), 2) << " |" << summary_cells(summarize(read), 2) << " |"
       << summary_cells(summarize(started), 2) << "\n";
   };
-  for (const auto& u : f.utterances)
+  for (const auto& u : t.utterances)
     row(std::to_string(u.id), u.audio_s, u.from_speak_ms.size(), u.from_speak_ms, u.from_speak_read_ms,
         u.from_started_ms);
-  const auto all_speak = pooled(f, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_ms; });
+  const auto all_speak = pooled(t, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_ms; });
   row("all", 0, all_speak.size(), all_speak,
-      pooled(f, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_read_ms; }),
-      pooled(f, [](const UtteranceFigures& u) -> const auto& { return u.from_started_ms; }));
-  o << "  missing first chunks: " << total_missing(f) << ", timelines with a gap or no final chunk: "
-    << total_incomplete(f) << ", displays lost: " << f.displays_lost
-    << (f.first_loss.empty() ? "" : " (first: " + f.first_loss + ")") << "\n";
+      pooled(t, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_read_ms; }),
+      pooled(t, [](const UtteranceFigures& u) -> const auto& { return u.from_started_ms; }));
+  o << "  missing first chunks: " << total_missing(t) << ", timelines with a gap or no final chunk: "
+    << total_incomplete(t) << ", displays lost: " << t.displays_lost
+    << (t.first_loss.empty() ? "" : " (first: " + t.first_loss + ")") << "\n";
   o << "  (kernel rx: the socket's receive stamp; read here: when this one-thread process got to that\n"
        "   display, which adds its own queueing; from STARTED: negative = before the first sample is heard)\n\n";
 
-  const Summary error = summarize(magnitudes(f.clock_error_us));
-  const Summary signed_error = summarize(f.clock_error_us);
-  const Summary bound = summarize(f.clock_bound_us);
+  const Summary error = summarize(magnitudes(t.clock_error_us));
+  const Summary signed_error = summarize(t.clock_error_us);
+  const Summary bound = summarize(t.clock_bound_us);
   o << "Clock estimate (estimated server time − local time; the true offset is 0), us, " << error.n
     << " readings\n";
   o << "  |error| p50 " << fixed(error.p50, 1) << ", p99 " << fixed(error.p99, 1) << ", max " << fixed(error.max, 1)
     << "; signed min " << fixed(signed_error.min, 1) << ", max " << fixed(signed_error.max, 1) << "\n";
   o << "  error bound p50 " << fixed(bound.p50, 1) << ", p99 " << fixed(bound.p99, 1) << ", max "
-    << fixed(bound.max, 1) << "; error within its bound: " << f.clock_within_bound << " of " << error.n << "\n\n";
+    << fixed(bound.max, 1) << "; error within its bound: " << t.clock_within_bound << " of " << error.n << "\n\n";
+}
+
+}  // namespace
+
+void print_report(const RunFigures& f, std::ostream& o) {
+  const auto& m = f.machine;
+  o << "avspeech_many_displays  " << m.date << "\n";
+  o << "machine: " << m.cpu_model << ", nproc " << m.nproc << ", " << m.kernel << "\n";
+  o << "load average before " << m.load_average << ", after " << f.load_average_after << "\n";
+  o << f.options.displays << " light displays on TCP and " << f.options.websocket_displays << " on WebSocket ("
+    << f.displays_ready << " ready), " << f.options.utterances << " utterances; connected, welcomed and clock-burst done in " << fixed(f.connect_s, 2) << " s (server CPU "
+    << fixed(f.server_cpu_connect_s, 2) << " s)\n\n";
+
+  for (const auto& t : f.transports) print_transport(t, o);
 
   const double cpu_percent = f.speaking_s > 0 ? 100.0 * f.server_cpu_speaking_s / f.speaking_s : 0;
   o << "Server (avspeechd)\n";
@@ -132,17 +140,19 @@ void print_report(const RunFigures& f, std::ostream& o) {
     << " MB\n";
   o << "  shut down: " << f.daemon_exit << "\n\n";
 
-  o << "Targets (issue 5)\n";
+  o << "Targets (issue 5; the TCP displays)\n";
   for (const auto& t : targets(f))
     o << "  " << std::left << std::setw(52) << t.name << std::right << std::setw(10) << fixed(t.value, 2) << " "
       << t.unit << "  target <= " << fixed(t.target, 0) << " " << t.unit << "  " << (t.met ? "met" : "MISSED")
       << "\n";
 }
 
-std::string report_json(const RunFigures& f) {
-  const auto& m = f.machine;
+namespace {
+
+// One transport's figures: {"first_chunk": {...}, "clock": {...}}'s two parts.
+std::string first_chunk_json(const TransportFigures& t) {
   std::string per_utterance = "[";
-  for (const auto& u : f.utterances) {
+  for (const auto& u : t.utterances) {
     if (per_utterance.size() > 1) per_utterance += ",";
     per_utterance += JsonLine()
                          .add("utterance", static_cast<std::uint64_t>(u.id))
@@ -156,6 +166,33 @@ std::string report_json(const RunFigures& f) {
                          .str();
   }
   per_utterance += "]";
+  const auto pooled_summary = [&](auto values_of) { return bench::summary_json(summarize(pooled(t, values_of))); };
+  return JsonLine()
+      .add_raw("from_speak_ms", pooled_summary([](const UtteranceFigures& u) -> const auto& { return u.from_speak_ms; }))
+      .add_raw("from_speak_read_ms",
+               pooled_summary([](const UtteranceFigures& u) -> const auto& { return u.from_speak_read_ms; }))
+      .add_raw("from_started_ms",
+               pooled_summary([](const UtteranceFigures& u) -> const auto& { return u.from_started_ms; }))
+      .add("missing", total_missing(t))
+      .add("incomplete", total_incomplete(t))
+      .add("displays_lost", t.displays_lost)
+      .add_raw("per_utterance", per_utterance)
+      .str();
+}
+
+std::string clock_json(const TransportFigures& t) {
+  return JsonLine()
+      .add_raw("abs_error_us", bench::summary_json(summarize(magnitudes(t.clock_error_us))))
+      .add_raw("error_us", bench::summary_json(summarize(t.clock_error_us)))
+      .add_raw("bound_us", bench::summary_json(summarize(t.clock_bound_us)))
+      .add("within_bound", t.clock_within_bound)
+      .str();
+}
+
+}  // namespace
+
+std::string report_json(const RunFigures& f) {
+  const auto& m = f.machine;
   std::string target_list = "[";
   for (const auto& t : targets(f)) {
     if (target_list.size() > 1) target_list += ",";
@@ -166,8 +203,11 @@ std::string report_json(const RunFigures& f) {
     target_list += j.str();
   }
   target_list += "]";
-  const auto pooled_summary = [&](auto values_of) { return bench::summary_json(summarize(pooled(f, values_of))); };
-  return JsonLine()
+  // first_chunk and clock are the TCP displays' (as before there were WebSocket ones);
+  // "websocket" holds the same for those, when there were any.
+  const TransportFigures& tcp = f.transports.front();
+  JsonLine json;
+  json
       .add("benchmark", "many_displays")
       .add("date", m.date)
       .add_raw("machine", JsonLine()
@@ -179,6 +219,7 @@ std::string report_json(const RunFigures& f) {
                               .str())
       .add_raw("config", JsonLine()
                              .add("displays", f.options.displays)
+                             .add("websocket_displays", f.options.websocket_displays)
                              .add("utterances", f.options.utterances)
                              .add("daemon", f.options.daemon)
                              .add("connect_spacing_us", static_cast<std::int64_t>(f.options.connect_spacing.count()))
@@ -190,28 +231,8 @@ std::string report_json(const RunFigures& f) {
                               .add("seconds", f.connect_s)
                               .add("server_cpu_s", f.server_cpu_connect_s)
                               .str())
-      .add_raw("first_chunk", JsonLine()
-                                  .add_raw("from_speak_ms", pooled_summary([](const UtteranceFigures& u) -> const auto& {
-                                             return u.from_speak_ms;
-                                           }))
-                                  .add_raw("from_speak_read_ms",
-                                           pooled_summary([](const UtteranceFigures& u) -> const auto& {
-                                             return u.from_speak_read_ms;
-                                           }))
-                                  .add_raw("from_started_ms", pooled_summary([](const UtteranceFigures& u) -> const auto& {
-                                             return u.from_started_ms;
-                                           }))
-                                  .add("missing", total_missing(f))
-                                  .add("incomplete", total_incomplete(f))
-                                  .add("displays_lost", f.displays_lost)
-                                  .add_raw("per_utterance", per_utterance)
-                                  .str())
-      .add_raw("clock", JsonLine()
-                            .add_raw("abs_error_us", bench::summary_json(summarize(magnitudes(f.clock_error_us))))
-                            .add_raw("error_us", bench::summary_json(summarize(f.clock_error_us)))
-                            .add_raw("bound_us", bench::summary_json(summarize(f.clock_bound_us)))
-                            .add("within_bound", f.clock_within_bound)
-                            .str())
+      .add_raw("first_chunk", first_chunk_json(tcp))
+      .add_raw("clock", clock_json(tcp))
       .add_raw("server", JsonLine()
                              .add("speaking_s", f.speaking_s)
                              .add("cpu_s", f.server_cpu_speaking_s)
@@ -224,8 +245,15 @@ std::string report_json(const RunFigures& f) {
                              .add("shutdown", f.daemon_exit)
                              .str())
       .add("own_cpu_speaking_s", f.own_cpu_speaking_s)
-      .add_raw("targets", target_list)
-      .str();
+      .add_raw("targets", target_list);
+  for (const auto& t : f.transports)
+    if (t.transport == Transport::websocket)
+      json.add_raw("websocket", JsonLine()
+                                    .add("displays", t.displays)
+                                    .add_raw("first_chunk", first_chunk_json(t))
+                                    .add_raw("clock", clock_json(t))
+                                    .str());
+  return json.str();
 }
 
 }  // namespace avspeech::many_displays

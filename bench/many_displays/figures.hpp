@@ -1,11 +1,13 @@
 #pragma once
-// What a run measured, and its report: the table with the targets of issue 5, and the same
-// figures as one JSON object (--json) for the report generator.
+// What a run measured, and its report: the table with the targets of issue 5 (for the TCP
+// displays), the WebSocket displays' figures beside the TCP ones', and the same figures as
+// one JSON object (--json) for the report generator.
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "bench/many_displays/bench_options.hpp"
+#include "bench/many_displays/light_display.hpp"
 #include "bench/many_displays/process_stats.hpp"
 #include "bench/support/machine.hpp"
 #include "common/time.hpp"
@@ -30,25 +32,33 @@ struct UtteranceFigures {
   int incomplete = 0;  // displays whose chunks had a gap or no final one
 };
 
-struct RunFigures {
-  BenchOptions options;
-  bench::Machine machine;
-  std::string load_average_after;
-  int displays_ready = 0;
-  double connect_s = 0;             // first connect until every display was welcomed with a clock burst
-  double server_cpu_connect_s = 0;  // avspeechd's CPU over the same period
+// What the displays of one transport saw.
+struct TransportFigures {
+  Transport transport = Transport::tcp;
+  int displays = 0;
   std::vector<UtteranceFigures> utterances;
   // Every display's clock reading at the end of every utterance and at the end, in µs.
   std::vector<double> clock_error_us, clock_bound_us;
   int clock_within_bound = 0;
+  int displays_lost = 0;  // connections that failed during the run
+  std::string first_loss;
+};
+
+struct RunFigures {
+  BenchOptions options;
+  bench::Machine machine;
+  std::string load_average_after;
+  int displays_ready = 0;           // of both transports
+  double connect_s = 0;             // first connect until every display was welcomed with a clock burst
+  double server_cpu_connect_s = 0;  // avspeechd's CPU over the same period
+  // TCP first, then WebSocket when there are any (options.websocket_displays).
+  std::vector<TransportFigures> transports;
   double speaking_s = 0;           // first Speak until the last FINISHED
   double server_cpu_speaking_s = 0;
   double own_cpu_speaking_s = 0;   // this process, for the displays' side of the load
   std::int64_t server_rss_before_displays_kb = 0;
   std::int64_t server_rss_with_displays_kb = 0;
   MemoryUse server_memory_end;
-  int displays_lost = 0;           // connections that failed during the run
-  std::string first_loss;
   std::string daemon_exit;
 };
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 
 #include "client/core/model_messages.hpp"
+#include "client/net/async_connection.hpp"
+#include "client/net/websocket_connection.hpp"
 
 namespace avspeech::many_displays {
 
@@ -11,20 +13,26 @@ using asio::ip::tcp;
 
 namespace {
 
-AsyncConnection::Options connection_options(const tcp::endpoint& server, std::string name, std::span<char> buffer) {
+std::unique_ptr<AsyncLink> make_connection(asio::io_context& io, const tcp::endpoint& server, std::string name,
+                                           std::span<char> buffer, Transport transport, AsyncLink::Listener& listener) {
   AsyncConnection::Options o;
   o.server = server.address().to_string() + ":" + std::to_string(server.port());
   o.protocol.role = v1::ROLE_DISPLAY;
   o.protocol.name = std::move(name);
   o.protocol.keep_clock = true;
+  if (transport == Transport::websocket) return std::make_unique<WebSocketConnection>(io, std::move(o), listener);
   o.read_buffer = buffer;
-  return o;
+  return std::make_unique<AsyncConnection>(io, std::move(o), listener);
 }
 
 }  // namespace
 
-LightDisplay::LightDisplay(asio::io_context& io, tcp::endpoint server, std::string name, std::span<char> read_buffer)
-    : connection_(io, connection_options(server, std::move(name), read_buffer), *this) {}
+std::string_view transport_name(Transport transport) { return transport == Transport::tcp ? "tcp" : "websocket"; }
+
+LightDisplay::LightDisplay(asio::io_context& io, tcp::endpoint server, std::string name, std::span<char> read_buffer,
+                           Transport transport)
+    : transport_(transport),
+      connection_(make_connection(io, server, std::move(name), read_buffer, transport, *this)) {}
 
 const TimelineArrival* LightDisplay::arrival(UtteranceId utterance) const {
   const auto it = std::find_if(arrivals_.begin(), arrivals_.end(),
@@ -65,7 +73,7 @@ void LightDisplay::on_timeline(const v1::TimelineChunk& chunk) {
   auto it = std::find_if(arrivals_.begin(), arrivals_.end(),
                          [&](const TimelineArrival& a) { return a.utterance == chunk.utterance(); });
   if (it == arrivals_.end()) {
-    const Received& read = connection_.last_receive();
+    const Received& read = connection_->last_receive();
     arrivals_.push_back({chunk.utterance(), read.arrival_ns(), read.read_ns});
     it = std::prev(arrivals_.end());
   }
@@ -76,7 +84,7 @@ void LightDisplay::on_timeline(const v1::TimelineChunk& chunk) {
 
 void LightDisplay::fail(const std::string& why) {
   if (failure_.empty()) failure_ = why;
-  connection_.close();
+  connection_->close();
 }
 
 }  // namespace avspeech::many_displays

@@ -1,15 +1,19 @@
 #pragma once
-// One light display: the client core without a window. Its AsyncConnection connects, says
-// hello as a display and keeps the clock exchange going exactly as avspeech-display's does
-// (the same ProtocolClient: kernel receive stamps, a warm-up, the estimator's cadence); its
+// One light display: the client core without a window. Its connection (AsyncConnection on TCP
+// as avspeech-display's, or WebSocketConnection to the web listener as a browser's page
+// would) connects, says hello as a display and keeps the clock exchange going exactly as
+// avspeech-display's does (the same ProtocolClient: kernel receive stamps, a warm-up, the
+// estimator's cadence); its
 // DisplayModel keeps what a display knows (clock estimate, anchors, timelines, by the same
 // rules); and it records when the first TimelineChunk of each utterance reached it. Many of
-// them share one io_context and one read buffer; none of them reconnects (a lost display is
-// a finding).
+// them share one io_context and (on TCP) one read buffer; none of them reconnects (a lost
+// display is a finding).
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
@@ -17,7 +21,7 @@
 #include <boost/asio.hpp>
 
 #include "client/core/display_model.hpp"
-#include "client/net/async_connection.hpp"
+#include "client/net/async_link.hpp"
 #include "common/time.hpp"
 
 namespace avspeech::many_displays {
@@ -40,16 +44,23 @@ struct ClockReading {
   std::int64_t bound_ns = 0;  // the estimator's own bound on that error
 };
 
-class LightDisplay : AsyncConnection::Listener {
+// How a light display reaches the server.
+enum class Transport { tcp, websocket };
+std::string_view transport_name(Transport transport);  // "tcp", "websocket"
+
+class LightDisplay : AsyncLink::Listener {
  public:
+  // `server`: the TCP listener, or for Transport::websocket the web listener (--web-listen).
+  // `read_buffer` is shared by the TCP displays of one thread (a WebSocket has its own).
   LightDisplay(boost::asio::io_context& io, boost::asio::ip::tcp::endpoint server, std::string name,
-               std::span<char> read_buffer);
+               std::span<char> read_buffer, Transport transport = Transport::tcp);
   LightDisplay(const LightDisplay&) = delete;
   LightDisplay& operator=(const LightDisplay&) = delete;
 
-  void start() { connection_.start(); }
-  void close() { connection_.close(); }
+  void start() { connection_->start(); }
+  void close() { connection_->close(); }
 
+  Transport transport() const { return transport_; }
   bool welcomed() const { return welcomed_; }
   bool failed() const { return !failure_.empty(); }
   const std::string& failure() const { return failure_; }
@@ -59,7 +70,7 @@ class LightDisplay : AsyncConnection::Listener {
   std::optional<ClockReading> clock_at(LocalTime local) const;
 
  private:
-  // AsyncConnection::Listener
+  // AsyncLink::Listener
   void on_welcome(const v1::Welcome& welcome) override;
   void on_clock_sample(const ClockSample& sample) override;
   std::chrono::nanoseconds next_clock_interval() override { return model_.next_clock_interval(); }
@@ -69,7 +80,8 @@ class LightDisplay : AsyncConnection::Listener {
   void on_timeline(const v1::TimelineChunk& chunk);
   void fail(const std::string& why);
 
-  AsyncConnection connection_;
+  Transport transport_;
+  std::unique_ptr<AsyncLink> connection_;
   DisplayModel model_;
   std::vector<TimelineArrival> arrivals_;
   bool welcomed_ = false;

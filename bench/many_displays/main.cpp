@@ -1,5 +1,5 @@
-// avspeech_many_displays: starts avspeechd, connects N light displays (default 1,000) and a
-// control connection to it, speaks a few utterances, and reports how soon every display had
+// avspeech_many_displays: starts avspeechd, connects N light displays (default 1,000; on TCP,
+// and optionally some on its WebSocket listener) and a control connection to it, speaks a few utterances, and reports how soon every display had
 // each utterance's first timeline chunk, how good their clock estimates were, and the
 // server's CPU and peak memory, against the targets of issue 5.
 #include <fstream>
@@ -25,9 +25,12 @@ int main(int argc, char** argv) {
   try {
     const std::vector<std::string> texts = read_texts(options.texts);
     // Each side holds one socket per display, plus a few dozen other files.
-    const auto sockets = static_cast<std::uint64_t>(options.displays) + 256;
+    const auto sockets = static_cast<std::uint64_t>(options.displays + options.websocket_displays) + 256;
     raise_open_file_limit(sockets);
-    std::vector<std::string> arguments = {"--output", "virtual", "--log-level", options.daemon_log_level};
+    // The web listener on a port the OS chooses when there are WebSocket displays, else none
+    // (so that another avspeechd on its default port does not matter).
+    std::vector<std::string> arguments = {"--output", "virtual", "--log-level", options.daemon_log_level,
+                                          "--web-listen", options.websocket_displays > 0 ? "127.0.0.1:0" : "none"};
     if (sockets > 4096) arguments.insert(arguments.end(), {"--max-connections", std::to_string(sockets)});
     daemon.emplace(options.daemon, arguments);
 

@@ -61,22 +61,42 @@ std::int64_t Benchmark::server_cpu_ns() {
   return t ? t->count() : 0;
 }
 
-asio::awaitable<tcp::endpoint> Benchmark::wait_for_daemon() {
+asio::awaitable<Benchmark::Listeners> Benchmark::wait_for_daemon() {
   const auto deadline = steady_clock::now() + std::chrono::seconds(15);
+  const auto loopback = [](int port) {
+    return tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port));
+  };
   for (;;) {
     check();
-    if (const auto port = daemon_.port())
-      co_return tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(*port));
+    // The port file is written whole, with the web port in it when there is a web listener.
+    if (const auto port = daemon_.port()) {
+      if (options_.websocket_displays == 0) co_return Listeners{loopback(*port), {}};
+      if (const auto web = daemon_.web_port()) co_return Listeners{loopback(*port), loopback(*web)};
+      throw std::runtime_error("avspeechd has no web listener (--web-listen 127.0.0.1:0) for the WebSocket displays");
+    }
     if (steady_clock::now() > deadline) throw std::runtime_error("avspeechd did not write its port within 15 s");
     co_await sleep_for(std::chrono::milliseconds(10));
   }
 }
 
-asio::awaitable<void> Benchmark::connect_displays(tcp::endpoint server) {
+asio::awaitable<void> Benchmark::connect_displays(const Listeners& server) {
   const auto start = steady_clock::now();
   const std::span<char> buffer(read_buffer_);
-  for (int i = 0; i < options_.displays; ++i) {
-    displays_.push_back(std::make_unique<LightDisplay>(io_, server, "light-display-" + std::to_string(i), buffer));
+  const int total = options_.displays + options_.websocket_displays;
+  int websocket = 0;
+  for (int i = 0; i < total; ++i) {
+    // The WebSocket displays spread evenly among the TCP ones: the server sends a broadcast
+    // to its displays in the order they connected.
+    const bool on_websocket =
+        static_cast<long>(i + 1) * options_.websocket_displays / total > static_cast<long>(websocket);
+    if (on_websocket) {
+      displays_.push_back(std::make_unique<LightDisplay>(io_, server.web, "ws-light-display-" + std::to_string(websocket),
+                                                         buffer, Transport::websocket));
+      ++websocket;
+    } else {
+      displays_.push_back(std::make_unique<LightDisplay>(io_, server.tcp,
+                                                         "light-display-" + std::to_string(i - websocket), buffer));
+    }
     displays_.back()->start();
     if (i % 50 == 0) check();
     co_await sleep_until(start + options_.connect_spacing * (i + 1));
@@ -140,24 +160,36 @@ asio::awaitable<void> Benchmark::speak(std::size_t index, RunFigures& figures) {
   read_clocks(figures);
 }
 
+TransportFigures& Benchmark::of(RunFigures& figures, Transport transport) {
+  for (auto& t : figures.transports)
+    if (t.transport == transport) return t;
+  figures.transports.push_back({});
+  figures.transports.back().transport = transport;
+  return figures.transports.back();
+}
+
 void Benchmark::read_clocks(RunFigures& figures) const {
   for (const auto& d : displays_) {
     if (d->failed()) continue;
     const auto reading = d->clock_at(local_now());
     if (!reading) continue;
-    figures.clock_error_us.push_back(static_cast<double>(reading->error_ns) / 1e3);
-    figures.clock_bound_us.push_back(static_cast<double>(reading->bound_ns) / 1e3);
-    if (std::abs(reading->error_ns) <= reading->bound_ns) ++figures.clock_within_bound;
+    TransportFigures& t = of(figures, d->transport());
+    t.clock_error_us.push_back(static_cast<double>(reading->error_ns) / 1e3);
+    t.clock_bound_us.push_back(static_cast<double>(reading->bound_ns) / 1e3);
+    if (std::abs(reading->error_ns) <= reading->bound_ns) ++t.clock_within_bound;
   }
 }
 
 void Benchmark::gather_arrivals(RunFigures& figures) const {
   for (const Spoken& s : spoken_) {
-    UtteranceFigures u;
-    u.id = s.id;
-    u.text = s.text;
-    u.audio_s = s.started_ns > 0 ? ns_to_s(s.finished_ns - s.started_ns) : 0;
+    for (auto& t : figures.transports) {
+      UtteranceFigures& u = t.utterances.emplace_back();
+      u.id = s.id;
+      u.text = s.text;
+      u.audio_s = s.started_ns > 0 ? ns_to_s(s.finished_ns - s.started_ns) : 0;
+    }
     for (const auto& d : displays_) {
+      UtteranceFigures& u = of(figures, d->transport()).utterances.back();
       const TimelineArrival* a = d->arrival(s.id);
       if (!a) {
         ++u.missing;
@@ -169,11 +201,11 @@ void Benchmark::gather_arrivals(RunFigures& figures) const {
       // (The displays run on the server's machine, so their local clock reads server time.)
       if (s.started_ns > 0) u.from_started_ms.push_back(ns_to_ms(a->first_chunk_kernel_ns - s.started_ns));
     }
-    figures.utterances.push_back(std::move(u));
   }
   for (const auto& d : displays_) {
     if (!d->failed()) continue;
-    if (figures.displays_lost++ == 0) figures.first_loss = d->failure();
+    TransportFigures& t = of(figures, d->transport());
+    if (t.displays_lost++ == 0) t.first_loss = d->failure();
   }
 }
 
@@ -181,12 +213,18 @@ asio::awaitable<RunFigures> Benchmark::run() {
   RunFigures f;
   f.options = options_;
   f.machine = bench::describe_machine();
-  const tcp::endpoint server = co_await wait_for_daemon();
-  co_await control_.connect(server, steady_clock::now() + std::chrono::seconds(5));
+  // Every transport's figures, even one whose displays all failed: TCP first.
+  of(f, Transport::tcp).displays = options_.displays;
+  if (options_.websocket_displays > 0) of(f, Transport::websocket).displays = options_.websocket_displays;
+  const Listeners server = co_await wait_for_daemon();
+  co_await control_.connect(server.tcp, steady_clock::now() + std::chrono::seconds(5));
   co_await sleep_for(std::chrono::milliseconds(200));  // the daemon's start-up settles
   if (const auto m = memory_use(daemon_.pid())) f.server_rss_before_displays_kb = m->rss_kb;
 
-  std::cerr << "connecting " << options_.displays << " displays to 127.0.0.1:" << server.port() << "\n";
+  std::cerr << "connecting " << options_.displays << " displays to 127.0.0.1:" << server.tcp.port();
+  if (options_.websocket_displays > 0)
+    std::cerr << " and " << options_.websocket_displays << " to ws://127.0.0.1:" << server.web.port() << "/ws";
+  std::cerr << "\n";
   const std::int64_t connect_wall0 = to_ns(local_now()), connect_cpu0 = server_cpu_ns();
   co_await connect_displays(server);
   co_await wait_until_ready();

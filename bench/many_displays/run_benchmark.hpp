@@ -39,10 +39,15 @@ class Benchmark {
     return sleep_until(std::chrono::steady_clock::now() + d);
   }
   void check();  // throws if the daemon died or the run was aborted
-  boost::asio::awaitable<boost::asio::ip::tcp::endpoint> wait_for_daemon();
-  boost::asio::awaitable<void> connect_displays(boost::asio::ip::tcp::endpoint server);
+  struct Listeners {
+    boost::asio::ip::tcp::endpoint tcp, web;  // web: only when there are WebSocket displays
+  };
+  boost::asio::awaitable<Listeners> wait_for_daemon();
+  boost::asio::awaitable<void> connect_displays(const Listeners& server);
   boost::asio::awaitable<void> wait_until_ready();
   boost::asio::awaitable<void> speak(std::size_t index, RunFigures& figures);
+  // The figures of the displays on `transport`.
+  static TransportFigures& of(RunFigures& figures, Transport transport);
   void read_clocks(RunFigures& figures) const;
   void gather_arrivals(RunFigures& figures) const;
   std::int64_t server_cpu_ns();
