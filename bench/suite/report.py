@@ -56,10 +56,10 @@ def checks(figures):
     if many:
         displays = many["config"]["displays"]
         first = many["first_chunk"]["from_speak_ms"]
-        rows.append(("%d displays: every one has the first chunk (max from Speak)" % displays, _ms(first["max"], 1),
+        rows.append(("%d TCP displays: every one has the first chunk (max from Speak)" % displays, _ms(first["max"], 1),
                      "≤ 20 ms", first["max"] <= 20.0))
         clock_p99 = many["clock"]["abs_error_us"]["p99"] / 1000
-        rows.append(("%d displays: clock error p99" % displays, _ms(clock_p99), "≤ 1 ms", clock_p99 <= 1.0))
+        rows.append(("%d TCP displays: clock error p99" % displays, _ms(clock_p99), "≤ 1 ms", clock_p99 <= 1.0))
         memory = many["server"]["vm_hwm_kb"] / 1024
         rows.append(("server peak memory with %d displays" % displays, "%.1f MB" % memory, "≤ 64 MB", memory <= 64.0))
     fleet = steps.get("fleet")
@@ -163,27 +163,43 @@ def _render_section(render):
 
 
 def _many_section(many):
-    config, first, clock, server = many["config"], many["first_chunk"], many["clock"], many["server"]
+    config, server = many["config"], many["server"]
+    # The TCP displays' figures are at the top level; the WebSocket displays' (when the step ran
+    # some) under "websocket", with the same keys: shown side by side.
+    groups = [("TCP", config["displays"], many)]
+    if many.get("websocket"):
+        groups.append(("WebSocket", many["websocket"]["displays"], many["websocket"]))
+    described = " and ".join("%d on %s" % (n, name) for name, n, _ in groups)
     lines = ["## 5. Many displays", "",
-             "%d light display connections (each keeps the display's clock estimate and timeline state) on one "
+             "%s light display connections (each keeps the display's clock estimate and timeline state) on one "
              "server while it speaks %d utterances; %d of %d displays ready in %.2f s." % (
-                 config["displays"], config["utterances"], many["connect"]["displays_ready"], config["displays"],
-                 many["connect"]["seconds"]), "",
-             "| figure | p50 | p99 | max |", "|---|---:|---:|---:|"]
-    rows = [("Speak written → a display's first timeline chunk (kernel receive time)", first["from_speak_ms"]),
-            ("the same, when the benchmark's one thread read it", first["from_speak_read_ms"]),
-            ("first chunk relative to the first sample heard (negative: before)", first["from_started_ms"])]
-    for label, s in rows:
-        lines.append("| %s | %s | %s | %s |" % (label, _ms(s["p50"], 2), _ms(s["p99"], 2), _ms(s["max"], 2)))
-    us = lambda key: clock[key]
-    lines.append("| clock estimate \\|error\\| | %s | %s | %s |" % (
-        _ms(us("abs_error_us")["p50"] / 1000), _ms(us("abs_error_us")["p99"] / 1000), _ms(us("abs_error_us")["max"] / 1000)))
-    lines.append("| the estimator's own bound | %s | %s | %s |" % (
-        _ms(us("bound_us")["p50"] / 1000), _ms(us("bound_us")["p99"] / 1000), _ms(us("bound_us")["max"] / 1000)))
-    lines += ["", "Chunks missing: %d, incomplete timelines: %d, displays lost: %d; clock readings within their "
-              "bound: %d of %d." % (first["missing"], first["incomplete"], first["displays_lost"], clock["within_bound"],
-                                    clock["abs_error_us"]["n"]),
-              "Server: %.1f %% of one core while speaking (%.2f CPU s in %.1f s); memory VmRSS %.1f MB before the "
+                 described, config["utterances"], many["connect"]["displays_ready"],
+                 sum(n for _, n, _ in groups), many["connect"]["seconds"]), ""]
+    if len(groups) > 1:
+        lines += ["The WebSocket displays connect among the TCP ones, spread evenly, to the server's web listener "
+                  "(`/ws`, binary messages); their receive times are the kernel's stamps as on TCP.", ""]
+    lines += ["| figure | " + " | ".join("%s p50 | p99 | max" % name for name, _, _ in groups) + " |",
+              "|---|" + "---:|---:|---:|" * len(groups)]
+    rows = [("Speak written → a display's first timeline chunk (kernel receive time)",
+             lambda g: g["first_chunk"]["from_speak_ms"], 1, 2),
+            ("the same, when the benchmark's one thread read it", lambda g: g["first_chunk"]["from_speak_read_ms"], 1, 2),
+            ("first chunk relative to the first sample heard (negative: before)",
+             lambda g: g["first_chunk"]["from_started_ms"], 1, 2),
+            ("clock estimate \\|error\\|", lambda g: g["clock"]["abs_error_us"], 1000, 3),
+            ("the estimator's own bound", lambda g: g["clock"]["bound_us"], 1000, 3)]
+    for label, figure, divisor, digits in rows:
+        cells = []
+        for _, _, g in groups:
+            s = figure(g)
+            cells += [_ms(s[k] / divisor if s["n"] else None, digits) for k in ("p50", "p99", "max")]
+        lines.append("| %s | %s |" % (label, " | ".join(cells)))
+    lines.append("")
+    for name, _, g in groups:
+        first, clock = g["first_chunk"], g["clock"]
+        lines.append("%s: chunks missing %d, incomplete timelines %d, displays lost %d; clock readings within their "
+                     "bound: %d of %d." % (name, first["missing"], first["incomplete"], first["displays_lost"],
+                                           clock["within_bound"], clock["abs_error_us"]["n"]))
+    lines += ["", "Server: %.1f %% of one core while speaking (%.2f CPU s in %.1f s); memory VmRSS %.1f MB before the "
               "displays, %.1f MB with them, peak (VmHWM) %.1f MB." % (
                   server["cpu_percent_of_one_core"], server["cpu_s"], server["speaking_s"],
                   server["vm_rss_before_displays_kb"] / 1024, server["vm_rss_with_displays_kb"] / 1024,

@@ -127,7 +127,8 @@ def step_render(args, binaries, out):
 def step_many(args, binaries, out):
     log("many displays: avspeech_many_displays")
     command = [os.path.join(args.build_dir, "bench", "many_displays", "avspeech_many_displays"), "--daemon",
-               binaries.daemon]
+               binaries.daemon, "--websocket-displays", str(min(args.websocket_displays, 5) if args.smoke
+                                                            else args.websocket_displays)]
     if args.smoke:
         command += ["--displays", "20", "--utterances", "1"]
     return run_json(command, os.path.join(out, "many-displays.json"), os.path.join(out, "many-displays.log"))
@@ -187,6 +188,8 @@ def main():
     parser.add_argument("--smoke", action="store_true", help="a few seconds per step: checks the suite works")
     parser.add_argument("--only", action="append", choices=[n for n, _ in STEPS + ON_DEMAND],
                         help="run only these steps (soak runs only when named)")
+    parser.add_argument("--websocket-displays", type=int, default=100,
+                        help="many_displays: WebSocket displays beside the TCP ones (0: none; smoke: at most 5)")
     parser.add_argument("--soak-minutes", type=float, default=60, help="soak: how long (smoke: 0.5)")
     parser.add_argument("--soak-displays", type=int, default=200, help="soak: displays connected throughout")
     args = parser.parse_args()
