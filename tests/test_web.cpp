@@ -2,12 +2,14 @@
 // out of the web directory; the protocol over WebSocket (hello, clock, speech for a display,
 // text and binary messages); and bad input there as over TCP: a foreign origin, garbage
 // before the hello, an oversize message, a wrong token, idle sockets pushed out by the same
-// limits as TCP ones, and a display that stops reading dropped without harm to another.
+// limits as TCP ones, and a display that stops reading dropped without harm to another; and
+// the client core's own WebSocket transport (WebSocketConnection) against it.
 // ctest-labels: server;web
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <atomic>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -19,6 +21,7 @@
 #include <boost/beast/websocket.hpp>
 
 #include "client/net/server_connection.hpp"
+#include "client/net/websocket_connection.hpp"
 #include "common/framing.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/test_support.hpp"
@@ -170,6 +173,66 @@ TEST_CASE("the protocol over WebSocket: hello, clock, and a display's timeline a
     return e.has_anchor() && e.anchor().utterance() == utterance && e.anchor().reason() == v1::ANCHOR_STARTED;
   });
   CHECK(started);
+}
+
+namespace {
+
+// What an AsyncLink tells its listener.
+struct LinkRecorder : AsyncLink::Listener {
+  int samples = 0;
+  std::vector<v1::Envelope> messages;
+  std::string lost;
+  void on_clock_sample(const ClockSample& s) override {
+    CHECK(s.t4 >= s.t1);
+    ++samples;
+  }
+  void on_message(const v1::Envelope& m) override { messages.push_back(m); }
+  void on_disconnected(const std::string& why, std::optional<std::chrono::milliseconds>) override { lost = why; }
+  std::chrono::nanoseconds next_clock_interval() override { return 20ms; }
+};
+
+}  // namespace
+
+TEST_CASE("the client core over WebSocket: a display welcomed, its clock kept on kernel stamps, a timeline") {
+  ServerProcess server;
+  for (const WireFormat format : {WireFormat::binary, WireFormat::json}) {
+    INFO((format == WireFormat::binary ? "binary" : "JSON"));
+    asio::io_context io;
+    LinkRecorder listener;
+    AsyncLink::Options options;
+    options.server = "127.0.0.1:" + std::to_string(server.web_port());
+    options.protocol.role = v1::ROLE_DISPLAY;
+    options.protocol.format = format;
+    options.protocol.keep_clock = true;
+    WebSocketConnection link(io, options, listener);
+    link.start();
+    const auto run_until = [&](const std::function<bool()>& done) {
+      const auto deadline = std::chrono::steady_clock::now() + 10s;
+      while (!done() && listener.lost.empty() && std::chrono::steady_clock::now() < deadline) io.run_for(10ms);
+      return done();
+    };
+    REQUIRE(run_until([&] { return link.welcomed() && listener.samples >= 3; }));
+    CHECK(link.last_receive().kernel_ns.has_value());  // the message's arrival, stamped by the kernel
+
+    WebSocketClient control(server.web_port());
+    control.send_binary(hello(v1::ROLE_CONTROL));
+    REQUIRE(control.receive_where([](const v1::Envelope& e) { return e.has_welcome(); }));
+    v1::Envelope speak;
+    speak.mutable_request()->set_id(1);
+    speak.mutable_request()->mutable_speak()->set_text("Through the client core.");
+    control.send_binary(speak);
+    const auto accepted = control.receive_where([](const v1::Envelope& e) { return e.has_result(); });
+    REQUIRE(accepted);
+    const std::uint64_t utterance = accepted->result().speak().utterance();
+    CHECK(run_until([&] {
+      return std::any_of(listener.messages.begin(), listener.messages.end(), [&](const v1::Envelope& e) {
+        return e.has_timeline() && e.timeline().utterance() == utterance;
+      });
+    }));
+    CHECK(listener.lost.empty());
+    link.close();
+    io.run();  // what the closed link had pending ends
+  }
 }
 
 TEST_CASE("bad input over WebSocket gets what it gets over TCP") {
