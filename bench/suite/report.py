@@ -171,7 +171,7 @@ def _many_section(many):
         groups.append(("WebSocket", many["websocket"]["displays"], many["websocket"]))
     described = " and ".join("%d on %s" % (n, name) for name, n, _ in groups)
     lines = ["## 5. Many displays", "",
-             "%s light display connections (each keeps the display's clock estimate and timeline state) on one "
+             "Light display connections, %s (each keeps the display's clock estimate and timeline state), on one "
              "server while it speaks %d utterances; %d of %d displays ready in %.2f s." % (
                  described, config["utterances"], many["connect"]["displays_ready"],
                  sum(n for _, n, _ in groups), many["connect"]["seconds"]), ""]
