@@ -1,5 +1,7 @@
-# avspeech_many_displays: N light display clients (default 1,000) on one avspeechd while it
-# speaks: first-chunk latency, clock-estimate error, server CPU and peak memory (issue 5).
+# avspeech_many_displays: N light display clients (default 1,000 on TCP, and with
+# --websocket-displays M more on the WebSocket listener, reported beside them) on one
+# avspeechd while it speaks: first-chunk latency, clock-estimate error, server CPU and peak
+# memory (issue 5; issue 14 for the WebSocket ones).
 #   cmake --build build --target avspeech_many_displays && build/bench/many_displays/avspeech_many_displays
 # Not a test: it prints figures and never fails because of them (see docs/benchmarks.md).
 # The parts the soak (bench/soak) uses too: the daemon as a child, light displays, the
