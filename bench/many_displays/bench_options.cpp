@@ -39,7 +39,8 @@ bool parse_bench_options(int argc, char** argv, BenchOptions& o, int& status) {
     }
     po::notify(vm);
     if (o.displays < 1 || o.utterances < 1 || o.websocket_displays < 0 || spacing_us < 0 || settle_ms < 0 || gap_ms < 0)
-      throw po::error("--displays and --utterances must be at least 1, --websocket-displays and the times not negative");
+      throw po::error(
+          "--displays and --utterances must be at least 1, --websocket-displays and the times not negative");
   } catch (const po::error& e) {
     std::cerr << "avspeech_many_displays: " << e.what() << "\n" << d << "\n";
     status = 2;

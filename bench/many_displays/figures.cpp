@@ -123,7 +123,8 @@ void print_report(const RunFigures& f, std::ostream& o) {
   o << "machine: " << m.cpu_model << ", nproc " << m.nproc << ", " << m.kernel << "\n";
   o << "load average before " << m.load_average << ", after " << f.load_average_after << "\n";
   o << f.options.displays << " light displays on TCP and " << f.options.websocket_displays << " on WebSocket ("
-    << f.displays_ready << " ready), " << f.options.utterances << " utterances; connected, welcomed and clock-burst done in " << fixed(f.connect_s, 2) << " s (server CPU "
+    << f.displays_ready << " ready), " << f.options.utterances
+    << " utterances; connected, welcomed and clock-burst done in " << fixed(f.connect_s, 2) << " s (server CPU "
     << fixed(f.server_cpu_connect_s, 2) << " s)\n\n";
 
   for (const auto& t : f.transports) print_transport(t, o);

@@ -1,7 +1,8 @@
 // avspeech_many_displays: starts avspeechd, connects N light displays (default 1,000; on TCP,
-// and optionally some on its WebSocket listener) and a control connection to it, speaks a few utterances, and reports how soon every display had
-// each utterance's first timeline chunk, how good their clock estimates were, and the
-// server's CPU and peak memory, against the targets of issue 5.
+// and optionally some on its WebSocket listener) and a control connection to it, speaks a
+// few utterances, and reports how soon every display had each utterance's first timeline
+// chunk, how good their clock estimates were, and the server's CPU and peak memory, against
+// the targets of issue 5.
 #include <fstream>
 #include <iostream>
 

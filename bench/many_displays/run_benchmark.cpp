@@ -90,8 +90,8 @@ asio::awaitable<void> Benchmark::connect_displays(const Listeners& server) {
     const bool on_websocket =
         static_cast<long>(i + 1) * options_.websocket_displays / total > static_cast<long>(websocket);
     if (on_websocket) {
-      displays_.push_back(std::make_unique<LightDisplay>(io_, server.web, "ws-light-display-" + std::to_string(websocket),
-                                                         buffer, Transport::websocket));
+      displays_.push_back(std::make_unique<LightDisplay>(
+          io_, server.web, "ws-light-display-" + std::to_string(websocket), buffer, Transport::websocket));
       ++websocket;
     } else {
       displays_.push_back(std::make_unique<LightDisplay>(io_, server.tcp,

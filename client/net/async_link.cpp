@@ -71,13 +71,13 @@ void AsyncLink::connect_tcp(tcp::socket& socket, const HostPort& address, std::u
   boost::system::error_code not_numeric;
   const auto ip = asio::ip::make_address(address.host, not_numeric);
   if (!not_numeric) return socket.async_connect(tcp::endpoint(ip, address.port), std::move(done));
-  resolver_.async_resolve(
-      address.host, std::to_string(address.port),
-      [this, &socket, generation, done = std::move(done)](boost::system::error_code ec, tcp::resolver::results_type found) {
-        if (!current(generation)) return;
-        if (ec) return fail("cannot resolve " + options_.server + ": " + ec.message());
-        asio::async_connect(socket, found, [done](boost::system::error_code e, const tcp::endpoint&) { done(e); });
-      });
+  const auto resolved = [this, &socket, generation, done = std::move(done)](boost::system::error_code ec,
+                                                                            tcp::resolver::results_type found) {
+    if (!current(generation)) return;
+    if (ec) return fail("cannot resolve " + options_.server + ": " + ec.message());
+    asio::async_connect(socket, found, [done](boost::system::error_code e, const tcp::endpoint&) { done(e); });
+  };
+  resolver_.async_resolve(address.host, std::to_string(address.port), resolved);
 }
 
 bool AsyncLink::opened(std::uint64_t generation) {

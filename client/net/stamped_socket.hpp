@@ -39,7 +39,9 @@ class StampedSocket {
   template <class MutableBufferSequence, class ReadHandler>
   auto async_read_some(const MutableBufferSequence& buffers, ReadHandler&& handler) {
     return boost::asio::async_initiate<ReadHandler, void(boost::system::error_code, std::size_t)>(
-        [this](auto completion, const MutableBufferSequence& into) { wait_and_read(first_buffer(into), std::move(completion)); },
+        [this](auto completion, const MutableBufferSequence& into) {
+          wait_and_read(first_buffer(into), std::move(completion));
+        },
         handler, buffers);
   }
 
