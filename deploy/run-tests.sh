@@ -17,9 +17,10 @@ if [ "${1:-}" = "--sanitize" ]; then
   shift
   build_dir=build-sanitize
   cmake_flags+=(-DAVSPEECH_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DAVSPEECH_BENCHMARKS=OFF)
-  # (and not the browser test: the WebAssembly face is not built with the sanitizers, which
-  # check native code; the native half of the browser display is tested by test_browser_display)
-  ctest_filter=(-LE "package|bench|browser")
+  # (and not the browser and WebAssembly tests: the WebAssembly face is not built with the
+  # sanitizers, which check native code; the native half of the browser display is tested by
+  # test_browser_display, the display model's native build by test_display_core)
+  ctest_filter=(-LE "package|bench|browser|wasm")
   export ASAN_OPTIONS="abort_on_error=0:halt_on_error=1:detect_leaks=1:strict_string_checks=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
