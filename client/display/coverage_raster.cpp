@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "client/display/geometry_math.hpp"
 
@@ -20,11 +21,18 @@ void blend(std::uint8_t* p, Rgba c, int weight) {
   p[3] = 255;
 }
 
-void put(std::uint8_t* p, Rgba c) {
-  p[0] = c.r;
-  p[1] = c.g;
-  p[2] = c.b;
-  p[3] = 255;
+// `c`, opaque, as the four bytes of one pixel.
+std::uint32_t opaque_pixel(Rgba c) {
+  const std::uint8_t bytes[4] = {c.r, c.g, c.b, 255};
+  std::uint32_t v;
+  std::memcpy(&v, bytes, 4);
+  return v;
+}
+
+// `count` pixels from `p` set to `pixel`: one 4-byte store each (which compilers vectorize),
+// not four byte stores.
+void put_run(std::uint8_t* p, int count, std::uint32_t pixel) {
+  for (int i = 0; i < count; ++i, p += 4) std::memcpy(p, &pixel, 4);
 }
 
 double signed_area(std::span<const FPoint> pts) {
@@ -39,6 +47,14 @@ double signed_area(std::span<const FPoint> pts) {
 
 }  // namespace
 
+PixelBox& PixelBox::operator|=(const PixelBox& o) {
+  if (o.empty()) return *this;
+  if (empty()) return *this = o;
+  x0 = std::min(x0, o.x0), y0 = std::min(y0, o.y0);
+  x1 = std::max(x1, o.x1), y1 = std::max(y1, o.y1);
+  return *this;
+}
+
 CoverageRaster::CoverageRaster() { path_.reserve(1024); }
 
 void CoverageRaster::set_target(const Canvas& canvas, const Placement& place) {
@@ -52,10 +68,10 @@ std::string CoverageRaster::antialiasing_method() const {
 }
 
 void CoverageRaster::fill(Rgba colour) {
-  for (int y = 0; y < canvas_.height; ++y) {
-    std::uint8_t* px = canvas_.pixels + static_cast<std::size_t>(y) * canvas_.pitch;
-    for (int x = 0; x < canvas_.width; ++x, px += 4) put(px, colour);
-  }
+  const std::uint32_t pixel = opaque_pixel(colour);
+  for (int y = 0; y < canvas_.height; ++y)
+    put_run(canvas_.pixels + static_cast<std::size_t>(y) * canvas_.pitch, canvas_.width, pixel);
+  painted_ |= {0, 0, canvas_.width, canvas_.height};
 }
 
 FPoint CoverageRaster::to_pixels(FPoint q) const { return {place_.cx + q.x * place_.scale, place_.cy + q.y * place_.scale}; }
@@ -100,13 +116,14 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
       if (X >= hi) return span / 2 + (X - hi);
       return (X - lo) * (X - lo) / (2 * span);
     };
-    const int k0 = static_cast<int>(lo), k1 = static_cast<int>(hi) + 1;
+    const int k0 = static_cast<int>(lo), k1 = std::min(static_cast<int>(hi) + 1, stride - 1);
     double before = 0;
-    for (int k = k0; k <= k1 && k < stride; ++k) {
+    for (int k = k0; k <= k1; ++k) {
       const double cell = span > 1e-9 ? right_of_edge(k + 1) - right_of_edge(k) : std::clamp(k + 1 - lo, 0.0, 1.0);
       row[k] += static_cast<float>(d * cell - before);
       before = d * cell;
     }
+    if (k0 <= k1) spans_.push_back({y, k0, k1});
   }
 }
 
@@ -122,50 +139,85 @@ void CoverageRaster::fill_path(Rgba colour) {
     min_x = std::min(min_x, p.x), max_x = std::max(max_x, p.x);
     min_y = std::min(min_y, p.y), max_y = std::max(max_y, p.y);
   }
-  const int x0 = std::max(0, static_cast<int>(std::floor(min_x)));
-  const int x1 = std::min(cv.width, static_cast<int>(std::ceil(max_x)) + 1);
-  const int y0 = std::max(0, static_cast<int>(std::floor(min_y)));
-  const int y1 = std::min(cv.height, static_cast<int>(std::ceil(max_y)) + 1);
-  if (x0 < x1 && y0 < y1) {
-    const int w = x1 - x0, h = y1 - y0, stride = w + 2;
-    coverage_.assign(static_cast<std::size_t>(stride) * h, 0.0f);
+  const PixelBox box{std::max(0, static_cast<int>(std::floor(min_x))), std::max(0, static_cast<int>(std::floor(min_y))),
+                     std::min(cv.width, static_cast<int>(std::ceil(max_x)) + 1),
+                     std::min(cv.height, static_cast<int>(std::ceil(max_y)) + 1)};
+  if (!box.empty()) {
+    const int w = box.x1 - box.x0, h = box.y1 - box.y0, stride = w + 2;
+    const std::size_t cells = static_cast<std::size_t>(stride) * h;
+    if (coverage_.size() < cells) coverage_.resize(cells, 0.0f);  // zero past what was zeroed after use
+    spans_.clear();
     std::size_t begin = 0;
     for (const std::size_t end : ends_) {
       for (std::size_t i = begin; i < end; ++i) {
         const FPoint& p = path_[i];
         const FPoint& q = path_[i + 1 < end ? i + 1 : begin];
-        accumulate_edge(p.x - x0, p.y - y0, q.x - x0, q.y - y0, stride, h, w);
+        accumulate_edge(p.x - box.x0, p.y - box.y0, q.x - box.x0, q.y - box.y0, stride, h, w);
       }
       begin = end;
     }
-    const int opacity = colour.a + (colour.a >> 7);  // 0..256
-    const auto weight_of = [&](float sum) {
-      const float covered = std::min(1.0f, std::fabs(sum));
-      return antialias_ ? static_cast<int>(covered * static_cast<float>(opacity) + 0.5f) : (covered >= 0.5f ? opacity : 0);
-    };
-    for (int y = 0; y < h; ++y) {
-      const float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
-      std::uint8_t* px = cv.pixels + static_cast<std::size_t>(y0 + y) * cv.pitch + static_cast<std::size_t>(x0) * 4;
-      float sum = 0;
-      for (int x = 0; x < w;) {
-        sum += row[x];
-        const int weight = weight_of(sum);
-        // The cells after it that no edge crosses are covered alike: one run, one weight.
-        int end = x + 1;
-        while (end < w && row[end] == 0.0f) ++end;
-        if (weight >= 256) {
-          for (; x < end; ++x, px += 4) put(px, colour);
-        } else if (weight > 0) {
-          for (; x < end; ++x, px += 4) blend(px, colour, weight);
-        } else {
-          px += 4 * (end - x);
-          x = end;
-        }
-      }
-    }
+    paint_coverage(box, stride, colour);
+    painted_ |= box;
   }
   path_.clear();
   ends_.clear();
+}
+
+// Each row's coverage is the running sum of its cells' deltas from the left; only the cells in
+// spans_ can be other than zero, so the sum is constant from the end of one span to the start
+// of the next, and those pixels are painted as one run of one weight. The sums are the ones
+// a cell-by-cell walk gives (adding a zero changes no float), so are the pixels.
+void CoverageRaster::paint_coverage(const PixelBox& box, int stride, Rgba colour) {
+  const Canvas& cv = canvas_;
+  const int w = box.x1 - box.x0;
+  const int opacity = colour.a + (colour.a >> 7);  // 0..256
+  const auto weight_of = [&](float sum) {
+    const float covered = std::min(1.0f, std::fabs(sum));
+    return antialias_ ? static_cast<int>(covered * static_cast<float>(opacity) + 0.5f) : (covered >= 0.5f ? opacity : 0);
+  };
+  const std::uint32_t pixel = opaque_pixel(colour);
+  const auto paint_run = [&](std::uint8_t* row_pixels, int from, int to, int weight) {
+    if (from >= to || weight <= 0) return;
+    std::uint8_t* px = row_pixels + static_cast<std::size_t>(from) * 4;
+    if (weight >= 256) put_run(px, to - from, pixel);
+    else
+      for (int x = from; x < to; ++x, px += 4) blend(px, colour, weight);
+  };
+  // The spans row by row (a counting sort), each row's few by their first cell.
+  const int h = box.y1 - box.y0;
+  row_spans_.assign(static_cast<std::size_t>(h) + 1, 0);
+  for (const CellSpan& span : spans_) ++row_spans_[static_cast<std::size_t>(span.row) + 1];
+  for (int y = 0; y < h; ++y) row_spans_[y + 1] += row_spans_[y];
+  sorted_spans_.resize(spans_.size());
+  for (const CellSpan& span : spans_) sorted_spans_[row_spans_[span.row]++] = span;  // row_spans_[y]: row y's end
+  std::size_t s = 0;
+  for (int y = 0; y < h; ++y) {
+    const std::size_t end = row_spans_[y];
+    if (s == end) continue;  // no edge in this row: nothing covered
+    const auto by_first = [](const CellSpan& a, const CellSpan& b) { return a.first < b.first; };
+    std::sort(sorted_spans_.begin() + static_cast<std::ptrdiff_t>(s), sorted_spans_.begin() + static_cast<std::ptrdiff_t>(end),
+              by_first);
+    float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
+    std::uint8_t* row_pixels = cv.pixels + static_cast<std::size_t>(box.y0 + y) * cv.pitch + static_cast<std::size_t>(box.x0) * 4;
+    float sum = 0;
+    int x = 0;  // the pixels before x are painted
+    while (s < end) {
+      const int first = sorted_spans_[s].first;
+      int last = sorted_spans_[s].last;
+      for (++s; s < end && sorted_spans_[s].first <= last + 1; ++s) last = std::max(last, sorted_spans_[s].last);
+      paint_run(row_pixels, x, std::min(first, w), weight_of(sum));
+      for (int k = first; k <= last; ++k) {
+        if (k < w) {
+          sum += row[k];
+          paint_run(row_pixels, k, k + 1, weight_of(sum));
+        }
+        row[k] = 0.0f;
+      }
+      x = std::min(last + 1, w);
+    }
+    paint_run(row_pixels, x, w, weight_of(sum));
+  }
+  spans_.clear();
 }
 
 // ---------------------------------------------------------------------------------------
@@ -193,10 +245,18 @@ void CoverageRaster::fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgb
   const int x1 = std::min(cv.width, static_cast<int>(std::ceil(cx + rxp)) + 1);
   const int y0 = std::max(0, static_cast<int>(std::floor(cy - ryp)));
   const int y1 = std::min(cv.height, static_cast<int>(std::ceil(cy + ryp)) + 1);
+  painted_ |= {x0, y0, x1, y1};
   for (int y = y0; y < y1; ++y) {
     const double dy = (y + 0.5 - cy) / ryp;
-    std::uint8_t* px = cv.pixels + static_cast<std::size_t>(y) * cv.pitch + static_cast<std::size_t>(x0) * 4;
-    for (int x = x0; x < x1; ++x, px += 4) {
+    if (dy * dy >= 1) continue;
+    // Only the pixels about the row's chord of the ellipse can be inside it (a pixel either
+    // side to spare: each one is still tested).
+    const double half = std::sqrt(1 - dy * dy) * rxp;
+    const int from = std::max(x0, static_cast<int>(std::floor(cx - half)) - 1);
+    const int to = std::min(x1, static_cast<int>(std::ceil(cx + half)) + 1);
+    if (from >= to) continue;
+    std::uint8_t* px = cv.pixels + static_cast<std::size_t>(y) * cv.pitch + static_cast<std::size_t>(from) * 4;
+    for (int x = from; x < to; ++x, px += 4) {
       const double dx = (x + 0.5 - cx) / rxp;
       const double r2 = dx * dx + dy * dy;
       if (r2 >= 1) continue;

@@ -25,6 +25,15 @@ struct Placement {
 struct Canvas {
   std::uint8_t* pixels = nullptr;
   int pitch = 0, width = 0, height = 0;
+  friend bool operator==(const Canvas&, const Canvas&) = default;
+};
+
+// Pixels [x0, x1) x [y0, y1); empty when x0 >= x1 or y0 >= y1.
+struct PixelBox {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool empty() const { return x0 >= x1 || y0 >= y1; }
+  // The smallest box holding both.
+  PixelBox& operator|=(const PixelBox& o);
 };
 
 class CoverageRaster {
@@ -42,6 +51,10 @@ class CoverageRaster {
   bool antialiasing() const { return antialias_; }
   // How edges are smoothed, for benchmark reports.
   std::string antialiasing_method() const;
+
+  // A box holding every pixel painted since the last forget_painted(): what a frame changed.
+  const PixelBox& painted() const { return painted_; }
+  void forget_painted() { painted_ = {}; }
 
   // Every pixel of the canvas, opaque.
   void fill(Rgba colour);
@@ -70,15 +83,28 @@ class CoverageRaster {
   void add_contour(std::span<const FPoint> pts, bool reversed = false);
   void fill_path(Rgba colour);
   void accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows, double max_x);
+  // Paints the rows of the path's box from the coverage deltas, and leaves coverage_ zero.
+  void paint_coverage(const PixelBox& box, int stride, Rgba colour);
 
   Canvas canvas_;
   Placement place_;
   bool antialias_ = true;
+  PixelBox painted_;
+
+  // Cells of one row, first..last, that an edge changed: all other cells of coverage_ are
+  // zero, so a row's coverage is constant between them and only they are read (and zeroed
+  // again) when the row is painted.
+  struct CellSpan {
+    int row, first, last;
+  };
 
   // reused between shapes
   std::vector<FPoint> path_;        // every contour's points, in pixels
   std::vector<std::size_t> ends_;   // where each contour ends in path_
-  std::vector<float> coverage_;     // per-cell coverage deltas over the path's bounding box
+  std::vector<float> coverage_;     // per-cell coverage deltas over the path's box; zero between shapes
+  std::vector<CellSpan> spans_;     // the cells of coverage_ the path's edges changed
+  std::vector<CellSpan> sorted_spans_;     // the same, row by row
+  std::vector<std::size_t> row_spans_;     // where each row's spans start (then end) in sorted_spans_
   std::vector<FPoint> outline_;     // an ellipse's or a stroke's outline, before mapping
 };
 
