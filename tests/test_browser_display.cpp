@@ -9,8 +9,10 @@
 // ctest-env: ASAN_OPTIONS=detect_leaks=0:halt_on_error=1
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "client/core/frame_composer.hpp"
 #include "client/display/face_renderer.hpp"
@@ -157,6 +159,42 @@ TEST_CASE("the browser display paints the native renderer's pixels") {
     CHECK(differing == 0);
   }
   avs_destroy(h);
+}
+
+TEST_CASE("painted over its last frame, the face is the whole paint's, byte for byte") {
+  // Frames that move every part (jaw, lips, blinks, brows) one after another, at two sizes,
+  // as the browser display paints them (paint_over_last into one image) and painted whole.
+  const display::FaceLook look = display::look_of(default_face());
+  display::FacePainter over_last(look), whole(look);
+  std::vector<animation::Pose> poses;
+  for (const Viseme v : {Viseme::sil, Viseme::aa, Viseme::PP, Viseme::ou, Viseme::FF, Viseme::E, Viseme::TH, Viseme::sil})
+    poses.push_back(default_face().viseme_pose(v));
+  for (int i = 0; i < 6; ++i) {
+    animation::Pose p = poses[static_cast<std::size_t>(i)];
+    p[animation::PoseParam::blink] = i % 3 == 0 ? 1.0 : 0.4 * i;
+    p[animation::PoseParam::brow_raise] = i % 2 ? -1.0 : 1.0;
+    p[animation::PoseParam::brow_furrow] = 0.2 * i;
+    p[animation::PoseParam::mouth_corners] = i % 2 ? 1.0 : -1.0;
+    poses.push_back(p);
+  }
+  poses.push_back({});
+  for (auto [w, h] : {std::pair{640, 480}, std::pair{1920, 1080}, std::pair{640, 480}}) {
+    std::vector<std::uint8_t> image(static_cast<std::size_t>(w) * h * 4), expected(image.size());
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      over_last.paint_over_last({image.data(), w * 4, w, h}, poses[k]);
+      whole.paint({expected.data(), w * 4, w, h}, poses[k]);
+      INFO(w << "x" << h << " frame " << k);
+      CHECK(image == expected);
+    }
+  }
+  // Another canvas in between, or a change of look, is painted whole.
+  std::vector<std::uint8_t> image(320 * 240 * 4), other(image.size()), expected(image.size());
+  over_last.paint_over_last({image.data(), 320 * 4, 320, 240}, poses[1]);
+  over_last.paint_over_last({other.data(), 320 * 4, 320, 240}, poses[2]);
+  std::fill(image.begin(), image.end(), std::uint8_t{0});
+  over_last.paint_over_last({image.data(), 320 * 4, 320, 240}, poses[3]);
+  whole.paint({expected.data(), 320 * 4, 320, 240}, poses[3]);
+  CHECK(image == expected);
 }
 
 TEST_CASE("bad input through the C interface is reported, never a crash") {

@@ -66,10 +66,14 @@ void FacePainter::set_look(const FaceLook& look) {
   validate(look);
   look_ = look;
   unchanging_.clear();
+  last_canvas_ = {};
 }
 
 void FacePainter::set_antialiasing(bool on) {
-  if (on != raster_.antialiasing()) unchanging_.clear();
+  if (on != raster_.antialiasing()) {
+    unchanging_.clear();
+    last_canvas_ = {};
+  }
   raster_.set_antialiasing(on);
 }
 
@@ -166,11 +170,13 @@ void FacePainter::paint_mouth(const Pose& pose) {
 // ---------------------------------------------------------------------------------------
 // drawing
 
-void FacePainter::paint_unchanging(const Canvas& canvas) {
+void FacePainter::paint_unchanging(const Canvas& canvas, const PixelBox& box) {
   const std::size_t row_bytes = static_cast<std::size_t>(canvas.width) * 4;
   if (!unchanging_.empty() && unchanging_width_ == canvas.width && unchanging_height_ == canvas.height) {
-    for (int y = 0; y < canvas.height; ++y)
-      std::memcpy(canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch, unchanging_.data() + y * row_bytes, row_bytes);
+    const std::size_t offset = static_cast<std::size_t>(box.x0) * 4, bytes = static_cast<std::size_t>(box.x1 - box.x0) * 4;
+    for (int y = box.y0; y < box.y1; ++y)
+      std::memcpy(canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch + offset,
+                  unchanging_.data() + y * row_bytes + offset, bytes);
     return;
   }
   raster_.fill(look_.background);
@@ -183,10 +189,20 @@ void FacePainter::paint_unchanging(const Canvas& canvas) {
   unchanging_height_ = canvas.height;
 }
 
-void FacePainter::paint(const Canvas& canvas, const Pose& pose) {
+void FacePainter::paint(const Canvas& canvas, const Pose& pose) { paint_frame(canvas, pose, false); }
+
+void FacePainter::paint_over_last(const Canvas& canvas, const Pose& pose) { paint_frame(canvas, pose, true); }
+
+// Outside the box the last frame's moving parts painted, the canvas holds the unchanging
+// layer (after a whole paint, and by induction after each frame over it); setting the box
+// back to the layer makes the whole canvas what paint() starts this frame's moving parts on.
+void FacePainter::paint_frame(const Canvas& canvas, const Pose& pose, bool over_last) {
   raster_.set_target(canvas, placement(canvas.width, canvas.height));
   const Pose p = pose.clamped();
-  paint_unchanging(canvas);
+  const bool layer_made = !unchanging_.empty() && unchanging_width_ == canvas.width && unchanging_height_ == canvas.height;
+  paint_unchanging(canvas, over_last && layer_made && canvas == last_canvas_ ? last_moving_
+                                                                               : PixelBox{0, 0, canvas.width, canvas.height});
+  raster_.forget_painted();
   paint_chin_shadow(p);
   if (!hair_and_ears_unchanging()) paint_hair_and_ears();
   paint_head(p);
@@ -194,6 +210,8 @@ void FacePainter::paint(const Canvas& canvas, const Pose& pose) {
   for (const Side side : {Side::left, Side::right}) paint_brow(p, side);
   paint_nose();
   paint_mouth(p);
+  last_canvas_ = canvas;
+  last_moving_ = raster_.painted();
 }
 
 }  // namespace avspeech::display

@@ -41,14 +41,23 @@ class FacePainter {
   // Paints the face for `pose` (clamped to the parameter ranges) over the whole canvas
   // (R, G, B, A bytes per pixel).
   void paint(const Canvas& canvas, const animation::Pose& pose);
+  // The same into a canvas that still holds, untouched, the last frame this painter painted
+  // (same pixels, pitch and size): only the box the last frame's moving parts covered is set
+  // back to the unchanging layer before this frame's are painted, so the result is paint()'s
+  // to the byte, at a fraction of its cost on large canvases. Any other canvas is painted
+  // whole. For owners of the pixels, such as the browser display's image: not for surfaces
+  // that something else draws on between frames (the native display's overlays).
+  void paint_over_last(const Canvas& canvas, const animation::Pose& pose);
 
   // Where the face goes in an output: the head centre and how many pixels a face unit is.
   using Placement = display::Placement;
   Placement placement(int width, int height) const;
 
  private:
-  // The layer no pose changes, painted into the cache for this size when needed.
-  void paint_unchanging(const Canvas& canvas);
+  void paint_frame(const Canvas& canvas, const animation::Pose& pose, bool over_last);
+  // The layer no pose changes, painted into the cache for this size when needed, copied into
+  // `box` of the canvas.
+  void paint_unchanging(const Canvas& canvas, const PixelBox& box);
   bool hair_and_ears_unchanging() const;
 
   void paint_body();
@@ -66,6 +75,10 @@ class FacePainter {
   // the unchanging layer, for one size (empty: paint it again)
   std::vector<std::uint8_t> unchanging_;
   int unchanging_width_ = 0, unchanging_height_ = 0;
+
+  // the last frame: its canvas, and the box its moving parts painted over the unchanging layer
+  Canvas last_canvas_;
+  PixelBox last_moving_;
 };
 
 }  // namespace avspeech::display

@@ -45,7 +45,8 @@ void BrowserDisplay::paint(const animation::Pose& pose, int width, int height) {
     height_ = height;
     pixels_.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4, 0);
   }
-  painter_.paint({pixels_.data(), width * 4, width, height}, pose);
+  // Nothing but the painter writes pixels_, so it only paints again what can have changed.
+  painter_.paint_over_last({pixels_.data(), width * 4, width, height}, pose);
 }
 
 }  // namespace avspeech::web
