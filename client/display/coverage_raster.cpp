@@ -246,6 +246,9 @@ void CoverageRaster::fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgb
   const int y0 = std::max(0, static_cast<int>(std::floor(cy - ryp)));
   const int y1 = std::min(cv.height, static_cast<int>(std::ceil(cy + ryp)) + 1);
   painted_ |= {x0, y0, x1, y1};
+  // A shape that only fades (every soft shape of the face) has one colour: lerp(v, v, t) is v
+  // exactly, so the colour need not be worked out per pixel.
+  const bool one_colour = inner.r == outer.r && inner.g == outer.g && inner.b == outer.b;
   for (int y = y0; y < y1; ++y) {
     const double dy = (y + 0.5 - cy) / ryp;
     if (dy * dy >= 1) continue;
@@ -261,9 +264,10 @@ void CoverageRaster::fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgb
       const double r2 = dx * dx + dy * dy;
       if (r2 >= 1) continue;
       const double t = std::sqrt(r2);
-      const Rgba col{static_cast<std::uint8_t>(lerp(inner.r, outer.r, t) + 0.5),
-                     static_cast<std::uint8_t>(lerp(inner.g, outer.g, t) + 0.5),
-                     static_cast<std::uint8_t>(lerp(inner.b, outer.b, t) + 0.5), 255};
+      const Rgba col = one_colour ? inner
+                                  : Rgba{static_cast<std::uint8_t>(lerp(inner.r, outer.r, t) + 0.5),
+                                         static_cast<std::uint8_t>(lerp(inner.g, outer.g, t) + 0.5),
+                                         static_cast<std::uint8_t>(lerp(inner.b, outer.b, t) + 0.5), 255};
       const int weight = static_cast<int>(lerp(inner.a, outer.a, t) * (256.0 / 255.0) + 0.5);
       if (weight > 0) blend(px, col, std::min(weight, 256));
     }
