@@ -24,7 +24,9 @@ if(EMSCRIPTEN)
 endif()
 
 # The rest of the shared code: protobuf conversions and files, framing, the face file,
-# data files, text helpers, logging, kernel receive stamps.
+# data files, text helpers, logging, kernel receive stamps (and stamped_socket.hpp, those
+# stamps under a Boost.Beast stream, header-only: its users, the client's and the server's
+# WebSocket, link Boost::boost).
 add_library(avspeech_common STATIC
   animation/face_file.cpp
   anchor_proto.cpp

@@ -16,7 +16,7 @@
 #include <boost/beast/websocket.hpp>
 
 #include "client/net/async_link.hpp"
-#include "client/net/stamped_socket.hpp"
+#include "common/stamped_socket.hpp"
 
 namespace avspeech {
 

@@ -1,8 +1,10 @@
 #pragma once
-// A TCP socket as the lowest layer of a Boost.Beast stream (WebSocketConnection's), reading
-// with the kernel's receive stamps (receive_stamped) and keeping the stamp of its last read,
-// so that a WebSocket message's arrival is known as a TCP read's is (AsyncConnection). Beast
-// does the WebSocket protocol above it; this only reads and writes bytes.
+// A TCP socket as the lowest layer of a Boost.Beast stream, reading with the kernel's receive
+// stamps (receive_stamped) and keeping the stamp of its last read, so that a WebSocket
+// message's arrival is known as a TCP read's is: the client's t4 (WebSocketConnection, as
+// AsyncConnection's) and the server's t2 (web::WebSocketSession, as Session's). Beast does
+// the WebSocket protocol above it; this only reads and writes bytes. Header-only: its users
+// link Boost::boost.
 //
 // Its handlers refer to it: destroy it only once its io_context runs no more of them.
 #include <cerrno>
@@ -22,6 +24,8 @@ class StampedSocket {
   using executor_type = boost::asio::ip::tcp::socket::executor_type;
 
   explicit StampedSocket(boost::asio::io_context& io) : socket_(io) {}
+  // An accepted connection (the server's, once its HTTP upgrade request was read).
+  explicit StampedSocket(boost::asio::ip::tcp::socket socket) : socket_(std::move(socket)) {}
 
   executor_type get_executor() noexcept { return socket_.get_executor(); }
   boost::asio::ip::tcp::socket& socket() { return socket_; }
@@ -32,7 +36,8 @@ class StampedSocket {
     enable_receive_timestamps(socket_.native_handle());
     socket_.non_blocking(true, ignored);
   }
-  // The last read that returned bytes.
+  // The last read that returned bytes: for a message Beast has just handed over, the read
+  // that completed it (Beast reads only when what it holds is not yet a whole message).
   const Received& last_read() const { return last_read_; }
 
   // AsyncReadStream: reads into the first non-empty buffer once the socket is readable.
