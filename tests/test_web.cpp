@@ -2,8 +2,9 @@
 // out of the web directory; the protocol over WebSocket (hello, clock, speech for a display,
 // text and binary messages); and bad input there as over TCP: a foreign origin, garbage
 // before the hello, an oversize message, a wrong token, idle sockets pushed out by the same
-// limits as TCP ones, and a display that stops reading dropped without harm to another; and
-// the client core's own WebSocket transport (WebSocketConnection) against it.
+// limits as TCP ones, and a display that stops reading dropped without harm to another; a
+// clock request's t2 stamped when its bytes arrived, as over TCP, however late the server
+// reads them; and the client core's own WebSocket transport (WebSocketConnection) against it.
 // ctest-labels: server;web
 #include <catch2/catch.hpp>
 
@@ -15,6 +16,9 @@
 #include <vector>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
+
+#include <signal.h>
+#include <sys/wait.h>
 
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -233,6 +237,56 @@ TEST_CASE("the client core over WebSocket: a display welcomed, its clock kept on
     link.close();
     io.run();  // what the closed link had pending ends
   }
+}
+
+TEST_CASE("a clock request's t2 is when its bytes arrived, over WebSocket as over TCP, however late the server reads") {
+  // The server is stopped (SIGSTOP: none of its threads runs, the busiest a network thread
+  // can be) while a WebSocket client and a TCP client send a clock request, and resumed
+  // 100 ms later. Stamped by the kernel, t2 lies before the resumption; stamped when the
+  // read handler ran, it would lie after it.
+  ServerProcess server;
+  WebSocketClient web(server.web_port(), "http://127.0.0.1:" + std::to_string(server.web_port()));
+  web.send_json(hello(v1::ROLE_DISPLAY));
+  REQUIRE(web.receive_where([](const v1::Envelope& e) { return e.has_welcome(); }));
+  ServerConnection tcp(server.address(), {});
+
+  struct ResumeAtExit {  // however the test ends: a stopped server would never see SIGTERM
+    pid_t pid;
+    ~ResumeAtExit() { kill(pid, SIGCONT); }
+  } resume_at_exit{server.pid()};
+  REQUIRE(kill(server.pid(), SIGSTOP) == 0);
+  int status = 0;
+  REQUIRE(waitpid(server.pid(), &status, WUNTRACED) == server.pid());  // every thread stopped
+  REQUIRE(WIFSTOPPED(status));
+  const std::int64_t sent = to_ns(server_now());
+  v1::Envelope request;
+  request.mutable_clock_request()->set_client_send_ns(sent);
+  web.send_json(request);
+  std::atomic<bool> tcp_sending{false};
+  std::optional<ClockSample> over_tcp;
+  std::thread tcp_exchange([&] {
+    tcp_sending = true;
+    over_tcp = tcp.exchange_clock(20s);
+  });
+  test::wait_until([&] { return tcp_sending.load(); }, 5s);
+  std::this_thread::sleep_for(100ms);
+  const std::int64_t resumed = to_ns(server_now());
+  CHECK(kill(server.pid(), SIGCONT) == 0);
+  tcp_exchange.join();
+
+  const auto reply = web.receive_where([](const v1::Envelope& e) { return e.has_clock_reply(); });
+  REQUIRE(reply);
+  const v1::ClockReply& r = reply->clock_reply();
+  REQUIRE(r.client_send_ns() == sent);
+  REQUIRE(r.server_send_ns() >= resumed);  // it really was stopped when the request came
+  CHECK(r.server_receive_ns() >= sent);
+  CHECK(r.server_receive_ns() < resumed);
+  INFO("WebSocket t2 - sent: " << (r.server_receive_ns() - sent) << " ns; resumed - sent: " << (resumed - sent)
+                               << " ns");
+  REQUIRE(over_tcp);
+  REQUIRE(over_tcp->t1 < resumed);  // the TCP client, on its thread, sent while the server was stopped
+  CHECK(over_tcp->t2 >= over_tcp->t1);
+  CHECK(over_tcp->t2 < resumed);
 }
 
 TEST_CASE("bad input over WebSocket gets what it gets over TCP") {

@@ -19,7 +19,7 @@ std::size_t clock_reply_bytes(WireFormat format) { return format == WireFormat::
 
 WebSocketSession::WebSocketSession(beast::tcp_stream stream, std::uint64_t id, ClientHandler& handler, Logger& log,
                                    SessionLimits limits, std::chrono::seconds idle_timeout)
-    : ws_(std::move(stream)), id_(id), handler_(handler), log_(log), limits_(limits),
+    : ws_(stream.release_socket()), id_(id), handler_(handler), log_(log), limits_(limits),
       deadline_timer_(ws_.get_executor()), deadlines_(Clock::now()),
       outgoing_({limits.max_queued_bytes, limits.max_reply_backlog}, clock_reply_bytes(WireFormat::json)) {
   boost::system::error_code ec;
@@ -30,8 +30,7 @@ WebSocketSession::WebSocketSession(beast::tcp_stream stream, std::uint64_t id, C
     peer_ = "ws " + address_ + ":" + std::to_string(remote.port());
     loopback_ = remote.address().is_loopback();
   }
-  socket.set_option(asio::ip::tcp::no_delay(true), ec);
-  beast::get_lowest_layer(ws_).expires_never();  // the websocket stream keeps its own timeouts
+  ws_.next_layer().prepare();  // no Nagle, receive stamps; the websocket stream keeps the timeouts
   websocket::stream_base::timeout timeouts = websocket::stream_base::timeout::suggested(beast::role_type::server);
   timeouts.handshake_timeout = std::chrono::seconds(10);
   timeouts.idle_timeout = idle_timeout;  // silent this long: pinged; silent as long again: dropped
@@ -60,7 +59,9 @@ void WebSocketSession::read() {
   if (closed_ || closing_ || reading_ || paused_ || !accepted_) return;
   reading_ = true;
   ws_.async_read(buffer_, [this, self = shared_from_this()](beast::error_code ec, std::size_t) {
-    const std::int64_t received_ns = to_ns(server_now());  // t2: before anything else is done
+    // t2: when the kernel received the bytes that completed the message, however long this
+    // thread took to get here (other sessions, a burst of writes).
+    const std::int64_t received_ns = ws_.next_layer().last_read().arrival_ns();
     reading_ = false;
     if (closed_) return;
     if (ec) {

@@ -5,6 +5,8 @@
 // as to a TCP session (SessionLimits: hello deadline, message sizes, the bounded queue,
 // answers that pause its requests), through the same OutgoingQueue and ConnectionDeadlines;
 // a peer that sends nothing for the idle timeout is pinged, and dropped if it stays silent.
+// Beast reads through a StampedSocket, so a clock request's t2 is the kernel's receive stamp
+// of the bytes that completed its message, as on TCP, not when this thread got round to it.
 #include <chrono>
 #include <memory>
 #include <optional>
@@ -17,6 +19,7 @@
 
 #include "common/framing.hpp"
 #include "common/log.hpp"
+#include "common/stamped_socket.hpp"
 #include "server/net/client_link.hpp"
 #include "server/net/connection_deadlines.hpp"
 #include "server/net/deadline_timer.hpp"
@@ -55,14 +58,14 @@ class WebSocketSession final : public ClientLink,
   using Clock = ConnectionDeadlines::Clock;
 
   void read();
-  void on_message(std::int64_t received_ns);
+  void on_message(std::int64_t received_ns);  // received_ns: t2, should it be a clock request
   void queue(SharedFrame message, Traffic traffic);
   void write();
   void drop(LogLevel level, const std::string& why);
   void arm_deadline();
   void on_deadline();
 
-  boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
+  boost::beast::websocket::stream<StampedSocket> ws_;
   std::uint64_t id_;
   ClientHandler& handler_;
   Logger& log_;
