@@ -2,23 +2,30 @@
 // out of the web directory; the protocol over WebSocket (hello, clock, speech for a display,
 // text and binary messages); and bad input there as over TCP: a foreign origin, garbage
 // before the hello, an oversize message, a wrong token, idle sockets pushed out by the same
-// limits as TCP ones, and a display that stops reading dropped without harm to another.
+// limits as TCP ones, and a display that stops reading dropped without harm to another; a
+// clock request's t2 stamped when its bytes arrived, as over TCP, however late the server
+// reads them; and the client core's own WebSocket transport (WebSocketConnection) against it.
 // ctest-labels: server;web
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <atomic>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
 
+#include <signal.h>
+#include <sys/wait.h>
+
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 
 #include "client/net/server_connection.hpp"
+#include "client/net/websocket_connection.hpp"
 #include "common/framing.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/test_support.hpp"
@@ -170,6 +177,116 @@ TEST_CASE("the protocol over WebSocket: hello, clock, and a display's timeline a
     return e.has_anchor() && e.anchor().utterance() == utterance && e.anchor().reason() == v1::ANCHOR_STARTED;
   });
   CHECK(started);
+}
+
+namespace {
+
+// What an AsyncLink tells its listener.
+struct LinkRecorder : AsyncLink::Listener {
+  int samples = 0;
+  std::vector<v1::Envelope> messages;
+  std::string lost;
+  void on_clock_sample(const ClockSample& s) override {
+    CHECK(s.t4 >= s.t1);
+    ++samples;
+  }
+  void on_message(const v1::Envelope& m) override { messages.push_back(m); }
+  void on_disconnected(const std::string& why, std::optional<std::chrono::milliseconds>) override { lost = why; }
+  std::chrono::nanoseconds next_clock_interval() override { return 20ms; }
+};
+
+}  // namespace
+
+TEST_CASE("the client core over WebSocket: a display welcomed, its clock kept on kernel stamps, a timeline") {
+  ServerProcess server;
+  for (const WireFormat format : {WireFormat::binary, WireFormat::json}) {
+    INFO((format == WireFormat::binary ? "binary" : "JSON"));
+    asio::io_context io;
+    LinkRecorder listener;
+    AsyncLink::Options options;
+    options.server = "127.0.0.1:" + std::to_string(server.web_port());
+    options.protocol.role = v1::ROLE_DISPLAY;
+    options.protocol.format = format;
+    options.protocol.keep_clock = true;
+    WebSocketConnection link(io, options, listener);
+    link.start();
+    const auto run_until = [&](const std::function<bool()>& done) {
+      const auto deadline = std::chrono::steady_clock::now() + 10s;
+      while (!done() && listener.lost.empty() && std::chrono::steady_clock::now() < deadline) io.run_for(10ms);
+      return done();
+    };
+    REQUIRE(run_until([&] { return link.welcomed() && listener.samples >= 3; }));
+    CHECK(link.last_receive().kernel_ns.has_value());  // the message's arrival, stamped by the kernel
+
+    WebSocketClient control(server.web_port());
+    control.send_binary(hello(v1::ROLE_CONTROL));
+    REQUIRE(control.receive_where([](const v1::Envelope& e) { return e.has_welcome(); }));
+    v1::Envelope speak;
+    speak.mutable_request()->set_id(1);
+    speak.mutable_request()->mutable_speak()->set_text("Through the client core.");
+    control.send_binary(speak);
+    const auto accepted = control.receive_where([](const v1::Envelope& e) { return e.has_result(); });
+    REQUIRE(accepted);
+    const std::uint64_t utterance = accepted->result().speak().utterance();
+    CHECK(run_until([&] {
+      return std::any_of(listener.messages.begin(), listener.messages.end(), [&](const v1::Envelope& e) {
+        return e.has_timeline() && e.timeline().utterance() == utterance;
+      });
+    }));
+    CHECK(listener.lost.empty());
+    link.close();
+    io.run();  // what the closed link had pending ends
+  }
+}
+
+TEST_CASE("a clock request's t2 is when its bytes arrived, over WebSocket as over TCP, however late the server reads") {
+  // The server is stopped (SIGSTOP: none of its threads runs, the busiest a network thread
+  // can be) while a WebSocket client and a TCP client send a clock request, and resumed
+  // 100 ms later. Stamped by the kernel, t2 lies before the resumption; stamped when the
+  // read handler ran, it would lie after it.
+  ServerProcess server;
+  WebSocketClient web(server.web_port(), "http://127.0.0.1:" + std::to_string(server.web_port()));
+  web.send_json(hello(v1::ROLE_DISPLAY));
+  REQUIRE(web.receive_where([](const v1::Envelope& e) { return e.has_welcome(); }));
+  ServerConnection tcp(server.address(), {});
+
+  struct ResumeAtExit {  // however the test ends: a stopped server would never see SIGTERM
+    pid_t pid;
+    ~ResumeAtExit() { kill(pid, SIGCONT); }
+  } resume_at_exit{server.pid()};
+  REQUIRE(kill(server.pid(), SIGSTOP) == 0);
+  int status = 0;
+  REQUIRE(waitpid(server.pid(), &status, WUNTRACED) == server.pid());  // every thread stopped
+  REQUIRE(WIFSTOPPED(status));
+  const std::int64_t sent = to_ns(server_now());
+  v1::Envelope request;
+  request.mutable_clock_request()->set_client_send_ns(sent);
+  web.send_json(request);
+  std::atomic<bool> tcp_sending{false};
+  std::optional<ClockSample> over_tcp;
+  std::thread tcp_exchange([&] {
+    tcp_sending = true;
+    over_tcp = tcp.exchange_clock(20s);
+  });
+  test::wait_until([&] { return tcp_sending.load(); }, 5s);
+  std::this_thread::sleep_for(100ms);
+  const std::int64_t resumed = to_ns(server_now());
+  CHECK(kill(server.pid(), SIGCONT) == 0);
+  tcp_exchange.join();
+
+  const auto reply = web.receive_where([](const v1::Envelope& e) { return e.has_clock_reply(); });
+  REQUIRE(reply);
+  const v1::ClockReply& r = reply->clock_reply();
+  REQUIRE(r.client_send_ns() == sent);
+  REQUIRE(r.server_send_ns() >= resumed);  // it really was stopped when the request came
+  CHECK(r.server_receive_ns() >= sent);
+  CHECK(r.server_receive_ns() < resumed);
+  INFO("WebSocket t2 - sent: " << (r.server_receive_ns() - sent) << " ns; resumed - sent: " << (resumed - sent)
+                               << " ns");
+  REQUIRE(over_tcp);
+  REQUIRE(over_tcp->t1 < resumed);  // the TCP client, on its thread, sent while the server was stopped
+  CHECK(over_tcp->t2 >= over_tcp->t1);
+  CHECK(over_tcp->t2 < resumed);
 }
 
 TEST_CASE("bad input over WebSocket gets what it gets over TCP") {
