@@ -44,17 +44,20 @@ std::uint64_t open_ok(ServerConnection& control, const std::string& first = {}, 
   return answer.result().stream().utterance();
 }
 
-v1::Envelope append(ServerConnection& control, std::uint64_t stream, std::string_view bytes) {
+// What arrives while a request waits for its answer (events, anchors) goes here.
+using OnOther = std::function<void(const v1::Envelope&)>;
+
+v1::Envelope append(ServerConnection& control, std::uint64_t stream, std::string_view bytes, const OnOther& on_other = {}) {
   v1::Request r;
   r.mutable_append_stream()->set_stream(stream);
   r.mutable_append_stream()->set_utf8(std::string(bytes));
-  return control.await_answer(control.send(r), 5s);
+  return control.await_answer(control.send(r), 5s, on_other);
 }
 
-v1::Envelope close_stream(ServerConnection& control, std::uint64_t stream) {
+v1::Envelope close_stream(ServerConnection& control, std::uint64_t stream, const OnOther& on_other = {}) {
   v1::Request r;
   r.mutable_close_stream()->set_stream(stream);
-  return control.await_answer(control.send(r), 5s);
+  return control.await_answer(control.send(r), 5s, on_other);
 }
 
 v1::Request speak_request(const std::string& text, bool interrupt = false) {
@@ -82,6 +85,11 @@ void take_event(const v1::Envelope& m, std::uint64_t utterance, Heard& heard) {
     case v1::UtteranceEvent::MARK: heard.marks.push_back(m.utterance_event().mark()); break;
     default: break;
   }
+}
+
+// Records the utterance's events that arrive while a request waits for its answer.
+OnOther into(Heard& heard, std::uint64_t utterance) {
+  return [&heard, utterance](const v1::Envelope& m) { take_event(m, utterance, heard); };
 }
 
 // Reads until the utterance has started (at most 5 s).
@@ -132,11 +140,11 @@ TEST_CASE("a stream split at every byte of a multi-byte text is one utterance wi
   const std::uint64_t stream = open_ok(control);
   Heard heard;
   for (std::size_t i = 0; i < text.size(); ++i) {
-    const v1::Envelope answer = append(control, stream, text.substr(i, 1));
+    const v1::Envelope answer = append(control, stream, text.substr(i, 1), into(heard, stream));
     REQUIRE(answer.has_result());
     CHECK(answer.result().appended().received_bytes() == i + 1);
   }
-  const v1::Envelope closed = close_stream(control, stream);
+  const v1::Envelope closed = close_stream(control, stream, into(heard, stream));
   REQUIRE(closed.has_result());
   CHECK(closed.result().appended().closed());
   heard = listen(control, stream, heard);
@@ -178,8 +186,8 @@ TEST_CASE("speech starts before the stream closes, waits through a stall, and go
   }
   CHECK(stalled);
   CHECK_FALSE(heard.ended());
-  REQUIRE(append(control, stream, "ond one follows.").has_result());
-  REQUIRE(close_stream(control, stream).has_result());
+  REQUIRE(append(control, stream, "ond one follows.", into(heard, stream)).has_result());
+  REQUIRE(close_stream(control, stream, into(heard, stream)).has_result());
   heard = listen(control, stream, heard);
   CHECK(heard.started == 1);
   CHECK(heard.finished == 1);
@@ -223,7 +231,7 @@ TEST_CASE("an interrupting Speak and Stop end a stream; later fragments are refu
   const std::uint64_t stream = open_ok(control, "A stream that is interrupted while it speaks. It goes on and on.");
   Heard heard = until_started(control, stream);
   REQUIRE(heard.started == 1);
-  const v1::Envelope spoken = control.await_answer(control.send(speak_request("Now me.", true)), 5s);
+  const v1::Envelope spoken = control.await_answer(control.send(speak_request("Now me.", true)), 5s, into(heard, stream));
   REQUIRE(spoken.has_result());
   heard = listen(control, stream, heard, 5s);
   CHECK(heard.cancelled == 1);
@@ -288,9 +296,11 @@ TEST_CASE("SSML marks inside a stream are honoured, split across fragments") {
       "<speak>Hello <mark name=\"first\"/> there. Next <prosody rate=\"slow\">slowly, <mark name=\"second\"/> "
       "said.</prosody> End.</speak>";
   const std::uint64_t stream = open_ok(control, {}, true);
-  for (std::size_t i = 0; i < ssml.size(); i += 7) REQUIRE(append(control, stream, ssml.substr(i, 7)).has_result());
-  REQUIRE(close_stream(control, stream).has_result());
-  const Heard heard = listen(control, stream);
+  Heard heard;
+  for (std::size_t i = 0; i < ssml.size(); i += 7)
+    REQUIRE(append(control, stream, ssml.substr(i, 7), into(heard, stream)).has_result());
+  REQUIRE(close_stream(control, stream, into(heard, stream)).has_result());
+  heard = listen(control, stream, heard);
   CHECK(heard.finished == 1);
   CHECK(heard.marks == std::vector<std::string>{"first", "second"});
 }

@@ -146,7 +146,8 @@ TEST_CASE("pieces of only spaces and punctuation are skipped, their text counted
   REQUIRE(piece);
   CHECK(piece->text == " Two.");
   CHECK(piece->first_code_point == 8);
-  CHECK(piece->last);
+  // (Whether it is the last depends on whether the close came before it was taken.)
+  if (!piece->last) CHECK_FALSE(s.next_piece(kNotCancelled, always_low));
 }
 
 TEST_CASE("an ended stream refuses fragments") {
