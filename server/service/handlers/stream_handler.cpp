@@ -63,9 +63,7 @@ void StreamHandler::open(ServiceClient& client, const v1::OpenStream& request, R
   if (const std::size_t n = open_streams(client.id()); n >= options_.max_per_client)
     return reply.error(v1::ERROR_QUEUE_FULL, "this connection has " + std::to_string(n) +
                                                  " streams open, its limit; close one first");
-  if (request.text().size() > options_.max_fragment_bytes)
-    return reply.error(v1::ERROR_TOO_LARGE, "the fragment is " + std::to_string(request.text().size()) +
-                                                " bytes; the limit is " + std::to_string(options_.max_fragment_bytes));
+  if (!fragment_fits(request.text(), reply)) return;
   auto text = std::make_shared<TextStream>(options_.rules, StreamLimits{options_.max_unspoken_bytes, max_text_bytes_},
                                            request.ssml());
   if (auto refused = text->append(request.text())) return reply.error(error_code(refused->kind), refused->message);
@@ -82,9 +80,7 @@ void StreamHandler::open(ServiceClient& client, const v1::OpenStream& request, R
 void StreamHandler::append(ServiceClient& client, std::uint64_t id, std::string_view fragment, Reply& reply) {
   const auto it = find(client, id, reply);
   if (it == streams_.end()) return;
-  if (fragment.size() > options_.max_fragment_bytes)
-    return reply.error(v1::ERROR_TOO_LARGE, "the fragment is " + std::to_string(fragment.size()) +
-                                                " bytes; the limit is " + std::to_string(options_.max_fragment_bytes));
+  if (!fragment_fits(fragment, reply)) return;
   if (auto refused = it->second.text->append(fragment)) return reply.error(error_code(refused->kind), refused->message);
   answer_state(it->first, *it->second.text, reply);
 }
@@ -93,9 +89,7 @@ void StreamHandler::close(ServiceClient& client, std::uint64_t id, std::string_v
   const auto it = find(client, id, reply);
   if (it == streams_.end()) return;
   TextStream& text = *it->second.text;
-  if (fragment.size() > options_.max_fragment_bytes)
-    return reply.error(v1::ERROR_TOO_LARGE, "the fragment is " + std::to_string(fragment.size()) +
-                                                " bytes; the limit is " + std::to_string(options_.max_fragment_bytes));
+  if (!fragment_fits(fragment, reply)) return;
   if (!fragment.empty())
     if (auto refused = text.append(fragment)) return reply.error(error_code(refused->kind), refused->message);
   if (const std::size_t dropped = text.close())
@@ -103,6 +97,13 @@ void StreamHandler::close(ServiceClient& client, std::uint64_t id, std::string_v
                        "the stream's text ended inside a UTF-8 character: its last " + std::to_string(dropped) +
                            " bytes were dropped; the stream is closed and the rest is spoken");
   answer_state(it->first, text, reply);
+}
+
+bool StreamHandler::fragment_fits(std::string_view fragment, Reply& reply) const {
+  if (fragment.size() <= options_.max_fragment_bytes) return true;
+  reply.error(v1::ERROR_TOO_LARGE, "the fragment is " + std::to_string(fragment.size()) + " bytes; the limit is " +
+                                       std::to_string(options_.max_fragment_bytes));
+  return false;
 }
 
 std::map<UtteranceId, StreamHandler::Stream>::iterator StreamHandler::find(const ServiceClient& client,

@@ -49,6 +49,8 @@ class StreamHandler final : public RequestHandler {
   // The stream a request names (0: the client's newest open one); sends the Error when none.
   std::map<UtteranceId, Stream>::iterator find(const ServiceClient& client, std::uint64_t id, Reply& reply);
   std::size_t open_streams(std::uint64_t owner) const;
+  // Whether a fragment is within --stream-fragment-kb; sends ERROR_TOO_LARGE when not.
+  bool fragment_fits(std::string_view fragment, Reply& reply) const;
   void answer_state(UtteranceId id, const TextStream& text, Reply& reply) const;
   void forget_finished();
   void watch_idle();
