@@ -12,6 +12,9 @@
 //                  gathered write would be; one syscall per peer all the same)
 //   io-uring       one thread, every send queued in an io_uring and submitted together: one
 //                  system call for all peers (liburing), the kernel sending inline
+//   io-uring-async the same, each send flagged IOSQE_ASYNC: the kernel's worker threads send,
+//                  on any CPU, and the submission returns at once
+//   two-rings      two threads, each submitting its half of the peers in its own io_uring
 //
 // It also says whether io_uring may be used here (io_uring_setup is probed).
 //   avspeech_fanout_bench [--peers 1000] [--rounds 20] [--bytes 2000] [--json FILE]
@@ -152,6 +155,28 @@ void send_all(const std::vector<int>& fds, std::size_t from, std::size_t to, con
       fail("send");
 }
 
+// Sends to fds[from, to) with one io_uring submission. `flags`: IOSQE_ASYNC hands every
+// send to the kernel's io-wq worker threads instead of running it inline in the submission,
+// so that the sends may run on every CPU while this thread returns.
+void uring_send(const std::vector<int>& fds, std::size_t from, std::size_t to, const std::vector<char>& m,
+                unsigned flags) {
+  io_uring ring;
+  const auto count = static_cast<unsigned>(to - from);
+  if (io_uring_queue_init(count, &ring, 0) != 0) fail("io_uring_queue_init");
+  for (std::size_t i = from; i < to; ++i) {
+    io_uring_sqe* sqe = io_uring_get_sqe(&ring);
+    io_uring_prep_send(sqe, fds[i], m.data(), m.size(), MSG_NOSIGNAL);
+    sqe->flags |= flags;
+  }
+  if (io_uring_submit_and_wait(&ring, count) < 0) fail("io_uring_submit");
+  io_uring_cqe* cqe = nullptr;
+  for (unsigned done = 0; done < count; ++done) {
+    if (io_uring_wait_cqe(&ring, &cqe) != 0 || cqe->res != static_cast<int>(m.size())) fail("io_uring send");
+    io_uring_cqe_seen(&ring, cqe);
+  }
+  io_uring_queue_exit(&ring);
+}
+
 const std::vector<std::pair<std::string, Sender>>& senders() {
   static const std::vector<std::pair<std::string, Sender>> all = {
       {"one-thread", [](const std::vector<int>& fds, const std::vector<char>& m) { send_all(fds, 0, fds.size(), m); }},
@@ -168,18 +193,14 @@ const std::vector<std::pair<std::string, Sender>>& senders() {
            if (writev(fd, pieces, 2) != static_cast<ssize_t>(m.size())) fail("writev");
          }
        }},
-      {"io-uring",
+      {"io-uring", [](const std::vector<int>& fds, const std::vector<char>& m) { uring_send(fds, 0, fds.size(), m, 0); }},
+      {"io-uring-async",
+       [](const std::vector<int>& fds, const std::vector<char>& m) { uring_send(fds, 0, fds.size(), m, IOSQE_ASYNC); }},
+      {"two-rings",
        [](const std::vector<int>& fds, const std::vector<char>& m) {
-         io_uring ring;
-         if (io_uring_queue_init(static_cast<unsigned>(fds.size()), &ring, 0) != 0) fail("io_uring_queue_init");
-         for (const int fd : fds) io_uring_prep_send(io_uring_get_sqe(&ring), fd, m.data(), m.size(), MSG_NOSIGNAL);
-         if (io_uring_submit_and_wait(&ring, static_cast<unsigned>(fds.size())) < 0) fail("io_uring_submit");
-         io_uring_cqe* cqe = nullptr;
-         for (std::size_t done = 0; done < fds.size(); ++done) {
-           if (io_uring_wait_cqe(&ring, &cqe) != 0 || cqe->res != static_cast<int>(m.size())) fail("io_uring send");
-           io_uring_cqe_seen(&ring, cqe);
-         }
-         io_uring_queue_exit(&ring);
+         std::thread other([&] { uring_send(fds, fds.size() / 2, fds.size(), m, 0); });
+         uring_send(fds, 0, fds.size() / 2, m, 0);
+         other.join();
        }},
   };
   return all;
