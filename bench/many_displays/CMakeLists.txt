@@ -19,6 +19,7 @@ add_executable(avspeech_many_displays
   main.cpp
   bench_options.cpp
   figures.cpp
+  packet_tap.cpp
   run_benchmark.cpp)
 target_include_directories(avspeech_many_displays PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_many_displays PRIVATE

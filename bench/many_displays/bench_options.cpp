@@ -28,7 +28,9 @@ bool parse_bench_options(int argc, char** argv, BenchOptions& o, int& status) {
        "avspeechd's --log-level (its log goes to a file, shown on failure)")
       ("connect-spacing-us", po::value(&spacing_us)->default_value(spacing_us), "time between two displays' connects")
       ("settle-ms", po::value(&settle_ms)->default_value(settle_ms), "wait after all displays are ready")
-      ("gap-ms", po::value(&gap_ms)->default_value(gap_ms), "wait between utterances");
+      ("gap-ms", po::value(&gap_ms)->default_value(gap_ms), "wait between utterances")
+      ("packet-tap", po::value(&o.packet_tap)->default_value(o.packet_tap),
+       "capture the server's segments on lo for when each first chunk was sent (needs CAP_NET_RAW)");
   try {
     po::variables_map vm;
     po::store(po::parse_command_line(argc, argv, d), vm);

@@ -24,6 +24,9 @@ struct BenchOptions {
   std::chrono::milliseconds gap{500};            // between one utterance's end and the next Speak
   std::chrono::milliseconds ready_timeout{20000};  // on top of displays x connect_spacing
   std::chrono::milliseconds utterance_timeout{30000};
+  // Capture the server's segments on loopback (PacketTap) for when each first chunk was
+  // really sent; off, or without CAP_NET_RAW, only the displays' receive stamps are measured.
+  bool packet_tap = true;
 };
 
 // Fills `options` from argv; returns false with `status` set when the program should exit

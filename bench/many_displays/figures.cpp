@@ -37,6 +37,20 @@ int total_missing(const TransportFigures& f) {
   return n;
 }
 
+int total_unseen(const TransportFigures& f) {
+  int n = 0;
+  for (const auto& u : f.utterances) n += u.unseen;
+  return n;
+}
+
+// The capture saw every first chunk: its figures are the fan-out's (the receive stamps are
+// only upper bounds, see PacketTap).
+bool captured_all(const RunFigures& f) {
+  const TransportFigures& tcp = f.transports.front();
+  return f.packet_tap == "on" && f.packet_tap_dropped == 0 && total_unseen(tcp) == 0 &&
+         !pooled(tcp, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_sent_ms; }).empty();
+}
+
 int total_incomplete(const TransportFigures& f) {
   int n = 0;
   for (const auto& u : f.utterances) n += u.incomplete;
@@ -66,12 +80,17 @@ struct Target {
 // Issue 5's targets, for the TCP displays (the first transport).
 std::vector<Target> targets(const RunFigures& f) {
   const TransportFigures& tcp = f.transports.front();
-  const Summary first = summarize(pooled(tcp, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_ms; }));
+  const bool sent = captured_all(f);
+  const Summary first = summarize(pooled(tcp, [&](const UtteranceFigures& u) -> const auto& {
+    return sent ? u.from_speak_sent_ms : u.from_speak_ms;
+  }));
   const Summary clock = summarize(magnitudes(tcp.clock_error_us));
   const double peak_mb = static_cast<double>(f.server_memory_end.peak_kb) / 1024.0;
   const bool everyone = total_missing(tcp) == 0 && tcp.displays_lost == 0 && first.n > 0;
   return {
-      {"every display has the first chunk (max, from Speak)", "first_chunk_max_ms", kFirstChunkTargetMs,
+      {sent ? "every display has the first chunk (max, Speak to sent)"
+            : "every display has the first chunk (max, Speak to rx stamp)",
+       "first_chunk_max_ms", kFirstChunkTargetMs,
        everyone ? first.max : INFINITY, "ms", everyone && first.max <= kFirstChunkTargetMs},
       {"clock-estimate error, p99 of |error|", "clock_error_p99_us", kClockErrorTargetUs, clock.p99, "us",
        clock.n > 0 && clock.p99 <= kClockErrorTargetUs},
@@ -84,25 +103,32 @@ std::vector<Target> targets(const RunFigures& f) {
 void print_transport(const TransportFigures& t, std::ostream& o) {
   o << t.displays << " " << transport_name(t.transport) << " displays\n";
   o << "First timeline chunk at each display, ms (p50 / p99 / max over displays)\n";
-  o << "  utt  audio s  displays |  from Speak (kernel rx) | from Speak (read here) |  from STARTED (heard)\n";
-  const auto row = [&](const std::string& label, double audio_s, std::size_t n, const std::vector<double>& speak,
-                       const std::vector<double>& read, const std::vector<double>& started) {
+  o << "  utt  audio s  displays |  from Speak (sent, lo)  | from Speak (kernel rx) | from Speak (read here) |"
+       "  from STARTED (heard)\n";
+  const auto row = [&](const std::string& label, double audio_s, std::size_t n, const std::vector<double>& sent,
+                       const std::vector<double>& speak, const std::vector<double>& read,
+                       const std::vector<double>& started) {
     o << std::setw(5) << label << std::setw(9) << (audio_s > 0 ? fixed(audio_s, 2) : std::string("")) << std::setw(10)
-      << n << " |" << summary_cells(summarize(speak), 2) << " |" << summary_cells(summarize(read), 2) << " |"
+      << n << " |" << (sent.empty() ? std::string(27, ' ') : summary_cells(summarize(sent), 2)) << " |"
+      << summary_cells(summarize(speak), 2) << " |" << summary_cells(summarize(read), 2) << " |"
       << summary_cells(summarize(started), 2) << "\n";
   };
   for (const auto& u : t.utterances)
-    row(std::to_string(u.id), u.audio_s, u.from_speak_ms.size(), u.from_speak_ms, u.from_speak_read_ms,
-        u.from_started_ms);
+    row(std::to_string(u.id), u.audio_s, u.from_speak_ms.size(), u.from_speak_sent_ms, u.from_speak_ms,
+        u.from_speak_read_ms, u.from_started_ms);
   const auto all_speak = pooled(t, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_ms; });
-  row("all", 0, all_speak.size(), all_speak,
-      pooled(t, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_read_ms; }),
+  row("all", 0, all_speak.size(), pooled(t, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_sent_ms; }),
+      all_speak, pooled(t, [](const UtteranceFigures& u) -> const auto& { return u.from_speak_read_ms; }),
       pooled(t, [](const UtteranceFigures& u) -> const auto& { return u.from_started_ms; }));
   o << "  missing first chunks: " << total_missing(t) << ", timelines with a gap or no final chunk: "
     << total_incomplete(t) << ", displays lost: " << t.displays_lost
-    << (t.first_loss.empty() ? "" : " (first: " + t.first_loss + ")") << "\n";
-  o << "  (kernel rx: the socket's receive stamp; read here: when this one-thread process got to that\n"
-       "   display, which adds its own queueing; from STARTED: negative = before the first sample is heard)\n\n";
+    << (t.first_loss.empty() ? "" : " (first: " + t.first_loss + ")");
+  if (t.transport == Transport::tcp) o << ", first chunks the capture did not see: " << total_unseen(t);
+  o << "\n";
+  o << "  (sent, lo: when the server's segment left on loopback, from a packet capture; kernel rx: the\n"
+       "   socket's receive stamp, which TCP moves to a later segment's when two arrive before a read,\n"
+       "   so an upper bound here; read here: when this one-thread process got to that display; from\n"
+       "   STARTED: negative = before the first sample is heard)\n\n";
 
   const Summary error = summarize(magnitudes(t.clock_error_us));
   const Summary signed_error = summarize(t.clock_error_us);
@@ -127,6 +153,9 @@ void print_report(const RunFigures& f, std::ostream& o) {
     << " utterances; connected, welcomed and clock-burst done in " << fixed(f.connect_s, 2) << " s (server CPU "
     << fixed(f.server_cpu_connect_s, 2) << " s)\n\n";
 
+  o << "packet capture on lo: " << f.packet_tap;
+  if (f.packet_tap == "on") o << ", segments dropped: " << f.packet_tap_dropped;
+  o << "\n\n";
   for (const auto& t : f.transports) print_transport(t, o);
 
   const double cpu_percent = f.speaking_s > 0 ? 100.0 * f.server_cpu_speaking_s / f.speaking_s : 0;
@@ -143,7 +172,7 @@ void print_report(const RunFigures& f, std::ostream& o) {
 
   o << "Targets (issue 5; the TCP displays)\n";
   for (const auto& t : targets(f))
-    o << "  " << std::left << std::setw(52) << t.name << std::right << std::setw(10) << fixed(t.value, 2) << " "
+    o << "  " << std::left << std::setw(56) << t.name << std::right << std::setw(10) << fixed(t.value, 2) << " "
       << t.unit << "  target <= " << fixed(t.target, 0) << " " << t.unit << "  " << (t.met ? "met" : "MISSED")
       << "\n";
 }
@@ -159,6 +188,8 @@ std::string first_chunk_json(const TransportFigures& t) {
                          .add("utterance", static_cast<std::uint64_t>(u.id))
                          .add("text", u.text)
                          .add("audio_s", u.audio_s)
+                         .add_raw("from_speak_sent_ms", bench::summary_json(summarize(u.from_speak_sent_ms)))
+                         .add("unseen", u.unseen)
                          .add_raw("from_speak_ms", bench::summary_json(summarize(u.from_speak_ms)))
                          .add_raw("from_speak_read_ms", bench::summary_json(summarize(u.from_speak_read_ms)))
                          .add_raw("from_started_ms", bench::summary_json(summarize(u.from_started_ms)))
@@ -169,6 +200,9 @@ std::string first_chunk_json(const TransportFigures& t) {
   per_utterance += "]";
   const auto pooled_summary = [&](auto values_of) { return bench::summary_json(summarize(pooled(t, values_of))); };
   return JsonLine()
+      .add_raw("from_speak_sent_ms",
+               pooled_summary([](const UtteranceFigures& u) -> const auto& { return u.from_speak_sent_ms; }))
+      .add("unseen", total_unseen(t))
       .add_raw("from_speak_ms", pooled_summary([](const UtteranceFigures& u) -> const auto& { return u.from_speak_ms; }))
       .add_raw("from_speak_read_ms",
                pooled_summary([](const UtteranceFigures& u) -> const auto& { return u.from_speak_read_ms; }))
@@ -232,6 +266,7 @@ std::string report_json(const RunFigures& f) {
                               .add("seconds", f.connect_s)
                               .add("server_cpu_s", f.server_cpu_connect_s)
                               .str())
+      .add_raw("packet_tap", JsonLine().add("status", f.packet_tap).add("dropped", static_cast<std::int64_t>(f.packet_tap_dropped)).str())
       .add_raw("first_chunk", first_chunk_json(tcp))
       .add_raw("clock", clock_json(tcp))
       .add_raw("server", JsonLine()

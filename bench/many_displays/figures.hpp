@@ -28,6 +28,10 @@ struct UtteranceFigures {
   // and from the STARTED event's DAC time (negative: the chunk came before the first sample
   // was heard).
   std::vector<double> from_speak_ms, from_speak_read_ms, from_started_ms;
+  // From the Speak request to when the server's segment carrying the first chunk left on
+  // loopback (PacketTap), one per display the capture saw it for; `unseen`: the others.
+  std::vector<double> from_speak_sent_ms;
+  int unseen = 0;
   int missing = 0;     // displays that never got a chunk of it
   int incomplete = 0;  // displays whose chunks had a gap or no final one
 };
@@ -49,6 +53,8 @@ struct RunFigures {
   bench::Machine machine;
   std::string load_average_after;
   int displays_ready = 0;           // of both transports
+  std::string packet_tap = "off";   // "on", "off", or why it could not be opened
+  unsigned packet_tap_dropped = 0;  // segments the capture lost (its buffer was full)
   double connect_s = 0;             // first connect until every display was welcomed with a clock burst
   double server_cpu_connect_s = 0;  // avspeechd's CPU over the same period
   // TCP first, then WebSocket when there are any (options.websocket_displays).

@@ -61,6 +61,7 @@ class LightDisplay : AsyncLink::Listener {
   void close() { connection_->close(); }
 
   Transport transport() const { return transport_; }
+  std::uint16_t local_port() const { return connection_->local_port(); }
   bool welcomed() const { return welcomed_; }
   bool failed() const { return !failure_.empty(); }
   const std::string& failure() const { return failure_; }

@@ -4,6 +4,8 @@
 #include <iostream>
 #include <stdexcept>
 
+#include <google/protobuf/io/coded_stream.h>
+
 #include <boost/asio/redirect_error.hpp>
 #include <boost/asio/use_awaitable.hpp>
 
@@ -21,6 +23,23 @@ namespace {
 
 double ns_to_ms(std::int64_t ns) { return static_cast<double>(ns) / 1e6; }
 double ns_to_s(std::int64_t ns) { return static_cast<double>(ns) / 1e9; }
+
+// Whether a captured segment carries a timeline chunk of `utterance`. A write from the server
+// begins with a whole frame unless it finishes one a socket took only part of; such a
+// segment does not parse and is passed over.
+bool carries_timeline_of(std::string_view segment, UtteranceId utterance) {
+  google::protobuf::io::CodedInputStream in(reinterpret_cast<const std::uint8_t*>(segment.data()),
+                                            static_cast<int>(segment.size()));
+  v1::Envelope message;
+  std::uint32_t length = 0;
+  while (in.ReadVarint32(&length)) {
+    const auto limit = in.PushLimit(static_cast<int>(length));
+    if (!message.ParseFromCodedStream(&in) || !in.ConsumedEntireMessage()) return false;
+    in.PopLimit(limit);
+    if (message.has_timeline() && message.timeline().utterance() == utterance) return true;
+  }
+  return false;
+}
 
 }  // namespace
 
@@ -137,11 +156,19 @@ asio::awaitable<void> Benchmark::speak(std::size_t index, RunFigures& figures) {
   request.mutable_request()->set_id(request_id);
   request.mutable_request()->mutable_speak()->set_text(s.text);
   const auto deadline = steady_clock::now() + options_.utterance_timeout;
+  bool capturing = tap_ != nullptr;
+  if (capturing) tap_->open();
   s.speak_sent_ns = to_ns(local_now());
   co_await control_.send(request);
   for (;;) {
     const v1::Envelope m = co_await control_.receive(deadline);
     check();
+    // Closed as soon as every display has read the chunk (so the capture surely holds it),
+    // checked as the control connection's messages come: the result, STARTED, ...
+    if (capturing && s.id != 0 && every_tcp_display_has(s.id)) {
+      take_capture(s);
+      capturing = false;
+    }
     if (m.has_error() && m.error().request_id() == request_id)
       throw std::runtime_error("Speak refused: " + m.error().message());
     if (m.has_result() && m.result().request_id() == request_id) s.id = m.result().speak().utterance();
@@ -156,8 +183,29 @@ asio::awaitable<void> Benchmark::speak(std::size_t index, RunFigures& figures) {
       throw std::runtime_error("utterance " + std::to_string(s.id) + " did not finish: " +
                                v1::UtteranceEvent::Kind_Name(e.kind()) + " " + e.message());
   }
+  if (capturing) take_capture(s);
   spoken_.push_back(s);
   read_clocks(figures);
+}
+
+bool Benchmark::every_tcp_display_has(UtteranceId utterance) const {
+  for (const auto& d : displays_)
+    if (d->transport() == Transport::tcp && !d->failed() && !d->arrival(utterance)) return false;
+  return true;
+}
+
+void Benchmark::take_capture(Spoken& s) {
+  if (display_on_port_.empty())
+    for (std::size_t i = 0; i < displays_.size(); ++i)
+      if (displays_[i]->transport() == Transport::tcp) display_on_port_[displays_[i]->local_port()] = i;
+  s.first_chunk_sent_ns.assign(displays_.size(), 0);
+  tap_->close([&](std::int64_t stamp_ns, std::uint16_t to_port, std::string_view payload) {
+    const auto display = display_on_port_.find(to_port);
+    if (display == display_on_port_.end()) return;
+    std::int64_t& sent = s.first_chunk_sent_ns[display->second];
+    if (sent == 0 && carries_timeline_of(payload, s.id)) sent = stamp_ns;
+  });
+  tap_dropped_ += tap_->dropped();
 }
 
 TransportFigures& Benchmark::of(RunFigures& figures, Transport transport) {
@@ -188,8 +236,14 @@ void Benchmark::gather_arrivals(RunFigures& figures) const {
       u.text = s.text;
       u.audio_s = s.started_ns > 0 ? ns_to_s(s.finished_ns - s.started_ns) : 0;
     }
-    for (const auto& d : displays_) {
+    for (std::size_t i = 0; i < displays_.size(); ++i) {
+      const auto& d = displays_[i];
       UtteranceFigures& u = of(figures, d->transport()).utterances.back();
+      if (d->transport() == Transport::tcp && !s.first_chunk_sent_ns.empty()) {
+        const std::int64_t sent = s.first_chunk_sent_ns[i];
+        if (sent != 0) u.from_speak_sent_ms.push_back(ns_to_ms(sent - s.speak_sent_ns));
+        else ++u.unseen;
+      }
       const TimelineArrival* a = d->arrival(s.id);
       if (!a) {
         ++u.missing;
@@ -217,6 +271,15 @@ asio::awaitable<RunFigures> Benchmark::run() {
   of(f, Transport::tcp).displays = options_.displays;
   if (options_.websocket_displays > 0) of(f, Transport::websocket).displays = options_.websocket_displays;
   const Listeners server = co_await wait_for_daemon();
+  if (options_.packet_tap) {
+    try {
+      tap_ = std::make_unique<PacketTap>(server.tcp.port());
+      f.packet_tap = "on";
+    } catch (const std::exception& e) {
+      f.packet_tap = e.what();
+      std::cerr << e.what() << "; measuring with the displays' receive stamps only\n";
+    }
+  }
   co_await control_.connect(server.tcp, steady_clock::now() + std::chrono::seconds(5));
   co_await sleep_for(std::chrono::milliseconds(200));  // the daemon's start-up settles
   if (const auto m = memory_use(daemon_.pid())) f.server_rss_before_displays_kb = m->rss_kb;
@@ -249,6 +312,7 @@ asio::awaitable<RunFigures> Benchmark::run() {
   read_clocks(f);  // and once more at the end
   if (const auto m = memory_use(daemon_.pid())) f.server_memory_end = *m;
   gather_arrivals(f);
+  f.packet_tap_dropped = tap_dropped_;
   f.load_average_after = bench::load_average();
   close();
   co_return f;

@@ -2,8 +2,10 @@
 // One run: the displays connect and get their clock estimates, the control connection
 // speaks the utterances one after another, and the figures are gathered. Everything runs
 // as one coroutine on the caller's io_context, next to the displays' own handlers.
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
@@ -16,6 +18,7 @@
 #include "bench/many_displays/daemon_process.hpp"
 #include "bench/many_displays/figures.hpp"
 #include "bench/many_displays/light_display.hpp"
+#include "bench/many_displays/packet_tap.hpp"
 
 namespace avspeech::many_displays {
 
@@ -49,6 +52,11 @@ class Benchmark {
   // The figures of the displays on `transport`.
   static TransportFigures& of(RunFigures& figures, Transport transport);
   void read_clocks(RunFigures& figures) const;
+  bool every_tcp_display_has(UtteranceId utterance) const;
+  struct Spoken;
+  // Ends the capture window of `s` and finds, for each TCP display, the segment that
+  // carried the utterance's first chunk.
+  void take_capture(Spoken& s);
   void gather_arrivals(RunFigures& figures) const;
   std::int64_t server_cpu_ns();
 
@@ -66,8 +74,14 @@ class Benchmark {
     std::string text;
     std::int64_t speak_sent_ns = 0;
     std::int64_t started_ns = 0, finished_ns = 0;  // the events' DAC times
+    // Per display (as displays_), when the segment with its first chunk left; 0: not seen.
+    // Empty without a capture.
+    std::vector<std::int64_t> first_chunk_sent_ns;
   };
   std::vector<Spoken> spoken_;
+  std::unique_ptr<PacketTap> tap_;  // none: --packet-tap false, or no CAP_NET_RAW
+  unsigned tap_dropped_ = 0;
+  std::unordered_map<std::uint16_t, std::size_t> display_on_port_;  // the TCP displays' local ports
 };
 
 }  // namespace avspeech::many_displays

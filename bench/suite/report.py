@@ -56,9 +56,11 @@ def checks(figures):
     many = steps.get("many_displays")
     if many:
         displays = many["config"]["displays"]
-        first = many["first_chunk"]["from_speak_ms"]
-        rows.append(("%d TCP displays: every one has the first chunk (max from Speak)" % displays, _ms(first["max"], 1),
-                     "≤ 20 ms", first["max"] <= 20.0))
+        # The benchmark's own verdict: measured at the sending end by its packet capture when it
+        # saw every first chunk, otherwise by the displays' receive stamps (an upper bound).
+        first = next(t for t in many["targets"] if t["key"] == "first_chunk_max_ms")
+        rows.append(("%d TCP displays: %s" % (displays, first["name"].replace("every display has the ", "")),
+                     _ms(first["value"], 1), "≤ 20 ms", first["met"]))
         clock_p99 = many["clock"]["abs_error_us"]["p99"] / 1000
         rows.append(("%d TCP displays: clock error p99" % displays, _ms(clock_p99), "≤ 1 ms", clock_p99 <= 1.0))
         memory = many["server"]["vm_hwm_kb"] / 1024
@@ -181,7 +183,9 @@ def _many_section(many):
                   "(`/ws`, binary messages); their receive times are the kernel's stamps as on TCP.", ""]
     lines += ["| figure | " + " | ".join("%s p50 | p99 | max" % name for name, _, _ in groups) + " |",
               "|---|" + "---:|---:|---:|" * len(groups)]
-    rows = [("Speak written → a display's first timeline chunk (kernel receive time)",
+    rows = [("Speak written → the segment with a display's first timeline chunk left (packet capture on lo)",
+             lambda g: g["first_chunk"].get("from_speak_sent_ms", {"n": 0}), 1, 2),
+            ("Speak written → a display's first timeline chunk (kernel receive stamp; an upper bound)",
              lambda g: g["first_chunk"]["from_speak_ms"], 1, 2),
             ("the same, when the benchmark's one thread read it", lambda g: g["first_chunk"]["from_speak_read_ms"], 1, 2),
             ("first chunk relative to the first sample heard (negative: before)",

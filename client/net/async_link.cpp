@@ -62,9 +62,11 @@ void AsyncLink::connect() {
 
 void AsyncLink::connect_tcp(tcp::socket& socket, const HostPort& address, std::uint64_t generation,
                             std::function<void()> connected) {
-  auto done = [this, generation, connected = std::move(connected)](boost::system::error_code ec) {
+  auto done = [this, &socket, generation, connected = std::move(connected)](boost::system::error_code ec) {
     if (!current(generation)) return;
     if (ec) return fail("cannot connect to " + options_.server + ": " + ec.message());
+    boost::system::error_code unknown;
+    local_port_ = socket.local_endpoint(unknown).port();
     connected();
   };
   // A numeric address needs no resolver (whose work runs on a thread of its own).

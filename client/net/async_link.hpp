@@ -67,6 +67,8 @@ class AsyncLink : ProtocolClient::Listener {
   // The read whose messages are being handled (its kernel stamp and read time), for a
   // listener that wants to know when a message arrived.
   const Received& last_receive() const { return last_receive_; }
+  // This end's TCP port once connected (0 before): for finding the connection in a capture.
+  std::uint16_t local_port() const { return local_port_; }
 
  protected:
   AsyncLink(boost::asio::io_context& io, Options options, Listener& listener);
@@ -124,6 +126,7 @@ class AsyncLink : ProtocolClient::Listener {
   bool closed_ = false;
   std::optional<std::int64_t> armed_tick_ns_;  // what the clock timer waits for
   Received last_receive_;
+  std::uint16_t local_port_ = 0;
   std::chrono::milliseconds backoff_{0};
   std::mt19937 jitter_;
   std::uint64_t generation_ = 0;  // handlers of an earlier connection ignore themselves
