@@ -478,15 +478,14 @@ TEST_CASE("PortAudio plays through PulseAudio: the null sink hears the utterance
   CHECK(a.ended.position == static_cast<SampleIndex>(a.played.size()));
   CHECK(a.ended.state == PlaybackState::stopped);
 
-  // (b) The clock advances at the real playback rate and never goes back by more than the
-  // device's timing jitter: a periodic anchor from the refitted line may place the position
-  // a few samples behind the previous anchor's extrapolation (seen once under the
-  // sanitizers: 6.8 samples, 0.3 ms), which no display can show; a device stall or a wrong
-  // rate goes back by whole buffers.
+  // (b) The clock advances at the real playback rate and never goes back. (A re-fit that
+  // moves the line later is slewed, not stepped: AudioClock::continue_previous_line, after
+  // a 6.8-sample step back once failed this under the sanitizers.)
   const ClockFit c = fit_clock(a);
   REQUIRE(c.readings > 100);
   CHECK(std::abs(c.fit.slope / rate - 1) < 0.01);
-  CHECK(c.worst_step_back < rate / 1000.0);  // under 1 ms
+  INFO("worst step back " << c.worst_step_back << " samples");
+  CHECK(c.steps_back == 0);
 
   std::printf("RESULT: correlation peak %.5f, lag %.2f ms; clock slope %.2f samples/s (%+.3f%%), %zu steps back; "
               "dating %+.1f / %+.1f ms; %zu attempt(s) skipped\n",

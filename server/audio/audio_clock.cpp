@@ -72,8 +72,28 @@ void AudioClock::issue(const PlaybackEvent& e, AudioAnchor::Reason reason, std::
   a.rate_millihertz = std::llround(rate_hz_ * 1000.0);
   a.state = e.state;
   a.reason = reason;
+  if (reason == AudioAnchor::Reason::periodic && !anchor_now_) continue_previous_line(a);
   history_.add(a);
   out.push_back(a);
+}
+
+// A periodic anchor from the re-fitted line can place its sample a little behind where the
+// previous anchor's line has it by then: the fit moves by a fraction of a millisecond as
+// ticks enter and leave its window (6.8 samples, 0.3 ms, seen under the sanitizers). Taken as
+// it is, every reader's position would step back. Such an anchor starts instead where the
+// previous line is at its time and runs slower by just enough to be back on the fitted line
+// by the next periodic anchor: 0.3 ms over 0.9 s is 330 ppm slower, which no face can show.
+// A larger difference is the device's timing jumping (kOffLineJumpNs): that is shown as it is.
+void AudioClock::continue_previous_line(AudioAnchor& a) const {
+  const AudioAnchor* previous = history_.latest();
+  if (!previous || previous->state != PlaybackState::playing || a.state != PlaybackState::playing ||
+      previous->utterance != a.utterance || previous->server_time > a.server_time)
+    return;
+  const double on_previous_line = std::ceil(previous->position_at(a.server_time));
+  const double behind = on_previous_line - static_cast<double>(a.position);
+  if (behind <= 0 || behind * 1e9 / rate_hz_ > static_cast<double>(kOffLineJumpNs)) return;
+  a.position = static_cast<SampleIndex>(on_previous_line);
+  a.rate_millihertz = std::llround((rate_hz_ - behind * 1e9 / static_cast<double>(kPeriodicNs)) * 1000.0);
 }
 
 std::vector<AudioAnchor> AudioClock::poll(ServerTime now) {
