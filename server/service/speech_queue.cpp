@@ -1,5 +1,7 @@
 #include "server/service/speech_queue.hpp"
 
+#include <sched.h>
+
 #include "common/protocol_constants.hpp"
 #include "common/timeline_proto.hpp"
 #include "server/playback/sink_writer.hpp"
@@ -24,11 +26,18 @@ class SpeechQueue::EngineBridge final : public TimelineListener,
   }
 
  private:
+  // Runs on the engine thread, which goes on synthesizing at full speed. The network thread
+  // it wakes is often queued on this very CPU (the scheduler places a wakee near its waker),
+  // and the kernel's scheduler (EEVDF, Linux 6.6 on) lets the running thread finish its
+  // slice first: on 2 CPUs the first timeline chunk waited 1-3 ms for the network thread
+  // (p50 1.8 ms, 2026-12-22). Yielding hands over the CPU at once; where the network
+  // thread has a CPU of its own it costs one system call.
   template <typename F>
   void post(F f) {
     asio::post(io_, [this, keep = shared_from_this(), f = std::move(f)] {
       if (queue_) f(*queue_);
     });
+    sched_yield();
   }
 
   asio::io_context& io_;
