@@ -23,6 +23,7 @@
 #include "client/net/server_connection.hpp"
 #include "common/protocol_constants.hpp"
 #include "common/time.hpp"
+#include "tests/support/client_options.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
 
@@ -118,12 +119,7 @@ v1::Envelope clock_request() {
 }
 
 ServerConnection::Options as(v1::Role role, std::string token = {}, WireFormat format = WireFormat::binary) {
-  ServerConnection::Options o;
-  o.role = role;
-  o.token = std::move(token);
-  o.format = format;
-  o.name = role == v1::ROLE_DISPLAY ? "honest display" : "honest control";
-  return o;
+  return test::client_options(role, "honest", format, std::move(token));
 }
 
 // What /proc says about the server.

@@ -11,6 +11,7 @@
 #include "client/net/server_connection.hpp"
 #include "common/protocol_constants.hpp"
 #include "common/timeline_proto.hpp"
+#include "tests/support/client_options.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
 
@@ -21,12 +22,7 @@ using test::ServerProcess;
 namespace {
 
 ServerConnection::Options as(v1::Role role, WireFormat format = WireFormat::binary, std::string token = {}) {
-  ServerConnection::Options o;
-  o.role = role;
-  o.format = format;
-  o.token = std::move(token);
-  o.name = role == v1::ROLE_DISPLAY ? "test display" : "test control";
-  return o;
+  return test::client_options(role, "test", format, std::move(token));
 }
 
 v1::Request speak_request(const std::string& text, bool interrupt = false) {

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "client/net/server_connection.hpp"
+#include "tests/support/client_options.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
 
@@ -16,12 +17,7 @@ using test::ServerProcess;
 
 namespace {
 
-ServerConnection::Options as(v1::Role role) {
-  ServerConnection::Options o;
-  o.role = role;
-  o.name = "promises";
-  return o;
-}
+ServerConnection::Options as(v1::Role role) { return test::client_options(role, "promises"); }
 
 v1::Result answer(ServerConnection& c, const std::function<void(v1::Request&)>& fill,
                   const std::function<void(const v1::Envelope&)>& on_other = {}) {

@@ -9,6 +9,7 @@
 #include "client/net/server_connection.hpp"
 #include "common/timeline_proto.hpp"
 #include "common/utf8.hpp"
+#include "tests/support/client_options.hpp"
 #include "tests/support/server_process.hpp"
 
 using namespace avspeech;
@@ -17,12 +18,7 @@ using test::ServerProcess;
 
 namespace {
 
-ServerConnection::Options as(v1::Role role) {
-  ServerConnection::Options o;
-  o.role = role;
-  o.name = role == v1::ROLE_DISPLAY ? "test display" : "test streamer";
-  return o;
-}
+ServerConnection::Options as(v1::Role role) { return test::client_options(role, "streams"); }
 
 void subscribe(ServerConnection& control) {
   v1::Request r;
