@@ -24,5 +24,7 @@ if [ "$build" = 1 ]; then
   cmake -S . -B "$build_dir" -DAVSPEECH_WERROR=ON >/dev/null
   cmake --build "$build_dir" -j"$(nproc)" --target avspeechd avspeech avspeech-display avspeech_python_proto \
     avspeech_bench avspeech_render_bench avspeech_many_displays avspeech_jitter_proxy avspeech_acoustic_check avspeech_soak avspeech_stream_gaps
+else
+  bash deploy/install-browser-tests.sh  # the browser steps' playwright-core, if this checkout has none
 fi
 exec /usr/bin/python3 bench/suite/run_suite.py --build-dir "$build_dir" "${args[@]}"

@@ -36,16 +36,7 @@ for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 
-# The browser tests' automation library (playwright-core, pinned by tests/web/package-lock.json),
-# from the npm registry; it drives Debian's chromium and never downloads a browser.
-install_browser_tests() {
-  local web_tests
-  web_tests="$(cd "$(dirname "$0")/../tests/web" && pwd)"
-  if [ ! -d "$web_tests/node_modules/playwright-core" ]; then
-    echo "install-deps: npm ci in tests/web (playwright-core)"
-    PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --prefix "$web_tests" --no-audit --no-fund --loglevel=error
-  fi
-}
+install_browser_tests() { bash "$(dirname "$0")/install-browser-tests.sh"; }
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
