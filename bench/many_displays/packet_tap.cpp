@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/support/clocks.hpp"
+#include "common/socket_receive.hpp"
 
 namespace avspeech::many_displays {
 
@@ -37,8 +37,7 @@ PacketTap::PacketTap(std::uint16_t server_port) : server_port_(server_port) {
   if (fd_ < 0) fail("socket (needs CAP_NET_RAW)");
   try {
     set_filter(false);
-    const int on = 1;
-    if (setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) != 0) fail("SO_TIMESTAMPNS");
+    if (!enable_receive_timestamps(fd_)) fail("SO_TIMESTAMPNS");
     // Room for a window's segments: 1,000 displays times a few messages, each charged as a
     // whole socket buffer.
     const int buffer = 256 << 20;
@@ -91,32 +90,20 @@ void PacketTap::open() { set_filter(true); }
 
 void PacketTap::close(const Segment& each) {
   set_filter(false);
-  std::vector<unsigned char> frame(1 << 18);
+  std::vector<char> frame(1 << 18);
   for (;;) {
-    iovec data{frame.data(), frame.size()};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
-    msghdr header{};
-    header.msg_iov = &data;
-    header.msg_iovlen = 1;
-    header.msg_control = control;
-    header.msg_controllen = sizeof control;
-    const ssize_t n = recvmsg(fd_, &header, MSG_DONTWAIT);
-    if (n < 0) {
-      if (errno == EAGAIN || errno == EWOULDBLOCK) return;
-      if (errno == EINTR) continue;
+    // A packet socket's stamps come as a TCP socket's do: the same stamped read serves.
+    const Received r = receive_stamped(fd_, frame);
+    if (r.bytes < 0) {
+      if (r.error == EAGAIN || r.error == EWOULDBLOCK) return;
+      if (r.error == EINTR) continue;
+      errno = r.error;
       fail("recvmsg");
     }
-    std::int64_t stamp_ns = -1;
-    for (cmsghdr* c = CMSG_FIRSTHDR(&header); c; c = CMSG_NXTHDR(&header, c)) {
-      if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_TIMESTAMPNS) continue;
-      timespec t{};
-      std::memcpy(&t, CMSG_DATA(c), sizeof t);
-      stamp_ns = static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec - bench::clock_ns(CLOCK_REALTIME) +
-                 bench::clock_ns(CLOCK_MONOTONIC);
-    }
-    const auto length = static_cast<std::size_t>(n);
-    if (stamp_ns < 0 || length < kEthernetHeader + 20) continue;
-    const unsigned char* ip = frame.data() + kEthernetHeader;
+    const auto length = static_cast<std::size_t>(r.bytes);
+    if (!r.kernel_ns || length < kEthernetHeader + 20) continue;
+    const std::int64_t stamp_ns = *r.kernel_ns;
+    const auto* ip = reinterpret_cast<const unsigned char*>(frame.data()) + kEthernetHeader;
     const std::size_t ip_header = (ip[0] & 0x0f) * 4u;
     const std::size_t ip_total = std::min<std::size_t>(read16(ip + 2), length - kEthernetHeader);
     if (ip_total < ip_header + 20) continue;
