@@ -20,28 +20,32 @@ class SpeechQueue::EngineBridge final : public TimelineListener,
 
   void on_timeline(UtteranceId id, const TimelineChunk& chunk) override {
     post([id, chunk](SpeechQueue& q) { q.on_timeline(id, chunk); });
+    // The engine thread goes on synthesizing at full speed. The network thread it has just
+    // woken is often queued on this very CPU (the scheduler places a wakee near its waker),
+    // and the kernel's scheduler (EEVDF, Linux 6.6 on) lets the running thread finish its
+    // slice first: on 2 CPUs an utterance's first chunk waited 1-3 ms for the network thread
+    // (p50 1.8 ms, 2026-12-22). Yielding hands over the CPU at once. Only for the first
+    // chunk: the later ones are seconds ahead of their sound, and a yield costs 1-3 us.
+    if (id != last_yielded_for_) {
+      last_yielded_for_ = id;
+      sched_yield();
+    }
   }
   void on_utterance_finished(UtteranceId id, const SynthesisOutcome& outcome) override {
     post([id, outcome](SpeechQueue& q) { q.on_synthesized(id, outcome); });
   }
 
  private:
-  // Runs on the engine thread, which goes on synthesizing at full speed. The network thread
-  // it wakes is often queued on this very CPU (the scheduler places a wakee near its waker),
-  // and the kernel's scheduler (EEVDF, Linux 6.6 on) lets the running thread finish its
-  // slice first: on 2 CPUs the first timeline chunk waited 1-3 ms for the network thread
-  // (p50 1.8 ms, 2026-12-22). Yielding hands over the CPU at once; where the network
-  // thread has a CPU of its own it costs one system call.
   template <typename F>
   void post(F f) {
     asio::post(io_, [this, keep = shared_from_this(), f = std::move(f)] {
       if (queue_) f(*queue_);
     });
-    sched_yield();
   }
 
   asio::io_context& io_;
   SpeechQueue* queue_;
+  UtteranceId last_yielded_for_ = 0;  // engine thread only
 };
 
 SpeechQueue::SpeechQueue(asio::io_context& io, SpeechEngine& engine, AudioSink& sink, Utterances& utterances,
