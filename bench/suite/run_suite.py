@@ -69,9 +69,15 @@ def run_json(command, json_path, step_log):
 def step_sync(args, binaries, out):
     text = SMOKE_TEXT if args.smoke else open(os.path.join(SOURCE, "bench", "sync", "sync-text.txt")).read().strip()
     namespaces = sync_run.time_namespaces_work()
-    figures = {"displays": {}, "sessions": {}, "time_namespaces": namespaces}
+    # The browser displays need the WebAssembly face, which a build without emscripten (or
+    # with -DAVSPEECH_WEB_FACE=OFF) does not have.
+    face_built = os.path.exists(os.path.join(args.build_dir, "web", "avspeech_face.wasm"))
+    if not face_built:
+        log("sync: no browser displays: %s/web/avspeech_face.wasm was not built" % args.build_dir)
+    figures = {"displays": {}, "sessions": {}, "time_namespaces": namespaces, "browser_face_built": face_built}
     for session_name, drift in (("main", 0.0), ("drift", 150.0)):
-        wanted = [(n, k) for n, k, _, s in SYNC_DISPLAYS if s == session_name and (k != "namespace" or namespaces)]
+        wanted = [(n, k) for n, k, _, s in SYNC_DISPLAYS
+                  if s == session_name and (k != "namespace" or namespaces) and (not k.startswith("browser") or face_built)]
         directory = os.path.join(out, "sync", session_name)
         log("sync: session '%s' (%s)" % (session_name, ", ".join(n for n, _ in wanted)))
         figures["sessions"][session_name] = sync_run.run_session(binaries, directory, wanted, text, drift_ppm=drift,
