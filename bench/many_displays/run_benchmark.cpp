@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/util/delimited_message_util.h>
 
 #include <boost/asio/redirect_error.hpp>
 #include <boost/asio/use_awaitable.hpp>
@@ -31,13 +32,9 @@ bool carries_timeline_of(std::string_view segment, UtteranceId utterance) {
   google::protobuf::io::CodedInputStream in(reinterpret_cast<const std::uint8_t*>(segment.data()),
                                             static_cast<int>(segment.size()));
   v1::Envelope message;
-  std::uint32_t length = 0;
-  while (in.ReadVarint32(&length)) {
-    const auto limit = in.PushLimit(static_cast<int>(length));
-    if (!message.ParseFromCodedStream(&in) || !in.ConsumedEntireMessage()) return false;
-    in.PopLimit(limit);
+  bool clean_end = false;
+  while (google::protobuf::util::ParseDelimitedFromCodedStream(&message, &in, &clean_end))
     if (message.has_timeline() && message.timeline().utterance() == utterance) return true;
-  }
   return false;
 }
 
