@@ -21,6 +21,7 @@
 #include "client/net/server_connection.hpp"
 #include "common/calibration_mark.hpp"
 #include "common/timeline_proto.hpp"
+#include "tests/support/bounds.hpp"
 #include "tests/support/server_process.hpp"
 
 using namespace avspeech;
@@ -195,8 +196,8 @@ void check_flashes(const std::string& label, const std::vector<LoggedFrame>& fra
     REQUIRE(heard);
     const double after_ms = (static_cast<double>(first.server_ns) - *heard) / 1e6;
     const double gap_ms = static_cast<double>(first.server_ns - before.server_ns) / 1e6;
-    CHECK(after_ms > -1.0);
-    CHECK(after_ms < gap_ms + 1.0);
+    CHECK(test::above("calibration flash: ms after the click is heard", after_ms, -1.0, "ms"));
+    CHECK(test::below("calibration flash: ms after the click, less the frame gap", after_ms - gap_ms, 1.0, "ms"));
     worst_time_ms = std::max(worst_time_ms, after_ms);
     earliest_time_ms = std::min(earliest_time_ms, after_ms);
   }
@@ -382,7 +383,7 @@ TEST_CASE("--output-latency-ms moves every published DAC time later by exactly t
   std::printf("output latency 250 ms: %d playing anchors, worst |anchor - DAC truth - 250 ms| = %.4f ms\n", checked,
               worst_ms);
   CHECK(checked >= 2);
-  CHECK(worst_ms < 0.5);
+  CHECK(test::below("output latency 250 ms: worst anchor shift error", worst_ms, 0.5, "ms"));
   // The utterance's STARTED event waits for the shifted moment too.
   REQUIRE(started_event_ns);
   CHECK(*started_event_ns == w.anchors.front().server_time_ns());

@@ -14,6 +14,7 @@
 
 #include "client/net/server_connection.hpp"
 #include "common/timeline_proto.hpp"
+#include "tests/support/bounds.hpp"
 #include "tests/support/server_process.hpp"
 
 using namespace avspeech;
@@ -93,5 +94,5 @@ TEST_CASE("a headless display's frames follow the server's timeline and audio cl
               checked, worst_ms, viseme_mismatches);
   CHECK(checked > 20);
   CHECK(viseme_mismatches == 0);
-  CHECK(worst_ms < 1.0);
+  CHECK(test::below("display: worst |position - anchor|", worst_ms, 1.0, "ms"));
 }

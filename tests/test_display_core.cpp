@@ -6,13 +6,14 @@
 
 #include <thread>
 
-#include "client/display/face_look.hpp"
 #include "client/core/frame_composer.hpp"
+#include "client/display/face_look.hpp"
 #include "client/display/server_link.hpp"
 #include "client/net/server_connection.hpp"
 #include "common/anchor_proto.hpp"
-#include "common/timeline_proto.hpp"
 #include "common/data_files.hpp"
+#include "common/timeline_proto.hpp"
+#include "tests/support/bounds.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/test_support.hpp"
@@ -198,7 +199,7 @@ TEST_CASE("the display's link follows the server's speech, and comes back after 
   // Same machine: the true offset is 0, and it must lie within the bound the estimate
   // reports (moments after connecting, on a busy machine, the bound may still be wide).
   CHECK(std::abs(error_ns) <= bound_ns);
-  CHECK(std::abs(error_ns) < 5'000'000);
+  CHECK(test::below("display core: |clock offset| on one machine", std::abs(error_ns) / 1e6, 5.0, "ms"));
 
   server->terminate();
   REQUIRE(wait_until([&] { return state.view(local_now()).connection != ConnectionState::connected; }, 5s));

@@ -20,6 +20,7 @@
 #include "client/display/face_renderer.hpp"
 #include "common/animation/face_model.hpp"
 #include "common/data_files.hpp"
+#include "tests/support/bounds.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -126,5 +127,5 @@ TEST_CASE("the display draws the face in a real window under Xvfb, frame after f
   std::printf("window under Xvfb: %zu frames over %.2f s, longest gap %.1f ms\n", seen.size(),
               static_cast<double>(seen.back() - seen.front()) / 1e9, static_cast<double>(longest_gap) / 1e6);
   CHECK(seen.back() - seen.front() > 2'000'000'000);  // from the start of the run to its end
-  CHECK(longest_gap < 500'000'000);
+  CHECK(test::below("window under Xvfb: longest frame gap", static_cast<double>(longest_gap) / 1e6, 500.0, "ms"));
 }

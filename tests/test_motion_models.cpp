@@ -15,6 +15,7 @@
 #include "common/animation/motion_model.hpp"
 #include "common/animation/spring_motion.hpp"
 #include "common/timeline.hpp"
+#include "tests/support/bounds.hpp"
 
 using namespace avspeech;
 using namespace avspeech::animation;
@@ -458,7 +459,7 @@ TEST_CASE("evaluation cost per frame stays small and flat on a long utterance") 
     for (int i = 0; i < kFrames; ++i) sink += model->evaluate_at(&t, length_s * i / kFrames)[PoseParam::jaw];
     const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count() / kFrames;
     std::cout << "motion model " << name << ": " << us << " us per evaluation (" << sink / kFrames << ")\n";
-    CHECK(us < 500);
+    CHECK(test::below("motion model " + std::string(name) + ": time per evaluation, 3.7 min timeline", us, 500, "us"));
   }
 }
 

@@ -35,6 +35,7 @@
 #include "server/audio/portaudio_sink.hpp"
 #include "server/playback/sink_writer.hpp"
 #include "server/playback/timeline_store.hpp"
+#include "tests/support/bounds.hpp"
 #include "tests/support/test_support.hpp"
 
 extern char** environ;
@@ -473,8 +474,8 @@ TEST_CASE("PortAudio plays through PulseAudio: the null sink hears the utterance
   // The clock's 'started' and 'ended' agree with the recording's own dating (coarse: it
   // catches a clock that is off by a device stall, not by a millisecond).
   const Dating d = date_recording(a, match, rate);
-  CHECK(std::abs(d.start_error_ms) < 50);
-  CHECK(std::abs(d.end_error_ms) < 50);
+  CHECK(test::below("PortAudio: |started - recording's start|", std::abs(d.start_error_ms), 50, "ms"));
+  CHECK(test::below("PortAudio: |ended - recording's end|", std::abs(d.end_error_ms), 50, "ms"));
   CHECK(a.ended.position == static_cast<SampleIndex>(a.played.size()));
   CHECK(a.ended.state == PlaybackState::stopped);
 
@@ -483,7 +484,7 @@ TEST_CASE("PortAudio plays through PulseAudio: the null sink hears the utterance
   // a 6.8-sample step back once failed this under the sanitizers.)
   const ClockFit c = fit_clock(a);
   REQUIRE(c.readings > 100);
-  CHECK(std::abs(c.fit.slope / rate - 1) < 0.01);
+  CHECK(test::below("PortAudio: |clock rate / nominal - 1|", std::abs(c.fit.slope / rate - 1), 0.01, ""));
   INFO("worst step back " << c.worst_step_back << " samples");
   CHECK(c.steps_back == 0);
 

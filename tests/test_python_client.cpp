@@ -28,6 +28,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "tests/support/bounds.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -201,7 +202,6 @@ TEST_CASE("the Python client speaks through avspeechd and prints each phoneme wh
     CHECK(number(line, "position") >= number(line, "start"));
     CHECK(number(line, "position_ms") >= number(line, "start_ms"));
     // Client and server read the same CLOCK_MONOTONIC: the estimate must find ~0.
-    CHECK(std::abs(number(line, "offset_ms")) < 1.0);
     CHECK(number(line, "rtt_ms") >= 0);
     previous_index = number(line, "index");
     previous_start = number(line, "start");
@@ -215,11 +215,12 @@ TEST_CASE("the Python client speaks through avspeechd and prints each phoneme wh
   std::sort(lateness.begin(), lateness.end());
   const double median_late = lateness[lateness.size() / 2];
   // Printed at the moment, not in a burst at the end (loose: the VM may be busy).
-  CHECK(median_late < 20.0);
+  CHECK(avspeech::test::below("Python client: |clock offset| on one machine, worst phoneme", max_offset, 1.0, "ms"));
+  CHECK(avspeech::test::below("Python client: median lateness of a printed phoneme", median_late, 20.0, "ms"));
 
   const auto connected = lines_with(r.out, "\"event\":\"connected\"");
   REQUIRE(connected.size() == 1);
-  CHECK(std::abs(number(connected[0], "offset_ms")) < 1.0);
+  CHECK(avspeech::test::below("Python client: |clock offset| when connected", std::abs(number(connected[0], "offset_ms")), 1.0, "ms"));
   CHECK(number(connected[0], "exchanges") >= 8);
   CHECK(lines_with(r.out, "\"reason\":\"ANCHOR_STARTED\"").size() == 1);
   CHECK(lines_with(r.out, "\"reason\":\"ANCHOR_ENDED\"").size() == 1);
@@ -286,7 +287,7 @@ print("exchanges %d offset_ns %d phonemes %d final %s" % (clock.count, clock.off
   std::smatch m;
   REQUIRE(std::regex_search(printed, m, std::regex(R"(exchanges (\d+) offset_ns (-?\d+) phonemes (\d+) final True)")));
   CHECK(std::stoi(m[1]) == 4);
-  CHECK(std::abs(std::stoll(m[2])) < 5'000'000);  // the same machine's clock
+  CHECK(avspeech::test::below("Python display model: |clock offset|, the same machine's clock", std::abs(std::stod(m[2])) / 1e6, 5.0, "ms"));
   CHECK(std::stoi(m[3]) >= 3);                      // h, @, l, oU and the pause
 }
 

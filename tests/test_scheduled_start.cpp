@@ -9,6 +9,7 @@
 
 #include "client/net/server_connection.hpp"
 #include "server/audio/audio_renderer.hpp"
+#include "tests/support/bounds.hpp"
 #include "tests/support/server_process.hpp"
 
 using namespace avspeech;
@@ -73,7 +74,8 @@ TEST_CASE("Speak.startAtServerNs: the utterance is heard from the time asked for
   }
   INFO("started " << (*started - at) / 1000 << " us after the time asked for");
   CHECK(*started >= at - 1);
-  CHECK(*started - at < 100'000);  // within a few device frames, whatever the sink's period
+  // within a few device frames, whatever the sink's period
+  CHECK(test::below("scheduled start: started after the time asked for", static_cast<double>(*started - at) / 1e3, 100, "us"));
 
   SECTION("a time already past, or more than an hour ahead, is refused with the request's id") {
     for (const std::int64_t when : {to_ns(server_now()) - 1'000'000, to_ns(server_now()) + 2 * 3'600'000'000'000}) {

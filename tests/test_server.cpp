@@ -11,6 +11,7 @@
 #include "client/net/server_connection.hpp"
 #include "common/protocol_constants.hpp"
 #include "common/timeline_proto.hpp"
+#include "tests/support/bounds.hpp"
 #include "tests/support/client_options.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
@@ -138,7 +139,7 @@ TEST_CASE("the clock estimate on loopback is within 0.5 ms of the truth") {
   const std::int64_t error = estimator.to_server(now) - now;  // same machine, same steady clock: truth is 0
   std::printf("loopback: offset estimate %+.3f us, bound %.3f us, min round trip %.3f us\n", error / 1e3,
               estimator.error_bound(now) / 1e3, estimator.min_delay_ns() / 1e3);
-  CHECK(std::llabs(error) <= 500'000);
+  CHECK(test::below("loopback: |clock offset estimate|", std::llabs(error) / 1e3, 500, "us"));
   CHECK(std::llabs(error) <= estimator.error_bound(now));
 }
 
@@ -424,8 +425,9 @@ TEST_CASE("bad input on one connection never disturbs another client") {
               answered.load(), unanswered.load(), worst_round_trip / 1e6, longest_anchor_gap / 1e6);
   CHECK(unanswered == 0);
   CHECK(answered > 50);
-  CHECK(worst_round_trip < 250'000'000);     // never stalled behind the others
-  CHECK(longest_anchor_gap < 1'500'000'000);  // anchors at least once a second, throughout
+  // never stalled behind the others; anchors at least once a second, throughout
+  CHECK(test::below("flooded server: worst clock round trip of a victim", worst_round_trip / 1e6, 250, "ms"));
+  CHECK(test::below("flooded server: longest gap between anchors", longest_anchor_gap / 1e6, 1500, "ms"));
 }
 
 TEST_CASE("the connection limit is enforced with a clear error; SIGTERM shuts down cleanly") {
