@@ -85,6 +85,10 @@ VisemeMapping VisemeMapping::from_message(const v1::VisemeMapping& message) {
                                                  "pauseMinSoundMs");
   m.boundaries_.rise_window_ms = positive_or(rules.rise_window_ms(), m.boundaries_.rise_window_ms, "riseWindowMs");
   m.boundaries_.rise_margin_db = positive_or(rules.rise_margin_db(), m.boundaries_.rise_margin_db, "riseMarginDb");
+  m.boundaries_.bilabial_min_closure_ms = positive_or(rules.bilabial_min_closure_ms(),
+                                                      m.boundaries_.bilabial_min_closure_ms, "bilabialMinClosureMs");
+  if (m.boundaries_.bilabial_min_closure_ms > 1000)
+    throw std::runtime_error("viseme mapping: boundaries.bilabialMinClosureMs must not exceed 1000");
   const auto fallback = viseme_from_name(message.fallback().empty() ? "E" : message.fallback());
   if (!fallback) throw std::runtime_error("viseme mapping: unknown fallback viseme \"" + message.fallback() + "\"");
   m.fallback_ = {*fallback};

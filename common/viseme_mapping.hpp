@@ -30,6 +30,7 @@ struct BoundaryTunables {
   double pause_min_sound_ms = 5;
   double rise_window_ms = 10;
   double rise_margin_db = 3;
+  double bilabial_min_closure_ms = 35;
 };
 
 class VisemeMapping {

@@ -1,10 +1,12 @@
 // eSpeak NG's timeline against its own audio: the pauses of the timeline must lie over the
 // silences of the samples, and the samples' silences over the timeline's pauses. A
-// timeline shifted by one audio chunk must fail the same check.
+// timeline shifted by one audio chunk must fail the same check. Stops against the level of
+// the samples: a closure over silence, a release at the burst, also before a pause.
 // ctest-labels: speech
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
@@ -142,5 +144,67 @@ TEST_CASE("a voiceless stop starts where the sound stops: its closure lies over 
   }
   INFO(stops << " voiceless stops after a sound\n" << join(problems));
   CHECK(stops >= 40);
+  CHECK(problems.empty());
+}
+
+TEST_CASE("a stop before a pause is released within its sound, and the pause begins where the sound ends") {
+  // "bought bread, matches": the d's voice bar, its burst, then silence; eSpeak NG's events
+  // put the whole d in its closure and the pause up to 50 ms after the sound.
+  int stops = 0;
+  std::vector<std::string> problems;
+  for (const char* text : {"bought bread, matches", "He stood, and she said good, then left the road.",
+                           "A big dog, a red bag, and the club."}) {
+    SpeechRequest request;
+    request.text = text;
+    request.voice = "en-us";
+    const test::Rendered r = test::render(request);
+    REQUIRE(r.outcome.end == SynthesisOutcome::End::completed);
+    const int rate = r.sample_rate;
+    const auto n = static_cast<SampleIndex>(r.samples.size());
+    const auto sample = [&](SampleIndex i) { return i >= 0 && i < n ? std::abs(int{r.samples[static_cast<std::size_t>(i)]}) : 0; };
+    // The audio's own level: the mean square of the first difference (the burst is a click
+    // of high frequencies; the voice bar lies below 400 Hz), in dB.
+    const auto level_db = [&](SampleIndex from, SampleIndex to) {
+      double sum = 0;
+      for (SampleIndex i = std::max<SampleIndex>(from, 1); i < std::min(to, n); ++i) {
+        const double d = static_cast<double>(r.samples[static_cast<std::size_t>(i)]) - r.samples[static_cast<std::size_t>(i - 1)];
+        sum += d * d;
+      }
+      return 10 * std::log10(sum / static_cast<double>(std::max<SampleIndex>(1, to - from)) + 1);
+    };
+    const auto at = [&](SampleIndex x) { return std::string(text) + " at " + std::to_string(static_cast<int>(samples_to_ms(x, rate))) + " ms"; };
+    const auto& ph = r.timeline.phonemes();
+    for (std::size_t i = 1; i + 1 < ph.size(); ++i) {
+      const PhonemeSegment& s = ph[i];
+      const PhonemeSegment& pause = ph[i + 1];
+      if ((s.ipa != "d" && s.ipa != "b" && s.ipa != "ɡ") || !pause.is_pause() || pause.duration < ms_to_samples(60, rate))
+        continue;
+      ++stops;
+      // Where the sound ends: the last sample above -50 dBFS before the pause's end.
+      constexpr int kSounding = 104;
+      SampleIndex sound_end = pause.end();
+      while (sound_end > s.start && sample(sound_end - 1) <= kSounding) --sound_end;
+      INFO(at(s.start) << ": " << s.ipa << " " << samples_to_ms(s.duration, rate) << " ms, closure "
+                       << samples_to_ms(s.closure, rate) << " ms; the sound ends at " << samples_to_ms(sound_end, rate)
+                       << " ms, the pause begins at " << samples_to_ms(pause.start, rate) << " ms");
+      if (std::abs(pause.start - sound_end) > ms_to_samples(10, rate))
+        problems.push_back(at(s.start) + ": the pause begins " +
+                           std::to_string(static_cast<int>(samples_to_ms(pause.start - sound_end, rate))) +
+                           " ms after the sound ends");
+      if (s.closure <= 0 || s.release() >= std::min(sound_end, s.end())) {
+        problems.push_back(at(s.start) + ": " + s.ipa + " has no release before the sound ends");
+        continue;
+      }
+      // The release is the burst: louder than the voice bar of the closure before it.
+      const SampleIndex settle = ms_to_samples(5, rate);  // the closure's start still hears the vowel
+      const double closure_db = level_db(s.start + settle, s.release());
+      const double release_db = level_db(s.release(), std::min(sound_end, s.release() + ms_to_samples(15, rate)));
+      if (release_db < closure_db + 6)
+        problems.push_back(at(s.start) + ": the release (" + std::to_string(release_db) + " dB) is no louder than the closure (" +
+                           std::to_string(closure_db) + " dB)");
+    }
+  }
+  INFO(stops << " voiced stops before a pause\n" << join(problems));
+  CHECK(stops >= 3);
   CHECK(problems.empty());
 }

@@ -28,6 +28,7 @@ class RisingAudio final : public SynthesizedAudio {
     ++calls;
     return std::clamp(rise_, from, to);
   }
+  SampleIndex loudest(SampleIndex, SampleIndex to, SampleIndex) const override { return to; }  // risen, it stays
   mutable int calls = 0;
 
  private:
@@ -120,6 +121,67 @@ TEST_CASE("each class of sound starts where its rule says") {
   CHECK(only(v.out, "d").sample == 8000);
   CHECK(only(v.out, "d").closure == 1000);  // the voice bar until the level rises at 9000
   CHECK(only(v.out, "æ").sample == 9300);
+}
+
+TEST_CASE("an m next to another nasal takes at least its minimum of their murmur from that nasal") {
+  // de "einen Mann": n's start at 0, m's at 1000 (where the murmur changes), the vowel's start
+  // at the m's too and its event at 2000. The level steps up into the m's murmur at 1000 and
+  // rises into the vowel at 1100: searched from one window (220) after the m's start, the
+  // vowel starts at 1220 and the m has 220 samples; its minimum is 500, taken from the n.
+  const RisingAudio audio(1100);
+  PhonemeAligner a({220, 3, 500});
+  const Run r = run(a,
+                    {{{start("n", Kind::nasal, 0), start("m", Kind::nasal, 1000)},
+                      {phoneme("n", 200), word(7, 4, 900), phoneme("m", 1000)}, 1500},
+                     {{start("a", Kind::vowel, 1000)}, {phoneme("a", 2000)}, 2500}},
+                    3000, &audio);
+  REQUIRE(r.out.size() == 4);
+  CHECK(r.out[0].name == "n");
+  CHECK(r.out[0].sample == 0);
+  CHECK(r.out[1].type == Type::word);
+  CHECK(r.out[1].sample == 720);  // the word starts with its m, where the m now starts
+  CHECK(r.out[2].name == "m");
+  CHECK(r.out[2].sample == 1220 - 500);
+  CHECK(r.out[3].name == "a");
+  CHECK(r.out[3].sample == 1220);  // the vowel's rise stays where it was
+  CHECK(r.settled_after_chunk[0] == 0);  // the n is held until the m's end is known
+
+  // m n: the m first, too short; the n gives. A murmur shorter than twice the minimum is
+  // halved. Two non-bilabial nasals (n ŋ) stay as they are.
+  PhonemeAligner b({220, 3, 500});
+  const Run mn = run(b,
+                     {{{start("m", Kind::nasal, 0), start("n", Kind::nasal, 100), start("i", Kind::vowel, 700)},
+                       {phoneme("m", 0), phoneme("n", 100), phoneme("i", 700)}, 1000}},
+                     1200, nullptr);
+  CHECK(only(mn.out, "m").sample == 0);
+  CHECK(only(mn.out, "n").sample == 350);  // half of the 700 samples of murmur
+  PhonemeAligner c({220, 3, 500});
+  const Run nng = run(c,
+                      {{{start("n", Kind::nasal, 0), start("N", Kind::nasal, 100), start("i", Kind::vowel, 700)},
+                        {phoneme("n", 0), phoneme("ŋ", 100), phoneme("i", 700)}, 1000}},
+                      1200, nullptr);
+  CHECK(only(nng.out, "ŋ").sample == 100);
+}
+
+TEST_CASE("a voiced stop before a pause is released at its burst, not searched into the silence") {
+  // ɛ d "": the d's voice bar from 1000, its burst at 1800, silent from 2500, the pause's event
+  // at 3000. The level's loudest point is the burst; the release is the rise into it.
+  class BurstThenSilence final : public SynthesizedAudio {
+   public:
+    SampleIndex trailing_silence_start(SampleIndex from, SampleIndex to) const override { return std::clamp<SampleIndex>(2500, from, to); }
+    SampleIndex rise_start(SampleIndex from, SampleIndex to, SampleIndex, double) const override {
+      // Into the silence the level falls: no rise ends there.
+      return to >= 1800 && to <= 2500 ? std::clamp<SampleIndex>(1780, from, to) : to;
+    }
+    SampleIndex loudest(SampleIndex from, SampleIndex to, SampleIndex) const override { return std::clamp<SampleIndex>(1800, from, to); }
+  } audio;
+  PhonemeAligner a({220, 3});
+  const Run r = run(a,
+                    {{{start("E", Kind::vowel, 0), start("d", Kind::voiced_stop, 1000), start("_", Kind::pause, 3000)},
+                      {phoneme("ɛ", 0), phoneme("d", 1000), phoneme("", 3000)}, 3500}},
+                    4000, &audio);
+  CHECK(only(r.out, "d").sample == 1000);
+  CHECK(only(r.out, "d").closure == 780);
 }
 
 TEST_CASE("words, sentences and marks start with the phoneme after them") {

@@ -124,6 +124,7 @@ class FakeAudio final : public SynthesizedAudio {
     return std::clamp(silent_from_, from, to);
   }
   SampleIndex rise_start(SampleIndex, SampleIndex to, SampleIndex, double) const override { return to; }
+  SampleIndex loudest(SampleIndex, SampleIndex to, SampleIndex) const override { return to; }
 
  private:
   SampleIndex silent_from_;

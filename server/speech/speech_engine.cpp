@@ -22,6 +22,11 @@ namespace avspeech {
 namespace {
 // Where a synthesis call's output lies in its utterance: a streamed utterance is several
 // calls, each counting its samples and text from 0.
+PhonemeAligner::Rules aligner_rules(const BoundaryTunables& rules, int sample_rate) {
+  return {ms_to_samples(rules.rise_window_ms, sample_rate), rules.rise_margin_db,
+          ms_to_samples(rules.bilabial_min_closure_ms, sample_rate)};
+}
+
 struct Placement {
   SampleIndex first_sample = 0;
   std::uint32_t first_code_point = 0;
@@ -56,6 +61,35 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
     to = std::min(to, produced_);
     if (to - from < 2) return std::max(to, from);
     const SampleIndex step = std::max<SampleIndex>(1, window / 10);
+    const std::vector<double> level = levels(from, to, window, step);
+    const double lowest = *std::min_element(level.begin(), level.end());
+    if (level.back() - lowest <= 2 * margin_db) return to;
+    for (std::size_t i = level.size(); i-- > 0;)
+      if (level[i] <= lowest + margin_db) return std::min(to, from + static_cast<SampleIndex>(i) * step);
+    return from;
+  }
+
+  SampleIndex loudest(SampleIndex from, SampleIndex to, SampleIndex window) const override {
+    from = std::max(from, released_);
+    to = std::min(to, produced_);
+    if (to - from < 2) return from;
+    const SampleIndex step = std::max<SampleIndex>(1, window / 10);
+    const std::vector<double> level = levels(from, to, window, step);
+    const auto top = std::max_element(level.begin(), level.end());
+    return std::min(to, from + static_cast<SampleIndex>(top - level.begin()) * step);
+  }
+
+  bool finish() {
+    refined_.clear();
+    aligner_.finish(produced_, this, refined_);
+    return deliver(builder_.add(refined_, produced_, this)) && deliver(builder_.finish(produced_));
+  }
+  SampleIndex produced() const { return produced_; }
+
+ private:
+  // The level (level_db) at from, from + step, ..., to, of held samples (from >= released_,
+  // to <= produced_).
+  std::vector<double> levels(SampleIndex from, SampleIndex to, SampleIndex window, SampleIndex step) const {
     // The windows overlap tenfold: one running sum of the pre-emphasized squares over the
     // whole span gives each window's energy at once (summed window by window, this was the
     // engine's largest cost of its own: 1.1 % of its CPU in a profile, eSpeak NG 90 %).
@@ -70,23 +104,11 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
                              19 * std::int64_t{held_[static_cast<std::size_t>(i - 1 - released_)]};
       energy.push_back(energy.back() + x * x);
     }
-    std::vector<double> level;  // dB, at from, from + step, ..., to
+    std::vector<double> level;
     for (SampleIndex t = from; t <= to; t += step) level.push_back(level_db(energy, t, window, first, last));
-    const double lowest = *std::min_element(level.begin(), level.end());
-    if (level.back() - lowest <= 2 * margin_db) return to;
-    for (std::size_t i = level.size(); i-- > 0;)
-      if (level[i] <= lowest + margin_db) return std::min(to, from + static_cast<SampleIndex>(i) * step);
-    return from;
+    return level;
   }
 
-  bool finish() {
-    refined_.clear();
-    aligner_.finish(produced_, this, refined_);
-    return deliver(builder_.add(refined_, produced_, this)) && deliver(builder_.finish(produced_));
-  }
-  SampleIndex produced() const { return produced_; }
-
- private:
   // The level (dB of the mean square) of the held samples within window/2 of t, after a
   // first-order pre-emphasis (x[i] - 0.95 x[i-1]): a nasal's murmur and a voice bar sound
   // mostly below 400 Hz, the vowel after them in its formants, so the opening shows as soon
@@ -306,7 +328,7 @@ SynthesisOutcome SpeechEngine::speak(EspeakLibrary& library, Job& job) {
   TimelineBuilder builder(mapping_, voice.languages.empty() ? "" : voice.languages.front(), job.request.text,
                           job.request.ssml, sample_rate_);
   const BoundaryTunables& rules = mapping_.boundaries();
-  PhonemeAligner aligner({ms_to_samples(rules.rise_window_ms, sample_rate_), rules.rise_margin_db});
+  PhonemeAligner aligner(aligner_rules(rules, sample_rate_));
   job.consumer->on_started(job.id, sample_rate_, voice);
   Synthesis synthesis(job, aligner, builder);
   const bool completed = library.synthesize(job.request.text, job.request.ssml, synthesis) && synthesis.finish();
@@ -333,7 +355,7 @@ SynthesisOutcome SpeechEngine::speak_stream(EspeakLibrary& library, Job& job) {
     // SSML <voice> in an earlier piece may have left another voice selected).
     library.configure(job.request);
     TimelineBuilder builder(mapping_, language, piece->text, job.request.ssml, sample_rate_, phonemes);
-    PhonemeAligner aligner({ms_to_samples(rules.rise_window_ms, sample_rate_), rules.rise_margin_db});
+    PhonemeAligner aligner(aligner_rules(rules, sample_rate_));
     Synthesis synthesis(job, aligner, builder, Placement{outcome.samples, piece->first_code_point, piece->last});
     const bool completed = library.synthesize(piece->text, job.request.ssml, synthesis) && synthesis.finish();
     outcome.samples += synthesis.produced();

@@ -15,6 +15,8 @@ class SynthesizedAudio {
   // (over `window` samples around it) lies within `margin_db` of the lowest level in
   // [from, to]. `to` when the level never rises more than twice the margin above it.
   virtual SampleIndex rise_start(SampleIndex from, SampleIndex to, SampleIndex window, double margin_db) const = 0;
+  // The point in [from, to] where that level is highest (`from` when the span is empty).
+  virtual SampleIndex loudest(SampleIndex from, SampleIndex to, SampleIndex window) const = 0;
 };
 
 }  // namespace avspeech
