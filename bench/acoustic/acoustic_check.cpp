@@ -196,8 +196,19 @@ std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const S
       // voiced stretch of the window that holds most of the part after the boundary (a
       // stop's closure and burst before a short liquid, "tɹuː", are changes of their own).
       const auto [lo, hi] = voiced_stretch(levels, t - l.before, t + l.after, t);
-      if (const auto transition = find_transition(shape, lo, hi, kMinShapeChangeDb))
-        found = l.change == Change::rise ? transition->onset : transition->end;
+      if (const auto transition = find_transition(shape, lo, hi, kMinShapeChangeDb)) {
+        // A ramp that runs into the edge of a window voiced up to that edge has no start (or
+        // end) inside the window: the shape was already moving there (eSpeak NG's liquids and
+        // glides move all through: fr "a l ɛ" climbs from 1,795 to 1,845 ms with no flat
+        // part), and the edge found is the window's, not the sound's. Unseen: counted as
+        // missed, not as an offset of the window's length. A stretch that starts later
+        // starts at the voice's onset, where the transition may start (a devoiced liquid).
+        constexpr double kEdge = 0.0015;
+        const bool open_start = transition->onset <= lo + kEdge && lo <= t - l.before + kEdge;
+        const bool open_end = transition->end >= hi - kEdge && hi >= t + l.after - kEdge;
+        if (l.change == Change::rise && !open_start) found = transition->onset;
+        if (l.change == Change::fall && !open_end) found = transition->end;
+      }
     }
     out.push_back({l.measured, ipa, t, found});
   };
