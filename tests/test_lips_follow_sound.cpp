@@ -33,6 +33,23 @@ constexpr Case kCases[] = {
     {"de", "Bitte ein Bier, Papa, am Abend im Bambus."},
 };
 
+struct Rendered {
+  UtteranceTimeline timeline{0, 1};
+  Recording recording;
+  std::vector<PoseFrame> frames;
+};
+
+// `avspeech render` of the case with one motion model's poses at 200 fps, read back.
+Rendered render(const std::filesystem::path& dir, const Case& c, std::string_view model) {
+  const auto wav = dir / "speech.wav", timeline_path = dir / "timeline.json", poses = dir / "poses.tsv";
+  const auto r = test::run_command(std::string(AVSPEECH_CLI) + " render '" + c.text + "' --voice " + c.voice +
+                                   " --wav " + wav.string() + " --timeline " + timeline_path.string() +
+                                   " --poses " + poses.string() + " --fps 200 --motion " + std::string(model) +
+                                   " --data-dir " AVSPEECH_SOURCE_DATA_DIR " 2>&1");
+  REQUIRE(r.status == 0);
+  return {read_timeline_file(timeline_path), read_wav(wav), read_poses(poses.string())};
+}
+
 }  // namespace
 
 TEST_CASE("every motion model keeps the lips open on sounding vowels and shuts them on every bilabial") {
@@ -42,16 +59,9 @@ TEST_CASE("every motion model keeps the lips open on sounding vowels and shuts t
   for (const Case& c : kCases) {
     for (auto model : animation::kMotionModelNames) {
       INFO(c.voice << ": \"" << c.text << "\", motion " << model);
-      const auto wav = dir / "speech.wav", timeline_path = dir / "timeline.json", poses = dir / "poses.tsv";
-      const auto r = test::run_command(std::string(AVSPEECH_CLI) + " render '" + c.text + "' --voice " + c.voice +
-                                       " --wav " + wav.string() + " --timeline " + timeline_path.string() +
-                                       " --poses " + poses.string() + " --fps 200 --motion " + std::string(model) +
-                                       " --data-dir " AVSPEECH_SOURCE_DATA_DIR " 2>&1");
-      REQUIRE(r.status == 0);
-      const UtteranceTimeline timeline = read_timeline_file(timeline_path);
-      const Recording recording = read_wav(wav);
-      const BandLevels levels(recording);
-      const LipReport report = check_lips(levels, timeline, read_poses(poses.string()));
+      const Rendered r = render(dir, c, model);
+      const BandLevels levels(r.recording);
+      const LipReport report = check_lips(levels, r.timeline, r.frames);
       std::ostringstream problems;
       for (const auto& p : report.problems) problems << p << "\n";
       INFO(problems.str());
@@ -83,16 +93,10 @@ TEST_CASE("an m after another nasal shuts the lips fully, in every motion model"
   for (const Case& c : kNasalCases) {
     for (auto model : animation::kMotionModelNames) {
       INFO(c.voice << ": \"" << c.text << "\", motion " << model);
-      const auto wav = dir / "speech.wav", timeline_path = dir / "timeline.json", poses = dir / "poses.tsv";
-      const auto r = test::run_command(std::string(AVSPEECH_CLI) + " render '" + c.text + "' --voice " + c.voice +
-                                       " --wav " + wav.string() + " --timeline " + timeline_path.string() +
-                                       " --poses " + poses.string() + " --fps 200 --motion " + std::string(model) +
-                                       " --data-dir " AVSPEECH_SOURCE_DATA_DIR " 2>&1");
-      REQUIRE(r.status == 0);
-      const UtteranceTimeline timeline = read_timeline_file(timeline_path);
-      const std::vector<PoseFrame> frames = read_poses(poses.string());
-      const auto& ph = timeline.phonemes();
-      const double rate = timeline.sample_rate();
+      const Rendered r = render(dir, c, model);
+      const std::vector<PoseFrame>& frames = r.frames;
+      const auto& ph = r.timeline.phonemes();
+      const double rate = r.timeline.sample_rate();
       for (std::size_t i = 1; i < ph.size(); ++i) {
         if (!ph[i].ipa.starts_with("m") || classify(ph[i - 1].ipa) != SoundClass::nasal) continue;
         ++checked;

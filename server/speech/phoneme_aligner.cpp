@@ -80,7 +80,9 @@ SampleIndex PhonemeAligner::start_of(const EngineEvent& e, const std::optional<P
         // After two nasals the level steps from the first murmur into the second where the
         // second starts (de "einen Mann": n to m, the formants' band 45 to 57 dB): the rise
         // into the vowel is searched once the window has left that step, else the step is it.
-        const SampleIndex from = after_two_nasals_ ? std::min(e.sample, mark->sample + rules_.rise_window) : mark->sample;
+        const SampleIndex from = after_two_nasals_ && phoneme_
+                                     ? std::clamp(phoneme_->event.sample + rules_.rise_window, mark->sample, e.sample)
+                                     : mark->sample;
         return audio->rise_start(from, e.sample, rules_.rise_window, rules_.rise_margin_db);
       }
       return e.sample;
