@@ -5,6 +5,7 @@
 
 #include "common/utf8.hpp"
 #include "server/stream/piece_cutter.hpp"
+#include "server/stream/stream_pace.hpp"
 
 using namespace avspeech;
 using namespace std::chrono_literals;
@@ -23,8 +24,9 @@ Cuts cuts(std::string_view text, bool ssml = false) {
           std::string(text.substr(0, b.word))};
 }
 
+// The shipped rules (data/speech/streaming.json), with a shorter piece limit and a few abbreviations.
 StreamRules rules() {
-  StreamRules r;
+  StreamRules r = StreamRules::load(AVSPEECH_SOURCE_DATA_DIR "/speech/streaming.json");
   r.abbreviations = kAbbreviations;
   r.max_piece_bytes = 80;
   return r;
@@ -98,12 +100,13 @@ TEST_CASE("in SSML no cut falls inside markup or inside an element") {
 
 TEST_CASE("whole sentences go at once; clauses and words only when the speech would wait") {
   CutSituation flowing;  // text arriving, the speech has plenty left to play
+  flowing.unplayed = 2s;
   CHECK(cut_now("First one. Second one. Thi", flowing) == "First one. Second one.");
   CHECK(cut_now("Well, then we", flowing).empty());
 
-  CutSituation low;  // the speech is running out, but the text keeps coming
-  low.running_low = true;
+  CutSituation low;  // the speech is running out (nothing left to play), but the text keeps coming
   low.idle = 50ms;
+  low.text_bytes_per_s = 100;  // fast: the time rules alone decide
   CHECK(cut_now("Well, then we", low).empty());
   low.held = 700ms;  // the listener has waited long enough: take the clause
   CHECK(cut_now("Well, then we", low) == "Well,");
@@ -113,12 +116,156 @@ TEST_CASE("whole sentences go at once; clauses and words only when the speech wo
   CHECK(cut_now("no punctuation at al", low).empty());
   low.idle = 800ms;  // stalled longer: whole words
   CHECK(cut_now("no punctuation at al", low) == "no punctuation at");
-  low.idle = 2000ms;  // and at last everything
+  low.idle = rules().flush_idle;  // and at last everything
   CHECK(cut_now("no punctuation at al", low) == "no punctuation at al");
 
   CutSituation stalled_but_playing = low;
-  stalled_but_playing.running_low = false;  // no hurry while there is sound left
+  stalled_but_playing.unplayed = 2s;  // no hurry while there is sound left
   CHECK(cut_now("no punctuation at al", stalled_but_playing).empty());
+}
+
+namespace {
+
+// The start rule with round numbers: speech at 15 bytes a second; over a 10 s horizon,
+// text at 12 bytes a second falls behind by 2 s, and 15 bytes (1 s) must be left to cut,
+// plus 150 ms to synthesize them: 3.15 s, 47.25 bytes, must be buffered.
+StreamRules start_rules() {
+  StreamRules r = rules();
+  r.low_water = 150ms;
+  r.next_cut_bytes = 15;
+  r.cover_horizon = 10s;
+  r.text_rate_margin = 0;
+  r.cover_hold = 3000ms;
+  r.stopped_intervals = 3;
+  return r;
+}
+
+CutSituation text_at(double bytes_per_s) {
+  CutSituation s;
+  s.speech_bytes_per_s = 15;
+  s.text_bytes_per_s = bytes_per_s;
+  s.fragment_interval = 250ms;
+  s.idle = 100ms;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("the start rule: what is buffered must last the horizon, the text's rate counted") {
+  const StreamRules r = start_rules();
+  CHECK(speech_covers_next_cut(30, text_at(15), r));  // text as fast as speech: no hold
+  CHECK_FALSE(speech_covers_next_cut(30, text_at(12), r));  // 2 s buffered
+  CHECK_FALSE(speech_covers_next_cut(47, text_at(12), r));
+  CHECK(speech_covers_next_cut(48, text_at(12), r));  // 3.2 s
+  // Audio still to play counts: 1.2 s + 2 s against 3.15 s.
+  CutSituation playing = text_at(12);
+  playing.unplayed = 1200ms;
+  CHECK(speech_covers_next_cut(30, playing, r));
+  playing.unplayed = 1100ms;
+  CHECK_FALSE(speech_covers_next_cut(30, playing, r));
+  // Slower text needs more: at 9 bytes a second, 4 s + 1.15 s.
+  CHECK_FALSE(speech_covers_next_cut(77, text_at(9), r));
+  CHECK(speech_covers_next_cut(78, text_at(9), r));
+  // The margin takes the text's rate lower: 15 counts as 12.
+  StreamRules margin = r;
+  margin.text_rate_margin = 0.2;
+  CHECK_FALSE(speech_covers_next_cut(30, text_at(15), margin));
+  CHECK(speech_covers_next_cut(48, text_at(15), margin));
+  // A faster voice falls further behind the same text: 2.5 s + 0.75 s + 0.15 s.
+  CutSituation fast_voice = text_at(15);
+  fast_voice.speech_bytes_per_s = 20;
+  CHECK_FALSE(speech_covers_next_cut(67, fast_voice, r));
+  CHECK(speech_covers_next_cut(68, fast_voice, r));
+  // No rate yet (one fragment), text that has stopped coming, or no start rule: no hold.
+  CutSituation unknown = text_at(12);
+  unknown.text_bytes_per_s.reset();
+  CHECK(speech_covers_next_cut(30, unknown, r));
+  CutSituation stopped = text_at(12);
+  stopped.idle = 750ms;  // three of its 250 ms intervals
+  CHECK(speech_covers_next_cut(30, stopped, r));
+  stopped.idle = 740ms;
+  CHECK_FALSE(speech_covers_next_cut(30, stopped, r));
+  StreamRules off = r;
+  off.next_cut_bytes = 0;
+  CHECK(speech_covers_next_cut(30, text_at(1), off));
+  // As much as one piece may hold goes on whatever the rate.
+  CHECK(speech_covers_next_cut(r.max_piece_bytes, text_at(0.1), r));
+}
+
+TEST_CASE("slow text holds the first sentence until the buffer covers the horizon, or for the longest hold") {
+  const StreamRules r = start_rules();
+  const std::string sentence = "This sentence is thirty bytes.";
+  REQUIRE(sentence.size() == 30);
+  const auto cut = [&](std::string_view text, const CutSituation& s) {
+    return std::string(text.substr(0, choose_cut(text, s, r, false)));
+  };
+  CHECK(cut(sentence, text_at(15)) == sentence);  // text as fast as speech: at once
+  CutSituation slow = text_at(12);
+  CHECK(cut(sentence, slow).empty());
+  CHECK(cut(sentence + " And then some more", slow) == sentence);  // 49 bytes buffered
+  slow.held = 3000ms;
+  CHECK(cut(sentence, slow) == sentence);  // waited as long as the rule may make it
+  CutSituation playing = text_at(12);
+  playing.unplayed = 500ms;  // over the low water mark: sentences go as they come
+  CHECK(cut(sentence, playing) == sentence);
+  CutSituation closed = text_at(1);
+  closed.closed = true;
+  CHECK(cut(sentence, closed) == sentence);
+}
+
+TEST_CASE("once speaking, a stream running low takes a clause or a word at once, if it covers the next cut") {
+  const StreamRules r = start_rules();
+  const auto cut = [&](std::string_view text, const CutSituation& s) {
+    return std::string(text.substr(0, choose_cut(text, s, r, false)));
+  };
+  const std::string text = "Well, this goes on and on and on and on and on";  // a clause, then words
+  CutSituation first = text_at(30);
+  first.idle = 50ms;  // the text flows: before the first piece, a clause waits for the time rules
+  CHECK(cut(text, first).empty());
+  CutSituation later = first;
+  later.started = true;
+  later.unplayed = 100ms;
+  CHECK(cut(text, later) == "Well,");
+  CHECK(cut("no punctuation at al", later) == "no punctuation at");
+  later.text_bytes_per_s = 1;  // the text comes far slower than speech: build it up first
+  CHECK(cut(text, later).empty());
+  CHECK(cut("no punctuation at al", later).empty());
+  StreamRules off = r;  // the policy before the start rule: later pieces wait as the first
+  off.next_cut_bytes = 0;
+  CutSituation old = first;
+  old.started = true;
+  CHECK(choose_cut(text, old, off, false) == 0);
+}
+
+TEST_CASE("a first piece less than a sentence waits for a second fragment, which says the text's rate") {
+  const StreamRules r = start_rules();
+  CutSituation one_fragment;  // no rate yet
+  one_fragment.held = 700ms;
+  one_fragment.idle = 300ms;  // "Sure," then the next word 0.35 s later
+  CHECK(choose_cut("Sure, here", one_fragment, r, false) == 0);
+  CHECK(choose_cut("Hi there. Then", one_fragment, r, false) == 9);  // a sentence goes at once
+  one_fragment.idle = r.word_idle;  // the text has stalled: the time rules decide
+  CHECK(choose_cut("Sure, here", one_fragment, r, false) == 5);
+}
+
+TEST_CASE("the pace: the text's rate from its fragments, the speech's from its pieces") {
+  using Clock = StreamPace::Clock;
+  StreamPace pace(15);
+  const Clock::time_point t0{};
+  pace.arrived(0, t0);  // an OpenStream without text is no fragment
+  pace.arrived(40, t0 + 1s);  // the first fragment says nothing of a rate
+  CHECK_FALSE(pace.text_bytes_per_s(t0 + 2s));
+  CHECK_FALSE(pace.fragment_interval());
+  pace.arrived(10, t0 + 2s);
+  pace.arrived(10, t0 + 3s);
+  CHECK(*pace.text_bytes_per_s(t0 + 3s) == Approx(10));
+  CHECK(*pace.text_bytes_per_s(t0 + 5s) == Approx(5));  // a stall lowers it
+  CHECK(*pace.fragment_interval() == 1s);
+  CHECK(pace.speech_bytes_per_s() == 15);  // the prior until a second of speech says otherwise
+  pace.spoken(10, 500ms);
+  CHECK(pace.speech_bytes_per_s() == 15);
+  pace.spoken(30, 1500ms);
+  CHECK(pace.speech_bytes_per_s() == Approx(20));
 }
 
 TEST_CASE("long text without a sentence end is cut at a clause, else a word") {

@@ -4,6 +4,10 @@
 // ctest-labels: server
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <optional>
 #include <thread>
 
 #include "client/net/server_connection.hpp"
@@ -192,6 +196,102 @@ TEST_CASE("speech starts before the stream closes, waits through a stall, and go
   INFO(words);
   CHECK(std::find(heard.words.begin(), heard.words.end(), "second") != heard.words.end());
   CHECK(std::find(heard.words.begin(), heard.words.end(), "follows") != heard.words.end());
+}
+
+namespace {
+
+// Each stall of an utterance: from an underrun anchor to its next anchor that is not periodic.
+std::vector<double> stalls_ms(const std::vector<v1::AudioAnchor>& anchors, std::uint64_t utterance) {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < anchors.size(); ++i) {
+    if (anchors[i].utterance() != utterance || anchors[i].reason() != v1::ANCHOR_UNDERRUN) continue;
+    for (std::size_t j = i + 1; j < anchors.size(); ++j) {
+      if (anchors[j].utterance() != utterance || anchors[j].reason() == v1::ANCHOR_PERIODIC) continue;
+      out.push_back(static_cast<double>(anchors[j].server_time_ns() - anchors[i].server_time_ns()) / 1e6);
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("text arriving at the speed of speech is spoken without long stalls") {
+  // Issue 20: text at about the rate of speech (one word every 0.35 s) stalled the sound
+  // for 1.35 s, 0.08 s and 0.99 s in a 10-second stream: the speech caught up with the
+  // text, then waited for the time rules. The start rule holds the speech until what is
+  // buffered lasts at the rates seen. Here the words come exactly at the speed at which the
+  // server speaks the same text in one Speak (its anchors measure it first: a word every
+  // 310 ms here). Before the rule the stream stalled 0.73 s after "Sure," and 1.36 s after
+  // the first sentence; with it, not at all (first sound 2.2 s after the first word).
+  ServerProcess server;
+  ServerConnection display(server.address(), as(v1::ROLE_DISPLAY));
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+  subscribe(control);
+  std::mutex anchors_mutex;
+  std::vector<v1::AudioAnchor> anchors;
+  std::atomic<bool> listening{true};
+  std::thread reader([&] {
+    while (listening)
+      if (auto m = display.receive(50ms); m && m->has_anchor()) {
+        std::lock_guard lock(anchors_mutex);
+        anchors.push_back(m->anchor());
+      }
+  });
+  const auto anchors_now = [&] {
+    std::lock_guard lock(anchors_mutex);
+    return anchors;
+  };
+  const std::string text =
+      "Sure, here is a short overview. The museum opens at nine in the morning and closes at six in the evening, "
+      "except on Mondays, when it stays closed. Children under twelve get in for free, and the guided tours "
+      "leave every hour from the main hall.";
+  std::vector<std::string> words;
+  for (std::size_t begin = 0; begin < text.size();) {
+    const std::size_t end = std::min(text.find(' ', begin + 1), text.size());
+    words.push_back(text.substr(begin, end - begin));  // a word with the space before it
+    begin = end;
+  }
+
+  const v1::Envelope spoken = control.await_answer(control.send(speak_request(text)), 5s);
+  REQUIRE(spoken.has_result());
+  const std::uint64_t speech = spoken.result().speak().utterance();
+  std::optional<std::int64_t> started_ns, ended_ns;
+  for (const auto deadline = std::chrono::steady_clock::now() + 30s;
+       !ended_ns && std::chrono::steady_clock::now() < deadline;) {
+    (void)control.receive(50ms);
+    for (const auto& a : anchors_now()) {
+      if (a.utterance() != speech) continue;
+      if (a.reason() == v1::ANCHOR_STARTED) started_ns = a.server_time_ns();
+      if (a.reason() == v1::ANCHOR_ENDED) ended_ns = a.server_time_ns();
+    }
+  }
+  REQUIRE(started_ns);
+  REQUIRE(ended_ns);
+  const auto word_interval = std::chrono::nanoseconds((*ended_ns - *started_ns) / static_cast<std::int64_t>(words.size()));
+  INFO("one Speak: " << (*ended_ns - *started_ns) / 1000000 << " ms, a word every "
+                     << word_interval.count() / 1000000 << " ms");
+
+  const std::uint64_t stream = open_ok(control);
+  Heard heard;
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    std::this_thread::sleep_until(start + word_interval * static_cast<std::int64_t>(i));
+    REQUIRE(append(control, stream, words[i], into(heard, stream)).has_result());
+  }
+  REQUIRE(close_stream(control, stream, into(heard, stream)).has_result());
+  heard = listen(control, stream, heard);
+  listening = false;
+  reader.join();
+  REQUIRE(heard.finished == 1);
+
+  const std::vector<double> stalls = stalls_ms(anchors, stream);
+  std::string seen;
+  for (double ms : stalls) seen += std::to_string(static_cast<int>(ms)) + " ms ";
+  INFO("stalls: " << seen);
+  // A margin far above a busy machine's delays (the feed's steps slip a little) and far
+  // below the stalls the old policy made here.
+  CHECK(std::none_of(stalls.begin(), stalls.end(), [](double ms) { return ms >= 600; }));
 }
 
 TEST_CASE("a stream whose connection goes is spoken up to what arrived, then ends; so is an idle one") {

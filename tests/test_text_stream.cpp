@@ -13,7 +13,7 @@ using namespace std::chrono_literals;
 namespace {
 
 StreamRules quick_rules() {
-  StreamRules r;
+  StreamRules r = StreamRules::load(AVSPEECH_SOURCE_DATA_DIR "/speech/streaming.json");
   r.clause_idle = 40ms;
   r.clause_hold = 80ms;
   r.word_idle = 120ms;
@@ -23,7 +23,7 @@ StreamRules quick_rules() {
 }
 
 const std::atomic<bool> kNotCancelled{false};
-bool always_low() { return true; }
+TextStream::Clock::duration always_low() { return {}; }  // nothing left to play
 
 std::string speak_all(TextStream& s) {
   std::string spoken;

@@ -323,11 +323,12 @@ SynthesisOutcome SpeechEngine::speak_stream(EspeakLibrary& library, Job& job) {
   const std::string language = voice.languages.empty() ? "" : voice.languages.front();
   const BoundaryTunables& rules = mapping_.boundaries();
   job.consumer->on_started(job.id, sample_rate_, voice);
-  const auto low_water = static_cast<std::size_t>(ms_to_samples(job.stream->low_water().count(), sample_rate_));
-  const auto running_low = [&] { return job.consumer->unplayed_samples() < low_water; };
+  const auto unplayed = [&]() -> TextStream::Clock::duration {
+    return samples_to_duration(static_cast<SampleIndex>(job.consumer->unplayed_samples()), sample_rate_);
+  };
   std::uint32_t phonemes = 0;
   for (;;) {
-    std::optional<TextStream::Piece> piece = job.stream->next_piece(job.cancelled, running_low);
+    std::optional<TextStream::Piece> piece = job.stream->next_piece(job.cancelled, unplayed);
     if (!piece) break;
     // Each piece is its own call, so that its audio, events and phoneme starts agree (an
     // SSML <voice> in an earlier piece may have left another voice selected).
@@ -337,6 +338,7 @@ SynthesisOutcome SpeechEngine::speak_stream(EspeakLibrary& library, Job& job) {
     Synthesis synthesis(job, aligner, builder, Placement{outcome.samples, piece->first_code_point, piece->last});
     const bool completed = library.synthesize(piece->text, job.request.ssml, synthesis) && synthesis.finish();
     outcome.samples += synthesis.produced();
+    job.stream->spoken(piece->text.size(), samples_to_duration(synthesis.produced(), sample_rate_));
     phonemes = builder.phoneme_count();
     for (const auto& p : builder.unmapped())
       if (std::find(outcome.unmapped.begin(), outcome.unmapped.end(), p) == outcome.unmapped.end())

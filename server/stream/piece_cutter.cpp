@@ -162,20 +162,56 @@ Boundaries find_boundaries(std::string_view text, bool ssml, const std::vector<s
   return found;
 }
 
+bool speech_covers_next_cut(std::size_t text_bytes, const CutSituation& situation, const StreamRules& rules) {
+  if (rules.next_cut_bytes == 0 || !situation.text_bytes_per_s) return true;
+  if (situation.idle >= std::max(rules.clause_idle, situation.fragment_interval * rules.stopped_intervals)) return true;
+  if (text_bytes >= rules.max_piece_bytes) return true;  // as much as one piece may hold is here
+  using Seconds = std::chrono::duration<double>;
+  const double speech = situation.speech_bytes_per_s;
+  const double text = *situation.text_bytes_per_s * (1.0 - rules.text_rate_margin);
+  if (text >= speech) return true;  // the text outruns the speech
+  const Seconds buffered = situation.unplayed + Seconds(static_cast<double>(text_bytes) / speech);
+  const Seconds needed = Seconds(rules.cover_horizon) * (1.0 - text / speech) +
+                         Seconds(static_cast<double>(rules.next_cut_bytes) / speech) + rules.low_water;
+  return buffered >= needed;
+}
+
 std::size_t choose_cut(std::string_view text, const CutSituation& situation, const StreamRules& rules, bool ssml) {
   if (text.empty()) return 0;
   const Boundaries b = find_boundaries(text, ssml, rules.abbreviations);
   if (situation.closed) return text.size();
-  if (b.sentence > 0) return b.sentence;
-  if (text.size() >= rules.max_piece_bytes) {
+  const bool running_low = situation.unplayed < rules.low_water;
+  // While sound plays, a whole sentence goes at once: more audio queued can only help.
+  if (b.sentence > 0 && !running_low) return b.sentence;
+  if (b.sentence == 0 && text.size() >= rules.max_piece_bytes) {
     if (b.clause > 0) return b.clause;
     if (b.word > 0) return b.word;
     return b.end_is_safe ? text.size() : 0;
   }
-  if (!situation.running_low) return 0;
+  if (!running_low) return 0;
   if (situation.idle >= rules.flush_idle && b.end_is_safe) return text.size();
-  if ((situation.idle >= rules.word_idle || situation.held >= rules.word_hold) && b.word > 0) return b.word;
-  if ((situation.idle >= rules.clause_idle || situation.held >= rules.clause_hold) && b.clause > 0) return b.clause;
+  // The speech needs its next piece: the best boundary the time rules allow. Before the
+  // first piece, a clause or a word waits for the time rules (for a sentence end, which
+  // eSpeak NG gives its intonation). Later, with the start rule on, it does not: the rule
+  // has built up what the speech can say, and waiting now is a stall mid-sentence. (Without
+  // the start rule, next_cut_bytes 0, this is the policy before it.)
+  const bool going = situation.started && rules.next_cut_bytes > 0;
+  std::size_t cut = b.sentence;
+  if (cut == 0 && b.clause > 0 &&
+      (going || situation.idle >= rules.clause_idle || situation.held >= rules.clause_hold))
+    cut = b.clause;
+  if (cut == 0 && b.word > 0 && (going || situation.idle >= rules.word_idle || situation.held >= rules.word_hold))
+    cut = b.word;
+  if (cut == 0) return 0;
+  // One fragment says nothing of the text's rate: a first piece less than a sentence waits
+  // for a second (at one word every 0.35 s, the clause in a first "Sure," would be spoken
+  // alone, then the speech would wait), as long as the text would not count as stalled.
+  if (rules.next_cut_bytes > 0 && !situation.started && !situation.text_bytes_per_s && cut != b.sentence &&
+      situation.idle < rules.word_idle)
+    return 0;
+  // Speaking it now must not leave the listener waiting again soon: else wait, a while at
+  // most, for the text to build up.
+  if (situation.held >= rules.cover_hold || speech_covers_next_cut(text.size(), situation, rules)) return cut;
   return 0;
 }
 

@@ -4,6 +4,7 @@
 // text that has arrived, so that every rule is tested alone (tests/test_piece_cutter.cpp).
 #include <chrono>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,11 +27,27 @@ struct Boundaries {
 Boundaries find_boundaries(std::string_view text, bool ssml, const std::vector<std::string>& abbreviations);
 
 struct CutSituation {
-  bool closed = false;       // no more text will come
-  bool running_low = false;  // the stream's audio left to play is under the low water mark
+  bool closed = false;   // no more text will come
+  bool started = false;  // a piece of the stream has been spoken already
+  // The stream's audio handed over and not yet played: under the rules' low water mark the
+  // speech is running low (nothing playing yet counts as running low).
+  std::chrono::milliseconds unplayed{0};
   std::chrono::milliseconds idle{0};  // since the last fragment arrived
   std::chrono::milliseconds held{0};  // since the speech began waiting for this text
+  std::optional<double> text_bytes_per_s;  // how fast the text has arrived (none: not known yet)
+  std::chrono::milliseconds fragment_interval{0};  // the mean time between its fragments so far
+  double speech_bytes_per_s = 1;           // how fast the speech says text
 };
+
+// The start rule: whether the speech can start (or, having run low, go on) with the
+// `text_bytes` of text here and the audio still unplayed, without stalling for the next
+// StreamRules::cover_horizon. Over it, text slower than speech (its rate taken
+// text_rate_margin lower, for its ups and downs) falls behind by the difference; at its end
+// there must still be next_cut_bytes of text to cut, and the low water mark to synthesize
+// it. Text whose rate is not known yet (one fragment so far), or that has stopped coming
+// (idle for stopped_intervals of its usual interval, and at least clause_idle), is not held:
+// waiting would bring nothing.
+bool speech_covers_next_cut(std::size_t text_bytes, const CutSituation& situation, const StreamRules& rules);
 
 // How many bytes of `text` to speak now as the next piece; 0 = wait for more.
 std::size_t choose_cut(std::string_view text, const CutSituation& situation, const StreamRules& rules, bool ssml);

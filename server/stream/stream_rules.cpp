@@ -30,6 +30,20 @@ StreamRules StreamRules::load(const std::filesystem::path& file) {
   rules.flush_idle = milliseconds(message.flush_idle_ms(), "flush_idle_ms", file);
   if (message.max_piece_bytes() < 16) throw std::runtime_error(file.string() + ": max_piece_bytes must be at least 16");
   rules.max_piece_bytes = message.max_piece_bytes();
+  if (message.next_cut_bytes() > rules.max_piece_bytes)
+    throw std::runtime_error(file.string() + ": next_cut_bytes must be at most max_piece_bytes");
+  rules.next_cut_bytes = message.next_cut_bytes();
+  if (!(message.speech_bytes_per_s() >= 1 && message.speech_bytes_per_s() <= 1000))
+    throw std::runtime_error(file.string() + ": speech_bytes_per_s must be 1..1000");
+  rules.speech_bytes_per_s = message.speech_bytes_per_s();
+  rules.cover_hold = milliseconds(message.cover_hold_ms(), "cover_hold_ms", file);
+  rules.cover_horizon = milliseconds(message.cover_horizon_ms(), "cover_horizon_ms", file);
+  if (!(message.text_rate_margin() >= 0 && message.text_rate_margin() < 1))
+    throw std::runtime_error(file.string() + ": text_rate_margin must be at least 0 and under 1");
+  rules.text_rate_margin = message.text_rate_margin();
+  if (message.stopped_intervals() < 1 || message.stopped_intervals() > 100)
+    throw std::runtime_error(file.string() + ": stopped_intervals must be 1..100");
+  rules.stopped_intervals = static_cast<int>(message.stopped_intervals());
   for (std::string word : message.abbreviations()) {
     std::transform(word.begin(), word.end(), word.begin(), [](unsigned char c) { return std::tolower(c); });
     rules.abbreviations.push_back(std::move(word));

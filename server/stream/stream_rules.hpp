@@ -1,6 +1,8 @@
 #pragma once
 // When streamed text is cut into pieces for synthesis: the tunables of
 // data/speech/streaming.json (StreamRules in proto/avspeech/v1/data.proto explains each).
+// The file is their one home: nothing here has a value of its own, so that a rule cannot
+// differ between the code and the data (load() fills every field).
 #include <chrono>
 #include <cstddef>
 #include <filesystem>
@@ -11,13 +13,21 @@ namespace avspeech {
 
 struct StreamRules {
   using Ms = std::chrono::milliseconds;
-  Ms low_water{150};
-  Ms clause_idle{250};
-  Ms clause_hold{600};
-  Ms word_idle{700};
-  Ms word_hold{1500};
-  Ms flush_idle{1500};
-  std::size_t max_piece_bytes = 600;
+  Ms low_water{};
+  Ms clause_idle{};
+  Ms clause_hold{};
+  Ms word_idle{};
+  Ms word_hold{};
+  Ms flush_idle{};
+  std::size_t max_piece_bytes = 0;
+  // The start rule: speech begins (and, once it has run low, goes on) only when what is
+  // buffered lasts the horizon at the rates seen (speech_covers_next_cut, piece_cutter.hpp).
+  std::size_t next_cut_bytes = 0;  // left to cut at the horizon's end; 0: no start rule
+  double speech_bytes_per_s = 0;   // how fast the speech says text until a stream has measured it
+  Ms cover_hold{};                 // the longest the rule keeps speech waiting
+  Ms cover_horizon{};              // how far ahead the rule keeps the speech from stalling
+  double text_rate_margin = 0;     // the text's rate is taken this share lower
+  int stopped_intervals = 0;       // idle for this many of its usual intervals, the text has stopped
   std::vector<std::string> abbreviations;  // lower case, without their period
 
   // Throws std::runtime_error naming the file and what is wrong with it.

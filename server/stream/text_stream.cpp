@@ -17,7 +17,11 @@ std::chrono::milliseconds ms(TextStream::Clock::duration d) {
 }  // namespace
 
 TextStream::TextStream(StreamRules rules, StreamLimits limits, bool ssml)
-    : rules_(std::move(rules)), limits_(limits), ssml_(ssml), last_fragment_(Clock::now()) {}
+    : rules_(std::move(rules)),
+      limits_(limits),
+      ssml_(ssml),
+      pace_(rules_.speech_bytes_per_s),
+      last_fragment_(Clock::now()) {}
 
 std::optional<StreamRefusal> TextStream::append(std::string_view bytes) {
   std::lock_guard lock(mutex_);
@@ -53,6 +57,7 @@ std::optional<StreamRefusal> TextStream::append(std::string_view bytes) {
   unspoken_.append(bytes);
   received_ += bytes.size();
   last_fragment_ = Clock::now();
+  pace_.arrived(bytes.size(), last_fragment_);
   arrived_.notify_all();
   return std::nullopt;
 }
@@ -82,14 +87,24 @@ TextStream::Clock::duration TextStream::idle_for() const {
   return Clock::now() - last_fragment_;
 }
 
-std::optional<TextStream::Piece> TextStream::take_due(Clock::time_point now, bool running_low) {
+void TextStream::spoken(std::size_t bytes, Clock::duration audio) {
+  std::lock_guard lock(mutex_);
+  started_ = true;
+  pace_.spoken(bytes, audio);
+}
+
+std::optional<TextStream::Piece> TextStream::take_due(Clock::time_point now, Clock::duration unplayed) {
   const std::string_view complete(unspoken_.data(), unspoken_.size() - utf8::incomplete_tail(unspoken_));
-  if (running_low && !complete.empty() && !held_since_) held_since_ = now;
   CutSituation situation;
   situation.closed = closed_;
-  situation.running_low = running_low;
+  situation.started = started_;
+  situation.unplayed = ms(unplayed);
+  if (situation.unplayed < rules_.low_water && !complete.empty() && !held_since_) held_since_ = now;
   situation.idle = ms(now - last_fragment_);
   situation.held = held_since_ ? ms(now - *held_since_) : std::chrono::milliseconds(0);
+  situation.text_bytes_per_s = pace_.text_bytes_per_s(now);
+  situation.speech_bytes_per_s = pace_.speech_bytes_per_s();
+  situation.fragment_interval = ms(pace_.fragment_interval().value_or(Clock::duration::zero()));
   const std::size_t cut = choose_cut(complete, situation, rules_, ssml_);
   if (cut == 0) return std::nullopt;
   Piece piece;
@@ -103,15 +118,15 @@ std::optional<TextStream::Piece> TextStream::take_due(Clock::time_point now, boo
 }
 
 std::optional<TextStream::Piece> TextStream::next_piece(const std::atomic<bool>& cancelled,
-                                                        const std::function<bool()>& running_low) {
+                                                        const std::function<Clock::duration()>& unplayed) {
   std::unique_lock lock(mutex_);
   for (;;) {
     if (cancelled) return std::nullopt;
     // Asked outside the lock: it reads the sink, which has nothing to do with the text.
     lock.unlock();
-    const bool low = running_low();
+    const Clock::duration left = unplayed();
     lock.lock();
-    while (auto piece = take_due(Clock::now(), low)) {
+    while (auto piece = take_due(Clock::now(), left)) {
       if (is_speakable(piece->text, ssml_)) return piece;
       // Only spaces and punctuation: a call for it would add a pause that the text does not have.
     }

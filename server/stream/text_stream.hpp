@@ -13,6 +13,7 @@
 #include <string>
 #include <string_view>
 
+#include "server/stream/stream_pace.hpp"
 #include "server/stream/stream_rules.hpp"
 
 namespace avspeech {
@@ -64,18 +65,18 @@ class TextStream {
   State state() const;
   Clock::duration idle_for() const;
   bool ssml() const { return ssml_; }
-  // Under this much audio left to play, the speech is running low (StreamRules).
-  std::chrono::milliseconds low_water() const { return rules_.low_water; }  // since the last fragment (or the opening)
 
   // Engine thread. Waits until a piece is due, and returns it; nothing once the stream is
-  // closed and spoken, or when `cancelled` is set. `running_low` tells whether the audio
-  // handed over and not yet played is under the rules' low water mark.
-  std::optional<Piece> next_piece(const std::atomic<bool>& cancelled, const std::function<bool()>& running_low);
+  // closed and spoken, or when `cancelled` is set. `unplayed` tells how much of the audio
+  // handed over has not been played yet.
+  std::optional<Piece> next_piece(const std::atomic<bool>& cancelled, const std::function<Clock::duration()>& unplayed);
+  // A piece of `bytes` became `audio` long: the speech's rate, for the start rule.
+  void spoken(std::size_t bytes, Clock::duration audio);
   // The engine will not read it again: later fragments are refused.
   void end();
 
  private:
-  std::optional<Piece> take_due(Clock::time_point now, bool running_low);
+  std::optional<Piece> take_due(Clock::time_point now, Clock::duration unplayed);
 
   const StreamRules rules_;
   const StreamLimits limits_;
@@ -87,6 +88,8 @@ class TextStream {
   std::uint32_t taken_code_points_ = 0;
   bool closed_ = false;
   bool over_ = false;
+  bool started_ = false;  // a piece has been spoken
+  StreamPace pace_;
   Clock::time_point last_fragment_;
   std::optional<Clock::time_point> held_since_;  // the speech has waited for text since then
 };
