@@ -28,11 +28,16 @@ for section in "Targets" "Sync error" "Latency" "Synthesis throughput" "Renderin
   grep -qE "^## ([0-9]+\. )?$section" "$out/report.md" || { echo "FAIL: report.md has no section \"$section\""; fail=1; }
 done
 for png in sync-error-over-time.png sync-error-histogram.png speech-picture.png stream-latency-gaps.png \
-           stream-sync-error.png; do
+           stream-sync-error.png stream-stalls.png; do
   if [ "$(head -c 8 "$out/$png" 2>/dev/null | od -An -tx1 | tr -d ' \n')" != "89504e470d0a1a0a" ]; then
     echo "FAIL: $png is missing or not a PNG"; fail=1
   fi
 done
+# The stream step's stalls over token rates: its table came out, with a row per rate.
+grep -q "^### Stalls and first sound at every token rate" "$out/report.md" ||
+  { echo "FAIL: report.md has no table of stalls over token rates"; fail=1; }
+grep -qE "^\| 60 \| [0-9.]+ \| [0-9.]+ \|" "$out/report.md" ||
+  { echo "FAIL: the stalls table has no row for 60 tokens/s"; fail=1; }
 # Every sync display drew frames while speech played, and each has a figure.
 for display in loopback jitter-proxy drift-150ppm; do
   frames=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['steps']['sync']['displays'][sys.argv[2]]['frames_playing'])" "$out/figures.json" "$display")

@@ -23,6 +23,7 @@ bool CaptureConsumer::on_audio(UtteranceId, std::span<const std::int16_t> audio,
     underruns_.push_back({static_cast<SampleIndex>(samples_.size()),
                           std::chrono::duration<double, std::milli>(now - *heard_until_).count()});
   }
+  if (!first_heard_) first_heard_ = now;
   const Clock::time_point from = heard_until_ ? std::max(now, *heard_until_) : now;
   heard_until_ = from + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
                             static_cast<double>(audio.size()) / sample_rate_));

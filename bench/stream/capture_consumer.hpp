@@ -41,6 +41,8 @@ class CaptureConsumer final : public UtteranceConsumer {
   const std::vector<Underrun>& underruns() const { return underruns_; }
   const SynthesisOutcome& outcome() const { return outcome_; }
   const std::string& timeline_error() const { return timeline_error_; }
+  // When its first sample was heard (none: it had no audio).
+  std::optional<std::chrono::steady_clock::time_point> first_heard() const { return first_heard_; }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -50,6 +52,7 @@ class CaptureConsumer final : public UtteranceConsumer {
   std::string timeline_error_;
   std::vector<Underrun> underruns_;
   std::optional<Clock::time_point> heard_until_;  // when the DAC runs out of what it was given
+  std::optional<Clock::time_point> first_heard_;
   SynthesisOutcome outcome_;
   std::mutex mutex_;
   std::condition_variable finished_cv_;

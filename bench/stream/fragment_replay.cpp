@@ -49,7 +49,10 @@ void FragmentReplay::run() {
     std::this_thread::sleep_until(opened + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f.at_s)));
     for (;;) {
       const auto refusal = stream_->append(f.bytes);
-      if (!refusal) break;
+      if (!refusal) {
+        if (!first_fragment_at_) first_fragment_at_ = Clock::now();
+        break;
+      }
       if (refusal->kind != StreamRefusal::Kind::buffer_full) {
         failure_ = refusal->message;
         stream_->close();

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -34,6 +35,8 @@ class FragmentReplay {
   int refusals() const { return refusals_.load(); }
   // Why the replay gave up (a refusal other than a full buffer); empty when it did not.
   const std::string& failure() const { return failure_; }
+  // When the first fragment was appended (after join(); none: it never was).
+  std::optional<std::chrono::steady_clock::time_point> first_fragment_at() const { return first_fragment_at_; }
 
  private:
   void run();
@@ -42,6 +45,7 @@ class FragmentReplay {
   std::vector<ScheduledFragment> fragments_;
   std::atomic<int> refusals_{0};
   std::string failure_;
+  std::optional<std::chrono::steady_clock::time_point> first_fragment_at_;
   std::thread thread_;
 };
 

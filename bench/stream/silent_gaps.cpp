@@ -31,7 +31,7 @@ std::vector<SilentRun> silent_runs(std::span<const std::int16_t> samples, int th
   return runs;
 }
 
-std::vector<Boundary> punctuation_boundaries(const UtteranceTimeline& timeline, std::string_view text) {
+std::vector<Boundary> word_boundaries(const UtteranceTimeline& timeline, std::string_view text) {
   const utf8::CodePointIndex index(text);
   const auto& words = timeline.words();
   std::vector<Boundary> out;
@@ -45,9 +45,14 @@ std::vector<Boundary> punctuation_boundaries(const UtteranceTimeline& timeline, 
       const std::string_view c = index.code_point(cp);
       if (is_pause_punctuation(c)) punctuation += c;
     }
-    if (punctuation.empty()) continue;
     out.push_back({after.text_begin, punctuation, before.start, after.end()});
   }
+  return out;
+}
+
+std::vector<Boundary> punctuation_boundaries(const UtteranceTimeline& timeline, std::string_view text) {
+  std::vector<Boundary> out = word_boundaries(timeline, text);
+  std::erase_if(out, [](const Boundary& b) { return b.punctuation.empty(); });
   return out;
 }
 

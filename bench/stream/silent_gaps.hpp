@@ -28,6 +28,10 @@ struct Boundary {
   SampleIndex from = 0, to = 0;       // from the start of the word before to the end of the word after
 };
 
+// Every place between two consecutive words of the timeline, with the punctuation there
+// (empty between words that none separates).
+std::vector<Boundary> word_boundaries(const UtteranceTimeline& timeline, std::string_view text);
+
 // Every boundary of `text` that the timeline's words show: consecutive words with any of
 // . , ; : ! ? or a dash between them.
 std::vector<Boundary> punctuation_boundaries(const UtteranceTimeline& timeline, std::string_view text);

@@ -1,5 +1,5 @@
 """The suite's stream step: streamed speech (issue 13), text arriving as a chat model sends
-it (token_feeder.py), in four parts:
+it (token_feeder.py), in five parts:
 
   latency  first sentence complete -> its first sample at the DAC, against a plain Speak of
            the same sentence (stream_latency.py), over a real avspeechd;
@@ -8,7 +8,10 @@ it (token_feeder.py), in four parts:
   sync     the sync step's measurement (headless displays against the virtual DAC's truth)
            with the utterance coming from a stream, stalls included;
   load     avspeechd's CPU and memory with 20 streams queued behind each other
-           (stream_load.py).
+           (stream_load.py);
+  rates    stalls (silence at the DAC beyond the same text's pause in one call) and first
+           sound over token rates from 2 to 60 a second, the start rule against the policy
+           before it (avspeech_stream_gaps --stalls, at the engine).
 
 Its rows for the targets table, its report section and its plot are in stream_report.py."""
 import json
@@ -29,6 +32,7 @@ SYNC_DISPLAYS = [("stream-loopback", "loopback", 1.0), ("stream-jitter-proxy", "
 SYNC_TITLES = {"stream-loopback": "streamed, loopback",
                "stream-jitter-proxy": "streamed, behind a proxy delaying each direction by 0-20 ms"}
 SEED = 13
+RATE_ANSWERS = 6  # per rate and policy: about two minutes of speech
 
 
 def _answers(source):
@@ -77,15 +81,19 @@ def _latency(binaries, out, answers, runs, log):
 
 # --- part 2 -------------------------------------------------------------------------------
 
+def _write_schedule(path, fragments):
+    with open(path, "w") as f:
+        f.write("# at_s\tfragment (UTF-8, hex)\n")
+        for fragment in fragments:
+            f.write("%.4f\t%s\n" % (fragment.at_s, fragment.data.hex()))
+
+
 def _write_case(directory, label, text, shape, index):
     fragments, _ = token_feeder.schedule(text, token_feeder.rng_for(SEED + 3, index), shape)
     text_path, schedule_path = (os.path.join(directory, "%s.%s" % (label, e)) for e in ("txt", "schedule"))
     with open(text_path, "wb") as f:
         f.write(text.encode("utf-8"))
-    with open(schedule_path, "w") as f:
-        f.write("# at_s\tfragment (UTF-8, hex)\n")
-        for fragment in fragments:
-            f.write("%.4f\t%s\n" % (fragment.at_s, fragment.data.hex()))
+    _write_schedule(schedule_path, fragments)
     stalls = sum(1 for a, b in zip(fragments, fragments[1:]) if b.at_s - a.at_s >= shape.stall_s[0])
     return ["--case", label, text_path, schedule_path], stalls
 
@@ -222,6 +230,122 @@ def _load(binaries, out, answers, smoke, log):
     return figures
 
 
+# --- part 5 -------------------------------------------------------------------------------
+
+RATES = [2, 3, 4, 6, 8, 12, 20, 30, 45, 60]
+SMOKE_RATES = [4, 60]
+# The policy before issue 20's start rule: its rules with next_cut_bytes 0 (piece_cutter.cpp).
+POLICIES = [("start rule", None), ("before it", {"next_cut_bytes": 0})]
+
+
+def _rules_file(source, directory, name, changes):
+    if changes is None:
+        return None
+    with open(os.path.join(source, "data", "speech", "streaming.json"), encoding="utf-8") as f:
+        rules = json.load(f)
+    rules.update(changes)
+    path = os.path.join(directory, "rules-%s.json" % name.replace(" ", "-"))
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump(rules, f, indent=2)
+    return path
+
+
+def _rate_cases(directory, texts, rate):
+    """Every text fed at `rate` tokens a second, without stalls: (arguments, text bytes a second)."""
+    arguments, bytes_per_s = [], []
+    for i, text in enumerate(texts):
+        shape = token_feeder.Shape(tokens_per_s=(rate, rate), stall_every_tokens=0)
+        fragments, _ = token_feeder.schedule(text, token_feeder.rng_for(SEED + 7, i), shape)
+        label = "r%g-%d" % (rate, i + 1)
+        text_path, schedule_path = (os.path.join(directory, "%s.%s" % (label, e)) for e in ("txt", "schedule"))
+        with open(text_path, "wb") as f:
+            f.write(text.encode("utf-8"))
+        _write_schedule(schedule_path, fragments)
+        arguments += ["--case", label, text_path, schedule_path]
+        span = fragments[-1].at_s - fragments[0].at_s
+        if span > 0:
+            bytes_per_s.append((fragments[-1].end - len(fragments[0].data)) / span)
+    return arguments, sum(bytes_per_s) / len(bytes_per_s) if bytes_per_s else float("nan")
+
+
+def _rate_figures(cases, stalls, bytes_per_s):
+    minutes = sum(c["stream_ms"] for c in cases) / 60000.0
+    durations = [s["stall_ms"] for s in stalls]
+    return {"cases": len(cases), "text_bytes_per_s": bytes_per_s, "speech_minutes": minutes,
+            "one_call_bytes_per_s": sum(c["text_bytes"] for c in cases) / sum(c["one_call_ms"] / 1000.0 for c in cases),
+            "stalls": len(stalls), "stalls_per_minute": len(stalls) / minutes if minutes else float("nan"),
+            "stall_ms": _summary(durations), "stalled_ms_per_minute": sum(durations) / minutes if minutes else 0.0,
+            "first_sound_ms": _summary([c["first_sound_ms"] for c in cases]),
+            "problems": [c["label"] + ": " + c["problems"] for c in cases if c["problems"]]}
+
+
+def _rates(build_dir, out, source, answers, smoke, log):
+    """Stalls and first sound over token rates from 2 to 60 a second, the start rule against
+    the policy before it, at the engine (avspeech_stream_gaps); one process per rate and
+    policy, run at once (each mostly waits for its feed)."""
+    directory = os.path.join(out, "stream", "rates")
+    os.makedirs(directory, exist_ok=True)
+    rates = SMOKE_RATES if smoke else RATES
+    texts = [answers[0].split(". ")[0] + "."] if smoke else answers[:RATE_ANSWERS]
+    log("stream: rates, %d answers at each of %s tokens/s, the start rule and the policy before it" % (
+        len(texts), "/".join("%g" % r for r in rates)))
+    command = os.path.join(build_dir, "bench", "stream", "avspeech_stream_gaps")
+    runs = []
+    for policy, changes in POLICIES:
+        rules = _rules_file(source, directory, policy, changes)
+        for rate in rates:
+            arguments, bytes_per_s = _rate_cases(directory, texts, rate)
+            stem = os.path.join(directory, "%s-%g" % (policy.replace(" ", "-"), rate))
+            arguments += ["--json", stem + ".json", "--stalls", stem + ".stalls"] + (["--rules", rules] if rules else [])
+            step_log = open(stem + ".log", "w")
+            runs.append((policy, rate, bytes_per_s, stem, step_log,
+                         subprocess.Popen([command] + arguments, stdout=step_log, stderr=subprocess.STDOUT)))
+    figures = {"rates": rates, "texts": len(texts), "policies": [p for p, _ in POLICIES], "by_policy": {}}
+    failed = []
+    for policy, rate, bytes_per_s, stem, step_log, process in runs:
+        code = process.wait()
+        step_log.close()
+        if code != 0:
+            failed.append("%s at %g tokens/s exited with %d (see %s)" % (policy, rate, code, step_log.name))
+            continue
+        with open(stem + ".json") as f:
+            measured = json.load(f)
+        cases = measured["cases"]
+        figures["stall_min_ms"] = measured["stall_min_ms"]
+        stalls = []
+        with open(stem + ".stalls") as f:
+            for line in f:
+                if not line.startswith("#"):
+                    label, at_ms, word, silence, one_call, waited, stall = line.rstrip("\n").split("\t")
+                    stalls.append({"case": label, "at_ms": float(at_ms), "stall_ms": float(stall),
+                                   "waited_ms": float(waited)})
+        figures["by_policy"].setdefault(policy, {})["%g" % rate] = _rate_figures(cases, stalls, bytes_per_s)
+    if failed:
+        raise RuntimeError("; ".join(failed))
+    series = os.path.join(directory, "rates.dat")
+    with open(series, "w") as f:
+        f.write("# tokens_per_s\t" + "\t".join("%s: stalls/min\t%s: stall p50 ms\t%s: stall max ms" % (p, p, p)
+                                               for p in figures["policies"]) + "\n")
+        for rate in rates:
+            row = ["%g" % rate]
+            for policy in figures["policies"]:
+                r = figures["by_policy"][policy]["%g" % rate]
+                row += ["%.3f" % r["stalls_per_minute"], "%.1f" % r["stall_ms"]["p50"] if r["stalls"] else "NaN",
+                        "%.1f" % r["stall_ms"]["max"] if r["stalls"] else "NaN"]
+            f.write("\t".join(row) + "\n")
+    figures["series"] = series
+    figures["plot"] = os.path.join(out, "stream-stalls.png")
+    stream_report.plot_stalls(figures["plot"], series, figures["policies"])
+    for rate in rates:
+        a, b = (figures["by_policy"][p]["%g" % rate] for p in figures["policies"])
+        log("  %4g tokens/s (%5.1f B/s): stalls/min %5.2f (was %5.2f), longest %s (was %s), first sound p50 %.0f ms "
+            "(was %.0f)" % (rate, a["text_bytes_per_s"], a["stalls_per_minute"], b["stalls_per_minute"],
+                            "%.0f ms" % a["stall_ms"]["max"] if a["stalls"] else "-",
+                            "%.0f ms" % b["stall_ms"]["max"] if b["stalls"] else "-",
+                            a["first_sound_ms"]["p50"], b["first_sound_ms"]["p50"]))
+    return figures
+
+
 # --- the step -----------------------------------------------------------------------------
 
 def run(args, binaries, out, source, log):
@@ -231,7 +355,8 @@ def run(args, binaries, out, source, log):
     parts = [("latency", lambda: _latency(binaries, out, answers, 3 if args.smoke else 40, log)),
              ("gaps", lambda: _gaps(args.build_dir, out, answers, args.smoke, log)),
              ("sync", lambda: _sync(binaries, out, answers, args.smoke, log)),
-             ("load", lambda: _load(binaries, out, answers, args.smoke, log))]
+             ("load", lambda: _load(binaries, out, answers, args.smoke, log)),
+             ("rates", lambda: _rates(args.build_dir, out, source, answers, args.smoke, log))]
     for name, part in parts:
         try:
             figures["parts"][name] = part()
