@@ -39,7 +39,8 @@ target_link_libraries(avspeech_server PUBLIC avspeech_playback Boost::boost PRIV
 
 # The web listener: the browser display's pages over HTTP and the protocol over WebSocket
 # (Boost.Beast, header-only, part of Debian's libboost-dev).
-add_library(avspeech_web STATIC web/http_session.cpp web/static_files.cpp web/web_content.cpp web/web_server.cpp
+add_library(avspeech_web STATIC web/forwarded_client.cpp web/http_session.cpp web/page_connections.cpp web/request_policy.cpp
+  web/static_files.cpp web/web_content.cpp web/web_server.cpp
   web/websocket_session.cpp)
 target_include_directories(avspeech_web PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_web PUBLIC avspeech_server PRIVATE avspeech_warnings)

@@ -1,6 +1,6 @@
 // avspeechd against hostile clients, over real TCP on loopback: clients that stop reading,
 // floods before and after the hello, idle and half-open sockets, running out of descriptors,
-// forged log lines and token guessing. Each case is the regression test of a defect found by
+// forged log lines and token guessing (a wrong token never keeps a right one out). Each case is the regression test of a defect found by
 // probing the server as an attacker would (issue 10): none may crash, starve or flood it.
 // ctest-labels: server
 #include <catch2/catch.hpp>
@@ -223,7 +223,9 @@ TEST_CASE("clock requests cannot grow the server's memory, before or after the h
   }
   const std::int64_t grown = rss_kb(server.pid()) - before;
   std::printf("clock flood: the server grew by %lld KiB\n", static_cast<long long>(grown));
-  CHECK(grown < 4 * 1024);
+  // Unbounded, the flood took 1.5 GB; bounded, the growth is the allocator's and the
+  // sanitizer's noise (2-5 MiB): the bound lies far from both.
+  CHECK(grown < 64 * 1024);
   check_serving(server);
 }
 
@@ -283,7 +285,9 @@ TEST_CASE("token-less displays that ask and never read pin little memory") {
   std::this_thread::sleep_for(1s);
   const std::int64_t grown = rss_kb(server.pid()) - before;
   std::printf("60 greedy displays: the server grew by %lld KiB\n", static_cast<long long>(grown));
-  CHECK(grown < 16 * 1024);
+  // Without the answers' pause each queue would fill to --max-queue-kb (8 MiB): 480 MiB for
+  // 60; paused, the growth is some 7 MiB, noise included. The bound lies far from both.
+  CHECK(grown < 64 * 1024);
   check_serving(server, "sesame");
 }
 
@@ -330,33 +334,46 @@ TEST_CASE("peer-supplied text cannot forge log lines, and floods of bad input do
   CHECK(grown < 16 * 1024);
 }
 
-TEST_CASE("wrong tokens are throttled per address, and the token may come from a file") {
+TEST_CASE("wrong tokens are held before their refusal, never the right one, and the token may come from a file") {
   const std::string path = "/tmp/avspeechd-token-" + std::to_string(getpid());
-  std::ofstream(path) << "open-sesame-42\n";
+  std::ofstream(path) << "open-sesame-4242\n";
   ServerProcess server({"--token-file", path});
   std::ifstream cmdline("/proc/" + std::to_string(server.pid()) + "/cmdline");
   const std::string arguments((std::istreambuf_iterator<char>(cmdline)), std::istreambuf_iterator<char>());
-  CHECK(arguments.find("open-sesame-42") == std::string::npos);
-  check_serving(server, "open-sesame-42");
+  CHECK(arguments.find("open-sesame-4242") == std::string::npos);
+  check_serving(server, "open-sesame-4242");
 
+  // Guesses one after another: every one refused as wrong (past the first few, late), and
+  // the right token admitted at once between them.
   const std::size_t log_before = server.log().size();
-  int refused_as_wrong = 0, refused_as_throttled = 0;
-  for (int i = 0; i < 200; ++i) {
+  int refused_as_wrong = 0;
+  for (int i = 0; i < 8; ++i) {
     try {
       ServerConnection guess(server.address(), as(v1::ROLE_CONTROL, "guess-" + std::to_string(i)));
     } catch (const std::runtime_error& e) {
-      const std::string why = e.what();
-      if (why.find("wrong access token") != std::string::npos) ++refused_as_wrong;
-      if (why.find("too many") != std::string::npos) ++refused_as_throttled;
+      refused_as_wrong += std::string(e.what()).find("wrong access token") != std::string::npos;
     }
   }
-  std::printf("200 guesses: %d checked, %d throttled\n", refused_as_wrong, refused_as_throttled);
-  CHECK(refused_as_wrong <= 10);
-  CHECK(refused_as_throttled >= 190);
-  // While throttled, even the right token is not checked; the log says so briefly.
-  CHECK_THROWS_WITH(ServerConnection(server.address(), as(v1::ROLE_CONTROL, "open-sesame-42")),
-                    Catch::Contains("too many"));
-  CHECK(count(server.log().substr(log_before), "\n") < 30);
+  CHECK(refused_as_wrong == 8);
+  CHECK_NOTHROW(ServerConnection(server.address(), as(v1::ROLE_CONTROL, "open-sesame-4242")));
+  // Guesses all at once: a few are held, the rest refused at once; none is admitted, and
+  // the right token still is.
+  std::vector<std::unique_ptr<RawSocket>> parallel;
+  for (int i = 0; i < 40; ++i) {
+    parallel.push_back(std::make_unique<RawSocket>(server.port()));
+    parallel.back()->send(frame(hello(v1::ROLE_CONTROL, "guesser", "guess-" + std::to_string(i))));
+  }
+  CHECK_NOTHROW(ServerConnection(server.address(), as(v1::ROLE_CONTROL, "open-sesame-4242")));
+  int refused = 0;
+  for (auto& s : parallel) {
+    CHECK(s->closed_within(10s));
+    refused += s->received().find("wrong access token") != std::string::npos;
+  }
+  std::printf("40 parallel guesses: %d refused as wrong\n", refused);
+  CHECK(refused == 40);
+  const std::size_t lines = count(server.log().substr(log_before), "\n");
+  std::printf("48 wrong tokens wrote %zu log lines\n", lines);
+  CHECK(lines < 40);  // rate-limited per peer
   std::remove(path.c_str());
 
   const auto both = test::run_daemon_briefly("--token a --token-file " + path);

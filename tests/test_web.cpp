@@ -10,6 +10,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -17,8 +20,10 @@
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
 
+#include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -40,14 +45,19 @@ using test::ServerProcess;
 
 namespace {
 
+using Headers = std::vector<std::pair<std::string, std::string>>;
+
+// One request on a connection of its own. `host`: the Host header (default: the address asked).
 http::response<http::string_body> get(int port, const std::string& target, http::verb verb = http::verb::get,
-                                      std::size_t header_padding = 0) {
+                                      std::size_t header_padding = 0, const std::string& host = {},
+                                      const Headers& headers = {}) {
   asio::io_context io;
   beast::tcp_stream stream(io);
   stream.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
   http::request<http::string_body> request{verb, target, 11};
-  request.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+  request.set(http::field::host, host.empty() ? "127.0.0.1:" + std::to_string(port) : host);
   if (header_padding) request.set("X-Padding", std::string(header_padding, 'x'));
+  for (const auto& [name, value] : headers) request.set(name, value);
   http::write(stream, request);
   beast::flat_buffer buffer;
   http::response<http::string_body> response;
@@ -59,7 +69,10 @@ http::response<http::string_body> get(int port, const std::string& target, http:
 class WebSocketClient {
  public:
   // `receive_buffer`: a small kernel buffer, so that a client that stops reading is felt at once.
-  explicit WebSocketClient(int port, const std::string& origin = "", int receive_buffer = 0) : ws_(io_) {
+  // `host`: the Host header (default: the address connected to).
+  explicit WebSocketClient(int port, const std::string& origin = "", int receive_buffer = 0,
+                           const std::string& host = "")
+      : ws_(io_) {
     auto& socket = beast::get_lowest_layer(ws_).socket();
     socket.open(asio::ip::tcp::v4());
     if (receive_buffer > 0) socket.set_option(asio::socket_base::receive_buffer_size(receive_buffer));
@@ -67,7 +80,7 @@ class WebSocketClient {
     ws_.set_option(websocket::stream_base::decorator([origin](websocket::request_type& r) {
       if (!origin.empty()) r.set(http::field::origin, origin);
     }));
-    ws_.handshake("127.0.0.1:" + std::to_string(port), "/ws");
+    ws_.handshake(host.empty() ? "127.0.0.1:" + std::to_string(port) : host, "/ws");
   }
 
   void send_json(const v1::Envelope& e) {
@@ -104,6 +117,30 @@ class WebSocketClient {
       auto m = receive();
       if (!m || wanted(*m)) return m;
     }
+  }
+  // The first part of a message that is never finished.
+  void send_unfinished(const std::string& text) {
+    ws_.text(true);
+    ws_.write_some(false, asio::buffer(text));
+  }
+  // Binary messages, thousands to a write, as fast as the server takes them, for at most
+  // `limit`; the bytes it took. The frames are made here (masked with a zero key: the
+  // payload as it is), so that each write carries many.
+  std::size_t flood(const std::string& message, std::chrono::milliseconds limit) {
+    REQUIRE(message.size() < 126);
+    std::string frames;
+    for (int i = 0; i < 4096; ++i) frames += std::string{'\x82', static_cast<char>(0x80 | message.size()), 0, 0, 0, 0} + message;
+    std::size_t sent = 0;
+    const auto until = std::chrono::steady_clock::now() + limit;
+    beast::error_code ec;
+    auto& socket = beast::get_lowest_layer(ws_).socket();
+    while (!ec && std::chrono::steady_clock::now() < until) sent += asio::write(socket, asio::buffer(frames), ec);
+    return sent;
+  }
+  // Whether the server ends the connection within `limit` (without reading what it sent).
+  bool hung_up_within(std::chrono::milliseconds limit) {
+    pollfd p{beast::get_lowest_layer(ws_).socket().native_handle(), POLLRDHUP, 0};
+    return ::poll(&p, 1, static_cast<int>(limit.count())) > 0 && (p.revents & (POLLRDHUP | POLLHUP | POLLERR));
   }
   beast::error_code closed_with() const { return closed_with_; }
   websocket::close_reason reason() const { return ws_.reason(); }
@@ -396,4 +433,244 @@ TEST_CASE("a WebSocket display that stops reading is dropped; another display is
   const auto wait_until = std::chrono::steady_clock::now() + 20s;
   while (!started_seen(utterance) && std::chrono::steady_clock::now() < wait_until) std::this_thread::sleep_for(20ms);
   CHECK(started_seen(utterance));
+}
+
+namespace {
+
+// The request a browser sends to open the WebSocket, answered by the server's status.
+http::status upgrade_status(int port, const std::string& host, const std::string& origin) {
+  return get(port, "/ws", http::verb::get, 0, host,
+             {{"Connection", "Upgrade"},
+              {"Upgrade", "websocket"},
+              {"Sec-WebSocket-Version", "13"},
+              {"Sec-WebSocket-Key", "dGhlIHNhbXBsZSBub25jZQ=="},
+              {"Origin", origin}})
+      .result();
+}
+
+// An HTTP connection that fetched a page and keeps its keep-alive connection open, idle.
+class PageHolder {
+ public:
+  PageHolder(asio::io_context& io, int port) : stream_(io) {
+    stream_.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
+    http::request<http::empty_body> request{http::verb::get, "/protocol.js", 11};
+    request.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+    request.keep_alive(true);
+    beast::error_code ec;
+    http::write(stream_, request, ec);
+    beast::flat_buffer buffer;
+    http::response<http::string_body> response;
+    if (!ec) http::read(stream_, buffer, response, ec);
+    served_ = !ec && response.result() == http::status::ok;
+  }
+  bool served() const { return served_; }
+
+ private:
+  beast::tcp_stream stream_;
+  bool served_ = false;
+};
+
+// A display or control client over WebSocket, welcomed or not.
+bool welcomed_over_websocket(int port, v1::Role role, const std::string& token) {
+  try {
+    WebSocketClient c(port);
+    c.send_json(hello(role, token));
+    const auto answer = c.receive_where([](const v1::Envelope& e) { return e.has_welcome() || e.has_error(); });
+    return answer && answer->has_welcome();
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+bool welcomed_over_tcp(const ServerProcess& server, v1::Role role, const std::string& token) {
+  try {
+    ServerConnection::Options o;
+    o.role = role;
+    o.token = token;
+    o.name = "web test";
+    ServerConnection c(server.address(), o);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("a rebinding name is refused: pages and the WebSocket answer only the Hosts the server answers to") {
+  ServerProcess server({"--web-host", "kiosk.example"});
+  const int port = server.web_port();
+  const std::string p = ":" + std::to_string(port);
+  // What a page of evil.example sends once its name resolves to 127.0.0.1.
+  const auto page = get(port, "/", http::verb::get, 0, "evil.example" + p);
+  CHECK(page.result() == http::status::misdirected_request);
+  CHECK_THAT(page.body(), Catch::Contains("evil.example") && Catch::Contains("--web-host"));
+  CHECK(upgrade_status(port, "evil.example" + p, "http://evil.example" + p) == http::status::misdirected_request);
+  CHECK_THROWS(WebSocketClient(port, "http://evil.example" + p, 0, "evil.example" + p));
+  // Nor with the kiosk's own origin forged, nor on another port of a loopback name, nor a bad Host.
+  CHECK(upgrade_status(port, "evil.example" + p, "http://127.0.0.1" + p) == http::status::misdirected_request);
+  CHECK(get(port, "/", http::verb::get, 0, "127.0.0.1:1").result() == http::status::misdirected_request);
+  for (const char* bad : {"127.0.0.1:99999", "::1", "[::1", "evil.example:80:80", "a b"})
+    CHECK(get(port, "/", http::verb::get, 0, bad).result() != http::status::ok);
+  // The server's own names: its address, the loopback forms, a name given with --web-host.
+  for (const std::string& host : {"127.0.0.1" + p, "localhost" + p, "LocalHost" + p, "[::1]" + p, "kiosk.example" + p,
+                                 std::string("kiosk.example")}) {
+    INFO(host);
+    CHECK(get(port, "/", http::verb::get, 0, host).result() == http::status::ok);
+    CHECK(upgrade_status(port, host, "http://" + host) == http::status::switching_protocols);
+  }
+  // A page of the server's own name still may not open the WebSocket for another origin.
+  CHECK(upgrade_status(port, "127.0.0.1" + p, "http://evil.example" + p) == http::status::forbidden);
+  WebSocketClient display(port, "http://kiosk.example" + p, 0, "kiosk.example" + p);
+  display.send_json(hello(v1::ROLE_DISPLAY));
+  CHECK(display.receive_where([](const v1::Envelope& e) { return e.has_welcome(); }));
+}
+
+TEST_CASE("idle HTTP sockets cannot lock out the pages or a WebSocket, with or without the token") {
+  ServerProcess server({"--token", "sesame-sesame-sesame"});
+  const int port = server.web_port();
+  asio::io_context io;
+  std::vector<std::unique_ptr<PageHolder>> holders;
+  int served = 0;
+  for (int i = 0; i < 300; ++i) {
+    holders.push_back(std::make_unique<PageHolder>(io, port));
+    served += holders.back()->served();
+  }
+  std::printf("300 keep-alive page holders: %d served\n", served);
+  CHECK(served == 300);  // each newcomer got in, at the expense of the idlest
+  CHECK(get(port, "/").result() == http::status::ok);
+  CHECK(welcomed_over_websocket(port, v1::ROLE_CONTROL, "sesame-sesame-sesame"));
+  CHECK(welcomed_over_websocket(port, v1::ROLE_DISPLAY, ""));
+}
+
+TEST_CASE("the descriptor budget counts the web listener: under 512 descriptors a token holder still gets in") {
+  ServerProcess server({"--token", "sesame-sesame-sesame"}, test::Launch{512, {}});
+  const int port = server.web_port();
+  asio::io_context io;
+  std::vector<std::unique_ptr<PageHolder>> holders;
+  for (int i = 0; i < 256; ++i) holders.push_back(std::make_unique<PageHolder>(io, port));
+  // Token-less displays until the server refuses one: for its connection limit, not for want of descriptors.
+  std::vector<std::unique_ptr<ServerConnection>> displays;
+  std::string refusal;
+  while (refusal.empty() && displays.size() < 1000) {
+    try {
+      ServerConnection::Options o;
+      o.role = v1::ROLE_DISPLAY;
+      o.name = "filler";
+      displays.push_back(std::make_unique<ServerConnection>(server.address(), o));
+    } catch (const std::exception& e) {
+      refusal = e.what();
+    }
+  }
+  std::printf("512 descriptors, 256 page holders: %zu token-less displays admitted, then \"%s\"\n", displays.size(),
+              refusal.c_str());
+  CHECK_THAT(refusal, Catch::Contains("connections, its limit"));
+  CHECK(welcomed_over_tcp(server, v1::ROLE_CONTROL, "sesame-sesame-sesame"));
+  CHECK(welcomed_over_websocket(port, v1::ROLE_CONTROL, "sesame-sesame-sesame"));
+  CHECK(get(port, "/").result() == http::status::ok);
+}
+
+TEST_CASE("wrong tokens never keep a right one out, over TCP or WebSocket, from the same address") {
+  const std::string token = "right-token-0123456789";
+  ServerProcess server({"--token", token});
+  const int port = server.web_port();
+  // Rightless clients on this address, 50 wrong tokens a second over each transport, that
+  // hang up without waiting for their refusal.
+  std::atomic<bool> attacking{true};
+  std::atomic<int> wrong_sent{0};
+  const auto wrong_hello = hello(v1::ROLE_CONTROL, "wrong-token");
+  std::thread over_tcp([&] {
+    while (attacking) {
+      try {
+        asio::io_context io;
+        asio::ip::tcp::socket s(io);
+        s.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"),
+                                          static_cast<unsigned short>(server.port())));
+        asio::write(s, asio::buffer(encode_frame(wrong_hello, WireFormat::binary)));
+        ++wrong_sent;
+      } catch (const std::exception&) {
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+  });
+  std::thread over_websocket([&] {
+    while (attacking) {
+      try {
+        WebSocketClient c(port);
+        c.send_json(wrong_hello);
+        ++wrong_sent;
+      } catch (const std::exception&) {
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+  });
+  struct StopAttack {
+    std::atomic<bool>& attacking;
+    std::thread& a;
+    std::thread& b;
+    ~StopAttack() {
+      attacking = false;
+      a.join();
+      b.join();
+    }
+  } stop_attack{attacking, over_tcp, over_websocket};
+  test::wait_until([&] { return wrong_sent.load() >= 20; }, 10s);
+  int admitted = 0;
+  for (int i = 0; i < 30; ++i) {
+    admitted += welcomed_over_tcp(server, v1::ROLE_CONTROL, token);
+    admitted += welcomed_over_websocket(port, v1::ROLE_CONTROL, token);
+  }
+  std::printf("with %d wrong tokens sent meanwhile: %d of 60 right tokens admitted\n", wrong_sent.load(), admitted);
+  CHECK(admitted == 60);
+  // A wrong token is still refused as wrong, however late.
+  WebSocketClient guess(port);
+  guess.send_json(hello(v1::ROLE_CONTROL, "still-wrong"));
+  const auto refused = guess.receive();
+  REQUIRE(refused);
+  CHECK(refused->error().code() == v1::ERROR_UNAUTHORIZED);
+}
+
+TEST_CASE("a WebSocket message begun and never finished is dropped by the frame deadline") {
+  ServerProcess server({"--frame-timeout-ms", "1000"});
+  WebSocketClient c(server.web_port());
+  c.send_json(hello(v1::ROLE_CONTROL));
+  REQUIRE(c.receive_where([](const v1::Envelope& e) { return e.has_welcome(); }));
+  c.send_unfinished("{\"request\":{\"id\":\"1\",");
+  CHECK(c.hung_up_within(10s));  // the idle ping would come only after 30 s, and be answered
+  CHECK_THAT(server.log(), Catch::Contains("ws 127.0.0.1"));
+}
+
+TEST_CASE("a WebSocket clock flood before the hello is stopped at once, as over TCP") {
+  ServerProcess server;
+  WebSocketClient c(server.web_port());
+  v1::Envelope clock;
+  clock.mutable_clock_request()->set_client_send_ns(1);
+  const std::size_t taken = c.flood(encode_message(clock, WireFormat::binary), 5s);
+  std::printf("WebSocket clock flood before the hello: the server took %zu KiB\n", taken / 1024);
+  CHECK(taken < 32 * 1024 * 1024);  // what socket buffers hold; reading on, the server took hundreds of MB
+}
+
+TEST_CASE("the web root serves no file that leaves it through a symlink") {
+  const std::filesystem::path dir = "/tmp/avspeech-web-root-" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "real");
+  std::ofstream(dir / "real" / "index.html") << "<canvas></canvas>";
+  std::ofstream(dir / "real" / "inside.js") << "// inside";
+  std::filesystem::create_symlink("/etc/passwd", dir / "real" / "passwd.txt");
+  std::filesystem::create_symlink("inside.js", dir / "real" / "link.js");
+  std::filesystem::create_directory_symlink("/etc", dir / "real" / "etc");
+  std::filesystem::create_directory_symlink(dir / "real", dir / "root");  // the root itself a symlink
+  {
+    ServerProcess server({"--web-root", (dir / "root").string()});
+    const int port = server.web_port();
+    CHECK(get(port, "/").result() == http::status::ok);
+    CHECK(get(port, "/inside.js").body() == "// inside");
+    CHECK(get(port, "/link.js").body() == "// inside");  // a symlink that stays inside
+    const auto passwd = get(port, "/passwd.txt");
+    CHECK(passwd.result() == http::status::not_found);
+    CHECK(passwd.body().find("root:") == std::string::npos);
+    for (const char* target : {"/etc", "/etc/passwd", "/etc%2fpasswd"})
+      CHECK(get(port, target).result() == http::status::not_found);
+  }
+  std::filesystem::remove_all(dir);
 }

@@ -7,6 +7,10 @@
 
 #include <sys/resource.h>
 
+#include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
+
+#include <boost/asio/ip/address.hpp>
+
 #include "common/options_file.hpp"
 
 namespace po = boost::program_options;
@@ -38,7 +42,15 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
       ("web-root", po::value(&web_root), "directory of the web pages (default: the data directory's web/)")
       ("web-allowed-origin", po::value(&o.web.allowed_origins)->composing(),
        "a page origin besides the server's own that may open the WebSocket (e.g. https://kiosk.example.org "
-       "behind a TLS proxy), repeatable")
+       "behind a TLS proxy; its host becomes a name the server answers to), repeatable")
+      ("web-host", po::value(&o.web.hosts)->composing(),
+       "a host name the web listener answers to (the Host header), besides its listen addresses and localhost, "
+       "e.g. kiosk.local; other names are refused (421), against DNS rebinding; repeatable")
+      ("web-trusted-proxy", po::value(&o.web.trusted_proxies)->composing(),
+       "the address of a reverse proxy whose X-Forwarded-For (or Forwarded) header names the client, for the log "
+       "and the limits per address; repeatable")
+      ("web-max-page-connections", po::value(&o.web.max_page_connections)->default_value(64),
+       "HTTP connections that are not WebSockets; a new one closes the one idle longest")
       ("web-idle-timeout-s", po::value(&web_idle_timeout_s)->default_value(30),
        "a silent WebSocket is pinged after this long, and dropped after twice this")
       ("token", po::value(&o.service.token), "access token that control clients must present")
@@ -114,6 +126,12 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
     in_range("max-text-kb", o.service.max_text_bytes, 1, 2048);
     in_range("max-connections", o.max_connections, 1, 1'000'000);
     in_range("max-unauthenticated", o.connections.max_unauthenticated, 1, 100'000);
+    in_range("web-max-page-connections", o.web.max_page_connections, 1, 100'000);
+    for (const auto& proxy : o.web.trusted_proxies) {
+      boost::system::error_code ec;
+      boost::asio::ip::make_address(proxy, ec);
+      if (ec) throw po::error("--web-trusted-proxy: " + proxy + " is not an IP address");
+    }
     in_range("max-queued-utterances", o.service.max_queued_utterances, 1, 100'000);
     in_range("stream-buffer-kb", stream_buffer_kb, 1, 2048);
     in_range("stream-fragment-kb", stream_fragment_kb, 1, 2048);
@@ -168,11 +186,19 @@ std::optional<std::string> fit_to_descriptor_limit(DaemonOptions& o) {
   }
   if (limit.rlim_cur == RLIM_INFINITY) return std::nullopt;
   const auto available = static_cast<std::size_t>(limit.rlim_cur);
-  const std::size_t needed = o.connections.max_sockets + kDescriptorsBesidesConnections;
+  // Beside the connections of the protocol: every listener, and the web's page connections.
+  const std::size_t listeners = o.listen.size() + o.web_listen.size();
+  std::size_t& pages = o.web.max_page_connections;
+  if (o.web_listen.empty()) pages = 0;
+  const std::size_t besides = kDescriptorsBesidesConnections + listeners;
+  const std::size_t needed = o.connections.max_sockets + besides + pages;
   if (needed <= available) return std::nullopt;
-  // Keep the proportions: a quarter for peers that have not said hello, a little for token holders.
-  const std::size_t room = available > kDescriptorsBesidesConnections ? available - kDescriptorsBesidesConnections : 0;
-  if (room < 8) throw std::runtime_error("the open-file limit (" + std::to_string(available) + ") is too low to serve");
+  // Keep the proportions: an eighth for pages, of the rest a quarter for peers that have not
+  // said hello, a little for token holders.
+  std::size_t room = available > besides ? available - besides : 0;
+  if (room < 16) throw std::runtime_error("the open-file limit (" + std::to_string(available) + ") is too low to serve");
+  if (!o.web_listen.empty()) pages = std::min(pages, std::max<std::size_t>(room / 8, 1));
+  room -= pages;
   o.connections.max_unauthenticated = std::min(o.connections.max_unauthenticated, std::max<std::size_t>(room / 4, 1));
   const std::size_t reserve = std::min(kTokenHolderReserve, room / 8);
   o.max_connections = room - o.connections.max_unauthenticated - reserve;
@@ -180,7 +206,8 @@ std::optional<std::string> fit_to_descriptor_limit(DaemonOptions& o) {
   o.connections.max_sockets = room;
   return "the open-file limit is " + std::to_string(available) + " (raise LimitNOFILE or ulimit -n for more): serving " +
          std::to_string(o.max_connections) + " clients without the token, " + std::to_string(reserve) +
-         " more with it and " + std::to_string(o.connections.max_unauthenticated) + " connections before their hello";
+         " more with it, " + std::to_string(o.connections.max_unauthenticated) + " connections before their hello" +
+         (o.web_listen.empty() ? std::string() : " and " + std::to_string(pages) + " web page connections");
 }
 
 }  // namespace avspeech

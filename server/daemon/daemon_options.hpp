@@ -39,9 +39,12 @@ struct DaemonOptions {
 inline constexpr std::size_t kDescriptorsBesidesConnections = 32;
 // Connections kept for clients holding the token beyond --max-connections.
 inline constexpr std::size_t kTokenHolderReserve = 16;
+// A token shorter than this is warned about at start: guessing, not the throttle, is what its length decides.
+inline constexpr std::size_t kShortToken = 16;
 
 // Fits the connection limits to the open-file limit (raising the soft limit to the hard one
-// first); returns a sentence for the log when it had to lower them, or nothing.
+// first), counting every listener and the web's page connections besides the protocol's
+// connections; returns a sentence for the log when it had to lower them, or nothing.
 std::optional<std::string> fit_to_descriptor_limit(DaemonOptions& options);
 
 // Parses argv (and the --config file it names). Returns false after printing help or an

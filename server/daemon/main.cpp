@@ -64,6 +64,10 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (!options.service.token.empty()) {
+      if (options.service.token.size() < kShortToken)
+        log.warn("the access token has " + std::to_string(options.service.token.size()) +
+                 " characters: a short one can be guessed; make a long random one (docs/kiosk.md): "
+                 "head -c 24 /dev/urandom | base64");
       options.service.require_token_for_control = true;
       options.service.require_token_for_display = !options.displays_without_token;
     }

@@ -5,10 +5,11 @@
 
 namespace avspeech {
 
-Admission::Admission(const ServiceOptions& options, Clients& clients, Logger& log)
-    : options_(options), clients_(clients), log_(log), token_guard_(options.token_guard) {}
+Admission::Admission(boost::asio::io_context& io, const ServiceOptions& options, Clients& clients, Logger& log)
+    : io_(io), options_(options), clients_(clients), log_(log), token_guard_(options.token_guard) {}
 
 bool Admission::admit(ServiceClient& client, const v1::Hello& hello) {
+  if (held_.count(client.id())) return false;  // its refusal is on its way
   if (refuse(client, hello)) return false;
   ClientLink& link = *client.link;
   clients_.admit(client, hello.role(), hello.client_name());
@@ -21,6 +22,27 @@ bool Admission::admit(ServiceClient& client, const v1::Hello& hello) {
             link.peer() + ": " + (client.role == v1::ROLE_DISPLAY ? "display" : "control") + " \"" +
                 printable(client.name, 128) + "\" connected");
   return true;
+}
+
+void Admission::forget(std::uint64_t link_id) {
+  const auto it = held_.find(link_id);
+  if (it == held_.end()) return;
+  token_guard_.released(it->second.address);
+  held_.erase(it);  // its timer is cancelled with it
+}
+
+void Admission::hold(ClientLink& link, std::chrono::milliseconds hold, std::string why) {
+  // The link lives until its disconnect, which forget()s it (and cancels the timer) first.
+  auto timer = std::make_unique<boost::asio::steady_timer>(io_, hold);
+  timer->async_wait([this, &link, id = link.link_id(), why = std::move(why)](boost::system::error_code ec) {
+    if (ec) return;
+    const auto it = held_.find(id);
+    if (it == held_.end()) return;
+    send_error(link, v1::ERROR_UNAUTHORIZED, why);
+    link.close_after_flush();
+    forget(id);
+  });
+  held_.emplace(link.link_id(), Held{link.address(), std::move(timer)});
 }
 
 bool Admission::refuse(ServiceClient& client, const v1::Hello& hello) {
@@ -39,23 +61,19 @@ bool Admission::refuse(ServiceClient& client, const v1::Hello& hello) {
   const bool needs_token = hello.role() == v1::ROLE_CONTROL ? options_.require_token_for_control
                                                             : options_.require_token_for_display;
   // A token that is sent is checked, also where it is not needed (a display that may watch
-  // without one): it decides calibration rights, so guessing it is throttled all the same.
+  // without one): it decides calibration rights. A right one is always taken at once.
   if (!options_.token.empty() && !hello.token().empty()) {
-    const auto now = TokenGuard::Clock::now();
-    if (const auto wait = token_guard_.wait(link.address(), now); wait.count() > 0) {
-      log_.peer(link.address(), LogLevel::debug, link.peer() + ": token not checked, throttled after failed attempts");
-      if (needs_token)
-        return refuse(v1::ERROR_UNAUTHORIZED, "too many failed token attempts from this address; try again in " +
-                                                  std::to_string((wait.count() + 999) / 1000) + " s");
-    } else if (tokens_equal(hello.token(), options_.token)) {
+    if (tokens_equal(hello.token(), options_.token)) {
       client.holds_token = true;
-      token_guard_.succeeded(link.address());
     } else {
-      const auto penalty = token_guard_.failed(link.address(), now);
+      const auto earned = token_guard_.failed(link.address(), TokenGuard::Clock::now());
+      const bool held = needs_token && earned.count() > 0 && token_guard_.hold(link.address());
       log_.peer(link.address(), LogLevel::warning,
-                link.peer() + ": wrong token" +
-                    (penalty.count() > 0 ? "; its tokens are not checked for " + std::to_string(penalty.count()) + " ms"
-                                         : ""));
+                link.peer() + ": wrong token" + (held ? "; refused in " + std::to_string(earned.count()) + " ms" : ""));
+      if (held) {
+        hold(link, earned, "wrong access token");
+        return true;
+      }
       if (needs_token) return refuse(v1::ERROR_UNAUTHORIZED, "wrong access token");
     }
   }

@@ -20,7 +20,7 @@ namespace avspeech {
 SpeechService::SpeechService(boost::asio::io_context& io, SpeechEngine& engine, AudioSink& sink, Logger& log,
                              ServiceOptions options)
     : options_(std::move(options)),
-      admission_(options_, clients_, log),
+      admission_(io, options_, clients_, log),
       utterances_(io, clients_),
       expression_(clients_),
       queue_(io, engine, sink, utterances_, clients_, log, options_.max_queued_utterances),
@@ -77,6 +77,7 @@ void SpeechService::on_message(ClientLink& link, const v1::Envelope& message) {
 }
 
 void SpeechService::on_disconnect(ClientLink& link) {
+  admission_.forget(link.link_id());
   if (const ServiceClient* client = clients_.find(link.link_id()))
     for (const auto& handler : handlers_) handler->on_client_gone(*client);
   clients_.remove(link.link_id());

@@ -1,7 +1,14 @@
 #pragma once
-// The access token: compared in constant time, and guessing throttled per address. After a
-// few failed attempts an address must wait, twice as long after each further failure, before
-// its token is checked again; a success forgives it.
+// The access token: compared in constant time, and what guessing it costs bounded per
+// address. A right token is always admitted at once: whatever an address has sent before,
+// it never keeps out the clients behind it (every loopback client, every browser behind a
+// reverse proxy). A wrong one, past a few free attempts, has its connection held before
+// it is refused, twice as long after each further failure up to a ceiling, and no more
+// than a few such connections per address at once (the rest are refused at once). That
+// does not slow a guesser down (a refusal that is late still says "wrong", and a right
+// token would not wait): the defence against guessing is the token's length
+// (docs/kiosk.md). It bounds what guessing costs the server: CPU, log lines (rate-limited
+// per peer besides) and held connections.
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -17,25 +24,29 @@ class TokenGuard {
  public:
   using Clock = std::chrono::steady_clock;
   struct Options {
-    int free_attempts = 5;                      // failures before an address must wait
-    std::chrono::milliseconds first_wait{1000};  // after the first failure past them; doubles
-    std::chrono::milliseconds max_wait{60000};
-    std::size_t max_addresses = 4096;           // remembered at once (the oldest are forgotten)
+    int free_attempts = 5;                       // failures refused at once, before holding starts
+    std::chrono::milliseconds first_hold{200};   // after the first failure past them; doubles
+    std::chrono::milliseconds max_hold{3000};    // well inside the hello deadline
+    int max_held_per_address = 4;                // held at once; further wrong tokens are refused at once
+    std::size_t max_addresses = 4096;            // remembered at once (the oldest are forgotten)
   };
 
   TokenGuard() : TokenGuard(Options{}) {}
   explicit TokenGuard(Options options) : options_(options) {}
 
-  // How long `address` must still wait before its token is checked (zero: now).
-  std::chrono::milliseconds wait(const std::string& address, Clock::time_point now) const;
-  // Records a failure; returns the wait it starts (zero while attempts are free).
+  // Records a wrong token from `address`; returns how long its connection should be held
+  // before it is refused (zero while attempts are free).
   std::chrono::milliseconds failed(const std::string& address, Clock::time_point now);
-  void succeeded(const std::string& address) { failures_.erase(address); }
+  // Counts one more connection held for `address`; false (nothing counted) when it has its
+  // share already: then refuse at once.
+  bool hold(const std::string& address);
+  // A connection held for `address` was refused, or went away.
+  void released(const std::string& address);
 
  private:
   struct Record {
     int failures = 0;
-    Clock::time_point blocked_until{};
+    int held = 0;
     Clock::time_point last_failure{};
   };
   Options options_;

@@ -20,18 +20,40 @@ void add_page_headers(http::fields& f) {
         "style-src 'self'; frame-ancestors 'none'");
 }
 
-HttpSession::HttpSession(boost::asio::ip::tcp::socket socket, const StaticFiles& files, OriginCheck origin_allowed,
-                         UpgradeHandler on_upgrade, HttpLimits limits, Logger& log)
-    : stream_(std::move(socket)), files_(files), origin_allowed_(std::move(origin_allowed)),
+HttpSession::HttpSession(boost::asio::ip::tcp::socket socket, const StaticFiles& files, const RequestPolicy& policy,
+                         std::shared_ptr<PageConnections> pages, UpgradeHandler on_upgrade, HttpLimits limits,
+                         Logger& log)
+    : stream_(std::move(socket)), files_(files), policy_(policy), pages_(std::move(pages)),
       on_upgrade_(std::move(on_upgrade)), limits_(limits), log_(log) {
   boost::system::error_code ec;
   const auto remote = stream_.socket().remote_endpoint(ec);
   if (!ec) peer_ = remote.address().to_string() + ":" + std::to_string(remote.port());
 }
 
-void HttpSession::start() { read(); }
+HttpSession::~HttpSession() { pages_->remove(page_id_); }
+
+void HttpSession::start() {
+  std::string pushed_out;
+  page_id_ = pages_->add(
+      [weak = weak_from_this()] {
+        if (const auto self = weak.lock()) self->close();
+      },
+      PageConnections::Clock::now(), &pushed_out, peer_);
+  if (!pushed_out.empty())
+    log_.peer("accept", LogLevel::info,
+              "web: closing " + pushed_out + ", the idlest of " + std::to_string(pages_->budget()) +
+                  " page connections, for " + peer_);
+  read();
+}
+
+void HttpSession::close() {
+  beast::error_code ignored;
+  stream_.socket().shutdown(boost::asio::ip::tcp::socket::shutdown_both, ignored);
+  stream_.close();  // what it had pending ends (aborted), and the session with it
+}
 
 void HttpSession::read() {
+  pages_->waiting(page_id_, PageConnections::Clock::now());
   parser_.emplace();
   parser_->header_limit(static_cast<std::uint32_t>(limits_.max_header_bytes));
   parser_->body_limit(0);  // GET and HEAD only: a body is refused
@@ -52,18 +74,31 @@ void HttpSession::on_request(beast::error_code ec) {
       return refuse(http::status::payload_too_large, "request too large");
     return refuse(http::status::bad_request, "bad request");
   }
+  pages_->busy(page_id_);
   UpgradeRequest request = parser_->release();
+  const auto host_field = request[http::field::host];
+  const std::string_view host(host_field.data(), host_field.size());
+  if (!policy_.host_allowed(host)) {
+    // A rebinding name (another site's, made to resolve here), or a name nobody configured.
+    const std::string shown = printable(host, 200);
+    log_.peer(peer_.substr(0, peer_.rfind(':')), LogLevel::warning,
+              "web " + peer_ + ": request for host " + (host.empty() ? "(none)" : shown) + " refused");
+    if (host.empty()) return refuse(http::status::bad_request, "a Host header is needed");
+    const std::string why = "this server does not answer to the host " + shown +
+                            " (a name it answers to can be given with --web-host)";
+    return refuse(http::status::misdirected_request, why);
+  }
   if (beast::websocket::is_upgrade(request)) {
     if (request.target() != "/ws") return refuse(http::status::not_found, "WebSocket endpoint is /ws");
     const auto origin = request[http::field::origin];
-    const auto host = request[http::field::host];
-    if (!origin_allowed_(std::string_view(origin.data(), origin.size()), std::string_view(host.data(), host.size()))) {
+    if (!policy_.origin_allowed(std::string_view(origin.data(), origin.size()), host)) {
       log_.peer(peer_.substr(0, peer_.rfind(':')), LogLevel::warning,
                 "web " + peer_ + ": WebSocket from origin " + printable(std::string_view(origin.data(), origin.size()), 200) +
                     " refused");
       return refuse(http::status::forbidden, "this origin may not open the WebSocket");
     }
     stream_.expires_never();
+    pages_->remove(page_id_);  // from now on counted with the protocol's connections
     on_upgrade_(std::move(stream_), std::move(request));
     return;
   }
@@ -114,7 +149,7 @@ void HttpSession::reply(Response response) {
   });
 }
 
-void HttpSession::refuse(http::status status, const char* why) {
+void HttpSession::refuse(http::status status, std::string_view why) {
   http::response<http::string_body> response{status, 11};
   add_page_headers(response);
   response.set(http::field::content_type, "text/plain; charset=utf-8");

@@ -1,7 +1,9 @@
 #pragma once
-// One browser's HTTP connection to avspeechd's web listener (Boost.Beast): it serves the
-// display and control pages from StaticFiles, and hands a WebSocket upgrade request on
-// /ws, with its socket, to the server, which checks its origin and starts the protocol.
+// One browser's HTTP connection to avspeechd's web listener (Boost.Beast): it answers only
+// requests for a Host the server answers to (RequestPolicy: DNS rebinding), serves the
+// display and control pages from StaticFiles, and hands a WebSocket upgrade request on /ws
+// from an allowed origin, with its socket, to the server, which starts the protocol. It
+// holds a place in the page connections' budget (PageConnections) until it ends or upgrades.
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -12,6 +14,8 @@
 #include <boost/beast/http.hpp>
 
 #include "common/log.hpp"
+#include "server/web/page_connections.hpp"
+#include "server/web/request_policy.hpp"
 #include "server/web/static_files.hpp"
 
 namespace avspeech::web {
@@ -19,9 +23,6 @@ namespace avspeech::web {
 using UpgradeRequest = boost::beast::http::request<boost::beast::http::empty_body>;
 // Called with the connection and the request that asks to upgrade it.
 using UpgradeHandler = std::function<void(boost::beast::tcp_stream, UpgradeRequest)>;
-// Whether a page from `origin` (the request's Origin header; empty when it has none) may
-// open the WebSocket. Browsers always send it; other clients need not.
-using OriginCheck = std::function<bool(std::string_view origin, std::string_view host)>;
 
 struct HttpLimits {
   std::size_t max_header_bytes = 8 << 10;
@@ -30,22 +31,27 @@ struct HttpLimits {
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(boost::asio::ip::tcp::socket socket, const StaticFiles& files, OriginCheck origin_allowed,
-              UpgradeHandler on_upgrade, HttpLimits limits, Logger& log);
+  HttpSession(boost::asio::ip::tcp::socket socket, const StaticFiles& files, const RequestPolicy& policy,
+              std::shared_ptr<PageConnections> pages, UpgradeHandler on_upgrade, HttpLimits limits, Logger& log);
+  ~HttpSession();
+  // Takes its place among the page connections (closing the idlest if need be), then reads.
   void start();
+  void close();  // at once (pushed out by a newcomer)
 
  private:
   void read();
   void on_request(boost::beast::error_code ec);
   template <typename Response>
   void reply(Response response);
-  void refuse(boost::beast::http::status status, const char* why);
+  void refuse(boost::beast::http::status status, std::string_view why);
 
   boost::beast::tcp_stream stream_;
   boost::beast::flat_buffer buffer_;
   std::optional<boost::beast::http::request_parser<boost::beast::http::empty_body>> parser_;
   const StaticFiles& files_;
-  OriginCheck origin_allowed_;
+  const RequestPolicy& policy_;
+  std::shared_ptr<PageConnections> pages_;  // shared: a session may outlive the server in the io_context
+  std::uint64_t page_id_ = 0;
   UpgradeHandler on_upgrade_;
   HttpLimits limits_;
   Logger& log_;

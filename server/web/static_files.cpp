@@ -6,7 +6,23 @@
 
 namespace avspeech::web {
 
-StaticFiles::StaticFiles(std::vector<std::filesystem::path> roots) : roots_(std::move(roots)) {}
+namespace {
+
+// Whether `path` is `root` or lies below it, both canonical (no symlinks, no "..").
+bool within(const std::filesystem::path& path, const std::filesystem::path& root) {
+  const auto [r, p] = std::mismatch(root.begin(), root.end(), path.begin(), path.end());
+  return r == root.end();
+}
+
+}  // namespace
+
+StaticFiles::StaticFiles(std::vector<std::filesystem::path> roots) : roots_(std::move(roots)) {
+  for (const auto& root : roots_) {
+    std::error_code ec;
+    const auto real = std::filesystem::canonical(root, ec);  // a root may itself be a symlink
+    real_roots_.push_back(ec ? root : real);
+  }
+}
 
 void StaticFiles::add_text(std::string target, std::string text, std::string content_type) {
   texts_[std::move(target)] = {std::move(text), std::move(content_type)};
@@ -47,10 +63,14 @@ std::optional<StaticFile> StaticFiles::find(std::string_view target) const {
     return StaticFile{{}, &text->second.first, text->second.second};
   const std::string_view name = target.substr(1);
   if (!plain_name(name)) return std::nullopt;
-  for (const auto& root : roots_) {
-    std::filesystem::path path = root / std::string(name);
+  for (std::size_t i = 0; i < roots_.size(); ++i) {
+    const std::filesystem::path path = roots_[i] / std::string(name);
     std::error_code ec;
-    if (std::filesystem::is_regular_file(path, ec)) return StaticFile{path, nullptr, content_type_of(path)};
+    if (!std::filesystem::is_regular_file(path, ec)) continue;
+    // A symlink is followed only where it stays inside the directory.
+    const auto real = std::filesystem::canonical(path, ec);
+    if (ec || !within(real, real_roots_[i])) continue;
+    return StaticFile{real, nullptr, content_type_of(path)};
   }
   return std::nullopt;
 }

@@ -3,7 +3,7 @@
 // face built beside them), which file a request target names and its content type, and
 // texts made at start (the faces, as GET /face/NAME). Only plain names inside the
 // directories are served: no "..", no percent escapes, no hidden files, no subdirectories,
-// so a request can never reach outside them.
+// and no symlink whose target lies outside, so a request can never reach outside them.
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -34,6 +34,7 @@ class StaticFiles {
 
  private:
   std::vector<std::filesystem::path> roots_;
+  std::vector<std::filesystem::path> real_roots_;  // canonical: what a served file must lie within
   std::map<std::string, std::pair<std::string, std::string>, std::less<>> texts_;  // target → text, type
 };
 

@@ -1,9 +1,11 @@
 #include "server/web/web_server.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "server/net/listening.hpp"
 
+#include "server/web/forwarded_client.hpp"
 #include "server/web/websocket_session.hpp"
 
 namespace avspeech::web {
@@ -14,13 +16,16 @@ using asio::ip::tcp;
 WebServer::WebServer(asio::io_context& io, ConnectionRegistry& registry, Logger& log, SessionLimits session_limits,
                      WebOptions options)
     : io_(io), registry_(registry), log_(log), session_limits_(session_limits), options_(std::move(options)),
-      files_(options_.roots) {
+      files_(options_.roots), policy_(options_.hosts, options_.allowed_origins),
+      pages_(std::make_shared<PageConnections>(options_.max_page_connections)) {
   for (const auto& [name, text] : options_.faces) files_.add_text("/face/" + name, text, "text/plain; charset=utf-8");
+  for (const auto& proxy : options_.trusted_proxies) trusted_proxies_.push_back(asio::ip::make_address(proxy));
 }
 
 tcp::endpoint WebServer::listen(const HostPort& address) {
   auto acceptor = open_listening(io_, address, "listen for the web");
   const tcp::endpoint bound = acceptor->local_endpoint();
+  policy_.add_listener(bound);
   acceptors_.push_back(std::move(acceptor));
   accept(*acceptors_.back());
   return bound;
@@ -28,19 +33,13 @@ tcp::endpoint WebServer::listen(const HostPort& address) {
 
 bool WebServer::all_loopback() const { return avspeech::all_loopback(acceptors_); }
 
-bool WebServer::origin_allowed(std::string_view origin, std::string_view host) const {
-  if (origin.empty()) return true;  // not a browser: like any TCP client, the token decides
-  if (origin == "http://" + std::string(host) || origin == "https://" + std::string(host)) return true;
-  for (const auto& allowed : options_.allowed_origins)
-    if (origin == allowed) return true;
-  return false;
-}
-
 void WebServer::accept(tcp::acceptor& acceptor) {
   acceptor.async_accept([this, &acceptor](boost::system::error_code ec, tcp::socket socket) {
     if (stopped_ || ec == asio::error::operation_aborted) return;
     if (ec) {
-      // Out of descriptors: the TCP server's backoff applies here too.
+      // Out of descriptors: one is freed for the next try (an idle page connection, else a
+      // connection without a hello), and the TCP server's backoff applies here too.
+      if (!pages_->close_idlest()) registry_.free_one();
       log_.peer("accept", LogLevel::warning, "web accept: " + ec.message());
       auto timer = std::make_shared<asio::steady_timer>(io_, registry_.limits().accept_backoff);
       timer->async_wait([this, timer, &acceptor](boost::system::error_code wait_ec) {
@@ -48,31 +47,25 @@ void WebServer::accept(tcp::acceptor& acceptor) {
       });
       return;
     }
-    if (*page_connections_ >= static_cast<int>(options_.max_page_connections)) {
-      log_.peer("accept", LogLevel::warning, "web: " + std::to_string(*page_connections_) +
-                                                 " page connections open, the limit; refusing one");
-      boost::system::error_code ignored;
-      socket.close(ignored);
-    } else {
-      // The counter goes down when the session (and every handler holding it) is gone.
-      ++*page_connections_;
-      std::shared_ptr<void> count(nullptr, [n = page_connections_](void*) { --*n; });
-      auto session = std::make_shared<HttpSession>(
-          std::move(socket), files_,
-          [this](std::string_view origin, std::string_view host) { return origin_allowed(origin, host); },
-          [this, count](boost::beast::tcp_stream stream, UpgradeRequest request) {
-            on_upgrade(std::move(stream), std::move(request));
-          },
-          options_.http, log_);
-      session->start();
-    }
+    std::make_shared<HttpSession>(
+        std::move(socket), files_, policy_, pages_,
+        [this](boost::beast::tcp_stream stream, UpgradeRequest request) {
+          on_upgrade(std::move(stream), std::move(request));
+        },
+        options_.http, log_)
+        ->start();
     accept(acceptor);
   });
 }
 
 void WebServer::on_upgrade(boost::beast::tcp_stream stream, UpgradeRequest request) {
+  std::optional<std::string> forwarded;
+  boost::system::error_code ec;
+  const auto peer = stream.socket().remote_endpoint(ec);
+  if (!ec && std::find(trusted_proxies_.begin(), trusted_proxies_.end(), peer.address()) != trusted_proxies_.end())
+    forwarded = forwarded_client(request);
   auto session = std::make_shared<WebSocketSession>(std::move(stream), registry_.next_id(), registry_, log_,
-                                                    session_limits_, options_.idle_timeout);
+                                                    session_limits_, options_.idle_timeout, std::move(forwarded));
   if (!registry_.add(session)) return session->close();
   session->start(std::move(request));
 }

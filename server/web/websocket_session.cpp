@@ -15,10 +15,14 @@ namespace {
 // What a pending clock reply takes on the wire (for the queue's accounting).
 std::size_t clock_reply_bytes(WireFormat format) { return format == WireFormat::json ? 140 : 40; }
 
+// What one read may take of a message's data (the message's own limit bounds the whole).
+constexpr std::size_t kReadChunk = 64 * 1024;
+
 }  // namespace
 
 WebSocketSession::WebSocketSession(beast::tcp_stream stream, std::uint64_t id, ClientHandler& handler, Logger& log,
-                                   SessionLimits limits, std::chrono::seconds idle_timeout)
+                                   SessionLimits limits, std::chrono::seconds idle_timeout,
+                                   std::optional<std::string> forwarded_for)
     : ws_(stream.release_socket()), id_(id), handler_(handler), log_(log), limits_(limits),
       deadline_timer_(ws_.get_executor()), deadlines_(Clock::now()),
       outgoing_({limits.max_queued_bytes, limits.max_reply_backlog}, clock_reply_bytes(WireFormat::json)) {
@@ -29,6 +33,11 @@ WebSocketSession::WebSocketSession(beast::tcp_stream stream, std::uint64_t id, C
     address_ = remote.address().to_string();
     peer_ = "ws " + address_ + ":" + std::to_string(remote.port());
     loopback_ = remote.address().is_loopback();
+  }
+  if (forwarded_for) {  // through a proxy the operator trusts: the client is the one it names
+    peer_ = "ws " + *forwarded_for + " (via " + address_ + ":" + std::to_string(remote.port()) + ")";
+    address_ = *forwarded_for;
+    loopback_ = false;
   }
   ws_.next_layer().prepare();  // no Nagle, receive stamps; the websocket stream keeps the timeouts
   websocket::stream_base::timeout timeouts = websocket::stream_base::timeout::suggested(beast::role_type::server);
@@ -58,7 +67,10 @@ void WebSocketSession::start(UpgradeRequest request) {
 void WebSocketSession::read() {
   if (closed_ || closing_ || reading_ || paused_ || !accepted_) return;
   reading_ = true;
-  ws_.async_read(buffer_, [this, self = shared_from_this()](beast::error_code ec, std::size_t) {
+  // A message is read as its data comes (never more than the size limit allows, which Beast
+  // checks), so that one begun and not finished is seen, and dropped by the frame deadline
+  // as on TCP. Control frames (ping, pong) are no message data: they begin nothing.
+  ws_.async_read_some(buffer_, kReadChunk, [this, self = shared_from_this()](beast::error_code ec, std::size_t) {
     // t2: when the kernel received the bytes that completed the message, however long this
     // thread took to get here (other sessions, a burst of writes).
     const std::int64_t received_ns = ws_.next_layer().last_read().arrival_ns();
@@ -71,6 +83,14 @@ void WebSocketSession::read() {
         log_.peer(address_, LogLevel::debug, peer_ + ": read: " + ec.message());
       return close();
     }
+    if (!ws_.is_message_done()) {
+      if (!deadlines_.frame_pending()) {
+        deadlines_.frame_begun(Clock::now());
+        arm_deadline();
+      }
+      return read();
+    }
+    deadlines_.frame_done();
     on_message(received_ns);
     read();
   });
@@ -146,8 +166,7 @@ void WebSocketSession::write() {
   if (writing_.empty()) {
     deadlines_.write_done();
     if (closing_) {
-      ws_.async_close(websocket::close_code::normal,
-                      [this, self = shared_from_this()](beast::error_code) { close(); });
+      end_after_flush();
     } else if (paused_ && outgoing_.requests_may_resume()) {
       paused_ = false;  // everything was read: serve the requests that waited
       read();
@@ -183,6 +202,25 @@ void WebSocketSession::close_after_flush() {
   deadlines_.closing(Clock::now());
   arm_deadline();
   if (!write_in_progress_) write();
+}
+
+void WebSocketSession::end_after_flush() {
+  if (admitted_) {
+    // A client that was served: the closing handshake, in which Beast reads on until the
+    // peer's close frame comes (or the close deadline passes).
+    ws_.async_close(websocket::close_code::normal, [this, self = shared_from_this()](beast::error_code) { close(); });
+    return;
+  }
+  // A refused peer is not read any more, as on TCP (it may be flooding): the close frame
+  // (policy violation; unmasked, as a server's are) goes under Beast, which has nothing in
+  // flight now, and the connection ends without waiting for the peer's.
+  static constexpr char kCloseFrame[] = {'\x88', '\x02', '\x03', '\xf0'};  // 1008
+  write_in_progress_ = true;
+  asio::async_write(ws_.next_layer(), asio::buffer(kCloseFrame),
+                    [this, self = shared_from_this()](beast::error_code, std::size_t) {
+                      write_in_progress_ = false;
+                      close();
+                    });
 }
 
 void WebSocketSession::drop(LogLevel level, const std::string& why) {

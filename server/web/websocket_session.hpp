@@ -4,7 +4,9 @@
 // same Hello, roles, tokens, clock exchange and requests as on TCP. The same limits apply
 // as to a TCP session (SessionLimits: hello deadline, message sizes, the bounded queue,
 // answers that pause its requests), through the same OutgoingQueue and ConnectionDeadlines;
-// a peer that sends nothing for the idle timeout is pinged, and dropped if it stays silent.
+// a peer that sends nothing for the idle timeout is pinged, and dropped if it stays silent;
+// a message begun must be finished within the frame deadline; a refused peer is not read
+// on (its close frame is sent and the connection ends, as a TCP one does).
 // Beast reads through a StampedSocket, so a clock request's t2 is the kernel's receive stamp
 // of the bytes that completed its message, as on TCP, not when this thread got round to it.
 #include <chrono>
@@ -33,8 +35,11 @@ class WebSocketSession final : public ClientLink,
                                public ManagedConnection,
                                public std::enable_shared_from_this<WebSocketSession> {
  public:
+  // `forwarded_for`: the client's address as a trusted proxy gave it (forwarded_client.hpp),
+  // for the log and the limits per address, instead of the proxy's.
   WebSocketSession(boost::beast::tcp_stream stream, std::uint64_t id, ClientHandler& handler, Logger& log,
-                   SessionLimits limits, std::chrono::seconds idle_timeout);
+                   SessionLimits limits, std::chrono::seconds idle_timeout,
+                   std::optional<std::string> forwarded_for = std::nullopt);
 
   // Completes the upgrade `request` asked for, then reads.
   void start(UpgradeRequest request);
@@ -61,6 +66,7 @@ class WebSocketSession final : public ClientLink,
   void on_message(std::int64_t received_ns);  // received_ns: t2, should it be a clock request
   void queue(SharedFrame message, Traffic traffic);
   void write();
+  void end_after_flush();  // everything written: the close, as befits the peer
   void drop(LogLevel level, const std::string& why);
   void arm_deadline();
   void on_deadline();
