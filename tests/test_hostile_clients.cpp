@@ -1,7 +1,8 @@
 // avspeechd against hostile clients, over real TCP on loopback: clients that stop reading,
 // floods before and after the hello, idle and half-open sockets, running out of descriptors,
-// forged log lines and token guessing (a wrong token never keeps a right one out). Each case is the regression test of a defect found by
-// probing the server as an attacker would (issue 10): none may crash, starve or flood it.
+// forged log lines and token guessing (a wrong token never keeps a right one out). Each case
+// is the regression test of a defect found by probing the server as an attacker would
+// (issues 10 and 20): none may crash, starve or flood it.
 // ctest-labels: server
 #include <catch2/catch.hpp>
 

@@ -5,6 +5,10 @@
 // limits as TCP ones, and a display that stops reading dropped without harm to another; a
 // clock request's t2 stamped when its bytes arrived, as over TCP, however late the server
 // reads them; and the client core's own WebSocket transport (WebSocketConnection) against it.
+// The attacker's side (issue 20): a rebinding name refused (Host), idle keep-alive sockets
+// that cannot lock pages or WebSockets out, the descriptor budget counting the web, wrong
+// tokens that never keep a right one out, a trusted proxy's client address, a message
+// never finished, a clock flood before the hello, and symlinks out of the web root.
 // ctest-labels: server;web
 #include <catch2/catch.hpp>
 
@@ -69,16 +73,17 @@ http::response<http::string_body> get(int port, const std::string& target, http:
 class WebSocketClient {
  public:
   // `receive_buffer`: a small kernel buffer, so that a client that stops reading is felt at once.
-  // `host`: the Host header (default: the address connected to).
+  // `host`: the Host header (default: the address connected to); `headers`: more of them.
   explicit WebSocketClient(int port, const std::string& origin = "", int receive_buffer = 0,
-                           const std::string& host = "")
+                           const std::string& host = "", const std::vector<std::pair<std::string, std::string>>& headers = {})
       : ws_(io_) {
     auto& socket = beast::get_lowest_layer(ws_).socket();
     socket.open(asio::ip::tcp::v4());
     if (receive_buffer > 0) socket.set_option(asio::socket_base::receive_buffer_size(receive_buffer));
     socket.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
-    ws_.set_option(websocket::stream_base::decorator([origin](websocket::request_type& r) {
+    ws_.set_option(websocket::stream_base::decorator([origin, headers](websocket::request_type& r) {
       if (!origin.empty()) r.set(http::field::origin, origin);
+      for (const auto& [name, value] : headers) r.insert(name, value);
     }));
     ws_.handshake(host.empty() ? "127.0.0.1:" + std::to_string(port) : host, "/ws");
   }
@@ -673,4 +678,32 @@ TEST_CASE("the web root serves no file that leaves it through a symlink") {
       CHECK(get(port, target).result() == http::status::not_found);
   }
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("behind a trusted proxy the client is the one it names; from anyone else the header is ignored") {
+  ServerProcess server({"--token", "short", "--web-trusted-proxy", "127.0.0.1"});
+  CHECK_THAT(server.log(), Catch::Contains("the access token has 5 characters"));
+  const auto wrong_via = [&](const std::vector<std::pair<std::string, std::string>>& headers) {
+    WebSocketClient c(server.web_port(), "", 0, "", headers);
+    c.send_json(hello(v1::ROLE_CONTROL, "wrong"));
+    const auto refused = c.receive();
+    REQUIRE(refused);
+    CHECK(refused->error().code() == v1::ERROR_UNAUTHORIZED);
+  };
+  wrong_via({{"X-Forwarded-For", "198.51.100.9, 203.0.113.7"}});  // the last entry: what the proxy saw
+  wrong_via({{"Forwarded", "for=192.0.2.1, for=\"[2001:db8::17]:4711\";proto=https"}});
+  wrong_via({{"X-Forwarded-For", "not-an-address"}});
+  const std::string log = server.log();
+  CHECK_THAT(log, Catch::Contains("ws 203.0.113.7 (via 127.0.0.1:"));
+  CHECK_THAT(log, Catch::Contains("ws 2001:db8::17 (via 127.0.0.1:"));
+  CHECK(log.find("198.51.100.9") == std::string::npos);
+  CHECK(log.find("not-an-address") == std::string::npos);
+
+  ServerProcess untrusting({"--token", "a-long-enough-token-0123"});
+  CHECK(untrusting.log().find("characters") == std::string::npos);
+  WebSocketClient c(untrusting.web_port(), "", 0, "", {{"X-Forwarded-For", "203.0.113.7"}});
+  c.send_json(hello(v1::ROLE_CONTROL, "wrong"));
+  REQUIRE(c.receive());
+  CHECK(untrusting.log().find("203.0.113.7") == std::string::npos);
+  CHECK(test::run_daemon_briefly("--web-trusted-proxy nonsense").status == 2);
 }
