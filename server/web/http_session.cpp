@@ -33,15 +33,16 @@ HttpSession::HttpSession(boost::asio::ip::tcp::socket socket, const StaticFiles&
 HttpSession::~HttpSession() { pages_->remove(page_id_); }
 
 void HttpSession::start() {
-  std::string pushed_out;
-  page_id_ = pages_->add(
+  const auto added = pages_->add(
+      peer_,
       [weak = weak_from_this()] {
         if (const auto self = weak.lock()) self->close();
       },
-      PageConnections::Clock::now(), &pushed_out, peer_);
-  if (!pushed_out.empty())
+      PageConnections::Clock::now());
+  page_id_ = added.id;
+  if (!added.pushed_out.empty())
     log_.peer("accept", LogLevel::info,
-              "web: closing " + pushed_out + ", the idlest of " + std::to_string(pages_->budget()) +
+              "web: closing " + added.pushed_out + ", the idlest of " + std::to_string(pages_->budget()) +
                   " page connections, for " + peer_);
   read();
 }

@@ -2,18 +2,17 @@
 
 namespace avspeech::web {
 
-std::uint64_t PageConnections::add(std::function<void()> close, Clock::time_point now, std::string* closed_peer,
-                                   std::string peer) {
+PageConnections::Added PageConnections::add(std::string peer, std::function<void()> close, Clock::time_point now) {
+  Added added{next_id_++, {}};
   while (!connections_.empty() && connections_.size() >= budget_) {
     const auto v = victim(false);
-    if (closed_peer) *closed_peer = v->second.peer;
+    added.pushed_out = v->second.peer;
     auto end = std::move(v->second.close);
     connections_.erase(v);
-    end();  // may call remove() for itself: already gone
+    end();  // its session's remove() later finds nothing: it is gone already
   }
-  const std::uint64_t id = next_id_++;
-  connections_.emplace(id, Entry{std::move(close), std::move(peer), true, now});
-  return id;
+  connections_.emplace(added.id, Entry{std::move(close), std::move(peer), true, now});
+  return added;
 }
 
 void PageConnections::waiting(std::uint64_t id, Clock::time_point now) {

@@ -19,10 +19,13 @@ class PageConnections {
 
   explicit PageConnections(std::size_t budget) : budget_(budget) {}
 
-  // Takes a new connection (`close` ends it at once), closing another first when the budget
-  // is spent; returns its id. `closed_why` is set to the closed one's peer, if any.
-  std::uint64_t add(std::function<void()> close, Clock::time_point now, std::string* closed_peer = nullptr,
-                    std::string peer = {});
+  struct Added {
+    std::uint64_t id;        // the newcomer's
+    std::string pushed_out;  // the peer closed to make room for it; empty if none was
+  };
+  // Takes a new connection of `peer` (`close` ends it at once), idle from `now`, closing
+  // another first when the budget is spent.
+  Added add(std::string peer, std::function<void()> close, Clock::time_point now);
   // It waits for its next request (idle) from `now`, or is busy with one.
   void waiting(std::uint64_t id, Clock::time_point now);
   void busy(std::uint64_t id);
