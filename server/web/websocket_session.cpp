@@ -212,8 +212,9 @@ void WebSocketSession::end_after_flush() {
     return;
   }
   // A refused peer is not read any more, as on TCP (it may be flooding): the close frame
-  // (policy violation; unmasked, as a server's are) goes under Beast, which has nothing in
-  // flight now, and the connection ends without waiting for the peer's.
+  // (policy violation; unmasked, as a server's are) goes under Beast, which has no write in
+  // flight now (a read it may have pending ends with the socket), and the connection ends
+  // without waiting for the peer's.
   static constexpr char kCloseFrame[] = {'\x88', '\x02', '\x03', '\xf0'};  // 1008
   write_in_progress_ = true;
   asio::async_write(ws_.next_layer(), asio::buffer(kCloseFrame),
