@@ -24,6 +24,7 @@
 #include "client/net/server_connection.hpp"
 #include "common/protocol_constants.hpp"
 #include "common/time.hpp"
+#include "tests/support/bounds.hpp"
 #include "tests/support/client_options.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
@@ -226,7 +227,7 @@ TEST_CASE("clock requests cannot grow the server's memory, before or after the h
   std::printf("clock flood: the server grew by %lld KiB\n", static_cast<long long>(grown));
   // Unbounded, the flood took 1.5 GB; bounded, the growth is the allocator's and the
   // sanitizer's noise (2-5 MiB): the bound lies far from both.
-  CHECK(grown < 64 * 1024);
+  CHECK(test::below("clock flood: the server's growth", static_cast<double>(grown), 64 * 1024, "KiB"));
   check_serving(server);
 }
 
@@ -288,7 +289,7 @@ TEST_CASE("token-less displays that ask and never read pin little memory") {
   std::printf("60 greedy displays: the server grew by %lld KiB\n", static_cast<long long>(grown));
   // Without the answers' pause each queue would fill to --max-queue-kb (8 MiB): 480 MiB for
   // 60; paused, the growth is some 7 MiB, noise included. The bound lies far from both.
-  CHECK(grown < 64 * 1024);
+  CHECK(test::below("60 greedy displays: the server's growth", static_cast<double>(grown), 64 * 1024, "KiB"));
   check_serving(server, "sesame");
 }
 
@@ -302,8 +303,8 @@ TEST_CASE("out of descriptors, the server backs off instead of spinning, and rec
   const double cpu = cpu_seconds(server.pid()) - cpu_before;
   const std::size_t logged = server.log().size() - log_before;
   std::printf("descriptors exhausted: %.2f s of CPU and %zu bytes of log in 2 s\n", cpu, logged);
-  CHECK(cpu < 0.3);
-  CHECK(logged < 16 * 1024);
+  CHECK(test::below("descriptors exhausted: CPU in 2 s", cpu, 0.3, "s"));
+  CHECK(test::below("descriptors exhausted: log in 2 s", static_cast<double>(logged), 16 * 1024, "bytes"));
   hogs.clear();
   std::this_thread::sleep_for(300ms);
   check_serving(server);
@@ -332,7 +333,7 @@ TEST_CASE("peer-supplied text cannot forge log lines, and floods of bad input do
   s.closed_within(1s);
   const std::size_t grown = server.log().size() - before;
   std::printf("3000 invalid hellos wrote %zu bytes of log\n", grown);
-  CHECK(grown < 16 * 1024);
+  CHECK(test::below("3000 invalid hellos: log written", static_cast<double>(grown), 16 * 1024, "bytes"));
 }
 
 TEST_CASE("wrong tokens are held before their refusal, never the right one, and the token may come from a file") {
@@ -374,7 +375,7 @@ TEST_CASE("wrong tokens are held before their refusal, never the right one, and 
   CHECK(refused == 40);
   const std::size_t lines = count(server.log().substr(log_before), "\n");
   std::printf("48 wrong tokens wrote %zu log lines\n", lines);
-  CHECK(lines < 40);  // rate-limited per peer
+  CHECK(test::below("48 wrong tokens: log lines", static_cast<double>(lines), 40, "lines"));  // rate-limited per peer
   std::remove(path.c_str());
 
   const auto both = test::run_daemon_briefly("--token a --token-file " + path);

@@ -36,6 +36,7 @@
 #include "client/net/server_connection.hpp"
 #include "client/net/websocket_connection.hpp"
 #include "common/framing.hpp"
+#include "tests/support/bounds.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -652,7 +653,8 @@ TEST_CASE("a WebSocket clock flood before the hello is stopped at once, as over 
   clock.mutable_clock_request()->set_client_send_ns(1);
   const std::size_t taken = c.flood(encode_message(clock, WireFormat::binary), 5s);
   std::printf("WebSocket clock flood before the hello: the server took %zu KiB\n", taken / 1024);
-  CHECK(taken < 32 * 1024 * 1024);  // what socket buffers hold; reading on, the server took hundreds of MB
+  // what socket buffers hold; reading on, the server took hundreds of MB
+  CHECK(test::below("WebSocket clock flood before the hello: taken", static_cast<double>(taken) / 1024, 32 * 1024, "KiB"));
 }
 
 TEST_CASE("the web root serves no file that leaves it through a symlink") {
