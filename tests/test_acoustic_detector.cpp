@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "bench/acoustic/acoustic_check.hpp"
@@ -306,6 +307,90 @@ TEST_CASE("the spectral shape finds where a transition into a liquid or glide ar
       // its formants arrive: 60-70 ms glides are found to end up to ~20 ms early, which is
       // why a vowel's onset, not its arrival, is what the check measures after a liquid.)
       CHECK(std::abs(found->end - arrival) <= 0.006);
+    }
+  }
+}
+
+namespace {
+
+// A voice made as eSpeak NG makes one: a glottal pulse every `period`, each ringing through
+// damped formants (a close vowel: F1 280, F2 1900, F3 2500 Hz, bandwidths 60-150 Hz, so that
+// the 800-3500 Hz band's energy comes in a burst after each pulse). From `murmur_at` on, the
+// formants above 800 Hz are `fall_db` weaker (a nasal's murmur); F1 and the pitch stay.
+Recording pulsed_voice(double period, double murmur_at, double fall_db, double seconds) {
+  struct Formant {
+    double hz, bandwidth, amplitude;
+    bool mid;
+  };
+  const Formant formants[] = {{280, 60, 1.0, false}, {1900, 120, 0.8, true}, {2500, 150, 0.5, true}};
+  Recording r{kRate, std::vector<std::int16_t>(static_cast<std::size_t>(seconds * kRate))};
+  const double murmur = std::pow(10.0, -fall_db / 20);
+  for (double pulse = 0.020; pulse < seconds - 0.020; pulse += period) {
+    for (std::size_t i = static_cast<std::size_t>(std::ceil(pulse * kRate)); i < r.samples.size(); ++i) {
+      const double t = static_cast<double>(i) / kRate, age = t - pulse;
+      if (age > 0.030) break;
+      double v = 0;
+      for (const Formant& f : formants) {
+        const double gain = f.mid && pulse >= murmur_at ? murmur : 1.0;
+        v += gain * f.amplitude * std::exp(-std::numbers::pi * f.bandwidth * age) * std::sin(2 * std::numbers::pi * f.hz * age);
+      }
+      r.samples[i] = static_cast<std::int16_t>(std::clamp(r.samples[i] + 6000 * v, -32000.0, 32000.0));
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("a level landmark between two voiced sounds is read per glottal period, not off the pulses' ripple") {
+  // fr "y m" at 96 Hz: the formants' level in a 10 ms window swings by ~14 dB with each
+  // pulse, more than it falls into the murmur; a fit of the check's minimum fall (6 dB) found
+  // a swing of the ripple 37 ms early. Per period the fall is smaller than the minimum.
+  constexpr double kMurmurAt = 0.3001;  // the first weaker pulse is the first at or after it
+  for (const double period : {1 / 95.0, 1 / 110.0, 1 / 140.0}) {
+    double first_weak = 0.020;
+    while (first_weak < kMurmurAt) first_weak += period;
+    // A change from one pulse to the next is no finer than the gap between them: the fall
+    // ends after the last full pulse has rung out (3 ms: F2's bandwidth) and by the first
+    // weak one.
+    const auto between_pulses = [&](const std::optional<LevelChange>& found, double claim) {
+      REQUIRE(found);
+      INFO("period " << period * 1000 << " ms: the murmur starts with the pulse at " << first_weak * 1000 << " ms, claim "
+                     << claim * 1000 << ", found " << found->landmark * 1000 << " ms");
+      CHECK(found->landmark >= first_weak - period + 0.003);
+      CHECK(found->landmark <= first_weak + 0.001);
+    };
+    // The check's window for a nasal after a vowel: 40 ms either side of the boundary, the
+    // boundary claimed anywhere within 10 ms of the change.
+    const auto window = [](double claim) { return std::pair{claim - 0.040, claim + 0.040}; };
+    {
+      const BandLevels levels(pulsed_voice(period, kMurmurAt, 8, 0.600));
+      double lowest = 1e9, highest = -1e9;
+      for (std::size_t k = 150; k < 250; ++k) {
+        lowest = std::min(lowest, levels.level(Band::mid, k));
+        highest = std::max(highest, levels.level(Band::mid, k));
+      }
+      INFO("period " << period * 1000 << " ms: the 10 ms level swings " << highest - lowest << " dB in the vowel; period read "
+                     << levels.glottal_period(200) * 1000 << " ms");
+      CHECK(std::abs(levels.glottal_period(200) - period) < 0.0002);
+      // A fall larger than the minimum: found between the pulses.
+      for (const double claim : {first_weak - 0.010, first_weak, first_weak + 0.010}) {
+        const auto [from, to] = window(claim);
+        between_pulses(find_change(levels, Band::mid, Change::fall, from, to, 6, Level::per_period), claim);
+      }
+    }
+    // A fall of 4 dB: no fall of 6 is there, whatever the window's phase against the pulses
+    // (the 10 ms level reads one off the ripple, 24-46 ms from the change, for some of these
+    // windows); with a minimum of 3 dB, it is found between the pulses.
+    const BandLevels levels(pulsed_voice(period, kMurmurAt, 4, 0.600));
+    for (int shift_ms = -10; shift_ms <= 10; shift_ms += 2) {
+      const double claim = first_weak + shift_ms / 1000.0;
+      const auto [from, to] = window(claim);
+      const auto found = find_change(levels, Band::mid, Change::fall, from, to, 6, Level::per_period);
+      INFO("period " << period * 1000 << " ms, claim " << claim * 1000 << " ms: a 6 dB fall found at "
+                     << (found ? found->landmark * 1000 : 0) << " ms (the change: " << first_weak * 1000 << ")");
+      CHECK_FALSE(found);
+      between_pulses(find_change(levels, Band::mid, Change::fall, from, to, 3, Level::per_period), claim);
     }
   }
 }

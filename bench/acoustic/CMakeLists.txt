@@ -5,6 +5,7 @@ add_library(avspeech_acoustic STATIC
   acoustic_check.cpp
   band_levels.cpp
   fft.cpp
+  glottal_period.cpp
   level_change.cpp
   short_time_spectrum.cpp
   spectral_shape.cpp

@@ -102,13 +102,16 @@ struct Landmark {
   std::optional<Band> band;  // a level change in this band; none: a change of the spectrum's shape
   Change change;             // rise: where it starts; fall: where it ends (the shape: where it arrives)
   double before, after;
+  // Between two voiced sounds (a vowel and a nasal, lateral, tap or trill), whose level in a
+  // 10 ms window swings by up to 14 dB with each glottal pulse: the level per glottal period.
+  Level level = Level::windowed;
 };
 // The sound before stops: the whole level's fall, where it ends.
 constexpr Landmark kStopClosure{"stop closure", Band::all, Change::fall, 0.040, 0.040};
 // The burst: the high band's rise, where it starts.
 constexpr Landmark kStopRelease{"stop release", Band::high, Change::rise, 0.025, 0.025};
 // The murmur: the formants' level falls (the nasal tract takes over), where the fall ends.
-constexpr Landmark kNasal{"nasal", Band::mid, Change::fall, 0.040, 0.040};
+constexpr Landmark kNasal{"nasal", Band::mid, Change::fall, 0.040, 0.040, Level::per_period};
 // A glide or approximant (no contact) is complete where the formants arrive at its own: the
 // end of the vowel's transition toward it (it may be as short as 15 ms: the move out of it
 // can start 15 ms after its boundary).
@@ -118,7 +121,7 @@ constexpr Landmark kLiquid{"liquid/glide", std::nullopt, Change::fall, 0.040, 0.
 // as the side channel or the contact takes over, like a nasal's murmur (ru "ə r": 64 to 47
 // dB between 11,102.5 and 11,105 ms). Its spectrum is no steady shape to arrive at: a trill
 // alternates contact and opening every 20-30 ms, and a lateral's formants jump at the contact.
-constexpr Landmark kLateral{"liquid/glide", Band::mid, Change::fall, 0.040, 0.025};
+constexpr Landmark kLateral{"liquid/glide", Band::mid, Change::fall, 0.040, 0.025, Level::per_period};
 // Frication taking over: after a vowel, the high band's share of the level rises...
 constexpr Landmark kFricativeAfterVowel{"fricative", Band::high_share, Change::rise, 0.040, 0.020};
 // ... after silence or a stop's release, the high band itself.
@@ -128,7 +131,7 @@ constexpr Landmark kFricative{"fricative", Band::high, Change::rise, 0.040, 0.02
 // its own.
 constexpr Landmark kVowelAfterStop{"vowel after stop", Band::all, Change::rise, 0.015, 0.040};
 // Out of the murmur, the formants' level rises, where it starts.
-constexpr Landmark kVowelAfterNasal{"vowel after nasal", Band::mid, Change::rise, 0.040, 0.025};
+constexpr Landmark kVowelAfterNasal{"vowel after nasal", Band::mid, Change::rise, 0.040, 0.025, Level::per_period};
 // The formants start moving from the liquid or glide toward the vowel, where the level
 // hardly changes; up to 35 ms after (a short vowel's own end is a larger change). Out of a
 // lateral, tap or trill too: eSpeak NG releases its contact gradually, with no abrupt rise
@@ -189,7 +192,7 @@ std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const S
   const auto measure = [&](const Landmark& l, const std::string& ipa, double t) {
     std::optional<double> found;
     if (l.band) {
-      if (const auto change = find_change(levels, *l.band, l.change, t - l.before, t + l.after, kMinChangeDb))
+      if (const auto change = find_change(levels, *l.band, l.change, t - l.before, t + l.after, kMinChangeDb, l.level))
         found = change->landmark;
     } else {
       // A formant transition is a change between two voiced sounds: the fit sees only the

@@ -1,5 +1,6 @@
 #include "bench/acoustic/band_levels.hpp"
 
+#include "bench/acoustic/glottal_period.hpp"
 #include "bench/acoustic/short_time_spectrum.hpp"
 
 #include <algorithm>
@@ -77,11 +78,41 @@ BandLevels::BandLevels(const Recording& recording) {
     for (std::size_t j = k > half_window ? k - half_window : 0; j <= std::min(levels_.size() - 1, k + half_window); ++j)
       silent[j] = true;
   }
-  double last_share = 0;
+  // Where the sound is periodic, the mean power of the frames over one glottal period
+  // centred on the frame (the frames at its ends weighed by the part of them inside): the
+  // sound's energy per period. A 10 ms window sees one pulse or two, and its level swings by
+  // up to 14 dB with each (fr "y m"); over any whole period the swing averages out. It
+  // spreads a change by half a period on each side (level_change.cpp takes half of that
+  // off, as of the window's spread). Not in digital silence or next to it.
+  const GlottalPeriod glottal(recording);
+  synchronous_ = levels_;
+  periods_.assign(levels_.size(), 0);
   for (std::size_t k = 0; k < levels_.size(); ++k) {
-    if (!silent[k]) last_share = levels_[k][high] - levels_[k][all];
-    levels_[k][share] = last_share;
+    const double period = silent[k] ? 0 : glottal.at_frame(k) / kHopSeconds;  // frames
+    periods_[k] = period * kHopSeconds;
+    if (period <= 0) continue;
+    const double lo = static_cast<double>(k) - period / 2, hi = static_cast<double>(k) + period / 2;
+    for (std::size_t b = 0; b <= high; ++b) {
+      double sum = 0;
+      for (auto j = static_cast<long long>(std::floor(lo + 0.5)); j <= static_cast<long long>(std::ceil(hi - 0.5)); ++j) {
+        const double inside = std::min(hi, static_cast<double>(j) + 0.5) - std::max(lo, static_cast<double>(j) - 0.5);
+        const auto at = static_cast<std::size_t>(std::clamp<long long>(j, 0, static_cast<long long>(levels_.size()) - 1));
+        if (inside > 0) sum += inside * (std::pow(10.0, levels_[at][b] / 10) - 1);
+      }
+      synchronous_[k][b] = 10 * std::log10(sum / period + 1.0);
+    }
   }
+  for (auto* series : {&levels_, &synchronous_}) {
+    double last_share = 0;
+    for (std::size_t k = 0; k < series->size(); ++k) {
+      if (!silent[k]) last_share = (*series)[k][high] - (*series)[k][all];
+      (*series)[k][share] = last_share;
+    }
+  }
+}
+
+double BandLevels::glottal_period(std::size_t k) const {
+  return periods_.empty() ? 0 : periods_[std::min(k, periods_.size() - 1)];
 }
 
 double BandLevels::at(Band b, double seconds) const {

@@ -45,9 +45,17 @@ class BandLevels {
   // dB (of the mean square, 0 dB = one unit of the 16-bit scale) of frame k, centred at k ms.
   double level(Band b, std::size_t k) const { return levels_[k][static_cast<std::size_t>(b)]; }
   double at(Band b, double seconds) const;
+  // The level of frame k as the mean power over one glottal period centred on it, where the
+  // sound is periodic (glottal_period.hpp; elsewhere the same as level()): what a level
+  // landmark between two voiced sounds is found on, so that the ripple of single pulses
+  // does not read as a change of level.
+  double synchronous(Band b, std::size_t k) const { return synchronous_[k][static_cast<std::size_t>(b)]; }
+  // Seconds; 0 where the sound is not periodic.
+  double glottal_period(std::size_t k) const;
 
  private:
-  std::vector<std::array<double, kBandCount>> levels_;
+  std::vector<std::array<double, kBandCount>> levels_, synchronous_;
+  std::vector<double> periods_;
 };
 
 }  // namespace avspeech::acoustic

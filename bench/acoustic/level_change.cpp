@@ -8,13 +8,15 @@
 namespace avspeech::acoustic {
 
 std::optional<LevelChange> find_change(const BandLevels& levels, Band band, Change direction, double from, double to,
-                                       double min_db) {
+                                       double min_db, Level level) {
+  const bool per_period = level == Level::per_period;
   const double hop = BandLevels::kHopSeconds;
   const auto first = static_cast<long long>(std::ceil(std::max(0.0, from) / hop));
   const auto last = std::min(static_cast<long long>(std::floor(to / hop)), static_cast<long long>(levels.frames()) - 1);
   if (last - first < 4) return std::nullopt;
   std::vector<double> y;
-  for (long long k = first; k <= last; ++k) y.push_back(levels.level(band, static_cast<std::size_t>(k)));
+  for (long long k = first; k <= last; ++k) y.push_back(per_period ? levels.synchronous(band, static_cast<std::size_t>(k))
+                           : levels.level(band, static_cast<std::size_t>(k)));
   const auto n = static_cast<long long>(y.size());
   // Prefix sums of y and y^2 for the flat parts.
   std::vector<double> s(y.size() + 1, 0), s2(y.size() + 1, 0);
@@ -67,9 +69,16 @@ std::optional<LevelChange> find_change(const BandLevels& levels, Band band, Chan
   // spread shows unevenly (a step from silence shows almost at once, a fade-in hardly at
   // all): half of it is taken off, which puts the steps and fades of the detector's test
   // (tests/test_acoustic_detector.cpp) within 3 ms.
-  const double smear = BandLevels::kWindowSeconds / 4;
-  found.ramp_start += smear;
-  found.ramp_end -= smear;
+  // A level averaged over a glottal period (band_levels.hpp) is spread by half the period
+  // on each side as well; half of that is taken off too, by the period where each end of
+  // the ramp lies (none where the sound there is not periodic: a fall into silence ends on
+  // the window's spread alone).
+  const auto smear = [&](double seconds) {
+    const auto k = static_cast<std::size_t>(std::llround(seconds / hop));
+    return BandLevels::kWindowSeconds / 4 + (per_period ? levels.glottal_period(k) / 4 : 0);
+  };
+  found.ramp_start += smear(found.ramp_start);
+  found.ramp_end -= smear(found.ramp_end);
   found.landmark = direction == Change::rise ? found.ramp_start : found.ramp_end;
   return found;
 }

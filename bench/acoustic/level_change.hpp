@@ -19,8 +19,12 @@ struct LevelChange {
   double before_db = 0, after_db = 0;
 };
 
+// Which level the fit sees: the 10 ms window's, or (between two voiced sounds, whose 10 ms
+// level swings with each glottal pulse) its mean over a glottal period (band_levels.hpp).
+enum class Level { windowed, per_period };
+
 // The largest change of `direction` within [from, to] (seconds) by at least `min_db`.
 std::optional<LevelChange> find_change(const BandLevels& levels, Band band, Change direction, double from, double to,
-                                       double min_db);
+                                       double min_db, Level level = Level::windowed);
 
 }  // namespace avspeech::acoustic
