@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <optional>
 #include <random>
@@ -317,27 +318,31 @@ namespace {
 // damped formants (a close vowel: F1 280, F2 1900, F3 2500 Hz, bandwidths 60-150 Hz, so that
 // the 800-3500 Hz band's energy comes in a burst after each pulse). From `murmur_at` on, the
 // formants above 800 Hz are `fall_db` weaker (a nasal's murmur); F1 and the pitch stay.
-Recording pulsed_voice(double period, double murmur_at, double fall_db, double seconds) {
+// A voice whose formants above 800 Hz are `mid_db(pulse time)` dB weaker at each pulse.
+Recording pulsed_voice(double period, double seconds, const std::function<double(double)>& mid_db) {
   struct Formant {
     double hz, bandwidth, amplitude;
     bool mid;
   };
   const Formant formants[] = {{280, 60, 1.0, false}, {1900, 120, 0.8, true}, {2500, 150, 0.5, true}};
   Recording r{kRate, std::vector<std::int16_t>(static_cast<std::size_t>(seconds * kRate))};
-  const double murmur = std::pow(10.0, -fall_db / 20);
   for (double pulse = 0.020; pulse < seconds - 0.020; pulse += period) {
+    const double mid = std::pow(10.0, -mid_db(pulse) / 20);
     for (std::size_t i = static_cast<std::size_t>(std::ceil(pulse * kRate)); i < r.samples.size(); ++i) {
       const double t = static_cast<double>(i) / kRate, age = t - pulse;
       if (age > 0.030) break;
       double v = 0;
       for (const Formant& f : formants) {
-        const double gain = f.mid && pulse >= murmur_at ? murmur : 1.0;
+        const double gain = f.mid ? mid : 1.0;
         v += gain * f.amplitude * std::exp(-std::numbers::pi * f.bandwidth * age) * std::sin(2 * std::numbers::pi * f.hz * age);
       }
       r.samples[i] = static_cast<std::int16_t>(std::clamp(r.samples[i] + 6000 * v, -32000.0, 32000.0));
     }
   }
   return r;
+}
+Recording pulsed_voice(double period, double murmur_at, double fall_db, double seconds) {
+  return pulsed_voice(period, seconds, [=](double pulse) { return pulse >= murmur_at ? fall_db : 0.0; });
 }
 
 }  // namespace
@@ -391,6 +396,40 @@ TEST_CASE("a level landmark between two voiced sounds is read per glottal period
                      << (found ? found->landmark * 1000 : 0) << " ms (the change: " << first_weak * 1000 << ")");
       CHECK_FALSE(found);
       between_pulses(find_change(levels, Band::mid, Change::fall, from, to, 3, Level::per_period), claim);
+    }
+  }
+}
+
+TEST_CASE("a trill is found at its first contact, not at the deepest or across the opening to the next") {
+  // ru "ɨ r": the formants' level falls at the first contact, opens, falls deeper at the
+  // second contact 18 ms later, opens again, and the vowel follows (dB below the vowel).
+  struct Trill {
+    double first, opening, second;
+  };
+  constexpr double kContact = 0.3001;
+  for (const Trill trill : {Trill{16, 10, 28}, Trill{10, 4, 28}}) {
+    const auto mid_db = [&](double pulse) {
+      const double t = pulse - kContact;
+      if (t < 0 || t >= 0.045) return 0.0;
+      return t < 0.008 ? trill.first : t < 0.018 ? trill.opening : t < 0.028 ? trill.second : trill.opening;
+    };
+    for (const double period : {1 / 95.0, 1 / 110.0, 1 / 140.0}) {
+      const BandLevels levels(pulsed_voice(period, 0.600, mid_db));
+      double first_weak = 0.020;
+      while (first_weak < kContact) first_weak += period;
+      // The check's window for a lateral, tap or trill after a vowel: 40 ms before, 25 after.
+      for (const double claim : {first_weak - 0.005, first_weak, first_weak + 0.005}) {
+        const double from = claim - 0.040;
+        const auto fall = find_change(levels, Band::mid, Change::fall, from, claim + 0.025, 6, Level::per_period);
+        REQUIRE(fall);
+        const double first = end_of_first_fall(levels, Band::mid, from, *fall, 6, Level::per_period);
+        INFO("contacts " << trill.first << ", " << trill.second << " dB; period " << period * 1000
+                         << " ms: the first contact starts with the pulse at " << first_weak * 1000 << " ms, claim "
+                         << claim * 1000 << "; the fit's fall ends at " << fall->landmark * 1000 << " ms (ramp "
+                         << fall->ramp_start * 1000 << ".." << fall->ramp_end * 1000 << "), the first at " << first * 1000);
+        CHECK(first >= first_weak - period + 0.003);
+        CHECK(first <= first_weak + 0.001);
+      }
     }
   }
 }

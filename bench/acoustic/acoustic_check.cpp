@@ -105,6 +105,7 @@ struct Landmark {
   // Between two voiced sounds (a vowel and a nasal, lateral, tap or trill), whose level in a
   // 10 ms window swings by up to 14 dB with each glottal pulse: the level per glottal period.
   Level level = Level::windowed;
+  bool first_fall = false;  // a fall's landmark is where its first fall ends (end_of_first_fall)
 };
 // The sound before stops: the whole level's fall, where it ends.
 constexpr Landmark kStopClosure{"stop closure", Band::all, Change::fall, 0.040, 0.040};
@@ -122,6 +123,12 @@ constexpr Landmark kLiquid{"liquid/glide", std::nullopt, Change::fall, 0.040, 0.
 // dB between 11,102.5 and 11,105 ms). Its spectrum is no steady shape to arrive at: a trill
 // alternates contact and opening every 20-30 ms, and a lateral's formants jump at the contact.
 constexpr Landmark kLateral{"liquid/glide", Band::mid, Change::fall, 0.040, 0.025, Level::per_period};
+// A trill touches several times: complete at its first contact, where the formants' level
+// first falls (ru "a r" at 14,861.5 ms: 68 to 53 dB at 14,861-14,867, open at 53, the second
+// contact at 40 dB from 14,882; the one ramp fitted ran from the first fall to the second.
+// "ɨ r" at 11,104.4: 59.5 to 44 dB at 11,092-11,105, open at 52-55, 37 dB at 11,125, and the
+// fit took the second contact's fall alone).
+constexpr Landmark kTrill{"liquid/glide", Band::mid, Change::fall, 0.040, 0.025, Level::per_period, true};
 // Frication taking over: after a vowel, the high band's share of the level rises...
 constexpr Landmark kFricativeAfterVowel{"fricative", Band::high_share, Change::rise, 0.040, 0.020};
 // ... after silence or a stop's release, the high band itself.
@@ -162,7 +169,9 @@ const Landmark* landmark_of(std::string_view before, std::string_view after) {
     case SoundClass::stop: return a != SoundClass::pause ? &kStopClosure : nullptr;
     case SoundClass::nasal: return a == SoundClass::vowel ? &kNasal : nullptr;
     case SoundClass::liquid: return a == SoundClass::vowel ? &kLiquid : nullptr;
-    case SoundClass::lateral: return a == SoundClass::vowel ? &kLateral : nullptr;
+    case SoundClass::lateral:
+      if (a != SoundClass::vowel) return nullptr;
+      return starts_with_any(after, {"r", "ʀ"}) ? &kTrill : &kLateral;
     case SoundClass::fricative:
       if (a == SoundClass::vowel) return &kFricativeAfterVowel;
       return a == SoundClass::pause || a == SoundClass::stop ? &kFricative : nullptr;
@@ -193,7 +202,8 @@ std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const S
     std::optional<double> found;
     if (l.band) {
       if (const auto change = find_change(levels, *l.band, l.change, t - l.before, t + l.after, kMinChangeDb, l.level))
-        found = change->landmark;
+        found = l.first_fall ? end_of_first_fall(levels, *l.band, t - l.before, *change, kMinChangeDb, l.level)
+                             : change->landmark;
     } else {
       // A formant transition is a change between two voiced sounds: the fit sees only the
       // voiced stretch of the window that holds most of the part after the boundary (a

@@ -6,17 +6,35 @@
 #include <vector>
 
 namespace avspeech::acoustic {
+namespace {
+
+double level_at(const BandLevels& levels, Band band, long long k, Level level) {
+  const auto frame = static_cast<std::size_t>(std::clamp<long long>(k, 0, static_cast<long long>(levels.frames()) - 1));
+  return level == Level::per_period ? levels.synchronous(band, frame) : levels.level(band, frame);
+}
+
+// The analysis window spreads a change over half its length on each side, but in dB the
+// spread shows unevenly (a step from silence shows almost at once, a fade-in hardly at
+// all): half of it is taken off, which puts the steps and fades of the detector's test
+// (tests/test_acoustic_detector.cpp) within 3 ms. A level averaged over a glottal period
+// (band_levels.hpp) is spread by half the period on each side as well; half of that is taken
+// off too, by the period where the ramp's end lies (none where the sound there is not
+// periodic: a fall into silence ends on the window's spread alone).
+double smear(const BandLevels& levels, double seconds, Level level) {
+  const auto k = static_cast<std::size_t>(std::llround(seconds / BandLevels::kHopSeconds));
+  return BandLevels::kWindowSeconds / 4 + (level == Level::per_period ? levels.glottal_period(k) / 4 : 0);
+}
+
+}  // namespace
 
 std::optional<LevelChange> find_change(const BandLevels& levels, Band band, Change direction, double from, double to,
                                        double min_db, Level level) {
-  const bool per_period = level == Level::per_period;
   const double hop = BandLevels::kHopSeconds;
   const auto first = static_cast<long long>(std::ceil(std::max(0.0, from) / hop));
   const auto last = std::min(static_cast<long long>(std::floor(to / hop)), static_cast<long long>(levels.frames()) - 1);
   if (last - first < 4) return std::nullopt;
   std::vector<double> y;
-  for (long long k = first; k <= last; ++k) y.push_back(per_period ? levels.synchronous(band, static_cast<std::size_t>(k))
-                           : levels.level(band, static_cast<std::size_t>(k)));
+  for (long long k = first; k <= last; ++k) y.push_back(level_at(levels, band, k, level));
   const auto n = static_cast<long long>(y.size());
   // Prefix sums of y and y^2 for the flat parts.
   std::vector<double> s(y.size() + 1, 0), s2(y.size() + 1, 0);
@@ -65,22 +83,42 @@ std::optional<LevelChange> find_change(const BandLevels& levels, Band band, Chan
     }
   }
   if (!any) return std::nullopt;
-  // The analysis window spreads a change over half its length on each side, but in dB the
-  // spread shows unevenly (a step from silence shows almost at once, a fade-in hardly at
-  // all): half of it is taken off, which puts the steps and fades of the detector's test
-  // (tests/test_acoustic_detector.cpp) within 3 ms.
-  // A level averaged over a glottal period (band_levels.hpp) is spread by half the period
-  // on each side as well; half of that is taken off too, by the period where each end of
-  // the ramp lies (none where the sound there is not periodic: a fall into silence ends on
-  // the window's spread alone).
-  const auto smear = [&](double seconds) {
-    const auto k = static_cast<std::size_t>(std::llround(seconds / hop));
-    return BandLevels::kWindowSeconds / 4 + (per_period ? levels.glottal_period(k) / 4 : 0);
-  };
-  found.ramp_start += smear(found.ramp_start);
-  found.ramp_end -= smear(found.ramp_end);
+  found.ramp_start += smear(levels, found.ramp_start, level);
+  found.ramp_end -= smear(levels, found.ramp_end, level);
   found.landmark = direction == Change::rise ? found.ramp_start : found.ramp_end;
   return found;
+}
+
+double end_of_first_fall(const BandLevels& levels, Band band, double from, const LevelChange& fall, double min_db,
+                         Level level) {
+  const double hop = BandLevels::kHopSeconds;
+  const auto first = static_cast<long long>(std::ceil(std::max(0.0, from) / hop));
+  // The ramp's end as fitted, before its smear was taken off.
+  const auto last = static_cast<long long>(std::llround((fall.ramp_end + smear(levels, fall.ramp_end, level)) / hop));
+  double highest = -1e9, lowest = 1e9;
+  long long lowest_at = -1;
+  // The fall is from the voiced sound before it: the level counts from the window's first
+  // periodic frame on (a consonant before that sound, its level swinging with each pulse in
+  // a 10 ms window, is not where the fall starts).
+  long long start = first;
+  if (level == Level::per_period)
+    while (start <= last && levels.glottal_period(static_cast<std::size_t>(start)) <= 0) ++start;
+  for (long long k = start; k <= last; ++k) {
+    const double y = level_at(levels, band, k, level);
+    if (lowest_at < 0) {
+      highest = std::max(highest, y);
+      if (y > highest - min_db) continue;
+    }
+    if (y < lowest) {
+      lowest = y;
+      lowest_at = k;
+    }
+    if (y >= lowest + kOpeningDb) {
+      const double end = static_cast<double>(lowest_at) * hop;
+      return end - smear(levels, end, level);
+    }
+  }
+  return fall.landmark;
 }
 
 }  // namespace avspeech::acoustic

@@ -27,4 +27,13 @@ enum class Level { windowed, per_period };
 std::optional<LevelChange> find_change(const BandLevels& levels, Band band, Change direction, double from, double to,
                                        double min_db, Level level = Level::windowed);
 
+// Where the first fall in [from, the end of `fall`'s ramp] ends: once the level has fallen
+// by `min_db` below the highest it reached after `from` (per period: after the first
+// periodic frame from `from`), its lowest before it rises again by
+// at least kOpeningDb (smear taken off as find_change does); with no such rise, `fall`'s own
+// landmark. A trill touches several times, 20-30 ms apart, and the best single ramp may be
+// any contact's fall, or run from the first across the opening to the next.
+inline constexpr double kOpeningDb = 3;
+double end_of_first_fall(const BandLevels& levels, Band band, double from, const LevelChange& fall, double min_db,
+                         Level level);
 }  // namespace avspeech::acoustic
