@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "bench/acoustic/fft.hpp"
+#include "bench/acoustic/short_time_spectrum.hpp"
 
 namespace avspeech::acoustic {
 
@@ -29,16 +30,9 @@ GlottalPeriod::GlottalPeriod(const Recording& recording) {
   const auto shortest = static_cast<std::size_t>(std::floor(kShortestSeconds * rate));
   const auto longest = static_cast<std::size_t>(std::ceil(kLongestSeconds * rate));
   const auto total = recording.samples.size();
-  const auto frames = static_cast<std::size_t>(recording.seconds() / kHopSeconds) + 1;
   std::vector<double> r(longest + 2), coarse;  // one every kHopSeconds
-  for (std::size_t k = 0; k < frames; ++k) {
-    const auto centre = static_cast<long long>(std::llround(static_cast<double>(k) * kHopSeconds * rate));
-    std::fill(buffer.begin(), buffer.end(), 0.0);
-    for (std::size_t i = 0; i < window; ++i) {
-      const long long s = centre - static_cast<long long>(window / 2) + static_cast<long long>(i);
-      if (s >= 0 && static_cast<std::size_t>(s) < total) buffer[i] = hann[i] * recording.samples[static_cast<std::size_t>(s)];
-    }
-    fft(buffer);
+  for_each_spectrum(recording, kWindowSeconds, kHopSeconds, n, [&](const SpectrumFrame& frame) {
+    buffer = *frame.bins;
     for (auto& b : buffer) b = std::norm(b);
     fft(buffer, true);
     double period = 0;
@@ -57,7 +51,7 @@ GlottalPeriod::GlottalPeriod(const Recording& recording) {
       }
     }
     coarse.push_back(period);
-  }
+  });
   // The 40 ms window reaches 20 ms into the sounds on either side: hiss next to a vowel
   // reads the vowel's period. A frame is periodic only where the period just before it and
   // the one just after it are alike (their normalised correlation at least
