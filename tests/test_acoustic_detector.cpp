@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "bench/acoustic/acoustic_check.hpp"
@@ -306,6 +308,128 @@ TEST_CASE("the spectral shape finds where a transition into a liquid or glide ar
       // its formants arrive: 60-70 ms glides are found to end up to ~20 ms early, which is
       // why a vowel's onset, not its arrival, is what the check measures after a liquid.)
       CHECK(std::abs(found->end - arrival) <= 0.006);
+    }
+  }
+}
+
+namespace {
+
+// A voice made as eSpeak NG makes one: a glottal pulse every `period`, each ringing through
+// damped formants (a close vowel: F1 280, F2 1900, F3 2500 Hz, bandwidths 60-150 Hz, so that
+// the 800-3500 Hz band's energy comes in a burst after each pulse). From `murmur_at` on, the
+// formants above 800 Hz are `fall_db` weaker (a nasal's murmur); F1 and the pitch stay.
+// A voice whose formants above 800 Hz are `mid_db(pulse time)` dB weaker at each pulse.
+Recording pulsed_voice(double period, double seconds, const std::function<double(double)>& mid_db) {
+  struct Formant {
+    double hz, bandwidth, amplitude;
+    bool mid;
+  };
+  const Formant formants[] = {{280, 60, 1.0, false}, {1900, 120, 0.8, true}, {2500, 150, 0.5, true}};
+  Recording r{kRate, std::vector<std::int16_t>(static_cast<std::size_t>(seconds * kRate))};
+  for (double pulse = 0.020; pulse < seconds - 0.020; pulse += period) {
+    const double mid = std::pow(10.0, -mid_db(pulse) / 20);
+    for (std::size_t i = static_cast<std::size_t>(std::ceil(pulse * kRate)); i < r.samples.size(); ++i) {
+      const double t = static_cast<double>(i) / kRate, age = t - pulse;
+      if (age > 0.030) break;
+      double v = 0;
+      for (const Formant& f : formants) {
+        const double gain = f.mid ? mid : 1.0;
+        v += gain * f.amplitude * std::exp(-std::numbers::pi * f.bandwidth * age) * std::sin(2 * std::numbers::pi * f.hz * age);
+      }
+      r.samples[i] = static_cast<std::int16_t>(std::clamp(r.samples[i] + 6000 * v, -32000.0, 32000.0));
+    }
+  }
+  return r;
+}
+Recording pulsed_voice(double period, double murmur_at, double fall_db, double seconds) {
+  return pulsed_voice(period, seconds, [=](double pulse) { return pulse >= murmur_at ? fall_db : 0.0; });
+}
+
+}  // namespace
+
+TEST_CASE("a level landmark between two voiced sounds is read per glottal period, not off the pulses' ripple") {
+  // fr "y m" at 96 Hz: the formants' level in a 10 ms window swings by ~14 dB with each
+  // pulse, more than it falls into the murmur; a fit of the check's minimum fall (6 dB) found
+  // a swing of the ripple 37 ms early. Per period the fall is smaller than the minimum.
+  constexpr double kMurmurAt = 0.3001;  // the first weaker pulse is the first at or after it
+  for (const double period : {1 / 95.0, 1 / 110.0, 1 / 140.0}) {
+    double first_weak = 0.020;
+    while (first_weak < kMurmurAt) first_weak += period;
+    // A change from one pulse to the next is no finer than the gap between them: the fall
+    // ends after the last full pulse has rung out (3 ms: F2's bandwidth) and by the first
+    // weak one.
+    const auto between_pulses = [&](const std::optional<LevelChange>& found, double claim) {
+      REQUIRE(found);
+      INFO("period " << period * 1000 << " ms: the murmur starts with the pulse at " << first_weak * 1000 << " ms, claim "
+                     << claim * 1000 << ", found " << found->landmark * 1000 << " ms");
+      CHECK(found->landmark >= first_weak - period + 0.003);
+      CHECK(found->landmark <= first_weak + 0.001);
+    };
+    // The check's window for a nasal after a vowel: 40 ms either side of the boundary, the
+    // boundary claimed anywhere within 10 ms of the change.
+    const auto window = [](double claim) { return std::pair{claim - 0.040, claim + 0.040}; };
+    {
+      const BandLevels levels(pulsed_voice(period, kMurmurAt, 8, 0.600));
+      double lowest = 1e9, highest = -1e9;
+      for (std::size_t k = 150; k < 250; ++k) {
+        lowest = std::min(lowest, levels.level(Band::mid, k));
+        highest = std::max(highest, levels.level(Band::mid, k));
+      }
+      INFO("period " << period * 1000 << " ms: the 10 ms level swings " << highest - lowest << " dB in the vowel; period read "
+                     << levels.glottal_period(200) * 1000 << " ms");
+      CHECK(std::abs(levels.glottal_period(200) - period) < 0.0002);
+      // A fall larger than the minimum: found between the pulses.
+      for (const double claim : {first_weak - 0.010, first_weak, first_weak + 0.010}) {
+        const auto [from, to] = window(claim);
+        between_pulses(find_change(levels, Band::mid, Change::fall, from, to, 6, Level::per_period), claim);
+      }
+    }
+    // A fall of 4 dB: no fall of 6 is there, whatever the window's phase against the pulses
+    // (the 10 ms level reads one off the ripple, 24-46 ms from the change, for some of these
+    // windows); with a minimum of 3 dB, it is found between the pulses.
+    const BandLevels levels(pulsed_voice(period, kMurmurAt, 4, 0.600));
+    for (int shift_ms = -10; shift_ms <= 10; shift_ms += 2) {
+      const double claim = first_weak + shift_ms / 1000.0;
+      const auto [from, to] = window(claim);
+      const auto found = find_change(levels, Band::mid, Change::fall, from, to, 6, Level::per_period);
+      INFO("period " << period * 1000 << " ms, claim " << claim * 1000 << " ms: a 6 dB fall found at "
+                     << (found ? found->landmark * 1000 : 0) << " ms (the change: " << first_weak * 1000 << ")");
+      CHECK_FALSE(found);
+      between_pulses(find_change(levels, Band::mid, Change::fall, from, to, 3, Level::per_period), claim);
+    }
+  }
+}
+
+TEST_CASE("a trill is found at its first contact, not at the deepest or across the opening to the next") {
+  // ru "ɨ r": the formants' level falls at the first contact, opens, falls deeper at the
+  // second contact 18 ms later, opens again, and the vowel follows (dB below the vowel).
+  struct Trill {
+    double first, opening, second;
+  };
+  constexpr double kContact = 0.3001;
+  for (const Trill trill : {Trill{16, 10, 28}, Trill{10, 4, 28}}) {
+    const auto mid_db = [&](double pulse) {
+      const double t = pulse - kContact;
+      if (t < 0 || t >= 0.045) return 0.0;
+      return t < 0.008 ? trill.first : t < 0.018 ? trill.opening : t < 0.028 ? trill.second : trill.opening;
+    };
+    for (const double period : {1 / 95.0, 1 / 110.0, 1 / 140.0}) {
+      const BandLevels levels(pulsed_voice(period, 0.600, mid_db));
+      double first_weak = 0.020;
+      while (first_weak < kContact) first_weak += period;
+      // The check's window for a lateral, tap or trill after a vowel: 40 ms before, 25 after.
+      for (const double claim : {first_weak - 0.005, first_weak, first_weak + 0.005}) {
+        const double from = claim - 0.040;
+        const auto fall = find_change(levels, Band::mid, Change::fall, from, claim + 0.025, 6, Level::per_period);
+        REQUIRE(fall);
+        const double first = end_of_first_fall(levels, Band::mid, from, *fall, 6, Level::per_period);
+        INFO("contacts " << trill.first << ", " << trill.second << " dB; period " << period * 1000
+                         << " ms: the first contact starts with the pulse at " << first_weak * 1000 << " ms, claim "
+                         << claim * 1000 << "; the fit's fall ends at " << fall->landmark * 1000 << " ms (ramp "
+                         << fall->ramp_start * 1000 << ".." << fall->ramp_end * 1000 << "), the first at " << first * 1000);
+        CHECK(first >= first_weak - period + 0.003);
+        CHECK(first <= first_weak + 0.001);
+      }
     }
   }
 }
