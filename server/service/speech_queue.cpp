@@ -3,6 +3,7 @@
 #include <sched.h>
 
 #include "common/protocol_constants.hpp"
+#include "common/saturating_time.hpp"
 #include "common/timeline_proto.hpp"
 #include "server/playback/sink_writer.hpp"
 
@@ -56,14 +57,15 @@ SpeechQueue::SpeechQueue(asio::io_context& io, SpeechEngine& engine, AudioSink& 
 SpeechQueue::~SpeechQueue() { bridge_->detach(); }
 
 std::optional<ServerTime> SpeechQueue::start_dac(Reply& reply, std::int64_t heard_at_ns) {
+  // Any int64 may arrive: the differences saturate (INT64_MIN is very long ago, not an overflow).
   const ServerTime heard_at = from_ns(heard_at_ns);
   const ServerTime now = server_now();
   if (heard_at <= now) {
-    const auto late = std::chrono::duration_cast<std::chrono::milliseconds>(now - heard_at);
+    const auto late = std::chrono::duration_cast<std::chrono::milliseconds>(saturating_sub(now, heard_at));
     reply.error(v1::ERROR_INVALID_ARGUMENT, "the start time has passed (" + std::to_string(late.count()) + " ms ago)");
     return std::nullopt;
   }
-  if (heard_at - now > protocol::kMaxScheduleAhead) {
+  if (saturating_sub(heard_at, now) > protocol::kMaxScheduleAhead) {
     reply.error(v1::ERROR_INVALID_ARGUMENT, "the start time is more than an hour ahead");
     return std::nullopt;
   }
