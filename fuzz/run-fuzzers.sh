@@ -9,7 +9,7 @@ seconds="${1:-30}"
 build_dir=build-fuzz
 bash deploy/install-deps.sh
 CC=clang CXX=clang++ cmake -S . -B "$build_dir" -DAVSPEECH_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-targets=(frame_decoder json_lines ssml service)
+targets=(frame_decoder json_lines ssml service fleet_command)
 cmake --build "$build_dir" -j"$(nproc)" --target "${targets[@]/#/fuzz_}"
 export ASAN_OPTIONS="abort_on_error=0:halt_on_error=1:detect_leaks=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

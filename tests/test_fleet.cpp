@@ -371,3 +371,117 @@ TEST_CASE("a stream through the fleet topic: opened, fed and closed by three com
   CHECK(std::count_if(fleet.events.begin(), fleet.events.end(),
                       [](const v1::FleetEvent& x) { return is_kind(x, v1::UtteranceEvent::STARTED); }) == 1);
 }
+
+TEST_CASE("times at the ends of a Timestamp's range: no overflow, each refused or run as its time says") {
+  MosquittoBroker broker;
+  ServerProcess kiosk(kiosk_arguments(broker, "hall"));
+  Observer fleet(broker);
+  fleet.status_where("hall", online);
+  const std::string topic = fleet.topics.kiosk_command("hall");
+  const auto first_event_of = [&](const std::string& id) {
+    return fleet.event_where([&](const v1::FleetEvent& x) { return x.command_id() == id; });
+  };
+  // 2262-04-12 is the first day a signed 64-bit nanosecond count since 1970 cannot hold.
+  SECTION("notAfter far ahead: the command runs") {
+    for (const char* when : {"2262-04-12T00:00:00Z", "2262-04-11T23:47:16.854775808Z", "9999-12-31T23:59:59.999999999Z"}) {
+      INFO(when);
+      const std::string id = std::string("ahead-") + when;
+      fleet.command(topic, speak_command(id, "Still on time.", R"(,"notAfter":")" + std::string(when) + "\""));
+      const auto e = first_event_of(id);
+      CHECK(e.has_result());
+    }
+  }
+  SECTION("notAfter long past: dropped") {
+    for (const char* when : {"1600-01-01T00:00:00Z", "1677-09-21T00:12:43.145224191Z", "0001-01-01T00:00:00Z"}) {
+      INFO(when);
+      const std::string id = std::string("past-") + when;
+      fleet.command(topic, speak_command(id, "Too late.", R"(,"notAfter":")" + std::string(when) + "\""));
+      const auto e = first_event_of(id);
+      REQUIRE(e.has_error());
+      CHECK(e.error().message().find("notAfter") != std::string::npos);
+    }
+  }
+  SECTION("startAt far ahead is more than an hour ahead, long past has passed") {
+    for (const char* when : {"9999-12-31T23:59:59Z", "2262-04-12T00:00:00Z", "2500-01-01T00:00:00Z"}) {
+      INFO(when);
+      const std::string id = std::string("start-") + when;
+      fleet.command(topic, speak_command(id, "Later.", R"(,"startAt":")" + std::string(when) + "\""));
+      const auto e = first_event_of(id);
+      REQUIRE(e.has_error());
+      CHECK(e.error().code() == v1::ERROR_INVALID_ARGUMENT);
+      CHECK(e.error().message().find("more than an hour ahead") != std::string::npos);
+    }
+    for (const char* when : {"0001-01-01T00:00:00Z", "1600-01-01T00:00:00Z"}) {
+      INFO(when);
+      const std::string id = std::string("start-") + when;
+      fleet.command(topic, R"({"id":")" + id + R"(","request":{"calibrate":{}},"startAt":")" + when + "\"}");
+      const auto e = first_event_of(id);
+      REQUIRE(e.has_error());
+      CHECK(e.error().message().find("passed") != std::string::npos);
+    }
+  }
+  // Whatever came before, the kiosk is still there and obeys.
+  fleet.command(topic, speak_command("after", "Still here."));
+  fleet.event_where([](const v1::FleetEvent& x) { return x.command_id() == "after" && is_kind(x, v1::UtteranceEvent::FINISHED); });
+  CHECK(kiosk.log().find("runtime error") == std::string::npos);  // UBSan's report, in a sanitizer build
+}
+
+namespace {
+
+std::int64_t resident_kib(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::stoll(line.substr(6));
+  return -1;
+}
+
+}  // namespace
+
+TEST_CASE("command ids are bounded: a huge id is refused, and huge ids do not pile up in the kiosk's memory") {
+  MosquittoBroker broker;
+  ServerProcess kiosk(kiosk_arguments(broker, "hall"));
+  Observer fleet(broker);
+  fleet.status_where("hall", online);
+  const std::string topic = fleet.topics.kiosk_command("hall");
+  // Sends `count` getStatus commands with distinct 1 MiB ids, then a marker; returns once
+  // the marker is answered (commands are handled in order).
+  int batch = 0;
+  const auto send_huge_ids = [&](int count) {
+    ++batch;
+    for (int i = 0; i < count; ++i) {
+      std::string id(1 << 20, 'x');
+      const std::string distinct = std::to_string(batch * 1000 + i) + "-";
+      id.replace(0, distinct.size(), distinct);
+      fleet.command(topic, R"({"id":")" + id + R"(","request":{"getStatus":{}}})");
+    }
+    const std::string marker = "marker-" + std::to_string(batch);
+    fleet.command(topic, R"({"id":")" + marker + R"(","request":{"getStatus":{}}})");
+    fleet.event_where([&](const v1::FleetEvent& x) { return x.command_id() == marker; }, std::chrono::seconds(60));
+  };
+  send_huge_ids(4);  // the allocator's and the buffers' first growth
+  const std::int64_t base = resident_kib(kiosk.pid());
+  send_huge_ids(40);
+  const std::int64_t after_40 = resident_kib(kiosk.pid()) - base;
+  send_huge_ids(40);
+  const std::int64_t after_80 = resident_kib(kiosk.pid()) - base;
+  INFO("kiosk RSS growth: " << after_40 << " KiB after 40 ids of 1 MiB, " << after_80 << " KiB after 80");
+  // Kept, each id would cost at least 1 MiB (it cost 2 before the bound): 40 more ids, 40
+  // MiB or more. Refused, they leave nothing behind; the second 40 grow it by far less.
+  CHECK(after_80 - after_40 < 10 * 1024);
+  CHECK(after_80 < 20 * 1024);
+  const auto huge = std::find_if(fleet.events.begin(), fleet.events.end(),
+                                 [](const v1::FleetEvent& x) { return x.has_error(); });
+  REQUIRE(huge != fleet.events.end());
+  CHECK(huge->error().code() == v1::ERROR_INVALID_ARGUMENT);
+  CHECK(huge->error().message().find("command id of 1048576 bytes") != std::string::npos);
+  CHECK(huge->command_id().empty());  // not echoed back, 1 MiB at a time
+  CHECK(kiosk.log().find("command id of 1048576 bytes") != std::string::npos);
+  // Ids up to the limit still work, and a repeat of one is still recognised.
+  const std::string longest(256, 'l');
+  fleet.command(topic, R"({"id":")" + longest + R"(","request":{"getStatus":{}}})");
+  fleet.command(topic, R"({"id":")" + longest + R"(","request":{"getStatus":{}}})");
+  fleet.event_where([&](const v1::FleetEvent& x) { return x.command_id() == longest && x.has_result(); });
+  fleet.drain(std::chrono::milliseconds(500));
+  CHECK(fleet.events_of(longest).size() == 1);
+}
+

@@ -20,11 +20,6 @@ constexpr int kStatusQos = 1;
 constexpr int kEventQos = 1;
 constexpr int kWordQos = 0;
 
-std::chrono::system_clock::time_point to_wall(const google::protobuf::Timestamp& t) {
-  return std::chrono::system_clock::time_point(
-      std::chrono::duration_cast<std::chrono::system_clock::duration>(std::chrono::nanoseconds(TimeUtil::TimestampToNanoseconds(t))));
-}
-
 google::protobuf::Timestamp to_timestamp(std::chrono::system_clock::time_point t) {
   return TimeUtil::NanosecondsToTimestamp(
       std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count());
@@ -47,7 +42,8 @@ FleetBridge::FleetBridge(asio::io_context& io, ClientHandler& service, const mqt
                          std::uint64_t link_id, ClockSource clocks)
     : io_(io), service_(service), options_(std::move(options)), token_(std::move(token)), version_(std::move(version)),
       broker_url_(mqtt::parse_broker_url(options_.broker_url).url()), log_(log), link_id_(link_id),
-      clocks_(std::move(clocks)), topics_(options_.topic_prefix), seen_(options_.remembered_commands) {
+      clocks_(std::move(clocks)), topics_(options_.topic_prefix),
+      seen_(options_.remembered_commands, options_.remembered_command_bytes) {
   command_topics_.push_back(topics_.kiosk_command(options_.kiosk));
   for (const auto& group : options_.groups) command_topics_.push_back(topics_.group_command(group));
   command_topics_.push_back(topics_.fleet_command());
@@ -141,54 +137,16 @@ void FleetBridge::on_command(const mqtt::Message& message) {
     publish_error("", v1::ERROR_BAD_MESSAGE, "retained commands are not run; publish commands without the retain flag");
     return;
   }
-  if (message.payload.size() > options_.max_command_bytes) {
-    publish_error("", v1::ERROR_TOO_LARGE,
-                  "command of " + std::to_string(message.payload.size()) + " bytes; the limit is " +
-                      std::to_string(options_.max_command_bytes));
-    return;
-  }
-  v1::FleetCommand command;
-  if (auto error = parse_json_message(message.payload, command)) {
-    publish_error("", v1::ERROR_BAD_MESSAGE, "not a FleetCommand in JSON: " + *error);
-    return;
-  }
+  auto parsed = parse_command(message.payload, options_.command_limits);
+  if (const auto* refused = std::get_if<Refusal>(&parsed)) return publish_refusal(*refused);
+  v1::FleetCommand& command = std::get<v1::FleetCommand>(parsed);
   if (!seen_.first_time(command.id())) {
     log_.debug("fleet: command \"" + log_text(command.id()) + "\" was delivered again; not run twice");
     return;
   }
-  if (command.request().action_case() == v1::Request::ACTION_NOT_SET ||
-      command.request().action_case() == v1::Request::kSubscribe) {
-    publish_error(command.id(), v1::ERROR_BAD_MESSAGE,
-                  "a command needs a request: speak, stop, pause, resume, setExpression, calibrate, getStatus or "
-                  "listVoices");
-    return;
-  }
-  if (auto error = apply_times(command)) {
-    publish_error(command.id(), v1::ERROR_INVALID_ARGUMENT, *error);
-    return;
-  }
+  if (auto refused = prepare_command(command, clocks_())) return publish_refusal(*refused);
   log_.peer("mqtt", LogLevel::info, "fleet: command \"" + log_text(command.id()) + "\" on " + log_text(message.topic));
   submit(command.request(), {command.id(), command.words()});
-}
-
-std::optional<std::string> FleetBridge::apply_times(v1::FleetCommand& command) {
-  const ClockReading now = clocks_();
-  if (command.has_not_after()) {
-    const auto not_after = to_wall(command.not_after());
-    if (now.wall > not_after)
-      return "arrived " + std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(now.wall - not_after).count()) +
-             " ms after its notAfter time; not run";
-  }
-  if (!command.has_start_at()) return std::nullopt;
-  v1::Request& r = *command.mutable_request();
-  // The kiosk's wall clock (NTP) names the instant; the sink schedules by the server's
-  // steady clock, read at the same moment.
-  const std::int64_t at = to_ns(now.server + std::chrono::duration_cast<Nanoseconds>(to_wall(command.start_at()) - now.wall));
-  if (r.has_speak()) r.mutable_speak()->set_start_at_server_ns(at);
-  else if (r.has_calibrate()) r.mutable_calibrate()->set_start_at_server_ns(at);
-  else if (r.has_open_stream()) r.mutable_open_stream()->set_start_at_server_ns(at);
-  else return "startAt is for speak, openStream and calibrate only";
-  return std::nullopt;
 }
 
 void FleetBridge::submit(v1::Request request, Origin origin) {
@@ -299,6 +257,10 @@ void FleetBridge::publish_error(const std::string& command_id, v1::ErrorCode cod
   event.mutable_error()->set_code(code);
   event.mutable_error()->set_message(message);
   publish_event(std::move(event));
+}
+
+void FleetBridge::publish_refusal(const Refusal& refusal) {
+  publish_error(refusal.command_id, refusal.code, refusal.message);
 }
 
 void FleetBridge::publish_status(const v1::Status& status) {

@@ -24,17 +24,13 @@
 #include "common/mqtt/fleet_topics.hpp"
 #include "common/mqtt/mqtt_connection.hpp"
 #include "common/time.hpp"
+#include "server/fleet/command_decoder.hpp"
 #include "server/fleet/fleet_options.hpp"
 #include "server/fleet/seen_commands.hpp"
 #include "server/net/client_link.hpp"
 
 namespace avspeech::fleet {
 
-// Both clocks read at one instant: a command's wall-clock times become server times.
-struct ClockReading {
-  ServerTime server;
-  std::chrono::system_clock::time_point wall;
-};
 using ClockSource = std::function<ClockReading()>;
 ClockReading read_clocks();
 
@@ -75,8 +71,6 @@ class FleetBridge final : public ClientLink, private mqtt::Connection::Handler {
 
   void on_command(const mqtt::Message& message);
   bool is_command_topic(const std::string& topic) const;
-  // Checks the command's times and turns start_at into the request's server time.
-  std::optional<std::string> apply_times(v1::FleetCommand& command);
   void submit(v1::Request request, Origin origin);
   void request_status();
 
@@ -86,6 +80,7 @@ class FleetBridge final : public ClientLink, private mqtt::Connection::Handler {
 
   void publish_event(v1::FleetEvent event, int qos = 1);
   void publish_error(const std::string& command_id, v1::ErrorCode code, const std::string& message);
+  void publish_refusal(const Refusal& refusal);
   void publish_status(const v1::Status& status);
   std::string offline_status() const;
 

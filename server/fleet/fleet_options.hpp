@@ -7,6 +7,8 @@
 
 #include <boost/program_options.hpp>
 
+#include "server/fleet/command_decoder.hpp"
+
 namespace avspeech::fleet {
 
 struct FleetOptions {
@@ -20,8 +22,9 @@ struct FleetOptions {
   std::string password_file;
   std::string ca_file, ca_dir, cert_file, key_file;
   std::chrono::seconds keepalive{30};
-  std::size_t remembered_commands = 4096;  // ids kept to drop redelivered commands
-  std::size_t max_command_bytes = 2 << 20;
+  std::size_t remembered_commands = 4096;            // ids kept to drop redelivered commands
+  std::size_t remembered_command_bytes = 1 << 20;    //   and their bytes, at most
+  CommandLimits command_limits;                      // a command's bytes, its id's bytes
 
   bool enabled() const { return !broker_url.empty(); }
 };
