@@ -16,6 +16,7 @@ target_include_directories(avspeech_test_main PUBLIC ${CATCH2_INCLUDE_DIR} ${PRO
 target_link_libraries(avspeech_test_main PUBLIC avspeech_speech)
 target_compile_definitions(avspeech_test_main PUBLIC
   AVSPEECH_SOURCE_DATA_DIR="${AVSPEECH_SOURCE_DATA_DIR}"
+  AVSPEECH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   AVSPEECH_TEST_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts"
   AVSPEECH_CLI="$<TARGET_FILE:avspeech>"
   AVSPEECH_DAEMON="$<TARGET_FILE:avspeechd>"

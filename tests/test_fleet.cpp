@@ -10,6 +10,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -485,3 +486,112 @@ TEST_CASE("command ids are bounded: a huge id is refused, and huge ids do not pi
   CHECK(fleet.events_of(longest).size() == 1);
 }
 
+namespace {
+
+// A password file made as docs/fleet.md says, with mosquitto_passwd, in a directory of its own.
+class PasswordFile {
+ public:
+  explicit PasswordFile(const std::vector<MosquittoBroker::User>& users) {
+    char pattern[] = "/tmp/avspeech-passwd-XXXXXX";
+    REQUIRE(mkdtemp(pattern));
+    dir_ = pattern;
+    bool first = true;
+    for (const auto& u : users) {  // -c: a new file, for the first user
+      REQUIRE(test::run_command("mosquitto_passwd " + std::string(first ? "-c " : "") + "-b " + path() + " '" + u.name +
+                                "' '" + u.password + "' 2>&1")
+                  .status == 0);
+      first = false;
+    }
+  }
+  ~PasswordFile() { std::filesystem::remove_all(dir_); }
+  std::string path() const { return dir_ + "/passwd"; }
+  // A file holding one password, as mqtt-password-file and avspeech fleet --password-file read it.
+  std::string secret(const std::string& name, const std::string& password) const {
+    const std::string file = dir_ + "/" + name + ".secret";
+    std::ofstream(file) << password << "\n";
+    return file;
+  }
+
+ private:
+  std::string dir_;
+};
+
+bool connects(const MosquittoBroker& broker, const std::string& user, const std::string& password) {
+  mqtt::MosquittoLibrary library;
+  mqtt::MessageQueue ignored;
+  mqtt::ConnectionOptions o;
+  o.broker = mqtt::parse_broker_url(broker.url());
+  o.username = user;
+  o.password = password;
+  mqtt::Connection c(library, o, ignored);
+  c.start();
+  return c.wait_connected(std::chrono::seconds(3));
+}
+
+}  // namespace
+
+TEST_CASE("a password-protected broker with the shipped ACL: kiosks and the console work, nobody else commands or spoofs") {
+  if (test::run_command("command -v mosquitto_passwd >/dev/null 2>&1").status != 0)
+    test::skip_test("mosquitto_passwd is not installed (deploy/install-deps.sh installs mosquitto)");
+  const PasswordFile passwords({{"hall", "hall-secret"}, {"cellar", "cellar-secret"}, {"console", "console-secret"}});
+  const std::string acl = std::string(AVSPEECH_SOURCE_DIR) + "/deploy/mosquitto/avspeech-fleet.acl";
+  MosquittoBroker broker(MosquittoBroker::Access{passwords.path(), acl});
+  ServerProcess hall(kiosk_arguments(broker, "hall", {"lobby"},
+                                     {"--mqtt-username", "hall", "--mqtt-password-file", passwords.secret("hall", "hall-secret")}));
+  Observer console(broker, "console", "console-secret");
+  console.status_where("hall", online);
+  const auto& t = console.topics;
+
+  // The console commands the kiosk, on each of the three command topics.
+  console.command(t.kiosk_command("hall"), speak_command("own", "One."));
+  console.command(t.group_command("lobby"), speak_command("group", "Two."));
+  console.command(t.fleet_command(), speak_command("all", "Three."));
+  for (const char* id : {"own", "group", "all"}) {
+    INFO(id);
+    console.event_where([&](const v1::FleetEvent& x) { return x.command_id() == id && is_kind(x, v1::UtteranceEvent::FINISHED); });
+  }
+
+  SECTION("avspeech fleet, with its user and password file") {
+    const std::string cli = std::string(AVSPEECH_CLI) + " fleet --broker " + broker.url() +
+                            " --username console --timeout-ms 10000 --kiosk hall ";
+    const auto ok = test::run_command(cli + "--password-file " + passwords.secret("console", "console-secret") +
+                                      " say 'From the shell.' 2>&1");
+    INFO(ok.out);
+    CHECK(ok.status == 0);
+    CHECK(ok.out.find("\"result\"") != std::string::npos);
+    const auto wrong = test::run_command(cli + "--password-file " + passwords.secret("wrong", "guess") + " say 'No.' 2>&1");
+    INFO(wrong.out);
+    CHECK(wrong.status != 0);
+    CHECK(wrong.out.find("not authorised") != std::string::npos);
+  }
+  SECTION("without the right credentials nobody gets in") {
+    CHECK_FALSE(connects(broker, "", ""));                 // anonymous
+    CHECK_FALSE(connects(broker, "console", "guess"));     // a wrong password
+    CHECK_FALSE(connects(broker, "stranger", "whatever"));  // no such user
+  }
+  SECTION("another kiosk can neither command this one nor speak for it") {
+    Observer cellar(broker, "cellar", "cellar-secret");  // a real user, but a kiosk's rights only
+    cellar.command(t.kiosk_command("hall"), speak_command("from-cellar", "Intruder."));
+    cellar.command(t.fleet_command(), speak_command("cellar-to-all", "Intruder."));
+    v1::KioskStatus fake;
+    fake.set_kiosk("hall");
+    fake.set_online(false);
+    fake.set_version("spoofed");
+    cellar.command(t.status("hall"), to_json_text(fake, true), true);
+    v1::FleetEvent forged;
+    forged.set_kiosk("hall");
+    forged.set_command_id("forged");
+    forged.mutable_error()->set_message("spoofed");
+    cellar.command(t.events("hall"), to_json_text(forged));
+    // The broker acknowledges and drops them (MQTT 3.1.1 has no refusal to say).
+    console.command(t.kiosk_command("hall"), speak_command("after", "Still mine."));
+    console.event_where([](const v1::FleetEvent& x) { return x.command_id() == "after" && x.has_result(); });
+    console.drain(std::chrono::milliseconds(500));
+    CHECK(console.events_of("from-cellar").empty());
+    CHECK(console.events_of("cellar-to-all").empty());
+    CHECK(console.events_of("forged").empty());
+    CHECK(console.statuses["hall"].version() == "0.1.0");
+    CHECK(console.statuses["hall"].online());
+    CHECK(hall.log().find("from-cellar") == std::string::npos);
+  }
+}

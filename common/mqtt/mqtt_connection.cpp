@@ -104,7 +104,10 @@ void Connection::run() {
     const int error_number = errno;
     if (stopping_) break;
     if (connected_this_attempt_) delay = options_.reconnect_min;
-    report_failure("cannot reach " + options_.broker.url() + ": " + error_text(code, error_number), false);
+    // A broker that refused us (CONNACK) was reported as such by on_connect_callback; the
+    // loop's MOSQ_ERR_CONN_REFUSED after it is the same news, not an unreachable broker.
+    if (code != MOSQ_ERR_CONN_REFUSED)
+      report_failure("cannot reach " + options_.broker.url() + ": " + error_text(code, error_number), false);
     std::unique_lock lock(mutex_);
     changed_.wait_for(lock, delay, [&] { return stopping_.load(); });
     delay = std::min(delay * 2, options_.reconnect_max);

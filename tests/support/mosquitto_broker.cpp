@@ -47,15 +47,20 @@ MosquittoBroker::Tls make_certificates(const std::string& dir) {
   return {dir + "/ca.pem", dir + "/client.pem", dir + "/client.key"};
 }
 
+// Started as root, mosquitto drops to its own user, which must read its files.
+void make_readable_by_all(const std::string& path) {
+  using std::filesystem::perms;
+  std::filesystem::permissions(path, perms::owner_read | perms::owner_write | perms::group_read | perms::others_read);
+}
+
 }  // namespace
 
-MosquittoBroker::MosquittoBroker(const User* user, bool tls) {
+MosquittoBroker::MosquittoBroker(bool tls, const std::function<void(std::ostream& conf)>& access) {
   if (run_command("command -v mosquitto >/dev/null 2>&1 || test -x /usr/sbin/mosquitto").status != 0)
     skip_test("mosquitto is not installed (deploy/install-deps.sh installs it)");
   char pattern[] = "/tmp/avspeech-broker-XXXXXX";
   if (!mkdtemp(pattern)) throw std::runtime_error("mkdtemp failed");
   dir_ = pattern;
-  // Started as root, mosquitto drops to its own user, which must read the password file.
   std::filesystem::permissions(dir_, std::filesystem::perms::owner_all | std::filesystem::perms::group_read |
                                          std::filesystem::perms::group_exec | std::filesystem::perms::others_read |
                                          std::filesystem::perms::others_exec);
@@ -67,20 +72,35 @@ MosquittoBroker::MosquittoBroker(const User* user, bool tls) {
     conf << "cafile " << dir_ << "/ca.pem\ncertfile " << dir_ << "/server.pem\nkeyfile " << dir_
          << "/server.key\nrequire_certificate true\n";
   }
-  if (user) {
-    const std::string passwords = dir_ + "/passwords";
-    std::ofstream(passwords).close();
-    if (run_command("mosquitto_passwd -b " + passwords + " '" + user->name + "' '" + user->password + "' 2>&1").status != 0)
-      throw std::runtime_error("mosquitto_passwd failed");
-    std::filesystem::permissions(passwords, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write |
-                                                std::filesystem::perms::group_read | std::filesystem::perms::others_read);
-    conf << "allow_anonymous false\npassword_file " << passwords << "\n";
-  } else {
-    conf << "allow_anonymous true\n";
-  }
+  access(conf);
   conf.close();
   start();
 }
+
+MosquittoBroker::MosquittoBroker(const User* user, bool tls)
+    : MosquittoBroker(tls, [&](std::ostream& conf) {
+        if (!user) {
+          conf << "allow_anonymous true\n";
+          return;
+        }
+        const std::string passwords = dir_ + "/passwords";
+        std::ofstream(passwords).close();
+        if (run_command("mosquitto_passwd -b " + passwords + " '" + user->name + "' '" + user->password + "' 2>&1")
+                .status != 0)
+          throw std::runtime_error("mosquitto_passwd failed");
+        make_readable_by_all(passwords);
+        conf << "allow_anonymous false\npassword_file " << passwords << "\n";
+      }) {}
+
+MosquittoBroker::MosquittoBroker(const Access& access)
+    : MosquittoBroker(false, [&](std::ostream& conf) {
+        const std::string passwords = dir_ + "/passwords", acl = dir_ + "/acl";
+        std::filesystem::copy_file(access.password_file, passwords);
+        std::filesystem::copy_file(access.acl_file, acl);
+        make_readable_by_all(passwords);
+        make_readable_by_all(acl);
+        conf << "allow_anonymous false\npassword_file " << passwords << "\nacl_file " << acl << "\n";
+      }) {}
 
 MosquittoBroker::~MosquittoBroker() {
   stop();

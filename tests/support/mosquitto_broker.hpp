@@ -1,7 +1,10 @@
 #pragma once
-// A real Mosquitto broker for a test: on a free loopback port, anonymous or with one user,
-// killed when the guard goes away. restart() brings it back on the same port.
+// A real Mosquitto broker for a test: on a free loopback port, anonymous, with one user, or
+// with a password file and an ACL file of the test's own; killed when the guard goes away.
+// restart() brings it back on the same port.
+#include <functional>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -19,8 +22,14 @@ class MosquittoBroker {
   struct Tls {
     std::string ca_file, client_cert_file, client_key_file;
   };
+  // Mosquitto's own files: a password file (made with mosquitto_passwd) and an ACL file,
+  // copied into the broker's directory. Anonymous clients are refused.
+  struct Access {
+    std::string password_file, acl_file;
+  };
   // Skips the test (exit 4) when mosquitto is not installed.
   explicit MosquittoBroker(const User* user = nullptr, bool tls = false);
+  explicit MosquittoBroker(const Access& access);
   ~MosquittoBroker();
   MosquittoBroker(const MosquittoBroker&) = delete;
   MosquittoBroker& operator=(const MosquittoBroker&) = delete;
@@ -33,6 +42,7 @@ class MosquittoBroker {
   void restart() { stop(); start(); }
 
  private:
+  MosquittoBroker(bool tls, const std::function<void(std::ostream& conf)>& access);
   std::string dir_;
   int port_ = 0;
   pid_t pid_ = -1;
