@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <deque>
 
+#include "common/saturating_time.hpp"
 #include "common/time.hpp"
 
 namespace avspeech {
@@ -23,7 +24,8 @@ struct AudioAnchor {
   // Fractional sample heard at t (t at or after server_time).
   double position_at(ServerTime t) const {
     if (state != PlaybackState::playing) return static_cast<double>(position);
-    const double seconds = static_cast<double>((t - server_time).count()) * 1e-9;
+    // Both times may come from the server, any int64: the difference saturates.
+    const double seconds = static_cast<double>(saturating_sub(t, server_time).count()) * 1e-9;
     return static_cast<double>(position) + seconds * static_cast<double>(rate_millihertz) * 1e-3;
   }
 };

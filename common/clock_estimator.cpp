@@ -1,5 +1,7 @@
 #include "common/clock_estimator.hpp"
 
+#include "common/saturating_time.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -129,6 +131,19 @@ Point centroid(const Polygon& p) {
   return {o.x + cx / (3 * area), o.y + cy / (3 * area)};
 }
 
+// The server's timestamps (t2, t3) may be any int64. A sample whose differences would
+// overflow, or that puts the server's clock more than about 36 years from the client's (no
+// two steady clocks are that far apart), cannot be true and is dropped, so the arithmetic
+// on the window below stays far inside int64.
+bool plausible(const ClockSample& s) {
+  constexpr std::int64_t kFar = std::int64_t{1} << 60;
+  const auto within = [](std::int64_t a, std::int64_t b) {
+    std::int64_t d = 0;
+    return !__builtin_sub_overflow(a, b, &d) && d > -kFar && d < kFar;
+  };
+  return within(s.t4, s.t1) && within(s.t3, s.t2) && within(s.t2, s.t1) && within(s.t3, s.t4);
+}
+
 }  // namespace
 
 ClockEstimator::ClockEstimator() : ClockEstimator(Options{}) {}
@@ -139,7 +154,7 @@ ClockEstimator::ClockEstimator(Options options)
 }
 
 void ClockEstimator::add(const ClockSample& sample) {
-  if (sample.delay() < 0) return;
+  if (!plausible(sample) || sample.delay() < 0) return;
   const bool had_estimate = ready();
   // What to_server() shows at the reply's arrival, before this sample is taken into account.
   const std::int64_t shown_base = base_;
@@ -213,12 +228,12 @@ void ClockEstimator::estimate() {
 }
 
 double ClockEstimator::line_offset(std::int64_t local_ns) const {
-  return offset_ + drift_ * (static_cast<double>(local_ns - anchor_) / kNsPerSecond);
+  return offset_ + drift_ * (static_cast<double>(saturating_sub(local_ns, anchor_)) / kNsPerSecond);
 }
 
 double ClockEstimator::pending(std::int64_t local_ns) const {
   if (local_ns <= slew_from_) return correction_;
-  const double left = std::abs(correction_) - slew_rate_ * static_cast<double>(local_ns - slew_from_);
+  const double left = std::abs(correction_) - slew_rate_ * static_cast<double>(saturating_sub(local_ns, slew_from_));
   return left <= 0 ? 0 : std::copysign(left, correction_);
 }
 
@@ -234,29 +249,30 @@ std::size_t ClockEstimator::sample_count() const { return accepted_; }
 
 std::int64_t ClockEstimator::to_server(std::int64_t local_ns) const {
   if (!ready()) return local_ns;
-  return local_ns + base_ + std::llround(line_offset(local_ns) - pending(local_ns));
+  return saturating_add(saturating_add(local_ns, base_), saturating_round(line_offset(local_ns) - pending(local_ns)));
 }
 
 std::int64_t ClockEstimator::to_local(std::int64_t server_ns) const {
   if (!ready()) return server_ns;
   // Newton's method on a piecewise-linear function whose slope is within a fraction of 1.
-  std::int64_t t = server_ns - base_ - std::llround(offset_);
+  // `server_ns` may be any int64 (an anchor from the server): every step saturates.
+  std::int64_t t = saturating_sub(saturating_sub(server_ns, base_), saturating_round(offset_));
   for (int i = 0; i < 8; ++i) {
-    const std::int64_t error = to_server(t) - server_ns;
+    const std::int64_t error = saturating_sub(to_server(t), server_ns);
     if (error == 0) break;
-    const auto step = std::llround(static_cast<double>(error) / (1 + slope(t)));
-    t -= step != 0 ? step : (error > 0 ? 1 : -1);
+    const std::int64_t step = saturating_round(static_cast<double>(error) / (1 + slope(t)));
+    t = saturating_sub(t, step != 0 ? step : (error > 0 ? 1 : -1));
   }
   return t;
 }
 
 std::int64_t ClockEstimator::error_bound(std::int64_t local_ns) const {
   if (!ready()) return std::numeric_limits<std::int64_t>::max();
-  const double s = static_cast<double>(local_ns - anchor_) / kNsPerSecond;
+  const double s = static_cast<double>(saturating_sub(local_ns, anchor_)) / kNsPerSecond;
   double worst = 0;
   for (const Corner& c : corners_) worst = std::max(worst, std::abs(c.offset + c.drift * s));
   // + 1 ns for the rounding of to_server().
-  return static_cast<std::int64_t>(std::ceil(worst + std::abs(pending(local_ns)) + 1));
+  return saturating_round(std::ceil(worst + std::abs(pending(local_ns)) + 1));
 }
 
 double ClockEstimator::drift_ppm() const { return drift_ / 1000; }

@@ -10,13 +10,16 @@
 #include <optional>
 #include <vector>
 
+#include "common/saturating_time.hpp"
+
 namespace avspeech {
 
+// t2 and t3 come from the server and may be any int64: the differences saturate.
 struct ClockSample {
   std::int64_t t1 = 0, t2 = 0, t3 = 0, t4 = 0;
-  std::int64_t delay() const { return (t4 - t1) - (t3 - t2); }
+  std::int64_t delay() const { return saturating_sub(saturating_sub(t4, t1), saturating_sub(t3, t2)); }
   // server - client, at the exchange's midpoint
-  std::int64_t offset() const { return ((t2 - t1) + (t3 - t4)) / 2; }
+  std::int64_t offset() const { return saturating_add(saturating_sub(t2, t1), saturating_sub(t3, t4)) / 2; }
 };
 
 class ClockEstimator {

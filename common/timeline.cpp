@@ -18,7 +18,9 @@ void check_segments(const std::vector<Segment>& existing, const std::vector<Segm
   SampleIndex previous_end = existing.empty() ? 0 : existing.back().end();
   for (const auto& s : added) {
     require(s.duration >= 0, kind);
-    require(s.start >= chunk.begin && s.end() <= chunk.end, kind);
+    // Inside [begin, end], checked without computing start + duration first: a chunk from a
+    // server may hold any int64 (begin is never negative: the first chunk begins at 0).
+    require(s.start >= chunk.begin && s.start <= chunk.end && s.duration <= chunk.end - s.start, kind);
     require(s.start >= previous_end, kind);
     previous_end = s.end();
   }

@@ -2,7 +2,8 @@
 // or OpenStream whose start_at_server_ns is INT64_MIN, INT64_MAX or anywhere between, in
 // binary or JSON lines, is refused with ERROR_INVALID_ARGUMENT and a reason (passed, or more
 // than an hour ahead), and the server goes on serving; SetExpression's own time and the
-// numbers of a request (rate, pitch, volume, clicks, interval) at their extremes too.
+// numbers of a request (rate, pitch, volume, clicks, interval) at their extremes too, and
+// the daemon's real-valued time options.
 // ctest-labels: server
 #include <catch2/catch.hpp>
 
@@ -135,4 +136,14 @@ TEST_CASE("a request's other numbers at their extremes: refused or capped, never
   REQUIRE(s.has_result());
   CHECK(s.result().status().expression().server_time_ns() > 0);
   check_still_serving(server, WireFormat::binary);
+}
+
+TEST_CASE("the daemon's real-valued time options are refused beyond their range, not overflowed") {
+  for (const char* option : {"--virtual-latency-ms 1e300", "--virtual-latency-ms -5", "--virtual-drift-ppm nan",
+                             "--virtual-drift-ppm -2e6", "--device-latency-ms 1e19"}) {
+    INFO(option);
+    const auto r = test::run_daemon_briefly(option);
+    CHECK(r.status == 2);
+    CHECK(r.out.find("must be") != std::string::npos);
+  }
 }

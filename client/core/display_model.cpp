@@ -3,6 +3,8 @@
 #include <atomic>
 #include <stdexcept>
 
+#include "common/saturating_time.hpp"
+
 namespace avspeech {
 
 DisplayModel::DisplayModel(std::size_t kept_utterances, ClockEstimator::Options clock)
@@ -136,7 +138,7 @@ SpeechView DisplayModel::view(LocalTime local) const {
   SpeechView v = heard_at(from_ns(clock_.to_server(local_ns)));
   v.clock_ready = true;
   v.error_bound_ns = clock_.error_bound(local_ns);
-  v.offset_ns = v.server_ns - local_ns;
+  v.offset_ns = saturating_sub(v.server_ns, local_ns);
   v.round_trip_ns = clock_.min_delay_ns();
   return v;
 }

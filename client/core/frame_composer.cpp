@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "common/saturating_time.hpp"
+
 namespace avspeech {
 namespace {
 // When speech pauses, stalls or stops mid-word, the mouth relaxes to rest over this long
@@ -28,14 +30,15 @@ Frame FrameComposer::compose_at(const UtteranceTimeline* timeline, SampleIndex p
 
 Frame FrameComposer::compose(const SpeechView& view, double local_seconds) const {
   const AudioReading& r = view.reading;
-  const auto position = static_cast<SampleIndex>(r.position);
+  // From the server's anchor: any int64 position and rate, so any double.
+  const SampleIndex position = saturating_round(r.position);
   Frame f = compose_at(view.timeline.get(), position, view.expression, local_seconds);
   f.state = r.state;
   f.utterance = r.utterance;
   if (r.state == PlaybackState::playing || !view.timeline) return f;
   // Paused, stalled or stopped: ease from the pose of that moment to rest.
   const Frame rest = compose_at(nullptr, 0, view.expression, local_seconds);
-  const double held = static_cast<double>(view.server_ns - to_ns(r.since)) * 1e-9;
+  const double held = static_cast<double>(saturating_sub(view.server_ns, to_ns(r.since))) * 1e-9;
   const double t = std::clamp(held / kRelaxSeconds, 0.0, 1.0);
   f.pose = animation::cosine_blend(f.pose, rest.pose, t);
   if (r.state == PlaybackState::stopped) {

@@ -76,8 +76,20 @@ bool parse_display_options(int argc, char** argv, DisplayOptions& o, int& status
       if (eq == std::string::npos) throw po::error("--snapshot wants AUDIO_MS=FILE.png, not \"" + s + "\"");
       o.snapshots.push_back({std::stod(s.substr(0, eq)), s.substr(eq + 1)});
     }
-    if (o.width < 16 || o.height < 16) throw po::error("the picture must be at least 16x16");
-    if (o.flash_ms <= 0) throw po::error("--flash-ms must be positive");
+    if (o.width < 16 || o.height < 16 || o.width > 16384 || o.height > 16384)
+      throw po::error("the picture must be 16x16 to 16384x16384");
+    // Doubles become integer nanoseconds and samples: beyond these (or NaN) they would overflow.
+    const auto in_range = [](const char* name, double value, double lo, double hi) {
+      if (!(value >= lo && value <= hi))
+        throw po::error(std::string(name) + " must be " + std::to_string(static_cast<long long>(lo)) + ".." +
+                        std::to_string(static_cast<long long>(hi)));
+    };
+    if (!(o.flash_ms > 0 && o.flash_ms <= 10'000)) throw po::error("--flash-ms must be positive, at most 10000");
+    if (o.display_latency_ms >= 0 || o.display_latency_ms != o.display_latency_ms)
+      in_range("--display-latency-ms", o.display_latency_ms, 0, 5000);
+    in_range("--duration", o.duration_s, 0, 1e8);
+    in_range("--fps", o.fps, 0, 1000);
+    for (const auto& shot : o.snapshots) in_range("--snapshot's AUDIO_MS", shot.audio_ms, 0, 1e9);
   } catch (const std::exception& e) {
     std::cerr << "avspeech-display: " << e.what() << "\n" << d << "\n";
     status = 2;

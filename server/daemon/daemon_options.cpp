@@ -98,6 +98,15 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
       return false;
     }
     if (output_latency_ms < 0 || output_latency_ms > 5000) throw po::error("--output-latency-ms must be 0..5000");
+    // Doubles: a value beyond these (or NaN) would overflow the nanosecond durations made of it.
+    const auto real_in_range = [](const char* name, double value, double lo, double hi) {
+      if (!(value >= lo && value <= hi))
+        throw po::error(std::string("--") + name + " must be " + std::to_string(static_cast<int>(lo)) + ".." +
+                        std::to_string(static_cast<int>(hi)));
+    };
+    real_in_range("device-latency-ms", o.audio.device_latency_ms, 0, 5000);
+    real_in_range("virtual-latency-ms", o.audio.virtual_latency_ms, 0, 5000);
+    real_in_range("virtual-drift-ppm", o.audio.virtual_drift_ppm, -10000, 10000);
     if (click_ms < 1 || click_ms > 100) throw po::error("--calibration-click-ms must be 1..100");
     if (lead_in_ms < 0 || lead_in_ms > 10000) throw po::error("--calibration-lead-in-ms must be 0..10000");
     if (click_volume_percent < 0 || click_volume_percent > 100)
