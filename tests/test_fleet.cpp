@@ -379,46 +379,41 @@ TEST_CASE("times at the ends of a Timestamp's range: no overflow, each refused o
   Observer fleet(broker);
   fleet.status_where("hall", online);
   const std::string topic = fleet.topics.kiosk_command("hall");
-  const auto first_event_of = [&](const std::string& id) {
+  // Publishes a command whose `field` is `when` and returns the first event naming it.
+  int sent = 0;
+  const auto answer_with = [&](const std::string& field, const std::string& when, const std::string& request) {
+    INFO(field << " " << when);
+    const std::string id = field + "-" + when + "-" + std::to_string(++sent);
+    fleet.command(topic, R"({"id":")" + id + R"(","request":)" + request + R"(,")" + field + R"(":")" + when + "\"}");
     return fleet.event_where([&](const v1::FleetEvent& x) { return x.command_id() == id; });
   };
+  const std::string speak = R"({"speak":{"text":"On time."}})";
   // 2262-04-12 is the first day a signed 64-bit nanosecond count since 1970 cannot hold.
   SECTION("notAfter far ahead: the command runs") {
-    for (const char* when : {"2262-04-12T00:00:00Z", "2262-04-11T23:47:16.854775808Z", "9999-12-31T23:59:59.999999999Z"}) {
-      INFO(when);
-      const std::string id = std::string("ahead-") + when;
-      fleet.command(topic, speak_command(id, "Still on time.", R"(,"notAfter":")" + std::string(when) + "\""));
-      const auto e = first_event_of(id);
-      CHECK(e.has_result());
-    }
+    for (const char* when : {"2262-04-12T00:00:00Z", "2262-04-11T23:47:16.854775808Z", "9999-12-31T23:59:59.999999999Z"})
+      CHECK(answer_with("notAfter", when, speak).has_result());
   }
   SECTION("notAfter long past: dropped") {
     for (const char* when : {"1600-01-01T00:00:00Z", "1677-09-21T00:12:43.145224191Z", "0001-01-01T00:00:00Z"}) {
-      INFO(when);
-      const std::string id = std::string("past-") + when;
-      fleet.command(topic, speak_command(id, "Too late.", R"(,"notAfter":")" + std::string(when) + "\""));
-      const auto e = first_event_of(id);
+      const auto e = answer_with("notAfter", when, speak);
       REQUIRE(e.has_error());
       CHECK(e.error().message().find("notAfter") != std::string::npos);
     }
   }
   SECTION("startAt far ahead is more than an hour ahead, long past has passed") {
-    for (const char* when : {"9999-12-31T23:59:59Z", "2262-04-12T00:00:00Z", "2500-01-01T00:00:00Z"}) {
-      INFO(when);
-      const std::string id = std::string("start-") + when;
-      fleet.command(topic, speak_command(id, "Later.", R"(,"startAt":")" + std::string(when) + "\""));
-      const auto e = first_event_of(id);
-      REQUIRE(e.has_error());
-      CHECK(e.error().code() == v1::ERROR_INVALID_ARGUMENT);
-      CHECK(e.error().message().find("more than an hour ahead") != std::string::npos);
-    }
-    for (const char* when : {"0001-01-01T00:00:00Z", "1600-01-01T00:00:00Z"}) {
-      INFO(when);
-      const std::string id = std::string("start-") + when;
-      fleet.command(topic, R"({"id":")" + id + R"(","request":{"calibrate":{}},"startAt":")" + when + "\"}");
-      const auto e = first_event_of(id);
-      REQUIRE(e.has_error());
-      CHECK(e.error().message().find("passed") != std::string::npos);
+    const std::pair<const char*, const char*> cases[] = {{"9999-12-31T23:59:59Z", "more than an hour ahead"},
+                                                         {"2262-04-12T00:00:00Z", "more than an hour ahead"},
+                                                         {"2500-01-01T00:00:00Z", "more than an hour ahead"},
+                                                         {"0001-01-01T00:00:00Z", "passed"},
+                                                         {"1600-01-01T00:00:00Z", "passed"}};
+    for (const auto& [when, reason] : cases) {
+      for (const char* request : {R"({"speak":{"text":"Later."}})", R"({"calibrate":{}})"}) {
+        const auto e = answer_with("startAt", when, request);
+        INFO(when << " " << request);
+        REQUIRE(e.has_error());
+        CHECK(e.error().code() == v1::ERROR_INVALID_ARGUMENT);
+        CHECK(e.error().message().find(reason) != std::string::npos);
+      }
     }
   }
   // Whatever came before, the kiosk is still there and obeys.
