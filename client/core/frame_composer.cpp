@@ -30,8 +30,11 @@ Frame FrameComposer::compose_at(const UtteranceTimeline* timeline, SampleIndex p
 
 Frame FrameComposer::compose(const SpeechView& view, double local_seconds) const {
   const AudioReading& r = view.reading;
-  // From the server's anchor: any int64 position and rate, so any double.
-  const SampleIndex position = saturating_round(r.position);
+  // From the server's anchor: any int64 position and rate, so any double. Beyond 2^52
+  // samples (some 6,000 years of sound) every position is as far outside the timeline as
+  // the next; the motion models' arithmetic on it needs the headroom.
+  constexpr SampleIndex kFar = SampleIndex{1} << 52;
+  const SampleIndex position = std::clamp(saturating_round(r.position), -kFar, kFar);
   Frame f = compose_at(view.timeline.get(), position, view.expression, local_seconds);
   f.state = r.state;
   f.utterance = r.utterance;
