@@ -10,6 +10,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -370,4 +371,224 @@ TEST_CASE("a stream through the fleet topic: opened, fed and closed by three com
   });
   CHECK(std::count_if(fleet.events.begin(), fleet.events.end(),
                       [](const v1::FleetEvent& x) { return is_kind(x, v1::UtteranceEvent::STARTED); }) == 1);
+}
+
+TEST_CASE("times at the ends of a Timestamp's range: no overflow, each refused or run as its time says") {
+  MosquittoBroker broker;
+  ServerProcess kiosk(kiosk_arguments(broker, "hall"));
+  Observer fleet(broker);
+  fleet.status_where("hall", online);
+  const std::string topic = fleet.topics.kiosk_command("hall");
+  // Publishes a command whose `field` is `when` and returns the first event naming it.
+  int sent = 0;
+  const auto answer_with = [&](const std::string& field, const std::string& when, const std::string& request) {
+    INFO(field << " " << when);
+    const std::string id = field + "-" + when + "-" + std::to_string(++sent);
+    fleet.command(topic, R"({"id":")" + id + R"(","request":)" + request + R"(,")" + field + R"(":")" + when + "\"}");
+    return fleet.event_where([&](const v1::FleetEvent& x) { return x.command_id() == id; });
+  };
+  const std::string speak = R"({"speak":{"text":"On time."}})";
+  // 2262-04-12 is the first day a signed 64-bit nanosecond count since 1970 cannot hold.
+  SECTION("notAfter far ahead: the command runs") {
+    for (const char* when : {"2262-04-12T00:00:00Z", "2262-04-11T23:47:16.854775808Z", "9999-12-31T23:59:59.999999999Z"})
+      CHECK(answer_with("notAfter", when, speak).has_result());
+  }
+  SECTION("notAfter long past: dropped") {
+    for (const char* when : {"1600-01-01T00:00:00Z", "1677-09-21T00:12:43.145224191Z", "0001-01-01T00:00:00Z"}) {
+      const auto e = answer_with("notAfter", when, speak);
+      REQUIRE(e.has_error());
+      CHECK(e.error().message().find("notAfter") != std::string::npos);
+    }
+  }
+  SECTION("startAt far ahead is more than an hour ahead, long past has passed") {
+    const std::pair<const char*, const char*> cases[] = {{"9999-12-31T23:59:59Z", "more than an hour ahead"},
+                                                         {"2262-04-12T00:00:00Z", "more than an hour ahead"},
+                                                         {"2500-01-01T00:00:00Z", "more than an hour ahead"},
+                                                         {"0001-01-01T00:00:00Z", "passed"},
+                                                         {"1600-01-01T00:00:00Z", "passed"}};
+    for (const auto& [when, reason] : cases) {
+      for (const char* request : {R"({"speak":{"text":"Later."}})", R"({"calibrate":{}})"}) {
+        const auto e = answer_with("startAt", when, request);
+        INFO(when << " " << request);
+        REQUIRE(e.has_error());
+        CHECK(e.error().code() == v1::ERROR_INVALID_ARGUMENT);
+        CHECK(e.error().message().find(reason) != std::string::npos);
+      }
+    }
+  }
+  // Whatever came before, the kiosk is still there and obeys.
+  fleet.command(topic, speak_command("after", "Still here."));
+  fleet.event_where([](const v1::FleetEvent& x) { return x.command_id() == "after" && is_kind(x, v1::UtteranceEvent::FINISHED); });
+  CHECK(kiosk.log().find("runtime error") == std::string::npos);  // UBSan's report, in a sanitizer build
+}
+
+namespace {
+
+std::int64_t resident_kib(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::stoll(line.substr(6));
+  return -1;
+}
+
+}  // namespace
+
+TEST_CASE("command ids are bounded: a huge id is refused, and huge ids do not pile up in the kiosk's memory") {
+  MosquittoBroker broker;
+  ServerProcess kiosk(kiosk_arguments(broker, "hall"));
+  Observer fleet(broker);
+  fleet.status_where("hall", online);
+  const std::string topic = fleet.topics.kiosk_command("hall");
+  // Sends `count` getStatus commands with distinct 1 MiB ids, then a marker; returns once
+  // the marker is answered (commands are handled in order).
+  int batch = 0;
+  const auto send_huge_ids = [&](int count) {
+    ++batch;
+    for (int i = 0; i < count; ++i) {
+      std::string id(1 << 20, 'x');
+      const std::string distinct = std::to_string(batch * 1000 + i) + "-";
+      id.replace(0, distinct.size(), distinct);
+      fleet.command(topic, R"({"id":")" + id + R"(","request":{"getStatus":{}}})");
+    }
+    const std::string marker = "marker-" + std::to_string(batch);
+    fleet.command(topic, R"({"id":")" + marker + R"(","request":{"getStatus":{}}})");
+    fleet.event_where([&](const v1::FleetEvent& x) { return x.command_id() == marker; }, std::chrono::seconds(60));
+  };
+  // The allocator's and the buffers' first growth; under AddressSanitizer, also its
+  // quarantine of freed memory (256 MiB; each command frees a few MiB of copies), which
+  // must be full before growth means anything.
+  send_huge_ids(80);
+  const std::int64_t base = resident_kib(kiosk.pid());
+  send_huge_ids(40);
+  const std::int64_t after_40 = resident_kib(kiosk.pid()) - base;
+  send_huge_ids(40);
+  const std::int64_t after_80 = resident_kib(kiosk.pid()) - base;
+  INFO("kiosk RSS growth: " << after_40 << " KiB after 40 ids of 1 MiB, " << after_80 << " KiB after 80");
+  // Kept, each id would cost at least 1 MiB (it cost 2 before the bound): 40 more ids, 40
+  // MiB or more. Refused, they leave nothing behind: the second 40 grow it by far less.
+  CHECK(after_80 - after_40 < 10 * 1024);
+  const auto huge = std::find_if(fleet.events.begin(), fleet.events.end(),
+                                 [](const v1::FleetEvent& x) { return x.has_error(); });
+  REQUIRE(huge != fleet.events.end());
+  CHECK(huge->error().code() == v1::ERROR_INVALID_ARGUMENT);
+  CHECK(huge->error().message().find("command id of 1048576 bytes") != std::string::npos);
+  CHECK(huge->command_id().empty());  // not echoed back, 1 MiB at a time
+  CHECK(kiosk.log().find("command id of 1048576 bytes") != std::string::npos);
+  // Ids up to the limit still work, and a repeat of one is still recognised.
+  const std::string longest(256, 'l');
+  fleet.command(topic, R"({"id":")" + longest + R"(","request":{"getStatus":{}}})");
+  fleet.command(topic, R"({"id":")" + longest + R"(","request":{"getStatus":{}}})");
+  fleet.event_where([&](const v1::FleetEvent& x) { return x.command_id() == longest && x.has_result(); });
+  fleet.drain(std::chrono::milliseconds(500));
+  CHECK(fleet.events_of(longest).size() == 1);
+}
+
+namespace {
+
+// A password file made as docs/fleet.md says, with mosquitto_passwd, in a directory of its own.
+class PasswordFile {
+ public:
+  explicit PasswordFile(const std::vector<MosquittoBroker::User>& users) {
+    char pattern[] = "/tmp/avspeech-passwd-XXXXXX";
+    REQUIRE(mkdtemp(pattern));
+    dir_ = pattern;
+    bool first = true;
+    for (const auto& u : users) {  // -c: a new file, for the first user
+      REQUIRE(test::run_command("mosquitto_passwd " + std::string(first ? "-c " : "") + "-b " + path() + " '" + u.name +
+                                "' '" + u.password + "' 2>&1")
+                  .status == 0);
+      first = false;
+    }
+  }
+  ~PasswordFile() { std::filesystem::remove_all(dir_); }
+  std::string path() const { return dir_ + "/passwd"; }
+  // A file holding one password, as mqtt-password-file and avspeech fleet --password-file read it.
+  std::string secret(const std::string& name, const std::string& password) const {
+    const std::string file = dir_ + "/" + name + ".secret";
+    std::ofstream(file) << password << "\n";
+    return file;
+  }
+
+ private:
+  std::string dir_;
+};
+
+bool connects(const MosquittoBroker& broker, const std::string& user, const std::string& password) {
+  mqtt::MosquittoLibrary library;
+  mqtt::MessageQueue ignored;
+  mqtt::ConnectionOptions o;
+  o.broker = mqtt::parse_broker_url(broker.url());
+  o.username = user;
+  o.password = password;
+  mqtt::Connection c(library, o, ignored);
+  c.start();
+  return c.wait_connected(std::chrono::seconds(3));
+}
+
+}  // namespace
+
+TEST_CASE("a password-protected broker with the shipped ACL: kiosks and the console work, nobody else commands or spoofs") {
+  if (test::run_command("command -v mosquitto_passwd >/dev/null 2>&1").status != 0)
+    test::skip_test("mosquitto_passwd is not installed (deploy/install-deps.sh installs mosquitto)");
+  const PasswordFile passwords({{"hall", "hall-secret"}, {"cellar", "cellar-secret"}, {"console", "console-secret"}});
+  const std::string acl = std::string(AVSPEECH_SOURCE_DIR) + "/deploy/mosquitto/avspeech-fleet.acl";
+  MosquittoBroker broker(MosquittoBroker::Access{passwords.path(), acl});
+  ServerProcess hall(kiosk_arguments(broker, "hall", {"lobby"},
+                                     {"--mqtt-username", "hall", "--mqtt-password-file", passwords.secret("hall", "hall-secret")}));
+  Observer console(broker, "console", "console-secret");
+  console.status_where("hall", online);
+  const auto& t = console.topics;
+
+  // The console commands the kiosk, on each of the three command topics.
+  console.command(t.kiosk_command("hall"), speak_command("own", "One."));
+  console.command(t.group_command("lobby"), speak_command("group", "Two."));
+  console.command(t.fleet_command(), speak_command("all", "Three."));
+  for (const char* id : {"own", "group", "all"}) {
+    INFO(id);
+    console.event_where([&](const v1::FleetEvent& x) { return x.command_id() == id && is_kind(x, v1::UtteranceEvent::FINISHED); });
+  }
+
+  SECTION("avspeech fleet, with its user and password file") {
+    const std::string cli = std::string(AVSPEECH_CLI) + " fleet --broker " + broker.url() +
+                            " --username console --timeout-ms 10000 --kiosk hall ";
+    const auto ok = test::run_command(cli + "--password-file " + passwords.secret("console", "console-secret") +
+                                      " say 'From the shell.' 2>&1");
+    INFO(ok.out);
+    CHECK(ok.status == 0);
+    CHECK(ok.out.find("\"result\"") != std::string::npos);
+    const auto wrong = test::run_command(cli + "--password-file " + passwords.secret("wrong", "guess") + " say 'No.' 2>&1");
+    INFO(wrong.out);
+    CHECK(wrong.status != 0);
+    CHECK(wrong.out.find("not authorised") != std::string::npos);
+  }
+  SECTION("without the right credentials nobody gets in") {
+    CHECK_FALSE(connects(broker, "", ""));                 // anonymous
+    CHECK_FALSE(connects(broker, "console", "guess"));     // a wrong password
+    CHECK_FALSE(connects(broker, "stranger", "whatever"));  // no such user
+  }
+  SECTION("another kiosk can neither command this one nor speak for it") {
+    Observer cellar(broker, "cellar", "cellar-secret");  // a real user, but a kiosk's rights only
+    cellar.command(t.kiosk_command("hall"), speak_command("from-cellar", "Intruder."));
+    cellar.command(t.fleet_command(), speak_command("cellar-to-all", "Intruder."));
+    v1::KioskStatus fake;
+    fake.set_kiosk("hall");
+    fake.set_online(false);
+    fake.set_version("spoofed");
+    cellar.command(t.status("hall"), to_json_text(fake, true), true);
+    v1::FleetEvent forged;
+    forged.set_kiosk("hall");
+    forged.set_command_id("forged");
+    forged.mutable_error()->set_message("spoofed");
+    cellar.command(t.events("hall"), to_json_text(forged));
+    // The broker acknowledges and drops them (MQTT 3.1.1 has no refusal to say).
+    console.command(t.kiosk_command("hall"), speak_command("after", "Still mine."));
+    console.event_where([](const v1::FleetEvent& x) { return x.command_id() == "after" && x.has_result(); });
+    console.drain(std::chrono::milliseconds(500));
+    CHECK(console.events_of("from-cellar").empty());
+    CHECK(console.events_of("cellar-to-all").empty());
+    CHECK(console.events_of("forged").empty());
+    CHECK(console.statuses["hall"].version() == "0.1.0");
+    CHECK(console.statuses["hall"].online());
+    CHECK(hall.log().find("from-cellar") == std::string::npos);
+  }
 }
