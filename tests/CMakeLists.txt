@@ -10,7 +10,7 @@
 find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 
 add_library(avspeech_test_main STATIC catch_main.cpp support/test_support.cpp support/server_process.cpp
-  support/piped_process.cpp support/bounds.cpp
+  support/piped_process.cpp support/bounds.cpp support/process_stats.cpp
   support/mosquitto_broker.cpp)
 target_include_directories(avspeech_test_main PUBLIC ${CATCH2_INCLUDE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_test_main PUBLIC avspeech_speech)

@@ -22,7 +22,9 @@
 #include "common/mqtt/fleet_topics.hpp"
 #include "common/mqtt/message_queue.hpp"
 #include "common/proto_json.hpp"
+#include "tests/support/bounds.hpp"
 #include "tests/support/mosquitto_broker.hpp"
+#include "tests/support/process_stats.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -337,8 +339,8 @@ TEST_CASE("startAt: kiosks start at the wall-clock time asked for, together") {
   }
   // Both machines' steady clock is this one's: their STARTED times compare directly.
   INFO("a " << (started["a"] - to_ns(expected)) / 1000 << " us, b " << (started["b"] - to_ns(expected)) / 1000 << " us");
-  CHECK(std::llabs(started["a"] - started["b"]) < 1'000'000);
-  CHECK(std::llabs(started["a"] - to_ns(expected)) < 2'000'000);
+  CHECK(test::below("fleet: |start a - start b|, one startAt", std::llabs(started["a"] - started["b"]) / 1e6, 1.0, "ms"));
+  CHECK(test::below("fleet: |start a - startAt|", std::llabs(started["a"] - to_ns(expected)) / 1e6, 2.0, "ms"));
 
   SECTION("a start time already past is refused") {
     fleet.command(fleet.topics.kiosk_command("a"),
@@ -422,17 +424,6 @@ TEST_CASE("times at the ends of a Timestamp's range: no overflow, each refused o
   CHECK(kiosk.log().find("runtime error") == std::string::npos);  // UBSan's report, in a sanitizer build
 }
 
-namespace {
-
-std::int64_t resident_kib(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("VmRSS:", 0) == 0) return std::stoll(line.substr(6));
-  return -1;
-}
-
-}  // namespace
-
 TEST_CASE("command ids are bounded: a huge id is refused, and huge ids do not pile up in the kiosk's memory") {
   MosquittoBroker broker;
   ServerProcess kiosk(kiosk_arguments(broker, "hall"));
@@ -458,15 +449,15 @@ TEST_CASE("command ids are bounded: a huge id is refused, and huge ids do not pi
   // quarantine of freed memory (256 MiB; each command frees a few MiB of copies), which
   // must be full before growth means anything.
   send_huge_ids(80);
-  const std::int64_t base = resident_kib(kiosk.pid());
+  const std::int64_t base = test::resident_kib(kiosk.pid());
   send_huge_ids(40);
-  const std::int64_t after_40 = resident_kib(kiosk.pid()) - base;
+  const std::int64_t after_40 = test::resident_kib(kiosk.pid()) - base;
   send_huge_ids(40);
-  const std::int64_t after_80 = resident_kib(kiosk.pid()) - base;
+  const std::int64_t after_80 = test::resident_kib(kiosk.pid()) - base;
   INFO("kiosk RSS growth: " << after_40 << " KiB after 40 ids of 1 MiB, " << after_80 << " KiB after 80");
   // Kept, each id would cost at least 1 MiB (it cost 2 before the bound): 40 more ids, 40
   // MiB or more. Refused, they leave nothing behind: the second 40 grow it by far less.
-  CHECK(after_80 - after_40 < 10 * 1024);
+  CHECK(test::below("fleet: kiosk growth over 40 more 1 MiB ids", static_cast<double>(after_80 - after_40), 10 * 1024, "KiB"));
   const auto huge = std::find_if(fleet.events.begin(), fleet.events.end(),
                                  [](const v1::FleetEvent& x) { return x.has_error(); });
   REQUIRE(huge != fleet.events.end());

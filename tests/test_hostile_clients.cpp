@@ -26,6 +26,7 @@
 #include "common/time.hpp"
 #include "tests/support/bounds.hpp"
 #include "tests/support/client_options.hpp"
+#include "tests/support/process_stats.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
 
@@ -124,30 +125,6 @@ ServerConnection::Options as(v1::Role role, std::string token = {}, WireFormat f
   return test::client_options(role, "honest", format, std::move(token));
 }
 
-// What /proc says about the server.
-std::int64_t status_kb(pid_t pid, const std::string& field) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind(field + ":", 0) == 0) return std::stoll(line.substr(field.size() + 1));
-  return -1;
-}
-std::int64_t rss_kb(pid_t pid) { return status_kb(pid, "VmRSS"); }
-std::size_t open_descriptors(pid_t pid) {
-  std::error_code ec;
-  const std::filesystem::directory_iterator fds("/proc/" + std::to_string(pid) + "/fd", ec);
-  return ec ? 0 : static_cast<std::size_t>(std::distance(fds, std::filesystem::directory_iterator{}));
-}
-double cpu_seconds(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::istringstream fields(stat.substr(stat.rfind(')') + 2));
-  std::string skip;
-  for (int field = 3; field < 14; ++field) fields >> skip;
-  double user = 0, system = 0;
-  fields >> user >> system;
-  return (user + system) / static_cast<double>(sysconf(_SC_CLK_TCK));
-}
-
 std::size_t count(const std::string& text, const std::string& needle) {
   std::size_t n = 0;
   for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + needle.size())) ++n;
@@ -175,7 +152,7 @@ TEST_CASE("subscribed control clients that stop reading are dropped, and the ser
   // pull them out of the client list the event loop is walking. (A plain build may survive
   // that by luck; the sanitizer build reports the use after free.)
   ServerProcess server({"--max-queue-kb", "4"});
-  const std::size_t baseline = open_descriptors(server.pid());
+  const std::size_t baseline = test::open_descriptors(server.pid());
   std::vector<std::unique_ptr<RawSocket>> sleepers;
   for (int i = 0; i < 12; ++i) {
     sleepers.push_back(std::make_unique<RawSocket>(server.port(), 2048));
@@ -186,7 +163,7 @@ TEST_CASE("subscribed control clients that stop reading are dropped, and the ser
   // loaded machine the controller's own small queue may overflow too: it then comes back.
   auto control = std::make_unique<ServerConnection>(server.address(), as(v1::ROLE_CONTROL));
   const auto deadline = std::chrono::steady_clock::now() + 60s;  // seconds, unless the machine is loaded
-  while (std::chrono::steady_clock::now() < deadline && open_descriptors(server.pid()) > baseline + 1) {
+  while (std::chrono::steady_clock::now() < deadline && test::open_descriptors(server.pid()) > baseline + 1) {
     try {
       for (int i = 0; i < 30; ++i) {
         v1::Request speak;
@@ -202,14 +179,14 @@ TEST_CASE("subscribed control clients that stop reading are dropped, and the ser
       control = std::make_unique<ServerConnection>(server.address(), as(v1::ROLE_CONTROL));
     }
   }
-  CHECK(open_descriptors(server.pid()) <= baseline + 1);  // every sleeper dropped
+  CHECK(test::open_descriptors(server.pid()) <= baseline + 1);  // every sleeper dropped
   check_serving(server);
   CHECK(server.terminate() == 0);  // not a crash
 }
 
 TEST_CASE("clock requests cannot grow the server's memory, before or after the hello") {
   ServerProcess server({"--max-queue-kb", "256"}, kMeasurableMemory);
-  const std::int64_t before = rss_kb(server.pid());
+  const std::int64_t before = test::resident_kib(server.pid());
   std::string burst;
   for (int i = 0; i < 100000; ++i) burst += frame(clock_request());
   SECTION("before the hello: refused") {
@@ -223,7 +200,7 @@ TEST_CASE("clock requests cannot grow the server's memory, before or after the h
     flood.send(frame(hello(v1::ROLE_DISPLAY)));
     for (int i = 0; i < 20; ++i) flood.send(burst, 100ms);
   }
-  const std::int64_t grown = rss_kb(server.pid()) - before;
+  const std::int64_t grown = test::resident_kib(server.pid()) - before;
   std::printf("clock flood: the server grew by %lld KiB\n", static_cast<long long>(grown));
   // Unbounded, the flood took 1.5 GB; bounded, the growth is the allocator's and the
   // sanitizer's noise (2-5 MiB): the bound lies far from both.
@@ -243,11 +220,11 @@ TEST_CASE("idle sockets do not count as clients: they cannot lock out a display 
 TEST_CASE("idle and half-open sockets are closed by deadlines, and a token holder always gets in") {
   ServerProcess server({"--token", "sesame", "--max-connections", "4", "--max-unauthenticated", "8",
                         "--hello-timeout-ms", "1000", "--frame-timeout-ms", "1000"});
-  const std::size_t baseline = open_descriptors(server.pid());
+  const std::size_t baseline = test::open_descriptors(server.pid());
   std::vector<std::unique_ptr<RawSocket>> idle;
   for (int i = 0; i < 50; ++i) idle.push_back(std::make_unique<RawSocket>(server.port()));
   std::this_thread::sleep_for(200ms);
-  CHECK(open_descriptors(server.pid()) <= baseline + 8);  // the oldest idle ones were closed
+  CHECK(test::open_descriptors(server.pid()) <= baseline + 8);  // the oldest idle ones were closed
   ServerConnection display(server.address(), as(v1::ROLE_DISPLAY));
   ServerConnection control(server.address(), as(v1::ROLE_CONTROL, "sesame"));
 
@@ -271,12 +248,12 @@ TEST_CASE("idle and half-open sockets are closed by deadlines, and a token holde
   // And every idle socket is closed once its hello is overdue.
   for (auto& s : idle) CHECK(s->closed_within(3s));
   std::this_thread::sleep_for(200ms);
-  CHECK(open_descriptors(server.pid()) <= baseline + 6);
+  CHECK(test::open_descriptors(server.pid()) <= baseline + 6);
 }
 
 TEST_CASE("token-less displays that ask and never read pin little memory") {
   ServerProcess server({"--token", "sesame"}, kMeasurableMemory);
-  const std::int64_t before = rss_kb(server.pid());
+  const std::int64_t before = test::resident_kib(server.pid());
   std::vector<std::unique_ptr<RawSocket>> greedy;
   std::string asks = frame(hello(v1::ROLE_DISPLAY, "greedy"));
   for (int i = 0; i < 400; ++i) asks += frame(request(i + 1, [](v1::Request& r) { r.mutable_list_voices(); }));
@@ -285,7 +262,7 @@ TEST_CASE("token-less displays that ask and never read pin little memory") {
     greedy.back()->send(asks, 200ms);
   }
   std::this_thread::sleep_for(1s);
-  const std::int64_t grown = rss_kb(server.pid()) - before;
+  const std::int64_t grown = test::resident_kib(server.pid()) - before;
   std::printf("60 greedy displays: the server grew by %lld KiB\n", static_cast<long long>(grown));
   // Without the answers' pause each queue would fill to --max-queue-kb (8 MiB): 480 MiB for
   // 60; paused, the growth is some 7 MiB, noise included. The bound lies far from both.
@@ -297,10 +274,10 @@ TEST_CASE("out of descriptors, the server backs off instead of spinning, and rec
   ServerProcess server({}, test::Launch{64, {}});
   std::vector<std::unique_ptr<RawSocket>> hogs;
   for (int i = 0; i < 120; ++i) hogs.push_back(std::make_unique<RawSocket>(server.port()));
-  const double cpu_before = cpu_seconds(server.pid());
+  const double cpu_before = test::cpu_seconds(server.pid());
   const std::size_t log_before = server.log().size();
   std::this_thread::sleep_for(2s);
-  const double cpu = cpu_seconds(server.pid()) - cpu_before;
+  const double cpu = test::cpu_seconds(server.pid()) - cpu_before;
   const std::size_t logged = server.log().size() - log_before;
   std::printf("descriptors exhausted: %.2f s of CPU and %zu bytes of log in 2 s\n", cpu, logged);
   CHECK(test::below("descriptors exhausted: CPU in 2 s", cpu, 0.3, "s"));
