@@ -101,6 +101,10 @@ install(CODE [[
     set(avspeech_config_path "${CMAKE_INSTALL_PREFIX}/etc/avspeech")
   endif()]] ALL_COMPONENTS)
 install(FILES deploy/avspeechd.conf DESTINATION \${avspeech_sysconf_dir}/avspeech COMPONENT server)
+# The broker side of a fleet's trust (docs/fleet.md): examples for the broker's own
+# configuration, which the kiosk's package must not install into /etc/mosquitto itself.
+install(FILES deploy/mosquitto/avspeech-fleet.conf deploy/mosquitto/avspeech-fleet.acl
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/avspeech-server/examples/mosquitto COMPONENT server)
 install(FILES deploy/avspeech-display.conf DESTINATION \${avspeech_sysconf_dir}/avspeech COMPONENT display)
 add_subdirectory(deploy/systemd)
 include(deploy/debian/packages.cmake)
