@@ -128,9 +128,11 @@ namespace {
 
 // The start rule with round numbers: speech at 15 bytes a second; over a 10 s horizon,
 // text at 12 bytes a second falls behind by 2 s, and 15 bytes (1 s) must be left to cut,
-// plus 150 ms to synthesize them: 3.15 s, 47.25 bytes, must be buffered.
+// plus 150 ms to synthesize them: 3.15 s, 47.25 bytes, must be buffered. The start rule
+// alone: no phrase rule.
 StreamRules start_rules() {
   StreamRules r = rules();
+  r.phrase_bytes = 0;
   r.low_water = 150ms;
   r.next_cut_bytes = 15;
   r.cover_horizon = 10s;
@@ -246,6 +248,130 @@ TEST_CASE("a first piece less than a sentence waits for a second fragment, which
   CHECK(choose_cut("Hi there. Then", one_fragment, r, false) == 9);  // a sentence goes at once
   one_fragment.idle = r.word_idle;  // the text has stalled: the time rules decide
   CHECK(choose_cut("Sure, here", one_fragment, r, false) == 5);
+}
+
+namespace {
+
+// The phrase rule with round numbers (speech at 15 bytes a second, no margin): a phrase is
+// expected 30 bytes on from the last phrase end, at least 15 bytes more.
+StreamRules phrase_rules() {
+  StreamRules r = start_rules();
+  r.phrase_bytes = 30;
+  return r;
+}
+
+// Speaking, and running low.
+CutSituation low_at(double bytes_per_s) {
+  CutSituation s = text_at(bytes_per_s);
+  s.started = true;
+  s.unplayed = 100ms;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("the phrase rule applies to text no faster than speech") {
+  const StreamRules r = phrase_rules();
+  CHECK(speaks_phrases(text_at(12), r));
+  CHECK(speaks_phrases(text_at(15), r));  // as fast as the speech: it cannot build up
+  CHECK_FALSE(speaks_phrases(text_at(15.5), r));
+  StreamRules margin = r;
+  margin.text_rate_margin = 0.2;  // 18 counts as 14.4
+  CHECK(speaks_phrases(text_at(18), margin));
+  CHECK_FALSE(speaks_phrases(text_at(19), margin));
+  CutSituation unknown = text_at(1);
+  unknown.text_bytes_per_s.reset();  // one fragment says nothing of a rate
+  CHECK_FALSE(speaks_phrases(unknown, r));
+  StreamRules off = r;
+  off.phrase_bytes = 0;
+  CHECK_FALSE(speaks_phrases(text_at(1), off));
+}
+
+TEST_CASE("a phrase goes once its speech lasts until the next phrase end is expected") {
+  const StreamRules r = phrase_rules();
+  // Nothing of the next phrase here: 30 bytes at 12 a second, 2.5 s, and 150 ms to synthesize.
+  CHECK_FALSE(speech_covers_next_phrase(39, 0, text_at(12), r));
+  CHECK(speech_covers_next_phrase(40, 0, text_at(12), r));
+  // 10 bytes of it here: 20 to come, 1.67 s + 0.15 s, 27.25 bytes of speech.
+  CHECK_FALSE(speech_covers_next_phrase(27, 10, text_at(12), r));
+  CHECK(speech_covers_next_phrase(28, 10, text_at(12), r));
+  // Longer than a phrase already: at least 15 bytes more are expected (1.4 s).
+  CHECK_FALSE(speech_covers_next_phrase(20, 50, text_at(12), r));
+  CHECK(speech_covers_next_phrase(22, 50, text_at(12), r));
+  // Audio still to play counts: 1 s + 25 bytes (1.67 s) against 2.65 s.
+  CutSituation playing = text_at(12);
+  playing.unplayed = 1000ms;
+  CHECK_FALSE(speech_covers_next_phrase(24, 0, playing, r));
+  CHECK(speech_covers_next_phrase(25, 0, playing, r));
+  // Slower text needs more: at 6 bytes a second, 5 s + 0.15 s.
+  CHECK_FALSE(speech_covers_next_phrase(77, 0, text_at(6), r));
+  CHECK(speech_covers_next_phrase(78, 0, text_at(6), r));
+  // Text that has stopped (three of its 250 ms intervals) is not waited for.
+  CutSituation stopped = text_at(12);
+  stopped.idle = 750ms;
+  CHECK(speech_covers_next_phrase(5, 0, stopped, r));
+}
+
+TEST_CASE("text slower than speech is spoken in whole phrases, a bare word only once the text has stopped") {
+  const StreamRules r = phrase_rules();
+  const auto cut = [&](std::string_view text, const CutSituation& s, const StreamRules& rules) {
+    return std::string(text.substr(0, choose_cut(text, s, rules, false)));
+  };
+  // The last phrase end here, a clause after a sentence too: 38 bytes cover 20 to come.
+  const std::string two = "We have a sentence here. And a clause, then some";
+  CHECK(cut(two, low_at(12), r) == "We have a sentence here. And a clause,");
+  // "Well," alone (0.33 s) does not last until the next phrase end (1.3 s more): it waits,
+  // at the comma, for the speech's longest hold.
+  const std::string well = "Well, this goes on and on and on";
+  CHECK(cut(well, low_at(12), r).empty());
+  CutSituation held = low_at(12);
+  held.held = r.cover_hold;
+  CHECK(cut(well, held, r) == "Well,");
+  // No phrase end: the words wait, past the time rules' holds, while the text still comes.
+  const std::string words = "no punctuation at al";
+  CutSituation waiting = low_at(12);
+  waiting.held = std::max(r.word_hold, r.cover_hold) + 1s;
+  waiting.idle = 300ms;
+  CHECK(cut(words, waiting, r).empty());
+  waiting.idle = std::max(r.word_idle, 740ms);  // not yet three of its 250 ms intervals
+  CHECK(cut(words, waiting, r).empty());
+  waiting.idle = std::max(r.word_idle, 750ms);  // the text has stopped: a bare word goes
+  CHECK(cut(words, waiting, r) == "no punctuation at");
+  // Before the first piece too: the first sentence goes once it covers what is to come.
+  CutSituation first = text_at(12);
+  CHECK(cut("Sure, here is", first, r).empty());
+  CHECK(cut("Sure, here is a short overview. The museum", first, r) == "Sure, here is a short overview.");
+  // Text faster than speech: the start rule, a word at once.
+  CHECK(cut(words, low_at(30), r) == "no punctuation at");
+  // The start rule alone (the policy before the phrase rule) cut the bare word of slow text,
+  // and the speech then waited between two words.
+  StreamRules off = r;
+  off.phrase_bytes = 0;
+  CHECK(cut(words, waiting, off) == "no punctuation at");
+  waiting.idle = 300ms;
+  CHECK(cut(words, waiting, off) == "no punctuation at");
+}
+
+TEST_CASE("the pace over a window follows text that speeds up") {
+  using Clock = StreamPace::Clock;
+  StreamPace pace(15, 2s);
+  const Clock::time_point t0{};
+  pace.arrived(10, t0);
+  pace.arrived(10, t0 + 1s);
+  CHECK(*pace.text_bytes_per_s(t0 + 1s) == Approx(10));  // younger than the window: its whole history
+  pace.arrived(10, t0 + 2s);
+  pace.arrived(40, t0 + 3s);
+  pace.arrived(40, t0 + 4s);
+  CHECK(*pace.text_bytes_per_s(t0 + 4s) == Approx(40));  // the last 2 s: 80 bytes (since the first: 22.5)
+  CHECK(*pace.text_bytes_per_s(t0 + 5s) == Approx(20));  // and as it stalls
+  CHECK(*pace.text_bytes_per_s(t0 + 7s) == Approx(0));
+  StreamPace whole(15);
+  whole.arrived(10, t0);
+  whole.arrived(10, t0 + 1s);
+  whole.arrived(10, t0 + 2s);
+  whole.arrived(40, t0 + 3s);
+  whole.arrived(40, t0 + 4s);
+  CHECK(*whole.text_bytes_per_s(t0 + 4s) == Approx(25));
 }
 
 TEST_CASE("the pace: the text's rate from its fragments, the speech's from its pieces") {

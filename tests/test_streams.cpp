@@ -214,38 +214,40 @@ std::vector<double> stalls_ms(const std::vector<v1::AudioAnchor>& anchors, std::
   return out;
 }
 
-}  // namespace
+// A text streamed one word at a time, `slowdown` times slower than the server speaks it in
+// one Speak (its anchors measure that first), as a display sees it: the anchors and the
+// stream's timeline.
+struct FedStream {
+  std::uint64_t utterance = 0;
+  std::chrono::nanoseconds word_interval{};
+  std::vector<v1::AudioAnchor> anchors;
+  UtteranceTimeline timeline{0, 22050};
+  int finished = 0;
+};
 
-TEST_CASE("text arriving at the speed of speech is spoken without long stalls") {
-  // Issue 20: text at about the rate of speech (one word every 0.35 s) stalled the sound
-  // for 1.35 s, 0.08 s and 0.99 s in a 10-second stream: the speech caught up with the
-  // text, then waited for the time rules. The start rule holds the speech until what is
-  // buffered lasts at the rates seen. Here the words come exactly at the speed at which the
-  // server speaks the same text in one Speak (its anchors measure it first: a word every
-  // 310 ms here). Before the rule the stream stalled 0.73 s after "Sure," and 1.36 s after
-  // the first sentence; with it, not at all (first sound 2.2 s after the first word).
+FedStream feed_words(const std::string& text, double slowdown) {
   ServerProcess server;
   ServerConnection display(server.address(), as(v1::ROLE_DISPLAY));
   ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
   subscribe(control);
-  std::mutex anchors_mutex;
+  std::mutex seen_mutex;
   std::vector<v1::AudioAnchor> anchors;
+  std::vector<v1::Envelope> timelines;
   std::atomic<bool> listening{true};
   std::thread reader([&] {
     while (listening)
-      if (auto m = display.receive(50ms); m && m->has_anchor()) {
-        std::lock_guard lock(anchors_mutex);
-        anchors.push_back(m->anchor());
+      if (auto m = display.receive(50ms); m && (m->has_anchor() || m->has_timeline())) {
+        std::lock_guard lock(seen_mutex);
+        if (m->has_anchor())
+          anchors.push_back(m->anchor());
+        else
+          timelines.push_back(*m);
       }
   });
   const auto anchors_now = [&] {
-    std::lock_guard lock(anchors_mutex);
+    std::lock_guard lock(seen_mutex);
     return anchors;
   };
-  const std::string text =
-      "Sure, here is a short overview. The museum opens at nine in the morning and closes at six in the evening, "
-      "except on Mondays, when it stays closed. Children under twelve get in for free, and the guided tours "
-      "leave every hour from the main hall.";
   std::vector<std::string> words;
   for (std::size_t begin = 0; begin < text.size();) {
     const std::size_t end = std::min(text.find(' ', begin + 1), text.size());
@@ -268,30 +270,99 @@ TEST_CASE("text arriving at the speed of speech is spoken without long stalls") 
   }
   REQUIRE(started_ns);
   REQUIRE(ended_ns);
-  const auto word_interval = std::chrono::nanoseconds((*ended_ns - *started_ns) / static_cast<std::int64_t>(words.size()));
-  INFO("one Speak: " << (*ended_ns - *started_ns) / 1000000 << " ms, a word every "
-                     << word_interval.count() / 1000000 << " ms");
+  FedStream fed;
+  fed.word_interval = std::chrono::nanoseconds(
+      static_cast<std::int64_t>(static_cast<double>(*ended_ns - *started_ns) * slowdown / static_cast<double>(words.size())));
+  INFO("one Speak: " << (*ended_ns - *started_ns) / 1000000 << " ms; fed a word every "
+                     << fed.word_interval.count() / 1000000 << " ms");
 
-  const std::uint64_t stream = open_ok(control);
+  fed.utterance = open_ok(control);
   Heard heard;
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < words.size(); ++i) {
-    std::this_thread::sleep_until(start + word_interval * static_cast<std::int64_t>(i));
-    REQUIRE(append(control, stream, words[i], into(heard, stream)).has_result());
+    std::this_thread::sleep_until(start + fed.word_interval * static_cast<std::int64_t>(i));
+    REQUIRE(append(control, fed.utterance, words[i], into(heard, fed.utterance)).has_result());
   }
-  REQUIRE(close_stream(control, stream, into(heard, stream)).has_result());
-  heard = listen(control, stream, heard);
+  REQUIRE(close_stream(control, fed.utterance, into(heard, fed.utterance)).has_result());
+  heard = listen(control, fed.utterance, heard);
   listening = false;
   reader.join();
-  REQUIRE(heard.finished == 1);
+  fed.finished = heard.finished;
+  fed.anchors = anchors;
+  fed.timeline = UtteranceTimeline(fed.utterance, 22050);
+  for (const v1::Envelope& m : timelines)
+    if (m.timeline().utterance() == fed.utterance) fed.timeline.append(from_proto(m.timeline()));
+  return fed;
+}
 
-  const std::vector<double> stalls = stalls_ms(anchors, stream);
+std::string listed(const std::vector<double>& stalls) {
   std::string seen;
   for (double ms : stalls) seen += std::to_string(static_cast<int>(ms)) + " ms ";
-  INFO("stalls: " << seen);
+  return seen;
+}
+
+}  // namespace
+
+TEST_CASE("text arriving at the speed of speech is spoken without long stalls") {
+  // Issue 20: text at about the rate of speech (one word every 0.35 s) stalled the sound
+  // for 1.35 s, 0.08 s and 0.99 s in a 10-second stream: the speech caught up with the
+  // text, then waited for the time rules. The start rule holds the speech until what is
+  // buffered lasts at the rates seen. Here the words come exactly at the speed at which the
+  // server speaks the same text in one Speak (a word every 310 ms here). Before the rule
+  // the stream stalled 0.73 s after "Sure," and 1.36 s after the first sentence; with it,
+  // not at all (first sound 2.2 s after the first word).
+  const FedStream fed = feed_words(
+      "Sure, here is a short overview. The museum opens at nine in the morning and closes at six in the evening, "
+      "except on Mondays, when it stays closed. Children under twelve get in for free, and the guided tours "
+      "leave every hour from the main hall.",
+      1.0);
+  REQUIRE(fed.finished == 1);
+  const std::vector<double> stalls = stalls_ms(fed.anchors, fed.utterance);
+  INFO("stalls: " << listed(stalls));
   // A margin far above a busy machine's delays (the feed's steps slip a little) and far
   // below the stalls the old policy made here.
   CHECK(std::none_of(stalls.begin(), stalls.end(), [](double ms) { return ms >= 600; }));
+}
+
+TEST_CASE("text slower than speech waits only at phrase boundaries, never between two words of a phrase") {
+  // Issue 20: text slower than speech cannot be spoken without silence, but a listener hears
+  // a wait between two words of a phrase as a hesitation, a longer pause at a comma or a
+  // full stop not. Fed at half the speed the server speaks it, the stream is spoken in whole
+  // phrases: each wait falls where punctuation stands. (Under the start rule alone, the
+  // speech ran out inside phrases.)
+  const std::string text =
+      "Sure, here is a short overview. The museum opens at nine in the morning, and it closes at six "
+      "in the evening. Tickets cost twelve euros.";
+  const FedStream fed = feed_words(text, 2.0);
+  REQUIRE(fed.finished == 1);
+  const auto& words = fed.timeline.words();
+  REQUIRE(words.size() >= 20);
+  std::vector<double> inside, at_boundaries;
+  std::vector<std::string> where;
+  for (std::size_t i = 0; i < fed.anchors.size(); ++i) {
+    const v1::AudioAnchor& a = fed.anchors[i];
+    if (a.utterance() != fed.utterance || a.reason() != v1::ANCHOR_UNDERRUN) continue;
+    const std::vector<v1::AudioAnchor> from_here(fed.anchors.begin() + static_cast<std::ptrdiff_t>(i), fed.anchors.end());
+    const std::vector<double> lasted = stalls_ms(from_here, fed.utterance);
+    if (lasted.empty()) continue;
+    // The silence falls between the last word begun before the position and the next one.
+    const auto next = std::find_if(words.begin(), words.end(), [&](const WordSegment& w) { return w.start >= a.position(); });
+    if (next == words.begin() || next == words.end()) continue;  // before the first word or after the last
+    const WordSegment& before = *(next - 1);
+    const std::string between =
+        code_points(text, before.text_begin + before.text_length, next->text_begin - before.text_begin - before.text_length);
+    const bool boundary = between.find_first_of(".,;:!?") != std::string::npos;
+    (boundary ? at_boundaries : inside).push_back(lasted.front());
+    where.push_back(before.text + "|" + next->text + " " + std::to_string(static_cast<int>(lasted.front())) + " ms");
+  }
+  std::string seen;
+  for (const auto& w : where) seen += w + "; ";
+  INFO("waits (word before|word after): " << seen);
+  // The text comes slower than speech: it cannot go without waits, and they are heard.
+  CHECK(!at_boundaries.empty());
+  // 100 ms: above what a busy machine's scheduling makes of a piece's synthesis, far below
+  // the waits inside phrases that the start rule alone made here.
+  CHECK(std::none_of(inside.begin(), inside.end(), [](double ms) { return ms >= 100; }));
 }
 
 TEST_CASE("a stream whose connection goes is spoken up to what arrived, then ends; so is an idle one") {

@@ -162,9 +162,18 @@ Boundaries find_boundaries(std::string_view text, bool ssml, const std::vector<s
   return found;
 }
 
+namespace {
+
+// Idle for `floor` and for stopped_intervals of its mean interval: the text has stopped coming.
+bool text_has_stopped(const CutSituation& situation, const StreamRules& rules, std::chrono::milliseconds floor) {
+  return situation.idle >= std::max(floor, situation.fragment_interval * rules.stopped_intervals);
+}
+
+}  // namespace
+
 bool speech_covers_next_cut(std::size_t text_bytes, const CutSituation& situation, const StreamRules& rules) {
   if (rules.next_cut_bytes == 0 || !situation.text_bytes_per_s) return true;
-  if (situation.idle >= std::max(rules.clause_idle, situation.fragment_interval * rules.stopped_intervals)) return true;
+  if (text_has_stopped(situation, rules, rules.clause_idle)) return true;
   if (text_bytes >= rules.max_piece_bytes) return true;  // as much as one piece may hold is here
   using Seconds = std::chrono::duration<double>;
   const double speech = situation.speech_bytes_per_s;
@@ -175,6 +184,42 @@ bool speech_covers_next_cut(std::size_t text_bytes, const CutSituation& situatio
                          Seconds(static_cast<double>(rules.next_cut_bytes) / speech) + rules.low_water;
   return buffered >= needed;
 }
+
+bool speaks_phrases(const CutSituation& situation, const StreamRules& rules) {
+  return rules.phrase_bytes > 0 && situation.text_bytes_per_s &&
+         *situation.text_bytes_per_s * (1.0 - rules.text_rate_margin) <= situation.speech_bytes_per_s;
+}
+
+bool speech_covers_next_phrase(std::size_t piece_bytes, std::size_t after_bytes, const CutSituation& situation,
+                               const StreamRules& rules) {
+  if (!situation.text_bytes_per_s || text_has_stopped(situation, rules, rules.clause_idle)) return true;
+  const double text = *situation.text_bytes_per_s * (1.0 - rules.text_rate_margin);
+  if (text <= 0) return true;  // nothing comes: holding brings nothing
+  using Seconds = std::chrono::duration<double>;
+  const std::size_t to_come =
+      std::max(rules.phrase_bytes > after_bytes ? rules.phrase_bytes - after_bytes : 0, rules.next_cut_bytes);
+  const Seconds buffered = situation.unplayed + Seconds(static_cast<double>(piece_bytes) / situation.speech_bytes_per_s);
+  const Seconds needed = Seconds(static_cast<double>(to_come) / text) + rules.low_water;
+  return buffered >= needed;
+}
+
+namespace {
+
+// Text slower than speech, running low: the last phrase end here, once its speech lasts
+// until the next is expected (or the speech has waited cover_hold). A bare word only once
+// the text has stopped: a wait between two words of a phrase is the stall a listener hears
+// as a hesitation, a longer pause at a comma or a full stop is not.
+std::size_t phrase_cut(std::size_t text_bytes, const Boundaries& b, const CutSituation& situation,
+                       const StreamRules& rules) {
+  // A sentence end is a clause end too: the last clause end is the last phrase end.
+  const std::size_t cut = std::max(b.sentence, b.clause);
+  if (cut == 0) return b.word > 0 && text_has_stopped(situation, rules, rules.word_idle) ? b.word : 0;
+  if (situation.held >= rules.cover_hold || speech_covers_next_phrase(cut, text_bytes - cut, situation, rules))
+    return cut;
+  return 0;
+}
+
+}  // namespace
 
 std::size_t choose_cut(std::string_view text, const CutSituation& situation, const StreamRules& rules, bool ssml) {
   if (text.empty()) return 0;
@@ -190,6 +235,7 @@ std::size_t choose_cut(std::string_view text, const CutSituation& situation, con
   }
   if (!running_low) return 0;
   if (situation.idle >= rules.flush_idle && b.end_is_safe) return text.size();
+  if (speaks_phrases(situation, rules)) return phrase_cut(text.size(), b, situation, rules);
   // The speech needs its next piece: the best boundary the time rules allow. Before the
   // first piece, a clause or a word waits for the time rules (for a sentence end, which
   // eSpeak NG gives its intonation). Later, with the start rule on, it does not: the rule

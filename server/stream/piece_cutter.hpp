@@ -49,6 +49,19 @@ struct CutSituation {
 // waiting would bring nothing.
 bool speech_covers_next_cut(std::size_t text_bytes, const CutSituation& situation, const StreamRules& rules);
 
+// The phrase rule: text whose rate is known and, taken text_rate_margin lower, no faster
+// than the speech's cannot keep the sound going; its silence is put where speech pauses
+// anyway, so choose_cut speaks it in whole phrases (sentence or clause ends).
+bool speaks_phrases(const CutSituation& situation, const StreamRules& rules);
+
+// Whether a piece of `piece_bytes` ending at a phrase end, spoken at the speech's rate after
+// the audio still unplayed, lasts until the next phrase end is expected to arrive: the
+// phrase begun after it (`after_bytes` here) needs StreamRules::phrase_bytes in all (at
+// least next_cut_bytes more), at the text's rate taken text_rate_margin lower, and the low
+// water mark to synthesize it. Text that has stopped coming is not held.
+bool speech_covers_next_phrase(std::size_t piece_bytes, std::size_t after_bytes, const CutSituation& situation,
+                               const StreamRules& rules);
+
 // How many bytes of `text` to speak now as the next piece; 0 = wait for more.
 std::size_t choose_cut(std::string_view text, const CutSituation& situation, const StreamRules& rules, bool ssml);
 

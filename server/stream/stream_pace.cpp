@@ -16,6 +16,9 @@ void StreamPace::arrived(std::size_t bytes, Clock::time_point at) {
     bytes_after_first_ += bytes;
   last_fragment_ = at;
   ++fragments_;
+  if (window_ <= Clock::duration::zero()) return;
+  recent_.emplace_back(at, bytes);
+  while (!recent_.empty() && recent_.front().first <= at - window_) recent_.pop_front();
 }
 
 void StreamPace::spoken(std::size_t bytes, Clock::duration audio) {
@@ -25,6 +28,12 @@ void StreamPace::spoken(std::size_t bytes, Clock::duration audio) {
 
 std::optional<double> StreamPace::text_bytes_per_s(Clock::time_point now) const {
   if (fragments_ < 2 || now <= *first_fragment_) return std::nullopt;
+  if (window_ > Clock::duration::zero() && now - *first_fragment_ > window_) {
+    std::uint64_t bytes = 0;
+    for (const auto& [at, n] : recent_)
+      if (at > now - window_) bytes += n;
+    return static_cast<double>(bytes) / std::chrono::duration<double>(window_).count();
+  }
   return static_cast<double>(bytes_after_first_) / std::chrono::duration<double>(now - *first_fragment_).count();
 }
 

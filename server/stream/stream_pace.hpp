@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <optional>
+#include <utility>
 
 namespace avspeech {
 
@@ -14,13 +16,17 @@ class StreamPace {
   using Clock = std::chrono::steady_clock;
 
   // `prior_speech_bytes_per_s`: the speech's rate until the stream's own pieces say it.
-  explicit StreamPace(double prior_speech_bytes_per_s) : prior_(prior_speech_bytes_per_s) {}
+  // `window`: the text's rate is what came over the last this long (zero: since its first
+  // fragment), so that it follows a typist who speeds up or slows down.
+  explicit StreamPace(double prior_speech_bytes_per_s, Clock::duration window = Clock::duration::zero())
+      : prior_(prior_speech_bytes_per_s), window_(window) {}
 
   void arrived(std::size_t bytes, Clock::time_point at);
   void spoken(std::size_t bytes, Clock::duration audio);
 
-  // The text's bytes a second since its first fragment, up to `now` (a stall lowers it);
-  // none before a second fragment, since one fragment says nothing of a rate.
+  // The text's bytes a second since its first fragment, up to `now` (a stall lowers it), or
+  // over the last `window` once the text is older than that; none before a second fragment,
+  // since one fragment says nothing of a rate.
   std::optional<double> text_bytes_per_s(Clock::time_point now) const;
   double speech_bytes_per_s() const;
   // The mean time from one fragment to the next; none before a second fragment.
@@ -28,6 +34,8 @@ class StreamPace {
 
  private:
   double prior_;
+  Clock::duration window_;
+  std::deque<std::pair<Clock::time_point, std::size_t>> recent_;  // the fragments of the last window
   std::optional<Clock::time_point> first_fragment_, last_fragment_;
   std::uint64_t bytes_after_first_ = 0;
   std::uint64_t fragments_ = 0;

@@ -44,6 +44,10 @@ StreamRules StreamRules::load(const std::filesystem::path& file) {
   if (message.stopped_intervals() < 1 || message.stopped_intervals() > 100)
     throw std::runtime_error(file.string() + ": stopped_intervals must be 1..100");
   rules.stopped_intervals = static_cast<int>(message.stopped_intervals());
+  if (message.phrase_bytes() > rules.max_piece_bytes)
+    throw std::runtime_error(file.string() + ": phrase_bytes must be at most max_piece_bytes");
+  rules.phrase_bytes = message.phrase_bytes();
+  rules.rate_window = milliseconds(message.rate_window_ms(), "rate_window_ms", file);
   for (std::string word : message.abbreviations()) {
     std::transform(word.begin(), word.end(), word.begin(), [](unsigned char c) { return std::tolower(c); });
     rules.abbreviations.push_back(std::move(word));

@@ -28,6 +28,9 @@ struct StreamRules {
   Ms cover_horizon{};              // how far ahead the rule keeps the speech from stalling
   double text_rate_margin = 0;     // the text's rate is taken this share lower
   int stopped_intervals = 0;       // idle for this many of its usual intervals, the text has stopped
+  // Phrases: text no faster than speech is spoken in whole phrases (choose_cut, piece_cutter.hpp).
+  std::size_t phrase_bytes = 0;  // the expected length of a phrase; 0: no phrase rule
+  Ms rate_window{};              // the text's rate over the last this long; 0: its whole history
   std::vector<std::string> abbreviations;  // lower case, without their period
 
   // Throws std::runtime_error naming the file and what is wrong with it.

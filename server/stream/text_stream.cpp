@@ -20,7 +20,7 @@ TextStream::TextStream(StreamRules rules, StreamLimits limits, bool ssml)
     : rules_(std::move(rules)),
       limits_(limits),
       ssml_(ssml),
-      pace_(rules_.speech_bytes_per_s),
+      pace_(rules_.speech_bytes_per_s, rules_.rate_window),
       last_fragment_(Clock::now()) {}
 
 std::optional<StreamRefusal> TextStream::append(std::string_view bytes) {
