@@ -11,7 +11,8 @@
 // DAC waited for its samples there (capture_consumer.hpp).
 // A stall is a wait of the DAC that made the silence there (the silent run it fell in, and
 // every wait in that run) longer than the same place's pause in the first one-call run by
-// at least --stall-min-ms: silence that the text does not ask for. --stalls lists them.
+// at least --stall-min-ms: silence that the text does not ask for. --stalls lists them, each
+// with its kind: at a phrase boundary (punctuation before the next word) or inside a phrase.
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -52,6 +53,7 @@ struct Run {
   std::map<std::uint32_t, Boundary> boundaries;
   std::map<std::uint32_t, double> pause_ms, waited_ms;
   std::map<std::uint32_t, double> word_pause_ms;  // at every boundary between two words
+  std::map<std::uint32_t, std::string> word_punctuation;  // there: "" between two words of a phrase
   std::vector<SilentRun> silent;
   std::vector<CaptureConsumer::Underrun> underruns;
   std::vector<WordSegment> words;
@@ -85,6 +87,7 @@ Run measure(const CaptureConsumer& capture, const std::string& text, const Optio
   for (const Boundary& b : word_boundaries(capture.timeline(), text)) {
     const auto pause = pause_in(runs, b.from, b.to);
     run.word_pause_ms[b.next_word_begin] = pause ? static_cast<double>(pause->length) * ms_per_sample : 0.0;
+    run.word_punctuation[b.next_word_begin] = b.punctuation;
   }
   std::vector<bool> underrun_counted(capture.underruns().size(), false);
   for (const Boundary& b : punctuation_boundaries(capture.timeline(), text)) {
@@ -121,7 +124,11 @@ struct Stall {
   double silence_ms = 0;       // at the DAC: the silent run's samples and the waits in it
   double one_call_ms = 0;      // the pause there in one call
   double waited_ms = 0;
+  // Where it fell: at a phrase boundary (punctuation between the words, where speech pauses
+  // anyway: a pause made longer) or inside a phrase (between two words: a hesitation).
+  bool at_phrase_boundary = false;
   double excess() const { return silence_ms - one_call_ms; }
+  const char* kind() const { return at_phrase_boundary ? "boundary" : "inside"; }
 };
 
 // The stream's waits that lengthened a silence beyond the one call's pause at that place.
@@ -154,6 +161,8 @@ std::vector<Stall> stalls(const Run& stream, const Run& one_call, double ms_per_
       stall.next_word = next->text_begin;
       const auto pause = one_call.word_pause_ms.find(next->text_begin);
       if (pause != one_call.word_pause_ms.end()) stall.one_call_ms = pause->second;
+      const auto punctuation = one_call.word_punctuation.find(next->text_begin);
+      stall.at_phrase_boundary = punctuation != one_call.word_punctuation.end() && !punctuation->second.empty();
     }
     if (stall.excess() >= min_ms) out.push_back(stall);
   }
@@ -229,7 +238,7 @@ int main(int argc, char** argv) {
     std::ofstream stalls_tsv;
     if (!options.stalls_path.empty()) {
       stalls_tsv.open(options.stalls_path);
-      stalls_tsv << "# case\tat_ms\tnext_word\tsilence_ms\tone_call_ms\twaited_ms\tstall_ms\n";
+      stalls_tsv << "# case\tat_ms\tnext_word\tsilence_ms\tone_call_ms\twaited_ms\tstall_ms\tkind\n";
     }
     std::string cases_json;
     std::printf("%-10s %10s %10s %10s %10s %12s\n", "case", "boundaries", "matched", "refusals", "waited ms",
@@ -253,12 +262,16 @@ int main(int argc, char** argv) {
       const double ms_per_sample = 1000.0 / engine.sample_rate();
       const std::vector<Stall> found = stalls(s, a, ms_per_sample, options.stall_min_ms);
       double stall_ms = 0, stall_max_ms = 0, stream_waited_ms = 0;
+      std::map<std::string, std::pair<std::int64_t, double>> by_kind{{"inside", {0, 0.0}}, {"boundary", {0, 0.0}}};
       for (const Stall& st : found) {
         stall_ms += st.excess();
         stall_max_ms = std::max(stall_max_ms, st.excess());
+        auto& [count, longest] = by_kind[st.kind()];
+        ++count;
+        longest = std::max(longest, st.excess());
         if (stalls_tsv)
           stalls_tsv << c.label << "\t" << static_cast<double>(st.at) * ms_per_sample << "\t" << st.next_word << "\t"
-                     << st.silence_ms << "\t" << st.one_call_ms << "\t" << st.waited_ms << "\t" << st.excess() << "\n";
+                     << st.silence_ms << "\t" << st.one_call_ms << "\t" << st.waited_ms << "\t" << st.excess() << "\t" << st.kind() << "\n";
       }
       for (const auto& u : s.underruns) stream_waited_ms += u.ms;
       // The same measure between the two one-call runs: what eSpeak NG's own variation would count.
@@ -286,6 +299,10 @@ int main(int argc, char** argv) {
                                                          .add("stalls", static_cast<std::int64_t>(found.size()))
                                                          .add("stall_ms", stall_ms)
                                                          .add("stall_max_ms", stall_max_ms)
+                                                         .add("stalls_inside", by_kind["inside"].first)
+                                                         .add("stall_inside_max_ms", by_kind["inside"].second)
+                                                         .add("stalls_boundary", by_kind["boundary"].first)
+                                                         .add("stall_boundary_max_ms", by_kind["boundary"].second)
                                                          .add("one_call_b_longer", one_call_excess)
                                                          .add("problems", problems)
                                                          .str();

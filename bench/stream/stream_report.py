@@ -6,8 +6,10 @@ import plots
 
 LATENCY_TARGET_MS = 10.0   # beyond the same sentence as a plain Speak
 GAP_TARGET_MS = 5.0        # |stream pause - one-call pause| at a boundary
-# Text at least as fast as speech can be spoken without a stall: a listener notices one
-# stall a minute, and one of 300 ms or more sounds like a hesitation, not a pause.
+# A wait between two words of a phrase is heard as a hesitation: at most one a minute, none
+# of 300 ms or more, at every rate. Text at least as fast as speech can be spoken without a
+# stall of either kind of 300 ms or more; slower text cannot, and its silence belongs at the
+# phrase boundaries, where speech pauses anyway.
 STALLS_PER_MINUTE_TARGET = 1.0
 STALL_TARGET_MS = 300.0
 
@@ -34,24 +36,35 @@ def checks(stream):
                          p90 <= GAP_TARGET_MS))
     rates = parts.get("rates")
     if rates:
-        mine = rates["by_policy"][rates["policies"][0]]
-        keep_up = [r for r in rates["rates"] if mine["%g" % r]["text_bytes_per_s"] >= mine["%g" % r]["one_call_bytes_per_s"]]
-        if keep_up:
-            worst = max(keep_up, key=lambda r: mine["%g" % r]["stalls_per_minute"])
-            w = mine["%g" % worst]
-            rows.append(("stream: stalls per minute, text at least as fast as speech (%g–%g tokens/s), worst rate "
-                         "(%g tokens/s, %d stalls in %.1f min)" % (keep_up[0], keep_up[-1], worst, w["stalls"],
-                                                                   w["speech_minutes"]),
-                         "%.2f" % w["stalls_per_minute"], "≤ %g" % STALLS_PER_MINUTE_TARGET,
-                         w["stalls_per_minute"] <= STALLS_PER_MINUTE_TARGET))
-            longest = max((mine["%g" % r]["stall_ms"]["max"] for r in keep_up if mine["%g" % r]["stalls"]), default=0.0)
-            rows.append(("stream: longest stall, text at least as fast as speech", _ms(longest),
-                         "< %g ms" % STALL_TARGET_MS, longest < STALL_TARGET_MS))
+        rows += _rate_checks(rates)
     sync = parts.get("sync")
     if sync:
         for name, d in sync["displays"].items():
             rows.append(("stream: sync p99, %s" % d["title"], _ms(d["p99_ms"], 3), "≤ %g ms" % d["target_ms"],
                          d["p99_ms"] <= d["target_ms"]))
+    return rows
+
+
+def _rate_checks(rates):
+    mine = rates["by_policy"][rates["policies"][0]]
+    at = lambda rate: mine["%g" % rate]
+    inside = lambda rate: at(rate)["kinds"]["inside"]
+    worst = max(rates["rates"], key=lambda r: inside(r)["per_minute"])
+    rows = [("stream: waits inside a phrase per minute, worst of %g–%g tokens/s (%g tokens/s, %d in %.1f min)" % (
+                 rates["rates"][0], rates["rates"][-1], worst, inside(worst)["stalls"], at(worst)["speech_minutes"]),
+             "%.2f" % inside(worst)["per_minute"], "≤ %g" % STALLS_PER_MINUTE_TARGET,
+             inside(worst)["per_minute"] <= STALLS_PER_MINUTE_TARGET)]
+    longest = max(rates["rates"], key=lambda r: inside(r)["max_ms"])
+    rows.append(("stream: longest wait inside a phrase, every rate (%g tokens/s)" % longest,
+                 _ms(inside(longest)["max_ms"], 0), "< %g ms" % STALL_TARGET_MS,
+                 inside(longest)["max_ms"] < STALL_TARGET_MS))
+    keep_up = [r for r in rates["rates"] if at(r)["text_bytes_per_s"] >= at(r)["one_call_bytes_per_s"]]
+    if keep_up:
+        stall_max = lambda r: max(k["max_ms"] for k in at(r)["kinds"].values())
+        longest = max(keep_up, key=stall_max)
+        rows.append(("stream: longest stall of either kind, text at least as fast as speech (%g–%g tokens/s; "
+                     "%g tokens/s)" % (keep_up[0], keep_up[-1], longest), _ms(stall_max(longest), 0),
+                     "< %g ms" % STALL_TARGET_MS, stall_max(longest) < STALL_TARGET_MS))
     return rows
 
 
@@ -169,49 +182,51 @@ def _rates_section(rates, out):
     new, old = rates["policies"]
     lines = ["### Stalls and first sound at every token rate", "",
              "At the engine, as *Pauses between pieces* (avspeech_stream_gaps): %d answers at each rate, fed at that "
-             "one rate without stalls (tokens and fragments as above), under the start rule of "
-             "data/speech/streaming.json and under the policy before it (the same rules with `next_cut_bytes` 0), "
-             "one process per rate and policy, run at once. A *stall* is a wait of the imagined DAC that made the "
-             "silence there (the silent run it fell in, with every wait in it) longer than the same place's pause "
-             "in one call of the text by %g ms or more; its duration is that excess. Per minute of the stream's "
-             "sound (its samples and its waits). *First sound*: the first fragment appended → the first sample "
-             "heard." % (rates["texts"], rates["stall_min_ms"]), "",
-             "| tokens/s | text B/s | speech B/s | minutes | stalls/min: start rule | before | stall p50: start rule "
-             "| before | longest: start rule | before | silent s/min: start rule | before | first sound p50: start "
-             "rule | before | cost |",
-             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    stall = lambda r, key: _ms(r["stall_ms"][key], 0) if r["stalls"] else "–"
+             "one rate without stalls (tokens and fragments as above), under the rules of data/speech/streaming.json "
+             "(*%s*) and under the start rule alone (*%s*: the same rules with `phrase_bytes` 0), one process per "
+             "rate and policy, run at once. A *stall* is a wait of the imagined DAC that made the silence there (the "
+             "silent run it fell in, with every wait in it) longer than the same place's pause in one call of the "
+             "text by %g ms or more; its duration is that excess. *Inside*: between two words with no punctuation "
+             "(a hesitation); *boundary*: at a sentence or clause end (a pause made longer). Per minute of the "
+             "stream's sound (its samples and its waits). *First sound*: the first fragment appended → the first "
+             "sample heard." % (rates["texts"], new, old, rates["stall_min_ms"]), "",
+             "| tokens/s | text B/s | speech B/s | minutes | inside /min: %s | %s | inside, longest: %s | %s "
+             "| boundary /min: %s | %s | boundary, longest: %s | %s | silent s/min: %s | %s | first sound p50: %s "
+             "| %s | cost |" % ((new, old) * 6),
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    longest = lambda k: _ms(k["max_ms"], 0) if k["stalls"] else "–"
     for rate in rates["rates"]:
         a, b = rates["by_policy"][new]["%g" % rate], rates["by_policy"][old]["%g" % rate]
-        lines.append("| %g | %.1f | %.1f | %.1f | %.2f | %.2f | %s | %s | %s | %s | %.2f | %.2f | %s | %s | %+.0f ms |" % (
-            rate, a["text_bytes_per_s"], a["one_call_bytes_per_s"], a["speech_minutes"], a["stalls_per_minute"],
-            b["stalls_per_minute"], stall(a, "p50"), stall(b, "p50"), stall(a, "max"), stall(b, "max"),
-            a["stalled_ms_per_minute"] / 1000, b["stalled_ms_per_minute"] / 1000, _ms(a["first_sound_ms"]["p50"], 0),
-            _ms(b["first_sound_ms"]["p50"], 0), a["first_sound_ms"]["p50"] - b["first_sound_ms"]["p50"]))
+        ai, bi, ab, bb = a["kinds"]["inside"], b["kinds"]["inside"], a["kinds"]["boundary"], b["kinds"]["boundary"]
+        lines.append("| %g | %.1f | %.1f | %.1f | %.2f | %.2f | %s | %s | %.2f | %.2f | %s | %s | %.2f | %.2f | %s | %s "
+                     "| %+.0f ms |" % (
+                         rate, a["text_bytes_per_s"], a["one_call_bytes_per_s"], a["speech_minutes"], ai["per_minute"],
+                         bi["per_minute"], longest(ai), longest(bi), ab["per_minute"], bb["per_minute"], longest(ab),
+                         longest(bb), a["stalled_ms_per_minute"] / 1000, b["stalled_ms_per_minute"] / 1000,
+                         _ms(a["first_sound_ms"]["p50"], 0), _ms(b["first_sound_ms"]["p50"], 0),
+                         a["first_sound_ms"]["p50"] - b["first_sound_ms"]["p50"]))
     problems = [p for policy in rates["by_policy"].values() for r in policy.values() for p in r["problems"]]
     lines += ["", "Problems: %s." % ("; ".join(problems) if problems else "none"), "",
               "![stalls against token rate](%s)" % os.path.relpath(rates["plot"], out), ""]
     return lines
 
 
-def plot_stalls(png, rates_dat, policies):
+def plot_stalls(png, rates_dat, policies, kinds):
+    """Per policy and kind of stall, its rate (left) and its longest (right) against the token rate."""
     q = plots._quote
-    columns = lambda first: ", ".join(
-        "%s using 1:%d with linespoints lw 2 pt %d title %s" % ("''" if i else q(rates_dat), 2 + 3 * i + first,
-                                                               7 - i, q(policy))
-        for i, policy in enumerate(policies))
-    durations = ", ".join(
-        "%s using 1:%d with linespoints lw 2 pt %d title %s, '' using 1:%d with points pt %d title %s" % (
-            "''" if i else q(rates_dat), 3 + 3 * i, 7 - i, q(policy + ": p50"), 4 + 3 * i, 2 + 4 * i,
-            q(policy + ": longest"))
-        for i, policy in enumerate(policies))
+    curves = [(i, j, policy, kind) for i, policy in enumerate(policies) for j, kind in enumerate(kinds)]
+    plot = lambda offset: ", ".join(
+        "%s using 1:%d with linespoints lw 2 dt %d pt %d title %s" % (
+            "''" if n else q(rates_dat), 2 + 2 * (i * len(kinds) + j) + offset, 1 + 2 * i, 7 - 2 * j,
+            q("%s: %s" % (policy, kind)))
+        for n, (i, j, policy, kind) in enumerate(curves))
     script = "\n".join([
         plots.TERMINAL % 450, "set output %s" % q(png), "set encoding utf8", "set multiplot layout 1,2",
         "set grid", "set logscale x", "set xlabel 'tokens per second (log)'", "set key top right",
-        "set title 'Stalls per minute of speech'", "set ylabel 'stalls per minute'", "set yrange [0:*]",
-        "plot " + columns(0),
-        "set title 'Stall duration (silence beyond the one-call pause)'", "set ylabel 'ms'",
-        "plot " + durations,
+        "set title 'Stalls per minute of speech (inside a phrase / at a boundary)'", "set ylabel 'stalls per minute'",
+        "set yrange [0:*]", "plot " + plot(0),
+        "set title 'Longest stall (silence beyond the one-call pause)'", "set ylabel 'ms'",
+        "plot " + plot(1) + ", %g with lines dt 3 lc rgb '#d62728' title '%g ms'" % (STALL_TARGET_MS, STALL_TARGET_MS),
         "unset multiplot"]) + "\n"
     plots._run(png[:-4] + ".gp", script)
 

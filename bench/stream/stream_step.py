@@ -9,9 +9,10 @@ it (token_feeder.py), in five parts:
            with the utterance coming from a stream, stalls included;
   load     avspeechd's CPU and memory with 20 streams queued behind each other
            (stream_load.py);
-  rates    stalls (silence at the DAC beyond the same text's pause in one call) and first
-           sound over token rates from 2 to 60 a second, the start rule against the policy
-           before it (avspeech_stream_gaps --stalls, at the engine).
+  rates    stalls (silence at the DAC beyond the same text's pause in one call), inside a
+           phrase and at a phrase boundary apart, and first sound over token rates from 2
+           to 60 a second, the shipped rules against the start rule alone (no phrase rule),
+           at the engine (avspeech_stream_gaps --stalls).
 
 Its rows for the targets table, its report section and its plot are in stream_report.py."""
 import json
@@ -232,10 +233,12 @@ def _load(binaries, out, answers, smoke, log):
 
 # --- part 5 -------------------------------------------------------------------------------
 
-RATES = [2, 3, 4, 6, 8, 12, 20, 30, 45, 60]
-SMOKE_RATES = [4, 60]
-# The policy before issue 20's start rule: its rules with next_cut_bytes 0 (piece_cutter.cpp).
-POLICIES = [("start rule", None), ("before it", {"next_cut_bytes": 0})]
+RATES = [2, 3, 4, 6, 8, 12, 20, 40, 60]
+# 2 tokens/s is slower than speech (the phrase rule and its boundary waits), 60 faster.
+SMOKE_RATES = [2, 60]
+# The policy before the phrase rule: the start rule alone, phrase_bytes 0 (piece_cutter.cpp).
+POLICIES = [("phrases", None), ("start rule", {"phrase_bytes": 0})]
+STALL_KINDS = ("inside", "boundary")  # inside a phrase (between two words), at a phrase boundary
 
 
 def _rules_file(source, directory, name, changes):
@@ -271,7 +274,13 @@ def _rate_cases(directory, texts, rate):
 def _rate_figures(cases, stalls, bytes_per_s):
     minutes = sum(c["stream_ms"] for c in cases) / 60000.0
     durations = [s["stall_ms"] for s in stalls]
-    return {"cases": len(cases), "text_bytes_per_s": bytes_per_s, "speech_minutes": minutes,
+    kinds = {}
+    for kind in STALL_KINDS:
+        mine = [s["stall_ms"] for s in stalls if s["kind"] == kind]
+        kinds[kind] = {"stalls": len(mine), "per_minute": len(mine) / minutes if minutes else float("nan"),
+                       "max_ms": max(mine) if mine else 0.0, "p50_ms": sync_analysis.percentile(mine, 50)
+                       if mine else float("nan")}
+    return {"kinds": kinds, "cases": len(cases), "text_bytes_per_s": bytes_per_s, "speech_minutes": minutes,
             "one_call_bytes_per_s": sum(c["text_bytes"] for c in cases) / sum(c["one_call_ms"] / 1000.0 for c in cases),
             "stalls": len(stalls), "stalls_per_minute": len(stalls) / minutes if minutes else float("nan"),
             "stall_ms": _summary(durations), "stalled_ms_per_minute": sum(durations) / minutes if minutes else 0.0,
@@ -280,14 +289,15 @@ def _rate_figures(cases, stalls, bytes_per_s):
 
 
 def _rates(build_dir, out, source, answers, smoke, log):
-    """Stalls and first sound over token rates from 2 to 60 a second, the start rule against
-    the policy before it, at the engine (avspeech_stream_gaps); one process per rate and
+    """Stalls (inside a phrase, at a phrase boundary) and first sound over token rates from 2
+    to 60 a second, the shipped rules against the start rule alone, at the engine (avspeech_stream_gaps); one process per rate and
     policy, run at once (each mostly waits for its feed)."""
     directory = os.path.join(out, "stream", "rates")
     os.makedirs(directory, exist_ok=True)
     rates = SMOKE_RATES if smoke else RATES
+    # Smoke: one sentence with a comma, so that at 2 tokens/s a piece ends at a phrase boundary.
     texts = [answers[0].split(". ")[0] + "."] if smoke else answers[:RATE_ANSWERS]
-    log("stream: rates, %d answers at each of %s tokens/s, the start rule and the policy before it" % (
+    log("stream: rates, %d answers at each of %s tokens/s, the phrase rule and the start rule alone" % (
         len(texts), "/".join("%g" % r for r in rates)))
     command = os.path.join(build_dir, "bench", "stream", "avspeech_stream_gaps")
     runs = []
@@ -316,33 +326,34 @@ def _rates(build_dir, out, source, answers, smoke, log):
         with open(stem + ".stalls") as f:
             for line in f:
                 if not line.startswith("#"):
-                    label, at_ms, word, silence, one_call, waited, stall = line.rstrip("\n").split("\t")
+                    label, at_ms, word, silence, one_call, waited, stall, kind = line.rstrip("\n").split("\t")
                     stalls.append({"case": label, "at_ms": float(at_ms), "stall_ms": float(stall),
-                                   "waited_ms": float(waited)})
+                                   "waited_ms": float(waited), "kind": kind})
+        figures.setdefault("stall_lists", {}).setdefault(policy, {})["%g" % rate] = stalls
         figures["by_policy"].setdefault(policy, {})["%g" % rate] = _rate_figures(cases, stalls, bytes_per_s)
     if failed:
         raise RuntimeError("; ".join(failed))
     series = os.path.join(directory, "rates.dat")
     with open(series, "w") as f:
-        f.write("# tokens_per_s\t" + "\t".join("%s: stalls/min\t%s: stall p50 ms\t%s: stall max ms" % (p, p, p)
-                                               for p in figures["policies"]) + "\n")
+        f.write("# tokens_per_s" + "".join("\t%s, %s: stalls/min\t%s, %s: longest ms" % (p, k, p, k)
+                                           for p in figures["policies"] for k in STALL_KINDS) + "\n")
         for rate in rates:
             row = ["%g" % rate]
             for policy in figures["policies"]:
-                r = figures["by_policy"][policy]["%g" % rate]
-                row += ["%.3f" % r["stalls_per_minute"], "%.1f" % r["stall_ms"]["p50"] if r["stalls"] else "NaN",
-                        "%.1f" % r["stall_ms"]["max"] if r["stalls"] else "NaN"]
+                for kind in STALL_KINDS:
+                    k = figures["by_policy"][policy]["%g" % rate]["kinds"][kind]
+                    row += ["%.3f" % k["per_minute"], "%.1f" % k["max_ms"] if k["stalls"] else "NaN"]
             f.write("\t".join(row) + "\n")
     figures["series"] = series
     figures["plot"] = os.path.join(out, "stream-stalls.png")
-    stream_report.plot_stalls(figures["plot"], series, figures["policies"])
+    stream_report.plot_stalls(figures["plot"], series, figures["policies"], STALL_KINDS)
     for rate in rates:
         a, b = (figures["by_policy"][p]["%g" % rate] for p in figures["policies"])
-        log("  %4g tokens/s (%5.1f B/s): stalls/min %5.2f (was %5.2f), longest %s (was %s), first sound p50 %.0f ms "
-            "(was %.0f)" % (rate, a["text_bytes_per_s"], a["stalls_per_minute"], b["stalls_per_minute"],
-                            "%.0f ms" % a["stall_ms"]["max"] if a["stalls"] else "-",
-                            "%.0f ms" % b["stall_ms"]["max"] if b["stalls"] else "-",
-                            a["first_sound_ms"]["p50"], b["first_sound_ms"]["p50"]))
+        said = lambda k: "%5.2f/min, longest %s" % (k["per_minute"], "%.0f ms" % k["max_ms"] if k["stalls"] else "-")
+        log("  %4g tokens/s (%5.1f B/s): inside a phrase %s (was %s); at a boundary %s (was %s); first sound p50 "
+            "%.0f ms (was %.0f)" % (rate, a["text_bytes_per_s"], said(a["kinds"]["inside"]), said(b["kinds"]["inside"]),
+                                    said(a["kinds"]["boundary"]), said(b["kinds"]["boundary"]),
+                                    a["first_sound_ms"]["p50"], b["first_sound_ms"]["p50"]))
     return figures
 
 
