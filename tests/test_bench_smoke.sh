@@ -38,6 +38,15 @@ grep -q "^### Stalls and first sound at every token rate" "$out/report.md" ||
   { echo "FAIL: report.md has no table of stalls over token rates"; fail=1; }
 grep -qE "^\| 60 \| [0-9.]+ \| [0-9.]+ \|" "$out/report.md" ||
   { echo "FAIL: the stalls table has no row for 60 tokens/s"; fail=1; }
+# ... with stalls inside a phrase and at a phrase boundary apart, a row at a rate slower
+# than speech (2 tokens/s), and the targets rows for both kinds.
+grep -qE "^\| tokens/s \|.*\| inside /min: .*\| boundary /min: " "$out/report.md" ||
+  { echo "FAIL: the stalls table does not count stalls inside a phrase and at a boundary apart"; fail=1; }
+grep -qE "^\| 2 \| [0-9.]+ \| [0-9.]+ \|" "$out/report.md" ||
+  { echo "FAIL: the stalls table has no row for 2 tokens/s"; fail=1; }
+grep -q "stream: waits inside a phrase per minute" "$out/report.md" &&
+  grep -q "stream: longest stall of either kind" "$out/report.md" ||
+  { echo "FAIL: the targets table has no rows for stalls inside a phrase and of either kind"; fail=1; }
 # Every sync display drew frames while speech played, and each has a figure.
 for display in loopback jitter-proxy drift-150ppm; do
   frames=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['steps']['sync']['displays'][sys.argv[2]]['frames_playing'])" "$out/figures.json" "$display")

@@ -253,11 +253,20 @@ TEST_CASE("a first piece less than a sentence waits for a second fragment, which
 namespace {
 
 // The phrase rule with round numbers (speech at 15 bytes a second, no margin): a phrase is
-// expected 30 bytes on from the last phrase end, at least 15 bytes more.
+// expected 30 bytes on from the last phrase end, at least 15 bytes more; before the first
+// piece, a long one of 60.
 StreamRules phrase_rules() {
   StreamRules r = start_rules();
   r.phrase_bytes = 30;
+  r.long_phrase_bytes = 60;
+  r.phrase_rate_margin = 0;
   return r;
+}
+
+CutSituation speaking_at(double bytes_per_s) {
+  CutSituation s = text_at(bytes_per_s);
+  s.started = true;
+  return s;
 }
 
 // Speaking, and running low.
@@ -276,7 +285,7 @@ TEST_CASE("the phrase rule applies to text no faster than speech") {
   CHECK(speaks_phrases(text_at(15), r));  // as fast as the speech: it cannot build up
   CHECK_FALSE(speaks_phrases(text_at(15.5), r));
   StreamRules margin = r;
-  margin.text_rate_margin = 0.2;  // 18 counts as 14.4
+  margin.phrase_rate_margin = 0.2;  // 18 counts as 14.4
   CHECK(speaks_phrases(text_at(18), margin));
   CHECK_FALSE(speaks_phrases(text_at(19), margin));
   CutSituation unknown = text_at(1);
@@ -290,26 +299,29 @@ TEST_CASE("the phrase rule applies to text no faster than speech") {
 TEST_CASE("a phrase goes once its speech lasts until the next phrase end is expected") {
   const StreamRules r = phrase_rules();
   // Nothing of the next phrase here: 30 bytes at 12 a second, 2.5 s, and 150 ms to synthesize.
-  CHECK_FALSE(speech_covers_next_phrase(39, 0, text_at(12), r));
-  CHECK(speech_covers_next_phrase(40, 0, text_at(12), r));
+  CHECK_FALSE(speech_covers_next_phrase(39, 0, speaking_at(12), r));
+  CHECK(speech_covers_next_phrase(40, 0, speaking_at(12), r));
   // 10 bytes of it here: 20 to come, 1.67 s + 0.15 s, 27.25 bytes of speech.
-  CHECK_FALSE(speech_covers_next_phrase(27, 10, text_at(12), r));
-  CHECK(speech_covers_next_phrase(28, 10, text_at(12), r));
+  CHECK_FALSE(speech_covers_next_phrase(27, 10, speaking_at(12), r));
+  CHECK(speech_covers_next_phrase(28, 10, speaking_at(12), r));
   // Longer than a phrase already: at least 15 bytes more are expected (1.4 s).
-  CHECK_FALSE(speech_covers_next_phrase(20, 50, text_at(12), r));
-  CHECK(speech_covers_next_phrase(22, 50, text_at(12), r));
+  CHECK_FALSE(speech_covers_next_phrase(20, 50, speaking_at(12), r));
+  CHECK(speech_covers_next_phrase(22, 50, speaking_at(12), r));
   // Audio still to play counts: 1 s + 25 bytes (1.67 s) against 2.65 s.
-  CutSituation playing = text_at(12);
+  CutSituation playing = speaking_at(12);
   playing.unplayed = 1000ms;
   CHECK_FALSE(speech_covers_next_phrase(24, 0, playing, r));
   CHECK(speech_covers_next_phrase(25, 0, playing, r));
   // Slower text needs more: at 6 bytes a second, 5 s + 0.15 s.
-  CHECK_FALSE(speech_covers_next_phrase(77, 0, text_at(6), r));
-  CHECK(speech_covers_next_phrase(78, 0, text_at(6), r));
+  CHECK_FALSE(speech_covers_next_phrase(77, 0, speaking_at(6), r));
+  CHECK(speech_covers_next_phrase(78, 0, speaking_at(6), r));
   // Text that has stopped (three of its 250 ms intervals) is not waited for.
-  CutSituation stopped = text_at(12);
+  CutSituation stopped = speaking_at(12);
   stopped.idle = 750ms;
   CHECK(speech_covers_next_phrase(5, 0, stopped, r));
+  // Before the first piece, a long phrase: 60 bytes at 12 a second, 5 s + 0.15 s.
+  CHECK_FALSE(speech_covers_next_phrase(77, 0, text_at(12), r));
+  CHECK(speech_covers_next_phrase(78, 0, text_at(12), r));
 }
 
 TEST_CASE("text slower than speech is spoken in whole phrases, a bare word only once the text has stopped") {
@@ -337,10 +349,13 @@ TEST_CASE("text slower than speech is spoken in whole phrases, a bare word only 
   CHECK(cut(words, waiting, r).empty());
   waiting.idle = std::max(r.word_idle, 750ms);  // the text has stopped: a bare word goes
   CHECK(cut(words, waiting, r) == "no punctuation at");
-  // Before the first piece too: the first sentence goes once it covers what is to come.
+  // Before the first piece too, once the lag covers a long phrase: 72 bytes (4.8 s) against
+  // 53 to come (4.42 s + 0.15 s); 31 bytes do not.
   CutSituation first = text_at(12);
   CHECK(cut("Sure, here is", first, r).empty());
-  CHECK(cut("Sure, here is a short overview. The museum", first, r) == "Sure, here is a short overview.");
+  CHECK(cut("Sure, here is a short overview. The museum", first, r).empty());
+  CHECK(cut("Sure, here is a short overview. The museum opens at nine in the morning, and it", first, r) ==
+        "Sure, here is a short overview. The museum opens at nine in the morning,");
   // Text faster than speech: the start rule, a word at once.
   CHECK(cut(words, low_at(30), r) == "no punctuation at");
   // The start rule alone (the policy before the phrase rule) cut the bare word of slow text,

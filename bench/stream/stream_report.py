@@ -183,7 +183,8 @@ def _rates_section(rates, out):
     lines = ["### Stalls and first sound at every token rate", "",
              "At the engine, as *Pauses between pieces* (avspeech_stream_gaps): %d answers at each rate, fed at that "
              "one rate without stalls (tokens and fragments as above), under the rules of data/speech/streaming.json "
-             "(*%s*) and under the start rule alone (*%s*: the same rules with `phrase_bytes` 0), one process per "
+             "(*%s*) and under the start rule alone (*%s*: the same rules with `phrase_bytes` 0, `cover_hold_ms` 3000 and "
+             "`rate_window_ms` 0, as before the phrase rule), one process per "
              "rate and policy, run at once. A *stall* is a wait of the imagined DAC that made the silence there (the "
              "silent run it fell in, with every wait in it) longer than the same place's pause in one call of the "
              "text by %g ms or more; its duration is that excess. *Inside*: between two words with no punctuation "

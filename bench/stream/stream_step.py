@@ -236,8 +236,9 @@ def _load(binaries, out, answers, smoke, log):
 RATES = [2, 3, 4, 6, 8, 12, 20, 40, 60]
 # 2 tokens/s is slower than speech (the phrase rule and its boundary waits), 60 faster.
 SMOKE_RATES = [2, 60]
-# The policy before the phrase rule: the start rule alone, phrase_bytes 0 (piece_cutter.cpp).
-POLICIES = [("phrases", None), ("start rule", {"phrase_bytes": 0})]
+# The policy before the phrase rule: the start rule alone (phrase_bytes 0, piece_cutter.cpp)
+# with its own longest hold and its rate over the text's whole history.
+POLICIES = [("phrases", None), ("start rule", {"phrase_bytes": 0, "cover_hold_ms": 3000, "rate_window_ms": 0})]
 STALL_KINDS = ("inside", "boundary")  # inside a phrase (between two words), at a phrase boundary
 
 

@@ -187,7 +187,7 @@ bool speech_covers_next_cut(std::size_t text_bytes, const CutSituation& situatio
 
 bool speaks_phrases(const CutSituation& situation, const StreamRules& rules) {
   return rules.phrase_bytes > 0 && situation.text_bytes_per_s &&
-         *situation.text_bytes_per_s * (1.0 - rules.text_rate_margin) <= situation.speech_bytes_per_s;
+         *situation.text_bytes_per_s * (1.0 - rules.phrase_rate_margin) <= situation.speech_bytes_per_s;
 }
 
 bool speech_covers_next_phrase(std::size_t piece_bytes, std::size_t after_bytes, const CutSituation& situation,
@@ -196,8 +196,10 @@ bool speech_covers_next_phrase(std::size_t piece_bytes, std::size_t after_bytes,
   const double text = *situation.text_bytes_per_s * (1.0 - rules.text_rate_margin);
   if (text <= 0) return true;  // nothing comes: holding brings nothing
   using Seconds = std::chrono::duration<double>;
-  const std::size_t to_come =
-      std::max(rules.phrase_bytes > after_bytes ? rules.phrase_bytes - after_bytes : 0, rules.next_cut_bytes);
+  // Before the first piece, the lag built up must last through a long phrase: text as fast
+  // as the speech keeps the lag it had at the start, never more.
+  const std::size_t phrase = situation.started ? rules.phrase_bytes : std::max(rules.phrase_bytes, rules.long_phrase_bytes);
+  const std::size_t to_come = std::max(phrase > after_bytes ? phrase - after_bytes : 0, rules.next_cut_bytes);
   const Seconds buffered = situation.unplayed + Seconds(static_cast<double>(piece_bytes) / situation.speech_bytes_per_s);
   const Seconds needed = Seconds(static_cast<double>(to_come) / text) + rules.low_water;
   return buffered >= needed;

@@ -49,7 +49,7 @@ struct CutSituation {
 // waiting would bring nothing.
 bool speech_covers_next_cut(std::size_t text_bytes, const CutSituation& situation, const StreamRules& rules);
 
-// The phrase rule: text whose rate is known and, taken text_rate_margin lower, no faster
+// The phrase rule: text whose rate is known and, taken phrase_rate_margin lower, no faster
 // than the speech's cannot keep the sound going; its silence is put where speech pauses
 // anyway, so choose_cut speaks it in whole phrases (sentence or clause ends).
 bool speaks_phrases(const CutSituation& situation, const StreamRules& rules);
@@ -58,7 +58,8 @@ bool speaks_phrases(const CutSituation& situation, const StreamRules& rules);
 // the audio still unplayed, lasts until the next phrase end is expected to arrive: the
 // phrase begun after it (`after_bytes` here) needs StreamRules::phrase_bytes in all (at
 // least next_cut_bytes more), at the text's rate taken text_rate_margin lower, and the low
-// water mark to synthesize it. Text that has stopped coming is not held.
+// water mark to synthesize it; before the first piece, StreamRules::long_phrase_bytes. Text
+// that has stopped coming is not held.
 bool speech_covers_next_phrase(std::size_t piece_bytes, std::size_t after_bytes, const CutSituation& situation,
                                const StreamRules& rules);
 

@@ -47,7 +47,13 @@ StreamRules StreamRules::load(const std::filesystem::path& file) {
   if (message.phrase_bytes() > rules.max_piece_bytes)
     throw std::runtime_error(file.string() + ": phrase_bytes must be at most max_piece_bytes");
   rules.phrase_bytes = message.phrase_bytes();
+  if (message.long_phrase_bytes() > rules.max_piece_bytes)
+    throw std::runtime_error(file.string() + ": long_phrase_bytes must be at most max_piece_bytes");
+  rules.long_phrase_bytes = message.long_phrase_bytes();
   rules.rate_window = milliseconds(message.rate_window_ms(), "rate_window_ms", file);
+  if (!(message.phrase_rate_margin() >= 0 && message.phrase_rate_margin() < 1))
+    throw std::runtime_error(file.string() + ": phrase_rate_margin must be at least 0 and under 1");
+  rules.phrase_rate_margin = message.phrase_rate_margin();
   for (std::string word : message.abbreviations()) {
     std::transform(word.begin(), word.end(), word.begin(), [](unsigned char c) { return std::tolower(c); });
     rules.abbreviations.push_back(std::move(word));

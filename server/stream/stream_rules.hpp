@@ -30,7 +30,9 @@ struct StreamRules {
   int stopped_intervals = 0;       // idle for this many of its usual intervals, the text has stopped
   // Phrases: text no faster than speech is spoken in whole phrases (choose_cut, piece_cutter.hpp).
   std::size_t phrase_bytes = 0;  // the expected length of a phrase; 0: no phrase rule
+  std::size_t long_phrase_bytes = 0;  // before the first piece: a long phrase, which the lag must cover
   Ms rate_window{};              // the text's rate over the last this long; 0: its whole history
+  double phrase_rate_margin = 0;  // judging it against the speech's, the text's rate is taken this share lower
   std::vector<std::string> abbreviations;  // lower case, without their period
 
   // Throws std::runtime_error naming the file and what is wrong with it.
