@@ -319,6 +319,14 @@ TEST_CASE("a phrase goes once its speech lasts until the next phrase end is expe
   CutSituation stopped = speaking_at(12);
   stopped.idle = 750ms;
   CHECK(speech_covers_next_phrase(5, 0, stopped, r));
+  // A mean interval made short by a token sent in two does not make slow text's gap a stop:
+  // the text must be idle for word_idle too.
+  CutSituation split = speaking_at(12);
+  split.fragment_interval = 10ms;
+  split.idle = r.word_idle - 10ms;
+  CHECK_FALSE(speech_covers_next_phrase(5, 0, split, r));
+  split.idle = r.word_idle;
+  CHECK(speech_covers_next_phrase(5, 0, split, r));
   // Before the first piece, a long phrase: 60 bytes at 12 a second, 5 s + 0.15 s.
   CHECK_FALSE(speech_covers_next_phrase(77, 0, text_at(12), r));
   CHECK(speech_covers_next_phrase(78, 0, text_at(12), r));

@@ -192,7 +192,10 @@ bool speaks_phrases(const CutSituation& situation, const StreamRules& rules) {
 
 bool speech_covers_next_phrase(std::size_t piece_bytes, std::size_t after_bytes, const CutSituation& situation,
                                const StreamRules& rules) {
-  if (!situation.text_bytes_per_s || text_has_stopped(situation, rules, rules.clause_idle)) return true;
+  // At least word_idle: a few fragments (a token sent in two, 5 ms apart) can make the mean
+  // interval far shorter than slow text's gaps, and releasing a phrase too early makes the
+  // wait after it long.
+  if (!situation.text_bytes_per_s || text_has_stopped(situation, rules, rules.word_idle)) return true;
   const double text = *situation.text_bytes_per_s * (1.0 - rules.text_rate_margin);
   if (text <= 0) return true;  // nothing comes: holding brings nothing
   using Seconds = std::chrono::duration<double>;

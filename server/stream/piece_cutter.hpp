@@ -59,7 +59,7 @@ bool speaks_phrases(const CutSituation& situation, const StreamRules& rules);
 // phrase begun after it (`after_bytes` here) needs StreamRules::phrase_bytes in all (at
 // least next_cut_bytes more), at the text's rate taken text_rate_margin lower, and the low
 // water mark to synthesize it; before the first piece, StreamRules::long_phrase_bytes. Text
-// that has stopped coming is not held.
+// that has stopped coming (idle for word_idle and stopped_intervals of its interval) is not held.
 bool speech_covers_next_phrase(std::size_t piece_bytes, std::size_t after_bytes, const CutSituation& situation,
                                const StreamRules& rules);
 
