@@ -296,8 +296,9 @@ def _rates(build_dir, out, source, answers, smoke, log):
     directory = os.path.join(out, "stream", "rates")
     os.makedirs(directory, exist_ok=True)
     rates = SMOKE_RATES if smoke else RATES
-    # Smoke: one sentence with a comma, so that at 2 tokens/s a piece ends at a phrase boundary.
-    texts = [answers[0].split(". ")[0] + "."] if smoke else answers[:RATE_ANSWERS]
+    # Smoke: two sentences (13 s at 2 tokens/s), so that after the first hold the speech may
+    # wait at a phrase boundary and the stall list's kinds are read.
+    texts = [". ".join(answers[0].split(". ")[:2]) + "."] if smoke else answers[:RATE_ANSWERS]
     log("stream: rates, %d answers at each of %s tokens/s, the phrase rule and the start rule alone" % (
         len(texts), "/".join("%g" % r for r in rates)))
     command = os.path.join(build_dir, "bench", "stream", "avspeech_stream_gaps")
