@@ -200,12 +200,12 @@ def _rates_section(rates, out):
         a, b = rates["by_policy"][new]["%g" % rate], rates["by_policy"][old]["%g" % rate]
         ai, bi, ab, bb = a["kinds"]["inside"], b["kinds"]["inside"], a["kinds"]["boundary"], b["kinds"]["boundary"]
         lines.append("| %g | %.1f | %.1f | %.1f | %.2f | %.2f | %s | %s | %.2f | %.2f | %s | %s | %.2f | %.2f | %s | %s "
-                     "| %+.0f ms |" % (
+                     "| %+d ms |" % (
                          rate, a["text_bytes_per_s"], a["one_call_bytes_per_s"], a["speech_minutes"], ai["per_minute"],
                          bi["per_minute"], longest(ai), longest(bi), ab["per_minute"], bb["per_minute"], longest(ab),
                          longest(bb), a["stalled_ms_per_minute"] / 1000, b["stalled_ms_per_minute"] / 1000,
                          _ms(a["first_sound_ms"]["p50"], 0), _ms(b["first_sound_ms"]["p50"], 0),
-                         a["first_sound_ms"]["p50"] - b["first_sound_ms"]["p50"]))
+                         round(a["first_sound_ms"]["p50"] - b["first_sound_ms"]["p50"])))
     problems = [p for policy in rates["by_policy"].values() for r in policy.values() for p in r["problems"]]
     lines += ["", "Problems: %s." % ("; ".join(problems) if problems else "none"), "",
               "![stalls against token rate](%s)" % os.path.relpath(rates["plot"], out), ""]
