@@ -388,6 +388,10 @@ TEST_CASE("the pace over a window follows text that speeds up") {
   CHECK(*pace.text_bytes_per_s(t0 + 4s) == Approx(40));  // the last 2 s: 80 bytes (since the first: 22.5)
   CHECK(*pace.text_bytes_per_s(t0 + 5s) == Approx(20));  // and as it stalls
   CHECK(*pace.text_bytes_per_s(t0 + 7s) == Approx(0));
+  // A flood of tiny fragments is kept in a bounded window and still counted whole.
+  StreamPace flood(15, 2s);
+  for (int i = 0; i <= 100000; ++i) flood.arrived(1, t0 + std::chrono::microseconds(40 * i));
+  CHECK(*flood.text_bytes_per_s(t0 + 4s) == Approx(50000.0 / 2).epsilon(0.03));
   StreamPace whole(15);
   whole.arrived(10, t0);
   whole.arrived(10, t0 + 1s);

@@ -5,6 +5,7 @@ namespace {
 
 // Less audio than this says little of a voice's rate: a short piece is mostly its pauses.
 constexpr std::chrono::seconds kMeasuredEnough{1};
+constexpr int kWindowSlots = 64;
 
 }  // namespace
 
@@ -17,7 +18,12 @@ void StreamPace::arrived(std::size_t bytes, Clock::time_point at) {
   last_fragment_ = at;
   ++fragments_;
   if (window_ <= Clock::duration::zero()) return;
-  recent_.emplace_back(at, bytes);
+  // Fragments close together share an entry: however many a client sends, the window holds
+  // at most kWindowSlots of them (its edge is then this coarse, a 64th of it).
+  if (!recent_.empty() && at - recent_.back().first < window_ / kWindowSlots)
+    recent_.back().second += bytes;
+  else
+    recent_.emplace_back(at, bytes);
   while (!recent_.empty() && recent_.front().first <= at - window_) recent_.pop_front();
 }
 

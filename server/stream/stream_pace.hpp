@@ -35,7 +35,8 @@ class StreamPace {
  private:
   double prior_;
   Clock::duration window_;
-  std::deque<std::pair<Clock::time_point, std::size_t>> recent_;  // the fragments of the last window
+  // The fragments of the last window, those within a 64th of it of each other as one.
+  std::deque<std::pair<Clock::time_point, std::size_t>> recent_;
   std::optional<Clock::time_point> first_fragment_, last_fragment_;
   std::uint64_t bytes_after_first_ = 0;
   std::uint64_t fragments_ = 0;
