@@ -37,7 +37,8 @@ def main(paths):
         broken += not held
         scale = abs(limit) if limit != 0 else 1.0
         margin = (limit - worst) / scale if relation == "<" else (worst - limit) / scale
-        print(f"| {name} | {len(values)} | {min(values):.4g} {unit} | {max(values):.4g} {unit} | "
+        cell = name.replace("|", "\\|")  # a name like "|offset|" must not split the row
+        print(f"| {cell} | {len(values)} | {min(values):.4g} {unit} | {max(values):.4g} {unit} | "
               f"{relation} {limit:.4g} {unit} | {margin * 100:.0f} %{'' if held else ' BROKEN'} |")
     print(f"{len(readings)} bounds, {len(paths)} logs, {broken} broken")
     return 1 if broken else 0
