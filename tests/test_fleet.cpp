@@ -134,6 +134,16 @@ bool is_kind(const v1::FleetEvent& e, v1::UtteranceEvent::Kind kind) {
   return e.has_utterance_event() && e.utterance_event().kind() == kind;
 }
 
+// A broker, the kiosk "hall" on it (online) and an observer, with the kiosk's own command
+// topic: what most tests start from.
+struct HallKiosk {
+  MosquittoBroker broker;
+  ServerProcess kiosk{kiosk_arguments(broker, "hall")};
+  Observer fleet{broker};
+  std::string topic = fleet.topics.kiosk_command("hall");
+  HallKiosk() { fleet.status_where("hall", online); }
+};
+
 }  // namespace
 
 TEST_CASE("a kiosk comes online, obeys its own, its group's and the fleet's topics, ignores others, reports events") {
@@ -170,11 +180,8 @@ TEST_CASE("a kiosk comes online, obeys its own, its group's and the fleet's topi
 }
 
 TEST_CASE("a redelivered command runs once; late, bad, retained and empty commands get an error event and nothing else") {
-  MosquittoBroker broker;
-  ServerProcess kiosk(kiosk_arguments(broker, "hall"));
-  Observer fleet(broker);
-  fleet.status_where("hall", online);
-  const std::string topic = fleet.topics.kiosk_command("hall");
+  HallKiosk hall;
+  auto& [broker, kiosk, fleet, topic] = hall;
 
   SECTION("the same id twice: one utterance") {
     fleet.command(topic, speak_command("twice", "Only once."));
@@ -376,11 +383,8 @@ TEST_CASE("a stream through the fleet topic: opened, fed and closed by three com
 }
 
 TEST_CASE("times at the ends of a Timestamp's range: no overflow, each refused or run as its time says") {
-  MosquittoBroker broker;
-  ServerProcess kiosk(kiosk_arguments(broker, "hall"));
-  Observer fleet(broker);
-  fleet.status_where("hall", online);
-  const std::string topic = fleet.topics.kiosk_command("hall");
+  HallKiosk hall;
+  auto& [broker, kiosk, fleet, topic] = hall;
   // Publishes a command whose `field` is `when` and returns the first event naming it.
   int sent = 0;
   const auto answer_with = [&](const std::string& field, const std::string& when, const std::string& request) {
@@ -425,11 +429,8 @@ TEST_CASE("times at the ends of a Timestamp's range: no overflow, each refused o
 }
 
 TEST_CASE("command ids are bounded: a huge id is refused, and huge ids do not pile up in the kiosk's memory") {
-  MosquittoBroker broker;
-  ServerProcess kiosk(kiosk_arguments(broker, "hall"));
-  Observer fleet(broker);
-  fleet.status_where("hall", online);
-  const std::string topic = fleet.topics.kiosk_command("hall");
+  HallKiosk hall;
+  auto& [broker, kiosk, fleet, topic] = hall;
   // Sends `count` getStatus commands with distinct 1 MiB ids, then a marker; returns once
   // the marker is answered (commands are handled in order).
   int batch = 0;
