@@ -269,14 +269,19 @@ class SpeakCommand:
         self.model.anchors.add(anchor)
         self.last_progress = time.monotonic()  # the server is playing (maybe others' speech first)
         if self.utterance is not None and anchor.utterance == self.utterance:
-            print_json(event="anchor", utterance=anchor.utterance, reason=pb.AnchorReason.Name(anchor.reason),
-                       state=pb.PlaybackState.Name(anchor.state), position=anchor.position,
-                       server_time_ns=anchor.server_time_ns, rate_mhz=anchor.rate_millihertz,
-                       ahead_ms=ms(anchor.server_time_ns - self.model.clock.server_now()))
-            if anchor.reason == pb.ANCHOR_ENDED:
-                self.ended_at = anchor.server_time_ns
-            elif anchor.reason == pb.ANCHOR_STOPPED:
-                raise Failure("utterance %d was stopped" % anchor.utterance, 1, utterance=anchor.utterance)
+            self.report_anchor(anchor)
+
+    def report_anchor(self, anchor):
+        """Prints one of our anchors. Anchors come on the display connection and may beat the
+        Result that names our utterance; those are reported when the Result arrives."""
+        print_json(event="anchor", utterance=anchor.utterance, reason=pb.AnchorReason.Name(anchor.reason),
+                   state=pb.PlaybackState.Name(anchor.state), position=anchor.position,
+                   server_time_ns=anchor.server_time_ns, rate_mhz=anchor.rate_millihertz,
+                   ahead_ms=ms(anchor.server_time_ns - self.model.clock.server_now()))
+        if anchor.reason == pb.ANCHOR_ENDED:
+            self.ended_at = anchor.server_time_ns
+        elif anchor.reason == pb.ANCHOR_STOPPED:
+            raise Failure("utterance %d was stopped" % anchor.utterance, 1, utterance=anchor.utterance)
 
     def on_result(self, result):
         if result.request_id != self.request_id or result.WhichOneof("payload") != "speak":
@@ -289,8 +294,8 @@ class SpeakCommand:
                 print_json(**line)
         self.pending_chunks = []
         for anchor in self.model.anchors.all():
-            if anchor.utterance == self.utterance and anchor.reason == pb.ANCHOR_ENDED:
-                self.ended_at = anchor.server_time_ns
+            if anchor.utterance == self.utterance:
+                self.report_anchor(anchor)
 
     def on_event(self, event):
         if self.utterance is None or event.utterance != self.utterance:
