@@ -57,3 +57,7 @@ pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 add_library(avspeech_mqtt STATIC mqtt/broker_address.cpp mqtt/fleet_topics.cpp mqtt/mqtt_connection.cpp)
 target_include_directories(avspeech_mqtt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_mqtt PUBLIC PkgConfig::MOSQUITTO Threads::Threads PRIVATE avspeech_warnings)
+
+# The speech engine: eSpeak NG, the aligner and the timeline builder, streamed text, the
+# audio sinks and clock, and playback. avspeechd and the CLI's offline commands both link it.
+add_subdirectory(speech_engine)

@@ -15,7 +15,7 @@
 #include "common/data_files.hpp"
 #include "common/framing.hpp"
 #include "common/protocol_constants.hpp"
-#include "server/audio/virtual_sink.hpp"
+#include "common/speech_engine/audio/virtual_sink.hpp"
 #include "server/service/speech_service.hpp"
 
 namespace {

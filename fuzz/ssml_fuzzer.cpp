@@ -9,7 +9,7 @@
 
 #include "common/data_files.hpp"
 #include "common/timeline.hpp"
-#include "server/speech/speech_engine.hpp"
+#include "common/speech_engine/synthesis/speech_engine.hpp"
 
 namespace {
 

@@ -1,8 +1,3 @@
-add_subdirectory(stream)
-add_subdirectory(speech)
-add_subdirectory(audio)
-add_subdirectory(playback)
-
 # The network side of avspeechd: sessions, the TCP server, the speech service and its
 # request handlers.
 add_library(avspeech_server STATIC

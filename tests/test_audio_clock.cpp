@@ -9,8 +9,8 @@
 #include <cmath>
 #include <vector>
 
-#include "server/audio/audio_clock.hpp"
-#include "server/audio/audio_renderer.hpp"
+#include "common/speech_engine/audio/audio_clock.hpp"
+#include "common/speech_engine/audio/audio_renderer.hpp"
 
 using namespace avspeech;
 

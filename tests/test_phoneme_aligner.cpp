@@ -6,7 +6,7 @@
 
 #include <algorithm>
 
-#include "server/speech/phoneme_aligner.hpp"
+#include "common/speech_engine/synthesis/phoneme_aligner.hpp"
 
 using namespace avspeech;
 using Type = EngineEvent::Type;

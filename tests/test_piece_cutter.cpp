@@ -1,11 +1,11 @@
-// Where streamed text is cut into pieces for synthesis (server/stream/piece_cutter.hpp): the
+// Where streamed text is cut into pieces for synthesis (common/speech_engine/stream/piece_cutter.hpp): the
 // boundaries found in plain text and SSML, and which cut each situation takes.
 // ctest-labels: unit
 #include <catch2/catch.hpp>
 
 #include "common/utf8.hpp"
-#include "server/stream/piece_cutter.hpp"
-#include "server/stream/stream_pace.hpp"
+#include "common/speech_engine/stream/piece_cutter.hpp"
+#include "common/speech_engine/stream/stream_pace.hpp"
 
 using namespace avspeech;
 using namespace std::chrono_literals;

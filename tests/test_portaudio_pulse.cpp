@@ -32,9 +32,9 @@
 #include <unistd.h>
 
 #include "bench/acoustic/fft.hpp"
-#include "server/audio/portaudio_sink.hpp"
-#include "server/playback/sink_writer.hpp"
-#include "server/playback/timeline_store.hpp"
+#include "common/speech_engine/audio/portaudio_sink.hpp"
+#include "common/speech_engine/playback/sink_writer.hpp"
+#include "common/speech_engine/playback/timeline_store.hpp"
 #include "tests/support/bounds.hpp"
 #include "tests/support/test_support.hpp"
 

@@ -11,7 +11,7 @@
 #include <boost/asio.hpp>
 
 #include "common/protocol_constants.hpp"
-#include "server/audio/virtual_sink.hpp"
+#include "common/speech_engine/audio/virtual_sink.hpp"
 #include "server/service/handlers/calibrate_handler.hpp"
 #include "server/service/handlers/get_status_handler.hpp"
 #include "server/service/handlers/list_voices_handler.hpp"

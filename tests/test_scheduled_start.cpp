@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "client/net/server_connection.hpp"
-#include "server/audio/audio_renderer.hpp"
+#include "common/speech_engine/audio/audio_renderer.hpp"
 #include "tests/support/bounds.hpp"
 #include "tests/support/server_process.hpp"
 

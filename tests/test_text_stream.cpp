@@ -1,11 +1,11 @@
-// A streamed utterance's text buffer (server/stream/text_stream.hpp): fragments split
+// A streamed utterance's text buffer (common/speech_engine/stream/text_stream.hpp): fragments split
 // anywhere, the limits, and pieces handed to the engine's thread as the rules allow.
 // ctest-labels: unit
 #include <catch2/catch.hpp>
 
 #include <thread>
 
-#include "server/stream/text_stream.hpp"
+#include "common/speech_engine/stream/text_stream.hpp"
 
 using namespace avspeech;
 using namespace std::chrono_literals;

@@ -5,7 +5,7 @@
 
 #include <algorithm>
 
-#include "server/speech/timeline_builder.hpp"
+#include "common/speech_engine/synthesis/timeline_builder.hpp"
 #include "tests/support/test_support.hpp"
 
 using namespace avspeech;

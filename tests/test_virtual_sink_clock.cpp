@@ -7,7 +7,7 @@
 #include <cmath>
 #include <thread>
 
-#include "server/audio/virtual_sink.hpp"
+#include "common/speech_engine/audio/virtual_sink.hpp"
 
 using namespace avspeech;
 using namespace std::chrono_literals;

@@ -17,7 +17,7 @@
 #include <string_view>
 #include <vector>
 
-#include "server/speech/timeline_builder.hpp"
+#include "common/speech_engine/synthesis/timeline_builder.hpp"
 #include "tests/support/test_support.hpp"
 
 using namespace avspeech;

@@ -14,10 +14,10 @@
 #include "bench/support/clocks.hpp"
 #include "common/data_files.hpp"
 #include "common/viseme_mapping.hpp"
-#include "server/audio/virtual_sink.hpp"
-#include "server/playback/sink_writer.hpp"
-#include "server/playback/timeline_store.hpp"
-#include "server/speech/speech_engine.hpp"
+#include "common/speech_engine/audio/virtual_sink.hpp"
+#include "common/speech_engine/playback/sink_writer.hpp"
+#include "common/speech_engine/playback/timeline_store.hpp"
+#include "common/speech_engine/synthesis/speech_engine.hpp"
 
 namespace avspeech::bench {
 namespace {

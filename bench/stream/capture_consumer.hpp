@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "common/timeline.hpp"
-#include "server/speech/speech_engine.hpp"
+#include "common/speech_engine/synthesis/speech_engine.hpp"
 
 namespace avspeech::bench {
 

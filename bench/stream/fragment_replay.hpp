@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-#include "server/stream/text_stream.hpp"
+#include "common/speech_engine/stream/text_stream.hpp"
 
 namespace avspeech::bench {
 

@@ -28,8 +28,8 @@
 #include "common/data_files.hpp"
 #include "common/json_line.hpp"
 #include "common/viseme_mapping.hpp"
-#include "server/stream/stream_rules.hpp"
-#include "server/stream/text_stream.hpp"
+#include "common/speech_engine/stream/stream_rules.hpp"
+#include "common/speech_engine/stream/text_stream.hpp"
 
 using namespace avspeech;
 using namespace avspeech::bench;

@@ -1,4 +1,4 @@
-# avspeech: the command-line tool (offline speak/render/voices; server commands later).
+# avspeech: the command-line tool (offline speak, render and voices; the commands that talk to avspeechd; the fleet).
 add_executable(avspeech
   clock_command.cpp
   fleet_command.cpp

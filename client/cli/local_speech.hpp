@@ -9,7 +9,7 @@
 
 #include "common/log.hpp"
 #include "common/viseme_mapping.hpp"
-#include "server/speech/speech_engine.hpp"
+#include "common/speech_engine/synthesis/speech_engine.hpp"
 
 namespace avspeech::cli {
 

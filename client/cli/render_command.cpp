@@ -13,8 +13,8 @@
 #include "common/data_files.hpp"
 #include "client/cli/local_speech.hpp"
 #include "common/timeline_proto.hpp"
-#include "server/audio/wav_file_sink.hpp"
-#include "server/playback/timeline_store.hpp"
+#include "common/speech_engine/audio/wav_file_sink.hpp"
+#include "common/speech_engine/playback/timeline_store.hpp"
 
 namespace po = boost::program_options;
 

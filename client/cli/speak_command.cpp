@@ -7,8 +7,8 @@
 #include "client/cli/commands.hpp"
 #include "client/cli/local_speech.hpp"
 #include "common/json_line.hpp"
-#include "server/audio/audio_output.hpp"
-#include "server/playback/timeline_store.hpp"
+#include "common/speech_engine/audio/audio_output.hpp"
+#include "common/speech_engine/playback/timeline_store.hpp"
 
 namespace po = boost::program_options;
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "server/audio/audio_output.hpp"
+#include "common/speech_engine/audio/audio_output.hpp"
 #include "server/fleet/fleet_options.hpp"
 #include "server/net/tcp_server.hpp"
 #include "server/service/speech_service.hpp"

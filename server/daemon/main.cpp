@@ -12,7 +12,7 @@
 
 #include "common/data_files.hpp"
 #include "server/daemon/daemon_options.hpp"
-#include "server/audio/virtual_sink.hpp"
+#include "common/speech_engine/audio/virtual_sink.hpp"
 #include "server/fleet/fleet_bridge.hpp"
 #include "server/net/tcp_server.hpp"
 #include "server/web/web_content.hpp"

@@ -10,7 +10,7 @@
 
 #include <boost/asio.hpp>
 
-#include "server/audio/audio_clock.hpp"
+#include "common/speech_engine/audio/audio_clock.hpp"
 #include "server/service/clients.hpp"
 #include "server/service/utterances.hpp"
 

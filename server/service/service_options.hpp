@@ -4,9 +4,9 @@
 #include <cstddef>
 #include <string>
 
-#include "server/playback/click_track.hpp"
+#include "common/speech_engine/playback/click_track.hpp"
 #include "server/service/token_guard.hpp"
-#include "server/stream/stream_rules.hpp"
+#include "common/speech_engine/stream/stream_rules.hpp"
 
 namespace avspeech {
 

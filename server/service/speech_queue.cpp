@@ -5,7 +5,7 @@
 #include "common/protocol_constants.hpp"
 #include "common/saturating_time.hpp"
 #include "common/timeline_proto.hpp"
-#include "server/playback/sink_writer.hpp"
+#include "common/speech_engine/playback/sink_writer.hpp"
 
 namespace avspeech {
 

@@ -15,11 +15,11 @@
 #include <boost/asio.hpp>
 
 #include "common/log.hpp"
-#include "server/audio/audio_sink.hpp"
+#include "common/speech_engine/audio/audio_sink.hpp"
 #include "server/service/clients.hpp"
 #include "server/service/reply.hpp"
 #include "server/service/utterances.hpp"
-#include "server/speech/speech_engine.hpp"
+#include "common/speech_engine/synthesis/speech_engine.hpp"
 
 namespace avspeech {
 

@@ -17,7 +17,7 @@
 #include <boost/asio.hpp>
 
 #include "common/log.hpp"
-#include "server/audio/audio_sink.hpp"
+#include "common/speech_engine/audio/audio_sink.hpp"
 #include "server/net/client_link.hpp"
 #include "server/service/admission.hpp"
 #include "server/service/anchor_feed.hpp"
@@ -28,7 +28,7 @@
 #include "server/service/speech_queue.hpp"
 #include "server/service/status_report.hpp"
 #include "server/service/utterances.hpp"
-#include "server/speech/speech_engine.hpp"
+#include "common/speech_engine/synthesis/speech_engine.hpp"
 
 namespace avspeech {
 

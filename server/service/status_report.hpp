@@ -1,7 +1,7 @@
 #pragma once
 // The server's Status (Welcome, GetStatus): what plays now and how much waits, the face's
 // expression, the connections and the audio output.
-#include "server/audio/audio_sink.hpp"
+#include "common/speech_engine/audio/audio_sink.hpp"
 #include "server/service/clients.hpp"
 #include "server/service/face_expression.hpp"
 #include "server/service/utterances.hpp"

@@ -8,7 +8,7 @@
 
 #include "common/timeline.hpp"
 #include "common/viseme_mapping.hpp"
-#include "server/speech/speech_engine.hpp"
+#include "common/speech_engine/synthesis/speech_engine.hpp"
 
 namespace avspeech::test {
 

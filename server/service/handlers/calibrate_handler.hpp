@@ -2,7 +2,7 @@
 // Calibrate: a track of clicks (ClickTrack) into the speech queue, played like speech, for
 // measuring a display's latency by eye (docs/kiosk.md).
 #include "common/log.hpp"
-#include "server/playback/click_track.hpp"
+#include "common/speech_engine/playback/click_track.hpp"
 #include "server/service/request_handler.hpp"
 #include "server/service/speech_queue.hpp"
 

@@ -3,7 +3,7 @@
 #include <vector>
 
 #include "server/service/request_handler.hpp"
-#include "server/speech/speech_request.hpp"
+#include "common/speech_engine/synthesis/speech_request.hpp"
 
 namespace avspeech {
 

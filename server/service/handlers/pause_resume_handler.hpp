@@ -1,7 +1,7 @@
 #pragma once
 // Pause and Resume: the sink holds its position, or plays on from it (the audio clock's
 // anchors tell the displays).
-#include "server/audio/audio_sink.hpp"
+#include "common/speech_engine/audio/audio_sink.hpp"
 #include "server/service/request_handler.hpp"
 
 namespace avspeech {

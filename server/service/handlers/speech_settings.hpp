@@ -2,7 +2,7 @@
 // The voice and prosody fields that Speak and OpenStream share, as a SpeechRequest.
 #include <string>
 
-#include "server/speech/speech_request.hpp"
+#include "common/speech_engine/synthesis/speech_request.hpp"
 
 namespace avspeech {
 

@@ -18,7 +18,7 @@
 #include "server/service/request_handler.hpp"
 #include "server/service/service_options.hpp"
 #include "server/service/speech_queue.hpp"
-#include "server/stream/text_stream.hpp"
+#include "common/speech_engine/stream/text_stream.hpp"
 
 namespace avspeech {
 

@@ -1,0 +1,6 @@
+# The speech engine, in the order its parts depend on each other: streamed text, synthesis
+# (eSpeak NG, the aligner, the timeline), audio output and its clock, playback.
+add_subdirectory(stream)
+add_subdirectory(synthesis)
+add_subdirectory(audio)
+add_subdirectory(playback)
