@@ -54,7 +54,7 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ESPEAK_NG REQUIRED IMPORTED_TARGET espeak-ng)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
-# alsa-lib: to check its configuration before PortAudio starts (server/audio/alsa_configuration.hpp).
+# alsa-lib: to check its configuration before PortAudio starts (common/speech_engine/audio/alsa_configuration.hpp).
 pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
 
 add_subdirectory(proto)
