@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # ctest-labels: unit
-# The client core that the browser display will compile to WebAssembly (avspeech_display_model:
-# the display model, the frame composer, the motion models) stands alone: a program of it
-# alone (client/core/display_model_alone.cpp) links without libprotobuf, Boost or SDL, calls
-# no socket or thread function, and composes the frames it should.
+# The client core that the browser display (client/web) compiles to WebAssembly
+# (avspeech_display_model: the display model, the frame composer, the motion models) stands
+# alone: a program of it alone (client/core/display_model_alone.cpp) links without
+# libprotobuf, Boost or SDL, calls no socket or thread function, and composes the frames it
+# should.
 set -euo pipefail
 program="$AVSPEECH_BUILD_DIR/client/core/avspeech_display_model_alone"
 [ -x "$program" ] || { echo "FAIL: $program was not built"; exit 1; }

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # ctest-labels: unit;wasm
-# The client core compiles to WebAssembly, as the browser display will build it: the
+# The client core compiles to WebAssembly, as the browser display's face (client/web) is built: the
 # program of the core alone (client/core/display_model_alone.cpp, with the display model,
 # the frame composer and common/'s protobuf-free model) built with emscripten's em++ and run
 # under node must compose the frames it composes natively. Skipped (exit 4) where emscripten
