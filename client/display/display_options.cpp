@@ -36,7 +36,8 @@ bool parse_display_options(int argc, char** argv, DisplayOptions& o, int& status
        "access token, if the server wants one from displays; with --calibrate the display asks for clicks itself")
       ("name", po::value(&o.name)->default_value(o.name), "name shown in the server's log")
       ("headless", po::bool_switch(&o.headless), "draw offscreen (software rendering), for machines without a screen")
-      ("fullscreen", po::bool_switch(&o.fullscreen), "full screen, cursor hidden, screensaver inhibited (kiosks)")
+      ("fullscreen", po::bool_switch(&o.fullscreen),
+       "full screen, cursor hidden, screensaver inhibited (kiosks); key f toggles it, q or Esc quits")
       ("width", po::value(&o.width)->default_value(o.width), "window or image width")
       ("height", po::value(&o.height)->default_value(o.height), "window or image height")
       ("fps", po::value(&o.fps)->default_value(0), "frame rate cap; 0 = vsync where available, else as fast as it can")
