@@ -13,6 +13,7 @@ fi
 out=$(mktemp -d /tmp/avspeech-bench-smoke.XXXXXX)
 trap 'rm -rf "$out"' EXIT
 
+page_before=$(cat "$AVSPEECH_SOURCE_DIR/docs/benchmarks.md" "$AVSPEECH_SOURCE_DIR/docs/benchmarks/figures.json" 2>/dev/null | md5sum)
 if ! bash "$AVSPEECH_SOURCE_DIR/bench/run-suite.sh" --no-build --build-dir "$AVSPEECH_BUILD_DIR" --smoke \
      --out "$out" > "$out/suite.log" 2>&1; then
   cat "$out/suite.log"
@@ -56,5 +57,17 @@ done
 /usr/bin/python3 -c "import json,sys; e=json.load(open(sys.argv[1]))['steps'].get('stream', {'errors': 'the step failed'})['errors']; print(e) if e else None; sys.exit(1 if e else 0)" \
   "$out/figures.json" || { echo "FAIL: a part of the stream step failed"; fail=1; }
 grep -q "| met\|\*\*missed\*\*" "$out/report.md" || { echo "FAIL: no target was compared"; fail=1; }
+# The page docs/benchmarks.md would get from these figures (the smoke run leaves the real one
+# alone): every step measured has its date and load, and its targets.
+/usr/bin/python3 "$AVSPEECH_SOURCE_DIR/bench/suite/docs_page.py" --run "$out/figures.json" --page "$out/page.md" ||
+  { echo "FAIL: bench/suite/docs_page.py could not write the page"; fail=1; }
+for step in sync engine render many_displays fleet acoustic stream; do
+  grep -qE "^\| \`$step\` \| [0-9]{4}-[0-9]{2}-[0-9]{2} " "$out/page.md" ||
+    { echo "FAIL: the page has no date and load for step $step"; fail=1; }
+done
+grep -qE "^\| \`sync\` \| sync p99, .* \| (met|\*\*missed\*\*) \|" "$out/page.md" ||
+  { echo "FAIL: the page has no sync target"; fail=1; }
+[ "$(cat "$AVSPEECH_SOURCE_DIR/docs/benchmarks.md" "$AVSPEECH_SOURCE_DIR/docs/benchmarks/figures.json" 2>/dev/null |
+      md5sum)" = "$page_before" ] || { echo "FAIL: the smoke run changed docs/benchmarks.md"; fail=1; }
 [ $fail = 0 ] && echo "PASS: the smoke run wrote a whole report"
 exit $fail

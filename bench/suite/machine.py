@@ -24,11 +24,15 @@ def load_average():
         return "unknown"
 
 
+def now():
+    return datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
+
+
 def describe():
     memory_kb = _first("/proc/meminfo", "MemTotal").split()[0]
     espeak = subprocess.run(["espeak-ng", "--version"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     return {
-        "date": datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
+        "date": now(),
         "nproc": os.cpu_count(),
         "cpu_model": _first("/proc/cpuinfo", "model name"),
         "memory_gib": round(int(memory_kb) / 1024 / 1024, 1) if memory_kb.isdigit() else "unknown",

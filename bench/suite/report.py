@@ -8,6 +8,10 @@ import soak_step
 import stream_report
 
 
+# The order of the steps' sections.
+STEP_ORDER = ["sync", "engine", "render", "many_displays", "soak", "fleet", "picture", "acoustic", "stream"]
+
+
 def _ms(value, digits=3):
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return "n/a"
@@ -249,7 +253,12 @@ def markdown(figures, out):
     for step, error in figures["errors"].items():
         lines += ["", "**Step %s could not be measured:** %s" % (step, error)]
     lines.append("")
-    steps = figures["steps"]
+    return "\n".join(lines + sections(figures["steps"], out)) + "\n"
+
+
+def sections(steps, out):
+    """The section of every step measured, with images relative to out."""
+    lines = []
     if "sync" in steps:
         lines += _sync_section(steps["sync"], out)
     if "engine" in steps:
@@ -272,4 +281,4 @@ def markdown(figures, out):
         lines += acoustic_step.section(steps["acoustic"], out)
     if "stream" in steps:
         lines += stream_report.section(steps["stream"], out)
-    return "\n".join(lines) + "\n"
+    return lines

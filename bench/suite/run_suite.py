@@ -21,6 +21,7 @@ sys.path.insert(0, os.path.join(SOURCE, "bench", "stream"))
 sys.path.insert(0, os.path.join(SOURCE, "client", "python"))
 
 import acoustic_step  # noqa: E402
+import docs_page  # noqa: E402
 import machine  # noqa: E402
 import plots  # noqa: E402
 import report  # noqa: E402
@@ -202,12 +203,16 @@ def main():
                         help="many_displays: WebSocket displays beside the TCP ones (0: none; smoke: at most 5)")
     parser.add_argument("--soak-minutes", type=float, default=60, help="soak: how long (smoke: 0.5)")
     parser.add_argument("--soak-displays", type=int, default=200, help="soak: displays connected throughout")
+    parser.add_argument("--no-docs", action="store_true",
+                        help="leave docs/benchmarks.md alone (a run that is not --smoke rewrites it otherwise)")
+    parser.add_argument("--docs-note", default="", help="a note beside these steps on docs/benchmarks.md")
     args = parser.parse_args()
     args.build_dir = os.path.abspath(args.build_dir)
     out = os.path.abspath(args.out)
     os.makedirs(out, exist_ok=True)
     binaries = sync_run.Binaries(args.build_dir, SOURCE)
-    figures = {"machine": machine.describe(), "smoke": args.smoke, "steps": {}, "errors": {}, "seconds": {}}
+    figures = {"machine": machine.describe(), "smoke": args.smoke, "steps": {}, "errors": {}, "seconds": {},
+               "step_started": {}, "step_load": {}}
     log("avspeech measurement suite%s, %s, %s CPUs (%s), load %s" % (
         " (smoke run)" if args.smoke else "", figures["machine"]["date"], figures["machine"]["nproc"],
         figures["machine"]["cpu_model"], figures["machine"]["load_average_start"]))
@@ -215,12 +220,15 @@ def main():
         if (args.only or name in dict(ON_DEMAND)) and name not in (args.only or []):
             continue
         started = time.monotonic()
+        figures["step_started"][name] = machine.now()
+        load_before = machine.load_average()
         try:
             figures["steps"][name] = step(args, binaries, out)
         except Exception as e:  # a failed step is reported, and the others still run
             figures["errors"][name] = str(e)
             log("  %s FAILED: %s" % (name, e))
         figures["seconds"][name] = round(time.monotonic() - started, 1)
+        figures["step_load"][name] = [load_before, machine.load_average()]
     figures["machine"]["load_average_end"] = machine.load_average()
     with open(os.path.join(out, "figures.json"), "w") as f:
         json.dump(figures, f, indent=1, default=str)
@@ -228,6 +236,9 @@ def main():
     with open(report_path, "w") as f:
         f.write(report.markdown(figures, out))
     log("report: %s" % report_path)
+    if not args.smoke and not args.no_docs and figures["steps"]:
+        docs_page.update(figures, SOURCE, args.docs_note)
+        log("docs: %s (the steps measured here), %s" % (docs_page.PAGE, docs_page.STORE))
     log(report.summary(figures))
     return 1 if figures["errors"] else 0
 
