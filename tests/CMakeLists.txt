@@ -29,7 +29,7 @@ target_compile_definitions(avspeech_test_main PUBLIC
 set(included_libraries
   "#include \"client/net/" avspeech_client
   "#include \"client/core/" avspeech_client_core
-  "#include \"server/(audio|playback)/" avspeech_playback
+  "#include \"common/speech_engine/(audio|playback)/" avspeech_playback
   "#include \"server/(net|service)/" avspeech_server)
 # Program -> what in a test's source runs it.
 set(run_programs
