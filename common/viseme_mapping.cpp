@@ -87,6 +87,8 @@ VisemeMapping VisemeMapping::from_message(const v1::VisemeMapping& message) {
   m.boundaries_.rise_margin_db = positive_or(rules.rise_margin_db(), m.boundaries_.rise_margin_db, "riseMarginDb");
   m.boundaries_.bilabial_min_closure_ms = positive_or(rules.bilabial_min_closure_ms(),
                                                       m.boundaries_.bilabial_min_closure_ms, "bilabialMinClosureMs");
+  m.boundaries_.approach_margin_db = positive_or(rules.approach_margin_db(), m.boundaries_.approach_margin_db, "approachMarginDb");
+  m.boundaries_.liquid_min_ms = positive_or(rules.liquid_min_ms(), m.boundaries_.liquid_min_ms, "liquidMinMs");
   if (m.boundaries_.bilabial_min_closure_ms > 1000)
     throw std::runtime_error("viseme mapping: boundaries.bilabialMinClosureMs must not exceed 1000");
   const auto fallback = viseme_from_name(message.fallback().empty() ? "E" : message.fallback());

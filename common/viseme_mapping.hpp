@@ -31,6 +31,8 @@ struct BoundaryTunables {
   double rise_window_ms = 10;
   double rise_margin_db = 3;
   double bilabial_min_closure_ms = 35;
+  double approach_margin_db = 1.5;
+  double liquid_min_ms = 20;
 };
 
 class VisemeMapping {

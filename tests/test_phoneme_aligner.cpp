@@ -5,6 +5,8 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <optional>
+#include <tuple>
 
 #include "common/speech_engine/synthesis/phoneme_aligner.hpp"
 
@@ -19,20 +21,28 @@ EngineEvent word(int position, int length, SampleIndex at) { return {Type::word,
 EngineEvent mark(const char* name, SampleIndex at) { return {Type::mark, at, 0, 0, name}; }
 PhonemeStart start(const char* mnemonic, int kind, SampleIndex at) { return {mnemonic, kind, at}; }
 
-// Audio whose level rises at `rise` (and is silent nowhere).
+// Audio whose level rises at `rise`, whose spectrum starts moving toward a later sound's at
+// `approach` (if given), and which is silent nowhere.
 class RisingAudio final : public SynthesizedAudio {
  public:
-  explicit RisingAudio(SampleIndex rise) : rise_(rise) {}
+  explicit RisingAudio(SampleIndex rise, std::optional<SampleIndex> approach = std::nullopt)
+      : rise_(rise), approach_(approach) {}
   SampleIndex trailing_silence_start(SampleIndex, SampleIndex to) const override { return to; }
   SampleIndex rise_start(SampleIndex from, SampleIndex to, SampleIndex, double) const override {
     ++calls;
     return std::clamp(rise_, from, to);
   }
   SampleIndex loudest(SampleIndex, SampleIndex to, SampleIndex) const override { return to; }  // risen, it stays
+  SampleIndex approach_start(SampleIndex from, SampleIndex to, SampleIndex target, double) const override {
+    approached = {from, to, target};
+    return approach_ ? std::clamp(*approach_, from, to) : to;
+  }
   mutable int calls = 0;
+  mutable std::tuple<SampleIndex, SampleIndex, SampleIndex> approached{-1, -1, -1};  // the last search's from, to, target
 
  private:
   SampleIndex rise_;
+  std::optional<SampleIndex> approach_;
 };
 
 struct Run {
@@ -93,9 +103,10 @@ TEST_CASE("the same symbol twice in a row at different samples is two phonemes, 
 }
 
 TEST_CASE("each class of sound starts where its rule says") {
-  const RisingAudio audio(5400);
+  const RisingAudio audio(5400, 1700);
   PhonemeAligner a({220, 3});
-  // l aɪ: the vowel's start (its onset transition) is 700 samples before its event.
+  // l aɪ: the vowel's onset transition starts 700 samples before its event, and the l's own
+  // frames glide toward it from 1700: the vowel starts where its spectrum starts coming.
   // n ɪ: the vowel's start coincides with the nasal's; its sound rises out of the murmur at 5400.
   // ʊ d æ: a voiced stop whose event is its closure; its release is where the level rises.
   const RisingAudio audio2(9000);
@@ -107,7 +118,9 @@ TEST_CASE("each class of sound starts where its rule says") {
                      {{start("f", Kind::fricative, 6500)}, {phoneme("f", 6700)}, 7000}},
                     8000, &audio);
   CHECK(only(r.out, "l").sample == 1000);
-  CHECK(only(r.out, "aɪ").sample == 2000);  // the transition's start, not its end
+  CHECK(only(r.out, "aɪ").sample == 1700);  // where the sound starts moving toward it, not the transition's end
+  // Searched within the l once it has had its minimum (441 samples), toward the vowel's event.
+  CHECK(audio.approached == std::tuple<SampleIndex, SampleIndex, SampleIndex>{1441, 2700, 2700});
   CHECK(only(r.out, "n").sample == 4000);   // a nasal from its start, before its event
   CHECK(only(r.out, "ɪ").sample == 5400);   // out of the murmur, found in the audio
   CHECK(only(r.out, "f").sample == 6700);   // a fricative from its event (a short silence precedes it)
@@ -174,6 +187,7 @@ TEST_CASE("a voiced stop before a pause is released at its burst, not searched i
       return to >= 1800 && to <= 2500 ? std::clamp<SampleIndex>(1780, from, to) : to;
     }
     SampleIndex loudest(SampleIndex from, SampleIndex to, SampleIndex) const override { return std::clamp<SampleIndex>(1800, from, to); }
+    SampleIndex approach_start(SampleIndex, SampleIndex to, SampleIndex, double) const override { return to; }
   } audio;
   PhonemeAligner a({220, 3});
   const Run r = run(a,
@@ -241,6 +255,24 @@ TEST_CASE("without starts (lost, or a generator that bypasses the hooks) events 
   CHECK(r.out[0].sample == 1080);
   CHECK(r.out[0].closure == 0);
   CHECK(a.unpaired_events() == 2);
+}
+
+TEST_CASE("a liquid that glides toward its vowel from its first frame keeps its minimum") {
+  const RisingAudio audio(0, 1000);  // the spectrum moves toward the vowel from the l's start on
+  PhonemeAligner a({220, 3});
+  const Run r = run(a,
+                    {{{start("l", Kind::liquid, 1000), start("aI", Kind::vowel, 2000)},
+                      {phoneme("l", 1000), phoneme("aɪ", 2700)}, 3000}},
+                    4000, &audio);
+  CHECK(only(r.out, "l").sample == 1000);
+  CHECK(only(r.out, "aɪ").sample == 1441);  // not 1000, where the l would vanish
+
+  PhonemeAligner b({220, 3});  // a liquid shorter than its minimum keeps eSpeak NG's vowel event
+  const Run s = run(b,
+                    {{{start("l", Kind::liquid, 1000), start("aI", Kind::vowel, 1200)},
+                      {phoneme("l", 1000), phoneme("aɪ", 1300)}, 3000}},
+                    4000, &audio);
+  CHECK(only(s.out, "aɪ").sample == 1300);
 }
 
 TEST_CASE("a start after its event is not that event's; eSpeak NG's unnamed sounds") {

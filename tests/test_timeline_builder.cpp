@@ -125,6 +125,7 @@ class FakeAudio final : public SynthesizedAudio {
   }
   SampleIndex rise_start(SampleIndex, SampleIndex to, SampleIndex, double) const override { return to; }
   SampleIndex loudest(SampleIndex, SampleIndex to, SampleIndex) const override { return to; }
+  SampleIndex approach_start(SampleIndex, SampleIndex to, SampleIndex, double) const override { return to; }
 
  private:
   SampleIndex silent_from_;

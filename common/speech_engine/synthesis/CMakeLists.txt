@@ -2,6 +2,7 @@
 add_library(avspeech_speech STATIC
   espeak_library.cpp
   phoneme_aligner.cpp
+  spectral_envelope.cpp
   speech_engine.cpp
   timeline_builder.cpp
   voice_lookup.cpp)

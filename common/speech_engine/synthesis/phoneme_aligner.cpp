@@ -75,7 +75,19 @@ SampleIndex PhonemeAligner::start_of(const EngineEvent& e, const std::optional<P
     case Kind::nasal:
       return mark->sample;  // the closure: where the sound before it stops
     case Kind::vowel:
-      if (previous_kind_ == Kind::liquid) return mark->sample;  // the onset transition
+      if (previous_kind_ == Kind::liquid) {
+        // eSpeak NG starts the vowel where it generates the onset transition, but the
+        // liquid's own last frames already glide toward the vowel (en-gb "d l aI": the
+        // formants leave the l 18 ms before): the vowel's sound starts where the spectrum
+        // starts moving toward the vowel's, searched between the liquid's start and the
+        // vowel's event, where the vowel has arrived. (A direction-blind change detector
+        // would take the liquid's own motion for the vowel's.) The liquid keeps its minimum:
+        // many glide toward the vowel from their first frame, and would otherwise vanish.
+        if (audio && phoneme_ && e.sample > phoneme_->event.sample)
+          return audio->approach_start(std::min(phoneme_->event.sample + rules_.liquid_min, e.sample), e.sample, e.sample,
+                                       rules_.approach_margin_db);
+        return mark->sample;
+      }
       if (previous_kind_ == Kind::nasal && audio && e.sample > mark->sample) {
         // After two nasals the level steps from the first murmur into the second where the
         // second starts (de "einen Mann": n to m, the formants' band 45 to 57 dB): the rise

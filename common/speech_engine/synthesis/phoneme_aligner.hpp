@@ -10,7 +10,9 @@
 //     into its burst (before a pause, the burst and not the silence after it);
 //   - nasals start at their start; a bilabial next to another nasal (one murmur) gets at
 //     least bilabial_min_closure of it, from the other nasal, so the lips can shut;
-//   - a vowel after a liquid or glide starts at its start (the onset transition); after a
+//   - a vowel after a liquid or glide starts where the spectrum starts moving toward it
+//     (within the liquid, whose frames eSpeak NG already glides toward the vowel; the liquid
+//     keeps liquid_min of its own); after a
 //     nasal, whose start coincides with the vowel's, where the level rises out of the murmur
 //     (after two nasals, out of the second's: the step between the two is no vowel);
 //   - everything else (vowels after stops and fricatives, fricatives, liquids, pauses) stays
@@ -33,6 +35,8 @@ class PhonemeAligner {
     SampleIndex rise_window = 220;  // samples
     double rise_margin_db = 3;
     SampleIndex bilabial_min_closure = 772;  // samples
+    double approach_margin_db = 1.5;
+    SampleIndex liquid_min = 441;  // samples
   };
   explicit PhonemeAligner(Rules rules) : rules_(rules) {}
 

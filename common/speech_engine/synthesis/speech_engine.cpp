@@ -10,6 +10,7 @@
 #include "common/utf8.hpp"
 #include "common/speech_engine/synthesis/espeak_library.hpp"
 #include "common/speech_engine/synthesis/phoneme_aligner.hpp"
+#include "common/speech_engine/synthesis/spectral_envelope.hpp"
 #include "common/speech_engine/synthesis/timeline_builder.hpp"
 #include "common/speech_engine/synthesis/voice_lookup.hpp"
 
@@ -24,7 +25,8 @@ namespace {
 // calls, each counting its samples and text from 0.
 PhonemeAligner::Rules aligner_rules(const BoundaryTunables& rules, int sample_rate) {
   return {ms_to_samples(rules.rise_window_ms, sample_rate), rules.rise_margin_db,
-          ms_to_samples(rules.bilabial_min_closure_ms, sample_rate)};
+          ms_to_samples(rules.bilabial_min_closure_ms, sample_rate), rules.approach_margin_db,
+          ms_to_samples(rules.liquid_min_ms, sample_rate)};
 }
 
 struct Placement {
@@ -36,8 +38,9 @@ struct Placement {
 
 class SpeechEngine::Synthesis final : public EngineChunkHandler, public SynthesizedAudio {
  public:
-  Synthesis(Job& job, PhonemeAligner& aligner, TimelineBuilder& builder, Placement placement = Placement{})
-      : job_(job), aligner_(aligner), builder_(builder), placement_(placement) {}
+  Synthesis(Job& job, PhonemeAligner& aligner, TimelineBuilder& builder, const SpectralEnvelope& envelope,
+            Placement placement = Placement{})
+      : job_(job), aligner_(aligner), builder_(builder), envelope_(envelope), placement_(placement) {}
 
   bool on_chunk(const EngineChunk& chunk) override {
     held_.insert(held_.end(), chunk.audio.begin(), chunk.audio.end());
@@ -77,6 +80,42 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
     const std::vector<double> level = levels(from, to, window, step);
     const auto top = std::max_element(level.begin(), level.end());
     return std::min(to, from + static_cast<SampleIndex>(top - level.begin()) * step);
+  }
+
+  SampleIndex approach_start(SampleIndex from, SampleIndex to, SampleIndex target, double margin_db) const override {
+    const SampleIndex requested = to;
+    const auto window = static_cast<SampleIndex>(envelope_.window());
+    // Window starts whose window lies in the held audio; a point's window is centred on it.
+    const SampleIndex lowest = released_, highest = produced_ - window;
+    if (highest < lowest) return requested;
+    const SampleIndex step = std::max<SampleIndex>(1, window / 10);
+    const SampleIndex first = std::max(from - window / 2, lowest), last = std::min(to - window / 2, highest);
+    if (last - first < 2 * step) return requested;
+    // Shapes averaged over +-kSmoothing steps (about one pitch period of a low voice): a
+    // window shorter than a period sees part of one, and its shape flickers with the pulses.
+    constexpr SampleIndex kSmoothing = 4;
+    const auto smoothed = [&](SampleIndex start) {
+      SpectralEnvelope::Shape sum;
+      int count = 0;
+      for (SampleIndex j = -kSmoothing; j <= kSmoothing; ++j) {
+        const SampleIndex s = start + j * step;
+        if (s < lowest || s > highest) continue;
+        const SpectralEnvelope::Shape shape = envelope_.at(held_, static_cast<std::size_t>(s - released_));
+        if (sum.empty()) sum.assign(shape.size(), 0.0);
+        for (std::size_t b = 0; b < shape.size(); ++b) sum[b] += shape[b];
+        ++count;
+      }
+      for (double& v : sum) v /= count;
+      return sum;
+    };
+    const SpectralEnvelope::Shape goal = smoothed(std::clamp(target - window / 2, lowest, highest));
+    std::vector<double> distance;
+    for (SampleIndex s = first; s <= last; s += step) distance.push_back(SpectralEnvelope::distance_db(smoothed(s), goal));
+    const double farthest = *std::max_element(distance.begin(), distance.end());
+    if (farthest - distance.back() <= 2 * margin_db) return requested;
+    for (std::size_t i = distance.size(); i-- > 0;)
+      if (distance[i] >= farthest - margin_db) return std::min(requested, first + window / 2 + static_cast<SampleIndex>(i) * step);
+    return requested;
   }
 
   bool finish() {
@@ -161,6 +200,7 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
   Job& job_;
   PhonemeAligner& aligner_;
   TimelineBuilder& builder_;
+  const SpectralEnvelope& envelope_;
   const Placement placement_;
   std::vector<EngineEvent> refined_;
   std::vector<std::int16_t> held_;  // synthesized samples from `released_` on
@@ -329,8 +369,9 @@ SynthesisOutcome SpeechEngine::speak(EspeakLibrary& library, Job& job) {
                           job.request.ssml, sample_rate_);
   const BoundaryTunables& rules = mapping_.boundaries();
   PhonemeAligner aligner(aligner_rules(rules, sample_rate_));
+  const SpectralEnvelope envelope(sample_rate_, static_cast<std::size_t>(ms_to_samples(rules.rise_window_ms, sample_rate_)));
   job.consumer->on_started(job.id, sample_rate_, voice);
-  Synthesis synthesis(job, aligner, builder);
+  Synthesis synthesis(job, aligner, builder, envelope);
   const bool completed = library.synthesize(job.request.text, job.request.ssml, synthesis) && synthesis.finish();
   outcome.end = completed ? SynthesisOutcome::End::completed : SynthesisOutcome::End::cancelled;
   outcome.samples = synthesis.produced();
@@ -344,6 +385,7 @@ SynthesisOutcome SpeechEngine::speak_stream(EspeakLibrary& library, Job& job) {
   const VoiceInfo voice = library.configure(job.request);
   const std::string language = voice.languages.empty() ? "" : voice.languages.front();
   const BoundaryTunables& rules = mapping_.boundaries();
+  const SpectralEnvelope envelope(sample_rate_, static_cast<std::size_t>(ms_to_samples(rules.rise_window_ms, sample_rate_)));
   job.consumer->on_started(job.id, sample_rate_, voice);
   const auto unplayed = [&]() -> TextStream::Clock::duration {
     return samples_to_duration(static_cast<SampleIndex>(job.consumer->unplayed_samples()), sample_rate_);
@@ -357,7 +399,7 @@ SynthesisOutcome SpeechEngine::speak_stream(EspeakLibrary& library, Job& job) {
     library.configure(job.request);
     TimelineBuilder builder(mapping_, language, piece->text, job.request.ssml, sample_rate_, phonemes);
     PhonemeAligner aligner(aligner_rules(rules, sample_rate_));
-    Synthesis synthesis(job, aligner, builder, Placement{outcome.samples, piece->first_code_point, piece->last});
+    Synthesis synthesis(job, aligner, builder, envelope, Placement{outcome.samples, piece->first_code_point, piece->last});
     const bool completed = library.synthesize(piece->text, job.request.ssml, synthesis) && synthesis.finish();
     outcome.samples += synthesis.produced();
     job.stream->spoken(piece->text.size(), samples_to_duration(synthesis.produced(), sample_rate_));

@@ -17,6 +17,11 @@ class SynthesizedAudio {
   virtual SampleIndex rise_start(SampleIndex from, SampleIndex to, SampleIndex window, double margin_db) const = 0;
   // The point in [from, to] where that level is highest (`from` when the span is empty).
   virtual SampleIndex loudest(SampleIndex from, SampleIndex to, SampleIndex window) const = 0;
+  // Where the spectrum starts moving toward its shape at `target` (SpectralEnvelope, level
+  // apart): the last point in [from, to] whose distance from that shape lies within
+  // `margin_db` of the largest distance in [from, to]. `to` when the distance never falls by
+  // more than twice the margin.
+  virtual SampleIndex approach_start(SampleIndex from, SampleIndex to, SampleIndex target, double margin_db) const = 0;
 };
 
 }  // namespace avspeech
