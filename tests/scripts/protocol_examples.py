@@ -413,7 +413,7 @@ class Run:
         code = re.search(r"### 13\.5 .*?```python\n(.*?)```", open(page, encoding="utf-8").read(), re.S).group(1)
         directory = os.path.join(self.directory, "binary")
         os.makedirs(os.path.join(directory, "build", "client", "python"))
-        os.symlink(generated, os.path.join(directory, "build", "client", "python", "generated"))
+        os.symlink(os.path.abspath(generated), os.path.join(directory, "build", "client", "python", "generated"))
         with open(os.path.join(directory, "binary_example.py"), "w") as f:
             f.write(code)
         done = subprocess.run(["/usr/bin/python3", "binary_example.py", "127.0.0.1", str(self.port)], cwd=directory,
