@@ -17,6 +17,7 @@ import datetime
 import json
 import os
 import re
+import signal
 import socket
 import subprocess
 import sys
@@ -521,32 +522,45 @@ def blocks(run):
     voices_cut = lambda m: {"voices": lambda items: [0, 1]} if "result" in m else None
     b["control-answers"] = ["```"] + transcript(more) + transcript(run.refusal_lines, voices_cut) + ["```"]
 
-    # 13.3: the idle server's anchors before the first timeline (the join bundle's and live
-    # ones: how many depends on timing) as the first and a count.
-    lines, idle, counted = [], 0, None
+    # 13.3: the idle server's anchors before utterance 1 starts (the join bundle's and live ones:
+    # how many, and where among the chunks they fall, depends on timing) as the first and a
+    # count; after its end, the first two.
+    lines, idle, counted, after_end = [], 0, None, None
     for direction, m in run.display_lines:
-        idle_anchor = direction == "S" and "anchor" in m and m["anchor"].get("utterance", "0") == "0"
-        if idle_anchor and counted is None:
-            idle += 1
-            if idle > 1:
-                continue
-        elif direction == "S" and "timeline" in m and counted is None:
+        a = m.get("anchor") if direction == "S" else None
+        if a is not None and a.get("utterance", "0") == "0":
+            if after_end is None:
+                idle += 1
+                if idle > 1:
+                    continue
+            else:
+                after_end += 1
+                if after_end > 2:
+                    break
+        if a is not None and a.get("reason") == "ANCHOR_ENDED":
+            after_end = 0
+        lines += transcript([(direction, m)], timeline_cut)
+        if idle == 1 and counted is None:
             counted = len(lines)
             lines.append(None)
-        lines += transcript([(direction, m)], timeline_cut)
     lines[counted] = ("   … (%s more periodic anchors of the idle server: the join bundle's, up to 8, then live ones)"
                       % timed(idle - 1))
     b["display-session"] = ["```"] + lines + ["```"]
     chunks = ", ".join("`[%d, %d)`" % (c[0], c[1]) for c in first["chunks"])
+    kinds = [("anchor" if "anchor" in m else "timeline") for d, m in run.display_lines if d == "S" and (
+        m.get("timeline", {}).get("utterance") == "1" or m.get("anchor", {}).get("reason") == "ANCHOR_STARTED")]
+    chunks_before_start = "anchor" not in kinds or "timeline" not in kinds[kinds.index("anchor"):]
     step = int(periodic[1]["position"]) - int(periodic[0]["position"]) if len(periodic) > 1 else 0
     spacing = int(periodic[1]["serverTimeNs"]) - int(periodic[0]["serverTimeNs"]) if len(periodic) > 1 else 0
     first_start = int(first["phonemes"][0].get("start", 0))
     b["display-reading"] = [
-        "- The whole timeline of utterance 1 arrived before its `STARTED` anchor, %s (how synthesis "
-        "and sending interleave decides where chunks are cut), the last one final. The utterance is %d samples, %.3f "
-        "s. `\"sentences\":[{}]` is one sentence starting at text offset 0 and sample 0; its first phoneme starts at "
-        "sample %d, and before it nothing is heard (rest)." % (
-            timed_text("here in %d chunks: %s" % (len(first["chunks"]), chunks)), length,
+        "- The timeline of utterance 1 arrived ahead of its sound, %s (how synthesis and sending interleave "
+        "decides where chunks are cut and where anchors fall among them), the last one final. The utterance is %d "
+        "samples, %.3f s. `\"sentences\":[{}]` is one sentence starting at text offset 0 and sample 0; its first "
+        "phoneme starts at sample %d, and before it nothing is heard (rest)." % (
+            timed_text("here in %d chunks, %s, %s" % (
+                len(first["chunks"]), chunks, "all before its `STARTED` anchor" if chunks_before_start
+                else "the `STARTED` anchor (issued the output latency ahead of its time) among them")), length,
                                                                length / rate, first_start),
         "- Periodic anchors during playback are %s s apart and advance by %s samples each: %s ns · 22 050 000 mHz "
         "/ 10¹² = %s." % (timed("%.3f" % (spacing / 1e9)), timed(step), timed(spacing),
@@ -670,6 +684,8 @@ def main():
     args = parser.parse_args()
     page = args.check or args.write
 
+    # A test runner's timeout (SIGTERM) still stops the server the run started.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit("stopped by SIGTERM"))
     run = Run(args.daemon, args.data_dir)
     try:
         run.first_sessions()
