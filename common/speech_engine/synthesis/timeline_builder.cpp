@@ -101,7 +101,7 @@ void TimelineBuilder::on_phoneme(EngineEvent e, const SynthesizedAudio* audio) {
     if (e.sample - silent_from >= min_pause_silence_) e.sample = silent_from;
   }
   close_phoneme(e.sample, mapped.visemes.empty() ? Viseme::sil : mapped.visemes.front());
-  open_phoneme_ = OpenPhoneme{e.name, e.sample, e.closure, language_};
+  open_phoneme_ = OpenPhoneme{e.name, e.sample, e.closure, mapped};
   if (!open_word_) return;
   if (pause && open_word_->has_phoneme) close_word(e.sample);
   else if (!pause) open_word_->has_phoneme = true;
@@ -141,7 +141,7 @@ void TimelineBuilder::close_phoneme(SampleIndex end, Viseme next) {
   if (!open_phoneme_) return;
   OpenPhoneme open = std::move(*open_phoneme_);
   open_phoneme_.reset();
-  const MappedPhoneme mapped = mapping_.map(open.ipa, open.language);
+  const MappedPhoneme& mapped = open.mapped;  // as on_phoneme mapped it, in the language then in effect
   if (mapped.kind == MappedPhoneme::Kind::unknown &&
       std::find(unmapped_.begin(), unmapped_.end(), open.ipa) == unmapped_.end())
     unmapped_.push_back(open.ipa);

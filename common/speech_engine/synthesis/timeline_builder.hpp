@@ -40,7 +40,7 @@ class TimelineBuilder {
   std::uint32_t phoneme_count() const { return phoneme_count_; }
 
  private:
-  struct OpenPhoneme { std::string ipa; SampleIndex start; SampleIndex closure; std::string language; };
+  struct OpenPhoneme { std::string ipa; SampleIndex start; SampleIndex closure; MappedPhoneme mapped; };
   struct OpenWord { std::uint32_t text_begin, text_length; SampleIndex start; bool has_phoneme; };
 
   void on_phoneme(EngineEvent e, const SynthesizedAudio* audio);
