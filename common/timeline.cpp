@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "common/timeline_lookup.hpp"
+
 namespace avspeech {
 namespace {
 
@@ -43,11 +45,8 @@ void check_points(const std::vector<Point>& existing, const std::vector<Point>& 
 // The last segment starting at or before p, if p lies inside it.
 template <typename Segment>
 const Segment* segment_at(const std::vector<Segment>& segments, SampleIndex p) {
-  auto it = std::upper_bound(segments.begin(), segments.end(), p,
-                             [](SampleIndex pos, const Segment& s) { return pos < s.start; });
-  if (it == segments.begin()) return nullptr;
-  --it;
-  return p < it->end() ? &*it : nullptr;
+  const Segment* s = last_starting_by(segments, &Segment::start, p);
+  return s && p < s->end() ? s : nullptr;
 }
 
 template <typename T>
@@ -102,10 +101,7 @@ const WordSegment* UtteranceTimeline::word_at(SampleIndex p) const { return segm
 
 const SentenceStart* UtteranceTimeline::sentence_at(SampleIndex p) const {
   if (p < 0 || (finished_ && p >= covered_end_)) return nullptr;
-  auto it = std::upper_bound(sentences_.begin(), sentences_.end(), p,
-                             [](SampleIndex pos, const SentenceStart& s) { return pos < s.start; });
-  if (it == sentences_.begin()) return nullptr;
-  return &*std::prev(it);
+  return last_starting_by(sentences_, &SentenceStart::start, p);
 }
 
 TimelineChunk UtteranceTimeline::as_chunk() const {

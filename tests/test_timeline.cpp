@@ -1,10 +1,12 @@
 // The timeline model: the patent's worked example, chunked appends, rejected chunks.
 // ctest-labels: unit
+#include <algorithm>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
 #include "common/timeline.hpp"
+#include "common/timeline_lookup.hpp"
 
 using namespace avspeech;
 
@@ -157,7 +159,21 @@ TEST_CASE("chunks that do not continue the timeline are rejected and change noth
   CHECK_THROWS_AS(t.append(after), std::invalid_argument);
 }
 
-TEST_CASE("lookups stay logarithmic: a long timeline answers quickly and correctly") {
+namespace {
+
+// A position that counts the comparisons a lookup makes with it.
+struct CountingPosition {
+  SampleIndex value;
+  int* comparisons;
+  friend bool operator<(const CountingPosition& p, SampleIndex start) {
+    ++*p.comparisons;
+    return p.value < start;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("lookups stay logarithmic: a long timeline answers correctly in log2(n) comparisons") {
   UtteranceTimeline t(1, 22050);
   TimelineChunk c;
   const int n = 200000;
@@ -168,7 +184,24 @@ TEST_CASE("lookups stay logarithmic: a long timeline answers quickly and correct
     c.visemes.push_back({static_cast<Viseme>(i % 15), i * 100LL, 100, static_cast<std::uint32_t>(i)});
   }
   t.append(c);
-  for (int i = 0; i < n; i += 997) CHECK(t.viseme_at(i * 100LL + 50) == static_cast<Viseme>(i % 15));
+  std::vector<int> probes;
+  for (int i = 0; i < n; i += 997) probes.push_back(i);
+  probes.push_back(n - 1);
+  for (int i : probes) CHECK(t.viseme_at(i * 100LL + 50) == static_cast<Viseme>(i % 15));
+
+  // The lookup the timeline's *_at use, counted: a bisection makes at most
+  // ceil(log2(n + 1)) = 18 comparisons here, a scan up to n.
+  int most = 0;
+  for (int i : probes) {
+    int comparisons = 0;
+    const VisemeSegment* s =
+        last_starting_by(t.visemes(), &VisemeSegment::start, CountingPosition{i * 100LL + 50, &comparisons});
+    REQUIRE(s != nullptr);
+    CHECK(s->start == i * 100LL);
+    most = std::max(most, comparisons);
+  }
+  INFO("most comparisons in one lookup: " << most);
+  CHECK(most <= 18);
 }
 
 TEST_CASE("chunks extended into one, as the server sends a burst, make the same timeline") {
