@@ -65,9 +65,40 @@ TEST_CASE("emotion marks follow the documented convention") {
 
 TEST_CASE("brows rise during a question and not during a statement") {
   const auto t = question_timeline();
-  CHECK(ExpressionLayer::question_brows(&t, 400) > 0.5);
-  CHECK(ExpressionLayer::question_brows(&t, 1500) == 0);
-  CHECK(ExpressionLayer::question_brows(nullptr, 400) == 0);
+  const auto& tunables = face().tunables();
+  CHECK(ExpressionLayer::question_brows(tunables, &t, 400) > 0.5);
+  CHECK(ExpressionLayer::question_brows(tunables, &t, 1500) == 0);
+  CHECK(ExpressionLayer::question_brows(tunables, nullptr, 400) == 0);
+}
+
+namespace {
+
+// Counts the blinks (closing past half) over `seconds`.
+int blinks_over(const ExpressionLayer& layer, const animation::MotionTunables& tunables, double seconds) {
+  int blinks = 0;
+  bool in_blink = false;
+  for (double t = 0; t < seconds; t += 0.005) {
+    const double b = layer.blink(tunables, t);
+    if (b > 0.5 && !in_blink) ++blinks;
+    in_blink = b > 0.5;
+  }
+  return blinks;
+}
+
+}  // namespace
+
+TEST_CASE("blink timing and question brows are the face file's") {
+  // A face that blinks every second and raises its brows less: the layer follows it.
+  animation::FaceModel lively = face();
+  lively.tunables().blink_interval = 1.0;
+  lively.tunables().blink_jitter = 0.5;
+  lively.tunables().question_brow_raise = 0.3;
+  const ExpressionLayer layer;
+  CHECK(blinks_over(layer, face().tunables(), 60) < 25);
+  CHECK(blinks_over(layer, lively.tunables(), 60) == 60);
+  const auto t = question_timeline();
+  CHECK(ExpressionLayer::question_brows(lively.tunables(), &t, 350) == Approx(0.3));
+  CHECK(ExpressionLayer::question_brows(face().tunables(), &t, 350) == Approx(face().tunables().question_brow_raise));
 }
 
 TEST_CASE("blinks come every few seconds, briefly, as a function of time alone") {
@@ -75,13 +106,13 @@ TEST_CASE("blinks come every few seconds, briefly, as a function of time alone")
   int closed = 0, blinks = 0;
   bool in_blink = false;
   for (double t = 0; t < 60; t += 0.005) {
-    const double b = layer.blink(t);
+    const double b = layer.blink(face().tunables(), t);
     CHECK(b >= 0);
     CHECK(b <= 1);
     if (b > 0.9) ++closed;
     if (b > 0.5 && !in_blink) ++blinks;
     in_blink = b > 0.5;
-    CHECK(layer.blink(t) == b);  // no state: the same instant, the same answer
+    CHECK(layer.blink(face().tunables(), t) == b);  // no state: the same instant, the same answer
   }
   CHECK(blinks >= 10);
   CHECK(blinks <= 30);

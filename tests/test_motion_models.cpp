@@ -3,6 +3,7 @@
 // ctest-labels: unit
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -10,10 +11,17 @@
 #include <iostream>
 #include <random>
 
+#include <google/protobuf/descriptor.pb.h>
+#include <google/protobuf/util/json_util.h>
+
+#include "avspeech/v1/face.pb.h"
 #include "common/animation/articulation_rules.hpp"
 #include "common/animation/face_model.hpp"
+#include "common/animation/face_text.hpp"
 #include "common/animation/motion_model.hpp"
 #include "common/animation/spring_motion.hpp"
+#include "common/data_files.hpp"
+#include "common/proto_json.hpp"
 #include "common/timeline.hpp"
 #include "tests/support/bounds.hpp"
 
@@ -135,7 +143,7 @@ TEST_CASE("a bad face file gives a clear error naming the file and the problem")
     const auto path = write_temp(name, text);
     std::string message;
     try {
-      FaceModel::load(path);
+      FaceModel::load(path, AVSPEECH_SOURCE_DATA_DIR);
     } catch (const std::runtime_error& e) {
       message = e.what();
     }
@@ -160,8 +168,11 @@ TEST_CASE("a bad face file gives a clear error naming the file and the problem")
     return "{\"name\": \"t\", \"visemes\": [" + v + "], \"expressions\": [" + e + "], \"motion\": {" + motion + "}}";
   };
   const auto ok = write_temp("ok", face_json("", "", "\"min_shape_ms\": 50"));
-  CHECK(FaceModel::load(ok).tunables().min_shape == Approx(0.050));
-  CHECK(FaceModel::load(ok).tunables().anticipation == Approx(0.020));  // absent: the default
+  const FaceModel custom = FaceModel::load(ok, AVSPEECH_SOURCE_DATA_DIR);
+  CHECK(custom.tunables().min_shape == Approx(0.050));
+  // Absent: the default face's, every one of them.
+  for (const auto& f : motion_tunable_fields())
+    if (f.name != "min_shape") CHECK(custom.tunables().*f.field == default_face().tunables().*f.field);
   std::filesystem::remove(ok);
 
   CHECK_THAT(error_of("syntax", "{\"visemes\": [ oops"), Catch::Contains("not a valid avspeech.v1.Face"));
@@ -181,10 +192,50 @@ TEST_CASE("a bad face file gives a clear error naming the file and the problem")
   CHECK_THAT(error_of("dominance", dom), Catch::Contains("needs lip_dominance and jaw_dominance"));
   CHECK_THAT(error_of("tunable", face_json("", "", "\"lip_spring_omega\": -3")),
              Catch::Contains("motion.lip_spring_omega = -3"));
+  CHECK_THAT(error_of("tunable_ms", face_json("", "", "\"coarticulation_reach_ms\": 0.5")),
+             Catch::Contains("motion.coarticulation_reach_ms = 0.5 is outside 1..1000"));
+  CHECK_THAT(error_of("blink", face_json("", "", "\"blink_interval_ms\": 1000, \"blink_jitter_ms\": 900")),
+             Catch::Contains("must not exceed blink_interval_ms"));
   std::string expr = face_json("", "", "");
   expr.replace(expr.find("{\"expression\": \"sad\"},"), 22, "");
   CHECK_THAT(error_of("expression", expr), Catch::Contains("no offsets for expression sad"));
   CHECK_THROWS_WITH(FaceModel::load("/nonexistent/face.json"), Catch::Contains("cannot open data file"));
+}
+
+TEST_CASE("the motion tunables have one home: the default face file, which gives every one") {
+  // Every field of face.proto's MotionTunables (but the ignored 5-9) is one the program reads
+  // and the default face gives.
+  const auto* motion = v1::MotionTunables::descriptor();
+  v1::Face face;
+  load_json_message(find_data_file("faces/default.json", AVSPEECH_SOURCE_DATA_DIR), face);
+  int read = 0;
+  for (int i = 0; i < motion->field_count(); ++i) {
+    const auto* field = motion->field(i);
+    if (field->options().deprecated() || field->type() != google::protobuf::FieldDescriptor::TYPE_DOUBLE) continue;
+    INFO("motion." << field->name());
+    const auto& fields = motion_tunable_fields();
+    CHECK(std::any_of(fields.begin(), fields.end(), [&](const auto& f) { return f.file_name == field->name(); }));
+    CHECK(face.motion().GetReflection()->HasField(face.motion(), field));
+    ++read;
+  }
+  CHECK(read == static_cast<int>(motion_tunable_fields().size()));
+
+  // A default face that leaves one out is refused: nothing else holds a value for it.
+  const auto dir = std::filesystem::temp_directory_path() / "avspeech-test-default-face";
+  std::filesystem::create_directories(dir / "faces");
+  face.mutable_motion()->clear_blink_length_ms();
+  std::string json;
+  REQUIRE(google::protobuf::util::MessageToJsonString(face, &json).ok());
+  std::ofstream(dir / "faces" / "default.json") << json;
+  CHECK_THROWS_WITH(FaceModel::load_default(dir), Catch::Contains("motion.blink_length_ms is not given"));
+  std::filesystem::remove_all(dir);
+
+  // The same for a face text (what the browser gets) without the line.
+  std::string text = face_text(default_face());
+  const auto line = text.find("motion.blink_length ");
+  REQUIRE(line != std::string::npos);
+  text.erase(line, text.find('\n', line) + 1 - line);
+  CHECK_THROWS_WITH(FaceModel(face_parts_from_text(text), "text"), Catch::Contains("motion.blink_length_ms is not given"));
 }
 
 TEST_CASE("motion models are chosen by name; coarticulation is the default") {

@@ -13,10 +13,12 @@ using namespace avspeech;
 
 namespace {
 
-// A face without a face file: rest everywhere, the jaw open for the open vowel.
+// A face without a face file: rest everywhere, the jaw open for the open vowel, and each
+// motion tunable at the lowest value a face may give (the core alone reads no data file).
 animation::FaceModel plain_face() {
   animation::FaceParts parts;
   parts.name = "plain";
+  for (const auto& t : animation::motion_tunable_fields()) parts.tunables.*t.field = t.lowest * t.file_unit;
   for (auto& d : parts.dominance) d = {0.5, 0.5};
   parts.visemes[static_cast<std::size_t>(Viseme::aa)][animation::PoseParam::jaw] = 0.8;
   return animation::FaceModel(std::move(parts), "built in");

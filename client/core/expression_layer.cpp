@@ -8,12 +8,6 @@
 namespace avspeech {
 namespace {
 
-constexpr double kBlinkSlot = 4.0;      // one blink in each slot of 4 s ...
-constexpr double kBlinkJitter = 3.0;    // ... at a moment within its first 3 s
-constexpr double kBlinkLength = 0.15;
-constexpr double kQuestionRamp = 0.25;  // brows rise over 250 ms and fall as the sentence ends
-constexpr double kQuestionBrows = 0.7;
-
 // A well-mixed 64-bit hash (splitmix64): the blink moment of a slot, without state.
 std::uint64_t mix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
@@ -44,21 +38,22 @@ std::optional<EmotionSetting> parse_emotion_mark(std::string_view name) {
   return EmotionSetting{*expression, std::clamp(percent, 0, 100) / 100.0};
 }
 
-double ExpressionLayer::blink(double t) const {
-  if (t < 0) return 0;
-  const auto slot = static_cast<std::int64_t>(std::floor(t / kBlinkSlot));
+double ExpressionLayer::blink(const animation::MotionTunables& tunables, double t) const {
+  if (!(t >= 0)) return 0;
+  const auto slot = static_cast<std::int64_t>(std::floor(t / tunables.blink_interval));
   double amount = 0;
   // The blink of this slot, or one of the previous slot still closing.
   for (std::int64_t s = slot - 1; s <= slot; ++s) {
-    const double start = static_cast<double>(s) * kBlinkSlot +
-                         kBlinkJitter * static_cast<double>(mix(seed_ ^ static_cast<std::uint64_t>(s)) >> 11) / 0x1p53;
-    const double u = (t - start) / kBlinkLength;
+    const double start = static_cast<double>(s) * tunables.blink_interval +
+                         tunables.blink_jitter * static_cast<double>(mix(seed_ ^ static_cast<std::uint64_t>(s)) >> 11) / 0x1p53;
+    const double u = (t - start) / tunables.blink_length;
     if (u > 0 && u < 1) amount = std::max(amount, std::sin(u * 3.14159265358979323846));  // close, then open
   }
   return amount;
 }
 
-double ExpressionLayer::question_brows(const UtteranceTimeline* timeline, SampleIndex position) {
+double ExpressionLayer::question_brows(const animation::MotionTunables& tunables, const UtteranceTimeline* timeline,
+                                       SampleIndex position) {
   if (!timeline) return 0;
   const SentenceStart* sentence = timeline->sentence_at(position);
   if (!sentence || !sentence->question) return 0;
@@ -70,9 +65,9 @@ double ExpressionLayer::question_brows(const UtteranceTimeline* timeline, Sample
       end = s.start;
       break;
     }
-  const double in = static_cast<double>(position - sentence->start) / rate / kQuestionRamp;
-  const double out = static_cast<double>(end - position) / rate / kQuestionRamp;
-  return kQuestionBrows * smoothstep(in) * (timeline->finished() || end < timeline->covered_end() ? smoothstep(out) : 1.0);
+  const double in = static_cast<double>(position - sentence->start) / rate / tunables.question_brow_ramp;
+  const double out = static_cast<double>(end - position) / rate / tunables.question_brow_ramp;
+  return tunables.question_brow_raise * smoothstep(in) * (timeline->finished() || end < timeline->covered_end() ? smoothstep(out) : 1.0);
 }
 
 EmotionSetting ExpressionLayer::emotion(const UtteranceTimeline* timeline, SampleIndex position, EmotionSetting server) {
@@ -91,8 +86,8 @@ animation::Pose ExpressionLayer::apply(const animation::FaceModel& face, animati
   using animation::PoseParam;
   const EmotionSetting e = emotion(timeline, position, server);
   pose = face.with_expression(pose, e.expression, e.intensity);
-  pose[PoseParam::brow_raise] = std::min(1.0, pose[PoseParam::brow_raise] + question_brows(timeline, position));
-  pose[PoseParam::blink] = std::max(pose[PoseParam::blink], blink(local_seconds));
+  pose[PoseParam::brow_raise] = std::min(1.0, pose[PoseParam::brow_raise] + question_brows(face.tunables(), timeline, position));
+  pose[PoseParam::blink] = std::max(pose[PoseParam::blink], blink(face.tunables(), local_seconds));
   return pose;
 }
 

@@ -22,10 +22,13 @@ class ExpressionLayer {
  public:
   explicit ExpressionLayer(std::uint64_t seed = 0x5eed) : seed_(seed) {}
 
-  // 0 open .. 1 closed: one blink of ~150 ms every 2-6 s, at slightly random moments.
-  double blink(double local_seconds) const;
-  // 0..1: how far the brows are raised for the question being spoken at `position`.
-  static double question_brows(const UtteranceTimeline* timeline, SampleIndex position);
+  // 0 open .. 1 closed: one blink in each of the face's blink intervals, at a moment of it
+  // that the seed and the interval's number choose (the face file says how long and how often).
+  double blink(const animation::MotionTunables& tunables, double local_seconds) const;
+  // 0..the face's question_brow_raise: how far the brows are raised for the question being
+  // spoken at `position`.
+  static double question_brows(const animation::MotionTunables& tunables, const UtteranceTimeline* timeline,
+                               SampleIndex position);
   // The emotion in effect: the latest emotion mark before `position`, else `server`.
   static EmotionSetting emotion(const UtteranceTimeline* timeline, SampleIndex position, EmotionSetting server);
 

@@ -16,7 +16,7 @@ using namespace avspeech;
 
 int run(const DisplayOptions& o, Logger& log) {
   const auto face_path = o.face.empty() ? find_data_file("faces/default.json", o.data_dir) : std::filesystem::path(o.face);
-  const animation::FaceModel face = animation::FaceModel::load(face_path);
+  const animation::FaceModel face = animation::FaceModel::load(face_path, o.data_dir);
   const auto motion = animation::make_motion_model(o.motion, face);
   const ExpressionLayer expression;
   const FrameComposer composer(*motion, expression);

@@ -1,8 +1,7 @@
 // Reading a face file (data/faces/*.json, schema avspeech.v1.Face) into a FaceModel: the
 // file's names and what it must give are checked here, its values by the model.
-#include <cmath>
-#include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "avspeech/v1/face.pb.h"
 #include "common/animation/face_model.hpp"
@@ -33,28 +32,38 @@ Pose to_pose(const v1::FacePose& p) {
   return out;
 }
 
-// An absent tunable keeps its default; a present one must be finite and in [lo, hi].
-void tunable(bool has, double value, double scale, double lo, double hi, double& out, const char* name,
-             const std::string& source) {
-  if (!has) return;
-  if (!std::isfinite(value) || value < lo || value > hi) {
-    std::ostringstream s;
-    s << "motion." << name << " = " << value << " is outside " << lo << ".." << hi;
-    fail(source, s.str());
-  }
-  out = value * scale;
+const google::protobuf::FieldDescriptor& file_field(const MotionTunableField& f) {
+  const auto* field = v1::MotionTunables::descriptor()->FindFieldByName(std::string(f.file_name));
+  if (!field || field->cpp_type() != google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE)
+    throw std::logic_error("face.proto has no double motion." + std::string(f.file_name));
+  return *field;
+}
+
+bool gives_every_tunable(const v1::MotionTunables& motion) {
+  for (const MotionTunableField& f : motion_tunable_fields())
+    if (!motion.GetReflection()->HasField(motion, &file_field(f))) return false;
+  return true;
 }
 
 }  // namespace
 
-FaceModel FaceModel::load(const std::filesystem::path& path) {
+FaceModel FaceModel::load(const std::filesystem::path& path, const std::filesystem::path& data_dir) {
   v1::Face face;
   load_json_message(path, face);
+  if (!gives_every_tunable(face.motion())) {
+    // The default face is the one home of every tunable's default: the file's own values
+    // are merged over its. (The default face leaving one out is refused by the model.)
+    v1::Face base;
+    load_json_message(find_data_file("faces/default.json", data_dir), base);
+    v1::MotionTunables motion = base.motion();
+    motion.MergeFrom(face.motion());
+    *face.mutable_motion() = std::move(motion);
+  }
   return from_proto(face, path.string());
 }
 
 FaceModel FaceModel::load_default(const std::filesystem::path& data_dir) {
-  return load(find_data_file("faces/default.json", data_dir));
+  return load(find_data_file("faces/default.json", data_dir), data_dir);
 }
 
 FaceModel FaceModel::from_proto(const v1::Face& face, const std::string& source) {
@@ -92,26 +101,12 @@ FaceModel FaceModel::from_proto(const v1::Face& face, const std::string& source)
     if (!seen_expression[i])
       fail(source, "no offsets for expression " + std::string(expression_name(static_cast<Expression>(i))));
 
-  const auto& t = face.motion();
-  auto& o = m.tunables;
-  constexpr double ms = 0.001;
-  tunable(t.has_lip_spring_omega(), t.lip_spring_omega(), 1, 1, 10000, o.lip_spring_omega, "lip_spring_omega", source);
-  tunable(t.has_jaw_spring_omega(), t.jaw_spring_omega(), 1, 1, 10000, o.jaw_spring_omega, "jaw_spring_omega", source);
-  tunable(t.has_spring_lead(), t.spring_lead(), 1, 0, 10, o.spring_lead, "spring_lead", source);
-  tunable(t.has_min_shape_ms(), t.min_shape_ms(), ms, 0, 1000, o.min_shape, "min_shape_ms", source);
-  tunable(t.has_anticipation_ms(), t.anticipation_ms(), ms, 0, 1000, o.anticipation, "anticipation_ms", source);
-  tunable(t.has_coarticulation_reach_ms(), t.coarticulation_reach_ms(), ms, 1, 1000, o.coarticulation_reach,
-          "coarticulation_reach_ms", source);
-  tunable(t.has_rounding_reach_ms(), t.rounding_reach_ms(), ms, 1, 1000, o.rounding_reach, "rounding_reach_ms",
-          source);
-  tunable(t.has_dominance_exponent(), t.dominance_exponent(), 1, 0.25, 4, o.dominance_exponent,
-          "dominance_exponent", source);
-  tunable(t.has_dominance_cutoff(), t.dominance_cutoff(), 1, 1, 20, o.dominance_cutoff, "dominance_cutoff", source);
-  tunable(t.has_closure_ramp_ms(), t.closure_ramp_ms(), ms, 0, 1000, o.closure_ramp, "closure_ramp_ms", source);
-  tunable(t.has_max_transition_ms(), t.max_transition_ms(), ms, 1, 10000, o.max_transition, "max_transition_ms",
-          source);
-  tunable(t.has_release_ramp_ms(), t.release_ramp_ms(), ms, 0, 1000, o.release_ramp, "release_ramp_ms", source);
-  tunable(t.has_open_lip_closure(), t.open_lip_closure(), 1, 0, 1, o.open_lip_closure, "open_lip_closure", source);
+  const auto& motion = face.motion();
+  for (const MotionTunableField& f : motion_tunable_fields()) {
+    const auto& field = file_field(f);
+    if (motion.GetReflection()->HasField(motion, &field))
+      m.tunables.*f.field = motion.GetReflection()->GetDouble(motion, &field) * f.file_unit;  // checked by the model
+  }
   m.look_colours.insert(face.look().colours().begin(), face.look().colours().end());
   m.look_proportions.insert(face.look().proportions().begin(), face.look().proportions().end());
   return FaceModel(std::move(m), source);

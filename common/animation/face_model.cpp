@@ -10,8 +10,49 @@ namespace {
 constexpr std::array<std::string_view, kExpressionCount> kExpressionNames = {
     "neutral", "happy", "sad", "angry", "fearful", "disgusted", "surprised"};
 
+// The bounds keep each model's arithmetic defined (no division by a zero reach, no blink
+// slot of zero length), not the face plausible.
+constexpr double ms = 0.001;
+constexpr std::array<MotionTunableField, 18> kMotionTunableFields{{
+    {"lip_spring_omega", "lip_spring_omega", &MotionTunables::lip_spring_omega, 1, 1, 10000},
+    {"jaw_spring_omega", "jaw_spring_omega", &MotionTunables::jaw_spring_omega, 1, 1, 10000},
+    {"spring_lead", "spring_lead", &MotionTunables::spring_lead, 1, 0, 10},
+    {"min_shape", "min_shape_ms", &MotionTunables::min_shape, ms, 0, 1000},
+    {"anticipation", "anticipation_ms", &MotionTunables::anticipation, ms, 0, 1000},
+    {"coarticulation_reach", "coarticulation_reach_ms", &MotionTunables::coarticulation_reach, ms, 1, 1000},
+    {"rounding_reach", "rounding_reach_ms", &MotionTunables::rounding_reach, ms, 1, 1000},
+    {"dominance_exponent", "dominance_exponent", &MotionTunables::dominance_exponent, 1, 0.25, 4},
+    {"dominance_cutoff", "dominance_cutoff", &MotionTunables::dominance_cutoff, 1, 1, 20},
+    {"closure_ramp", "closure_ramp_ms", &MotionTunables::closure_ramp, ms, 0, 1000},
+    {"max_transition", "max_transition_ms", &MotionTunables::max_transition, ms, 1, 10000},
+    {"release_ramp", "release_ramp_ms", &MotionTunables::release_ramp, ms, 0, 1000},
+    {"open_lip_closure", "open_lip_closure", &MotionTunables::open_lip_closure, 1, 0, 1},
+    {"blink_interval", "blink_interval_ms", &MotionTunables::blink_interval, ms, 100, 600000},
+    {"blink_jitter", "blink_jitter_ms", &MotionTunables::blink_jitter, ms, 0, 600000},
+    {"blink_length", "blink_length_ms", &MotionTunables::blink_length, ms, 1, 10000},
+    {"question_brow_ramp", "question_brow_ramp_ms", &MotionTunables::question_brow_ramp, ms, 1, 10000},
+    {"question_brow_raise", "question_brow_raise", &MotionTunables::question_brow_raise, 1, 0, 1},
+}};
+
 [[noreturn]] void fail(const std::string& source, const std::string& what) {
   throw std::runtime_error("face " + source + ": " + what);
+}
+
+void check_tunables(const MotionTunables& tunables, const std::string& source) {
+  for (const MotionTunableField& f : kMotionTunableFields) {
+    const double value = tunables.*f.field;
+    const std::string name = "motion." + std::string(f.file_name);
+    if (std::isnan(value)) fail(source, name + " is not given (the default face gives every motion tunable)");
+    if (!(value >= f.lowest * f.file_unit && value <= f.highest * f.file_unit)) {
+      std::ostringstream s;
+      s << name << " = " << value / f.file_unit << " is outside " << f.lowest << ".." << f.highest;
+      fail(source, s.str());
+    }
+  }
+  // One blink per interval, over before the next interval's may begin (the blink looks back
+  // one interval only).
+  if (tunables.blink_jitter + tunables.blink_length > tunables.blink_interval)
+    fail(source, "motion.blink_jitter_ms + blink_length_ms must not exceed blink_interval_ms");
 }
 
 // Viseme poses must lie in the parameter ranges; expression offsets in -2..2.
@@ -29,6 +70,8 @@ void check_pose(const Pose& pose, bool offset, const std::string& source, const 
 }
 
 }  // namespace
+
+std::span<const MotionTunableField> motion_tunable_fields() { return kMotionTunableFields; }
 
 std::string_view expression_name(Expression e) { return kExpressionNames.at(static_cast<std::size_t>(e)); }
 
@@ -49,6 +92,7 @@ FaceModel::FaceModel(FaceParts parts, const std::string& source) : parts_(std::m
   }
   for (std::size_t i = 0; i < kExpressionCount; ++i)
     check_pose(parts_.expressions[i], true, source, "expression " + std::string(kExpressionNames[i]));
+  check_tunables(parts_.tunables, source);
 }
 
 Pose FaceModel::with_expression(const Pose& pose, Expression e, double intensity) const {

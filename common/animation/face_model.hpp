@@ -5,8 +5,10 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -44,23 +46,43 @@ struct Dominance {
   double of(ParamGroup g) const { return g == ParamGroup::jaw ? jaw : lips; }
 };
 
-// Times in seconds, rates in rad/s. The defaults are the face.proto brackets.
+// Times in seconds, rates in rad/s. The values come from the face file, and what a face
+// file leaves out from the default face (data/faces/default.json, which gives every one);
+// face.proto says what each one means. No value lives here: a tunable nothing set stays
+// kUnset, which FaceModel refuses.
 struct MotionTunables {
-  double lip_spring_omega = 100;
-  double jaw_spring_omega = 60;
-  double spring_lead = 1.7;
-  double min_shape = 0.070;
-  double anticipation = 0.020;
-  double coarticulation_reach = 0.040;
-  double rounding_reach = 0.080;
-  double dominance_exponent = 1.0;
-  double dominance_cutoff = 4.0;
-  double closure_ramp = 0.012;
-  double max_transition = 0.150;
-  double release_ramp = 0.006;
-  double open_lip_closure = 0.5;
+  static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+  double lip_spring_omega = kUnset;
+  double jaw_spring_omega = kUnset;
+  double spring_lead = kUnset;
+  double min_shape = kUnset;
+  double anticipation = kUnset;
+  double coarticulation_reach = kUnset;
+  double rounding_reach = kUnset;
+  double dominance_exponent = kUnset;
+  double dominance_cutoff = kUnset;
+  double closure_ramp = kUnset;
+  double max_transition = kUnset;
+  double release_ramp = kUnset;
+  double open_lip_closure = kUnset;
+  double blink_interval = kUnset;       // one blink in each interval of this length ...
+  double blink_jitter = kUnset;         // ... at a moment within its first blink_jitter
+  double blink_length = kUnset;
+  double question_brow_ramp = kUnset;   // brows rise over this and fall as the question ends
+  double question_brow_raise = kUnset;  // how far (brow_raise) on a question
   double spring_omega(ParamGroup g) const { return g == ParamGroup::jaw ? jaw_spring_omega : lip_spring_omega; }
 };
+
+// One tunable as the face file names and bounds it (face.proto's MotionTunables): the one
+// list that the face file's reader, the face text and FaceModel's checks share.
+struct MotionTunableField {
+  std::string_view name;       // the member of MotionTunables, and its key in the face text
+  std::string_view file_name;  // its field in the face file
+  double MotionTunables::*field;
+  double file_unit;            // the member is the file's value times this (0.001 for a _ms field)
+  double lowest, highest;      // the file's value must lie in [lowest, highest]
+};
+std::span<const MotionTunableField> motion_tunable_fields();
 
 // A face's content as its data file gives it, before its values are checked.
 struct FaceParts {
@@ -76,16 +98,20 @@ struct FaceParts {
 class FaceModel {
  public:
   // Throws std::runtime_error naming `source` and what is wrong: a viseme pose outside the
-  // parameter ranges, an expression offset outside -2..2, a dominance outside (0, 1].
+  // parameter ranges, an expression offset outside -2..2, a dominance outside (0, 1], a
+  // motion tunable unset or outside its bounds, a blink longer than its interval allows.
   FaceModel(FaceParts parts, const std::string& source);
 
   // Reading the data file (face_file.cpp, which needs protobuf; the model itself does not).
+  // The motion tunables the file leaves out come from the default face, found in `data_dir`
+  // as find_data_file finds it (read only when the file leaves one out).
   // Throws std::runtime_error naming the file and what is wrong: not JSON of the schema, a
   // viseme or expression missing, unknown or repeated, a value out of range.
-  static FaceModel load(const std::filesystem::path& path);
+  static FaceModel load(const std::filesystem::path& path, const std::filesystem::path& data_dir = {});
   // data/faces/default.json, found as find_data_file does (explicit dir, $AVSPEECH_DATA, ...).
   static FaceModel load_default(const std::filesystem::path& data_dir = {});
-  // Same checks as load(); `source` names the face in error messages.
+  // Same checks as load(), but every motion tunable must be in `face` itself; `source` names
+  // the face in error messages.
   static FaceModel from_proto(const v1::Face& face, const std::string& source);
 
   const std::string& name() const { return parts_.name; }

@@ -9,27 +9,6 @@
 namespace avspeech::animation {
 namespace {
 
-struct TunableField {
-  std::string_view name;
-  double MotionTunables::*field;
-};
-
-constexpr std::array<TunableField, 13> kTunables{{
-    {"lip_spring_omega", &MotionTunables::lip_spring_omega},
-    {"jaw_spring_omega", &MotionTunables::jaw_spring_omega},
-    {"spring_lead", &MotionTunables::spring_lead},
-    {"min_shape", &MotionTunables::min_shape},
-    {"anticipation", &MotionTunables::anticipation},
-    {"coarticulation_reach", &MotionTunables::coarticulation_reach},
-    {"rounding_reach", &MotionTunables::rounding_reach},
-    {"dominance_exponent", &MotionTunables::dominance_exponent},
-    {"dominance_cutoff", &MotionTunables::dominance_cutoff},
-    {"closure_ramp", &MotionTunables::closure_ramp},
-    {"max_transition", &MotionTunables::max_transition},
-    {"release_ramp", &MotionTunables::release_ramp},
-    {"open_lip_closure", &MotionTunables::open_lip_closure},
-}};
-
 // %.17g: the shortest form that reads back as the same double.
 std::string number(double v) {
   char buffer[32];
@@ -83,7 +62,8 @@ std::string face_text(const FaceModel& face) {
     const auto expression = static_cast<Expression>(e);
     pose_lines(out, "expression.", expression_name(expression), face.expression_offset(expression));
   }
-  for (const auto& t : kTunables) out.append("motion.").append(t.name).append(" ").append(number(face.tunables().*t.field)).append("\n");
+  for (const auto& t : motion_tunable_fields())
+    out.append("motion.").append(t.name).append(" ").append(number(face.tunables().*t.field)).append("\n");
   for (const auto& [part, colour] : face.look_colours()) out += "colour." + part + " " + colour + "\n";
   for (const auto& [part, value] : face.look_proportions()) out += "proportion." + part + " " + number(value) + "\n";
   return out;
@@ -125,8 +105,8 @@ FaceParts face_parts_from_text(std::string_view text) {
       if (!expression || !param) fail(line_number, "unknown expression offset \"" + std::string(key) + "\"");
       parts.expressions[static_cast<std::size_t>(*expression)][*param] = parse_number(value, line_number);
     } else if (kind == "motion") {
-      const TunableField* found = nullptr;
-      for (const auto& t : kTunables)
+      const MotionTunableField* found = nullptr;
+      for (const auto& t : motion_tunable_fields())
         if (t.name == owner) found = &t;
       if (!found) fail(line_number, "unknown motion tunable \"" + std::string(owner) + "\"");
       parts.tunables.*(found->field) = parse_number(value, line_number);

@@ -22,7 +22,8 @@ namespace avspeech::animation {
 std::string face_text(const FaceModel& face);
 
 // Throws std::runtime_error naming the line for an unknown key or a value that is not one;
-// the values themselves are checked by FaceModel's constructor.
+// the values themselves are checked by FaceModel's constructor, which also refuses a motion
+// tunable whose line is missing (face_text writes every one).
 FaceParts face_parts_from_text(std::string_view text);
 
 }  // namespace avspeech::animation

@@ -25,7 +25,7 @@ void gather_web_content(WebOptions& options, const std::filesystem::path& data_d
     const std::string name = entry.path().stem().string();
     if (!plain_name(name)) continue;
     try {
-      options.faces[name] = animation::face_text(animation::FaceModel::load(entry.path()));
+      options.faces[name] = animation::face_text(animation::FaceModel::load(entry.path(), data_dir));
     } catch (const std::exception& e) {
       log.warn(std::string("browser display: face left out: ") + e.what());
     }
