@@ -496,21 +496,42 @@ TEST_CASE("timeline chunks: a pose never depends on chunks far beyond its neighb
 }
 
 TEST_CASE("evaluation cost per frame stays small and flat on a long utterance") {
-  std::vector<Unit> units;
   const Unit cycle[] = {{"p", Viseme::PP, 70}, {"a", Viseme::aa, 120}, {"s", Viseme::SS, 90}, {"t", Viseme::DD, 40},
                         {"u", Viseme::ou, 110}, {"f", Viseme::FF, 80}, {"", Viseme::sil, 150}, {"i", Viseme::ih, 90}};
-  for (int i = 0; i < 2500; ++i) units.push_back(cycle[i % 8]);  // 2500 phonemes, about 3.7 minutes
-  const auto t = make_timeline(units);
-  const double length_s = static_cast<double>(t.covered_end()) / kRate;
+  const auto timeline_of = [&](int phonemes) {
+    std::vector<Unit> units;
+    for (int i = 0; i < phonemes; ++i) units.push_back(cycle[i % 8]);
+    return make_timeline(units);
+  };
+  const auto long_one = timeline_of(2500);   // about 3.7 minutes
+  const auto hour = timeline_of(40000);      // about an hour
+  const auto short_one = timeline_of(64);    // about 6 s
   for (auto name : kMotionModelNames) {
     const auto model = make_motion_model(name, default_face());
-    constexpr int kFrames = 20000;
+    // Microseconds per evaluation over `frames` instants spread over the whole of `t`.
     double sink = 0;
-    const auto begin = std::chrono::steady_clock::now();
-    for (int i = 0; i < kFrames; ++i) sink += model->evaluate_at(&t, length_s * i / kFrames)[PoseParam::jaw];
-    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count() / kFrames;
-    std::cout << "motion model " << name << ": " << us << " us per evaluation (" << sink / kFrames << ")\n";
+    const auto time_per_evaluation = [&](const UtteranceTimeline& t, int frames) {
+      const double length_s = static_cast<double>(t.covered_end()) / kRate;
+      const auto begin = std::chrono::steady_clock::now();
+      for (int i = 0; i < frames; ++i) sink += model->evaluate_at(&t, length_s * i / frames)[PoseParam::jaw];
+      return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count() / frames;
+    };
+    // Small: the time of one evaluation on the long utterance.
+    const double us = time_per_evaluation(long_one, 20000);
+    std::cout << "motion model " << name << ": " << us << " us per evaluation (" << sink << ")\n";
     CHECK(test::below("motion model " + std::string(name) + ": time per evaluation, 3.7 min timeline", us, 500, "us"));
+    // Flat: hardly dearer on an hour's utterance than on 6 s of it. Anything that grows with
+    // the utterance (a scan from its start, work per phoneme: 80,000 segments against 128)
+    // would make it many times dearer; bisections cost log2(n), about twice as much here.
+    // Rounds of both alternate and the quickest round of each counts, so that a busy machine
+    // slows both alike.
+    double hour_us = 1e300, short_us = 1e300;
+    for (int round = 0; round < 10; ++round) {
+      short_us = std::min(short_us, time_per_evaluation(short_one, 2000));
+      hour_us = std::min(hour_us, time_per_evaluation(hour, 2000));
+    }
+    CHECK(test::below("motion model " + std::string(name) + ": time per evaluation, 1 h over 6 s timeline",
+                      hour_us / short_us, 6, "times"));
   }
 }
 
