@@ -3,8 +3,8 @@
 // the synthesizer's own start of that phoneme (PhonemeAligner).
 // ctest-labels: speech
 //
-// Run `test_voice_coverage "[.inventory]"` to print every voice's phoneme inventory with
-// the visemes each symbol maps to (for reviewing the mapping, not a check).
+// The inventory test prints every voice's phoneme inventory with the visemes each symbol maps
+// to, for reviewing the mapping (`test_voice_coverage "phoneme inventory*"`).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -320,17 +320,25 @@ TEST_CASE("the coverage check can fail: unknown symbols are reported, per voice"
   CHECK(en->phonemes.count("k") == 1);  // "quick", "fox"
 }
 
-TEST_CASE("phoneme inventory of every voice, with its visemes", "[.inventory]") {
+TEST_CASE("phoneme inventory of every voice: each symbol it speaks maps to visemes in its language") {
+  // A check on the timelines themselves, apart from the engine's own `unmapped` list: every
+  // sounding phoneme that reached a voice's timeline maps, in the voice's language, to one or
+  // two visemes. The inventory is printed, for reviewing the mapping.
   const VisemeMapping& mapping = test::shipped_mapping();
   std::map<std::string, std::set<std::string>> voices_of;
+  std::vector<std::string> unmapped_lines;
   for (const auto& run : all_runs()) {
     const std::string language = run.voice->languages.empty() ? "" : run.voice->languages.front();
-    std::printf("%s:", describe(*run.voice).c_str());
+    std::string line = describe(*run.voice) + ":", wrong;
     for (const auto& [ipa, count] : run.phonemes) {
-      std::printf(" %s=%s", ipa.c_str(), visemes_of(mapping.map(ipa, language)).c_str());
+      const MappedPhoneme mapped = mapping.map(ipa, language);
+      line += " " + ipa + "=" + visemes_of(mapped);
       voices_of[ipa].insert(language);
+      if (mapped.kind != MappedPhoneme::Kind::mapped || mapped.visemes.empty() || mapped.visemes.size() > 2)
+        wrong += " " + ipa + "=" + visemes_of(mapped);
     }
-    std::printf("\n");
+    std::printf("%s\n", line.c_str());
+    if (!wrong.empty()) unmapped_lines.push_back(describe(*run.voice) + ":" + wrong);
   }
   std::printf("\n%zu distinct symbols\n", voices_of.size());
   for (const auto& [ipa, languages] : voices_of) {
@@ -338,5 +346,9 @@ TEST_CASE("phoneme inventory of every voice, with its visemes", "[.inventory]") 
     for (const auto& l : languages) std::printf("%s ", l.c_str());
     std::printf("\n");
   }
-  SUCCEED();
+  CHECK(voices_of.size() > 50);  // the voices spoke an inventory worth checking
+  std::ostringstream report;
+  for (const auto& line : unmapped_lines) report << "\n  " << line;
+  INFO("symbols of a voice's timeline that its language does not map to one or two visemes:" << report.str());
+  CHECK(unmapped_lines.empty());
 }
