@@ -70,26 +70,24 @@ VisemeMapping VisemeMapping::from_message(const v1::VisemeMapping& message) {
                    [](const auto& a, const auto& b) { return a.first.size() > b.first.size(); });
   m.strip_.assign(message.strip().begin(), message.strip().end());
   m.ignore_.assign(message.ignore().begin(), message.ignore().end());
-  if (message.first_share() != 0.0) m.first_share_ = message.first_share();
+  m.first_share_ = message.first_share();
   if (!(m.first_share_ > 0.0 && m.first_share_ < 1.0))
-    throw std::runtime_error("viseme mapping: first_share must lie between 0 and 1");
+    throw std::runtime_error("viseme mapping: firstShare must be given, between 0 and 1");
   const auto& rules = message.boundaries();
-  const auto positive_or = [](double value, double fallback, const char* name) {
-    if (value < 0 || !std::isfinite(value))
-      throw std::runtime_error(std::string("viseme mapping: boundaries.") + name + " must not be negative");
-    return value > 0 ? value : fallback;
+  const auto positive = [](double value, const char* name) {
+    if (!(value > 0 && std::isfinite(value)))
+      throw std::runtime_error(std::string("viseme mapping: boundaries.") + name + " must be given, above 0");
+    return value;
   };
-  m.boundaries_.pause_min_silence_ms = positive_or(rules.pause_min_silence_ms(), m.boundaries_.pause_min_silence_ms,
-                                                   "pauseMinSilenceMs");
-  m.boundaries_.pause_min_sound_ms = positive_or(rules.pause_min_sound_ms(), m.boundaries_.pause_min_sound_ms,
-                                                 "pauseMinSoundMs");
-  m.boundaries_.rise_window_ms = positive_or(rules.rise_window_ms(), m.boundaries_.rise_window_ms, "riseWindowMs");
-  m.boundaries_.rise_margin_db = positive_or(rules.rise_margin_db(), m.boundaries_.rise_margin_db, "riseMarginDb");
-  m.boundaries_.bilabial_min_closure_ms = positive_or(rules.bilabial_min_closure_ms(),
-                                                      m.boundaries_.bilabial_min_closure_ms, "bilabialMinClosureMs");
+  m.boundaries_.pause_min_silence_ms = positive(rules.pause_min_silence_ms(), "pauseMinSilenceMs");
+  m.boundaries_.pause_min_sound_ms = positive(rules.pause_min_sound_ms(), "pauseMinSoundMs");
+  m.boundaries_.rise_window_ms = positive(rules.rise_window_ms(), "riseWindowMs");
+  m.boundaries_.rise_margin_db = positive(rules.rise_margin_db(), "riseMarginDb");
+  m.boundaries_.bilabial_min_closure_ms = positive(rules.bilabial_min_closure_ms(), "bilabialMinClosureMs");
   if (m.boundaries_.bilabial_min_closure_ms > 1000)
     throw std::runtime_error("viseme mapping: boundaries.bilabialMinClosureMs must not exceed 1000");
-  const auto fallback = viseme_from_name(message.fallback().empty() ? "E" : message.fallback());
+  if (message.fallback().empty()) throw std::runtime_error("viseme mapping: fallback must be given");
+  const auto fallback = viseme_from_name(message.fallback());
   if (!fallback) throw std::runtime_error("viseme mapping: unknown fallback viseme \"" + message.fallback() + "\"");
   m.fallback_ = {*fallback};
   return m;

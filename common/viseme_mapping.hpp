@@ -24,13 +24,14 @@ struct MappedPhoneme {
   std::vector<Viseme> visemes;  // one or two
 };
 
-// BoundaryRules from the data file, in ms and dB (proto/avspeech/v1/data.proto explains each).
+// BoundaryRules from the data file, in ms and dB (proto/avspeech/v1/data.proto explains each;
+// the data file gives every value, so none is written here).
 struct BoundaryTunables {
-  double pause_min_silence_ms = 10;
-  double pause_min_sound_ms = 5;
-  double rise_window_ms = 10;
-  double rise_margin_db = 3;
-  double bilabial_min_closure_ms = 35;
+  double pause_min_silence_ms = 0;
+  double pause_min_sound_ms = 0;
+  double rise_window_ms = 0;
+  double rise_margin_db = 0;
+  double bilabial_min_closure_ms = 0;
 };
 
 class VisemeMapping {
@@ -71,7 +72,7 @@ class VisemeMapping {
   std::vector<std::pair<std::string, Table>> languages_;  // longest code first
   std::vector<std::string> strip_;
   std::vector<std::string> ignore_;
-  double first_share_ = 0.6;
+  double first_share_ = 0;
   BoundaryTunables boundaries_;
   std::vector<Viseme> fallback_;
   std::size_t longest_key_ = 1;  // in bytes, bounds the decomposition search

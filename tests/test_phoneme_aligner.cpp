@@ -64,7 +64,7 @@ const EngineEvent& only(const std::vector<EngineEvent>& out, const char* ipa) {
 TEST_CASE("repeated starts are dropped and starts pair with events one to one") {
   // "Papa": p's start at 0 (repeated twice, as eSpeak NG does when its queue was full), its
   // event (release) at 1080; ɑː starts and is heard at 1800.
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772});
   const Run r = run(a,
                     {{{start("p", Kind::stop, 0), start("p", Kind::stop, 0), start("p", Kind::stop, 0)},
                       {phoneme("p", 1080)}, 1103},
@@ -82,7 +82,7 @@ TEST_CASE("repeated starts are dropped and starts pair with events one to one") 
 }
 
 TEST_CASE("the same symbol twice in a row at different samples is two phonemes, not a repeat") {
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772});
   const Run r = run(a, {{{start("s", Kind::fricative, 100), start("s", Kind::fricative, 900)},
                          {phoneme("s", 100), phoneme("s", 1000)}, 1500}},
                     2000);
@@ -94,7 +94,7 @@ TEST_CASE("the same symbol twice in a row at different samples is two phonemes, 
 
 TEST_CASE("each class of sound starts where its rule says") {
   const RisingAudio audio(5400);
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772});
   // l aɪ: the vowel's start (its onset transition) is 700 samples before its event.
   // n ɪ: the vowel's start coincides with the nasal's; its sound rises out of the murmur at 5400.
   // ʊ d æ: a voiced stop whose event is its closure; its release is where the level rises.
@@ -113,7 +113,7 @@ TEST_CASE("each class of sound starts where its rule says") {
   CHECK(only(r.out, "f").sample == 6700);   // a fricative from its event (a short silence precedes it)
   CHECK(audio.calls == 1);
 
-  PhonemeAligner b({220, 3});
+  PhonemeAligner b({220, 3, 772});
   const Run v = run(b,
                     {{{start("U", Kind::vowel, 7000), start("d", Kind::voiced_stop, 8000), start("a", Kind::vowel, 9300)},
                       {phoneme("ʊ", 7000), phoneme("d", 8000), phoneme("æ", 9300)}, 10000}},
@@ -175,7 +175,7 @@ TEST_CASE("a voiced stop before a pause is released at its burst, not searched i
     }
     SampleIndex loudest(SampleIndex from, SampleIndex to, SampleIndex) const override { return std::clamp<SampleIndex>(1800, from, to); }
   } audio;
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772});
   const Run r = run(a,
                     {{{start("E", Kind::vowel, 0), start("d", Kind::voiced_stop, 1000), start("_", Kind::pause, 3000)},
                       {phoneme("ɛ", 0), phoneme("d", 1000), phoneme("", 3000)}, 3500}},
@@ -185,7 +185,7 @@ TEST_CASE("a voiced stop before a pause is released at its burst, not searched i
 }
 
 TEST_CASE("words, sentences and marks start with the phoneme after them") {
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772});
   // A word whose first sound is a stop: eSpeak NG reports the word at 500, its p's closure
   // starts at 400 (the mark of the stop comes before the word's event).
   const Run r = run(a, {{{start("@", Kind::vowel, 0), start("p", Kind::stop, 400), start("I", Kind::vowel, 900)},
@@ -203,7 +203,7 @@ TEST_CASE("words, sentences and marks start with the phoneme after them") {
 TEST_CASE("nothing handed out later lies before what settled() said") {
   const RisingAudio audio(2300);
   // Chunk by chunk, to know what each chunk emitted.
-  PhonemeAligner b({220, 3});
+  PhonemeAligner b({220, 3, 772});
   std::vector<EngineEvent> out;
   const std::vector<std::tuple<std::vector<PhonemeStart>, std::vector<EngineEvent>, SampleIndex>> chunks = {
       {{start("@", Kind::vowel, 0)}, {phoneme("ə", 0)}, 1000},
@@ -234,7 +234,7 @@ TEST_CASE("nothing handed out later lies before what settled() said") {
 }
 
 TEST_CASE("without starts (lost, or a generator that bypasses the hooks) events stay where they are") {
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772});
   const Run r = run(a, {{{start("p", Kind::stop, 0)}, {phoneme("p", 1080), phoneme("ɑː", 1800)}, 2206}}, 2500, nullptr,
                     true);
   REQUIRE(r.out.size() == 2);
@@ -244,7 +244,7 @@ TEST_CASE("without starts (lost, or a generator that bypasses the hooks) events 
 }
 
 TEST_CASE("a start after its event is not that event's; eSpeak NG's unnamed sounds") {
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772});
   // ";" (a liquid eSpeak NG reports as "") shares its start with the vowel after it: it is
   // dropped. A vowel reported as "" (Russian's unstressed schwa) becomes ə.
   const Run r = run(a, {{{start("I2", Kind::vowel, 0), start(";", Kind::liquid, 1000), start("oU", Kind::vowel, 1000),
@@ -256,7 +256,7 @@ TEST_CASE("a start after its event is not that event's; eSpeak NG's unnamed soun
   CHECK(names == std::vector<std::string>{"ɪ", "oʊ", "ə"});
   CHECK(only(r.out, "oʊ").sample == 1000);
 
-  PhonemeAligner b({220, 3});
+  PhonemeAligner b({220, 3, 772});
   const Run late = run(b, {{{start("x", Kind::fricative, 900)}, {phoneme("s", 500), phoneme("x", 900)}, 1000}}, 1200);
   CHECK(b.unpaired_events() == 1);
   CHECK(late.out[0].sample == 500);
@@ -265,7 +265,7 @@ TEST_CASE("a start after its event is not that event's; eSpeak NG's unnamed soun
 
 TEST_CASE("a phoneme twice at one sample shares its start; an extra \"\" event gives back the start it took") {
   // Latin "ll": two l events at one sample, whose identical starts look like a repeat.
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772});
   const Run r = run(a, {{{start("l", Kind::liquid, 100), start("l", Kind::liquid, 100), start("a", Kind::vowel, 500)},
                          {phoneme("l", 100), phoneme("l", 100), phoneme("a", 600)}, 1000}},
                     1200);
@@ -274,7 +274,7 @@ TEST_CASE("a phoneme twice at one sample shares its start; an extra \"\" event g
   CHECK(r.out[2].sample == 500);  // still paired in order: the vowel after l from its transition
 
   // Mandarin: a "" event with no start of its own before s., at s.'s start.
-  PhonemeAligner b({220, 3});
+  PhonemeAligner b({220, 3, 772});
   const Run m = run(b, {{{start("s.", Kind::fricative, 1000), start("i.", Kind::vowel, 2000)},
                          {phoneme("", 1000), phoneme("s.", 1200), phoneme("i.", 2000)}, 2500}},
                     3000);

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <set>
+#include <utility>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -177,4 +178,25 @@ TEST_CASE("the shipped file is valid: every viseme name parses, no entry is list
   bad.mutable_phonemes(0)->add_visemes("aa");
   bad.mutable_phonemes(0)->add_visemes("aa");
   CHECK_THROWS_AS(VisemeMapping::from_message(bad), std::runtime_error);
+
+  // The data file is the one home of the split, the fallback and the boundary rules: a file
+  // that leaves one out is refused, nothing fills it in.
+  bad = message;
+  bad.clear_first_share();
+  CHECK_THROWS_WITH(VisemeMapping::from_message(bad), Catch::Contains("firstShare must be given"));
+  bad = message;
+  bad.clear_fallback();
+  CHECK_THROWS_WITH(VisemeMapping::from_message(bad), Catch::Contains("fallback must be given"));
+  using Clear = void (v1::BoundaryRules::*)();
+  const std::pair<std::string, Clear> rules[] = {{"pauseMinSilenceMs", &v1::BoundaryRules::clear_pause_min_silence_ms},
+                                                 {"pauseMinSoundMs", &v1::BoundaryRules::clear_pause_min_sound_ms},
+                                                 {"riseWindowMs", &v1::BoundaryRules::clear_rise_window_ms},
+                                                 {"riseMarginDb", &v1::BoundaryRules::clear_rise_margin_db},
+                                                 {"bilabialMinClosureMs", &v1::BoundaryRules::clear_bilabial_min_closure_ms}};
+  for (const auto& [name, clear] : rules) {
+    INFO(name);
+    bad = message;
+    (bad.mutable_boundaries()->*clear)();
+    CHECK_THROWS_WITH(VisemeMapping::from_message(bad), Catch::Contains("boundaries." + name + " must be given"));
+  }
 }

@@ -29,10 +29,11 @@ namespace avspeech {
 
 class PhonemeAligner {
  public:
+  // The mapping's BoundaryRules (data/visemes/espeak-ipa.json), in samples.
   struct Rules {
-    SampleIndex rise_window = 220;  // samples
-    double rise_margin_db = 3;
-    SampleIndex bilabial_min_closure = 772;  // samples
+    SampleIndex rise_window = 0;
+    double rise_margin_db = 0;
+    SampleIndex bilabial_min_closure = 0;
   };
   explicit PhonemeAligner(Rules rules) : rules_(rules) {}
 
