@@ -84,6 +84,8 @@ VisemeMapping VisemeMapping::from_message(const v1::VisemeMapping& message) {
   m.boundaries_.rise_window_ms = positive(rules.rise_window_ms(), "riseWindowMs");
   m.boundaries_.rise_margin_db = positive(rules.rise_margin_db(), "riseMarginDb");
   m.boundaries_.bilabial_min_closure_ms = positive(rules.bilabial_min_closure_ms(), "bilabialMinClosureMs");
+  m.boundaries_.approach_margin_db = positive(rules.approach_margin_db(), "approachMarginDb");
+  m.boundaries_.liquid_min_ms = positive(rules.liquid_min_ms(), "liquidMinMs");
   if (m.boundaries_.bilabial_min_closure_ms > 1000)
     throw std::runtime_error("viseme mapping: boundaries.bilabialMinClosureMs must not exceed 1000");
   if (message.fallback().empty()) throw std::runtime_error("viseme mapping: fallback must be given");

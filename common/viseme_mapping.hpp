@@ -32,6 +32,8 @@ struct BoundaryTunables {
   double rise_window_ms = 0;
   double rise_margin_db = 0;
   double bilabial_min_closure_ms = 0;
+  double approach_margin_db = 0;
+  double liquid_min_ms = 0;
 };
 
 class VisemeMapping {

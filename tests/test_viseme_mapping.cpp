@@ -192,7 +192,9 @@ TEST_CASE("the shipped file is valid: every viseme name parses, no entry is list
                                                  {"pauseMinSoundMs", &v1::BoundaryRules::clear_pause_min_sound_ms},
                                                  {"riseWindowMs", &v1::BoundaryRules::clear_rise_window_ms},
                                                  {"riseMarginDb", &v1::BoundaryRules::clear_rise_margin_db},
-                                                 {"bilabialMinClosureMs", &v1::BoundaryRules::clear_bilabial_min_closure_ms}};
+                                                 {"bilabialMinClosureMs", &v1::BoundaryRules::clear_bilabial_min_closure_ms},
+                                                 {"approachMarginDb", &v1::BoundaryRules::clear_approach_margin_db},
+                                                 {"liquidMinMs", &v1::BoundaryRules::clear_liquid_min_ms}};
   for (const auto& [name, clear] : rules) {
     INFO(name);
     bad = message;
