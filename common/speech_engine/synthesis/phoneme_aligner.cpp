@@ -83,7 +83,9 @@ SampleIndex PhonemeAligner::start_of(const EngineEvent& e, const std::optional<P
         // vowel's event, where the vowel has arrived. (A direction-blind change detector
         // would take the liquid's own motion for the vowel's.) The liquid keeps its minimum:
         // many glide toward the vowel from their first frame, and would otherwise vanish.
-        if (audio && phoneme_ && e.sample > phoneme_->event.sample)
+        // A lone modifier that eSpeak NG reports as a liquid (ru "n ʲ i", whose ʲ starts
+        // where the vowel does) is no liquid of its own: the vowel starts at its start.
+        if (audio && phoneme_ && !phoneme_->modifier && e.sample > phoneme_->event.sample)
           return audio->approach_start(std::min(phoneme_->event.sample + rules_.liquid_min, e.sample), e.sample, e.sample,
                                        rules_.approach_margin_db);
         return mark->sample;
@@ -126,7 +128,7 @@ void PhonemeAligner::on_phoneme(const EngineEvent& e, const SynthesizedAudio* au
   } else if (!e.name.empty()) {
     ++unpaired_;  // a "" without a start is a pause the synthesizer did not generate: no loss
   }
-  Held next{e, mark ? mark->kind : -1, e.sample, false, mark};
+  Held next{e, mark ? mark->kind : -1, e.sample, false, mark, is_modifier_ && is_modifier_(e.name)};
   next.event.sample = start_of(e, mark, audio);
   if (e.name.empty() && mark && mark->kind != Kind::pause) {
     // eSpeak NG names some sounds with no IPA: ";" (a glide between vowels, which its

@@ -21,6 +21,8 @@
 // the same event stream, refined, for TimelineBuilder.
 #include <cstdint>
 #include <deque>
+#include <functional>
+#include <string>
 #include <optional>
 #include <vector>
 
@@ -38,7 +40,10 @@ class PhonemeAligner {
     double approach_margin_db = 1.5;
     SampleIndex liquid_min = 441;  // samples
   };
-  explicit PhonemeAligner(Rules rules) : rules_(rules) {}
+  // `is_modifier`: whether a phoneme name is a lone modifier with no sound of its own (ʲ),
+  // which the timeline merges into its neighbour.
+  explicit PhonemeAligner(Rules rules, std::function<bool(const std::string&)> is_modifier = {})
+      : rules_(rules), is_modifier_(std::move(is_modifier)) {}
 
   // Feeds one chunk (`audio_end`: samples synthesized so far, this chunk's included) and
   // appends to `out` the events whose positions are now final, refined, in order.
@@ -62,6 +67,7 @@ class PhonemeAligner {
     SampleIndex event_sample = 0;  // where eSpeak NG's event was
     bool drop = false;   // an unnamed non-pause sound eSpeak NG reports as "" (";" glides)
     std::optional<PhonemeStart> mark;  // the start it paired with
+    bool modifier = false;  // a lone modifier (is_modifier)
   };
 
   void take_starts(const EngineChunk& chunk);
@@ -73,6 +79,7 @@ class PhonemeAligner {
   void share_murmur(Held& second, SampleIndex second_end);
 
   Rules rules_;
+  std::function<bool(const std::string&)> is_modifier_;
   std::deque<PhonemeStart> starts_;          // not yet paired, repeats dropped
   std::optional<PhonemeStart> last_start_;   // the last start received, to recognise its repeats
   bool starts_lost_ = false;

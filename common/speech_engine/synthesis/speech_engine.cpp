@@ -23,10 +23,14 @@ namespace avspeech {
 namespace {
 // Where a synthesis call's output lies in its utterance: a streamed utterance is several
 // calls, each counting its samples and text from 0.
-PhonemeAligner::Rules aligner_rules(const BoundaryTunables& rules, int sample_rate) {
-  return {ms_to_samples(rules.rise_window_ms, sample_rate), rules.rise_margin_db,
-          ms_to_samples(rules.bilabial_min_closure_ms, sample_rate), rules.approach_margin_db,
-          ms_to_samples(rules.liquid_min_ms, sample_rate)};
+PhonemeAligner aligner_for(const VisemeMapping& mapping, const std::string& language, int sample_rate) {
+  const BoundaryTunables& rules = mapping.boundaries();
+  const PhonemeAligner::Rules aligner_rules{ms_to_samples(rules.rise_window_ms, sample_rate), rules.rise_margin_db,
+                                            ms_to_samples(rules.bilabial_min_closure_ms, sample_rate),
+                                            rules.approach_margin_db, ms_to_samples(rules.liquid_min_ms, sample_rate)};
+  return PhonemeAligner(aligner_rules, [&mapping, language](const std::string& ipa) {
+    return !ipa.empty() && mapping.map(ipa, language).kind == MappedPhoneme::Kind::dropped;
+  });
 }
 
 struct Placement {
@@ -368,7 +372,7 @@ SynthesisOutcome SpeechEngine::speak(EspeakLibrary& library, Job& job) {
   TimelineBuilder builder(mapping_, voice.languages.empty() ? "" : voice.languages.front(), job.request.text,
                           job.request.ssml, sample_rate_);
   const BoundaryTunables& rules = mapping_.boundaries();
-  PhonemeAligner aligner(aligner_rules(rules, sample_rate_));
+  PhonemeAligner aligner = aligner_for(mapping_, voice.languages.empty() ? "" : voice.languages.front(), sample_rate_);
   const SpectralEnvelope envelope(sample_rate_, static_cast<std::size_t>(ms_to_samples(rules.rise_window_ms, sample_rate_)));
   job.consumer->on_started(job.id, sample_rate_, voice);
   Synthesis synthesis(job, aligner, builder, envelope);
@@ -398,7 +402,7 @@ SynthesisOutcome SpeechEngine::speak_stream(EspeakLibrary& library, Job& job) {
     // SSML <voice> in an earlier piece may have left another voice selected).
     library.configure(job.request);
     TimelineBuilder builder(mapping_, language, piece->text, job.request.ssml, sample_rate_, phonemes);
-    PhonemeAligner aligner(aligner_rules(rules, sample_rate_));
+    PhonemeAligner aligner = aligner_for(mapping_, language, sample_rate_);
     Synthesis synthesis(job, aligner, builder, envelope, Placement{outcome.samples, piece->first_code_point, piece->last});
     const bool completed = library.synthesize(piece->text, job.request.ssml, synthesis) && synthesis.finish();
     outcome.samples += synthesis.produced();
