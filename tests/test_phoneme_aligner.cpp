@@ -276,7 +276,7 @@ TEST_CASE("a liquid that glides toward its vowel from its first frame keeps its 
 
   // ru "n ʲ i": eSpeak NG reports the palatalization as a liquid of its own that starts where
   // the vowel does; a lone modifier is no liquid, so the vowel keeps its start.
-  PhonemeAligner c({220, 3}, [](const std::string& ipa) { return ipa == "ʲ"; });
+  PhonemeAligner c({220, 3, 772, 1.5, 441}, [](const std::string& ipa) { return ipa == "ʲ"; });
   const Run p = run(c,
                     {{{start("n", Kind::nasal, 0), start("'", Kind::liquid, 1000), start("i", Kind::vowel, 1000)},
                       {phoneme("n", 900), phoneme("ʲ", 1000), phoneme("i", 1900)}, 3000}},
