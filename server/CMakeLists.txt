@@ -13,6 +13,7 @@ add_library(avspeech_server STATIC
   net/send_batch.cpp
   net/session.cpp
   net/tcp_server.cpp
+  net/tcp_session.cpp
   service/admission.cpp
   service/anchor_feed.cpp
   service/clients.cpp

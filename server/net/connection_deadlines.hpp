@@ -1,7 +1,7 @@
 #pragma once
 // What a connection may make the server wait for, and how long (SessionLimits): a hello,
-// a frame it has begun, a write it does not read, the last words before a close. Both the
-// TCP and the WebSocket sessions keep one of these and arm one timer from it.
+// a frame it has begun, a write it does not read, the last words before a close. Each
+// Session (TCP or WebSocket) keeps one of these and arms one timer from it.
 #include <chrono>
 #include <optional>
 #include <string>

@@ -1,7 +1,7 @@
 #pragma once
 // One timer for all of a connection's deadlines (ConnectionDeadlines::next): armed for the
 // earliest, re-armed only when that changes, so a busy connection does not re-arm it on
-// every message. The TCP and WebSocket sessions both keep one.
+// every message. Each Session keeps one.
 #include <chrono>
 #include <functional>
 #include <optional>

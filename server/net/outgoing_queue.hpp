@@ -4,7 +4,7 @@
 // against the queue's limit, a joiner's catch-up does not (it must arrive whole), and the
 // clock replies wait in front of them all, to be stamped at the moment they are written.
 // Answers not yet read past their own limit pause the reading of the client's requests.
-// Shared by the TCP and the WebSocket sessions, which differ only in how they write.
+// Each Session keeps one, whatever its transport (which differs only in how it writes).
 #include <cstddef>
 #include <cstdint>
 #include <deque>

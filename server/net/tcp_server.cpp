@@ -57,9 +57,8 @@ void TcpServer::accept(tcp::acceptor& acceptor) {
 }
 
 void TcpServer::on_accepted(tcp::socket socket) {
-  auto session =
-      std::make_shared<Session>(std::move(socket), registry_.next_id(), registry_, log_, session_limits_,
-                                                    batch_writes_ ? &batch_ : nullptr);
+  auto session = std::make_shared<TcpSession>(std::move(socket), registry_.next_id(), registry_, log_,
+                                              session_limits_, batch_writes_ ? &batch_ : nullptr);
   if (!registry_.add(session)) return session->close();  // not registered: its disconnect is ignored
   session->start();
 }

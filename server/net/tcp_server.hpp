@@ -1,5 +1,5 @@
 #pragma once
-// Accepts TCP connections on any number of addresses and runs one Session per client, all
+// Accepts TCP connections on any number of addresses and runs one TcpSession per client, all
 // on the caller's io_context (one network thread); the ConnectionRegistry counts them with
 // every other connection.
 //
@@ -18,7 +18,7 @@
 #include "common/host_port.hpp"
 #include "server/net/connection_registry.hpp"
 #include "server/net/send_batch.hpp"
-#include "server/net/session.hpp"
+#include "server/net/tcp_session.hpp"
 
 namespace avspeech {
 
