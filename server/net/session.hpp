@@ -117,7 +117,6 @@ class Session : public ClientLink, public ManagedConnection, public std::enable_
   // The transport's own last write (a close frame): no other write may start meanwhile.
   void hold_writes() { write_in_progress_ = true; }
   void arm_deadline();
-  void drop(LogLevel level, const std::string& why);
   // Incoming messages' limit: a few KiB before the hello is accepted, the message limit after.
   std::size_t message_limit() const;
 
@@ -133,6 +132,7 @@ class Session : public ClientLink, public ManagedConnection, public std::enable_
 
   SharedFrame encode(const v1::Envelope& message) const;
   void queue(SharedFrame frame, Traffic traffic);
+  void drop(LogLevel level, const std::string& why);
   void write();
   void on_deadline();
 
