@@ -48,6 +48,17 @@ if(EMSCRIPTEN)
   return()
 endif()
 
+# LLVM's lld, where it is installed (deploy/install-deps.sh), links each of the ~60 programs
+# (tests, benchmarks) in about half of GNU ld's time (docs/ci.md).
+option(AVSPEECH_LLD "Link with lld when it is installed" ON)
+if(AVSPEECH_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX -fuse-ld=lld AVSPEECH_HAVE_LLD)
+  if(AVSPEECH_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)

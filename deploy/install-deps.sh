@@ -7,6 +7,8 @@ set -euo pipefail
 packages=(
   # build
   build-essential cmake pkg-config
+  # Ninja and lld: faster builds and links than make and GNU ld (deploy/run-tests.sh, docs/ci.md)
+  ninja-build lld
   # libraries
   libboost-dev libboost-program-options-dev
   libprotobuf-dev protobuf-compiler

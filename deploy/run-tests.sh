@@ -5,18 +5,21 @@
 # Extra arguments after the flags go to ctest (e.g. -L unit, -R clock). The normal run
 # includes the package test (label "package": cpack, install, purge; as root only); the
 # sanitizer run leaves it out, since the sanitized build is not what we ship, and leaves
-# out the benchmarks and their smoke run (label "bench": figures, not product code), which
-# keeps CI well under 20 minutes.
+# out the benchmarks and their smoke run (label "bench": figures, not product code) and the
+# browser and WebAssembly tests (see below). docs/ci.md says where CI's time goes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 build_dir=build
-cmake_flags=(-DAVSPEECH_WERROR=ON)
+# Line tables only (-g1): backtraces and sanitizer reports keep function, file and line;
+# full debug info made a third of the compile time of the Asio/Beast sources (docs/ci.md).
+cmake_flags=(-DAVSPEECH_WERROR=ON "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG")
 ctest_filter=()
 if [ "${1:-}" = "--sanitize" ]; then
   shift
   build_dir=build-sanitize
-  cmake_flags+=(-DAVSPEECH_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DAVSPEECH_BENCHMARKS=OFF)
+  cmake_flags=(-DAVSPEECH_WERROR=ON -DAVSPEECH_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DAVSPEECH_BENCHMARKS=OFF
+               "-DCMAKE_CXX_FLAGS_DEBUG=-g1")
   # (and not the browser and WebAssembly tests: the WebAssembly face is not built with the
   # sanitizers, which check native code; the native half of the browser display is tested by
   # test_browser_display, the display model's native build by test_display_core)
@@ -27,7 +30,19 @@ if [ "${1:-}" = "--sanitize" ]; then
 fi
 
 bash deploy/install-deps.sh
-cmake -S . -B "$build_dir" "${cmake_flags[@]}" >/dev/null
-cmake --build "$build_dir" -j"$(nproc)"
+# Ninja for a new build tree (an existing one keeps the generator it was made with).
+generator=()
+if [ ! -f "$build_dir/CMakeCache.txt" ] && command -v ninja >/dev/null; then
+  generator=(-G Ninja)
+fi
+cmake -S . -B "$build_dir" "${generator[@]}" "${cmake_flags[@]}" >/dev/null
+# Each step's wall and CPU time (CPU of all its processes, children included), for docs/ci.md.
+TIMEFORMAT="run-tests: %R s wall, %U s user + %S s system CPU"
+echo "run-tests: building $build_dir"
+time cmake --build "$build_dir" -j"$(nproc)"
 cd "$build_dir"
-ctest --output-on-failure -j"$(nproc)" "${ctest_filter[@]}" "$@"
+echo "run-tests: testing in $build_dir"
+# Two slots per core: most tests wait on the audio clock (they play speech in real time)
+# and use little CPU. A test that keeps a core busy or bounds a time takes more slots, and
+# the few whose bounds are a few microseconds run alone (tests/CMakeLists.txt).
+time ctest --output-on-failure -j"$((2 * $(nproc)))" "${ctest_filter[@]}" "$@"

@@ -29,7 +29,7 @@ target_compile_definitions(avspeech_test_main PUBLIC
 set(included_libraries
   "#include \"client/net/" avspeech_client
   "#include \"client/core/" avspeech_client_core
-  "#include \"server/(audio|playback)/" avspeech_playback
+  "#include \"common/speech_engine/(audio|playback)/" avspeech_playback
   "#include \"server/(net|service)/" avspeech_server)
 # Program -> what in a test's source runs it.
 set(run_programs
@@ -103,5 +103,27 @@ foreach(script ${test_scripts})
   if(label_line)
     string(REPLACE "# ctest-labels: " "" labels "${label_line}")
     set_tests_properties(${name} PROPERTIES LABELS "${labels}")
+  endif()
+endforeach()
+
+# How many of CTest's slots a test takes (deploy/run-tests.sh runs `ctest -j` with two slots
+# per core, since most tests wait on the audio clock while speech plays in real time and use
+# little CPU). Two slots: a test that keeps a core busy (chromium, em++, the benchmarks' smoke
+# run, analyses that are slow under the sanitizers) or whose bounds are about a wall-clock
+# time (the gap between anchors of a flooded server, frame gaps under Xvfb). Alone: the
+# bounds of a few microseconds (a scheduled start, the time per evaluation of a motion model).
+# docs/ci.md has the figures behind these.
+set(two_slot_tests test_browser_page test_bench_smoke test_display_model_wasm test_hostile_clients
+  test_display_window test_lips_follow_sound test_clock_estimator test_acoustic_detector test_voice_coverage
+  test_package)
+set(lone_tests test_scheduled_start test_motion_models)
+foreach(name IN LISTS two_slot_tests)
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES PROCESSORS 2)
+  endif()
+endforeach()
+foreach(name IN LISTS lone_tests)
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES RUN_SERIAL TRUE)
   endif()
 endforeach()
