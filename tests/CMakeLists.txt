@@ -113,7 +113,7 @@ endforeach()
 # time (the gap between anchors of a flooded server, frame gaps under Xvfb). Alone: the
 # bounds of a few microseconds (a scheduled start, the time per evaluation of a motion model).
 # docs/ci.md has the figures behind these.
-set(two_slot_tests test_browser_page test_bench_smoke test_display_model_wasm test_hostile_clients
+set(two_slot_tests test_browser_page test_bench_smoke test_display_model_wasm test_hostile_clients test_server
   test_display_window test_lips_follow_sound test_clock_estimator test_acoustic_detector test_voice_coverage
   test_package)
 set(lone_tests test_scheduled_start test_motion_models)
