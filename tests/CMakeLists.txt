@@ -105,3 +105,38 @@ foreach(script ${test_scripts})
     set_tests_properties(${name} PROPERTIES LABELS "${labels}")
   endif()
 endforeach()
+
+# How many of CTest's slots a test takes (deploy/run-tests.sh runs `ctest -j` with two slots
+# per core, since most tests wait on the audio clock while speech plays in real time and use
+# little CPU). Two slots: a test that keeps a core busy (chromium, em++, the benchmarks' smoke
+# run, analyses that are slow under the sanitizers) or whose bounds are about a wall-clock
+# time (the gap between anchors of a flooded server, frame gaps under Xvfb). Alone: the
+# bounds of a few microseconds (a scheduled start, the time per evaluation of a motion model).
+# docs/ci.md has the figures behind these.
+set(two_slot_tests test_browser_page test_bench_smoke test_display_model_wasm test_hostile_clients test_server
+  test_display_window test_lips_follow_sound test_clock_estimator test_acoustic_detector test_voice_coverage
+  test_package)
+set(lone_tests test_scheduled_start test_motion_models)
+foreach(name IN LISTS two_slot_tests)
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES PROCESSORS 2)
+  endif()
+endforeach()
+foreach(name IN LISTS lone_tests)
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES RUN_SERIAL TRUE)
+  endif()
+endforeach()
+# The longest tests start first, so that none of them begins last and holds the run up
+# (a fresh build tree has no Testing/Temporary/CTestCostData.txt for CTest to order by).
+# COST is only an order: the seconds each took in the sanitizer run of a clean clone
+# (2026-12-24, docs/ci.md), the larger of its two runs for the browser and benchmark tests.
+set(test_costs test_streams 96 test_bench_smoke 64 test_fleet 63 test_python_stream 53 test_say_stream 45
+  test_hostile_clients 45 test_calibration 35 test_server 33 test_browser_page 32 test_lips_follow_sound 29
+  test_virtual_sink_clock 23 test_clock_estimator 21 test_display_model_wasm 21 test_package 22 test_web 21)
+while(test_costs)
+  list(POP_FRONT test_costs name cost)
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES COST ${cost})
+  endif()
+endwhile()
