@@ -15,6 +15,9 @@ packages=(
   libsdl2-dev libsdl2-ttf-dev libsdl2-image-dev fonts-dejavu-core
   catch2
   libmosquitto-dev
+  # the display engine reads the protocol's JSON with it: header-only, so the same parser
+  # compiles natively and to WebAssembly (client/engine/)
+  nlohmann-json3-dev
   # io_uring: the server sends a broadcast to all its clients in one system call
   liburing-dev
   # runtime sound and display for machines without hardware

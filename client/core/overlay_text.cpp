@@ -15,15 +15,16 @@ OverlayText overlay_text(const Frame& frame, const SpeechView& view, double fps)
         to = s.start;
         break;
       }
+    // The sentence's words, one space apart; the one heard is a run of its own.
     for (const auto& w : tl.words()) {
       if (w.start < from || w.start >= to) continue;
-      std::string& part = &w == frame.word ? t.word : (frame.word && w.start > frame.word->start) || (!frame.word && w.start > frame.position) ? t.after : t.before;
-      if (&part == &t.word) {
-        part = w.text;
-      } else {
-        if (!part.empty()) part += ' ';
-        part += w.text;
+      const bool heard = &w == frame.word, first = t.caption.empty();
+      if (!first && !heard && !t.caption.back().highlighted) {
+        t.caption.back().text += ' ' + w.text;
+        continue;
       }
+      if (heard && !first) t.caption.back().text += ' ';  // the space before the word heard
+      t.caption.push_back({first || heard ? w.text : ' ' + w.text, heard});
     }
     if (frame.phoneme) t.phoneme = frame.phoneme->is_pause() ? "(pause)" : "/" + frame.phoneme->ipa + "/";
     t.viseme = std::string(viseme_name(frame.viseme));

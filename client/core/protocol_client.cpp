@@ -1,18 +1,8 @@
 #include "client/core/protocol_client.hpp"
 
-#include <algorithm>
-
 #include "common/protocol_constants.hpp"
 
 namespace avspeech {
-namespace {
-
-// Clock requests remembered while their replies are awaited: more unanswered than this
-// means replies are being lost, and the oldest are given up.
-constexpr std::size_t kMaxUnansweredClockRequests = 16;
-
-}  // namespace
-
 v1::Envelope hello_message(v1::Role role, const std::string& name, const std::string& token) {
   v1::Envelope hello;
   hello.mutable_hello()->set_protocol_version(protocol::kVersion);
@@ -23,19 +13,18 @@ v1::Envelope hello_message(v1::Role role, const std::string& name, const std::st
 }
 
 ProtocolClient::ProtocolClient(Options options, Listener& listener)
-    : options_(std::move(options)), listener_(listener), decoder_(protocol::kMaxServerMessageBytes) {}
+    : options_(std::move(options)),
+      listener_(listener),
+      decoder_(protocol::kMaxServerMessageBytes),
+      clock_({.keep = options_.keep_clock, .warm_up = options_.warm_up_clock}) {}
 
 void ProtocolClient::connected(std::int64_t) {
   decoder_ = FrameDecoder(protocol::kMaxServerMessageBytes);
   output_.clear();
   welcomed_ = false;
-  warmed_up_ = false;
-  next_clock_ns_.reset();
-  unanswered_.clear();
   failure_.clear();
   if (options_.handshake) send(hello_message(options_.role, options_.name, options_.token));
-  // The first exchange goes with the hello: the estimate is ready by the welcome.
-  clock_due_ = options_.keep_clock;
+  clock_.connected();
 }
 
 void ProtocolClient::send(const v1::Envelope& message) {
@@ -51,32 +40,13 @@ std::uint64_t ProtocolClient::request(v1::Request request) {
   return e.request().id();
 }
 
-void ProtocolClient::tick(std::int64_t now_ns) {
-  if (next_clock_ns_ && now_ns >= *next_clock_ns_) {
-    clock_due_ = true;
-    next_clock_ns_.reset();
-  }
-}
-
-void ProtocolClient::append_clock_request(std::int64_t t1, bool warm_up) {
-  v1::Envelope request;
-  request.mutable_clock_request()->set_client_send_ns(t1);
-  send(request);
-  unanswered_.push_back({t1, warm_up});
-  while (unanswered_.size() > kMaxUnansweredClockRequests) unanswered_.pop_front();
-}
-
 void ProtocolClient::add_due_clock_request(std::int64_t now_ns) {
-  if (clock_due_ && options_.warm_up_clock && !warmed_up_) {
-    // Whatever waits goes first, with the warm-up; the real request is the next write.
-    warmed_up_ = true;
-    append_clock_request(now_ns, true);
-  } else if (clock_due_) {
-    clock_due_ = false;
-    warmed_up_ = false;
-    append_clock_request(now_ns, false);  // t1: the last moment before the write
-    if (options_.keep_clock) next_clock_ns_ = now_ns + listener_.next_clock_interval().count();
-  }
+  // Whatever waits goes first, with a warm-up; the real request is the next write.
+  const auto due = clock_.take_due(now_ns, [this] { return listener_.next_clock_interval(); });
+  if (!due) return;
+  v1::Envelope request;
+  request.mutable_clock_request()->set_client_send_ns(due->t1);
+  send(request);
 }
 
 std::string ProtocolClient::take_output(std::int64_t now_ns) {
@@ -121,12 +91,9 @@ bool ProtocolClient::received_message(std::string_view bytes, WireFormat format,
 }
 
 bool ProtocolClient::take_clock_reply(const v1::ClockReply& reply, std::int64_t received_ns) {
-  const auto sent = std::find_if(unanswered_.begin(), unanswered_.end(),
-                                 [&](const SentClockRequest& s) { return s.t1 == reply.client_send_ns(); });
-  if (sent == unanswered_.end()) return false;
-  const bool warm_up = sent->warm_up;
-  unanswered_.erase(unanswered_.begin(), std::next(sent));  // the server answers in order
-  if (!warm_up)
+  const auto warm_up = clock_.answer(reply.client_send_ns());
+  if (!warm_up) return false;
+  if (!*warm_up)
     listener_.on_clock_sample({reply.client_send_ns(), reply.server_receive_ns(), reply.server_send_ns(), received_ns});
   return true;
 }

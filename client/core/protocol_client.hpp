@@ -8,22 +8,19 @@
 // length or JSON lines); a message transport (WebSocket, client/net/websocket_connection.*)
 // carries one message per transport message, unframed: Options::framing says which.
 //
-// The clock exchange, as measured on loopback (docs/benchmarks.md, 2026-12-16): t1 is stamped
-// as the request is handed to the transport (take_output), t4 is the time the transport
-// gives with the bytes (the kernel's receive stamp where it has one), and every exchange is
-// preceded by a throw-away request in a write of its own, so that the real one goes down a
-// warm path (a first send after idling reached the server ~40 us later than one right after
-// another, which biased the offset by +15 us). Replies are matched to requests by t1: a
-// warm-up's reply is dropped, a reply to a request this client did not make is passed on.
+// The clock exchange (ClockExchange, clock_exchange.hpp: the warm-up, matching by t1): t1 is
+// stamped as the request is handed to the transport (take_output), t4 is the time the
+// transport gives with the bytes (the kernel's receive stamp where it has one). A warm-up's
+// reply is dropped, a reply to a request this client did not make is passed on.
 #include <chrono>
 #include <cstdint>
-#include <deque>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "avspeech/v1/protocol.pb.h"
+#include "client/core/clock_exchange.hpp"
 #include "common/clock_estimator.hpp"
 #include "common/framing.hpp"
 
@@ -83,7 +80,7 @@ class ProtocolClient {
   // Framing::messages: the same, as the messages to write one after another (the next call
   // comes once they are all written).
   std::vector<std::string> take_messages(std::int64_t now_ns);
-  bool has_output() const { return !output_.empty() || clock_due_; }
+  bool has_output() const { return !output_.empty() || clock_.due(); }
 
   // Queues a request with a fresh id; returns the id.
   std::uint64_t request(v1::Request request);
@@ -91,11 +88,11 @@ class ProtocolClient {
   // Framing::stream: bytes as they are; Framing::messages: one message as it is.
   void send_raw(std::string_view bytes) { output_.emplace_back(bytes); }
   // One clock exchange as soon as the transport writes (as well as any kept schedule).
-  void exchange_clock() { clock_due_ = true; }
+  void exchange_clock() { clock_.exchange_now(); }
 
   // Keeping the clock fed: when tick() is next due (nullopt: nothing scheduled).
-  std::optional<std::int64_t> next_tick_ns() const { return next_clock_ns_; }
-  void tick(std::int64_t now_ns);
+  std::optional<std::int64_t> next_tick_ns() const { return clock_.next_tick_ns(); }
+  void tick(std::int64_t now_ns) { clock_.tick(now_ns); }
 
   bool welcomed() const { return welcomed_; }
   const std::string& failure() const { return failure_; }
@@ -103,26 +100,17 @@ class ProtocolClient {
 
  private:
   void dispatch(const v1::Envelope& message, std::int64_t received_ns);
-  void append_clock_request(std::int64_t t1, bool warm_up);
   // Adds the clock request that is due, if one is (see take_output).
   void add_due_clock_request(std::int64_t now_ns);
   // True for a reply to one of our requests (a real one's goes to the listener).
   bool take_clock_reply(const v1::ClockReply& reply, std::int64_t received_ns);
-
-  struct SentClockRequest {
-    std::int64_t t1 = 0;
-    bool warm_up = false;
-  };
 
   Options options_;
   Listener& listener_;
   FrameDecoder decoder_;
   std::vector<std::string> output_;  // what waits to be written: framed (stream) or one message each
   bool welcomed_ = false;
-  bool clock_due_ = false;    // a clock exchange waits for take_output()
-  bool warmed_up_ = false;    // its warm-up has been handed out
-  std::optional<std::int64_t> next_clock_ns_;
-  std::deque<SentClockRequest> unanswered_;  // oldest first; replies overtaken are forgotten
+  ClockExchange clock_;
   std::uint64_t next_request_id_ = 1;
   std::string failure_;
 };

@@ -15,7 +15,8 @@ void TextOverlay::ensure_fonts(int height) {
   font_height_ = size;
   font_ = sdl::open_font(font_path_, size);
   small_font_ = sdl::open_font(font_path_, std::max(9, size * 2 / 3));
-  before_ = {}, word_ = {}, after_ = {}, phoneme_ = {}, status_ = {}, banner_ = {};
+  caption_.clear();
+  phoneme_ = {}, status_ = {}, banner_ = {};
 }
 
 TextOverlay::Cached& TextOverlay::text_texture(SDL_Renderer* renderer, Cached& slot, const std::string& text,
@@ -53,17 +54,23 @@ void TextOverlay::draw(SDL_Renderer* renderer, int width, int height, const Over
     const SDL_Rect r{0, y, width, h};
     SDL_RenderFillRect(renderer, &r);
   };
-  if (captions && !(text.before.empty() && text.word.empty() && text.after.empty())) {
-    const auto& a = text_texture(renderer, before_, text.before.empty() ? "" : text.before + " ", {235, 235, 235, 255}, font_.get());
-    const auto& b = text_texture(renderer, word_, text.word, {255, 214, 10, 255}, font_.get());
-    const auto& c = text_texture(renderer, after_, text.after.empty() ? "" : " " + text.after, {235, 235, 235, 255}, font_.get());
-    const int total = a.w + b.w + c.w, line = std::max({a.h, b.h, c.h, font_height_});
+  if (captions && !text.caption.empty()) {
+    if (caption_.size() < text.caption.size()) caption_.resize(text.caption.size());
+    int total = 0, line = font_height_;
+    for (std::size_t i = 0; i < text.caption.size(); ++i) {
+      const CaptionRun& run = text.caption[i];
+      const SDL_Color colour = run.highlighted ? SDL_Color{255, 214, 10, 255} : SDL_Color{235, 235, 235, 255};
+      const auto& c = text_texture(renderer, caption_[i], run.text, colour, font_.get());
+      total += c.w;
+      line = std::max(line, c.h);
+    }
     const int y = height - line * 2 - (status ? line : 0);
     band(y - line / 4, line + line / 2);
     int x = std::max(4, (width - total) / 2);
-    blit(a, x, y);
-    blit(b, x += a.w, y);
-    blit(c, x + b.w, y);
+    for (std::size_t i = 0; i < text.caption.size(); ++i) {
+      blit(caption_[i], x, y);
+      x += caption_[i].w;
+    }
   }
   int top = 0;
   if (!text.banner.empty()) {

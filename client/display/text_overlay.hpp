@@ -4,13 +4,12 @@
 // (calibration mode's instructions and display latency). Text is
 // rendered with SDL2_ttf and cached: a texture is made again only when its text changes.
 #include <string>
+#include <vector>
 
 #include "client/core/overlay_text.hpp"
 #include "client/display/sdl.hpp"
 
 namespace avspeech::display {
-
-
 
 class TextOverlay {
  public:
@@ -34,7 +33,8 @@ class TextOverlay {
   int font_height_ = 0;
   sdl::FontPtr font_, small_font_;
   SDL_Renderer* renderer_ = nullptr;  // textures belong to this renderer
-  Cached before_, word_, after_, phoneme_, status_, banner_;
+  std::vector<Cached> caption_;  // one per run of the caption
+  Cached phoneme_, status_, banner_;
 };
 
 }  // namespace avspeech::display

@@ -33,14 +33,21 @@ typedef struct avs_engine avs_engine;
 
 /* config_json: a JSON object; every key may be left out.
  *   "face":   the face as text (what avspeechd serves at GET /face/NAME and
- *             common/animation/face_text.hpp writes); absent: the built-in default face
+ *             common/animation/face_text.hpp writes); absent: data/faces/default.json,
+ *             found as every program finds its data files ($AVSPEECH_DATA, the installed
+ *             or the source tree's data/), in native builds; the WebAssembly build needs it
  *   "motion": the motion model's name ("coarticulation", "spring", "keyed", "step")
  *   "role":   "ROLE_DISPLAY" (default) or another Role name of the protocol
  *   "name":   the client name said in the hello; "token": the hello's token
  *   "kept_utterances": how many recent timelines the model keeps (default 8)
  *   "clock":  {"keep": true (exchange clocks at the estimator's cadence),
  *              "warm_up": true (a throw-away request before each exchange),
- *              and the clock estimator's options by their C++ names}
+ *              and the clock estimator's options (common/clock_estimator.hpp) by their C++
+ *              names with their unit: "window", "burst_samples", "burst_interval_ms",
+ *              "interval_ms", "unsettled_interval_ms", "settled_bound_us", "max_drift_ppm",
+ *              "drift_min_span_s", "drift_max_uncertainty_ppm", "slew_ppm",
+ *              "step_threshold_ms"}
+ * An unknown key is an error.
  * Never returns NULL: a bad configuration gives an engine whose avs_engine_error() says why
  * and whose other calls do nothing. */
 avs_engine* avs_engine_create(const char* config_json);
@@ -66,8 +73,8 @@ int avs_engine_receive(avs_engine* engine, const char* bytes, size_t length, int
  * exchange is two: the warm-up, then the real request). A message longer than capacity is
  * kept, nothing is copied, and its length is returned: call again with a larger buffer. */
 size_t avs_engine_take_outgoing(avs_engine* engine, int64_t now_local_ns, char* buffer, size_t capacity);
-/* The local instant at which take_outgoing will next have something (now or earlier: call it
- * now); INT64_MAX when nothing is scheduled. */
+/* The local instant at which take_outgoing will next have something: INT64_MIN when it has
+ * something now, INT64_MAX when nothing is scheduled. */
 int64_t avs_engine_next_wake_ns(const avs_engine* engine);
 
 /* Queues a request (the Request's JSON without its id, e.g. {"calibrate":{"clicks":3}}) with

@@ -178,7 +178,9 @@ AVS_EXPORT const char* avs_overlay_text(Handle* h, double fps) {
   std::string text;
   guarded(h, [&](web::BrowserDisplay& d) {
     const display::OverlayText t = display::overlay_text(d.frame(), d.view(), fps);
-    text = t.before + "\n" + t.word + "\n" + t.after + "\n" + t.phoneme + "\n" + t.viseme + "\n" + t.status;
+    std::string before, word, after;
+    for (const auto& run : t.caption) (run.highlighted ? word : word.empty() ? before : after) += run.text;
+    text = before + "\n" + word + "\n" + after + "\n" + t.phoneme + "\n" + t.viseme + "\n" + t.status;
   });
   return h ? hand_out(h, std::move(text)) : "";
 }

@@ -1,0 +1,60 @@
+#pragma once
+// The client's half of the clock exchange as a state machine of times alone (no messages,
+// sockets or protobuf), shared by every client: ProtocolClient (protobuf, the CLI, the
+// benchmarks) and the display engine (the protocol's JSON, every display). It says when a
+// request is due (the first with the hello, then as the estimator asks), hands out each
+// request's t1 with a throw-away warm-up before it, and matches replies to requests by t1.
+//
+// The warm-up, as measured on loopback (docs/benchmarks.md, 2026-12-16): a first send after
+// idling reached the server ~40 us later than one right after another, which biased the
+// offset by +15 us; so every exchange is preceded by a request in a write of its own, whose
+// reply is dropped, and the real one goes down a warm path.
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <optional>
+
+namespace avspeech {
+
+class ClockExchange {
+ public:
+  struct Options {
+    bool keep = false;     // a first exchange on connecting, then as next_interval says
+    bool warm_up = true;   // a throw-away request before each exchange
+  };
+  explicit ClockExchange(Options options) : options_(options) {}
+
+  // A fresh connection: forgets the last one's requests; with keep, the first exchange is due.
+  void connected();
+  // One exchange as soon as the transport writes (as well as any kept schedule).
+  void exchange_now() { due_ = true; }
+  // Keeping the clock: when tick() is next due (nullopt: nothing scheduled).
+  std::optional<std::int64_t> next_tick_ns() const { return next_ns_; }
+  void tick(std::int64_t now_ns);
+  bool due() const { return due_; }
+
+  struct Request {
+    std::int64_t t1 = 0;
+    bool warm_up = false;
+  };
+  // The request to write now, stamped `now_ns`, if one is due: the warm-up first (its own
+  // write), then, at the next call, the real one; after a real one, the next exchange is
+  // scheduled `next_interval()` later (with keep).
+  std::optional<Request> take_due(std::int64_t now_ns, const std::function<std::chrono::nanoseconds()>& next_interval);
+  // A reply echoing `t1`: nullopt if it answers no request of ours, else whether it answered
+  // a warm-up (whose reply is dropped). The server answers in order: requests before it are
+  // given up.
+  std::optional<bool> answer(std::int64_t t1);
+
+  const Options& options() const { return options_; }
+
+ private:
+  Options options_;
+  bool due_ = false;
+  bool warmed_up_ = false;  // the due exchange's warm-up has been handed out
+  std::optional<std::int64_t> next_ns_;
+  std::deque<Request> unanswered_;  // oldest first; replies overtaken are forgotten
+};
+
+}  // namespace avspeech
