@@ -1,48 +1,31 @@
-// The browser display's C++ half, natively (the same sources the page runs as WebAssembly):
-// the face reaches it as text without losing a bit; fed through its C interface as the
-// page feeds it (strings and doubles from the protocol's JSON), it shows what the native
-// display's core shows for the same messages, pose for pose; and it paints the native
-// renderer's pixels, byte for byte. Bad input through the C interface is an error it
-// reports, never a crash.
+// The display engine's C interface (client/engine/avspeech_engine.h), natively: the same
+// sources the browser runs as WebAssembly and Python loads as libavspeech_engine.so. The face
+// reaches it as text without losing a bit; fed the protocol's JSON messages, it shows what the
+// client core shows for the same messages, pose for pose, and captions the words as the
+// native overlay does, spaces and all; it paints the native renderer's pixels, byte for
+// byte. Bad input through the C interface is an error it reports, never a crash.
 // ctest-labels: unit;display;web
-// ctest-link: avspeech_browser_display;avspeech_face_render
+// ctest-link: avspeech_engine;avspeech_face_render
 // ctest-env: ASAN_OPTIONS=detect_leaks=0:halt_on_error=1
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "client/core/frame_composer.hpp"
+#include "client/core/overlay_text.hpp"
 #include "client/display/face_renderer.hpp"
-#include "client/web/browser_display.hpp"
+#include "client/engine/avspeech_engine.h"
 #include "common/animation/face_text.hpp"
 #include "common/data_files.hpp"
 
 using namespace avspeech;
-
-// The C interface (browser_exports.cpp), as the page's cwrap declarations see it.
-struct Handle;
-extern "C" {
-Handle* avs_create(const char* face_text, const char* motion);
-void avs_destroy(Handle* h);
-int avs_ok(Handle* h);
-const char* avs_error(Handle* h);
-void avs_connection(Handle* h, int state);
-void avs_clock_sample(Handle* h, double t1, double t2, double t3, double t4);
-int avs_anchor(Handle* h, double server_ns, double utterance, double position, double rate_millihertz,
-               const char* state, const char* reason);
-void avs_chunk_begin(Handle* h, double begin, double end, int final);
-void avs_chunk_phoneme(Handle* h, const char* ipa, double start, double duration, double closure);
-int avs_chunk_viseme(Handle* h, const char* viseme, double start, double duration, double phoneme);
-int avs_chunk_add(Handle* h, double utterance, int sample_rate);
-int avs_expression(Handle* h, const char* emotion, double intensity);
-const std::uint8_t* avs_frame(Handle* h, double local_ns, int width, int height);
-const char* avs_frame_log_line(Handle* h, double local_ns, int sample_rate);
-double avs_pose(Handle* h, int param);
-const std::uint8_t* avs_paint_pose(Handle* h, const double* pose, int width, int height);
-}
+using Json = nlohmann::json;
 
 namespace {
 
@@ -60,6 +43,63 @@ TimelineChunk three_phonemes() {
   c.phonemes = {{"m", 0, 2205, 0}, {"a", 2205, 2205, 0}, {"", 4410, 2205, 0}};
   c.visemes = {{Viseme::PP, 0, 2205, 0}, {Viseme::aa, 2205, 2205, 1}, {Viseme::sil, 4410, 2205, 2}};
   return c;
+}
+
+std::string config(const std::string& motion = "coarticulation") {
+  return Json{{"face", animation::face_text(default_face())}, {"motion", motion}}.dump();
+}
+
+int receive(avs_engine* e, const Json& message, std::int64_t at) {
+  const std::string text = message.dump();
+  return avs_engine_receive(e, text.data(), text.size(), at);
+}
+
+std::vector<std::string> outgoing(avs_engine* e, std::int64_t now) {
+  std::vector<std::string> out;
+  char buffer[4096];
+  for (std::size_t n; (n = avs_engine_take_outgoing(e, now, buffer, sizeof buffer)) > 0;) out.emplace_back(buffer, n);
+  return out;
+}
+
+// A welcome, then the engine's clock requests answered by a server whose clock is `offset`
+// ahead of this one, 300 ns after each was sent; the samples the native model gets the same.
+void welcome_and_clock(avs_engine* e, DisplayModel& native, std::int64_t offset) {
+  avs_engine_connected(e, 0);
+  native.on_connected();
+  REQUIRE(receive(e, {{"welcome", {{"protocolVersion", 1}, {"sampleRate", 22050}}}}, 1) == 0);
+  for (int i = 0; i < 8; ++i) {
+    const std::int64_t t1 = 1'000'000'000 + i * 1'000'000;
+    for (const std::string& m : outgoing(e, t1)) {
+      const Json sent = Json::parse(m);
+      if (!sent.contains("clockRequest")) continue;
+      const std::int64_t echoed = std::stoll(sent["clockRequest"]["clientSendNs"].get<std::string>());
+      REQUIRE(receive(e, {{"clockReply", {{"clientSendNs", std::to_string(echoed)},
+                                           {"serverReceiveNs", std::to_string(echoed + offset + 100)},
+                                           {"serverSendNs", std::to_string(echoed + offset + 200)}}}},
+                      echoed + 300) == 0);
+      native.add_clock_sample({echoed, echoed + offset + 100, echoed + offset + 200, echoed + 300});
+    }
+    avs_engine_next_wake_ns(e);
+  }
+}
+
+Json chunk_json(const TimelineChunk& c, UtteranceId utterance, int rate) {
+  Json phonemes = Json::array(), visemes = Json::array(), words = Json::array(), sentences = Json::array();
+  for (const auto& p : c.phonemes)
+    phonemes.push_back({{"ipa", p.ipa}, {"start", std::to_string(p.start)}, {"duration", std::to_string(p.duration)},
+                        {"closure", std::to_string(p.closure)}});
+  for (const auto& v : c.visemes)
+    visemes.push_back({{"viseme", std::string(viseme_name(v.viseme))}, {"start", std::to_string(v.start)},
+                       {"duration", std::to_string(v.duration)}, {"phoneme", v.phoneme}});
+  for (const auto& w : c.words)
+    words.push_back({{"text", w.text}, {"textBegin", w.text_begin}, {"textLength", w.text_length},
+                     {"start", std::to_string(w.start)}, {"duration", std::to_string(w.duration)}});
+  for (const auto& s : c.sentences)
+    sentences.push_back({{"textBegin", s.text_begin}, {"start", std::to_string(s.start)}, {"question", s.question}});
+  return {{"timeline",
+           {{"utterance", std::to_string(utterance)}, {"sampleRate", rate}, {"begin", std::to_string(c.begin)},
+            {"end", std::to_string(c.end)}, {"final", c.final}, {"phonemes", phonemes}, {"visemes", visemes},
+            {"words", words}, {"sentences", sentences}}}};
 }
 
 }  // namespace
@@ -87,69 +127,101 @@ TEST_CASE("a face text with an unknown key or a bad number is refused with its l
   CHECK_THROWS(animation::FaceModel(animation::face_parts_from_text(out_of_range), "text"));
 }
 
-TEST_CASE("fed through the C interface, the browser display shows what the native core shows") {
-  const std::string text = animation::face_text(default_face());
-  Handle* h = avs_create(text.c_str(), "coarticulation");
-  REQUIRE(avs_ok(h) == 1);
+TEST_CASE("fed the protocol's JSON, the engine shows what the client core shows, and says what it sends") {
+  avs_engine* e = avs_engine_create(config().c_str());
+  REQUIRE(std::string(avs_engine_error(e)) == "");
 
-  // The native display's core, fed the same messages.
+  // The client core, fed the same messages.
   DisplayModel native;
   const auto motion = animation::make_motion_model("coarticulation", default_face());
   const ExpressionLayer expression;
   const FrameComposer composer(*motion, expression);
 
-  // Server clock = local + 5 s; an anchor starting utterance 3 at server 10 s.
-  const double offset = 5e9;
-  avs_connection(h, 1);
-  native.on_connected();
-  for (int i = 0; i < 8; ++i) {
-    const double t1 = 1e9 + i * 1e6;
-    avs_clock_sample(h, t1, t1 + offset + 100, t1 + offset + 200, t1 + 300);
-    native.add_clock_sample({static_cast<std::int64_t>(t1), static_cast<std::int64_t>(t1 + offset + 100),
-                             static_cast<std::int64_t>(t1 + offset + 200), static_cast<std::int64_t>(t1 + 300)});
-  }
-  REQUIRE(avs_anchor(h, 10e9, 3, 0, 22050000, "PLAYBACK_PLAYING", "ANCHOR_STARTED") == 1);
-  AudioAnchor anchor;
-  anchor.server_time = from_ns(10'000'000'000);
-  anchor.utterance = 3;
-  anchor.rate_millihertz = 22'050'000;
-  anchor.state = PlaybackState::playing;
-  anchor.reason = AudioAnchor::Reason::started;
-  native.add_anchor(anchor);
+  // The hello first, then the first clock exchange: a warm-up, then the real request.
+  avs_engine_connected(e, 5);
+  const auto first = outgoing(e, 7);
+  REQUIRE(first.size() == 3);
+  CHECK(Json::parse(first[0])["hello"]["role"] == "ROLE_DISPLAY");
+  CHECK(Json::parse(first[1])["clockRequest"]["clientSendNs"] == "7");
+  CHECK(avs_engine_next_wake_ns(e) > 7);  // the next exchange is scheduled, not due
 
+  // Server clock = local + 5 s; an anchor starting utterance 3 at server 10 s.
+  welcome_and_clock(e, native, 5'000'000'000);
+  REQUIRE(receive(e, {{"anchor", {{"serverTimeNs", "10000000000"}, {"utterance", "3"}, {"rateMillihertz", "22050000"},
+                                  {"state", "PLAYBACK_PLAYING"}, {"reason", "ANCHOR_STARTED"}}}},
+                  2'000'000'000) == 0);
+  native.add_anchor({from_ns(10'000'000'000), 3, 0, 22'050'000, PlaybackState::playing, AudioAnchor::Reason::started});
   const TimelineChunk chunk = three_phonemes();
-  avs_chunk_begin(h, 0, 6615, 1);
-  for (const auto& p : chunk.phonemes) avs_chunk_phoneme(h, p.ipa.c_str(), p.start, p.duration, p.closure);
-  for (const auto& v : chunk.visemes)
-    REQUIRE(avs_chunk_viseme(h, std::string(viseme_name(v.viseme)).c_str(), v.start, v.duration, v.phoneme) == 1);
-  CHECK(avs_chunk_add(h, 3, 22050) == static_cast<int>(ChunkOutcome::started));
+  REQUIRE(receive(e, chunk_json(chunk, 3, 22050), 2'000'000'000) == 0);
+  CHECK(std::string(avs_engine_last_chunk_outcome(e)) == "started");
   CHECK(native.add_timeline(3, 22050, chunk) == ChunkOutcome::started);
 
   // Frames across the utterance: local 5.0 s is server 10.0 s, the utterance's start.
-  for (double local_ms = 4990; local_ms < 5320; local_ms += 16.7) {
-    const double local_ns = local_ms * 1e6;
-    REQUIRE(avs_frame(h, local_ns, 0, 0) == nullptr);  // composed, not painted
-    const auto view = native.view(local_from_ns(static_cast<std::int64_t>(local_ns)));
-    const Frame frame = composer.compose(view, local_ns * 1e-9);
+  const Json names = Json::parse(avs_engine_pose_names(e));
+  for (std::int64_t local_ms = 4990; local_ms < 5320; local_ms += 17) {
+    const std::int64_t local_ns = local_ms * 1'000'000;
+    const Json view = Json::parse(avs_engine_view_json(e, local_ns));
+    const Frame frame = composer.compose(native.view(local_from_ns(local_ns)), static_cast<double>(local_ns) * 1e-9);
     for (const auto p : animation::all_params())
-      CHECK(avs_pose(h, static_cast<int>(p)) == frame.pose[p]);
-    const std::string line = avs_frame_log_line(h, local_ns, 22050);
-    CHECK_THAT(line, Catch::Contains("\"viseme\":\"" + std::string(viseme_name(frame.viseme)) + "\""));
+      CHECK(view["pose"][std::string(animation::param_name(p))].get<double>() == frame.pose[p]);
+    CHECK(view["viseme"] == std::string(viseme_name(frame.viseme)));
+    CHECK(view["clock"]["ready"] == true);
+    const std::string line = avs_engine_frame_log_line(e, local_ns);
     CHECK_THAT(line, Catch::Contains("\"position\":" + std::to_string(frame.position) + ","));
   }
-  avs_destroy(h);
+  CHECK(names.size() == animation::kPoseParamCount);
+  avs_engine_destroy(e);
 }
 
-TEST_CASE("the browser display paints the native renderer's pixels") {
-  const std::string text = animation::face_text(default_face());
-  Handle* h = avs_create(text.c_str(), "coarticulation");
-  REQUIRE(avs_ok(h) == 1);
+TEST_CASE("the engine's caption is the native overlay's: the words heard around the highlighted one, spaces kept") {
+  // "The shop closes in ten minutes." with "in" heard, inside the sentence.
+  TimelineChunk c;
+  c.end = 6000;
+  c.final = true;
+  const char* words[] = {"The", "shop", "closes", "in", "ten", "minutes."};
+  for (std::uint32_t i = 0; i < 6; ++i) {
+    c.phonemes.push_back({"a", i * 1000, 1000, 0});
+    c.visemes.push_back({Viseme::aa, i * 1000, 1000, i});
+    c.words.push_back({words[i], i * 7, 3, i * 1000, 1000});
+  }
+  c.sentences = {{0, 0, false}};
+  avs_engine* e = avs_engine_create(config().c_str());
+  avs_engine_connected(e, 0);
+  REQUIRE(receive(e, {{"welcome", {{"sampleRate", 1000}}}}, 0) == 0);
+  REQUIRE(receive(e, chunk_json(c, 1, 1000), 0) == 0);
+  REQUIRE(receive(e, {{"anchor", {{"utterance", "1"}, {"position", "3500"}, {"state", "PLAYBACK_PAUSED"}}}}, 0) == 0);
+  const Json view = Json::parse(avs_engine_view_at_server_json(e, 0));
+  const Json caption = view["overlay"]["caption"];
+  REQUIRE(caption.size() == 3);
+  CHECK(caption[0] == Json{{"text", "The shop closes "}, {"highlighted", false}});
+  CHECK(caption[1] == Json{{"text", "in"}, {"highlighted", true}});
+  CHECK(caption[2] == Json{{"text", " ten minutes."}, {"highlighted", false}});
+  // The native display draws the runs of overlay_text for the same frame: the same ones.
+  UtteranceTimeline timeline(1, 1000);
+  timeline.append(c);
+  Frame frame;
+  frame.timeline = &timeline;
+  frame.position = 3500;
+  frame.state = PlaybackState::paused;
+  frame.word = timeline.word_at(3500);
+  const auto native = display::overlay_text(frame, SpeechView{}, 0).caption;
+  REQUIRE(native.size() == caption.size());
+  for (std::size_t i = 0; i < native.size(); ++i) {
+    CHECK(native[i].text == caption[i]["text"]);
+    CHECK(native[i].highlighted == caption[i]["highlighted"]);
+  }
+  avs_engine_destroy(e);
+}
+
+TEST_CASE("the engine paints the native renderer's pixels") {
+  avs_engine* h = avs_engine_create(config().c_str());
+  REQUIRE(std::string(avs_engine_error(h)) == "");
   display::OffscreenFace native(320, 240, display::look_of(default_face()));
   for (const Viseme v : {Viseme::sil, Viseme::PP, Viseme::aa, Viseme::ou, Viseme::FF}) {
     const animation::Pose& pose = default_face().viseme_pose(v);
     double values[animation::kPoseParamCount];
     for (const auto p : animation::all_params()) values[static_cast<std::size_t>(p)] = pose[p];
-    const std::uint8_t* pixels = avs_paint_pose(h, values, 320, 240);
+    const std::uint8_t* pixels = avs_engine_paint_pose(h, values, animation::kPoseParamCount, 320, 240);
     REQUIRE(pixels != nullptr);
     native.render(pose);
     std::size_t differing = 0;
@@ -158,7 +230,7 @@ TEST_CASE("the browser display paints the native renderer's pixels") {
     INFO("viseme " << viseme_name(v));
     CHECK(differing == 0);
   }
-  avs_destroy(h);
+  avs_engine_destroy(h);
 }
 
 TEST_CASE("painted over its last frame, the face is the whole paint's, byte for byte") {
@@ -198,30 +270,62 @@ TEST_CASE("painted over its last frame, the face is the whole paint's, byte for 
 }
 
 TEST_CASE("bad input through the C interface is reported, never a crash") {
-  Handle* bad = avs_create("viseme.XX.jaw 1\n", "coarticulation");
-  CHECK(avs_ok(bad) == 0);
-  CHECK_THAT(std::string(avs_error(bad)), Catch::Contains("unknown viseme"));
-  CHECK(avs_frame(bad, 0, 10, 10) == nullptr);
-  avs_destroy(bad);
+  avs_engine* bad = avs_engine_create(Json{{"face", "viseme.XX.jaw 1\n"}}.dump().c_str());
+  CHECK_THAT(std::string(avs_engine_error(bad)), Catch::Contains("unknown viseme"));
+  CHECK(avs_engine_frame(bad, 0, 10, 10) == nullptr);
+  CHECK(avs_engine_receive(bad, "{}", 2, 0) == -1);
+  avs_engine_destroy(bad);
+  for (const char* wrong : {"not json", "[1]", R"({"motion": "no such motion"})", R"({"colour": 1})",
+                            R"({"clock": {"window": -1}})", R"({"kept_utterances": 1e30})"}) {
+    avs_engine* e = avs_engine_create(wrong);
+    INFO(wrong);
+    CHECK(std::string(avs_engine_error(e)) != "");
+    avs_engine_destroy(e);
+  }
+  CHECK(std::string(avs_engine_error(nullptr)) != "");
+  CHECK(avs_engine_receive(nullptr, "{}", 2, 0) == -1);
 
-  const std::string text = animation::face_text(default_face());
-  Handle* h = avs_create(text.c_str(), "no such motion");
-  CHECK(avs_ok(h) == 0);
-  avs_destroy(h);
-
-  h = avs_create(text.c_str(), "spring");
-  REQUIRE(avs_ok(h) == 1);
-  CHECK(avs_anchor(h, 1, 1, 0, 22050000, "PLAYBACK_NONSENSE", "ANCHOR_STARTED") == 0);
-  CHECK_THAT(std::string(avs_error(h)), Catch::Contains("PLAYBACK_NONSENSE"));
-  CHECK(avs_expression(h, "EMOTION_BORED", 1) == 0);
-  avs_chunk_begin(h, 0, 100, 0);
-  CHECK(avs_chunk_viseme(h, "nonsense", 0, 100, 0) == 0);
+  avs_engine* h = avs_engine_create(config("spring").c_str());
+  REQUIRE(std::string(avs_engine_error(h)) == "");
+  avs_engine_connected(h, 0);
+  const auto refused = [&](const std::string& message, const char* why) {
+    INFO(message);
+    CHECK(avs_engine_receive(h, message.data(), message.size(), 0) == -1);
+    CHECK_THAT(std::string(avs_engine_error(h)), Catch::Contains(why));
+  };
+  refused("{\"welcome\": ", "not JSON");
+  refused("{}", "empty Envelope");
+  refused(R"({"anchor": {}, "timeline": {}})", "two messages");
+  refused(R"({"anchor": {"position": "99999999999999999999"}})", "outside its type");
+  refused(R"({"anchor": {"position": 1.5}})", "not an integer");
+  refused(R"({"anchor": {"utterance": -1}})", "outside its type");
+  refused(R"({"timeline": {"utterance": "1", "end": "100", "visemes": [{"viseme": "nonsense"}]}})", "unknown viseme");
+  CHECK(std::string(avs_engine_last_chunk_outcome(h)) == "invalid");
   // Items out of order: the model's rules refuse the chunk, the display goes on.
-  avs_chunk_phoneme(h, "a", 50, 50, 0);
-  avs_chunk_phoneme(h, "b", 0, 50, 0);
-  CHECK(avs_chunk_add(h, 1, 22050) == static_cast<int>(ChunkOutcome::invalid));
+  const std::string unsorted = R"({"timeline": {"utterance": "1", "sampleRate": 22050, "end": "100",
+      "phonemes": [{"ipa": "a", "start": "50", "duration": "50"}, {"ipa": "b", "duration": "50"}]}})";
+  CHECK(avs_engine_receive(h, unsorted.data(), unsorted.size(), 0) == 0);
+  CHECK(std::string(avs_engine_last_chunk_outcome(h)) == "invalid");
+  // An unknown state or emotion is the default one, as protobuf reads a newer peer's value.
+  const std::string odd = R"({"anchor": {"utterance": "1", "state": "PLAYBACK_NONSENSE"}})";
+  CHECK(avs_engine_receive(h, odd.data(), odd.size(), 0) == 0);
   double pose[animation::kPoseParamCount] = {};
-  CHECK(avs_paint_pose(h, pose, 0, 0) == nullptr);
-  CHECK(avs_frame(h, 1e9, 64, 48) != nullptr);
-  avs_destroy(h);
+  CHECK(avs_engine_paint_pose(h, pose, animation::kPoseParamCount, 0, 0) == nullptr);
+  CHECK(avs_engine_paint_pose(h, pose, 3, 10, 10) == nullptr);
+  CHECK(avs_engine_frame(h, std::numeric_limits<std::int64_t>::max(), 64, 48) != nullptr);
+  CHECK(avs_engine_view_json(h, std::numeric_limits<std::int64_t>::min())[0] == '{');
+  char tiny[4];
+  CHECK(avs_engine_take_outgoing(h, 0, tiny, sizeof tiny) > sizeof tiny);  // the hello, kept
+  CHECK(avs_engine_take_outgoing(h, 0, nullptr, 0) > sizeof tiny);
+  CHECK(avs_engine_request(h, "[]") == 0);
+  CHECK(avs_engine_request(h, R"({"getStatus": {}})") == 1);
+  // A refusal of the hello fails the connection until the next one.
+  refused(R"({"error": {"code": "ERROR_UNAUTHORIZED", "message": "wrong token"}})", "wrong token");
+  std::string last_event;
+  for (std::string e; !(e = avs_engine_next_event(h)).empty();) last_event = e;
+  CHECK_THAT(last_event, Catch::Contains("refused"));
+  refused(R"({"welcome": {}})", "failed");
+  avs_engine_connected(h, 0);
+  CHECK(avs_engine_receive(h, R"({"welcome": {}})", 15, 0) == 0);
+  avs_engine_destroy(h);
 }

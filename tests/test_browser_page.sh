@@ -7,6 +7,8 @@
 #     DAC really played at the instant the frame was for (its --truth-log), as the
 #     benchmark does for native displays, and against the timeline (the viseme heard);
 #   - it paints the native renderer's frames for the same poses;
+#   - the captions it draws are the native display's for the same frames
+#     (tests/web/captions_against_native.py), the spaces around the word heard included;
 #   - the control page speaks (queued, started, finished) and sets the expression;
 #   - it comes back by itself after the server restarts;
 #   - a display refused for a wrong token says so on the page.
@@ -22,8 +24,10 @@ fail=0
 out=$(mktemp -d /tmp/avspeech-browser.XXXXXX)
 server=""
 recorder=""
+json_recorder=""
 cleanup() {
   [ -n "$recorder" ] && kill "$recorder" 2>/dev/null || true
+  [ -n "$json_recorder" ] && kill "$json_recorder" 2>/dev/null || true
   [ -n "$server" ] && kill "$server" 2>/dev/null || true
   wait 2>/dev/null || true
   rm -rf "$out"
@@ -56,10 +60,15 @@ start_server 0 0 --truth-log "$out/truth.jsonl"
 /usr/bin/python3 "$AVSPEECH_SOURCE_DIR/bench/sync/record_timelines.py" --server "127.0.0.1:$tcp_port" \
   --out "$out/timelines.jsonl" --generated "$AVSPEECH_BUILD_DIR/client/python/generated" >> "$out/server.log" 2>&1 &
 recorder=$!
+/usr/bin/python3 "$web/record_json_timelines.py" "$tcp_port" "$out/timelines-json.jsonl" >> "$out/server.log" 2>&1 &
+json_recorder=$!
 node "$web/check_display.mjs" --phase speak --web-port "$web_port" --tcp-port "$tcp_port" --cli "$AVSPEECH_CLI" \
   --text-file "$out/text.txt" --out "$out" --native-frames "$out/native" --native-poses "$out/poses.tsv" || fail=1
-kill "$recorder"; wait "$recorder" 2>/dev/null || true; recorder=""
+kill "$recorder" "$json_recorder"; wait "$recorder" "$json_recorder" 2>/dev/null || true; recorder=""; json_recorder=""
 stop_server
+if [ -s "$out/browser-captions.json" ]; then
+  /usr/bin/python3 "$web/captions_against_native.py" "$AVSPEECH_BUILD_DIR/client/engine/libavspeech_engine.so" "$out" || fail=1
+fi
 if [ -s "$out/browser-frames.jsonl" ]; then
   /usr/bin/python3 - "$AVSPEECH_SOURCE_DIR/bench/sync" "$out" <<'EOF' || fail=1
 import json, sys, time

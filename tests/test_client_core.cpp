@@ -10,6 +10,7 @@
 #include "client/core/protocol_client.hpp"
 #include "common/framing.hpp"
 #include "common/protocol_constants.hpp"
+#include "common/timeline_proto.hpp"
 
 using namespace avspeech;
 
@@ -150,13 +151,40 @@ TEST_CASE("display model: what is heard, from the clock and the anchors") {
 TEST_CASE("display model: timelines, anchors and expressions from protocol messages") {
   DisplayModel model;
   model.on_connected();
+  model.add_clock_sample({0, 0, 0, 0});  // server time = local time
   v1::Envelope e;
   e.mutable_expression()->set_emotion(v1::EMOTION_SAD);
   e.mutable_expression()->set_intensity_percent(250);
   CHECK(apply(model, e));
-  model.add_clock_sample({0, 0, 0, 0});
   CHECK(model.view(local_from_ns(0)).expression.expression == animation::Expression::sad);
   CHECK(model.view(local_from_ns(0)).expression.intensity == 1.0);
+
+  // A timeline chunk goes into the model...
+  v1::Envelope timeline;
+  *timeline.mutable_timeline() = to_proto(chunk(0, 3), 5, 1000);
+  CHECK(apply(model, timeline));
+  REQUIRE(model.timeline(5));
+  CHECK(model.timeline(5)->covered_end() == 300);
+  CHECK(model.timeline(5)->sample_rate() == 1000);
+  // ...and so does an anchor: 1 kHz from sample 0 at server time 0, so 0.15 s is sample 150.
+  v1::Envelope anchor;
+  anchor.mutable_anchor()->set_utterance(5);
+  anchor.mutable_anchor()->set_rate_millihertz(1'000'000);
+  anchor.mutable_anchor()->set_state(v1::PLAYBACK_PLAYING);
+  anchor.mutable_anchor()->set_reason(v1::ANCHOR_STARTED);
+  CHECK(apply(model, anchor));
+  const SpeechView v = model.view(local_from_ns(150'000'000));
+  CHECK(v.reading.utterance == 5);
+  CHECK(v.reading.state == PlaybackState::playing);
+  CHECK(v.reading.position == Approx(150));
+  CHECK(v.timeline == model.timeline(5));
+  // A chunk whose values are outside the model (an unknown viseme) is taken and ignored.
+  v1::Envelope unknown = timeline;
+  unknown.mutable_timeline()->set_utterance(6);
+  unknown.mutable_timeline()->mutable_visemes(0)->set_viseme(static_cast<v1::Viseme>(99));
+  CHECK(apply(model, unknown));
+  CHECK(model.timeline(6) == nullptr);
+
   v1::Envelope other;
   other.mutable_result()->set_request_id(4);
   CHECK_FALSE(apply(model, other));

@@ -11,6 +11,7 @@
 #include "client/display/server_link.hpp"
 #include "client/net/server_connection.hpp"
 #include "common/anchor_proto.hpp"
+#include "common/proto_json.hpp"
 #include "common/data_files.hpp"
 #include "common/timeline_proto.hpp"
 #include "tests/support/bounds.hpp"
@@ -123,17 +124,20 @@ TEST_CASE("a paused or stopped utterance relaxes the mouth instead of freezing i
 }
 
 TEST_CASE("a view's timeline stays as it was while chunks arrive, and is copied only while a view holds it") {
-  SpeechState state;
-  state.on_connected();
-  state.add_clock_sample({1000, 1000, 1000, 1000});  // server clock = local clock
-  AudioAnchor started;
-  started.utterance = 7;
-  started.rate_millihertz = 1'000'000;  // 1 kHz
-  started.state = PlaybackState::playing;
-  started.reason = AudioAnchor::Reason::started;
-  v1::Envelope anchor;
-  *anchor.mutable_anchor() = to_proto(started);
-  state.on_message(anchor);
+  SpeechState state(face(), {});
+  state.connected(0);
+  const auto take = [&](const std::string& json) {
+    const auto taken = state.receive(json, 1000);
+    CHECK(taken.error == "");
+  };
+  take(R"({"welcome": {"protocolVersion": 1, "sampleRate": 1000}})");
+  // The engine's clock request, answered as from a server whose clock is this one.
+  std::optional<std::string> out;
+  while ((out = state.take_outgoing(1000)))
+    if (out->find("clockRequest") != std::string::npos)
+      take(R"({"clockReply": {"clientSendNs": "1000", "serverReceiveNs": "1000", "serverSendNs": "1000"}})");
+  // 1 kHz from server time 0
+  take(R"({"anchor": {"utterance": "7", "rateMillihertz": "1000000", "state": "PLAYBACK_PLAYING", "reason": "ANCHOR_STARTED"}})");
   const auto chunk = [](SampleIndex begin, SampleIndex end) {
     TimelineChunk c;
     c.begin = begin;
@@ -142,16 +146,16 @@ TEST_CASE("a view's timeline stays as it was while chunks arrive, and is copied 
     c.visemes = {{Viseme::aa, begin, end - begin, static_cast<std::uint32_t>(begin / 1000)}};
     v1::Envelope e;
     *e.mutable_timeline() = to_proto(c, 7, 1000);
-    return e;
+    return to_json_text(e, false);
   };
-  state.on_message(chunk(0, 1000));
+  take(chunk(0, 1000));
   const LocalTime at = local_from_ns(500'000'000);  // 0.5 s: sample 500
 
   SpeechView held = state.view(at);
   REQUIRE(held.timeline);
   CHECK(held.reading.utterance == 7);
   CHECK(held.timeline->covered_end() == 1000);
-  state.on_message(chunk(1000, 2000));  // arrives while the frame works with `held`
+  take(chunk(1000, 2000));  // arrives while the frame works with `held`
   CHECK(held.timeline->covered_end() == 1000);
   CHECK(held.timeline->phonemes().size() == 1);
   SpeechView later = state.view(at);
@@ -162,7 +166,7 @@ TEST_CASE("a view's timeline stays as it was while chunks arrive, and is copied 
   const UtteranceTimeline* address = later.timeline.get();
   held = {};
   later = {};
-  state.on_message(chunk(2000, 3000));
+  take(chunk(2000, 3000));
   const SpeechView now = state.view(at);
   CHECK(now.timeline->covered_end() == 3000);
   CHECK(now.timeline.get() == address);
@@ -173,8 +177,9 @@ TEST_CASE("the display's link follows the server's speech, and comes back after 
   const std::string address = "127.0.0.1:" + std::to_string(port);
   auto server = std::make_unique<test::ServerProcess>(std::vector<std::string>{"--listen", address});
   Logger log("test", LogLevel::warning);
-  SpeechState state;
-  ServerLink link({address, "", "test display", 100ms, 400ms}, state, log);
+  const ServerLink::Options options{address, "", "test display", 100ms, 400ms};
+  SpeechState state(face(), display_engine_config(options, "coarticulation"));
+  ServerLink link(options, state, log);
   const auto connected = [&] {
     const SpeechView v = state.view(local_now());
     return v.connection == ConnectionState::connected && v.clock_ready;

@@ -1,7 +1,9 @@
-// The C++ client core's DisplayModel against the recorded sessions (tests/sessions/*.jsonl:
-// what a display received from a real avspeechd, and what the server's virtual DAC played
-// when), checked as tests/sessions/check_sessions.py checks the Python client against the
-// same files:
+// The display engine through its C interface (client/engine/avspeech_engine.h, as every
+// display uses it) against the recorded sessions (tests/sessions/*.jsonl: what a display
+// received from a real avspeechd, and what the server's virtual DAC played when), fed the
+// messages as the display received them, in the protocol's JSON; checked as
+// tests/sessions/check_sessions.py checks them from Python and the browser's check from
+// WebAssembly:
 // 1. the stream as recorded: the server promises that an utterance's first chunk after a
 //    welcome begins at 0 and each later one where the last ended, so by the rules
 //    (docs/protocol.md section 7.1) the first is started, every other extended;
@@ -11,6 +13,7 @@
 // 3. the edits of tests/sessions/edits.json (a replayed chunk, a missed one, an overlap, a
 //    whole timeline again...), with the outcome of every chunk as the rules state it.
 // ctest-labels: unit
+// ctest-link: avspeech_engine;avspeech_common
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -29,8 +32,11 @@
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
-#include "client/core/display_model.hpp"
-#include "client/core/model_messages.hpp"
+#include <nlohmann/json.hpp>
+
+#include "avspeech/v1/protocol.pb.h"
+#include "client/engine/avspeech_engine.h"
+#include "common/timeline.hpp"
 
 using namespace avspeech;
 namespace fs = std::filesystem;
@@ -109,32 +115,45 @@ Session load(const fs::path& path) {
   return s;
 }
 
-const char* outcome_name(ChunkOutcome o) {
-  switch (o) {
-    case ChunkOutcome::started: return "started";
-    case ChunkOutcome::extended: return "extended";
-    case ChunkOutcome::repeated: return "repeated";
-    case ChunkOutcome::gap: return "gap";
-    case ChunkOutcome::invalid: return "invalid";
+// One engine, as a display holds it.
+class Engine {
+ public:
+  Engine() : e_(avs_engine_create("{}")) { REQUIRE(std::string(avs_engine_error(e_)) == ""); }
+  ~Engine() { avs_engine_destroy(e_); }
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+  avs_engine* get() const { return e_; }
+
+  // One message as received; the timeline outcome, if it was a timeline chunk.
+  std::string receive(const google::protobuf::Message& m, std::int64_t at) {
+    const std::string json = to_json(m);
+    avs_engine_receive(e_, json.data(), json.size(), at);
+    return avs_engine_last_chunk_outcome(e_);
   }
-  return "?";
-}
+  std::string add(const v1::TimelineChunk& chunk) {
+    v1::Envelope e;
+    *e.mutable_timeline() = chunk;
+    return receive(e, 0);
+  }
+  nlohmann::json heard_at(std::int64_t server_ns) {
+    return nlohmann::json::parse(avs_engine_view_at_server_json(e_, server_ns));
+  }
+  nlohmann::json timeline(UtteranceId utterance) {
+    return nlohmann::json::parse(avs_engine_timeline_json(e_, utterance));
+  }
 
-std::string add(DisplayModel& model, const v1::TimelineChunk& chunk) {
-  const auto t = timeline_of(chunk);
-  return t ? outcome_name(model.add_timeline(t->utterance, t->sample_rate, t->chunk)) : "invalid";
-}
+ private:
+  avs_engine* e_;
+};
 
-// One received message into the model, as a display's link feeds it; the timeline outcome.
-std::optional<std::string> feed(DisplayModel& model, const Received& r) {
+// One received message into the engine, as a display's link hands it; the timeline outcome.
+std::optional<std::string> feed(Engine& engine, const Received& r) {
   if (!r.message) {
-    model.on_disconnected();
+    avs_engine_disconnected(engine.get(), r.at_ns);
     return std::nullopt;
   }
-  const v1::Envelope& m = *r.message;
-  if (m.has_welcome()) model.on_connected();
-  if (m.has_timeline()) return add(model, m.timeline());
-  apply(model, m);
+  const std::string outcome = engine.receive(*r.message, r.at_ns);
+  if (r.message->has_timeline()) return outcome;
   return std::nullopt;
 }
 
@@ -186,14 +205,10 @@ std::vector<std::pair<std::optional<std::size_t>, v1::TimelineChunk>> expand(con
   return out;
 }
 
-using TimelineState = std::tuple<SampleIndex, bool, std::vector<std::tuple<std::string, SampleIndex, SampleIndex, SampleIndex>>,
-                                 std::vector<std::tuple<int, SampleIndex, SampleIndex, std::uint32_t>>>;
-std::optional<TimelineState> state_of(const std::shared_ptr<const UtteranceTimeline>& t) {
-  if (!t) return std::nullopt;
-  TimelineState s{t->covered_end(), t->finished(), {}, {}};
-  for (const auto& p : t->phonemes()) std::get<2>(s).emplace_back(p.ipa, p.start, p.duration, p.closure);
-  for (const auto& v : t->visemes()) std::get<3>(s).emplace_back(static_cast<int>(v.viseme), v.start, v.duration, v.phoneme);
-  return s;
+// What the engine knows of a timeline: its end, whether it is finished, its phonemes and visemes.
+nlohmann::json state_of(nlohmann::json timeline) {
+  if (!timeline.is_null()) timeline.erase("words");
+  return timeline;
 }
 
 std::vector<fs::path> session_files() {
@@ -206,7 +221,7 @@ std::vector<fs::path> session_files() {
 
 }  // namespace
 
-TEST_CASE("the client core follows the recorded sessions as the rules and the sound say") {
+TEST_CASE("the display engine follows the recorded sessions as the rules and the sound say") {
   const Struct edits = parse_struct([] {
     std::ifstream in(kSessions / "edits.json");
     return std::string(std::istreambuf_iterator<char>(in), {});
@@ -220,7 +235,8 @@ TEST_CASE("the client core follows the recorded sessions as the rules and the so
 
     // 1. The stream as recorded.
     {
-      DisplayModel model;
+      Engine model;
+      avs_engine_connected(model.get(), 0);
       std::map<UtteranceId, std::int64_t> known;  // the promised next begin, since the welcome
       int chunks = 0;
       for (const Received& r : s.stream) {
@@ -274,21 +290,25 @@ TEST_CASE("the client core follows the recorded sessions as the rules and the so
       }
       std::sort(instants.begin(), instants.end(), [](const Instant& a, const Instant& b) { return a.t < b.t; });
       REQUIRE(!instants.empty());
-      DisplayModel model;
+      Engine model;
+      avs_engine_connected(model.get(), 0);
       std::size_t next = 0;
       int wrong = 0;
       double worst = 0;
       for (const Instant& i : instants) {
         while (next < s.stream.size() && s.stream[next].at_ns <= i.t) feed(model, s.stream[next++]);
-        const SpeechView v = model.heard_at(from_ns(i.t));
-        const int rate = v.timeline ? v.timeline->sample_rate() : 22050;
-        const double off = std::abs(v.reading.position - i.position);
-        const bool known = v.timeline && (v.timeline->finished() || static_cast<double>(v.timeline->covered_end()) > i.position);
-        const bool right = v.reading.utterance == i.utterance && v.reading.state == PlaybackState::playing &&
+        const nlohmann::json v = model.heard_at(i.t);
+        const UtteranceId utterance = v["utterance"];
+        const double position = v["position"];
+        const nlohmann::json t = model.timeline(utterance);
+        const int rate = t.is_null() ? 22050 : t["sample_rate"].get<int>();
+        const double off = std::abs(position - i.position);
+        const bool known = !t.is_null() && (t["finished"] == true || t["covered_end"].get<double>() > i.position);
+        const bool right = utterance == i.utterance && v["state"] == "PLAYBACK_PLAYING" &&
                            off <= tolerance_ms * rate / 1000 && known;
-        if (v.reading.utterance == i.utterance) worst = std::max(worst, off);
+        if (utterance == i.utterance) worst = std::max(worst, off);
         if (!right && ++wrong <= 5)
-          UNSCOPED_INFO("at " << i.t << ": heard utterance " << v.reading.utterance << " at " << v.reading.position
+          UNSCOPED_INFO("at " << i.t << ": heard utterance " << utterance << " at " << position
                               << ", played " << i.utterance << " at " << i.position << (known ? "" : " (timeline missing)"));
       }
       UNSCOPED_INFO(s.name << ": " << instants.size() << " instants, worst " << worst << " samples");
@@ -302,13 +322,13 @@ TEST_CASE("the client core follows the recorded sessions as the rules and the so
       std::copy_if(recorded.begin(), recorded.end(), std::back_inserter(chunks),
                    [](const v1::TimelineChunk& c) { return c.end() > c.begin() || c.final(); });
       if (chunks.size() < 3 || chunks[0].begin() != 0) continue;
-      DisplayModel plain;
-      for (const auto& c : chunks) add(plain, c);
+      Engine plain;
+      for (const auto& c : chunks) plain.add(c);
       const auto expected_end = state_of(plain.timeline(key.second));
       for (const Value& edit_value : edits.fields().at("edits").list_value().values()) {
         const auto& edit = edit_value.struct_value().fields();
         INFO("utterance " << key.second << " (" << chunks.size() << " chunks): " << edit.at("name").string_value());
-        DisplayModel model;
+        Engine model;
         for (const Value& step_value : edit.at("feed").list_value().values()) {
           const auto& step = step_value.list_value().values();
           const std::string token = step[0].string_value(), outcome = step[1].string_value();
@@ -316,13 +336,13 @@ TEST_CASE("the client core follows the recorded sessions as the rules and the so
           for (const auto& [index, chunk] : expand(token, chunks, not_final)) {
             const std::string want = outcome != "recorded" ? outcome : index == 0u ? "started" : "extended";
             INFO(token << " [" << chunk.begin() << ", " << chunk.end() << ")");
-            CHECK(add(model, chunk) == want);
+            CHECK(model.add(chunk) == want);
           }
         }
         auto want_end = expected_end;
         const std::string end_rule = edit.count("end") ? edit.at("end").string_value() : "";
-        if (end_rule == "none") want_end.reset();
-        if (end_rule == "finished" && want_end) std::get<1>(*want_end) = true;
+        if (end_rule == "none") want_end = nullptr;
+        if (end_rule == "finished" && !want_end.is_null()) want_end["finished"] = true;
         CHECK(state_of(model.timeline(key.second)) == want_end);
       }
     }

@@ -1,6 +1,7 @@
 #include "client/core/frame_composer.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "common/saturating_time.hpp"
 
@@ -11,31 +12,35 @@ namespace {
 constexpr double kRelaxSeconds = 0.2;
 }  // namespace
 
-Frame FrameComposer::compose_at(const UtteranceTimeline* timeline, SampleIndex position, EmotionSetting emotion,
+Frame FrameComposer::compose_at(const UtteranceTimeline* timeline, double position, EmotionSetting emotion,
                                 double local_seconds) const {
+  // From the server's anchor: any int64 position and rate, so any double. Beyond 2^52
+  // samples (some 6,000 years of sound) every position is as far outside the timeline as
+  // the next; the motion models' arithmetic on it needs the headroom.
+  constexpr double kFar = static_cast<double>(SampleIndex{1} << 52);
+  position = std::isnan(position) ? 0.0 : std::clamp(position, -kFar, kFar);
+  // What is heard is looked up at the sample the position rounds to; the mouth moves on the
+  // fractional position itself (one conversion, to the motion models' seconds).
+  const SampleIndex sample = saturating_round(position);
   Frame f;
   f.timeline = timeline;
-  f.position = position;
+  f.position = sample;
   f.state = PlaybackState::playing;
   if (timeline) {
     f.utterance = timeline->id();
-    f.phoneme = timeline->phoneme_at(position);
-    f.viseme = timeline->viseme_at(position);
-    f.word = timeline->word_at(position);
+    f.phoneme = timeline->phoneme_at(sample);
+    f.viseme = timeline->viseme_at(sample);
+    f.word = timeline->word_at(sample);
   }
-  f.pose = expression_.apply(motion_.face(), motion_.evaluate(timeline, position), timeline, position, local_seconds,
-                             emotion);
+  const animation::Pose speech =
+      timeline ? motion_.evaluate_at(timeline, position / timeline->sample_rate()) : motion_.evaluate(nullptr, 0);
+  f.pose = expression_.apply(motion_.face(), speech, timeline, sample, local_seconds, emotion);
   return f;
 }
 
 Frame FrameComposer::compose(const SpeechView& view, double local_seconds) const {
   const AudioReading& r = view.reading;
-  // From the server's anchor: any int64 position and rate, so any double. Beyond 2^52
-  // samples (some 6,000 years of sound) every position is as far outside the timeline as
-  // the next; the motion models' arithmetic on it needs the headroom.
-  constexpr SampleIndex kFar = SampleIndex{1} << 52;
-  const SampleIndex position = std::clamp(saturating_round(r.position), -kFar, kFar);
-  Frame f = compose_at(view.timeline.get(), position, view.expression, local_seconds);
+  Frame f = compose_at(view.timeline.get(), r.position, view.expression, local_seconds);
   f.state = r.state;
   f.utterance = r.utterance;
   if (r.state == PlaybackState::playing || !view.timeline) return f;

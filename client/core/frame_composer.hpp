@@ -28,8 +28,9 @@ class FrameComposer {
 
   // `view` is for the instant the frame will be seen; `local_seconds` drives blinking.
   Frame compose(const SpeechView& view, double local_seconds) const;
-  // The frame for a given audio position of a timeline, as it is while playing.
-  Frame compose_at(const UtteranceTimeline* timeline, SampleIndex position, EmotionSetting emotion,
+  // The frame for a given audio position of a timeline (fractional samples: the mouth moves
+  // continuously between samples), as it is while playing.
+  Frame compose_at(const UtteranceTimeline* timeline, double position, EmotionSetting emotion,
                    double local_seconds) const;
 
  private:

@@ -37,14 +37,14 @@ target_link_libraries(avspeech_face_render
   PUBLIC avspeech_face_paint avspeech_common PkgConfig::SDL2 PkgConfig::SDL2_IMAGE PkgConfig::SDL2_TTF
   PRIVATE avspeech_warnings)
 
-# The display's side of the client core, without SDL: the speech state its two threads
-# share (a locked DisplayModel) and its network link (an AsyncConnection on a thread of its
-# own, with the calibration clicks). What a frame shows is the core's (client/core/).
+# The display's side of the display engine, without SDL: the speech state its two threads
+# share (a locked DisplayEngine, client/engine/) and its network link (a JsonLinesConnection
+# on a thread of its own, with the calibration clicks). What a frame shows is the engine's.
 add_library(avspeech_display_core STATIC
   server_link.cpp
   speech_state.cpp)
 target_include_directories(avspeech_display_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_display_core PUBLIC avspeech_client avspeech_client_core avspeech_display_model Threads::Threads
+target_link_libraries(avspeech_display_core PUBLIC avspeech_client avspeech_engine Threads::Threads
   PRIVATE avspeech_warnings)
 
 # avspeech-display: the window (or headless) frame loop.

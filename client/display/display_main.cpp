@@ -1,9 +1,9 @@
 // avspeech-display: a talking face that follows avspeechd's speech on every frame (see
-// frame_loop.hpp for what one frame does). The network thread (ServerLink) keeps the speech
-// state; the main thread draws.
+// frame_loop.hpp for what one frame does). The network thread (ServerLink) feeds the display
+// engine in the speech state (protocol, model, composition: client/engine/); the main thread
+// draws.
 #include <filesystem>
 
-#include "client/core/frame_composer.hpp"
 #include "client/display/display_options.hpp"
 #include "client/display/frame_loop.hpp"
 #include "client/display/screen.hpp"
@@ -16,20 +16,16 @@ using namespace avspeech;
 
 int run(const DisplayOptions& o, Logger& log) {
   const auto face_path = o.face.empty() ? find_data_file("faces/default.json", o.data_dir) : std::filesystem::path(o.face);
-  const animation::FaceModel face = animation::FaceModel::load(face_path);
-  const auto motion = animation::make_motion_model(o.motion, face);
-  const ExpressionLayer expression;
-  const FrameComposer composer(*motion, expression);
-  SpeechState state;
-  ServerLink link({.server = o.server,
-                   .token = o.token,
-                   .name = o.name,
-                   .calibration_clicks = o.calibrate ? o.calibration_clicks : 0u,
-                   .calibration_interval = std::chrono::milliseconds(o.calibration_interval_ms)},
-                  state, log);
-  const display::FaceLook look = display::look_of(face);
+  const ServerLink::Options link_options{.server = o.server,
+                                         .token = o.token,
+                                         .name = o.name,
+                                         .calibration_clicks = o.calibrate ? o.calibration_clicks : 0u,
+                                         .calibration_interval = std::chrono::milliseconds(o.calibration_interval_ms)};
+  SpeechState state(animation::FaceModel::load(face_path), display_engine_config(link_options, o.motion));
+  ServerLink link(link_options, state, log);
+  const display::FaceLook look = display::look_of(state.face());
   display::Screen screen(o, look, log);
-  display::FrameLoop(o, look, composer, state, screen, log).run();
+  display::FrameLoop(o, look, state.composer(), state, screen, log).run();
   return 0;
 }
 

@@ -1,23 +1,47 @@
 #include "client/display/server_link.hpp"
 
+#include "common/time.hpp"
+
 namespace avspeech {
 
 namespace asio = boost::asio;
+using engine::Json;
 
 namespace {
 
-AsyncConnection::Options connection_options(const ServerLink::Options& o) {
-  AsyncConnection::Options c;
-  c.server = o.server;
-  c.protocol.role = v1::ROLE_DISPLAY;
-  c.protocol.name = o.name;
-  c.protocol.token = o.token;
-  c.protocol.keep_clock = true;
-  c.retry = AsyncConnection::Retry{o.first_retry, o.max_retry};
-  return c;
+JsonLinesConnection::Options connection_options(const ServerLink::Options& o) {
+  return {.server = o.server, .first_retry = o.first_retry, .max_retry = o.max_retry};
+}
+
+// A uint64 field of the protocol's JSON (a string, as protobuf writes it, or a number).
+std::uint64_t id_of(const Json& object, const char* field) {
+  const auto it = object.find(field);
+  if (it == object.end()) return 0;
+  if (it->is_number_unsigned()) return it->get<std::uint64_t>();
+  if (it->is_string()) {
+    try {
+      return std::stoull(it->get<std::string>());
+    } catch (const std::exception&) {
+    }
+  }
+  return 0;
+}
+
+std::string text_of(const Json& object, const char* field) {
+  const auto it = object.find(field);
+  return it != object.end() && it->is_string() ? it->get<std::string>() : std::string();
 }
 
 }  // namespace
+
+engine::EngineConfig display_engine_config(const ServerLink::Options& options, std::string motion) {
+  engine::EngineConfig config;
+  config.motion = std::move(motion);
+  config.role = "ROLE_DISPLAY";
+  config.name = options.name;
+  config.token = options.token;
+  return config;
+}
 
 ServerLink::ServerLink(Options options, SpeechState& state, Logger& log)
     : options_(std::move(options)),
@@ -37,50 +61,57 @@ ServerLink::~ServerLink() {
 void ServerLink::on_connecting() {
   calibration_request_ = calibration_utterance_ = 0;
   calibration_timer_.cancel();
-  state_.on_connecting();
 }
 
-void ServerLink::on_welcome(const v1::Welcome& welcome) {
-  ++welcomes_;
-  state_.on_connected();
-  log_.info("connected to " + options_.server + " (\"" + welcome.server_name() + "\")");
-  request_calibration();
+bool ServerLink::on_message(std::string_view message, std::int64_t received_ns) {
+  const SpeechState::Taken taken = state_.receive(message, received_ns);
+  if (!taken.error.empty() && !taken.failed) log_.debug("a message from the server refused: " + taken.error);
+  for (const Json& event : taken.events) on_event(event);
+  if (taken.failed) log_.warn("server: " + taken.error);
+  return !taken.failed;
 }
 
-void ServerLink::on_refused(const v1::Error& error) { log_.warn("server: " + error.message()); }
+void ServerLink::on_event(const Json& event) {
+  if (const auto welcome = event.find("welcome"); welcome != event.end()) {
+    ++welcomes_;
+    connection_.reset_backoff();
+    log_.info("connected to " + options_.server + " (\"" + text_of(*welcome, "serverName") + "\")");
+    return request_calibration();
+  }
+  const auto message = event.find("message");
+  if (message == event.end()) return;  // a refusal: logged as the connection fails
+  const auto result = message->find("result"), error = message->find("error");
+  const Json* answer = result != message->end() ? &*result : error != message->end() ? &*error : nullptr;
+  if (answer && calibration_request_ != 0 && id_of(*answer, "requestId") == calibration_request_)
+    return on_calibration_answer(*message);
+  if (error != message->end()) return log_.warn("server: " + text_of(*error, "message"));
+  if (const auto anchor = message->find("anchor"); anchor != message->end()) on_calibration_anchor(*anchor);
+}
 
 void ServerLink::on_disconnected(const std::string& why, std::optional<std::chrono::milliseconds> retry_in) {
   calibration_timer_.cancel();
-  state_.on_disconnected();
+  state_.disconnected(to_ns(local_now()));
   log_.warn(why + (retry_in ? "; retrying in " + std::to_string(retry_in->count()) + " ms" : std::string()));
-}
-
-void ServerLink::on_message(const v1::Envelope& message) {
-  const bool answer = message.has_result() || message.has_error();
-  const std::uint64_t answers = message.has_result() ? message.result().request_id() : message.error().request_id();
-  if (answer && calibration_request_ != 0 && answers == calibration_request_) return on_calibration_answer(message);
-  if (message.has_error()) return log_.warn("server: " + message.error().message());
-  if (message.has_anchor()) on_calibration_anchor(message.anchor());
-  state_.on_message(message);
 }
 
 void ServerLink::request_calibration() {
   if (options_.calibration_clicks == 0 || options_.token.empty() || calibration_refused_) return;
-  v1::Request request;
-  request.mutable_calibrate()->set_clicks(options_.calibration_clicks);
-  request.mutable_calibrate()->set_interval_ms(static_cast<std::uint32_t>(options_.calibration_interval.count()));
-  calibration_request_ = connection_.request(std::move(request));
+  calibration_request_ = state_.request(
+      {{"calibrate", {{"clicks", options_.calibration_clicks}, {"intervalMs", options_.calibration_interval.count()}}}});
+  connection_.flush();
 }
 
-void ServerLink::on_calibration_answer(const v1::Envelope& message) {
+void ServerLink::on_calibration_answer(const Json& message) {
   calibration_request_ = 0;
-  if (message.has_error()) {
+  if (const auto error = message.find("error"); error != message.end()) {
     calibration_refused_ = true;
-    log_.warn("the server will not play calibration clicks for this display (" + message.error().message() +
+    log_.warn("the server will not play calibration clicks for this display (" + text_of(*error, "message") +
               "): waiting for `avspeech calibrate`");
     return;
   }
-  calibration_utterance_ = message.result().calibrate().utterance();
+  const Json& result = message.at("result");
+  const auto calibrate = result.find("calibrate");
+  calibration_utterance_ = calibrate != result.end() ? id_of(*calibrate, "utterance") : 0;
   log_.info("calibration clicks queued as utterance " + std::to_string(calibration_utterance_));
   // Clicks dropped from the queue (stop) before they were heard never get an anchor: ask
   // again once they are long overdue.
@@ -95,9 +126,11 @@ void ServerLink::on_calibration_answer(const v1::Envelope& message) {
   });
 }
 
-void ServerLink::on_calibration_anchor(const v1::AudioAnchor& anchor) {
-  if (calibration_utterance_ == 0 || anchor.utterance() != calibration_utterance_) return;
-  if (anchor.reason() != v1::ANCHOR_ENDED && anchor.reason() != v1::ANCHOR_STOPPED) return;
+void ServerLink::on_calibration_anchor(const Json& anchor) {
+  if (calibration_utterance_ == 0) return;
+  const AudioAnchor a = engine::anchor_from_json(anchor);  // (the engine took it: it reads)
+  if (a.utterance != calibration_utterance_) return;
+  if (a.reason != AudioAnchor::Reason::ended && a.reason != AudioAnchor::Reason::stopped) return;
   calibration_utterance_ = 0;
   calibration_timer_.cancel();
   request_calibration();  // queued now, it plays right after these clicks

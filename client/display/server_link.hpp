@@ -1,10 +1,11 @@
 #pragma once
-// The display's link to avspeechd: its own network thread, running an AsyncConnection
-// (client/net/: hello as a display, the clock exchange at the estimator's cadence with
-// kernel receive stamps and a warm-up, reconnection with backoff and jitter) whose news goes
-// into the SpeechState. In calibration mode with the control token it also keeps
-// calibration clicks coming: a new Calibrate request whenever the previous clicks have been
-// heard.
+// The display's link to avspeechd: its own network thread, running a JsonLinesConnection
+// (client/net/: the protocol's JSON lines with kernel receive stamps, reconnection with
+// backoff and jitter) that hands every message to the display engine in the SpeechState and
+// writes what the engine has to send (its hello as a display, the clock exchange at the
+// estimator's cadence with a warm-up). In calibration mode with the control token it also
+// keeps calibration clicks coming: a new Calibrate request whenever the previous clicks have
+// been heard.
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -15,16 +16,16 @@
 #include <boost/asio.hpp>
 
 #include "client/display/speech_state.hpp"
-#include "client/net/async_connection.hpp"
+#include "client/net/json_lines_connection.hpp"
 #include "common/log.hpp"
 
 namespace avspeech {
 
-class ServerLink : AsyncConnection::Listener {
+class ServerLink : JsonLinesConnection::Host {
  public:
   struct Options {
     std::string server = "127.0.0.1:5710";
-    std::string token;
+    std::string token;  // (said in the engine's hello: the engine config's token)
     std::string name = "avspeech-display";
     std::chrono::milliseconds first_retry{250};
     std::chrono::milliseconds max_retry{5000};
@@ -39,24 +40,24 @@ class ServerLink : AsyncConnection::Listener {
   ServerLink& operator=(const ServerLink&) = delete;
 
  private:
-  // AsyncConnection::Listener, on the network thread.
+  // JsonLinesConnection::Host, on the network thread.
   void on_connecting() override;
-  void on_welcome(const v1::Welcome& welcome) override;
-  void on_refused(const v1::Error& error) override;
-  void on_clock_sample(const ClockSample& sample) override { state_.add_clock_sample(sample); }
-  std::chrono::nanoseconds next_clock_interval() override { return state_.next_clock_interval(); }
-  void on_message(const v1::Envelope& message) override;
+  void on_open(std::int64_t now_ns) override { state_.connected(now_ns); }
+  bool on_message(std::string_view message, std::int64_t received_ns) override;
+  std::optional<std::string> take_message(std::int64_t now_ns) override { return state_.take_outgoing(now_ns); }
+  std::int64_t next_wake_ns() override { return state_.next_wake_ns(); }
   void on_disconnected(const std::string& why, std::optional<std::chrono::milliseconds> retry_in) override;
 
+  void on_event(const engine::Json& event);
   void request_calibration();
-  void on_calibration_answer(const v1::Envelope& message);
-  void on_calibration_anchor(const v1::AudioAnchor& anchor);
+  void on_calibration_answer(const engine::Json& message);
+  void on_calibration_anchor(const engine::Json& anchor);
 
   Options options_;
   SpeechState& state_;
   Logger& log_;
   boost::asio::io_context io_;
-  AsyncConnection connection_;
+  JsonLinesConnection connection_;
   boost::asio::steady_timer calibration_timer_;
   std::uint64_t calibration_request_ = 0;    // the Calibrate awaiting its answer
   std::uint64_t calibration_utterance_ = 0;  // the clicks queued or playing
@@ -64,5 +65,8 @@ class ServerLink : AsyncConnection::Listener {
   bool calibration_refused_ = false;
   std::thread thread_;
 };
+
+// The engine config for a display of these options (its role, name and token).
+engine::EngineConfig display_engine_config(const ServerLink::Options& options, std::string motion);
 
 }  // namespace avspeech

@@ -1,55 +1,57 @@
 #include "client/display/speech_state.hpp"
 
-#include "client/core/model_messages.hpp"
+#include <stdexcept>
 
 namespace avspeech {
 
-void SpeechState::on_connecting() {
+void SpeechState::connected(std::int64_t now_ns) {
   std::lock_guard lock(mutex_);
-  model_.on_connecting();
+  engine_.connected(now_ns);
 }
 
-void SpeechState::on_connected() {
+void SpeechState::disconnected(std::int64_t now_ns) {
   std::lock_guard lock(mutex_);
-  model_.on_connected();
+  engine_.disconnected(now_ns);
 }
 
-void SpeechState::on_disconnected() {
-  std::lock_guard lock(mutex_);
-  model_.on_disconnected();
-}
-
-void SpeechState::add_clock_sample(const ClockSample& sample) {
-  std::lock_guard lock(mutex_);
-  model_.add_clock_sample(sample);
-}
-
-std::chrono::nanoseconds SpeechState::next_clock_interval() const {
-  std::lock_guard lock(mutex_);
-  return model_.next_clock_interval();
-}
-
-void SpeechState::on_message(const v1::Envelope& message) {
-  if (!message.has_timeline()) {
-    std::lock_guard lock(mutex_);
-    apply(model_, message);
-    return;
+SpeechState::Taken SpeechState::receive(std::string_view message, std::int64_t received_ns) {
+  Taken taken;
+  engine::Json parsed;
+  try {
+    parsed = engine::DisplayEngine::parse(message);  // outside the lock
+  } catch (const std::invalid_argument& e) {
+    taken.error = e.what();
+    return taken;
   }
-  const auto t = timeline_of(message.timeline());  // decoded outside the lock
-  if (!t) return;
-  std::unique_lock lock(mutex_);
-  auto begun = model_.begin_timeline(t->utterance, t->sample_rate, t->chunk);
-  auto* extension = std::get_if<DisplayModel::Extension>(&begun);
-  if (!extension) return;  // applied in place, or ignored by the rules
-  lock.unlock();
-  if (DisplayModel::build(*extension) != ChunkOutcome::extended) return;
-  lock.lock();
-  model_.finish_timeline(std::move(*extension));
+  std::lock_guard lock(mutex_);
+  try {
+    engine_.receive(parsed, received_ns);
+  } catch (const std::invalid_argument& e) {
+    taken.error = e.what();
+  }
+  taken.failed = !engine_.failure().empty();
+  while (auto e = engine_.next_event()) taken.events.push_back(std::move(*e));
+  return taken;
+}
+
+std::optional<std::string> SpeechState::take_outgoing(std::int64_t now_ns) {
+  std::lock_guard lock(mutex_);
+  return engine_.take_outgoing(now_ns);
+}
+
+std::int64_t SpeechState::next_wake_ns() const {
+  std::lock_guard lock(mutex_);
+  return engine_.next_wake_ns();
+}
+
+std::uint64_t SpeechState::request(const engine::Json& request) {
+  std::lock_guard lock(mutex_);
+  return engine_.request(request);
 }
 
 SpeechView SpeechState::view(LocalTime local) const {
   std::lock_guard lock(mutex_);
-  return model_.view(local);
+  return engine_.view(local);
 }
 
 }  // namespace avspeech

@@ -143,9 +143,8 @@ std::int64_t DisplayEngine::next_wake_ns() const {
 }
 
 std::uint64_t DisplayEngine::request(const Json& request) {
-  const std::uint64_t id = next_request_id_++;
-  outgoing_.push_back(request_json(request, id));
-  return id;
+  outgoing_.push_back(request_json(request, next_request_id_));  // a refused one takes no id
+  return next_request_id_++;
 }
 
 }  // namespace avspeech::engine

@@ -1,23 +1,19 @@
-# The browser display's C++ half: the client core and the face painter behind a C interface
-# for the page's JavaScript (browser_exports.cpp). Built twice from the same sources: here,
-# natively, for the tests; and by emscripten into web/avspeech_face.{js,wasm}, which
-# avspeechd serves beside data/web/ (a separate CMake run of this source tree in
-# wasm/, configured with emcmake: see the EMSCRIPTEN branch of the top-level CMakeLists.txt).
-add_library(avspeech_browser_display STATIC browser_display.cpp browser_exports.cpp wire_names.cpp)
-target_include_directories(avspeech_browser_display PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_browser_display PUBLIC avspeech_display_model avspeech_face_paint PRIVATE avspeech_warnings)
-
+# The browser display's C++ half: the display engine (client/engine/, its C interface
+# avspeech_engine.h) compiled by emscripten into web/avspeech_face.{js,wasm}, which avspeechd
+# serves beside data/web/ (whose engine.js calls it); natively the tests check the same
+# engine through the same C interface. A separate CMake run of this source tree in wasm/,
+# configured with emcmake: see the EMSCRIPTEN branch of the top-level CMakeLists.txt.
 if(EMSCRIPTEN)
   add_executable(avspeech_face browser_entry.cpp)
-  target_link_libraries(avspeech_face PRIVATE avspeech_browser_display avspeech_warnings)
-  # An ES module exporting createFaceModule(); the C functions reached through cwrap; the
-  # memory grows with the canvas.
+  target_link_libraries(avspeech_face PRIVATE avspeech_engine avspeech_warnings)
+  # An ES module exporting createFaceModule(); the engine's C functions called as the
+  # module's exports, int64 as BigInt (WASM_BIGINT); the memory grows with the canvas.
   target_link_options(avspeech_face PRIVATE
     -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createFaceModule -sENVIRONMENT=web
-    -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0
-    "-sEXPORTED_RUNTIME_METHODS=[cwrap,HEAPU8,HEAPF64]" "-sEXPORTED_FUNCTIONS=[_main,_malloc,_free]")
-  # The exports live in a static library: keep every one of them.
-  target_link_options(avspeech_face PRIVATE "LINKER:--whole-archive" $<TARGET_FILE:avspeech_browser_display>
+    -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0 -sWASM_BIGINT=1
+    "-sEXPORTED_RUNTIME_METHODS=[UTF8ToString,HEAPU8,HEAPF64]" "-sEXPORTED_FUNCTIONS=[_main,_malloc,_free]")
+  # The C interface lives in a static library: keep every function of it.
+  target_link_options(avspeech_face PRIVATE "LINKER:--whole-archive" $<TARGET_FILE:avspeech_engine>
                       "LINKER:--no-whole-archive")
   return()
 endif()

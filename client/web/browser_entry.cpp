@@ -1,3 +1,3 @@
-// The WebAssembly module's entry: nothing runs at load; the page calls the functions of
-// browser_exports.cpp.
+// The WebAssembly module's entry: nothing runs at load; the page calls the display engine's
+// C interface (client/engine/avspeech_engine.h) through the module's exports.
 int main() { return 0; }

@@ -1,7 +1,85 @@
 // The control page (/control): speak plain text or SSML, stop, pause, resume, interrupt,
 // set the face's expression, and watch the server's status and events live. A control
 // client of the protocol like `avspeech say`, over the page's WebSocket.
-import { Connection } from "./protocol.js";
+import { Socket } from "./protocol.js";
+
+const PROTOCOL_VERSION = 1;
+
+// The control page's side of the protocol over a Socket: it says hello, answers requests by
+// id, and tells the page what the connection does.
+class Connection {
+  // handlers: onWelcome(welcome), onMessage(envelope), onState(text, connected),
+  // onRefused(error) -> true to stop retrying.
+  constructor({ role, name, token = "", handlers = {} }) {
+    Object.assign(this, { role, name, token, handlers });
+    this.nextId = 1;
+    this.pending = new Map();  // request id -> {resolve, reject}
+    this.welcomed = false;
+    this.socket = new Socket({
+      handlers: {
+        onOpen: () => {
+          this.welcomed = false;
+          this.send({ hello: { protocolVersion: PROTOCOL_VERSION, role: this.role, clientName: this.name, token: this.token } });
+        },
+        onMessage: (text) => {
+          let envelope;
+          try {
+            envelope = JSON.parse(text);
+          } catch (e) {
+            console.warn("avspeech: not JSON from the server", e);
+            return;
+          }
+          this.dispatch(envelope);
+        },
+        onClose: () => this.failAll("connection closed"),
+        onState: (text, connected) => { if (this.handlers.onState) this.handlers.onState(text, connected); },
+      },
+    });
+  }
+
+  connect() { this.socket.connect(); }
+  close() { this.socket.close(); }
+  send(envelope) { this.socket.send(JSON.stringify(envelope)); }
+
+  dispatch(envelope) {
+    if (envelope.welcome) {
+      this.welcomed = true;
+      this.socket.connected("connected to " + (envelope.welcome.serverName || "avspeechd"));
+      if (this.handlers.onWelcome) this.handlers.onWelcome(envelope.welcome);
+      return;
+    }
+    if (envelope.error && !this.welcomed) {
+      this.socket.state("refused: " + envelope.error.message, false);
+      if (this.handlers.onRefused && this.handlers.onRefused(envelope.error)) this.socket.close();
+      return;
+    }
+    const answer = envelope.result || envelope.error;
+    const id = answer && answer.requestId;
+    if (id && this.pending.has(id)) {
+      const { resolve, reject } = this.pending.get(id);
+      this.pending.delete(id);
+      if (envelope.result) resolve(envelope.result);
+      else reject(new Error(envelope.error.message || envelope.error.code));
+      return;
+    }
+    if (this.handlers.onMessage) this.handlers.onMessage(envelope);
+  }
+
+  // Sends a request (e.g. {speak: {text: "Hi"}}); resolves with its Result, rejects with its Error.
+  request(action) {
+    const id = String(this.nextId++);
+    return new Promise((resolve, reject) => {
+      if (!this.welcomed) return reject(new Error("not connected"));
+      this.pending.set(id, { resolve, reject });
+      this.send({ request: { id, ...action } });
+    });
+  }
+
+  failAll(why) {
+    for (const { reject } of this.pending.values()) reject(new Error(why));
+    this.pending.clear();
+  }
+}
 
 const $ = (id) => document.getElementById(id);
 const EMOTIONS = ["neutral", "happy", "sad", "angry", "fearful", "disgusted", "surprised"];

@@ -1,18 +1,19 @@
-// The browser display: the same face as avspeech-display, from the same C++ compiled to
-// WebAssembly (client/web/), drawn into a full-window canvas. This file is only the page's
-// transport and glue: it carries the protocol's JSON messages into the module (clock
-// exchanges, anchors, timeline chunks, expressions) and, on every animation frame, asks the
-// module for the frame seen at that instant of performance.now() and puts its pixels on the
-// canvas. Every rule (the clock estimate, the timeline's late-join rules, motion, expression,
-// drawing) is the module's.
+// The browser display: the same face as avspeech-display, from the same C++ display engine
+// compiled to WebAssembly (client/engine/, client/web/), drawn into a full-window canvas.
+// This file is only the page's host for the engine: a socket (in a worker, so that messages
+// are stamped as they arrive) hands each message to the engine with its stamp and sends what
+// the engine has to send; on every animation frame the engine gives the face seen at that
+// instant of performance.now(), and the overlay's text, which this page draws as it is
+// given. Every rule (the protocol, the clock estimate, the timeline's late-join rules,
+// motion, expression, drawing, the caption's words and spaces) is the engine's.
 //
 // URL parameters: face (default "default"), motion (default "coarticulation"), token,
 // name, captions=0|1, lipreading=0|1, status=0|1, latency_ms (how long after it is drawn a
 // frame is seen; default one frame), scale (canvas pixels per CSS pixel; default the
 // device's, at most 2). Keys as on the native display: c captions, l lip reading,
 // s status, f full screen.
-import { endpointUrl } from "./protocol.js";
-import createFaceModule from "./avspeech_face.js";
+import { endpointUrl, nowNs } from "./protocol.js";
+import { loadEngine } from "./engine.js";
 
 const params = new URLSearchParams(location.search);
 const flag = (name, otherwise) => (params.has(name) ? params.get(name) !== "0" : otherwise);
@@ -20,6 +21,7 @@ const shown = { captions: flag("captions", true), lipreading: flag("lipreading",
 const canvas = document.getElementById("face");
 const context = canvas.getContext("2d");
 const notice = document.getElementById("notice");
+const NEVER = (1n << 63n) - 1n;  // avs_engine_next_wake_ns: nothing scheduled
 
 // What the page exposes to its tests and the benchmark (window.avspeech).
 const page = {
@@ -41,106 +43,54 @@ function showNotice(text) {
 }
 
 async function start() {
-  const module = await createFaceModule();
-  const api = {
-    create: module.cwrap("avs_create", "number", ["string", "string"]),
-    ok: module.cwrap("avs_ok", "number", ["number"]),
-    error: module.cwrap("avs_error", "string", ["number"]),
-    connection: module.cwrap("avs_connection", null, ["number", "number"]),
-    clockSample: module.cwrap("avs_clock_sample", null, ["number", "number", "number", "number", "number"]),
-    nextClockMs: module.cwrap("avs_next_clock_interval_ms", "number", ["number"]),
-    anchor: module.cwrap("avs_anchor", "number", ["number", "number", "number", "number", "number", "string", "string"]),
-    chunkBegin: module.cwrap("avs_chunk_begin", null, ["number", "number", "number", "number"]),
-    chunkPhoneme: module.cwrap("avs_chunk_phoneme", null, ["number", "string", "number", "number", "number"]),
-    chunkViseme: module.cwrap("avs_chunk_viseme", "number", ["number", "string", "number", "number", "number"]),
-    chunkWord: module.cwrap("avs_chunk_word", null, ["number", "string", "number", "number", "number", "number"]),
-    chunkSentence: module.cwrap("avs_chunk_sentence", null, ["number", "number", "number", "number"]),
-    chunkMark: module.cwrap("avs_chunk_mark", null, ["number", "string", "number"]),
-    chunkAdd: module.cwrap("avs_chunk_add", "number", ["number", "number", "number"]),
-    expression: module.cwrap("avs_expression", "number", ["number", "string", "number"]),
-    frame: module.cwrap("avs_frame", "number", ["number", "number", "number", "number"]),
-    frameLogLine: module.cwrap("avs_frame_log_line", "string", ["number", "number", "number"]),
-    overlayText: module.cwrap("avs_overlay_text", "string", ["number", "number"]),
-    paintPose: module.cwrap("avs_paint_pose", "number", ["number", "number", "number", "number"]),
-  };
-
   const faceName = params.get("face") || "default";
   const faceResponse = await fetch("face/" + encodeURIComponent(faceName));
   if (!faceResponse.ok) throw new Error(`face "${faceName}": ${faceResponse.status} ${await faceResponse.text()}`);
-  const display = api.create(await faceResponse.text(), params.get("motion") || "coarticulation");
-  if (!api.ok(display)) throw new Error(api.error(display));
-
-  let sampleRate = 22050;
+  const engine = await loadEngine({ face: await faceResponse.text(), motion: params.get("motion") || "coarticulation",
+                                    name: params.get("name") || "browser display", token: params.get("token") || "" });
   let connectionText = "connecting";
-  let clockTimer = null;
-  const n = (v) => Number(v || 0);  // int64 fields are strings in the JSON mapping; absent is 0
+  let wakeTimer = null;
 
-  // The connection runs in a worker (connection_worker.js), so that clock replies are stamped
-  // as they arrive, whatever a frame is doing on this thread.
   const worker = new Worker("connection_worker.js", { type: "module" });
-  const sendClockRequest = () => worker.postMessage({ clock: true });
-  function scheduleClock() {
-    clearTimeout(clockTimer);
-    clockTimer = setTimeout(() => { sendClockRequest(); scheduleClock(); }, api.nextClockMs(display));
+  // Sends what the engine has to send now, and comes back when it next will.
+  function pump() {
+    clearTimeout(wakeTimer);
+    for (let text; (text = engine.takeOutgoing(nowNs())) !== null;) worker.postMessage({ send: text });
+    const next = engine.nextWakeNs();
+    if (next !== NEVER) wakeTimer = setTimeout(pump, Math.max(0, Number(next - nowNs()) / 1e6));
   }
-
-  function addChunk(chunk) {
-    api.chunkBegin(display, n(chunk.begin), n(chunk.end), chunk.final ? 1 : 0);
-    for (const p of chunk.phonemes || []) api.chunkPhoneme(display, p.ipa || "", n(p.start), n(p.duration), n(p.closure));
-    for (const v of chunk.visemes || []) api.chunkViseme(display, v.viseme || "sil", n(v.start), n(v.duration), n(v.phoneme));
-    for (const w of chunk.words || []) api.chunkWord(display, w.text || "", n(w.textBegin), n(w.textLength), n(w.start), n(w.duration));
-    for (const s of chunk.sentences || []) api.chunkSentence(display, n(s.textBegin), n(s.start), s.question ? 1 : 0);
-    for (const m of chunk.marks || []) api.chunkMark(display, m.name || "", n(m.position));
-    return api.chunkAdd(display, n(chunk.utterance), chunk.sampleRate || sampleRate);
-  }
-
-  const handlers = {
-    onOpen() { api.connection(display, 0); },
-    onWelcome(welcome) {
-      sampleRate = welcome.sampleRate || sampleRate;
-      page.connected = true;
-      api.connection(display, 1);
-      const expression = welcome.status && welcome.status.expression;
-      if (expression) api.expression(display, expression.emotion || "EMOTION_NEUTRAL", n(expression.intensityPercent) / 100);
-      sendClockRequest();
-      scheduleClock();
-    },
-    onMessage(envelope, receivedNs) {
-      if (envelope.clockReply) {
-        const r = envelope.clockReply;
-        api.clockSample(display, n(r.clientSendNs), n(r.serverReceiveNs), n(r.serverSendNs), receivedNs);
-      } else if (envelope.anchor) {
-        const a = envelope.anchor;
-        api.anchor(display, n(a.serverTimeNs), n(a.utterance), n(a.position), n(a.rateMillihertz),
-                   a.state || "PLAYBACK_STOPPED", a.reason || "ANCHOR_PERIODIC");
-      } else if (envelope.timeline) {
-        addChunk(envelope.timeline);
-      } else if (envelope.expression) {
-        const e = envelope.expression;
-        api.expression(display, e.emotion || "EMOTION_NEUTRAL", n(e.intensityPercent) / 100);
+  function takeNews() {
+    for (let news; (news = engine.nextEvent()) !== null;) {
+      if (news.welcome) {
+        page.connected = true;
+        worker.postMessage({ connected: "connected to " + (news.welcome.serverName || "avspeechd") });
+      } else if (news.refused) {
+        const error = news.refused;
+        showNotice("the server refused this display: " + (error.message || error.code) +
+                   (error.code === "ERROR_UNAUTHORIZED" ? " (add ?token=... to the address)" : ""));
+        // Retrying cannot change these.
+        if (error.code === "ERROR_UNAUTHORIZED" || error.code === "ERROR_VERSION_MISMATCH") worker.postMessage({ stop: true });
       }
-    },
-    onClose() {
-      page.connected = false;
-      clearTimeout(clockTimer);
-      api.connection(display, 2);
-    },
-    onRefused(error) {
-      showNotice("the server refused this display: " + (error.message || error.code) +
-                 (error.code === "ERROR_UNAUTHORIZED" ? " (add ?token=... to the address)" : ""));
-    },
-  };
+    }
+  }
   worker.onmessage = ({ data }) => {
-    if (data.open) handlers.onOpen();
-    else if (data.welcome) handlers.onWelcome(data.welcome);
-    else if (data.message) handlers.onMessage(data.message, data.receivedNs);
-    else if (data.close) handlers.onClose();
-    else if (data.state) connectionText = data.text;
-    else if (data.refused) handlers.onRefused(data.refused);
+    if (data.open) {
+      engine.connected(nowNs());
+      pump();
+    } else if (data.message !== undefined) {
+      if (engine.receive(data.message, data.receivedNs) !== 0) console.debug("avspeech: " + engine.error());
+      takeNews();
+      pump();
+    } else if (data.close) {
+      page.connected = false;
+      clearTimeout(wakeTimer);
+      engine.disconnected(nowNs());
+    } else if (data.state) {
+      connectionText = data.text;
+    }
   };
   worker.onerror = (e) => { page.error = "connection worker: " + e.message; showNotice(page.error); };
-  worker.postMessage({ start: { url: endpointUrl(), role: "ROLE_DISPLAY", name: params.get("name") || "browser display",
-                                token: params.get("token") || "", timeOriginMs: performance.timeOrigin } });
+  worker.postMessage({ start: { url: endpointUrl(), timeOriginMs: performance.timeOrigin } });
 
   // How long after it is drawn a frame is seen: one refresh by default (drawn now, shown at
   // the next), as on the native display; measured from the animation frames' spacing.
@@ -157,23 +107,23 @@ async function start() {
     }
   }
 
-  function drawOverlays(lines) {
-    const [before, word, after, phoneme, viseme, status] = lines.split("\n");
+  // The overlay as the engine lays it out: the caption's runs one after another, as given.
+  function drawOverlays({ caption, phoneme, viseme, status }) {
     const h = canvas.height, w = canvas.width;
     const size = Math.max(12, Math.round(h / 22));
     context.textBaseline = "alphabetic";
-    if (shown.captions && (before || word || after)) {
+    if (shown.captions && caption.length) {
       context.font = `${size}px sans-serif`;
-      const parts = [[before, "#ffffff"], [word, "#ffd75e"], [after, "#ffffff"]];
-      const total = parts.reduce((sum, [t]) => sum + context.measureText(t).width, 0);
+      const widths = caption.map((run) => context.measureText(run.text).width);
+      const total = widths.reduce((sum, width) => sum + width, 0);
       context.fillStyle = "rgba(0, 0, 0, 0.55)";
       context.fillRect(0, h - size * 2.2, w, size * 2.2);
       let x = Math.max(size / 2, (w - total) / 2);
-      for (const [text, colour] of parts) {
-        context.fillStyle = colour;
-        context.fillText(text, x, h - size * 0.8);
-        x += context.measureText(text).width;
-      }
+      caption.forEach((run, i) => {
+        context.fillStyle = run.highlighted ? "#ffd75e" : "#ffffff";
+        context.fillText(run.text, x, h - size * 0.8);
+        x += widths[i];
+      });
     }
     if (shown.lipreading && (phoneme || viseme)) {
       context.font = `bold ${size * 2}px sans-serif`;
@@ -195,18 +145,18 @@ async function start() {
     if (lastFrameMs) fps = 0.9 * fps + 0.1 * (1000 / Math.max(nowMs - lastFrameMs, 1));
     lastFrameMs = nowMs;
     fit();
-    const seenNs = Math.round((nowMs + (latencyMsGiven ?? framePeriodMs)) * 1e6);
+    const seenNs = BigInt(Math.round((nowMs + (latencyMsGiven ?? framePeriodMs)) * 1e6));
+    engine.setFrameRate(fps);
     const began = performance.now();
-    const pixels = api.frame(display, seenNs, canvas.width, canvas.height);
+    const pixels = engine.frame(seenNs, canvas.width, canvas.height);
     const tookMs = performance.now() - began;
     if (pixels) {
-      const bytes = new Uint8ClampedArray(module.HEAPU8.buffer, pixels, canvas.width * canvas.height * 4);
-      context.putImageData(new ImageData(bytes, canvas.width, canvas.height), 0, 0);
-      drawOverlays(api.overlayText(display, fps));
+      context.putImageData(new ImageData(pixels, canvas.width, canvas.height), 0, 0);
+      drawOverlays(engine.view(seenNs).overlay);
     }
     page.frames++;
     if (page.frameLog) {
-      page.frameLog.push(api.frameLogLine(display, seenNs, sampleRate));
+      page.frameLog.push(engine.frameLogLine(seenNs));
       page.frameTimesMs.push(tookMs);
     }
     requestAnimationFrame(frame);
@@ -214,14 +164,7 @@ async function start() {
 
   // A face painted for a given pose at a given size (for the test that compares it with the
   // native renderer's): the RGBA bytes as an array.
-  page.poseOf = (pose, width, height) => {
-    const values = new Float64Array(pose);
-    const at = module._malloc(values.byteLength);
-    module.HEAPF64.set(values, at / 8);
-    const pixels = api.paintPose(display, at, width, height);
-    module._free(at);
-    return Array.from(new Uint8Array(module.HEAPU8.buffer, pixels, width * height * 4));
-  };
+  page.poseOf = (pose, width, height) => Array.from(engine.framePose(pose, width, height));
 
   document.addEventListener("keydown", (e) => {
     if (e.key === "c") shown.captions = !shown.captions;

@@ -1,8 +1,9 @@
-// The avspeech protocol over a WebSocket (docs/protocol.md): one canonical-JSON Envelope per
-// text message, the same messages as on TCP. A Connection says hello, answers requests by
-// id, and reconnects with exponential backoff and jitter when the server goes away.
-
-export const PROTOCOL_VERSION = 1;
+// The avspeech protocol's transport in the browser (docs/protocol.md): one canonical-JSON
+// Envelope per WebSocket text message, the same messages as on TCP. A Socket only moves them:
+// each message that arrives is handed on with its receive stamp, taken before anything else,
+// and it reconnects with exponential backoff and jitter when the server goes away. What the
+// messages say is the display engine's (engine.js, the C++ engine compiled to WebAssembly)
+// or, on the control page, control.js's.
 
 // The WebSocket endpoint of the server that served this page.
 export function endpointUrl() {
@@ -10,113 +11,64 @@ export function endpointUrl() {
   return `${scheme}//${location.host}/ws`;
 }
 
-export class Connection {
-  // role: "ROLE_DISPLAY" or "ROLE_CONTROL"; handlers: onWelcome(welcome), onMessage(envelope,
-  // receivedNs), onState(text, connected), onRefused(error) -> true to stop retrying.
+// This page's steady clock in integer nanoseconds (performance.now(): monotonic, and to the
+// microsecond or better when the page is cross-origin isolated, as avspeechd serves it).
+export function nowNs() {
+  return BigInt(Math.round(performance.now() * 1e6));
+}
+
+export class Socket {
+  // handlers: onOpen(), onMessage(text, receivedNs), onClose(), onState(text, connected).
   // now: this page's clock in BigInt nanoseconds (a worker passes the page's, not its own).
-  constructor({ url = endpointUrl(), role, name, token = "", handlers = {}, now = nowNs }) {
-    Object.assign(this, { url, role, name, token, handlers, now });
+  constructor({ url = endpointUrl(), handlers = {}, now = nowNs }) {
+    Object.assign(this, { url, handlers, now });
     this.firstRetryMs = 250;
     this.maxRetryMs = 5000;
+    this.jitter = 0.2;  // each wait is the backoff times a random factor in [0.8, 1.2]
     this.retryMs = this.firstRetryMs;
-    this.nextId = 1;
-    this.pending = new Map();  // request id -> {resolve, reject}
     this.socket = null;
-    this.welcomed = false;
     this.stopped = false;
   }
 
   connect() {
     this.stopped = false;
-    this.welcomed = false;
     const socket = new WebSocket(this.url);
     this.socket = socket;
     this.state("connecting to " + this.url, false);
-    socket.onopen = () => {
-      this.send({ hello: { protocolVersion: PROTOCOL_VERSION, role: this.role, clientName: this.name,
-                           token: this.token } });
-      if (this.handlers.onOpen) this.handlers.onOpen();
-    };
+    socket.onopen = () => { if (this.handlers.onOpen) this.handlers.onOpen(); };
     socket.onmessage = (event) => {
       const receivedNs = this.now();  // t4 for a clock reply: before anything else
-      let envelope;
-      try {
-        envelope = JSON.parse(event.data);
-      } catch (e) {
-        console.warn("avspeech: not JSON from the server", e);
-        return;
-      }
-      this.dispatch(envelope, receivedNs);
+      if (typeof event.data === "string" && this.handlers.onMessage) this.handlers.onMessage(event.data, receivedNs);
     };
     socket.onclose = (event) => {
       if (socket !== this.socket) return;
-      this.failAll("connection closed");
       if (this.handlers.onClose) this.handlers.onClose();
       if (this.stopped) return;
-      const wait = Math.round(this.retryMs * (0.8 + 0.4 * Math.random()));
+      const wait = Math.round(this.retryMs * (1 - this.jitter + 2 * this.jitter * Math.random()));
       this.retryMs = Math.min(this.retryMs * 2, this.maxRetryMs);
       this.state(`disconnected (${event.code || "no answer"}); retrying in ${wait} ms`, false);
       this.retryTimer = setTimeout(() => this.connect(), wait);
     };
   }
 
+  // A welcome came: the next loss waits the first backoff again.
+  connected(text) {
+    this.retryMs = this.firstRetryMs;
+    this.state(text, true);
+  }
+
+  // For good (a refusal that retrying cannot change, or the page is done with it).
   close() {
     this.stopped = true;
     clearTimeout(this.retryTimer);
     if (this.socket) this.socket.close();
   }
 
-  dispatch(envelope, receivedNs) {
-    if (envelope.welcome) {
-      this.welcomed = true;
-      this.retryMs = this.firstRetryMs;
-      this.state("connected to " + (envelope.welcome.serverName || "avspeechd"), true);
-      if (this.handlers.onWelcome) this.handlers.onWelcome(envelope.welcome);
-      return;
-    }
-    if (envelope.error && !this.welcomed) {
-      this.state("refused: " + envelope.error.message, false);
-      if (this.handlers.onRefused && this.handlers.onRefused(envelope.error)) this.stopped = true;
-      return;
-    }
-    const answer = envelope.result || envelope.error;
-    const id = answer && answer.requestId;
-    if (id && this.pending.has(id)) {
-      const { resolve, reject } = this.pending.get(id);
-      this.pending.delete(id);
-      if (envelope.result) resolve(envelope.result);
-      else reject(new Error(envelope.error.message || envelope.error.code));
-      return;
-    }
-    if (this.handlers.onMessage) this.handlers.onMessage(envelope, receivedNs);
-  }
-
-  send(envelope) {
-    if (this.socket && this.socket.readyState === WebSocket.OPEN) this.socket.send(JSON.stringify(envelope));
-  }
-
-  // Sends a request (e.g. {speak: {text: "Hi"}}); resolves with its Result, rejects with its Error.
-  request(action) {
-    const id = String(this.nextId++);
-    return new Promise((resolve, reject) => {
-      if (!this.welcomed) return reject(new Error("not connected"));
-      this.pending.set(id, { resolve, reject });
-      this.send({ request: { id, ...action } });
-    });
-  }
-
-  failAll(why) {
-    for (const { reject } of this.pending.values()) reject(new Error(why));
-    this.pending.clear();
+  send(text) {
+    if (this.socket && this.socket.readyState === WebSocket.OPEN) this.socket.send(text);
   }
 
   state(text, connected) {
     if (this.handlers.onState) this.handlers.onState(text, connected);
   }
-}
-
-// This page's steady clock in integer nanoseconds (performance.now(): monotonic, and to the
-// microsecond or better when the page is cross-origin isolated, as avspeechd serves it).
-export function nowNs() {
-  return BigInt(Math.round(performance.now() * 1e6));
 }

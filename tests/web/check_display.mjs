@@ -66,12 +66,28 @@ async function speakPhase(browser) {
   check(colours > 20, `the canvas shows a face (${colours} colours sampled)`);
 
   await sleep(2000);  // the clock exchange's first burst settled, as for a display that was already watching
-  await page.evaluate(() => window.avspeech.startFrameLog());
+  await page.evaluate(() => {
+    window.avspeech.startFrameLog();
+    // The caption each logged frame drew, as the canvas was asked to draw it: every fillText
+    // in the caption's colours (white, the heard word yellow) since the frame before.
+    const drawn = { runs: [], frames: [] };
+    window.captionsDrawn = drawn.frames;
+    const fillText = CanvasRenderingContext2D.prototype.fillText;
+    CanvasRenderingContext2D.prototype.fillText = function (text, ...rest) {
+      if (this.fillStyle === "#ffffff" || this.fillStyle === "#ffd75e")
+        drawn.runs.push({ text, highlighted: this.fillStyle === "#ffd75e" });
+      return fillText.call(this, text, ...rest);
+    };
+    const log = window.avspeech.frameLog, push = log.push.bind(log);
+    log.push = (line) => { drawn.frames.push(drawn.runs); drawn.runs = []; return push(line); };
+  });
   const text = readFileSync(args["text-file"], "utf8").trim();
   await run(args.cli, ["say", text, "--wait", "--server", `127.0.0.1:${args["tcp-port"]}`]);
   await sleep(500);
-  const log = await page.evaluate(() => ({ ...window.avspeech.takeFrameLog(), timeOrigin: performance.timeOrigin }));
+  const log = await page.evaluate(() => ({ ...window.avspeech.takeFrameLog(), timeOrigin: performance.timeOrigin,
+                                           captions: window.captionsDrawn }));
   writeFileSync(`${args.out}/browser-frames.jsonl`, log.lines.join("\n") + "\n");
+  writeFileSync(`${args.out}/browser-captions.json`, JSON.stringify(log.captions));
   writeFileSync(`${args.out}/browser-origin.json`, JSON.stringify({ time_origin_ms: log.timeOrigin }));
   const frames = log.lines.map((l) => JSON.parse(l));
   const playing = frames.filter((f) => f.state === "playing");
