@@ -5,7 +5,7 @@
 
 #include <algorithm>
 
-#include "server/speech/timeline_builder.hpp"
+#include "common/speech_engine/synthesis/timeline_builder.hpp"
 #include "tests/support/test_support.hpp"
 
 using namespace avspeech;
@@ -125,6 +125,7 @@ class FakeAudio final : public SynthesizedAudio {
   }
   SampleIndex rise_start(SampleIndex, SampleIndex to, SampleIndex, double) const override { return to; }
   SampleIndex loudest(SampleIndex, SampleIndex to, SampleIndex) const override { return to; }
+  SampleIndex approach_start(SampleIndex, SampleIndex to, SampleIndex, double) const override { return to; }
 
  private:
   SampleIndex silent_from_;
