@@ -12,9 +12,19 @@ if(EMSCRIPTEN)
     -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createFaceModule -sENVIRONMENT=web
     -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0 -sWASM_BIGINT=1
     "-sEXPORTED_RUNTIME_METHODS=[UTF8ToString,HEAPU8,HEAPF64]" "-sEXPORTED_FUNCTIONS=[_main,_malloc,_free]")
+  # The same engine for node (a CommonJS module), for the tests that replay the recorded
+  # sessions through it (tests/sessions/check_sessions.mjs).
+  add_executable(avspeech_engine_node browser_entry.cpp)
+  target_link_libraries(avspeech_engine_node PRIVATE avspeech_engine avspeech_warnings)
+  target_link_options(avspeech_engine_node PRIVATE
+    -sMODULARIZE=1 -sEXPORT_NAME=createEngineModule -sENVIRONMENT=node -sNODEJS_CATCH_EXIT=0 -sNODEJS_CATCH_REJECTION=0
+    -sALLOW_MEMORY_GROWTH=1 -sWASM_BIGINT=1
+    "-sEXPORTED_RUNTIME_METHODS=[UTF8ToString,HEAPU8,HEAPF64]" "-sEXPORTED_FUNCTIONS=[_main,_malloc,_free]")
   # The C interface lives in a static library: keep every function of it.
-  target_link_options(avspeech_face PRIVATE "LINKER:--whole-archive" $<TARGET_FILE:avspeech_engine>
-                      "LINKER:--no-whole-archive")
+  foreach(module avspeech_face avspeech_engine_node)
+    target_link_options(${module} PRIVATE "LINKER:--whole-archive" $<TARGET_FILE:avspeech_engine>
+                        "LINKER:--no-whole-archive")
+  endforeach()
   return()
 endif()
 
@@ -40,6 +50,9 @@ if(AVSPEECH_WEB_FACE AND AVSPEECH_EMCMAKE AND NOT AVSPEECH_SANITIZE)
     INSTALL_COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/web
     COMMAND ${CMAKE_COMMAND} -E copy <BINARY_DIR>/client/web/avspeech_face.js <BINARY_DIR>/client/web/avspeech_face.wasm
             ${CMAKE_BINARY_DIR}/web/
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/web-node
+    COMMAND ${CMAKE_COMMAND} -E copy <BINARY_DIR>/client/web/avspeech_engine_node.js
+            <BINARY_DIR>/client/web/avspeech_engine_node.wasm ${CMAKE_BINARY_DIR}/web-node/
     BUILD_ALWAYS ON
     BUILD_BYPRODUCTS ${CMAKE_BINARY_DIR}/web/avspeech_face.js ${CMAKE_BINARY_DIR}/web/avspeech_face.wasm)
   install(FILES ${CMAKE_BINARY_DIR}/web/avspeech_face.js ${CMAKE_BINARY_DIR}/web/avspeech_face.wasm

@@ -14,6 +14,7 @@
 // s status, f full screen.
 import { endpointUrl, nowNs } from "./protocol.js";
 import { loadEngine } from "./engine.js";
+import createFaceModule from "./avspeech_face.js";
 
 const params = new URLSearchParams(location.search);
 const flag = (name, otherwise) => (params.has(name) ? params.get(name) !== "0" : otherwise);
@@ -42,15 +43,12 @@ function showNotice(text) {
   notice.hidden = !text;
 }
 
-async function start() {
-  const faceName = params.get("face") || "default";
-  const faceResponse = await fetch("face/" + encodeURIComponent(faceName));
-  if (!faceResponse.ok) throw new Error(`face "${faceName}": ${faceResponse.status} ${await faceResponse.text()}`);
-  const engine = await loadEngine({ face: await faceResponse.text(), motion: params.get("motion") || "coarticulation",
-                                    name: params.get("name") || "browser display", token: params.get("token") || "" });
-  let connectionText = "connecting";
+// The page's connection: a socket in a worker whose every message goes to the engine with
+// its stamp, and what the engine has to send goes back to it. Returns the socket's own words
+// about its state (for the status line while disconnected).
+function connect(engine) {
+  const connection = { text: "connecting" };
   let wakeTimer = null;
-
   const worker = new Worker("connection_worker.js", { type: "module" });
   // Sends what the engine has to send now, and comes back when it next will.
   function pump() {
@@ -86,59 +84,69 @@ async function start() {
       clearTimeout(wakeTimer);
       engine.disconnected(nowNs());
     } else if (data.state) {
-      connectionText = data.text;
+      connection.text = data.text;
     }
   };
   worker.onerror = (e) => { page.error = "connection worker: " + e.message; showNotice(page.error); };
   worker.postMessage({ start: { url: endpointUrl(), timeOriginMs: performance.timeOrigin } });
+  return connection;
+}
+
+function fit() {
+  const scale = params.has("scale") ? Number(params.get("scale")) : Math.min(window.devicePixelRatio || 1, 2);
+  const width = Math.max(1, Math.round(canvas.clientWidth * scale));
+  const height = Math.max(1, Math.round(canvas.clientHeight * scale));
+  if (canvas.width !== width || canvas.height !== height) {
+    canvas.width = width;
+    canvas.height = height;
+  }
+}
+
+// The overlay as the engine lays it out: the caption's runs one after another, as given.
+function drawOverlays({ caption, phoneme, viseme, status }, connectionText) {
+  const h = canvas.height, w = canvas.width;
+  const size = Math.max(12, Math.round(h / 22));
+  context.textBaseline = "alphabetic";
+  if (shown.captions && caption.length) {
+    context.font = `${size}px sans-serif`;
+    const widths = caption.map((run) => context.measureText(run.text).width);
+    const total = widths.reduce((sum, width) => sum + width, 0);
+    context.fillStyle = "rgba(0, 0, 0, 0.55)";
+    context.fillRect(0, h - size * 2.2, w, size * 2.2);
+    let x = Math.max(size / 2, (w - total) / 2);
+    caption.forEach((run, i) => {
+      context.fillStyle = run.highlighted ? "#ffd75e" : "#ffffff";
+      context.fillText(run.text, x, h - size * 0.8);
+      x += widths[i];
+    });
+  }
+  if (shown.lipreading && (phoneme || viseme)) {
+    context.font = `bold ${size * 2}px sans-serif`;
+    context.fillStyle = "rgba(20, 20, 40, 0.85)";
+    context.fillText(`${phoneme || " "}  ${viseme}`, size / 2, size * 2.5);
+  }
+  if (shown.status) {
+    context.font = `${Math.round(size * 0.6)}px monospace`;
+    context.fillStyle = "rgba(20, 20, 40, 0.75)";
+    // The overlay's status says connected or not; while not, the connection's own words
+    // say when it tries again.
+    context.fillText(page.connected ? status : `${status}: ${connectionText}`, size / 2, h - size * 2.6);
+  }
+}
+
+async function start() {
+  const faceName = params.get("face") || "default";
+  const faceResponse = await fetch("face/" + encodeURIComponent(faceName));
+  if (!faceResponse.ok) throw new Error(`face "${faceName}": ${faceResponse.status} ${await faceResponse.text()}`);
+  const engine = await loadEngine(createFaceModule, { face: await faceResponse.text(), motion: params.get("motion") || "coarticulation",
+                                                    name: params.get("name") || "browser display",
+                                                    token: params.get("token") || "" });
+  const connection = connect(engine);
 
   // How long after it is drawn a frame is seen: one refresh by default (drawn now, shown at
   // the next), as on the native display; measured from the animation frames' spacing.
   const latencyMsGiven = params.has("latency_ms") ? Number(params.get("latency_ms")) : null;
   let framePeriodMs = 1000 / 60, lastFrameMs = 0, fps = 0;
-
-  function fit() {
-    const scale = params.has("scale") ? Number(params.get("scale")) : Math.min(window.devicePixelRatio || 1, 2);
-    const width = Math.max(1, Math.round(canvas.clientWidth * scale));
-    const height = Math.max(1, Math.round(canvas.clientHeight * scale));
-    if (canvas.width !== width || canvas.height !== height) {
-      canvas.width = width;
-      canvas.height = height;
-    }
-  }
-
-  // The overlay as the engine lays it out: the caption's runs one after another, as given.
-  function drawOverlays({ caption, phoneme, viseme, status }) {
-    const h = canvas.height, w = canvas.width;
-    const size = Math.max(12, Math.round(h / 22));
-    context.textBaseline = "alphabetic";
-    if (shown.captions && caption.length) {
-      context.font = `${size}px sans-serif`;
-      const widths = caption.map((run) => context.measureText(run.text).width);
-      const total = widths.reduce((sum, width) => sum + width, 0);
-      context.fillStyle = "rgba(0, 0, 0, 0.55)";
-      context.fillRect(0, h - size * 2.2, w, size * 2.2);
-      let x = Math.max(size / 2, (w - total) / 2);
-      caption.forEach((run, i) => {
-        context.fillStyle = run.highlighted ? "#ffd75e" : "#ffffff";
-        context.fillText(run.text, x, h - size * 0.8);
-        x += widths[i];
-      });
-    }
-    if (shown.lipreading && (phoneme || viseme)) {
-      context.font = `bold ${size * 2}px sans-serif`;
-      context.fillStyle = "rgba(20, 20, 40, 0.85)";
-      context.fillText(`${phoneme || " "}  ${viseme}`, size / 2, size * 2.5);
-    }
-    if (shown.status) {
-      context.font = `${Math.round(size * 0.6)}px monospace`;
-      context.fillStyle = "rgba(20, 20, 40, 0.75)";
-      // The overlay's status says connected or not; while not, the connection's own words
-      // say when it tries again.
-      context.fillText(page.connected ? status : `${status}: ${connectionText}`, size / 2, h - size * 2.6);
-    }
-  }
-
   function frame() {
     const nowMs = performance.now();
     if (lastFrameMs) framePeriodMs = 0.9 * framePeriodMs + 0.1 * Math.min(nowMs - lastFrameMs, 100);
@@ -152,7 +160,7 @@ async function start() {
     const tookMs = performance.now() - began;
     if (pixels) {
       context.putImageData(new ImageData(pixels, canvas.width, canvas.height), 0, 0);
-      drawOverlays(engine.view(seenNs).overlay);
+      drawOverlays(engine.view(seenNs).overlay, connection.text);
     }
     page.frames++;
     if (page.frameLog) {
@@ -165,7 +173,6 @@ async function start() {
   // A face painted for a given pose at a given size (for the test that compares it with the
   // native renderer's): the RGBA bytes as an array.
   page.poseOf = (pose, width, height) => Array.from(engine.framePose(pose, width, height));
-
   document.addEventListener("keydown", (e) => {
     if (e.key === "c") shown.captions = !shown.captions;
     else if (e.key === "l") shown.lipreading = !shown.lipreading;

@@ -1,11 +1,10 @@
 // The display engine (client/engine/avspeech_engine.h) compiled to WebAssembly, as a
 // JavaScript object: the same C interface the native display and Python use, called through
 // the module's exports. Times are BigInt nanoseconds (the module is built with WASM_BIGINT,
-// so an int64 crosses as a BigInt, exactly); strings go in and out as UTF-8.
-import createFaceModule from "./avspeech_face.js";
-
-export async function loadEngine(config) {
-  const m = await createFaceModule();
+// so an int64 crosses as a BigInt, exactly); strings go in and out as UTF-8. `createModule`:
+// the module's factory (the page's avspeech_face.js; the tests' build for node).
+export async function loadEngine(createModule, config) {
+  const m = await createModule();
   const encoder = new TextEncoder();
   let outgoing = { at: m._malloc(64 * 1024), capacity: 64 * 1024 };
 
@@ -66,5 +65,10 @@ export async function loadEngine(config) {
       return new Uint8Array(m.HEAPU8.buffer, pixels, width * height * 4);
     },
     frameLogLine: (localNs) => string(m._avs_engine_frame_log_line(handle, localNs)),
+    // For replaying recorded sessions: the view at a server instant, what became of the last
+    // timeline chunk, and a timeline as the model knows it (null: none).
+    viewAtServer: (serverNs) => JSON.parse(string(m._avs_engine_view_at_server_json(handle, serverNs))),
+    lastChunkOutcome: () => string(m._avs_engine_last_chunk_outcome(handle)),
+    timeline: (utterance) => JSON.parse(string(m._avs_engine_timeline_json(handle, BigInt(utterance)))),
   };
 }
