@@ -146,14 +146,18 @@ async function start() {
   // How long after it is drawn a frame is seen: one refresh by default (drawn now, shown at
   // the next), as on the native display; measured from the animation frames' spacing.
   const latencyMsGiven = params.has("latency_ms") ? Number(params.get("latency_ms")) : null;
-  let framePeriodMs = 1000 / 60, lastFrameMs = 0, fps = 0;
+  let framePeriodMs = 1000 / 60, lastFrameMs = 0, fps = 0, lastSeenNs = 0n;
   function frame() {
     const nowMs = performance.now();
     if (lastFrameMs) framePeriodMs = 0.9 * framePeriodMs + 0.1 * Math.min(nowMs - lastFrameMs, 100);
     if (lastFrameMs) fps = 0.9 * fps + 0.1 * (1000 / Math.max(nowMs - lastFrameMs, 1));
     lastFrameMs = nowMs;
     fit();
-    const seenNs = BigInt(Math.round((nowMs + (latencyMsGiven ?? framePeriodMs)) * 1e6));
+    // Never before the last frame's instant: a frame soon after slow ones would otherwise be
+    // seen earlier than the one before it (the period's estimate falls faster than time goes).
+    let seenNs = BigInt(Math.round((nowMs + (latencyMsGiven ?? framePeriodMs)) * 1e6));
+    if (seenNs < lastSeenNs) seenNs = lastSeenNs;
+    lastSeenNs = seenNs;
     engine.setFrameRate(fps);
     const began = performance.now();
     const pixels = engine.frame(seenNs, canvas.width, canvas.height);
