@@ -74,7 +74,7 @@ const EngineEvent& only(const std::vector<EngineEvent>& out, const char* ipa) {
 TEST_CASE("repeated starts are dropped and starts pair with events one to one") {
   // "Papa": p's start at 0 (repeated twice, as eSpeak NG does when its queue was full), its
   // event (release) at 1080; ɑː starts and is heard at 1800.
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772, 1.5, 441});
   const Run r = run(a,
                     {{{start("p", Kind::stop, 0), start("p", Kind::stop, 0), start("p", Kind::stop, 0)},
                       {phoneme("p", 1080)}, 1103},
@@ -92,7 +92,7 @@ TEST_CASE("repeated starts are dropped and starts pair with events one to one") 
 }
 
 TEST_CASE("the same symbol twice in a row at different samples is two phonemes, not a repeat") {
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772, 1.5, 441});
   const Run r = run(a, {{{start("s", Kind::fricative, 100), start("s", Kind::fricative, 900)},
                          {phoneme("s", 100), phoneme("s", 1000)}, 1500}},
                     2000);
@@ -104,7 +104,7 @@ TEST_CASE("the same symbol twice in a row at different samples is two phonemes, 
 
 TEST_CASE("each class of sound starts where its rule says") {
   const RisingAudio audio(5400, 1700);
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772, 1.5, 441});
   // l aɪ: the vowel's onset transition starts 700 samples before its event, and the l's own
   // frames glide toward it from 1700: the vowel starts where its spectrum starts coming.
   // n ɪ: the vowel's start coincides with the nasal's; its sound rises out of the murmur at 5400.
@@ -126,7 +126,7 @@ TEST_CASE("each class of sound starts where its rule says") {
   CHECK(only(r.out, "f").sample == 6700);   // a fricative from its event (a short silence precedes it)
   CHECK(audio.calls == 1);
 
-  PhonemeAligner b({220, 3});
+  PhonemeAligner b({220, 3, 772, 1.5, 441});
   const Run v = run(b,
                     {{{start("U", Kind::vowel, 7000), start("d", Kind::voiced_stop, 8000), start("a", Kind::vowel, 9300)},
                       {phoneme("ʊ", 7000), phoneme("d", 8000), phoneme("æ", 9300)}, 10000}},
@@ -142,7 +142,7 @@ TEST_CASE("an m next to another nasal takes at least its minimum of their murmur
   // rises into the vowel at 1100: searched from one window (220) after the m's start, the
   // vowel starts at 1220 and the m has 220 samples; its minimum is 500, taken from the n.
   const RisingAudio audio(1100);
-  PhonemeAligner a({220, 3, 500});
+  PhonemeAligner a({220, 3, 500, 1.5, 441});
   const Run r = run(a,
                     {{{start("n", Kind::nasal, 0), start("m", Kind::nasal, 1000)},
                       {phoneme("n", 200), word(7, 4, 900), phoneme("m", 1000)}, 1500},
@@ -161,14 +161,14 @@ TEST_CASE("an m next to another nasal takes at least its minimum of their murmur
 
   // m n: the m first, too short; the n gives. A murmur shorter than twice the minimum is
   // halved. Two non-bilabial nasals (n ŋ) stay as they are.
-  PhonemeAligner b({220, 3, 500});
+  PhonemeAligner b({220, 3, 500, 1.5, 441});
   const Run mn = run(b,
                      {{{start("m", Kind::nasal, 0), start("n", Kind::nasal, 100), start("i", Kind::vowel, 700)},
                        {phoneme("m", 0), phoneme("n", 100), phoneme("i", 700)}, 1000}},
                      1200, nullptr);
   CHECK(only(mn.out, "m").sample == 0);
   CHECK(only(mn.out, "n").sample == 350);  // half of the 700 samples of murmur
-  PhonemeAligner c({220, 3, 500});
+  PhonemeAligner c({220, 3, 500, 1.5, 441});
   const Run nng = run(c,
                       {{{start("n", Kind::nasal, 0), start("N", Kind::nasal, 100), start("i", Kind::vowel, 700)},
                         {phoneme("n", 0), phoneme("ŋ", 100), phoneme("i", 700)}, 1000}},
@@ -189,7 +189,7 @@ TEST_CASE("a voiced stop before a pause is released at its burst, not searched i
     SampleIndex loudest(SampleIndex from, SampleIndex to, SampleIndex) const override { return std::clamp<SampleIndex>(1800, from, to); }
     SampleIndex approach_start(SampleIndex, SampleIndex to, SampleIndex, double) const override { return to; }
   } audio;
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772, 1.5, 441});
   const Run r = run(a,
                     {{{start("E", Kind::vowel, 0), start("d", Kind::voiced_stop, 1000), start("_", Kind::pause, 3000)},
                       {phoneme("ɛ", 0), phoneme("d", 1000), phoneme("", 3000)}, 3500}},
@@ -199,7 +199,7 @@ TEST_CASE("a voiced stop before a pause is released at its burst, not searched i
 }
 
 TEST_CASE("words, sentences and marks start with the phoneme after them") {
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772, 1.5, 441});
   // A word whose first sound is a stop: eSpeak NG reports the word at 500, its p's closure
   // starts at 400 (the mark of the stop comes before the word's event).
   const Run r = run(a, {{{start("@", Kind::vowel, 0), start("p", Kind::stop, 400), start("I", Kind::vowel, 900)},
@@ -217,7 +217,7 @@ TEST_CASE("words, sentences and marks start with the phoneme after them") {
 TEST_CASE("nothing handed out later lies before what settled() said") {
   const RisingAudio audio(2300);
   // Chunk by chunk, to know what each chunk emitted.
-  PhonemeAligner b({220, 3});
+  PhonemeAligner b({220, 3, 772, 1.5, 441});
   std::vector<EngineEvent> out;
   const std::vector<std::tuple<std::vector<PhonemeStart>, std::vector<EngineEvent>, SampleIndex>> chunks = {
       {{start("@", Kind::vowel, 0)}, {phoneme("ə", 0)}, 1000},
@@ -248,7 +248,7 @@ TEST_CASE("nothing handed out later lies before what settled() said") {
 }
 
 TEST_CASE("without starts (lost, or a generator that bypasses the hooks) events stay where they are") {
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772, 1.5, 441});
   const Run r = run(a, {{{start("p", Kind::stop, 0)}, {phoneme("p", 1080), phoneme("ɑː", 1800)}, 2206}}, 2500, nullptr,
                     true);
   REQUIRE(r.out.size() == 2);
@@ -259,7 +259,7 @@ TEST_CASE("without starts (lost, or a generator that bypasses the hooks) events 
 
 TEST_CASE("a liquid that glides toward its vowel from its first frame keeps its minimum") {
   const RisingAudio audio(0, 1000);  // the spectrum moves toward the vowel from the l's start on
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772, 1.5, 441});
   const Run r = run(a,
                     {{{start("l", Kind::liquid, 1000), start("aI", Kind::vowel, 2000)},
                       {phoneme("l", 1000), phoneme("aɪ", 2700)}, 3000}},
@@ -267,7 +267,7 @@ TEST_CASE("a liquid that glides toward its vowel from its first frame keeps its 
   CHECK(only(r.out, "l").sample == 1000);
   CHECK(only(r.out, "aɪ").sample == 1441);  // not 1000, where the l would vanish
 
-  PhonemeAligner b({220, 3});  // a liquid shorter than its minimum keeps eSpeak NG's vowel event
+  PhonemeAligner b({220, 3, 772, 1.5, 441});  // a liquid shorter than its minimum keeps eSpeak NG's vowel event
   const Run s = run(b,
                     {{{start("l", Kind::liquid, 1000), start("aI", Kind::vowel, 1200)},
                       {phoneme("l", 1000), phoneme("aɪ", 1300)}, 3000}},
@@ -276,7 +276,7 @@ TEST_CASE("a liquid that glides toward its vowel from its first frame keeps its 
 
   // ru "n ʲ i": eSpeak NG reports the palatalization as a liquid of its own that starts where
   // the vowel does; a lone modifier is no liquid, so the vowel keeps its start.
-  PhonemeAligner c({220, 3}, [](const std::string& ipa) { return ipa == "ʲ"; });
+  PhonemeAligner c({220, 3, 772, 1.5, 441}, [](const std::string& ipa) { return ipa == "ʲ"; });
   const Run p = run(c,
                     {{{start("n", Kind::nasal, 0), start("'", Kind::liquid, 1000), start("i", Kind::vowel, 1000)},
                       {phoneme("n", 900), phoneme("ʲ", 1000), phoneme("i", 1900)}, 3000}},
@@ -285,7 +285,7 @@ TEST_CASE("a liquid that glides toward its vowel from its first frame keeps its 
 }
 
 TEST_CASE("a start after its event is not that event's; eSpeak NG's unnamed sounds") {
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772, 1.5, 441});
   // ";" (a liquid eSpeak NG reports as "") shares its start with the vowel after it: it is
   // dropped. A vowel reported as "" (Russian's unstressed schwa) becomes ə.
   const Run r = run(a, {{{start("I2", Kind::vowel, 0), start(";", Kind::liquid, 1000), start("oU", Kind::vowel, 1000),
@@ -297,7 +297,7 @@ TEST_CASE("a start after its event is not that event's; eSpeak NG's unnamed soun
   CHECK(names == std::vector<std::string>{"ɪ", "oʊ", "ə"});
   CHECK(only(r.out, "oʊ").sample == 1000);
 
-  PhonemeAligner b({220, 3});
+  PhonemeAligner b({220, 3, 772, 1.5, 441});
   const Run late = run(b, {{{start("x", Kind::fricative, 900)}, {phoneme("s", 500), phoneme("x", 900)}, 1000}}, 1200);
   CHECK(b.unpaired_events() == 1);
   CHECK(late.out[0].sample == 500);
@@ -306,7 +306,7 @@ TEST_CASE("a start after its event is not that event's; eSpeak NG's unnamed soun
 
 TEST_CASE("a phoneme twice at one sample shares its start; an extra \"\" event gives back the start it took") {
   // Latin "ll": two l events at one sample, whose identical starts look like a repeat.
-  PhonemeAligner a({220, 3});
+  PhonemeAligner a({220, 3, 772, 1.5, 441});
   const Run r = run(a, {{{start("l", Kind::liquid, 100), start("l", Kind::liquid, 100), start("a", Kind::vowel, 500)},
                          {phoneme("l", 100), phoneme("l", 100), phoneme("a", 600)}, 1000}},
                     1200);
@@ -315,7 +315,7 @@ TEST_CASE("a phoneme twice at one sample shares its start; an extra \"\" event g
   CHECK(r.out[2].sample == 500);  // still paired in order: the vowel after l from its transition
 
   // Mandarin: a "" event with no start of its own before s., at s.'s start.
-  PhonemeAligner b({220, 3});
+  PhonemeAligner b({220, 3, 772, 1.5, 441});
   const Run m = run(b, {{{start("s.", Kind::fricative, 1000), start("i.", Kind::vowel, 2000)},
                          {phoneme("", 1000), phoneme("s.", 1200), phoneme("i.", 2000)}, 2500}},
                     3000);

@@ -33,12 +33,13 @@ namespace avspeech {
 
 class PhonemeAligner {
  public:
+  // The mapping's BoundaryRules (data/visemes/espeak-ipa.json), in samples.
   struct Rules {
-    SampleIndex rise_window = 220;  // samples
-    double rise_margin_db = 3;
-    SampleIndex bilabial_min_closure = 772;  // samples
-    double approach_margin_db = 1.5;
-    SampleIndex liquid_min = 441;  // samples
+    SampleIndex rise_window = 0;
+    double rise_margin_db = 0;
+    SampleIndex bilabial_min_closure = 0;
+    double approach_margin_db = 0;
+    SampleIndex liquid_min = 0;
   };
   // `is_modifier`: whether a phoneme name is a lone modifier with no sound of its own (ʲ),
   // which the timeline merges into its neighbour.
