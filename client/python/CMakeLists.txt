@@ -19,7 +19,7 @@ add_custom_target(avspeech_python_proto ALL DEPENDS ${outputs})
 # line (avspeech_cli.py), installed with the
 # generated code beside them; run as
 #   AVSPEECH_PYTHON_GENERATED=/usr/share/avspeech/python/generated python3 /usr/share/avspeech/python/avspeech_cli.py
-install(FILES avspeech_client.py avspeech_fleet.py README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python COMPONENT cli)
+install(FILES avspeech_client.py avspeech_engine.py avspeech_display.py avspeech_fleet.py README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python COMPONENT cli)
 install(PROGRAMS avspeech_cli.py DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python COMPONENT cli)
 install(DIRECTORY ${generated}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/python/generated COMPONENT cli
         FILES_MATCHING PATTERN "*.py")

@@ -114,12 +114,18 @@ class ProtocolError(Exception):
 
 
 class ServerError(Exception):
-    """The server answered with an Error message."""
+    """The server answered with an Error message: a pb.Error, or its JSON form (a dict, as the
+    display engine passes it on)."""
 
     def __init__(self, error):
-        self.code = pb.ErrorCode.Name(error.code) if error.code in pb.ErrorCode.values() else str(error.code)
-        self.message = error.message
-        self.request_id = error.request_id
+        if isinstance(error, dict):
+            self.code = str(error.get("code", "ERROR_UNSPECIFIED"))
+            self.message = error.get("message", "")
+            self.request_id = int(error.get("requestId", error.get("request_id", 0)))
+        else:
+            self.code = pb.ErrorCode.Name(error.code) if error.code in pb.ErrorCode.values() else str(error.code)
+            self.message = error.message
+            self.request_id = error.request_id
         super().__init__("%s: %s" % (self.code, self.message))
 
 
