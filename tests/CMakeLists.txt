@@ -9,6 +9,20 @@
 # AVSPEECH_DAEMON, AVSPEECH_CLI and AVSPEECH_DISPLAY macros, or test::ServerProcess).
 find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 
+# A Python process that loads the engine's library (client/python/avspeech_engine.py) from a
+# sanitized build needs the sanitizers' runtimes loaded first (LD_PRELOAD), since
+# /usr/bin/python3 is not linked with them; empty in a normal build.
+set(AVSPEECH_PYTHON_PRELOAD "")
+if(AVSPEECH_SANITIZE)
+  set(runtimes)
+  foreach(runtime libasan.so libubsan.so)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${runtime}
+                    OUTPUT_VARIABLE runtime_path OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND runtimes ${runtime_path})
+  endforeach()
+  string(JOIN ":" AVSPEECH_PYTHON_PRELOAD ${runtimes})
+endif()
+
 add_library(avspeech_test_main STATIC catch_main.cpp support/test_support.cpp support/server_process.cpp
   support/piped_process.cpp support/bounds.cpp support/process_stats.cpp
   support/mosquitto_broker.cpp)
@@ -22,7 +36,9 @@ target_compile_definitions(avspeech_test_main PUBLIC
   AVSPEECH_DAEMON="$<TARGET_FILE:avspeechd>"
   AVSPEECH_DISPLAY="$<TARGET_FILE:avspeech-display>"
   AVSPEECH_PYTHON_DIR="${PROJECT_SOURCE_DIR}/client/python"
-  AVSPEECH_PYTHON_GENERATED="${CMAKE_BINARY_DIR}/client/python/generated")
+  AVSPEECH_PYTHON_GENERATED="${CMAKE_BINARY_DIR}/client/python/generated"
+  AVSPEECH_ENGINE_LIBRARY="$<TARGET_FILE:avspeech_engine_shared>"
+  AVSPEECH_PYTHON_PRELOAD="${AVSPEECH_PYTHON_PRELOAD}")
 
 # Included folder -> the library that holds it (pairs: a regular expression on the
 # #include lines, then the library).
@@ -36,7 +52,8 @@ set(run_programs
   avspeechd "AVSPEECH_DAEMON|tests/support/server_process.hpp"
   avspeech "AVSPEECH_CLI"
   avspeech-display "AVSPEECH_DISPLAY"
-  avspeech_python_proto "AVSPEECH_PYTHON_GENERATED")
+  avspeech_python_proto "AVSPEECH_PYTHON_GENERATED"
+  avspeech_engine_shared "AVSPEECH_ENGINE_LIBRARY")
 
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(source ${test_sources})
@@ -82,7 +99,8 @@ endforeach()
 # Shell tests: every tests/test_*.sh, run with bash in the build directory, with the same
 # "# ctest-labels: a;b" and "# ctest-env: NAME=value" lines as the C++ tests and exit code 4
 # for skipped. They find the build through AVSPEECH_BUILD_DIR, AVSPEECH_SOURCE_DIR,
-# AVSPEECH_DAEMON, AVSPEECH_CLI and AVSPEECH_DISPLAY.
+# AVSPEECH_DAEMON, AVSPEECH_CLI, AVSPEECH_DISPLAY, AVSPEECH_ENGINE_LIBRARY and
+# AVSPEECH_PYTHON_PRELOAD (tests/scripts/python-host.sh uses it).
 file(GLOB test_scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.sh)
 foreach(script ${test_scripts})
   get_filename_component(name ${script} NAME_WE)
@@ -92,7 +110,9 @@ foreach(script ${test_scripts})
     AVSPEECH_SOURCE_DIR=${PROJECT_SOURCE_DIR}
     AVSPEECH_DAEMON=$<TARGET_FILE:avspeechd>
     AVSPEECH_CLI=$<TARGET_FILE:avspeech>
-    AVSPEECH_DISPLAY=$<TARGET_FILE:avspeech-display>)
+    AVSPEECH_DISPLAY=$<TARGET_FILE:avspeech-display>
+    AVSPEECH_ENGINE_LIBRARY=$<TARGET_FILE:avspeech_engine_shared>
+    AVSPEECH_PYTHON_PRELOAD=${AVSPEECH_PYTHON_PRELOAD})
   file(STRINGS ${script} env_line REGEX "^# ctest-env: ")
   if(env_line)
     string(REPLACE "# ctest-env: " "" extra_environment "${env_line}")

@@ -198,4 +198,11 @@ class Display:
                 self.welcome = event["welcome"]
             self._news.append(event)
         if outcome is not None:
-            self._news.append({"timeline": json.loads(line).get("timeline", {}), "outcome": outcome})
+            # (An outcome is only this line's if the line is a chunk: one that is not even JSON
+            # may leave the last chunk's outcome in place.)
+            try:
+                chunk = json.loads(line).get("timeline")
+            except (ValueError, AttributeError):
+                chunk = None
+            if isinstance(chunk, dict):
+                self._news.append({"timeline": chunk, "outcome": outcome})

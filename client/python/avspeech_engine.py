@@ -15,8 +15,9 @@ moves the bytes and says what time it is, as integer nanoseconds of time.monoton
     view = engine.view(time.monotonic_ns())    # what is heard and shown now, as a dict
 
 The library is found at $AVSPEECH_ENGINE_LIBRARY if set, else in the default build tree
-(../../build/client/engine from this file), else where the package installs it
-(PREFIX/lib/avspeech from PREFIX/share/avspeech/python)."""
+(../../build/client/engine from this file), else where the package installs it (PREFIX/lib,
+or its multiarch or lib64 form, from PREFIX/share/avspeech/python), else by the dynamic
+loader's own search."""
 
 import ctypes
 import json
@@ -40,29 +41,31 @@ class EngineError(Exception):
 
 
 def library_candidates():
-    """Where the library is looked for, in order."""
+    """The paths where the library is looked for, in order."""
     override = os.environ.get(LIBRARY_VARIABLE)
     if override:
         return [override]
     here = os.path.dirname(os.path.abspath(__file__))
     candidates = [os.path.join(here, "..", "..", "build", "client", "engine", LIBRARY_FILE)]
     # Installed: this file is PREFIX/share/avspeech/python/avspeech_engine.py and the library
-    # PREFIX/LIBDIR/avspeech/libavspeech_engine.so, LIBDIR as GNUInstallDirs chose it.
+    # PREFIX/LIBDIR/libavspeech_engine.so, LIBDIR as GNUInstallDirs chose it.
     prefix = os.path.join(here, "..", "..", "..")
     multiarch = sysconfig.get_config_var("MULTIARCH")
     for libdir in ["lib"] + ([os.path.join("lib", multiarch)] if multiarch else []) + ["lib64"]:
-        candidates.append(os.path.join(prefix, libdir, "avspeech", LIBRARY_FILE))
+        candidates.append(os.path.join(prefix, libdir, LIBRARY_FILE))
     return [os.path.normpath(c) for c in candidates]
 
 
 def find_library():
-    """The path of the first candidate that exists; EngineError naming them all if none does."""
+    """The first candidate that exists, else the bare file name (for the dynamic loader's
+    search), unless $AVSPEECH_ENGINE_LIBRARY names a file that is not there."""
     candidates = library_candidates()
     for path in candidates:
         if os.path.isfile(path):
             return path
-    raise EngineError("no %s at %s (build the avspeech_engine target, or set %s to the library's path)"
-                      % (LIBRARY_FILE, ", ".join(candidates), LIBRARY_VARIABLE))
+    if os.environ.get(LIBRARY_VARIABLE):
+        raise EngineError("no engine library at %s (set by %s)" % (candidates[0], LIBRARY_VARIABLE))
+    return LIBRARY_FILE
 
 
 # The C interface, function by function: (restype, argtypes).
@@ -95,13 +98,16 @@ _loaded = {}  # path -> CDLL, so that every Engine of a process shares one copy
 def load_library(path=None):
     """The engine's library (at `path`, else find_library()) with every function's C types
     declared. Raises EngineError if it cannot be loaded or lacks a function."""
-    path = os.path.abspath(path or find_library())
+    path = path or find_library()
+    if os.sep in path:
+        path = os.path.abspath(path)
     if path in _loaded:
         return _loaded[path]
     try:
         library = ctypes.CDLL(path)
     except OSError as e:
-        raise EngineError("cannot load %s: %s" % (path, e)) from e
+        raise EngineError("cannot load %s: %s (looked in %s; build the avspeech_engine_shared target, or set %s "
+                          "to the library's path)" % (path, e, ", ".join(library_candidates()), LIBRARY_VARIABLE)) from e
     for name, (restype, argtypes) in _SIGNATURES.items():
         try:
             function = getattr(library, name)
