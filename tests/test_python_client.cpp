@@ -1,8 +1,9 @@
 // The Python client against a real avspeechd on loopback, with the virtual audio sink: its
-// command line (client/python/avspeech_cli.py) must receive the timeline, estimate the
-// server's clock (here the same clock, so the offset is ~0) and print each phoneme, in
-// order, once its own estimate of the audio clock has reached it; its library
-// (avspeech_client.py) must serve a program of its own without the command line.
+// command line (client/python/avspeech_cli.py) must receive the timeline, have the display
+// engine estimate the server's clock (here the same clock, so the offset is ~0) and print
+// each phoneme, in order, once the engine's view of the audio clock has reached it; its
+// library (avspeech_client.py, avspeech_display.py) must serve a program of its own without
+// the command line.
 // ctest-labels: python
 #include <catch2/catch.hpp>
 
@@ -64,19 +65,41 @@ struct TempDir {
   TempDir& operator=(const TempDir&) = delete;
 };
 
-// Starts `args` with stdin from /dev/null and stdout, stderr into files.
+// This process's environment for a Python that loads the engine's library: in a sanitized
+// build, with the sanitizers' runtimes preloaded (/usr/bin/python3 is not linked with them)
+// and leak checking off for the interpreter, which keeps its objects to the end by design.
+std::vector<std::string> python_environment() {
+  std::vector<std::string> env;
+  const std::string preload = AVSPEECH_PYTHON_PRELOAD;
+  std::string asan_options;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry = *e;
+    if (entry.rfind("ASAN_OPTIONS=", 0) == 0) asan_options = entry.substr(13);
+    else if (preload.empty() || entry.rfind("LD_PRELOAD=", 0) != 0) env.push_back(entry);
+  }
+  if (!preload.empty()) {
+    env.push_back("LD_PRELOAD=" + preload);
+    asan_options += (asan_options.empty() ? "" : ":") + std::string("detect_leaks=0");
+  }
+  if (!asan_options.empty()) env.push_back("ASAN_OPTIONS=" + asan_options);
+  return env;
+}
+
+// Starts `args` with stdin from /dev/null and stdout, stderr into files, in python_environment().
 pid_t spawn(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
   posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  std::vector<std::string> copy = args;
-  std::vector<char*> argv;
+  std::vector<std::string> copy = args, env = python_environment();
+  std::vector<char*> argv, envp;
   for (auto& a : copy) argv.push_back(a.data());
   argv.push_back(nullptr);
+  for (auto& e : env) envp.push_back(e.data());
+  envp.push_back(nullptr);
   pid_t pid = -1;
-  const int e = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  const int e = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   if (e != 0) throw std::runtime_error("cannot start " + args[0] + ": " + std::strerror(e));
   return pid;
@@ -113,6 +136,8 @@ Run run_client(const fs::path& dir, int port, const std::vector<std::string>& ar
                                    std::string(AVSPEECH_PYTHON_DIR) + "/avspeech_cli.py",
                                    "--generated",
                                    AVSPEECH_PYTHON_GENERATED,
+                                   "--engine",
+                                   AVSPEECH_ENGINE_LIBRARY,
                                    "--server",
                                    "127.0.0.1:" + std::to_string(port)};
   argv.insert(argv.end(), args.begin(), args.end());
@@ -221,7 +246,7 @@ TEST_CASE("the Python client speaks through avspeechd and prints each phoneme wh
   const auto connected = lines_with(r.out, "\"event\":\"connected\"");
   REQUIRE(connected.size() == 1);
   CHECK(avspeech::test::below("Python client: |clock offset| when connected", std::abs(number(connected[0], "offset_ms")), 1.0, "ms"));
-  CHECK(number(connected[0], "exchanges") >= 8);
+  CHECK(number(connected[0], "error_bound_ms") >= 0);  // the engine's clock was ready before the speech
   CHECK(lines_with(r.out, "\"reason\":\"ANCHOR_STARTED\"").size() == 1);
   CHECK(lines_with(r.out, "\"reason\":\"ANCHOR_ENDED\"").size() == 1);
   const auto finished = lines_with(r.out, "\"event\":\"finished\"");
@@ -229,13 +254,13 @@ TEST_CASE("the Python client speaks through avspeechd and prints each phoneme wh
 
   std::cout << "python client: " << phonemes.size() << " phonemes in " << chunks.size() << " timeline chunk(s); "
             << "clock offset " << number(finished[0], "offset_ms") << " ms (max |offset| " << max_offset
-            << " ms), round trip " << number(finished[0], "rtt_ms") << " ms (max " << max_rtt << " ms) after "
-            << number(finished[0], "exchanges") << " exchanges; lateness of the printed phonemes: median "
+            << " ms), round trip " << number(finished[0], "rtt_ms") << " ms (max " << max_rtt << " ms), error bound "
+            << number(finished[0], "error_bound_ms") << " ms; lateness of the printed phonemes: median "
             << median_late << " ms, mean " << sum_late / static_cast<double>(phonemes.size()) << " ms, max "
             << max_late << " ms\n";
 }
 
-TEST_CASE("the Python library alone: a display connection, the clock, the timeline of a spoken text") {
+TEST_CASE("the Python library alone: a display connection run by the engine, its clock, the timeline of a spoken text") {
   TempDir dir("avspeech-python-library");
   require_python_protobuf(dir.path);
   avspeech::test::ServerProcess server;
@@ -244,50 +269,40 @@ TEST_CASE("the Python library alone: a display connection, the clock, the timeli
   std::ofstream(program) << R"(import sys, time
 sys.path.insert(0, sys.argv[1])
 import avspeech_client as av
+from avspeech_display import Display
+from avspeech_engine import Engine
 assert not hasattr(av, "main") and "avspeech_cli" not in sys.modules
 av.load_protocol(sys.argv[2])
 port = int(sys.argv[3])
-display = av.Connection("127.0.0.1", port, name="display")
-display.hello(av.pb.ROLE_DISPLAY, "library test")
-clock, timelines = av.ClockEstimator(), {}
-for _ in range(4):
-    e = av.pb.Envelope()
-    e.clock_request.client_send_ns = time.monotonic_ns()
-    display.send(e)
-    deadline = time.monotonic() + 5
-    while time.monotonic() < deadline:
-        replies = [(t4, m.clock_reply) for t4, m in display.receive(0.5) if m.WhichOneof("message") == "clock_reply"]
-        if replies:
-            t4, r = replies[0]
-            clock.add(r.client_send_ns, r.server_receive_ns, r.server_send_ns, t4)
-            break
+display = Display("127.0.0.1", port, engine=Engine({"name": "library test"}, sys.argv[4]))
+display.wait_welcome()
+deadline = time.monotonic() + 5
+while not display.view()["clock"]["ready"] and time.monotonic() < deadline:
+    display.pump(0.05)
 control = av.Connection("127.0.0.1", port, name="control")
 control.hello(av.pb.ROLE_CONTROL, "library test")
-e = av.pb.Envelope()
-e.request.id = 1
-e.request.speak.text = "Hello."
-control.send(e)
+utterance = control.ask(av.pb.Request(speak=av.pb.Speak(text="Hello."))).speak.utterance
+timeline = None
 deadline = time.monotonic() + 10
-while time.monotonic() < deadline and not any(t.final for t in timelines.values()):
-    for _, m in display.receive(0.2):
-        if m.WhichOneof("message") == "timeline":
-            c = m.timeline
-            timelines.setdefault(c.utterance, av.Timeline(c.utterance, c.sample_rate)).append(c)
-t = next(iter(timelines.values()))
-print("exchanges %d offset_ns %d phonemes %d final %s" % (clock.count, clock.offset_ns(), len(t.phonemes), t.final))
+while time.monotonic() < deadline and not (timeline and timeline["finished"]):
+    display.pump(0.2)
+    timeline = display.engine.timeline(utterance)
+clock = display.view()["clock"]
+print("ready %s offset_ns %d phonemes %d final %s" % (clock["ready"], clock["offset_ns"], len(timeline["phonemes"]),
+                                                       timeline["finished"]))
 )";
   const fs::path out = dir.path / "library.out", err = dir.path / "library.err";
   const int status = wait_for(spawn({kPython, program.string(), AVSPEECH_PYTHON_DIR, AVSPEECH_PYTHON_GENERATED,
-                                     std::to_string(server.port())},
+                                     std::to_string(server.port()), AVSPEECH_ENGINE_LIBRARY},
                                     out, err),
                               30s);
   const std::string printed = read_file(out);
   INFO("stdout: " << printed << "\nstderr: " << read_file(err));
   REQUIRE(status == 0);
   std::smatch m;
-  REQUIRE(std::regex_search(printed, m, std::regex(R"(exchanges (\d+) offset_ns (-?\d+) phonemes (\d+) final True)")));
-  CHECK(std::stoi(m[1]) == 4);
-  CHECK(avspeech::test::below("Python display model: |clock offset|, the same machine's clock", std::abs(std::stod(m[2])) / 1e6, 5.0, "ms"));
+  REQUIRE(std::regex_search(printed, m, std::regex(R"(ready (\w+) offset_ns (-?\d+) phonemes (\d+) final True)")));
+  CHECK(m[1] == "True");
+  CHECK(avspeech::test::below("Python display engine: |clock offset|, the same machine's clock", std::abs(std::stod(m[2])) / 1e6, 5.0, "ms"));
   CHECK(std::stoi(m[3]) >= 3);                      // h, @, l, oU and the pause
 }
 

@@ -3,9 +3,10 @@
 
   /usr/bin/python3 avspeech_cli.py --server 127.0.0.1:5710 speak "Hello there."
 
-opens a display connection (timeline, anchors, clock) and a control connection (sends
+opens a display connection run by the display engine (avspeech_display.Display: the one C++
+core of every display, loaded from libavspeech_engine.so) and a control connection (sends
 Speak), and prints JSON lines: each timeline chunk as it arrives and each phoneme at the
-moment this client's own clock estimate says it is being heard. Exit status: 0 when the
+moment the engine's view says it is being heard. Exit status: 0 when the
 utterance has been heard to its end, 1 when the server refused or cancelled it, 2 for a
 usage error, 3 when the server could not be reached or stopped answering, 130 on Ctrl-C.
 
@@ -22,6 +23,8 @@ speaks a text, or standard input as it arrives as one streamed utterance
 """
 
 import argparse
+import collections
+import importlib
 import json
 import os
 import select
@@ -30,10 +33,15 @@ import sys
 import time
 
 import avspeech_client as av
-from avspeech_client import DEFAULT_PORT, AnchorTracker, Connection, DisplayModel, ProtocolError, ServerError
+import avspeech_engine
+from avspeech_client import DEFAULT_PORT, Connection, ProtocolError, ServerError
+from avspeech_display import Display
+from avspeech_engine import Engine, EngineError
 
-# The generated protocol module (avspeech.v1.protocol_pb2), once main() has loaded it.
+# The generated protocol module (avspeech.v1.protocol_pb2) and protobuf's JSON mapping, once
+# main() has loaded them.
 pb = None
+json_format = None
 
 
 # ---------------------------------------------------------------------------------------
@@ -71,6 +79,10 @@ def reported(command):
         print_json(event="error", code="CONNECTION", message=str(e))
         print("avspeech_cli: %s" % e, file=sys.stderr)
         return 3
+    except EngineError as e:
+        print_json(event="error", code="ENGINE", message=str(e))
+        print("avspeech_cli: the display engine failed: %s" % e, file=sys.stderr)
+        return 1
     except Failure as e:
         print_json(event="error", message=str(e), **e.fields)
         print("avspeech_cli: %s" % e, file=sys.stderr)
@@ -85,22 +97,26 @@ def ended_badly(event):
 
 
 class SpeakCommand:
-    """Speaks one text and reports what is heard, as JSON lines on stdout."""
+    """Speaks one text and reports what is heard, as JSON lines on stdout. What is heard when
+    (the clock estimate, the anchors, the timeline's rules) is the display engine's, through
+    avspeech_display.Display: this class asks its view and prints it."""
 
     def __init__(self, args):
         self.args = args
         self.host, self.port = args.host, args.port
-        self.model = DisplayModel()  # the display's rules: clock, anchors, timelines
         self.pending_chunks = []  # chunk lines that arrived before we knew our utterance
         self.utterance = None     # ours, once the Speak request was accepted
         self.request_id = 1
+        self.timeline = None      # the engine's timeline of ours (a dict), taken again as chunks come
+        self.visemes_of = {}      # phoneme index -> its viseme names, from that timeline
         self.next_phoneme = 0     # index of the next phoneme of ours to print
         self.finished_event = None  # local ns when FINISHED arrived
         self.ended_at = None      # server ns of our 'ended' anchor
+        self.anchors = collections.deque(maxlen=64)  # those received, for the Result naming ours
+        self.wake_ups = []        # server ns of anchors received, to wake when they take effect
         self.last_progress = time.monotonic()
-        self.clock_sent = None    # local ns of the outstanding ClockRequest
-        self.clock_replied = 0    # local ns of the last reply
         self.display = self.control = None
+        self.view = None          # the engine's view at the last look
 
     # -- setup --------------------------------------------------------------------------
 
@@ -116,25 +132,33 @@ class SpeakCommand:
                     c.close()
 
     def speak(self):
-        self.display = Connection(self.host, self.port, self.args.timeout, "display")
-        self.display.hello(pb.ROLE_DISPLAY, self.args.name + " (display)", self.args.token, self.args.timeout)
-        self.model.on_connected()
-        sample_rate = self.display.welcome.sample_rate
+        engine = Engine({"name": self.args.name + " (display)", "token": self.args.token}, self.args.engine)
+        self.display = Display(self.host, self.port, engine=engine, timeout=self.args.timeout)
+        welcome = self.display.wait_welcome(self.args.timeout)
         self.sync_clock()
-        print_json(event="connected", server=self.display.welcome.server_name, sample_rate=sample_rate,
-                   offset_ms=ms(self.model.clock.offset_ns()), rtt_ms=ms(self.model.clock.round_trip_ns()),
-                   exchanges=self.model.clock.count)
+        print_json(event="connected", server=welcome.get("serverName", ""), sample_rate=welcome.get("sampleRate", 0),
+                   **self.clock_fields())
         self.control = Connection(self.host, self.port, self.args.timeout, "control")
         self.control.hello(pb.ROLE_CONTROL, self.args.name + " (control)", self.args.token, self.args.timeout)
         self.send_speak()
         return self.loop()
 
+    def look(self):
+        """The engine's view now."""
+        self.view = self.display.view()
+        return self.view
+
+    def clock_fields(self):
+        clock = self.view["clock"]
+        return dict(offset_ms=ms(clock["offset_ns"]), rtt_ms=ms(clock["round_trip_ns"]),
+                    error_bound_ms=ms(clock["error_bound_ns"]))
+
     def sync_clock(self):
-        """The burst of exchanges, before anything is spoken."""
+        """Until the engine's clock estimate is ready, before anything is spoken."""
         deadline = time.monotonic() + self.args.timeout
-        while self.model.clock.count < self.model.clock.burst:
+        while not self.look()["clock"]["ready"]:
             if time.monotonic() > deadline:
-                raise ProtocolError("display: no clock replies within %.1f s" % self.args.timeout)
+                raise ProtocolError("display: the clock estimate was not ready within %.1f s" % self.args.timeout)
             self.pump(0.05)
 
     def send_speak(self):
@@ -155,9 +179,9 @@ class SpeakCommand:
         cancel one utterance, and Stop would also drop what others queued)."""
         print_json(event="interrupted", utterance=self.utterance)
         try:
-            anchor = self.model.anchors.at(self.model.clock.server_now())
-            if self.control and self.utterance and anchor and anchor.utterance == self.utterance \
-                    and anchor.state == pb.PLAYBACK_PLAYING:
+            view = self.look() if self.display else None
+            if self.control and self.utterance and view and heard_utterance(view) == self.utterance \
+                    and view["state"] == "PLAYBACK_PLAYING":
                 e = pb.Envelope()
                 e.request.id = self.request_id + 1
                 e.request.stop.SetInParent()
@@ -169,104 +193,99 @@ class SpeakCommand:
 
     def loop(self):
         while True:
-            done = self.report_heard()
-            if done:
-                timeline = self.model.timelines.get(self.utterance)
+            if self.report_heard():
+                timeline = self.timeline or {}
+                rate = timeline.get("sample_rate") or 1
                 print_json(event="finished", utterance=self.utterance,
-                           duration_ms=round(timeline.ms(timeline.end), 3) if timeline else 0,
-                           phonemes=self.next_phoneme, offset_ms=ms(self.model.clock.offset_ns()),
-                           rtt_ms=ms(self.model.clock.round_trip_ns()), exchanges=self.model.clock.count)
+                           duration_ms=round(timeline.get("covered_end", 0) * 1000.0 / rate, 3),
+                           phonemes=self.next_phoneme, **self.clock_fields())
                 return 0
             if time.monotonic() - self.last_progress > self.args.timeout:
                 raise Failure("nothing happened for %.1f s (no timeline, anchor or event)" % self.args.timeout, 3)
             self.pump(self.wait_seconds())
 
     def pump(self, timeout):
-        """Waits up to `timeout` s for either connection, handles what arrived, and sends a
-        ClockRequest when one is due."""
-        self.maybe_send_clock_request()
+        """Waits up to `timeout` s for either connection (less when the engine has a message to
+        send sooner), and handles what arrived."""
         connections = [c for c in (self.display, self.control) if c]
-        ready = [c for c in connections if c.has_pending()]
+        ready = [c for c in connections if (c.has_news() if c is self.display else c.has_pending())]
         if not ready:
-            ready, _, _ = select.select(connections, [], [], max(0.0, min(timeout, self.clock_wait())))
-        for c in ready:
-            for received_ns, envelope in c.receive(0.0):
-                self.handle(c, received_ns, envelope)
-        self.maybe_send_clock_request()
-
-    def clock_wait(self):
-        if self.clock_sent is not None:
-            return 1.0
-        due = self.clock_replied + self.model.clock.next_interval_ns() - time.monotonic_ns()
-        return max(0.0, due / 1e9)
-
-    def maybe_send_clock_request(self):
-        now = time.monotonic_ns()
-        if self.clock_sent is not None and now - self.clock_sent < 2_000_000_000:
-            return  # one outstanding at a time; a reply lost for 2 s is given up
-        if now < self.clock_replied + self.model.clock.next_interval_ns():
-            return
-        e = pb.Envelope()
-        self.clock_sent = time.monotonic_ns()
-        e.clock_request.client_send_ns = self.clock_sent
-        self.display.send(e)
+            due = self.display.due_in()
+            wait = timeout if due is None else min(timeout, due)
+            ready, _, _ = select.select(connections, [], [], max(0.0, wait))
+        for news in self.display.pump(0.0):
+            self.on_display(news)
+        if self.control in ready:
+            for _, envelope in self.control.receive(0.0):
+                self.on_control(envelope)
 
     def wait_seconds(self):
-        """How long the loop may sleep: until the next phoneme of ours is due, the next
-        anchor takes effect, or 50 ms, whichever is first."""
-        now_server = self.model.clock.server_now()
+        """How long the loop may sleep: until the next phoneme of ours is due (by the position's
+        pace in the view), the next anchor takes effect, or 50 ms, whichever is first."""
+        view = self.view
+        now_server = view["clock"]["server_ns"]
         wake = now_server + 50_000_000
-        timeline = self.model.timelines.get(self.utterance)
-        anchor = self.model.anchors.at(now_server)
-        if timeline and anchor and anchor.utterance == self.utterance and self.next_phoneme < len(timeline.phonemes):
-            due = AnchorTracker.time_of(anchor, timeline.phonemes[self.next_phoneme].start)
-            if due is not None:
-                wake = min(wake, due)
-        upcoming = self.model.anchors.next_after(now_server)
-        if upcoming is not None:
-            wake = min(wake, upcoming)
+        phonemes = self.timeline["phonemes"] if self.timeline else []
+        if heard_utterance(view) == self.utterance and view["state"] == "PLAYBACK_PLAYING" \
+                and self.next_phoneme < len(phonemes) and self.timeline.get("sample_rate"):
+            ahead = phonemes[self.next_phoneme].get("start", 0) - view["position"]
+            wake = min(wake, now_server + int(max(0.0, ahead) * 1e9 / self.timeline["sample_rate"]))
+        self.wake_ups = [t for t in self.wake_ups if t > now_server]
+        if self.wake_ups:
+            wake = min(wake, min(self.wake_ups))
         if self.ended_at is not None:
             wake = min(wake, self.ended_at)
         return max(0.0, (wake - now_server) / 1e9)
 
-    def handle(self, connection, received_ns, envelope):
+    def on_display(self, news):
+        if "timeline" in news:
+            self.on_timeline(news["timeline"], news["outcome"])
+        elif "message" in news:
+            envelope = json_format.ParseDict(news["message"], pb.Envelope(), ignore_unknown_fields=True)
+            kind = envelope.WhichOneof("message")
+            if kind == "anchor":
+                self.on_anchor(envelope.anchor)
+            elif kind == "error":
+                raise server_sent("display", envelope.error)
+            # expressions need nothing here
+        # the welcome was taken before anything was spoken
+
+    def on_control(self, envelope):
         kind = envelope.WhichOneof("message")
-        if kind == "clock_reply":
-            r = envelope.clock_reply
-            if self.clock_sent is not None and r.client_send_ns == self.clock_sent:
-                self.clock_sent = None
-            self.clock_replied = received_ns
-            self.model.clock.add(r.client_send_ns, r.server_receive_ns, r.server_send_ns, received_ns)
-        elif kind == "timeline":
-            self.on_timeline(envelope.timeline)
-        elif kind == "anchor":
-            self.on_anchor(envelope.anchor)
-        elif kind == "result":
+        if kind == "result":
             self.on_result(envelope.result)
         elif kind == "utterance_event":
             self.on_event(envelope.utterance_event)
         elif kind == "error":
-            error = ServerError(envelope.error)
-            raise Failure("%s connection: the server sent %s: %s" % (connection.name, error.code, error.message),
-                          1, code=error.code, request_id=error.request_id, connection=connection.name)
-        # welcome (already handled) and expression need nothing here.
+            raise server_sent("control", envelope.error)
 
-    def on_timeline(self, chunk):
-        if self.model.add_timeline(chunk) not in (av.STARTED, av.EXTENDED):
+    def on_timeline(self, chunk, outcome):
+        if outcome not in ("started", "extended"):
             return  # a repeat, a gap or a misfit: nothing new
-        timeline = self.model.timelines[chunk.utterance]
         self.last_progress = time.monotonic()
-        line = dict(event="timeline", utterance=chunk.utterance, begin=chunk.begin, end=chunk.end,
-                    begin_ms=round(timeline.ms(chunk.begin), 3), end_ms=round(timeline.ms(chunk.end), 3),
-                    phonemes=len(chunk.phonemes), visemes=len(chunk.visemes), words=len(chunk.words),
-                    final=chunk.final)
+        utterance = int(chunk.get("utterance", 0))
+        rate = int(chunk.get("sampleRate", 0)) or 1
+        begin, end = int(chunk.get("begin", 0)), int(chunk.get("end", 0))
+        line = dict(event="timeline", utterance=utterance, begin=begin, end=end,
+                    begin_ms=round(begin * 1000.0 / rate, 3), end_ms=round(end * 1000.0 / rate, 3),
+                    phonemes=len(chunk.get("phonemes", [])), visemes=len(chunk.get("visemes", [])),
+                    words=len(chunk.get("words", [])), final=bool(chunk.get("final", False)))
         if self.utterance is None:
             self.pending_chunks.append(line)  # printed once we know whether it is ours
-        elif chunk.utterance == self.utterance:
+        elif utterance == self.utterance:
             print_json(**line)
+            self.take_timeline()
+
+    def take_timeline(self):
+        """The engine's timeline of our utterance, as it knows it now."""
+        self.timeline = self.display.engine.timeline(self.utterance)
+        self.visemes_of = {}
+        for v in (self.timeline or {}).get("visemes", []):
+            self.visemes_of.setdefault(v.get("phoneme", 0), []).append(v.get("viseme", "sil"))
 
     def on_anchor(self, anchor):
-        self.model.anchors.add(anchor)
+        self.anchors.append(anchor)
+        self.wake_ups.append(anchor.server_time_ns)
         self.last_progress = time.monotonic()  # the server is playing (maybe others' speech first)
         if self.utterance is not None and anchor.utterance == self.utterance:
             self.report_anchor(anchor)
@@ -277,7 +296,7 @@ class SpeakCommand:
         print_json(event="anchor", utterance=anchor.utterance, reason=pb.AnchorReason.Name(anchor.reason),
                    state=pb.PlaybackState.Name(anchor.state), position=anchor.position,
                    server_time_ns=anchor.server_time_ns, rate_mhz=anchor.rate_millihertz,
-                   ahead_ms=ms(anchor.server_time_ns - self.model.clock.server_now()))
+                   ahead_ms=ms(anchor.server_time_ns - self.look()["clock"]["server_ns"]))
         if anchor.reason == pb.ANCHOR_ENDED:
             self.ended_at = anchor.server_time_ns
         elif anchor.reason == pb.ANCHOR_STOPPED:
@@ -293,7 +312,8 @@ class SpeakCommand:
             if line["utterance"] == self.utterance:
                 print_json(**line)
         self.pending_chunks = []
-        for anchor in self.model.anchors.all():
+        self.take_timeline()
+        for anchor in list(self.anchors):
             if anchor.utterance == self.utterance:
                 self.report_anchor(anchor)
 
@@ -307,28 +327,30 @@ class SpeakCommand:
             raise ended_badly(event)
 
     def report_heard(self):
-        """Prints every phoneme of ours that the audio clock has reached by now (server time
-        from our own clock estimate). True once the utterance has been heard to its end."""
-        now_server = self.model.clock.server_now()
-        anchor = self.model.anchors.at(now_server)
-        timeline = self.model.timelines.get(self.utterance)
-        if timeline and anchor and anchor.utterance == self.utterance:
-            while self.next_phoneme < len(timeline.phonemes):
+        """Prints every phoneme of ours that the engine says has been heard by now. True once
+        the utterance has been heard to its end."""
+        view = self.look()
+        now_server = view["clock"]["server_ns"]
+        if self.timeline and heard_utterance(view) == self.utterance:
+            position = view["position"]
+            rate = self.timeline["sample_rate"]
+            phonemes = self.timeline["phonemes"]
+            while self.next_phoneme < len(phonemes):
                 i = self.next_phoneme
-                p = timeline.phonemes[i]
-                if not AnchorTracker.reached(anchor, now_server, p.start):
+                p = phonemes[i]
+                start = p.get("start", 0)
+                if position < start:
                     break
-                position = AnchorTracker.position(anchor, now_server)
-                visemes = timeline.viseme_names(i)
-                print_json(event="phoneme", utterance=self.utterance, index=i, ipa=p.ipa, pause=not p.ipa,
+                visemes = self.visemes_of.get(i, [])
+                ipa = p.get("ipa", "")
+                print_json(event="phoneme", utterance=self.utterance, index=i, ipa=ipa, pause=not ipa,
                            viseme=visemes[0] if visemes else None, visemes=visemes,
-                           start=p.start, start_ms=round(timeline.ms(p.start), 3),
-                           duration_ms=round(timeline.ms(p.duration), 3),
-                           closure_ms=round(timeline.ms(p.closure), 3),
-                           position=int(position), position_ms=round(timeline.ms(position), 3),
-                           late_ms=round(timeline.ms(position - p.start), 3),
-                           server_time_ns=now_server, offset_ms=ms(self.model.clock.offset_ns()),
-                           rtt_ms=ms(self.model.clock.round_trip_ns()), anchor=pb.AnchorReason.Name(anchor.reason))
+                           start=start, start_ms=round(start * 1000.0 / rate, 3),
+                           duration_ms=round(p.get("duration", 0) * 1000.0 / rate, 3),
+                           closure_ms=round(p.get("closure", 0) * 1000.0 / rate, 3),
+                           position=int(position), position_ms=round(position * 1000.0 / rate, 3),
+                           late_ms=round((position - start) * 1000.0 / rate, 3),
+                           server_time_ns=now_server, state=view["state"], **self.clock_fields())
                 self.next_phoneme += 1
         if self.ended_at is not None and now_server >= self.ended_at:
             return True  # its last sample has been heard
@@ -337,6 +359,18 @@ class SpeakCommand:
         if self.finished_event is not None and self.ended_at is None:
             return time.monotonic_ns() - self.finished_event > 1_000_000_000
         return False
+
+
+def server_sent(connection, error):
+    """The Failure for an Error the server sent on `connection` ("display" or "control")."""
+    e = ServerError(error)
+    return Failure("%s connection: the server sent %s: %s" % (connection, e.code, e.message),
+                   1, code=e.code, request_id=e.request_id, connection=connection)
+
+
+def heard_utterance(view):
+    """The utterance a view says is heard (0: none)."""
+    return int(view.get("utterance") or 0)
 
 
 # ---------------------------------------------------------------------------------------
@@ -484,7 +518,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(
         prog="avspeech_cli.py",
         description="Python client for avspeechd: speaks a text and prints, as JSON lines, its timeline "
-                    "and each phoneme when this client's clock says it is heard.")
+                    "and each phoneme when the display engine says it is heard.")
     parser.add_argument("--server", default="127.0.0.1:%d" % DEFAULT_PORT, metavar="HOST:PORT",
                         help="the server (default 127.0.0.1:%d)" % DEFAULT_PORT)
     parser.add_argument("--token", default=os.environ.get("AVSPEECH_TOKEN", ""),
@@ -492,6 +526,9 @@ def main(argv=None):
     parser.add_argument("--generated", metavar="DIR",
                         help="directory of the generated protocol code (default $AVSPEECH_PYTHON_GENERATED, "
                              "else ../../build/client/python/generated from this file)")
+    parser.add_argument("--engine", metavar="FILE",
+                        help="the display engine's library, for speak (default $%s, else the build tree's, else the "
+                             "installed one)" % avspeech_engine.LIBRARY_VARIABLE)
     parser.add_argument("--name", default="avspeech_cli.py", help="client name sent in Hello")
     parser.add_argument("--timeout", type=float, default=10.0,
                         help="seconds to wait for the server before giving up (default 10)")
@@ -530,10 +567,16 @@ def main(argv=None):
     except ImportError as e:
         print("avspeech_cli: %s" % e, file=sys.stderr)
         return 2
-    global pb
+    global pb, json_format
     pb = av.pb
+    json_format = importlib.import_module("google.protobuf.json_format")
     signal.signal(signal.SIGTERM, _stop_on_sigterm)
     if args.command == "speak":
+        try:
+            avspeech_engine.load_library(args.engine)
+        except EngineError as e:
+            print("avspeech_cli: %s" % e, file=sys.stderr)
+            return 2
         return SpeakCommand(args).run()
     if args.command == "calibrate":
         return CalibrateCommand(args).run()

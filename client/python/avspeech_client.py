@@ -10,20 +10,16 @@ is avspeech_cli.py.
   StreamedSpeech  text that is still arriving (a chat model's tokens), spoken as one
                   utterance: Connection.speak_stream(fragments) and, for asyncio,
                   Connection.speak_stream_async(fragments).
-  ClockEstimator  NTP-style four-timestamp exchanges; maps this machine's
-                  time.monotonic_ns() to the server's clock.
-  Timeline        the phonemes and visemes of one utterance, built from TimelineChunk
-                  messages; finds the phoneme at an audio position by bisection.
-  AnchorTracker   the audio clock's recent anchors; gives the audio position (which
-                  sample of which utterance is heard) at a server time.
 
-See README.md for the protocol they implement. load_protocol() first imports the generated
-code (the module globals pb and tl).
+What a display knows (the clock estimate, the timelines, what is heard when) is not worked out
+here: the display engine, the same C++ core as every other display's, does it
+(avspeech_engine.py loads it, avspeech_display.py runs a display connection on it).
+
+See README.md for the protocol. load_protocol() first imports the generated code (the module
+globals pb and tl).
 """
 
 import asyncio
-import bisect
-import collections
 import importlib
 import os
 import select
@@ -133,6 +129,18 @@ class ServerError(Exception):
 # Connection
 
 
+def open_socket(host, port, timeout):
+    """A TCP connection to the server, without Nagle's delay, whose sends time out after
+    `timeout` seconds (receives go through select()). Raises ProtocolError if it cannot."""
+    try:
+        sock = socket.create_connection((host, port), timeout=timeout)
+    except OSError as e:
+        raise ProtocolError("cannot connect to %s:%s: %s" % (host, port, e.strerror or e)) from e
+    sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+    sock.settimeout(timeout)
+    return sock
+
+
 class Connection:
     """One connection to avspeechd. Usage:
 
@@ -153,12 +161,7 @@ class Connection:
         self._pending = []          # messages read but not yet returned by receive()
         self._closed = False
         self._last_request_id = 0
-        try:
-            self._socket = socket.create_connection((host, port), timeout=timeout)
-        except OSError as e:
-            raise ProtocolError("cannot connect to %s:%s: %s" % (host, port, e.strerror or e)) from e
-        self._socket.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-        self._socket.settimeout(timeout)  # for sends; receives go through select()
+        self._socket = open_socket(host, port, timeout)
 
     def fileno(self):
         return self._socket.fileno()
@@ -574,338 +577,3 @@ async def _readable(connection, timeout=None):
         return False
     finally:
         loop.remove_reader(connection.fileno())
-
-
-# ---------------------------------------------------------------------------------------
-# Clock
-
-
-class ClockEstimator:
-    """Estimates the server's clock from NTP-style exchanges:
-    t1 client send, t2 server receive, t3 server send, t4 client receive (integer ns).
-
-    For each exchange, round trip = (t4 - t1) - (t3 - t2) and offset (server - client) =
-    ((t2 - t1) + (t3 - t4)) / 2. Queueing delays only ever lengthen the round trip, and the
-    offset's error is at most half of it, so the estimate is the offset of the exchange with
-    the smallest round trip among the last `window` exchanges. Drift is not modelled: at one
-    exchange a second the chosen sample is at most `window` seconds old.
-
-    Schedule: `burst` exchanges back to back at the start, then one every `interval_ns`."""
-
-    def __init__(self, window=16, burst=8, interval_ns=1_000_000_000):
-        self.window = collections.deque(maxlen=window)
-        self.burst = burst
-        self.interval_ns = interval_ns
-        self.count = 0  # exchanges accepted so far
-        self._best = None
-
-    def add(self, t1, t2, t3, t4):
-        """Adds one exchange; returns False (and ignores it) if its timestamps are inconsistent."""
-        delay = (t4 - t1) - (t3 - t2)
-        if delay < 0 or t3 < t2:
-            return False
-        self.window.append((delay, ((t2 - t1) + (t3 - t4)) // 2, t4))
-        self.count += 1
-        self._best = min(self.window)  # smallest delay; ties go to the earlier sample
-        return True
-
-    def ready(self):
-        return self._best is not None
-
-    def offset_ns(self):
-        """Server time minus client time, ns."""
-        return self._best[1] if self._best else 0
-
-    def round_trip_ns(self):
-        """The round trip of the exchange the estimate comes from (its error is at most half)."""
-        return self._best[0] if self._best else 0
-
-    def to_server(self, local_ns):
-        return local_ns + self.offset_ns()
-
-    def to_local(self, server_ns):
-        return server_ns - self.offset_ns()
-
-    def server_now(self):
-        return self.to_server(time.monotonic_ns())
-
-    def next_interval_ns(self):
-        """How long after the last reply to send the next request."""
-        return 0 if self.count < self.burst else self.interval_ns
-
-
-# ---------------------------------------------------------------------------------------
-# Timeline: the display's rules (docs/protocol.md, section 7.1), as the C++ client core's
-# DisplayModel follows them (client/core/display_model.*); tests/test_recorded_sessions.cpp
-# replays the same recorded sessions into both and checks that they agree.
-
-# What became of a chunk.
-STARTED = "started"    # the first chunk of an utterance, or a late joiner's whole timeline
-EXTENDED = "extended"  # it continued the timeline
-REPEATED = "repeated"  # it covered only samples already known: ignored
-GAP = "gap"            # it began after the end of what is known (a chunk was missed): ignored
-INVALID = "invalid"    # its items do not fit (unsorted, overlapping, out of range): ignored
-
-
-def _segments_fit(items, previous_end, begin, end, start=lambda x: x.start):
-    """Segments sorted, not overlapping each other or what is known, inside [begin, end]."""
-    for item in items:
-        if item.duration < 0 or start(item) < begin or start(item) + item.duration > end:
-            return None
-        if start(item) < previous_end:
-            return None
-        previous_end = start(item) + item.duration
-    return previous_end
-
-
-def _points_fit(positions, previous, begin, end, final):
-    """Point items (sentence starts, marks) in [begin, end), or exactly at the end of the
-    final chunk, in order."""
-    for p in positions:
-        if p < begin or not (p < end or (final and p == end)) or p < previous:
-            return None
-        previous = p
-    return previous
-
-
-class Timeline:
-    """The timeline of one utterance, built from its TimelineChunk messages by the display's
-    rules. Times are integer sample indices at `sample_rate`, counted from the utterance's
-    first sample."""
-
-    def __init__(self, utterance, sample_rate):
-        self.utterance = utterance
-        self.sample_rate = sample_rate
-        self.end = 0          # samples covered so far: [0, end)
-        self.final = False    # nothing follows `end`
-        self.phonemes = []    # tl.Phoneme, in order
-        self.visemes = []     # tl.VisemeSpan, in order
-        self._starts = []     # phoneme start samples, for bisect
-        self._viseme_starts = []
-        self._visemes_of = collections.defaultdict(list)  # phoneme index -> viseme names
-        # Where the last word, sentence and mark lie: a new one must not come before.
-        self._word_end = self._sentence = self._mark = 0
-
-    def append(self, chunk):
-        """Adds what the chunk says that is not known yet, by the rules (section 7.1): a chunk
-        that begins after `end` is a GAP; one that reaches no further than `end` is REPEATED
-        (unless it is the final chunk ending exactly there: that closes the timeline); one
-        that begins at or before `end` and reaches beyond it contributes the items that start
-        at or after `end`. Returns EXTENDED, REPEATED, GAP or INVALID (items that do not fit,
-        or anything after the final chunk); the timeline changes only for EXTENDED."""
-        if chunk.end < chunk.begin:
-            return INVALID
-        if chunk.begin > self.end:
-            return GAP
-        closes = chunk.end == self.end and chunk.final and not self.final
-        if chunk.end < self.end or (chunk.end == self.end and not closes):
-            return REPEATED
-        if self.final:
-            return INVALID
-        begin = self.end
-        new = lambda items, start=lambda x: x.start: [x for x in items if start(x) >= begin]
-        phonemes, visemes, words = new(chunk.phonemes), new(chunk.visemes), new(chunk.words)
-        sentences, marks = new(chunk.sentences), new(chunk.marks, lambda m: m.position)
-        last_phoneme = self.phonemes[-1].start + self.phonemes[-1].duration if self.phonemes else 0
-        last_viseme = self.visemes[-1].start + self.visemes[-1].duration if self.visemes else 0
-        word_end = _segments_fit(words, self._word_end, begin, chunk.end)
-        sentence = _points_fit([x.start for x in sentences], self._sentence, begin, chunk.end, chunk.final)
-        mark = _points_fit([x.position for x in marks], self._mark, begin, chunk.end, chunk.final)
-        if (_segments_fit(phonemes, last_phoneme, begin, chunk.end) is None
-                or _segments_fit(visemes, last_viseme, begin, chunk.end) is None
-                or word_end is None or sentence is None or mark is None
-                or any(p.closure < 0 or p.closure > p.duration for p in phonemes)
-                or any(v.phoneme >= len(self.phonemes) + len(phonemes) for v in visemes)):
-            return INVALID
-        for p in phonemes:
-            self.phonemes.append(p)
-            self._starts.append(p.start)
-        for v in visemes:
-            self.visemes.append(v)
-            self._viseme_starts.append(v.start)
-            self._visemes_of[v.phoneme].append(tl.Viseme.Name(v.viseme))
-        self._word_end, self._sentence, self._mark = word_end, sentence, mark
-        self.end = chunk.end
-        self.final = chunk.final
-        return EXTENDED
-
-    @staticmethod
-    def _covering(starts, items, position):
-        """The index of the item with start <= position < start + duration, or None."""
-        i = bisect.bisect_right(starts, position) - 1
-        return i if i >= 0 and position < items[i].start + items[i].duration else None
-
-    def phoneme_index_at(self, position):
-        """Index of the phoneme sounding at sample `position` (start <= position < start +
-        duration), or None where none is: before the first, in a gap, after the last."""
-        return self._covering(self._starts, self.phonemes, position)
-
-    def phoneme_at(self, position):
-        i = self.phoneme_index_at(position)
-        return None if i is None else self.phonemes[i]
-
-    def viseme_at(self, position):
-        """The name of the viseme span at sample `position`; "sil" where there is none."""
-        i = self._covering(self._viseme_starts, self.visemes, position)
-        return "sil" if i is None else tl.Viseme.Name(self.visemes[i].viseme)
-
-    def viseme_names(self, phoneme_index):
-        """The viseme names of phoneme `phoneme_index`, in order (usually one)."""
-        return list(self._visemes_of.get(phoneme_index, ()))
-
-    def ms(self, samples):
-        return samples * 1000.0 / self.sample_rate
-
-
-# ---------------------------------------------------------------------------------------
-# Audio clock anchors
-
-
-class AnchorTracker:
-    """The audio clock as a client sees it. Each AudioAnchor says: from server time
-    server_time_ns on, sample `position` of `utterance` is at the DAC, advancing at
-    rate_millihertz / 1000 samples a second while PLAYBACK_PLAYING (frozen otherwise).
-
-    Anchors may be issued for DAC times slightly in the future (the device's output
-    latency), so recent ones are kept (the newest `keep`, as the C++ display model does;
-    a late joiner gets the last 8) and the one in effect at server time t is the newest whose
-    server_time_ns <= t; of equal times, the one received last."""
-
-    def __init__(self, keep=64):
-        self.keep = keep
-        self._anchors = []  # sorted by server_time_ns; equal times keep arrival order
-        self._times = []
-
-    def add(self, anchor):
-        i = bisect.bisect_right(self._times, anchor.server_time_ns)
-        self._times.insert(i, anchor.server_time_ns)
-        self._anchors.insert(i, anchor)
-        if len(self._anchors) > self.keep:
-            del self._anchors[0], self._times[0]
-
-    def all(self):
-        """The anchors kept, oldest server time first."""
-        return list(self._anchors)
-
-    def at(self, server_ns):
-        """The anchor in effect at `server_ns`, or None if none is yet."""
-        i = bisect.bisect_right(self._times, server_ns) - 1
-        return self._anchors[i] if i >= 0 else None
-
-    def next_after(self, server_ns):
-        """The server time of the next anchor to take effect after `server_ns`, or None."""
-        i = bisect.bisect_right(self._times, server_ns)
-        return self._times[i] if i < len(self._times) else None
-
-    @staticmethod
-    def position(anchor, server_ns):
-        """The (fractional) sample heard at `server_ns` according to `anchor`: in double
-        precision, in the order the C++ model computes it (common/audio_anchor.hpp), so the
-        two agree to the bit."""
-        if anchor.state != pb.PLAYBACK_PLAYING:
-            return float(anchor.position)
-        seconds = float(server_ns - anchor.server_time_ns) * 1e-9
-        return float(anchor.position) + seconds * float(anchor.rate_millihertz) * 1e-3
-
-    @staticmethod
-    def reached(anchor, server_ns, sample):
-        """Exactly (in integers): has `anchor`'s clock reached `sample` by `server_ns`?"""
-        if anchor.state != pb.PLAYBACK_PLAYING:
-            return anchor.position >= sample
-        return anchor.position * 10**12 + (server_ns - anchor.server_time_ns) * anchor.rate_millihertz \
-            >= sample * 10**12
-
-    @staticmethod
-    def time_of(anchor, sample):
-        """The first server time (ns) at which a playing `anchor`'s clock reaches `sample`."""
-        if anchor.state != pb.PLAYBACK_PLAYING or anchor.rate_millihertz <= 0:
-            return None
-        ahead = (sample - anchor.position) * 10**12
-        return anchor.server_time_ns + max(0, -(-ahead // anchor.rate_millihertz))  # ceiling
-
-
-# ---------------------------------------------------------------------------------------
-# What a display knows
-
-
-class Heard:
-    """What is heard at one instant: the utterance (0: none), the fractional audio position,
-    the playback state's name ("PLAYBACK_PLAYING"...), and the utterance's Timeline if known."""
-
-    def __init__(self, utterance=0, position=0.0, state="PLAYBACK_STOPPED", timeline=None):
-        self.utterance, self.position, self.state, self.timeline = utterance, position, state, timeline
-
-    def phoneme_index(self):
-        return self.timeline.phoneme_index_at(int(self.position)) if self.timeline else None
-
-    def viseme(self):
-        return self.timeline.viseme_at(int(self.position)) if self.timeline else "sil"
-
-
-class DisplayModel:
-    """What a display knows of the server, by the display's rules (docs/protocol.md, section
-    7.1), as the C++ client core's DisplayModel: the clock estimate, the anchors, the
-    timelines of the newest `kept_utterances` utterances. Feed it every message of a display
-    connection (apply), and ask what is heard at a server time (heard_at)."""
-
-    def __init__(self, kept_utterances=8):
-        self.kept_utterances = kept_utterances
-        self.clock = ClockEstimator()
-        self.anchors = AnchorTracker()
-        self.timelines = {}  # utterance -> Timeline
-        self.connected = False
-
-    def on_connected(self):
-        """Welcomed: a new or restarted server numbers its utterances afresh and has a new
-        audio clock, so every timeline and anchor known so far is forgotten."""
-        self.connected = True
-        self.anchors = AnchorTracker(self.anchors.keep)
-        self.timelines = {}
-
-    def on_disconnected(self):
-        """Nothing is known to be heard from a server we cannot hear from: the face rests.
-        (Timelines are kept until the next welcome.)"""
-        self.connected = False
-        self.anchors = AnchorTracker(self.anchors.keep)
-
-    def add_timeline(self, chunk):
-        """The rules for a chunk (see Timeline.append): an unknown utterance starts with a chunk
-        that begins at 0 (STARTED) and ignores a later one (GAP). Returns the outcome."""
-        if chunk.sample_rate <= 0 or chunk.end < chunk.begin:
-            return INVALID
-        timeline = self.timelines.get(chunk.utterance)
-        if timeline is not None:
-            return timeline.append(chunk)
-        if chunk.begin != 0:
-            return GAP  # joined after the start: wait for a whole one
-        timeline = Timeline(chunk.utterance, chunk.sample_rate)
-        if timeline.append(chunk) == INVALID:
-            return INVALID
-        self.timelines[chunk.utterance] = timeline
-        while len(self.timelines) > self.kept_utterances:
-            del self.timelines[min(self.timelines)]
-        return STARTED
-
-    def apply(self, envelope, received_ns):
-        """One message received at local time `received_ns`; returns the timeline outcome for a
-        chunk, else None. (Errors and answers are the caller's.)"""
-        kind = envelope.WhichOneof("message")
-        if kind == "welcome":
-            self.on_connected()
-        elif kind == "clock_reply":
-            r = envelope.clock_reply
-            self.clock.add(r.client_send_ns, r.server_receive_ns, r.server_send_ns, received_ns)
-        elif kind == "timeline":
-            return self.add_timeline(envelope.timeline)
-        elif kind == "anchor":
-            self.anchors.add(envelope.anchor)
-        return None
-
-    def heard_at(self, server_ns):
-        """What is heard at server time `server_ns` by the anchors and timelines alone."""
-        anchor = self.anchors.at(server_ns)
-        if anchor is None:
-            return Heard()
-        return Heard(anchor.utterance, AnchorTracker.position(anchor, server_ns), pb.PlaybackState.Name(anchor.state),
-                     self.timelines.get(anchor.utterance))
-

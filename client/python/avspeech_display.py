@@ -22,7 +22,7 @@ import struct
 import sys
 import time
 
-from avspeech_client import ProtocolError, ServerError
+from avspeech_client import ProtocolError, ServerError, open_socket
 from avspeech_engine import Engine
 
 # The longest line read from the server before the connection is given up as broken.
@@ -60,12 +60,7 @@ class Display:
         self._buffer = bytearray()
         self._news = []          # news read but not yet returned by pump()
         self._closed = False
-        try:
-            self._socket = socket.create_connection((host, port), timeout=timeout)
-        except OSError as e:
-            raise ProtocolError("cannot connect to %s:%s: %s" % (host, port, e.strerror or e)) from e
-        self._socket.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-        self._socket.settimeout(timeout)  # for sends; receives go through select()
+        self._socket = open_socket(host, port, timeout)
         self._stamped = _enable_kernel_stamps(self._socket)
         self.engine.connected(time.monotonic_ns())
         self.flush()

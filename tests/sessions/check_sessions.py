@@ -1,9 +1,13 @@
 #!/usr/bin/python3
-"""Replays the recorded sessions (tests/sessions/*.jsonl) into the Python client's
-DisplayModel and checks it against what the rules and the sound say; the C++ client core
-is checked against the same files by tests/test_recorded_sessions.cpp.
+"""Replays the recorded sessions (tests/sessions/*.jsonl) into the display engine as the
+Python client hosts it (client/python/avspeech_engine.py: libavspeech_engine.so through
+ctypes, each message the JSON line it came as, with its receive stamp) and checks it against
+what the rules and the sound say; the other hosts of the same engine are checked against the
+same files by tests/test_recorded_sessions.cpp.
 
-  /usr/bin/python3 tests/sessions/check_sessions.py GENERATED_DIR [SESSION.jsonl]...
+  /usr/bin/python3 tests/sessions/check_sessions.py [--engine LIBRARY] [SESSION.jsonl]...
+
+(--engine: the library's path; default $AVSPEECH_ENGINE_LIBRARY, else the build tree's.)
 
 1. The stream as recorded: the server promises (docs/protocol.md section 7) that an
    utterance's first chunk after a welcome begins at 0 and that every later one begins
@@ -12,17 +16,23 @@ is checked against the same files by tests/test_recorded_sessions.cpp.
 2. The sound: at instants every 50 ms through what the server's virtual DAC played (its
    truth log), while the display was connected, the model, fed what had arrived by then,
    must hear the utterance that played, at the position that played, within the sync target
-   (edits.json: 1 ms), with its timeline known that far.
+   (edits.json: 1 ms), with its timeline known that far (the engine's view at that server
+   instant, by the anchor and timeline rules alone).
 3. The edits (edits.json): one utterance's chunks changed (replayed, dropped, merged, a
    whole timeline again...) and the outcome of each chunk fed as the rules state it.
 Prints one line per check and exits 1 if any failed."""
+import argparse
+import copy
 import json
 import os
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "client", "python"))
-import avspeech_client as av  # noqa: E402
+from avspeech_engine import Engine  # noqa: E402
+
+# The engine's library (None: avspeech_engine finds it), set by main().
+library = None
 
 failures = 0
 
@@ -35,9 +45,9 @@ def check(ok, what):
 
 
 def load(path):
-    """The session: its header, the display's stream [(received_ns, envelope | "closed")], and
-    the truth of each server run."""
-    from google.protobuf import json_format
+    """The session: its header, the display's stream [(received_ns, kind, envelope)] (kind
+    "connected", "closed" or "message", the envelope a dict in protobuf's JSON form), and the
+    truth of each server run."""
     with open(path) as f:
         lines = [json.loads(line) for line in f if line.strip()]
     header, stream, truths = lines[0], [], []
@@ -45,26 +55,49 @@ def load(path):
         if "truth" in line:
             truths.append(line)
         elif "envelope" in line:
-            stream.append((int(line["receivedNs"]), json_format.ParseDict(line["envelope"], av.pb.Envelope())))
-        elif line.get("connection") == "closed":
-            stream.append((int(line["receivedNs"]), "closed"))
+            stream.append((int(line["receivedNs"]), "message", line["envelope"]))
+        elif line.get("connection") in ("connected", "closed"):
+            stream.append((int(line["receivedNs"]), line["connection"], None))
     return header, stream, truths
 
 
-def replay(stream, on_outcome=None, until_ns=None, model=None, start=0):
-    """Feeds the stream from `start` to the model; returns (model, next index)."""
-    model = model or av.DisplayModel()
+def number(fields, key):
+    """A field of protobuf's JSON form as an int: 64-bit ones come as strings, defaults absent."""
+    return int(fields.get(key, 0))
+
+
+def as_line(envelope):
+    """The JSON line the server would have sent for `envelope` (without its newline)."""
+    return json.dumps(envelope, ensure_ascii=False, separators=(",", ":"))
+
+
+def new_engine():
+    return Engine({}, library)
+
+
+def feed(engine, received_ns, kind, envelope):
+    """One item of a stream into the engine: the outcome if it was a timeline chunk, else None."""
+    if kind == "connected":
+        engine.connected(received_ns)
+    elif kind == "closed":
+        engine.disconnected(received_ns)
+    else:
+        engine.receive(as_line(envelope), received_ns)
+        return engine.last_chunk_outcome()
+    return None
+
+
+def replay(stream, on_outcome=None, until_ns=None, engine=None, start=0):
+    """Feeds the stream from `start` to the engine; returns (engine, next index)."""
+    engine = engine or new_engine()
     i = start
     while i < len(stream) and (until_ns is None or stream[i][0] <= until_ns):
-        received_ns, message = stream[i]
-        if message == "closed":
-            model.on_disconnected()
-        else:
-            outcome = model.apply(message, received_ns)
-            if outcome is not None and on_outcome:
-                on_outcome(message.timeline, outcome)
+        received_ns, kind, envelope = stream[i]
+        outcome = feed(engine, received_ns, kind, envelope)
+        if outcome is not None and on_outcome:
+            on_outcome(envelope["timeline"], outcome)
         i += 1
-    return model, i
+    return engine, i
 
 
 def check_stream(name, stream):
@@ -74,22 +107,21 @@ def check_stream(name, stream):
 
     def expect(chunk, outcome):
         count[0] += 1
-        promised = "started" if chunk.utterance not in seen else "extended"
-        if chunk.utterance not in seen and chunk.begin != 0:
-            wrong.append("utterance %d's first chunk begins at %d" % (chunk.utterance, chunk.begin))
-        if chunk.utterance in seen and chunk.begin != seen[chunk.utterance]:
-            wrong.append("utterance %d: a chunk begins at %d, not %d" % (chunk.utterance, chunk.begin,
-                                                                        seen[chunk.utterance]))
+        utterance, begin, end = number(chunk, "utterance"), number(chunk, "begin"), number(chunk, "end")
+        promised = "started" if utterance not in seen else "extended"
+        if utterance not in seen and begin != 0:
+            wrong.append("utterance %d's first chunk begins at %d" % (utterance, begin))
+        if utterance in seen and begin != seen[utterance]:
+            wrong.append("utterance %d: a chunk begins at %d, not %d" % (utterance, begin, seen[utterance]))
         if outcome != promised:
-            wrong.append("utterance %d [%d, %d): %s, the rules say %s" % (chunk.utterance, chunk.begin, chunk.end,
-                                                                         outcome, promised))
-        seen[chunk.utterance] = chunk.end
+            wrong.append("utterance %d [%d, %d): %s, the rules say %s" % (utterance, begin, end, outcome, promised))
+        seen[utterance] = end
 
-    model = av.DisplayModel()
-    for received_ns, message in stream:
-        if message != "closed" and message.WhichOneof("message") == "welcome":
+    engine = new_engine()
+    for item in stream:
+        if item[1] == "message" and "welcome" in item[2]:
             seen.clear()
-        replay([(received_ns, message)], expect, model=model)
+        replay([item], expect, engine=engine)
     check(not wrong and count[0] > 0, "%s: %d chunks as recorded, each started or extended as the rules say%s"
           % (name, count[0], "".join("\n     " + w for w in wrong[:5])))
 
@@ -97,12 +129,12 @@ def check_stream(name, stream):
 def connected_spans(stream):
     """[(from, to)] local times during which the display was welcomed."""
     spans, since = [], None
-    for received_ns, message in stream:
-        if message == "closed":
+    for received_ns, kind, envelope in stream:
+        if kind == "closed":
             if since is not None:
                 spans.append((since, received_ns))
             since = None
-        elif message.WhichOneof("message") == "welcome":
+        elif kind == "message" and "welcome" in envelope:
             since = received_ns
     if since is not None:
         spans.append((since, float("inf")))
@@ -132,19 +164,21 @@ def check_sound(name, stream, truths, tolerance_ms):
     instants = sorted(i for truth in truths for i in truth_instants(truth)
                       if any(a < i[0] < b for a, b in spans))
     tolerance = None
-    model, next_message = av.DisplayModel(), 0
+    engine, next_message = new_engine(), 0
     wrong, worst = [], 0.0
     for t, utterance, position in instants:
-        model, next_message = replay(stream, until_ns=t, model=model, start=next_message)
-        heard = model.heard_at(t)
-        rate = heard.timeline.sample_rate if heard.timeline else 22050
+        engine, next_message = replay(stream, until_ns=t, engine=engine, start=next_message)
+        heard = engine.view_at_server(t)
+        heard_utterance, heard_position = int(heard.get("utterance") or 0), heard["position"]
+        timeline = engine.timeline(heard_utterance) if heard_utterance else None
+        rate = heard.get("sample_rate") or (timeline or {}).get("sample_rate") or 22050
         tolerance = tolerance_ms * rate / 1000
-        off = abs(heard.position - position)
-        worst = max(worst, off if heard.utterance == utterance else float("inf"))
-        known = heard.timeline is not None and (heard.timeline.final or heard.timeline.end > position)
-        if heard.utterance != utterance or off > tolerance or heard.state != "PLAYBACK_PLAYING" or not known:
+        off = abs(heard_position - position)
+        worst = max(worst, off if heard_utterance == utterance else float("inf"))
+        known = timeline is not None and (timeline["finished"] or timeline["covered_end"] > position)
+        if heard_utterance != utterance or off > tolerance or heard["state"] != "PLAYBACK_PLAYING" or not known:
             wrong.append("at %d: heard utterance %d at %.1f (%s, timeline %s), played %d at %.1f"
-                         % (t, heard.utterance, heard.position, heard.state,
+                         % (t, heard_utterance, heard_position, heard["state"],
                             "known" if known else "missing", utterance, position))
     check(instants and not wrong, "%s: %d instants of the sound heard as played (worst %.2f samples, within %s)%s"
           % (name, len(instants), worst, "%.1f" % tolerance if tolerance else "-",
@@ -152,25 +186,29 @@ def check_sound(name, stream, truths, tolerance_ms):
 
 
 def utterance_chunks(stream):
-    """Each utterance's chunks within one connection, as received (the first welcome's)."""
-    chunks, welcomes = {}, 0
-    for _, message in stream:
-        if message == "closed":
+    """Each utterance's chunks within one connection, as received, by (connection's welcome,
+    utterance)."""
+    chunks, welcome = {}, None
+    for received_ns, kind, envelope in stream:
+        if kind != "message":
             continue
-        kind = message.WhichOneof("message")
-        if kind == "welcome":
-            welcomes += 1
-        elif kind == "timeline":
-            chunks.setdefault((welcomes, message.timeline.utterance), []).append(message.timeline)
+        if "welcome" in envelope:
+            welcome = (received_ns, as_line(envelope))
+        elif "timeline" in envelope:
+            chunks.setdefault((welcome, number(envelope["timeline"], "utterance")), []).append(envelope["timeline"])
     return chunks
 
 
 def merged(chunks):
-    out = type(chunks[0])()
-    out.CopyFrom(chunks[0])
+    """The chunks as one, as protobuf's MergeFrom makes it: lists appended, a field set in a
+    later chunk wins; its begin is the first one's."""
+    out = copy.deepcopy(chunks[0])
     for c in chunks[1:]:
-        out.MergeFrom(c)  # repeated fields append; begin is put back below
-    out.begin = chunks[0].begin
+        for key, value in c.items():
+            out[key] = out.get(key, []) + copy.deepcopy(value) if isinstance(value, list) else value
+    out.pop("begin", None)
+    if number(chunks[0], "begin"):
+        out["begin"] = chunks[0]["begin"]
     return out
 
 
@@ -179,11 +217,9 @@ def expand(token, chunks, not_final):
     if token == "whole":
         return [(None, merged(chunks))]
     if token == "empty final":
-        last = type(chunks[0])()
-        last.utterance, last.sample_rate = chunks[0].utterance, chunks[0].sample_rate
-        last.begin = last.end = chunks[-1].end
-        last.final = True
-        return [(None, last)]
+        end = chunks[-1]["end"]
+        return [(None, {"utterance": chunks[0]["utterance"], "sampleRate": chunks[0]["sampleRate"],
+                        "begin": end, "end": end, "final": True})]
     if "+" in token:
         a, b = (int(x) for x in token.split("+"))
         return [(None, merged(chunks[a:b + 1]))]
@@ -194,10 +230,8 @@ def expand(token, chunks, not_final):
     out = []
     for i, c in picked:
         if not_final:
-            copy = type(c)()
-            copy.CopyFrom(c)
-            copy.final = False
-            c = copy
+            c = dict(c)
+            c.pop("final", None)
         out.append((i, c))
     return out
 
@@ -205,30 +239,45 @@ def expand(token, chunks, not_final):
 def timeline_state(t):
     if t is None:
         return None
-    return (t.end, t.final, [(p.ipa, p.start, p.duration, p.closure) for p in t.phonemes],
-            [(v.viseme, v.start, v.duration, v.phoneme) for v in t.visemes])
+    return (t["covered_end"], t["finished"], t["phonemes"], t["visemes"])
+
+
+def welcomed_engine(welcome):
+    """A fresh engine, connected and welcomed as the recorded connection was."""
+    received_ns, line = welcome
+    engine = new_engine()
+    engine.connected(received_ns)
+    engine.receive(line, received_ns)
+    return engine
+
+
+def add_chunk(engine, chunk, received_ns):
+    engine.receive(as_line({"timeline": chunk}), received_ns)
+    return engine.last_chunk_outcome()
 
 
 def check_edits(name, stream, edits):
-    for (_, utterance), recorded in sorted(utterance_chunks(stream).items()):
+    for (welcome, utterance), recorded in sorted(utterance_chunks(stream).items(), key=lambda kv: (kv[0][0][0], kv[0][1])):
         # A queued utterance's joining chunk is empty: the edits are about chunks with items.
-        chunks = [c for c in recorded if c.end > c.begin or c.final]
-        if len(chunks) < 3 or chunks[0].begin != 0:
+        chunks = [c for c in recorded if number(c, "end") > number(c, "begin") or c.get("final")]
+        if len(chunks) < 3 or number(chunks[0], "begin") != 0:
             continue
-        plain = av.DisplayModel()
+        at = welcome[0]
+        plain = welcomed_engine(welcome)
         for c in chunks:
-            plain.add_timeline(c)
-        expected_end = timeline_state(plain.timelines.get(utterance))
+            add_chunk(plain, c, at)
+        expected_end = timeline_state(plain.timeline(utterance))
         for edit in edits:
-            model, wrong = av.DisplayModel(), []
+            engine, wrong = welcomed_engine(welcome), []
             for step in edit["feed"]:
                 token, outcome = step[0], step[1]
                 for index, chunk in expand(token, chunks, "not final" in step[2:]):
                     want = outcome if outcome != "recorded" else ("started" if index == 0 else "extended")
-                    got = model.add_timeline(chunk)
+                    got = add_chunk(engine, chunk, at)
                     if got != want:
-                        wrong.append("%s [%d, %d): %s, the rules say %s" % (token, chunk.begin, chunk.end, got, want))
-            end = timeline_state(model.timelines.get(utterance))
+                        wrong.append("%s [%d, %d): %s, the rules say %s"
+                                     % (token, number(chunk, "begin"), number(chunk, "end"), got, want))
+            end = timeline_state(engine.timeline(utterance))
             want_end = expected_end
             if edit.get("end") == "none":
                 want_end = None
@@ -241,10 +290,15 @@ def check_edits(name, stream, edits):
 
 
 def main():
-    av.load_protocol(sys.argv[1])
+    global library
+    parser = argparse.ArgumentParser(description="Replays the recorded sessions into the display engine.")
+    parser.add_argument("--engine", metavar="LIBRARY", help="the engine's library (default: avspeech_engine finds it)")
+    parser.add_argument("sessions", nargs="*", metavar="SESSION.jsonl")
+    args = parser.parse_args()
+    library = args.engine
     with open(os.path.join(HERE, "edits.json")) as f:
         cases = json.load(f)
-    paths = sys.argv[2:] or sorted(os.path.join(HERE, p) for p in os.listdir(HERE) if p.endswith(".jsonl"))
+    paths = args.sessions or sorted(os.path.join(HERE, p) for p in os.listdir(HERE) if p.endswith(".jsonl"))
     check(paths, "%d recorded sessions" % len(paths))
     for path in paths:
         header, stream, truths = load(path)
