@@ -2,7 +2,8 @@
 # The .deb packages, end to end: cpack packages this build tree, apt-get installs the
 # packages on this machine, systemd-analyze verifies the installed units, then the installed
 # server (as its system user, with its installed config) and a headless installed display
-# (with its installed config) follow one sentence spoken by the installed `avspeech say`.
+# (with its installed config) follow one sentence spoken by the installed `avspeech say`, and
+# the installed Python client, on the installed display engine, hears one.
 # Everything is purged at the end, whatever the outcome. Needs root and dpkg (else skipped).
 # Not for the sanitizer build (what we ship is the normal build): label "package".
 # ctest-labels: package
@@ -68,7 +69,8 @@ DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${
 for path in /usr/bin/avspeechd /usr/bin/avspeech-display /usr/bin/avspeech \
             /usr/share/avspeech/visemes/espeak-ipa.json /usr/share/avspeech/faces/default.json \
             /usr/share/avspeech/proto/avspeech/v1/protocol.proto /usr/share/avspeech/python/avspeech_client.py \
-            /usr/share/avspeech/python/avspeech_cli.py \
+            /usr/share/avspeech/python/avspeech_cli.py /usr/share/avspeech/python/avspeech_engine.py \
+            /usr/share/avspeech/python/avspeech_display.py \
             /etc/avspeech/avspeechd.conf /etc/avspeech/avspeech-display.conf \
             /lib/systemd/system/avspeechd.service /lib/systemd/system/avspeech-display.service \
             /lib/systemd/user/avspeech-display.service; do
@@ -123,6 +125,19 @@ visemes=$(grep "\"utterance\":$utterance,.*\"state\":\"playing\"" "$work/frames.
 echo "display: $(wc -l <"$work/frames.jsonl") frames, $playing while utterance $utterance played, $visemes visemes other than sil"
 [ "$playing" -gt 10 ] || { tail -n 5 "$work/frames.jsonl"; fail "the display did not follow the utterance"; }
 [ "$visemes" -ge 3 ] || fail "the display's mouth did not move"
+
+echo "== the installed Python client follows one sentence on the installed engine"
+# Nothing of the build tree: the module finds the library where the package put it.
+engine=$(env -u AVSPEECH_ENGINE_LIBRARY /usr/bin/python3 -c \
+  'import sys; sys.path.insert(0, "/usr/share/avspeech/python"); import avspeech_engine; print(avspeech_engine.find_library())')
+case "$engine" in /usr/*) ;; *) fail "the installed avspeech_engine.py did not find the installed library: $engine" ;; esac
+dpkg -S "$engine" | grep -q '^avspeech-cli:' || fail "$engine is not avspeech-cli's"
+env -u AVSPEECH_ENGINE_LIBRARY AVSPEECH_PYTHON_GENERATED=/usr/share/avspeech/python/generated \
+  /usr/bin/python3 /usr/share/avspeech/python/avspeech_cli.py --server "$address" speak "The installed engine hears it." \
+  >"$work/python.jsonl" 2>"$work/python.err" || { cat "$work/python.jsonl" "$work/python.err"; fail "the installed avspeech_cli.py speak failed"; }
+heard=$(grep -c '"event":"phoneme"' "$work/python.jsonl" || true)
+echo "python client: $heard phonemes heard through $engine"
+[ "$heard" -ge 10 ] || { cat "$work/python.jsonl"; fail "the installed Python client heard too few phonemes"; }
 
 echo "== purge"
 cleanup
