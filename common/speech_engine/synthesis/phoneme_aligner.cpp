@@ -75,7 +75,21 @@ SampleIndex PhonemeAligner::start_of(const EngineEvent& e, const std::optional<P
     case Kind::nasal:
       return mark->sample;  // the closure: where the sound before it stops
     case Kind::vowel:
-      if (previous_kind_ == Kind::liquid) return mark->sample;  // the onset transition
+      if (previous_kind_ == Kind::liquid) {
+        // eSpeak NG starts the vowel where it generates the onset transition, but the
+        // liquid's own last frames already glide toward the vowel (en-gb "d l aI": the
+        // formants leave the l 18 ms before): the vowel's sound starts where the spectrum
+        // starts moving toward the vowel's, searched between the liquid's start and the
+        // vowel's event, where the vowel has arrived. (A direction-blind change detector
+        // would take the liquid's own motion for the vowel's.) The liquid keeps its minimum:
+        // many glide toward the vowel from their first frame, and would otherwise vanish.
+        // A lone modifier that eSpeak NG reports as a liquid (ru "n ʲ i", whose ʲ starts
+        // where the vowel does) is no liquid of its own: the vowel starts at its start.
+        if (audio && phoneme_ && !phoneme_->modifier && e.sample > phoneme_->event.sample)
+          return audio->approach_start(std::min(phoneme_->event.sample + rules_.liquid_min, e.sample), e.sample, e.sample,
+                                       rules_.approach_margin_db);
+        return mark->sample;
+      }
       if (previous_kind_ == Kind::nasal && audio && e.sample > mark->sample) {
         // After two nasals the level steps from the first murmur into the second where the
         // second starts (de "einen Mann": n to m, the formants' band 45 to 57 dB): the rise
@@ -114,7 +128,7 @@ void PhonemeAligner::on_phoneme(const EngineEvent& e, const SynthesizedAudio* au
   } else if (!e.name.empty()) {
     ++unpaired_;  // a "" without a start is a pause the synthesizer did not generate: no loss
   }
-  Held next{e, mark ? mark->kind : -1, e.sample, false, mark};
+  Held next{e, mark ? mark->kind : -1, e.sample, false, mark, is_modifier_ && is_modifier_(e.name)};
   next.event.sample = start_of(e, mark, audio);
   if (e.name.empty() && mark && mark->kind != Kind::pause) {
     // eSpeak NG names some sounds with no IPA: ";" (a glide between vowels, which its

@@ -10,7 +10,9 @@
 //     into its burst (before a pause, the burst and not the silence after it);
 //   - nasals start at their start; a bilabial next to another nasal (one murmur) gets at
 //     least bilabial_min_closure of it, from the other nasal, so the lips can shut;
-//   - a vowel after a liquid or glide starts at its start (the onset transition); after a
+//   - a vowel after a liquid or glide starts where the spectrum starts moving toward it
+//     (within the liquid, whose frames eSpeak NG already glides toward the vowel; the liquid
+//     keeps liquid_min of its own); after a
 //     nasal, whose start coincides with the vowel's, where the level rises out of the murmur
 //     (after two nasals, out of the second's: the step between the two is no vowel);
 //   - everything else (vowels after stops and fricatives, fricatives, liquids, pauses) stays
@@ -19,6 +21,8 @@
 // the same event stream, refined, for TimelineBuilder.
 #include <cstdint>
 #include <deque>
+#include <functional>
+#include <string>
 #include <optional>
 #include <vector>
 
@@ -33,8 +37,13 @@ class PhonemeAligner {
     SampleIndex rise_window = 220;  // samples
     double rise_margin_db = 3;
     SampleIndex bilabial_min_closure = 772;  // samples
+    double approach_margin_db = 1.5;
+    SampleIndex liquid_min = 441;  // samples
   };
-  explicit PhonemeAligner(Rules rules) : rules_(rules) {}
+  // `is_modifier`: whether a phoneme name is a lone modifier with no sound of its own (ʲ),
+  // which the timeline merges into its neighbour.
+  explicit PhonemeAligner(Rules rules, std::function<bool(const std::string&)> is_modifier = {})
+      : rules_(rules), is_modifier_(std::move(is_modifier)) {}
 
   // Feeds one chunk (`audio_end`: samples synthesized so far, this chunk's included) and
   // appends to `out` the events whose positions are now final, refined, in order.
@@ -58,6 +67,7 @@ class PhonemeAligner {
     SampleIndex event_sample = 0;  // where eSpeak NG's event was
     bool drop = false;   // an unnamed non-pause sound eSpeak NG reports as "" (";" glides)
     std::optional<PhonemeStart> mark;  // the start it paired with
+    bool modifier = false;  // a lone modifier (is_modifier)
   };
 
   void take_starts(const EngineChunk& chunk);
@@ -69,6 +79,7 @@ class PhonemeAligner {
   void share_murmur(Held& second, SampleIndex second_end);
 
   Rules rules_;
+  std::function<bool(const std::string&)> is_modifier_;
   std::deque<PhonemeStart> starts_;          // not yet paired, repeats dropped
   std::optional<PhonemeStart> last_start_;   // the last start received, to recognise its repeats
   bool starts_lost_ = false;
