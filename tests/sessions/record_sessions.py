@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Records real display sessions against avspeechd (virtual sink) into JSON-lines files, which
-tests/test_recorded_sessions.cpp replays into the C++ client core's DisplayModel and
-check_sessions.py into the Python client's (README.md here says what is in them).
+tests/test_recorded_sessions.cpp, check_sessions.mjs and check_sessions.py replay into the
+display engine from its three hosts (README.md here says what is in them).
 
   /usr/bin/python3 tests/sessions/record_sessions.py --build build [--only NAME]... [--out tests/sessions]
 
