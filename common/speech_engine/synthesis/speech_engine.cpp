@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <future>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "common/utf8.hpp"
 #include "common/speech_engine/synthesis/espeak_library.hpp"
@@ -98,13 +99,21 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
     // Shapes averaged over +-kSmoothing steps (about one pitch period of a low voice): a
     // window shorter than a period sees part of one, and its shape flickers with the pulses.
     constexpr SampleIndex kSmoothing = 4;
+    // Each window's shape once: neighbouring points share all but one of their windows (the
+    // DFTs are the aligner's largest cost, several times the synthesis in a sanitizer build).
+    std::unordered_map<SampleIndex, SpectralEnvelope::Shape> shapes;
+    const auto shape_at = [&](SampleIndex s) -> const SpectralEnvelope::Shape& {
+      auto [it, added] = shapes.try_emplace(s);
+      if (added) it->second = envelope_.at(held_, static_cast<std::size_t>(s - released_));
+      return it->second;
+    };
     const auto smoothed = [&](SampleIndex start) {
       SpectralEnvelope::Shape sum;
       int count = 0;
       for (SampleIndex j = -kSmoothing; j <= kSmoothing; ++j) {
         const SampleIndex s = start + j * step;
         if (s < lowest || s > highest) continue;
-        const SpectralEnvelope::Shape shape = envelope_.at(held_, static_cast<std::size_t>(s - released_));
+        const SpectralEnvelope::Shape& shape = shape_at(s);
         if (sum.empty()) sum.assign(shape.size(), 0.0);
         for (std::size_t b = 0; b < shape.size(); ++b) sum[b] += shape[b];
         ++count;
