@@ -19,6 +19,7 @@ int run(const DisplayOptions& o, Logger& log) {
   const ServerLink::Options link_options{.server = o.server,
                                          .token = o.token,
                                          .name = o.name,
+                                         .retry = {},
                                          .calibration_clicks = o.calibrate ? o.calibration_clicks : 0u,
                                          .calibration_interval = std::chrono::milliseconds(o.calibration_interval_ms)};
   SpeechState state(animation::FaceModel::load(face_path, o.data_dir), display_engine_config(link_options, o.motion));

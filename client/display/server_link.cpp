@@ -1,5 +1,7 @@
 #include "client/display/server_link.hpp"
 
+#include "client/engine/protocol_json.hpp"
+
 #include "common/time.hpp"
 
 namespace avspeech {
@@ -10,26 +12,7 @@ using engine::Json;
 namespace {
 
 JsonLinesConnection::Options connection_options(const ServerLink::Options& o) {
-  return {.server = o.server, .first_retry = o.first_retry, .max_retry = o.max_retry};
-}
-
-// A uint64 field of the protocol's JSON (a string, as protobuf writes it, or a number).
-std::uint64_t id_of(const Json& object, const char* field) {
-  const auto it = object.find(field);
-  if (it == object.end()) return 0;
-  if (it->is_number_unsigned()) return it->get<std::uint64_t>();
-  if (it->is_string()) {
-    try {
-      return std::stoull(it->get<std::string>());
-    } catch (const std::exception&) {
-    }
-  }
-  return 0;
-}
-
-std::string text_of(const Json& object, const char* field) {
-  const auto it = object.find(field);
-  return it != object.end() && it->is_string() ? it->get<std::string>() : std::string();
+  return {.server = o.server, .retry = o.retry};
 }
 
 }  // namespace
@@ -72,19 +55,27 @@ bool ServerLink::on_message(std::string_view message, std::int64_t received_ns) 
 }
 
 void ServerLink::on_event(const Json& event) {
+  try {
+    handle_event(event);
+  } catch (const std::invalid_argument& e) {  // a field of another type: the display carries on
+    log_.debug(std::string("a message from the server not understood: ") + e.what());
+  }
+}
+
+void ServerLink::handle_event(const Json& event) {
   if (const auto welcome = event.find("welcome"); welcome != event.end()) {
     ++welcomes_;
     connection_.reset_backoff();
-    log_.info("connected to " + options_.server + " (\"" + text_of(*welcome, "serverName") + "\")");
+    log_.info("connected to " + options_.server + " (\"" + engine::string_field(*welcome, "serverName") + "\")");
     return request_calibration();
   }
   const auto message = event.find("message");
   if (message == event.end()) return;  // a refusal: logged as the connection fails
   const auto result = message->find("result"), error = message->find("error");
   const Json* answer = result != message->end() ? &*result : error != message->end() ? &*error : nullptr;
-  if (answer && calibration_request_ != 0 && id_of(*answer, "requestId") == calibration_request_)
+  if (answer && calibration_request_ != 0 && engine::uint64_field(*answer, "requestId") == calibration_request_)
     return on_calibration_answer(*message);
-  if (error != message->end()) return log_.warn("server: " + text_of(*error, "message"));
+  if (error != message->end()) return log_.warn("server: " + engine::string_field(*error, "message"));
   if (const auto anchor = message->find("anchor"); anchor != message->end()) on_calibration_anchor(*anchor);
 }
 
@@ -105,13 +96,13 @@ void ServerLink::on_calibration_answer(const Json& message) {
   calibration_request_ = 0;
   if (const auto error = message.find("error"); error != message.end()) {
     calibration_refused_ = true;
-    log_.warn("the server will not play calibration clicks for this display (" + text_of(*error, "message") +
+    log_.warn("the server will not play calibration clicks for this display (" + engine::string_field(*error, "message") +
               "): waiting for `avspeech calibrate`");
     return;
   }
   const Json& result = message.at("result");
   const auto calibrate = result.find("calibrate");
-  calibration_utterance_ = calibrate != result.end() ? id_of(*calibrate, "utterance") : 0;
+  calibration_utterance_ = calibrate != result.end() ? engine::uint64_field(*calibrate, "utterance") : 0;
   log_.info("calibration clicks queued as utterance " + std::to_string(calibration_utterance_));
   // Clicks dropped from the queue (stop) before they were heard never get an anchor: ask
   // again once they are long overdue.

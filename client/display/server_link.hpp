@@ -27,8 +27,7 @@ class ServerLink : JsonLinesConnection::Host {
     std::string server = "127.0.0.1:5710";
     std::string token;  // (said in the engine's hello: the engine config's token)
     std::string name = "avspeech-display";
-    std::chrono::milliseconds first_retry{250};
-    std::chrono::milliseconds max_retry{5000};
+    RetryPolicy retry;
     // Ask for calibration clicks (needs the control token); 0 clicks = do not ask.
     std::uint32_t calibration_clicks = 0;
     std::chrono::milliseconds calibration_interval{1000};
@@ -48,6 +47,7 @@ class ServerLink : JsonLinesConnection::Host {
   std::int64_t next_wake_ns() override { return state_.next_wake_ns(); }
   void on_disconnected(const std::string& why, std::optional<std::chrono::milliseconds> retry_in) override;
 
+  void handle_event(const engine::Json& event);
   void on_event(const engine::Json& event);
   void request_calibration();
   void on_calibration_answer(const engine::Json& message);

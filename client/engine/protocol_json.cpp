@@ -189,6 +189,9 @@ ClockSample clock_sample_from_json(const Json& reply, std::int64_t t4) {
           integer<std::int64_t>(reply, "serverSendNs"), t4};
 }
 
+std::uint64_t uint64_field(const Json& object, std::string_view field) { return integer<std::uint64_t>(object, field); }
+std::string string_field(const Json& object, std::string_view field) { return text(object, field); }
+
 std::string error_message(const Json& error) {
   const std::string message = text(error, "message");
   return message.empty() ? text(error, "code") : message;

@@ -45,6 +45,11 @@ ClockSample clock_sample_from_json(const Json& reply, std::int64_t t4);
 // The t1 a ClockReply echoes.
 std::int64_t clock_reply_t1(const Json& reply);
 
+// A uint64 field (an id) and a string field of a message, read as every field is (0 or ""
+// when absent; std::invalid_argument when of another type or out of range).
+std::uint64_t uint64_field(const Json& object, std::string_view field);
+std::string string_field(const Json& object, std::string_view field);
+
 // An Error's message text (for refusals).
 std::string error_message(const Json& error);
 

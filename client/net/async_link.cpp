@@ -1,6 +1,6 @@
 #include "client/net/async_link.hpp"
 
-#include <algorithm>
+#include "client/net/tcp_connect.hpp"
 
 #include "common/time.hpp"
 
@@ -16,9 +16,8 @@ AsyncLink::AsyncLink(asio::io_context& io, Options options, Listener& listener)
       protocol_(options_.protocol, *this),
       resolver_(io),
       clock_timer_(io),
-      retry_timer_(io),
-      jitter_(std::random_device{}()) {
-  if (options_.retry) backoff_ = options_.retry->first;
+      retry_timer_(io) {
+  if (options_.retry) backoff_.emplace(*options_.retry);
 }
 
 void AsyncLink::start() {
@@ -62,24 +61,15 @@ void AsyncLink::connect() {
 
 void AsyncLink::connect_tcp(tcp::socket& socket, const HostPort& address, std::uint64_t generation,
                             std::function<void()> connected) {
-  auto done = [this, &socket, generation, connected = std::move(connected)](boost::system::error_code ec) {
-    if (!current(generation)) return;
-    if (ec) return fail("cannot connect to " + options_.server + ": " + ec.message());
-    boost::system::error_code unknown;
-    local_port_ = socket.local_endpoint(unknown).port();
-    connected();
-  };
-  // A numeric address needs no resolver (whose work runs on a thread of its own).
-  boost::system::error_code not_numeric;
-  const auto ip = asio::ip::make_address(address.host, not_numeric);
-  if (!not_numeric) return socket.async_connect(tcp::endpoint(ip, address.port), std::move(done));
-  const auto resolved = [this, &socket, generation, done = std::move(done)](boost::system::error_code ec,
-                                                                            tcp::resolver::results_type found) {
-    if (!current(generation)) return;
-    if (ec) return fail("cannot resolve " + options_.server + ": " + ec.message());
-    asio::async_connect(socket, found, [done](boost::system::error_code e, const tcp::endpoint&) { done(e); });
-  };
-  resolver_.async_resolve(address.host, std::to_string(address.port), resolved);
+  async_connect_tcp(
+      socket, resolver_, address, options_.server, [this, generation] { return current(generation); },
+      [this, &socket, generation, connected = std::move(connected)](const std::string& failure) {
+        if (!current(generation)) return;
+        if (!failure.empty()) return fail(failure);
+        boost::system::error_code unknown;
+        local_port_ = socket.local_endpoint(unknown).port();
+        connected();
+      });
 }
 
 bool AsyncLink::opened(std::uint64_t generation) {
@@ -130,7 +120,7 @@ void AsyncLink::schedule_tick() {
 }
 
 void AsyncLink::on_welcome(const v1::Welcome& welcome) {
-  if (options_.retry) backoff_ = options_.retry->first;
+  if (backoff_) backoff_->reset();
   listener_.on_welcome(welcome);
 }
 
@@ -142,10 +132,8 @@ void AsyncLink::fail(const std::string& why) {
   clock_timer_.cancel();
   armed_tick_ns_.reset();
   std::optional<std::chrono::milliseconds> retry_in;
-  if (options_.retry && !closed_) {
-    std::uniform_real_distribution<double> spread(1 - options_.retry->jitter, 1 + options_.retry->jitter);
-    retry_in = std::chrono::milliseconds(static_cast<long>(static_cast<double>(backoff_.count()) * spread(jitter_)));
-    backoff_ = std::min(backoff_ * 2, options_.retry->max);
+  if (backoff_ && !closed_) {
+    retry_in = backoff_->next();
     retry_timer_.expires_after(*retry_in);
     const auto generation = generation_;
     retry_timer_.async_wait([this, generation](boost::system::error_code ec) {

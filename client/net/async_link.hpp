@@ -13,7 +13,6 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
-#include <random>
 #include <string>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
@@ -21,6 +20,7 @@
 #include <boost/asio.hpp>
 
 #include "client/core/protocol_client.hpp"
+#include "client/net/retry_backoff.hpp"
 #include "common/host_port.hpp"
 #include "common/socket_receive.hpp"
 
@@ -28,13 +28,7 @@ namespace avspeech {
 
 class AsyncLink : ProtocolClient::Listener {
  public:
-  struct Retry {
-    std::chrono::milliseconds first{250};
-    std::chrono::milliseconds max{5000};
-    // Each wait is the backoff times a random factor in [1 - jitter, 1 + jitter], so that
-    // many displays of one restarted server do not all reconnect in the same instant.
-    double jitter = 0.2;
-  };
+  using Retry = RetryPolicy;
   struct Options {
     std::string server = "127.0.0.1:5710";  // HOST:PORT, resolved on every connect
     ProtocolClient::Options protocol;
@@ -127,8 +121,7 @@ class AsyncLink : ProtocolClient::Listener {
   std::optional<std::int64_t> armed_tick_ns_;  // what the clock timer waits for
   Received last_receive_;
   std::uint16_t local_port_ = 0;
-  std::chrono::milliseconds backoff_{0};
-  std::mt19937 jitter_;
+  std::optional<RetryBackoff> backoff_;  // set when options_.retry is
   std::uint64_t generation_ = 0;  // handlers of an earlier connection ignore themselves
 };
 

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 
+#include "client/net/tcp_connect.hpp"
 #include "common/host_port.hpp"
 #include "common/protocol_constants.hpp"
 #include "common/socket_receive.hpp"
@@ -28,8 +29,7 @@ JsonLinesConnection::JsonLinesConnection(asio::io_context& io, Options options, 
       wake_timer_(io),
       retry_timer_(io),
       read_buffer_(kReadBufferBytes),
-      backoff_(options_.first_retry),
-      jitter_(std::random_device{}()) {}
+      backoff_(options_.retry) {}
 
 void JsonLinesConnection::start() {
   closed_ = false;
@@ -60,23 +60,13 @@ void JsonLinesConnection::connect() {
   socket_.close(ignored);
   socket_ = tcp::socket(io_);
   partial_.clear();
-  auto done = [this, generation](boost::system::error_code ec) {
-    if (!current(generation)) return;
-    if (ec) return fail("cannot connect to " + options_.server + ": " + ec.message());
-    on_connected(generation);
-  };
-  // A numeric address needs no resolver (whose work runs on a thread of its own).
-  boost::system::error_code not_numeric;
-  const auto ip = asio::ip::make_address(address.host, not_numeric);
-  if (!not_numeric) return socket_.async_connect(tcp::endpoint(ip, address.port), std::move(done));
-  resolver_.async_resolve(address.host, std::to_string(address.port),
-                          [this, generation, done = std::move(done)](boost::system::error_code ec,
-                                                                      tcp::resolver::results_type found) {
-                            if (!current(generation)) return;
-                            if (ec) return fail("cannot resolve " + options_.server + ": " + ec.message());
-                            asio::async_connect(socket_, found,
-                                                [done](boost::system::error_code e, const tcp::endpoint&) { done(e); });
-                          });
+  async_connect_tcp(
+      socket_, resolver_, address, options_.server, [this, generation] { return current(generation); },
+      [this, generation](const std::string& failure) {
+        if (!current(generation)) return;
+        if (!failure.empty()) return fail(failure);
+        on_connected(generation);
+      });
 }
 
 void JsonLinesConnection::on_connected(std::uint64_t generation) {
@@ -182,9 +172,7 @@ void JsonLinesConnection::fail(const std::string& why) {
   armed_wake_ns_.reset();
   std::optional<std::chrono::milliseconds> retry_in;
   if (!closed_) {
-    std::uniform_real_distribution<double> spread(1 - options_.jitter, 1 + options_.jitter);
-    retry_in = std::chrono::milliseconds(static_cast<long>(static_cast<double>(backoff_.count()) * spread(jitter_)));
-    backoff_ = std::min(backoff_ * 2, options_.max_retry);
+    retry_in = backoff_.next();
     retry_timer_.expires_after(*retry_in);
     const auto generation = generation_;
     retry_timer_.async_wait([this, generation](boost::system::error_code ec) {

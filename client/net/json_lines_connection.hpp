@@ -13,7 +13,6 @@
 #include <chrono>
 #include <cstdint>
 #include <optional>
-#include <random>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,6 +20,8 @@
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
 
 #include <boost/asio.hpp>
+
+#include "client/net/retry_backoff.hpp"
 
 namespace avspeech {
 
@@ -43,9 +44,7 @@ class JsonLinesConnection {
   };
   struct Options {
     std::string server = "127.0.0.1:5710";  // HOST:PORT, resolved on every connect
-    std::chrono::milliseconds first_retry{250};
-    std::chrono::milliseconds max_retry{5000};
-    double jitter = 0.2;  // each wait is the backoff times a random factor in [1 - jitter, 1 + jitter]
+    RetryPolicy retry;
   };
 
   JsonLinesConnection(boost::asio::io_context& io, Options options, Host& host);
@@ -58,7 +57,7 @@ class JsonLinesConnection {
   // The host has something new to write (a request): written as soon as the socket is free.
   void flush();
   // A welcome came: the next loss waits the first backoff again.
-  void reset_backoff() { backoff_ = options_.first_retry; }
+  void reset_backoff() { backoff_.reset(); }
 
  private:
   void connect();
@@ -84,8 +83,7 @@ class JsonLinesConnection {
   bool write_pending_ = false;
   bool closed_ = false;
   std::optional<std::int64_t> armed_wake_ns_;
-  std::chrono::milliseconds backoff_;
-  std::mt19937 jitter_;
+  RetryBackoff backoff_;
   std::uint64_t generation_ = 0;  // handlers of an earlier connection ignore themselves
 };
 
