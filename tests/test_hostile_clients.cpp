@@ -181,7 +181,9 @@ TEST_CASE("subscribed control clients that stop reading are dropped, and the ser
   }
   CHECK(test::open_descriptors(server.pid()) <= baseline + 1);  // every sleeper dropped
   check_serving(server);
-  CHECK(server.terminate() == 0);  // not a crash
+  const int status = server.terminate();
+  INFO(server.log());
+  CHECK(status == 0);  // not a crash
 }
 
 TEST_CASE("clock requests cannot grow the server's memory, before or after the hello") {
@@ -404,7 +406,8 @@ TEST_CASE("a display whose catch-up exceeds its queue limit still joins") {
 
 TEST_CASE("size options are range-checked at start") {
   for (const char* bad : {"--max-message-kb 4194304", "--max-message-kb 0", "--max-queue-kb 0",
-                          "--max-queue-kb 99999999999", "--max-text-kb 2049", "--max-connections 0"}) {
+                          "--max-queue-kb 99999999999", "--max-text-kb 2049", "--max-connections 0",
+                          "--send-buffer-kb 65537"}) {
     INFO(bad);
     const auto r = test::run_daemon_briefly(bad);
     CHECK(r.status == 2);

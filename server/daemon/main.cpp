@@ -74,8 +74,11 @@ int main(int argc, char** argv) {
 
     const VisemeMapping mapping = VisemeMapping::load(find_data_file("visemes/espeak-ipa.json", options.data_dir));
     options.service.streams.rules = StreamRules::load(find_data_file("speech/streaming.json", options.data_dir));
-    // The sink is declared before the engine so that it is destroyed after it: the engine's
-    // thread writes into the sink until the engine has joined it.
+    // Destroyed in the reverse order: the engine's thread posts its news to the io_context and
+    // writes into the sink until the engine has joined it, so both are declared before it.
+    // (With the io_context declared after the engine, an utterance that finished synthesizing
+    // as the server stopped posted to a destroyed io_context: AddressSanitizer caught it.)
+    boost::asio::io_context io;
     std::unique_ptr<AudioSink> sink;
     SpeechEngine::Options engine_options;
     engine_options.limits.max_text_bytes = options.service.max_text_bytes;
@@ -98,7 +101,6 @@ int main(int argc, char** argv) {
                " ms: every published DAC time is that much later");
     }
 
-    boost::asio::io_context io;
     SpeechService service(io, engine, *sink, log, options.service);
     // Every connection, TCP or WebSocket, is counted by one registry and passed to the service.
     ConnectionRegistry connections(service, log, options.connections);
