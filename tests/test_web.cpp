@@ -373,7 +373,9 @@ TEST_CASE("bad input over WebSocket gets what it gets over TCP") {
 
 TEST_CASE("a WebSocket display that stops reading is dropped; another display is not disturbed") {
   // A queue that one turn's broadcasts fit in: a display that reads keeps up, one that never
-  // reads overflows it.
+  // reads overflows it, once the kernel's send buffer (--send-buffer-kb, 256 KiB) is full too.
+  // (Left to the kernel, that buffer grew to megabytes on loopback: a sanitizer build on a
+  // busy machine then took over 90 s of speech to fill it; bounded, 2 s on a quiet one.)
   ServerProcess server({"--max-queue-kb", "64"});
   const int port = server.web_port();
   WebSocketClient stuck(port, "", 2048);

@@ -19,7 +19,7 @@ namespace avspeech {
 
 bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) {
   std::string config, token_file;
-  std::size_t max_message_kb = 0, max_queue_kb = 0;
+  std::size_t max_message_kb = 0, max_queue_kb = 0, send_buffer_kb = 0;
   std::size_t stream_buffer_kb = 0, stream_fragment_kb = 0;
   int stream_idle_ms = 0;
   int hello_timeout_ms = 0, frame_timeout_ms = 0;
@@ -91,6 +91,8 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
       ("max-message-kb", po::value(&max_message_kb)->default_value(2048), "largest message a client may send")
       ("max-text-kb", po::value(&o.service.max_text_bytes)->default_value(1024), "longest text to speak, KiB")
       ("max-queue-kb", po::value(&max_queue_kb)->default_value(8192), "unsent data per client before it is dropped")
+      ("send-buffer-kb", po::value(&send_buffer_kb)->default_value(256),
+       "the kernel's send buffer per client connection, KiB, beside its queue (0: the kernel's own, up to 4 MiB)")
       ("max-queued-utterances", po::value(&o.service.max_queued_utterances)->default_value(64), "speech queue length")
       ("stream-buffer-kb", po::value(&stream_buffer_kb)->default_value(64),
        "streamed text per stream that has arrived and is not yet spoken, KiB (more is refused: QUEUE_FULL)")
@@ -130,6 +132,7 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
     };
     in_range("max-message-kb", max_message_kb, 1, 64 * 1024);
     in_range("max-queue-kb", max_queue_kb, 1, 1024 * 1024);
+    in_range("send-buffer-kb", send_buffer_kb, 0, 64 * 1024);
     // A late joiner gets an utterance's timeline in one message, which clients take up to
     // protocol::kMaxServerMessageBytes: 2 MiB of English text makes some 52 MB of it.
     in_range("max-text-kb", o.service.max_text_bytes, 1, 2048);
@@ -179,6 +182,7 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
   o.service.streams.idle_timeout = std::chrono::milliseconds(stream_idle_ms);
   o.session.max_message_bytes = max_message_kb * 1024;
   o.session.max_queued_bytes = max_queue_kb * 1024;
+  o.session.kernel_send_buffer_bytes = send_buffer_kb * 1024;
   o.session.hello_timeout = std::chrono::milliseconds(hello_timeout_ms);
   o.session.frame_timeout = std::chrono::milliseconds(frame_timeout_ms);
   o.service.max_clients = o.max_connections;

@@ -15,6 +15,9 @@ struct SessionLimits {
   std::size_t max_hello_bytes = 4 << 10;      // incoming, before the hello is accepted
   std::size_t max_queued_bytes = 8 << 20;     // outgoing, before the client is dropped
   std::size_t max_reply_backlog = 64 << 10;   // unread answers past which its requests wait
+  // The kernel's send buffer per connection (0: the kernel's own, which on loopback grows to
+  // 4 MiB): what a client that stops reading holds before its queue above starts to fill.
+  std::size_t kernel_send_buffer_bytes = 256 << 10;
   std::chrono::milliseconds hello_timeout{10000};  // from connect to an accepted hello
   std::chrono::milliseconds frame_timeout{30000};  // to finish a frame once begun, either way
   std::chrono::milliseconds close_timeout{2000};   // to flush the last words before closing

@@ -1,5 +1,7 @@
 #include "server/net/session.hpp"
 
+#include <sys/socket.h>
+
 #include <algorithm>
 
 namespace avspeech {
@@ -24,6 +26,13 @@ Session::Session(const boost::asio::any_io_executor& executor, std::uint64_t id,
     : executor_(executor), id_(id), handler_(handler), log_(log), limits_(limits), peer_(std::move(peer)),
       framing_(framing), format_(format), deadline_timer_(executor), deadlines_(Clock::now()),
       outgoing_({limits.max_queued_bytes, limits.max_reply_backlog}, clock_reply_bytes(format)) {}
+
+void Session::bound_kernel_send_buffer(int native_socket) const {
+  if (limits_.kernel_send_buffer_bytes == 0) return;
+  // The kernel doubles what it is given (for its bookkeeping) and keeps it from autotuning.
+  const int bytes = static_cast<int>(std::min<std::size_t>(limits_.kernel_send_buffer_bytes / 2, 1 << 30));
+  ::setsockopt(native_socket, SOL_SOCKET, SO_SNDBUF, &bytes, sizeof bytes);  // a failure keeps the kernel's
+}
 
 std::size_t Session::message_limit() const {
   return admitted_ ? limits_.max_message_bytes : std::min(limits_.max_hello_bytes, limits_.max_message_bytes);

@@ -117,6 +117,9 @@ class Session : public ClientLink, public ManagedConnection, public std::enable_
   // The transport's own last write (a close frame): no other write may start meanwhile.
   void hold_writes() { write_in_progress_ = true; }
   void arm_deadline();
+  // Fixes the socket's kernel send buffer at the limit's size: a client that stops reading
+  // then shows in the queue (and is dropped) after a bounded amount, not after megabytes.
+  void bound_kernel_send_buffer(int native_socket) const;
   // Incoming messages' limit: a few KiB before the hello is accepted, the message limit after.
   std::size_t message_limit() const;
 

@@ -18,6 +18,7 @@ TcpSession::TcpSession(tcp::socket socket, std::uint64_t id, ClientHandler& hand
   boost::system::error_code ec;
   socket_.set_option(tcp::no_delay(true), ec);
   socket_.non_blocking(true, ec);
+  bound_kernel_send_buffer(socket_.native_handle());
   enable_receive_timestamps(socket_.native_handle());
 }
 

@@ -28,6 +28,7 @@ WebSocketSession::WebSocketSession(beast::tcp_stream stream, std::uint64_t id, C
               Framing::messages, WireFormat::json),
       ws_(stream.release_socket()) {
   ws_.next_layer().prepare();  // no Nagle, receive stamps; the websocket stream keeps the timeouts
+  bound_kernel_send_buffer(ws_.next_layer().socket().native_handle());
   websocket::stream_base::timeout timeouts = websocket::stream_base::timeout::suggested(beast::role_type::server);
   timeouts.handshake_timeout = std::chrono::seconds(10);
   timeouts.idle_timeout = idle_timeout;  // silent this long: pinged; silent as long again: dropped
