@@ -104,7 +104,7 @@ TEST_CASE("rates beyond eSpeak NG's exact range are capped at 449 wpm") {
   const auto b = test::render(capped);
   REQUIRE(a.outcome.end == SynthesisOutcome::End::completed);
   CHECK(a.timeline.phonemes().size() == b.timeline.phonemes().size());
-  // eSpeak's output drifts slightly between calls of one process (research/espeak.md), so compare lengths loosely.
+  // eSpeak's output drifts slightly between calls of one process, so compare lengths loosely.
   CHECK(std::abs(static_cast<double>(a.samples.size()) - static_cast<double>(b.samples.size())) <
         0.05 * static_cast<double>(b.samples.size()));
 }

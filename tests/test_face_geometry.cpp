@@ -28,7 +28,7 @@ Pose pose_of(std::initializer_list<std::pair<PoseParam, double>> values) {
   return p;
 }
 
-// research/visemes.md §4, as in the face file.
+// Viseme poses as the shipped face file has them (data/faces/default.json).
 const Pose kPP = pose_of({{PoseParam::protrusion, 0.1}, {PoseParam::lip_closure, 1.0}});
 const Pose kFF = pose_of({{PoseParam::jaw, 0.08}, {PoseParam::spread, 0.2}, {PoseParam::upper_lip_raise, 0.3},
                           {PoseParam::lower_lip_tuck, 1.0}, {PoseParam::teeth, 0.8}});

@@ -34,7 +34,7 @@ using avspeech::display::Rgba;
 
 namespace {
 
-// Poses from research/visemes.md §4 (jaw, spread, protrusion, upper-lip raise, tuck, closure,
+// Viseme poses like the shipped face's (jaw, spread, protrusion, upper-lip raise, tuck, closure,
 // teeth, tongue); the face data file is not used here.
 Pose viseme(double jaw, double spread, double prot, double up, double tuck, double close,
             double teeth, double tongue) {

@@ -227,7 +227,7 @@ int main(int argc, char** argv) {
         StreamRules::load(options.rules_path.empty() ? find_data_file("speech/streaming.json")
                                                    : std::filesystem::path(options.rules_path));
     SpeechEngine engine(mapping, SpeechEngine::Options{});
-    // eSpeak NG's first call in a process is unlike the later ones (research/espeak.md): not a
+    // eSpeak NG's first call in a process is unlike the later ones: not a
     // fair reference for any of them.
     one_call(engine, "Warming up, once.", options);
     std::ofstream tsv;
