@@ -9,12 +9,14 @@
 // ctest-link: avspeech_face_render
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <regex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "client/display/face_renderer.hpp"
@@ -120,7 +122,14 @@ TEST_CASE("the display draws the face in a real window under Xvfb, frame after f
     std::smatch m;
     if (std::regex_search(line, m, local)) seen.push_back(std::stoll(m[1]));
   }
-  std::filesystem::remove_all(dir);
+  // xvfb-run does not wait for its Xvfb to exit, which removes its screen file as it goes: a
+  // removal racing it fails ("No such file or directory"), and is tried again.
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+    if (!ec) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
   REQUIRE(seen.size() > 10);
   std::int64_t longest_gap = 0;
   for (std::size_t i = 1; i < seen.size(); ++i) longest_gap = std::max(longest_gap, seen[i] - seen[i - 1]);
