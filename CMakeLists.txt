@@ -35,6 +35,22 @@ endif()
 set(AVSPEECH_SOURCE_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 include(GNUInstallDirs)
 
+# nlohmann-json (header-only, Debian's nlohmann-json3-dev) reads the JSON of the protocol
+# and of the tunables' data files, natively and in the WebAssembly build alike.
+# emscripten's sysroot has none: Debian's copy reaches the WebAssembly builds (this one's
+# and tests/test_display_model_wasm.sh's) through a folder of its own, so that nothing else
+# of /usr/include comes in.
+find_path(AVSPEECH_NLOHMANN_DIR nlohmann/json.hpp PATHS /usr/include NO_DEFAULT_PATH NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+set(AVSPEECH_NLOHMANN_ONLY_DIR ${CMAKE_CURRENT_BINARY_DIR}/nlohmann-only)
+file(MAKE_DIRECTORY ${AVSPEECH_NLOHMANN_ONLY_DIR})
+file(CREATE_LINK ${AVSPEECH_NLOHMANN_DIR}/nlohmann ${AVSPEECH_NLOHMANN_ONLY_DIR}/nlohmann SYMBOLIC)
+if(EMSCRIPTEN)
+  add_library(nlohmann_json::nlohmann_json INTERFACE IMPORTED)
+  target_include_directories(nlohmann_json::nlohmann_json INTERFACE ${AVSPEECH_NLOHMANN_ONLY_DIR})
+else()
+  find_package(nlohmann_json 3 REQUIRED)
+endif()
+
 if(EMSCRIPTEN)
   # The browser display's WebAssembly face alone (client/web/ runs this build with emcmake):
   # the protobuf-free shared model, the client core and the face painter, nothing else.

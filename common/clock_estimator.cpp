@@ -1,5 +1,6 @@
 #include "common/clock_estimator.hpp"
 
+#include "common/clock_options.hpp"
 #include "common/saturating_time.hpp"
 
 #include <algorithm>
@@ -146,7 +147,7 @@ bool plausible(const ClockSample& s) {
 
 }  // namespace
 
-ClockEstimator::ClockEstimator() : ClockEstimator(Options{}) {}
+ClockEstimator::ClockEstimator() : ClockEstimator(shipped_clock_options()) {}
 
 ClockEstimator::ClockEstimator(Options options)
     : options_(options), slew_rate_(std::clamp(options.slew_ppm * 1e-6, 0.0, 0.5)) {

@@ -24,21 +24,23 @@ struct ClockSample {
 
 class ClockEstimator {
  public:
+  // The values and their reasons are in data/clock/estimator.json (shipped_clock_options(),
+  // common/clock_options.hpp), not here.
   struct Options {
-    std::size_t window = 256;                              // samples kept
-    int burst_samples = 8;                                 // sampled quickly at the start
-    std::chrono::milliseconds burst_interval{30};
-    std::chrono::milliseconds interval{1000};              // then this often, once settled
-    std::chrono::milliseconds unsettled_interval{250};     // this often while the bound is wider than
-    std::chrono::microseconds settled_bound{1000};         //   this (a jittery network needs more samples)
-    double max_drift_ppm = 200;                            // assumed bound before drift is measured
-    std::chrono::seconds drift_min_span{10};               // window span needed to measure drift
-    double drift_max_uncertainty_ppm = 50;                 // wider consistent drifts: take the one nearest 0
-    double slew_ppm = 2000;                                // how fast corrections are applied
-    std::chrono::milliseconds step_threshold{20};          // larger corrections step at once
+    std::size_t window = 0;                        // samples kept
+    int burst_samples = 0;                         // sampled quickly at the start
+    std::chrono::milliseconds burst_interval{};
+    std::chrono::milliseconds interval{};          // then this often, once settled
+    std::chrono::milliseconds unsettled_interval{};  // this often while the bound is wider than
+    std::chrono::microseconds settled_bound{};       //   this (a jittery network needs more samples)
+    double max_drift_ppm = 0;                      // assumed bound before drift is measured
+    std::chrono::seconds drift_min_span{};         // window span needed to measure drift
+    double drift_max_uncertainty_ppm = 0;          // wider consistent drifts: take the one nearest 0
+    double slew_ppm = 0;                           // how fast corrections are applied
+    std::chrono::milliseconds step_threshold{};    // larger corrections step at once
   };
 
-  ClockEstimator();
+  ClockEstimator();  // with the shipped options
   explicit ClockEstimator(Options options);
 
   void add(const ClockSample& sample);  // samples with negative delay (bad timestamps) are dropped

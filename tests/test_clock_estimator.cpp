@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/clock_estimator.hpp"
+#include "common/clock_options.hpp"
 
 using namespace avspeech;
 
@@ -44,7 +45,7 @@ struct Scenario {
   double lost_fraction = 0;  // exchanges that never return
   std::int64_t bogus_at = -1;  // when set: one reply at this time carries a server time 50 ms off
   std::int64_t duration = 600 * kSecond;
-  ClockEstimator::Options options;
+  ClockEstimator::Options options = shipped_clock_options();
 };
 
 // Figures in ns: "burst" from 1 s on (the burst is over), "minute" from 60 s on.
@@ -231,7 +232,7 @@ TEST_CASE("a sample with negative delay is ignored") {
 }
 
 TEST_CASE("the first samples come in a burst, then at the normal interval") {
-  ClockEstimator::Options o;
+  ClockEstimator::Options o = shipped_clock_options();
   o.burst_samples = 3;
   ClockEstimator clock(o);
   std::int64_t t = 0;
@@ -262,7 +263,7 @@ TEST_CASE("one sample: the estimate is its offset, the bound half its delay") {
 TEST_CASE("small corrections are slewed, large ones stepped") {
   const std::int64_t t1 = 100 * kSecond;
   SECTION("slewed") {
-    ClockEstimator::Options o;
+    ClockEstimator::Options o = shipped_clock_options();
     o.slew_ppm = 500;
     ClockEstimator clock(o);
     // A slow first reply (±10 ms), then a fast one showing the offset is 5 ms higher.
@@ -439,5 +440,42 @@ TEST_CASE("everything at once") {
     s.options.window = 64;
     const Result r = run_and_report(s);
     CHECK(r.error_minute < 1500 * kUs);
+  }
+}
+
+TEST_CASE("the estimator's tunables come from their data file: whole and checked") {
+  // The shipped file names every option: read over a base with no option set, nothing is
+  // left unset (a zero window or interval would make the estimator useless).
+  const ClockEstimator::Options& shipped = shipped_clock_options();
+  CHECK(shipped.window > 0);
+  CHECK(shipped.burst_samples > 0);
+  CHECK(shipped.burst_interval.count() > 0);
+  CHECK(shipped.interval.count() > 0);
+  CHECK(shipped.unsettled_interval.count() > 0);
+  CHECK(shipped.settled_bound.count() > 0);
+  CHECK(shipped.max_drift_ppm > 0);
+  CHECK(shipped.drift_min_span.count() > 0);
+  CHECK(shipped.drift_max_uncertainty_ppm > 0);
+  CHECK(shipped.slew_ppm > 0);
+  CHECK(shipped.step_threshold.count() > 0);
+  // The default estimator is the shipped one.
+  CHECK(ClockEstimator().next_interval() == shipped.burst_interval);
+
+  SECTION("a file that leaves an option out is refused, naming it") {
+    CHECK_THROWS_WITH(clock_options_from(R"({"window": 64})", {}, true), Catch::Contains("\"burst_samples\": missing"));
+  }
+  SECTION("an override changes that option alone") {
+    const auto o = clock_options_from(R"({"window": 64, "slew_ppm": 500})", shipped, false);
+    CHECK(o.window == 64);
+    CHECK(o.slew_ppm == 500);
+    CHECK(o.interval == shipped.interval);
+    CHECK(o.step_threshold == shipped.step_threshold);
+  }
+  SECTION("unknown keys, wrong types and values out of range are refused") {
+    CHECK_THROWS_WITH(clock_options_from(R"({"windw": 64})", shipped, false), Catch::Contains("\"windw\": unknown key"));
+    CHECK_THROWS_WITH(clock_options_from(R"({"window": "big"})", shipped, false), Catch::Contains("expected a number"));
+    CHECK_THROWS_WITH(clock_options_from(R"({"window": 0})", shipped, false), Catch::Contains("\"window\""));
+    CHECK_THROWS_WITH(clock_options_from(R"({"interval_ms": 2.5})", shipped, false), Catch::Contains("whole number"));
+    CHECK_THROWS_WITH(clock_options_from(R"([1, 2])", shipped, false), Catch::Contains("expected a JSON object"));
   }
 }

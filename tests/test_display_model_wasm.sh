@@ -7,7 +7,7 @@
 # or node is not installed.
 set -euo pipefail
 command -v em++ >/dev/null && command -v node >/dev/null || { echo "SKIP: em++ or node is not installed"; exit 4; }
-sources_file="$AVSPEECH_BUILD_DIR/client/core/display_model_alone_sources.txt"
+sources_file="$AVSPEECH_BUILD_DIR/client/core/display_model_alone_sources.txt"  # include folders, then sources
 native="$AVSPEECH_BUILD_DIR/client/core/avspeech_display_model_alone"
 [ -f "$sources_file" ] && [ -x "$native" ] || { echo "FAIL: configure and build first"; exit 1; }
 work=$(mktemp -d)

@@ -12,7 +12,7 @@
 
 #include "bench/support/clocks.hpp"
 #include "bench/support/machine.hpp"
-#include "common/clock_estimator.hpp"
+#include "common/clock_options.hpp"
 
 namespace avspeech::many_displays {
 
@@ -121,7 +121,7 @@ asio::awaitable<void> Benchmark::connect_displays(const Listeners& server) {
 
 asio::awaitable<void> Benchmark::wait_until_ready() {
   const auto deadline = steady_clock::now() + options_.ready_timeout;
-  const auto burst = static_cast<std::size_t>(ClockEstimator::Options{}.burst_samples);
+  const auto burst = static_cast<std::size_t>(shipped_clock_options().burst_samples);
   for (;;) {
     check();
     int ready = 0, failed = 0;

@@ -61,8 +61,9 @@ add_executable(avspeech_display_model_alone display_model_alone.cpp)
 target_link_libraries(avspeech_display_model_alone PRIVATE avspeech_display_model avspeech_warnings)
 
 # The sources of the WebAssembly-ready core, for tests/test_display_model_wasm.sh, which
-# compiles the program above with emscripten (when it is installed) and runs it under node.
-set(wasm_sources)
+# compiles the program above with emscripten (when it is installed) and runs it under node;
+# first the folders of nlohmann-json and of the generated sources (common/).
+set(wasm_sources -I${AVSPEECH_NLOHMANN_ONLY_DIR} -I${PROJECT_BINARY_DIR}/common/generated)
 foreach(core_target avspeech_model avspeech_display_model avspeech_display_model_alone)
   get_target_property(directory ${core_target} SOURCE_DIR)
   get_target_property(sources ${core_target} SOURCES)

@@ -13,7 +13,7 @@
 
 #include "common/animation/face_model.hpp"
 #include "common/audio_anchor.hpp"
-#include "common/clock_estimator.hpp"
+#include "common/clock_options.hpp"
 #include "common/timeline.hpp"
 
 namespace avspeech {
@@ -46,7 +46,7 @@ enum class ChunkOutcome {
 
 class DisplayModel {
  public:
-  explicit DisplayModel(std::size_t kept_utterances = 8, ClockEstimator::Options clock = {});
+  explicit DisplayModel(std::size_t kept_utterances = 8, ClockEstimator::Options clock = shipped_clock_options());
 
   void on_connecting();
   // A (re)started server has new utterances and a new audio clock: the old ones go.

@@ -2,18 +2,6 @@
 # for every display, the same sources natively and in the browser's WebAssembly
 # (client/web/). It reads the protocol's JSON with nlohmann-json (header-only, Debian's
 # nlohmann-json3-dev), so it needs no protobuf and compiles to WebAssembly as it is.
-if(EMSCRIPTEN)
-  # emscripten's sysroot has no nlohmann-json: Debian's header-only copy, through a folder
-  # of its own, so that nothing else of /usr/include comes into the WebAssembly build.
-  find_path(AVSPEECH_NLOHMANN_DIR nlohmann/json.hpp PATHS /usr/include NO_DEFAULT_PATH NO_CMAKE_FIND_ROOT_PATH REQUIRED)
-  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/include)
-  file(CREATE_LINK ${AVSPEECH_NLOHMANN_DIR}/nlohmann ${CMAKE_CURRENT_BINARY_DIR}/include/nlohmann SYMBOLIC)
-  add_library(nlohmann_json::nlohmann_json INTERFACE IMPORTED)
-  target_include_directories(nlohmann_json::nlohmann_json INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/include)
-else()
-  find_package(nlohmann_json 3 REQUIRED)
-endif()
-
 add_library(avspeech_engine STATIC avspeech_engine.cpp display_engine.cpp engine_config.cpp protocol_json.cpp
   view_json.cpp)
 target_include_directories(avspeech_engine PUBLIC ${PROJECT_SOURCE_DIR})

@@ -42,9 +42,10 @@ typedef struct avs_engine avs_engine;
  *   "kept_utterances": how many recent timelines the model keeps (default 8)
  *   "clock":  {"keep": true (exchange clocks at the estimator's cadence),
  *              "warm_up": true (a throw-away request before each exchange),
- *              and the clock estimator's options (common/clock_estimator.hpp) by their C++
- *              names with their unit: "window", "burst_samples", "burst_interval_ms",
- *              "interval_ms", "unsettled_interval_ms", "settled_bound_us", "max_drift_ppm",
+ *              and any of the clock estimator's options, whose values and reasons
+ *              are in data/clock/estimator.json (compiled in), by that file's names:
+ *              "window", "burst_samples", "burst_interval_ms", "interval_ms",
+ *              "unsettled_interval_ms", "settled_bound_us", "max_drift_ppm",
  *              "drift_min_span_s", "drift_max_uncertainty_ppm", "slew_ppm",
  *              "step_threshold_ms"}
  * An unknown key is an error.

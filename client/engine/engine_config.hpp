@@ -6,7 +6,7 @@
 #include <string_view>
 
 #include "client/core/clock_exchange.hpp"
-#include "common/clock_estimator.hpp"
+#include "common/clock_options.hpp"
 
 namespace avspeech::engine {
 
@@ -18,7 +18,7 @@ struct EngineConfig {
   std::string token;
   std::size_t kept_utterances = 8;
   ClockExchange::Options exchange{.keep = true, .warm_up = true};
-  ClockEstimator::Options clock;
+  ClockEstimator::Options clock = shipped_clock_options();  // data/clock/estimator.json
 };
 
 // Throws std::invalid_argument naming the key for anything that is not as documented in
