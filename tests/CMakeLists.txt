@@ -9,6 +9,12 @@
 # AVSPEECH_DAEMON, AVSPEECH_CLI and AVSPEECH_DISPLAY macros, or test::ServerProcess).
 find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 
+# The tests' own code is compiled without optimization: what they test (the libraries and
+# programs) keeps the build's flags, and a test's Catch2 assertions and Asio glue compiled
+# at -O0 take about 40 % less compile time than at -O2 (tests/test_server.cpp: 4.9 against
+# 8.0 CPU seconds; docs/ci.md). The sanitizer build compiles them so already.
+add_compile_options(-O0)
+
 # A Python process that loads the engine's library (client/python/avspeech_engine.py) from a
 # sanitized build needs the sanitizers' runtimes loaded first (LD_PRELOAD), since
 # /usr/bin/python3 is not linked with them; empty in a normal build.
