@@ -443,7 +443,7 @@ TEST_CASE("everything at once") {
   }
 }
 
-TEST_CASE("the estimator's tunables come from their data file: whole and checked") {
+TEST_CASE("the estimator's tunables come whole and checked from their data file") {
   // The shipped file names every option: read over a base with no option set, nothing is
   // left unset (a zero window or interval would make the estimator useless).
   const ClockEstimator::Options& shipped = shipped_clock_options();
