@@ -40,13 +40,14 @@ target_compile_definitions(avspeech_test_main PUBLIC
   AVSPEECH_ENGINE_LIBRARY="$<TARGET_FILE:avspeech_engine_shared>"
   AVSPEECH_PYTHON_PRELOAD="${AVSPEECH_PYTHON_PRELOAD}")
 
-# Included folder -> the library that holds it (pairs: a regular expression on the
-# #include lines, then the library).
+# Included folder (or header) -> the library that holds it (or that it needs) (pairs: a
+# regular expression on the #include lines, then the library).
 set(included_libraries
   "#include \"client/net/" avspeech_client
   "#include \"client/core/" avspeech_client_core
   "#include \"common/speech_engine/(audio|playback)/" avspeech_playback
-  "#include \"server/(net|service)/" avspeech_server)
+  "#include \"server/(net|service)/" avspeech_server
+  "#include \"tests/support/shipped_look.hpp\"" avspeech_face_paint)
 # Program -> what in a test's source runs it.
 set(run_programs
   avspeechd "AVSPEECH_DAEMON|tests/support/server_process.hpp"

@@ -22,17 +22,14 @@
 #include "client/display/face_renderer.hpp"
 #include "client/engine/avspeech_engine.h"
 #include "common/animation/face_text.hpp"
-#include "common/data_files.hpp"
+#include "tests/support/shipped_look.hpp"
 
 using namespace avspeech;
 using Json = nlohmann::json;
+using test::shipped_face;
+using test::shipped_look;
 
 namespace {
-
-const animation::FaceModel& default_face() {
-  static const animation::FaceModel face = animation::FaceModel::load(find_data_file("faces/default.json"));
-  return face;
-}
 
 // Three phonemes of 100 ms at 22050 Hz from sample 0: m (PP), a (aa), pause.
 TimelineChunk three_phonemes() {
@@ -46,7 +43,7 @@ TimelineChunk three_phonemes() {
 }
 
 std::string config(const std::string& motion = "coarticulation") {
-  return Json{{"face", animation::face_text(default_face())}, {"motion", motion}}.dump();
+  return Json{{"face", animation::face_text(shipped_face())}, {"motion", motion}}.dump();
 }
 
 int receive(avs_engine* e, const Json& message, std::int64_t at) {
@@ -105,7 +102,7 @@ Json chunk_json(const TimelineChunk& c, UtteranceId utterance, int rate) {
 }  // namespace
 
 TEST_CASE("the face as text reads back as the same face, to the last bit") {
-  const auto& face = default_face();
+  const auto& face = shipped_face();
   const std::string text = animation::face_text(face);
   const animation::FaceModel again(animation::face_parts_from_text(text), "text");
   CHECK(animation::face_text(again) == text);
@@ -117,7 +114,7 @@ TEST_CASE("the face as text reads back as the same face, to the last bit") {
 }
 
 TEST_CASE("a face text with an unknown key or a bad number is refused with its line") {
-  const std::string good = animation::face_text(default_face());
+  const std::string good = animation::face_text(shipped_face());
   CHECK_THROWS_WITH(animation::face_parts_from_text(good + "viseme.XX.jaw 0.5\n"), Catch::Contains("unknown viseme"));
   CHECK_THROWS_WITH(animation::face_parts_from_text(good + "motion.nonsense 1\n"), Catch::Contains("unknown motion"));
   CHECK_THROWS_WITH(animation::face_parts_from_text("viseme.aa.jaw half\n"), Catch::Contains("line 1"));
@@ -133,7 +130,7 @@ TEST_CASE("fed the protocol's JSON, the engine shows what the client core shows,
 
   // The client core, fed the same messages.
   DisplayModel native;
-  const auto motion = animation::make_motion_model("coarticulation", default_face());
+  const auto motion = animation::make_motion_model("coarticulation", shipped_face());
   const ExpressionLayer expression;
   const FrameComposer composer(*motion, expression);
 
@@ -216,9 +213,9 @@ TEST_CASE("the engine's caption is the native overlay's: the words heard around 
 TEST_CASE("the engine paints the native renderer's pixels") {
   avs_engine* h = avs_engine_create(config().c_str());
   REQUIRE(std::string(avs_engine_error(h)) == "");
-  display::OffscreenFace native(320, 240, display::look_of(default_face()));
+  display::OffscreenFace native(320, 240, shipped_look());
   for (const Viseme v : {Viseme::sil, Viseme::PP, Viseme::aa, Viseme::ou, Viseme::FF}) {
-    const animation::Pose& pose = default_face().viseme_pose(v);
+    const animation::Pose& pose = shipped_face().viseme_pose(v);
     double values[animation::kPoseParamCount];
     for (const auto p : animation::all_params()) values[static_cast<std::size_t>(p)] = pose[p];
     const std::uint8_t* pixels = avs_engine_paint_pose(h, values, animation::kPoseParamCount, 320, 240);
@@ -236,11 +233,11 @@ TEST_CASE("the engine paints the native renderer's pixels") {
 TEST_CASE("painted over its last frame, the face is the whole paint's, byte for byte") {
   // Frames that move every part (jaw, lips, blinks, brows) one after another, at two sizes,
   // as the browser display paints them (paint_over_last into one image) and painted whole.
-  const display::FaceLook look = display::look_of(default_face());
+  const display::FaceLook& look = shipped_look();
   display::FacePainter over_last(look), whole(look);
   std::vector<animation::Pose> poses;
   for (const Viseme v : {Viseme::sil, Viseme::aa, Viseme::PP, Viseme::ou, Viseme::FF, Viseme::E, Viseme::TH, Viseme::sil})
-    poses.push_back(default_face().viseme_pose(v));
+    poses.push_back(shipped_face().viseme_pose(v));
   for (int i = 0; i < 6; ++i) {
     animation::Pose p = poses[static_cast<std::size_t>(i)];
     p[animation::PoseParam::blink] = i % 3 == 0 ? 1.0 : 0.4 * i;

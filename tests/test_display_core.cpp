@@ -1,11 +1,17 @@
-// The display's core without a window: the expression layer, the frame composer, and the
-// network link with its speech state against a real avspeechd (reconnecting after a restart).
+// The display's core without a window: the expression layer, the frame composer, the face
+// file's look, and the network link with its speech state against a real avspeechd
+// (reconnecting after a restart).
 // ctest-labels: display
 // ctest-link: avspeech_display_core;avspeech_face_render
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
+#include <google/protobuf/util/json_util.h>
+
+#include "avspeech/v1/face.pb.h"
 #include "client/core/frame_composer.hpp"
 #include "client/display/face_look.hpp"
 #include "client/display/server_link.hpp"
@@ -17,6 +23,7 @@
 #include "tests/support/bounds.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/server_process.hpp"
+#include "tests/support/shipped_look.hpp"
 #include "tests/support/test_support.hpp"
 
 using namespace avspeech;
@@ -27,10 +34,7 @@ using avspeech::test::wait_until;
 
 namespace {
 
-const animation::FaceModel& face() {
-  static const animation::FaceModel f = animation::FaceModel::load(find_data_file("faces/default.json"));
-  return f;
-}
+const animation::FaceModel& face() { return test::shipped_face(); }
 
 // "Is it? Yes." at 1 kHz: a question sentence, then a statement, with an emotion mark.
 UtteranceTimeline question_timeline() {
@@ -303,11 +307,63 @@ TEST_CASE("the patent's example through the frame path: step shows F then RR; a 
 }
 
 TEST_CASE("the face file's look: colours and proportions by part name, unknown names refused") {
-  const auto look = display::look_from(face().look_colours(), face().look_proportions());
-  CHECK(look == display::FaceLook{});  // the shipped face writes out the built-in look, every name
-  CHECK(display::look_from({{"iris", "#10203040"}}, {}).iris == display::Rgba{16, 32, 48, 64});
-  CHECK_THROWS_WITH(display::look_from({{"irises", "#102030"}}, {}), Catch::Contains("unknown colour"));
-  CHECK_THROWS_WITH(display::look_from({{"iris", "blue"}}, {}), Catch::Contains("#rrggbb"));
-  CHECK_THROWS_WITH(display::look_from({}, {{"eye_width", -1}}), Catch::Contains("eye_width"));
-  CHECK_THROWS_WITH(display::look_from({}, {{"eyes", 1}}), Catch::Contains("unknown proportion"));
+  const auto& colours = face().look_colours();
+  const auto& proportions = face().look_proportions();
+  const display::FaceLook& look = test::shipped_look();  // the shipped face names every part
+  CHECK(look.eye_y == proportions.at("eye_y"));
+  auto colours_with = [&](const std::string& name, const std::string& colour) {
+    auto changed = colours;
+    changed[name] = colour;
+    return changed;
+  };
+  auto proportions_with = [&](const std::string& name, double value) {
+    auto changed = proportions;
+    changed[name] = value;
+    return changed;
+  };
+  CHECK(display::look_from(colours_with("iris", "#10203040"), proportions).iris == display::Rgba{16, 32, 48, 64});
+  CHECK(display::look_from(colours, proportions_with("eye_y", -0.05)).eye_y == -0.05);
+  CHECK_THROWS_WITH(display::look_from(colours_with("irises", "#102030"), proportions),
+                    Catch::Contains("unknown colour \"irises\""));
+  CHECK_THROWS_WITH(display::look_from(colours_with("iris", "blue"), proportions), Catch::Contains("#rrggbb"));
+  CHECK_THROWS_WITH(display::look_from(colours, proportions_with("eye_width", -1)), Catch::Contains("eye_width"));
+  CHECK_THROWS_WITH(display::look_from(colours, proportions_with("eyes", 1)), Catch::Contains("unknown proportion"));
+}
+
+// The drawing has no defaults for the look: the face file gives every part.
+TEST_CASE("a face file leaving out a part of the look is refused with the part named") {
+  const auto& colours = face().look_colours();
+  const auto& proportions = face().look_proportions();
+  // Each part left out in turn (the shipped face loads, so it names every part there is).
+  for (const auto& [name, colour] : colours) {
+    auto fewer = colours;
+    fewer.erase(name);
+    CHECK_THROWS_WITH(display::look_from(fewer, proportions), Catch::Equals("face look: missing colour \"" + name + "\""));
+  }
+  for (const auto& [name, value] : proportions) {
+    auto fewer = proportions;
+    fewer.erase(name);
+    CHECK_THROWS_WITH(display::look_from(colours, fewer), Catch::Equals("face look: missing proportion \"" + name + "\""));
+  }
+  auto fewer_colours = colours;
+  fewer_colours.erase("iris");
+  fewer_colours.erase("skin");
+  auto fewer_proportions = proportions;
+  fewer_proportions.erase("eye_y");
+  CHECK_THROWS_WITH(display::look_from(fewer_colours, fewer_proportions),
+                    Catch::Equals("face look: missing colours \"skin\", \"iris\"; missing proportion \"eye_y\""));
+
+  // A face file without one, as a display loads it: the face loads, its look does not.
+  v1::Face face;
+  load_json_message(find_data_file("faces/default.json", AVSPEECH_SOURCE_DATA_DIR), face);
+  REQUIRE(face.mutable_look()->mutable_proportions()->erase("eye_y") == 1);
+  std::string json;
+  REQUIRE(google::protobuf::util::MessageToJsonString(face, &json).ok());
+  const auto path = std::filesystem::temp_directory_path() / "avspeech-test-face-without-eye_y.json";
+  std::ofstream(path) << json;
+  const auto partial = animation::FaceModel::load(path);
+  std::filesystem::remove(path);
+  CHECK_THROWS_WITH(display::look_of(partial), Catch::Equals("face look: missing proportion \"eye_y\""));
+  // (Nor does a look of nothing draw: validate refuses its zero sizes.)
+  CHECK_THROWS_AS(display::validate(display::FaceLook{}), std::invalid_argument);
 }

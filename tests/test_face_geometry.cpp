@@ -13,10 +13,12 @@
 #include "client/display/eye_geometry.hpp"
 #include "client/display/head_geometry.hpp"
 #include "client/display/mouth_geometry.hpp"
+#include "tests/support/shipped_look.hpp"
 
 using namespace avspeech::display;
 using avspeech::animation::Pose;
 using avspeech::animation::PoseParam;
+using avspeech::test::shipped_look;
 
 namespace {
 
@@ -94,7 +96,7 @@ bool mirror_images(const Contour& a, const Contour& b, bool backwards) {
 // ---- the mouth ----
 
 TEST_CASE("mouth: closed lips for PP, the upper lip's lower edge on the lower lip's upper edge") {
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   const MouthOutlines m = mouth_outlines(kPP, look);
   CHECK_FALSE(m.opening);
   REQUIRE(m.upper_lip.b.size() == m.lower_lip.a.size());
@@ -115,7 +117,7 @@ TEST_CASE("mouth: closed lips for PP, the upper lip's lower edge on the lower li
 }
 
 TEST_CASE("mouth: the opening grows with the jaw, up to max_opening") {
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   double previous_gap = -1, previous_area = -1;
   for (double jaw = 0; jaw <= 1.0001; jaw += 0.1) {
     const MouthOutlines m = mouth_outlines(pose_of({{PoseParam::jaw, jaw}}), look);
@@ -138,7 +140,7 @@ TEST_CASE("mouth: the opening grows with the jaw, up to max_opening") {
 }
 
 TEST_CASE("mouth: rounding and protrusion narrow it, spreading widens it") {
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   const MouthOutlines rest = mouth_outlines(pose_of({{PoseParam::jaw, 0.4}}), look);
   const MouthOutlines round = mouth_outlines(pose_of({{PoseParam::jaw, 0.4}, {PoseParam::spread, -1}}), look);
   const MouthOutlines pushed = mouth_outlines(pose_of({{PoseParam::jaw, 0.4}, {PoseParam::protrusion, 1}}), look);
@@ -160,7 +162,7 @@ TEST_CASE("mouth: rounding and protrusion narrow it, spreading widens it") {
 }
 
 TEST_CASE("mouth: every part is symmetric about the face's axis, but the sheen") {
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   std::vector<Pose> poses = random_poses(40);
   poses.insert(poses.end(), {kPP, kFF, kAA, kTH});
   for (const Pose& random : poses) {
@@ -182,7 +184,7 @@ TEST_CASE("mouth: every part is symmetric about the face's axis, but the sheen")
 }
 
 TEST_CASE("mouth: the lips lie above and below the opening, never crossed") {
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   for (const Pose& random : random_poses(200)) {
     const MouthOutlines m = mouth_outlines(random.clamped(), look);
     for (std::size_t i = 0; i < m.upper_lip.a.size(); ++i) {
@@ -197,7 +199,7 @@ TEST_CASE("mouth: the lips lie above and below the opening, never crossed") {
 }
 
 TEST_CASE("mouth: a tuck puts the lower lip behind the upper teeth (f, v)") {
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   const MouthOutlines ff = mouth_outlines(kFF, look);
   REQUIRE(ff.upper_teeth);
   const auto i = middle(ff.upper_teeth->b);
@@ -217,7 +219,7 @@ TEST_CASE("mouth: a tuck puts the lower lip behind the upper teeth (f, v)") {
 }
 
 TEST_CASE("mouth: a smile lifts the corners and creases beyond them, a frown lowers them") {
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   const double rest = mouth_outlines(Pose{}, look).upper_lip.a.front().y;
   const MouthOutlines smile = mouth_outlines(pose_of({{PoseParam::mouth_corners, 1}}), look);
   const MouthOutlines frown = mouth_outlines(pose_of({{PoseParam::mouth_corners, -1}}), look);
@@ -232,7 +234,7 @@ TEST_CASE("mouth: a smile lifts the corners and creases beyond them, a frown low
 }
 
 TEST_CASE("mouth: teeth and tongue only where the pose shows them") {
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   Pose bare = kAA;
   bare[PoseParam::teeth] = 0;
   bare[PoseParam::tongue] = 0;
@@ -250,11 +252,11 @@ TEST_CASE("mouth: teeth and tongue only where the pose shows them") {
 }
 
 TEST_CASE("mouth: the face file's coefficients shape it") {
-  FaceLook stiff;
+  FaceLook stiff = shipped_look();
   stiff.mouth_spread_widening = 0;
   const Pose spread = pose_of({{PoseParam::spread, 1}});
   CHECK(width(mouth_outlines(spread, stiff).upper_lip.a) == Approx(stiff.mouth_width));
-  FaceLook level;
+  FaceLook level = shipped_look();
   level.upper_lip_opening_share = 0;  // the jaw carries the whole opening
   const MouthOutlines m = mouth_outlines(pose_of({{PoseParam::jaw, 1}}), level);
   CHECK(m.upper_lip.b[middle(m.upper_lip.b)].y == Approx(level.mouth_y));
@@ -263,7 +265,7 @@ TEST_CASE("mouth: the face file's coefficients shape it") {
 // ---- eyes and brows ----
 
 TEST_CASE("eyes: the lid covers lid_rest of the eye when open and closes onto the bottom when blinking") {
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   const EyeOutlines open = eye_outlines(Pose{}, look, Side::right);
   const EyeOutlines shut = eye_outlines(pose_of({{PoseParam::blink, 1}}), look, Side::right);
   const auto i = middle(open.white.a);
@@ -275,7 +277,7 @@ TEST_CASE("eyes: the lid covers lid_rest of the eye when open and closes onto th
 }
 
 TEST_CASE("eyes: mirror images of each other, outer corners up, iris inside") {
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   for (const Pose& pose : random_poses(10)) {
     const EyeOutlines l = eye_outlines(pose.clamped(), look, Side::left);
     const EyeOutlines r = eye_outlines(pose.clamped(), look, Side::right);
@@ -298,7 +300,7 @@ TEST_CASE("eyes: mirror images of each other, outer corners up, iris inside") {
 }
 
 TEST_CASE("brows: raised higher, lowered lower, furrowed down and in at the inner end; mirrored") {
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   const Stroke rest = brow_outline(Pose{}, look, Side::right);
   const Stroke up = brow_outline(pose_of({{PoseParam::brow_raise, 1}}), look, Side::right);
   const Stroke down = brow_outline(pose_of({{PoseParam::brow_raise, -1}}), look, Side::right);
@@ -318,7 +320,7 @@ TEST_CASE("brows: raised higher, lowered lower, furrowed down and in at the inne
 // ---- the head ----
 
 TEST_CASE("head: the chin follows the jaw; the chin's shadow clears the hair and ears of the default face") {
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   auto lowest = [](const Strip& s) {
     double y = -1e9;
     for (const auto& p : s.a) y = std::max(y, p.y);

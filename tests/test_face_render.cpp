@@ -24,6 +24,7 @@
 #include "client/display/renderer_face.hpp"
 #include "client/display/sdl.hpp"
 #include "common/animation/pose.hpp"
+#include "tests/support/shipped_look.hpp"
 
 using avspeech::animation::Pose;
 using avspeech::animation::PoseParam;
@@ -31,11 +32,12 @@ using avspeech::display::FaceLook;
 using avspeech::display::FPoint;
 using avspeech::display::OffscreenFace;
 using avspeech::display::Rgba;
+using avspeech::test::shipped_look;
 
 namespace {
 
 // Viseme poses like the shipped face's (jaw, spread, protrusion, upper-lip raise, tuck, closure,
-// teeth, tongue); the face data file is not used here.
+// teeth, tongue); of the face data file only the look is used here.
 Pose viseme(double jaw, double spread, double prot, double up, double tuck, double close,
             double teeth, double tongue) {
   Pose p;
@@ -208,7 +210,7 @@ TEST_CASE("no skin shows through inside the mouth, where the lips meet each othe
   HeadlessSdl sdl;
   // Skin pure green, everything in the mouth without green: any green inside the mouth's
   // silhouette is skin showing through.
-  FaceLook look;
+  FaceLook look = shipped_look();
   look.skin = {0, 255, 0};
   look.upper_lip = {200, 0, 40};
   look.lower_lip = {230, 0, 60};
@@ -260,11 +262,11 @@ TEST_CASE("no skin shows through inside the mouth, where the lips meet each othe
 
 TEST_CASE("mouth opening ranks aa > E > ih > PP at any size, PP closed") {
   HeadlessSdl sdl;
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   const auto dir = png_dir();
   std::map<std::string, double> share_small;
   for (auto [w, h] : {std::pair{320, 240}, std::pair{1280, 960}}) {
-    OffscreenFace face(w, h);
+    OffscreenFace face(w, h, look);
     std::map<std::string, long> cavity;
     for (const auto& [name, pose] : visemes()) {
       face.render(pose);
@@ -298,9 +300,9 @@ TEST_CASE("mouth opening ranks aa > E > ih > PP at any size, PP closed") {
 
 TEST_CASE("FF shows the upper teeth on the lower lip") {
   HeadlessSdl sdl;
-  const FaceLook look;
+  const FaceLook& look = shipped_look();
   for (auto [w, h] : {std::pair{320, 240}, std::pair{1280, 960}}) {
-    OffscreenFace face(w, h);
+    OffscreenFace face(w, h, look);
     const double px_per_unit = face.renderer().placement(w, h).scale;
     face.render(visemes().at("FF"));
     const int ff = teeth_on_lower_lip_columns(face, look);
@@ -320,8 +322,8 @@ TEST_CASE("FF shows the upper teeth on the lower lip") {
 
 TEST_CASE("a blink hides the eyes") {
   HeadlessSdl sdl;
-  const FaceLook look;
-  OffscreenFace face(640, 480);
+  const FaceLook& look = shipped_look();
+  OffscreenFace face(640, 480, look);
   Pose open = visemes().at("sil");
   Pose closed = open;
   closed[PoseParam::blink] = 1;
@@ -346,8 +348,8 @@ TEST_CASE("a blink hides the eyes") {
 
 TEST_CASE("edges are anti-aliased") {
   HeadlessSdl sdl;
-  const FaceLook look;
-  OffscreenFace face(320, 240);
+  const FaceLook& look = shipped_look();
+  OffscreenFace face(320, 240, look);
   face.render(visemes().at("aa"));
   // at each change of colour some pixels lie between the two colours
   int bg_hair = 0, lip_cavity = 0;
@@ -376,7 +378,7 @@ TEST_CASE("edges are anti-aliased") {
 TEST_CASE("every frame covers the whole output, opaque, and depends on its pose alone") {
   HeadlessSdl sdl;
   for (auto [w, h] : {std::pair{640, 480}, std::pair{1920, 1080}}) {
-    OffscreenFace face(w, h);
+    OffscreenFace face(w, h, shipped_look());
     const auto frame = [&](const Pose& pose) {
       face.render(pose);
       return std::vector<std::uint8_t>(face.pixels().begin(), face.pixels().end());
@@ -403,21 +405,21 @@ TEST_CASE("a RendererFace draws through a window renderer what the offscreen hel
   constexpr int w = 320, h = 240;
   auto window = avspeech::sdl::create_window("face test", w, h, SDL_WINDOW_HIDDEN);
   auto renderer = avspeech::sdl::create_renderer(window.get(), SDL_RENDERER_SOFTWARE | SDL_RENDERER_TARGETTEXTURE);
-  avspeech::display::RendererFace face(renderer.get());
+  avspeech::display::RendererFace face(renderer.get(), shipped_look());
   const Pose& pose = visemes().at("E");
   face.draw(pose, w, h);
   auto shot = avspeech::sdl::create_rgba_surface(w, h);
   avspeech::sdl::check(SDL_RenderReadPixels(renderer.get(), nullptr, SDL_PIXELFORMAT_RGBA32, shot->pixels, shot->pitch),
                        "SDL_RenderReadPixels");
   SDL_RenderPresent(renderer.get());
-  OffscreenFace offscreen(w, h);
+  OffscreenFace offscreen(w, h, shipped_look());
   offscreen.render(pose);
   CHECK(differing_pixels(*shot, offscreen) <= w * h / 1000);
   // a second frame at another size re-creates the texture and still matches
   face.draw(visemes().at("aa"), w / 2, h / 2);
   avspeech::sdl::check(SDL_RenderReadPixels(renderer.get(), nullptr, SDL_PIXELFORMAT_RGBA32, shot->pixels, shot->pitch),
                        "SDL_RenderReadPixels");
-  OffscreenFace smaller(w / 2, h / 2);
+  OffscreenFace smaller(w / 2, h / 2, shipped_look());
   smaller.render(visemes().at("aa"));
   CHECK(differing_pixels(*shot, smaller) <= w * h / 4000);
 }
@@ -428,7 +430,7 @@ TEST_CASE("a RendererFace per renderer: a new renderer where a destroyed one was
   // draw through a freed texture ("Invalid texture", or worse where its memory was reused).
   constexpr int w = 160, h = 120;
   const Pose& pose = visemes().at("E");
-  OffscreenFace expected(w, h);
+  OffscreenFace expected(w, h, shipped_look());
   expected.render(pose);
   SDL_Renderer* first_address = nullptr;
   bool same_address = false;
@@ -438,7 +440,7 @@ TEST_CASE("a RendererFace per renderer: a new renderer where a destroyed one was
     if (round == 0) first_address = renderer.get();
     same_address = same_address || (round > 0 && renderer.get() == first_address);
     {
-      avspeech::display::RendererFace face(renderer.get());
+      avspeech::display::RendererFace face(renderer.get(), shipped_look());
       SDL_ClearError();
       face.draw(pose, w, h);
       avspeech::sdl::check(SDL_RenderFlush(renderer.get()), "SDL_RenderFlush");

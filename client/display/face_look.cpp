@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace avspeech::display {
 
@@ -149,25 +150,50 @@ Rgba parse_colour(const std::string& name, const std::string& text) {
   return {v[0], v[1], v[2], v[3]};
 }
 
+// Sets the field of each name in `table` from `given` (through `set`); throws for a name
+// `given` has that the table does not, and returns the table's names that `given` leaves out.
+template <typename Field, std::size_t N, typename Value, typename Set>
+std::vector<std::string> fill(const Field (&table)[N], const std::map<std::string, Value>& given, const char* kind,
+                              Set set) {
+  // (named, not bound: clang 14, emscripten's, captures no structured binding)
+  for (const auto& entry : given) {
+    const std::string& name = entry.first;
+    if (std::none_of(std::begin(table), std::end(table), [&](const Field& f) { return name == f.name; }))
+      throw std::invalid_argument(std::string("face look: unknown ") + kind + " \"" + name + "\"");
+  }
+  std::vector<std::string> missing;
+  for (const Field& f : table) {
+    const auto value = given.find(f.name);
+    if (value == given.end())
+      missing.push_back(f.name);
+    else
+      set(f, value->second);
+  }
+  return missing;
+}
+
+// "missing colour \"skin\"", "missing proportions \"eye_y\", \"eye_dx\"".
+std::string missing_text(const char* kind, const std::vector<std::string>& names) {
+  std::string text = std::string("missing ") + kind + (names.size() > 1 ? "s" : "");
+  for (std::size_t i = 0; i < names.size(); ++i) text += (i ? ", \"" : " \"") + names[i] + "\"";
+  return text;
+}
+
 }  // namespace
 
 FaceLook look_from(const std::map<std::string, std::string>& colours, const std::map<std::string, double>& proportions) {
   FaceLook look;
-  // (named, not bound: clang 14, emscripten's, captures no structured binding)
-  for (const auto& colour : colours) {
-    const std::string& name = colour.first;
-    const std::string& text = colour.second;
-    const auto* f = std::find_if(std::begin(kColours), std::end(kColours), [&](const ColourField& c) { return name == c.name; });
-    if (f == std::end(kColours)) throw std::invalid_argument("face look: unknown colour \"" + name + "\"");
-    look.*(f->member) = parse_colour(name, text);
-  }
-  for (const auto& proportion : proportions) {
-    const std::string& name = proportion.first;
-    const double value = proportion.second;
-    const auto* f = std::find_if(std::begin(kProportions), std::end(kProportions),
-                                 [&](const ProportionField& p) { return name == p.name; });
-    if (f == std::end(kProportions)) throw std::invalid_argument("face look: unknown proportion \"" + name + "\"");
-    look.*(f->member) = value;
+  const auto missing_colours = fill(kColours, colours, "colour", [&](const ColourField& f, const std::string& text) {
+    look.*(f.member) = parse_colour(f.name, text);
+  });
+  const auto missing_proportions =
+      fill(kProportions, proportions, "proportion", [&](const ProportionField& f, double value) { look.*(f.member) = value; });
+  if (!missing_colours.empty() || !missing_proportions.empty()) {
+    std::string text = "face look: ";
+    if (!missing_colours.empty()) text += missing_text("colour", missing_colours);
+    if (!missing_colours.empty() && !missing_proportions.empty()) text += "; ";
+    if (!missing_proportions.empty()) text += missing_text("proportion", missing_proportions);
+    throw std::invalid_argument(text);
   }
   validate(look);
   return look;

@@ -25,7 +25,7 @@ namespace avspeech::display {
 
 class FacePainter {
  public:
-  explicit FacePainter(FaceLook look = {});
+  explicit FacePainter(FaceLook look);
 
   const FaceLook& look() const { return look_; }
   // validate()s the look first.

@@ -34,7 +34,7 @@ class FaceRenderer : public FacePainter {
 // renderer on the same surface for overlays. Needs no SDL video subsystem.
 class OffscreenFace {
  public:
-  OffscreenFace(int width, int height, FaceLook look = {});
+  OffscreenFace(int width, int height, FaceLook look);
 
   // Renders `pose`; the result stays available through pixels()/surface()/save_png().
   void render(const animation::Pose& pose);

@@ -13,7 +13,7 @@ namespace avspeech::display {
 // RendererFace.
 class RendererFace {
  public:
-  explicit RendererFace(SDL_Renderer* renderer, FaceLook look = {});
+  RendererFace(SDL_Renderer* renderer, FaceLook look);
 
   // Draws the face for `pose` into the rectangle (0, 0, width, height) of the renderer's
   // current target, covering it completely. The texture is made again only when the size

@@ -102,6 +102,11 @@ const VisemeMapping& shipped_mapping() {
   return mapping;
 }
 
+const animation::FaceModel& shipped_face() {
+  static const animation::FaceModel face = animation::FaceModel::load_default(AVSPEECH_SOURCE_DATA_DIR);
+  return face;
+}
+
 SpeechEngine& shared_engine() {
   static SpeechEngine engine(shipped_mapping(), SpeechEngine::Options{});
   return engine;

@@ -1,11 +1,12 @@
 #pragma once
-// Shared helpers for the tests: the shipped viseme mapping, an engine, and synthesis of a
-// whole utterance into memory.
+// Shared helpers for the tests: the shipped viseme mapping and face, an engine, and
+// synthesis of a whole utterance into memory.
 #include <chrono>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "common/animation/face_model.hpp"
 #include "common/timeline.hpp"
 #include "common/viseme_mapping.hpp"
 #include "common/speech_engine/synthesis/speech_engine.hpp"
@@ -17,6 +18,8 @@ namespace avspeech::test {
 [[noreturn]] void skip_test(const std::string& why);
 
 const VisemeMapping& shipped_mapping();
+// data/faces/default.json of the source tree.
+const animation::FaceModel& shipped_face();
 
 // The lines of `text` that contain `needle` (for JSON-lines output).
 std::vector<std::string> lines_with(const std::string& text, const std::string& needle);
