@@ -24,6 +24,7 @@
 #include "common/proto_json.hpp"
 #include "common/timeline.hpp"
 #include "tests/support/bounds.hpp"
+#include "tests/support/test_support.hpp"
 
 using namespace avspeech;
 using namespace avspeech::animation;
@@ -90,11 +91,6 @@ UtteranceTimeline espeak_like() {
                         {"", Viseme::sil, 300}});
 }
 
-const FaceModel& default_face() {
-  static const FaceModel face = FaceModel::load_default(AVSPEECH_SOURCE_DATA_DIR);
-  return face;
-}
-
 Pose at(const MotionModel& m, const UtteranceTimeline& t, double when_ms) { return m.evaluate(&t, ms(when_ms)); }
 
 std::filesystem::path write_temp(const std::string& name, const std::string& text) {
@@ -106,7 +102,7 @@ std::filesystem::path write_temp(const std::string& name, const std::string& tex
 }  // namespace
 
 TEST_CASE("the default face file has a pose for all 15 visemes and all 7 expressions") {
-  const FaceModel& face = default_face();
+  const FaceModel& face = test::shipped_face();
   CHECK(face.name() == "default");
   CHECK(face.viseme_pose(Viseme::PP)[PoseParam::lip_closure] == 1.0);
   CHECK(face.viseme_pose(Viseme::FF)[PoseParam::lower_lip_tuck] == 1.0);
@@ -137,7 +133,7 @@ TEST_CASE("the default face file has a pose for all 15 visemes and all 7 express
 }
 
 TEST_CASE("a bad face file gives a clear error naming the file and the problem") {
-  const FaceModel& good = default_face();
+  const FaceModel& good = test::shipped_face();
   (void)good;
   auto error_of = [](const std::string& name, const std::string& text) {
     const auto path = write_temp(name, text);
@@ -172,7 +168,7 @@ TEST_CASE("a bad face file gives a clear error naming the file and the problem")
   CHECK(custom.tunables().min_shape == Approx(0.050));
   // Absent: the default face's, every one of them.
   for (const auto& f : motion_tunable_fields())
-    if (f.name != "min_shape") CHECK(custom.tunables().*f.field == default_face().tunables().*f.field);
+    if (f.name != "min_shape") CHECK(custom.tunables().*f.field == test::shipped_face().tunables().*f.field);
   std::filesystem::remove(ok);
 
   CHECK_THAT(error_of("syntax", "{\"visemes\": [ oops"), Catch::Contains("not a valid avspeech.v1.Face"));
@@ -231,7 +227,7 @@ TEST_CASE("the motion tunables have one home: the default face file, which gives
   std::filesystem::remove_all(dir);
 
   // The same for a face text (what the browser gets) without the line.
-  std::string text = face_text(default_face());
+  std::string text = face_text(test::shipped_face());
   const auto line = text.find("motion.blink_length ");
   REQUIRE(line != std::string::npos);
   text.erase(line, text.find('\n', line) + 1 - line);
@@ -239,16 +235,16 @@ TEST_CASE("the motion tunables have one home: the default face file, which gives
 }
 
 TEST_CASE("motion models are chosen by name; coarticulation is the default") {
-  for (auto name : kMotionModelNames) CHECK(make_motion_model(name, default_face())->name() == name);
+  for (auto name : kMotionModelNames) CHECK(make_motion_model(name, test::shipped_face())->name() == name);
   CHECK(kDefaultMotionModel == "coarticulation");
-  CHECK_THROWS_WITH(make_motion_model("bouncy", default_face()),
+  CHECK_THROWS_WITH(make_motion_model("bouncy", test::shipped_face()),
                     Catch::Contains("unknown motion model \"bouncy\"") && Catch::Contains("spring"));
 }
 
 TEST_CASE("step mode: the patent's frames show F at 30 ms and RR at 62, 88, 125 and 147 ms") {
   const auto t = patent_example();
-  const auto step = make_motion_model("step", default_face());
-  const FaceModel& face = default_face();
+  const auto step = make_motion_model("step", test::shipped_face());
+  const FaceModel& face = test::shipped_face();
   CHECK(at(*step, t, 30) == face.viseme_pose(Viseme::FF));
   for (double frame : {62.0, 88.0, 125.0, 147.0}) {
     INFO("frame at " << frame << " ms");
@@ -260,7 +256,7 @@ TEST_CASE("step mode: the patent's frames show F at 30 ms and RR at 62, 88, 125 
 
 TEST_CASE("cosine mode: at 30 ms the patent's face lies between rest and F, at 147 ms it is near RR") {
   const auto t = patent_example();
-  const FaceModel& face = default_face();
+  const FaceModel& face = test::shipped_face();
   const Pose& rest = face.rest();
   const Pose& f = face.viseme_pose(Viseme::FF);
   for (auto name : {"cosine", "linear"}) {
@@ -294,18 +290,18 @@ TEST_CASE("every model: a frame after a stall equals the frame an unstalled run 
   const auto t = patent_example();
   for (auto name : kMotionModelNames) {
     INFO(name);
-    const auto model = make_motion_model(name, default_face());
+    const auto model = make_motion_model(name, test::shipped_face());
     // The patent's stall: a frame at 30 ms, then nothing until 147 ms.
     (void)at(*model, t, 0);
     (void)at(*model, t, 30);
     const Pose stalled = at(*model, t, 147);
-    const auto fresh = make_motion_model(name, default_face());
+    const auto fresh = make_motion_model(name, test::shipped_face());
     Pose smooth;
     for (double when = 0; when <= 147; when += 16) smooth = at(*fresh, t, when);
     smooth = at(*fresh, t, 147);
     CHECK(stalled == smooth);
     // The patent's own irregular frames (0, 30, 62, 88, 125, 147) land on the same pose too.
-    const auto irregular = make_motion_model(name, default_face());
+    const auto irregular = make_motion_model(name, test::shipped_face());
     for (double when : {0.0, 30.0, 62.0, 88.0, 125.0}) (void)at(*irregular, t, when);
     CHECK(at(*irregular, t, 147) == stalled);
   }
@@ -313,7 +309,7 @@ TEST_CASE("every model: a frame after a stall equals the frame an unstalled run 
 
 TEST_CASE("spring: exact, whatever the frame rate, and equal to integrating the spring finely") {
   const auto t = espeak_like();
-  const FaceModel& face = default_face();
+  const FaceModel& face = test::shipped_face();
   const auto spring = make_motion_model("spring", face);
   std::mt19937 random(7);
   std::uniform_real_distribution<double> gap(1, 120);
@@ -371,7 +367,7 @@ TEST_CASE("hard rules: lips shut only while a bilabial sounds, fully, and not be
   const auto t = espeak_like();
   const auto m = make_timeline({{"", Viseme::sil, 100}, {"ə", Viseme::E, 120}, {"m", Viseme::PP, 100}, {"ɑ", Viseme::aa, 200},
                                 {"", Viseme::sil, 200}});
-  const FaceModel& face = default_face();
+  const FaceModel& face = test::shipped_face();
   for (auto name : kMotionModelNames) {
     INFO(name);
     const auto model = make_motion_model(name, face);
@@ -404,7 +400,7 @@ TEST_CASE("hard rules: lips shut only while a bilabial sounds, fully, and not be
 
 TEST_CASE("rules: the sound spans stay where the timeline has them; short shapes are lengthened to the minimum") {
   const auto t = espeak_like();
-  MotionTunables tun = default_face().tunables();
+  MotionTunables tun = test::shipped_face().tunables();
   const ShapeSchedule s = rough_schedule(&t, 0.4, 1.0, 1.0, tun);
   for (std::size_t i = 1; i < s.shapes.size(); ++i) CHECK(s.shapes[i].start == s.shapes[i - 1].end);
   for (const Shape& sh : s.shapes) {
@@ -427,10 +423,10 @@ TEST_CASE("rules: the sound spans stay where the timeline has them; short shapes
 
 TEST_CASE("the face is at rest before the first phoneme, after the last, and with no utterance") {
   const auto t = patent_example(1000);  // one second of nothing before the first phoneme
-  const Pose& rest = default_face().rest();
+  const Pose& rest = test::shipped_face().rest();
   for (auto name : kMotionModelNames) {
     INFO(name);
-    const auto model = make_motion_model(name, default_face());
+    const auto model = make_motion_model(name, test::shipped_face());
     CHECK(model->evaluate(nullptr, 0) == rest);
     CHECK(model->evaluate(nullptr, ms(250)) == rest);
     for (double when : {-50.0, 0.0, 300.0, 500.0}) CHECK(at(*model, t, when).distance(rest) < 1e-12);
@@ -443,7 +439,7 @@ TEST_CASE("the face is at rest before the first phoneme, after the last, and wit
 
 TEST_CASE("coarticulation: long vowels reach their targets, neighbours colour short sounds") {
   const auto t = espeak_like();
-  const FaceModel& face = default_face();
+  const FaceModel& face = test::shipped_face();
   const auto co = make_motion_model("coarticulation", face);
   // Centre of the 140 ms ɑː between t and p (190..330 ms, shown 20 ms early): open, with the
   // undershoot coarticulation gives; a long vowel reaches its target.
@@ -489,7 +485,7 @@ TEST_CASE("timeline chunks: a pose never depends on chunks far beyond its neighb
   growing.append(first);
   for (auto name : kMotionModelNames) {
     INFO(name);
-    const auto model = make_motion_model(name, default_face());
+    const auto model = make_motion_model(name, test::shipped_face());
     for (double when : {100.0, 250.0, 330.0})  // far before the chunk boundary (710 ms)
       CHECK(at(*model, growing, when) == at(*model, whole, when));
   }
@@ -507,7 +503,7 @@ TEST_CASE("evaluation cost per frame stays small and flat on a long utterance") 
   const auto hour = timeline_of(40000);      // about an hour
   const auto short_one = timeline_of(64);    // about 6 s
   for (auto name : kMotionModelNames) {
-    const auto model = make_motion_model(name, default_face());
+    const auto model = make_motion_model(name, test::shipped_face());
     // Microseconds per evaluation over `frames` instants spread over the whole of `t`.
     double sink = 0;
     const auto time_per_evaluation = [&](const UtteranceTimeline& t, int frames) {
@@ -538,7 +534,7 @@ TEST_CASE("evaluation cost per frame stays small and flat on a long utterance") 
 TEST_CASE("coarticulation: no kink in the lips where a pause begins (the end of \"cheese\")") {
   // iː z, then the pause: the rest floor takes over from where the pause's shape starts.
   const auto t = make_timeline({{"iː", Viseme::ih, 200}, {"z", Viseme::SS, 100}, {"", Viseme::sil, 400}});
-  const auto co = make_motion_model("coarticulation", default_face());
+  const auto co = make_motion_model("coarticulation", test::shipped_face());
   const auto spread = [&](double when_ms) { return co->evaluate_at(&t, when_ms / 1000)[PoseParam::spread]; };
   // The largest change of slope (per ms, over 0.5 ms steps) from 40 ms before to 60 ms after
   // the pause's shape starts (300 ms, shown 20 ms early).
