@@ -8,9 +8,10 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "common/clock_estimator.hpp"
-#include "common/json_fields.hpp"
 
 namespace avspeech {
+
+class JsonFields;  // common/json_fields.hpp (not included: nlohmann/json.hpp is heavy to parse)
 
 // The values of data/clock/estimator.json as built.
 const ClockEstimator::Options& shipped_clock_options();

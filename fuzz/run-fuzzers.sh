@@ -14,9 +14,10 @@ generator=()
 if [ ! -f "$build_dir/CMakeCache.txt" ] && command -v ninja >/dev/null; then
   generator=(-G Ninja)
 fi
-# Line tables only (-g1): a finding's stack keeps function, file and line.
+# Line tables only (-g1): a finding's stack keeps function, file and line. -O1, as libFuzzer's
+# own examples and OSS-Fuzz build: quicker to compile than -O2, and the sanitizers' checks the same.
 CC=clang CXX=clang++ cmake -S . -B "$build_dir" "${generator[@]}" -DAVSPEECH_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" >/dev/null
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" >/dev/null
 targets=(frame_decoder json_lines ssml service fleet_command)
 TIMEFORMAT="run-fuzzers: %R s wall, %U s user + %S s system CPU"
 echo "run-fuzzers: building $build_dir"
