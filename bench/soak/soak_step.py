@@ -66,6 +66,6 @@ def section(soak, out):
             "| resident memory | %.1f MiB | %.1f MiB (peak %.1f) |" % (soak["rss_base_mb"], soak["rss_end_mb"],
                                                                      soak["rss_peak_mb"]),
             "| open descriptors | %g | %g |" % (soak["descriptors_base"], soak["descriptors_end"]),
-            "| CPU, % of one core | %.1f | %.1f |" % (soak["cpu_base_percent"], soak["cpu_end_percent"]), "",
+            "| CPU, %% of one core | %.1f | %.1f |" % (soak["cpu_base_percent"], soak["cpu_end_percent"]), "",
             "Verdict: **%s**. avspeechd %s." % (soak["verdict"], soak["daemon_exit"]), "",
             "![soak](%s)" % os.path.relpath(soak["png"], out), ""]
