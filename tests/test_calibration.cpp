@@ -263,9 +263,12 @@ TEST_CASE("calibration clicks: a silent timeline with a mark at each click, and 
   // loudest sample (checked through the record's timing only: it keeps no samples).
   REQUIRE(truth.heard_ns(utterance, marks.front()));
 
-  check_flashes("steady 50 fps, 250 ms flash", read_frame_log(steady_log), utterance, marks, 250 * kRate / 1000,
+  // A flash's length in samples as the display converts it (rounded: 250 ms is 5,512.5 samples,
+  // so 5,513; cut to 5,512, a frame at the last lit sample counted as outside, once in a run).
+  const auto flash_samples = [](int ms) { return duration_to_samples(std::chrono::milliseconds(ms), kRate); };
+  check_flashes("steady 50 fps, 250 ms flash", read_frame_log(steady_log), utterance, marks, flash_samples(250),
                 truth, true);
-  check_flashes("stalled frames, 80 ms flash", read_frame_log(stalled_log), utterance, marks, 80 * kRate / 1000,
+  check_flashes("stalled frames, 80 ms flash", read_frame_log(stalled_log), utterance, marks, flash_samples(80),
                 truth, false);
   std::remove(steady_log.c_str());
   std::remove(stalled_log.c_str());
