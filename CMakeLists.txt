@@ -21,6 +21,20 @@ if(AVSPEECH_WERROR)
   target_compile_options(avspeech_warnings INTERFACE -Werror)
 endif()
 
+# A unity build compiles each target's sources a batch at a time, as one unit, so that the
+# heavy headers (Boost.Asio and Beast, protobuf, nlohmann-json) are parsed once per batch
+# instead of once per file: fresh builds (CI's, deploy/run-tests.sh's) take less time, while
+# editing one file recompiles its whole batch (docs/ci.md has the figures).
+option(AVSPEECH_UNITY_BUILD "Compile each target's sources in batches (faster fresh builds)" OFF)
+if(AVSPEECH_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+  # GCC takes a source included into a unity file for a header, and warns of a class that
+  # holds a type of the anonymous namespace (or a coroutine's frame that does), which only
+  # matters in a header that several units include.
+  target_compile_options(avspeech_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-subobject-linkage>)
+endif()
+
 if(AVSPEECH_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

@@ -13,12 +13,13 @@ cd "$(dirname "$0")/.."
 build_dir=build
 # Line tables only (-g1): backtraces and sanitizer reports keep function, file and line;
 # full debug info made a third of the compile time of the Asio/Beast sources (docs/ci.md).
-cmake_flags=(-DAVSPEECH_WERROR=ON "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG")
+# A unity build (AVSPEECH_UNITY_BUILD): a fresh build in about two thirds of the time.
+cmake_flags=(-DAVSPEECH_WERROR=ON -DAVSPEECH_UNITY_BUILD=ON "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG")
 ctest_filter=()
 if [ "${1:-}" = "--sanitize" ]; then
   shift
   build_dir=build-sanitize
-  cmake_flags=(-DAVSPEECH_WERROR=ON -DAVSPEECH_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DAVSPEECH_BENCHMARKS=OFF
+  cmake_flags=(-DAVSPEECH_WERROR=ON -DAVSPEECH_UNITY_BUILD=ON -DAVSPEECH_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DAVSPEECH_BENCHMARKS=OFF
                "-DCMAKE_CXX_FLAGS_DEBUG=-g1")
   # (and not the browser and WebAssembly tests: the WebAssembly face is not built with the
   # sanitizers, which check native code; the native half of the browser display is tested by

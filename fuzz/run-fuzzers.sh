@@ -16,7 +16,7 @@ if [ ! -f "$build_dir/CMakeCache.txt" ] && command -v ninja >/dev/null; then
 fi
 # Line tables only (-g1): a finding's stack keeps function, file and line. -O1, as libFuzzer's
 # own examples and OSS-Fuzz build (the build took 108 s at -O1 as at -O2, docs/ci.md).
-CC=clang CXX=clang++ cmake -S . -B "$build_dir" "${generator[@]}" -DAVSPEECH_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+CC=clang CXX=clang++ cmake -S . -B "$build_dir" "${generator[@]}" -DAVSPEECH_FUZZ=ON -DAVSPEECH_UNITY_BUILD=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" >/dev/null
 targets=(frame_decoder json_lines ssml service fleet_command)
 TIMEFORMAT="run-fuzzers: %R s wall, %U s user + %S s system CPU"

@@ -7,6 +7,8 @@ set(AVSPEECH_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/avspeech/v1/fleet.proto)
 
 add_library(avspeech_proto STATIC)
+# protoc gives every generated file the same file-local names: they cannot share a unity source.
+set_target_properties(avspeech_proto PROPERTIES UNITY_BUILD OFF)
 protobuf_generate(TARGET avspeech_proto
   PROTOS ${AVSPEECH_PROTOS}
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}

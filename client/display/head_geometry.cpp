@@ -23,9 +23,10 @@ constexpr double kShirtHalfWidth = 0.66, kShirtHalfHeight = 0.42, kNeckBaseHalfH
 constexpr int kHairRows = 40;
 constexpr double kHairEnd = 0.42, kHairRaise = 0.012;
 // The sheen: an arc over the crown's left side, inside the outline.
-constexpr int kSheenSamples = 24;
-constexpr double kSheenFrom = 1.22, kSheenSpan = 0.36, kSheenInset = 0.03, kSheenInsetY = 0.005, kSheenRaise = 0.01;
-constexpr double kSheenWidth = 0.012;
+constexpr int kHairSheenSamples = 24;
+constexpr double kHairSheenFrom = 1.22, kHairSheenSpan = 0.36;
+constexpr double kHairSheenInset = 0.03, kHairSheenInsetY = 0.005, kHairSheenRaise = 0.01;
+constexpr double kHairSheenWidth = 0.012;
 // The ears sit just inside the head's outline; their inner part a little further out and down.
 constexpr double kEarInset = 0.004, kEarInnerOut = 0.012, kEarInnerDown = 0.004;
 constexpr double kEarInnerWidth = 0.5, kEarInnerHeight = 0.62;
@@ -60,7 +61,7 @@ HairOutlines hair_outlines(const FaceLook& L) {
   const double rx = L.head_half_width, ry = kHeadHalfHeight;
   HairOutlines h;
   h.behind = with_room<Strip>(kHairRows + 1);
-  h.sheen = with_room<Stroke>(kSheenSamples);
+  h.sheen = with_room<Stroke>(kHairSheenSamples);
   const double hx = rx + L.hair_volume, hy = ry + L.hair_volume;
   for (int i = 0; i <= kHairRows; ++i) {
     const double t = -kPi / 2 + (kPi / 2 + kHairEnd) * i / kHairRows;
@@ -68,10 +69,10 @@ HairOutlines hair_outlines(const FaceLook& L) {
     h.behind.a.push_back({-x, y});
     h.behind.b.push_back({x, y});
   }
-  for (int i = 0; i < kSheenSamples; ++i) {
-    const double t = kPi * (kSheenFrom + kSheenSpan * i / (kSheenSamples - 1));
-    h.sheen.points.push_back({(rx - kSheenInset) * std::cos(t), (ry - kSheenInsetY) * std::sin(t) - kSheenRaise});
-    h.sheen.half_widths.push_back(kSheenWidth * std::sin(kPi * i / (kSheenSamples - 1)));
+  for (int i = 0; i < kHairSheenSamples; ++i) {
+    const double t = kPi * (kHairSheenFrom + kHairSheenSpan * i / (kHairSheenSamples - 1));
+    h.sheen.points.push_back({(rx - kHairSheenInset) * std::cos(t), (ry - kHairSheenInsetY) * std::sin(t) - kHairSheenRaise});
+    h.sheen.half_widths.push_back(kHairSheenWidth * std::sin(kPi * i / (kHairSheenSamples - 1)));
   }
   for (const Side side : {Side::left, Side::right}) {
     const double s = sign(side);

@@ -4,6 +4,9 @@
 # nlohmann-json3-dev), so it needs no protobuf and compiles to WebAssembly as it is.
 add_library(avspeech_engine STATIC avspeech_engine.cpp display_engine.cpp engine_config.cpp protocol_json.cpp
   view_json.cpp)
+# The shared library below compiles the C interface again: in the archive it must stay an
+# object of its own, or linking the archive's other parts would bring a second copy in.
+set_source_files_properties(avspeech_engine.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(avspeech_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_engine PUBLIC avspeech_display_model avspeech_face_paint nlohmann_json::nlohmann_json
   PRIVATE avspeech_warnings)

@@ -17,7 +17,7 @@ namespace asio = boost::asio;
 using asio::ip::tcp;
 
 namespace {
-constexpr std::size_t kReadBufferBytes = 64 * 1024;
+constexpr std::size_t kLineReadBufferBytes = 64 * 1024;
 }  // namespace
 
 JsonLinesConnection::JsonLinesConnection(asio::io_context& io, Options options, Host& host)
@@ -28,7 +28,7 @@ JsonLinesConnection::JsonLinesConnection(asio::io_context& io, Options options, 
       resolver_(io),
       wake_timer_(io),
       retry_timer_(io),
-      read_buffer_(kReadBufferBytes),
+      read_buffer_(kLineReadBufferBytes),
       backoff_(options_.retry) {}
 
 void JsonLinesConnection::start() {
