@@ -222,6 +222,10 @@ TEST_CASE("idle sockets do not count as clients: they cannot lock out a display 
 TEST_CASE("idle and half-open sockets are closed by deadlines, and a token holder always gets in") {
   ServerProcess server({"--token", "sesame", "--max-connections", "4", "--max-unauthenticated", "8",
                         "--hello-timeout-ms", "1000", "--frame-timeout-ms", "1000"});
+  // Counted once the server has served a client, so that what it opens as it starts up is in
+  // the baseline (counted at once, a clean-clone CI run found 2 more descriptors later on).
+  { ServerConnection first(server.address(), as(v1::ROLE_DISPLAY)); }
+  std::this_thread::sleep_for(200ms);
   const std::size_t baseline = test::open_descriptors(server.pid());
   std::vector<std::unique_ptr<RawSocket>> idle;
   for (int i = 0; i < 50; ++i) idle.push_back(std::make_unique<RawSocket>(server.port()));
