@@ -65,6 +65,18 @@ else()
   find_package(nlohmann_json 3 REQUIRED)
 endif()
 
+# Compiles a data file into `target` as the text of a C++ raw string literal, in the header
+# `include_name` of the target's own generated folder: for tunables whose one home is a data
+# file and that a program needs without looking for data files when it runs (the clock
+# estimator's, in every display; the prosody tracker's).
+function(avspeech_embed_data target data_file include_name)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${data_file})
+  file(READ ${data_file} AVSPEECH_EMBEDDED_TEXT)
+  configure_file(${PROJECT_SOURCE_DIR}/common/embedded_data.inc.in
+                 ${CMAKE_CURRENT_BINARY_DIR}/generated/${include_name} @ONLY)
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+endfunction()
+
 if(EMSCRIPTEN)
   # The browser display's WebAssembly face alone (client/web/ runs this build with emcmake):
   # the protobuf-free shared model, the client core and the face painter, nothing else.
@@ -96,6 +108,8 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ESPEAK_NG REQUIRED IMPORTED_TARGET espeak-ng)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
+# aubio: the pitch of the server's own audio, for the timeline's prosody track (prosody_tracker.hpp).
+pkg_check_modules(AUBIO REQUIRED IMPORTED_TARGET aubio)
 # alsa-lib: to check its configuration before PortAudio starts (common/speech_engine/audio/alsa_configuration.hpp).
 pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
 

@@ -21,11 +21,7 @@ add_library(avspeech_model STATIC
 target_include_directories(avspeech_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_model PUBLIC nlohmann_json::nlohmann_json PRIVATE avspeech_warnings)
 # The clock estimator's tunables are compiled in from their data file (clock_options.hpp).
-set(clock_options_file ${AVSPEECH_SOURCE_DATA_DIR}/clock/estimator.json)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${clock_options_file})
-file(READ ${clock_options_file} AVSPEECH_CLOCK_OPTIONS_JSON)
-configure_file(shipped_clock_options.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/shipped_clock_options.inc @ONLY)
-target_include_directories(avspeech_model PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+avspeech_embed_data(avspeech_model ${AVSPEECH_SOURCE_DATA_DIR}/clock/estimator.json shipped_clock_options.inc)
 if(EMSCRIPTEN)
   return()  # the browser display's build needs the model alone
 endif()

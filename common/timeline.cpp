@@ -1,6 +1,8 @@
 #include "common/timeline.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "common/timeline_lookup.hpp"
@@ -42,6 +44,18 @@ void check_points(const std::vector<Point>& existing, const std::vector<Point>& 
   }
 }
 
+// Prosody frames lie in [begin, end), one per position, in order, with finite values (a
+// frame's measures are never NaN: a display interpolates between them).
+void check_prosody(const std::vector<ProsodyFrame>& existing, const TimelineChunk& chunk) {
+  const ProsodyFrame* previous = existing.empty() ? nullptr : &existing.back();
+  for (const auto& f : chunk.prosody) {
+    require(f.position >= chunk.begin && f.position < chunk.end, "prosody");
+    require(!previous || f.position > previous->position, "prosody");
+    require(std::isfinite(f.f0_hz) && f.f0_hz >= 0 && std::isfinite(f.loudness_db), "prosody");
+    previous = &f;
+  }
+}
+
 // The last segment starting at or before p, if p lies inside it.
 template <typename Segment>
 const Segment* segment_at(const std::vector<Segment>& segments, SampleIndex p) {
@@ -72,12 +86,14 @@ void UtteranceTimeline::append(const TimelineChunk& chunk) {
     require(v.phoneme < phonemes_.size() + chunk.phonemes.size(), "viseme refers to an unknown phoneme");
   check_points(sentences_, chunk.sentences, chunk, &SentenceStart::start, "sentences");
   check_points(marks_, chunk.marks, chunk, &Mark::position, "marks");
+  check_prosody(prosody_, chunk);
 
   append_all(phonemes_, chunk.phonemes);
   append_all(visemes_, chunk.visemes);
   append_all(words_, chunk.words);
   append_all(sentences_, chunk.sentences);
   append_all(marks_, chunk.marks);
+  append_all(prosody_, chunk.prosody);
   covered_end_ = chunk.end;
   finished_ = chunk.final;
 }
@@ -114,7 +130,20 @@ TimelineChunk UtteranceTimeline::as_chunk() const {
   c.words = words_;
   c.sentences = sentences_;
   c.marks = marks_;
+  c.prosody = prosody_;
   return c;
+}
+
+void append_prosody_run(std::vector<ProsodyFrame>& frames, SampleIndex first, std::int64_t hop,
+                        std::span<const float> f0_hz, std::span<const float> loudness_db) {
+  require(f0_hz.size() == loudness_db.size(), "a prosody run's lists differ in length");
+  if (f0_hz.empty()) return;
+  require(f0_hz.size() == 1 || hop > 0, "a prosody run's hop is not positive");
+  const auto last_step = static_cast<std::int64_t>(f0_hz.size() - 1);
+  require(hop == 0 || last_step <= (std::numeric_limits<SampleIndex>::max() - std::max<SampleIndex>(first, 0)) / hop,
+          "a prosody run passes the end of time");
+  for (std::size_t k = 0; k < f0_hz.size(); ++k)
+    frames.push_back({first + static_cast<std::int64_t>(k) * hop, f0_hz[k], loudness_db[k]});
 }
 
 void extend(TimelineChunk& chunk, const TimelineChunk& next) {
@@ -126,6 +155,7 @@ void extend(TimelineChunk& chunk, const TimelineChunk& next) {
   append(chunk.words, next.words);
   append(chunk.sentences, next.sentences);
   append(chunk.marks, next.marks);
+  append(chunk.prosody, next.prosody);
 }
 
 }  // namespace avspeech

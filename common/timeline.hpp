@@ -4,6 +4,7 @@
 // a lookup never changes its answer once the chunk holding the position has arrived.
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,16 @@ struct Mark {
   SampleIndex position = 0;
 };
 
+// The voice's pitch and loudness about one instant, as the server measured them on its own
+// audio: the analysis window centred on `position` (the server's prosody tracker says how
+// long it is and how far apart frames are).
+struct ProsodyFrame {
+  SampleIndex position = 0;
+  float f0_hz = 0;        // 0: unvoiced or silent
+  float loudness_db = 0;  // the window's mean square, dB relative to full scale (<= 0)
+  friend bool operator==(const ProsodyFrame&, const ProsodyFrame&) = default;
+};
+
 // The part of a timeline that covers samples [begin, end). Its items start inside that
 // range (marks of the final chunk may sit exactly at its end).
 struct TimelineChunk {
@@ -66,7 +77,15 @@ struct TimelineChunk {
   std::vector<WordSegment> words;
   std::vector<SentenceStart> sentences;
   std::vector<Mark> marks;
+  std::vector<ProsodyFrame> prosody;  // in position order, within [begin, end)
 };
+
+// Appends the frames of a run as the wire gives them (docs/protocol.md, ProsodyRun): `first`,
+// then every `hop` samples, one value of each list per frame. Throws std::invalid_argument
+// when the lists differ in length, or hop is not positive for more than one frame, or a
+// position would pass the int64 range.
+void append_prosody_run(std::vector<ProsodyFrame>& frames, SampleIndex first, std::int64_t hop,
+                        std::span<const float> f0_hz, std::span<const float> loudness_db);
 
 // Appends `next`, the chunk that follows `chunk` (next.begin == chunk.end), to `chunk`: the
 // two as one message. Items keep their utterance-wide positions and indices.
@@ -99,6 +118,7 @@ class UtteranceTimeline {
   const std::vector<WordSegment>& words() const { return words_; }
   const std::vector<SentenceStart>& sentences() const { return sentences_; }
   const std::vector<Mark>& marks() const { return marks_; }
+  const std::vector<ProsodyFrame>& prosody() const { return prosody_; }
 
   // Everything so far as one chunk starting at 0: what a late joiner needs.
   TimelineChunk as_chunk() const;
@@ -113,6 +133,7 @@ class UtteranceTimeline {
   std::vector<WordSegment> words_;
   std::vector<SentenceStart> sentences_;
   std::vector<Mark> marks_;
+  std::vector<ProsodyFrame> prosody_;
 };
 
 }  // namespace avspeech

@@ -1,5 +1,6 @@
 #include "common/timeline_proto.hpp"
 
+#include <limits>
 #include <optional>
 #include <stdexcept>
 
@@ -33,6 +34,28 @@ std::optional<Viseme> from_proto(v1::Viseme viseme) {
     if (to_proto(v) == viseme) return v;
   return std::nullopt;
 }
+
+namespace {
+
+// Evenly spaced frames share a run: one piece of a streamed utterance has one spacing.
+void add_prosody_runs(v1::TimelineChunk& m, const std::vector<ProsodyFrame>& frames) {
+  for (std::size_t i = 0, j; i < frames.size(); i = j) {
+    v1::ProsodyRun* run = m.add_prosody();
+    run->set_first(frames[i].position);
+    j = i + 1;
+    if (j < frames.size() && frames[j].position - frames[i].position <= std::numeric_limits<std::int32_t>::max()) {
+      const SampleIndex hop = frames[j].position - frames[i].position;
+      run->set_hop(static_cast<std::int32_t>(hop));
+      while (j < frames.size() && frames[j].position - frames[j - 1].position == hop) ++j;
+    }
+    for (std::size_t k = i; k < j; ++k) {
+      run->add_f0_hz(frames[k].f0_hz);
+      run->add_loudness_db(frames[k].loudness_db);
+    }
+  }
+}
+
+}  // namespace
 
 v1::TimelineChunk to_proto(const TimelineChunk& chunk, UtteranceId utterance, int sample_rate) {
   v1::TimelineChunk m;
@@ -74,6 +97,7 @@ v1::TimelineChunk to_proto(const TimelineChunk& chunk, UtteranceId utterance, in
     out->set_name(k.name);
     out->set_position(k.position);
   }
+  add_prosody_runs(m, chunk.prosody);
   return m;
 }
 
@@ -91,6 +115,9 @@ TimelineChunk from_proto(const v1::TimelineChunk& m) {
   for (const auto& w : m.words()) c.words.push_back({w.text(), w.text_begin(), w.text_length(), w.start(), w.duration()});
   for (const auto& s : m.sentences()) c.sentences.push_back({s.text_begin(), s.start(), s.question()});
   for (const auto& k : m.marks()) c.marks.push_back({k.name(), k.position()});
+  for (const auto& run : m.prosody())
+    append_prosody_run(c.prosody, run.first(), run.hop(), {run.f0_hz().data(), static_cast<std::size_t>(run.f0_hz_size())},
+                       {run.loudness_db().data(), static_cast<std::size_t>(run.loudness_db_size())});
   return c;
 }
 

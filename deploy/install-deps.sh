@@ -20,6 +20,9 @@ packages=(
   # the display engine reads the protocol's JSON with it: header-only, so the same parser
   # compiles natively and to WebAssembly (client/engine/)
   nlohmann-json3-dev
+  # aubio: the pitch of the server's own speech, for the timeline's prosody track (a
+  # well-tested detector rather than one of our own; common/speech_engine/synthesis/)
+  libaubio-dev
   # io_uring: the server sends a broadcast to all its clients in one system call
   liburing-dev
   # runtime sound and display for machines without hardware

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "common/protocol_constants.hpp"
 
@@ -97,6 +98,16 @@ const Json& list(const Json& object, std::string_view field) {
   return *v;
 }
 
+// A list of numbers (protobuf writes a NaN or an infinity as a string: those are refused).
+std::vector<float> floats(const Json& object, std::string_view field) {
+  std::vector<float> out;
+  for (const Json& v : list(object, field)) {
+    if (!v.is_number()) bad(field, "expected numbers, got " + v.dump());
+    out.push_back(v.get<float>());
+  }
+  return out;
+}
+
 std::string upper(std::string_view name) {
   std::string out(name);
   for (char& c : out) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -163,6 +174,9 @@ TimelineMessage timeline_from_json(const Json& m) {
   for (const Json& s : list(m, "sentences"))
     c.sentences.push_back({integer<std::uint32_t>(s, "textBegin"), integer<std::int64_t>(s, "start"), flag(s, "question")});
   for (const Json& k : list(m, "marks")) c.marks.push_back({text(k, "name"), integer<std::int64_t>(k, "position")});
+  for (const Json& run : list(m, "prosody"))
+    append_prosody_run(c.prosody, integer<std::int64_t>(run, "first"), integer<std::int32_t>(run, "hop"), floats(run, "f0Hz"),
+                       floats(run, "loudnessDb"));
   return out;
 }
 
@@ -180,6 +194,18 @@ AudioAnchor anchor_from_json(const Json& m) {
 EmotionSetting expression_from_json(const Json& m) {
   return {enum_field<animation::Expression, animation::kExpressionCount>(m, "emotion", animation::Expression::neutral),
           std::min(integer<std::uint32_t>(m, "intensityPercent"), 100u) / 100.0};
+}
+
+LookTarget look_from_json(const Json& m) {
+  // A display clamps what it cannot show (the server refuses more than this).
+  const auto angle = [&](std::string_view field, double limit) {
+    const Json* v = member(m, field);
+    if (!v) return 0.0;
+    if (!v->is_number()) bad(field, "expected a number, got " + std::string(v->type_name()));
+    const double d = v->get<double>();
+    return std::isfinite(d) ? std::clamp(d, -limit, limit) : 0.0;
+  };
+  return {angle("yawDeg", 60), angle("pitchDeg", 40)};
 }
 
 std::int64_t clock_reply_t1(const Json& reply) { return integer<std::int64_t>(reply, "clientSendNs"); }

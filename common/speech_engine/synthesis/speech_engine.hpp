@@ -16,6 +16,7 @@
 
 #include "common/timeline.hpp"
 #include "common/viseme_mapping.hpp"
+#include "common/speech_engine/synthesis/prosody_tracker.hpp"
 #include "common/speech_engine/synthesis/speech_request.hpp"
 #include "common/speech_engine/stream/text_stream.hpp"
 
@@ -69,6 +70,7 @@ class SpeechEngine {
     int buffer_ms = 50;
     std::filesystem::path espeak_data;  // empty = the system's
     SpeechLimits limits;
+    ProsodySettings prosody = shipped_prosody_settings();
   };
 
   // Starts the engine thread and waits until eSpeak NG is ready; throws if it cannot start.

@@ -55,7 +55,7 @@ TimelineBuilder::TimelineBuilder(const VisemeMapping& mapping, std::string langu
       phoneme_count_(first_phoneme) {}
 
 TimelineChunk TimelineBuilder::add(std::span<const EngineEvent> events, SampleIndex audio_end,
-                                   const SynthesizedAudio* audio) {
+                                   const SynthesizedAudio* audio, SampleIndex release_limit) {
   for (EngineEvent e : events) {
     e.sample = std::clamp(e.sample, std::max(last_sample_, released_), std::max(audio_end, released_));
     last_sample_ = e.sample;
@@ -71,7 +71,7 @@ TimelineChunk TimelineBuilder::add(std::span<const EngineEvent> events, SampleIn
       case EngineEvent::Type::clause_end: break;  // sits after the pause it ends; nothing to show
     }
   }
-  SampleIndex end = audio_end;
+  SampleIndex end = std::min(audio_end, release_limit);
   if (open_phoneme_) end = std::min(end, open_phoneme_->start);
   if (open_word_) end = std::min(end, open_word_->start);
   return take(end, false);

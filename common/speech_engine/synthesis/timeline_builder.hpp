@@ -2,6 +2,7 @@
 // Turns eSpeak NG's event stream into final timeline chunks. A phoneme's duration is known
 // only when the next one starts, so the builder tells its caller how far the timeline is
 // final ("released"): audio up to that sample may go to the sink, the rest waits.
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,8 +29,11 @@ class TimelineBuilder {
   // became final (possibly empty, with begin == end).
   // With `audio`, a pause begins where the sound before it actually stops: eSpeak NG
   // lets a final consonant's event run on over up to ~50 ms of digital silence.
+  // Nothing at or after `release_limit` is released yet (the prosody track's frames there
+  // are not measured).
   TimelineChunk add(std::span<const EngineEvent> events, SampleIndex audio_end,
-                    const SynthesizedAudio* audio = nullptr);
+                    const SynthesizedAudio* audio = nullptr,
+                    SampleIndex release_limit = std::numeric_limits<SampleIndex>::max());
 
   // Closes everything at `audio_end` and returns the final chunk.
   TimelineChunk finish(SampleIndex audio_end);
