@@ -23,7 +23,7 @@ if [ "$build" = 1 ]; then
   bash deploy/install-deps.sh
   cmake -S . -B "$build_dir" -DAVSPEECH_WERROR=ON >/dev/null
   cmake --build "$build_dir" -j"$(nproc)" --target avspeechd avspeech avspeech-display avspeech_python_proto \
-    avspeech_bench avspeech_render_bench avspeech_many_displays avspeech_jitter_proxy avspeech_acoustic_check avspeech_soak avspeech_stream_gaps
+    avspeech_bench avspeech_render_bench avspeech_many_displays avspeech_jitter_proxy avspeech_acoustic_check avspeech_soak avspeech_stream_gaps avspeech_life_bench
 else
   bash deploy/install-browser-tests.sh  # the browser steps' playwright-core, if this checkout has none
 fi

@@ -131,8 +131,7 @@ TEST_CASE("fed the protocol's JSON, the engine shows what the client core shows,
   // The client core, fed the same messages.
   DisplayModel native;
   const auto motion = animation::make_motion_model("coarticulation", shipped_face());
-  const ExpressionLayer expression;
-  const FrameComposer composer(*motion, expression);
+  const FrameComposer composer(*motion);
 
   // The hello first, then the first clock exchange: a warm-up, then the real request.
   avs_engine_connected(e, 5);

@@ -13,6 +13,7 @@
 
 #include "avspeech/v1/face.pb.h"
 #include "client/core/frame_composer.hpp"
+#include "client/core/life/blinks.hpp"
 #include "client/display/face_look.hpp"
 #include "client/display/server_link.hpp"
 #include "client/net/server_connection.hpp"
@@ -78,12 +79,14 @@ TEST_CASE("brows rise during a question and not during a statement") {
 
 namespace {
 
+constexpr std::uint64_t kSeed = 0x5eed;
+
 // Counts the blinks (closing past half) over `seconds`.
-int blinks_over(const ExpressionLayer& layer, const animation::MotionTunables& tunables, double seconds) {
+int blinks_over(const animation::MotionTunables& tunables, double seconds) {
   int blinks = 0;
   bool in_blink = false;
   for (double t = 0; t < seconds; t += 0.005) {
-    const double b = layer.blink(tunables, t);
+    const double b = life::rest_blink(tunables, kSeed, t);
     if (b > 0.5 && !in_blink) ++blinks;
     in_blink = b > 0.5;
   }
@@ -98,26 +101,24 @@ TEST_CASE("blink timing and question brows are the face file's") {
   lively.tunables().blink_interval = 1.0;
   lively.tunables().blink_jitter = 0.5;
   lively.tunables().question_brow_raise = 0.3;
-  const ExpressionLayer layer;
-  CHECK(blinks_over(layer, face().tunables(), 60) < 25);
-  CHECK(blinks_over(layer, lively.tunables(), 60) == 60);
+  CHECK(blinks_over(face().tunables(), 60) < 25);
+  CHECK(blinks_over(lively.tunables(), 60) == 60);
   const auto t = question_timeline();
   CHECK(ExpressionLayer::question_brows(lively.tunables(), &t, 350) == Approx(0.3));
   CHECK(ExpressionLayer::question_brows(face().tunables(), &t, 350) == Approx(face().tunables().question_brow_raise));
 }
 
-TEST_CASE("blinks come every few seconds, briefly, as a function of time alone") {
-  const ExpressionLayer layer;
+TEST_CASE("blinks at rest come every few seconds, briefly, as a function of time alone") {
   int closed = 0, blinks = 0;
   bool in_blink = false;
   for (double t = 0; t < 60; t += 0.005) {
-    const double b = layer.blink(face().tunables(), t);
+    const double b = life::rest_blink(face().tunables(), kSeed, t);
     CHECK(b >= 0);
     CHECK(b <= 1);
     if (b > 0.9) ++closed;
     if (b > 0.5 && !in_blink) ++blinks;
     in_blink = b > 0.5;
-    CHECK(layer.blink(face().tunables(), t) == b);  // no state: the same instant, the same answer
+    CHECK(life::rest_blink(face().tunables(), kSeed, t) == b);  // no state: the same instant, the same answer
   }
   CHECK(blinks >= 10);
   CHECK(blinks <= 30);
@@ -126,8 +127,7 @@ TEST_CASE("blinks come every few seconds, briefly, as a function of time alone")
 
 TEST_CASE("a paused or stopped utterance relaxes the mouth instead of freezing it open") {
   auto model = animation::make_motion_model("coarticulation", face());
-  const ExpressionLayer layer;
-  const FrameComposer composer(*model, layer);
+  const FrameComposer composer(*model);
   SpeechView view;
   view.clock_ready = true;
   view.timeline = std::make_shared<const UtteranceTimeline>(question_timeline());
@@ -140,7 +140,7 @@ TEST_CASE("a paused or stopped utterance relaxes the mouth instead of freezing i
   view.reading.since = from_ns(200'000'000);
   view.server_ns = 200'000'000 + 1'000'000'000;  // a second into the pause
   const Frame paused = composer.compose(view, 0);
-  const Frame rest = composer.compose_at(nullptr, 0, {}, 0);
+  const Frame rest = composer.compose_at(nullptr, 0, {}, LifeClock(1.2));  // at the same instant (the life's)
   CHECK(paused.pose.distance(rest.pose) < 1e-9);
   CHECK(speaking.pose.distance(rest.pose) > 0.05);
   CHECK(paused.viseme == Viseme::ih);  // still what was heard when it paused
@@ -273,12 +273,11 @@ UtteranceTimeline patent_timeline() {
 
 TEST_CASE("the patent's example through the frame path: step shows F then RR; a stalled frame equals an unstalled one") {
   const auto t = patent_timeline();
-  const ExpressionLayer layer;
   const auto at = [&](const FrameComposer& c, double ms) {
     return c.compose_at(&t, ms_to_samples(ms, 22050), {}, 0.5).pose;  // 0.5 s: between blinks
   };
   auto step = animation::make_motion_model("step", face());
-  const FrameComposer steps(*step, layer);
+  const FrameComposer steps(*step);
   const auto mouth_is = [&](const animation::Pose& p, Viseme v) {
     for (const auto param : {PoseParam::jaw, PoseParam::spread, PoseParam::lower_lip_tuck, PoseParam::protrusion})
       if (std::abs(p[param] - face().viseme_pose(v)[param]) > 1e-9) return false;
@@ -288,7 +287,7 @@ TEST_CASE("the patent's example through the frame path: step shows F then RR; a 
   for (double ms : {62.0, 88.0, 125.0, 147.0}) CHECK(mouth_is(at(steps, ms), Viseme::RR));
 
   auto cosine = animation::make_motion_model("cosine", face());
-  const FrameComposer cosines(*cosine, layer);
+  const FrameComposer cosines(*cosine);
   const auto p30 = at(cosines, 30);
   // (The lower lip's tuck is already complete: the f/v rule holds it; the jaw is on its way.)
   const double rest = face().rest()[PoseParam::jaw], f = face().viseme_pose(Viseme::FF)[PoseParam::jaw];
@@ -298,7 +297,7 @@ TEST_CASE("the patent's example through the frame path: step shows F then RR; a 
   // Frames at 30 ms then, after a 117 ms stall, at 147 ms; against frames every 16 ms.
   for (const auto name : animation::kMotionModelNames) {
     auto model = animation::make_motion_model(name, face());
-    const FrameComposer c(*model, layer);
+    const FrameComposer c(*model);
     (void)at(c, 30);
     const auto stalled = at(c, 147);
     for (double ms = 0; ms < 147; ms += 16) (void)at(c, ms);

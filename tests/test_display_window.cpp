@@ -84,7 +84,7 @@ TEST_CASE("the display draws the face in a real window under Xvfb, frame after f
   const auto r = test::run_command(
       "xvfb-run -a -s '-screen 0 800x600x24 -fbdir " + dir.string() + "' sh -c '" + std::string(AVSPEECH_DISPLAY) +
       " --server " + server.address() + " --width " + std::to_string(kWidth) + " --height " + std::to_string(kHeight) +
-      " --duration 3 --status --captions --frame-log " + log + " & sleep 2; cp " + (dir / "Xvfb_screen0").string() + " " +
+      " --duration 3 --still --status --captions --frame-log " + log + " & sleep 2; cp " + (dir / "Xvfb_screen0").string() + " " +
       (dir / "screen.xwd").string() + "; wait $!' 2>&1");
   INFO(r.out);
   CHECK(r.status == 0);
@@ -92,7 +92,8 @@ TEST_CASE("the display draws the face in a real window under Xvfb, frame after f
 
   // The window (wherever the X server put it on its black screen) shows the face at rest,
   // as the same face drawn offscreen at the window's size: all of it but the status line at
-  // the bottom, and the eyes should they blink.
+  // the bottom, and the eyes should they blink (--still: the head and eyes stay where the
+  // face at rest has them).
   const Screenshot screen = read_xwd(dir / "screen.xwd");
   int left = screen.width, top = screen.height;
   for (int y = 0; y < screen.height; ++y)

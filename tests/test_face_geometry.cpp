@@ -289,7 +289,10 @@ TEST_CASE("eyes: mirror images of each other, outer corners up, iris inside") {
       for (std::size_t k = 0; k < e->crease.points.size(); ++k) CHECK(e->crease.points[k].y < e->white.a[k + 4].y);
     CHECK(mirror_images(l.lower_lid.points, r.lower_lid.points, true));
     CHECK(mirror_images(l.lashes.points, r.lashes.points, true));
-    CHECK(l.iris.centre.x == Approx(-r.iris.centre.x));
+    // Both irises turn the same way with the gaze: mirrored, the gaze turned the other way.
+    Pose mirrored = pose.clamped();
+    mirrored[PoseParam::gaze_yaw] = -mirrored[PoseParam::gaze_yaw];
+    CHECK(l.iris.centre.x == Approx(-eye_outlines(mirrored, look, Side::right).iris.centre.x));
   }
   const EyeOutlines r = eye_outlines(Pose{}, look, Side::right);
   const double outer = r.white.a.back().y, inner = r.white.a.front().y;  // x grows outwards on the right

@@ -60,8 +60,7 @@ TEST_CASE("a timeline item whose end overflows int64 is refused, not wrapped int
 TEST_CASE("anchors at the ends of int64: the face is composed from a saturated position") {
   const auto face = animation::FaceModel::load(find_data_file("faces/default.json"));
   auto motion = animation::make_motion_model("coarticulation", face);
-  const ExpressionLayer layer;
-  const FrameComposer composer(*motion, layer);
+  const FrameComposer composer(*motion);
   DisplayModel model;
   model.add_clock_sample({kSecond, 5 * kSecond, 5 * kSecond + 1000, kSecond + 2'000'000});
   TimelineChunk chunk;

@@ -6,6 +6,8 @@
 // ctest-link: avspeech_server
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
 
 #include <boost/asio.hpp>
@@ -192,6 +194,37 @@ TEST_CASE("SetExpression: a known emotion reaches every display, stamped; a bad 
   CHECK(control_link.received.size() == 3);
 }
 
+TEST_CASE("Look: a direction within range reaches every display, stamped; out of range or NaN changes nothing") {
+  Clients clients;
+  FakeClientLink control_link(1), display_link(2);
+  ServiceClient& control = admitted(clients, control_link, v1::ROLE_CONTROL);
+  admitted(clients, display_link, v1::ROLE_DISPLAY);
+  FaceLookDirection look(clients, v1::Look{});
+  LookHandler handler(look);
+  std::uint64_t id = 0;
+  const std::vector<std::pair<double, double>> refused = {{61, 0}, {0, -41}, {std::nan(""), 0}, {0, HUGE_VAL}};
+  for (const auto& [yaw, pitch] : refused) {
+    v1::Request bad = request(++id);
+    bad.mutable_look()->set_yaw_deg(yaw);
+    bad.mutable_look()->set_pitch_deg(pitch);
+    Reply r(control_link, id);
+    handler.handle(control, bad, r);
+    CHECK(error_of(control_link, id) == v1::ERROR_INVALID_ARGUMENT);
+  }
+  CHECK(display_link.received.empty());
+  v1::Request left = request(++id);
+  left.mutable_look()->set_yaw_deg(30);
+  left.mutable_look()->set_pitch_deg(-5);
+  Reply r(control_link, id);
+  handler.handle(control, left, r);
+  CHECK(only_answer(control_link, id).result().has_done());
+  REQUIRE(display_link.received.size() == 1);
+  CHECK(display_link.received[0].look().yaw_deg() == 30);
+  CHECK(display_link.received[0].look().pitch_deg() == -5);
+  CHECK(display_link.received[0].look().server_time_ns() > 0);
+  CHECK(look.current().yaw_deg() == 30);
+}
+
 TEST_CASE("ListVoices: each voice with its languages and gender by name") {
   const std::vector<VoiceInfo> voices = {{"A", "x/a", {"en-us", "en"}, VoiceGender::male, 0},
                                          {"B", "x/b", {"de"}, VoiceGender::female, 0},
@@ -224,7 +257,8 @@ TEST_CASE("GetStatus: what plays, the connections and the audio output") {
   admitted(clients, b, v1::ROLE_CONTROL);
   Utterances utterances(io, clients);
   FaceExpression expression(clients);
-  StatusReport status(sink, utterances, expression, clients);
+  FaceLookDirection look(clients, v1::Look{});
+  StatusReport status(sink, utterances, expression, look, clients);
   GetStatusHandler handler(status);
   v1::Request r = request(5);
   r.mutable_get_status();

@@ -1,7 +1,7 @@
 // avspeech_render_bench: how long one frame of the face takes, headless. For each output size
 // and each motion model it walks through a fixed timeline at 60 fps and times, per frame,
-// (a) composing the frame (motion model and expression: FrameComposer::compose_at) and
-// (b) drawing it (OffscreenFace::render). Issue 5's target: p50 render <= 2 ms at 640x480.
+// (a) composing the frame (motion model, expression and the face's life: FrameComposer::compose_at)
+// and (b) drawing it (OffscreenFace::render); and once more with the face's life off ("-still"). Issue 5's target: p50 render <= 2 ms at 640x480.
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -48,9 +48,8 @@ struct Row {
 double ms_since(std::int64_t start_ns) { return static_cast<double>(bench::wall_ns() - start_ns) / 1e6; }
 
 Row measure(int width, int height, const animation::MotionModel& motion, const display::FaceLook& look,
-            const UtteranceTimeline& timeline, int frames) {
-  const ExpressionLayer expression;
-  const FrameComposer composer(motion, expression);
+            const UtteranceTimeline& timeline, int frames, bool still) {
+  const FrameComposer composer(motion, life::LifeLayer(still));
   display::OffscreenFace face(width, height, look);
   const SampleIndex end = timeline.covered_end();
   auto position = [&](int k) {
@@ -62,7 +61,7 @@ Row measure(int width, int height, const animation::MotionModel& motion, const d
   render_ms.reserve(frames);
   render_cpu_ms.reserve(frames);
   for (int k = 0; k < frames; ++k) {
-    const double local_seconds = k / kFps;  // drives the blinks
+    const double local_seconds = k / kFps;  // drives the face's life
     const std::int64_t t0 = bench::wall_ns();
     const Frame frame = composer.compose_at(&timeline, position(k), {}, local_seconds);
     compose_ms.push_back(ms_since(t0));
@@ -74,7 +73,7 @@ Row measure(int width, int height, const animation::MotionModel& motion, const d
   }
   return {width,
           height,
-          std::string(motion.name()),
+          std::string(motion.name()) + (still ? "-still" : ""),
           bench::summarize(compose_ms),
           bench::summarize(render_ms),
           bench::summarize(render_cpu_ms)};
@@ -108,8 +107,12 @@ int main(int argc, char** argv) {
       for (const auto name : animation::kMotionModelNames) {
         std::cerr << "  " << size_name(w, h) << " " << name << " ...\n";
         const auto motion = animation::make_motion_model(name, face_model);
-        rows.push_back(measure(w, h, *motion, look, timeline, options.frames));
+        rows.push_back(measure(w, h, *motion, look, timeline, options.frames, false));
       }
+      // The face's life off (--still): the head and eyes straight ahead, the drawing's cost before it moved.
+      std::cerr << "  " << size_name(w, h) << " coarticulation, still ...\n";
+      const auto still = animation::make_motion_model("coarticulation", face_model);
+      rows.push_back(measure(w, h, *still, look, timeline, options.frames, true));
     }
 
     // the target: every motion mode's p50 at 640x480

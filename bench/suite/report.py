@@ -4,12 +4,13 @@ import math
 import os
 
 import acoustic_step
+import life_step
 import soak_step
 import stream_report
 
 
 # The order of the steps' sections.
-STEP_ORDER = ["sync", "engine", "render", "many_displays", "soak", "fleet", "picture", "acoustic", "stream"]
+STEP_ORDER = ["sync", "engine", "render", "many_displays", "soak", "fleet", "picture", "acoustic", "stream", "life"]
 
 
 def _ms(value, digits=3):
@@ -74,7 +75,8 @@ def checks(figures):
         worst = fleet["start_at"]["abs_offset_ms"]["max"]
         rows.append(("%d kiosks, startAt: latest start − the time asked for" % fleet["kiosks"], _ms(worst),
                      "≤ 5 ms", worst <= 5.0))
-    return rows + acoustic_step.checks(steps.get("acoustic")) + stream_report.checks(steps.get("stream"))
+    return (rows + acoustic_step.checks(steps.get("acoustic")) + stream_report.checks(steps.get("stream")) +
+            life_step.checks(steps.get("life")))
 
 
 def summary(figures):
@@ -281,4 +283,6 @@ def sections(steps, out):
         lines += acoustic_step.section(steps["acoustic"], out)
     if "stream" in steps:
         lines += stream_report.section(steps["stream"], out)
+    if "life" in steps:
+        lines += life_step.section(steps["life"], out)
     return lines

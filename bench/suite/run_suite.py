@@ -26,6 +26,7 @@ import machine  # noqa: E402
 import plots  # noqa: E402
 import report  # noqa: E402
 import fleet_run  # noqa: E402
+import life_step  # noqa: E402
 import soak_step  # noqa: E402
 import stream_step  # noqa: E402
 import sync_analysis  # noqa: E402
@@ -187,7 +188,8 @@ def step_fleet(args, binaries, out):
 
 STEPS = [("sync", step_sync), ("engine", step_engine), ("render", step_render), ("many_displays", step_many),
          ("fleet", step_fleet), ("picture", step_picture), ("acoustic", lambda a, b, o: acoustic_step.run(a, b, o, SOURCE, log)),
-         ("stream", lambda a, b, o: stream_step.run(a, b, o, SOURCE, log))]
+         ("stream", lambda a, b, o: stream_step.run(a, b, o, SOURCE, log)),
+         ("life", lambda a, b, o: life_step.run(a, b, o, SOURCE, log))]
 # Run only when --only names them (an hour by default).
 ON_DEMAND = [("soak", lambda args, binaries, out: soak_step.run(args, binaries, out, log))]
 

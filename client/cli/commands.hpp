@@ -17,6 +17,7 @@ int resume_command(const std::vector<std::string>& args);
 int status_command(const std::vector<std::string>& args);
 int remote_voices_command(const std::vector<std::string>& args);
 int expression_command(const std::vector<std::string>& args);
+int look_command(const std::vector<std::string>& args);
 int clock_command(const std::vector<std::string>& args);
 int calibrate_command(const std::vector<std::string>& args);  // clicks for the displays' --calibrate
 

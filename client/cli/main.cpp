@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
       {"resume", avspeech::cli::resume_command},
       {"status", avspeech::cli::status_command},
       {"expression", avspeech::cli::expression_command},
+      {"look", avspeech::cli::look_command},
       {"clock", avspeech::cli::clock_command},
       {"calibrate", avspeech::cli::calibrate_command},
       {"fleet", avspeech::cli::fleet_command},
@@ -33,6 +34,8 @@ int main(int argc, char** argv) {
       "                 control avspeechd and ask what it is doing\n"
       "  expression EMOTION [--intensity N]\n"
       "                 set the faces' emotion: neutral happy sad angry fearful disgusted surprised\n"
+      "  look [--yaw DEG] [--pitch DEG]\n"
+      "                 turn the faces toward a person (from the face; none: the viewer ahead)\n"
       "  clock          estimate avspeechd's clock from here, as a display does\n"
       "  calibrate [--clicks N] [--interval-ms N]\n"
       "                 play clicks for the displays' flash-and-click calibration (--calibrate)\n"

@@ -14,17 +14,22 @@ namespace avspeech::cli {
 namespace {
 
 // Sends one request and prints its answer; 0 when it was a Result.
+// Sends `request`, prints its answer; 0 when it worked.
+int request_and_print(const RemoteOptions& remote, v1::Request request) {
+  ServerConnection connection(remote.server, connection_options(remote, "avspeech"));
+  const auto id = connection.send(std::move(request));
+  const v1::Envelope answer = connection.await_answer(id, remote.timeout());
+  print(answer);
+  return answer.has_result() ? 0 : 1;
+}
+
 int simple_request(const std::vector<std::string>& args, const std::string& usage, v1::Request request) {
   RemoteOptions remote;
   po::options_description options("options");
   add_remote_options(options, remote);
   int status = 0;
   if (!parse_command_line(args, usage, options, {}, status)) return status;
-  ServerConnection connection(remote.server, connection_options(remote, "avspeech"));
-  const auto id = connection.send(std::move(request));
-  const v1::Envelope answer = connection.await_answer(id, remote.timeout());
-  print(answer);
-  return answer.has_result() ? 0 : 1;
+  return request_and_print(remote, std::move(request));
 }
 
 // Sends `request` and returns its answer; messages that come before it go to `early`.
@@ -167,14 +172,28 @@ int expression_command(const std::vector<std::string>& args) {
     std::cerr << "avspeech expression: unknown emotion \"" << emotion << "\" or intensity outside 0..100\n";
     return 2;
   }
-  ServerConnection connection(remote.server, connection_options(remote, "avspeech"));
   v1::Request r;
   r.mutable_set_expression()->set_emotion(value);
   r.mutable_set_expression()->set_intensity_percent(static_cast<std::uint32_t>(intensity));
-  const auto id = connection.send(r);
-  const v1::Envelope answer = connection.await_answer(id, remote.timeout());
-  print(answer);
-  return answer.has_result() ? 0 : 1;
+  return request_and_print(remote, std::move(r));
+}
+
+int look_command(const std::vector<std::string>& args) {
+  RemoteOptions remote;
+  double yaw = 0, pitch = 0;
+  po::options_description options("look options");
+  add_remote_options(options, remote);
+  options.add_options()
+      ("yaw", po::value(&yaw)->default_value(0), "degrees to the face's own left (negative: its right), -60..60")
+      ("pitch", po::value(&pitch)->default_value(0), "degrees up (negative: down), -40..40");
+  int status = 0;
+  if (!parse_command_line(args, "usage: avspeech look [--yaw DEG] [--pitch DEG]   (none: at the viewer)", options, {},
+                          status))
+    return status;
+  v1::Request r;
+  r.mutable_look()->set_yaw_deg(yaw);
+  r.mutable_look()->set_pitch_deg(pitch);
+  return request_and_print(remote, std::move(r));
 }
 
 }  // namespace avspeech::cli

@@ -23,10 +23,12 @@ namespace {
 
 struct FrameOptions {
   std::string dir;    // one PNG per frame
-  std::string poses;  // one TSV line per frame: time, phoneme, viseme and every pose parameter
+  std::string poses;  // one TSV line per frame: time, phoneme, viseme, every pose parameter, the head's and eyes' angles
   double fps = 30;
   int width = 640, height = 480;
   std::string motion = "coarticulation";
+  bool still = false;             // the face's life off
+  std::uint64_t life_seed = 0;    // what a server's welcome would give
 };
 
 // The video frames at a fixed rate, drawn (or only posed) by the display's own face and
@@ -34,8 +36,7 @@ struct FrameOptions {
 int write_frames(const UtteranceTimeline& timeline, const FrameOptions& o, const std::string& data_dir) {
   const auto face = animation::FaceModel::load(find_data_file("faces/default.json", data_dir));
   const auto motion = animation::make_motion_model(o.motion, face);
-  const ExpressionLayer expression;
-  const FrameComposer composer(*motion, expression);
+  const FrameComposer composer(*motion, life::LifeLayer(o.still));
   std::unique_ptr<display::OffscreenFace> offscreen;
   if (!o.dir.empty()) {
     std::filesystem::create_directories(o.dir);
@@ -46,18 +47,24 @@ int write_frames(const UtteranceTimeline& timeline, const FrameOptions& o, const
     poses.open(o.poses);
     poses << "# time_s\tphoneme\tviseme";
     for (const auto p : animation::all_params()) poses << "\t" << animation::param_name(p);
+    // then the head's and the eyes' angles in degrees (and the head's rise in face units)
+    for (const auto p : animation::all_params())
+      if (!animation::param_unit_suffix(p).empty()) poses << "\t" << animation::param_name(p) << animation::param_unit_suffix(p);
     poses << "\n";
   }
   const double seconds = static_cast<double>(timeline.covered_end()) / timeline.sample_rate();
   const auto frames = static_cast<int>(std::ceil(seconds * o.fps)) + 1;
   for (int k = 0; k < frames; ++k) {
     const double t = k / o.fps;
+    // The utterance as if it had started at time 0 of the server's clock.
     const Frame f = composer.compose_at(&timeline, static_cast<SampleIndex>(std::llround(t * timeline.sample_rate())),
-                                        {}, t);
+                                        {}, LifeClock(t, o.life_seed));
     if (poses.is_open()) {
       poses << t << "\t" << (f.phoneme && !f.phoneme->ipa.empty() ? f.phoneme->ipa : "-") << "\t"
             << viseme_name(f.viseme);
       for (const auto p : animation::all_params()) poses << "\t" << f.pose[p];
+      for (const auto p : animation::all_params())
+        if (!animation::param_unit_suffix(p).empty()) poses << "\t" << f.pose[p] * animation::param_unit_range(p);
       poses << "\n";
     }
     if (!offscreen) continue;
@@ -92,7 +99,9 @@ int render_command(const std::vector<std::string>& args) {
       ("fps", po::value(&frames.fps)->default_value(30), "frame rate for --frames and --poses")
       ("width", po::value(&frames.width)->default_value(640), "frame width for --frames")
       ("height", po::value(&frames.height)->default_value(480), "frame height for --frames")
-      ("motion", po::value(&frames.motion)->default_value("coarticulation"), "mouth motion for --frames");
+      ("motion", po::value(&frames.motion)->default_value("coarticulation"), "mouth motion for --frames")
+      ("still", po::bool_switch(&frames.still), "no head motion or gaze, blinks on the rest schedule (the face's life off)")
+      ("life-seed", po::value(&frames.life_seed)->default_value(0), "the seed the face's life is drawn from");
   po::positional_options_description positional;
   positional.add("text", 1);
   int status = 0;

@@ -2,10 +2,11 @@
 # times, without sockets or threads (the transports beside it are in client/net/).
 #
 # avspeech_display_model: what a display knows (display_model.*) and what a frame shows
-# (frame_composer.*, expression_layer.*), on the protobuf-free shared model alone. This is
+# (frame_composer.*, expression_layer.*, and life/: the head, gaze and blinks), on the
+# protobuf-free shared model alone. This is
 # the part the browser display compiles to WebAssembly: no protobuf, threads or sockets.
 add_library(avspeech_display_model STATIC clock_exchange.cpp display_model.cpp expression_layer.cpp frame_composer.cpp frame_log_line.cpp
-  overlay_text.cpp)
+  overlay_text.cpp life/blinks.cpp life/gaze.cpp life/head_motion.cpp life/life_layer.cpp life/voice_pitch.cpp)
 target_include_directories(avspeech_display_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_display_model PUBLIC avspeech_model PRIVATE avspeech_warnings)
 if(EMSCRIPTEN)

@@ -121,6 +121,8 @@ SpeechView DisplayModel::heard_at(ServerTime t) const {
   SpeechView v;
   v.connection = connection_;
   v.expression = expression_;
+  v.life_seed = life_seed_;
+  v.look = look_;
   v.server_ns = to_ns(t);
   v.reading = anchors_.at(t);
   v.timeline = timeline(v.reading.utterance);
@@ -132,6 +134,8 @@ SpeechView DisplayModel::view(LocalTime local) const {
     SpeechView v;
     v.connection = connection_;
     v.expression = expression_;
+    v.life_seed = life_seed_;
+    v.look = look_;
     return v;
   }
   const std::int64_t local_ns = to_ns(local);

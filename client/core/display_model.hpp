@@ -21,6 +21,13 @@ namespace avspeech {
 enum class ConnectionState { connecting, connected, disconnected };
 
 // One instant as a frame sees it.
+// Where the person the face looks at is, from the face (degrees, its own left and up
+// positive): straight ahead unless a look request said otherwise.
+struct LookTarget {
+  double yaw_deg = 0, pitch_deg = 0;
+  friend bool operator==(const LookTarget&, const LookTarget&) = default;
+};
+
 struct SpeechView {
   ConnectionState connection = ConnectionState::connecting;
   bool clock_ready = false;
@@ -33,6 +40,8 @@ struct SpeechView {
   // valid after chunks arrive (the model replaces, never changes, a timeline it handed out).
   std::shared_ptr<const UtteranceTimeline> timeline;
   EmotionSetting expression;  // as the server last set it (SetExpression)
+  std::uint64_t life_seed = 0;  // the server's (its welcome): every display's head, gaze and blinks agree
+  LookTarget look;              // as the server last set it (Look)
 };
 
 // What became of a timeline chunk (for logs and tests).
@@ -84,6 +93,8 @@ class DisplayModel {
   static ChunkOutcome build(Extension& extension);  // no lock needed
   void finish_timeline(Extension extension);        // under the lock again
   void set_expression(EmotionSetting expression) { expression_ = expression; }
+  void set_life_seed(std::uint64_t seed) { life_seed_ = seed; }
+  void set_look(LookTarget look) { look_ = look; }
 
   // What is heard at the display's own instant `local`, through the clock estimate.
   SpeechView view(LocalTime local) const;
@@ -99,6 +110,8 @@ class DisplayModel {
   AnchorHistory anchors_;
   std::map<UtteranceId, std::shared_ptr<const UtteranceTimeline>> timelines_;
   EmotionSetting expression_;
+  std::uint64_t life_seed_ = 0;
+  LookTarget look_;
 };
 
 }  // namespace avspeech

@@ -47,8 +47,7 @@ int main() {
   model.add_timeline(1, 22050, chunk(2205, "ɑ", Viseme::aa, 1, true));
 
   const auto motion = animation::make_motion_model("coarticulation", plain_face());
-  const ExpressionLayer expression;
-  const FrameComposer composer(*motion, expression);
+  const FrameComposer composer(*motion);
   struct Expected {
     std::int64_t local_ms;  // the display's clock: the anchor is at 1000 ms of it
     Viseme viseme;

@@ -8,14 +8,6 @@
 namespace avspeech {
 namespace {
 
-// A well-mixed 64-bit hash (splitmix64): the blink moment of a slot, without state.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
 double smoothstep(double x) {
   x = std::clamp(x, 0.0, 1.0);
   return x * x * (3 - 2 * x);
@@ -38,22 +30,7 @@ std::optional<EmotionSetting> parse_emotion_mark(std::string_view name) {
   return EmotionSetting{*expression, std::clamp(percent, 0, 100) / 100.0};
 }
 
-double ExpressionLayer::blink(const animation::MotionTunables& tunables, double t) const {
-  if (!(t >= 0)) return 0;
-  const auto slot = static_cast<std::int64_t>(std::floor(t / tunables.blink_interval));
-  double amount = 0;
-  // The blink of this slot, or one of the previous slot still closing.
-  for (std::int64_t s = slot - 1; s <= slot; ++s) {
-    const double start = static_cast<double>(s) * tunables.blink_interval +
-                         tunables.blink_jitter * static_cast<double>(mix(seed_ ^ static_cast<std::uint64_t>(s)) >> 11) / 0x1p53;
-    const double u = (t - start) / tunables.blink_length;
-    if (u > 0 && u < 1) amount = std::max(amount, std::sin(u * 3.14159265358979323846));  // close, then open
-  }
-  return amount;
-}
-
-double ExpressionLayer::question_brows(const animation::MotionTunables& tunables, const UtteranceTimeline* timeline,
-                                       SampleIndex position) {
+double ExpressionLayer::question_envelope(double ramp, const UtteranceTimeline* timeline, SampleIndex position) {
   if (!timeline) return 0;
   const SentenceStart* sentence = timeline->sentence_at(position);
   if (!sentence || !sentence->question) return 0;
@@ -65,9 +42,14 @@ double ExpressionLayer::question_brows(const animation::MotionTunables& tunables
       end = s.start;
       break;
     }
-  const double in = static_cast<double>(position - sentence->start) / rate / tunables.question_brow_ramp;
-  const double out = static_cast<double>(end - position) / rate / tunables.question_brow_ramp;
-  return tunables.question_brow_raise * smoothstep(in) * (timeline->finished() || end < timeline->covered_end() ? smoothstep(out) : 1.0);
+  const double in = static_cast<double>(position - sentence->start) / rate / ramp;
+  const double out = static_cast<double>(end - position) / rate / ramp;
+  return smoothstep(in) * (timeline->finished() || end < timeline->covered_end() ? smoothstep(out) : 1.0);
+}
+
+double ExpressionLayer::question_brows(const animation::MotionTunables& tunables, const UtteranceTimeline* timeline,
+                                       SampleIndex position) {
+  return tunables.question_brow_raise * question_envelope(tunables.question_brow_ramp, timeline, position);
 }
 
 EmotionSetting ExpressionLayer::emotion(const UtteranceTimeline* timeline, SampleIndex position, EmotionSetting server) {
@@ -81,13 +63,11 @@ EmotionSetting ExpressionLayer::emotion(const UtteranceTimeline* timeline, Sampl
 }
 
 animation::Pose ExpressionLayer::apply(const animation::FaceModel& face, animation::Pose pose,
-                                       const UtteranceTimeline* timeline, SampleIndex position, double local_seconds,
-                                       EmotionSetting server) const {
+                                       const UtteranceTimeline* timeline, SampleIndex position, EmotionSetting server) {
   using animation::PoseParam;
   const EmotionSetting e = emotion(timeline, position, server);
   pose = face.with_expression(pose, e.expression, e.intensity);
   pose[PoseParam::brow_raise] = std::min(1.0, pose[PoseParam::brow_raise] + question_brows(face.tunables(), timeline, position));
-  pose[PoseParam::blink] = std::max(pose[PoseParam::blink], blink(face.tunables(), local_seconds));
   return pose;
 }
 

@@ -9,6 +9,7 @@ add_library(avspeech_face_paint STATIC
   brow_geometry.cpp
   nose_geometry.cpp
   mouth_geometry.cpp
+  head_projection.cpp
   coverage_raster.cpp
   face_painter.cpp)
 target_include_directories(avspeech_face_paint PUBLIC ${PROJECT_SOURCE_DIR})

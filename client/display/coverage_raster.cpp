@@ -74,7 +74,10 @@ void CoverageRaster::fill(Rgba colour) {
   painted_ |= {0, 0, canvas_.width, canvas_.height};
 }
 
-FPoint CoverageRaster::to_pixels(FPoint q) const { return {place_.cx + q.x * place_.scale, place_.cy + q.y * place_.scale}; }
+FPoint CoverageRaster::to_pixels(FPoint q) const {
+  const FPoint p = projection_(q);
+  return {place_.cx + p.x * place_.scale, place_.cy + p.y * place_.scale};
+}
 
 // ---------------------------------------------------------------------------------------
 // the rasterizer: each contour edge adds, to the cells of every scanline it crosses, how much
@@ -239,8 +242,10 @@ void CoverageRaster::fill_ellipse(FPoint c, double rx, double ry, Rgba colour) {
 void CoverageRaster::fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgba outer) {
   const Canvas& cv = canvas_;
   const Placement& p = place_;
-  const double cx = p.cx + c.x * p.scale, cy = p.cy + c.y * p.scale;
-  const double rxp = rx * p.scale, ryp = ry * p.scale;
+  // A soft shape is small: the head's turn moves its centre and stretches it as it does there.
+  const FPoint centre = to_pixels(c), stretch = projection_.scale_at(c);
+  const double cx = centre.x, cy = centre.y;
+  const double rxp = rx * stretch.x * p.scale, ryp = ry * stretch.y * p.scale;
   const int x0 = std::max(0, static_cast<int>(std::floor(cx - rxp)));
   const int x1 = std::min(cv.width, static_cast<int>(std::ceil(cx + rxp)) + 1);
   const int y0 = std::max(0, static_cast<int>(std::floor(cy - ryp)));

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "client/display/face_look.hpp"
+#include "client/display/head_projection.hpp"
 #include "client/display/outline.hpp"
 
 namespace avspeech::display {
@@ -44,6 +45,9 @@ class CoverageRaster {
   void set_target(const Canvas& canvas, const Placement& place);
   const Canvas& canvas() const { return canvas_; }
   const Placement& placement() const { return place_; }
+  // Every following shape's points go through `projection` (the head's turn) before the
+  // placement, until the next call; straight ahead by default.
+  void set_projection(const HeadProjection& projection) { projection_ = projection; }
 
   // On by default; off paints every pixel in the colour of the shape covering its centre
   // (for comparisons and tests).
@@ -88,6 +92,7 @@ class CoverageRaster {
 
   Canvas canvas_;
   Placement place_;
+  HeadProjection projection_;
   bool antialias_ = true;
   PixelBox painted_;
 

@@ -22,7 +22,7 @@ int run(const DisplayOptions& o, Logger& log) {
                                          .retry = {},
                                          .calibration_clicks = o.calibrate ? o.calibration_clicks : 0u,
                                          .calibration_interval = std::chrono::milliseconds(o.calibration_interval_ms)};
-  SpeechState state(animation::FaceModel::load(face_path, o.data_dir), display_engine_config(link_options, o.motion));
+  SpeechState state(animation::FaceModel::load(face_path, o.data_dir), display_engine_config(link_options, o.motion, o.still));
   ServerLink link(link_options, state, log);
   const display::FaceLook look = display::look_of(state.face());
   display::Screen screen(o, look, log);

@@ -45,6 +45,8 @@ bool parse_display_options(int argc, char** argv, DisplayOptions& o, int& status
        "time from drawing a frame to it being seen; default one frame period")
       ("simulate-stalls", po::bool_switch(&o.simulate_stalls), stalls_help().c_str())
       ("motion", po::value(&o.motion)->default_value(o.motion), "step, linear, cosine, spring or coarticulation")
+      ("still", po::bool_switch(&o.still),
+       "keep the head and eyes straight ahead, blinks on the rest schedule (no head motion, gaze or blinks in pauses)")
       ("face", po::value(&o.face), "face data file (default data/faces/default.json)")
       ("data-dir", po::value(&o.data_dir), "directory holding faces/ and visemes/")
       ("frame-log", po::value(&o.frame_log), "write one JSON line per frame to this file")

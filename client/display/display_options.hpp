@@ -22,6 +22,7 @@ struct DisplayOptions {
   double display_latency_ms = -1;   // < 0: one frame period
   bool simulate_stalls = false;     // random pauses between frames, as long as the patent's frames take (FramePacer)
   std::string motion = "coarticulation";
+  bool still = false;  // the face's life off: no head motion or gaze, blinks on the rest schedule
   std::string face;                 // face data file; empty = data/faces/default.json
   std::string data_dir;
   std::string frame_log;            // one JSON line per frame

@@ -17,6 +17,8 @@ void validate(const FaceLook& look) {
   positive(look.eye_width, "eye_width");
   positive(look.eye_height, "eye_height");
   positive(look.iris_radius, "iris_radius");
+  positive(look.head_depth, "head_depth");
+  positive(look.eyeball_radius, "eyeball_radius");
   positive(look.pupil_radius, "pupil_radius");
   positive(look.brow_width, "brow_width");
   positive(look.brow_thickness, "brow_thickness");
@@ -107,6 +109,10 @@ constexpr ProportionField kProportions[] = {
     {"nose_y", &FaceLook::nose_y},
     {"nose_width", &FaceLook::nose_width},
     {"mouth_y", &FaceLook::mouth_y},
+    {"head_depth", &FaceLook::head_depth},
+    {"nose_depth", &FaceLook::nose_depth},
+    {"neck_pivot_y", &FaceLook::neck_pivot_y},
+    {"eyeball_radius", &FaceLook::eyeball_radius},
     {"mouth_width", &FaceLook::mouth_width},
     {"upper_lip_thickness", &FaceLook::upper_lip_thickness},
     {"lower_lip_thickness", &FaceLook::lower_lip_thickness},

@@ -60,6 +60,11 @@ struct FaceLook {
   double ear_half_height{};
   double neck_half_width{};
   double shoulders_y{};  // top of the shirt
+  // How the head turns in the drawing (head_projection.hpp): the head's half depth front to
+  // back, the nose tip's rise above it, and the neck's pivot the head nods and tilts about.
+  double head_depth{};
+  double nose_depth{};
+  double neck_pivot_y{};
 
   // ---- eyes ----
   double eye_y{};
@@ -71,6 +76,7 @@ struct FaceLook {
   double lid_rest{};  // share of the eye the upper lid covers when open
   double lash_width{};
   double eye_tilt{};  // how much higher the outer corners are than the inner ones
+  double eyeball_radius{};  // the iris moves over a ball this big as the eyes turn (gaze)
 
   // ---- brows ----
   double brow_y{};  // above the eye centre (negative = up)

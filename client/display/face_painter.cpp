@@ -8,6 +8,7 @@
 #include "client/display/brow_geometry.hpp"
 #include "client/display/eye_geometry.hpp"
 #include "client/display/head_geometry.hpp"
+#include "client/display/head_projection.hpp"
 #include "client/display/mouth_geometry.hpp"
 #include "client/display/nose_geometry.hpp"
 
@@ -110,10 +111,10 @@ void FacePainter::paint_hair_and_ears() {
   }
 }
 
-// The hair and the ears go into the unchanging layer when the chin's shadow, painted after
-// them, cannot reach them (anti-aliased edges reach up to two pixels further).
-bool FacePainter::hair_and_ears_unchanging() const {
-  return chin_shadow_clear_of_hair(look_, 2 / raster_.placement().scale);
+// The hair and the ears go into the unchanging layer when the head is still and the chin's
+// shadow, painted after them, cannot reach them (anti-aliased edges reach up to two pixels further).
+bool FacePainter::hair_and_ears_unchanging(const Pose& pose) const {
+  return HeadProjection(pose, look_).identity() && chin_shadow_clear_of_hair(look_, 2 / raster_.placement().scale);
 }
 
 void FacePainter::paint_head(const Pose& pose) {
@@ -170,23 +171,26 @@ void FacePainter::paint_mouth(const Pose& pose) {
 // ---------------------------------------------------------------------------------------
 // drawing
 
-void FacePainter::paint_unchanging(const Canvas& canvas, const PixelBox& box) {
+void FacePainter::paint_unchanging(const Canvas& canvas, const PixelBox& box, bool with_hair) {
   const std::size_t row_bytes = static_cast<std::size_t>(canvas.width) * 4;
-  if (!unchanging_.empty() && unchanging_width_ == canvas.width && unchanging_height_ == canvas.height) {
+  if (!unchanging_.empty() && unchanging_width_ == canvas.width && unchanging_height_ == canvas.height &&
+      unchanging_with_hair_ == with_hair) {
     const std::size_t offset = static_cast<std::size_t>(box.x0) * 4, bytes = static_cast<std::size_t>(box.x1 - box.x0) * 4;
     for (int y = box.y0; y < box.y1; ++y)
       std::memcpy(canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch + offset,
                   unchanging_.data() + y * row_bytes + offset, bytes);
     return;
   }
+  raster_.set_projection({});
   raster_.fill(look_.background);
   paint_body();
-  if (hair_and_ears_unchanging()) paint_hair_and_ears();
+  if (with_hair) paint_hair_and_ears();
   unchanging_.resize(row_bytes * canvas.height);
   for (int y = 0; y < canvas.height; ++y)
     std::memcpy(unchanging_.data() + y * row_bytes, canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch, row_bytes);
   unchanging_width_ = canvas.width;
   unchanging_height_ = canvas.height;
+  unchanging_with_hair_ = with_hair;
 }
 
 void FacePainter::paint(const Canvas& canvas, const Pose& pose) { paint_frame(canvas, pose, false); }
@@ -199,17 +203,23 @@ void FacePainter::paint_over_last(const Canvas& canvas, const Pose& pose) { pain
 void FacePainter::paint_frame(const Canvas& canvas, const Pose& pose, bool over_last) {
   raster_.set_target(canvas, placement(canvas.width, canvas.height));
   const Pose p = pose.clamped();
-  const bool layer_made = !unchanging_.empty() && unchanging_width_ == canvas.width && unchanging_height_ == canvas.height;
+  const bool with_hair = hair_and_ears_unchanging(p);
+  const bool layer_made = !unchanging_.empty() && unchanging_width_ == canvas.width &&
+                          unchanging_height_ == canvas.height && unchanging_with_hair_ == with_hair;
   paint_unchanging(canvas, over_last && layer_made && canvas == last_canvas_ ? last_moving_
-                                                                               : PixelBox{0, 0, canvas.width, canvas.height});
+                                                                               : PixelBox{0, 0, canvas.width, canvas.height},
+                   with_hair);
   raster_.forget_painted();
+  // Everything of the head from here on turns with it.
+  raster_.set_projection(HeadProjection(p, look_));
   paint_chin_shadow(p);
-  if (!hair_and_ears_unchanging()) paint_hair_and_ears();
+  if (!with_hair) paint_hair_and_ears();
   paint_head(p);
   for (const Side side : {Side::left, Side::right}) paint_eye(p, side);
   for (const Side side : {Side::left, Side::right}) paint_brow(p, side);
   paint_nose();
   paint_mouth(p);
+  raster_.set_projection({});
   last_canvas_ = canvas;
   last_moving_ = raster_.painted();
 }

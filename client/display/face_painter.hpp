@@ -57,8 +57,10 @@ class FacePainter {
   void paint_frame(const Canvas& canvas, const animation::Pose& pose, bool over_last);
   // The layer no pose changes, painted into the cache for this size when needed, copied into
   // `box` of the canvas.
-  void paint_unchanging(const Canvas& canvas, const PixelBox& box);
-  bool hair_and_ears_unchanging() const;
+  void paint_unchanging(const Canvas& canvas, const PixelBox& box, bool with_hair);
+  // Whether the hair and ears can be in the unchanging layer: the head does not move, and the
+  // chin's shadow cannot reach them.
+  bool hair_and_ears_unchanging(const animation::Pose& pose) const;
 
   void paint_body();
   void paint_hair_and_ears();
@@ -75,6 +77,7 @@ class FacePainter {
   // the unchanging layer, for one size (empty: paint it again)
   std::vector<std::uint8_t> unchanging_;
   int unchanging_width_ = 0, unchanging_height_ = 0;
+  bool unchanging_with_hair_ = false;
 
   // the last frame: its canvas, and the box its moving parts painted over the unchanging layer
   Canvas last_canvas_;

@@ -93,7 +93,8 @@ void FrameLoop::draw(const Shown& shown) {
       if (shown.flash) CalibrationFlash::draw(r, w, h);
       if (text) overlay_->draw(r, w, h, shown.text, on.captions, on.lipreading, on.status);
     };
-  screen_.draw(shown.frame.pose, overlay);
+  // Lip reading keeps the head steady: the mouth stays where the viewer watches it.
+  screen_.draw(on.lipreading ? life::steadied(shown.frame.pose) : shown.frame.pose, overlay);
   if (on.status) screen_.set_title("avspeech  " + shown.text.status);
 }
 

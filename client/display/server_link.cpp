@@ -17,9 +17,10 @@ JsonLinesConnection::Options connection_options(const ServerLink::Options& o) {
 
 }  // namespace
 
-engine::EngineConfig display_engine_config(const ServerLink::Options& options, std::string motion) {
+engine::EngineConfig display_engine_config(const ServerLink::Options& options, std::string motion, bool still) {
   engine::EngineConfig config;
   config.motion = std::move(motion);
+  config.still = still;
   config.role = "ROLE_DISPLAY";
   config.name = options.name;
   config.token = options.token;

@@ -67,6 +67,6 @@ class ServerLink : JsonLinesConnection::Host {
 };
 
 // The engine config for a display of these options (its role, name and token).
-engine::EngineConfig display_engine_config(const ServerLink::Options& options, std::string motion);
+engine::EngineConfig display_engine_config(const ServerLink::Options& options, std::string motion, bool still = false);
 
 }  // namespace avspeech

@@ -31,6 +31,7 @@ struct avs_engine {
   std::unique_ptr<display::FacePainter> painter;
   std::string error;
   double fps = 0;
+  bool steady_head = false;
   // The frame last composed, and the instant it was composed for: the view owns the
   // timeline the frame points into, so both are kept together.
   std::optional<std::int64_t> framed_ns;
@@ -186,7 +187,7 @@ AVS_ENGINE_EXPORT const char* avs_engine_view_at_server_json(avs_engine* e, int6
   std::string text;
   guarded(e, [&](DisplayEngine& d) {
     const SpeechView view = d.heard_at(from_ns(server_ns));
-    const Frame f = d.composer().compose(view, 0);
+    const Frame f = d.composer().compose(view, static_cast<double>(server_ns) * 1e-9);  // the life runs on that time
     text = engine::view_json(view, f, display::overlay_text(f, view, e->fps), d.sample_rate()).dump();
   });
   return e ? hand_out(e->view_text, std::move(text)) : "";
@@ -194,8 +195,15 @@ AVS_ENGINE_EXPORT const char* avs_engine_view_at_server_json(avs_engine* e, int6
 
 AVS_ENGINE_EXPORT const uint8_t* avs_engine_frame(avs_engine* e, int64_t local_ns, int width, int height) {
   const std::uint8_t* pixels = nullptr;
-  guarded(e, [&](DisplayEngine&) { pixels = paint(*e, frame_at(*e, local_ns).pose, width, height); });
+  guarded(e, [&](DisplayEngine&) {
+    const animation::Pose& pose = frame_at(*e, local_ns).pose;
+    pixels = paint(*e, e->steady_head ? life::steadied(pose) : pose, width, height);
+  });
   return pixels;
+}
+
+AVS_ENGINE_EXPORT void avs_engine_set_steady_head(avs_engine* e, int steady) {
+  if (e) e->steady_head = steady != 0;
 }
 
 AVS_ENGINE_EXPORT const uint8_t* avs_engine_paint_pose(avs_engine* e, const double* pose, size_t count, int width,

@@ -37,6 +37,8 @@ typedef struct avs_engine avs_engine;
  *             found as every program finds its data files ($AVSPEECH_DATA, the installed
  *             or the source tree's data/), in native builds; the WebAssembly build needs it
  *   "motion": the motion model's name ("coarticulation", "spring", "keyed", "step")
+ *   "still":  true: the head and eyes stay straight ahead and blinks come on the rest
+ *             schedule alone (the face's life off; default false)
  *   "role":   "ROLE_DISPLAY" (default) or another Role name of the protocol
  *   "name":   the client name said in the hello; "token": the hello's token
  *   "kept_utterances": how many recent timelines the model keeps (default 8)
@@ -111,6 +113,9 @@ const uint8_t* avs_engine_frame(avs_engine* engine, int64_t local_ns, int width,
 /* The face for a given pose (count doubles in the order of avs_engine_pose_names), without
  * speech: for comparing one display's drawing with another's. */
 const uint8_t* avs_engine_paint_pose(avs_engine* engine, const double* pose, size_t count, int width, int height);
+/* steady != 0: avs_engine_frame draws the head straight and still (the eyes still look):
+ * for lip reading, where a moving head would move the mouth being watched. Off at first. */
+void avs_engine_set_steady_head(avs_engine* engine, int steady);
 /* The face parameters' names, in pose order, as a JSON array. */
 const char* avs_engine_pose_names(avs_engine* engine);
 /* The frame at a local instant as one line of the display's --frame-log (no newline). */

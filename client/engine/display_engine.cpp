@@ -25,7 +25,7 @@ const char* outcome_name(ChunkOutcome outcome) {
 DisplayEngine::DisplayEngine(animation::FaceModel face, const EngineConfig& config)
     : face_(std::move(face)),
       motion_(animation::make_motion_model(config.motion, face_)),
-      composer_(*motion_, expression_),
+      composer_(*motion_, life::LifeLayer(config.still)),
       model_(config.kept_utterances, config.clock),
       clock_(config.exchange),
       role_(config.role),
@@ -74,9 +74,12 @@ void DisplayEngine::on_welcome(const Json& welcome) {
   const Json& w = welcome;
   if (const auto rate = w.find("sampleRate"); rate != w.end() && rate->is_number_integer())
     sample_rate_ = rate->get<int>();
+  model_.set_life_seed(uint64_field(w, "lifeSeed"));
   if (const auto status = w.find("status"); status != w.end() && status->is_object())
     if (const auto e = status->find("expression"); e != status->end() && e->is_object())
       model_.set_expression(expression_from_json(*e));
+  if (const auto status = w.find("status"); status != w.end() && status->is_object())
+    if (const auto l = status->find("look"); l != status->end() && l->is_object()) model_.set_look(look_from_json(*l));
 }
 
 void DisplayEngine::receive(const Json& message, std::int64_t received_ns) {
@@ -116,6 +119,7 @@ void DisplayEngine::receive(const Json& message, std::int64_t received_ns) {
   }
   if (field.name == "anchor") model_.add_anchor(anchor_from_json(m));
   if (field.name == "expression") model_.set_expression(expression_from_json(m));
+  if (field.name == "look") model_.set_look(look_from_json(m));
   event(Json{{"message", message}});
 }
 

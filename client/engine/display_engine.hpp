@@ -16,7 +16,6 @@
 
 #include "client/core/clock_exchange.hpp"
 #include "client/core/display_model.hpp"
-#include "client/core/expression_layer.hpp"
 #include "client/core/frame_composer.hpp"
 #include "client/engine/engine_config.hpp"
 #include "client/engine/protocol_json.hpp"
@@ -74,7 +73,6 @@ class DisplayEngine {
 
   animation::FaceModel face_;
   std::unique_ptr<animation::MotionModel> motion_;
-  ExpressionLayer expression_;
   FrameComposer composer_;
   DisplayModel model_;
   ClockExchange clock_;

@@ -32,6 +32,7 @@ EngineConfig parse_engine_config(std::string_view text) {
     if (key == "face") {
       if (!v.is_null()) c.face_text = fields.text(v, key);
     } else if (key == "motion") c.motion = fields.text(v, key);
+    else if (key == "still") c.still = fields.boolean(v, key);
     else if (key == "role") c.role = fields.text(v, key);
     else if (key == "name") c.name = fields.text(v, key);
     else if (key == "token") c.token = fields.text(v, key);

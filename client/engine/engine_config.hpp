@@ -13,6 +13,7 @@ namespace avspeech::engine {
 struct EngineConfig {
   std::optional<std::string> face_text;  // none: the default face (native builds only)
   std::string motion = "coarticulation";
+  bool still = false;  // no head motion or gaze, blinks on the rest schedule alone (--still)
   std::string role = "ROLE_DISPLAY";
   std::string name = "avspeech display";
   std::string token;

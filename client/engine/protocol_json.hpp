@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "client/core/display_model.hpp"
 #include "common/animation/face_model.hpp"
 #include "common/audio_anchor.hpp"
 #include "common/clock_estimator.hpp"
@@ -40,6 +41,7 @@ struct TimelineMessage {
 TimelineMessage timeline_from_json(const Json& chunk);
 AudioAnchor anchor_from_json(const Json& anchor);
 EmotionSetting expression_from_json(const Json& expression);
+LookTarget look_from_json(const Json& look);
 // A ClockReply with its receive stamp `t4`.
 ClockSample clock_sample_from_json(const Json& reply, std::int64_t t4);
 // The t1 a ClockReply echoes.

@@ -29,6 +29,12 @@ Pose to_pose(const v1::FacePose& p) {
   out[PoseParam::blink] = p.blink();
   out[PoseParam::brow_raise] = p.brow_raise();
   out[PoseParam::brow_furrow] = p.brow_furrow();
+  out[PoseParam::head_yaw] = p.head_yaw();
+  out[PoseParam::head_pitch] = p.head_pitch();
+  out[PoseParam::head_roll] = p.head_roll();
+  out[PoseParam::head_rise] = p.head_rise();
+  out[PoseParam::gaze_yaw] = p.gaze_yaw();
+  out[PoseParam::gaze_pitch] = p.gaze_pitch();
   return out;
 }
 

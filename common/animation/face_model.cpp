@@ -13,7 +13,7 @@ constexpr std::array<std::string_view, kExpressionCount> kExpressionNames = {
 // The bounds keep each model's arithmetic defined (no division by a zero reach, no blink
 // slot of zero length), not the face plausible.
 constexpr double ms = 0.001;
-constexpr std::array<MotionTunableField, 18> kMotionTunableFields{{
+constexpr std::array<MotionTunableField, 49> kMotionTunableFields{{
     {"lip_spring_omega", "lip_spring_omega", &MotionTunables::lip_spring_omega, 1, 1, 10000},
     {"jaw_spring_omega", "jaw_spring_omega", &MotionTunables::jaw_spring_omega, 1, 1, 10000},
     {"spring_lead", "spring_lead", &MotionTunables::spring_lead, 1, 0, 10},
@@ -32,6 +32,37 @@ constexpr std::array<MotionTunableField, 18> kMotionTunableFields{{
     {"blink_length", "blink_length_ms", &MotionTunables::blink_length, ms, 1, 10000},
     {"question_brow_ramp", "question_brow_ramp_ms", &MotionTunables::question_brow_ramp, ms, 1, 10000},
     {"question_brow_raise", "question_brow_raise", &MotionTunables::question_brow_raise, 1, 0, 1},
+    {"head_f0_pitch", "head_f0_pitch_deg_per_semitone", &MotionTunables::head_f0_pitch, 1, 0, 5},
+    {"prosody_smoothing", "prosody_smoothing_ms", &MotionTunables::prosody_smoothing, ms, 1, 2000},
+    {"nod", "nod_deg", &MotionTunables::nod, 1, 0, 15},
+    {"nod_length", "nod_ms", &MotionTunables::nod_length, ms, 50, 2000},
+    {"nod_min_rise", "nod_min_rise_semitones", &MotionTunables::nod_min_rise, 1, 0, 24},
+    {"nod_min_gap", "nod_min_gap_ms", &MotionTunables::nod_min_gap, ms, 0, 10000},
+    {"question_raise", "question_raise_deg", &MotionTunables::question_raise, 1, 0, 15},
+    {"question_tilt", "question_tilt_deg", &MotionTunables::question_tilt, 1, 0, 15},
+    {"settle", "settle_deg", &MotionTunables::settle, 1, 0, 15},
+    {"settle_length", "settle_ms", &MotionTunables::settle_length, ms, 1, 5000},
+    {"idle_drift", "idle_drift_deg", &MotionTunables::idle_drift, 1, 0, 10},
+    {"idle_drift_period", "idle_drift_period_ms", &MotionTunables::idle_drift_period, ms, 500, 60000},
+    {"breath_rise", "breath_rise", &MotionTunables::breath_rise, 1, 0, 1},
+    {"breath_lead", "breath_lead_ms", &MotionTunables::breath_lead, ms, 1, 5000},
+    {"breath_pause", "breath_pause_ms", &MotionTunables::breath_pause, ms, 1, 10000},
+    {"breath_period", "breath_period_ms", &MotionTunables::breath_period, ms, 500, 60000},
+    {"look_head_share", "look_head_share", &MotionTunables::look_head_share, 1, 0, 1},
+    {"gesture_nod", "gesture_nod_deg", &MotionTunables::gesture_nod, 1, 0, 30},
+    {"gesture_shake", "gesture_shake_deg", &MotionTunables::gesture_shake, 1, 0, 30},
+    {"gesture_length", "gesture_ms", &MotionTunables::gesture_length, ms, 50, 5000},
+    {"phrase_yaw", "phrase_yaw_deg", &MotionTunables::phrase_yaw, 1, 0, 25},
+    {"gaze_fixation", "gaze_fixation_ms", &MotionTunables::gaze_fixation, ms, 50, 60000},
+    {"gaze_fixation_jitter", "gaze_fixation_jitter", &MotionTunables::gaze_fixation_jitter, 1, 0, 1},
+    {"gaze_wander", "gaze_wander_deg", &MotionTunables::gaze_wander, 1, 0, 35},
+    {"saccade_length", "saccade_ms", &MotionTunables::saccade_length, ms, 1, 500},
+    {"aversion", "aversion_deg", &MotionTunables::aversion, 1, 0, 35},
+    {"aversion_length", "aversion_ms", &MotionTunables::aversion_length, ms, 0, 60000},
+    {"gaze_return", "return_ms", &MotionTunables::gaze_return, ms, 0, 60000},
+    {"blink_pause", "blink_pause_ms", &MotionTunables::blink_pause, ms, 1, 10000},
+    {"blink_pause_share", "blink_pause_share", &MotionTunables::blink_pause_share, 1, 0, 1},
+    {"blink_close_share", "blink_close_share", &MotionTunables::blink_close_share, 1, 0.05, 0.95},
 }};
 
 [[noreturn]] void fail(const std::string& source, const std::string& what) {

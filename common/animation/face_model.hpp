@@ -70,6 +70,39 @@ struct MotionTunables {
   double blink_length = kUnset;
   double question_brow_ramp = kUnset;   // brows rise over this and fall as the question ends
   double question_brow_raise = kUnset;  // how far (brow_raise) on a question
+  // The face's life (client/core/life/): the head, the gaze and where blinks fall. Angles
+  // in degrees; face.proto says what each one does.
+  double head_f0_pitch = kUnset;
+  double prosody_smoothing = kUnset;
+  double nod = kUnset;
+  double nod_length = kUnset;
+  double nod_min_rise = kUnset;
+  double nod_min_gap = kUnset;
+  double question_raise = kUnset;
+  double question_tilt = kUnset;
+  double settle = kUnset;
+  double settle_length = kUnset;
+  double idle_drift = kUnset;
+  double idle_drift_period = kUnset;
+  double breath_rise = kUnset;
+  double breath_lead = kUnset;
+  double breath_pause = kUnset;
+  double breath_period = kUnset;
+  double look_head_share = kUnset;
+  double gesture_nod = kUnset;
+  double gesture_shake = kUnset;
+  double gesture_length = kUnset;
+  double phrase_yaw = kUnset;
+  double gaze_fixation = kUnset;
+  double gaze_fixation_jitter = kUnset;
+  double gaze_wander = kUnset;
+  double saccade_length = kUnset;
+  double aversion = kUnset;
+  double aversion_length = kUnset;
+  double gaze_return = kUnset;
+  double blink_pause = kUnset;
+  double blink_pause_share = kUnset;
+  double blink_close_share = kUnset;
   double spring_omega(ParamGroup g) const { return g == ParamGroup::jaw ? jaw_spring_omega : lip_spring_omega; }
 };
 

@@ -8,7 +8,8 @@ namespace avspeech::animation {
 namespace {
 constexpr std::array<std::string_view, kPoseParamCount> kNames = {
     "jaw",    "spread", "protrusion", "upper_lip_raise", "lower_lip_tuck", "lip_closure",
-    "mouth_corners", "tongue", "teeth", "blink", "brow_raise", "brow_furrow"};
+    "mouth_corners", "tongue", "teeth", "blink", "brow_raise", "brow_furrow",
+    "head_yaw", "head_pitch", "head_roll", "head_rise", "gaze_yaw", "gaze_pitch"};
 }
 
 ParamGroup param_group(PoseParam p) {
@@ -18,7 +19,13 @@ ParamGroup param_group(PoseParam p) {
     case PoseParam::teeth: return ParamGroup::jaw;
     case PoseParam::blink:
     case PoseParam::brow_raise:
-    case PoseParam::brow_furrow: return ParamGroup::face;
+    case PoseParam::brow_furrow:
+    case PoseParam::head_yaw:
+    case PoseParam::head_pitch:
+    case PoseParam::head_roll:
+    case PoseParam::head_rise:
+    case PoseParam::gaze_yaw:
+    case PoseParam::gaze_pitch: return ParamGroup::face;
     default: return ParamGroup::lips;
   }
 }
@@ -32,7 +39,35 @@ std::optional<PoseParam> param_from_name(std::string_view name) {
 }
 
 double param_min(PoseParam p) {
-  return p == PoseParam::spread || p == PoseParam::mouth_corners || p == PoseParam::brow_raise ? -1.0 : 0.0;
+  switch (p) {
+    case PoseParam::spread:
+    case PoseParam::mouth_corners:
+    case PoseParam::brow_raise:
+    case PoseParam::head_yaw:
+    case PoseParam::head_pitch:
+    case PoseParam::head_roll:
+    case PoseParam::head_rise:
+    case PoseParam::gaze_yaw:
+    case PoseParam::gaze_pitch: return -1.0;
+    default: return 0.0;
+  }
+}
+
+std::string_view param_unit_suffix(PoseParam p) {
+  if (p == PoseParam::head_rise) return "_face_units";
+  return param_unit_range(p) == 1.0 ? "" : "_deg";
+}
+
+double param_unit_range(PoseParam p) {
+  switch (p) {
+    case PoseParam::head_yaw: return kHeadYawRangeDeg;
+    case PoseParam::head_pitch: return kHeadPitchRangeDeg;
+    case PoseParam::head_roll: return kHeadRollRangeDeg;
+    case PoseParam::head_rise: return kHeadRiseRange;
+    case PoseParam::gaze_yaw: return kGazeYawRangeDeg;
+    case PoseParam::gaze_pitch: return kGazePitchRangeDeg;
+    default: return 1.0;
+  }
 }
 
 Pose Pose::clamped() const {

@@ -1,6 +1,7 @@
 #pragma once
 // The face's continuous parameters as one value type, with the arithmetic the motion models
-// blend with. Speech moves the lip and jaw groups; blink and brows belong to expression.
+// blend with. Speech moves the lip and jaw groups; blink, brows, head and gaze belong to the
+// face around the mouth.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -22,9 +23,25 @@ enum class PoseParam : std::uint8_t {
   blink,            // 0 open .. 1 closed
   brow_raise,       // -1 lowered .. +1 raised
   brow_furrow,      // 0..1
+  // The head and the eyes (the face's life, client/core/life/): -1..1 of the ranges below.
+  head_yaw,    // turned to the face's own left (+) or right (-)
+  head_pitch,  // raised (+) or lowered (-)
+  head_roll,   // tilted towards the face's own left shoulder (+) or right (-)
+  head_rise,   // moved up (+) or down (-), as breathing in lifts it
+  gaze_yaw,    // the eyes in the head: to the face's own left (+) or right (-)
+  gaze_pitch,  // up (+) or down (-)
 };
 
-inline constexpr std::size_t kPoseParamCount = 12;
+inline constexpr std::size_t kPoseParamCount = 18;
+
+// What -1..1 of the head and gaze parameters means: the units they are given and drawn in.
+inline constexpr double kHeadYawRangeDeg = 25, kHeadPitchRangeDeg = 15, kHeadRollRangeDeg = 15;
+inline constexpr double kHeadRiseRange = 0.05;  // face units (the head's half height is about 0.5)
+inline constexpr double kGazeYawRangeDeg = 35, kGazePitchRangeDeg = 25;
+// The range of a parameter in its own unit (degrees, face units), 1 for the others.
+double param_unit_range(PoseParam p);
+// "_deg", "_face_units" or "" (the others are shares of their range): for a column's name.
+std::string_view param_unit_suffix(PoseParam p);
 
 // Which dominance (lip or jaw) a parameter follows in coarticulation; `face` parameters are
 // not moved by speech at all.

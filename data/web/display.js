@@ -8,7 +8,8 @@
 // motion, expression, drawing, the caption's words and spaces) is the engine's.
 //
 // URL parameters: face (default "default"), motion (default "coarticulation"), token,
-// name, captions=0|1, lipreading=0|1, status=0|1, latency_ms (how long after it is drawn a
+// name, captions=0|1, lipreading=0|1 (also keeps the head steady), still=0|1 (the face's
+// life off: no head motion or gaze, blinks on the rest schedule), status=0|1, latency_ms (how long after it is drawn a
 // frame is seen; default one frame), scale (canvas pixels per CSS pixel; default the
 // device's, at most 2). Keys as on the native display: c captions, l lip reading,
 // s status, f full screen.
@@ -139,6 +140,7 @@ async function start() {
   const faceResponse = await fetch("face/" + encodeURIComponent(faceName));
   if (!faceResponse.ok) throw new Error(`face "${faceName}": ${faceResponse.status} ${await faceResponse.text()}`);
   const engine = await loadEngine(createFaceModule, { face: await faceResponse.text(), motion: params.get("motion") || "coarticulation",
+                                                    still: flag("still", false),
                                                     name: params.get("name") || "browser display",
                                                     token: params.get("token") || "" });
   const connection = connect(engine);
@@ -160,6 +162,7 @@ async function start() {
     lastSeenNs = seenNs;
     engine.setFrameRate(fps);
     const began = performance.now();
+    engine.setSteadyHead(shown.lipreading);  // lip reading keeps the head steady
     const pixels = engine.frame(seenNs, canvas.width, canvas.height);
     const tookMs = performance.now() - began;
     if (pixels) {

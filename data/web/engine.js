@@ -48,6 +48,7 @@ export async function loadEngine(createModule, config) {
       return text ? JSON.parse(text) : null;
     },
     setFrameRate: (fps) => m._avs_engine_set_frame_rate(handle, fps),
+    setSteadyHead: (steady) => m._avs_engine_set_steady_head(handle, steady ? 1 : 0),
     view: (localNs) => JSON.parse(string(m._avs_engine_view_json(handle, localNs))),
     // The face for the frame at localNs as RGBA bytes in the module's memory (a view of
     // them, valid until the next frame), or null.

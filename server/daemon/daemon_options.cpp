@@ -59,6 +59,8 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
       ("displays-without-token", po::value(&o.displays_without_token)->default_value(true),
        "let displays connect without the token (read-only)")
       ("name", po::value(&o.service.name)->default_value("avspeechd"), "server name sent to clients")
+      ("life-seed", po::value(&o.service.life_seed),
+       "the seed every display draws the face's head motion, gaze and blinks from (default: a random one)")
       ("default-voice", po::value(&o.service.default_voice),
        "voice for Speak requests that name none (checked at start; default: eSpeak NG's)")
       ("output", po::value(&o.audio.output)->default_value("auto"), "audio output: auto, portaudio or virtual")

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <limits>
 #include <optional>
+#include <random>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
 
@@ -73,6 +74,8 @@ int main(int argc, char** argv) {
     }
 
     const VisemeMapping mapping = VisemeMapping::load(find_data_file("visemes/espeak-ipa.json", options.data_dir));
+    if (options.service.life_seed == 0)
+      options.service.life_seed = (std::uint64_t{std::random_device{}()} << 32) | std::random_device{}();
     options.service.streams.rules = StreamRules::load(find_data_file("speech/streaming.json", options.data_dir));
     // Destroyed in the reverse order: the engine's thread posts its news to the io_context and
     // writes into the sink until the engine has joined it, so both are declared before it.

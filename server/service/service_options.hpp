@@ -2,6 +2,7 @@
 // What avspeechd's options set in the speech service (docs/protocol.md section 11).
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 
 #include "common/speech_engine/playback/click_track.hpp"
@@ -34,6 +35,9 @@ struct ServiceOptions {
   std::chrono::milliseconds clock_poll{5};
   ClickTrackOptions calibration;  // the Calibrate request's clicks
   StreamOptions streams;
+  // In every welcome: the displays draw the face's life (head, gaze, blinks) from it, so all
+  // of them move alike (avspeechd draws one at start unless --life-seed gives it).
+  std::uint64_t life_seed = 0;
 };
 
 }  // namespace avspeech

@@ -23,9 +23,10 @@ SpeechService::SpeechService(boost::asio::io_context& io, SpeechEngine& engine, 
       admission_(io, options_, clients_, log),
       utterances_(io, clients_),
       expression_(clients_),
+      look_(clients_, v1::Look{}),
       queue_(io, engine, sink, utterances_, clients_, log, options_.max_queued_utterances),
       anchors_(io, sink.clock(), utterances_, clients_, options_.clock_poll),
-      status_(sink, utterances_, expression_, clients_) {
+      status_(sink, utterances_, expression_, look_, clients_) {
   add(std::make_unique<SpeakHandler>(queue_, options_.default_voice, options_.max_text_bytes));
   add(std::make_unique<StreamHandler>(io, queue_, log, options_.streams, options_.default_voice,
                                       options_.max_text_bytes));
@@ -33,6 +34,7 @@ SpeechService::SpeechService(boost::asio::io_context& io, SpeechEngine& engine, 
   add(std::make_unique<StopHandler>(queue_));
   add(std::make_unique<PauseResumeHandler>(sink));
   add(std::make_unique<SetExpressionHandler>(expression_));
+  add(std::make_unique<LookHandler>(look_));
   add(std::make_unique<ListVoicesHandler>(engine.voices()));
   add(std::make_unique<GetStatusHandler>(status_));
   add(std::make_unique<SubscribeHandler>());
@@ -96,15 +98,15 @@ void SpeechService::on_hello(ServiceClient& client, const v1::Hello& hello) {
   w->set_sample_rate(queue_.sample_rate());
   *w->mutable_status() = status_.now();
   w->set_server_time_ns(to_ns(server_now()));
+  w->set_life_seed(options_.life_seed);
   link.send(welcome);
   if (client.role == v1::ROLE_DISPLAY) send_join_bundle(link);
 }
 
 void SpeechService::send_join_bundle(ClientLink& link) {
   // However large, it does not count against the display's queue bound.
-  v1::Envelope e;
-  *e.mutable_expression() = expression_.current();
-  link.send_uncounted(e);
+  link.send_uncounted(expression_.envelope());
+  link.send_uncounted(look_.envelope());
   for (const auto& [id, u] : utterances_.all()) {
     v1::Envelope t;
     *t.mutable_timeline() = to_proto(u.timeline.as_chunk(), id, u.timeline.sample_rate());

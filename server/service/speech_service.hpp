@@ -59,6 +59,7 @@ class SpeechService final : public ClientHandler {
   Admission admission_;
   Utterances utterances_;
   FaceExpression expression_;
+  FaceLookDirection look_;
   SpeechQueue queue_;
   AnchorFeed anchors_;
   StatusReport status_;

@@ -14,6 +14,7 @@ v1::Status StatusReport::now() const {
   s.set_current_utterance(state == PlaybackState::stopped ? 0 : reading.utterance);
   s.set_queued_utterances(utterances_.waiting(reading.utterance));
   *s.mutable_expression() = expression_.current();
+  *s.mutable_look() = look_.current();
   s.set_connections(static_cast<std::uint32_t>(clients_.size()));
   s.set_audio_output(sink_.description());
   return s;

@@ -10,8 +10,9 @@ namespace avspeech {
 
 class StatusReport {
  public:
-  StatusReport(AudioSink& sink, const Utterances& utterances, const FaceExpression& expression, const Clients& clients)
-      : sink_(sink), utterances_(utterances), expression_(expression), clients_(clients) {}
+  StatusReport(AudioSink& sink, const Utterances& utterances, const FaceExpression& expression,
+               const FaceLookDirection& look, const Clients& clients)
+      : sink_(sink), utterances_(utterances), expression_(expression), look_(look), clients_(clients) {}
 
   v1::Status now() const;
 
@@ -19,6 +20,7 @@ class StatusReport {
   AudioSink& sink_;
   const Utterances& utterances_;
   const FaceExpression& expression_;
+  const FaceLookDirection& look_;
   const Clients& clients_;
 };
 

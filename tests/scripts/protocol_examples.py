@@ -29,7 +29,8 @@ import time
 TIMED_OPEN, TIMED_CLOSE = "\x01", "\x02"
 # Keys whose values are instants or depend on when something happened.
 TIMED_KEYS = {"serverTimeNs", "clientSendNs", "serverReceiveNs", "serverSendNs", "unspokenBytes", "connections",
-              "rateMillihertz"}  # the audio clock's measured rate, which moves with the load
+              "rateMillihertz",  # the audio clock's measured rate, which moves with the load
+              "lifeSeed"}  # drawn at each start (not timing, but no more the same twice)
 # A timeline chunk's line, whose cut between chunks depends on timing (what synthesis had
 # made when it was sent): checked item by item against the whole timeline, not as a line.
 ITEMS_OPEN, ITEMS_CLOSE = "\x03", "\x04"
@@ -183,6 +184,10 @@ def first_and_last(items):
 
 def first_only(items):
     return [0]
+
+
+def first_few(items):
+    return [0, 1, 2, -1]
 
 
 def first_last_and(ipa):
@@ -494,7 +499,8 @@ def transcript(lines, cuts=None, only=None, limit=None):
 def timeline_cut(m):
     if "timeline" not in m:
         return None
-    return {"phonemes": first_last_and("æ"), "visemes": first_and_last, "words": None}
+    return {"phonemes": first_last_and("æ"), "visemes": first_and_last, "words": None, "f0Hz": first_few,
+            "loudnessDb": first_few}
 
 
 def blocks(run):
@@ -621,7 +627,8 @@ def blocks(run):
             break
     u2 = [(d, m) for d, m in bundle if "anchor" in m and m["anchor"].get("utterance") == "2"]
     older = [(d, m) for d, m in bundle if "anchor" in m and m["anchor"].get("utterance") != "2"]
-    joiner_cut = lambda m: {"phonemes": first_only, "visemes": ELIDED, "words": ELIDED} if "timeline" in m else None
+    joiner_cut = lambda m: ({"phonemes": first_only, "visemes": ELIDED, "words": ELIDED, "prosody": ELIDED}
+                            if "timeline" in m else None)
     lines = transcript([(d, m) for d, m in bundle if "anchor" not in m], joiner_cut)
     lines.append("   … (%s older anchors: utterance 1's and the idle server's)" % timed(len(older)))
     lines += transcript(u2[:1] + u2[-1:] if len(u2) > 1 else u2)

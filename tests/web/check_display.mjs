@@ -105,10 +105,13 @@ async function speakPhase(browser) {
   // The same face as the native renderer's: the page paints the poses `avspeech render`
   // drew (poses.tsv gives them to 6 digits, so a pixel may differ by a level or two).
   if (args["native-poses"]) {
-    const rows = readFileSync(args["native-poses"], "utf8").split("\n").filter((l) => l && !l.startsWith("#"));
+    const lines = readFileSync(args["native-poses"], "utf8").split("\n");
+    const rows = lines.filter((l) => l && !l.startsWith("#"));
+    // The pose's parameters follow time, phoneme and viseme; then come the same angles in degrees.
+    const poseColumns = lines[0].split("\t").filter((n) => !/_deg$|_face_units$/.test(n)).length - 3;
     let compared = 0, differing = 0, worst = 0, total = 0;
     for (const k of [0, Math.floor(rows.length / 3), Math.floor((2 * rows.length) / 3)]) {
-      const pose = rows[k].split("\t").slice(3).map(Number);
+      const pose = rows[k].split("\t").slice(3, 3 + poseColumns).map(Number);
       const native = decodePng(readFileSync(`${args["native-frames"]}/frame-${String(k).padStart(5, "0")}.png`));
       const browserPixels = await page.evaluate(([p, w, h]) => window.avspeech.poseOf(p, w, h),
                                                 [pose, native.width, native.height]);

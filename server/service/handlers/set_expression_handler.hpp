@@ -1,5 +1,6 @@
 #pragma once
-// SetExpression: the face's emotion and its intensity, for every display from now on.
+// SetExpression: the face's emotion and its intensity, for every display from now on; and
+// Look: where the faces look.
 #include "server/service/face_expression.hpp"
 #include "server/service/request_handler.hpp"
 
@@ -15,6 +16,18 @@ class SetExpressionHandler final : public RequestHandler {
 
  private:
   FaceExpression& expression_;
+};
+
+class LookHandler final : public RequestHandler {
+ public:
+  explicit LookHandler(FaceLookDirection& look) : look_(look) {}
+
+  std::vector<v1::Request::ActionCase> actions() const override { return {v1::Request::kLook}; }
+  Permission permission() const override { return Permission::control; }
+  void handle(ServiceClient& client, const v1::Request& request, Reply& reply) override;
+
+ private:
+  FaceLookDirection& look_;
 };
 
 }  // namespace avspeech

@@ -1,0 +1,68 @@
+#include "client/display/head_projection.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace avspeech::display {
+namespace {
+
+using animation::PoseParam;
+
+constexpr double kDegrees = 3.141592653589793 / 180;
+// Face units: the head's outline is half this high (head_geometry.cpp's kHeadHalfHeight).
+constexpr double kHeadHalfHeight = 0.5;
+// The nose stands out of the head over about this far from its tip (a Gaussian's reach),
+// as wide as the nose's own wings.
+constexpr double kNoseReachShare = 0.8;
+
+}  // namespace
+
+HeadProjection::HeadProjection(const animation::Pose& pose, const FaceLook& look) {
+  const double yaw = pose[PoseParam::head_yaw] * animation::kHeadYawRangeDeg * kDegrees;
+  const double pitch = pose[PoseParam::head_pitch] * animation::kHeadPitchRangeDeg * kDegrees;
+  const double roll = pose[PoseParam::head_roll] * animation::kHeadRollRangeDeg * kDegrees;
+  rise_ = pose[PoseParam::head_rise] * animation::kHeadRiseRange;
+  identity_ = yaw == 0 && pitch == 0 && roll == 0 && rise_ == 0;
+  half_width_ = look.head_half_width;
+  half_height_ = kHeadHalfHeight;
+  depth_ = look.head_depth;
+  nose_x_ = 0;
+  nose_y_ = look.nose_y;
+  nose_depth_ = look.nose_depth;
+  nose_reach_ = std::max(1e-3, kNoseReachShare * look.nose_width);
+  pivot_y_ = look.neck_pivot_y;
+  cos_yaw_ = std::cos(yaw), sin_yaw_ = std::sin(yaw);
+  cos_pitch_ = std::cos(pitch), sin_pitch_ = std::sin(pitch);
+  cos_roll_ = std::cos(roll), sin_roll_ = std::sin(roll);
+}
+
+double HeadProjection::depth(FPoint p) const {
+  const double u = p.x / half_width_, v = p.y / half_height_;
+  const double surface = depth_ * std::sqrt(std::max(0.0, 1 - u * u - v * v));
+  const double dx = (p.x - nose_x_) / nose_reach_, dy = (p.y - nose_y_) / nose_reach_;
+  return surface + nose_depth_ * std::exp(-(dx * dx + dy * dy));
+}
+
+FPoint HeadProjection::operator()(FPoint p) const {
+  if (identity_) return p;
+  const double z = depth(p);
+  // yaw: the front turns towards +x (the face's own left, the viewer's right)
+  const double x1 = p.x * cos_yaw_ + z * sin_yaw_;
+  const double z1 = z * cos_yaw_ - p.x * sin_yaw_;
+  // pitch about the pivot: raising the face moves its front up (-y)
+  const double y0 = p.y - pivot_y_;
+  const double y1 = y0 * cos_pitch_ - z1 * sin_pitch_;
+  // roll about the pivot: the top goes towards +x
+  const double x2 = x1 * cos_roll_ - y1 * sin_roll_;
+  const double y2 = x1 * sin_roll_ + y1 * cos_roll_;
+  return {x2, y2 + pivot_y_ - rise_};
+}
+
+FPoint HeadProjection::scale_at(FPoint p) const {
+  if (identity_) return {1, 1};
+  constexpr double h = 1e-3;
+  const FPoint o = (*this)(p), ex = (*this)({p.x + h, p.y}), ey = (*this)({p.x, p.y + h});
+  return {std::hypot(ex.x - o.x, ex.y - o.y) / h, std::hypot(ey.x - o.x, ey.y - o.y) / h};
+}
+
+}  // namespace avspeech::display

@@ -1,0 +1,36 @@
+#pragma once
+// The head's turn in the drawing. The face is drawn flat, in face units (y down, the head's
+// centre at the origin); each point is given a depth on the head's surface (an ellipsoid of
+// the look's head_depth, with the nose standing out of it; points beyond the outline, the
+// ears and hair, lie in the outline's plane), turned with the head (yaw about its vertical
+// axis, then pitch and roll about the neck's pivot), raised by head_rise, and seen straight
+// on. So features nearer the viewer move further (the nose more than the eyes, the ears the
+// other way), and the outline foreshortens. A pure function of the pose and the look.
+#include "client/display/face_look.hpp"
+#include "client/display/outline.hpp"
+#include "common/animation/pose.hpp"
+
+namespace avspeech::display {
+
+class HeadProjection {
+ public:
+  HeadProjection() = default;  // straight ahead: every point stays where it is
+  HeadProjection(const animation::Pose& pose, const FaceLook& look);
+
+  bool identity() const { return identity_; }
+  FPoint operator()(FPoint p) const;
+  // How much the projection stretches a small shape at `p` along x and along y (for the soft
+  // shapes the raster fills by their centre and radii).
+  FPoint scale_at(FPoint p) const;
+  // The depth given to a face point (0 on the outline's plane, positive towards the viewer).
+  double depth(FPoint p) const;
+
+ private:
+  bool identity_ = true;
+  double half_width_ = 1, half_height_ = 1, depth_ = 0;
+  double nose_x_ = 0, nose_y_ = 0, nose_depth_ = 0, nose_reach_ = 1;
+  double pivot_y_ = 0, rise_ = 0;
+  double cos_yaw_ = 1, sin_yaw_ = 0, cos_pitch_ = 1, sin_pitch_ = 0, cos_roll_ = 1, sin_roll_ = 0;
+};
+
+}  // namespace avspeech::display
