@@ -72,9 +72,8 @@ EyeOutlines eye_outlines(const animation::Pose& pose, const FaceLook& L, Side si
 
   // The gaze turns the eyeball: the iris moves over its front (the skin around the eye
   // covers what would leave the eye's outline).
-  constexpr double kDegrees = 3.141592653589793 / 180;
-  const double look_x = std::sin(pose[animation::PoseParam::gaze_yaw] * animation::kGazeYawRangeDeg * kDegrees);
-  const double look_y = std::sin(pose[animation::PoseParam::gaze_pitch] * animation::kGazePitchRangeDeg * kDegrees);
+  const double look_x = std::sin(pose[animation::PoseParam::gaze_yaw] * animation::kGazeYawRangeDeg * kRadiansPerDegree);
+  const double look_y = std::sin(pose[animation::PoseParam::gaze_pitch] * animation::kGazePitchRangeDeg * kRadiansPerDegree);
   const FPoint iris{ex + L.eyeball_radius * look_x, ey + kIrisDrop - L.eyeball_radius * look_y};
   e.iris_rim = {iris, L.iris_radius * kRimSize, L.iris_radius * kRimSize};
   e.iris = {iris, L.iris_radius, L.iris_radius};

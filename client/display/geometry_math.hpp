@@ -9,6 +9,9 @@
 namespace avspeech::display {
 
 inline constexpr double kPi = std::numbers::pi;
+inline constexpr double kRadiansPerDegree = kPi / 180;
+// Face units are the head's height: its outline's half-height is this.
+inline constexpr double kHeadHalfHeight = 0.5;
 
 inline double clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
 inline double lerp(double a, double b, double t) { return a + (b - a) * t; }

@@ -10,9 +10,6 @@ namespace {
 
 using animation::PoseParam;
 
-// Face units are the head's height: the outline's half-height.
-constexpr double kHeadHalfHeight = 0.5;
-
 // The neck: from under the head (y 0.25) to below the shoulders (0.9), widening by this share.
 constexpr double kNeckTop = 0.25, kNeckBottom = 0.9, kNeckFlare = 0.12;
 // The shirt: an ellipse whose top is shoulders_y.

@@ -3,14 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "client/display/geometry_math.hpp"
+
 namespace avspeech::display {
 namespace {
 
 using animation::PoseParam;
 
-constexpr double kDegrees = 3.141592653589793 / 180;
-// Face units: the head's outline is half this high (head_geometry.cpp's kHeadHalfHeight).
-constexpr double kHeadHalfHeight = 0.5;
 // The nose stands out of the head over about this far from its tip (a Gaussian's reach),
 // as wide as the nose's own wings.
 constexpr double kNoseReachShare = 0.8;
@@ -18,9 +17,9 @@ constexpr double kNoseReachShare = 0.8;
 }  // namespace
 
 HeadProjection::HeadProjection(const animation::Pose& pose, const FaceLook& look) {
-  const double yaw = pose[PoseParam::head_yaw] * animation::kHeadYawRangeDeg * kDegrees;
-  const double pitch = pose[PoseParam::head_pitch] * animation::kHeadPitchRangeDeg * kDegrees;
-  const double roll = pose[PoseParam::head_roll] * animation::kHeadRollRangeDeg * kDegrees;
+  const double yaw = pose[PoseParam::head_yaw] * animation::kHeadYawRangeDeg * kRadiansPerDegree;
+  const double pitch = pose[PoseParam::head_pitch] * animation::kHeadPitchRangeDeg * kRadiansPerDegree;
+  const double roll = pose[PoseParam::head_roll] * animation::kHeadRollRangeDeg * kRadiansPerDegree;
   rise_ = pose[PoseParam::head_rise] * animation::kHeadRiseRange;
   identity_ = yaw == 0 && pitch == 0 && roll == 0 && rise_ == 0;
   half_width_ = look.head_half_width;

@@ -52,7 +52,9 @@ ProsodySettings prosody_settings_from(std::string_view json_text, const std::str
   if (!json.is_object()) throw std::invalid_argument(name + ": not a JSON object");
   ProsodySettings s;
   std::set<std::string> given;
-  for (const auto& [key, value] : json.items()) {
+  for (const auto& item : json.items()) {
+    const std::string& key = item.key();  // (a name, not a structured binding: clang 14's lambdas cannot take those)
+    const nlohmann::json& value = item.value();
     if (key == "note") continue;
     if (key == "method") {
       s.method = fields.text(value, key);
