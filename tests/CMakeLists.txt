@@ -32,6 +32,16 @@ endif()
 add_library(avspeech_test_main STATIC catch_main.cpp support/test_support.cpp support/server_process.cpp
   support/piped_process.cpp support/bounds.cpp support/process_stats.cpp
   support/mosquitto_broker.cpp)
+# Catch2's header, parsed once per build: every test program reuses this target's
+# precompiled copy (about a second of each one's compile at -O0). Made from a target of its
+# own with the tests' common flags: catch_main.cpp defines CATCH_CONFIG_MAIN before the
+# header, so it cannot share it.
+# (_REENTRANT, which SDL's flags define and Catch2 reads, is defined for every test alike, or
+# a precompiled header made without it could not serve the display's tests.)
+target_compile_definitions(avspeech_test_main PUBLIC _REENTRANT)
+add_library(avspeech_test_pch OBJECT support/precompiled_catch.cpp)
+target_link_libraries(avspeech_test_pch PRIVATE avspeech_test_main avspeech_warnings)  # the same flags as the tests', -Wpedantic too (it changes the predefined macros)
+target_precompile_headers(avspeech_test_pch PRIVATE <catch2/catch.hpp>)
 target_include_directories(avspeech_test_main PUBLIC ${CATCH2_INCLUDE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_test_main PUBLIC avspeech_speech)
 target_compile_definitions(avspeech_test_main PUBLIC
@@ -67,6 +77,7 @@ foreach(source ${test_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE avspeech_test_main avspeech_warnings)
+  target_precompile_headers(${name} REUSE_FROM avspeech_test_pch)
   file(READ ${source} text)
   set(pairs ${included_libraries})
   while(pairs)

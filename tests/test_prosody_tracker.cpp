@@ -158,6 +158,7 @@ TEST_CASE("the prosody settings are checked, each key named") {
   CHECK_THAT(refused("\"hop_ms\": 10", "\"hop_ms\": 10, \"hop\": 3"), Catch::Contains("\"hop\": not a prosody setting"));
   CHECK_THAT(refused("\"window_ms\": 40", "\"window_ms\": 20"), Catch::Contains("two periods"));
   CHECK_THAT(refused("yinfft", "guess"), Catch::Contains("aubio's pitch methods"));
+  CHECK_THAT(refused("\"hop_ms\": 10", "\"hop_ms\": 25"), Catch::Contains("two hops"));
   CHECK_THAT(refused("\"min_confidence\": 0.7", "\"min_confidence\": 7"), Catch::Contains("min_confidence"));
 }
 

@@ -136,8 +136,12 @@ TEST_CASE("say --stream: a server whose stream buffer is full makes it wait and 
   // 1 KiB of unspoken text at most, and nothing of the stream is taken while it waits in the
   // queue behind another utterance: the 1.3 KB text, written at once, cannot all go in.
   ServerProcess server({"--stream-buffer-kb", "1"});
+  // (Long enough, about 7 s, to be still playing when a sanitized say has started and sent
+  // its text on a loaded machine: a clean-clone CI run once found it over first.)
   const auto before = avspeech::test::run_command(std::string(AVSPEECH_CLI) + " say 'A sentence before the stream, " +
-                                                  "which waits behind it.' --server " + server.address());
+                                                  "which waits behind it for as long as this sentence takes to say, " +
+                                                  "and then a little while longer, until it ends.' --server " +
+                                                  server.address());
   REQUIRE(before.status == 0);
   const std::string text = avspeech::test::kParagraph;
   PipedProcess say(say_stream(server, {"--rate", "449"}));

@@ -73,7 +73,9 @@ ProsodySettings prosody_settings_from(std::string_view json_text, const std::str
   if (s.min_f0_hz >= s.max_f0_hz) fields.bad("max_f0_hz", "must be above min_f0_hz");
   // A pitch detector sees a period only if the window holds two of them.
   if (s.window_ms < 2000 / s.min_f0_hz) fields.bad("window_ms", "shorter than two periods of min_f0_hz");
-  if (s.window_ms < s.hop_ms) fields.bad("window_ms", "shorter than hop_ms");
+  // aubio slides its window by a hop: a window shorter than two hops (after rounding to whole
+  // samples) it refuses.
+  if (s.window_ms < 2 * s.hop_ms) fields.bad("window_ms", "shorter than two hops (2 x hop_ms)");
   return s;
 }
 
