@@ -159,7 +159,7 @@ def _engine_section(engine):
 def _render_section(render):
     lines = ["## 4. Rendering", "",
              "Headless (`OffscreenFace`), %d frames per row walking through a fixed %.1f s timeline; anti-aliasing: "
-             "%s. Compose = the motion model and expression layer; render = drawing the face into the frame." % (
+             "%s. Compose = the motion model, the expression layer and the face's life; render = drawing the face into the frame; -still: the face's life off (head and eyes straight ahead, today's drawing before it moved)." % (
                  render["frames"], render["timeline_seconds"], render["antialiasing"]), "",
              "| size | motion | compose p50 | compose p99 | render p50 | render p99 | render max | render CPU p50 |",
              "|---|---|---:|---:|---:|---:|---:|---:|"]
