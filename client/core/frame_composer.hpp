@@ -35,8 +35,6 @@ class FrameComposer {
   explicit FrameComposer(const animation::MotionModel& motion, life::LifeLayer life = life::LifeLayer{})
       : motion_(motion), life_(life) {}
 
-  const life::LifeLayer& life() const { return life_; }
-
   // `view` is for the instant the frame will be seen; `local_seconds` (the display's own
   // clock) runs the face's life until the view has the server's clock.
   Frame compose(const SpeechView& view, double local_seconds) const;

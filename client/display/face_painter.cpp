@@ -113,8 +113,8 @@ void FacePainter::paint_hair_and_ears() {
 
 // The hair and the ears go into the unchanging layer when the head is still and the chin's
 // shadow, painted after them, cannot reach them (anti-aliased edges reach up to two pixels further).
-bool FacePainter::hair_and_ears_unchanging(const Pose& pose) const {
-  return HeadProjection(pose, look_).identity() && chin_shadow_clear_of_hair(look_, 2 / raster_.placement().scale);
+bool FacePainter::hair_and_ears_unchanging(const HeadProjection& head) const {
+  return head.identity() && chin_shadow_clear_of_hair(look_, 2 / raster_.placement().scale);
 }
 
 void FacePainter::paint_head(const Pose& pose) {
@@ -203,7 +203,8 @@ void FacePainter::paint_over_last(const Canvas& canvas, const Pose& pose) { pain
 void FacePainter::paint_frame(const Canvas& canvas, const Pose& pose, bool over_last) {
   raster_.set_target(canvas, placement(canvas.width, canvas.height));
   const Pose p = pose.clamped();
-  const bool with_hair = hair_and_ears_unchanging(p);
+  const HeadProjection head(p, look_);  // once per frame: its sines and cosines
+  const bool with_hair = hair_and_ears_unchanging(head);
   const bool layer_made = !unchanging_.empty() && unchanging_width_ == canvas.width &&
                           unchanging_height_ == canvas.height && unchanging_with_hair_ == with_hair;
   paint_unchanging(canvas, over_last && layer_made && canvas == last_canvas_ ? last_moving_
@@ -211,7 +212,7 @@ void FacePainter::paint_frame(const Canvas& canvas, const Pose& pose, bool over_
                    with_hair);
   raster_.forget_painted();
   // Everything of the head from here on turns with it.
-  raster_.set_projection(HeadProjection(p, look_));
+  raster_.set_projection(head);
   paint_chin_shadow(p);
   if (!with_hair) paint_hair_and_ears();
   paint_head(p);

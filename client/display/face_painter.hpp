@@ -19,6 +19,7 @@
 
 #include "client/display/coverage_raster.hpp"
 #include "client/display/face_look.hpp"
+#include "client/display/head_projection.hpp"
 #include "common/animation/pose.hpp"
 
 namespace avspeech::display {
@@ -58,9 +59,9 @@ class FacePainter {
   // The layer no pose changes, painted into the cache for this size when needed, copied into
   // `box` of the canvas.
   void paint_unchanging(const Canvas& canvas, const PixelBox& box, bool with_hair);
-  // Whether the hair and ears can be in the unchanging layer: the head does not move, and the
-  // chin's shadow cannot reach them.
-  bool hair_and_ears_unchanging(const animation::Pose& pose) const;
+  // Whether the hair and ears can be in the unchanging layer: the head does not move (`head`
+  // is the frame's projection), and the chin's shadow cannot reach them.
+  bool hair_and_ears_unchanging(const HeadProjection& head) const;
 
   void paint_body();
   void paint_hair_and_ears();

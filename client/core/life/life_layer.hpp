@@ -17,7 +17,6 @@ animation::Pose steadied(animation::Pose pose);
 class LifeLayer {
  public:
   explicit LifeLayer(bool still = false) : still_(still) {}
-  bool still() const { return still_; }
 
   // `viewer`: where the person looked at is.
   animation::Pose apply(const animation::MotionTunables& tunables, animation::Pose pose, const LifeMoment& moment,

@@ -15,7 +15,6 @@ struct LifeMoment {
   double position = 0;        // ... and where in it, in samples
 
   bool speaking() const { return timeline != nullptr; }
-  double rate() const { return timeline ? timeline->sample_rate() : 1.0; }
   // Seconds into the utterance.
   double seconds_in() const { return timeline ? position / timeline->sample_rate() : 0.0; }
   // When the utterance started, on the server's clock.
