@@ -479,17 +479,15 @@ TEST_CASE("PortAudio plays through PulseAudio: the null sink hears the utterance
   CHECK(a.ended.position == static_cast<SampleIndex>(a.played.size()));
   CHECK(a.ended.state == PlaybackState::stopped);
 
-  // (b) The clock advances at the real playback rate and never goes back. (A re-fit that
-  // moves the line later is slewed, not stepped: AudioClock::continue_previous_line, after
-  // a 6.8-sample step back once failed this under the sanitizers.)
+  // (b) The clock advances at the real playback rate and never goes back, not even by a
+  // fraction of a sample. (A re-fit that moves the line later is slewed, not stepped, after a
+  // 6.8-sample step back once failed this under the sanitizers; an end is dated where the
+  // line before it arrives, after a 0.93-sample step back at an 'ended' anchor did.)
   const ClockFit c = fit_clock(a);
   REQUIRE(c.readings > 100);
   CHECK(test::below("PortAudio: |clock rate / nominal - 1|", std::abs(c.fit.slope / rate - 1), 0.01, ""));
   INFO("worst step back " << c.worst_step_back << " samples");
-  // Under a loaded sanitizer run a clean-clone CI saw one reading 0.24 samples (11 us) behind
-  // the one before: below what a sample-exact display can show, and not yet explained; a
-  // step of half a sample or more fails (the 6.8-sample one did).
-  CHECK(c.worst_step_back < 0.5);
+  CHECK(c.steps_back == 0);
 
   std::printf("RESULT: correlation peak %.5f, lag %.2f ms; clock slope %.2f samples/s (%+.3f%%), %zu steps back; "
               "dating %+.1f / %+.1f ms; %zu attempt(s) skipped\n",

@@ -1,5 +1,6 @@
 #include "common/speech_engine/audio/audio_clock.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace avspeech {
@@ -64,7 +65,8 @@ std::int64_t AudioClock::heard_at(std::int64_t device_frame, std::int64_t raw_da
   return time_of_frame(device_frame, raw_dac_ns) + extra_latency_.count();
 }
 
-void AudioClock::issue(const PlaybackEvent& e, AudioAnchor::Reason reason, std::vector<AudioAnchor>& out) {
+void AudioClock::issue(const PlaybackEvent& e, AudioAnchor::Reason reason, ServerTime now,
+                       std::vector<AudioAnchor>& out) {
   AudioAnchor a;
   a.server_time = from_ns(heard_at(e.device_frame, e.dac_ns));
   a.utterance = e.utterance;
@@ -73,6 +75,7 @@ void AudioClock::issue(const PlaybackEvent& e, AudioAnchor::Reason reason, std::
   a.state = e.state;
   a.reason = reason;
   if (reason == AudioAnchor::Reason::periodic && !anchor_now_) continue_previous_line(a);
+  if (a.state != PlaybackState::playing) stop_where_previous_line_arrives(a, now);
   history_.add(a);
   out.push_back(a);
 }
@@ -96,6 +99,24 @@ void AudioClock::continue_previous_line(AudioAnchor& a) const {
   a.rate_millihertz = std::llround((rate_hz_ - behind * 1e9 / static_cast<double>(kPeriodicNs)) * 1000.0);
 }
 
+// An anchor that stops the position (an end, a stop, a pause, an underrun) is dated by the
+// line fitted now, while the playing anchor before it may run up to a sample ahead of that
+// line (its ceiling, its slew, a re-fit since). Taken as it is, readings would pass the stop's
+// sample and fall back to it. It is dated instead where the previous line reaches its
+// sample: at most a sample (45 us at 22,050 Hz) earlier, never before readings already given.
+void AudioClock::stop_where_previous_line_arrives(AudioAnchor& a, ServerTime now) const {
+  const AudioAnchor* previous = history_.latest();
+  if (!previous || previous->state != PlaybackState::playing || previous->utterance != a.utterance ||
+      previous->server_time > a.server_time || previous->rate_millihertz <= 0)
+    return;
+  const double overshoot = previous->position_at(a.server_time) - static_cast<double>(a.position);
+  if (overshoot <= 0 || overshoot * 1e9 / rate_hz_ > static_cast<double>(kOffLineJumpNs)) return;
+  const double to_arrive_ns =
+      static_cast<double>(a.position - previous->position) * 1e12 / static_cast<double>(previous->rate_millihertz);
+  const ServerTime arrives = previous->server_time + Nanoseconds(static_cast<std::int64_t>(std::floor(to_arrive_ns)));
+  a.server_time = std::min(a.server_time, std::max(arrives, now));
+}
+
 std::vector<AudioAnchor> AudioClock::poll(ServerTime now) {
   std::vector<AudioAnchor> out;
   while (auto e = renderer_.events().pop()) {
@@ -103,7 +124,7 @@ std::vector<AudioAnchor> AudioClock::poll(ServerTime now) {
       add_tick(*e);
       last_tick_ = *e;
     } else {
-      issue(*e, e->kind, out);
+      issue(*e, e->kind, now, out);
     }
   }
   const AudioAnchor* newest = history_.latest();
@@ -112,7 +133,7 @@ std::vector<AudioAnchor> AudioClock::poll(ServerTime now) {
   const bool fresh =
       last_tick_ && (!newest || heard_at(last_tick_->device_frame, last_tick_->dac_ns) > to_ns(newest->server_time));
   if ((due || anchor_now_) && fresh) {
-    issue(*last_tick_, AudioAnchor::Reason::periodic, out);
+    issue(*last_tick_, AudioAnchor::Reason::periodic, now, out);
     anchor_now_ = false;
   }
   return out;

@@ -40,8 +40,9 @@ class AudioClock {
   std::int64_t time_of_frame(std::int64_t device_frame, std::int64_t raw_dac_ns) const;
   // When a frame is heard: the device's DAC time plus the extra latency.
   std::int64_t heard_at(std::int64_t device_frame, std::int64_t raw_dac_ns) const;
-  void issue(const PlaybackEvent& e, AudioAnchor::Reason reason, std::vector<AudioAnchor>& out);
+  void issue(const PlaybackEvent& e, AudioAnchor::Reason reason, ServerTime now, std::vector<AudioAnchor>& out);
   void continue_previous_line(AudioAnchor& a) const;
+  void stop_where_previous_line_arrives(AudioAnchor& a, ServerTime now) const;
 
   AudioRenderer& renderer_;
   const double nominal_rate_;
