@@ -29,10 +29,14 @@ std::uint32_t opaque_pixel(Rgba c) {
   return v;
 }
 
-// `count` pixels from `p` set to `pixel`: one 4-byte store each (which compilers vectorize),
-// not four byte stores.
+// `count` pixels from `p` set to `pixel`: eight at a time as one 32-byte copy (wide stores;
+// a loop of 4-byte stores is not vectorized at -O2), then one at a time.
 void put_run(std::uint8_t* p, int count, std::uint32_t pixel) {
-  for (int i = 0; i < count; ++i, p += 4) std::memcpy(p, &pixel, 4);
+  std::uint32_t eight[8];
+  std::fill_n(eight, 8, pixel);
+  int i = 0;
+  for (; i + 8 <= count; i += 8, p += 32) std::memcpy(p, eight, 32);
+  for (; i < count; ++i, p += 4) std::memcpy(p, &pixel, 4);
 }
 
 double signed_area(std::span<const FPoint> pts) {
@@ -100,8 +104,12 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
     dir = -1;
   }
   const double dxdy = (bx - ax) / (by - ay);
-  const int first = std::max(0, static_cast<int>(std::floor(ay)));
-  const int last = std::min(rows, static_cast<int>(std::ceil(by)));
+  // Truncation is floor for what is not negative: no call to floor() or ceil() per edge
+  // (without SSE4.1 they are not one instruction).
+  const int first = ay <= 0 ? 0 : static_cast<int>(ay);
+  if (by <= 0) return;
+  const int by_floor = static_cast<int>(std::min(by, static_cast<double>(rows)));
+  const int last = std::min(rows, by_floor + (by_floor < by ? 1 : 0));
   for (int y = first; y < last; ++y) {
     const double top = std::max<double>(y, ay), bottom = std::min<double>(y + 1, by);
     if (bottom <= top) continue;
@@ -120,9 +128,21 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
       return (X - lo) * (X - lo) / (2 * span);
     };
     const int k0 = static_cast<int>(lo), k1 = std::min(static_cast<int>(hi) + 1, stride - 1);
+    if (k1 == k0 + 1 && static_cast<int>(hi) == k0) {
+      // Within one cell (most edges of a smooth outline, in most rows): it covers the part of
+      // the cell right of the edge's mean x, and the cells after it whole.
+      const double cell = k0 + 1 - (lo + hi) / 2;
+      row[k0] += static_cast<float>(d * cell);
+      row[k1] += static_cast<float>(d - d * cell);
+      spans_.push_back({y, k0, k1});
+      continue;
+    }
     double before = 0;
+    double right_of_k = right_of_edge(k0);  // each cell's left side is the one before's right
     for (int k = k0; k <= k1; ++k) {
-      const double cell = span > 1e-9 ? right_of_edge(k + 1) - right_of_edge(k) : std::clamp(k + 1 - lo, 0.0, 1.0);
+      const double right_of_next = right_of_edge(k + 1);
+      const double cell = span > 1e-9 ? right_of_next - right_of_k : std::clamp(k + 1 - lo, 0.0, 1.0);
+      right_of_k = right_of_next;
       row[k] += static_cast<float>(d * cell - before);
       before = d * cell;
     }
@@ -295,12 +315,13 @@ void CoverageRaster::fill_strip(std::span<const FPoint> a, std::span<const FPoin
 }
 
 void CoverageRaster::fill_ring(std::span<const FPoint> inner, std::span<const FPoint> outer, Rgba colour) {
-  const std::size_t n = std::min(inner.size(), outer.size());
-  if (n < 3) return;
-  add_contour(outer.first(n));
-  // opposite windings leave the inside of `inner` uncovered
-  const bool same_turn = (signed_area(inner.first(n)) > 0) == (signed_area(outer.first(n)) > 0);
-  add_contour(inner.first(n), same_turn);
+  if (outer.size() < 3) return;
+  add_contour(outer);
+  if (inner.size() >= 3) {
+    // opposite windings leave the inside of `inner` uncovered
+    const bool same_turn = (signed_area(inner) > 0) == (signed_area(outer) > 0);
+    add_contour(inner, same_turn);
+  }
   fill_path(colour);
 }
 

@@ -69,7 +69,7 @@ class CoverageRaster {
   void fill_convex(std::span<const FPoint> pts, Rgba colour);
   // The area between two contours sampled at matching points (a[i] across from b[i]).
   void fill_strip(std::span<const FPoint> a, std::span<const FPoint> b, Rgba colour);
-  // The area between two closed contours of as many points, whatever their windings.
+  // The area between two closed contours, `inner` inside `outer`, whatever their windings.
   void fill_ring(std::span<const FPoint> inner, std::span<const FPoint> outer, Rgba colour);
   // A line through `pts`, half_widths[i] either side of pts[i].
   void stroke(std::span<const FPoint> pts, std::span<const double> half_widths, Rgba colour);
