@@ -21,6 +21,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <fcntl.h>
@@ -304,6 +305,70 @@ print("ready %s offset_ns %d phonemes %d final %s" % (clock["ready"], clock["off
   CHECK(m[1] == "True");
   CHECK(avspeech::test::below("Python display engine: |clock offset|, the same machine's clock", std::abs(std::stod(m[2])) / 1e6, 5.0, "ms"));
   CHECK(std::stoi(m[3]) >= 3);                      // h, @, l, oU and the pause
+}
+
+TEST_CASE("the Python library speaks, subscribes and iterates over the events as they are heard") {
+  TempDir dir("avspeech-python-speak");
+  require_python_protobuf(dir.path);
+  avspeech::test::ServerProcess server;
+  // Two control connections: one speaks, the other subscribes with words and sees both of
+  // its utterances; speak(wait=True) returns the FINISHED event once heard.
+  const fs::path program = dir.path / "speak.py";
+  std::ofstream(program) << R"(import sys
+sys.path.insert(0, sys.argv[1])
+import avspeech_client as av
+av.load_protocol(sys.argv[2])
+port = int(sys.argv[3])
+speaker = av.Connection("127.0.0.1", port, name="speaker")
+speaker.hello(av.pb.ROLE_CONTROL, "speaker")
+listener = av.Connection("127.0.0.1", port, name="listener")
+listener.hello(av.pb.ROLE_CONTROL, "listener")
+listener.subscribe(words=True)
+first = speaker.speak("Hello there.")
+finished = speaker.speak("Good morning, everyone.", wait=True)
+print("first %d queue %d finished %s of %d" % (first.utterance, first.queue_position,
+                                              av.pb.UtteranceEvent.Kind.Name(finished.kind), finished.utterance))
+seen = []
+for event in listener.events(timeout=3):
+    seen.append("%d:%s:%s" % (event.utterance, av.pb.UtteranceEvent.Kind.Name(event.kind), event.word))
+print("listener " + " ".join(seen))
+try:
+    speaker.speak("This one is cut short, long before it could ever end on its own.", rate=80)
+    late = speaker.speak("Stop.", interrupt=True, wait=True)
+    print("interrupted then %s" % av.pb.UtteranceEvent.Kind.Name(late.kind))
+except av.UtteranceEnded as e:
+    print("ended %s" % av.pb.UtteranceEvent.Kind.Name(e.event.kind))
+try:
+    speaker.speak("hello", voice="xx-nowhere")
+except av.ServerError as e:
+    print("refused %s" % e)
+)";
+  const fs::path out = dir.path / "speak.out", err = dir.path / "speak.err";
+  const int status = wait_for(spawn({kPython, program.string(), AVSPEECH_PYTHON_DIR, AVSPEECH_PYTHON_GENERATED,
+                                     std::to_string(server.port())},
+                                    out, err),
+                              60s);
+  const std::string printed = read_file(out);
+  INFO("stdout: " << printed << "\nstderr: " << read_file(err) << "\nserver log:\n" << server.log());
+  REQUIRE(status == 0);
+  std::smatch m;
+  REQUIRE(std::regex_search(printed, m, std::regex(R"(first (\d+) queue 0 finished FINISHED of (\d+))")));
+  const std::string first = m[1], second = m[2];
+  CHECK(first != second);
+  // The listener heard both utterances start, say their words in order, and finish.
+  const std::string heard = printed.substr(printed.find("listener "));
+  std::string expected = "listener";
+  for (const auto& [utterance, text] : {std::pair{first, "Hello there."}, std::pair{second, "Good morning, everyone."}}) {
+    expected += " " + utterance + ":STARTED:";
+    for (const std::string& word : avspeech::test::words_rendered(AVSPEECH_CLI, text))
+      expected += " " + utterance + ":WORD:" + word;
+    expected += " " + utterance + ":FINISHED:";
+  }
+  CHECK(heard.substr(0, heard.find('\n')) == expected);
+  // The interrupting utterance is spoken and heard; the one it cut is not waited for.
+  CHECK(printed.find("interrupted then FINISHED") != std::string::npos);
+  CHECK(printed.find("refused") != std::string::npos);
+  CHECK(printed.find("unknown voice") != std::string::npos);
 }
 
 TEST_CASE("the Python client reports the server's errors and exits non-zero") {

@@ -219,6 +219,70 @@ class Connection:
         self._last_request_id += 1
         return self._last_request_id
 
+    def speak(self, text, wait=False, ssml=False, voice="", rate=None, pitch=None, volume=None, interrupt=False,
+              start_at_server_ns=None, timeout=5.0):
+        """Speaks `text` (SSML if `ssml`) as one utterance; the options are Speak's (rate in words
+        per minute, pitch 0..100, volume 0..200, a voice name or language). Returns its
+        SpeakAccepted (`utterance`, `queue_position`). With `wait`, returns the FINISHED event
+        once the last sample has been heard instead, and raises UtteranceEnded if the utterance
+        is cancelled or fails. Raises ServerError if the server refuses. Events of other
+        utterances that arrive meanwhile are kept for events() and receive()."""
+        options = dict(ssml=ssml, voice=voice, rate=rate, pitch=pitch, volume=volume, interrupt=interrupt,
+                       start_at_server_ns=start_at_server_ns)
+        request = pb.Request(speak=pb.Speak(text=text, **{k: v for k, v in options.items() if v is not None}))
+        accepted = self.ask(request, timeout).speak
+        if not wait:
+            return accepted
+        for event in self.events(utterance=accepted.utterance):
+            if event.kind == pb.UtteranceEvent.FINISHED:
+                return event
+            if event.kind in (pb.UtteranceEvent.CANCELLED, pb.UtteranceEvent.FAILED):
+                raise UtteranceEnded(event)
+
+    def subscribe(self, words=False, timeout=5.0):
+        """From now on this connection receives every utterance's events, whoever asked for it,
+        and one WORD event per word heard if `words` (a later call replaces `words`; there is no
+        unsubscribe). Read them with events()."""
+        self.ask(pb.Request(subscribe=pb.Subscribe(words=words)), timeout)
+
+    def events(self, timeout=None, utterance=None):
+        """Yields the UtteranceEvents as they are heard, oldest first: this connection's own
+        utterances' STARTED, FINISHED, CANCELLED and FAILED, and after subscribe() every
+        utterance's, with MARK and (with words) WORD. With `utterance`, only that one's. Ends
+        when `timeout` seconds pass without one (None: it waits as long as the connection
+        lasts; a server that goes away raises ProtocolError). Everything else read meanwhile
+        is kept for receive()."""
+        kept = []
+        try:
+            while True:
+                event = self._next_event(timeout, utterance, kept)
+                if event is None:
+                    return
+                self._pending = kept + self._pending
+                kept = []
+                yield event
+        finally:
+            self._pending = kept + self._pending
+
+    def _next_event(self, timeout, utterance, kept):
+        """The next wanted UtteranceEvent within `timeout` s (None: no limit), or None; what is
+        not wanted goes to `kept`, what comes after it back to the pending messages."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        queue, self._pending = self._pending, []
+        while True:
+            while queue:
+                entry = queue.pop(0)
+                message = entry[1]
+                if message.WhichOneof("message") == "utterance_event" and (
+                        utterance is None or message.utterance_event.utterance == utterance):
+                    self._pending = queue + self._pending
+                    return message.utterance_event
+                kept.append(entry)
+            left = 1.0 if deadline is None else deadline - time.monotonic()
+            if left <= 0:
+                return None
+            queue = self._read(min(left, 1.0))
+
     def speak_stream(self, fragments, wait=True, **options):
         """Speaks an iterable of str or bytes fragments as one utterance (see StreamedSpeech, which
         takes the options); returns the StreamedSpeech, its `ending` the FINISHED event if `wait`."""
