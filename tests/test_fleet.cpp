@@ -237,13 +237,25 @@ TEST_CASE("a kiosk that vanishes goes offline through its last will; one that st
   MosquittoBroker broker;
   Observer fleet(broker);
   SECTION("killed") {
-    ServerProcess kiosk(kiosk_arguments(broker, "hall"));
+    ServerProcess kiosk(kiosk_arguments(broker, "hall", {"lobby", "east"}));
     fleet.status_where("hall", online);
     const pid_t pid = kiosk.pid();
     kill(pid, SIGKILL);
     // The broker notices at 1.5 times the 5 s keepalive at the latest (sooner: the socket closes).
     const auto s = fleet.status_where("hall", [](const v1::KioskStatus& x) { return !x.online(); }, std::chrono::seconds(15));
     CHECK(s.kiosk() == "hall");
+    // The last will says which groups lost a kiosk.
+    REQUIRE(s.groups_size() == 2);
+    CHECK(s.groups(0) == "lobby");
+    CHECK(s.groups(1) == "east");
+    // The shell's view of it says so in as many words.
+    const auto shown = test::run_command(std::string(AVSPEECH_CLI) + " fleet --broker " + broker.url() +
+                                         " --timeout-ms 5000 status 2>&1");
+    INFO(shown.out);
+    CHECK(shown.status == 0);
+    CHECK(shown.out.find("\"kiosk\":\"hall\"") != std::string::npos);
+    CHECK(shown.out.find("\"online\":false") != std::string::npos);
+    CHECK(shown.out.find("\"groups\":[\"lobby\",\"east\"]") != std::string::npos);
   }
   SECTION("stopped") {
     ServerProcess kiosk(kiosk_arguments(broker, "hall"));

@@ -245,7 +245,8 @@ int fleet_command(const std::vector<std::string>& args) {
   FleetClient client(o);
   const auto statuses = client.statuses();
   if (action == "status") {
-    for (const auto& [name, s] : statuses) std::cout << to_json_text(s) << std::endl;
+    // With defaults: a kiosk that went away shows "online":false, not nothing.
+    for (const auto& [name, s] : statuses) std::cout << to_json_text(s, true) << std::endl;
     return 0;
   }
   if (command.id().empty()) command.set_id(fresh_id());

@@ -279,6 +279,8 @@ std::string FleetBridge::offline_status() const {
   s.set_kiosk(options_.kiosk);
   s.set_online(false);
   s.set_version(version_);
+  // Its groups too: whoever reads the last will can tell which group lost a kiosk.
+  for (const auto& g : options_.groups) s.add_groups(g);
   return to_json_text(s, true);
 }
 
