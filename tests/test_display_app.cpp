@@ -5,8 +5,11 @@
 #include <catch2/catch.hpp>
 
 #include <csignal>
+#include <cstdio>
 #include <fstream>
 #include <regex>
+#include <string>
+#include <vector>
 #include <thread>
 
 #include <sys/wait.h>
@@ -95,4 +98,29 @@ TEST_CASE("a headless display's frames follow the server's timeline and audio cl
   CHECK(checked > 20);
   CHECK(viseme_mismatches == 0);
   CHECK(test::below("display: worst |position - anchor|", worst_ms, 1.0, "ms"));
+}
+
+TEST_CASE("a headless display draws at a screen's refresh unless told otherwise, and --fps 0 uncaps it") {
+  test::ServerProcess server;
+  const auto frames_drawn = [&](const std::vector<std::string>& extra) {
+    const std::string log_path = "/tmp/avspeech-display-fps-" + std::to_string(getpid()) + ".jsonl";
+    std::string command = std::string(AVSPEECH_DISPLAY) + " --server " + server.address() +
+                          " --headless --width 64 --height 48 --duration 2 --log-level warning --frame-log " + log_path;
+    for (const auto& e : extra) command += " " + e;
+    const auto run = test::run_command(command + " 2>&1");
+    INFO(command << "\n" << run.out);
+    CHECK(run.status == 0);
+    std::ifstream in(log_path);
+    int frames = 0;
+    for (std::string line; std::getline(in, line);) ++frames;
+    std::remove(log_path.c_str());
+    return frames;
+  };
+  const int by_default = frames_drawn({});
+  const int uncapped = frames_drawn({"--fps", "0"});
+  std::printf("headless frames in 2 s: %d by default, %d with --fps 0\n", by_default, uncapped);
+  // 60 a second at most (a load can only make fewer), where it used to draw thousands.
+  CHECK(by_default <= 2 * 60 + 2);
+  CHECK(by_default > 10);
+  CHECK(uncapped > 2 * 60 + 2);
 }

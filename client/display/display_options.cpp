@@ -40,7 +40,9 @@ bool parse_display_options(int argc, char** argv, DisplayOptions& o, int& status
        "full screen, cursor hidden, screensaver inhibited (kiosks); key f toggles it, q or Esc quits")
       ("width", po::value(&o.width)->default_value(o.width), "window or image width")
       ("height", po::value(&o.height)->default_value(o.height), "window or image height")
-      ("fps", po::value(&o.fps)->default_value(0), "frame rate cap; 0 = vsync where available, else as fast as it can")
+      ("fps", po::value(&o.fps)->default_value(DisplayOptions::kScreenRefresh),
+       "frames per second; -1 = the screen's refresh (vsync, 60 when headless); 0 = uncapped, as fast as it can "
+       "(a whole core when headless)")
       ("display-latency-ms", po::value(&o.display_latency_ms)->default_value(-1),
        "time from drawing a frame to it being seen; default one frame period")
       ("simulate-stalls", po::bool_switch(&o.simulate_stalls), stalls_help().c_str())
@@ -91,7 +93,7 @@ bool parse_display_options(int argc, char** argv, DisplayOptions& o, int& status
     if (o.display_latency_ms >= 0 || o.display_latency_ms != o.display_latency_ms)
       in_range("--display-latency-ms", o.display_latency_ms, 0, 5000);
     in_range("--duration", o.duration_s, 0, 1e8);
-    in_range("--fps", o.fps, 0, 1000);
+    in_range("--fps", o.fps, DisplayOptions::kScreenRefresh, 1000);
     for (const auto& shot : o.snapshots) in_range("--snapshot's AUDIO_MS", shot.audio_ms, 0, 1e9);
   } catch (const std::exception& e) {
     std::cerr << "avspeech-display: " << e.what() << "\n" << d << "\n";

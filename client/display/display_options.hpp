@@ -18,7 +18,10 @@ struct DisplayOptions {
   bool headless = false;
   bool fullscreen = false;
   int width = 640, height = 480;
-  int fps = 0;                      // 0 = vsync where available, else uncapped
+  // Frames per second: kScreenRefresh follows the screen (vsync; 60 when headless), 0 draws
+  // as fast as it can.
+  static constexpr int kScreenRefresh = -1;
+  int fps = kScreenRefresh;
   double display_latency_ms = -1;   // < 0: one frame period
   bool simulate_stalls = false;     // random pauses between frames, as long as the patent's frames take (FramePacer)
   std::string motion = "coarticulation";

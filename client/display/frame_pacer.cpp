@@ -6,7 +6,7 @@
 namespace avspeech::display {
 
 FramePacer::FramePacer(int fps, bool headless, bool simulate_stalls, unsigned seed, Clock::time_point start)
-    : scheduled_(fps > 0),
+    : scheduled_(fps > 0 || (fps < 0 && headless)),
       headless_(headless),
       stalls_(simulate_stalls),
       period_(fps > 0 ? std::chrono::nanoseconds(1'000'000'000 / fps) : kAssumedRefreshPeriod),

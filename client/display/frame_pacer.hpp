@@ -2,8 +2,9 @@
 // When the next frame starts, and how fast frames come.
 //
 // At --fps N a frame starts every 1/N s; a late one is followed at once and the schedule
-// carries on from there (frames are never hurried to catch up). Without --fps a window's
-// frames wait for the vertical refresh (vsync) and headless ones follow each other at once.
+// carries on from there (frames are never hurried to catch up). By default a window's frames
+// wait for the vertical refresh (vsync) and headless ones come at 60 per second, a screen's
+// refresh; at --fps 0 they follow each other at once.
 // --simulate-stalls pauses before each frame as long as the patent's face generator takes to
 // make one (US 5,657,426: "the times for the face generator to generate a face configuration
 // range from 28 to 117 milliseconds"), so that frames come at the irregular, unpredictable
@@ -20,7 +21,8 @@ class FramePacer {
   // The refresh assumed when frames follow vsync, for the default display latency.
   static constexpr std::chrono::nanoseconds kAssumedRefreshPeriod{16'666'667};  // 60 Hz
 
-  // `fps` 0: no schedule of our own. `seed` 0: a random one.
+  // `fps` N > 0: N a second; 0: at once; negative: the screen's refresh (a window's vsync,
+  // else kAssumedRefreshPeriod). `seed` 0: a random one.
   FramePacer(int fps, bool headless, bool simulate_stalls, unsigned seed, Clock::time_point start);
 
   // 1/fps, or kAssumedRefreshPeriod.

@@ -13,7 +13,7 @@ Screen::Screen(const DisplayOptions& o, const FaceLook& look, Logger& log) : hea
   Uint32 flags = SDL_WINDOW_RESIZABLE | SDL_WINDOW_ALLOW_HIGHDPI;
   if (o.fullscreen) flags |= SDL_WINDOW_FULLSCREEN_DESKTOP;
   window_ = sdl::create_window("avspeech", o.width, o.height, flags);
-  renderer_ = sdl::create_renderer(window_.get(), SDL_RENDERER_ACCELERATED | (o.fps == 0 ? SDL_RENDERER_PRESENTVSYNC : 0));
+  renderer_ = sdl::create_renderer(window_.get(), SDL_RENDERER_ACCELERATED | (o.fps == DisplayOptions::kScreenRefresh ? SDL_RENDERER_PRESENTVSYNC : 0));
   face_ = std::make_unique<RendererFace>(renderer_.get(), look);
   if (o.fullscreen) {
     SDL_ShowCursor(SDL_DISABLE);
