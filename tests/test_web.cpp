@@ -711,3 +711,16 @@ TEST_CASE("behind a trusted proxy the client is the one it names; from anyone el
   CHECK(untrusting.log().find("203.0.113.7") == std::string::npos);
   CHECK(test::run_daemon_briefly("--web-trusted-proxy nonsense").status == 2);
 }
+
+TEST_CASE("a second server on a taken web port says what to do, and runs with web-listen none") {
+  ServerProcess first;
+  const std::string taken = " --web-listen 127.0.0.1:" + std::to_string(first.web_port());
+  const auto second = test::run_daemon_briefly(taken);
+  INFO(second.out);
+  CHECK(second.status != 0);
+  CHECK(second.out.find("cannot listen for the web on 127.0.0.1:" + std::to_string(first.web_port())) != std::string::npos);
+  CHECK(second.out.find("web-listen = none") != std::string::npos);
+  // Without a web listener the same machine takes a second server.
+  ServerProcess without_web({"--web-listen", "none"});
+  CHECK(without_web.port() != first.port());
+}

@@ -7,7 +7,8 @@ namespace avspeech {
 using boost::asio::ip::tcp;
 
 std::unique_ptr<tcp::acceptor> open_listening(boost::asio::io_context& io, const HostPort& address,
-                                              const std::string& what, bool non_blocking) {
+                                              const std::string& what, const std::string& when_taken,
+                                              bool non_blocking) {
   tcp::resolver resolver(io);
   const auto results = resolver.resolve(address.host, std::to_string(address.port),
                                         tcp::resolver::passive | tcp::resolver::numeric_service);
@@ -19,6 +20,9 @@ std::unique_ptr<tcp::acceptor> open_listening(boost::asio::io_context& io, const
   if (non_blocking) acceptor->non_blocking(true);
   boost::system::error_code ec;
   acceptor->bind(endpoint, ec);
+  if (ec == boost::asio::error::address_in_use)
+    throw std::runtime_error("cannot " + what + " on " + address.text() + ": " + ec.message() +
+                             " (another avspeechd on this machine? " + when_taken + ")");
   if (ec) throw std::runtime_error("cannot " + what + " on " + address.text() + ": " + ec.message());
   acceptor->listen(boost::asio::socket_base::max_listen_connections);
   return acceptor;

@@ -38,7 +38,7 @@ TcpServer::~TcpServer() {
 }
 
 tcp::endpoint TcpServer::listen(const HostPort& address) {
-  auto acceptor = open_listening(io_, address, "listen", true);
+  auto acceptor = open_listening(io_, address, "listen", "give each its own listen port", true);
   const tcp::endpoint bound = acceptor->local_endpoint();
   acceptors_.push_back(std::move(acceptor));
   accept(*acceptors_.back());

@@ -23,7 +23,8 @@ WebServer::WebServer(asio::io_context& io, ConnectionRegistry& registry, Logger&
 }
 
 tcp::endpoint WebServer::listen(const HostPort& address) {
-  auto acceptor = open_listening(io_, address, "listen for the web");
+  auto acceptor = open_listening(io_, address, "listen for the web",
+                                 "give each its own web-listen port, or web-listen = none where no browser needs it");
   const tcp::endpoint bound = acceptor->local_endpoint();
   policy_.add_listener(bound);
   acceptors_.push_back(std::move(acceptor));
