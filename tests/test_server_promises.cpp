@@ -120,3 +120,27 @@ TEST_CASE("subscribed control clients hear marks as MARK events, at their DAC ti
   const double expected = static_cast<double>(started->server_time_ns()) + mark->position() * 1e9 / 22050;
   CHECK(std::abs(static_cast<double>(mark->server_time_ns()) - expected) < 20e6);
 }
+
+TEST_CASE("words and marks come in the order of the text, a mark before the word it stands in front of") {
+  ServerProcess server;
+  ServerConnection control(server.address(), as(v1::ROLE_CONTROL));
+  answer(control, [](v1::Request& r) { r.mutable_subscribe()->set_words(true); });
+  const auto u = speak(control, "<speak><mark name=\"first\"/>One two <mark name=\"middle\"/>three four.<mark name=\"last\"/></speak>",
+                       {}, true);
+  std::vector<std::string> order;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  bool finished = false;
+  while (!finished && std::chrono::steady_clock::now() < deadline) {
+    const auto m = control.receive(1s);
+    if (!m || !m->has_utterance_event() || m->utterance_event().utterance() != u) continue;
+    const auto& e = m->utterance_event();
+    if (e.kind() == v1::UtteranceEvent::WORD) order.push_back(e.word());
+    if (e.kind() == v1::UtteranceEvent::MARK) order.push_back("<" + e.mark() + ">");
+    finished = e.kind() == v1::UtteranceEvent::FINISHED;
+  }
+  std::string joined;
+  for (const auto& x : order) joined += (joined.empty() ? "" : " ") + x;
+  INFO(joined);
+  REQUIRE(finished);
+  CHECK(joined == "<first> One two <middle> three four <last>");
+}

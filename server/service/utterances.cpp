@@ -85,11 +85,22 @@ void Utterances::report_heard(UtteranceId id, double position, ServerTime now) {
   };
   const auto heard = [&](SampleIndex at) { return static_cast<double>(at) <= position; };
   const auto& words = u->timeline.words();
-  for (; u->next_word < words.size() && heard(words[u->next_word].start); ++u->next_word)
-    report(v1::UtteranceEvent::WORD, words[u->next_word].text, words[u->next_word].start);
   const auto& marks = u->timeline.marks();
-  for (; u->next_mark < marks.size() && heard(marks[u->next_mark].position); ++u->next_mark)
-    report(v1::UtteranceEvent::MARK, marks[u->next_mark].name, marks[u->next_mark].position);
+  // Words and marks in text order, however many one call reaches: a mark sits on the sample
+  // of the word that follows it, so at one sample the mark goes first.
+  for (;;) {
+    const bool word_due = u->next_word < words.size() && heard(words[u->next_word].start);
+    const bool mark_due = u->next_mark < marks.size() && heard(marks[u->next_mark].position);
+    if (mark_due && (!word_due || marks[u->next_mark].position <= words[u->next_word].start)) {
+      report(v1::UtteranceEvent::MARK, marks[u->next_mark].name, marks[u->next_mark].position);
+      ++u->next_mark;
+    } else if (word_due) {
+      report(v1::UtteranceEvent::WORD, words[u->next_word].text, words[u->next_word].start);
+      ++u->next_word;
+    } else {
+      break;
+    }
+  }
 }
 
 void Utterances::send_at(ServerTime at, const EventAddress& to, v1::UtteranceEvent event) {
