@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include "client/core/display_model.hpp"
+#include "client/core/overlay_text.hpp"
 #include "client/core/model_messages.hpp"
 #include "client/core/protocol_client.hpp"
 #include "common/framing.hpp"
@@ -146,6 +147,33 @@ TEST_CASE("display model: what is heard, from the clock and the anchors") {
   CHECK(model.heard_at(from_ns(999'999'999)).reading.utterance == 0);    // before the anchor
   model.on_disconnected();
   CHECK(model.view(local_from_ns(100'012'500)).reading.utterance == 0);  // no anchors: nothing is heard, the face rests
+}
+
+TEST_CASE("display model: how far the clock moved since it settled, whatever the clocks' epochs") {
+  DisplayModel model;
+  model.on_connected();
+  // A browser page's clock: the server's is 1,506.584 s ahead of it (the page's age).
+  constexpr std::int64_t kApart = 1'506'584'103'000;
+  CHECK(display::overlay_text({}, model.view(local_from_ns(5)), 60).status.find("clock settling") != std::string::npos);
+  for (std::int64_t t = 1'000'000; t < 9'000'000; t += 1'000'000)
+    model.add_clock_sample({t, t + kApart + 20'000, t + kApart + 21'000, t + 41'000});
+  SpeechView v = model.view(local_from_ns(9'500'000));
+  REQUIRE(v.clock_settled);
+  CHECK(v.offset_ns == kApart);
+  CHECK(v.offset_moved_ns == 0);
+  const std::string status = display::overlay_text({}, v, 60).status;
+  INFO(status);
+  CHECK(status.find("clock moved +0.000 ms since it settled") != std::string::npos);
+  CHECK(status.find("1506") == std::string::npos);  // the clocks' distance means nothing on screen
+  // The server's clock jumps 30 ms on (over the estimate's step threshold: it steps).
+  for (std::int64_t t = 20'000'000; t < 300'000'000; t += 1'000'000)
+    model.add_clock_sample({t, t + kApart + 30'020'000, t + kApart + 30'021'000, t + 41'000});
+  v = model.view(local_from_ns(300'000'000));
+  CHECK(v.offset_moved_ns == Approx(30'000'000).margin(100'000));
+  // A new connection settles anew.
+  model.on_connected();
+  model.add_clock_sample({400'000'000, 400'000'000 + kApart + 30'020'000, 400'000'000 + kApart + 30'021'000, 400'041'000});
+  CHECK(model.view(local_from_ns(400'100'000)).offset_moved_ns == 0);
 }
 
 TEST_CASE("display model: timelines, anchors and expressions from protocol messages") {

@@ -8,12 +8,15 @@
 namespace avspeech {
 
 DisplayModel::DisplayModel(std::size_t kept_utterances, ClockEstimator::Options clock)
-    : kept_utterances_(kept_utterances), clock_(clock) {}
+    : kept_utterances_(kept_utterances),
+      clock_(clock),
+      settled_bound_ns_(std::chrono::duration_cast<std::chrono::nanoseconds>(clock.settled_bound).count()) {}
 
 void DisplayModel::on_connecting() { connection_ = ConnectionState::connecting; }
 
 void DisplayModel::on_connected() {
   connection_ = ConnectionState::connected;
+  settled_offset_ns_.reset();
   anchors_.clear();
   timelines_.clear();
 }
@@ -23,7 +26,11 @@ void DisplayModel::on_disconnected() {
   anchors_.clear();
 }
 
-void DisplayModel::add_clock_sample(const ClockSample& sample) { clock_.add(sample); }
+void DisplayModel::add_clock_sample(const ClockSample& sample) {
+  clock_.add(sample);
+  if (!settled_offset_ns_ && clock_.ready() && clock_.error_bound(sample.t4) <= settled_bound_ns_)
+    settled_offset_ns_ = clock_.offset_ns(sample.t4);
+}
 
 void DisplayModel::add_anchor(const AudioAnchor& anchor) { anchors_.add(anchor); }
 
@@ -143,6 +150,8 @@ SpeechView DisplayModel::view(LocalTime local) const {
   v.clock_ready = true;
   v.error_bound_ns = clock_.error_bound(local_ns);
   v.offset_ns = saturating_sub(v.server_ns, local_ns);
+  v.clock_settled = settled_offset_ns_.has_value();
+  if (settled_offset_ns_) v.offset_moved_ns = saturating_sub(v.offset_ns, *settled_offset_ns_);
   v.round_trip_ns = clock_.min_delay_ns();
   return v;
 }

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <variant>
 
 #include "common/animation/face_model.hpp"
@@ -33,7 +34,11 @@ struct SpeechView {
   bool clock_ready = false;
   std::int64_t server_ns = 0;  // server time at the instant asked for (an estimate, for a local instant)
   std::int64_t error_bound_ns = 0;
-  std::int64_t offset_ns = 0;
+  std::int64_t offset_ns = 0;  // server - local clock: any size where their epochs differ (a browser page's)
+  // How far offset_ns has moved since the estimate first settled on this connection (its
+  // bound within the clock's settled bound): drift and corrections, meaningful on every host.
+  bool clock_settled = false;
+  std::int64_t offset_moved_ns = 0;
   std::int64_t round_trip_ns = 0;
   AudioReading reading;  // what is heard then
   // The timeline of reading.utterance, if known. Shared: a view taken out of a lock stays
@@ -107,6 +112,8 @@ class DisplayModel {
   std::size_t kept_utterances_;
   ConnectionState connection_ = ConnectionState::connecting;
   ClockEstimator clock_;
+  std::int64_t settled_bound_ns_;
+  std::optional<std::int64_t> settled_offset_ns_;  // offset when the estimate first settled
   AnchorHistory anchors_;
   std::map<UtteranceId, std::shared_ptr<const UtteranceTimeline>> timelines_;
   EmotionSetting expression_;

@@ -33,8 +33,16 @@ OverlayText overlay_text(const Frame& frame, const SpeechView& view, double fps)
   const char* connection = view.connection == ConnectionState::connected    ? "connected"
                            : view.connection == ConnectionState::connecting ? "connecting"
                                                                             : "disconnected";
-  std::snprintf(status, sizeof status, "%.0f fps   offset %+.3f ms   rtt %.3f ms   bound %.3f ms   %s", fps,
-                view.offset_ns / 1e6, view.round_trip_ns / 1e6, view.error_bound_ns / 1e6, connection);
+  // Not the offset itself: between a browser page's clock and the server's it is the age of
+  // the page, which reads as nonsense; how far it moved since it settled means the same on
+  // every host.
+  char clock[80];
+  if (view.clock_settled)
+    std::snprintf(clock, sizeof clock, "clock moved %+.3f ms since it settled", view.offset_moved_ns / 1e6);
+  else
+    std::snprintf(clock, sizeof clock, "clock settling");
+  std::snprintf(status, sizeof status, "%.0f fps   %s   rtt %.3f ms   bound %.3f ms   %s", fps, clock,
+                view.round_trip_ns / 1e6, view.error_bound_ns / 1e6, connection);
   t.status = status;
   return t;
 }

@@ -92,7 +92,7 @@ const char* avs_engine_next_event(avs_engine* engine);
 
 /* The state at a local instant, as one JSON object:
  *   "connection": "connecting" | "connected" | "disconnected"
- *   "clock": {"ready", "server_ns", "offset_ns", "round_trip_ns", "error_bound_ns"}
+ *   "clock": {"ready", "server_ns", "offset_ns", "settled", "offset_moved_ns", "round_trip_ns", "error_bound_ns"}
  *   "utterance", "position" (fractional samples), "state" (the PlaybackState's protocol name),
  *   "sample_rate", "phoneme" (IPA or null), "viseme" (name), "word" (text or null),
  *   "expression": {"emotion", "intensity"}

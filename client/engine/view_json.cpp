@@ -36,6 +36,8 @@ Json view_json(const SpeechView& view, const Frame& frame, const display::Overla
        {{"ready", view.clock_ready},
         {"server_ns", view.server_ns},
         {"offset_ns", view.offset_ns},
+        {"settled", view.clock_settled},
+        {"offset_moved_ns", view.offset_moved_ns},
         {"round_trip_ns", view.round_trip_ns},
         {"error_bound_ns", view.error_bound_ns}}},
       {"utterance", view.reading.utterance},

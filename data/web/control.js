@@ -85,10 +85,12 @@ const $ = (id) => document.getElementById(id);
 const EMOTIONS = ["neutral", "happy", "sad", "angry", "fearful", "disgusted", "surprised"];
 
 let connection = null;
+let lastWelcome = null;  // the server's last Welcome: a new life seed is a restarted server
 
-function log(text) {
+function log(text, kind = "") {
   const item = document.createElement("li");
   item.textContent = `${new Date().toLocaleTimeString()}  ${text}`;
+  if (kind) item.className = kind;
   $("events").prepend(item);
   while ($("events").children.length > 50) $("events").lastChild.remove();
 }
@@ -168,6 +170,13 @@ function connect(token) {
         $("connection").classList.toggle("connected", connected);
       },
       onWelcome: (welcome) => {
+        // Events from before a restart are another server's: utterance numbers start again.
+        if (lastWelcome) {
+          const restarted = String(welcome.lifeSeed || "") !== String(lastWelcome.lifeSeed || "");
+          log(restarted ? "── the server restarted: utterance numbers start again; the events below are the new server's ──"
+                        : "── connected again to the same server ──", "separator");
+        }
+        lastWelcome = welcome;
         $("login").hidden = true;
         showStatus(welcome.status || {});
         connection.request({ subscribe: { words: false } }).catch(() => {});

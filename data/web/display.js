@@ -32,6 +32,7 @@ const page = {
   connected: false,
   frames: 0,
   frameLog: null,        // an array of --frame-log lines while logging
+  lastStatus: null,      // the status line last drawn: {text, width, room} (px)
   frameTimesMs: [],      // time the module took per frame (pose and paint), while logging
   startFrameLog() { this.frameLog = []; this.frameTimesMs = []; },
   takeFrameLog() { const log = this.frameLog || []; this.frameLog = null; return { lines: log, frameTimesMs: this.frameTimesMs }; },
@@ -127,11 +128,21 @@ function drawOverlays({ caption, phoneme, viseme, status }, connectionText) {
     context.fillText(`${phoneme || " "}  ${viseme}`, size / 2, size * 2.5);
   }
   if (shown.status) {
-    context.font = `${Math.round(size * 0.6)}px monospace`;
-    context.fillStyle = "rgba(20, 20, 40, 0.75)";
     // The overlay's status says connected or not; while not, the connection's own words
-    // say when it tries again.
-    context.fillText(page.connected ? status : `${status}: ${connectionText}`, size / 2, h - size * 2.6);
+    // say when it tries again. A line too long for the canvas is drawn smaller to fit.
+    const text = page.connected ? status : `${status}: ${connectionText}`;
+    const room = w - size;
+    let statusSize = Math.round(size * 0.6);
+    context.font = `${statusSize}px monospace`;
+    let width = context.measureText(text).width;
+    if (width > room) {
+      statusSize = Math.max(6, Math.floor(statusSize * room / width));
+      context.font = `${statusSize}px monospace`;
+      width = context.measureText(text).width;
+    }
+    context.fillStyle = "rgba(20, 20, 40, 0.75)";
+    context.fillText(text, size / 2, h - size * 2.6);
+    page.lastStatus = { text, width, room };
   }
 }
 

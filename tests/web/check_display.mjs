@@ -136,14 +136,28 @@ async function speakPhase(browser) {
 // ports); the page must come back by itself.
 async function restartPhase(browser) {
   const { page } = await openDisplay(browser, url());
+  const control = await browser.newPage();
+  await control.goto(url("control"));
+  await control.waitForSelector("#connection.connected", { timeout: 15000 });
+  const settled = await page.evaluate(() => (window.avspeech.lastStatus || {}).text || "");
+  check(/clock (moved [+-]\d+\.\d{3} ms since it settled|settling)/.test(settled) && !/\d{5,}\.\d{3} ms/.test(settled),
+        `the status line says how far the clock moved, not the page clock's distance (${settled})`);
   writeFileSync(`${args.out}/restart-ready`, "");
   await page.waitForFunction(() => !window.avspeech.connected, null, { timeout: 20000 });
   check(true, "the page saw the server go");
+  await sleep(200);  // a frame or two drawn while disconnected
+  const gone = await page.evaluate(() => window.avspeech.lastStatus);
+  check(gone && gone.width <= gone.room && /disconnected/.test(gone.text),
+        `the disconnected status line fits the canvas (${gone && Math.round(gone.width)} of ${gone && gone.room} px: ${gone && gone.text})`);
   await page.waitForFunction(() => window.avspeech.connected, null, { timeout: 30000 });
   const before = await page.evaluate(() => window.avspeech.frames);
   await sleep(300);
   const after = await page.evaluate(() => window.avspeech.frames);
   check(after > before, "after the restart the page is connected again and drawing");
+  await control.waitForFunction(() => /the server restarted/.test(document.getElementById("events").textContent), null,
+                                { timeout: 30000 });
+  check(true, "the control page marks the restart in its event list");
+  await control.close();
   await page.close();
 }
 
