@@ -33,6 +33,7 @@ struct Run {
   double final_error = 0;  // samples, against the device's line at the end
   int readings = 0;
   int anchors = 0;
+  bool stopped_at_end = false;  // the last reading: stopped, at the end's sample
 };
 
 // One utterance playing from kStartNs for 10 s; from 3 s on the device's DAC times are
@@ -82,6 +83,8 @@ Run play(std::int64_t shift_ns, std::int64_t ahead_ns = kAheadNs, std::int64_t e
     }
     const AudioReading reading = clock.at(from_ns(now));
     if (reading.utterance != 1) continue;
+    if (end_frame)
+      run.stopped_at_end = reading.state == PlaybackState::stopped && reading.position == static_cast<double>(*end_frame);
     if (run.readings > 0)
       run.worst_reading_step_back = std::max(run.worst_reading_step_back, last_position - reading.position);
     last_position = reading.position;
@@ -142,5 +145,7 @@ TEST_CASE("the end of an utterance is never behind the readings before it") {
       INFO("shift " << shift_ns / 1000 << " us, end " << end_after_shift_ns / 1'000'000 << " ms after it: worst step "
                     << "back " << run.worst_reading_step_back << " samples, " << run.anchors << " anchors");
       CHECK(run.worst_reading_step_back <= 1e-6);
+      // And it stays ended: no playing anchor after it, none before it in the history.
+      CHECK(run.stopped_at_end);
     }
 }

@@ -176,6 +176,24 @@ TEST_CASE("display model: how far the clock moved since it settled, whatever the
   CHECK(model.view(local_from_ns(400'100'000)).offset_moved_ns == 0);
 }
 
+TEST_CASE("display model: on a network too jittery for the settled bound, the clock settles after its first burst") {
+  DisplayModel model;
+  model.on_connected();
+  const int burst = shipped_clock_options().burst_samples;
+  REQUIRE(burst > 1);
+  // Round trips of 10 ms, 4 ms of them one way more than the other: the bound stays near 5 ms.
+  for (int i = 0; i < burst; ++i) {
+    const std::int64_t t = (i + 1) * 30'000'000;
+    CHECK_FALSE(model.view(local_from_ns(t)).clock_settled);
+    model.add_clock_sample({t, t + 7'000'000, t + 7'001'000, t + 10'001'000});
+  }
+  const SpeechView v = model.view(local_from_ns((burst + 1) * 30'000'000));
+  INFO("bound " << v.error_bound_ns << " ns");
+  CHECK(v.error_bound_ns > 1'000'000);
+  CHECK(v.clock_settled);
+  CHECK(v.offset_moved_ns == 0);
+}
+
 TEST_CASE("display model: timelines, anchors and expressions from protocol messages") {
   DisplayModel model;
   model.on_connected();

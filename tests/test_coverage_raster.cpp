@@ -93,15 +93,26 @@ TEST_CASE("runs of every length inside a shape are painted whole") {
   // A triangle whose rows hold 0 to about 60 fully covered pixels.
   Target t(80, 70);
   t.raster.fill_convex(std::vector<FPoint>{{5, 2}, {5, 66}, {70, 66}}, kWhite);
-  int rows = 0;
+  int whole = 0;
   for (int y = 3; y < 65; ++y) {
     // Pixel x is whole where the hypotenuse x = 5 + (y - 2) * 65 / 64 lies beyond x + 1.
     const double edge = 5 + (y - 2) * 65.0 / 64;
     for (int x = 6; x + 1 < edge; ++x) {
       INFO("row " << y << ", pixel " << x);
       REQUIRE(t.red(x, y) == 255);
+      ++whole;
     }
-    ++rows;
   }
-  CHECK(rows == 62);
+  CHECK(whole > 1800);  // rows of 0 to 61 whole pixels: every run length from 0 to past 8 x 7
+}
+
+TEST_CASE("a shape partly off the canvas paints what is on it, and nothing wraps") {
+  Target t(40, 30);
+  // A square from (-10, -8) to (20, 50): the canvas holds x 0..20, y 0..30 of it.
+  t.raster.fill_convex(std::vector<FPoint>{{-10, -8}, {20, -8}, {20, 50}, {-10, 50}}, kWhite);
+  CHECK(t.white_area() == Approx(20.0 * 30.0).margin(0.5));
+  CHECK(t.red(0, 0) == 255);
+  CHECK(t.red(19, 29) == 255);
+  CHECK(t.red(20, 15) == 0);
+  CHECK(t.red(39, 0) == 0);
 }

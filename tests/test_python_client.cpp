@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <regex>
 #include <sstream>
@@ -355,16 +356,24 @@ except av.ServerError as e:
   REQUIRE(std::regex_search(printed, m, std::regex(R"(first (\d+) queue 0 finished FINISHED of (\d+))")));
   const std::string first = m[1], second = m[2];
   CHECK(first != second);
-  // The listener heard both utterances start, say their words in order, and finish.
-  const std::string heard = printed.substr(printed.find("listener "));
-  std::string expected = "listener";
-  for (const auto& [utterance, text] : {std::pair{first, "Hello there."}, std::pair{second, "Good morning, everyone."}}) {
-    expected += " " + utterance + ":STARTED:";
-    for (const std::string& word : avspeech::test::words_rendered(AVSPEECH_CLI, text))
-      expected += " " + utterance + ":WORD:" + word;
-    expected += " " + utterance + ":FINISHED:";
+  // The listener heard each utterance start, say its words in order, and finish. (The end of
+  // one and the start of the next are heard at the same instant: their order may go either way.)
+  std::string heard = printed.substr(printed.find("listener ") + 9);
+  heard = heard.substr(0, heard.find('\n'));
+  std::map<std::string, std::string> per_utterance;
+  std::istringstream tokens(heard);
+  for (std::string token; tokens >> token;) {
+    const auto colon = token.find(':');
+    per_utterance[token.substr(0, colon)] += token.substr(colon + 1) + " ";
   }
-  CHECK(heard.substr(0, heard.find('\n')) == expected);
+  CHECK(per_utterance.size() == 2);
+  for (const auto& [utterance, text] : {std::pair{first, "Hello there."}, std::pair{second, "Good morning, everyone."}}) {
+    std::string expected = "STARTED: ";
+    for (const std::string& word : avspeech::test::words_rendered(AVSPEECH_CLI, text)) expected += "WORD:" + word + " ";
+    expected += "FINISHED: ";
+    INFO("utterance " << utterance);
+    CHECK(per_utterance[utterance] == expected);
+  }
   // The interrupting utterance is spoken and heard; the one it cut is not waited for.
   CHECK(printed.find("interrupted then FINISHED") != std::string::npos);
   CHECK(printed.find("refused") != std::string::npos);

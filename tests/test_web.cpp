@@ -722,5 +722,5 @@ TEST_CASE("a second server on a taken web port says what to do, and runs with we
   CHECK(second.out.find("web-listen = none") != std::string::npos);
   // Without a web listener the same machine takes a second server.
   ServerProcess without_web({"--web-listen", "none"});
-  CHECK(without_web.port() != first.port());
+  CHECK(without_web.web_port() == 0);
 }

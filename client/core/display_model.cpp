@@ -10,13 +10,15 @@ namespace avspeech {
 DisplayModel::DisplayModel(std::size_t kept_utterances, ClockEstimator::Options clock)
     : kept_utterances_(kept_utterances),
       clock_(clock),
-      settled_bound_ns_(std::chrono::duration_cast<std::chrono::nanoseconds>(clock.settled_bound).count()) {}
+      settled_bound_ns_(std::chrono::duration_cast<std::chrono::nanoseconds>(clock.settled_bound).count()),
+      settle_samples_(static_cast<int>(clock.burst_samples)) {}
 
 void DisplayModel::on_connecting() { connection_ = ConnectionState::connecting; }
 
 void DisplayModel::on_connected() {
   connection_ = ConnectionState::connected;
   settled_offset_ns_.reset();
+  samples_on_connection_ = 0;
   anchors_.clear();
   timelines_.clear();
 }
@@ -28,7 +30,9 @@ void DisplayModel::on_disconnected() {
 
 void DisplayModel::add_clock_sample(const ClockSample& sample) {
   clock_.add(sample);
-  if (!settled_offset_ns_ && clock_.ready() && clock_.error_bound(sample.t4) <= settled_bound_ns_)
+  ++samples_on_connection_;
+  if (!settled_offset_ns_ && clock_.ready() &&
+      (clock_.error_bound(sample.t4) <= settled_bound_ns_ || samples_on_connection_ >= settle_samples_))
     settled_offset_ns_ = clock_.offset_ns(sample.t4);
 }
 

@@ -36,7 +36,8 @@ struct SpeechView {
   std::int64_t error_bound_ns = 0;
   std::int64_t offset_ns = 0;  // server - local clock: any size where their epochs differ (a browser page's)
   // How far offset_ns has moved since the estimate first settled on this connection (its
-  // bound within the clock's settled bound): drift and corrections, meaningful on every host.
+  // bound within the clock's settled bound, or the connection's first burst of exchanges in,
+  // on a network too jittery for that bound): drift and corrections, meaningful on every host.
   bool clock_settled = false;
   std::int64_t offset_moved_ns = 0;
   std::int64_t round_trip_ns = 0;
@@ -113,6 +114,8 @@ class DisplayModel {
   ConnectionState connection_ = ConnectionState::connecting;
   ClockEstimator clock_;
   std::int64_t settled_bound_ns_;
+  int settle_samples_;                             // or this many samples on the connection
+  int samples_on_connection_ = 0;
   std::optional<std::int64_t> settled_offset_ns_;  // offset when the estimate first settled
   AnchorHistory anchors_;
   std::map<UtteranceId, std::shared_ptr<const UtteranceTimeline>> timelines_;

@@ -106,7 +106,7 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
   const double dxdy = (bx - ax) / (by - ay);
   // Truncation is floor for what is not negative: no call to floor() or ceil() per edge
   // (without SSE4.1 they are not one instruction).
-  const int first = ay <= 0 ? 0 : static_cast<int>(ay);
+  const int first = ay <= 0 ? 0 : static_cast<int>(std::min(ay, static_cast<double>(rows)));
   if (by <= 0) return;
   const int by_floor = static_cast<int>(std::min(by, static_cast<double>(rows)));
   const int last = std::min(rows, by_floor + (by_floor < by ? 1 : 0));

@@ -171,10 +171,13 @@ function connect(token) {
       },
       onWelcome: (welcome) => {
         // Events from before a restart are another server's: utterance numbers start again.
+        // A new life seed tells a restart for sure; a server given a fixed one (life-seed in
+        // its config) keeps it, so without one the marker cannot say which it was.
         if (lastWelcome) {
           const restarted = String(welcome.lifeSeed || "") !== String(lastWelcome.lifeSeed || "");
           log(restarted ? "── the server restarted: utterance numbers start again; the events below are the new server's ──"
-                        : "── connected again to the same server ──", "separator");
+                        : "── connected again (if the server restarted, its utterance numbers started again) ──",
+              "separator");
         }
         lastWelcome = welcome;
         $("login").hidden = true;

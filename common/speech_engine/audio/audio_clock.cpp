@@ -68,7 +68,8 @@ std::int64_t AudioClock::heard_at(std::int64_t device_frame, std::int64_t raw_da
 void AudioClock::issue(const PlaybackEvent& e, AudioAnchor::Reason reason, ServerTime now,
                        std::vector<AudioAnchor>& out) {
   AudioAnchor a;
-  a.server_time = from_ns(heard_at(e.device_frame, e.dac_ns));
+  last_event_heard_ns_ = heard_at(e.device_frame, e.dac_ns);
+  a.server_time = from_ns(last_event_heard_ns_);
   a.utterance = e.utterance;
   a.position = e.position;
   a.rate_millihertz = std::llround(rate_hz_ * 1000.0);
@@ -100,10 +101,12 @@ void AudioClock::continue_previous_line(AudioAnchor& a) const {
 }
 
 // An anchor that stops the position (an end, a stop, a pause, an underrun) is dated by the
-// line fitted now, while the playing anchor before it may run up to a sample ahead of that
-// line (its ceiling, its slew, a re-fit since). Taken as it is, readings would pass the stop's
-// sample and fall back to it. It is dated instead where the previous line reaches its
-// sample: at most a sample (45 us at 22,050 Hz) earlier, never before readings already given.
+// line fitted now, while the playing anchor before it may run ahead of that line: by up to a
+// sample (its ceiling) almost always, by up to kOffLineJumpNs while it slews off a re-fit.
+// Taken as it is, readings would pass the stop's sample and fall back to it. It is dated
+// instead where the previous line reaches its sample: that much earlier, but never before
+// the previous anchor nor before `now`, the readings already given (a stop read only after
+// it is heard can still step back; the output latency makes that rare).
 void AudioClock::stop_where_previous_line_arrives(AudioAnchor& a, ServerTime now) const {
   const AudioAnchor* previous = history_.latest();
   if (!previous || previous->state != PlaybackState::playing || previous->utterance != a.utterance ||
@@ -111,10 +114,11 @@ void AudioClock::stop_where_previous_line_arrives(AudioAnchor& a, ServerTime now
     return;
   const double overshoot = previous->position_at(a.server_time) - static_cast<double>(a.position);
   if (overshoot <= 0 || overshoot * 1e9 / rate_hz_ > static_cast<double>(kOffLineJumpNs)) return;
+  if (a.position < previous->position) return;  // stopped behind where the line starts: nothing to move to
   const double to_arrive_ns =
       static_cast<double>(a.position - previous->position) * 1e12 / static_cast<double>(previous->rate_millihertz);
   const ServerTime arrives = previous->server_time + Nanoseconds(static_cast<std::int64_t>(std::floor(to_arrive_ns)));
-  a.server_time = std::min(a.server_time, std::max(arrives, now));
+  a.server_time = std::min(a.server_time, std::max({arrives, now, previous->server_time}));
 }
 
 std::vector<AudioAnchor> AudioClock::poll(ServerTime now) {
@@ -129,9 +133,10 @@ std::vector<AudioAnchor> AudioClock::poll(ServerTime now) {
   }
   const AudioAnchor* newest = history_.latest();
   const bool due = !newest || to_ns(now) - to_ns(newest->server_time) >= kPeriodicNs;
-  // A tick older than the newest anchor would describe a state already superseded.
-  const bool fresh =
-      last_tick_ && (!newest || heard_at(last_tick_->device_frame, last_tick_->dac_ns) > to_ns(newest->server_time));
+  // A tick no later than the newest event would describe a state already superseded. (Its
+  // frame's own time, not the anchor's: a stop may be dated a little earlier than its frame.)
+  const bool fresh = last_tick_ && (!newest || heard_at(last_tick_->device_frame, last_tick_->dac_ns) >
+                                                   std::max(to_ns(newest->server_time), last_event_heard_ns_));
   if ((due || anchor_now_) && fresh) {
     issue(*last_tick_, AudioAnchor::Reason::periodic, now, out);
     anchor_now_ = false;

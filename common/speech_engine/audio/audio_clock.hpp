@@ -4,6 +4,7 @@
 // rate from them, and issues an anchor on every discontinuity and at least once a second.
 // Not thread-safe: one thread polls it and answers from it.
 #include <deque>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -54,6 +55,7 @@ class AudioClock {
   double ns_per_frame_ = 0;
   std::optional<PlaybackEvent> last_tick_;
   bool anchor_now_ = false;  // the device's timing jumped: anchor anew at the next poll
+  std::int64_t last_event_heard_ns_ = std::numeric_limits<std::int64_t>::min();  // its frame's time, before any move
   AnchorHistory history_;
   Nanoseconds extra_latency_{0};
 };
