@@ -6,7 +6,10 @@
 // ctest-link: avspeech_server
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
 
@@ -23,6 +26,7 @@
 #include "server/service/handlers/stop_handler.hpp"
 #include "server/service/handlers/subscribe_handler.hpp"
 #include "server/service/speech_service.hpp"
+#include "server/service/utterances.hpp"
 #include "tests/support/fake_client_link.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -462,4 +466,42 @@ TEST_CASE("the dispatcher: a hello first, then each request to its handler if th
   service.stop();
   io.restart();
   io.poll();
+}
+
+TEST_CASE("Utterances: events of one instant go out in the order given, however many wait") {
+  boost::asio::io_context io;
+  Clients clients;
+  FakeClientLink owner(1);
+  admitted(clients, owner, v1::ROLE_CONTROL);
+  Utterances utterances(io, clients);
+  // A gapless queue: each utterance ends at the instant the next one starts. Scheduled
+  // ahead, and some of them before earlier ones, as the engine's reports may come.
+  const ServerTime base = server_now() + std::chrono::milliseconds(30);
+  constexpr int kCount = 40;
+  for (UtteranceId id = 1; id <= kCount; ++id) utterances.add(id, {id, 1}, 22050);
+  for (UtteranceId id = 1; id <= kCount; ++id) {
+    const ServerTime start = base + std::chrono::milliseconds((id - 1) % 4);
+    utterances.started(id, start);
+    utterances.end(id, v1::UtteranceEvent::FINISHED, start + std::chrono::milliseconds(1));
+  }
+  io.run_for(std::chrono::milliseconds(200));
+  std::vector<std::pair<ServerTime, std::string>> sent;
+  for (const auto& m : owner.received)
+    if (m.has_utterance_event())
+      sent.emplace_back(from_ns(m.utterance_event().server_time_ns()),
+                        std::to_string(m.utterance_event().utterance()) + ":" +
+                            v1::UtteranceEvent::Kind_Name(m.utterance_event().kind()));
+  REQUIRE(sent.size() == 2 * kCount);
+  // In time order, and at one time in the order they were given.
+  std::vector<std::pair<ServerTime, std::string>> expected;
+  for (UtteranceId id = 1; id <= kCount; ++id) {
+    const ServerTime start = base + std::chrono::milliseconds((id - 1) % 4);
+    expected.emplace_back(start, std::to_string(id) + ":STARTED");
+    expected.emplace_back(start + std::chrono::milliseconds(1), std::to_string(id) + ":FINISHED");
+  }
+  std::stable_sort(expected.begin(), expected.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (std::size_t i = 0; i < sent.size(); ++i) {
+    INFO("event " << i);
+    CHECK(sent[i].second == expected[i].second);
+  }
 }

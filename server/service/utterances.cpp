@@ -8,7 +8,13 @@ namespace avspeech {
 
 namespace asio = boost::asio;
 
-Utterances::Utterances(asio::io_context& io, Clients& clients) : io_(io), clients_(clients) {}
+Utterances::Utterances(asio::io_context& io, Clients& clients) : io_(io), clients_(clients), timer_(io) {}
+
+void Utterances::stop() {
+  stopped_ = true;
+  timed_.clear();
+  timer_.cancel();
+}
 
 Utterance& Utterances::add(UtteranceId id, UtteranceOrigin origin, int sample_rate) {
   return utterances_.emplace(id, Utterance{id, origin, UtteranceTimeline(id, sample_rate)}).first->second;
@@ -104,14 +110,28 @@ void Utterances::report_heard(UtteranceId id, double position, ServerTime now) {
 }
 
 void Utterances::send_at(ServerTime at, const EventAddress& to, v1::UtteranceEvent event) {
+  if (stopped_) return;
   event.set_server_time_ns(to_ns(at));
-  if (at <= server_now()) {
-    send(to, std::move(event), Audience::owner_and_subscribers);
-    return;
+  const bool sooner = timed_.empty() || at < timed_.begin()->first;
+  timed_.emplace(at, Timed{to, std::move(event)});  // after any of the same time
+  send_due();
+  if (sooner && !timed_.empty()) wait_for_next();
+}
+
+void Utterances::send_due() {
+  const ServerTime now = server_now();
+  while (!timed_.empty() && timed_.begin()->first <= now) {
+    auto due = timed_.extract(timed_.begin());
+    send(due.mapped().to, std::move(due.mapped().event), Audience::owner_and_subscribers);
   }
-  auto timer = std::make_shared<asio::steady_timer>(io_, at);
-  timer->async_wait([this, timer, to, event = std::move(event)](boost::system::error_code ec) {
-    if (!ec && !stopped_) send(to, event, Audience::owner_and_subscribers);
+}
+
+void Utterances::wait_for_next() {
+  timer_.expires_at(timed_.begin()->first);  // cancels the wait for a later one
+  timer_.async_wait([this](boost::system::error_code ec) {
+    if (ec || stopped_) return;  // cancelled for a sooner event (or the service is stopping)
+    send_due();
+    if (!timed_.empty()) wait_for_next();
   });
 }
 

@@ -67,7 +67,7 @@ class Utterances {
   void report_heard(UtteranceId id, double position, ServerTime now);
 
   // The service is stopping: events still waiting for their time are not sent.
-  void stop() { stopped_ = true; }
+  void stop();
 
  private:
   // The utterance an event is about, kept apart from its record: the record may be
@@ -78,11 +78,23 @@ class Utterances {
   };
   enum class Audience { owner_and_subscribers, subscribers, word_subscribers };
   void send_at(ServerTime at, const EventAddress& to, v1::UtteranceEvent event);
+  void send_due();
+  void wait_for_next();
   void send(const EventAddress& to, v1::UtteranceEvent event, Audience audience);
+
+  struct Timed {
+    EventAddress to;
+    v1::UtteranceEvent event;
+  };
 
   boost::asio::io_context& io_;
   Clients& clients_;
   std::map<UtteranceId, Utterance> utterances_;
+  // Events waiting for their time, in time order and, at one time, in the order they were
+  // given (one utterance's end and the next one's start share an instant): one timer for
+  // all, since timers of equal expiry fire in no set order.
+  std::multimap<ServerTime, Timed> timed_;
+  boost::asio::steady_timer timer_;
   bool stopped_ = false;
 };
 
