@@ -219,7 +219,8 @@ TEST_CASE("the Python client speaks through avspeechd and prints each phoneme wh
   REQUIRE(!spoken.empty());
   CHECK(spoken.front() == "f");
 
-  double previous_start = -1, previous_index = -1, max_late = 0, sum_late = 0, max_offset = 0, max_rtt = 0;
+  double previous_start = -1, previous_index = -1, max_late = 0, sum_late = 0, max_offset = 0, max_rtt = 0,
+         max_beyond_bound = -1e9;
   std::vector<double> lateness;
   for (const auto& line : phonemes) {
     INFO("line: " << line);
@@ -237,22 +238,28 @@ TEST_CASE("the Python client speaks through avspeechd and prints each phoneme wh
     max_late = std::max(max_late, late);
     sum_late += late;
     max_offset = std::max(max_offset, std::abs(number(line, "offset_ms")));
+    // The true offset is 0, so the estimate must lie within the bound it claims (printed to 1 us).
+    max_beyond_bound = std::max(max_beyond_bound, std::abs(number(line, "offset_ms")) - number(line, "error_bound_ms"));
     max_rtt = std::max(max_rtt, number(line, "rtt_ms"));
   }
   std::sort(lateness.begin(), lateness.end());
   const double median_late = lateness[lateness.size() / 2];
+  // Early phonemes may still carry a first exchange's round trip (3.3 ms under a sanitizer), so
+  // the worst one is held to the estimator's own bound, and the settled estimate to 1 ms.
+  CHECK(avspeech::test::below("Python client: worst phoneme's |clock offset| beyond its error bound", max_beyond_bound, 0.002, "ms"));
   // Printed at the moment, not in a burst at the end (loose: the VM may be busy).
-  CHECK(avspeech::test::below("Python client: |clock offset| on one machine, worst phoneme", max_offset, 1.0, "ms"));
   CHECK(avspeech::test::below("Python client: median lateness of a printed phoneme", median_late, 20.0, "ms"));
 
   const auto connected = lines_with(r.out, "\"event\":\"connected\"");
   REQUIRE(connected.size() == 1);
-  CHECK(avspeech::test::below("Python client: |clock offset| when connected", std::abs(number(connected[0], "offset_ms")), 1.0, "ms"));
+  CHECK(avspeech::test::below("Python client: |clock offset| beyond its error bound when connected",
+                              std::abs(number(connected[0], "offset_ms")) - number(connected[0], "error_bound_ms"), 0.002, "ms"));
   CHECK(number(connected[0], "error_bound_ms") >= 0);  // the engine's clock was ready before the speech
   CHECK(lines_with(r.out, "\"reason\":\"ANCHOR_STARTED\"").size() == 1);
   CHECK(lines_with(r.out, "\"reason\":\"ANCHOR_ENDED\"").size() == 1);
   const auto finished = lines_with(r.out, "\"event\":\"finished\"");
   REQUIRE(finished.size() == 1);
+  CHECK(avspeech::test::below("Python client: |clock offset| at the end", std::abs(number(finished[0], "offset_ms")), 1.0, "ms"));
 
   std::cout << "python client: " << phonemes.size() << " phonemes in " << chunks.size() << " timeline chunk(s); "
             << "clock offset " << number(finished[0], "offset_ms") << " ms (max |offset| " << max_offset
