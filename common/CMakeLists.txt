@@ -50,7 +50,7 @@ target_compile_definitions(avspeech_common PRIVATE
   AVSPEECH_INSTALLED_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/avspeech")
 
 # Command line + config file parsing, shared by avspeechd and avspeech-display.
-add_library(avspeech_options_file STATIC options_file.cpp)
+add_library(avspeech_options_file STATIC options_file.cpp secret_file.cpp)
 target_include_directories(avspeech_options_file PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_options_file PUBLIC Boost::program_options PRIVATE avspeech_warnings)
 

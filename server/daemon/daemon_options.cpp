@@ -12,6 +12,7 @@
 #include <boost/asio/ip/address.hpp>
 
 #include "common/options_file.hpp"
+#include "common/secret_file.hpp"
 
 namespace po = boost::program_options;
 
@@ -155,11 +156,11 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
     in_range("frame-timeout-ms", static_cast<std::size_t>(std::max(frame_timeout_ms, 0)), 100, 3'600'000);
     if (!token_file.empty()) {
       if (!o.service.token.empty()) throw po::error("give --token or --token-file, not both");
-      std::ifstream in(token_file);
-      if (!in || !std::getline(in, o.service.token)) throw po::error("--token-file: cannot read " + token_file);
-      while (!o.service.token.empty() && (o.service.token.back() == '\r' || o.service.token.back() == ' '))
-        o.service.token.pop_back();
-      if (o.service.token.empty()) throw po::error("--token-file: " + token_file + " holds no token");
+      try {
+        o.service.token = read_secret_file(token_file, "--token-file");
+      } catch (const std::runtime_error& e) {
+        throw po::error(e.what());
+      }
     }
     fleet::finish_fleet_options(argc, argv, o.fleet, mqtt_keepalive_s);
   } catch (const po::error& e) {
