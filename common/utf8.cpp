@@ -6,11 +6,15 @@
 namespace avspeech::utf8 {
 namespace {
 
-// Length of the sequence starting at text[i] if it is well formed, else 0.
-std::size_t sequence_length(std::string_view text, std::size_t i) {
+// Length of the sequence starting at text[i] if it is well formed, else 0; its code point in
+// `decoded` when one is given.
+std::size_t sequence_length(std::string_view text, std::size_t i, char32_t* decoded = nullptr) {
   const auto byte = [&](std::size_t k) { return static_cast<std::uint8_t>(text[k]); };
   const std::uint8_t lead = byte(i);
-  if (lead < 0x80) return 1;
+  if (lead < 0x80) {
+    if (decoded) *decoded = lead;
+    return 1;
+  }
   std::size_t length;
   std::uint32_t cp;
   if ((lead & 0xE0) == 0xC0) { length = 2; cp = lead & 0x1F; }
@@ -24,6 +28,7 @@ std::size_t sequence_length(std::string_view text, std::size_t i) {
   }
   static constexpr std::uint32_t kMinimum[] = {0, 0, 0x80, 0x800, 0x10000};
   if (cp < kMinimum[length] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
+  if (decoded) *decoded = cp;
   return length;
 }
 
@@ -81,6 +86,17 @@ std::string_view CodePointIndex::substr(std::size_t begin, std::size_t length) c
   const std::size_t first = std::min(begin, size());
   const std::size_t last = std::min(first + std::min(length, size()), size());
   return text_.substr(offsets_[first], offsets_[last] - offsets_[first]);
+}
+
+std::u32string decode(std::string_view text) {
+  std::u32string out;
+  for (std::size_t i = 0; i < text.size();) {
+    char32_t cp = 0;
+    const std::size_t n = sequence_length(text, i, &cp);
+    out.push_back(n == 0 ? static_cast<unsigned char>(text[i]) : cp);
+    i += n == 0 ? 1 : n;
+  }
+  return out;
 }
 
 }  // namespace avspeech::utf8

@@ -24,6 +24,9 @@ std::vector<std::string_view> code_points(std::string_view text);
 
 std::size_t count_code_points(std::string_view text);
 
+// The code points of valid UTF-8 (a malformed byte comes out as itself).
+std::u32string decode(std::string_view text);
+
 // Random access by code point into one text (built once, O(1) per lookup).
 class CodePointIndex {
  public:

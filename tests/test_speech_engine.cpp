@@ -6,8 +6,11 @@
 #include <functional>
 #include <future>
 #include <stdexcept>
+#include <string>
 #include <thread>
+#include <vector>
 
+#include "common/speech_engine/synthesis/marks_after_full_stops.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -314,4 +317,46 @@ TEST_CASE("a generated utterance at another sample rate is refused; a broken one
   CHECK(outcome.error.find("does not follow") != std::string::npos);
   CHECK(broken->received == 1000);  // the good first chunk was played
   CHECK(log == std::vector<std::string>{"broken started", "broken finished"});
+}
+
+TEST_CASE("a mark after a full stop is reported, where the sentence's sound ends") {
+  // eSpeak NG 1.51 drops these itself; speech-dispatcher puts its resume marks there.
+  SpeechRequest r;
+  r.ssml = true;
+  r.text = "<speak>Hello there.<mark name=\"after\"/> How are you. <mark name=\"spaced\"/>Fine? "
+           "<mark name=\"question\"/>Good.<mark name=\"end\"/></speak>";
+  const auto out = test::render(r);
+  REQUIRE(out.outcome.end == SynthesisOutcome::End::completed);
+  std::vector<std::string> names;
+  for (const auto& m : out.timeline.marks()) names.push_back(m.name);
+  CHECK(names == std::vector<std::string>{"after", "spaced", "question", "end"});
+  // Each one between the sentences it stands between, and the words keep their text.
+  std::string spoken;
+  for (const auto& w : out.timeline.words()) spoken += (spoken.empty() ? "" : " ") + w.text;
+  CHECK(spoken == "Hello there How are you Fine Good");
+  REQUIRE(out.timeline.marks().size() == 4);
+  const auto word_start = [&](const std::string& text) {
+    for (const auto& w : out.timeline.words())
+      if (w.text == text) return w.start;
+    return SampleIndex{-1};
+  };
+  CHECK(out.timeline.marks()[0].position > word_start("there"));
+  CHECK(out.timeline.marks()[0].position <= word_start("How"));
+  CHECK(out.timeline.marks()[1].position > word_start("you"));
+  CHECK(out.timeline.marks()[1].position <= word_start("Fine"));
+}
+
+TEST_CASE("marks move in front of a full stop, and nothing else moves") {
+  const auto moved = [](std::string_view s) { return marks_before_full_stops(s); };
+  CHECK(moved("One.<mark name=\"a\"/> Two.") == "One<mark name=\"a\"/>. Two.");
+  CHECK(moved("One. <mark name=\"a\"/><mark name=\"b\"/>Two.") == "One<mark name=\"a\"/><mark name=\"b\"/>. Two.");
+  CHECK(moved("Wait...<mark name=\"a\"/> now") == "Wait...<mark name=\"a\"/> now");  // kept there already
+  CHECK(moved("One? <mark name=\"a\"/>Two") == "One? <mark name=\"a\"/>Two");
+  CHECK(moved("<audio src=\"a.wav\"/>One.") == "<audio src=\"a.wav\"/>One.");  // a stop inside a tag
+  CHECK(moved("One. <marker/>Two") == "One. <marker/>Two");                    // not a mark
+  CHECK(moved("One.") == "One.");
+  CHECK(moved("One.<mark name=\"a\"/></speak>") == "One.<mark name=\"a\"/></speak>");  // kept at the end
+  CHECK(moved("One.<mark name=\"a\"/>") == "One.<mark name=\"a\"/>");
+  const std::string text = "<speak>A.<mark name=\"x\"/> B. <mark name=\"y\"/> C.</speak>";
+  CHECK(moved(text).size() == text.size());
 }

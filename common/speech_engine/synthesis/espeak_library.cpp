@@ -1,11 +1,14 @@
 #include "common/speech_engine/synthesis/espeak_library.hpp"
 
+#include "common/speech_engine/synthesis/marks_after_full_stops.hpp"
 #include "common/speech_engine/synthesis/voice_lookup.hpp"
+#include "common/utf8.hpp"
 
 #include <algorithm>
 #include <cstring>
 #include <optional>
 #include <stdexcept>
+#include <vector>
 
 #include <espeak-ng/espeak_ng.h>
 #include <espeak-ng/speak_lib.h>
@@ -164,7 +167,23 @@ const VoiceInfo& EspeakLibrary::configure(const SpeechRequest& request) {
   espeak_SetParameter(espeakRATE, rate, 0);
   espeak_SetParameter(espeakPITCH, request.pitch, 0);
   espeak_SetParameter(espeakVOLUME, request.volume, 0);
+  espeak_SetParameter(espeakRANGE, request.pitch_range, 0);
+  set_punctuation(request);
   return *voice;
+}
+
+void EspeakLibrary::set_punctuation(const SpeechRequest& request) {
+  if (request.punctuation == SpokenPunctuation::some) {
+    // eSpeak NG takes the list as wchar_t (UTF-32 here), zero-terminated.
+    const std::u32string wide = utf8::decode(request.punctuation_characters);
+    std::vector<wchar_t> list(wide.begin(), wide.end());
+    list.push_back(0);
+    espeak_SetPunctuationList(list.data());
+  }
+  const espeak_PUNCT_TYPE type = request.punctuation == SpokenPunctuation::all    ? espeakPUNCT_ALL
+                                 : request.punctuation == SpokenPunctuation::some ? espeakPUNCT_SOME
+                                                                                  : espeakPUNCT_NONE;
+  espeak_SetParameter(espeakPUNCTUATION, type, 0);
 }
 
 bool EspeakLibrary::synthesize(const std::string& text, bool ssml, EngineChunkHandler& handler) {
@@ -175,7 +194,8 @@ bool EspeakLibrary::synthesize(const std::string& text, bool ssml, EngineChunkHa
   espeak_ERROR result = EE_OK;
   {
     const HookedCall hooked(context);
-    result = espeak_Synth(text.c_str(), text.size() + 1, 0, POS_CHARACTER, 0, flags, nullptr, &context);
+    const std::string spoken = ssml ? marks_before_full_stops(text) : text;
+    result = espeak_Synth(spoken.c_str(), spoken.size() + 1, 0, POS_CHARACTER, 0, flags, nullptr, &context);
   }
   if (ssml) loaded_voice_ = nullptr;  // SSML <voice> elements may have changed the library's voice
   if (result != EE_OK && !context.cancelled) throw std::runtime_error("eSpeak NG synthesis failed");

@@ -75,6 +75,8 @@ class EspeakLibrary {
   bool synthesize(const std::string& text, bool ssml, EngineChunkHandler& handler);
 
  private:
+  void set_punctuation(const SpeechRequest& request);
+
   int sample_rate_ = 0;
   std::vector<VoiceInfo> voices_;
   const VoiceInfo* loaded_voice_ = nullptr;  // loading a voice re-reads its dictionary: only on change

@@ -268,6 +268,12 @@ void SpeechEngine::check_settings(const SpeechRequest& request) const {
   if (request.pitch < 0 || request.pitch > 100) throw std::invalid_argument("pitch must be 0..100");
   if (request.volume < 0 || request.volume > 200) throw std::invalid_argument("volume must be 0..200");
   if (request.rate_wpm <= 0) throw std::invalid_argument("rate must be positive");
+  if (request.pitch_range < 0 || request.pitch_range > 100) throw std::invalid_argument("pitch range must be 0..100");
+  if (request.punctuation_characters.size() > SpeechLimits::kMaxPunctuationBytes)
+    throw std::invalid_argument("punctuation characters are " + std::to_string(request.punctuation_characters.size()) +
+                                " bytes; the limit is " + std::to_string(SpeechLimits::kMaxPunctuationBytes));
+  if (utf8::first_invalid_byte(request.punctuation_characters))
+    throw std::invalid_argument("punctuation characters are not valid UTF-8");
 }
 
 UtteranceId SpeechEngine::submit(SpeechRequest request, std::shared_ptr<UtteranceConsumer> consumer) {

@@ -7,6 +7,9 @@
 
 namespace avspeech {
 
+// Which punctuation eSpeak NG speaks by name.
+enum class SpokenPunctuation : std::uint8_t { none, some, all };
+
 struct SpeechRequest {
   std::string text;      // UTF-8 plain text, or SSML when `ssml` is set
   bool ssml = false;
@@ -14,6 +17,9 @@ struct SpeechRequest {
   int rate_wpm = 175;    // capped to the range that keeps eSpeak NG's events exact
   int pitch = 50;        // 0..100
   int volume = 100;      // 0..200
+  int pitch_range = 50;  // 0..100
+  SpokenPunctuation punctuation = SpokenPunctuation::none;
+  std::string punctuation_characters;  // UTF-8; the ones spoken with SpokenPunctuation::some
 };
 
 enum class VoiceGender : std::uint8_t { unknown, male, female };
@@ -41,6 +47,7 @@ struct SpeechLimits {
   static constexpr int kMinRateWpm = 80;
   static constexpr int kMaxRateWpm = 449;  // from 450 wpm libsonic moves events off their audio
   std::size_t max_text_bytes = 1 << 20;
+  static constexpr std::size_t kMaxPunctuationBytes = 64;
 };
 
 }  // namespace avspeech
