@@ -505,3 +505,39 @@ TEST_CASE("Utterances: events of one instant go out in the order given, however 
     CHECK(sent[i].second == expected[i].second);
   }
 }
+
+TEST_CASE("Utterances: words and marks not yet reported go out before FINISHED, a mark on the last sample included") {
+  boost::asio::io_context io;
+  Clients clients;
+  FakeClientLink owner(1);
+  ServiceClient& client = admitted(clients, owner, v1::ROLE_CONTROL);
+  client.subscribed = true;
+  client.word_events = true;
+  Utterances utterances(io, clients);
+  Utterance& u = utterances.add(7, {7, 1}, 22050);
+  TimelineChunk chunk;
+  chunk.end = 22050;
+  chunk.final = true;
+  chunk.phonemes.push_back({});
+  chunk.phonemes.back().duration = 22050;
+  chunk.words.push_back({"hello", 0, 5, 1000, 8000});
+  chunk.words.push_back({"there", 6, 5, 11000, 9000});
+  chunk.marks.push_back({"middle", 11000});
+  chunk.marks.push_back({"end", 22050});  // after the last word, on the utterance's last sample
+  u.timeline.append(chunk);
+  utterances.started(7, server_now());
+  io.poll();
+  // Only the first word was seen heard by the time the end is read (a late poll, or a mark
+  // on the very last sample, which no reading before the end reaches).
+  utterances.report_heard(7, 5000, server_now());
+  utterances.end(7, v1::UtteranceEvent::FINISHED, server_now());
+  io.poll();
+  std::vector<std::string> sent;
+  for (const auto& m : owner.received)
+    if (m.has_utterance_event()) {
+      const auto& e = m.utterance_event();
+      sent.push_back(v1::UtteranceEvent::Kind_Name(e.kind()) + (e.word().empty() ? "" : " " + e.word()) +
+                     (e.mark().empty() ? "" : " " + e.mark()));
+    }
+  CHECK(sent == std::vector<std::string>{"STARTED", "WORD hello", "MARK middle", "WORD there", "MARK end", "FINISHED"});
+}

@@ -62,10 +62,16 @@ void Utterances::started(UtteranceId id, ServerTime at) {
 void Utterances::end(UtteranceId id, v1::UtteranceEvent::Kind kind, ServerTime at, const std::string& message) {
   auto it = utterances_.find(id);
   if (it == utterances_.end() || it->second.ended) return;
+  const EventAddress to{id, it->second.origin};
+  // Heard to its end: the words and marks not yet reported (a mark on its last sample, or all
+  // of them when the end is read late) go out at the same instant, before the end.
+  if (kind == v1::UtteranceEvent::FINISHED)
+    report_words_and_marks(it->second, std::nullopt,
+                           [&](v1::UtteranceEvent e, Audience audience) { send_at(at, to, std::move(e), audience); });
   v1::UtteranceEvent e;
   e.set_kind(kind);
   e.set_message(message);
-  send_at(at, {id, it->second.origin}, e);
+  send_at(at, to, e);
   if (at <= server_now()) {
     utterances_.erase(it);
     return;
@@ -81,39 +87,45 @@ void Utterances::report_heard(UtteranceId id, double position, ServerTime now) {
   Utterance* u = find(id);
   if (!u) return;
   const EventAddress to{u->id, u->origin};
+  report_words_and_marks(*u, position, [&](v1::UtteranceEvent e, Audience audience) {
+    e.set_server_time_ns(to_ns(now));
+    send(to, std::move(e), audience);
+  });
+}
+
+void Utterances::report_words_and_marks(Utterance& u, std::optional<double> position, const EmitEvent& emit) {
   const auto report = [&](v1::UtteranceEvent::Kind kind, const std::string& name, SampleIndex at) {
     v1::UtteranceEvent e;
     e.set_kind(kind);
     (kind == v1::UtteranceEvent::WORD ? e.mutable_word() : e.mutable_mark())->assign(name);
     e.set_position(at);
-    e.set_server_time_ns(to_ns(now));
-    send(to, e, kind == v1::UtteranceEvent::WORD ? Audience::word_subscribers : Audience::subscribers);
+    emit(std::move(e), kind == v1::UtteranceEvent::WORD ? Audience::word_subscribers : Audience::subscribers);
   };
-  const auto heard = [&](SampleIndex at) { return static_cast<double>(at) <= position; };
-  const auto& words = u->timeline.words();
-  const auto& marks = u->timeline.marks();
+  const auto heard = [&](SampleIndex at) { return !position || static_cast<double>(at) <= *position; };
+  const auto& words = u.timeline.words();
+  const auto& marks = u.timeline.marks();
   // Words and marks in text order, however many one call reaches: a mark sits on the sample
   // of the word that follows it, so at one sample the mark goes first.
   for (;;) {
-    const bool word_due = u->next_word < words.size() && heard(words[u->next_word].start);
-    const bool mark_due = u->next_mark < marks.size() && heard(marks[u->next_mark].position);
-    if (mark_due && (!word_due || marks[u->next_mark].position <= words[u->next_word].start)) {
-      report(v1::UtteranceEvent::MARK, marks[u->next_mark].name, marks[u->next_mark].position);
-      ++u->next_mark;
+    const bool word_due = u.next_word < words.size() && heard(words[u.next_word].start);
+    const bool mark_due = u.next_mark < marks.size() && heard(marks[u.next_mark].position);
+    if (mark_due && (!word_due || marks[u.next_mark].position <= words[u.next_word].start)) {
+      report(v1::UtteranceEvent::MARK, marks[u.next_mark].name, marks[u.next_mark].position);
+      ++u.next_mark;
     } else if (word_due) {
-      report(v1::UtteranceEvent::WORD, words[u->next_word].text, words[u->next_word].start);
-      ++u->next_word;
+      report(v1::UtteranceEvent::WORD, words[u.next_word].text, words[u.next_word].start);
+      ++u.next_word;
     } else {
       break;
     }
   }
 }
 
-void Utterances::send_at(ServerTime at, const EventAddress& to, v1::UtteranceEvent event) {
+void Utterances::send_at(ServerTime at, const EventAddress& to, v1::UtteranceEvent event, Audience audience) {
   if (stopped_) return;
   event.set_server_time_ns(to_ns(at));
   const bool sooner = timed_.empty() || at < timed_.begin()->first;
-  timed_.emplace(at, Timed{to, std::move(event)});  // after any of the same time
+  timed_.emplace(at, Timed{to, std::move(event), audience});  // after any of the same time
   send_due();
   if (sooner && !timed_.empty()) wait_for_next();
 }
@@ -122,7 +134,7 @@ void Utterances::send_due() {
   const ServerTime now = server_now();
   while (!timed_.empty() && timed_.begin()->first <= now) {
     auto due = timed_.extract(timed_.begin());
-    send(due.mapped().to, std::move(due.mapped().event), Audience::owner_and_subscribers);
+    send(due.mapped().to, std::move(due.mapped().event), due.mapped().audience);
   }
 }
 

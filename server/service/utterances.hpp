@@ -4,7 +4,9 @@
 // words and marks have been reported, and its events (docs/protocol.md section 8), sent to
 // the client that asked for it and to the subscribers, each when its sound is heard.
 #include <cstdint>
+#include <functional>
 #include <map>
+#include <optional>
 #include <string>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
@@ -57,7 +59,8 @@ class Utterances {
 
   // STARTED, sent when `at` (its first sample's DAC time) comes.
   void started(UtteranceId id, ServerTime at);
-  // Its one end event (FINISHED, CANCELLED or FAILED), sent when `at` comes. Displays keep
+  // Its one end event (FINISHED, CANCELLED or FAILED), sent when `at` comes; FINISHED after
+  // the words and marks not reported yet, at the same instant. Displays keep
   // their own copy of the timeline; the server forgets it once it is over, but not before
   // `at`, so that a display joining in the output latency before the end still gets the
   // timeline of what it is about to hear.
@@ -77,7 +80,12 @@ class Utterances {
     UtteranceOrigin origin;
   };
   enum class Audience { owner_and_subscribers, subscribers, word_subscribers };
-  void send_at(ServerTime at, const EventAddress& to, v1::UtteranceEvent event);
+  using EmitEvent = std::function<void(v1::UtteranceEvent, Audience)>;
+  // The WORD and MARK events of `u` heard by `position` (all that are left without one) and
+  // not reported yet, in text order, handed to `emit`.
+  void report_words_and_marks(Utterance& u, std::optional<double> position, const EmitEvent& emit);
+  void send_at(ServerTime at, const EventAddress& to, v1::UtteranceEvent event,
+               Audience audience = Audience::owner_and_subscribers);
   void send_due();
   void wait_for_next();
   void send(const EventAddress& to, v1::UtteranceEvent event, Audience audience);
@@ -85,6 +93,7 @@ class Utterances {
   struct Timed {
     EventAddress to;
     v1::UtteranceEvent event;
+    Audience audience;
   };
 
   boost::asio::io_context& io_;
