@@ -360,3 +360,27 @@ TEST_CASE("marks move in front of a full stop, and nothing else moves") {
   const std::string text = "<speak>A.<mark name=\"x\"/> B. <mark name=\"y\"/> C.</speak>";
   CHECK(moved(text).size() == text.size());
 }
+
+TEST_CASE("punctuation is spoken by name as asked: none, the characters listed, or all") {
+  const auto phonemes = [](SpokenPunctuation punctuation, const std::string& characters) {
+    SpeechRequest r;
+    r.text = "Wait, what? Yes: now.";
+    r.punctuation = punctuation;
+    r.punctuation_characters = characters;
+    const auto out = test::render(r);
+    REQUIRE(out.outcome.end == SynthesisOutcome::End::completed);
+    std::size_t sounding = 0;
+    for (const auto& p : out.timeline.phonemes()) sounding += p.is_pause() ? 0 : 1;
+    return sounding;
+  };
+  const std::size_t none = phonemes(SpokenPunctuation::none, "");
+  const std::size_t comma = phonemes(SpokenPunctuation::some, ",");
+  const std::size_t unused = phonemes(SpokenPunctuation::some, "@");
+  const std::size_t all = phonemes(SpokenPunctuation::all, "");
+  INFO("sounding phonemes: none " << none << ", some(,) " << comma << ", some(@) " << unused << ", all " << all);
+  CHECK(comma > none);   // "comma" said
+  CHECK(unused == none);  // no @ in the text
+  CHECK(all > comma);     // "question mark", "colon" and "full stop" too
+  // And the setting does not stay with the library for the next request.
+  CHECK(phonemes(SpokenPunctuation::none, "") == none);
+}
