@@ -138,7 +138,7 @@ endif()
 install(TARGETS avspeech-display RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT display)
 install(DIRECTORY proto/avspeech DESTINATION ${CMAKE_INSTALL_DATADIR}/avspeech/proto COMPONENT data
         FILES_MATCHING PATTERN "*.proto")
-install(FILES README.md docs/architecture.md docs/protocol.md docs/kiosk.md docs/fleet.md
+install(FILES README.md docs/architecture.md docs/protocol.md docs/kiosk.md docs/fleet.md docs/speech-dispatcher.md
         DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/avspeech-data COMPONENT data)
 # Configuration and units: a /usr install (the packages) puts them where Debian does,
 # /etc/avspeech and /lib/systemd, any other prefix (/usr/local, /opt/avspeech) below itself.
@@ -162,5 +162,9 @@ install(FILES deploy/avspeechd.conf DESTINATION \${avspeech_sysconf_dir}/avspeec
 install(FILES deploy/mosquitto/avspeech-fleet.conf deploy/mosquitto/avspeech-fleet.acl
         DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/avspeech-server/examples/mosquitto COMPONENT server)
 install(FILES deploy/avspeech-display.conf DESTINATION \${avspeech_sysconf_dir}/avspeech COMPONENT display)
+# speech-dispatcher reads a module's configuration from its modules/ directory, by the
+# module's name (sd_avspeech: avspeech.conf).
+install(FILES deploy/speechd/avspeech.conf DESTINATION \${avspeech_sysconf_dir}/speech-dispatcher/modules
+        COMPONENT speechd)
 add_subdirectory(deploy/systemd)
 include(deploy/debian/packages.cmake)

@@ -1,6 +1,7 @@
 add_subdirectory(core)
 add_subdirectory(net)
 add_subdirectory(cli)
+add_subdirectory(speechd)
 add_subdirectory(python)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/display/CMakeLists.txt)
   add_subdirectory(display)

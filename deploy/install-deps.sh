@@ -37,6 +37,9 @@ packages=(
   emscripten node-acorn binaryen chromium nodejs
   # packages: cpack's dpkg-shlibdeps, the install test's unit checks and maintainer scripts
   dpkg-dev systemd adduser
+  # the speech-dispatcher module's tests and benchmark: the real daemon, its clients (spd-say,
+  # python3-speechd) and its own eSpeak NG module to compare with
+  speech-dispatcher python3-speechd speech-dispatcher-espeak-ng
 )
 
 missing=()

@@ -51,6 +51,7 @@ target_compile_definitions(avspeech_test_main PUBLIC
   AVSPEECH_CLI="$<TARGET_FILE:avspeech>"
   AVSPEECH_DAEMON="$<TARGET_FILE:avspeechd>"
   AVSPEECH_DISPLAY="$<TARGET_FILE:avspeech-display>"
+  AVSPEECH_SPEECHD_MODULE="$<TARGET_FILE:sd_avspeech>"
   AVSPEECH_PYTHON_DIR="${PROJECT_SOURCE_DIR}/client/python"
   AVSPEECH_PYTHON_GENERATED="${CMAKE_BINARY_DIR}/client/python/generated"
   AVSPEECH_ENGINE_LIBRARY="$<TARGET_FILE:avspeech_engine_shared>"
@@ -60,6 +61,7 @@ target_compile_definitions(avspeech_test_main PUBLIC
 # regular expression on the #include lines, then the library).
 set(included_libraries
   "#include \"client/net/" avspeech_client
+  "#include \"client/speechd/" avspeech_speechd_module
   "#include \"client/core/" avspeech_client_core
   "#include \"common/speech_engine/(audio|playback)/" avspeech_playback
   "#include \"server/(net|service)/" avspeech_server
@@ -69,6 +71,7 @@ set(run_programs
   avspeechd "AVSPEECH_DAEMON|tests/support/server_process.hpp"
   avspeech "AVSPEECH_CLI"
   avspeech-display "AVSPEECH_DISPLAY"
+  sd_avspeech "AVSPEECH_SPEECHD_MODULE"
   avspeech_python_proto "AVSPEECH_PYTHON_GENERATED"
   avspeech_engine_shared "AVSPEECH_ENGINE_LIBRARY")
 

@@ -3,7 +3,8 @@
 # packages on this machine, systemd-analyze verifies the installed units, then the installed
 # server (as its system user, with its installed config) and a headless installed display
 # (with its installed config) follow one sentence spoken by the installed `avspeech say`, and
-# the installed Python client, on the installed display engine, hears one.
+# the installed Python client, on the installed display engine, hears one; a speech-dispatcher
+# on the system's configuration finds the installed output module and speaks through it.
 # Everything is purged at the end, whatever the outcome. Needs root and dpkg (else skipped).
 # Not for the sanitizer build (what we ship is the normal build): label "package".
 # ctest-labels: package
@@ -18,7 +19,7 @@ command -v cpack >/dev/null || skip "no cpack"
 
 build_dir=${AVSPEECH_BUILD_DIR:-$PWD}
 [ -f "$build_dir/CPackConfig.cmake" ] || fail "$build_dir has no CPackConfig.cmake (not a configured build directory)"
-packages=(avspeech-cli avspeech-display avspeech-server avspeech-data)
+packages=(avspeech-speechd avspeech-cli avspeech-display avspeech-server avspeech-data)
 # Marks packages this test installed, so a run killed half-way is cleaned up by the next.
 marker=/var/lib/avspeech-package-test.installed
 
@@ -73,12 +74,15 @@ for path in /usr/bin/avspeechd /usr/bin/avspeech-display /usr/bin/avspeech \
             /usr/share/avspeech/python/avspeech_display.py \
             /etc/avspeech/avspeechd.conf /etc/avspeech/avspeech-display.conf \
             /lib/systemd/system/avspeechd.service /lib/systemd/system/avspeech-display.service \
-            /lib/systemd/user/avspeech-display.service; do
+            /lib/systemd/user/avspeech-display.service \
+            /usr/lib/speech-dispatcher-modules/sd_avspeech /etc/speech-dispatcher/modules/avspeech.conf; do
   [ -e "$path" ] || fail "$path was not installed"
 done
 dpkg-query -W -f='${Conffiles}\n' avspeech-server | grep -q /etc/avspeech/avspeechd.conf || fail "avspeechd.conf is no conffile"
 dpkg-query -W -f='${Conffiles}\n' avspeech-display | grep -q /etc/avspeech/avspeech-display.conf ||
   fail "avspeech-display.conf is no conffile"
+dpkg-query -W -f='${Conffiles}\n' avspeech-speechd | grep -q /etc/speech-dispatcher/modules/avspeech.conf ||
+  fail "the module's avspeech.conf is no conffile"
 id -nG avspeech | grep -qw audio || fail "the system user avspeech is not in the audio group"
 echo "installed; user avspeech: $(id avspeech)"
 
@@ -139,10 +143,35 @@ heard=$(grep -c '"event":"phoneme"' "$work/python.jsonl" || true)
 echo "python client: $heard phonemes heard through $engine"
 [ "$heard" -ge 10 ] || { cat "$work/python.jsonl"; fail "the installed Python client heard too few phonemes"; }
 
+echo "== speech-dispatcher finds the installed module by itself and speaks through it"
+# The system's configuration (no AddModule line: modules are detected), copied only to point
+# the module at this test's server; a speech-dispatcher of its own, on its own socket.
+if command -v speech-dispatcher >/dev/null && command -v spd-say >/dev/null; then
+  cp -r /etc/speech-dispatcher "$work/speechd"
+  sed -i "s/^server = .*/server = $address/" "$work/speechd/modules/avspeech.conf"
+  grep -q "^server = $address" "$work/speechd/modules/avspeech.conf" || fail "the installed avspeech.conf has no server line"
+  mkdir "$work/speechd-log"
+  speech-dispatcher --run-single --timeout 0 --communication-method unix_socket --socket-path "$work/speechd.sock" \
+    --config-dir "$work/speechd" --log-dir "$work/speechd-log" --pid-file "$work/speechd.pid" 2>"$work/speechd.err" &
+  pids+=($!)
+  for _ in $(seq 100); do [ -S "$work/speechd.sock" ] && break; sleep 0.1; done
+  export SPEECHD_ADDRESS="unix_socket:$work/speechd.sock"
+  spd-say -O >"$work/modules.txt" 2>&1 || true
+  grep -qx avspeech "$work/modules.txt" || { cat "$work/modules.txt" "$work/speechd.err"; fail "speech-dispatcher did not find sd_avspeech"; }
+  timeout 30 spd-say -w -o avspeech "The desktop speaks through the installed module." ||
+    { cat "$work/speechd-log"/*; fail "spd-say through the installed module failed"; }
+  grep -q "connected to" "$work/speechd-log/avspeech.log" || { cat "$work/speechd-log"/*; fail "the module did not reach avspeechd"; }
+  echo "speech-dispatcher lists: $(tr '\n' ' ' <"$work/modules.txt"); spd-say -w through avspeech: done"
+  unset SPEECHD_ADDRESS
+else
+  echo "no speech-dispatcher here: the module was installed, not run"
+fi
+
 echo "== purge"
 cleanup
 trap - EXIT
-for path in /usr/bin/avspeechd /etc/avspeech /usr/share/avspeech /lib/systemd/system/avspeechd.service; do
+for path in /usr/bin/avspeechd /etc/avspeech /usr/share/avspeech /lib/systemd/system/avspeechd.service \
+            /usr/lib/speech-dispatcher-modules/sd_avspeech /etc/speech-dispatcher/modules/avspeech.conf; do
   [ ! -e "$path" ] || fail "$path is still there after the purge"
 done
 ! getent passwd avspeech >/dev/null || fail "the user avspeech is still there after the purge"
