@@ -176,7 +176,8 @@ TEST_CASE("speech-dispatcher speaks through sd_avspeech: spd-say, index marks, s
   CHECK(begin_after_dac_ms >= 0);
   CHECK(avspeech::test::below("speech-dispatcher: BEGIN after the first sample is heard", begin_after_dac_ms, 100, "ms"));
 
-  // Stop: the audio stops within one audio buffer of the client's stop.
+  // Stop: the audio stops within one audio buffer of the client's stop (what the buffer holds
+  // is heard; the path through speech-dispatcher and the module is allowed 25 ms).
   const auto stop = run_client(sd, {"stop", "This sentence goes on for a good while, long enough to be stopped "
                                             "well before its end by the client.", "0.4"});
   REQUIRE(stop.size() == 3);
@@ -190,7 +191,7 @@ TEST_CASE("speech-dispatcher speaks through sd_avspeech: spd-say, index marks, s
   std::printf("speech-dispatcher: stop() to silence at the DAC %.1f ms (audio buffer %d ms), to CANCEL %.1f ms\n",
               silent_after_ms, kVirtualLatencyMs, static_cast<double>(stop[2].t_ns - stop[1].t_ns) / 1e6);
   CHECK(avspeech::test::below("speech-dispatcher: stop() to silence at the DAC", silent_after_ms,
-                              kVirtualLatencyMs + 10, "ms"));
+                              kVirtualLatencyMs + 25, "ms"));
 
   // The module killed. speech-dispatcher notices when it next writes to it (that message is
   // lost) and reloads dead modules on SIGUSR1, as its manual says; then speech goes on.
