@@ -271,6 +271,8 @@ TEST_CASE("queue, interrupt, pause, resume and stop, as the anchors tell") {
     v1::Request resume;
     resume.mutable_resume();
     control.await_answer(control.send(resume), 2s);
+    // At once, not only once the audio thread has played on (its anchor, below).
+    CHECK(control.await_answer(control.send(status), 2s).result().status().state() == v1::PLAYBACK_PLAYING);
     std::optional<v1::AudioAnchor> resumed;
     read_until(display, 3s, [&](const v1::Envelope& e) {
       if (is_anchor(e, u, v1::ANCHOR_RESUMED)) resumed = e.anchor();
