@@ -11,15 +11,19 @@ void check_topic_level(std::string_view name, std::string_view what) {
                                 "\" cannot be an MQTT topic level (no '/', '+', '#')");
 }
 
-FleetTopics::FleetTopics(std::string prefix) : prefix_(std::move(prefix)) {
-  // The prefix may have several levels ("site/avspeech"), each a valid level.
-  std::string_view rest = prefix_;
+void check_topic_prefix(std::string_view prefix, std::string_view what) {
+  // Several levels ("site/avspeech"), each a valid level.
+  const std::string level_name = std::string(what) + "'s level";
   for (;;) {
-    const auto slash = rest.find('/');
-    check_topic_level(rest.substr(0, slash), "the MQTT topic prefix's level");
+    const auto slash = prefix.find('/');
+    check_topic_level(prefix.substr(0, slash), level_name);
     if (slash == std::string_view::npos) break;
-    rest = rest.substr(slash + 1);
+    prefix = prefix.substr(slash + 1);
   }
+}
+
+FleetTopics::FleetTopics(std::string prefix) : prefix_(std::move(prefix)) {
+  check_topic_prefix(prefix_, "the MQTT topic prefix");
 }
 
 std::string FleetTopics::kiosk_command(std::string_view kiosk) const {
@@ -33,5 +37,8 @@ std::string FleetTopics::status(std::string_view kiosk) const { return prefix_ +
 std::string FleetTopics::all_statuses() const { return prefix_ + "/kiosk/+/status"; }
 std::string FleetTopics::events(std::string_view kiosk) const { return prefix_ + "/kiosk/" + std::string(kiosk) + "/events"; }
 std::string FleetTopics::all_events() const { return prefix_ + "/kiosk/+/events"; }
+std::string FleetTopics::home_assistant(std::string_view kiosk, std::string_view leaf) const {
+  return prefix_ + "/kiosk/" + std::string(kiosk) + "/ha/" + std::string(leaf);
+}
 
 }  // namespace avspeech::mqtt

@@ -7,6 +7,8 @@
 //   P/fleet/command     commands for every kiosk
 //   P/kiosk/K/status    retained status; the broker's last will sets it offline
 //   P/kiosk/K/events    results, errors and utterance events, with the command's id
+//   P/kiosk/K/ha/...    Home Assistant's plain-payload commands and the current word, with
+//                       mqtt-ha-discovery (server/fleet/home_assistant_discovery.hpp)
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,6 +28,8 @@ class FleetTopics {
   std::string all_statuses() const;  // a subscription pattern: every kiosk's status
   std::string events(std::string_view kiosk) const;
   std::string all_events() const;    // every kiosk's events
+  // P/kiosk/K/ha/LEAF: a topic of the kiosk's Home Assistant entities ("say", "word", ...).
+  std::string home_assistant(std::string_view kiosk, std::string_view leaf) const;
 
   const std::string& prefix() const { return prefix_; }
 
@@ -35,5 +39,7 @@ class FleetTopics {
 
 // Throws std::invalid_argument naming `what` when `name` cannot be one topic level.
 void check_topic_level(std::string_view name, std::string_view what);
+// The same for a prefix of one or more levels ("avspeech", "site/avspeech").
+void check_topic_prefix(std::string_view prefix, std::string_view what);
 
 }  // namespace avspeech::mqtt
