@@ -44,8 +44,12 @@ target_link_libraries(avspeech_web PUBLIC avspeech_server PRIVATE avspeech_warni
 target_compile_definitions(avspeech_web PRIVATE AVSPEECH_BUILD_WEB_DIR="${CMAKE_BINARY_DIR}/web")
 
 # Fleet control: the MQTT bridge, a control client inside avspeechd.
-add_library(avspeech_fleet STATIC fleet/command_decoder.cpp fleet/fleet_bridge.cpp fleet/fleet_options.cpp fleet/seen_commands.cpp)
+# With mqtt-ha-discovery, also a device of Home Assistant's MQTT discovery (its configs are
+# JSON made with nlohmann-json).
+add_library(avspeech_fleet STATIC fleet/command_decoder.cpp fleet/fleet_bridge.cpp fleet/fleet_options.cpp
+  fleet/home_assistant_discovery.cpp fleet/seen_commands.cpp)
 target_include_directories(avspeech_fleet PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeech_fleet PUBLIC avspeech_server avspeech_mqtt Boost::program_options PRIVATE avspeech_warnings)
+target_link_libraries(avspeech_fleet PUBLIC avspeech_server avspeech_mqtt Boost::program_options
+  PRIVATE nlohmann_json::nlohmann_json avspeech_warnings)
 
 add_subdirectory(daemon)
