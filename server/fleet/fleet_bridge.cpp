@@ -25,6 +25,9 @@ google::protobuf::Timestamp to_timestamp(std::chrono::system_clock::time_point t
       std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count());
 }
 
+constexpr char kRetainedRefusal[] =
+    "retained commands are not run; publish commands without the retain flag";
+
 // Text from the broker (topics, ids, messages) goes into the log escaped and cut short.
 std::string log_text(std::string_view text) { return printable(text, 200); }
 
@@ -47,6 +50,8 @@ FleetBridge::FleetBridge(asio::io_context& io, ClientHandler& service, const mqt
   command_topics_.push_back(topics_.kiosk_command(options_.kiosk));
   for (const auto& group : options_.groups) command_topics_.push_back(topics_.group_command(group));
   command_topics_.push_back(topics_.fleet_command());
+  if (options_.home_assistant_discovery)
+    home_assistant_.emplace(options_.home_assistant_prefix, topics_, options_.kiosk, version_);
 
   mqtt::ConnectionOptions c;
   c.broker = mqtt::parse_broker_url(options_.broker_url);
@@ -98,11 +103,17 @@ void FleetBridge::stop(std::chrono::milliseconds grace) {
 
 void FleetBridge::on_connected() {
   for (const auto& topic : command_topics_) connection_->subscribe(topic, kCommandQos);
+  if (home_assistant_) {
+    for (const auto& [topic, action] : home_assistant_->command_topics()) connection_->subscribe(topic, kCommandQos);
+    // Home Assistant says "online" here when it (re)starts: the configs go out again then.
+    connection_->subscribe(home_assistant_->birth_topic(), kCommandQos);
+  }
   asio::post(io_, [this, alive = alive_] {
     if (!*alive) return;
     log_.info("fleet: connected to " + broker_url_ + "; taking commands on " + std::to_string(command_topics_.size()) +
               " topics");
     request_status();
+    publish_discovery();
   });
 }
 
@@ -116,7 +127,7 @@ void FleetBridge::on_disconnected(const std::string& why, bool refused) {
 
 void FleetBridge::on_message(const mqtt::Message& message) {
   asio::post(io_, [this, alive = alive_, message] {
-    if (*alive && !closed_) on_command(message);
+    if (*alive && !closed_) on_broker_message(message);
   });
 }
 
@@ -124,6 +135,30 @@ void FleetBridge::on_message(const mqtt::Message& message) {
 
 bool FleetBridge::is_command_topic(const std::string& topic) const {
   return std::find(command_topics_.begin(), command_topics_.end(), topic) != command_topics_.end();
+}
+
+void FleetBridge::on_broker_message(const mqtt::Message& message) {
+  if (home_assistant_) {
+    if (message.topic == home_assistant_->birth_topic()) {
+      if (message.payload != home_assistant::kBirthPayload) return;  // "offline": its last will
+      log_.info("fleet: Home Assistant is online; publishing the discovery configs again");
+      publish_discovery();
+      request_status();  // and the state its new subscriptions read (retained, but fresh)
+      return;
+    }
+    if (const auto action = home_assistant_->action_of(message.topic)) return on_home_assistant_command(*action, message);
+  }
+  on_command(message);
+}
+
+void FleetBridge::on_home_assistant_command(home_assistant::Action action, const mqtt::Message& message) {
+  const std::string id = home_assistant::command_id(action);
+  if (message.retain) return publish_error(id, v1::ERROR_BAD_MESSAGE, kRetainedRefusal);
+  auto parsed = home_assistant::request_for(action, message.payload, options_.command_limits);
+  if (const auto* refused = std::get_if<Refusal>(&parsed)) return publish_refusal(*refused);
+  log_.peer("mqtt", LogLevel::info, "fleet: Home Assistant's " + id + " on " + log_text(message.topic));
+  // HA's payloads have no id to drop a redelivery by: a QoS 1 repeat runs again.
+  submit(std::get<v1::Request>(std::move(parsed)), {id, false});
 }
 
 void FleetBridge::on_command(const mqtt::Message& message) {
@@ -134,7 +169,7 @@ void FleetBridge::on_command(const mqtt::Message& message) {
   }
   if (message.retain) {
     // A retained command would run again at every reconnect, long after it was meant.
-    publish_error("", v1::ERROR_BAD_MESSAGE, "retained commands are not run; publish commands without the retain flag");
+    publish_error("", v1::ERROR_BAD_MESSAGE, kRetainedRefusal);
     return;
   }
   auto parsed = parse_command(message.payload, options_.command_limits);
@@ -231,6 +266,7 @@ void FleetBridge::on_error(const v1::Error& error) {
 void FleetBridge::on_utterance_event(const v1::UtteranceEvent& e) {
   const auto it = utterances_.find(e.utterance());
   const Origin origin = it != utterances_.end() ? it->second : Origin{};
+  if (home_assistant_) publish_word(e);  // every utterance's, whoever asked for it
   if (e.kind() == v1::UtteranceEvent::WORD && !origin.words) return;
   v1::FleetEvent event;
   event.set_command_id(origin.command_id);
@@ -272,6 +308,28 @@ void FleetBridge::publish_status(const v1::Status& status) {
   *s.mutable_status() = status;
   *s.mutable_updated() = to_timestamp(clocks_().wall);
   connection_->publish(topics_.status(options_.kiosk), to_json_text(s, true), kStatusQos, true);
+}
+
+void FleetBridge::publish_discovery() {
+  if (!home_assistant_) return;
+  const auto configs = home_assistant_->configs();
+  std::size_t published = 0;
+  for (const auto& config : configs) published += connection_->publish(config.topic, config.payload, kStatusQos, true);
+  log_.info("fleet: published " + std::to_string(published) + " of " + std::to_string(configs.size()) +
+            " Home Assistant discovery configs (node \"" + home_assistant_->node() + "\", under \"" +
+            options_.home_assistant_prefix + "/\")");
+}
+
+void FleetBridge::publish_word(const v1::UtteranceEvent& e) {
+  const std::string& topic = home_assistant_->word_topic();
+  if (e.kind() == v1::UtteranceEvent::WORD) {
+    word_utterance_ = e.utterance();
+    connection_->publish(topic, e.word(), kWordQos, false);
+  } else if (ends_utterance(e.kind()) && e.utterance() == word_utterance_) {
+    // At least once: a lost clear would leave the utterance's last word standing.
+    word_utterance_ = 0;
+    connection_->publish(topic, "", kEventQos, false);
+  }
 }
 
 std::string FleetBridge::offline_status() const {

@@ -3,7 +3,10 @@
 // the server, takes its requests from MQTT command topics (this kiosk's, its groups', the
 // fleet's) and publishes the answers, the utterance events and a retained status. It speaks
 // to the service through the same ClientLink interface as a TCP client, so a fleet command
-// is checked, queued and answered exactly like a script's (docs/fleet.md).
+// is checked, queued and answered exactly like a script's (docs/fleet.md). With
+// mqtt-ha-discovery it is also a device of Home Assistant's MQTT discovery: it publishes
+// the configs (home_assistant_discovery.hpp) and turns Home Assistant's plain payloads into
+// the same requests.
 //
 // Threads: libmosquitto's own thread hands messages over by asio::post; everything else
 // runs on the network thread, as the service does.
@@ -26,6 +29,7 @@
 #include "common/time.hpp"
 #include "server/fleet/command_decoder.hpp"
 #include "server/fleet/fleet_options.hpp"
+#include "server/fleet/home_assistant_discovery.hpp"
 #include "server/fleet/seen_commands.hpp"
 #include "server/net/client_link.hpp"
 
@@ -69,7 +73,9 @@ class FleetBridge final : public ClientLink, private mqtt::Connection::Handler {
   void on_disconnected(const std::string& why, bool refused) override;
   void on_message(const mqtt::Message& message) override;
 
+  void on_broker_message(const mqtt::Message& message);
   void on_command(const mqtt::Message& message);
+  void on_home_assistant_command(home_assistant::Action action, const mqtt::Message& message);
   bool is_command_topic(const std::string& topic) const;
   void submit(v1::Request request, Origin origin);
   void request_status();
@@ -83,6 +89,8 @@ class FleetBridge final : public ClientLink, private mqtt::Connection::Handler {
   void publish_refusal(const Refusal& refusal);
   void publish_status(const v1::Status& status);
   std::string offline_status() const;
+  void publish_discovery();
+  void publish_word(const v1::UtteranceEvent& event);
 
   boost::asio::io_context& io_;
   ClientHandler& service_;
@@ -93,6 +101,7 @@ class FleetBridge final : public ClientLink, private mqtt::Connection::Handler {
   ClockSource clocks_;
   mqtt::FleetTopics topics_;
   std::vector<std::string> command_topics_;
+  std::optional<home_assistant::Discovery> home_assistant_;  // with mqtt-ha-discovery
   std::unique_ptr<mqtt::Connection> connection_;
   // Set by the destructor before the connection goes: handlers posted by libmosquitto's
   // thread that run later do nothing.
@@ -106,6 +115,7 @@ class FleetBridge final : public ClientLink, private mqtt::Connection::Handler {
   std::map<UtteranceId, Origin> utterances_;      // queued or playing
   std::uint64_t status_request_ = 0;              // the GetStatus in flight, if any
   bool status_wanted_ = false;                    // another one is due once it is answered
+  UtteranceId word_utterance_ = 0;                // whose word Home Assistant shows: cleared at its end
 };
 
 }  // namespace avspeech::fleet

@@ -50,7 +50,12 @@ void add_fleet_options(po::options_description& d, FleetOptions& o, int& keepali
       ("mqtt-cert-file", po::value(&o.cert_file), "mqtts: this kiosk's client certificate (PEM)")
       ("mqtt-key-file", po::value(&o.key_file), "mqtts: the client certificate's key (PEM)")
       ("mqtt-keepalive-s", po::value(&keepalive_s)->default_value(static_cast<int>(o.keepalive.count())),
-       "MQTT keepalive: the broker declares the kiosk gone (its last will) after 1.5 times this");
+       "MQTT keepalive: the broker declares the kiosk gone (its last will) after 1.5 times this")
+      ("mqtt-ha-discovery", po::value(&o.home_assistant_discovery)->default_value(false)->implicit_value(true),
+       "publish Home Assistant MQTT discovery configs: the kiosk appears there as a device that speaks, shows its "
+       "state and word, changes its expression and stops (docs/fleet.md)")
+      ("mqtt-ha-discovery-prefix", po::value(&o.home_assistant_prefix)->default_value(o.home_assistant_prefix),
+       "Home Assistant's discovery prefix (its MQTT integration's setting); its birth message is PREFIX/status");
 }
 
 void finish_fleet_options(int argc, char** argv, FleetOptions& o, int keepalive_s) {
@@ -68,6 +73,7 @@ void finish_fleet_options(int argc, char** argv, FleetOptions& o, int keepalive_
     mqtt::check_topic_level(o.kiosk, "mqtt-kiosk");
     for (const auto& g : o.groups) mqtt::check_topic_level(g, "mqtt-group");
     (void)mqtt::FleetTopics(o.topic_prefix);
+    mqtt::check_topic_prefix(o.home_assistant_prefix, "mqtt-ha-discovery-prefix");
   } catch (const std::invalid_argument& e) {
     throw po::error(e.what());
   }

@@ -25,6 +25,10 @@ struct FleetOptions {
   std::size_t remembered_commands = 4096;            // ids kept to drop redelivered commands
   std::size_t remembered_command_bytes = 1 << 20;    //   and their bytes, at most
   CommandLimits command_limits;                      // a command's bytes, its id's bytes
+  // Home Assistant's MQTT discovery (docs/fleet.md, "Home Assistant"): retained configs
+  // under this prefix make the kiosk a device there, commanded on P/kiosk/K/ha/...
+  bool home_assistant_discovery = false;
+  std::string home_assistant_prefix = "homeassistant";
 
   bool enabled() const { return !broker_url.empty(); }
 };
