@@ -31,6 +31,7 @@
 using namespace avspeech;
 using test::kiosk_arguments;
 using test::MosquittoBroker;
+using test::PasswordFile;
 using test::ServerProcess;
 using Clock = std::chrono::steady_clock;
 
@@ -488,34 +489,6 @@ TEST_CASE("command ids are bounded: a huge id is refused, and huge ids do not pi
 }
 
 namespace {
-
-// A password file made as docs/fleet.md says, with mosquitto_passwd, in a directory of its own.
-class PasswordFile {
- public:
-  explicit PasswordFile(const std::vector<MosquittoBroker::User>& users) {
-    char pattern[] = "/tmp/avspeech-passwd-XXXXXX";
-    REQUIRE(mkdtemp(pattern));
-    dir_ = pattern;
-    bool first = true;
-    for (const auto& u : users) {  // -c: a new file, for the first user
-      REQUIRE(test::run_command("mosquitto_passwd " + std::string(first ? "-c " : "") + "-b " + path() + " '" + u.name +
-                                "' '" + u.password + "' 2>&1")
-                  .status == 0);
-      first = false;
-    }
-  }
-  ~PasswordFile() { std::filesystem::remove_all(dir_); }
-  std::string path() const { return dir_ + "/passwd"; }
-  // A file holding one password, as mqtt-password-file and avspeech fleet --password-file read it.
-  std::string secret(const std::string& name, const std::string& password) const {
-    const std::string file = dir_ + "/" + name + ".secret";
-    std::ofstream(file) << password << "\n";
-    return file;
-  }
-
- private:
-  std::string dir_;
-};
 
 bool connects(const MosquittoBroker& broker, const std::string& user, const std::string& password) {
   mqtt::MosquittoLibrary library;

@@ -127,6 +127,31 @@ void MosquittoBroker::stop() {
   pid_ = -1;
 }
 
+PasswordFile::PasswordFile(const std::vector<MosquittoBroker::User>& users) {
+  char pattern[] = "/tmp/avspeech-passwd-XXXXXX";
+  if (!mkdtemp(pattern)) throw std::runtime_error("mkdtemp failed");
+  dir_ = pattern;
+  bool first = true;
+  for (const auto& u : users) {  // -c: a new file, for the first user
+    if (run_command("mosquitto_passwd " + std::string(first ? "-c " : "") + "-b " + path() + " '" + u.name + "' '" +
+                    u.password + "' 2>&1")
+            .status != 0)
+      throw std::runtime_error("mosquitto_passwd failed for " + u.name);
+    first = false;
+  }
+}
+
+PasswordFile::~PasswordFile() {
+  std::error_code ignored;
+  std::filesystem::remove_all(dir_, ignored);
+}
+
+std::string PasswordFile::secret(const std::string& name, const std::string& password) const {
+  const std::string file = dir_ + "/" + name + ".secret";
+  std::ofstream(file) << password << "\n";
+  return file;
+}
+
 std::vector<std::string> kiosk_arguments(const MosquittoBroker& broker, const std::string& kiosk,
                                          std::vector<std::string> groups, std::vector<std::string> extra) {
   std::vector<std::string> args = {"--mqtt-broker", broker.url(), "--mqtt-kiosk", kiosk, "--mqtt-keepalive-s", "5"};

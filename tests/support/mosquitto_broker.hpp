@@ -49,6 +49,23 @@ class MosquittoBroker {
   std::optional<Tls> tls_;
 };
 
+// A password file made as docs/fleet.md says, with mosquitto_passwd, in a directory of its
+// own (removed with it), for MosquittoBroker::Access. Throws std::runtime_error when
+// mosquitto_passwd fails.
+class PasswordFile {
+ public:
+  explicit PasswordFile(const std::vector<MosquittoBroker::User>& users);
+  ~PasswordFile();
+  PasswordFile(const PasswordFile&) = delete;
+  PasswordFile& operator=(const PasswordFile&) = delete;
+  std::string path() const { return dir_ + "/passwd"; }
+  // A file holding one password, as mqtt-password-file and avspeech fleet --password-file read it.
+  std::string secret(const std::string& name, const std::string& password) const;
+
+ private:
+  std::string dir_;
+};
+
 // avspeechd's options for a kiosk of `broker`'s fleet named `kiosk`, in `groups`.
 std::vector<std::string> kiosk_arguments(const MosquittoBroker& broker, const std::string& kiosk,
                                          std::vector<std::string> groups = {}, std::vector<std::string> extra = {});
