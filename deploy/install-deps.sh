@@ -32,6 +32,10 @@ packages=(
   python3-protobuf sox netcat-openbsd gnuplot-nox util-linux clang libclang-rt-14-dev
   # fleet tests and benchmark: a real broker, its tools, and the Python client's MQTT library
   mosquitto mosquitto-clients python3-paho-mqtt
+  # Home Assistant discovery test (tests/test_home_assistant.cpp): its configs checked against
+  # a JSON schema of HA's documented fields, and its templates rendered with Jinja2, as HA
+  # renders them, by /usr/bin/python3 (tests/scripts/home_assistant_check.py)
+  python3-jsonschema python3-jinja2
   # the browser display: emscripten compiles its face to WebAssembly (its JS optimizer needs
   # Debian's acorn), chromium runs it in the tests and benchmark, node (with its npm) drives it
   emscripten node-acorn binaryen chromium nodejs
