@@ -27,7 +27,7 @@ if(EMSCRIPTEN)
 endif()
 
 # The rest of the shared code: protobuf conversions and files, framing, the face file,
-# data files, text helpers, logging, kernel receive stamps (and stamped_socket.hpp, those
+# data files, text helpers, secrets kept in files, logging, kernel receive stamps (and stamped_socket.hpp, those
 # stamps under a Boost.Beast stream, header-only: its users, the client's and the server's
 # WebSocket, link Boost::boost).
 add_library(avspeech_common STATIC
@@ -38,6 +38,7 @@ add_library(avspeech_common STATIC
   host_port.cpp
   log.cpp
   proto_json.cpp
+  secret_file.cpp
   socket_receive.cpp
   timeline_proto.cpp
   utf8.cpp
@@ -50,7 +51,7 @@ target_compile_definitions(avspeech_common PRIVATE
   AVSPEECH_INSTALLED_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/avspeech")
 
 # Command line + config file parsing, shared by avspeechd and avspeech-display.
-add_library(avspeech_options_file STATIC options_file.cpp secret_file.cpp)
+add_library(avspeech_options_file STATIC options_file.cpp)
 target_include_directories(avspeech_options_file PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_options_file PUBLIC Boost::program_options PRIVATE avspeech_warnings)
 

@@ -20,6 +20,7 @@
 #include "common/mqtt/fleet_topics.hpp"
 #include "common/mqtt/message_queue.hpp"
 #include "common/proto_json.hpp"
+#include "common/secret_file.hpp"
 
 namespace po = boost::program_options;
 using google::protobuf::util::TimeUtil;
@@ -65,14 +66,7 @@ void add_fleet_cli_options(po::options_description& d, FleetCliOptions& o) {
       ("wait", po::bool_switch(&o.wait), "say/calibrate: wait until every kiosk has finished speaking");
 }
 
-std::string read_password(const std::string& path) {
-  if (path.empty()) return "";
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read the password file " + path);
-  std::string secret;
-  std::getline(in, secret);
-  return secret;
-}
+std::string read_password(const std::string& path) { return path.empty() ? "" : read_secret_file(path, "the password file"); }
 
 std::string fresh_id() {
   std::random_device random;

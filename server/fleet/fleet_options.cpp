@@ -1,13 +1,12 @@
 #include "server/fleet/fleet_options.hpp"
 
-#include <fstream>
-#include <sstream>
 #include <string_view>
 
 #include <unistd.h>
 
 #include "common/mqtt/broker_address.hpp"
 #include "common/mqtt/fleet_topics.hpp"
+#include "common/secret_file.hpp"
 
 namespace po = boost::program_options;
 
@@ -19,16 +18,6 @@ std::string host_name() {
   if (gethostname(name, sizeof name - 1) != 0 || name[0] == 0) return "kiosk";
   std::string s(name);
   return s.substr(0, s.find('.'));  // "kiosk-3.example.org" -> "kiosk-3"
-}
-
-std::string read_secret(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw po::error("cannot read mqtt-password-file " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string secret = text.str();
-  while (!secret.empty() && (secret.back() == '\n' || secret.back() == '\r')) secret.pop_back();
-  return secret;
 }
 
 }  // namespace
@@ -77,7 +66,13 @@ void finish_fleet_options(int argc, char** argv, FleetOptions& o, int keepalive_
   } catch (const std::invalid_argument& e) {
     throw po::error(e.what());
   }
-  if (!o.password_file.empty()) o.password = read_secret(o.password_file);
+  if (!o.password_file.empty()) {
+    try {
+      o.password = read_secret_file(o.password_file, "mqtt-password-file");
+    } catch (const std::runtime_error& e) {
+      throw po::error(e.what());
+    }
+  }
   if (keepalive_s < 5 || keepalive_s > 3600) throw po::error("--mqtt-keepalive-s must be 5..3600");
   o.keepalive = std::chrono::seconds(keepalive_s);
   if ((o.cert_file.empty()) != (o.key_file.empty()))
