@@ -1,6 +1,7 @@
 #include "common/viseme_mapping.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <stdexcept>
 
@@ -68,6 +69,11 @@ VisemeMapping VisemeMapping::from_message(const v1::VisemeMapping& message) {
   }
   std::stable_sort(m.languages_.begin(), m.languages_.end(),
                    [](const auto& a, const auto& b) { return a.first.size() > b.first.size(); });
+  for (const auto& d : message.spelling_digraphs()) {
+    std::vector<std::string> groups(d.digraphs().begin(), d.digraphs().end());
+    std::stable_sort(groups.begin(), groups.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+    m.digraphs_.emplace_back(d.language(), std::move(groups));
+  }
   m.strip_.assign(message.strip().begin(), message.strip().end());
   m.ignore_.assign(message.ignore().begin(), message.ignore().end());
   m.first_share_ = message.first_share();
@@ -180,6 +186,32 @@ std::vector<VisemeSegment> VisemeMapping::stop_segments(const PhonemeSegment& ph
   std::vector<VisemeSegment> out{{shut, phoneme.start, closure, index}};
   if (closure < phoneme.duration) out.push_back({released, phoneme.start + closure, phoneme.duration - closure, index});
   return out;
+}
+
+std::size_t VisemeMapping::sounds_in_spelling(std::string_view word, std::string_view language) const {
+  const std::vector<std::string>* groups = nullptr;
+  for (const auto& [prefix, list] : digraphs_)
+    if (language_matches(prefix, language)) groups = &list;
+  std::string lower(word);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  std::size_t sounds = 0;
+  for (std::size_t i = 0; i < lower.size();) {
+    const auto c = static_cast<unsigned char>(lower[i]);
+    if ((c & 0xC0) == 0x80 || !(std::isalnum(c) || c >= 0x80)) {  // continuation bytes, apostrophes, hyphens
+      ++i;
+      continue;
+    }
+    std::size_t step = 1;
+    if (groups)
+      for (const auto& g : *groups)
+        if (lower.compare(i, g.size(), g) == 0) {
+          step = g.size();
+          break;
+        }
+    ++sounds;
+    i += step;
+  }
+  return std::max<std::size_t>(sounds, 1);
 }
 
 }  // namespace avspeech

@@ -53,6 +53,11 @@ class VisemeMapping {
   std::vector<VisemeSegment> segments(const PhonemeSegment& phoneme, std::uint32_t phoneme_index,
                                       const MappedPhoneme& mapped) const;
 
+  // How many sounds the spelling of `word` suggests in `language`: its letters, a digraph of
+  // the language ("th", "ee") counting as one; at least 1. For sharing out the sounds of
+  // words eSpeak NG speaks as one.
+  std::size_t sounds_in_spelling(std::string_view word, std::string_view language) const;
+
   double first_share() const { return first_share_; }
   const BoundaryTunables& boundaries() const { return boundaries_; }
 
@@ -76,6 +81,7 @@ class VisemeMapping {
   std::vector<std::string> ignore_;
   double first_share_ = 0;
   BoundaryTunables boundaries_;
+  std::vector<std::pair<std::string, std::vector<std::string>>> digraphs_;  // language prefix, longest first
   std::vector<Viseme> fallback_;
   std::size_t longest_key_ = 1;  // in bytes, bounds the decomposition search
 };

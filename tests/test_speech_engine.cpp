@@ -384,3 +384,28 @@ TEST_CASE("punctuation is spoken by name as asked: none, the characters listed, 
   // And the setting does not stay with the library for the next request.
   CHECK(phonemes(SpokenPunctuation::none, "") == none);
 }
+
+TEST_CASE("one word of the timeline per word of the text, where eSpeak NG speaks two as one") {
+  // eSpeak NG 1.51 gives one WORD event for "from the", "We shall" and "in the".
+  const auto r = test::render("We shall meet in the hall from the kiosk.");
+  REQUIRE(r.outcome.end == SynthesisOutcome::End::completed);
+  std::vector<std::string> texts;
+  for (const auto& w : r.timeline.words()) texts.push_back(w.text);
+  CHECK(texts == std::vector<std::string>{"We", "shall", "meet", "in", "the", "hall", "from", "the", "kiosk"});
+  // Each starts where one of its phonemes starts, and the words follow each other.
+  const auto& words = r.timeline.words();
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    INFO("word " << i << " " << words[i].text);
+    CHECK(words[i].duration > 0);
+    if (i > 0) CHECK(words[i].start >= words[i - 1].end());
+  }
+  const auto first_phoneme_of = [&](const WordSegment& w) -> std::string {
+    for (const auto& p : r.timeline.phonemes())
+      if (p.start == w.start) return p.ipa;
+    return "?";
+  };
+  // The second word of each merged pair starts at its own first sound.
+  CHECK(first_phoneme_of(words[1]) == "ʃ");   // shall
+  CHECK(first_phoneme_of(words[4]) == "ð");   // the (in the)
+  CHECK(first_phoneme_of(words[7]) == "ð");   // the (from the)
+}

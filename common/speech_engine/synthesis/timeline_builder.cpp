@@ -33,6 +33,8 @@ SampleIndex limit_by_straddling(const std::vector<Segment>& pending, SampleIndex
   return end;
 }
 
+bool is_space(std::string_view cp) { return cp == " " || cp == "\t" || cp == "\n" || cp == "\r" || cp == "\u00A0"; }
+
 bool is_sentence_end(std::string_view cp) {
   return cp == "." || cp == "!" || cp == "?" || cp == "\u3002" || cp == "\uFF01" || cp == "\uFF1F" ||
          cp == "\u061F" || cp == "\u037E" || cp == "\u2026";
@@ -158,8 +160,49 @@ void TimelineBuilder::close_word(SampleIndex end) {
   const OpenWord open = *open_word_;
   open_word_.reset();
   if (end <= open.start) return;
-  pending_.words.push_back({std::string(text_index_.substr(open.text_begin, open.text_length)), open.text_begin,
-                            open.text_length, open.start, end - open.start});
+  // The words of the text it covers (more than one where eSpeak NG spoke them as one).
+  struct Part {
+    std::uint32_t begin, length;
+    std::size_t sounds;
+  };
+  std::vector<Part> parts;
+  for (std::uint32_t i = open.text_begin, stop = open.text_begin + open.text_length; i < stop;) {
+    while (i < stop && is_space(text_index_.code_point(i))) ++i;
+    const std::uint32_t begin = i;
+    while (i < stop && !is_space(text_index_.code_point(i))) ++i;
+    if (i > begin)
+      parts.push_back({begin, i - begin, mapping_.sounds_in_spelling(text_index_.substr(begin, i - begin), language_)});
+  }
+  // Its sounding phonemes' starts: each word of the text starts at one, the sounds shared
+  // out by the words' spellings ("We shall": w iː | ʃ æ l).
+  std::vector<SampleIndex> starts;
+  for (const auto& p : pending_.phonemes)
+    if (!p.is_pause() && p.start >= open.start && p.start < end) starts.push_back(p.start);
+  if (open_phoneme_ && open_phoneme_->mapped.kind != MappedPhoneme::Kind::pause && open_phoneme_->start >= open.start &&
+      open_phoneme_->start < end)
+    starts.push_back(open_phoneme_->start);
+  if (parts.size() < 2 || starts.size() < parts.size()) {
+    pending_.words.push_back({std::string(text_index_.substr(open.text_begin, open.text_length)), open.text_begin,
+                              open.text_length, open.start, end - open.start});
+    return;
+  }
+  // Word k starts at phoneme first[k]: its rounded share of them, at least one per word.
+  std::size_t total = 0;
+  for (const auto& p : parts) total += p.sounds;
+  const std::size_t n = parts.size(), m = starts.size();
+  std::vector<std::size_t> first(n, 0);
+  std::size_t before = 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    before += parts[k - 1].sounds;
+    const std::size_t share = (2 * before * m + total) / (2 * total);
+    first[k] = std::clamp(share, first[k - 1] + 1, m - (n - k));
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const SampleIndex from = k == 0 ? open.start : starts[first[k]];
+    const SampleIndex to = k + 1 == n ? end : starts[first[k + 1]];
+    pending_.words.push_back({std::string(text_index_.substr(parts[k].begin, parts[k].length)), parts[k].begin,
+                              parts[k].length, from, to - from});
+  }
 }
 
 bool TimelineBuilder::is_question(std::uint32_t text_begin) const {
