@@ -175,7 +175,7 @@ endforeach()
 # test_home_assistant's is a guess from its 15 s in a RelWithDebInfo build.
 set(test_costs test_streams 96 test_bench_smoke 64 test_fleet 63 test_python_stream 53 test_say_stream 45
   test_hostile_clients 45 test_calibration 35 test_server 33 test_browser_page 32 test_lips_follow_sound 29
-  test_home_assistant 25 test_virtual_sink_clock 23 test_clock_estimator 21 test_display_model_wasm 21 test_package 22 test_web 21)
+  test_home_assistant 25 test_virtual_sink_clock 23 test_speechd_module 22 test_speech_dispatcher 14 test_clock_estimator 21 test_display_model_wasm 21 test_package 22 test_web 21)
 while(test_costs)
   list(POP_FRONT test_costs name cost)
   if(TEST ${name})
