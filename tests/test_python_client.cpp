@@ -350,6 +350,16 @@ try:
     speaker.speak("hello", voice="xx-nowhere")
 except av.ServerError as e:
     print("refused %s" % e)
+# events(timeout=0) reads the socket once: the STARTED that arrived meanwhile is there.
+polled = listener.speak("Polled.")
+import time
+time.sleep(1.0)
+kinds = [av.pb.UtteranceEvent.Kind.Name(e.kind) for e in listener.events(timeout=0, utterance=polled.utterance)]
+print("polled " + " ".join(kinds))
+try:
+    speaker.speak("A sentence that takes far longer than a tenth of a second.", wait=True, wait_timeout=0.1)
+except av.ProtocolError as e:
+    print("gave up: %s" % e)
 )";
   const fs::path out = dir.path / "speak.out", err = dir.path / "speak.err";
   const int status = wait_for(spawn({kPython, program.string(), AVSPEECH_PYTHON_DIR, AVSPEECH_PYTHON_GENERATED,
@@ -385,6 +395,8 @@ except av.ServerError as e:
   CHECK(printed.find("interrupted then FINISHED") != std::string::npos);
   CHECK(printed.find("refused") != std::string::npos);
   CHECK(printed.find("unknown voice") != std::string::npos);
+  CHECK(printed.find("polled STARTED") != std::string::npos);
+  CHECK(printed.find("did not end within 0.1 s") != std::string::npos);
 }
 
 TEST_CASE("the Python client reports the server's errors and exits non-zero") {

@@ -220,12 +220,13 @@ class Connection:
         return self._last_request_id
 
     def speak(self, text, wait=False, ssml=False, voice="", rate=None, pitch=None, volume=None, interrupt=False,
-              start_at_server_ns=None, timeout=5.0):
+              start_at_server_ns=None, timeout=5.0, wait_timeout=None):
         """Speaks `text` (SSML if `ssml`) as one utterance; the options are Speak's (rate in words
         per minute, pitch 0..100, volume 0..200, a voice name or language). Returns its
         SpeakAccepted (`utterance`, `queue_position`). With `wait`, returns the FINISHED event
         once the last sample has been heard instead, and raises UtteranceEnded if the utterance
-        is cancelled or fails. Raises ServerError if the server refuses. Events of other
+        is cancelled or fails, ProtocolError if it has not ended within `wait_timeout` seconds
+        (None: as long as it takes). Raises ServerError if the server refuses. Events of other
         utterances that arrive meanwhile are kept for events() and receive()."""
         options = dict(ssml=ssml, voice=voice, rate=rate, pitch=pitch, volume=volume, interrupt=interrupt,
                        start_at_server_ns=start_at_server_ns)
@@ -233,7 +234,13 @@ class Connection:
         accepted = self.ask(request, timeout).speak
         if not wait:
             return accepted
-        for event in self.events(utterance=accepted.utterance):
+        deadline = None if wait_timeout is None else time.monotonic() + wait_timeout
+        while True:
+            left = None if deadline is None else max(deadline - time.monotonic(), 0.0)
+            event = self._next_event(left, accepted.utterance)
+            if event is None:
+                raise ProtocolError("%s: utterance %d did not end within %.1f s" % (self.name, accepted.utterance,
+                                                                                   wait_timeout))
             if event.kind == pb.UtteranceEvent.FINISHED:
                 return event
             if event.kind in (pb.UtteranceEvent.CANCELLED, pb.UtteranceEvent.FAILED):
@@ -249,39 +256,40 @@ class Connection:
         """Yields the UtteranceEvents as they are heard, oldest first: this connection's own
         utterances' STARTED, FINISHED, CANCELLED and FAILED, and after subscribe() every
         utterance's, with MARK and (with words) WORD. With `utterance`, only that one's. Ends
-        when `timeout` seconds pass without one (None: it waits as long as the connection
-        lasts; a server that goes away raises ProtocolError). Everything else read meanwhile
-        is kept for receive()."""
-        kept = []
-        try:
-            while True:
-                event = self._next_event(timeout, utterance, kept)
-                if event is None:
-                    return
-                self._pending = kept + self._pending
-                kept = []
-                yield event
-        finally:
-            self._pending = kept + self._pending
-
-    def _next_event(self, timeout, utterance, kept):
-        """The next wanted UtteranceEvent within `timeout` s (None: no limit), or None; what is
-        not wanted goes to `kept`, what comes after it back to the pending messages."""
-        deadline = None if timeout is None else time.monotonic() + timeout
-        queue, self._pending = self._pending, []
+        when `timeout` seconds pass without one (0: what has arrived already, the socket read
+        once; None: it waits as long as the connection lasts; a server that goes away raises
+        ProtocolError). Everything else read meanwhile is kept for receive()."""
         while True:
-            while queue:
-                entry = queue.pop(0)
-                message = entry[1]
-                if message.WhichOneof("message") == "utterance_event" and (
-                        utterance is None or message.utterance_event.utterance == utterance):
-                    self._pending = queue + self._pending
-                    return message.utterance_event
-                kept.append(entry)
-            left = 1.0 if deadline is None else deadline - time.monotonic()
-            if left <= 0:
-                return None
-            queue = self._read(min(left, 1.0))
+            event = self._next_event(timeout, utterance)
+            if event is None:
+                return
+            yield event
+
+    def _next_event(self, timeout, utterance):
+        """The next wanted UtteranceEvent within `timeout` s (None: no limit), or None. The socket
+        is read at least once, however short the timeout; every other message stays pending, in
+        the order it came."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        skipped = []  # read, not wanted: back to the pending messages, before what follows them
+        try:
+            queue, self._pending = self._pending, []
+            read_once = False
+            while True:
+                for i, entry in enumerate(queue):
+                    message = entry[1]
+                    if message.WhichOneof("message") == "utterance_event" and (
+                            utterance is None or message.utterance_event.utterance == utterance):
+                        skipped += queue[:i]
+                        self._pending = queue[i + 1:] + self._pending
+                        return message.utterance_event
+                skipped += queue
+                left = 1.0 if deadline is None else deadline - time.monotonic()
+                if left <= 0 and read_once:
+                    return None
+                queue = self._read(min(max(left, 0.0), 1.0))
+                read_once = True
+        finally:
+            self._pending = skipped + self._pending
 
     def speak_stream(self, fragments, wait=True, **options):
         """Speaks an iterable of str or bytes fragments as one utterance (see StreamedSpeech, which
