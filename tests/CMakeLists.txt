@@ -174,8 +174,10 @@ endforeach()
 # (2026-12-24, docs/ci.md), the larger of its two runs for the browser and benchmark tests;
 # test_home_assistant's is a guess from its 15 s in a RelWithDebInfo build.
 set(test_costs test_streams 96 test_bench_smoke 64 test_fleet 63 test_python_stream 53 test_say_stream 45
-  test_hostile_clients 45 test_calibration 35 test_server 33 test_browser_page 32 test_lips_follow_sound 29
-  test_home_assistant 25 test_virtual_sink_clock 23 test_speechd_module 22 test_speech_dispatcher 14 test_clock_estimator 21 test_display_model_wasm 21 test_package 22 test_web 21)
+  test_hostile_clients 45 test_recorded_sessions 37 test_lips_follow_sound 36 test_server 36 test_calibration 35
+  test_voice_coverage 33 test_browser_page 32 test_web 26 test_home_assistant 22 test_python_client 24
+  test_virtual_sink_clock 23 test_speechd_module 22 test_clock_estimator 21 test_display_model_wasm 21 test_package 22
+  test_speech_dispatcher 14)
 while(test_costs)
   list(POP_FRONT test_costs name cost)
   if(TEST ${name})

@@ -39,9 +39,11 @@ target_link_libraries(avspeech_face_render
   PRIVATE avspeech_warnings)
 
 # The display's side of the display engine, without SDL: the speech state its two threads
-# share (a locked DisplayEngine, client/engine/) and its network link (a JsonLinesConnection
-# on a thread of its own, with the calibration clicks). What a frame shows is the engine's.
+# share (a locked DisplayEngine, client/engine/), its network link (a JsonLinesConnection
+# on a thread of its own, with the calibration clicks) and the pacing of its frames. What a
+# frame shows is the engine's.
 add_library(avspeech_display_core STATIC
+  frame_pacer.cpp
   server_link.cpp
   speech_state.cpp)
 target_include_directories(avspeech_display_core PUBLIC ${PROJECT_SOURCE_DIR})
@@ -56,7 +58,6 @@ add_executable(avspeech-display
   display_options.cpp
   frame_log.cpp
   frame_loop.cpp
-  frame_pacer.cpp
   key_controls.cpp
   screen.cpp
   snapshots.cpp

@@ -25,7 +25,7 @@ FrameLoop::FrameLoop(const DisplayOptions& o, const FaceLook& look, const FrameC
       screen_(screen),
       log_(log),
       start_(Clock::now()),
-      pacer_(o.fps, o.headless, o.simulate_stalls, o.seed, start_),
+      pacer_(o.fps, screen.vsync_paces_frames(), o.simulate_stalls, o.seed, start_),
       fps_(start_),
       latency_(o.display_latency_ms, static_cast<double>(pacer_.period().count()) / 1e6),
       keys_({.status = o.status, .captions = o.captions, .lipreading = o.lipreading}, o.calibrate),
@@ -66,6 +66,11 @@ bool FrameLoop::frame() {
   draw(shown);
   periodic_snapshots_.take(screen_, now, seconds);
   pacer_.wait();
+  if (pacer_.found_no_vsync() && !said_no_vsync_) {
+    said_no_vsync_ = true;
+    log_.warn("presenting a frame does not wait for the screen's refresh, though the renderer says it does; "
+              "frames are scheduled at 60 a second");
+  }
   return true;
 }
 

@@ -59,6 +59,7 @@ class FrameLoop {
   Logger& log_;
   const Clock::time_point start_;
   FramePacer pacer_;
+  bool said_no_vsync_ = false;
   FpsMeter fps_;
   DisplayLatency latency_;
   KeyControls keys_;

@@ -13,7 +13,12 @@ Screen::Screen(const DisplayOptions& o, const FaceLook& look, Logger& log) : hea
   Uint32 flags = SDL_WINDOW_RESIZABLE | SDL_WINDOW_ALLOW_HIGHDPI;
   if (o.fullscreen) flags |= SDL_WINDOW_FULLSCREEN_DESKTOP;
   window_ = sdl::create_window("avspeech", o.width, o.height, flags);
-  renderer_ = sdl::create_renderer(window_.get(), SDL_RENDERER_ACCELERATED | (o.fps == DisplayOptions::kScreenRefresh ? SDL_RENDERER_PRESENTVSYNC : 0));
+  const bool follow_refresh = o.fps == DisplayOptions::kScreenRefresh;
+  renderer_ = sdl::create_renderer(window_.get(), SDL_RENDERER_ACCELERATED | (follow_refresh ? SDL_RENDERER_PRESENTVSYNC : 0));
+  SDL_RendererInfo info{};
+  vsync_ = follow_refresh && SDL_GetRendererInfo(renderer_.get(), &info) == 0 && (info.flags & SDL_RENDERER_PRESENTVSYNC);
+  if (follow_refresh && !vsync_)
+    log.warn("the renderer cannot wait for the screen's refresh (no vsync); frames are scheduled at 60 a second");
   face_ = std::make_unique<RendererFace>(renderer_.get(), look);
   if (o.fullscreen) {
     SDL_ShowCursor(SDL_DISABLE);

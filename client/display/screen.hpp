@@ -20,6 +20,10 @@ class Screen {
   Screen(const DisplayOptions& o, const FaceLook& look, Logger& log);
 
   bool headless() const { return headless_; }
+  // Presenting a frame waits for the screen's refresh: a window whose renderer was asked for
+  // vsync (--fps left to follow the screen) and says it has it. The frame pacer checks that
+  // it really does.
+  bool vsync_paces_frames() const { return vsync_; }
 
   // Draws the face for `pose`, then `overlay(renderer, width, height)` over it if given, and
   // presents the frame.
@@ -32,6 +36,7 @@ class Screen {
 
  private:
   bool headless_;
+  bool vsync_ = false;
   std::unique_ptr<sdl::Context> video_;
   sdl::WindowPtr window_;
   sdl::RendererPtr renderer_;
