@@ -13,6 +13,7 @@
 #include "client/net/server_connection.hpp"
 #include "client/speechd/module_protocol.hpp"
 #include "client/speechd/voice_settings.hpp"
+#include "tests/support/bounds.hpp"
 #include "tests/support/piped_process.hpp"
 #include "tests/support/server_process.hpp"
 
@@ -320,11 +321,16 @@ TEST_CASE("avspeechd going away stops the message; the module reconnects and a m
   CHECK(m.next_line() == "202 OK RECEIVING MESSAGE");
   CHECK(m.next_line(6s) == "301 ERROR CANT SPEAK");
 
-  // A server that comes back within the timeout gets the waiting message.
+  // A server that comes back within the timeout gets the waiting message, at once: by now
+  // the link's backoff has grown to seconds, but a waiting message has it try every 200 ms.
   m.send(speak_block("<speak>Back again.</speak>"));
   CHECK(m.next_line() == "202 OK RECEIVING MESSAGE");
   server = std::make_unique<ServerProcess>(std::vector<std::string>{"--listen", address});
+  const auto back = std::chrono::steady_clock::now();
   CHECK(m.next_line(6s) == "200 OK SPEAKING");
+  CHECK(avspeech::test::below("speechd module: a waiting message spoken after avspeechd is back",
+                              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - back).count(),
+                              1000, "ms"));
   CHECK(Module::joined(m.lines_until("702 END")) == "701 BEGIN | 702 END");
   CHECK(m.quit() == 0);
 }

@@ -46,7 +46,15 @@ void AsyncLink::send(const v1::Envelope& message) {
   flush();
 }
 
+void AsyncLink::hurry() {
+  if (closed_ || !retry_waiting_) return;
+  if (backoff_) backoff_->reset();
+  retry_timer_.cancel();
+  connect();
+}
+
 void AsyncLink::connect() {
+  retry_waiting_ = false;
   const auto generation = ++generation_;
   listener_.on_connecting();
   HostPort address;
@@ -134,6 +142,7 @@ void AsyncLink::fail(const std::string& why) {
   std::optional<std::chrono::milliseconds> retry_in;
   if (backoff_ && !closed_) {
     retry_in = backoff_->next();
+    retry_waiting_ = true;
     retry_timer_.expires_after(*retry_in);
     const auto generation = generation_;
     retry_timer_.async_wait([this, generation](boost::system::error_code ec) {

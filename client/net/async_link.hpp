@@ -50,6 +50,9 @@ class AsyncLink : ProtocolClient::Listener {
 
   void start();
   void close();  // for good: no more handlers, no reconnection
+  // Something waits for the connection: a retry that waits for its time is made now, and the
+  // backoff starts again from its first wait. Nothing while connected or connecting.
+  void hurry();
 
   // Queued for this connection and written at once; dropped if it is lost before that
   // (a new connection starts with its hello).
@@ -118,6 +121,7 @@ class AsyncLink : ProtocolClient::Listener {
   bool write_pending_ = false;
   bool connected_ = false;
   bool closed_ = false;
+  bool retry_waiting_ = false;  // lost, and the retry timer runs
   std::optional<std::int64_t> armed_tick_ns_;  // what the clock timer waits for
   Received last_receive_;
   std::uint16_t local_port_ = 0;

@@ -10,6 +10,8 @@ namespace {
 
 // speech-dispatcher's own marks, where it can resume a paused message.
 constexpr std::string_view kResumableMark = "__spd_";
+// How often a message that waits for avspeechd has the link try again.
+constexpr std::chrono::milliseconds kHurryEvery{200};
 
 AsyncConnection::Options link_options(const ModuleOptions& o) {
   AsyncConnection::Options l;
@@ -27,7 +29,7 @@ OutputModule::OutputModule(asio::io_context& io, const ModuleOptions& options, W
                            Logger& log)
     : options_(options), write_(std::move(write)), quit_(std::move(quit)), log_(log),
       reader_(options.max_message_bytes), settings_(options_),
-      link_(io, link_options(options), static_cast<AsyncLink::Listener&>(*this)), deadline_(io) {}
+      link_(io, link_options(options), static_cast<AsyncLink::Listener&>(*this)), deadline_(io), hurry_timer_(io) {}
 
 OutputModule::~OutputModule() { link_.close(); }
 
@@ -43,6 +45,7 @@ void OutputModule::on_input_closed() {
   if (state_ == State::speaking) request_stop();
   link_.close();
   deadline_.cancel();
+  hurry_timer_.cancel();
 }
 
 // --- speech-dispatcher's commands ---------------------------------------------------------
@@ -81,7 +84,18 @@ void OutputModule::handle(SpeakCommand message) {
     if (!ec && (state_ == State::waiting || state_ == State::asking))
       cannot_speak("avspeechd at " + options_.server + " did not answer in time");
   });
-  if (link_.welcomed()) send_speak();
+  if (link_.welcomed()) return send_speak();
+  hurry_link();
+}
+
+void OutputModule::hurry_link() {
+  // The message waits for avspeechd: no backoff of seconds between tries while it does.
+  if (state_ != State::waiting || link_.welcomed()) return;
+  link_.hurry();
+  hurry_timer_.expires_after(kHurryEvery);
+  hurry_timer_.async_wait([this](boost::system::error_code ec) {
+    if (!ec) hurry_link();
+  });
 }
 
 void OutputModule::send_speak() {

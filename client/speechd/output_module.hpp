@@ -6,9 +6,10 @@
 //
 // One message at a time, as speech-dispatcher sends them. avspeechd is a control
 // connection (with the token) that reconnects by itself; a message that arrives while it
-// is away waits for it up to answer_timeout. PAUSE stops at the next index mark
-// speech-dispatcher placed ("__spd_..."), so that it can resume the message from there; STOP
-// stops at once. Everything runs on the io_context's thread.
+// is away waits for it up to answer_timeout, the link trying every 200 ms meanwhile (not
+// after the seconds its backoff has grown to). PAUSE stops at the next index mark
+// speech-dispatcher placed ("__spd_..."), so that it can resume the message from there;
+// STOP stops at once. Everything runs on the io_context's thread.
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -65,6 +66,7 @@ class OutputModule : AsyncLink::Listener {
   void handle(const UnknownCommand& unknown);
 
   void send_speak();
+  void hurry_link();
   void answer_init();
   void cannot_speak(const std::string& why);
   void request_stop();
@@ -86,6 +88,7 @@ class OutputModule : AsyncLink::Listener {
   VoiceSettings settings_;
   AsyncConnection link_;
   boost::asio::steady_timer deadline_;  // for the INIT or a message waiting on avspeechd
+  boost::asio::steady_timer hurry_timer_;  // while a message waits, the link tries often
 
   std::vector<v1::Voice> voices_;       // avspeechd's, as it last listed them
   std::uint64_t voices_request_ = 0;
