@@ -541,3 +541,29 @@ TEST_CASE("Utterances: words and marks not yet reported go out before FINISHED, 
     }
   CHECK(sent == std::vector<std::string>{"STARTED", "WORD hello", "MARK middle", "WORD there", "MARK end", "FINISHED"});
 }
+
+TEST_CASE("Utterances: a word on the first sample never goes out before STARTED") {
+  boost::asio::io_context io;
+  Clients clients;
+  FakeClientLink owner(1);
+  ServiceClient& client = admitted(clients, owner, v1::ROLE_CONTROL);
+  client.subscribed = true;
+  client.word_events = true;
+  Utterances utterances(io, clients);
+  Utterance& u = utterances.add(3, {3, 1}, 22050);
+  TimelineChunk chunk;
+  chunk.end = 22050;
+  chunk.final = true;
+  chunk.phonemes.push_back({});
+  chunk.phonemes.back().duration = 22050;
+  chunk.words.push_back({"Hello", 0, 5, 0, 8000});  // eSpeak NG's first word starts at sample 0
+  u.timeline.append(chunk);
+  // STARTED is due 20 ms from now; the clock's reading is already a fraction of a sample in.
+  utterances.started(3, server_now() + std::chrono::milliseconds(20));
+  utterances.report_heard(3, 0.5, server_now());
+  io.run_for(std::chrono::milliseconds(100));
+  std::vector<std::string> sent;
+  for (const auto& m : owner.received)
+    if (m.has_utterance_event()) sent.push_back(v1::UtteranceEvent::Kind_Name(m.utterance_event().kind()));
+  CHECK(sent == std::vector<std::string>{"STARTED", "WORD"});
+}

@@ -54,6 +54,7 @@ void Utterances::started(UtteranceId id, ServerTime at) {
   Utterance* u = find(id);
   if (!u || u->started) return;
   u->started = true;
+  u->started_at = at;
   v1::UtteranceEvent e;
   e.set_kind(v1::UtteranceEvent::STARTED);
   send_at(at, {u->id, u->origin}, e);
@@ -85,12 +86,13 @@ void Utterances::end(UtteranceId id, v1::UtteranceEvent::Kind kind, ServerTime a
 
 void Utterances::report_heard(UtteranceId id, double position, ServerTime now) {
   Utterance* u = find(id);
-  if (!u) return;
+  if (!u || !u->started) return;
   const EventAddress to{u->id, u->origin};
-  report_words_and_marks(*u, position, [&](v1::UtteranceEvent e, Audience audience) {
-    e.set_server_time_ns(to_ns(now));
-    send(to, std::move(e), audience);
-  });
+  // Never before STARTED: a word on the first sample can be read heard a fraction of a
+  // sample before the STARTED's time comes (the clock's line runs ahead by up to a sample).
+  const ServerTime at = std::max(now, u->started_at);
+  report_words_and_marks(*u, position,
+                         [&](v1::UtteranceEvent e, Audience audience) { send_at(at, to, std::move(e), audience); });
 }
 
 void Utterances::report_words_and_marks(Utterance& u, std::optional<double> position, const EmitEvent& emit) {

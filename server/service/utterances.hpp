@@ -31,6 +31,7 @@ struct Utterance {
   UtteranceTimeline timeline;
   bool synthesized = false;
   bool started = false;
+  ServerTime started_at{};  // its STARTED's time
   bool ended = false;      // its end event is out; kept until its last sample is heard
   bool cancelled = false;  // by stop or interrupt: no longer playing or queued, whatever the clock says yet
   std::size_t next_word = 0;  // the first word not yet reported
@@ -66,7 +67,7 @@ class Utterances {
   // timeline of what it is about to hear.
   void end(UtteranceId id, v1::UtteranceEvent::Kind kind, ServerTime at, const std::string& message = {});
   // A WORD or MARK event for each of the utterance's words and marks heard by `position`
-  // (and not reported yet), stamped `now`.
+  // (and not reported yet), stamped `now`, and never before its STARTED.
   void report_heard(UtteranceId id, double position, ServerTime now);
 
   // The service is stopping: events still waiting for their time are not sent.
