@@ -506,64 +506,59 @@ TEST_CASE("Utterances: events of one instant go out in the order given, however 
   }
 }
 
-TEST_CASE("Utterances: words and marks not yet reported go out before FINISHED, a mark on the last sample included") {
+// A control client subscribed with words, and one utterance of one second whose timeline has
+// `words` and `marks`: what the two tests of words and marks below share.
+struct WordsAndMarks {
   boost::asio::io_context io;
   Clients clients;
-  FakeClientLink owner(1);
-  ServiceClient& client = admitted(clients, owner, v1::ROLE_CONTROL);
-  client.subscribed = true;
-  client.word_events = true;
-  Utterances utterances(io, clients);
-  Utterance& u = utterances.add(7, {7, 1}, 22050);
-  TimelineChunk chunk;
-  chunk.end = 22050;
-  chunk.final = true;
-  chunk.phonemes.push_back({});
-  chunk.phonemes.back().duration = 22050;
-  chunk.words.push_back({"hello", 0, 5, 1000, 8000});
-  chunk.words.push_back({"there", 6, 5, 11000, 9000});
-  chunk.marks.push_back({"middle", 11000});
-  chunk.marks.push_back({"end", 22050});  // after the last word, on the utterance's last sample
-  u.timeline.append(chunk);
-  utterances.started(7, server_now());
-  io.poll();
+  FakeClientLink owner{1};
+  Utterances utterances{io, clients};
+
+  WordsAndMarks(UtteranceId id, std::vector<WordSegment> words, std::vector<Mark> marks) {
+    ServiceClient& client = admitted(clients, owner, v1::ROLE_CONTROL);
+    client.subscribed = true;
+    client.word_events = true;
+    Utterance& u = utterances.add(id, {id, 1}, 22050);
+    TimelineChunk chunk;
+    chunk.end = 22050;
+    chunk.final = true;
+    chunk.phonemes.push_back({});
+    chunk.phonemes.back().duration = 22050;
+    chunk.words = std::move(words);
+    chunk.marks = std::move(marks);
+    u.timeline.append(chunk);
+  }
+  // "KIND word mark" of each event the client got.
+  std::vector<std::string> sent() const {
+    std::vector<std::string> out;
+    for (const auto& m : owner.received)
+      if (m.has_utterance_event()) {
+        const auto& e = m.utterance_event();
+        out.push_back(v1::UtteranceEvent::Kind_Name(e.kind()) + (e.word().empty() ? "" : " " + e.word()) +
+                      (e.mark().empty() ? "" : " " + e.mark()));
+      }
+    return out;
+  }
+};
+
+TEST_CASE("Utterances: words and marks not yet reported go out before FINISHED, a mark on the last sample included") {
+  // "end" after the last word, on the utterance's last sample.
+  WordsAndMarks w(7, {{"hello", 0, 5, 1000, 8000}, {"there", 6, 5, 11000, 9000}}, {{"middle", 11000}, {"end", 22050}});
+  w.utterances.started(7, server_now());
+  w.io.poll();
   // Only the first word was seen heard by the time the end is read (a late poll, or a mark
   // on the very last sample, which no reading before the end reaches).
-  utterances.report_heard(7, 5000, server_now());
-  utterances.end(7, v1::UtteranceEvent::FINISHED, server_now());
-  io.poll();
-  std::vector<std::string> sent;
-  for (const auto& m : owner.received)
-    if (m.has_utterance_event()) {
-      const auto& e = m.utterance_event();
-      sent.push_back(v1::UtteranceEvent::Kind_Name(e.kind()) + (e.word().empty() ? "" : " " + e.word()) +
-                     (e.mark().empty() ? "" : " " + e.mark()));
-    }
-  CHECK(sent == std::vector<std::string>{"STARTED", "WORD hello", "MARK middle", "WORD there", "MARK end", "FINISHED"});
+  w.utterances.report_heard(7, 5000, server_now());
+  w.utterances.end(7, v1::UtteranceEvent::FINISHED, server_now());
+  w.io.poll();
+  CHECK(w.sent() == std::vector<std::string>{"STARTED", "WORD hello", "MARK middle", "WORD there", "MARK end", "FINISHED"});
 }
 
 TEST_CASE("Utterances: a word on the first sample never goes out before STARTED") {
-  boost::asio::io_context io;
-  Clients clients;
-  FakeClientLink owner(1);
-  ServiceClient& client = admitted(clients, owner, v1::ROLE_CONTROL);
-  client.subscribed = true;
-  client.word_events = true;
-  Utterances utterances(io, clients);
-  Utterance& u = utterances.add(3, {3, 1}, 22050);
-  TimelineChunk chunk;
-  chunk.end = 22050;
-  chunk.final = true;
-  chunk.phonemes.push_back({});
-  chunk.phonemes.back().duration = 22050;
-  chunk.words.push_back({"Hello", 0, 5, 0, 8000});  // eSpeak NG's first word starts at sample 0
-  u.timeline.append(chunk);
+  WordsAndMarks w(3, {{"Hello", 0, 5, 0, 8000}}, {});  // eSpeak NG's first word starts at sample 0
   // STARTED is due 20 ms from now; the clock's reading is already a fraction of a sample in.
-  utterances.started(3, server_now() + std::chrono::milliseconds(20));
-  utterances.report_heard(3, 0.5, server_now());
-  io.run_for(std::chrono::milliseconds(100));
-  std::vector<std::string> sent;
-  for (const auto& m : owner.received)
-    if (m.has_utterance_event()) sent.push_back(v1::UtteranceEvent::Kind_Name(m.utterance_event().kind()));
-  CHECK(sent == std::vector<std::string>{"STARTED", "WORD"});
+  w.utterances.started(3, server_now() + std::chrono::milliseconds(20));
+  w.utterances.report_heard(3, 0.5, server_now());
+  w.io.run_for(std::chrono::milliseconds(100));
+  CHECK(w.sent() == std::vector<std::string>{"STARTED", "WORD Hello"});
 }
