@@ -2,6 +2,8 @@
 # Builds avspeech and runs every test, on a fresh Debian 12 machine or an old one.
 #   deploy/run-tests.sh              Release-like build (warnings are errors), all tests
 #   deploy/run-tests.sh --sanitize   the same with AddressSanitizer + UndefinedBehaviorSanitizer
+#   deploy/run-tests.sh [--sanitize] --build-only   configure and build, run no test (.ci/run
+#                                    builds one tree this way while another tree's tests run)
 # Extra arguments after the flags go to ctest (e.g. -L unit, -R clock). The normal run
 # includes the package test (label "package": cpack, install, purge; as root only); the
 # sanitizer run leaves it out, since the sanitized build is not what we ship, and leaves
@@ -16,8 +18,17 @@ build_dir=build
 # A unity build (AVSPEECH_UNITY_BUILD): a fresh build in about two thirds of the time.
 cmake_flags=(-DAVSPEECH_WERROR=ON -DAVSPEECH_UNITY_BUILD=ON "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG")
 ctest_filter=()
-if [ "${1:-}" = "--sanitize" ]; then
+sanitize=0
+build_only=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --sanitize) sanitize=1 ;;
+    --build-only) build_only=1 ;;
+    *) break ;;
+  esac
   shift
+done
+if [ "$sanitize" = 1 ]; then
   build_dir=build-sanitize
   cmake_flags=(-DAVSPEECH_WERROR=ON -DAVSPEECH_UNITY_BUILD=ON -DAVSPEECH_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DAVSPEECH_BENCHMARKS=OFF
                "-DCMAKE_CXX_FLAGS_DEBUG=-g1")
@@ -41,6 +52,9 @@ cmake -S . -B "$build_dir" "${generator[@]}" "${cmake_flags[@]}" >/dev/null
 TIMEFORMAT="run-tests: %R s wall, %U s user + %S s system CPU"
 echo "run-tests: building $build_dir"
 time cmake --build "$build_dir" -j"$(nproc)"
+if [ "$build_only" = 1 ]; then
+  exit 0
+fi
 cd "$build_dir"
 echo "run-tests: testing in $build_dir"
 # Two slots per core: most tests wait on the audio clock (they play speech in real time)

@@ -5,8 +5,14 @@
 # Targets run side by side, one per core (each libFuzzer process is single-threaded, so each
 # still gets its full SECONDS of one core).
 #   fuzz/run-fuzzers.sh [SECONDS_PER_TARGET]   (default 30)
+#   fuzz/run-fuzzers.sh --build-only           build the targets, fuzz nothing
 set -euo pipefail
 cd "$(dirname "$0")/.."
+build_only=0
+if [ "${1:-}" = "--build-only" ]; then
+  build_only=1
+  shift
+fi
 seconds="${1:-30}"
 build_dir=build-fuzz
 bash deploy/install-deps.sh
@@ -22,6 +28,9 @@ targets=(frame_decoder json_lines ssml service fleet_command)
 TIMEFORMAT="run-fuzzers: %R s wall, %U s user + %S s system CPU"
 echo "run-fuzzers: building $build_dir"
 time cmake --build "$build_dir" -j"$(nproc)" --target "${targets[@]/#/fuzz_}"
+if [ "$build_only" = 1 ]; then
+  exit 0
+fi
 export ASAN_OPTIONS="abort_on_error=0:halt_on_error=1:detect_leaks=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 
