@@ -133,13 +133,18 @@ TEST_CASE("fed the protocol's JSON, the engine shows what the client core shows,
   const auto motion = animation::make_motion_model("coarticulation", shipped_face());
   const FrameComposer composer(*motion);
 
-  // The hello first, then the first clock exchange: a warm-up, then the real request.
+  // The hello first, then the first clock exchange's warm-up; the real request waits for
+  // the warm-up's reply.
   avs_engine_connected(e, 5);
   const auto first = outgoing(e, 7);
-  REQUIRE(first.size() == 3);
+  REQUIRE(first.size() == 2);
   CHECK(Json::parse(first[0])["hello"]["role"] == "ROLE_DISPLAY");
   CHECK(Json::parse(first[1])["clockRequest"]["clientSendNs"] == "7");
-  CHECK(avs_engine_next_wake_ns(e) > 7);  // the next exchange is scheduled, not due
+  CHECK(avs_engine_next_wake_ns(e) > 7);  // nothing due until the reply
+  REQUIRE(receive(e, {{"clockReply", {{"clientSendNs", "7"}, {"serverReceiveNs", "100"}, {"serverSendNs", "200"}}}}, 9) == 0);
+  const auto real = outgoing(e, 10);
+  REQUIRE(real.size() == 1);
+  CHECK(Json::parse(real[0])["clockRequest"]["clientSendNs"] == "10");
 
   // Server clock = local + 5 s; an anchor starting utterance 3 at server 10 s.
   welcome_and_clock(e, native, 5'000'000'000);

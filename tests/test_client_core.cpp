@@ -275,16 +275,34 @@ TEST_CASE("protocol client: hello, the clock exchange, answers and other message
     Recorder listener;
     ProtocolClient client({v1::ROLE_DISPLAY, "test display", "secret", format, true}, listener);
     client.connected(0);
-    // The first write: the hello, with the clock exchange's warm-up; the real request is a
-    // write of its own, stamped when it is taken.
+    // The first write: the hello, with the clock exchange's warm-up. The real request waits
+    // for the warm-up's reply (sent behind it, it would queue behind it on a jittery link),
+    // then goes in a write of its own, stamped when it is taken.
     const auto first = decode(client.take_output(1'000), format);
     REQUIRE(first.size() == 2);
     CHECK(first[0].hello().protocol_version() == protocol::kVersion);
     CHECK(first[0].hello().role() == v1::ROLE_DISPLAY);
     CHECK(first[0].hello().token() == "secret");
     CHECK(first[1].clock_request().client_send_ns() == 1'000);
-    CHECK(client.has_output());
-    CHECK_FALSE(client.next_tick_ns());
+    CHECK_FALSE(client.has_output());
+    CHECK(client.next_tick_ns() == 1'000 + 1'000'000'000);  // when the warm-up's reply is given up on
+
+    const auto clock_reply = [](std::int64_t t1, std::int64_t t2, std::int64_t t3) {
+      v1::Envelope e;
+      e.mutable_clock_reply()->set_client_send_ns(t1);
+      e.mutable_clock_reply()->set_server_receive_ns(t2);
+      e.mutable_clock_reply()->set_server_send_ns(t3);
+      return e;
+    };
+    std::string hello_answers;
+    v1::Envelope welcome;
+    welcome.mutable_welcome()->set_sample_rate(22050);
+    for (const auto& m : {welcome, clock_reply(1'000, 4'000, 4'500)}) append_frame(m, format, hello_answers);
+    REQUIRE(trickle(client, hello_answers, 1'400));
+    CHECK(client.welcomed());
+    CHECK(listener.welcomes.size() == 1);
+    CHECK(listener.samples.empty());  // the warm-up's reply is dropped
+    REQUIRE(client.has_output());
     const auto second = decode(client.take_output(1'500), format);
     REQUIRE(second.size() == 1);
     CHECK(second[0].clock_request().client_send_ns() == 1'500);  // stamped at take_output()
@@ -292,21 +310,12 @@ TEST_CASE("protocol client: hello, the clock exchange, answers and other message
     CHECK(client.next_tick_ns() == 1'500 + 30'000'000);
 
     std::string from_server;
-    v1::Envelope welcome, warm_up_reply, reply, stranger, anchor;
-    welcome.mutable_welcome()->set_sample_rate(22050);
-    warm_up_reply.mutable_clock_reply()->set_client_send_ns(1'000);
-    warm_up_reply.mutable_clock_reply()->set_server_receive_ns(4'000);
-    warm_up_reply.mutable_clock_reply()->set_server_send_ns(4'500);
-    reply.mutable_clock_reply()->set_client_send_ns(1'500);
-    reply.mutable_clock_reply()->set_server_receive_ns(5'000);
-    reply.mutable_clock_reply()->set_server_send_ns(6'000);
+    v1::Envelope stranger, anchor;
     stranger.mutable_clock_reply()->set_client_send_ns(7);  // not a request of ours
     anchor.mutable_anchor()->set_utterance(9);
-    for (const auto& m : {welcome, warm_up_reply, reply, stranger, anchor}) append_frame(m, format, from_server);
+    for (const auto& m : {clock_reply(1'500, 5'000, 6'000), stranger, anchor}) append_frame(m, format, from_server);
     REQUIRE(trickle(client, from_server, 9'000));
-    CHECK(client.welcomed());
-    CHECK(listener.welcomes.size() == 1);
-    REQUIRE(listener.samples.size() == 1);  // the warm-up's reply is dropped
+    REQUIRE(listener.samples.size() == 1);
     CHECK(listener.samples[0].t1 == 1'500);
     CHECK(listener.samples[0].t4 == 9'000);
     CHECK(listener.samples[0].delay() == 6'500);
@@ -320,8 +329,15 @@ TEST_CASE("protocol client: hello, the clock exchange, answers and other message
     client.tick(1'500 + 30'000'000);
     CHECK(client.has_output());
     CHECK(decode(client.take_output(31'000'500), format).at(0).clock_request().client_send_ns() == 31'000'500);
-    CHECK(decode(client.take_output(31'000'900), format).at(0).clock_request().client_send_ns() == 31'000'900);
-    CHECK(client.next_tick_ns() == 31'000'900 + 30'000'000);
+    CHECK_FALSE(client.has_output());
+    // This warm-up's reply never comes (a flooded client's replies may be dropped): after a
+    // second the real request goes anyway.
+    client.tick(31'000'500 + 999'999'999);
+    CHECK_FALSE(client.has_output());
+    client.tick(31'000'500 + 1'000'000'000);
+    REQUIRE(client.has_output());
+    CHECK(decode(client.take_output(1'031'000'900), format).at(0).clock_request().client_send_ns() == 1'031'000'900);
+    CHECK(client.next_tick_ns() == 1'031'000'900 + 30'000'000);
 
     v1::Request status;
     status.mutable_get_status();
@@ -405,12 +421,16 @@ TEST_CASE("protocol client: on a message transport, one unframed message each wa
     REQUIRE(first.size() == 2);
     CHECK(parse(first[0]).hello().role() == v1::ROLE_DISPLAY);
     CHECK(parse(first[1]).clock_request().client_send_ns() == 1'000);
+    CHECK(client.take_messages(1'200).empty());  // the warm-up's reply first
+
+    v1::Envelope welcome, warm_up_reply, reply;
+    warm_up_reply.mutable_clock_reply()->set_client_send_ns(1'000);
+    CHECK(client.received_message(encode_message(warm_up_reply, format), format, 1'400));
     const auto second = client.take_messages(1'500);
     REQUIRE(second.size() == 1);
     CHECK(parse(second[0]).clock_request().client_send_ns() == 1'500);
     CHECK_FALSE(client.has_output());
 
-    v1::Envelope welcome, reply;
     welcome.mutable_welcome()->set_sample_rate(22050);
     reply.mutable_clock_reply()->set_client_send_ns(1'500);
     reply.mutable_clock_reply()->set_server_receive_ns(5'000);

@@ -291,7 +291,11 @@ TEST_CASE("a clock request's t2 is when its bytes arrived, over WebSocket as ove
   WebSocketClient web(server.web_port(), "http://127.0.0.1:" + std::to_string(server.web_port()));
   web.send_json(hello(v1::ROLE_DISPLAY));
   REQUIRE(web.receive_where([](const v1::Envelope& e) { return e.has_welcome(); }));
-  ServerConnection tcp(server.address(), {});
+  // Without the warm-up: the real request would wait for the warm-up's reply, which comes
+  // only after the resumption.
+  ServerConnection::Options without_warm_up;
+  without_warm_up.warm_up_clock = false;
+  ServerConnection tcp(server.address(), without_warm_up);
 
   struct ResumeAtExit {  // however the test ends: a stopped server would never see SIGTERM
     pid_t pid;

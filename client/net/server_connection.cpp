@@ -32,6 +32,7 @@ ProtocolClient::Options protocol_options(const ServerConnection::Options& o) {
   p.token = o.token;
   p.format = o.format;
   p.handshake = o.say_hello;
+  p.warm_up_clock = o.warm_up_clock;
   return p;
 }
 
@@ -104,6 +105,7 @@ bool ServerConnection::read_until(Deadline deadline) {
                                (got.bytes == 0 ? "End of file" : std::strerror(got.error)));
     if (!protocol_.received(std::string_view(buffer_.data(), static_cast<std::size_t>(got.bytes)), got.arrival_ns()))
       throw std::runtime_error("avspeechd: " + protocol_.failure());
+    flush();  // what a reply made due: the real clock request, once its warm-up's reply is in
     return true;
   }
 }

@@ -30,6 +30,8 @@ class ServerConnection : ProtocolClient::Listener {
     // false: connect only; every message, the Welcome and Errors included, comes out of
     // receive() (tests that say their own hello or misbehave).
     bool say_hello = true;
+    // Each clock exchange preceded by a warm-up (client/core/clock_exchange.hpp).
+    bool warm_up_clock = true;
   };
 
   // Connects to HOST:PORT and says hello; throws std::runtime_error with the server's
