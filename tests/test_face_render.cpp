@@ -400,6 +400,40 @@ TEST_CASE("every frame covers the whole output, opaque, and depends on its pose 
   }
 }
 
+TEST_CASE("frame after frame, only what moved is painted again, and each frame is the one painted whole") {
+  // The offscreen face paints over its last frame when nothing else has drawn on it since;
+  // a frame with an overlay makes the next one painted whole.
+  HeadlessSdl sdl;
+  std::vector<Pose> poses;
+  for (int k = 0; k < 12; ++k) {
+    Pose p = visemes().at(k % 3 == 0 ? "aa" : k % 3 == 1 ? "ou" : "PP");
+    p[PoseParam::head_yaw] = -0.9 + 0.15 * k;
+    p[PoseParam::head_pitch] = 0.5 - 0.1 * k;
+    p[PoseParam::head_roll] = k % 2 ? 0.3 : -0.2;
+    p[PoseParam::gaze_yaw] = 0.1 * k - 0.5;
+    p[PoseParam::blink] = k == 5 ? 1.0 : 0.0;
+    poses.push_back(p);
+  }
+  for (auto [w, h] : {std::pair{640, 480}, std::pair{320, 240}}) {
+    OffscreenFace moving(w, h, shipped_look());
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      if (k == 7) {  // an overlay over this frame
+        moving.render(poses[k], [](SDL_Renderer* r, int width, int height) {
+          SDL_SetRenderDrawColor(r, 255, 0, 255, 255);
+          const SDL_Rect bar{0, 0, width, height / 10};
+          SDL_RenderFillRect(r, &bar);
+        });
+        continue;
+      }
+      moving.render(poses[k]);
+      OffscreenFace whole(w, h, shipped_look());
+      whole.render(poses[k]);
+      INFO(w << "x" << h << ", frame " << k);
+      CHECK(std::equal(moving.pixels().begin(), moving.pixels().end(), whole.pixels().begin(), whole.pixels().end()));
+    }
+  }
+}
+
 TEST_CASE("a RendererFace draws through a window renderer what the offscreen helper draws") {
   HeadlessSdl sdl;
   constexpr int w = 320, h = 240;

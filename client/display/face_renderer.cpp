@@ -4,20 +4,23 @@ namespace avspeech::display {
 
 using animation::Pose;
 
-void FaceRenderer::draw_into(SDL_Surface* surface, const Pose& pose) {
+void FaceRenderer::draw_into(SDL_Surface* surface, const Pose& pose, bool holds_last_face) {
   if (surface->w <= 0 || surface->h <= 0) return;
   if (surface->format->format != SDL_PIXELFORMAT_RGBA32) {
-    if (!frame_ || frame_->w != surface->w || frame_->h != surface->h) {
+    const bool frame_made = frame_ && frame_->w == surface->w && frame_->h == surface->h;
+    if (!frame_made) {
       frame_ = sdl::create_rgba_surface(surface->w, surface->h);
       sdl::check(SDL_SetSurfaceBlendMode(frame_.get(), SDL_BLENDMODE_NONE), "SDL_SetSurfaceBlendMode");
     }
-    draw_into(frame_.get(), pose);
+    draw_into(frame_.get(), pose, frame_made);  // our frame holds nothing but the face
     sdl::check(SDL_BlitSurface(frame_.get(), nullptr, surface, nullptr), "SDL_BlitSurface");
     return;
   }
   if (SDL_MUSTLOCK(surface)) sdl::check(SDL_LockSurface(surface), "SDL_LockSurface");
   try {
-    paint(Canvas{static_cast<std::uint8_t*>(surface->pixels), surface->pitch, surface->w, surface->h}, pose);
+    const Canvas canvas{static_cast<std::uint8_t*>(surface->pixels), surface->pitch, surface->w, surface->h};
+    if (holds_last_face) paint_over_last(canvas, pose);
+    else paint(canvas, pose);
   } catch (...) {
     if (SDL_MUSTLOCK(surface)) SDL_UnlockSurface(surface);
     throw;
@@ -38,7 +41,8 @@ void OffscreenFace::render(const Pose& pose) { render(pose, {}); }
 void OffscreenFace::render(const Pose& pose, const std::function<void(SDL_Renderer*, int, int)>& overlay) {
   // the face goes straight into the surface, under whatever the renderer draws next
   sdl::check(SDL_RenderFlush(renderer_.get()), "SDL_RenderFlush");
-  face_.draw_into(surface_.get(), pose);
+  face_.draw_into(surface_.get(), pose, holds_face_only_);
+  holds_face_only_ = !overlay;
   if (overlay) overlay(renderer_.get(), surface_->w, surface_->h);
   SDL_RenderPresent(renderer_.get());
 }

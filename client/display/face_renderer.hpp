@@ -24,7 +24,9 @@ class FaceRenderer : public FacePainter {
   // Paints the face for `pose` over the whole surface, straight into its pixels when it is
   // SDL_PIXELFORMAT_RGBA32 (the surfaces of sdl::create_rgba_surface), through a frame of
   // our own otherwise. A renderer drawing into the surface must have been flushed.
-  void draw_into(SDL_Surface* surface, const animation::Pose& pose);
+  // `holds_last_face`: the surface holds the face this renderer last drew into it and
+  // nothing else, so only what moved since is painted again (the same pixels, less work).
+  void draw_into(SDL_Surface* surface, const animation::Pose& pose, bool holds_last_face = false);
 
  private:
   sdl::SurfacePtr frame_;  // draw_into() a surface of another format: painted here first
@@ -56,6 +58,7 @@ class OffscreenFace {
   sdl::SurfacePtr surface_;
   sdl::RendererPtr renderer_;
   FaceRenderer face_;
+  bool holds_face_only_ = false;  // no overlay drawn over the last frame
 };
 
 }  // namespace avspeech::display
