@@ -122,11 +122,6 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
     // Area right of the edge from -inf to X, per unit of d: the edge crosses the scanline's
     // height linearly from lo to hi.
     const double span = hi - lo;
-    auto right_of_edge = [&](double X) {
-      if (X <= lo) return 0.0;
-      if (X >= hi) return span / 2 + (X - hi);
-      return (X - lo) * (X - lo) / (2 * span);
-    };
     const int k0 = static_cast<int>(lo), k1 = std::min(static_cast<int>(hi) + 1, stride - 1);
     if (k1 == k0 + 1 && static_cast<int>(hi) == k0) {
       // Within one cell (most edges of a smooth outline, in most rows): it covers the part of
@@ -138,13 +133,27 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
       continue;
     }
     double before = 0;
-    double right_of_k = right_of_edge(k0);  // each cell's left side is the one before's right
-    for (int k = k0; k <= k1; ++k) {
-      const double right_of_next = right_of_edge(k + 1);
-      const double cell = span > 1e-9 ? right_of_next - right_of_k : std::clamp(k + 1 - lo, 0.0, 1.0);
-      right_of_k = right_of_next;
-      row[k] += static_cast<float>(d * cell - before);
-      before = d * cell;
+    if (span > 1e-9) {
+      const double per_span = 1 / (2 * span);
+      auto right_of_edge = [&](double X) {
+        if (X <= lo) return 0.0;
+        if (X >= hi) return span / 2 + (X - hi);
+        return (X - lo) * (X - lo) * per_span;
+      };
+      double right_of_k = right_of_edge(k0);  // each cell's left side is the one before's right
+      for (int k = k0; k <= k1; ++k) {
+        const double right_of_next = right_of_edge(k + 1);
+        const double cell = right_of_next - right_of_k;
+        right_of_k = right_of_next;
+        row[k] += static_cast<float>(d * cell - before);
+        before = d * cell;
+      }
+    } else {  // vertical within the row
+      for (int k = k0; k <= k1; ++k) {
+        const double cell = std::clamp(k + 1 - lo, 0.0, 1.0);
+        row[k] += static_cast<float>(d * cell - before);
+        before = d * cell;
+      }
     }
     if (k0 <= k1) spans_.push_back({y, k0, k1});
   }
@@ -217,9 +226,13 @@ void CoverageRaster::paint_coverage(const PixelBox& box, int stride, Rgba colour
   for (int y = 0; y < h; ++y) {
     const std::size_t end = row_spans_[y];
     if (s == end) continue;  // no edge in this row: nothing covered
-    const auto by_first = [](const CellSpan& a, const CellSpan& b) { return a.first < b.first; };
-    std::sort(sorted_spans_.begin() + static_cast<std::ptrdiff_t>(s), sorted_spans_.begin() + static_cast<std::ptrdiff_t>(end),
-              by_first);
+    // A row holds a few spans (two for a convex shape): an insertion sort, not std::sort.
+    for (std::size_t i = s + 1; i < end; ++i) {
+      const CellSpan next = sorted_spans_[i];
+      std::size_t j = i;
+      for (; j > s && sorted_spans_[j - 1].first > next.first; --j) sorted_spans_[j] = sorted_spans_[j - 1];
+      sorted_spans_[j] = next;
+    }
     float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
     std::uint8_t* row_pixels = cv.pixels + static_cast<std::size_t>(box.y0 + y) * cv.pitch + static_cast<std::size_t>(box.x0) * 4;
     float sum = 0;
@@ -232,7 +245,10 @@ void CoverageRaster::paint_coverage(const PixelBox& box, int stride, Rgba colour
       for (int k = first; k <= last; ++k) {
         if (k < w) {
           sum += row[k];
-          paint_run(row_pixels, k, k + 1, weight_of(sum));
+          const int weight = weight_of(sum);
+          std::uint8_t* px = row_pixels + static_cast<std::size_t>(k) * 4;
+          if (weight >= 256) std::memcpy(px, &pixel, 4);
+          else if (weight > 0) blend(px, colour, weight);
         }
         row[k] = 0.0f;
       }
@@ -251,9 +267,16 @@ void CoverageRaster::fill_ellipse(FPoint c, double rx, double ry, Rgba colour) {
   // chord error r (1 - cos(pi / n)) ~ r pi^2 / (2 n^2)
   const int n = std::clamp(static_cast<int>(std::ceil(kPi * std::sqrt(r_px / (2 * kMaxChordError)))), 12, 256);
   outline_.clear();
+  // The unit circle's points by turning one step at a time, with an exact cosine and sine
+  // every 16 points so that the rounding cannot drift.
+  const double step_cos = std::cos(2 * kPi / n), step_sin = std::sin(2 * kPi / n);
+  double cos_t = 1, sin_t = 0;
   for (int i = 0; i < n; ++i) {
-    const double t = 2 * kPi * i / n;
-    outline_.push_back({c.x + rx * std::cos(t), c.y + ry * std::sin(t)});
+    if (i % 16 == 0 && i != 0) cos_t = std::cos(2 * kPi * i / n), sin_t = std::sin(2 * kPi * i / n);
+    outline_.push_back({c.x + rx * cos_t, c.y + ry * sin_t});
+    const double next_cos = cos_t * step_cos - sin_t * step_sin;
+    sin_t = sin_t * step_cos + cos_t * step_sin;
+    cos_t = next_cos;
   }
   add_contour(outline_);
   fill_path(colour);
@@ -274,28 +297,44 @@ void CoverageRaster::fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgb
   // A shape that only fades (every soft shape of the face) has one colour: lerp(v, v, t) is v
   // exactly, so the colour need not be worked out per pixel.
   const bool one_colour = inner.r == outer.r && inner.g == outer.g && inner.b == outer.b;
+  // Per pixel, only multiplications and one square root: the weight (256ths) is linear in the
+  // distance t from the centre (0) to the outline (1).
+  const double per_x = 1 / rxp, per_y = 1 / ryp;
+  const double weight_at_centre = inner.a * (256.0 / 255.0) + 0.5;
+  const double weight_per_t = (outer.a - inner.a) * (256.0 / 255.0);
   for (int y = y0; y < y1; ++y) {
-    const double dy = (y + 0.5 - cy) / ryp;
-    if (dy * dy >= 1) continue;
+    const double dy = (y + 0.5 - cy) * per_y;
+    const double dy2 = dy * dy;
+    if (dy2 >= 1) continue;
     // Only the pixels about the row's chord of the ellipse can be inside it (a pixel either
     // side to spare: each one is still tested).
-    const double half = std::sqrt(1 - dy * dy) * rxp;
+    const double half = std::sqrt(1 - dy2) * rxp;
     const int from = std::max(x0, static_cast<int>(std::floor(cx - half)) - 1);
     const int to = std::min(x1, static_cast<int>(std::ceil(cx + half)) + 1);
     if (from >= to) continue;
     std::uint8_t* px = cv.pixels + static_cast<std::size_t>(y) * cv.pitch + static_cast<std::size_t>(from) * 4;
-    for (int x = from; x < to; ++x, px += 4) {
-      const double dx = (x + 0.5 - cx) / rxp;
-      const double r2 = dx * dx + dy * dy;
-      if (r2 >= 1) continue;
-      const double t = std::sqrt(r2);
-      const Rgba col = one_colour ? inner
-                                  : Rgba{static_cast<std::uint8_t>(lerp(inner.r, outer.r, t) + 0.5),
-                                         static_cast<std::uint8_t>(lerp(inner.g, outer.g, t) + 0.5),
-                                         static_cast<std::uint8_t>(lerp(inner.b, outer.b, t) + 0.5), 255};
-      const int weight = static_cast<int>(lerp(inner.a, outer.a, t) * (256.0 / 255.0) + 0.5);
-      if (weight > 0) blend(px, col, std::min(weight, 256));
-    }
+    // (two loops, so that the one-colour one works out no colour at all: with the choice
+    // inside, the compiler computed both)
+    const auto each_pixel = [&](auto&& paint) {
+      for (int x = from; x < to; ++x, px += 4) {
+        const double dx = (x + 0.5 - cx) * per_x;
+        const double r2 = dx * dx + dy2;
+        if (r2 >= 1) continue;
+        const double t = std::sqrt(r2);
+        const int weight = static_cast<int>(weight_at_centre + weight_per_t * t);
+        if (weight > 0) paint(px, t, std::min(weight, 256));
+      }
+    };
+    if (one_colour)
+      each_pixel([&](std::uint8_t* pixel, double, int weight) { blend(pixel, inner, weight); });
+    else
+      each_pixel([&](std::uint8_t* pixel, double t, int weight) {
+        blend(pixel,
+              {static_cast<std::uint8_t>(lerp(inner.r, outer.r, t) + 0.5),
+               static_cast<std::uint8_t>(lerp(inner.g, outer.g, t) + 0.5),
+               static_cast<std::uint8_t>(lerp(inner.b, outer.b, t) + 0.5), 255},
+              weight);
+      });
   }
 }
 

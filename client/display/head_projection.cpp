@@ -13,6 +13,9 @@ using animation::PoseParam;
 // The nose stands out of the head over about this far from its tip (a Gaussian's reach),
 // as wide as the nose's own wings.
 constexpr double kNoseReachShare = 0.8;
+// Beyond this many reaches squared the nose adds under e^-40 (4e-18) of its depth: below a
+// double's resolution of the head's own depth, so exp() is not called there.
+constexpr double kNoseNegligibleBeyond = 40;
 
 }  // namespace
 
@@ -22,13 +25,13 @@ HeadProjection::HeadProjection(const animation::Pose& pose, const FaceLook& look
   const double roll = pose[PoseParam::head_roll] * animation::kHeadRollRangeDeg * kRadiansPerDegree;
   rise_ = pose[PoseParam::head_rise] * animation::kHeadRiseRange;
   identity_ = yaw == 0 && pitch == 0 && roll == 0 && rise_ == 0;
-  half_width_ = look.head_half_width;
-  half_height_ = kHeadHalfHeight;
+  per_half_width_ = 1 / look.head_half_width;
+  per_half_height_ = 1 / kHeadHalfHeight;
   depth_ = look.head_depth;
   nose_x_ = 0;
   nose_y_ = look.nose_y;
   nose_depth_ = look.nose_depth;
-  nose_reach_ = std::max(1e-3, kNoseReachShare * look.nose_width);
+  per_nose_reach_ = 1 / std::max(1e-3, kNoseReachShare * look.nose_width);
   pivot_y_ = look.neck_pivot_y;
   cos_yaw_ = std::cos(yaw), sin_yaw_ = std::sin(yaw);
   cos_pitch_ = std::cos(pitch), sin_pitch_ = std::sin(pitch);
@@ -36,10 +39,12 @@ HeadProjection::HeadProjection(const animation::Pose& pose, const FaceLook& look
 }
 
 double HeadProjection::depth(FPoint p) const {
-  const double u = p.x / half_width_, v = p.y / half_height_;
-  const double surface = depth_ * std::sqrt(std::max(0.0, 1 - u * u - v * v));
-  const double dx = (p.x - nose_x_) / nose_reach_, dy = (p.y - nose_y_) / nose_reach_;
-  return surface + nose_depth_ * std::exp(-(dx * dx + dy * dy));
+  const double u = p.x * per_half_width_, v = p.y * per_half_height_;
+  const double on_head = 1 - u * u - v * v;
+  const double surface = on_head > 0 ? depth_ * std::sqrt(on_head) : 0.0;
+  const double dx = (p.x - nose_x_) * per_nose_reach_, dy = (p.y - nose_y_) * per_nose_reach_;
+  const double from_nose = dx * dx + dy * dy;
+  return from_nose < kNoseNegligibleBeyond ? surface + nose_depth_ * std::exp(-from_nose) : surface;
 }
 
 FPoint HeadProjection::operator()(FPoint p) const {

@@ -27,8 +27,8 @@ class HeadProjection {
 
  private:
   bool identity_ = true;
-  double half_width_ = 1, half_height_ = 1, depth_ = 0;
-  double nose_x_ = 0, nose_y_ = 0, nose_depth_ = 0, nose_reach_ = 1;
+  double per_half_width_ = 1, per_half_height_ = 1, depth_ = 0;  // (reciprocals: multiplied per point)
+  double nose_x_ = 0, nose_y_ = 0, nose_depth_ = 0, per_nose_reach_ = 1;
   double pivot_y_ = 0, rise_ = 0;
   double cos_yaw_ = 1, sin_yaw_ = 0, cos_pitch_ = 1, sin_pitch_ = 0, cos_roll_ = 1, sin_roll_ = 0;
 };
