@@ -7,6 +7,7 @@
 
 #include "avspeech/v1/data.pb.h"
 #include "common/proto_json.hpp"
+#include "common/ascii.hpp"
 
 namespace avspeech {
 namespace {
@@ -192,8 +193,7 @@ std::size_t VisemeMapping::sounds_in_spelling(std::string_view word, std::string
   const std::vector<std::string>* groups = nullptr;
   for (const auto& [prefix, list] : digraphs_)
     if (language_matches(prefix, language)) groups = &list;
-  std::string lower(word);
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string lower = ascii_lowercase(word);
   std::size_t sounds = 0;
   for (std::size_t i = 0; i < lower.size();) {
     const auto c = static_cast<unsigned char>(lower[i]);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/protocol_constants.hpp"
+#include "common/ascii.hpp"
 
 namespace avspeech::engine {
 namespace {
@@ -20,7 +21,7 @@ std::string snake_of(std::string_view camel) {
   for (const char c : camel) {
     if (std::isupper(static_cast<unsigned char>(c))) {
       out += '_';
-      out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      out += ascii_lowercase(c);
     } else {
       out += c;
     }

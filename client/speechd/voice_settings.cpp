@@ -5,6 +5,7 @@
 #include <charconv>
 
 #include "common/utf8.hpp"
+#include "common/ascii.hpp"
 
 namespace avspeech::speechd {
 
@@ -17,10 +18,6 @@ std::optional<int> parameter_number(const std::string& value) {
   return n;
 }
 
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 // speech-dispatcher's -100..100 onto [low, high] with 0 at `middle`.
 int scaled(int value, int low, int middle, int high) {
@@ -126,18 +123,18 @@ bool VoiceSettings::set(const std::string& name, const std::string& value) {
 
 std::string VoiceSettings::voice_for(const std::vector<v1::Voice>& voices) const {
   if (!synthesis_voice_.empty()) {
-    const std::string wanted = lower(synthesis_voice_);
+    const std::string wanted = ascii_lowercase(synthesis_voice_);
     for (const auto& v : voices)
-      if (lower(v.name()) == wanted || lower(v.identifier()) == wanted) return v.name();
+      if (ascii_lowercase(v.name()) == wanted || ascii_lowercase(v.identifier()) == wanted) return v.name();
   }
   if (!language_.empty()) {
     // "en-US", then "en": a voice whose language is the one asked for, else its primary tag.
-    const std::string wanted = lower(language_);
+    const std::string wanted = ascii_lowercase(language_);
     const std::string primary = wanted.substr(0, wanted.find('-'));
     for (const std::string& candidate : {wanted, primary})
       for (const auto& v : voices)
         for (const auto& l : v.languages())
-          if (lower(l) == candidate) return l;
+          if (ascii_lowercase(l) == candidate) return l;
   }
   return "";  // the server's default voice
 }
@@ -163,10 +160,10 @@ v1::Speak VoiceSettings::speak(const SpeakCommand& message, const std::vector<v1
 std::vector<reply::VoiceLine> voice_lines(const std::vector<v1::Voice>& voices, const ListVoicesCommand& wanted) {
   std::vector<reply::VoiceLine> lines;
   if (!wanted.variant.empty() && wanted.variant != "none") return lines;  // eSpeak NG's variants are not offered
-  const std::string want = lower(wanted.language);
+  const std::string want = ascii_lowercase(wanted.language);
   for (const auto& v : voices) {
     const std::string language = v.languages().empty() ? "" : v.languages(0);
-    const std::string have = lower(language);
+    const std::string have = ascii_lowercase(language);
     if (want.empty() || have == want || have.substr(0, have.find('-')) == want) lines.push_back({v.name(), language, ""});
   }
   return lines;

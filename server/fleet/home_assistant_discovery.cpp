@@ -9,6 +9,7 @@
 
 #include "common/log.hpp"
 #include "common/utf8.hpp"
+#include "common/ascii.hpp"
 
 namespace avspeech::fleet::home_assistant {
 
@@ -57,11 +58,6 @@ constexpr StateName kStateNames[] = {
 
 constexpr std::string_view kEmotionPrefix = "EMOTION_";
 
-std::string lower(std::string_view text) {
-  std::string out(text);
-  for (auto& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
 
 bool fits_discovery_topic(char c) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
@@ -131,7 +127,7 @@ std::vector<ExpressionOption> expressions() {
   for (int i = 0; i < emotions->value_count(); ++i) {
     std::string_view name = emotions->value(i)->name();
     if (name.starts_with(kEmotionPrefix)) name.remove_prefix(kEmotionPrefix.size());
-    out.push_back({lower(name), static_cast<v1::Emotion>(emotions->value(i)->number())});
+    out.push_back({ascii_lowercase(name), static_cast<v1::Emotion>(emotions->value(i)->number())});
   }
   return out;
 }

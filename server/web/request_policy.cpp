@@ -2,18 +2,12 @@
 
 #include <algorithm>
 #include <charconv>
+#include "common/ascii.hpp"
 
 namespace avspeech::web {
 
 namespace {
 
-std::string lower(std::string_view text) {
-  std::string out(text);
-  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) {
-    return static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
-  });
-  return out;
-}
 
 bool name_character(char c) {
   return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-' || c == '.' || c == '_' || c == ':';
@@ -36,7 +30,7 @@ std::optional<HostHeader> parse_host_header(std::string_view text) {
   if (text.starts_with('[')) {
     const auto close = text.find(']');
     if (close == std::string_view::npos) return std::nullopt;
-    h.host = lower(text.substr(1, close - 1));
+    h.host = ascii_lowercase(text.substr(1, close - 1));
     const std::string_view rest = text.substr(close + 1);
     if (!rest.empty()) {
       if (!rest.starts_with(':')) return std::nullopt;
@@ -50,7 +44,7 @@ std::optional<HostHeader> parse_host_header(std::string_view text) {
     const auto colon = text.find(':');
     if (colon != std::string_view::npos && text.find(':', colon + 1) != std::string_view::npos)
       return std::nullopt;  // a bare IPv6 address: not a Host
-    h.host = lower(text.substr(0, colon));
+    h.host = ascii_lowercase(text.substr(0, colon));
     if (colon != std::string_view::npos) {
       port = text.substr(colon + 1);
       if (port.empty()) return std::nullopt;
@@ -79,7 +73,7 @@ RequestPolicy::RequestPolicy(std::vector<std::string> names, std::vector<std::st
   for (const auto& name : names) {
     // A name may be given with a port (as a Host reads); the port does not matter for it.
     const auto parsed = parse_host_header(name);
-    names_.push_back(parsed ? parsed->host : lower(name));
+    names_.push_back(parsed ? parsed->host : ascii_lowercase(name));
   }
   for (const auto& origin : allowed_origins_)
     if (const auto host = origin_host(origin)) names_.push_back(*host);

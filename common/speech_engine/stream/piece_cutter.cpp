@@ -5,6 +5,7 @@
 #include <cctype>
 
 #include "common/utf8.hpp"
+#include "common/ascii.hpp"
 
 namespace avspeech {
 namespace {
@@ -78,11 +79,6 @@ class MarkupState {
   int depth_ = 0;
 };
 
-std::string lower_ascii(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return std::tolower(c); });
-  return out;
-}
 
 // Whether the period at code point `period` ends its sentence, by the word before it (letters
 // and inner periods: "e.g"). `spaced`: whitespace follows it.
@@ -96,7 +92,7 @@ bool period_ends_sentence(const std::vector<std::string_view>& cps, std::size_t 
   if (period - begin == 1) return false;  // an initial: "J. Smith"
   std::string word;
   for (std::size_t i = begin; i < period; ++i) word += cps[i];
-  word = lower_ascii(word);
+  word = ascii_lowercase(word);
   return std::find(abbreviations.begin(), abbreviations.end(), word) == abbreviations.end();
 }
 

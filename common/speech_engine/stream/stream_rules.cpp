@@ -6,6 +6,7 @@
 
 #include "avspeech/v1/data.pb.h"
 #include "common/proto_json.hpp"
+#include "common/ascii.hpp"
 
 namespace avspeech {
 namespace {
@@ -54,10 +55,7 @@ StreamRules StreamRules::load(const std::filesystem::path& file) {
   if (!(message.phrase_rate_margin() >= 0 && message.phrase_rate_margin() < 1))
     throw std::runtime_error(file.string() + ": phrase_rate_margin must be at least 0 and under 1");
   rules.phrase_rate_margin = message.phrase_rate_margin();
-  for (std::string word : message.abbreviations()) {
-    std::transform(word.begin(), word.end(), word.begin(), [](unsigned char c) { return std::tolower(c); });
-    rules.abbreviations.push_back(std::move(word));
-  }
+  for (const std::string& word : message.abbreviations()) rules.abbreviations.push_back(ascii_lowercase(word));
   return rules;
 }
 
