@@ -165,14 +165,18 @@ void TimelineBuilder::close_word(SampleIndex end) {
     std::uint32_t begin, length;
     std::size_t sounds;
   };
+  const auto as_one_word = [&] {
+    pending_.words.push_back({std::string(text_index_.substr(open.text_begin, open.text_length)), open.text_begin,
+                              open.text_length, open.start, end - open.start});
+  };
   std::vector<Part> parts;
   for (std::uint32_t i = open.text_begin, stop = open.text_begin + open.text_length; i < stop;) {
     while (i < stop && is_space(text_index_.code_point(i))) ++i;
     const std::uint32_t begin = i;
     while (i < stop && !is_space(text_index_.code_point(i))) ++i;
-    if (i > begin)
-      parts.push_back({begin, i - begin, mapping_.sounds_in_spelling(text_index_.substr(begin, i - begin), language_)});
+    if (i > begin) parts.push_back({begin, i - begin, 0});
   }
+  if (parts.size() < 2) return as_one_word();  // (nearly every word)
   // Its sounding phonemes' starts: each word of the text starts at one, the sounds shared
   // out by the words' spellings ("We shall": w iː | ʃ æ l).
   std::vector<SampleIndex> starts;
@@ -181,11 +185,8 @@ void TimelineBuilder::close_word(SampleIndex end) {
   if (open_phoneme_ && open_phoneme_->mapped.kind != MappedPhoneme::Kind::pause && open_phoneme_->start >= open.start &&
       open_phoneme_->start < end)
     starts.push_back(open_phoneme_->start);
-  if (parts.size() < 2 || starts.size() < parts.size()) {
-    pending_.words.push_back({std::string(text_index_.substr(open.text_begin, open.text_length)), open.text_begin,
-                              open.text_length, open.start, end - open.start});
-    return;
-  }
+  if (starts.size() < parts.size()) return as_one_word();
+  for (auto& part : parts) part.sounds = mapping_.sounds_in_spelling(text_index_.substr(part.begin, part.length), language_);
   // Word k starts at phoneme first[k]: its rounded share of them, at least one per word.
   std::size_t total = 0;
   for (const auto& p : parts) total += p.sounds;
