@@ -5,10 +5,14 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <optional>
+#include <random>
 #include <tuple>
 
 #include "common/speech_engine/synthesis/phoneme_aligner.hpp"
+#include "common/speech_engine/synthesis/spectral_envelope.hpp"
 
 using namespace avspeech;
 using Type = EngineEvent::Type;
@@ -324,4 +328,43 @@ TEST_CASE("a phoneme twice at one sample shares its start; an extra \"\" event g
   CHECK(m.out[1].name == "s.");
   CHECK(m.out[1].sample == 1200);
   CHECK(m.out[2].sample == 2000);
+}
+
+TEST_CASE("the spectral envelope's power spectrum is the Hann-windowed DFT's, bin by bin, at any window length") {
+  std::mt19937 random(7);
+  std::uniform_int_distribution<int> sample(-20000, 20000);
+  for (const std::size_t window : {220, 221, 256, 441}) {
+    const SpectralEnvelope envelope(22050, window);
+    std::vector<std::int16_t> audio(window + 50);
+    for (auto& s : audio) s = static_cast<std::int16_t>(sample(random));
+    const std::size_t begin = 37;
+    const SpectralEnvelope::Shape shape = envelope.at(audio, begin);
+    CHECK(shape.size() == 14);
+    const std::vector<double>& power = envelope.last_power();
+    REQUIRE(!power.empty());
+    double largest = 0;
+    for (const double p : power) largest = std::max(largest, p);
+    for (std::size_t b = 0; b < power.size(); ++b) {
+      const std::size_t k = envelope.first_bin() + b;
+      double re = 0, im = 0;
+      for (std::size_t n = 0; n < window; ++n) {
+        const double hann = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * static_cast<double>(n) / static_cast<double>(window));
+        const double phase = 2 * std::numbers::pi * static_cast<double>(k * n % window) / static_cast<double>(window);
+        re += hann * audio[begin + n] * std::cos(phase);
+        im -= hann * audio[begin + n] * std::sin(phase);
+      }
+      INFO("window " << window << ", bin " << k);
+      CHECK(std::abs(power[b] - (re * re + im * im)) <= 1e-5 * largest);  // float FFT against double sums
+    }
+  }
+  // A tone at a bin's frequency: that bin holds the most power.
+  const std::size_t window = 220;
+  const SpectralEnvelope envelope(22050, window);
+  const std::size_t k = envelope.first_bin() + 10;
+  std::vector<std::int16_t> tone(window);
+  for (std::size_t n = 0; n < window; ++n)
+    tone[n] = static_cast<std::int16_t>(10000 * std::cos(2 * std::numbers::pi * static_cast<double>(k * n) / static_cast<double>(window)));
+  (void)envelope.at(tone, 0);
+  const auto& power = envelope.last_power();
+  CHECK(static_cast<std::size_t>(std::max_element(power.begin(), power.end()) - power.begin()) == 10);
 }

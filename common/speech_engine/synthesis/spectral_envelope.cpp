@@ -5,6 +5,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include <aubio/aubio.h>
+
 namespace avspeech {
 namespace {
 
@@ -16,6 +18,21 @@ double hz(double m) { return 700 * (std::pow(10, m / 2595) - 1); }
 
 }  // namespace
 
+struct SpectralEnvelope::Fft {
+  struct Free {
+    void operator()(aubio_fft_t* f) const { del_aubio_fft(f); }
+    void operator()(fvec_t* v) const { del_fvec(v); }
+  };
+  std::unique_ptr<aubio_fft_t, Free> fft;
+  std::unique_ptr<fvec_t, Free> in, spectrum;
+  explicit Fft(std::size_t window)
+      : fft(new_aubio_fft(static_cast<uint_t>(window))),
+        in(new_fvec(static_cast<uint_t>(window))),
+        spectrum(new_fvec(static_cast<uint_t>(window))) {
+    if (!fft || !in || !spectrum) throw std::invalid_argument("spectral envelope: aubio cannot make an FFT of this window");
+  }
+};
+
 SpectralEnvelope::SpectralEnvelope(int sample_rate, std::size_t window) : window_(window) {
   if (sample_rate <= 0 || window < 16) throw std::invalid_argument("spectral envelope: bad sample rate or window");
   const double bin_hz = static_cast<double>(sample_rate) / static_cast<double>(window);
@@ -24,16 +41,9 @@ SpectralEnvelope::SpectralEnvelope(int sample_rate, std::size_t window) : window
   bins_ = last_bin + 1 - first_bin_;
   hann_.resize(window);
   for (std::size_t n = 0; n < window; ++n)
-    hann_[n] = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * static_cast<double>(n) / static_cast<double>(window));
-  cos_.resize(bins_ * window);
-  sin_.resize(bins_ * window);
-  for (std::size_t b = 0; b < bins_; ++b)
-    for (std::size_t n = 0; n < window; ++n) {
-      const double phase = 2 * std::numbers::pi * static_cast<double>((first_bin_ + b) * n % window) /
-                           static_cast<double>(window);
-      cos_[b * window + n] = std::cos(phase) * hann_[n];
-      sin_[b * window + n] = std::sin(phase) * hann_[n];
-    }
+    hann_[n] = static_cast<float>(0.5 - 0.5 * std::cos(2 * std::numbers::pi * static_cast<double>(n) / static_cast<double>(window)));
+  fft_ = std::make_unique<Fft>(window);
+  power_.resize(bins_);
   // Triangles on the mel scale: band i rises from edge i to edge i+1 and falls to edge i+2.
   const double low = mel(kLowHz), high = mel(kHighHz);
   for (std::size_t i = 0; i < kBands; ++i) {
@@ -54,19 +64,20 @@ SpectralEnvelope::SpectralEnvelope(int sample_rate, std::size_t window) : window
   }
 }
 
+SpectralEnvelope::~SpectralEnvelope() = default;
+
 SpectralEnvelope::Shape SpectralEnvelope::at(std::span<const std::int16_t> samples, std::size_t begin) const {
-  std::vector<double> power(bins_);
   const std::int16_t* x = samples.data() + begin;
+  for (std::size_t n = 0; n < window_; ++n) fft_->in->data[n] = hann_[n] * static_cast<float>(x[n]);
+  aubio_fft_do_complex(fft_->fft.get(), fft_->in.get(), fft_->spectrum.get());
+  // aubio's layout: the real part of bin k at k, its imaginary part at window - k.
+  const float* c = fft_->spectrum->data;
   for (std::size_t b = 0; b < bins_; ++b) {
-    const double* c = &cos_[b * window_];
-    const double* s = &sin_[b * window_];
-    double re = 0, im = 0;
-    for (std::size_t n = 0; n < window_; ++n) {
-      re += c[n] * x[n];
-      im += s[n] * x[n];
-    }
-    power[b] = re * re + im * im;
+    const std::size_t k = first_bin_ + b;
+    const double re = c[k], im = k == 0 || 2 * k == window_ ? 0.0 : c[window_ - k];
+    power_[b] = re * re + im * im;
   }
+  const std::vector<double>& power = power_;
   Shape shape(bands_.size());
   double mean = 0;
   for (std::size_t i = 0; i < bands_.size(); ++i) {

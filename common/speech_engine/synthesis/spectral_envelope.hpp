@@ -5,7 +5,12 @@
 // 4500 Hz (F1 to F4 of any voice), the log energies of mel-spaced triangular bands, their
 // mean taken off. The distance of two shapes is the RMS difference of their band levels in
 // dB, so a formant moving by a few hundred Hz changes it by several dB.
+//
+// The DFT is aubio's FFT (FFTW underneath, any length): the aligner asks for a shape every
+// tenth of a window across each liquid, and the direct sums over the bins in use cost more
+// CPU than eSpeak NG's synthesis itself (the engine bench: 205 against 50 ms a paragraph).
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -17,10 +22,17 @@ class SpectralEnvelope {
 
   // `window`: samples per analysis window (the DFT's length).
   SpectralEnvelope(int sample_rate, std::size_t window);
+  ~SpectralEnvelope();
+  SpectralEnvelope(const SpectralEnvelope&) = delete;
+  SpectralEnvelope& operator=(const SpectralEnvelope&) = delete;
 
   std::size_t window() const { return window_; }
   // The shape of `samples[begin, begin + window())`; the caller keeps that range inside.
+  // (Not for two threads at once: it works in buffers of its own.)
   Shape at(std::span<const std::int16_t> samples, std::size_t begin) const;
+  // The power of DFT bin `first_bin() + i` of the last window at() looked at.
+  std::size_t first_bin() const { return first_bin_; }
+  const std::vector<double>& last_power() const { return power_; }
   static double distance_db(const Shape& a, const Shape& b);
 
  private:
@@ -30,9 +42,11 @@ class SpectralEnvelope {
   };
   std::size_t window_;
   std::size_t first_bin_ = 0, bins_ = 0;
-  std::vector<double> hann_;
-  std::vector<double> cos_, sin_;  // [bin - first_bin_][n]: the DFT's kernel for the bins in use
+  std::vector<float> hann_;
   std::vector<Band> bands_;
+  struct Fft;
+  std::unique_ptr<Fft> fft_;
+  mutable std::vector<double> power_;  // [bin - first_bin_]
 };
 
 }  // namespace avspeech
