@@ -1,4 +1,5 @@
-// `--mode engine-rtf` and `--mode latency`: our SpeechEngine, each in a process of its own.
+// `--mode engine-rtf`, `--mode engine-rtf-no-prosody` and `--mode latency`: our SpeechEngine,
+// each in a process of its own.
 #include <chrono>
 #include <condition_variable>
 #include <iostream>
@@ -30,9 +31,10 @@ SpeechRequest request_for(const std::string& text) {
   return r;
 }
 
-std::unique_ptr<SpeechEngine> make_engine(const VisemeMapping& mapping, const Config& config) {
+std::unique_ptr<SpeechEngine> make_engine(const VisemeMapping& mapping, const Config& config, bool prosody = true) {
   SpeechEngine::Options options;
   options.buffer_ms = config.buffer_ms;
+  if (!prosody) options.prosody.reset();
   return std::make_unique<SpeechEngine>(mapping, options);
 }
 
@@ -142,10 +144,10 @@ class LatencyConsumer final : public UtteranceConsumer {
 
 }  // namespace
 
-int run_engine_rtf(const Config& config) {
+int run_engine_rtf(const Config& config, bool prosody) {
   if (config.cpu >= 0 && !pin_to_cpu(config.cpu)) std::cerr << "avspeech_bench: cannot pin to CPU " << config.cpu << "\n";
   const VisemeMapping mapping = VisemeMapping::load(find_data_file("visemes/espeak-ipa.json"));
-  auto engine = make_engine(mapping, config);
+  auto engine = make_engine(mapping, config, prosody);
   std::cout << "rate " << engine->sample_rate() << "\n";
   for (int call = 0; call <= config.rtf_calls; ++call) {
     const std::string& text = call == 0 ? sentence_text() : paragraph_text();

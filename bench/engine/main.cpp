@@ -320,13 +320,13 @@ int run_all(const Config& given) {
   }
   std::cerr << "avspeech_bench: synthesis speed (" << config.rtf_processes << " processes per side, CPU "
             << config.cpu << ")...\n";
-  Side raw, engine;
+  Side raw, engine, bare;  // bare: the engine without its prosody track
   for (int i = 0; i < config.rtf_processes; ++i) {
-    // Alternate which side goes first, so slow drifts of the machine hit both alike.
-    for (int j = 0; j < 2; ++j) {
-      const bool raw_turn = (i + j) % 2 == 0;
-      Side& side = raw_turn ? raw : engine;
-      const auto recs = run_mode(raw_turn ? "raw-rtf" : "engine-rtf", config, config.cpu);
+    // Rotate which side goes first, so slow drifts of the machine hit all alike.
+    for (int j = 0; j < 3; ++j) {
+      const int turn = (i + j) % 3;
+      Side& side = turn == 0 ? raw : turn == 1 ? engine : bare;
+      const auto recs = run_mode(turn == 0 ? "raw-rtf" : turn == 1 ? "engine-rtf" : "engine-rtf-no-prosody", config, config.cpu);
       if (!recs) {
         ++side.failed_processes;
         continue;
@@ -341,7 +341,7 @@ int run_all(const Config& given) {
   const CliFigures cli = time_cli(config);
   const std::string load_after = load_average();
 
-  const SideFigures rf = figures(raw), ef = figures(engine);
+  const SideFigures rf = figures(raw), ef = figures(engine), bf = figures(bare);
   std::string audio_detail;
   const bool same_audio = identical_audio(raw, engine, audio_detail);
   const double overhead_cpu = (rf.rtf_cpu.p50 / ef.rtf_cpu.p50 - 1.0) * 100.0;
@@ -349,6 +349,9 @@ int run_all(const Config& given) {
   const double overhead_vs_setup = (rf.rtf_cpu_with_setup.p50 / ef.rtf_cpu.p50 - 1.0) * 100.0;
   const double overhead_paired = paired_overhead(raw, engine);
   const double overhead_best = (rf.rtf_cpu.max / ef.rtf_cpu.max - 1.0) * 100.0;  // fastest call of each side
+  const double bare_overhead_cpu = (rf.rtf_cpu.p50 / bf.rtf_cpu.p50 - 1.0) * 100.0;
+  // The prosody track's own cost: CPU per second of audio, as a share of one core.
+  const double prosody_core_percent = (1.0 / ef.rtf_cpu.p50 - 1.0 / bf.rtf_cpu.p50) * 100.0;
   const std::size_t words = count_words(paragraph_text());
   const std::string long_value = long_text(static_cast<std::size_t>(config.long_words));
   const std::size_t long_words = count_words(long_value);
@@ -375,17 +378,22 @@ int run_all(const Config& given) {
     << pad(range(rf.rtf_wall_with_setup, 0), 22) << "setup " << range(rf.setup_cpu_ms, 2) << "\n";
   o << "   " << pad("SpeechEngine (thread, timeline, count)", 40) << pad(range(ef.rtf_cpu, 0), 22)
     << pad(range(ef.rtf_wall, 0), 22) << range(ef.cpu_ms, 1) << "\n";
+  o << "   " << pad("  the same without its prosody track", 40) << pad(range(bf.rtf_cpu, 0), 22)
+    << pad(range(bf.rtf_wall, 0), 22) << range(bf.cpu_ms, 1) << "\n";
   o << "   engine overhead (medians): CPU " << (overhead_cpu >= 0 ? "+" : "") << fmt(overhead_cpu, 1)
     << " %, wall " << (overhead_wall >= 0 ? "+" : "") << fmt(overhead_wall, 1) << " %   target <= "
     << fmt(kOverheadTargetPercent, 0) << " % (CPU): " << (overhead_cpu <= kOverheadTargetPercent ? "met" : "MISSED")
     << "\n";
   const auto signed_pct = [](double v) { return (v >= 0 ? "+" : "") + fmt(v, 1) + " %"; };
+  o << "   without the prosody track: CPU " << signed_pct(bare_overhead_cpu) << "; the prosody track (aubio's pitch"
+    << " detection, 100 frames a second) costs " << fmt(prosody_core_percent, 3) << " % of a core while speaking\n";
   o << "   CPU overhead, other views: median of process pairs " << signed_pct(overhead_paired)
     << "; fastest call of each side " << signed_pct(overhead_best) << "; against raw + its voice setup "
     << signed_pct(overhead_vs_setup) << "\n";
   o << "   same samples on both sides: " << (same_audio ? "yes" : "NO") << " (" << audio_detail << ")\n";
-  if (raw.failed_processes + engine.failed_processes > 0)
-    o << "   failed processes: raw " << raw.failed_processes << ", engine " << engine.failed_processes << "\n";
+  if (raw.failed_processes + engine.failed_processes + bare.failed_processes > 0)
+    o << "   failed processes: raw " << raw.failed_processes << ", engine " << engine.failed_processes
+      << ", engine without prosody " << bare.failed_processes << "\n";
   o << "\n";
 
   o << "2. Latency, SpeechEngine::submit -> first sample; " << config.requests << " requests per text after "
@@ -459,6 +467,9 @@ int run_all(const Config& given) {
                                        .add_raw("setup_cpu_ms", summary_json(rf.setup_cpu_ms))
                                        .str())
         .add_raw("engine", side_json(ef))
+        .add_raw("engine_without_prosody", side_json(bf))
+        .add("overhead_cpu_without_prosody_percent", bare_overhead_cpu)
+        .add("prosody_core_percent", prosody_core_percent)
         .add("overhead_cpu_percent", overhead_cpu)
         .add("overhead_wall_percent", overhead_wall)
         .add("overhead_cpu_vs_raw_with_setup_percent", overhead_vs_setup)
@@ -541,7 +552,8 @@ int main(int argc, char** argv) {
   try {
     if (mode.empty()) return run_all(config);
     if (mode == "raw-rtf") return run_raw_rtf(config);
-    if (mode == "engine-rtf") return run_engine_rtf(config);
+    if (mode == "engine-rtf") return run_engine_rtf(config, true);
+    if (mode == "engine-rtf-no-prosody") return run_engine_rtf(config, false);
     if (mode == "latency") return run_latency(config);
     std::cerr << "avspeech_bench: unknown mode " << mode << "\n";
     return 2;

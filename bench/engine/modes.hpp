@@ -10,7 +10,8 @@ namespace avspeech::bench {
 int run_raw_rtf(const Config& config);
 
 // SpeechEngine with a consumer that counts samples: "call K SAMPLES CPU_NS WALL_NS 0 0".
-int run_engine_rtf(const Config& config);
+// `prosody` false: the engine without its prosody track (the pitch detection's cost apart).
+int run_engine_rtf(const Config& config, bool prosody);
 
 // SpeechEngine -> SinkWriter -> VirtualSink, request to first sample:
 // "lat TEXT K SUBMIT_NS STARTED_NS HANDED_NS DAC_NS CANCEL_NS" (all from the request, -1 = missed).

@@ -52,6 +52,10 @@ def checks(figures):
         rtf = engine["rtf"]
         rows.append(("engine overhead over raw libespeak-ng (CPU)", "%+.1f %%" % rtf["overhead_cpu_percent"], "≤ 10 %",
                      rtf["overhead_cpu_percent"] <= 10.0))
+        if "overhead_cpu_without_prosody_percent" in rtf:
+            rows.append(("engine overhead over raw libespeak-ng (CPU), without its prosody track",
+                         "%+.1f %%" % rtf["overhead_cpu_without_prosody_percent"], "≤ 10 %",
+                         rtf["overhead_cpu_without_prosody_percent"] <= 10.0))
     render = steps.get("render")
     if render:
         for r in render.get("results", []):
@@ -149,10 +153,16 @@ def _engine_section(engine):
                                                          rtf["audio_s"]), "",
               "| side | audio s / CPU s (median) |", "|---|---:|",
               "| raw libespeak-ng | %.1f |" % rtf["raw"]["audio_s_per_cpu_s"]["p50"],
-              "| our engine | %.1f |" % rtf["engine"]["audio_s_per_cpu_s"]["p50"],
-              "", "Engine overhead: **%+.1f %%** of CPU (paired median %+.1f %%, fastest calls %+.1f %%)." % (
+              "| our engine | %.1f |" % rtf["engine"]["audio_s_per_cpu_s"]["p50"]]
+    if "engine_without_prosody" in rtf:
+        lines.append("| our engine without its prosody track | %.1f |" % rtf["engine_without_prosody"]["audio_s_per_cpu_s"]["p50"])
+    lines += ["", "Engine overhead: **%+.1f %%** of CPU (paired median %+.1f %%, fastest calls %+.1f %%)." % (
                   rtf["overhead_cpu_percent"], rtf["overhead_cpu_paired_median_percent"],
                   rtf["overhead_cpu_fastest_call_percent"]), ""]
+    if "engine_without_prosody" in rtf:
+        lines += ["Without its prosody track (aubio's pitch detection, 100 frames a second): **%+.1f %%**; the "
+                  "track costs %.3f %% of a core while speaking." % (rtf["overhead_cpu_without_prosody_percent"],
+                                                                     rtf["prosody_core_percent"]), ""]
     return lines
 
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <cstdlib>
 #include <future>
 #include <stdexcept>
@@ -44,17 +45,18 @@ struct Placement {
 class SpeechEngine::Synthesis final : public EngineChunkHandler, public SynthesizedAudio {
  public:
   Synthesis(Job& job, PhonemeAligner& aligner, TimelineBuilder& builder, const SpectralEnvelope& envelope,
-            ProsodyTracker& prosody, Placement placement = Placement{})
+            ProsodyTracker* prosody, Placement placement = Placement{})
       : job_(job), aligner_(aligner), builder_(builder), envelope_(envelope), prosody_(prosody), placement_(placement) {}
 
   bool on_chunk(const EngineChunk& chunk) override {
     held_.insert(held_.end(), chunk.audio.begin(), chunk.audio.end());
     produced_ += static_cast<SampleIndex>(chunk.audio.size());
-    prosody_.add(chunk.audio);
+    if (prosody_) prosody_->add(chunk.audio);
     refined_.clear();
     aligner_.add(chunk, produced_, this, refined_);
     // Released only as far as the prosody frames are measured: each chunk carries its own.
-    return deliver(builder_.add(refined_, aligner_.settled(), this, prosody_.ready_before())) && !job_.cancelled.load();
+    const SampleIndex measured = prosody_ ? prosody_->ready_before() : std::numeric_limits<SampleIndex>::max();
+    return deliver(builder_.add(refined_, aligner_.settled(), this, measured)) && !job_.cancelled.load();
   }
 
   SampleIndex trailing_silence_start(SampleIndex from, SampleIndex to) const override {
@@ -134,7 +136,7 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
   }
 
   bool finish() {
-    prosody_.finish(produced_);
+    if (prosody_) prosody_->finish(produced_);
     refined_.clear();
     aligner_.finish(produced_, this, refined_);
     return deliver(builder_.add(refined_, produced_, this)) && deliver(builder_.finish(produced_));
@@ -180,7 +182,7 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
   }
 
   bool deliver(TimelineChunk chunk) {
-    chunk.prosody = prosody_.take_before(chunk.end);
+    if (prosody_) chunk.prosody = prosody_->take_before(chunk.end);
     const bool has_items = !chunk.phonemes.empty() || !chunk.words.empty() || !chunk.sentences.empty() ||
                            !chunk.marks.empty();
     if (chunk.end == chunk.begin && !has_items && (!chunk.final || !placement_.last)) return true;
@@ -219,7 +221,7 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
   PhonemeAligner& aligner_;
   TimelineBuilder& builder_;
   const SpectralEnvelope& envelope_;
-  ProsodyTracker& prosody_;
+  ProsodyTracker* prosody_;  // none: no prosody track
   const Placement placement_;
   std::vector<EngineEvent> refined_;
   std::vector<std::int16_t> held_;  // synthesized samples from `released_` on
@@ -396,8 +398,9 @@ SynthesisOutcome SpeechEngine::speak(EspeakLibrary& library, Job& job) {
   PhonemeAligner aligner = aligner_for(mapping_, voice.languages.empty() ? "" : voice.languages.front(), sample_rate_);
   const SpectralEnvelope envelope(sample_rate_, static_cast<std::size_t>(ms_to_samples(rules.rise_window_ms, sample_rate_)));
   job.consumer->on_started(job.id, sample_rate_, voice);
-  ProsodyTracker prosody(options_.prosody, sample_rate_);
-  Synthesis synthesis(job, aligner, builder, envelope, prosody);
+  std::optional<ProsodyTracker> prosody;
+  if (options_.prosody) prosody.emplace(*options_.prosody, sample_rate_);
+  Synthesis synthesis(job, aligner, builder, envelope, prosody ? &*prosody : nullptr);
   const bool completed = library.synthesize(job.request.text, job.request.ssml, synthesis) && synthesis.finish();
   outcome.end = completed ? SynthesisOutcome::End::completed : SynthesisOutcome::End::cancelled;
   outcome.samples = synthesis.produced();
@@ -425,8 +428,9 @@ SynthesisOutcome SpeechEngine::speak_stream(EspeakLibrary& library, Job& job) {
     library.configure(job.request);
     TimelineBuilder builder(mapping_, language, piece->text, job.request.ssml, sample_rate_, phonemes);
     PhonemeAligner aligner = aligner_for(mapping_, language, sample_rate_);
-    ProsodyTracker prosody(options_.prosody, sample_rate_);
-    Synthesis synthesis(job, aligner, builder, envelope, prosody,
+    std::optional<ProsodyTracker> prosody;
+    if (options_.prosody) prosody.emplace(*options_.prosody, sample_rate_);
+    Synthesis synthesis(job, aligner, builder, envelope, prosody ? &*prosody : nullptr,
                         Placement{outcome.samples, piece->first_code_point, piece->last});
     const bool completed = library.synthesize(piece->text, job.request.ssml, synthesis) && synthesis.finish();
     outcome.samples += synthesis.produced();

@@ -3,6 +3,7 @@
 // and timeline chunks, incrementally. It also plays ready-made utterances (calibration
 // clicks) in the same queue. Callers on other threads only queue and cancel.
 #include <atomic>
+#include <optional>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
@@ -70,7 +71,9 @@ class SpeechEngine {
     int buffer_ms = 50;
     std::filesystem::path espeak_data;  // empty = the system's
     SpeechLimits limits;
-    ProsodySettings prosody = shipped_prosody_settings();
+    // None: the timelines carry no prosody track (the engine bench measures the engine's
+    // cost apart from the pitch detection's).
+    std::optional<ProsodySettings> prosody = shipped_prosody_settings();
   };
 
   // Starts the engine thread and waits until eSpeak NG is ready; throws if it cannot start.
