@@ -6,10 +6,10 @@
 #include <set>
 #include <stdexcept>
 
-#include <aubio/aubio.h>
 #include <nlohmann/json.hpp>
 
 #include "common/json_fields.hpp"
+#include "common/speech_engine/synthesis/aubio_objects.hpp"
 
 namespace avspeech {
 namespace {
@@ -86,12 +86,8 @@ const ProsodySettings& shipped_prosody_settings() {
 }
 
 struct ProsodyTracker::Detector {
-  struct Free {
-    void operator()(aubio_pitch_t* p) const { del_aubio_pitch(p); }
-    void operator()(fvec_t* v) const { del_fvec(v); }
-  };
-  std::unique_ptr<aubio_pitch_t, Free> pitch;
-  std::unique_ptr<fvec_t, Free> in, out;
+  aubio::Pitch pitch;
+  aubio::Vector in, out;
 
   Detector(const ProsodySettings& s, SampleIndex window, SampleIndex hop, int sample_rate)
       : pitch(new_aubio_pitch(s.method.c_str(), static_cast<uint_t>(window), static_cast<uint_t>(hop),

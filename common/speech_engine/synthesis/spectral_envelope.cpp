@@ -5,7 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include <aubio/aubio.h>
+#include "common/speech_engine/synthesis/aubio_objects.hpp"
 
 namespace avspeech {
 namespace {
@@ -19,12 +19,8 @@ double hz(double m) { return 700 * (std::pow(10, m / 2595) - 1); }
 }  // namespace
 
 struct SpectralEnvelope::Fft {
-  struct Free {
-    void operator()(aubio_fft_t* f) const { del_aubio_fft(f); }
-    void operator()(fvec_t* v) const { del_fvec(v); }
-  };
-  std::unique_ptr<aubio_fft_t, Free> fft;
-  std::unique_ptr<fvec_t, Free> in, spectrum;
+  aubio::Fft fft;
+  aubio::Vector in, spectrum;
   explicit Fft(std::size_t window)
       : fft(new_aubio_fft(static_cast<uint_t>(window))),
         in(new_fvec(static_cast<uint_t>(window))),
