@@ -402,6 +402,43 @@ TEST_CASE("without mqtt-ha-discovery: no configs, and HA's topics are not listen
   CHECK(kiosk.log().find("Home Assistant") == std::string::npos);
 }
 
+TEST_CASE("mqtt-ha-discovery switched off: the configs a run with it left retained are removed") {
+  MosquittoBroker broker;
+  {
+    ServerProcess with(hall_arguments(broker));
+    REQUIRE(test::wait_until([&] { return with.log().find("published 7 of 7 Home Assistant") != std::string::npos; },
+                             std::chrono::seconds(10)));
+  }
+  {
+    HomeAssistant before(broker);
+    before.wait_for([&] { return before.configs.size() == kEntities; });  // retained, with the kiosk gone
+  }
+  ServerProcess without(hall_arguments(broker, {}));
+  REQUIRE(test::wait_until(
+      [&] { return test::lines_with(without.log(), "removed the Home Assistant discovery config").size() == kEntities; },
+      std::chrono::seconds(10)));
+  // A Home Assistant connected meanwhile saw each config retained and then removed (an empty
+  // config: it removes the entity), or none at all if the removals came first; one
+  // connecting after that finds none retained.
+  {
+    HomeAssistant ha(broker);
+    ha.wait_for([&] { return ha.online(); });
+    ha.drain(std::chrono::seconds(1));
+    for (const auto& [topic, payload] : ha.configs) {
+      INFO(topic);
+      CHECK(payload.empty());
+    }
+  }
+  HomeAssistant ha(broker);
+  ha.wait_for([&] { return ha.online(); });
+  ha.drain(std::chrono::seconds(1));
+  CHECK(ha.configs.empty());
+  // and a kiosk that never had them removes nothing, and says nothing of Home Assistant
+  ServerProcess other(test::kiosk_arguments(broker, "lobby", {}, {}));
+  ha.drain(std::chrono::seconds(2));
+  CHECK(other.log().find("Home Assistant") == std::string::npos);
+}
+
 TEST_CASE("the options in the config file, and in --help") {
   require_python_modules();
   MosquittoBroker broker;

@@ -1,5 +1,7 @@
 #include "server/fleet/fleet_bridge.hpp"
 
+#include <algorithm>
+
 #include <google/protobuf/util/time_util.h>
 
 #include "common/proto_json.hpp"
@@ -50,8 +52,15 @@ FleetBridge::FleetBridge(asio::io_context& io, ClientHandler& service, const mqt
   command_topics_.push_back(topics_.kiosk_command(options_.kiosk));
   for (const auto& group : options_.groups) command_topics_.push_back(topics_.group_command(group));
   command_topics_.push_back(topics_.fleet_command());
-  if (options_.home_assistant_discovery)
+  if (options_.home_assistant_discovery) {
     home_assistant_.emplace(options_.home_assistant_prefix, topics_, options_.kiosk, version_);
+  } else {
+    try {
+      for (auto& config : home_assistant::Discovery(options_.home_assistant_prefix, topics_, options_.kiosk, version_).configs())
+        stale_config_topics_.push_back(std::move(config.topic));
+    } catch (const std::invalid_argument&) {  // no configs can exist under a prefix that cannot be one
+    }
+  }
 
   mqtt::ConnectionOptions c;
   c.broker = mqtt::parse_broker_url(options_.broker_url);
@@ -108,6 +117,7 @@ void FleetBridge::on_connected() {
     // Home Assistant says "online" here when it (re)starts: the configs go out again then.
     connection_->subscribe(home_assistant_->birth_topic(), kCommandQos);
   }
+  for (const auto& topic : stale_config_topics_) connection_->subscribe(topic, kStatusQos);
   asio::post(io_, [this, alive = alive_] {
     if (!*alive) return;
     log_.info("fleet: connected to " + broker_url_ + "; taking commands on " + std::to_string(command_topics_.size()) +
@@ -138,6 +148,7 @@ bool FleetBridge::is_command_topic(const std::string& topic) const {
 }
 
 void FleetBridge::on_broker_message(const mqtt::Message& message) {
+  if (remove_stale_config(message)) return;
   if (home_assistant_) {
     if (message.topic == home_assistant_->birth_topic()) {
       if (message.payload != home_assistant::kBirthPayload) return;  // "offline": its last will
@@ -318,6 +329,17 @@ void FleetBridge::publish_discovery() {
   log_.info("fleet: published " + std::to_string(published) + " of " + std::to_string(configs.size()) +
             " Home Assistant discovery configs (node \"" + home_assistant_->node() + "\", under \"" +
             options_.home_assistant_prefix + "/\")");
+}
+
+bool FleetBridge::remove_stale_config(const mqtt::Message& message) {
+  if (std::find(stale_config_topics_.begin(), stale_config_topics_.end(), message.topic) == stale_config_topics_.end())
+    return false;
+  if (message.retain && !message.payload.empty()) {  // (our own removal comes back empty)
+    connection_->publish(message.topic, "", kStatusQos, true);  // an empty retained message deletes the retained one
+    log_.info("fleet: removed the Home Assistant discovery config retained at " + message.topic +
+              " (mqtt-ha-discovery is off)");
+  }
+  return true;
 }
 
 void FleetBridge::publish_word(const v1::UtteranceEvent& e) {

@@ -90,6 +90,8 @@ class FleetBridge final : public ClientLink, private mqtt::Connection::Handler {
   void publish_status(const v1::Status& status);
   std::string offline_status() const;
   void publish_discovery();
+  // Without mqtt-ha-discovery: a config a run with it left retained, removed.
+  bool remove_stale_config(const mqtt::Message& message);
   void publish_word(const v1::UtteranceEvent& event);
 
   boost::asio::io_context& io_;
@@ -102,6 +104,10 @@ class FleetBridge final : public ClientLink, private mqtt::Connection::Handler {
   mqtt::FleetTopics topics_;
   std::vector<std::string> command_topics_;
   std::optional<home_assistant::Discovery> home_assistant_;  // with mqtt-ha-discovery
+  // Without it: the topics this kiosk's configs would have. Listened to, so that configs an
+  // earlier run left retained come back and are removed (Home Assistant would otherwise show
+  // the kiosk's entities for ever).
+  std::vector<std::string> stale_config_topics_;
   std::unique_ptr<mqtt::Connection> connection_;
   // Set by the destructor before the connection goes: handlers posted by libmosquitto's
   // thread that run later do nothing.
