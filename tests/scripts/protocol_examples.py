@@ -55,13 +55,23 @@ def plain(text):
     return text
 
 
+# Timed counts that can be 0, which protobuf's JSON then leaves out: the field may be absent
+# (`unspokenBytes` is 0 when synthesis had taken all of a stream's text by then).
+OMITTED_WHEN_ZERO = ("unspokenBytes",)
+
+
 def pattern(line):
     """A regular expression matching a measured line with any number where it holds a timed
     one, and anything where it holds a timeline chunk (checked by items_of instead)."""
     line = re.sub("\x03[^\x04]*\x04", "\x05\x06", line)
-    pieces = re.split("(\x01[^\x02]*\x02|\x05[^\x06]*\x06)", line)
-    return re.compile("".join("-?[0-9][-0-9.]*" if p.startswith("\x01") else ".*?" if p.startswith("\x05")
-                              else re.escape(p) for p in pieces) + r"\Z")
+
+    def regex_of(text):
+        pieces = re.split("(\x01[^\x02]*\x02|\x05[^\x06]*\x06)", text)
+        return "".join("-?[0-9][-0-9.]*" if p.startswith("\x01") else ".*?" if p.startswith("\x05")
+                       else re.escape(p) for p in pieces)
+    optional = "(" + "|".join('"%s":"\x01[^\x02]*\x02",?' % key for key in OMITTED_WHEN_ZERO) + ")"
+    parts = re.split(optional, line)  # the optional fields at the odd places
+    return re.compile("".join("(?:%s)?" % regex_of(p) if i % 2 else regex_of(p) for i, p in enumerate(parts)) + r"\Z")
 
 
 def _without_chunks(lines):
