@@ -5,6 +5,8 @@
 // ctest-labels: unit
 #include <catch2/catch.hpp>
 
+#include <limits>
+
 #include "client/core/display_model.hpp"
 #include "client/core/overlay_text.hpp"
 #include "client/core/model_messages.hpp"
@@ -360,6 +362,15 @@ TEST_CASE("protocol client: an exchange asked for at once, without a warm-up whe
   REQUIRE(sent.size() == 1);
   CHECK(sent[0].clock_request().client_send_ns() == 42);
   CHECK_FALSE(client.next_tick_ns());  // one exchange, no schedule
+}
+
+TEST_CASE("protocol client: a host's instant at the end of the range schedules nothing past it") {
+  Recorder listener;
+  ProtocolClient client({v1::ROLE_DISPLAY, "test display", "", WireFormat::binary, true}, listener);
+  client.connected(0);
+  constexpr std::int64_t kLast = std::numeric_limits<std::int64_t>::max();
+  (void)client.take_output(kLast);  // the hello and the warm-up
+  CHECK(client.next_tick_ns() == kLast);  // the warm-up's give-up instant, saturated
 }
 
 TEST_CASE("protocol client: without the handshake, the welcome and errors are messages like any other") {

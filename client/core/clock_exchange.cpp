@@ -1,5 +1,7 @@
 #include "client/core/clock_exchange.hpp"
 
+#include "common/saturating_time.hpp"
+
 #include <algorithm>
 
 namespace avspeech {
@@ -51,13 +53,13 @@ std::optional<ClockExchange::Request> ClockExchange::take_due(
     request.warm_up = true;
     due_ = false;  // until its reply is in
     warm_up_t1_ = now_ns;
-    warm_up_given_up_ns_ = now_ns + kWarmUpReplyWaitNs;
+    warm_up_given_up_ns_ = saturating_add(now_ns, kWarmUpReplyWaitNs);
   } else {
     due_ = false;
     warmed_up_ = false;
     warm_up_t1_.reset();
     warm_up_given_up_ns_.reset();
-    if (options_.keep) next_ns_ = now_ns + next_interval().count();
+    if (options_.keep) next_ns_ = saturating_add(now_ns, next_interval().count());
   }
   unanswered_.push_back(request);
   while (unanswered_.size() > kMaxUnansweredClockRequests) unanswered_.pop_front();
