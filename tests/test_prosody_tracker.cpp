@@ -78,6 +78,42 @@ TEST_CASE("silence has no pitch and the floor's level; a tone starts where its s
   CHECK(first_voiced->f0_hz == Approx(220).margin(3));
 }
 
+TEST_CASE("a tone ends where its sound does: a frame is voiced while its window holds the tone") {
+  // aubio's own silence check looks at the newest hop of the window only: fed hop by hop, it
+  // unvoiced the frames up to a hop before a tone's end, whose windows still hold it mostly.
+  const SampleIndex length = 11025;
+  auto audio = tone(220, 0.5, length);
+  audio.resize(static_cast<std::size_t>(2 * length), 0);
+  const auto frames = track(audio);
+  const auto after_last_voiced = std::find_if(frames.rbegin(), frames.rend(), [](const ProsodyFrame& f) { return f.f0_hz > 0; });
+  REQUIRE(after_last_voiced != frames.rend());
+  const SampleIndex hop = frames.at(1).position;
+  CHECK(after_last_voiced->position >= length - hop);  // voiced to the end's own frame
+  CHECK(after_last_voiced->position - length <= 441);   // and no further than half a window past it
+  CHECK(after_last_voiced->f0_hz == Approx(220).margin(3));
+}
+
+TEST_CASE("a tracker restarted for another utterance measures it as a new one would") {
+  const auto first = tone(150, 0.3, 9000), second = tone(260, 0.4, 7000, 3000);
+  ProsodyTracker tracker(shipped_prosody_settings(), kRate);
+  tracker.add(first);
+  tracker.finish(static_cast<SampleIndex>(first.size()));
+  CHECK(!tracker.take_before(static_cast<SampleIndex>(first.size())).empty());
+  tracker.add(std::span(first).first(4000));  // an utterance cancelled half way
+  tracker.restart();
+  CHECK(tracker.ready_before() == 0);
+  tracker.add(second);
+  tracker.finish(static_cast<SampleIndex>(second.size()));
+  const auto again = tracker.take_before(static_cast<SampleIndex>(second.size()));
+  const auto fresh = track(second);
+  REQUIRE(again.size() == fresh.size());
+  for (std::size_t k = 0; k < fresh.size(); ++k) {
+    CHECK(again[k].position == fresh[k].position);
+    CHECK(again[k].f0_hz == fresh[k].f0_hz);
+    CHECK(again[k].loudness_db == fresh[k].loudness_db);
+  }
+}
+
 TEST_CASE("speech's prosody track covers it whole, with the level of its own samples, voiced in its vowels") {
   const test::Rendered r = test::render("Hello there. Can you read my lips? Watch the mouth closely, please.");
   REQUIRE(r.timeline_error.empty());

@@ -73,8 +73,8 @@ ProsodySettings prosody_settings_from(std::string_view json_text, const std::str
   if (s.min_f0_hz >= s.max_f0_hz) fields.bad("max_f0_hz", "must be above min_f0_hz");
   // A pitch detector sees a period only if the window holds two of them.
   if (s.window_ms < 2000 / s.min_f0_hz) fields.bad("window_ms", "shorter than two periods of min_f0_hz");
-  // aubio slides its window by a hop: a window shorter than two hops (after rounding to whole
-  // samples) it refuses.
+  // Frames overlap by half a window at least, so that a change between two frames' centres
+  // lies in both of their windows.
   if (s.window_ms < 2 * s.hop_ms) fields.bad("window_ms", "shorter than two hops (2 x hop_ms)");
   return s;
 }
@@ -85,16 +85,19 @@ const ProsodySettings& shipped_prosody_settings() {
   return shipped;
 }
 
+// aubio is handed each frame's whole window (its hop is the window, so it keeps no audio of
+// its own): a frame below silence_db, which cannot be voiced, then skips the detector, and
+// eSpeak NG's pauses are digital silence. (For the methods that keep no state from frame to
+// frame, which is all but "schmitt", this gives what a detector fed every hop gives.)
 struct ProsodyTracker::Detector {
   aubio::Pitch pitch;
-  aubio::Vector in, out;
+  aubio::Vector out;
 
-  Detector(const ProsodySettings& s, SampleIndex window, SampleIndex hop, int sample_rate)
-      : pitch(new_aubio_pitch(s.method.c_str(), static_cast<uint_t>(window), static_cast<uint_t>(hop),
+  Detector(const ProsodySettings& s, SampleIndex window, int sample_rate)
+      : pitch(new_aubio_pitch(s.method.c_str(), static_cast<uint_t>(window), static_cast<uint_t>(window),
                               static_cast<uint_t>(sample_rate))),
-        in(new_fvec(static_cast<uint_t>(hop))),
         out(new_fvec(1)) {
-    if (!pitch || !in || !out)
+    if (!pitch || !out)
       throw std::invalid_argument("aubio cannot make a \"" + s.method + "\" pitch detector for a " +
                                   std::to_string(window) + "-sample window");
     aubio_pitch_set_unit(pitch.get(), "Hz");
@@ -108,19 +111,28 @@ ProsodyTracker::ProsodyTracker(const ProsodySettings& settings, int sample_rate)
       hop_(std::max<SampleIndex>(1, std::llround(settings.hop_ms * sample_rate / 1000.0))),
       window_(std::max<SampleIndex>(2, std::llround(settings.window_ms * sample_rate / 1000.0) / 2 * 2)),
       lead_blocks_((window_ / 2 + hop_ - 1) / hop_),
-      detector_(std::make_unique<Detector>(settings, window_, hop_, sample_rate)),
-      recent_(static_cast<std::size_t>(window_), 0.0F) {
+      detector_(std::make_unique<Detector>(settings, window_, sample_rate)) {
+  block_.reserve(static_cast<std::size_t>(hop_));
+  restart();
+}
+
+void ProsodyTracker::restart() {
   // Frame 0's window starts window/2 before the utterance, where there is silence: the
   // padding makes the window of each frame end exactly with a block.
   block_.assign(static_cast<std::size_t>(lead_blocks_ * hop_ - window_ / 2), 0.0F);
-  block_.reserve(static_cast<std::size_t>(hop_));
+  recent_.assign(static_cast<std::size_t>(window_), 0.0F);
+  blocks_fed_ = 0;
+  measured_ = 0;
+  frames_.clear();
 }
 
 ProsodyTracker::~ProsodyTracker() = default;
 
 void ProsodyTracker::add(std::span<const std::int16_t> audio) {
-  for (const std::int16_t s : audio) {
-    block_.push_back(static_cast<float>(s) / 32768.0F);
+  while (!audio.empty()) {
+    const std::size_t take = std::min(audio.size(), static_cast<std::size_t>(hop_) - block_.size());
+    for (const std::int16_t s : audio.first(take)) block_.push_back(static_cast<float>(s) / 32768.0F);
+    audio = audio.subspan(take);
     if (block_.size() == static_cast<std::size_t>(hop_)) feed_block();
   }
 }
@@ -141,9 +153,7 @@ std::vector<ProsodyFrame> ProsodyTracker::take_before(SampleIndex end) {
 }
 
 void ProsodyTracker::feed_block() {
-  std::copy(block_.begin(), block_.end(), detector_->in->data);
-  aubio_pitch_do(detector_->pitch.get(), detector_->in.get(), detector_->out.get());
-  std::rotate(recent_.begin(), recent_.begin() + hop_, recent_.end());
+  std::copy(recent_.begin() + hop_, recent_.end(), recent_.begin());
   std::copy(block_.begin(), block_.end(), recent_.end() - hop_);
   block_.clear();
   // After B blocks the window ends at sample (B - lead) * hop + window / 2: frame B - lead's.
@@ -155,8 +165,13 @@ void ProsodyTracker::measure_frame() {
   for (const float s : recent_) energy += static_cast<double>(s) * s;
   energy /= static_cast<double>(window_);
   const double db = energy > 0 ? std::max(settings_.loudness_floor_db, 10 * std::log10(energy)) : settings_.loudness_floor_db;
-  const double f0 = detector_->out->data[0];
-  const double confidence = aubio_pitch_get_confidence(detector_->pitch.get());
+  double f0 = 0, confidence = 0;
+  if (db >= settings_.silence_db) {
+    const fvec_t window{static_cast<uint_t>(window_), recent_.data()};
+    aubio_pitch_do(detector_->pitch.get(), &window, detector_->out.get());
+    f0 = detector_->out->data[0];
+    confidence = aubio_pitch_get_confidence(detector_->pitch.get());
+  }
   const bool voiced = db >= settings_.silence_db && confidence >= settings_.min_confidence && f0 >= settings_.min_f0_hz &&
                       f0 <= settings_.max_f0_hz;
   frames_.push_back({measured_ * hop_, voiced ? tenths(f0) : 0.0F, tenths(db)});

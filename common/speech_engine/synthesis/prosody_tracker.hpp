@@ -46,6 +46,9 @@ class ProsodyTracker {
   SampleIndex hop() const { return hop_; }
   SampleIndex window() const { return window_; }
 
+  // Forgets the utterance: the next add() gives sample 0 of another (the detector is kept, so
+  // that an engine need not plan its FFTs again for each utterance).
+  void restart();
   // The utterance's next samples (its first call gives sample 0 on).
   void add(std::span<const std::int16_t> audio);
   // The audio ends after `end` samples (silence follows): measures every frame before `end`.

@@ -46,7 +46,9 @@ class SpeechEngine::Synthesis final : public EngineChunkHandler, public Synthesi
  public:
   Synthesis(Job& job, PhonemeAligner& aligner, TimelineBuilder& builder, const SpectralEnvelope& envelope,
             ProsodyTracker* prosody, Placement placement = Placement{})
-      : job_(job), aligner_(aligner), builder_(builder), envelope_(envelope), prosody_(prosody), placement_(placement) {}
+      : job_(job), aligner_(aligner), builder_(builder), envelope_(envelope), prosody_(prosody), placement_(placement) {
+    if (prosody_) prosody_->restart();
+  }
 
   bool on_chunk(const EngineChunk& chunk) override {
     held_.insert(held_.end(), chunk.audio.begin(), chunk.audio.end());
@@ -341,12 +343,27 @@ std::size_t SpeechEngine::pending() const {
   return queue_.size() + (running_ ? 1 : 0);
 }
 
+// What the engine thread works with, made once for all its utterances: planning the
+// analyses' FFTs for each utterance took a tenth of a millisecond before its first sound.
+struct SpeechEngine::Tools {
+  EspeakLibrary library;
+  SpectralEnvelope envelope;
+  std::optional<ProsodyTracker> prosody;  // none: no prosody track
+
+  Tools(const SpeechEngine::Options& options, const VisemeMapping& mapping)
+      : library(options.buffer_ms, options.espeak_data),
+        envelope(library.sample_rate(),
+                 static_cast<std::size_t>(ms_to_samples(mapping.boundaries().rise_window_ms, library.sample_rate()))) {
+    if (options.prosody) prosody.emplace(*options.prosody, library.sample_rate());
+  }
+};
+
 void SpeechEngine::run(std::promise<void>& ready) {
-  std::unique_ptr<EspeakLibrary> library;
+  std::unique_ptr<Tools> tools;
   try {
-    library = std::make_unique<EspeakLibrary>(options_.buffer_ms, options_.espeak_data);
-    sample_rate_ = library->sample_rate();
-    voices_ = library->voices();
+    tools = std::make_unique<Tools>(options_, mapping_);
+    sample_rate_ = tools->library.sample_rate();
+    voices_ = tools->library.voices();
   } catch (...) {
     ready.set_exception(std::current_exception());
     return;
@@ -363,7 +380,7 @@ void SpeechEngine::run(std::promise<void>& ready) {
       queue_.pop_front();
       running_ = job;
     }
-    const SynthesisOutcome outcome = perform(*library, *job);
+    const SynthesisOutcome outcome = perform(*tools, *job);
     if (job->stream) job->stream->end();
     {
       std::lock_guard lock(mutex_);
@@ -373,7 +390,7 @@ void SpeechEngine::run(std::promise<void>& ready) {
   }
 }
 
-SynthesisOutcome SpeechEngine::perform(EspeakLibrary& library, Job& job) {
+SynthesisOutcome SpeechEngine::perform(Tools& tools, Job& job) {
   SynthesisOutcome outcome;
   if (job.cancelled) {
     outcome.end = SynthesisOutcome::End::cancelled;
@@ -381,7 +398,7 @@ SynthesisOutcome SpeechEngine::perform(EspeakLibrary& library, Job& job) {
   }
   try {
     if (job.source) return play_generated(job);
-    return job.stream ? speak_stream(library, job) : speak(library, job);
+    return job.stream ? speak_stream(tools, job) : speak(tools, job);
   } catch (const std::exception& e) {
     outcome.end = SynthesisOutcome::End::failed;
     outcome.error = e.what();
@@ -389,18 +406,15 @@ SynthesisOutcome SpeechEngine::perform(EspeakLibrary& library, Job& job) {
   return outcome;
 }
 
-SynthesisOutcome SpeechEngine::speak(EspeakLibrary& library, Job& job) {
+SynthesisOutcome SpeechEngine::speak(Tools& tools, Job& job) {
   SynthesisOutcome outcome;
+  EspeakLibrary& library = tools.library;
   const VoiceInfo& voice = library.configure(job.request);
   TimelineBuilder builder(mapping_, voice.languages.empty() ? "" : voice.languages.front(), job.request.text,
                           job.request.ssml, sample_rate_);
-  const BoundaryTunables& rules = mapping_.boundaries();
   PhonemeAligner aligner = aligner_for(mapping_, voice.languages.empty() ? "" : voice.languages.front(), sample_rate_);
-  const SpectralEnvelope envelope(sample_rate_, static_cast<std::size_t>(ms_to_samples(rules.rise_window_ms, sample_rate_)));
   job.consumer->on_started(job.id, sample_rate_, voice);
-  std::optional<ProsodyTracker> prosody;
-  if (options_.prosody) prosody.emplace(*options_.prosody, sample_rate_);
-  Synthesis synthesis(job, aligner, builder, envelope, prosody ? &*prosody : nullptr);
+  Synthesis synthesis(job, aligner, builder, tools.envelope, tools.prosody ? &*tools.prosody : nullptr);
   const bool completed = library.synthesize(job.request.text, job.request.ssml, synthesis) && synthesis.finish();
   outcome.end = completed ? SynthesisOutcome::End::completed : SynthesisOutcome::End::cancelled;
   outcome.samples = synthesis.produced();
@@ -409,12 +423,11 @@ SynthesisOutcome SpeechEngine::speak(EspeakLibrary& library, Job& job) {
   return outcome;
 }
 
-SynthesisOutcome SpeechEngine::speak_stream(EspeakLibrary& library, Job& job) {
+SynthesisOutcome SpeechEngine::speak_stream(Tools& tools, Job& job) {
   SynthesisOutcome outcome;
+  EspeakLibrary& library = tools.library;
   const VoiceInfo voice = library.configure(job.request);
   const std::string language = voice.languages.empty() ? "" : voice.languages.front();
-  const BoundaryTunables& rules = mapping_.boundaries();
-  const SpectralEnvelope envelope(sample_rate_, static_cast<std::size_t>(ms_to_samples(rules.rise_window_ms, sample_rate_)));
   job.consumer->on_started(job.id, sample_rate_, voice);
   const auto unplayed = [&]() -> TextStream::Clock::duration {
     return samples_to_duration(static_cast<SampleIndex>(job.consumer->unplayed_samples()), sample_rate_);
@@ -428,9 +441,7 @@ SynthesisOutcome SpeechEngine::speak_stream(EspeakLibrary& library, Job& job) {
     library.configure(job.request);
     TimelineBuilder builder(mapping_, language, piece->text, job.request.ssml, sample_rate_, phonemes);
     PhonemeAligner aligner = aligner_for(mapping_, language, sample_rate_);
-    std::optional<ProsodyTracker> prosody;
-    if (options_.prosody) prosody.emplace(*options_.prosody, sample_rate_);
-    Synthesis synthesis(job, aligner, builder, envelope, prosody ? &*prosody : nullptr,
+    Synthesis synthesis(job, aligner, builder, tools.envelope, tools.prosody ? &*tools.prosody : nullptr,
                         Placement{outcome.samples, piece->first_code_point, piece->last});
     const bool completed = library.synthesize(piece->text, job.request.ssml, synthesis) && synthesis.finish();
     outcome.samples += synthesis.produced();

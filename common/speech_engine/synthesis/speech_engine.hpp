@@ -124,12 +124,13 @@ class SpeechEngine {
     std::atomic<bool> cancelled{false};
   };
   class Synthesis;
+  struct Tools;
 
   UtteranceId push(std::shared_ptr<Job> job);
   void run(std::promise<void>& ready);
-  SynthesisOutcome perform(EspeakLibrary& library, Job& job);
-  SynthesisOutcome speak(EspeakLibrary& library, Job& job);
-  SynthesisOutcome speak_stream(EspeakLibrary& library, Job& job);
+  SynthesisOutcome perform(Tools& tools, Job& job);
+  SynthesisOutcome speak(Tools& tools, Job& job);
+  SynthesisOutcome speak_stream(Tools& tools, Job& job);
   SynthesisOutcome play_generated(Job& job);
 
   const VisemeMapping& mapping_;
