@@ -1,4 +1,5 @@
-// `--mode engine-rtf`, `--mode engine-rtf-no-prosody` and `--mode latency`: our SpeechEngine,
+// `--mode engine-rtf`, `--mode engine-rtf-no-prosody`, `--mode latency` and `--mode
+// latency-no-prosody`: our SpeechEngine,
 // each in a process of its own.
 #include <chrono>
 #include <condition_variable>
@@ -165,9 +166,9 @@ int run_engine_rtf(const Config& config, bool prosody) {
   return 0;
 }
 
-int run_latency(const Config& config) {
+int run_latency(const Config& config, bool prosody) {
   const VisemeMapping mapping = VisemeMapping::load(find_data_file("visemes/espeak-ipa.json"));
-  auto engine = make_engine(mapping, config);
+  auto engine = make_engine(mapping, config, prosody);
   VirtualSink::Options sink_options;
   sink_options.sample_rate = engine->sample_rate();
   sink_options.latency = std::chrono::milliseconds(config.sink_latency_ms);

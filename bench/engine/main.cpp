@@ -337,6 +337,11 @@ int run_all(const Config& given) {
   std::cerr << "avspeech_bench: latency (" << config.requests << " requests per text)...\n";
   const auto latency_recs = run_mode("latency", config);
   LatencyRun latency = latency_recs ? parse_latency(*latency_recs, config) : LatencyRun{};
+  // The prosody track delays the first sample by its analysis of the audio before it: the
+  // same requests without it say by how much.
+  std::cerr << "avspeech_bench: latency without the prosody track...\n";
+  const auto bare_latency_recs = run_mode("latency-no-prosody", config);
+  LatencyRun bare_latency = bare_latency_recs ? parse_latency(*bare_latency_recs, config) : LatencyRun{};
   std::cerr << "avspeech_bench: espeak-ng command (" << config.cli_runs << " runs)...\n";
   const CliFigures cli = time_cli(config);
   const std::string load_after = load_average();
@@ -419,6 +424,7 @@ int run_all(const Config& given) {
     row("  submit() returns", c.submit_ms);
     row("  engine thread starts it (on_started)", c.started_ms);
     row("  (a) first sample handed to the sink", c.handed_ms);
+    row("      (a) without the prosody track", bare_latency.cases[key].handed_ms);
     row("  (b) first sample at virtual DAC - latency", c.dac_ms);
     row("      raw 'started' anchor - request", c.dac_raw_ms);
     row("      (b) + period: the sink's pull (approx.)", c.pulled_ms);
@@ -497,6 +503,7 @@ int run_all(const Config& given) {
         j.add("cold_first_sample_to_sink_ms", c.warm.front()[0]).add("cold_started_anchor_raw_ms", c.warm.front()[1]);
       const Summary s = summarize(c.handed_ms);
       j.add("target_met", s.n > 0 && s.p50 <= kLatencyTargetMs);
+      j.add_raw("first_sample_to_sink_without_prosody_ms", summary_json(summarize(bare_latency.cases[key].handed_ms)));
       lat.add_raw(key, j.str());
     }
     lat.add_raw("espeak_ng_command", JsonLine()
@@ -554,7 +561,8 @@ int main(int argc, char** argv) {
     if (mode == "raw-rtf") return run_raw_rtf(config);
     if (mode == "engine-rtf") return run_engine_rtf(config, true);
     if (mode == "engine-rtf-no-prosody") return run_engine_rtf(config, false);
-    if (mode == "latency") return run_latency(config);
+    if (mode == "latency") return run_latency(config, true);
+    if (mode == "latency-no-prosody") return run_latency(config, false);
     std::cerr << "avspeech_bench: unknown mode " << mode << "\n";
     return 2;
   } catch (const std::exception& e) {

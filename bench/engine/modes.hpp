@@ -15,6 +15,6 @@ int run_engine_rtf(const Config& config, bool prosody);
 
 // SpeechEngine -> SinkWriter -> VirtualSink, request to first sample:
 // "lat TEXT K SUBMIT_NS STARTED_NS HANDED_NS DAC_NS CANCEL_NS" (all from the request, -1 = missed).
-int run_latency(const Config& config);
+int run_latency(const Config& config, bool prosody);
 
 }  // namespace avspeech::bench

@@ -133,15 +133,17 @@ def _sync_section(sync, out):
 def _engine_section(engine):
     latency, rtf = engine["latency"], engine["rtf"]
     lines = ["## 2. Latency: Speak request → first sample at the sink", "",
-             "| text | requests | p50 | p99 | max | first sample at the DAC − latency, p50 |",
-             "|---|---:|---:|---:|---:|---:|"]
+             "| text | requests | p50 | p99 | max | first sample at the DAC − latency, p50 | p50 without the prosody track |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
     for key in ("sentence", "long"):
         c = latency.get(key)
         if not c:
             continue
         s = c["first_sample_to_sink_ms"]
-        lines.append("| %s | %d | %s | %s | %s | %s |" % (c["text"], s["n"], _ms(s["p50"]), _ms(s["p99"]),
-                                                          _ms(s["max"]), _ms(c["first_sample_at_dac_minus_latency_ms"]["p50"])))
+        bare = c.get("first_sample_to_sink_without_prosody_ms", {}).get("p50")
+        lines.append("| %s | %d | %s | %s | %s | %s | %s |" % (
+            c["text"], s["n"], _ms(s["p50"]), _ms(s["p99"]), _ms(s["max"]),
+            _ms(c["first_sample_at_dac_minus_latency_ms"]["p50"]), "" if bare is None else _ms(bare)))
     cli = latency.get("espeak_ng_command")
     if cli:
         lines.append("| `espeak-ng --stdout`, first byte (same sentence) | %d | %s | %s | %s | |" % (
