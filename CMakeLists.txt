@@ -108,8 +108,15 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ESPEAK_NG REQUIRED IMPORTED_TARGET espeak-ng)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
-# aubio: the pitch of the server's own audio, for the timeline's prosody track (prosody_tracker.hpp).
-pkg_check_modules(AUBIO REQUIRED IMPORTED_TARGET aubio)
+# aubio: the pitch of the server's own audio, for the timeline's prosody track (prosody_tracker.hpp),
+# linked from its static archive. Debian's libaubio.so needs 139 libraries (FFmpeg's codecs,
+# librsvg, JACK, ...) for the file I/O this project does not use: loading them cost every process
+# that speaks 26 MB of memory and the time to relocate them. The archive brings only the objects
+# used (the pitch detectors, the FFT, the vectors), over FFTW.
+find_library(AUBIO_ARCHIVE NAMES libaubio.a REQUIRED)
+pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
+add_library(aubio_static STATIC IMPORTED)
+set_target_properties(aubio_static PROPERTIES IMPORTED_LOCATION "${AUBIO_ARCHIVE}" INTERFACE_LINK_LIBRARIES "PkgConfig::FFTW3F;m")
 # alsa-lib: to check its configuration before PortAudio starts (common/speech_engine/audio/alsa_configuration.hpp).
 pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
 

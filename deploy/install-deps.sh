@@ -21,8 +21,9 @@ packages=(
   # compiles natively and to WebAssembly (client/engine/)
   nlohmann-json3-dev
   # aubio: the pitch of the server's own speech, for the timeline's prosody track (a
-  # well-tested detector rather than one of our own; common/speech_engine/synthesis/)
-  libaubio-dev
+  # well-tested detector rather than one of our own; common/speech_engine/synthesis/), linked
+  # from its static archive over FFTW (libfftw3-dev): its shared library loads FFmpeg and more
+  libaubio-dev libfftw3-dev
   # io_uring: the server sends a broadcast to all its clients in one system call
   liburing-dev
   # runtime sound and display for machines without hardware
