@@ -12,21 +12,27 @@ namespace {
 // Ellipses are polygons whose chords stray at most this far (pixels) from the true outline.
 constexpr double kMaxChordError = 0.08;
 
-// A pixel's channels moved towards `c` by `weight` / 256; the pixel stays opaque.
-void blend(std::uint8_t* p, Rgba c, int weight) {
-  const int keep = 256 - weight;
-  p[0] = static_cast<std::uint8_t>((c.r * weight + p[0] * keep) >> 8);
-  p[1] = static_cast<std::uint8_t>((c.g * weight + p[1] * keep) >> 8);
-  p[2] = static_cast<std::uint8_t>((c.b * weight + p[2] * keep) >> 8);
-  p[3] = 255;
-}
-
 // `c`, opaque, as the four bytes of one pixel.
 std::uint32_t opaque_pixel(Rgba c) {
   const std::uint8_t bytes[4] = {c.r, c.g, c.b, 255};
   std::uint32_t v;
   std::memcpy(&v, bytes, 4);
   return v;
+}
+
+// A pixel's channels moved towards `colour` (an opaque_pixel) by `weight` / 256; the pixel
+// stays opaque. Two channels per multiplication, each in 16 bits of its own: a channel's
+// c * weight + p * (256 - weight) is at most 255 * 256, so it never reaches the next one,
+// and each byte comes out as (c * weight + p * (256 - weight)) >> 8, as one at a time.
+void blend(std::uint8_t* p, std::uint32_t colour, int weight) {
+  constexpr std::uint32_t kEven = 0x00FF00FF;  // bytes 0 and 2 (red, blue); shifted: 1 and 3
+  const auto w = static_cast<std::uint32_t>(weight), keep = 256 - w;
+  std::uint32_t v;
+  std::memcpy(&v, p, 4);
+  const std::uint32_t even = (((colour & kEven) * w + (v & kEven) * keep) >> 8) & kEven;
+  const std::uint32_t odd = (((colour >> 8) & kEven) * w + ((v >> 8) & kEven) * keep) & ~kEven;
+  v = even | odd | opaque_pixel({0, 0, 0, 255});
+  std::memcpy(p, &v, 4);
 }
 
 // `count` pixels from `p` set to `pixel`: eight at a time as one 32-byte copy (wide stores;
@@ -94,6 +100,21 @@ void CoverageRaster::add_contour(std::span<const FPoint> pts, bool reversed) {
   ends_.push_back(path_.size());
 }
 
+// A contour's next edge mostly starts in the row where the one before ended, in the cells
+// next to its: one span then holds both. (Painting merges touching spans of a row anyway,
+// so fewer only means less to sort.)
+void CoverageRaster::add_span(int row, int first, int last) {
+  if (!spans_.empty()) {
+    CellSpan& before = spans_.back();
+    if (before.row == row && first <= before.last + 1 && last + 1 >= before.first) {
+      before.first = std::min(before.first, first);
+      before.last = std::max(before.last, last);
+      return;
+    }
+  }
+  spans_.push_back({row, first, last});
+}
+
 void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows,
                                    double max_x) {
   if (ay == by) return;
@@ -129,7 +150,7 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
       const double cell = k0 + 1 - (lo + hi) / 2;
       row[k0] += static_cast<float>(d * cell);
       row[k1] += static_cast<float>(d - d * cell);
-      spans_.push_back({y, k0, k1});
+      add_span(y, k0, k1);
       continue;
     }
     double before = 0;
@@ -155,7 +176,7 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
         before = d * cell;
       }
     }
-    if (k0 <= k1) spans_.push_back({y, k0, k1});
+    if (k0 <= k1) add_span(y, k0, k1);
   }
 }
 
@@ -213,7 +234,7 @@ void CoverageRaster::paint_coverage(const PixelBox& box, int stride, Rgba colour
     std::uint8_t* px = row_pixels + static_cast<std::size_t>(from) * 4;
     if (weight >= 256) put_run(px, to - from, pixel);
     else
-      for (int x = from; x < to; ++x, px += 4) blend(px, colour, weight);
+      for (int x = from; x < to; ++x, px += 4) blend(px, pixel, weight);
   };
   // The spans row by row (a counting sort), each row's few by their first cell.
   const int h = box.y1 - box.y0;
@@ -248,7 +269,7 @@ void CoverageRaster::paint_coverage(const PixelBox& box, int stride, Rgba colour
           const int weight = weight_of(sum);
           std::uint8_t* px = row_pixels + static_cast<std::size_t>(k) * 4;
           if (weight >= 256) std::memcpy(px, &pixel, 4);
-          else if (weight > 0) blend(px, colour, weight);
+          else if (weight > 0) blend(px, pixel, weight);
         }
         row[k] = 0.0f;
       }
@@ -326,13 +347,13 @@ void CoverageRaster::fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgb
       }
     };
     if (one_colour)
-      each_pixel([&](std::uint8_t* pixel, double, int weight) { blend(pixel, inner, weight); });
+      each_pixel([colour = opaque_pixel(inner)](std::uint8_t* pixel, double, int weight) { blend(pixel, colour, weight); });
     else
       each_pixel([&](std::uint8_t* pixel, double t, int weight) {
         blend(pixel,
-              {static_cast<std::uint8_t>(lerp(inner.r, outer.r, t) + 0.5),
-               static_cast<std::uint8_t>(lerp(inner.g, outer.g, t) + 0.5),
-               static_cast<std::uint8_t>(lerp(inner.b, outer.b, t) + 0.5), 255},
+              opaque_pixel({static_cast<std::uint8_t>(lerp(inner.r, outer.r, t) + 0.5),
+                            static_cast<std::uint8_t>(lerp(inner.g, outer.g, t) + 0.5),
+                            static_cast<std::uint8_t>(lerp(inner.b, outer.b, t) + 0.5), 255}),
               weight);
       });
   }

@@ -87,6 +87,7 @@ class CoverageRaster {
   void add_contour(std::span<const FPoint> pts, bool reversed = false);
   void fill_path(Rgba colour);
   void accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows, double max_x);
+  void add_span(int row, int first, int last);
   // Paints the rows of the path's box from the coverage deltas, and leaves coverage_ zero.
   void paint_coverage(const PixelBox& box, int stride, Rgba colour);
 
