@@ -21,7 +21,10 @@ import report  # noqa: E402
 PAGE = os.path.join("docs", "benchmarks.md")
 STORE = os.path.join("docs", "benchmarks", "figures.json")
 PLOTS = os.path.join("docs", "benchmarks", "current")
-# The 1-minute load average per CPU above which timing figures are marked as affected.
+# Timing figures are marked as affected when less than this share of the CPUs was idle in
+# the half second before their step began; for entries measured before that was recorded, when
+# the 1-minute load average per CPU reached BUSY_LOAD_PER_CPU.
+BUSY_IDLE_BELOW = 0.75
 BUSY_LOAD_PER_CPU = 0.5
 
 
@@ -63,6 +66,8 @@ def _docs_paths(value, docs):
 
 
 def _busy(entry):
+    if entry.get("idle_before") is not None:
+        return entry["idle_before"] < BUSY_IDLE_BELOW
     try:
         loads = [float(entry[k].split()[0]) for k in ("load_start", "load_end")]
     except (KeyError, ValueError, IndexError, AttributeError):
@@ -79,6 +84,7 @@ def take_steps(store, figures, commit, note, plots_dir):
             "seconds": figures["seconds"].get(name),
             "load_start": figures.get("step_load", {}).get(name, [figures["machine"]["load_average_start"]])[0],
             "load_end": figures.get("step_load", {}).get(name, [None, figures["machine"].get("load_average_end")])[1],
+            "idle_before": figures.get("step_idle", {}).get(name),
             "machine": machine, "commit": commit, "note": note,
             "figures": _move_plots(step, plots_dir),
         }
@@ -135,7 +141,8 @@ def page(store, docs):
         lines += ["Machine: %s." % machines[0], ""]
     busy = [n for n in order if _busy(steps[n])]
     if busy:
-        lines += ["**The machine was shared with other work while %s ran** (load average at or above half the CPUs, "
+        lines += ["**The machine was shared with other work while %s ran** (less than 75 %% of the CPUs idle in the "
+                  "half second before the step or, where that is not recorded, a load average at or above half the CPUs; "
                   "below): their timing figures (latencies, time per frame, CPU shares) are higher than on a quiet "
                   "machine; sample positions, counts and the sound's figures are not affected." % (
                       ", ".join("`%s`" % n for n in busy)), ""]
@@ -147,11 +154,13 @@ def page(store, docs):
     if missing:
         lines += ["Not measured since this page began (their last figures are in the archive): %s." % (
             ", ".join("`%s`" % n for n in missing)), ""]
-    lines += ["| step | measured | load average, start → end | commit | seconds | note |", "|---|---|---|---|---:|---|"]
+    lines += ["| step | measured | CPUs idle just before | load average, start → end | commit | seconds | note |",
+              "|---|---|---:|---|---|---:|---|"]
     for n in order:
         e = steps[n]
-        lines.append("| `%s` | %s | %s → %s | %s | %s | %s |" % (
-            n, e["date"], e["load_start"], e["load_end"], e["commit"],
+        idle = e.get("idle_before")
+        lines.append("| `%s` | %s | %s | %s → %s | %s | %s | %s |" % (
+            n, e["date"], "" if idle is None else "%.0f %%" % (100 * idle), e["load_start"], e["load_end"], e["commit"],
             "%.0f" % e["seconds"] if e.get("seconds") is not None else "", e.get("note", "")))
     if len(machines) > 1:
         lines += ["", "Machines: " + "; ".join("%s: %s" % (", ".join("`%s`" % n for n in order if _machine_text(

@@ -3,6 +3,7 @@ import datetime
 import os
 import platform
 import subprocess
+import time
 
 
 def _first(path, prefix):
@@ -22,6 +23,26 @@ def load_average():
             return " ".join(f.read().split()[:3])
     except OSError:
         return "unknown"
+
+
+def _cpu_times():
+    """(idle, total) jiffies of all CPUs: idle includes iowait, total is user to steal."""
+    with open("/proc/stat") as f:
+        fields = [int(v) for v in f.readline().split()[1:9]]
+    return fields[3] + fields[4], sum(fields)
+
+
+def idle_share(seconds=0.5):
+    """The share of all CPUs' time that was idle over the next `seconds`: what other work
+    leaves to a step about to start. (The 1-minute load average says what ran over the last
+    minutes: after the fleet step's 100 kiosks it stays high for minutes once they are gone.)"""
+    try:
+        idle0, total0 = _cpu_times()
+        time.sleep(seconds)
+        idle1, total1 = _cpu_times()
+    except (OSError, ValueError, IndexError):
+        return None
+    return round((idle1 - idle0) / (total1 - total0), 3) if total1 > total0 else None
 
 
 def now():

@@ -214,13 +214,14 @@ def main():
     os.makedirs(out, exist_ok=True)
     binaries = sync_run.Binaries(args.build_dir, SOURCE)
     figures = {"machine": machine.describe(), "smoke": args.smoke, "steps": {}, "errors": {}, "seconds": {},
-               "step_started": {}, "step_load": {}}
+               "step_started": {}, "step_load": {}, "step_idle": {}}
     log("avspeech measurement suite%s, %s, %s CPUs (%s), load %s" % (
         " (smoke run)" if args.smoke else "", figures["machine"]["date"], figures["machine"]["nproc"],
         figures["machine"]["cpu_model"], figures["machine"]["load_average_start"]))
     for name, step in STEPS + ON_DEMAND:
         if (args.only or name in dict(ON_DEMAND)) and name not in (args.only or []):
             continue
+        figures["step_idle"][name] = machine.idle_share()
         started = time.monotonic()
         figures["step_started"][name] = machine.now()
         load_before = machine.load_average()
