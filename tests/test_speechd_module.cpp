@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <chrono>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -106,6 +107,16 @@ std::vector<std::string> speak(Module& m, const std::string& ssml) {
     events.push_back(line);
     if (line == "702 END" || line == "703 STOP" || line == "704 PAUSE") return events;
   }
+}
+
+// After INIT, a message long enough to be stopped while it is heard, up to its BEGIN.
+void start_long_message(Module& m) {
+  m.init();
+  m.send(speak_block("<speak>This is a long sentence that goes on for quite a while, so that there is time to stop "
+                     "it before it ends, and it would take many seconds to say all of it.</speak>"));
+  CHECK(m.next_line() == "202 OK RECEIVING MESSAGE");
+  CHECK(m.next_line() == "200 OK SPEAKING");
+  CHECK(m.next_line() == "701 BEGIN");
 }
 
 }  // namespace
@@ -262,12 +273,7 @@ TEST_CASE("a message is spoken with BEGIN, its index marks in order and END, eac
 TEST_CASE("STOP ends the message at once with STOP; PAUSE stops at the next resume mark with PAUSE") {
   ServerProcess server;
   Module m(server.address());
-  m.init();
-  m.send(speak_block("<speak>This is a long sentence that goes on for quite a while, so that there is time to stop "
-                     "it before it ends, and it would take many seconds to say all of it.</speak>"));
-  CHECK(m.next_line() == "202 OK RECEIVING MESSAGE");
-  CHECK(m.next_line() == "200 OK SPEAKING");
-  CHECK(m.next_line() == "701 BEGIN");
+  start_long_message(m);
   const auto stop_sent = std::chrono::steady_clock::now();
   m.send("STOP\n");
   CHECK(m.next_line(2s) == "703 STOP");
@@ -284,6 +290,34 @@ TEST_CASE("STOP ends the message at once with STOP; PAUSE stops at the next resu
   // It goes on to the first resume mark, reports it, and stops there: speech-dispatcher
   // resumes the message from that mark.
   CHECK(Module::joined(m.lines_until("704 PAUSE")) == "700-__spd_0 | 700 INDEX MARK | 704 PAUSE");
+  CHECK(m.quit() == 0);
+}
+
+TEST_CASE("STOP stops the module's own message only: another client's speech queued behind it is heard") {
+  ServerProcess server;
+  Module m(server.address());
+  start_long_message(m);
+  // A script on the same avspeechd asks for speech that waits behind the module's message.
+  avspeech::ServerConnection script(server.address(), {});
+  avspeech::v1::Request subscribe;
+  subscribe.mutable_subscribe();
+  script.await_answer(script.send(subscribe), 5s);
+  avspeech::v1::Request speak;
+  speak.mutable_speak()->set_text("The script's announcement.");
+  const auto accepted = script.await_answer(script.send(speak), 5s);
+  REQUIRE(accepted.has_result());
+  const auto announcement = accepted.result().speak().utterance();
+  m.send("STOP\n");
+  CHECK(m.next_line(2s) == "703 STOP");
+  std::optional<avspeech::v1::UtteranceEvent::Kind> end;
+  while (!end) {
+    const auto e = script.receive(10s);
+    REQUIRE(e);
+    if (!e->has_utterance_event() || e->utterance_event().utterance() != announcement) continue;
+    const auto kind = e->utterance_event().kind();
+    if (kind != avspeech::v1::UtteranceEvent::STARTED && kind != avspeech::v1::UtteranceEvent::WORD) end = kind;
+  }
+  CHECK(*end == avspeech::v1::UtteranceEvent::FINISHED);
   CHECK(m.quit() == 0);
 }
 

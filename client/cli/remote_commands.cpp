@@ -122,9 +122,18 @@ int calibrate_command(const std::vector<std::string>& args) {
 }
 
 int stop_command(const std::vector<std::string>& args) {
+  RemoteOptions remote;
+  std::uint64_t utterance = 0;
+  po::options_description options("stop options");
+  add_remote_options(options, remote);
+  options.add_options()("utterance", po::value(&utterance)->default_value(0),
+                        "stop this utterance alone (its id, as `say` prints it); 0: all of them");
+  int status = 0;
+  if (!parse_command_line(args, "usage: avspeech stop [--utterance ID] [--server HOST:PORT]", options, {}, status))
+    return status;
   v1::Request r;
-  r.mutable_stop();
-  return simple_request(args, "usage: avspeech stop [--server HOST:PORT]", r);
+  r.mutable_stop()->set_utterance(utterance);
+  return request_and_print(remote, std::move(r));
 }
 
 int pause_command(const std::vector<std::string>& args) {

@@ -124,10 +124,10 @@ void OutputModule::handle(PauseCommand) {
 }
 
 void OutputModule::request_stop() {
-  // avspeechd's Stop ends what it plays and what waits: speech-dispatcher's STOP means
-  // silence now, and this module's messages are the only ones it plays for it.
+  // speech-dispatcher's STOP means silence now for its own message: the Stop names it, so
+  // what other clients of avspeechd have playing or queued goes on.
   v1::Request r;
-  r.mutable_stop();
+  r.mutable_stop()->set_utterance(utterance_);
   link_.request(std::move(r));
 }
 

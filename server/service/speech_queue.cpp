@@ -120,6 +120,18 @@ void SpeechQueue::stop_all() {
   utterances_.cancel_all();
 }
 
+bool SpeechQueue::stop(UtteranceId id) {
+  if (!utterances_.cancel(id)) return false;
+  engine_.cancel(id);
+  if (!sink_.discard(id)) {
+    // Sixteen discards not yet taken by the audio callback: it has stopped calling back, so
+    // nothing plays anyway; stopping everything is what is left to keep the promise.
+    log_.warn("utterance " + std::to_string(id) + ": the sink takes no more discards; stopping everything");
+    stop_all();
+  }
+  return true;
+}
+
 void SpeechQueue::shut_down() {
   engine_.cancel_all();
   sink_.flush();

@@ -48,6 +48,9 @@ class SpeechQueue {
                                            std::optional<std::int64_t> heard_at_ns);
   // Stop (or an interrupt): cancels everything synthesizing, queued or playing.
   void stop_all();
+  // Stop naming one utterance: it alone is cancelled, wherever it is (synthesizing, queued,
+  // playing); what plays or waits besides it goes on. false when it is unknown or over.
+  bool stop(UtteranceId id);
   // Broadcasts the chunks waiting to go out. Called before a display is added: a joiner
   // gets each timeline whole, so what waits must reach the others first, not it twice.
   void publish_pending();

@@ -50,6 +50,14 @@ void Utterances::cancel_all() {
   for (const UtteranceId id : dropped) end(id, v1::UtteranceEvent::CANCELLED, server_now());
 }
 
+bool Utterances::cancel(UtteranceId id) {
+  Utterance* u = find(id);
+  if (!u || !u->live()) return false;
+  u->cancelled = true;
+  if (u->synthesized && !u->started) end(id, v1::UtteranceEvent::CANCELLED, server_now());
+  return true;
+}
+
 void Utterances::started(UtteranceId id, ServerTime at) {
   Utterance* u = find(id);
   if (!u || u->started) return;

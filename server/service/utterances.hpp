@@ -57,6 +57,8 @@ class Utterances {
   // but not yet heard are dropped by the sink's flush without an anchor, so they end here
   // (CANCELLED); those still synthesizing end when the engine reports them.
   void cancel_all();
+  // The same for one of them (a Stop that names it); false when it is unknown or over.
+  bool cancel(UtteranceId id);
 
   // STARTED, sent when `at` (its first sample's DAC time) comes.
   void started(UtteranceId id, ServerTime at);

@@ -1,12 +1,13 @@
 #include "common/speech_engine/audio/audio_renderer.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace avspeech {
 
 AudioRenderer::AudioRenderer(int sample_rate, std::size_t ring_samples)
-    : sample_rate_(sample_rate), samples_(ring_samples), boundaries_(256), events_(8192) {}
+    : sample_rate_(sample_rate), samples_(ring_samples), boundaries_(256), events_(8192), discards_(16) {}
 
 bool AudioRenderer::begin_utterance(UtteranceId id, std::int64_t not_before_dac_ns) {
   return boundaries_.push({Boundary::Kind::begin, id, samples_.write_position(), not_before_dac_ns});
@@ -41,12 +42,54 @@ void AudioRenderer::apply_flush(std::int64_t dac_ns) {
     if (b->ring_position >= target) break;
     boundaries_.pop();
   }
+  dropping_ = 0;
+}
+
+bool AudioRenderer::discarded(UtteranceId id) const {
+  return id != 0 && std::find(discarded_.begin(), discarded_.end(), id) != discarded_.end();
+}
+
+void AudioRenderer::apply_discards(std::int64_t dac_ns) {
+  while (const std::optional<UtteranceId> id = discards_.pop()) {
+    discarded_[next_discarded_] = *id;
+    next_discarded_ = (next_discarded_ + 1) % discarded_.size();
+  }
+  if (utterance_ != 0 && discarded(utterance_)) {
+    // Reported before the skip, as for a flush.
+    state_ = paused_.load(std::memory_order_acquire) ? PlaybackState::paused : PlaybackState::stopped;
+    emit(PlaybackEvent::Kind::stopped, dac_ns);
+    dropping_ = utterance_;
+    utterance_ = 0;
+  }
+  drop();
+}
+
+void AudioRenderer::drop() {
+  while (dropping_ != 0) {
+    // The write position first: samples written after its end boundary are another's, and
+    // once they are visible so is that boundary.
+    const std::uint64_t written = samples_.write_position();
+    const Boundary* b = boundaries_.peek();
+    if (!b) {  // its end is still to come: all there is so far is its
+      samples_.skip_to(written);
+      return;
+    }
+    samples_.skip_to(b->ring_position);
+    if (b->kind == Boundary::Kind::end && b->utterance == dropping_) boundaries_.pop();
+    dropping_ = 0;
+  }
 }
 
 void AudioRenderer::apply_boundaries(std::int64_t dac_ns) {
   while (const Boundary* b = boundaries_.peek()) {
     if (b->ring_position != samples_.read_position()) return;
     if (b->kind == Boundary::Kind::begin) {
+      if (discarded(b->utterance)) {  // stopped while it waited: it never starts
+        dropping_ = b->utterance;
+        boundaries_.pop();
+        drop();
+        continue;
+      }
       if (samples_.readable() == 0) return;  // "started" means its first sample is heard
       if (b->not_before_dac_ns > dac_ns) return;  // scheduled for later
       utterance_ = b->utterance;
@@ -90,6 +133,7 @@ std::size_t AudioRenderer::render(std::span<std::int16_t> out, std::int64_t dac_
   };
 
   apply_flush(dac_ns);
+  apply_discards(dac_ns);
   emit(PlaybackEvent::Kind::periodic, dac_ns);
 
   if (paused_.load(std::memory_order_acquire)) {
@@ -108,6 +152,10 @@ std::size_t AudioRenderer::render(std::span<std::int16_t> out, std::int64_t dac_
   std::size_t k = 0;
   while (k < out.size()) {
     apply_boundaries(time_of(k));
+    if (dropping_ != 0) {  // the rest of a discarded utterance is still to be written
+      silence(k);
+      return used_runs;
+    }
     if (const std::size_t wait = frames_before_scheduled_start(time_of(k), frame_ns); wait > 0) {
       const std::size_t n = std::min(wait, out.size() - k);
       std::fill_n(out.begin() + static_cast<std::ptrdiff_t>(k), n, std::int16_t{0});

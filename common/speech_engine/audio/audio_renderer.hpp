@@ -3,6 +3,7 @@
 // from the writer's ring to the device, inserts silence when paused, stopped or starved,
 // and reports each discontinuity with its DAC time. It never locks, allocates, logs or
 // does I/O: the writer and the clock reach it only through lock-free rings and atomics.
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <span>
@@ -37,6 +38,11 @@ class AudioRenderer {
 
   // Any thread.
   void flush() { flush_to_.store(samples_.write_position(), std::memory_order_release); }
+  // One thread at a time (the one that stops utterances): utterance `id`'s samples are
+  // dropped, the others' kept, whether it is playing (it stops: a stopped event at the
+  // sample reached), waiting in the ring behind another (it never starts: no event), or
+  // still to be written (dropped as it comes). false when too many discards are pending.
+  bool discard(UtteranceId id) { return discards_.push(id); }
   void set_paused(bool paused) { paused_.store(paused, std::memory_order_release); }
   bool paused() const { return paused_.load(std::memory_order_acquire); }
   // Samples written and not yet played.
@@ -62,6 +68,11 @@ class AudioRenderer {
 
   void emit(PlaybackEvent::Kind kind, std::int64_t dac_ns);
   void apply_flush(std::int64_t dac_ns);
+  // Takes the discards asked for, stops the playing utterance if it is one, and drops the
+  // samples of the one being dropped up to its end.
+  void apply_discards(std::int64_t dac_ns);
+  bool discarded(UtteranceId id) const;
+  void drop();
   void apply_boundaries(std::int64_t dac_ns);
   // Frames of silence still due before a scheduled start at the read position, from the
   // frame heard at `dac_ns` on (0 when none is due).
@@ -72,6 +83,7 @@ class AudioRenderer {
   SpscRing<Boundary> boundaries_;
   SpscRing<PlaybackEvent> events_;
   std::atomic<std::uint64_t> flush_to_{0};
+  SpscRing<UtteranceId> discards_;
   std::atomic<bool> paused_{false};
   std::atomic<std::uint64_t> dropped_events_{0};
 
@@ -81,6 +93,10 @@ class AudioRenderer {
   std::uint64_t utterance_base_ = 0;  // ring position of the utterance's sample 0
   std::int64_t device_frame_ = 0;
   std::uint64_t flushed_to_ = 0;
+  // The last discards asked for (ids only grow, so an old one that fell out is long over).
+  std::array<UtteranceId, 16> discarded_{};
+  std::size_t next_discarded_ = 0;
+  UtteranceId dropping_ = 0;  // its samples are skipped until its end boundary
 };
 
 }  // namespace avspeech

@@ -32,6 +32,8 @@ class AudioSink {
 
   // Any thread.
   void flush() { renderer_.flush(); }
+  // Drops one utterance's samples and keeps the others' (AudioRenderer::discard). One thread.
+  bool discard(UtteranceId id) { return renderer_.discard(id); }
   void set_paused(bool paused) { renderer_.set_paused(paused); }
   bool paused() const { return renderer_.paused(); }
   std::size_t queued() const { return renderer_.queued(); }

@@ -2,8 +2,9 @@
 
 namespace avspeech {
 
-void StopHandler::handle(ServiceClient&, const v1::Request&, Reply& reply) {
-  queue_.stop_all();
+void StopHandler::handle(ServiceClient&, const v1::Request& request, Reply& reply) {
+  if (const UtteranceId id = request.stop().utterance(); id != 0) queue_.stop(id);
+  else queue_.stop_all();
   reply.done();
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// Stop: ends what plays and empties the queue (each utterance ends with CANCELLED).
+// Stop: ends what plays and empties the queue (each utterance ends with CANCELLED), or, when
+// it names one, that utterance alone.
 #include "server/service/request_handler.hpp"
 #include "server/service/speech_queue.hpp"
 
