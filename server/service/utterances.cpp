@@ -43,11 +43,11 @@ std::uint32_t Utterances::waiting(UtteranceId current) const {
 }
 
 void Utterances::cancel_all() {
-  for (auto& [id, u] : utterances_) u.cancelled = true;
-  std::vector<UtteranceId> dropped;
+  std::vector<UtteranceId> live_ids;  // (cancel may end one, and an ended one may be forgotten)
   for (const auto& [id, u] : utterances_)
-    if (u.synthesized && !u.started && !u.ended) dropped.push_back(id);
-  for (const UtteranceId id : dropped) end(id, v1::UtteranceEvent::CANCELLED, server_now());
+    if (u.live()) live_ids.push_back(id);
+  for (const UtteranceId id : live_ids) cancel(id);
+  for (auto& [id, u] : utterances_) u.cancelled = true;  // those whose end is out, too: nothing plays
 }
 
 bool Utterances::cancel(UtteranceId id) {

@@ -27,16 +27,18 @@ void AudioRenderer::emit(PlaybackEvent::Kind kind, std::int64_t dac_ns) {
     dropped_events_.fetch_add(1, std::memory_order_relaxed);
 }
 
+void AudioRenderer::stop_playing(std::int64_t dac_ns) {
+  // Reported before the skip: the position is the sample reached, not the one discarded to.
+  state_ = paused_.load(std::memory_order_acquire) ? PlaybackState::paused : PlaybackState::stopped;
+  emit(PlaybackEvent::Kind::stopped, dac_ns);
+  utterance_ = 0;
+}
+
 void AudioRenderer::apply_flush(std::int64_t dac_ns) {
   const std::uint64_t target = flush_to_.load(std::memory_order_acquire);
   if (target <= flushed_to_) return;
   flushed_to_ = target;
-  if (utterance_ != 0) {
-    // Reported before the skip: the position is the sample reached, not the one discarded to.
-    state_ = paused_.load(std::memory_order_acquire) ? PlaybackState::paused : PlaybackState::stopped;
-    emit(PlaybackEvent::Kind::stopped, dac_ns);
-    utterance_ = 0;
-  }
+  if (utterance_ != 0) stop_playing(dac_ns);
   samples_.skip_to(target);
   while (const Boundary* b = boundaries_.peek()) {
     if (b->ring_position >= target) break;
@@ -55,29 +57,25 @@ void AudioRenderer::apply_discards(std::int64_t dac_ns) {
     next_discarded_ = (next_discarded_ + 1) % discarded_.size();
   }
   if (utterance_ != 0 && discarded(utterance_)) {
-    // Reported before the skip, as for a flush.
-    state_ = paused_.load(std::memory_order_acquire) ? PlaybackState::paused : PlaybackState::stopped;
-    emit(PlaybackEvent::Kind::stopped, dac_ns);
     dropping_ = utterance_;
-    utterance_ = 0;
+    stop_playing(dac_ns);
   }
   drop();
 }
 
 void AudioRenderer::drop() {
-  while (dropping_ != 0) {
-    // The write position first: samples written after its end boundary are another's, and
-    // once they are visible so is that boundary.
-    const std::uint64_t written = samples_.write_position();
-    const Boundary* b = boundaries_.peek();
-    if (!b) {  // its end is still to come: all there is so far is its
-      samples_.skip_to(written);
-      return;
-    }
-    samples_.skip_to(b->ring_position);
-    if (b->kind == Boundary::Kind::end && b->utterance == dropping_) boundaries_.pop();
-    dropping_ = 0;
+  if (dropping_ == 0) return;
+  // The write position first: samples written after its end boundary are another's, and
+  // once they are visible so is that boundary.
+  const std::uint64_t written = samples_.write_position();
+  const Boundary* b = boundaries_.peek();
+  if (!b) {  // its end is still to come: all there is so far is its
+    samples_.skip_to(written);
+    return;
   }
+  samples_.skip_to(b->ring_position);
+  if (b->kind == Boundary::Kind::end && b->utterance == dropping_) boundaries_.pop();
+  dropping_ = 0;
 }
 
 void AudioRenderer::apply_boundaries(std::int64_t dac_ns) {

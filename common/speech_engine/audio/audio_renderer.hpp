@@ -67,6 +67,8 @@ class AudioRenderer {
   };
 
   void emit(PlaybackEvent::Kind kind, std::int64_t dac_ns);
+  // The utterance playing stops here: a stopped event at the sample reached.
+  void stop_playing(std::int64_t dac_ns);
   void apply_flush(std::int64_t dac_ns);
   // Takes the discards asked for, stops the playing utterance if it is one, and drops the
   // samples of the one being dropped up to its end.
