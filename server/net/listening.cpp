@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "common/socket_receive.hpp"
+
 namespace avspeech {
 
 using boost::asio::ip::tcp;
@@ -25,6 +27,12 @@ std::unique_ptr<tcp::acceptor> open_listening(boost::asio::io_context& io, const
                              " (another avspeechd on this machine? " + when_taken + ")");
   if (ec) throw std::runtime_error("cannot " + what + " on " + address.text() + ": " + ec.message());
   acceptor->listen(boost::asio::socket_base::max_listen_connections);
+  // Receive stamps from the start (accepted sockets inherit them): the kernel stamps packets
+  // only while some socket asks, and it turns that on in deferred work when the first one
+  // does. Asked for first at accept, a busy machine could still be without it at the first
+  // clock request, whose t2 then fell back to when the bytes were read, after however long
+  // the server took.
+  enable_receive_timestamps(acceptor->native_handle());
   return acceptor;
 }
 
