@@ -29,9 +29,13 @@ if(AVSPEECH_SANITIZE)
   string(JOIN ":" AVSPEECH_PYTHON_PRELOAD ${runtimes})
 endif()
 
+# Each test's CTest timeout, in seconds. The C++ tests' hang watchdog reports shortly before
+# it (catch_main.cpp).
+set(test_timeout 300)
 add_library(avspeech_test_main STATIC catch_main.cpp support/test_support.cpp support/server_process.cpp
   support/piped_process.cpp support/bounds.cpp support/process_stats.cpp
-  support/mosquitto_broker.cpp)
+  support/mosquitto_broker.cpp support/hang_watchdog.cpp)
+target_compile_definitions(avspeech_test_main PRIVATE AVSPEECH_TEST_TIMEOUT_S=${test_timeout})
 # Catch2's header, parsed once per build: every test program reuses this target's
 # precompiled copy (about a second of each one's compile at -O0). Made from a target of its
 # own with the tests' common flags: catch_main.cpp defines CATCH_CONFIG_MAIN before the
@@ -108,13 +112,12 @@ foreach(source ${test_sources})
     set_tests_properties(${name} PROPERTIES ENVIRONMENT "${test_environment}")
   endif()
   file(STRINGS ${source} label_line REGEX "^// ctest-labels: ")
-  set(timeout 300)
   if(label_line)
     string(REPLACE "// ctest-labels: " "" labels "${label_line}")
     set_tests_properties(${name} PROPERTIES LABELS "${labels}")
   endif()
   # test::skip_test() exits with 4: CTest reports that as skipped, not passed.
-  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} SKIP_RETURN_CODE 4)
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${test_timeout} SKIP_RETURN_CODE 4)
 endforeach()
 
 # Shell tests: every tests/test_*.sh, run with bash in the build directory, with the same
@@ -139,7 +142,7 @@ foreach(script ${test_scripts})
     string(REPLACE "# ctest-env: " "" extra_environment "${env_line}")
     list(APPEND test_environment ${extra_environment})
   endif()
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${test_environment}" TIMEOUT 300 SKIP_RETURN_CODE 4)
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${test_environment}" TIMEOUT ${test_timeout} SKIP_RETURN_CODE 4)
   file(STRINGS ${script} label_line REGEX "^# ctest-labels: ")
   if(label_line)
     string(REPLACE "# ctest-labels: " "" labels "${label_line}")

@@ -52,21 +52,59 @@ namespace {
 
 using Headers = std::vector<std::pair<std::string, std::string>>;
 
+// A server that should answer at once, given all the time a sanitizer build on a busy
+// machine needs: past it, a test fails and says why, rather than hang.
+constexpr std::chrono::seconds kAnswerLimit{30};
+
+// Runs the asynchronous operation begun by `start(done)` (its last handler calls done()) on
+// `stream`'s io_context to its end, or for at most `limit`: the stream then ends it with
+// beast::error::timeout.
+template <class Stream, class Start>
+void run_within(Stream& stream, asio::io_context& io, std::chrono::seconds limit, Start start) {
+  beast::get_lowest_layer(stream).expires_after(limit);
+  bool finished = false;
+  start([&finished] { finished = true; });
+  io.restart();
+  while (!finished && io.run_one()) {
+  }
+  beast::get_lowest_layer(stream).expires_never();
+}
+
+// Connects `stream` to the port, sends `request` and reads the response, within kAnswerLimit.
+template <class Request>
+beast::error_code fetch(asio::io_context& io, beast::tcp_stream& stream, int port, const Request& request,
+                        http::response<http::string_body>& response) {
+  beast::flat_buffer buffer;
+  beast::error_code ec;
+  run_within(stream, io, kAnswerLimit, [&](auto done) {
+    stream.async_connect(
+        asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)),
+        [&, done](beast::error_code connected) {
+          if ((ec = connected)) return done();
+          http::async_write(stream, request, [&, done](beast::error_code written, std::size_t) {
+            if ((ec = written)) return done();
+            http::async_read(stream, buffer, response, [&, done](beast::error_code read, std::size_t) {
+              ec = read;
+              done();
+            });
+          });
+        });
+  });
+  return ec;
+}
+
 // One request on a connection of its own. `host`: the Host header (default: the address asked).
 http::response<http::string_body> get(int port, const std::string& target, http::verb verb = http::verb::get,
                                       std::size_t header_padding = 0, const std::string& host = {},
                                       const Headers& headers = {}) {
   asio::io_context io;
   beast::tcp_stream stream(io);
-  stream.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
   http::request<http::string_body> request{verb, target, 11};
   request.set(http::field::host, host.empty() ? "127.0.0.1:" + std::to_string(port) : host);
   if (header_padding) request.set("X-Padding", std::string(header_padding, 'x'));
   for (const auto& [name, value] : headers) request.set(name, value);
-  http::write(stream, request);
-  beast::flat_buffer buffer;
   http::response<http::string_body> response;
-  http::read(stream, buffer, response);
+  if (const auto ec = fetch(io, stream, port, request, response)) throw beast::system_error(ec);
   return response;
 }
 
@@ -86,7 +124,15 @@ class WebSocketClient {
       if (!origin.empty()) r.set(http::field::origin, origin);
       for (const auto& [name, value] : headers) r.insert(name, value);
     }));
-    ws_.handshake(host.empty() ? "127.0.0.1:" + std::to_string(port) : host, "/ws");
+    beast::error_code ec;
+    run_within(ws_, io_, kAnswerLimit, [&](auto done) {
+      ws_.async_handshake(host.empty() ? "127.0.0.1:" + std::to_string(port) : host, "/ws",
+                          [&, done](beast::error_code e) {
+                            ec = e;
+                            done();
+                          });
+    });
+    if (ec) throw beast::system_error(ec);
   }
 
   void send_json(const v1::Envelope& e) {
@@ -102,11 +148,20 @@ class WebSocketClient {
     ws_.write(asio::buffer(text));
   }
 
-  // The next message, or nullopt when the server closed the connection.
-  std::optional<v1::Envelope> receive() {
+  // The next message, or nullopt when the server closed the connection; an exception when
+  // neither comes within `limit` (a test fails, and says why, rather than hang).
+  std::optional<v1::Envelope> receive(std::chrono::seconds limit = kAnswerLimit) {
     beast::flat_buffer buffer;
     beast::error_code ec;
-    ws_.read(buffer, ec);
+    run_within(ws_, io_, limit, [&](auto done) {
+      ws_.async_read(buffer, [&, done](beast::error_code e, std::size_t) {
+        ec = e;
+        done();
+      });
+    });
+    if (ec == beast::error::timeout)
+      throw std::runtime_error("the server neither sent a message nor closed within " + std::to_string(limit.count()) +
+                               " s");
     if (ec) {
       closed_with_ = ec;
       return std::nullopt;
@@ -140,7 +195,19 @@ class WebSocketClient {
     const auto until = std::chrono::steady_clock::now() + limit;
     beast::error_code ec;
     auto& socket = beast::get_lowest_layer(ws_).socket();
-    while (!ec && std::chrono::steady_clock::now() < until) sent += asio::write(socket, asio::buffer(frames), ec);
+    socket.non_blocking(true);  // a server that stops reading must not hold the test past `limit`
+    std::size_t at = 0;  // where in `frames` the next write starts
+    while (std::chrono::steady_clock::now() < until) {
+      const std::size_t n = socket.write_some(asio::buffer(frames.data() + at, frames.size() - at), ec);
+      if (ec == asio::error::would_block) {
+        pollfd p{socket.native_handle(), POLLOUT, 0};
+        ::poll(&p, 1, 10);
+      } else if (ec) {
+        break;
+      }
+      sent += n;
+      at = (at + n) % frames.size();
+    }
     return sent;
   }
   // Whether the server ends the connection within `limit` (without reading what it sent).
@@ -393,12 +460,15 @@ TEST_CASE("a WebSocket display that stops reading is dropped; another display is
   std::vector<std::uint64_t> started;
   std::atomic<std::size_t> timelines{0};
   std::thread reading([&] {
-    while (const auto m = reader.receive()) {
-      if (m->has_timeline()) ++timelines;
-      if (m->has_anchor() && m->anchor().reason() == v1::ANCHOR_STARTED) {
-        const std::lock_guard lock(mutex);
-        started.push_back(m->anchor().utterance());
+    try {
+      while (const auto m = reader.receive()) {
+        if (m->has_timeline()) ++timelines;
+        if (m->has_anchor() && m->anchor().reason() == v1::ANCHOR_STARTED) {
+          const std::lock_guard lock(mutex);
+          started.push_back(m->anchor().utterance());
+        }
       }
+    } catch (const std::exception&) {  // silent for 30 s: the reader's last check below fails
     }
   });
   // However the test ends, the server goes first (closing the reader's connection), then the thread.
@@ -464,16 +534,11 @@ http::status upgrade_status(int port, const std::string& host, const std::string
 class PageHolder {
  public:
   PageHolder(asio::io_context& io, int port) : stream_(io) {
-    stream_.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
     http::request<http::empty_body> request{http::verb::get, "/protocol.js", 11};
     request.set(http::field::host, "127.0.0.1:" + std::to_string(port));
     request.keep_alive(true);
-    beast::error_code ec;
-    http::write(stream_, request, ec);
-    beast::flat_buffer buffer;
     http::response<http::string_body> response;
-    if (!ec) http::read(stream_, buffer, response, ec);
-    served_ = !ec && response.result() == http::status::ok;
+    served_ = !fetch(io, stream_, port, request, response) && response.result() == http::status::ok;
   }
   bool served() const { return served_; }
 

@@ -19,6 +19,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
+
+#include "tests/support/hang_watchdog.hpp"
+
 namespace avspeech::test {
 
 std::string daemon_path() {
@@ -78,13 +82,27 @@ int ServerProcess::terminate() {
   if (pid_ <= 0) return -1;
   kill(pid_, SIGTERM);
   int status = 0;
-  waitpid(pid_, &status, 0);
+  // A server that does not stop is a failure of its own, shown with where it is stuck, not
+  // a test that hangs until CTest's timeout.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  pid_t done = 0;
+  while ((done = waitpid(pid_, &status, WNOHANG)) == 0 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  if (done == 0) {
+    std::fprintf(stderr, "avspeechd (%d) did not stop within 30 s of SIGTERM; its log:\n%s\n", static_cast<int>(pid_),
+                 log().c_str());
+    print_stacks(pid_);
+    kill(pid_, SIGKILL);
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return kDidNotStop;
+  }
   pid_ = -1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 ServerProcess::~ServerProcess() {
-  terminate();
+  if (terminate() == kDidNotStop) FAIL_CHECK("avspeechd did not stop within 30 s of SIGTERM (its stacks above)");
   std::error_code ignored;
   std::filesystem::remove_all(dir_, ignored);
 }

@@ -1,6 +1,7 @@
 #pragma once
 // Runs a real avspeechd for a test: on a free loopback port, on the virtual sink, killed
-// (SIGTERM, then waited for) when the guard goes away, whatever the test's outcome.
+// (SIGTERM, then waited for) when the guard goes away, whatever the test's outcome. A server
+// that does not stop fails the test (~ServerProcess).
 #include <string>
 #include <vector>
 
@@ -30,8 +31,10 @@ class ServerProcess {
   int port() const { return port_; }
   int web_port() const { return web_port_; }  // the browser display's HTTP/WebSocket port
   pid_t pid() const { return pid_; }
-  // Sends SIGTERM and returns the exit status (for the clean-shutdown test).
+  // Sends SIGTERM and returns the exit status (for the clean-shutdown test), or kDidNotStop
+  // when it had not stopped 30 s later (it is then killed, after its stacks are printed).
   int terminate();
+  static constexpr int kDidNotStop = 1000;
   std::string log() const;  // what it wrote to stderr so far
 
  private:
