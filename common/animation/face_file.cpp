@@ -56,6 +56,20 @@ bool gives_every_tunable(const v1::MotionTunables& motion) {
 FaceModel FaceModel::load(const std::filesystem::path& path, const std::filesystem::path& data_dir) {
   v1::Face face;
   load_json_message(path, face);
+  // A face on a base: what it leaves out comes from the base face, itself perhaps on another.
+  for (int depth = 0; !face.base().empty(); ++depth) {
+    if (depth == 8) fail(path.string(), "its bases lead round in a circle (or deeper than 8)");
+    if (face.base().find('/') != std::string::npos || face.base().find("..") != std::string::npos)
+      fail(path.string(), "base \"" + face.base() + "\" is not a face name");
+    v1::Face base;
+    load_json_message(path.parent_path() / (face.base() + ".json"), base);
+    if (!face.visemes().empty()) base.clear_visemes();
+    if (!face.expressions().empty()) base.clear_expressions();
+    const std::string next_base = base.base();  // followed next, if any
+    base.MergeFrom(face);  // maps merge key by key, set fields replace, lists append to cleared ones
+    base.set_base(next_base);
+    face = std::move(base);
+  }
   if (!gives_every_tunable(face.motion())) {
     // The default face is the one home of every tunable's default: the file's own values
     // are merged over its. (The default face leaving one out is refused by the model.)
@@ -65,7 +79,15 @@ FaceModel FaceModel::load(const std::filesystem::path& path, const std::filesyst
     motion.MergeFrom(face.motion());
     *face.mutable_motion() = std::move(motion);
   }
+  if (face.has_photo() && !face.photo().image().empty() && std::filesystem::path(face.photo().image()).is_relative())
+    face.mutable_photo()->set_image((path.parent_path() / face.photo().image()).lexically_normal().string());
   return from_proto(face, path.string());
+}
+
+std::filesystem::path FaceModel::find(const std::string& name_or_file, const std::filesystem::path& data_dir) {
+  if (name_or_file.empty()) return find_data_file("faces/default.json", data_dir);
+  if (name_or_file.find('/') != std::string::npos || name_or_file.ends_with(".json")) return name_or_file;
+  return find_data_file("faces/" + name_or_file + ".json", data_dir);
 }
 
 FaceModel FaceModel::load_default(const std::filesystem::path& data_dir) {
@@ -115,6 +137,16 @@ FaceModel FaceModel::from_proto(const v1::Face& face, const std::string& source)
   }
   m.look_colours.insert(face.look().colours().begin(), face.look().colours().end());
   m.look_proportions.insert(face.look().proportions().begin(), face.look().proportions().end());
+  if (face.has_photo()) {
+    PhotoParts photo;
+    if (face.photo().image().empty()) fail(source, "photo: no image");
+    photo.image = face.photo().image();
+    for (const auto& [name, contour] : face.photo().landmarks())
+      photo.landmarks[name].assign(contour.xy().begin(), contour.xy().end());
+    photo.pose = to_pose(face.photo().pose());
+    if (face.photo().has_head_turn_share()) photo.head_turn_share = face.photo().head_turn_share();
+    m.photo = std::move(photo);
+  }
   return FaceModel(std::move(m), source);
 }
 

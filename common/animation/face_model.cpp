@@ -124,6 +124,13 @@ FaceModel::FaceModel(FaceParts parts, const std::string& source) : parts_(std::m
   for (std::size_t i = 0; i < kExpressionCount; ++i)
     check_pose(parts_.expressions[i], true, source, "expression " + std::string(kExpressionNames[i]));
   check_tunables(parts_.tunables, source);
+  if (parts_.photo) {
+    check_pose(parts_.photo->pose, false, source, "photo pose");
+    if (!(parts_.photo->head_turn_share > 0 && parts_.photo->head_turn_share <= 1))
+      fail(source, "photo head_turn_share must be in (0, 1]");
+    for (const auto& [name, xy] : parts_.photo->landmarks)
+      if (xy.size() % 2 != 0) fail(source, "photo landmark " + name + ": an odd count of coordinates");
+  }
 }
 
 Pose FaceModel::with_expression(const Pose& pose, Expression e, double intensity) const {

@@ -11,6 +11,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "common/animation/pose.hpp"
 #include "common/viseme.hpp"
@@ -117,6 +118,16 @@ struct MotionTunableField {
 };
 std::span<const MotionTunableField> motion_tunable_fields();
 
+// A photo face's picture and where its features are (face.proto's PhotoLook). The display
+// checks the landmarks and builds its mesh from them (client/display/photo_look.hpp).
+struct PhotoParts {
+  std::string image;  // the picture's file, absolute (as the face file names it, from its folder)
+  std::map<std::string, std::vector<double>> landmarks;  // by name: x0, y0, x1, y1, ... in its pixels
+  Pose pose;                                             // the mouth and lids it shows
+  double head_turn_share = 1;                            // of the head's turn it takes
+  friend bool operator==(const PhotoParts&, const PhotoParts&) = default;
+};
+
 // A face's content as its data file gives it, before its values are checked.
 struct FaceParts {
   std::string name;
@@ -126,6 +137,7 @@ struct FaceParts {
   MotionTunables tunables;
   std::map<std::string, std::string> look_colours;
   std::map<std::string, double> look_proportions;
+  std::optional<PhotoParts> photo;
 };
 
 class FaceModel {
@@ -143,6 +155,9 @@ class FaceModel {
   static FaceModel load(const std::filesystem::path& path, const std::filesystem::path& data_dir = {});
   // data/faces/default.json, found as find_data_file does (explicit dir, $AVSPEECH_DATA, ...).
   static FaceModel load_default(const std::filesystem::path& data_dir = {});
+  // The file of a face given by name ("photo": faces/photo.json, found as find_data_file
+  // does) or as a file (a path with a slash, or a name ending in .json); "" is the default face.
+  static std::filesystem::path find(const std::string& name_or_file, const std::filesystem::path& data_dir = {});
   // Same checks as load(), but every motion tunable must be in `face` itself; `source` names
   // the face in error messages.
   static FaceModel from_proto(const v1::Face& face, const std::string& source);
@@ -159,6 +174,8 @@ class FaceModel {
   // name. The display turns them into its drawing's FaceLook.
   const std::map<std::string, std::string>& look_colours() const { return parts_.look_colours; }
   const std::map<std::string, double>& look_proportions() const { return parts_.look_proportions; }
+  // Present for a face drawn from a photograph.
+  const std::optional<PhotoParts>& photo() const { return parts_.photo; }
 
   // pose + offset(e) * intensity, clamped to the parameter ranges.
   Pose with_expression(const Pose& pose, Expression e, double intensity) const;
