@@ -20,6 +20,9 @@ packages=(
   # the display engine reads the protocol's JSON with it: header-only, so the same parser
   # compiles natively and to WebAssembly (client/engine/)
   nlohmann-json3-dev
+  # stb_image: decodes a photo face's PNG or JPEG in the display engine, header-only, so the
+  # native display and the WebAssembly one decode the same pixels (client/display/rgba_image.cpp)
+  libstb-dev
   # aubio: the pitch of the server's own speech, for the timeline's prosody track (a
   # well-tested detector rather than one of our own; common/speech_engine/synthesis/), linked
   # from its static archive over FFTW (libfftw3-dev): its shared library loads FFmpeg and more

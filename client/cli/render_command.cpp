@@ -27,6 +27,7 @@ struct FrameOptions {
   double fps = 30;
   int width = 640, height = 480;
   std::string motion = "coarticulation";
+  std::string face;               // a face's name or file; "" the default face
   bool still = false;             // the face's life off
   std::uint64_t life_seed = 0;    // what a server's welcome would give
 };
@@ -34,7 +35,7 @@ struct FrameOptions {
 // The video frames at a fixed rate, drawn (or only posed) by the display's own face and
 // motion code.
 int write_frames(const UtteranceTimeline& timeline, const FrameOptions& o, const std::string& data_dir) {
-  const auto face = animation::FaceModel::load(find_data_file("faces/default.json", data_dir));
+  const auto face = animation::FaceModel::load(animation::FaceModel::find(o.face, data_dir), data_dir);
   const auto motion = animation::make_motion_model(o.motion, face);
   const FrameComposer composer(*motion, life::LifeLayer(o.still));
   std::unique_ptr<display::OffscreenFace> offscreen;
@@ -100,6 +101,7 @@ int render_command(const std::vector<std::string>& args) {
       ("width", po::value(&frames.width)->default_value(640), "frame width for --frames")
       ("height", po::value(&frames.height)->default_value(480), "frame height for --frames")
       ("motion", po::value(&frames.motion)->default_value("coarticulation"), "mouth motion for --frames")
+      ("face", po::value(&frames.face), "the face drawn for --frames: a name in faces/ (e.g. photo) or a face file (default: the default face)")
       ("still", po::bool_switch(&frames.still), "no head motion or gaze, blinks on the rest schedule (the face's life off)")
       ("life-seed", po::value(&frames.life_seed)->default_value(0), "the seed the face's life is drawn from");
   po::positional_options_description positional;

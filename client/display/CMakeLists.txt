@@ -11,8 +11,17 @@ add_library(avspeech_face_paint STATIC
   mouth_geometry.cpp
   head_projection.cpp
   coverage_raster.cpp
+  rgba_image.cpp
+  photo_look.cpp
+  photo_mesh.cpp
+  photo_warp.cpp
+  texture_raster.cpp
+  photo_face_painter.cpp
   face_painter.cpp)
 target_include_directories(avspeech_face_paint PUBLIC ${PROJECT_SOURCE_DIR})
+# stb_image (Debian's libstb-dev): header-only here, searched outside Emscripten's sysroot too.
+find_path(STB_IMAGE_INCLUDE_DIR stb_image.h PATHS /usr/include/stb NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+target_include_directories(avspeech_face_paint SYSTEM PRIVATE ${STB_IMAGE_INCLUDE_DIR})
 target_link_libraries(avspeech_face_paint PUBLIC avspeech_model PRIVATE avspeech_warnings)
 if(EMSCRIPTEN)
   return()  # the browser display's build: the painter alone

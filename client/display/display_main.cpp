@@ -15,7 +15,7 @@ namespace {
 using namespace avspeech;
 
 int run(const DisplayOptions& o, Logger& log) {
-  const auto face_path = o.face.empty() ? find_data_file("faces/default.json", o.data_dir) : std::filesystem::path(o.face);
+  const auto face_path = animation::FaceModel::find(o.face, o.data_dir);
   const ServerLink::Options link_options{.server = o.server,
                                          .token = o.token,
                                          .name = o.name,

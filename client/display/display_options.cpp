@@ -49,7 +49,7 @@ bool parse_display_options(int argc, char** argv, DisplayOptions& o, int& status
       ("motion", po::value(&o.motion)->default_value(o.motion), "step, linear, cosine, spring or coarticulation")
       ("still", po::bool_switch(&o.still),
        "keep the head and eyes straight ahead, blinks on the rest schedule (no head motion, gaze or blinks in pauses)")
-      ("face", po::value(&o.face), "face data file (default data/faces/default.json)")
+      ("face", po::value(&o.face), "the face: a name in faces/ (default, photo) or a face data file (default: the default face)")
       ("data-dir", po::value(&o.data_dir), "directory holding faces/ and visemes/")
       ("frame-log", po::value(&o.frame_log), "write one JSON line per frame to this file")
       ("snapshot", po::value(&snapshots)->composing(), "AUDIO_MS=FILE.png: save the frame for that audio position")

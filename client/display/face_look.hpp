@@ -10,7 +10,10 @@
 // mirrored).
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
+
+#include "client/display/photo_look.hpp"
 
 namespace avspeech::display {
 
@@ -141,6 +144,10 @@ struct FaceLook {
   double lip_spread_thinning{};
   double lip_press_thinning{};
 
+  // A face drawn from a photograph (photo_face_painter.hpp), which the drawn face's
+  // geometry above moves; absent for the drawn face.
+  std::shared_ptr<const PhotoLook> photo;
+
   friend bool operator==(const FaceLook&, const FaceLook&) = default;
 };
 
@@ -157,7 +164,9 @@ FaceLook look_from(const std::map<std::string, std::string>& colours, const std:
 // The look a face data file describes.
 template <typename Face>
 FaceLook look_of(const Face& face) {
-  return look_from(face.look_colours(), face.look_proportions());
+  FaceLook look = look_from(face.look_colours(), face.look_proportions());
+  if (face.photo()) look.photo = std::make_shared<const PhotoLook>(photo_look_from(*face.photo()));
+  return look;
 }
 
 }  // namespace avspeech::display

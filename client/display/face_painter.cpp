@@ -11,6 +11,7 @@
 #include "client/display/head_projection.hpp"
 #include "client/display/mouth_geometry.hpp"
 #include "client/display/nose_geometry.hpp"
+#include "client/display/photo_face_painter.hpp"
 
 namespace avspeech::display {
 namespace {
@@ -61,11 +62,29 @@ std::array<Strip, 2> corners_of(const MouthOutlines& m, double reach, double ins
 
 }  // namespace
 
-FacePainter::FacePainter(FaceLook look) : look_(look) { validate(look_); }
+namespace {
+
+std::unique_ptr<PhotoFacePainter> photo_painter(const FaceLook& look) {
+  if (!look.photo) return nullptr;
+  auto picture = look.photo->image ? look.photo->image : std::make_shared<const RgbaImage>(load_image(look.photo->image_file));
+  return std::make_unique<PhotoFacePainter>(look, std::move(picture));
+}
+
+}  // namespace
+
+FacePainter::FacePainter(FaceLook look) : look_(look) {
+  validate(look_);
+  photo_ = photo_painter(look_);
+}
+
+FacePainter::~FacePainter() = default;
+FacePainter::FacePainter(FacePainter&&) noexcept = default;
+FacePainter& FacePainter::operator=(FacePainter&&) noexcept = default;
 
 void FacePainter::set_look(const FaceLook& look) {
   validate(look);
   look_ = look;
+  photo_ = photo_painter(look_);
   unchanging_.clear();
   last_canvas_ = {};
 }
@@ -79,6 +98,7 @@ void FacePainter::set_antialiasing(bool on) {
 }
 
 FacePainter::Placement FacePainter::placement(int width, int height) const {
+  if (photo_) return photo_->placement(width, height);
   const double view_h = look_.view_bottom - look_.view_top;
   const double view_w = 2 * look_.view_half_width;
   Placement p;
@@ -201,6 +221,7 @@ void FacePainter::paint_over_last(const Canvas& canvas, const Pose& pose) { pain
 // layer (after a whole paint, and by induction after each frame over it); setting the box
 // back to the layer makes the whole canvas what paint() starts this frame's moving parts on.
 void FacePainter::paint_frame(const Canvas& canvas, const Pose& pose, bool over_last) {
+  if (photo_) return photo_->paint(canvas, pose, over_last);
   raster_.set_target(canvas, placement(canvas.width, canvas.height));
   const Pose p = pose.clamped();
   const HeadProjection head(p, look_);  // once per frame: its sines and cosines

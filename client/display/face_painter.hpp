@@ -14,6 +14,7 @@
 // (white, iris, pupil, skin mask, lids, lashes), brows, nose, mouth (cavity, tongue, lower
 // teeth, lower lip, upper teeth, upper lip, lip line).
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -24,9 +25,17 @@
 
 namespace avspeech::display {
 
+class PhotoFacePainter;
+
 class FacePainter {
  public:
+  // A look with a photo (FaceLook::photo) paints that photo's face (photo_face_painter.hpp),
+  // its picture read from its file unless the look carries it already. Throws
+  // std::runtime_error if the picture cannot be read.
   explicit FacePainter(FaceLook look);
+  ~FacePainter();
+  FacePainter(FacePainter&&) noexcept;
+  FacePainter& operator=(FacePainter&&) noexcept;
 
   const FaceLook& look() const { return look_; }
   // validate()s the look first.
@@ -83,6 +92,8 @@ class FacePainter {
   // the last frame: its canvas, and the box its moving parts painted over the unchanging layer
   Canvas last_canvas_;
   PixelBox last_moving_;
+
+  std::unique_ptr<PhotoFacePainter> photo_;  // for a photo face: what paints it
 };
 
 }  // namespace avspeech::display
