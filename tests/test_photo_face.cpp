@@ -1,5 +1,5 @@
 // The photo face (data/faces/photo.json, a NASA portrait): its mesh never folds over the
-// whole range of poses the motion models can give (not yet: see the first test), the picture comes back pixel for pixel
+// whole range of poses the motion models can give, the picture comes back pixel for pixel
 // at the pose it shows, the face at rest equals the picture outside the mouth, eyes and brows,
 // closed lips show no inside of the mouth (over the teeth the picture shows), open ones do,
 // and closed eyes are closed.
@@ -63,12 +63,7 @@ long cavity_pixels(const Frame& f, display::Rgba cavity, int tolerance = 6) {
 
 }  // namespace
 
-// KNOWN TO FAIL (issue 23 is open): at about a fifth of the grid's poses some triangles of
-// the lips or of the skin beside them invert, by up to 6.4 px^2 in doubled area (2026-12-25):
-// the drawn mouth's lips bunch up sideways when rounded, pushed forward and turned, and
-// the picture's follow them. [!shouldfail] keeps it running and reported: it fails CI the
-// day it passes, when this mark must go.
-TEST_CASE("the photo face's mesh folds at no pose of the parameter grid", "[!shouldfail]") {
+TEST_CASE("the photo face's mesh folds at no pose of the parameter grid, nor at random poses of every parameter") {
   const display::PhotoWarp warp(*photo_look().photo, photo_look(), 256, 256);
   const display::PhotoMesh& mesh = warp.mesh();
   REQUIRE(mesh.triangles.size() > 100);
@@ -108,6 +103,26 @@ TEST_CASE("the photo face's mesh folds at no pose of the parameter grid", "[!sho
         }
       }
       if (!mesh.in_mouth[i]) smallest = std::min(smallest, area);
+    }
+  }
+  // Then every parameter at once, anywhere in its range (a fixed seed: the same poses each run).
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  const auto uniform = [&] {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (int n = 0; n < 20000; ++n) {
+    Pose pose;
+    for (const PoseParam p : animation::all_params()) {
+      const double low = animation::param_min(p);
+      pose[p] = low + (1 - low) * uniform();
+    }
+    warp.place(pose, placed);
+    ++poses;
+    for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+      const auto& t = mesh.triangles[i];
+      if (display::doubled_area(placed.points[t[0]], placed.points[t[1]], placed.points[t[2]]) < -1e-9 && inverted++ < 5)
+        std::printf("inverted triangle %zu at a random pose\n", i);
     }
   }
   std::printf("%ld poses, %zu triangles each: %ld inverted; smallest doubled area outside the mouth %.4f px^2\n", poses,
@@ -199,3 +214,4 @@ TEST_CASE("closed eyes are closed: each upper lid lies on its lower one") {
   }
   CHECK(lid_points == 2 * (display::kLidSamples - 2));
 }
+

@@ -94,11 +94,21 @@ class MeshBuilder {
  public:
   explicit MeshBuilder(PhotoMesh& mesh) : mesh_(mesh) {}
   int add(FPoint at, PointRole role, int contour = 0, double sample = 0, double share = 1) {
+    check_inside(at);
+    mesh_.points.push_back({at, role, contour, sample, share, {}, false});
+    return static_cast<int>(mesh_.points.size()) - 1;
+  }
+  // A skin point `share` of the way from lip `contour`'s point at `sample` to `anchor`.
+  void add_skin(int contour, double sample, FPoint anchor, double share, bool anchor_with_chin = false) {
+    const FPoint lip = mesh_.lips[contour][static_cast<std::size_t>(sample)];
+    const FPoint at{lip.x + (anchor.x - lip.x) * share, lip.y + (anchor.y - lip.y) * share};
+    check_inside(at);
+    mesh_.points.push_back({at, PointRole::skin, contour, sample, share, anchor, anchor_with_chin});
+  }
+  void check_inside(FPoint at) const {
     if (at.x < 0 || at.y < 0 || at.x > mesh_.width || at.y > mesh_.height)
       throw std::invalid_argument("photo landmarks: a point (" + std::to_string(at.x) + ", " + std::to_string(at.y) +
                                   ") lies outside the picture");
-    mesh_.points.push_back({at, role, contour, sample, share});
-    return static_cast<int>(mesh_.points.size()) - 1;
   }
   // Points along a contour, each made an edge of the mesh with the one before.
   void add_contour_edges(const std::vector<int>& indices) {
@@ -171,21 +181,27 @@ PhotoMesh build_photo_mesh(const PhotoLook& photo, int width, int height) {
   double nose_bottom = 0, chin = 0;
   for (const FPoint p : photo.nose) nose_bottom = std::max(nose_bottom, p.y);
   for (const FPoint p : photo.jaw) chin = std::max(chin, p.y);
-  for (int i : {4, 10, 16, 20, 24, 30, 36}) {
+  mesh.nose_bottom = nose_bottom;
+  // (the skin above the lips' middle is anchored under the nose; nearer the corners, on the cheeks)
+  for (int i : {10, 16, 20, 24, 30}) {
     const FPoint up = mesh.lips[0][i];
-    b.add({up.x, up.y - std::max(1.0, (up.y - nose_bottom) * 0.45)}, PointRole::skin, 0, i, 0.5);
+    if (up.y - nose_bottom > 2) b.add_skin(0, i, {up.x, nose_bottom}, 0.45);
+  }
+  for (int i : {4, 36}) {
+    const FPoint up = mesh.lips[0][i];
+    b.add_skin(0, i, {up.x, up.y - mouth_width * 0.6}, 0.2);
   }
   for (int i : {10, 16, 20, 24, 30}) {  // (nearer the corners the corners' own skin points serve)
     const FPoint down = mesh.lips[3][i];
-    b.add({down.x, down.y + (chin - down.y) * 0.35}, PointRole::skin, 3, i, 0.85);
+    b.add_skin(3, i, {down.x, chin}, 0.35, true);
   }
   for (const int side : {0, 1}) {
     const FPoint corner = side ? mesh.lips[0].back() : mesh.lips[0].front();
     const double out = side ? 1 : -1;
     const double sample = side ? kMouthSamples - 1 : 0;
-    b.add({corner.x + out * mouth_width * 0.22, corner.y}, PointRole::skin, 0, sample, 0.5);
-    b.add({corner.x + out * mouth_width * 0.3, corner.y - mouth_width * 0.3}, PointRole::skin, 0, sample, 0.2);
-    b.add({corner.x + out * mouth_width * 0.25, corner.y + mouth_width * 0.3}, PointRole::skin, 3, sample, 0.4);
+    b.add_skin(0, sample, {corner.x + out * mouth_width * 0.6, corner.y}, 0.37);
+    b.add_skin(0, sample, {corner.x + out * mouth_width * 0.6, corner.y - mouth_width * 0.6}, 0.5);
+    b.add_skin(3, sample, {corner.x + out * mouth_width * 0.5, corner.y + mouth_width * 0.6}, 0.5);
   }
 
   // The eyes: corners and the lids between, each lid's edge an edge of the mesh; creases

@@ -20,7 +20,7 @@ enum class PointRole : std::uint8_t {
   lip,      // on a lip contour (contour 0 upper outer, 1 upper inner, 2 lower inner, 3 lower outer)
   lid,      // on a lid (contour: side * 2 + 0 upper, 1 lower)
   brow,     // on a brow (contour: side)
-  skin,     // near the lips: `share` of the motion of lip `contour` at `sample`
+  skin,     // near the lips: `share` of the way from lip `contour` at `sample` to `anchor`
   crease,   // above an upper lid: `share` of the motion of lid `contour` at `sample`
   jaw,      // the jaw line below the mouth: `share` of the chin's motion
   between,  // made to split a contour's edge: halfway between points `contour` and `sample`
@@ -32,6 +32,11 @@ struct MeshPoint {
   int contour = 0;
   double sample = 0;  // where along the contour, in its samples (a lip's: kMouthSamples of them)
   double share = 1;
+  // Skin: the far end of the line it lies on from its lip point, which stays where it is
+  // (towards the nose or the cheek) or moves with the chin; so the skin stays between them
+  // however far the lip moves.
+  FPoint anchor;
+  bool anchor_with_chin = false;
 };
 
 // The lids are resampled to this many points, the upper across from the lower.
@@ -44,6 +49,7 @@ struct PhotoMesh {
   std::vector<std::array<int, 3>> triangles;  // each of positive area at the picture's own pose
   std::vector<bool> in_mouth;                 // per triangle: inside the lips, drawn as the mouth's inside
   int width = 0, height = 0;                  // the picture's size: the border the mesh spans
+  double nose_bottom = 0;                     // the lowest of the nose's points (y): the upper lip stays below it
   // The picture's contours resampled (lids: kLidSamples; lips: kMouthSamples, evenly along x
   // from corner to corner; brows: as given).
   std::array<Contour, 4> lips;

@@ -10,9 +10,12 @@ namespace avspeech::display {
 namespace {
 
 // A crease above the lid moves this share of its brow's motion (besides its share of the lid's);
-// skin round the mouth moves this share of its share sideways (the cheeks take the rest).
 constexpr double kCreaseBrowShare = 0.5;
-constexpr double kSkinSidewaysShare = 0.5;
+// The least width of the mouth, as a share of the picture's (lips rounded from a smile keep
+// about two thirds of its width).
+constexpr double kLeastMouthWidthShare = 0.6;
+// The least gap between the upper lip and the nose, as a share of the picture's.
+constexpr double kLeastLipNoseGapShare = 0.4;
 
 FPoint operator+(FPoint a, FPoint b) { return {a.x + b.x, a.y + b.y}; }
 FPoint operator-(FPoint a, FPoint b) { return {a.x - b.x, a.y - b.y}; }
@@ -124,14 +127,30 @@ void PhotoWarp::place(const animation::Pose& raw_pose, PhotoPose& out) const {
   }
   // The corners are the four contours' one point each.
   for (const int i : {0, kMouthSamples - 1}) lips[1][i] = lips[2][i] = lips[3][i] = lips[0][i] = (lips[1][i] + lips[2][i]) * 0.5;
-  // Each contour still runs left to right: the drawn mouth, rounded, pushed forward and
-  // opened as far as it goes, can bunch its middle samples up until one passes the next,
-  // which would fold the lips' triangles.
-  const double least_step = 0.05 * (mesh_.lips[0].back().x - mesh_.lips[0].front().x) / (kMouthSamples - 1);
-  for (auto& c : lips) {
-    for (int i = 1; i < kMouthSamples - 1; ++i) c[i].x = std::max(c[i].x, c[i - 1].x + least_step);
-    for (int i = kMouthSamples - 2; i > 0; --i) c[i].x = std::min(c[i].x, c[i + 1].x - least_step);
+  // Across, the lips spread evenly between their corners, as the picture's do (its contours
+  // are sampled evenly in x): the drawn mouth's samples, rounded, bunch up in the middle until
+  // one passes the next, which folded the picture's lips.
+  {
+    const double left = lips[0].front().x, right = lips[0].back().x;
+    for (auto& c : lips)
+      for (int i = 1; i < kMouthSamples - 1; ++i) c[i].x = left + (right - left) * i / (kMouthSamples - 1);
   }
+  // The mouth narrows to no less than a share of the picture's own width: the drawn mouth,
+  // rounded from a wide smile, narrowed the picture's to a few pixels, which folded its lips.
+  {
+    const double width = lips[0].back().x - lips[0].front().x;
+    const double least = kLeastMouthWidthShare * (mesh_.lips[0].back().x - mesh_.lips[0].front().x);
+    if (width < least) {
+      const double centre = (lips[0].back().x + lips[0].front().x) / 2, widening = least / std::max(width, 1e-9);
+      for (auto& c : lips)
+        for (auto& p : c) p.x = centre + (p.x - centre) * widening;
+    }
+  }
+  // The upper lip stays below the nose, where the skin between is anchored, by at least the
+  // share of their gap in the picture that the skin needs.
+  const double below_nose = mesh_.nose_bottom + kLeastLipNoseGapShare * (mesh_.lips[0][kMouthSamples / 2].y - mesh_.nose_bottom);
+  for (auto& p : lips[0]) p.y = std::max(p.y, below_nose);
+  for (auto& p : lips[1]) p.y = std::max(p.y, below_nose);
   const FPoint chin = lips[3][kMouthSamples / 2] - mesh_.lips[3][kMouthSamples / 2];
 
   // The lids: the upper closes onto the lower, which rises by a share of the closing.
@@ -183,8 +202,9 @@ void PhotoWarp::place(const animation::Pose& raw_pose, PhotoPose& out) const {
         break;
       }
       case PointRole::skin: {
-        const FPoint moved = at_sample(lips[p.contour], p.sample) - at_sample(mesh_.lips[p.contour], p.sample);
-        q = p.at + FPoint{moved.x * p.share * kSkinSidewaysShare, moved.y * p.share};
+        const FPoint lip = at_sample(lips[p.contour], p.sample);
+        const FPoint anchor = p.anchor_with_chin ? p.anchor + chin : p.anchor;
+        q = lip + (anchor - lip) * p.share;
         break;
       }
       case PointRole::crease:
