@@ -1,7 +1,10 @@
 // avspeech_render_bench: how long one frame of the face takes, headless. For each output size
 // and each motion model it walks through a fixed timeline at 60 fps and times, per frame,
 // (a) composing the frame (motion model, expression and the face's life: FrameComposer::compose_at)
-// and (b) drawing it (OffscreenFace::render); and once more with the face's life off ("-still"). Issue 5's target: p50 render <= 2 ms at 640x480.
+// and (b) drawing it (OffscreenFace::render); and once more with the face's life off ("-still").
+// Then the photo face (faces/photo.json) with the coarticulation model ("photo"). Issue 5's
+// target: p50 render <= 2 ms at 640x480; issue 23's for the photo face: p50 <= 2 ms at 640x480
+// and <= 5 ms at 1920x1080.
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -28,6 +31,7 @@ using namespace avspeech;
 using bench::Summary;
 
 constexpr double kTargetP50Ms = 2.0;
+constexpr double kPhotoTargetP50Ms = 2.0, kPhotoLargeTargetP50Ms = 5.0;  // at 640x480 and 1920x1080
 constexpr int kTargetWidth = 640, kTargetHeight = 480;
 constexpr double kFps = 60;
 
@@ -114,16 +118,41 @@ int main(int argc, char** argv) {
       const auto still = animation::make_motion_model("coarticulation", face_model);
       rows.push_back(measure(w, h, *still, look, timeline, options.frames, true));
     }
+    // The photo face, with the coarticulation model and its life on.
+    const auto photo_model = animation::FaceModel::load(animation::FaceModel::find("photo", options.data_dir), options.data_dir);
+    const display::FaceLook photo_look = display::look_of(photo_model);
+    for (const auto& [w, h] : options.sizes) {
+      std::cerr << "  " << size_name(w, h) << " photo face, coarticulation ...\n";
+      const auto motion = animation::make_motion_model("coarticulation", photo_model);
+      Row row = measure(w, h, *motion, photo_look, timeline, options.frames, false);
+      row.motion = "photo";
+      rows.push_back(row);
+    }
 
     // the target: every motion mode's p50 at 640x480
     bool measured_target = false;
     double worst_p50 = 0;
     for (const auto& r : rows) {
-      if (r.width != kTargetWidth || r.height != kTargetHeight) continue;
+      if (r.width != kTargetWidth || r.height != kTargetHeight || r.motion == "photo") continue;
       measured_target = true;
       worst_p50 = std::max(worst_p50, r.render_ms.p50);
     }
     const bool met = measured_target && worst_p50 <= kTargetP50Ms;
+    // the photo face's targets
+    std::string photo_targets;
+    bool photo_met = true;
+    for (const auto& r : rows) {
+      if (r.motion != "photo") continue;
+      const bool large = r.width >= 1920;
+      const double limit = large ? kPhotoLargeTargetP50Ms : kPhotoTargetP50Ms;
+      if (!large && (r.width != kTargetWidth || r.height != kTargetHeight)) continue;
+      std::ostringstream t;
+      t << std::fixed << std::setprecision(3) << "target: photo face render p50 <= " << limit << " ms at "
+        << size_name(r.width, r.height) << ": " << (r.render_ms.p50 <= limit ? "met" : "MISSED") << " (p50 "
+        << r.render_ms.p50 << " ms)\n";
+      photo_targets += t.str();
+      photo_met = photo_met && r.render_ms.p50 <= limit;
+    }
 
     std::ostringstream o;
     o << std::fixed << std::setprecision(3);
@@ -147,6 +176,7 @@ int main(int argc, char** argv) {
       o << (met ? "met" : "MISSED") << " (worst motion mode p50 " << worst_p50 << " ms)\n";
     else
       o << "not measured (" << size_name(kTargetWidth, kTargetHeight) << " not in --sizes)\n";
+    o << photo_targets;
     std::cout << o.str();
 
     if (!options.json_path.empty()) {
@@ -186,6 +216,10 @@ int main(int argc, char** argv) {
                                      .add("worst_p50_ms", worst_p50)
                                      .add("met", met)
                                      .str())
+              .add_raw("photo_target", JsonLine()
+                                           .add("what", "photo face render p50: <= 2 ms at 640x480, <= 5 ms at 1920x1080")
+                                           .add("met", photo_met)
+                                           .str())
               .str();
       std::ofstream file(options.json_path);
       file << json << "\n";

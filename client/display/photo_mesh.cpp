@@ -11,6 +11,10 @@
 namespace avspeech::display {
 namespace {
 
+// Pixels of the picture from the head's outline to the fixed ring round it: more than the
+// head's furthest turn and rise move its outline (about 13 pixels at a photo's turn share of 0.4).
+constexpr double kHeadRingDistance = 18;
+
 // `c` (left to right) at n points evenly spaced in x from its first point to its last.
 Contour resampled_by_x(const Contour& c, int n) {
   Contour out;
@@ -232,6 +236,19 @@ PhotoMesh build_photo_mesh(const PhotoLook& photo, int width, int height) {
     else b.add(p, PointRole::head);
   }
   for (std::size_t i = 1; i + 1 < photo.hair.size(); ++i) b.add(photo.hair[i], PointRole::head);  // its ends are the jaw's
+  // A fixed ring round the head, beyond where its turns and rise take it: only the background
+  // between moves with the head, not all of it to the picture's border (a third of the
+  // pixels each frame paints again at 1920x1080).
+  FPoint centre;
+  for (const FPoint p : photo.hair) centre = {centre.x + p.x / static_cast<double>(photo.hair.size()), centre.y + p.y / static_cast<double>(photo.hair.size())};
+  for (std::size_t i = 1; i + 1 < photo.hair.size(); ++i) {
+    const FPoint p = photo.hair[i];
+    const double dx = p.x - centre.x, dy = p.y - centre.y, d = std::hypot(dx, dy);
+    const FPoint ring{p.x + dx / d * kHeadRingDistance, p.y + dy / d * kHeadRingDistance};
+    if (ring.x > kHeadRingDistance / 2 && ring.y > kHeadRingDistance / 2 && ring.x < width - kHeadRingDistance / 2 &&
+        ring.y < height - kHeadRingDistance / 2)
+      b.add(ring, PointRole::fixed);
+  }
 
   b.triangulate();
 

@@ -28,22 +28,37 @@ std::int64_t bias(FixedPoint a, FixedPoint b) {
   return (dy == 0 && dx > 0) || dy < 0 ? 0 : -1;
 }
 
-// The picture at (u, v) (its pixels, 0,0 the top left corner), bilinearly, as 4 bytes.
-std::uint32_t sample(const RgbaImage& picture, double u, double v) {
-  const double x = std::clamp(u - 0.5, 0.0, picture.width - 1.0), y = std::clamp(v - 0.5, 0.0, picture.height - 1.0);
-  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+// Two pixels mixed, `w` / 256 of `b` (0..256): two channels per multiplication, each in
+// 16 bits of its own (a channel's a * (256 - w) + b * w is at most 255 * 256).
+std::uint32_t mix(std::uint32_t a, std::uint32_t b, std::uint32_t w) {
+  constexpr std::uint32_t kEven = 0x00FF00FF;
+  const std::uint32_t keep = 256 - w;
+  const std::uint32_t even = (((a & kEven) * keep + (b & kEven) * w) >> 8) & kEven;
+  const std::uint32_t odd = ((((a >> 8) & kEven) * keep + ((b >> 8) & kEven) * w)) & ~kEven;
+  return even | odd;
+}
+
+std::uint32_t pixel_at(const RgbaImage& picture, int x, int y) {
+  std::uint32_t v;
+  std::memcpy(&v, picture.at(x, y), 4);
+  return v;
+}
+
+// The picture at (u, v) in 16.16 fixed point, of pixel centres (0 is the first pixel's
+// centre), bilinearly; opaque.
+std::uint32_t sample(const RgbaImage& picture, std::int32_t u, std::int32_t v) {
+  const std::int32_t most_u = (picture.width - 1) << 16, most_v = (picture.height - 1) << 16;
+  u = std::clamp(u, 0, most_u);
+  v = std::clamp(v, 0, most_v);
+  const int x0 = u >> 16, y0 = v >> 16;
   const int x1 = std::min(x0 + 1, picture.width - 1), y1 = std::min(y0 + 1, picture.height - 1);
-  const int fx = static_cast<int>((x - x0) * 256 + 0.5), fy = static_cast<int>((y - y0) * 256 + 0.5);
-  const std::uint8_t *a = picture.at(x0, y0), *b = picture.at(x1, y0), *c = picture.at(x0, y1), *d = picture.at(x1, y1);
-  std::uint8_t out[4];
-  for (int k = 0; k < 3; ++k) {
-    const int top = a[k] * (256 - fx) + b[k] * fx, bottom = c[k] * (256 - fx) + d[k] * fx;
-    out[k] = static_cast<std::uint8_t>((top * (256 - fy) + bottom * fy + (1 << 15)) >> 16);
-  }
-  out[3] = 255;
-  std::uint32_t pixel;
-  std::memcpy(&pixel, out, 4);
-  return pixel;
+  const auto fx = static_cast<std::uint32_t>((u >> 8) & 255), fy = static_cast<std::uint32_t>((v >> 8) & 255);
+  const std::uint32_t top = mix(pixel_at(picture, x0, y0), pixel_at(picture, x1, y0), fx);
+  const std::uint32_t bottom = mix(pixel_at(picture, x0, y1), pixel_at(picture, x1, y1), fy == 0 ? 0 : fx);
+  std::uint8_t bytes[4] = {0, 0, 0, 255};
+  std::uint32_t opaque;
+  std::memcpy(&opaque, bytes, 4);
+  return mix(top, bottom, fy) | opaque;
 }
 
 }  // namespace
@@ -77,18 +92,40 @@ PixelBox paint_textured_triangle(const Canvas& canvas, const std::array<FPoint, 
   affine(from[0].x, from[1].x, from[2].x, au, bu, cu);
   affine(from[0].y, from[1].y, from[2].y, av, bv, cv);
   const std::int64_t bias0 = bias(v[1], v[2]), bias1 = bias(v[2], v[0]), bias2 = bias(v[0], v[1]);
+  // Along a row each edge function changes by a constant per pixel, and so do u and v.
+  const std::int64_t step0 = -(v[2].y - v[1].y) * kSubpixel, step1 = -(v[0].y - v[2].y) * kSubpixel,
+                     step2 = -(v[1].y - v[0].y) * kSubpixel;
+  constexpr double kFixed = 65536;
+  const auto step_u = static_cast<std::int32_t>(std::lround(au * kFixed)), step_v = static_cast<std::int32_t>(std::lround(av * kFixed));
+  // The first pixel of a row an edge lets in, and the last (from the row's start: `e` at
+  // box.x0, changing by `step` per pixel), narrowing [first, last].
+  const auto narrow = [](std::int64_t e, std::int64_t step, int& first, int& last) {
+    if (step == 0) {
+      if (e < 0) last = -1;
+    } else if (step > 0) {  // negative up to some pixel, then not
+      if (e < 0) first = std::max<std::int64_t>(first, (-e + step - 1) / step);
+    } else if (e < 0) {
+      last = -1;
+    } else {
+      last = static_cast<int>(std::min<std::int64_t>(last, e / -step));
+    }
+  };
   for (int y = box.y0; y < box.y1; ++y) {
     const std::int64_t cy = static_cast<std::int64_t>(y) * kSubpixel + kSubpixel / 2;
-    std::uint8_t* row = canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch;
-    const double centre_y = y + 0.5;
-    for (int x = box.x0; x < box.x1; ++x) {
-      const std::int64_t cx = static_cast<std::int64_t>(x) * kSubpixel + kSubpixel / 2;
-      if (edge(v[1], v[2], cx, cy) + bias0 < 0 || edge(v[2], v[0], cx, cy) + bias1 < 0 ||
-          edge(v[0], v[1], cx, cy) + bias2 < 0)
-        continue;
-      const double centre_x = x + 0.5;
-      const std::uint32_t pixel = sample(picture, au * centre_x + bu * centre_y + cu, av * centre_x + bv * centre_y + cv);
-      std::memcpy(row + static_cast<std::size_t>(x) * 4, &pixel, 4);
+    const std::int64_t cx = static_cast<std::int64_t>(box.x0) * kSubpixel + kSubpixel / 2;
+    int first = 0, last = box.x1 - 1 - box.x0;
+    narrow(edge(v[1], v[2], cx, cy) + bias0, step0, first, last);
+    narrow(edge(v[2], v[0], cx, cy) + bias1, step1, first, last);
+    narrow(edge(v[0], v[1], cx, cy) + bias2, step2, first, last);
+    if (first > last) continue;
+    std::uint8_t* px = canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch + static_cast<std::size_t>(box.x0 + first) * 4;
+    const double centre_y = y + 0.5, first_x = box.x0 + first + 0.5;
+    // (less half a pixel: sample() takes pixel centres)
+    auto u = static_cast<std::int32_t>(std::lround((au * first_x + bu * centre_y + cu - 0.5) * kFixed));
+    auto v_ = static_cast<std::int32_t>(std::lround((av * first_x + bv * centre_y + cv - 0.5) * kFixed));
+    for (int k = first; k <= last; ++k, px += 4, u += step_u, v_ += step_v) {
+      const std::uint32_t pixel = sample(picture, u, v_);
+      std::memcpy(px, &pixel, 4);
     }
   }
   return box;
