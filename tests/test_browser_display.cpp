@@ -111,6 +111,17 @@ TEST_CASE("the face as text reads back as the same face, to the last bit") {
   CHECK(again.tunables().lip_spring_omega == face.tunables().lip_spring_omega);
   CHECK(again.look_colours() == face.look_colours());
   CHECK(again.look_proportions() == face.look_proportions());
+
+  // A photo face: its landmarks, pose and turn share too; its picture by its file's name.
+  const auto photo = animation::FaceModel::load(animation::FaceModel::find("photo", AVSPEECH_SOURCE_DATA_DIR), AVSPEECH_SOURCE_DATA_DIR);
+  REQUIRE(photo.photo());
+  const std::string photo_text = animation::face_text(photo);
+  const animation::FaceModel photo_again(animation::face_parts_from_text(photo_text), "text");
+  CHECK(animation::face_text(photo_again) == photo_text);
+  REQUIRE(photo_again.photo());
+  CHECK(photo_again.photo()->landmarks == photo.photo()->landmarks);
+  CHECK(photo_again.photo()->head_turn_share == photo.photo()->head_turn_share);
+  CHECK(photo_again.photo()->image == "astronaut-face.png");
 }
 
 TEST_CASE("a face text with an unknown key or a bad number is refused with its line") {

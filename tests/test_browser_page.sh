@@ -6,7 +6,8 @@
 #   - while the server speaks, every frame the page drew is judged against what the virtual
 #     DAC really played at the instant the frame was for (its --truth-log), as the
 #     benchmark does for native displays, and against the timeline (the viseme heard);
-#   - it paints the native renderer's frames for the same poses;
+#   - it paints the native renderer's frames for the same poses, the photo face's too (?face=photo,
+#     its picture from the server's GET /face/photo/image);
 #   - the captions it draws are the native display's for the same frames
 #     (tests/web/captions_against_native.py), the spaces around the word heard included;
 #   - the control page speaks (queued, started, finished) and sets the expression;
@@ -90,6 +91,14 @@ print(("ok   " if ok else "FAIL ") + "the frames follow what the DAC played (p99
 sys.exit(0 if ok else 1)
 EOF
 fi
+
+# 1b. The photo face: the page paints the native renderer's photo frames.
+"$AVSPEECH_CLI" render --text "Lips that read." --face photo --frames "$out/native-photo" --poses "$out/poses-photo.tsv" \
+  --width 320 --height 240 --fps 10 > /dev/null 2>&1 || { echo "FAIL: avspeech render --face photo"; exit 1; }
+start_server 0 0
+node "$web/check_display.mjs" --phase photo --web-port "$web_port" --out "$out" --native-frames "$out/native-photo" \
+  --native-poses "$out/poses-photo.tsv" || fail=1
+stop_server
 
 # 2. The control page speaks and sets the expression.
 start_server 0 0

@@ -4,6 +4,7 @@
 #include "client/engine/avspeech_engine.h"
 
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <string>
@@ -28,7 +29,8 @@ using engine::DisplayEngine;
 
 struct avs_engine {
   std::unique_ptr<DisplayEngine> engine;
-  std::unique_ptr<display::FacePainter> painter;
+  display::FaceLook look;
+  std::unique_ptr<display::FacePainter> painter;  // absent while a photo face waits for its picture
   std::string error;
   double fps = 0;
   bool steady_head = false;
@@ -92,6 +94,7 @@ const std::uint8_t* paint(avs_engine& e, const animation::Pose& pose, int width,
     e.height = height;
     e.pixels.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4, 0);
   }
+  if (!e.painter) throw std::runtime_error("the photo face's picture has not been given (avs_engine_photo)");
   // Nothing but the painter writes the pixels, so it only paints again what can have changed.
   e.painter->paint_over_last({e.pixels.data(), width * 4, width, height}, pose);
   return e.pixels.data();
@@ -106,7 +109,10 @@ AVS_ENGINE_EXPORT avs_engine* avs_engine_create(const char* config_json) {
   try {
     const engine::EngineConfig config = engine::parse_engine_config(config_json ? config_json : "");
     e->engine = std::make_unique<DisplayEngine>(face_of(config), config);
-    e->painter = std::make_unique<display::FacePainter>(display::look_of(e->engine->face()));
+    e->look = display::look_of(e->engine->face());
+    // A photo face's picture comes apart (avs_engine_photo) unless its file is at hand.
+    if (!e->look.photo || std::filesystem::is_regular_file(e->look.photo->image_file))
+      e->painter = std::make_unique<display::FacePainter>(e->look);
   } catch (const std::exception& x) {
     e->engine.reset();
     e->error = x.what();
@@ -115,6 +121,16 @@ AVS_ENGINE_EXPORT avs_engine* avs_engine_create(const char* config_json) {
 }
 
 AVS_ENGINE_EXPORT void avs_engine_destroy(avs_engine* e) { delete e; }
+
+AVS_ENGINE_EXPORT int avs_engine_photo(avs_engine* e, const uint8_t* bytes, size_t length) {
+  return guarded(e, [&](DisplayEngine&) {
+    if (!e->look.photo) throw std::invalid_argument("this face is not a photo face");
+    auto photo = std::make_shared<display::PhotoLook>(*e->look.photo);
+    photo->image = std::make_shared<const display::RgbaImage>(display::decode_image({bytes, length}));
+    e->look.photo = std::move(photo);
+    e->painter = std::make_unique<display::FacePainter>(e->look);
+  }) ? 1 : 0;
+}
 
 AVS_ENGINE_EXPORT const char* avs_engine_error(const avs_engine* e) { return e ? e->error.c_str() : "no engine"; }
 

@@ -107,6 +107,10 @@ const char* avs_engine_view_at_server_json(avs_engine* engine, int64_t server_ns
 /* The frames-per-second figure the overlay's status line shows (the host measures it). */
 void avs_engine_set_frame_rate(avs_engine* engine, double fps);
 
+/* A photo face's picture (the face text names only its file): the file's bytes, PNG or JPEG,
+ * as avspeechd serves them at GET /face/NAME/image. Until it is given, a photo face draws
+ * nothing (avs_engine_frame returns NULL). 1 on success, 0 on error (avs_engine_error). */
+int avs_engine_photo(avs_engine* engine, const uint8_t* bytes, size_t length);
 /* The face drawn for the frame at a local instant: RGBA, width * height * 4 bytes, rows of
  * width * 4; NULL on error. Valid until the next avs_engine_frame or avs_engine_paint_pose. */
 const uint8_t* avs_engine_frame(avs_engine* engine, int64_t local_ns, int width, int height);

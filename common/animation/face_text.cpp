@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <locale>
 #include <sstream>
 #include <stdexcept>
@@ -66,6 +67,18 @@ std::string face_text(const FaceModel& face) {
     out.append("motion.").append(t.name).append(" ").append(number(face.tunables().*t.field)).append("\n");
   for (const auto& [part, colour] : face.look_colours()) out += "colour." + part + " " + colour + "\n";
   for (const auto& [part, value] : face.look_proportions()) out += "proportion." + part + " " + number(value) + "\n";
+  if (const auto& photo = face.photo()) {
+    // The picture itself is not text: only its file's name (a reader gets it apart, the
+    // browser from avspeechd's GET /face/NAME/image).
+    out += "photo.image " + std::filesystem::path(photo->image).filename().string() + "\n";
+    out += "photo.head_turn_share " + number(photo->head_turn_share) + "\n";
+    pose_lines(out, "photo.", "pose", photo->pose);
+    for (const auto& [name, xy] : photo->landmarks) {
+      out += "photo.landmark." + name;
+      for (const double v : xy) out += " " + number(v);
+      out += "\n";
+    }
+  }
   return out;
 }
 
@@ -82,7 +95,8 @@ FaceParts face_parts_from_text(std::string_view text) {
     if (space == std::string_view::npos) fail(line_number, "no value");
     const std::string_view key = line.substr(0, space), value = line.substr(space + 1);
     const auto [kind, owner, field] = split_key(key);
-    const bool two_part = kind == "motion" || kind == "colour" || kind == "proportion";
+    const bool two_part = kind == "motion" || kind == "colour" || kind == "proportion" ||
+                          (kind == "photo" && (owner == "image" || owner == "head_turn_share"));
     if (two_part && !field.empty()) fail(line_number, "unknown key \"" + std::string(key) + "\"");
     if (kind == "name") {
       parts.name = std::string(value);
@@ -114,6 +128,26 @@ FaceParts face_parts_from_text(std::string_view text) {
       parts.look_colours[std::string(owner)] = std::string(value);
     } else if (kind == "proportion") {
       parts.look_proportions[std::string(owner)] = parse_number(value, line_number);
+    } else if (kind == "photo") {
+      if (!parts.photo) parts.photo.emplace();
+      if (owner == "image") {
+        parts.photo->image = std::string(value);
+      } else if (owner == "head_turn_share") {
+        parts.photo->head_turn_share = parse_number(value, line_number);
+      } else if (owner == "pose") {
+        const auto param = param_from_name(field);
+        if (!param) fail(line_number, "unknown pose parameter \"" + std::string(field) + "\"");
+        parts.photo->pose[*param] = parse_number(value, line_number);
+      } else if (owner == "landmark" && !field.empty()) {
+        auto& xy = parts.photo->landmarks[std::string(field)];
+        for (std::string_view rest = value; !rest.empty();) {
+          const auto gap = rest.find(' ');
+          xy.push_back(parse_number(rest.substr(0, gap), line_number));
+          rest.remove_prefix(gap == std::string_view::npos ? rest.size() : gap + 1);
+        }
+      } else {
+        fail(line_number, "unknown key \"" + std::string(key) + "\"");
+      }
     } else {
       fail(line_number, "unknown key \"" + std::string(key) + "\"");
     }

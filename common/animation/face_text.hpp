@@ -12,6 +12,10 @@
 //   motion.lip_spring_omega 100    (MotionTunables, in its own units)
 //   colour.skin #f6d0b2
 //   proportion.mouth_width 0.23
+//   photo.image astronaut-face.png   (a photo face: its picture's file name, the picture apart)
+//   photo.head_turn_share 0.4
+//   photo.pose.jaw 0.12
+//   photo.landmark.nose 124 104 123.5 116 ...   (x y pairs in the picture's pixels)
 #include <string>
 #include <string_view>
 

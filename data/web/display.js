@@ -7,7 +7,7 @@
 // given. Every rule (the protocol, the clock estimate, the timeline's late-join rules,
 // motion, expression, drawing, the caption's words and spaces) is the engine's.
 //
-// URL parameters: face (default "default"), motion (default "coarticulation"), token,
+// URL parameters: face (default "default"; "photo" the photograph's face), motion (default "coarticulation"), token,
 // name, captions=0|1, lipreading=0|1 (also keeps the head steady), still=0|1 (the face's
 // life off: no head motion or gaze, blinks on the rest schedule), status=0|1, latency_ms (how long after it is drawn a
 // frame is seen; default one frame), scale (canvas pixels per CSS pixel; default the
@@ -150,10 +150,17 @@ async function start() {
   const faceName = params.get("face") || "default";
   const faceResponse = await fetch("face/" + encodeURIComponent(faceName));
   if (!faceResponse.ok) throw new Error(`face "${faceName}": ${faceResponse.status} ${await faceResponse.text()}`);
-  const engine = await loadEngine(createFaceModule, { face: await faceResponse.text(), motion: params.get("motion") || "coarticulation",
+  const faceText = await faceResponse.text();
+  const engine = await loadEngine(createFaceModule, { face: faceText, motion: params.get("motion") || "coarticulation",
                                                     still: flag("still", false),
                                                     name: params.get("name") || "browser display",
                                                     token: params.get("token") || "" });
+  // A photo face: its picture, decoded by the engine as the native display decodes it.
+  if (/^photo\.image /m.test(faceText)) {
+    const image = await fetch("face/" + encodeURIComponent(faceName) + "/image");
+    if (!image.ok) throw new Error(`face "${faceName}": its picture: ${image.status}`);
+    engine.photo(await image.arrayBuffer());
+  }
   const connection = connect(engine);
 
   // How long after it is drawn a frame is seen: one refresh by default (drawn now, shown at

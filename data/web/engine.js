@@ -27,6 +27,17 @@ export async function loadEngine(createModule, config) {
 
   return {
     error,
+    // A photo face's picture: the bytes of its file (an ArrayBuffer), decoded by the engine.
+    photo: (fileBytes) => {
+      const bytes = new Uint8Array(fileBytes);
+      const at = m._malloc(bytes.length);
+      m.HEAPU8.set(bytes, at);
+      try {
+        if (!m._avs_engine_photo(handle, at, bytes.length)) throw new Error(error());
+      } finally {
+        m._free(at);
+      }
+    },
     connected: (nowNs) => m._avs_engine_connected(handle, nowNs),
     disconnected: (nowNs) => m._avs_engine_disconnected(handle, nowNs),
     // 0 taken, -1 refused (the reason in error()).

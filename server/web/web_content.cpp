@@ -1,5 +1,9 @@
 #include "server/web/web_content.hpp"
 
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+
 #include "common/animation/face_model.hpp"
 #include "common/animation/face_text.hpp"
 #include "common/data_files.hpp"
@@ -25,7 +29,15 @@ void gather_web_content(WebOptions& options, const std::filesystem::path& data_d
     const std::string name = entry.path().stem().string();
     if (!plain_name(name)) continue;
     try {
-      options.faces[name] = animation::face_text(animation::FaceModel::load(entry.path(), data_dir));
+      const auto face = animation::FaceModel::load(entry.path(), data_dir);
+      options.faces[name] = animation::face_text(face);
+      if (face.photo()) {
+        std::ifstream in(face.photo()->image, std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        if (!in && !in.eof()) throw std::runtime_error(name + ": cannot read its picture " + face.photo()->image);
+        const auto extension = std::filesystem::path(face.photo()->image).extension();
+        options.face_images[name] = {std::move(bytes), extension == ".png" ? "image/png" : "image/jpeg"};
+      }
     } catch (const std::exception& e) {
       log.warn(std::string("browser display: face left out: ") + e.what());
     }

@@ -19,6 +19,7 @@ WebServer::WebServer(asio::io_context& io, ConnectionRegistry& registry, Logger&
       files_(options_.roots), policy_(options_.hosts, options_.allowed_origins),
       pages_(std::make_shared<PageConnections>(options_.max_page_connections)) {
   for (const auto& [name, text] : options_.faces) files_.add_text("/face/" + name, text, "text/plain; charset=utf-8");
+  for (const auto& [name, image] : options_.face_images) files_.add_text("/face/" + name + "/image", image.first, image.second);
   for (const auto& proxy : options_.trusted_proxies) trusted_proxies_.push_back(asio::ip::make_address(proxy));
 }
 

@@ -29,6 +29,8 @@ namespace avspeech::web {
 struct WebOptions {
   std::vector<std::filesystem::path> roots;   // the web directories (data/web, the built face), searched in order
   std::map<std::string, std::string> faces;   // name → face text (face_text.hpp), served as /face/NAME
+  // name → a photo face's picture (its file's bytes, its content type), served as /face/NAME/image
+  std::map<std::string, std::pair<std::string, std::string>> face_images;
   std::vector<std::string> allowed_origins;   // besides the page's own (http(s)://HOST of the request)
   std::vector<std::string> hosts;             // names the server answers to besides its addresses (--web-host)
   std::vector<std::string> trusted_proxies;   // addresses whose X-Forwarded-For / Forwarded is believed

@@ -4,9 +4,9 @@
 // shell test to judge against the virtual DAC's record; the page redraws the native
 // renderer's frames for the same poses; it comes back after the server restarts; a page
 // refused for a wrong token says so and stops retrying; the control page speaks and sets
-// the expression.
+// the expression; the photo face's page paints the native renderer's photo frames.
 //
-//   node check_display.mjs --phase speak|restart|token|control --web-port N --tcp-port N --cli PATH
+//   node check_display.mjs --phase speak|photo|restart|token|control --web-port N --tcp-port N --cli PATH
 //                          --out DIR [--native-frames DIR --native-poses FILE]
 import { execFile } from "node:child_process";
 import { readFileSync, writeFileSync } from "node:fs";
@@ -50,6 +50,33 @@ function decodePng(bytes) {
     }
   }
   return { width, height, pixels: out };
+}
+
+// The page paints the poses `avspeech render` drew as the native renderer drew them
+// (poses.tsv gives them to 6 digits, so a pixel may differ by a level or two).
+async function paintsNativeFrames(page, posesFile, framesDir, outName, what) {
+  const lines = readFileSync(posesFile, "utf8").split("\n");
+  const rows = lines.filter((l) => l && !l.startsWith("#"));
+  // The pose's parameters follow time, phoneme and viseme; then come the same angles in degrees.
+  const poseColumns = lines[0].split("\t").filter((n) => !/_deg$|_face_units$/.test(n)).length - 3;
+  let compared = 0, differing = 0, worst = 0, total = 0;
+  for (const k of [0, Math.floor(rows.length / 3), Math.floor((2 * rows.length) / 3)]) {
+    const pose = rows[k].split("\t").slice(3, 3 + poseColumns).map(Number);
+    const native = decodePng(readFileSync(`${framesDir}/frame-${String(k).padStart(5, "0")}.png`));
+    const browserPixels = await page.evaluate(([p, w, h]) => window.avspeech.poseOf(p, w, h),
+                                              [pose, native.width, native.height]);
+    for (let i = 0; i < native.pixels.length; i += 4) {
+      let d = 0;
+      for (let c = 0; c < 4; c++) d = Math.max(d, Math.abs(native.pixels[i + c] - browserPixels[i + c]));
+      if (d) differing++;
+      worst = Math.max(worst, d);
+      total++;
+    }
+    compared++;
+  }
+  writeFileSync(`${args.out}/${outName}`, JSON.stringify({ frames: compared, pixels: total, differing, worst }));
+  check(compared === 3 && differing / total < 0.002 && worst <= 8,
+        `the browser paints the native renderer's ${what} frames: ${differing} of ${total} pixels differ, by at most ${worst} levels`);
 }
 
 async function speakPhase(browser) {
@@ -102,38 +129,23 @@ async function speakPhase(browser) {
     if (playing[i].utterance === playing[i - 1].utterance && playing[i].position < playing[i - 1].position) monotonic = false;
   check(monotonic, "positions only move forward within an utterance");
 
-  // The same face as the native renderer's: the page paints the poses `avspeech render`
-  // drew (poses.tsv gives them to 6 digits, so a pixel may differ by a level or two).
-  if (args["native-poses"]) {
-    const lines = readFileSync(args["native-poses"], "utf8").split("\n");
-    const rows = lines.filter((l) => l && !l.startsWith("#"));
-    // The pose's parameters follow time, phoneme and viseme; then come the same angles in degrees.
-    const poseColumns = lines[0].split("\t").filter((n) => !/_deg$|_face_units$/.test(n)).length - 3;
-    let compared = 0, differing = 0, worst = 0, total = 0;
-    for (const k of [0, Math.floor(rows.length / 3), Math.floor((2 * rows.length) / 3)]) {
-      const pose = rows[k].split("\t").slice(3, 3 + poseColumns).map(Number);
-      const native = decodePng(readFileSync(`${args["native-frames"]}/frame-${String(k).padStart(5, "0")}.png`));
-      const browserPixels = await page.evaluate(([p, w, h]) => window.avspeech.poseOf(p, w, h),
-                                                [pose, native.width, native.height]);
-      for (let i = 0; i < native.pixels.length; i += 4) {
-        let d = 0;
-        for (let c = 0; c < 4; c++) d = Math.max(d, Math.abs(native.pixels[i + c] - browserPixels[i + c]));
-        if (d) differing++;
-        worst = Math.max(worst, d);
-        total++;
-      }
-      compared++;
-    }
-    writeFileSync(`${args.out}/browser-vs-native.json`, JSON.stringify({ frames: compared, pixels: total, differing, worst }));
-    check(compared === 3 && differing / total < 0.002 && worst <= 8,
-          `the browser paints the native renderer's frames: ${differing} of ${total} pixels differ, by at most ${worst} levels`);
-  }
+  if (args["native-poses"]) await paintsNativeFrames(page, args["native-poses"], args["native-frames"], "browser-vs-native.json", "face");
   check(errors.length === 0, "no page errors" + (errors.length ? ": " + errors.join("; ") : ""));
   await page.close();
 }
 
 // The server has just gone away (the shell test stops it and starts it again at the same
 // ports); the page must come back by itself.
+// The photo face (?face=photo): the picture comes from the server, and the page paints the
+// native renderer's photo frames.
+async function photoPhase(browser) {
+  const { page, errors } = await openDisplay(browser, url("?face=photo"));
+  await page.waitForFunction(() => window.avspeech && window.avspeech.poseOf, { timeout: 20000 });
+  await paintsNativeFrames(page, args["native-poses"], args["native-frames"], "browser-vs-native-photo.json", "photo face");
+  check(errors.length === 0, "no page errors" + (errors.length ? ": " + errors.join("; ") : ""));
+  await page.close();
+}
+
 async function restartPhase(browser) {
   const { page } = await openDisplay(browser, url());
   const control = await browser.newPage();
@@ -195,7 +207,7 @@ async function tokenPhase(browser) {
 
 const browser = await launchBrowser();
 try {
-  const phases = { speak: speakPhase, restart: restartPhase, token: tokenPhase, control: controlPhase };
+  const phases = { speak: speakPhase, photo: photoPhase, restart: restartPhase, token: tokenPhase, control: controlPhase };
   await phases[args.phase](browser);
 } catch (e) {
   check(false, `${args.phase}: ${e.message}`);
