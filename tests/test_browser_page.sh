@@ -8,6 +8,8 @@
 #     benchmark does for native displays, and against the timeline (the viseme heard);
 #   - it paints the native renderer's frames for the same poses, the photo face's too (?face=photo,
 #     its picture from the server's GET /face/photo/image);
+#   - the face maker (/face-maker) places landmarks on a photograph, lets them be dragged,
+#     previews the face and saves a face file, which then speaks;
 #   - the captions it draws are the native display's for the same frames
 #     (tests/web/captions_against_native.py), the spaces around the word heard included;
 #   - the control page speaks (queued, started, finished) and sets the expression;
@@ -98,7 +100,19 @@ fi
 start_server 0 0
 node "$web/check_display.mjs" --phase photo --web-port "$web_port" --out "$out" --native-frames "$out/native-photo" \
   --native-poses "$out/poses-photo.tsv" || fail=1
+# The face maker: a face file from a photograph (the shipped one), which then speaks.
+photo="$AVSPEECH_SOURCE_DIR/data/faces/photo/astronaut-face.png"
+node "$web/check_display.mjs" --phase facemaker --web-port "$web_port" --out "$out" --photo "$photo" || fail=1
 stop_server
+if [ -s "$out/myface.json" ]; then
+  cp "$photo" "$out/"
+  if "$AVSPEECH_CLI" render --text "My own face." --face "$out/myface.json" --frames "$out/myface-frames" --fps 5 \
+       --width 160 --height 120 > "$out/myface.log" 2>&1 && [ -s "$out/myface-frames/frame-00001.png" ]; then
+    echo "ok   the face maker's face file speaks (avspeech render --face FILE)"
+  else
+    cat "$out/myface.log"; echo "FAIL the face maker's face file does not render"; fail=1
+  fi
+fi
 
 # 2. The control page speaks and sets the expression.
 start_server 0 0

@@ -250,6 +250,13 @@ PhotoMesh build_photo_mesh(const PhotoLook& photo, int width, int height) {
       b.add(ring, PointRole::fixed);
   }
 
+  // Points on one another would leave a hole in the triangulation.
+  for (std::size_t i = 0; i < mesh.points.size(); ++i)
+    for (std::size_t j = i + 1; j < mesh.points.size(); ++j)
+      if (std::hypot(mesh.points[i].at.x - mesh.points[j].at.x, mesh.points[i].at.y - mesh.points[j].at.y) < 0.25)
+        throw std::invalid_argument("photo landmarks: two points lie within a quarter of a pixel of each other, at (" +
+                                    std::to_string(mesh.points[i].at.x) + ", " + std::to_string(mesh.points[i].at.y) +
+                                    "): move one (the inner lips' edges must lie apart)");
   b.triangulate();
 
   Contour opening = mesh.lips[1];

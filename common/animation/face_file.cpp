@@ -62,7 +62,10 @@ FaceModel FaceModel::load(const std::filesystem::path& path, const std::filesyst
     if (face.base().find('/') != std::string::npos || face.base().find("..") != std::string::npos)
       fail(path.string(), "base \"" + face.base() + "\" is not a face name");
     v1::Face base;
-    load_json_message(path.parent_path() / (face.base() + ".json"), base);
+    const auto beside = path.parent_path() / (face.base() + ".json");
+    std::error_code ec;
+    load_json_message(std::filesystem::is_regular_file(beside, ec) ? beside : find_data_file("faces/" + face.base() + ".json", data_dir),
+                      base);
     if (!face.visemes().empty()) base.clear_visemes();
     if (!face.expressions().empty()) base.clear_expressions();
     const std::string next_base = base.base();  // followed next, if any

@@ -58,6 +58,7 @@ std::optional<StaticFile> StaticFiles::find(std::string_view target) const {
   target = target.substr(0, target.find('?'));
   if (target == "/" || target.empty()) target = "/index.html";
   else if (target == "/control" || target == "/control/") target = "/control.html";
+  else if (target == "/face-maker" || target == "/face-maker/") target = "/face-maker.html";
   if (!target.starts_with('/')) return std::nullopt;
   if (const auto text = texts_.find(target); text != texts_.end())
     return StaticFile{{}, &text->second.first, text->second.second};

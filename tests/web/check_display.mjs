@@ -4,9 +4,10 @@
 // shell test to judge against the virtual DAC's record; the page redraws the native
 // renderer's frames for the same poses; it comes back after the server restarts; a page
 // refused for a wrong token says so and stops retrying; the control page speaks and sets
-// the expression; the photo face's page paints the native renderer's photo frames.
+// the expression; the photo face's page paints the native renderer's photo frames; the face
+// maker makes a face file from a photograph (--photo FILE).
 //
-//   node check_display.mjs --phase speak|photo|restart|token|control --web-port N --tcp-port N --cli PATH
+//   node check_display.mjs --phase speak|photo|facemaker|restart|token|control --web-port N --tcp-port N --cli PATH
 //                          --out DIR [--native-frames DIR --native-poses FILE]
 import { execFile } from "node:child_process";
 import { readFileSync, writeFileSync } from "node:fs";
@@ -146,6 +147,43 @@ async function photoPhase(browser) {
   await page.close();
 }
 
+// The face maker (/face-maker): a photograph chosen, the landmarks placed and dragged, the
+// preview drawn by the engine, the face file saved (the shell test then renders it).
+async function facemakerPhase(browser) {
+  const page = await browser.newPage({ viewport: { width: 900, height: 1000 }, deviceScaleFactor: 1 });
+  const errors = [];
+  page.on("pageerror", (e) => errors.push(String(e)));
+  await page.goto(url("face-maker"));
+  await page.setInputFiles("#photo", args.photo);
+  await page.waitForFunction(() => window.faceMaker && window.faceMaker.landmarks, null, { timeout: 20000 });
+  const placed = await page.evaluate(() => Object.keys(window.faceMaker.landmarks).length);
+  check(placed === 14, `the face maker places the 14 landmark contours at first (${placed})`);
+  // A drag with the mouse moves the point under it.
+  const box = await page.locator("#landmarks").boundingBox();
+  const [before, at] = await page.evaluate(() => {
+    const m = window.faceMaker, c = document.getElementById("landmarks");
+    const scale = Math.min(c.width / m.image.width, c.height / m.image.height);
+    const [x, y] = m.landmarks.nose[2];
+    return [[x, y], [(c.width - m.image.width * scale) / 2 + x * scale, (c.height - m.image.height * scale) / 2 + y * scale]];
+  });
+  await page.mouse.move(box.x + at[0], box.y + at[1]);
+  await page.mouse.down();
+  await page.mouse.move(box.x + at[0] + 4, box.y + at[1] + 3, { steps: 4 });
+  await page.mouse.up();
+  const after = await page.evaluate(() => window.faceMaker.landmarks.nose[2]);
+  check(after[0] > before[0] && after[1] > before[1], `a dragged point moves (${before} -> ${after})`);
+  await page.click("#preview");
+  await page.waitForFunction(() => window.faceMaker.previewFrames > 3 || window.faceMaker.error, null, { timeout: 20000 });
+  const previewError = await page.evaluate(() => window.faceMaker.error);
+  check(!previewError, "the preview draws the face speaking" + (previewError ? ": " + previewError : ""));
+  const [download] = await Promise.all([page.waitForEvent("download"), page.click("#save")]);
+  await download.saveAs(`${args.out}/myface.json`);
+  check(JSON.parse(readFileSync(`${args.out}/myface.json`, "utf8")).photo.landmarks.nose.xy.length === 12,
+        "the face file is saved with the landmarks");
+  check(errors.length === 0, "no page errors" + (errors.length ? ": " + errors.join("; ") : ""));
+  await page.close();
+}
+
 async function restartPhase(browser) {
   const { page } = await openDisplay(browser, url());
   const control = await browser.newPage();
@@ -207,7 +245,7 @@ async function tokenPhase(browser) {
 
 const browser = await launchBrowser();
 try {
-  const phases = { speak: speakPhase, photo: photoPhase, restart: restartPhase, token: tokenPhase, control: controlPhase };
+  const phases = { speak: speakPhase, photo: photoPhase, facemaker: facemakerPhase, restart: restartPhase, token: tokenPhase, control: controlPhase };
   await phases[args.phase](browser);
 } catch (e) {
   check(false, `${args.phase}: ${e.message}`);
