@@ -16,6 +16,7 @@
 
 #include "avspeech/v1/timeline.pb.h"
 #include "bench/acoustic/acoustic_check.hpp"
+#include "bench/acoustic/photo_lips.hpp"
 #include "common/json_line.hpp"
 #include "common/proto_json.hpp"
 #include "common/timeline_proto.hpp"
@@ -42,7 +43,8 @@ double percentile(std::vector<double> v, double p) {
 
 int usage() {
   std::cerr << "usage: avspeech_acoustic_check --case LABEL WAV TIMELINE [--poses LABEL MODEL POSES]... "
-               "[--json FILE] [--offsets FILE]\n";
+               "[--photo-face FACE.json] [--json FILE] [--offsets FILE]\n"
+               "  --photo-face: the coarticulation poses again, drawn with that photo face, the lips judged on its pixels\n";
   return 2;
 }
 
@@ -51,7 +53,7 @@ int usage() {
 int main(int argc, char** argv) {
   std::vector<Case> cases;
   std::vector<Poses> poses;
-  std::string json_path, offsets_path;
+  std::string json_path, offsets_path, photo_face;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--case" && i + 3 < argc) {
@@ -60,6 +62,8 @@ int main(int argc, char** argv) {
     } else if (a == "--poses" && i + 3 < argc) {
       poses.push_back({argv[i + 1], argv[i + 2], argv[i + 3]});
       i += 3;
+    } else if (a == "--photo-face" && i + 1 < argc) {
+      photo_face = argv[++i];
     } else if (a == "--json" && i + 1 < argc) {
       json_path = argv[++i];
     } else if (a == "--offsets" && i + 1 < argc) {
@@ -116,9 +120,15 @@ int main(int argc, char** argv) {
                                                                .str();
       }
       std::string lips_json;
+      std::vector<Poses> judged;
       for (const Poses& p : poses) {
         if (p.label != c.label) continue;
-        const LipReport r = check_lips(levels, timeline, read_poses(p.path));
+        judged.push_back(p);
+        if (!photo_face.empty() && p.model == "coarticulation") judged.push_back({p.label, "photo-pixels", p.path});
+      }
+      for (const Poses& p : judged) {
+        const LipReport r = check_lips(levels, timeline,
+                                       p.model == "photo-pixels" ? photo_pixel_frames(p.path, photo_face) : read_poses(p.path));
         std::printf("%-10s lips, %-14s vowel frames %d, shut on a sounding vowel %d; bilabials %d, never shut %d, "
                     "shut before the sound stopped %d\n",
                     c.label.c_str(), p.model.c_str(), r.vowel_frames, r.shut_on_vowel, r.bilabials, r.never_shut,

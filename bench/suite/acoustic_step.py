@@ -41,6 +41,8 @@ def run(args, binaries, out, source, log):
                                               binaries.data_dir], check=True, stdout=subprocess.DEVNULL,
                                stderr=subprocess.DEVNULL)
                 command += ["--poses", "en-us", model, poses]
+    # The photo face's lips, on its pixels, for the coarticulation model's frames.
+    command += ["--photo-face", os.path.join(binaries.data_dir, "faces", "photo.json")]
     log("acoustic: %s (%s words)" % (", ".join(LANGUAGES), ", ".join(str(words[l]) for l in LANGUAGES)))
     json_path, offsets = os.path.join(out, "acoustic.json"), os.path.join(directory, "offsets.tsv")
     with open(os.path.join(out, "acoustic.log"), "w") as step_log:
