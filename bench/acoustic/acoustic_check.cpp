@@ -238,26 +238,29 @@ std::vector<BoundaryOffset> measure_boundaries(const BandLevels& levels, const S
   return out;
 }
 
-std::vector<PoseFrame> read_poses(const std::string& path) {
+PoseTable read_pose_table(const std::string& path) {
   std::ifstream in(path);
   std::string header;
   if (!std::getline(in, header)) throw std::runtime_error(path + ": empty");
-  std::vector<std::string> names;
-  {
-    std::istringstream h(header.substr(header.find_first_not_of("# ")));
-    for (std::string name; std::getline(h, name, '\t');) names.push_back(name);
-  }
-  const auto column = std::find(names.begin(), names.end(), "lip_closure");
-  if (column == names.end()) throw std::runtime_error(path + ": no lip_closure column");
-  const auto index = static_cast<std::size_t>(column - names.begin());
-  std::vector<PoseFrame> frames;
+  PoseTable table;
+  std::istringstream h(header.substr(header.find_first_not_of("# ")));
+  for (std::string name; std::getline(h, name, '\t');) table.names.push_back(name);
   for (std::string line; std::getline(in, line);) {
     std::vector<std::string> fields;
     std::istringstream l(line);
     for (std::string f; std::getline(l, f, '\t');) fields.push_back(f);
-    if (fields.size() <= index) continue;
-    frames.push_back({std::stod(fields[0]), std::stod(fields[index])});
+    if (fields.size() == table.names.size()) table.rows.push_back(std::move(fields));
   }
+  return table;
+}
+
+std::vector<PoseFrame> read_poses(const std::string& path) {
+  const PoseTable table = read_pose_table(path);
+  const auto column = std::find(table.names.begin(), table.names.end(), "lip_closure");
+  if (column == table.names.end()) throw std::runtime_error(path + ": no lip_closure column");
+  const auto index = static_cast<std::size_t>(column - table.names.begin());
+  std::vector<PoseFrame> frames;
+  for (const auto& fields : table.rows) frames.push_back({std::stod(fields[0]), std::stod(fields[index])});
   return frames;
 }
 

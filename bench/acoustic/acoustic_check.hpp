@@ -44,7 +44,14 @@ struct PoseFrame {
   double seconds = 0;
   double lip_closure = 0;
 };
-// `avspeech render --poses` output; throws std::runtime_error when it has no lip_closure column.
+// `avspeech render --poses` output as a table: its columns' names and each line's fields
+// (lines of another count of fields left out); throws std::runtime_error when it is empty.
+struct PoseTable {
+  std::vector<std::string> names;
+  std::vector<std::vector<std::string>> rows;
+};
+PoseTable read_pose_table(const std::string& path);
+// The same, its time and lip_closure columns; throws std::runtime_error when it has no lip_closure column.
 std::vector<PoseFrame> read_poses(const std::string& path);
 
 struct LipReport {

@@ -1,7 +1,5 @@
 #include "bench/acoustic/photo_lips.hpp"
 
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include "client/display/face_painter.hpp"
@@ -19,21 +17,12 @@ std::vector<PoseFrame> photo_pixel_frames(const std::string& poses_path, const s
   std::vector<std::uint8_t> pixels(static_cast<std::size_t>(kWidth) * kHeight * 4);
   const display::Canvas canvas{pixels.data(), kWidth * 4, kWidth, kHeight};
 
-  std::ifstream in(poses_path);
-  std::string header;
-  if (!std::getline(in, header)) throw std::runtime_error(poses_path + ": empty");
-  std::vector<std::string> names;
-  std::istringstream h(header.substr(header.find_first_not_of("# ")));
-  for (std::string name; std::getline(h, name, '\t');) names.push_back(name);
+  const PoseTable table = read_pose_table(poses_path);
   std::vector<PoseFrame> frames;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> fields;
-    std::istringstream l(line);
-    for (std::string f; std::getline(l, f, '\t');) fields.push_back(f);
-    if (fields.size() != names.size()) continue;
+  for (const auto& fields : table.rows) {
     animation::Pose pose;
-    for (std::size_t i = 0; i < names.size(); ++i)
-      if (const auto p = animation::param_from_name(names[i])) pose[*p] = std::stod(fields[i]);
+    for (std::size_t i = 0; i < table.names.size(); ++i)
+      if (const auto p = animation::param_from_name(table.names[i])) pose[*p] = std::stod(fields[i]);
     painter.paint_over_last(canvas, pose);
     long cavity = 0;
     for (std::size_t i = 0; i < pixels.size(); i += 4) cavity += pixels[i] == 0 && pixels[i + 1] == 255 && pixels[i + 2] == 0;
