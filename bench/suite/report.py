@@ -41,7 +41,9 @@ def checks(figures):
                              d["frames_over_target"] == 0))
             elif d["browser"]["canvas"] == [1920, 1080]:
                 p50 = d["browser"]["frame_p50_ms"]
-                rows.append(("browser frame p50 (WebAssembly pose + paint), 1920×1080", _ms(p50), "≤ 4 ms", p50 <= 4.0))
+                photo = "photo" in name  # issue 23's target for the photo face
+                rows.append(("browser frame p50 (WebAssembly pose + paint), 1920×1080%s" % (", photo face" if photo else ""),
+                             _ms(p50), "≤ 8 ms" if photo else "≤ 4 ms", p50 <= (8.0 if photo else 4.0)))
     engine = steps.get("engine")
     if engine:
         for key, label in (("sentence", "one sentence"), ("long", "5,000-word text")):
@@ -59,9 +61,11 @@ def checks(figures):
     render = steps.get("render")
     if render:
         for r in render.get("results", []):
+            p50 = r["render_ms"]["p50"]
             if r.get("width") == 640 and r.get("height") == 480:
-                p50 = r["render_ms"]["p50"]
                 rows.append(("render p50 640×480, %s" % r["motion"], _ms(p50), "≤ 2 ms", p50 <= 2.0))
+            elif r.get("width") == 1920 and r.get("motion") == "photo":  # issue 23
+                rows.append(("render p50 1920×1080, photo", _ms(p50), "≤ 5 ms", p50 <= 5.0))
     many = steps.get("many_displays")
     if many:
         displays = many["config"]["displays"]

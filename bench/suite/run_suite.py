@@ -43,6 +43,7 @@ SYNC_DISPLAYS = [
     ("drift-150ppm", "loopback", 1.0, "drift"),
     ("browser-640x480", "browser", 1.0, "main"),
     ("browser-1920x1080", "browser-1080", 1.0, "main"),
+    ("browser-photo-1920x1080", "browser-photo-1080", 1.0, "main"),
 ]
 SYNC_TITLES = {
     "loopback": "loopback",
@@ -51,6 +52,7 @@ SYNC_TITLES = {
     "drift-150ppm": "loopback, the sink's clock drifting +150 ppm",
     "browser-640x480": "headless chromium, 640×480 (performance.now() to 5 µs, cross-origin isolated)",
     "browser-1920x1080": "headless chromium, 1920×1080",
+    "browser-photo-1920x1080": "headless chromium, 1920×1080, the photo face (?face=photo)",
 }
 
 

@@ -31,7 +31,8 @@ class Binaries:
         self.browser_driver = os.path.join(source_dir, "bench", "web", "browser_display.mjs")
 
 # Browser display kinds: the page's size in CSS pixels (one canvas pixel each).
-BROWSER_SIZES = {"browser": (640, 480), "browser-1080": (1920, 1080)}
+BROWSER_SIZES = {"browser": (640, 480), "browser-1080": (1920, 1080), "browser-photo-1080": (1920, 1080)}
+BROWSER_QUERIES = {"browser-photo-1080": "&face=photo"}  # beyond the display's name
 
 
 def browser_local_minus_true_ns(info_path):
@@ -131,7 +132,8 @@ def run_session(binaries, directory, displays, text, drift_ppm=0.0, latency_ms=5
             elif kind in BROWSER_SIZES:
                 width, height = BROWSER_SIZES[kind]
                 info = os.path.join(directory, "browser-%s.json" % name)
-                start(["node", binaries.browser_driver, "--url", "http://127.0.0.1:%d/?name=bench+%s" % (web_port, name),
+                query = "?name=bench+%s%s" % (name, BROWSER_QUERIES.get(kind, ""))
+                start(["node", binaries.browser_driver, "--url", "http://127.0.0.1:%d/%s" % (web_port, query),
                        "--width", str(width), "--height", str(height),
                        "--frames", os.path.join(directory, "frames-%s.jsonl" % name), "--info", info], "display " + name)
                 session["displays"].append({"name": name, "kind": kind, "browser_info": info})
