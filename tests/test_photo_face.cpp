@@ -7,14 +7,17 @@
 // ctest-link: avspeech_face_paint
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "client/display/face_painter.hpp"
 #include "client/display/photo_face_painter.hpp"
+#include "client/display/texture_raster.hpp"
 #include "common/animation/face_model.hpp"
 
 using namespace avspeech;
@@ -215,3 +218,51 @@ TEST_CASE("closed eyes are closed: each upper lid lies on its lower one") {
   CHECK(lid_points == 2 * (display::kLidSamples - 2));
 }
 
+
+TEST_CASE("bad photo faces are refused with what is wrong, and a broken pose paints nothing") {
+  const animation::PhotoParts good = *photo_face().photo();
+  const auto refused = [](animation::PhotoParts parts) -> std::string {
+    try {
+      const display::PhotoLook look = display::photo_look_from(parts);
+      const display::PhotoWarp warp(look, photo_look(), 256, 256);
+      return "";
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+  };
+  CHECK(refused(good).empty());
+  auto crossing = good;  // the inner upper lip dragged below the lower one
+  crossing.landmarks["lips_upper_inner"][11] += 20;
+  CHECK_THAT(refused(crossing), Catch::Contains("passes below"));
+  auto not_a_number = good;
+  not_a_number.landmarks["nose"][0] = std::nan("");
+  CHECK_THAT(refused(not_a_number), Catch::Contains("not a number"));
+  auto outside = good;
+  outside.landmarks["nose"][0] = 1e6;
+  CHECK_THAT(refused(outside), Catch::Contains("outside the picture"));
+  auto one_eye = good;  // both eyes where the left one is
+  one_eye.landmarks["eye_right_upper"] = good.landmarks.at("eye_left_upper");
+  one_eye.landmarks["eye_right_lower"] = good.landmarks.at("eye_left_lower");
+  CHECK_FALSE(refused(one_eye).empty());
+  auto missing = good;
+  missing.landmarks.erase("jaw");
+  CHECK_THAT(refused(missing), Catch::Contains("no \"jaw\""));
+
+  // Not a picture at all.
+  const std::vector<std::uint8_t> garbage(100, 7);
+  CHECK_THROWS_AS(display::decode_image(garbage), std::runtime_error);
+
+  // A triangle with a vertex that is not a number, or far beyond any canvas: nothing painted.
+  display::RgbaImage picture{2, 2, std::vector<std::uint8_t>(16, 200)};
+  std::vector<std::uint8_t> pixels(64 * 64 * 4, 0);
+  const display::Canvas canvas{pixels.data(), 64 * 4, 64, 64};
+  const std::array<FPoint, 3> from{FPoint{0, 0}, FPoint{2, 0}, FPoint{0, 2}};
+  CHECK(display::paint_textured_triangle(canvas, {FPoint{1, 1}, FPoint{std::nan(""), 5}, FPoint{1, 60}}, from, picture).empty());
+  CHECK(display::paint_textured_triangle(canvas, {FPoint{1, 1}, FPoint{1e30, 5}, FPoint{1, 60}}, from, picture).empty());
+  // A sliver thinner than the raster's grid paints no pixel, and a proper one paints.
+  CHECK(std::count(pixels.begin(), pixels.end(), 200) == 0);
+  display::paint_textured_triangle(canvas, {FPoint{1, 1}, FPoint{60, 1.0001}, FPoint{1, 1.0002}}, from, picture);
+  CHECK(std::count(pixels.begin(), pixels.end(), 200) == 0);
+  display::paint_textured_triangle(canvas, {FPoint{1, 1}, FPoint{60, 1}, FPoint{1, 60}}, from, picture);
+  CHECK(std::count(pixels.begin(), pixels.end(), 200) > 1000);
+}

@@ -11,7 +11,9 @@ std::vector<PoseFrame> photo_pixel_frames(const std::string& poses_path, const s
   const auto face = animation::FaceModel::load(face_file);
   display::FaceLook look = display::look_of(face);
   if (!look.photo) throw std::runtime_error(face_file + ": not a photo face");
-  look.cavity = {0, 255, 0, 255};
+  // The mouth's whole inside in one colour nothing else has (teeth and tongue too): any of it
+  // showing is lips apart.
+  look.cavity = look.teeth = look.tongue = {0, 255, 0, 255};
   display::FacePainter painter(look);
   constexpr int kWidth = 320, kHeight = 240;
   std::vector<std::uint8_t> pixels(static_cast<std::size_t>(kWidth) * kHeight * 4);

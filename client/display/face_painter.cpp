@@ -83,8 +83,9 @@ FacePainter& FacePainter::operator=(FacePainter&&) noexcept = default;
 
 void FacePainter::set_look(const FaceLook& look) {
   validate(look);
+  auto photo = photo_painter(look);  // (may throw: nothing is changed then)
   look_ = look;
-  photo_ = photo_painter(look_);
+  photo_ = std::move(photo);
   unchanging_.clear();
   last_canvas_ = {};
 }

@@ -9,6 +9,9 @@
 namespace avspeech::display {
 namespace {
 
+// How far the mouth's inside is grown past the lips' inner edges, in the picture's pixels.
+constexpr double kCavityGrowth = 0.6;
+
 FPoint on_canvas(const Placement& place, FPoint p) { return {place.cx + p.x * place.scale, place.cy + p.y * place.scale}; }
 
 }  // namespace
@@ -52,7 +55,18 @@ void PhotoFacePainter::paint_unchanging(const Canvas& canvas, const Placement& p
 void PhotoFacePainter::paint_mouth_inside(const Canvas& canvas, const Placement& place) {
   raster_.set_target(canvas, place);
   raster_.forget_painted();
-  raster_.fill(pose_.opening, look_.cavity);
+  // Grown a little up and down (less towards the corners, where the lips are thinnest): the
+  // mouth's triangles, not painted, are bounded by chords over every other sample of the
+  // lips, which can bulge past the opening's own outline; the lips, painted next, cover
+  // what the growth strays beyond them.
+  Strip grown = pose_.opening;
+  for (std::size_t i = 0; i < grown.a.size(); ++i) {
+    const double t = static_cast<double>(i) / static_cast<double>(grown.a.size() - 1);
+    const double by = kCavityGrowth * std::min(1.0, 4 * t * (1 - t));
+    grown.a[i].y -= by;
+    grown.b[i].y += by;
+  }
+  raster_.fill(grown, look_.cavity);
   const auto mapped = [&](const Strip& s) {
     Strip out;
     for (const FPoint p : s.a) out.a.push_back(warp_.mouth_point(pose_, p));

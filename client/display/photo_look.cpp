@@ -74,6 +74,21 @@ PhotoLook photo_look_from(const animation::PhotoParts& parts) {
   check_corners("the lips", {&look.lips_upper_outer, &look.lips_upper_inner, &look.lips_lower_inner, &look.lips_lower_outer});
   for (int side = 0; side < 2; ++side)
     check_corners(side == 0 ? "the left eye" : "the right eye", {&look.eye_upper[side], &look.eye_lower[side]});
+  // Between its corners each upper contour lies above its lower one (or on it: lips shut).
+  const auto above = [](const Contour& upper, const Contour& lower, const std::string& what) {
+    for (std::size_t i = 1; i + 1 < upper.size(); ++i) {
+      const FPoint p = upper[i];
+      for (std::size_t j = 1; j < lower.size(); ++j)
+        if (lower[j - 1].x <= p.x && p.x <= lower[j].x) {
+          const double t = (p.x - lower[j - 1].x) / (lower[j].x - lower[j - 1].x);
+          if (p.y > lower[j - 1].y + (lower[j].y - lower[j - 1].y) * t + 1e-9) fail(what + ": the upper contour passes below the lower one");
+        }
+    }
+  };
+  above(look.lips_upper_outer, look.lips_upper_inner, "the upper lip");
+  above(look.lips_upper_inner, look.lips_lower_inner, "the lips");
+  above(look.lips_lower_inner, look.lips_lower_outer, "the lower lip");
+  for (int side = 0; side < 2; ++side) above(look.eye_upper[side], look.eye_lower[side], side == 0 ? "the left eye" : "the right eye");
   return look;
 }
 

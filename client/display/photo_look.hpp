@@ -14,8 +14,8 @@ namespace avspeech::display {
 
 struct PhotoLook {
   std::string image_file;
-  // Decoded when the face is first painted, unless the host gave it (the browser, which has
-  // no files): FacePainter::set_photo_image.
+  // Decoded from image_file when a FacePainter is made for the look, unless it is given
+  // already (the browser, which has no files: avs_engine_photo).
   std::shared_ptr<const RgbaImage> image;
   Contour lips_upper_outer, lips_upper_inner, lips_lower_inner, lips_lower_outer;  // corner to corner
   std::array<Contour, 2> eye_upper, eye_lower;  // [0] the left eye, [1] the right one; corner to corner
@@ -27,7 +27,7 @@ struct PhotoLook {
 
 // Throws std::invalid_argument naming what is wrong: a landmark missing or unknown, too few
 // points, corners that the lips' or an eye's contours do not share, a mouth or eyes whose
-// corners are not left to right.
+// corners are not left to right, an upper contour passing below its lower one.
 PhotoLook photo_look_from(const animation::PhotoParts& parts);
 
 }  // namespace avspeech::display

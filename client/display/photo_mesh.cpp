@@ -128,10 +128,13 @@ class MeshBuilder {
       std::vector<std::pair<int, int>> next;
       bool split = false;
       for (const auto& [a, b] : constraints_) {
-        if (edges.count(std::minmax(a, b)) || round == 12) {
+        if (edges.count(std::minmax(a, b))) {
           next.emplace_back(a, b);
           continue;
         }
+        if (round == 12)
+          throw std::invalid_argument("photo landmarks: a lip's or lid's contour cannot be made an edge of the mesh "
+                                      "(do two contours cross, or come within a fraction of a pixel?)");
         const FPoint pa = mesh_.points[a].at, pb = mesh_.points[b].at;
         const int m = add({(pa.x + pb.x) / 2, (pa.y + pb.y) / 2}, PointRole::between, a, b);
         next.emplace_back(a, m);
@@ -256,7 +259,7 @@ PhotoMesh build_photo_mesh(const PhotoLook& photo, int width, int height) {
       if (std::hypot(mesh.points[i].at.x - mesh.points[j].at.x, mesh.points[i].at.y - mesh.points[j].at.y) < 0.25)
         throw std::invalid_argument("photo landmarks: two points lie within a quarter of a pixel of each other, at (" +
                                     std::to_string(mesh.points[i].at.x) + ", " + std::to_string(mesh.points[i].at.y) +
-                                    "): move one (the inner lips' edges must lie apart)");
+                                    "): move one apart");
   b.triangulate();
 
   Contour opening = mesh.lips[1];

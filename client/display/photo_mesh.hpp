@@ -56,7 +56,8 @@ struct PhotoMesh {
   std::array<Contour, 4> lids;  // side * 2 + 0 upper, 1 lower
 };
 
-// Throws std::invalid_argument if a landmark lies outside the picture.
+// Throws std::invalid_argument if a landmark lies outside the picture, two points lie on one
+// another, or a lip's or lid's contour cannot be made an edge (contours that cross).
 PhotoMesh build_photo_mesh(const PhotoLook& photo, int width, int height);
 
 // Twice the signed area of triangle abc: positive when it turns clockwise on the screen (y down).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "client/display/brow_geometry.hpp"
 #include "client/display/eye_geometry.hpp"
@@ -68,10 +69,18 @@ PhotoWarp::PhotoWarp(const PhotoLook& photo, const FaceLook& look, int width, in
       head_turn_share_(photo.head_turn_share) {
   const FPoint left_eye = mean(photo.eye_upper[0], photo.eye_lower[0]);
   const FPoint right_eye = mean(photo.eye_upper[1], photo.eye_lower[1]);
+  if (!(look.eye_dx > 0)) throw std::invalid_argument("photo face: its look's eye_dx must be positive");
+  if (!(right_eye.x - left_eye.x >= 2))
+    throw std::invalid_argument("photo landmarks: the left eye must lie left of the right one, apart");
   face_ = fitted({-look.eye_dx, look.eye_y}, {look.eye_dx, look.eye_y}, left_eye, right_eye);
   rest_mouth_ = mouth_outlines(photo_pose_, look);
+  if (!(rest_mouth_.upper_lip.a.back().x - rest_mouth_.upper_lip.a.front().x > 0))
+    throw std::invalid_argument("photo face: the drawn mouth has no width at the photograph's pose");
   mouth_ = fitted(rest_mouth_.upper_lip.a.front(), rest_mouth_.upper_lip.a.back(), mesh_.lips[0].front(),
                   mesh_.lips[0].back());
+  for (const Similarity* fit : {&face_, &mouth_})
+    if (!(std::isfinite(fit->scale) && fit->scale > 0 && std::isfinite(fit->origin.x) && std::isfinite(fit->origin.y)))
+      throw std::invalid_argument("photo landmarks: the eyes or the mouth's corners cannot be fitted (do they coincide?)");
   for (const Side side : {Side::left, Side::right}) {
     const auto s = static_cast<std::size_t>(side == Side::right);
     rest_brows_[s] = brow_outline(photo_pose_, look, side);

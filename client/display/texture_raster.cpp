@@ -9,6 +9,8 @@ namespace avspeech::display {
 namespace {
 
 constexpr int kSubpixel = 256;
+// Below this doubled area (square pixels) a triangle's map is made from its snapped vertices.
+constexpr double kLeastExactArea = 1.0 / 64;
 
 struct FixedPoint {
   std::int64_t x, y;
@@ -46,15 +48,15 @@ std::uint32_t pixel_at(const RgbaImage& picture, int x, int y) {
 
 // The picture at (u, v) in 16.16 fixed point, of pixel centres (0 is the first pixel's
 // centre), bilinearly; opaque.
-std::uint32_t sample(const RgbaImage& picture, std::int32_t u, std::int32_t v) {
-  const std::int32_t most_u = (picture.width - 1) << 16, most_v = (picture.height - 1) << 16;
-  u = std::clamp(u, 0, most_u);
-  v = std::clamp(v, 0, most_v);
+std::uint32_t sample(const RgbaImage& picture, std::int64_t u64, std::int64_t v64) {
+  const std::int64_t most_u = static_cast<std::int64_t>(picture.width - 1) << 16, most_v = static_cast<std::int64_t>(picture.height - 1) << 16;
+  const auto u = static_cast<std::int32_t>(std::clamp<std::int64_t>(u64, 0, most_u));
+  const auto v = static_cast<std::int32_t>(std::clamp<std::int64_t>(v64, 0, most_v));
   const int x0 = u >> 16, y0 = v >> 16;
   const int x1 = std::min(x0 + 1, picture.width - 1), y1 = std::min(y0 + 1, picture.height - 1);
   const auto fx = static_cast<std::uint32_t>((u >> 8) & 255), fy = static_cast<std::uint32_t>((v >> 8) & 255);
   const std::uint32_t top = mix(pixel_at(picture, x0, y0), pixel_at(picture, x1, y0), fx);
-  const std::uint32_t bottom = mix(pixel_at(picture, x0, y1), pixel_at(picture, x1, y1), fy == 0 ? 0 : fx);
+  const std::uint32_t bottom = mix(pixel_at(picture, x0, y1), pixel_at(picture, x1, y1), fx);
   std::uint8_t bytes[4] = {0, 0, 0, 255};
   std::uint32_t opaque;
   std::memcpy(&opaque, bytes, 4);
@@ -65,6 +67,11 @@ std::uint32_t sample(const RgbaImage& picture, std::int32_t u, std::int32_t v) {
 
 PixelBox paint_textured_triangle(const Canvas& canvas, const std::array<FPoint, 3>& to_points,
                                  const std::array<FPoint, 3>& from_points, const RgbaImage& picture) {
+  // Nothing of a canvas lies further than this, in pixels: beyond it (or not a number) a
+  // point is a broken pose, and its triangle is not painted.
+  constexpr double kFurthest = 1 << 22;
+  for (const FPoint p : to_points)
+    if (!(std::abs(p.x) < kFurthest && std::abs(p.y) < kFurthest)) return {};
   std::array<FPoint, 3> to = to_points, from = from_points;
   std::array<FixedPoint, 3> v{fixed(to[0]), fixed(to[1]), fixed(to[2])};
   std::int64_t area = edge(v[0], v[1], v[2].x, v[2].y);
@@ -81,11 +88,21 @@ PixelBox paint_textured_triangle(const Canvas& canvas, const std::array<FPoint, 
                      std::min(canvas.width, pixel_of(std::max({v[0].x, v[1].x, v[2].x})) + 1),
                      std::min(canvas.height, pixel_of(std::max({v[0].y, v[1].y, v[2].y})) + 1)};
   if (box.empty()) return {};
-  // The picture's point for a canvas point: u = au x + bu y + cu, v likewise.
-  const double det = (to[1].x - to[0].x) * (to[2].y - to[0].y) - (to[2].x - to[0].x) * (to[1].y - to[0].y);
+  // The picture's point for a canvas point: u = au x + bu y + cu, v likewise, from the
+  // triangle's own vertices (so that a triangle drawn where it lies in the picture is the
+  // picture, exactly); for a sliver nearly without area, from the snapped vertices the inside
+  // test uses, whose area is not zero.
+  double det = (to[1].x - to[0].x) * (to[2].y - to[0].y) - (to[2].x - to[0].x) * (to[1].y - to[0].y);
+  if (std::abs(det) < kLeastExactArea) {
+    for (int i = 0; i < 3; ++i) to[i] = {static_cast<double>(v[i].x) / kSubpixel, static_cast<double>(v[i].y) / kSubpixel};
+    det = static_cast<double>(area) / (kSubpixel * kSubpixel);
+  }
+  // (a picture's step over 2^20 of its pixels per canvas pixel is no picture: clamped, so that
+  // the fixed-point steps below stay in range)
+  constexpr double kSteepest = 1 << 20;
   const auto affine = [&](double f0, double f1, double f2, double& a, double& b, double& c) {
-    a = ((f1 - f0) * (to[2].y - to[0].y) - (f2 - f0) * (to[1].y - to[0].y)) / det;
-    b = ((f2 - f0) * (to[1].x - to[0].x) - (f1 - f0) * (to[2].x - to[0].x)) / det;
+    a = std::clamp(((f1 - f0) * (to[2].y - to[0].y) - (f2 - f0) * (to[1].y - to[0].y)) / det, -kSteepest, kSteepest);
+    b = std::clamp(((f2 - f0) * (to[1].x - to[0].x) - (f1 - f0) * (to[2].x - to[0].x)) / det, -kSteepest, kSteepest);
     c = f0 - a * to[0].x - b * to[0].y;
   };
   double au, bu, cu, av, bv, cv;
@@ -96,24 +113,24 @@ PixelBox paint_textured_triangle(const Canvas& canvas, const std::array<FPoint, 
   const std::int64_t step0 = -(v[2].y - v[1].y) * kSubpixel, step1 = -(v[0].y - v[2].y) * kSubpixel,
                      step2 = -(v[1].y - v[0].y) * kSubpixel;
   constexpr double kFixed = 65536;
-  const auto step_u = static_cast<std::int32_t>(std::lround(au * kFixed)), step_v = static_cast<std::int32_t>(std::lround(av * kFixed));
+  const std::int64_t step_u = std::llround(au * kFixed), step_v = std::llround(av * kFixed);
   // The first pixel of a row an edge lets in, and the last (from the row's start: `e` at
   // box.x0, changing by `step` per pixel), narrowing [first, last].
-  const auto narrow = [](std::int64_t e, std::int64_t step, int& first, int& last) {
+  const auto narrow = [](std::int64_t e, std::int64_t step, std::int64_t& first, std::int64_t& last) {
     if (step == 0) {
       if (e < 0) last = -1;
     } else if (step > 0) {  // negative up to some pixel, then not
-      if (e < 0) first = std::max<std::int64_t>(first, (-e + step - 1) / step);
+      if (e < 0) first = std::max(first, (-e + step - 1) / step);
     } else if (e < 0) {
       last = -1;
     } else {
-      last = static_cast<int>(std::min<std::int64_t>(last, e / -step));
+      last = std::min(last, e / -step);
     }
   };
   for (int y = box.y0; y < box.y1; ++y) {
     const std::int64_t cy = static_cast<std::int64_t>(y) * kSubpixel + kSubpixel / 2;
     const std::int64_t cx = static_cast<std::int64_t>(box.x0) * kSubpixel + kSubpixel / 2;
-    int first = 0, last = box.x1 - 1 - box.x0;
+    std::int64_t first = 0, last = box.x1 - 1 - box.x0;
     narrow(edge(v[1], v[2], cx, cy) + bias0, step0, first, last);
     narrow(edge(v[2], v[0], cx, cy) + bias1, step1, first, last);
     narrow(edge(v[0], v[1], cx, cy) + bias2, step2, first, last);
@@ -121,9 +138,9 @@ PixelBox paint_textured_triangle(const Canvas& canvas, const std::array<FPoint, 
     std::uint8_t* px = canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch + static_cast<std::size_t>(box.x0 + first) * 4;
     const double centre_y = y + 0.5, first_x = box.x0 + first + 0.5;
     // (less half a pixel: sample() takes pixel centres)
-    auto u = static_cast<std::int32_t>(std::lround((au * first_x + bu * centre_y + cu - 0.5) * kFixed));
-    auto v_ = static_cast<std::int32_t>(std::lround((av * first_x + bv * centre_y + cv - 0.5) * kFixed));
-    for (int k = first; k <= last; ++k, px += 4, u += step_u, v_ += step_v) {
+    std::int64_t u = std::llround((au * first_x + bu * centre_y + cu - 0.5) * kFixed);
+    std::int64_t v_ = std::llround((av * first_x + bv * centre_y + cv - 0.5) * kFixed);
+    for (std::int64_t k = first; k <= last; ++k, px += 4, u += step_u, v_ += step_v) {
       const std::uint32_t pixel = sample(picture, u, v_);
       std::memcpy(px, &pixel, 4);
     }

@@ -111,7 +111,8 @@ AVS_ENGINE_EXPORT avs_engine* avs_engine_create(const char* config_json) {
     e->engine = std::make_unique<DisplayEngine>(face_of(config), config);
     e->look = display::look_of(e->engine->face());
     // A photo face's picture comes apart (avs_engine_photo) unless its file is at hand.
-    if (!e->look.photo || std::filesystem::is_regular_file(e->look.photo->image_file))
+    std::error_code no_file;
+    if (!e->look.photo || std::filesystem::is_regular_file(e->look.photo->image_file, no_file))
       e->painter = std::make_unique<display::FacePainter>(e->look);
   } catch (const std::exception& x) {
     e->engine.reset();

@@ -64,8 +64,11 @@ FaceModel FaceModel::load(const std::filesystem::path& path, const std::filesyst
     v1::Face base;
     const auto beside = path.parent_path() / (face.base() + ".json");
     std::error_code ec;
-    load_json_message(std::filesystem::is_regular_file(beside, ec) ? beside : find_data_file("faces/" + face.base() + ".json", data_dir),
-                      base);
+    const auto base_path = std::filesystem::is_regular_file(beside, ec) ? beside : find_data_file("faces/" + face.base() + ".json", data_dir);
+    load_json_message(base_path, base);
+    // The base's picture is named from the base's own folder.
+    if (base.has_photo() && !base.photo().image().empty() && std::filesystem::path(base.photo().image()).is_relative())
+      base.mutable_photo()->set_image((base_path.parent_path() / base.photo().image()).lexically_normal().string());
     if (!face.visemes().empty()) base.clear_visemes();
     if (!face.expressions().empty()) base.clear_expressions();
     const std::string next_base = base.base();  // followed next, if any

@@ -140,6 +140,7 @@ FaceParts face_parts_from_text(std::string_view text) {
         parts.photo->pose[*param] = parse_number(value, line_number);
       } else if (owner == "landmark" && !field.empty()) {
         auto& xy = parts.photo->landmarks[std::string(field)];
+        if (!xy.empty()) fail(line_number, "landmark \"" + std::string(field) + "\" is given twice");
         for (std::string_view rest = value; !rest.empty();) {
           const auto gap = rest.find(' ');
           xy.push_back(parse_number(rest.substr(0, gap), line_number));

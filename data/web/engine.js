@@ -27,6 +27,7 @@ export async function loadEngine(createModule, config) {
 
   return {
     error,
+    destroy: () => m._avs_engine_destroy(handle),
     // A photo face's picture: the bytes of its file (an ArrayBuffer), decoded by the engine.
     photo: (fileBytes) => {
       const bytes = new Uint8Array(fileBytes);

@@ -9,7 +9,7 @@ import { loadEngine } from "./engine.js";
 const canvas = document.getElementById("landmarks");
 const context = canvas.getContext("2d");
 const state = document.getElementById("state");
-const maker = { landmarks: null, image: null, file: null, fileBytes: null, previewFrames: 0, error: "" };
+const maker = { landmarks: null, image: null, file: null, fileBytes: null, previewFrames: 0, error: "", ready: false };
 window.faceMaker = maker;  // for the tests
 
 // The shipped photo face's text: its landmarks (the starting place) and everything else.
@@ -59,7 +59,9 @@ function draw() {
     points.forEach(([x, y], i) => (i ? context.lineTo : context.moveTo).call(context, view.x + x * view.scale, view.y + y * view.scale));
     context.stroke();
     context.fillStyle = context.strokeStyle;
-    for (const [x, y] of points) context.fillRect(view.x + x * view.scale - 2.5, view.y + y * view.scale - 2.5, 5, 5);
+    points.forEach(([x, y], i) => {
+      if (!isHairEnd(name, i)) context.fillRect(view.x + x * view.scale - 2.5, view.y + y * view.scale - 2.5, 5, 5);
+    });
   }
 }
 
@@ -68,15 +70,23 @@ function pointAt(cx, cy) {
   let best = null, bestDistance = 10;
   for (const [name, points] of Object.entries(maker.landmarks || {}))
     points.forEach(([x, y], i) => {
+      if (isHairEnd(name, i)) return;
       const d = Math.hypot(view.x + x * view.scale - cx, view.y + y * view.scale - cy);
       if (d < bestDistance) best = [name, i], bestDistance = d;
     });
   return best;
 }
 
+// The hair's ends are the jaw's (the jaw's are the ones dragged).
+const isHairEnd = (name, index) => name === "hair" && (index === 0 || index === maker.landmarks.hair.length - 1);
+
 // Moves a point, and the same corner in the contours that share it.
 function movePoint([name, index], x, y) {
   const points = maker.landmarks[name];
+  if (name === "jaw" && (index === 0 || index === points.length - 1)) {
+    const hair = maker.landmarks.hair;
+    hair[index === 0 ? hair.length - 1 : 0] = [x, y];
+  }
   const corner = index === 0 || index === points.length - 1;
   const group = corner ? sharedCorners.find((g) => g.includes(name)) : null;
   for (const n of group || [name]) {
@@ -87,7 +97,11 @@ function movePoint([name, index], x, y) {
 maker.movePoint = (name, index, x, y) => { movePoint([name, index], x, y); draw(); };
 
 let dragging = null;
-canvas.addEventListener("pointerdown", (e) => { dragging = pointAt(e.offsetX, e.offsetY); });
+canvas.style.touchAction = "none";  // a finger drags a point, not the page
+canvas.addEventListener("pointerdown", (e) => {
+  dragging = pointAt(e.offsetX, e.offsetY);
+  if (dragging) canvas.setPointerCapture(e.pointerId);  // released outside the canvas, it still lets go
+});
 canvas.addEventListener("pointermove", (e) => {
   if (!dragging) return;
   movePoint(dragging, (e.offsetX - view.x) / view.scale, (e.offsetY - view.y) / view.scale);
@@ -100,9 +114,32 @@ document.getElementById("photo").addEventListener("change", async (e) => {
   if (!maker.file) return;
   maker.fileBytes = await maker.file.arrayBuffer();
   maker.image = await createImageBitmap(new Blob([maker.fileBytes]));
+  maker.error = "";
+  if (maker.image.width > 4096 || maker.image.height > 4096) {
+    maker.error = state.textContent = `${maker.file.name}: ${maker.image.width} x ${maker.image.height} pixels, over the 4096 x 4096 the displays take`;
+    maker.image = null;
+    draw();
+    return;
+  }
+  maker.ready = false;
   placeInitially(maker.image.width, maker.image.height);
-  state.textContent = `${maker.file.name}: ${maker.image.width} x ${maker.image.height}`;
   draw();
+  // The picture as the displays will decode it (the engine's decoder; a browser's own turns
+  // a JPEG by its EXIF orientation, which the displays do not): the face at the pose the
+  // photograph shows is the photograph.
+  try {
+    const engine = await loadEngine(createFaceModule, { face: faceText(), motion: "coarticulation" });
+    engine.photo(maker.fileBytes);
+    const pose = mouthPoses[document.getElementById("mouth").value];
+    const pixels = engine.framePose(poseNames().map((n) => pose[n] || 0), maker.image.width, maker.image.height);
+    maker.image = await createImageBitmap(new ImageData(new Uint8ClampedArray(pixels), maker.image.width, maker.image.height));
+    engine.destroy();
+  } catch (e) {
+    maker.error = String(e.message || e);
+  }
+  state.textContent = `${maker.file.name}: ${maker.image.width} x ${maker.image.height}` + (maker.error ? ` (${maker.error})` : "");
+  draw();
+  maker.ready = true;
 });
 
 const rounded = (v) => Math.round(v * 100) / 100;
@@ -111,10 +148,16 @@ const rounded = (v) => Math.round(v * 100) / 100;
 function faceFile() {
   const landmarks = {};
   for (const [name, points] of Object.entries(maker.landmarks)) landmarks[name] = { xy: points.flat().map(rounded) };
+  const colours = {};  // the photo face's own (its background, the mouth's inside), as the preview shows
+  for (const line of referenceText.split("\n")) {
+    const match = /^colour\.(background|cavity|teeth|tongue) (.*)$/.exec(line);
+    if (match) colours[match[1]] = match[2];
+  }
   return {
     name: document.getElementById("name").value,
     description: "A face from a photograph, made with avspeech's face maker.",
     base: "default",
+    look: { colours },
     photo: { image: maker.file.name, provenance: "the user's own photograph", landmarks,
              pose: mouthPoses[document.getElementById("mouth").value], headTurnShare: 0.4 },
   };
@@ -145,7 +188,7 @@ function visemePose(name) {
 
 // "Hello, this is my own face.": its visemes, 110 ms each, eased from one to the next.
 const sentence = ["sil", "E", "E", "DD", "ou", "sil", "TH", "ih", "SS", "ih", "SS", "PP", "aa", "ou", "nn", "FF", "E", "SS", "sil", "sil"];
-let previewTimer = null;
+let previewTimer = null, previewEngine = null;
 document.getElementById("preview").addEventListener("click", async () => {
   const error = document.getElementById("preview-error");
   error.textContent = "";
@@ -153,7 +196,8 @@ document.getElementById("preview").addEventListener("click", async () => {
   if (previewTimer) clearInterval(previewTimer);
   try {
     if (!maker.file) throw new Error("choose a photograph first");
-    const engine = await loadEngine(createFaceModule, { face: faceText(), motion: "coarticulation" });
+    if (previewEngine) previewEngine.destroy();
+    const engine = previewEngine = await loadEngine(createFaceModule, { face: faceText(), motion: "coarticulation" });
     engine.photo(maker.fileBytes);
     const out = document.getElementById("preview-face");
     const draw2d = out.getContext("2d");
@@ -175,7 +219,7 @@ document.getElementById("preview").addEventListener("click", async () => {
 });
 
 document.getElementById("save").addEventListener("click", () => {
-  if (!maker.file) return;
+  if (!maker.file || !maker.image) return;
   const link = document.createElement("a");
   link.href = URL.createObjectURL(new Blob([JSON.stringify(faceFile(), null, 1)], { type: "application/json" }));
   link.download = document.getElementById("name").value + ".json";

@@ -30,14 +30,16 @@ void gather_web_content(WebOptions& options, const std::filesystem::path& data_d
     if (!plain_name(name)) continue;
     try {
       const auto face = animation::FaceModel::load(entry.path(), data_dir);
-      options.faces[name] = animation::face_text(face);
       if (face.photo()) {
         std::ifstream in(face.photo()->image, std::ios::binary);
+        if (!in) throw std::runtime_error(name + ": cannot read its picture " + face.photo()->image);
         std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        if (!in && !in.eof()) throw std::runtime_error(name + ": cannot read its picture " + face.photo()->image);
-        const auto extension = std::filesystem::path(face.photo()->image).extension();
-        options.face_images[name] = {std::move(bytes), extension == ".png" ? "image/png" : "image/jpeg"};
+        if (in.bad()) throw std::runtime_error(name + ": cannot read its picture " + face.photo()->image);
+        // (the type by the file's first bytes, as the decoder reads it, not by its name)
+        const bool png = bytes.starts_with("\x89PNG");
+        options.face_images[name] = {std::move(bytes), png ? "image/png" : "image/jpeg"};
       }
+      options.faces[name] = animation::face_text(face);
     } catch (const std::exception& e) {
       log.warn(std::string("browser display: face left out: ") + e.what());
     }

@@ -155,7 +155,9 @@ async function facemakerPhase(browser) {
   page.on("pageerror", (e) => errors.push(String(e)));
   await page.goto(url("face-maker"));
   await page.setInputFiles("#photo", args.photo);
-  await page.waitForFunction(() => window.faceMaker && window.faceMaker.landmarks, null, { timeout: 20000 });
+  await page.waitForFunction(() => window.faceMaker && window.faceMaker.ready, null, { timeout: 20000 });
+  const loadError = await page.evaluate(() => window.faceMaker.error);
+  check(!loadError, "the face maker shows the photograph as the displays decode it" + (loadError ? ": " + loadError : ""));
   const placed = await page.evaluate(() => Object.keys(window.faceMaker.landmarks).length);
   check(placed === 14, `the face maker places the 14 landmark contours at first (${placed})`);
   // A drag with the mouse moves the point under it.
