@@ -43,7 +43,9 @@ SYNC_DISPLAYS = [
     ("drift-150ppm", "loopback", 1.0, "drift"),
     ("browser-640x480", "browser", 1.0, "main"),
     ("browser-1920x1080", "browser-1080", 1.0, "main"),
-    ("browser-photo-1920x1080", "browser-photo-1080", 1.0, "main"),
+    # (a session of its own: beside the other browsers, three chromiums on two cores slowed
+    # each other's frames)
+    ("browser-photo-1920x1080", "browser-photo-1080", 1.0, "photo"),
 ]
 SYNC_TITLES = {
     "loopback": "loopback",
@@ -79,9 +81,11 @@ def step_sync(args, binaries, out):
     if not face_built:
         log("sync: no browser displays: %s/web/avspeech_face.wasm was not built" % args.build_dir)
     figures = {"displays": {}, "sessions": {}, "time_namespaces": namespaces, "browser_face_built": face_built}
-    for session_name, drift in (("main", 0.0), ("drift", 150.0)):
+    for session_name, drift in (("main", 0.0), ("drift", 150.0), ("photo", 0.0)):
         wanted = [(n, k) for n, k, _, s in SYNC_DISPLAYS
                   if s == session_name and (k != "namespace" or namespaces) and (not k.startswith("browser") or face_built)]
+        if not wanted:  # (the photo session without the WebAssembly face)
+            continue
         directory = os.path.join(out, "sync", session_name)
         log("sync: session '%s' (%s)" % (session_name, ", ".join(n for n, _ in wanted)))
         figures["sessions"][session_name] = sync_run.run_session(binaries, directory, wanted, text, drift_ppm=drift,
