@@ -27,17 +27,20 @@ Placement PhotoFacePainter::placement(int width, int height) const {
   return p;
 }
 
+PixelBox PhotoFacePainter::paint_triangle(const Canvas& canvas, const Placement& place, const std::array<int, 3>& t,
+                                          const std::array<FPoint, 3>& at) const {
+  const PhotoMesh& mesh = warp_.mesh();
+  return paint_textured_triangle(canvas, {on_canvas(place, at[0]), on_canvas(place, at[1]), on_canvas(place, at[2])},
+                                 {mesh.points[t[0]].at, mesh.points[t[1]].at, mesh.points[t[2]].at}, *picture_);
+}
+
 void PhotoFacePainter::paint_unchanging(const Canvas& canvas, const Placement& place) {
   const std::size_t row_bytes = static_cast<std::size_t>(canvas.width) * 4;
   if (unchanging_.empty() || unchanging_width_ != canvas.width || unchanging_height_ != canvas.height) {
     raster_.set_target(canvas, place);
     raster_.fill(look_.background);
     const PhotoMesh& mesh = warp_.mesh();
-    for (const auto& t : mesh.triangles) {
-      const std::array<FPoint, 3> from{mesh.points[t[0]].at, mesh.points[t[1]].at, mesh.points[t[2]].at};
-      paint_textured_triangle(canvas, {on_canvas(place, from[0]), on_canvas(place, from[1]), on_canvas(place, from[2])},
-                              from, *picture_);
-    }
+    for (const auto& t : mesh.triangles) paint_triangle(canvas, place, t, {mesh.points[t[0]].at, mesh.points[t[1]].at, mesh.points[t[2]].at});
     unchanging_.resize(row_bytes * canvas.height);
     for (int y = 0; y < canvas.height; ++y)
       std::memcpy(unchanging_.data() + y * row_bytes, canvas.pixels + static_cast<std::size_t>(y) * canvas.pitch, row_bytes);
@@ -106,11 +109,7 @@ void PhotoFacePainter::paint(const Canvas& canvas, const animation::Pose& pose, 
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
     const auto& t = mesh.triangles[i];
     if (!(moved_[t[0]] || moved_[t[1]] || moved_[t[2]]) || (mesh.in_mouth[i] && mouth_moved)) continue;
-    const std::array<FPoint, 3> from{mesh.points[t[0]].at, mesh.points[t[1]].at, mesh.points[t[2]].at};
-    painted |= paint_textured_triangle(canvas,
-                                       {on_canvas(place, pose_.points[t[0]]), on_canvas(place, pose_.points[t[1]]),
-                                        on_canvas(place, pose_.points[t[2]])},
-                                       from, *picture_);
+    painted |= paint_triangle(canvas, place, t, {pose_.points[t[0]], pose_.points[t[1]], pose_.points[t[2]]});
   }
   last_canvas_ = canvas;
   last_moving_ = painted;

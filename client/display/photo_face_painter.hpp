@@ -4,6 +4,7 @@
 // cavity, the teeth and the tongue of the drawn mouth, fitted onto the picture's). The
 // picture at rest is painted once per size into an unchanging layer; each frame paints again
 // only the triangles that moved, over that layer.
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -30,6 +31,9 @@ class PhotoFacePainter {
  private:
   void paint_unchanging(const Canvas& canvas, const Placement& place);
   void paint_mouth_inside(const Canvas& canvas, const Placement& place);
+  // Mesh triangle `t` painted with its picture, its corners `at` (the picture's pixels).
+  PixelBox paint_triangle(const Canvas& canvas, const Placement& place, const std::array<int, 3>& t,
+                          const std::array<FPoint, 3>& at) const;
 
   FaceLook look_;
   std::shared_ptr<const RgbaImage> picture_;

@@ -223,14 +223,11 @@ void PhotoWarp::place(const animation::Pose& raw_pose, PhotoPose& out) const {
       case PointRole::jaw:
         q = p.at + chin * p.share;
         break;
-      case PointRole::between:
-        q = (out.points[p.contour] + out.points[static_cast<std::size_t>(p.sample)]) * 0.5;  // made after both
+      case PointRole::between:  // placed below, between their ends
         break;
     }
   }
-  // Then the head's turn, for all but the border and the clothes. (Points made to split an
-  // edge turn with their ends: they were placed between them above, before the turn, and a
-  // turn is nearly linear over a few pixels; placing them again after it keeps them on the edge.)
+  // Then the head's turn, for all but the border and the clothes.
   if (!out.head.identity()) {
     // The mouth turns as one piece, by the turn's local map at its centre: turned point by
     // point, the nose's bump on the head's surface shifted its middle more than its sides, and
@@ -243,10 +240,12 @@ void PhotoWarp::place(const animation::Pose& raw_pose, PhotoPose& out) const {
       if (role == PointRole::fixed || role == PointRole::between) continue;
       out.points[k] = role == PointRole::lip ? out.mouth_turn(out.points[k]) : turned(out.head, out.points[k]);
     }
-    for (std::size_t k = 0; k < mesh_.points.size(); ++k)
-      if (mesh_.points[k].role == PointRole::between)
-        out.points[k] = (out.points[mesh_.points[k].contour] + out.points[static_cast<std::size_t>(mesh_.points[k].sample)]) * 0.5;
   }
+  // Points made to split an edge lie halfway between its ends, turned or not (each is made
+  // after both its ends, so an end that is itself such a point is placed first).
+  for (std::size_t k = 0; k < mesh_.points.size(); ++k)
+    if (mesh_.points[k].role == PointRole::between)
+      out.points[k] = (out.points[mesh_.points[k].contour] + out.points[static_cast<std::size_t>(mesh_.points[k].sample)]) * 0.5;
   out.opening.a.clear();
   out.opening.b.clear();
   if (now.opening) {
