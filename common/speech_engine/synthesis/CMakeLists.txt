@@ -1,6 +1,7 @@
 # Speech synthesis: the eSpeak NG adapter, the timeline it produces, the engine thread.
 add_library(avspeech_speech STATIC
   espeak_library.cpp
+  held_audio.cpp
   marks_after_full_stops.cpp
   phoneme_aligner.cpp
   prosody_tracker.cpp
