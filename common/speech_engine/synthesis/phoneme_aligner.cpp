@@ -216,4 +216,14 @@ void PhonemeAligner::release(Held& held, SampleIndex next_start, const Synthesiz
   }
 }
 
+PhonemeAligner phoneme_aligner_for(const VisemeMapping& mapping, const std::string& language, int sample_rate) {
+  const BoundaryTunables& rules = mapping.boundaries();
+  const PhonemeAligner::Rules aligner_rules{ms_to_samples(rules.rise_window_ms, sample_rate), rules.rise_margin_db,
+                                            ms_to_samples(rules.bilabial_min_closure_ms, sample_rate),
+                                            rules.approach_margin_db, ms_to_samples(rules.liquid_min_ms, sample_rate)};
+  return PhonemeAligner(aligner_rules, [&mapping, language](const std::string& ipa) {
+    return !ipa.empty() && mapping.map(ipa, language).kind == MappedPhoneme::Kind::dropped;
+  });
+}
+
 }  // namespace avspeech

@@ -26,6 +26,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/viseme_mapping.hpp"
 #include "common/speech_engine/synthesis/espeak_library.hpp"
 #include "common/speech_engine/synthesis/synthesized_audio.hpp"
 
@@ -97,5 +98,9 @@ class PhonemeAligner {
   std::uint64_t repeats_ = 0;
   std::uint64_t unpaired_ = 0;
 };
+
+// The aligner for a mapping's BoundaryRules (data/visemes/espeak-ipa.json) and language, at the
+// engine's rate: the one the speech engine uses, and the one that renders a transcript.
+PhonemeAligner phoneme_aligner_for(const VisemeMapping& mapping, const std::string& language, int sample_rate);
 
 }  // namespace avspeech

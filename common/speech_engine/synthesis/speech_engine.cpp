@@ -26,16 +26,6 @@ namespace avspeech {
 namespace {
 // Where a synthesis call's output lies in its utterance: a streamed utterance is several
 // calls, each counting its samples and text from 0.
-PhonemeAligner aligner_for(const VisemeMapping& mapping, const std::string& language, int sample_rate) {
-  const BoundaryTunables& rules = mapping.boundaries();
-  const PhonemeAligner::Rules aligner_rules{ms_to_samples(rules.rise_window_ms, sample_rate), rules.rise_margin_db,
-                                            ms_to_samples(rules.bilabial_min_closure_ms, sample_rate),
-                                            rules.approach_margin_db, ms_to_samples(rules.liquid_min_ms, sample_rate)};
-  return PhonemeAligner(aligner_rules, [&mapping, language](const std::string& ipa) {
-    return !ipa.empty() && mapping.map(ipa, language).kind == MappedPhoneme::Kind::dropped;
-  });
-}
-
 struct Placement {
   SampleIndex first_sample = 0;
   std::uint32_t first_code_point = 0;
@@ -197,6 +187,13 @@ UtteranceId SpeechEngine::enqueue_generated(std::shared_ptr<UtteranceSource> sou
   return push(std::move(job));
 }
 
+UtteranceId SpeechEngine::enqueue_task(std::shared_ptr<EngineTask> task, std::shared_ptr<UtteranceConsumer> consumer) {
+  auto job = std::make_shared<Job>();
+  job->task = std::move(task);
+  job->consumer = std::move(consumer);
+  return push(std::move(job));
+}
+
 UtteranceId SpeechEngine::push(std::shared_ptr<Job> job) {
   {
     std::lock_guard lock(mutex_);
@@ -281,6 +278,11 @@ SynthesisOutcome SpeechEngine::perform(Tools& tools, Job& job) {
   }
   try {
     if (job.source) return play_generated(job);
+    if (job.task) {
+      EngineThreadTools task_tools{tools.library, mapping_, tools.envelope,
+                                   tools.prosody ? &*tools.prosody : nullptr, sample_rate_, options_.buffer_ms};
+      return job.task->run(task_tools, job.id, *job.consumer, job.cancelled);
+    }
     return job.stream ? speak_stream(tools, job) : speak(tools, job);
   } catch (const std::exception& e) {
     outcome.end = SynthesisOutcome::End::failed;
@@ -295,7 +297,7 @@ SynthesisOutcome SpeechEngine::speak(Tools& tools, Job& job) {
   const VoiceInfo& voice = library.configure(job.request);
   TimelineBuilder builder(mapping_, voice.languages.empty() ? "" : voice.languages.front(), job.request.text,
                           job.request.ssml, sample_rate_);
-  PhonemeAligner aligner = aligner_for(mapping_, voice.languages.empty() ? "" : voice.languages.front(), sample_rate_);
+  PhonemeAligner aligner = phoneme_aligner_for(mapping_, voice.languages.empty() ? "" : voice.languages.front(), sample_rate_);
   job.consumer->on_started(job.id, sample_rate_, voice);
   Synthesis synthesis(job, aligner, builder, tools.envelope, tools.prosody ? &*tools.prosody : nullptr);
   const bool completed = library.synthesize(job.request.text, job.request.ssml, synthesis) && synthesis.finish();
@@ -323,7 +325,7 @@ SynthesisOutcome SpeechEngine::speak_stream(Tools& tools, Job& job) {
     // SSML <voice> in an earlier piece may have left another voice selected).
     library.configure(job.request);
     TimelineBuilder builder(mapping_, language, piece->text, job.request.ssml, sample_rate_, phonemes);
-    PhonemeAligner aligner = aligner_for(mapping_, language, sample_rate_);
+    PhonemeAligner aligner = phoneme_aligner_for(mapping_, language, sample_rate_);
     Synthesis synthesis(job, aligner, builder, tools.envelope, tools.prosody ? &*tools.prosody : nullptr,
                         Placement{outcome.samples, piece->first_code_point, piece->last});
     const bool completed = library.synthesize(piece->text, job.request.ssml, synthesis) && synthesis.finish();

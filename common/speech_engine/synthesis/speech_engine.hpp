@@ -24,6 +24,7 @@
 namespace avspeech {
 
 class EspeakLibrary;
+class SpectralEnvelope;
 
 struct SynthesisOutcome {
   enum class End { completed, cancelled, failed };
@@ -34,6 +35,9 @@ struct SynthesisOutcome {
   // Sounding phoneme events left where eSpeak NG put them: no synthesizer start to pair them with
   // (the output hooks lost count, or a start and an event did not pair in order).
   std::uint64_t unaligned = 0;
+  // What the server should tell about how it went, though it went (the lips of audio from
+  // elsewhere followed its loudness alone for a while, its transcript did not match).
+  std::vector<std::string> notes;
 };
 
 // Receives one utterance, on the engine's thread, in order: started, then timeline and
@@ -63,6 +67,29 @@ class UtteranceSource {
   virtual TimelineChunk next_timeline() = 0;
   // Samples [from, from + out.size()), all within chunks already handed over.
   virtual void fill(SampleIndex from, std::span<std::int16_t> out) = 0;
+};
+
+// What work run on the engine's thread may use there: the library (whose thread it is) and
+// the analyses made once for all utterances.
+struct EngineThreadTools {
+  EspeakLibrary& library;
+  const VisemeMapping& mapping;
+  const SpectralEnvelope& envelope;
+  ProsodyTracker* prosody;  // none: the timelines carry no prosody track
+  int sample_rate;          // the engine's, which is the sink's
+  int buffer_ms;            // how long a piece of audio the engine hands over at a time
+};
+
+// Work other than speech that takes its turn in the queue and plays like speech: audio from
+// elsewhere (common/speech_engine/listen/). Runs on the engine's thread and reports to the
+// consumer as synthesis does (on_started, then each timeline chunk before the audio it covers);
+// the engine then calls on_finished with what run() returns. It must notice `cancelled` within
+// a few milliseconds, also while it waits.
+class EngineTask {
+ public:
+  virtual ~EngineTask() = default;
+  virtual SynthesisOutcome run(EngineThreadTools& tools, UtteranceId id, UtteranceConsumer& consumer,
+                               const std::atomic<bool>& cancelled) = 0;
 };
 
 class SpeechEngine {
@@ -106,6 +133,8 @@ class SpeechEngine {
   // for speech (on_started with an empty VoiceInfo), from the source's timeline and audio.
   // Throws std::invalid_argument when its sample rate is not the engine's (the sink's).
   UtteranceId enqueue_generated(std::shared_ptr<UtteranceSource> source, std::shared_ptr<UtteranceConsumer> consumer);
+  // Queues work of another kind (EngineTask).
+  UtteranceId enqueue_task(std::shared_ptr<EngineTask> task, std::shared_ptr<UtteranceConsumer> consumer);
 
   // Cancels a queued or running utterance; it ends with End::cancelled. Unknown ids are ignored.
   void cancel(UtteranceId id);
@@ -120,6 +149,7 @@ class SpeechEngine {
     SpeechRequest request;
     std::shared_ptr<UtteranceSource> source;  // set for a ready-made utterance
     std::shared_ptr<TextStream> stream;       // set for a streamed one
+    std::shared_ptr<EngineTask> task;         // set for other work
     std::shared_ptr<UtteranceConsumer> consumer;
     std::atomic<bool> cancelled{false};
   };

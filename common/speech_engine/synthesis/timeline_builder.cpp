@@ -79,6 +79,16 @@ TimelineChunk TimelineBuilder::add(std::span<const EngineEvent> events, SampleIn
   return take(end, false);
 }
 
+void TimelineBuilder::split_open_phoneme(SampleIndex at) {
+  if (!open_phoneme_ || at <= open_phoneme_->start) return;
+  OpenPhoneme rest = *open_phoneme_;
+  close_phoneme(at, rest.mapped.visemes.empty() ? Viseme::sil : rest.mapped.visemes.front());
+  rest.closure = std::max<SampleIndex>(0, rest.closure - (at - rest.start));
+  rest.start = at;
+  open_phoneme_ = std::move(rest);
+  last_sample_ = std::max(last_sample_, at);
+}
+
 TimelineChunk TimelineBuilder::finish(SampleIndex audio_end) {
   audio_end = std::max({audio_end, last_sample_, released_});
   close_phoneme(audio_end, Viseme::sil);

@@ -35,6 +35,13 @@ class TimelineBuilder {
                     const SynthesizedAudio* audio = nullptr,
                     SampleIndex release_limit = std::numeric_limits<SampleIndex>::max());
 
+  // Ends the open phoneme at `at` and opens the same phoneme again there, so that the
+  // timeline before `at` can be released before the next phoneme starts: audio from elsewhere
+  // must not wait for it (a long pause, a phoneme whose end the look-ahead cannot see yet).
+  // Nothing changes when no phoneme is open or `at` is not after its start; an open word
+  // still holds the release back to its start.
+  void split_open_phoneme(SampleIndex at);
+
   // Closes everything at `audio_end` and returns the final chunk.
   TimelineChunk finish(SampleIndex audio_end);
 
