@@ -27,6 +27,12 @@ packages=(
   # well-tested detector rather than one of our own; common/speech_engine/synthesis/), linked
   # from its static archive over FFTW (libfftw3-dev): its shared library loads FFmpeg and more
   libaubio-dev libfftw3-dev
+  # lip sync for audio from elsewhere (common/speech_engine/listen/): libsamplerate converts the
+  # incoming audio's rate to the sink's; PocketSphinx with its en-us models recognizes phones
+  # when no transcript comes with the audio; festival and three of its US English voices speak
+  # the tests' and the benchmark's audio, with the time of each phone as ground truth
+  libsamplerate0-dev libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us
+  festival festvox-kallpc16k festvox-kdlpc16k festvox-us-slt-hts
   # io_uring: the server sends a broadcast to all its clients in one system call
   liburing-dev
   # runtime sound and display for machines without hardware
