@@ -1,0 +1,412 @@
+#include "common/speech_engine/listen/phone_recognizer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+
+#include "common/data_files.hpp"
+#include "common/speech_engine/listen/pcm_decoder.hpp"
+#include "common/speech_engine/listen/phone_table.hpp"
+#include "common/speech_engine/listen/pocketsphinx_decoder.hpp"
+
+// How it works. The audio, converted to the model's 16 kHz, goes to PocketSphinx's phone loop as
+// it arrives. At fixed points of the audio (every update_ms, however the pieces come, so the same
+// audio always gives the same events) the recognizer reads the decoder's best path: the allphone
+// search backtraces from its newest frame, which works mid-utterance. The frames more than the
+// hold behind the newest frame searched become final, each with the phone the path gives it
+// then, as IPA (silence where the signal has been far under its peak for longer than a stop's
+// closure), and an event marks each change. A later reading that disagrees about final frames
+// changes nothing there: it only decides the frames after them. Since each reading backtraces
+// the whole utterance, a long one is restarted at a final pause (or, failing one, anywhere),
+// fed again from the first frame not final.
+
+namespace avspeech {
+namespace {
+
+constexpr const char* kDefaultModelDir = "/usr/share/pocketsphinx/model/en-us";
+
+struct Tunables {
+  double hold_ms = 0;
+  double update_ms = 0;
+  std::vector<std::pair<std::string, std::string>> decoder_options;
+  std::vector<std::pair<std::string, std::string>> model_phones;
+  std::vector<std::pair<std::string, double>> phone_bonus;
+  double quiet_below_peak_db = 0;
+  double quiet_min_ms = 0;
+  double least_peak_db = 0;
+  double restart_after_ms = 0;
+  double restart_pause_ms = 0;
+  double restart_max_ms = 0;
+};
+
+double number(const nlohmann::json& object, const char* key, double low, double high, const std::string& file) {
+  const auto it = object.find(key);
+  if (it == object.end() || !it->is_number())
+    throw std::runtime_error(file + ": " + key + " is missing or not a number");
+  const double v = it->get<double>();
+  if (!(v >= low && v <= high)) throw std::runtime_error(file + ": " + key + " is out of range");
+  return v;
+}
+
+const nlohmann::json& object(const nlohmann::json& j, const char* key, const std::string& file) {
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_object()) throw std::runtime_error(file + ": " + key + " must be an object");
+  return *it;
+}
+
+std::vector<std::pair<std::string, std::string>> strings(const nlohmann::json& j, const std::string& file) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& [key, value] : j.items()) {
+    if (!value.is_string()) throw std::runtime_error(file + ": " + key + " must be a string");
+    out.emplace_back(key, value.get<std::string>());
+  }
+  return out;
+}
+
+Tunables load_tunables(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("phone recognition: cannot read " + file);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(file + ": " + e.what());
+  }
+  Tunables t;
+  t.hold_ms = number(j, "hold_ms", 10, 2000, file);
+  t.update_ms = number(j, "update_ms", 10, 1000, file);
+  t.decoder_options = strings(object(j, "decoder", file), file);
+  for (const auto& [name, value] : t.decoder_options)
+    if (name.empty() || name[0] != '-') throw std::runtime_error(file + ": decoder option " + name + " must start with -");
+  t.model_phones = strings(object(j, "model_phones", file), file);
+  const nlohmann::json& bonus = object(j, "phone_bonus_log10", file);
+  for (const auto& [phone, value] : bonus.items()) t.phone_bonus.emplace_back(phone, number(bonus, phone.c_str(), -5, 5, file));
+  const nlohmann::json& quiet = object(j, "quiet", file);
+  t.quiet_below_peak_db = number(quiet, "below_peak_db", 1, 120, file);
+  t.quiet_min_ms = number(quiet, "min_ms", 10, 5000, file);
+  t.least_peak_db = number(quiet, "least_peak_db", -120, 0, file);
+  const nlohmann::json& restart = object(j, "restart", file);
+  t.restart_after_ms = number(restart, "after_ms", 1000, 600000, file);
+  t.restart_pause_ms = number(restart, "pause_ms", 30, 5000, file);
+  t.restart_max_ms = number(restart, "max_ms", t.restart_after_ms, 600000, file);
+  return t;
+}
+
+void require_model(const std::filesystem::path& model_dir) {
+  if (!std::filesystem::exists(model_dir / "en-us" / "mdef") || !std::filesystem::exists(model_dir / "en-us-phone.lm.bin"))
+    throw std::runtime_error("phone recognition: no PocketSphinx en-us model in " + model_dir.string() +
+                             " (Debian's pocketsphinx-en-us)");
+}
+
+std::vector<std::string> decoder_arguments(const std::filesystem::path& model_dir, const Tunables& t) {
+  require_model(model_dir);
+  std::vector<std::string> args{"-hmm", (model_dir / "en-us").string()};
+  for (const auto& [name, value] : t.decoder_options) {
+    args.push_back(name);
+    args.push_back(value);
+  }
+  return args;
+}
+
+EngineEvent phoneme_event(SampleIndex at, std::string ipa) {
+  EngineEvent e{};
+  e.type = EngineEvent::Type::phoneme;
+  e.sample = at;
+  e.name = std::move(ipa);
+  return e;
+}
+
+int frames_of_ms(double ms, int frame_rate) { return std::max(1, static_cast<int>(std::lround(ms * frame_rate / 1000.0))); }
+
+}  // namespace
+
+struct PhoneRecognizer::State {
+  State(const Options& options, Tunables tunables_in, PhoneTable table_in, const std::filesystem::path& model_dir)
+      : rate(options.sample_rate), tunables(std::move(tunables_in)), table(std::move(table_in)),
+        decoder(decoder_arguments(model_dir, tunables),
+                PocketsphinxDecoder::PhoneLoop{model_dir / "en-us-phone.lm.bin", tunables.phone_bonus}),
+        converter(options.sample_rate, decoder.sample_rate()),
+        samples_per_frame(decoder.sample_rate() / decoder.frame_rate()),
+        hold_frames(options.hold > 0 ? std::max<std::int64_t>(1, (options.hold * decoder.frame_rate() + rate - 1) / rate)
+                                     : frames_of_ms(tunables.hold_ms, decoder.frame_rate())),
+        update_frames(frames_of_ms(tunables.update_ms, decoder.frame_rate())),
+        quiet_min_frames(frames_of_ms(tunables.quiet_min_ms, decoder.frame_rate())),
+        restart_after_frames(frames_of_ms(tunables.restart_after_ms, decoder.frame_rate())),
+        restart_pause_frames(frames_of_ms(tunables.restart_pause_ms, decoder.frame_rate())),
+        restart_max_frames(frames_of_ms(tunables.restart_max_ms, decoder.frame_rate())),
+        next_read(static_cast<std::int64_t>(update_frames) * samples_per_frame), peak_db(tunables.least_peak_db) {
+    for (const auto& [phone, ipa] : tunables.model_phones) table.set(phone, ipa);
+    decoder.start();
+  }
+
+  // Frame (10 ms at the model's rate, counted from the first sample added) -> input sample.
+  SampleIndex sample_of(std::int64_t frame) const { return frame * rate / decoder.frame_rate(); }
+
+  void add(std::span<const std::int16_t> audio, bool last);
+  void measure(std::span<const std::int16_t> audio16);
+  void close_frame();
+  void update();
+  void read_path();
+  void commit(std::int64_t horizon);
+  std::string label_at(std::int64_t frame, std::size_t& segment) const;
+  bool in_quiet_run(std::int64_t frame) const;
+  bool silent_at(std::int64_t frame) const;
+  void maybe_restart();
+  void emit(SampleIndex at, const std::string& ipa);
+  void trim();
+
+  const int rate;
+  const Tunables tunables;
+  PhoneTable table;
+  PocketsphinxDecoder decoder;
+  RateConverter converter;
+  const int samples_per_frame;
+  const std::int64_t hold_frames;
+  const int update_frames, quiet_min_frames, restart_after_frames, restart_pause_frames, restart_max_frames;
+
+  std::vector<float> in_float, out_float;  // scratch for the converter
+  std::vector<std::int16_t> converted;     // scratch
+  // The model-rate audio from audio_base on: what a restarted utterance is fed again.
+  std::vector<std::int16_t> audio;
+  std::int64_t audio_base = 0;
+  std::int64_t audio_total = 0;  // model-rate samples so far
+  std::int64_t next_read;        // where the best path is read next, in model-rate samples
+
+  // Each frame's loudness class: quiet when it is far under the loudest frame heard so far.
+  std::vector<std::uint8_t> quiet;  // frames from quiet_base on
+  std::int64_t quiet_base = 0;
+  double frame_energy = 0;
+  int frame_fill = 0;
+  double peak_db;
+
+  std::int64_t utterance_start = 0;  // the frame the decoder's frame 0 is
+  bool forced_restart = false;       // the utterance began mid-speech: its leading SIL is not silence
+  std::string label_before_utterance;
+  int searched_at_read = 0;
+  std::vector<PocketsphinxDecoder::Segment> path;  // the best path at the last reading
+
+  std::int64_t committed = 0;  // frames before this are final
+  std::optional<std::string> last_label;
+  std::int64_t rest_run = 0;   // final frames of silence in a row, up to `committed`
+
+  std::vector<EngineEvent> pending;  // final, not yet taken
+  SampleIndex last_taken = -1;
+  std::string last_taken_label;
+  SampleIndex skip = 0;
+  bool event_at_skip_due = false;  // skip_to() went past the final frames: an event at `skip` is owed
+  SampleIndex end = -1;            // set by finish()
+};
+
+void PhoneRecognizer::State::add(std::span<const std::int16_t> input, bool last) {
+  in_float.resize(input.size());
+  for (std::size_t i = 0; i < input.size(); ++i) in_float[i] = static_cast<float>(input[i]) / 32768.0f;
+  out_float.clear();
+  converter.convert(in_float, last, out_float);
+  converted.resize(out_float.size());
+  for (std::size_t i = 0; i < out_float.size(); ++i)
+    converted[i] = static_cast<std::int16_t>(std::lround(std::clamp(out_float[i], -1.0f, 32767.0f / 32768.0f) * 32768.0f));
+  // The best path is read at fixed points of the audio (every update_ms), whatever the pieces it
+  // comes in: the same audio always gives the same events.
+  std::span<const std::int16_t> rest(converted);
+  while (!rest.empty()) {
+    // (The converter's tail at the end goes in whole: the final reading follows in finish().)
+    const std::size_t to_read = last ? rest.size() : static_cast<std::size_t>(next_read - audio_total);
+    const auto piece = rest.first(std::min(to_read, rest.size()));
+    rest = rest.subspan(piece.size());
+    measure(piece);
+    audio.insert(audio.end(), piece.begin(), piece.end());
+    audio_total += static_cast<std::int64_t>(piece.size());
+    decoder.process(piece);
+    if (audio_total == next_read && !last) {
+      next_read += static_cast<std::int64_t>(update_frames) * samples_per_frame;
+      update();
+    }
+  }
+  if (last && frame_fill > 0) close_frame();
+}
+
+void PhoneRecognizer::State::close_frame() {
+  const double db = 10 * std::log10(frame_energy / std::max(1, frame_fill) + 1e-12);
+  peak_db = std::max(peak_db, db);
+  quiet.push_back(db < peak_db - tunables.quiet_below_peak_db ? 1 : 0);
+  frame_energy = 0;
+  frame_fill = 0;
+}
+
+void PhoneRecognizer::State::measure(std::span<const std::int16_t> audio16) {
+  for (const std::int16_t s : audio16) {
+    const double x = s / 32768.0;
+    frame_energy += x * x;
+    if (++frame_fill == samples_per_frame) close_frame();
+  }
+}
+
+void PhoneRecognizer::State::update() {
+  read_path();
+  commit(utterance_start + searched_at_read - hold_frames);
+  maybe_restart();
+  trim();
+}
+
+void PhoneRecognizer::State::read_path() {
+  searched_at_read = decoder.frames_searched();
+  path = decoder.best_path();
+}
+
+std::string PhoneRecognizer::State::label_at(std::int64_t frame, std::size_t& segment) const {
+  const std::int64_t local = frame - utterance_start;
+  while (segment < path.size() && path[segment].last_frame < local) ++segment;
+  if (segment >= path.size() || path[segment].first_frame > local) return last_label.value_or("");
+  const auto& s = path[segment];
+  if (forced_restart && segment == 0 && s.phone == "SIL") return label_before_utterance;
+  // A phone the table does not know is taken as silence: the face rests rather than guesses.
+  return table.ipa(s.phone).value_or("");
+}
+
+bool PhoneRecognizer::State::in_quiet_run(std::int64_t frame) const {
+  const auto is_quiet = [&](std::int64_t f) {
+    return f >= quiet_base && f - quiet_base < static_cast<std::int64_t>(quiet.size()) && quiet[static_cast<std::size_t>(f - quiet_base)];
+  };
+  if (!is_quiet(frame)) return false;
+  std::int64_t first = frame, next = frame + 1;
+  while (first > quiet_base && is_quiet(first - 1) && next - first < quiet_min_frames) --first;
+  while (is_quiet(next) && next - first < quiet_min_frames) ++next;
+  // A run still open at the newest frame and short so far is not silence (yet): with a hold
+  // longer than the run's minimum that is so only at the end of the audio.
+  return next - first >= quiet_min_frames;
+}
+
+void PhoneRecognizer::State::emit(SampleIndex at, const std::string& ipa) { pending.push_back(phoneme_event(at, ipa)); }
+
+void PhoneRecognizer::State::commit(std::int64_t horizon) {
+  std::size_t segment = 0;
+  for (std::int64_t frame = committed; frame < horizon; ++frame) {
+    const std::string label = in_quiet_run(frame) ? std::string() : label_at(frame, segment);
+    const SampleIndex at = sample_of(frame);
+    if (event_at_skip_due) {
+      // The caller filled in everything before `skip`: the phone sounding there starts at it.
+      if (sample_of(frame + 1) > skip) {
+        emit(std::max(at, skip), label);
+        event_at_skip_due = false;
+      }
+    } else if (!last_label || label != *last_label) {
+      if (at >= skip) emit(at, label);
+    }
+    last_label = label;
+    rest_run = label.empty() ? rest_run + 1 : 0;
+  }
+  committed = std::max(committed, horizon);
+}
+
+bool PhoneRecognizer::State::silent_at(std::int64_t frame) const {
+  const std::int64_t local = frame - utterance_start;
+  for (const auto& s : path)
+    if (s.first_frame <= local && local <= s.last_frame) return s.phone == "SIL";
+  return false;
+}
+
+void PhoneRecognizer::State::maybe_restart() {
+  const std::int64_t length = committed - utterance_start;
+  const bool at_pause = length >= restart_after_frames && rest_run >= restart_pause_frames && silent_at(committed);
+  if (!at_pause && length < restart_max_frames) return;
+  decoder.end();
+  decoder.start();
+  forced_restart = !at_pause;
+  label_before_utterance = last_label.value_or("");
+  utterance_start = committed;
+  path.clear();
+  searched_at_read = 0;
+  const std::int64_t from = committed * samples_per_frame - audio_base;
+  decoder.process(std::span<const std::int16_t>(audio).subspan(static_cast<std::size_t>(std::clamp<std::int64_t>(
+      from, 0, static_cast<std::int64_t>(audio.size())))));
+}
+
+void PhoneRecognizer::State::trim() {
+  // Kept from the final frames on (a restart starts there); dropped in large steps so that the
+  // erasing costs little.
+  const std::int64_t keep_audio = committed * samples_per_frame;
+  if (keep_audio - audio_base > 4 * std::int64_t{decoder.sample_rate()}) {
+    const std::int64_t drop = std::min<std::int64_t>(keep_audio - audio_base, static_cast<std::int64_t>(audio.size()));
+    audio.erase(audio.begin(), audio.begin() + drop);
+    audio_base += drop;
+  }
+  const std::int64_t keep_frames = committed - quiet_min_frames;  // a run reaching back before the final frames
+  if (keep_frames - quiet_base > 400) {
+    const std::int64_t drop = std::min<std::int64_t>(keep_frames - quiet_base, static_cast<std::int64_t>(quiet.size()));
+    quiet.erase(quiet.begin(), quiet.begin() + drop);
+    quiet_base += drop;
+  }
+}
+
+PhoneRecognizer::PhoneRecognizer(Options options) {
+  if (options.sample_rate <= 0) throw std::invalid_argument("PhoneRecognizer: no sample rate");
+  const auto model_dir = options.model_dir.empty() ? std::filesystem::path(kDefaultModelDir) : options.model_dir;
+  const auto table_file = options.phone_table.empty() ? find_data_file("visemes/arpabet-ipa.json") : options.phone_table;
+  const auto tunables_file = options.tunables.empty() ? find_data_file("speech/phone-recognition.json") : options.tunables;
+  state_ = std::make_unique<State>(options, load_tunables(tunables_file), PhoneTable::load(table_file), model_dir);
+}
+
+PhoneRecognizer::~PhoneRecognizer() = default;
+
+void PhoneRecognizer::add(std::span<const std::int16_t> audio) {
+  if (state_->end >= 0 || audio.empty()) return;
+  state_->add(audio, false);
+}
+
+void PhoneRecognizer::take(std::vector<EngineEvent>& out) {
+  State& s = *state_;
+  for (auto& e : s.pending) {
+    s.last_taken = e.sample;
+    s.last_taken_label = e.name;
+    out.push_back(std::move(e));
+  }
+  s.pending.clear();
+}
+
+SampleIndex PhoneRecognizer::settled() const {
+  const State& s = *state_;
+  if (s.end >= 0) return s.end;
+  return std::max(s.skip, s.sample_of(s.committed));
+}
+
+void PhoneRecognizer::skip_to(SampleIndex until) {
+  State& s = *state_;
+  if (until <= s.skip || s.end >= 0) return;
+  s.skip = until;
+  if (until <= s.last_taken) return;  // what was handed out already lies past it
+  if (until >= s.sample_of(s.committed)) {
+    // Past the final frames: the commit that reaches `until` starts the phone there at it.
+    s.pending.clear();
+    s.event_at_skip_due = true;
+    return;
+  }
+  // Inside the final frames: the phone in force at `until` is the last final event at or before
+  // it (every final frame lies after an event).
+  std::string in_force = s.last_taken >= 0 ? s.last_taken_label : s.last_label.value_or("");
+  for (const auto& e : s.pending)
+    if (e.sample <= until) in_force = e.name;
+  std::erase_if(s.pending, [&](const EngineEvent& e) { return e.sample < until; });
+  if (s.pending.empty() || s.pending.front().sample != until)
+    s.pending.insert(s.pending.begin(), phoneme_event(until, in_force));
+}
+
+void PhoneRecognizer::finish(SampleIndex end) {
+  State& s = *state_;
+  if (s.end >= 0) return;
+  s.add({}, true);
+  s.decoder.end();
+  s.path = s.decoder.best_path();
+  const std::int64_t frames = static_cast<std::int64_t>(s.quiet_base + static_cast<std::int64_t>(s.quiet.size()));
+  s.commit(std::max(frames, s.committed));
+  s.end = std::max(end, s.skip);
+  std::erase_if(s.pending, [&](const EngineEvent& e) { return e.sample >= end; });
+}
+
+}  // namespace avspeech
