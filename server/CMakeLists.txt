@@ -12,6 +12,7 @@ add_library(avspeech_server STATIC
   service/admission.cpp
   service/anchor_feed.cpp
   service/clients.cpp
+  service/handlers/audio_handler.cpp
   service/handlers/calibrate_handler.cpp
   service/handlers/get_status_handler.cpp
   service/handlers/list_voices_handler.cpp
@@ -31,7 +32,7 @@ target_include_directories(avspeech_server PUBLIC ${PROJECT_SOURCE_DIR})
 # liburing (Debian's liburing-dev): the sessions' writes that start together are submitted
 # together, one system call for all of them (server/net/send_batch.hpp).
 pkg_check_modules(LIBURING REQUIRED IMPORTED_TARGET liburing)
-target_link_libraries(avspeech_server PUBLIC avspeech_playback Boost::boost PRIVATE PkgConfig::LIBURING avspeech_warnings)
+target_link_libraries(avspeech_server PUBLIC avspeech_playback avspeech_listen Boost::boost PRIVATE PkgConfig::LIBURING avspeech_warnings)
 
 # The web listener: the browser display's pages over HTTP and the protocol over WebSocket
 # (Boost.Beast, header-only, part of Debian's libboost-dev).
@@ -51,5 +52,11 @@ add_library(avspeech_fleet STATIC fleet/command_decoder.cpp fleet/fleet_bridge.c
 target_include_directories(avspeech_fleet PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_fleet PUBLIC avspeech_server avspeech_mqtt Boost::program_options
   PRIVATE nlohmann_json::nlohmann_json avspeech_warnings)
+
+# Live capture (--input-device): a control client inside avspeechd that cuts what a PortAudio
+# input device hears into utterances of audio from elsewhere.
+add_library(avspeech_live STATIC live/live_input.cpp live/voice_segmenter.cpp)
+target_include_directories(avspeech_live PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(avspeech_live PUBLIC avspeech_server PRIVATE avspeech_warnings)
 
 add_subdirectory(daemon)

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "common/speech_engine/listen/audio_input_settings.hpp"
 #include "common/speech_engine/playback/click_track.hpp"
 #include "server/service/token_guard.hpp"
 #include "common/speech_engine/stream/stream_rules.hpp"
@@ -18,6 +19,14 @@ struct StreamOptions {
   std::size_t max_fragment_bytes = 16 * 1024;  // per AppendStream
   std::size_t max_per_client = 4;           // open streams on one connection
   std::chrono::milliseconds idle_timeout{30'000};  // an open stream without a fragment this long ends
+};
+
+// Audio from elsewhere (OpenAudio): how it is played and read, and the limits per sender.
+struct AudioOptions {
+  AudioInputSettings input = shipped_audio_input_settings();  // look-ahead, buffers (data/speech/audio-input.json)
+  std::size_t max_piece_bytes = 1 << 20;  // per OpenAudio, AppendAudio or CloseAudio
+  std::size_t max_per_client = 2;         // open audio streams on one connection
+  std::chrono::milliseconds idle_timeout{10'000};  // an open audio stream without a piece this long ends
 };
 
 struct ServiceOptions {
@@ -35,6 +44,7 @@ struct ServiceOptions {
   std::chrono::milliseconds clock_poll{5};
   ClickTrackOptions calibration;  // the Calibrate request's clicks
   StreamOptions streams;
+  AudioOptions audio;
   // In every welcome: the displays draw the face's life (head, gaze, blinks) from it, so all
   // of them move alike (avspeechd draws one at start unless --life-seed gives it).
   std::uint64_t life_seed = 0;

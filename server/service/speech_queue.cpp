@@ -88,11 +88,15 @@ std::optional<v1::SpeakAccepted> SpeechQueue::enqueue(Reply& reply, Work work, b
     // A refused interrupting request must not have stopped anything: check, then stop, then queue.
     if (auto* speech = std::get_if<SpeechRequest>(&work)) engine_.check(*speech);
     if (auto* stream = std::get_if<StreamWork>(&work)) engine_.check_settings(stream->settings);
+    if (auto* task = std::get_if<TaskWork>(&work))
+      task->has_text ? engine_.check(task->settings) : engine_.check_settings(task->settings);
     if (interrupt) stop_all();
     if (auto* speech = std::get_if<SpeechRequest>(&work)) {
       id = engine_.enqueue(std::move(*speech), std::move(consumer));
     } else if (auto* stream = std::get_if<StreamWork>(&work)) {
       id = engine_.enqueue_stream(std::move(stream->settings), std::move(stream->text), std::move(consumer));
+    } else if (auto* task = std::get_if<TaskWork>(&work)) {
+      id = engine_.enqueue_task(std::move(task->task), std::move(consumer));
     } else {
       id = engine_.enqueue_generated(std::get<std::shared_ptr<UtteranceSource>>(std::move(work)), std::move(consumer));
     }
@@ -172,6 +176,10 @@ void SpeechQueue::on_synthesized(UtteranceId id, const SynthesisOutcome& outcome
   if (!u) return;
   u->synthesized = true;
   for (const auto& p : outcome.unmapped) log_.warn("phoneme \"" + p + "\" has no viseme mapping");
+  for (const auto& note : outcome.notes) {
+    log_.info("utterance " + std::to_string(id) + ": " + note);
+    u->notes += (u->notes.empty() ? "" : "; ") + note;
+  }
   using End = SynthesisOutcome::End;
   if (outcome.end == End::failed) {
     utterances_.end(id, v1::UtteranceEvent::FAILED, server_now(), outcome.error);

@@ -30,8 +30,15 @@ class SpeechQueue {
     SpeechRequest settings;
     std::shared_ptr<TextStream> text;
   };
-  // What the engine is asked to play: speech, a ready-made utterance, or a stream.
-  using Work = std::variant<SpeechRequest, std::shared_ptr<UtteranceSource>, StreamWork>;
+  // Work of another kind (audio from elsewhere), with the voice (and text) it uses, checked
+  // as a Speak's before it is queued: the text when `has_text`, else the voice alone.
+  struct TaskWork {
+    std::shared_ptr<EngineTask> task;
+    SpeechRequest settings;
+    bool has_text = false;
+  };
+  // What the engine is asked to play: speech, a ready-made utterance, a stream, or a task.
+  using Work = std::variant<SpeechRequest, std::shared_ptr<UtteranceSource>, StreamWork, TaskWork>;
 
   SpeechQueue(boost::asio::io_context& io, SpeechEngine& engine, AudioSink& sink, Utterances& utterances,
               Clients& clients, Logger& log, std::size_t max_queued_utterances);

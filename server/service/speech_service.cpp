@@ -4,6 +4,7 @@
 
 #include "common/protocol_constants.hpp"
 #include "common/timeline_proto.hpp"
+#include "server/service/handlers/audio_handler.hpp"
 #include "server/service/handlers/calibrate_handler.hpp"
 #include "server/service/handlers/get_status_handler.hpp"
 #include "server/service/handlers/list_voices_handler.hpp"
@@ -30,6 +31,7 @@ SpeechService::SpeechService(boost::asio::io_context& io, SpeechEngine& engine, 
   add(std::make_unique<SpeakHandler>(queue_, options_.default_voice, options_.max_text_bytes));
   add(std::make_unique<StreamHandler>(io, queue_, log, options_.streams, options_.default_voice,
                                       options_.max_text_bytes));
+  add(std::make_unique<AudioHandler>(io, queue_, log, options_.audio, options_.default_voice, options_.max_text_bytes));
   add(std::make_unique<CalibrateHandler>(queue_, options_.calibration, log));
   add(std::make_unique<StopHandler>(queue_));
   add(std::make_unique<PauseResumeHandler>(sink));

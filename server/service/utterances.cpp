@@ -79,7 +79,7 @@ void Utterances::end(UtteranceId id, v1::UtteranceEvent::Kind kind, ServerTime a
                            [&](v1::UtteranceEvent e, Audience audience) { send_at(at, to, std::move(e), audience); });
   v1::UtteranceEvent e;
   e.set_kind(kind);
-  e.set_message(message);
+  e.set_message(message.empty() ? it->second.notes : message);
   send_at(at, to, e);
   if (at <= server_now()) {
     utterances_.erase(it);

@@ -36,6 +36,9 @@ struct Utterance {
   bool cancelled = false;  // by stop or interrupt: no longer playing or queued, whatever the clock says yet
   std::size_t next_word = 0;  // the first word not yet reported
   std::size_t next_mark = 0;
+  // What its end event says when nothing went wrong: how it went (audio from elsewhere: where
+  // its lips came from, whether the transcript matched).
+  std::string notes{};
 
   // Synthesizing, queued or playing, and not cancelled.
   bool live() const { return !ended && !cancelled; }

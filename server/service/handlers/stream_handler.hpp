@@ -6,7 +6,6 @@
 // whose connection goes, or that stays idle past the timeout, is closed: what arrived is
 // spoken, and the utterance ends.
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <string>
 
@@ -15,6 +14,7 @@
 #include <boost/asio.hpp>
 
 #include "common/log.hpp"
+#include "server/service/handlers/owned_streams.hpp"
 #include "server/service/request_handler.hpp"
 #include "server/service/service_options.hpp"
 #include "server/service/speech_queue.hpp"
@@ -27,7 +27,6 @@ class StreamHandler final : public RequestHandler {
   // `max_text_bytes`: a whole stream's text is bounded as one Speak's is.
   StreamHandler(boost::asio::io_context& io, SpeechQueue& queue, Logger& log, StreamOptions options,
                 std::string default_voice, std::size_t max_text_bytes);
-  ~StreamHandler() override;
 
   std::vector<v1::Request::ActionCase> actions() const override {
     return {v1::Request::kOpenStream, v1::Request::kAppendStream, v1::Request::kCloseStream};
@@ -38,30 +37,19 @@ class StreamHandler final : public RequestHandler {
   void stop() override;
 
  private:
-  struct Stream {
-    std::uint64_t owner = 0;  // the connection's link id
-    std::shared_ptr<TextStream> text;
-  };
-
   void open(ServiceClient& client, const v1::OpenStream& request, Reply& reply);
   void append(ServiceClient& client, std::uint64_t id, std::string_view fragment, Reply& reply);
   void close(ServiceClient& client, std::uint64_t id, std::string_view fragment, Reply& reply);
-  // The stream a request names (0: the client's newest open one); sends the Error when none.
-  std::map<UtteranceId, Stream>::iterator find(const ServiceClient& client, std::uint64_t id, Reply& reply);
-  std::size_t open_streams(std::uint64_t owner) const;
   // Whether a fragment is within --stream-fragment-kb; sends ERROR_TOO_LARGE when not.
   bool fragment_fits(std::string_view fragment, Reply& reply) const;
   void answer_state(UtteranceId id, const TextStream& text, Reply& reply) const;
-  void forget_finished();
-  void watch_idle();
 
-  boost::asio::steady_timer idle_timer_;
   SpeechQueue& queue_;
   Logger& log_;
   const StreamOptions options_;
   const std::string default_voice_;
   const std::size_t max_text_bytes_;
-  std::map<UtteranceId, Stream> streams_;
+  OwnedStreams<TextStream> streams_;
 };
 
 }  // namespace avspeech
