@@ -1,5 +1,5 @@
 add_executable(avspeechd main.cpp daemon_options.cpp)
 target_include_directories(avspeechd PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(avspeechd PRIVATE avspeech_server avspeech_web avspeech_fleet avspeech_options_file avspeech_warnings)
+target_link_libraries(avspeechd PRIVATE avspeech_server avspeech_web avspeech_fleet avspeech_live avspeech_options_file avspeech_warnings)
 install(TARGETS avspeechd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)
 target_compile_definitions(avspeechd PRIVATE AVSPEECH_VERSION="${PROJECT_VERSION}")

@@ -72,6 +72,15 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
       ("output-latency-ms", po::value(&output_latency_ms)->default_value(0),
        "extra output latency beyond what the device reports (HDMI, Bluetooth): every DAC time published moves this "
        "much later, so every display shifts its face by it")
+      ("input-device", po::value(&o.input.device),
+       "live input: a PortAudio input device (a name or a unique part of it: a microphone, or \"pulse\" with "
+       "PULSE_SOURCE naming a PulseAudio source or monitor) whose voice is played as utterances, with the lips "
+       "it makes (default: none)")
+      ("input-rate", po::value(&o.input.sample_rate)->default_value(16000), "live input: the capture's sample rate, Hz")
+      ("input-voice", po::value(&o.input.voice),
+       "live input: the language it hears, as a voice name or language code (default: the default voice's); "
+       "phone recognition knows English only, other languages get lips from the loudness")
+      ("list-input-devices", po::bool_switch(&o.input.list_devices), "print PortAudio's input devices and exit")
       ("calibration-click-ms", po::value(&click_ms)->default_value(static_cast<int>(clicks.click_length.count())),
        "length of a calibration click")
       ("calibration-click-hz", po::value(&clicks.click_hz)->default_value(clicks.click_hz),
@@ -133,6 +142,7 @@ bool parse_daemon_options(int argc, char** argv, DaemonOptions& o, int& status) 
         throw po::error(std::string("--") + name + " must be " + std::to_string(lo) + ".." + std::to_string(hi) +
                         ", not " + std::to_string(value));
     };
+    in_range("input-rate", static_cast<std::size_t>(std::max(o.input.sample_rate, 0)), 8000, 192000);
     in_range("max-message-kb", max_message_kb, 1, 64 * 1024);
     in_range("max-queue-kb", max_queue_kb, 1, 1024 * 1024);
     in_range("send-buffer-kb", send_buffer_kb, 0, 64 * 1024);

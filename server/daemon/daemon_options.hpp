@@ -14,6 +14,14 @@
 
 namespace avspeech {
 
+// Live capture: a PortAudio input device whose sound is played as utterances (server/live/).
+struct LiveCaptureOptions {
+  std::string device;  // empty: no live input
+  int sample_rate = 16000;
+  std::string voice;   // the language of what it hears (OpenAudio.voice); empty: the server's default
+  bool list_devices = false;  // --list-input-devices: print them and exit
+};
+
 struct DaemonOptions {
   std::vector<std::string> listen;   // ADDRESS:PORT, repeatable; default 127.0.0.1:5710
   std::string port_file;             // write the bound ports here (for scripts using port 0)
@@ -27,6 +35,7 @@ struct DaemonOptions {
   SessionLimits session;
   ConnectionLimits connections;
   fleet::FleetOptions fleet;
+  LiveCaptureOptions input;
   // The browser display and control page: HTTP + WebSocket (default 127.0.0.1:5711; "none": off).
   std::vector<std::string> web_listen;
   bool web_listen_given = false;  // the default address may be taken (another server): then no web, not an exit

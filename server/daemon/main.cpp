@@ -13,8 +13,12 @@
 
 #include "common/data_files.hpp"
 #include "server/daemon/daemon_options.hpp"
+#include "common/speech_engine/audio/portaudio_capture.hpp"
+#include "common/speech_engine/audio/portaudio_sink.hpp"
 #include "common/speech_engine/audio/virtual_sink.hpp"
 #include "server/fleet/fleet_bridge.hpp"
+#include "common/speech_engine/listen/audio_utterance.hpp"
+#include "server/live/live_input.hpp"
 #include "server/net/tcp_server.hpp"
 #include "server/web/web_content.hpp"
 #include "server/web/web_server.hpp"
@@ -31,6 +35,29 @@ void write_truth_log(const avspeech::AudioSink& sink, const std::string& path, a
   if (!out) log.error("--truth-log: cannot write " + path);
 }
 
+// --list-input-devices: what --input-device can name.
+int list_input_devices() {
+  try {
+    const avspeech::PortAudioSystem system;
+    const auto devices = system.input_devices();
+    if (devices.empty()) std::cout << "PortAudio has no input devices here\n";
+    for (const auto& d : devices)
+      std::cout << d.name << "  (" << d.host_api << ", " << d.max_input_channels << " channels, "
+                << static_cast<int>(d.default_sample_rate) << " Hz" << (d.is_default ? ", the default" : "") << ")\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "avspeechd: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+// The sink's own output latency, for the live input's account of its delay.
+double sink_latency_s(const avspeech::AudioSink& sink, const avspeech::AudioOutputOptions& options) {
+  if (const auto* device = dynamic_cast<const avspeech::PortAudioSink*>(&sink)) return device->reported_latency_s();
+  if (dynamic_cast<const avspeech::VirtualSink*>(&sink)) return options.virtual_latency_ms / 1000;
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -38,6 +65,7 @@ int main(int argc, char** argv) {
   DaemonOptions options;
   int status = 0;
   if (!parse_daemon_options(argc, argv, options, status)) return status;
+  if (options.input.list_devices) return list_input_devices();
   const auto level = parse_log_level(options.log_level);
   if (!level) {
     std::cerr << "avspeechd: unknown log level \"" << options.log_level << "\"\n";
@@ -103,6 +131,24 @@ int main(int argc, char** argv) {
       log.info("extra output latency " + std::to_string(options.output_latency.count()) +
                " ms: every published DAC time is that much later");
     }
+    // The live input's device, opened before the server listens so that a wrong name is an
+    // exit at start; it records into its ring until the live input, made after the service,
+    // starts reading (and drops what came before).
+    const LiveInputSettings& live_settings = options.service.audio.input.live;
+    std::optional<PortAudioCapture> capture;
+    if (!options.input.device.empty()) {
+      PortAudioCapture::Options c;
+      c.device = options.input.device;
+      c.sample_rate = options.input.sample_rate;
+      c.latency_s = static_cast<double>(live_settings.capture_latency.count()) / 1000;
+      c.buffer_s = static_cast<double>(live_settings.capture_buffer.count()) / 1000;
+      try {
+        capture.emplace(std::move(c));
+      } catch (const std::runtime_error& e) {
+        log.error(std::string("--input-device: ") + e.what());
+        return 2;
+      }
+    }
 
     SpeechService service(io, engine, *sink, log, options.service);
     // Every connection, TCP or WebSocket, is counted by one registry and passed to the service.
@@ -143,11 +189,27 @@ int main(int argc, char** argv) {
                     std::numeric_limits<std::uint64_t>::max());
       fleet->start();
     }
+    // The live input, when a device is given: another control client of the service.
+    std::optional<live::LiveInput> live_input;
+    if (capture) {
+      live::LiveInputOptions l;
+      l.settings = live_settings;
+      // Live audio has no transcript: its lips are recognized, or follow the loudness.
+      l.look_ahead = recognizer_knows_language(options.input.voice) ? options.service.audio.input.look_ahead_recognition
+                                                                    : options.service.audio.input.look_ahead_loudness;
+      l.voice = options.input.voice;
+      l.token = options.service.token;
+      l.sink_latency_s = sink_latency_s(*sink, options.audio);
+      l.extra_output_latency = options.output_latency;
+      live_input.emplace(io, service, *capture, std::move(l), log, std::numeric_limits<std::uint64_t>::max() - 1);
+      live_input->start();
+    }
 
     boost::asio::signal_set signals(io, SIGINT, SIGTERM);
     signals.async_wait([&](boost::system::error_code ec, int signal) {
       if (ec) return;
       log.info(std::string("received ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + ": shutting down");
+      if (live_input) live_input->stop();
       if (fleet) fleet->stop();
       service.stop();
       server.stop();

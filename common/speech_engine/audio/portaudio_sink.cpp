@@ -6,39 +6,10 @@
 #include <stdexcept>
 #include <thread>
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include "common/speech_engine/audio/alsa_configuration.hpp"
-
 #include <portaudio.h>
 
 namespace avspeech {
 namespace {
-
-// PortAudio's ALSA and JACK back ends print their probing of absent devices and servers
-// straight to stderr; that noise hides our own log. It is silenced only while PortAudio
-// probes; its error codes still say what failed.
-class QuietStderr {
- public:
-  QuietStderr() : saved_(dup(STDERR_FILENO)) {
-    const int null = open("/dev/null", O_WRONLY);
-    if (null >= 0) {
-      dup2(null, STDERR_FILENO);
-      close(null);
-    }
-  }
-  ~QuietStderr() {
-    if (saved_ < 0) return;
-    dup2(saved_, STDERR_FILENO);
-    close(saved_);
-  }
-  QuietStderr(const QuietStderr&) = delete;
-  QuietStderr& operator=(const QuietStderr&) = delete;
-
- private:
-  int saved_;
-};
 
 // Warm-up (see portaudio_sink.hpp): the device counts as playing once the DAC times of its
 // buffers have followed the frames delivered, within kSteadyToleranceNs, for kSteadyNs of
@@ -65,40 +36,12 @@ struct PortAudioCallback {
 };
 
 
-PortAudioSystem::PortAudioSystem() {
-  if (const auto problem = alsa_configuration_problem()) throw std::runtime_error(*problem);
-  QuietStderr quiet;
-  if (const PaError e = Pa_Initialize(); e != paNoError)
-    throw std::runtime_error(std::string("PortAudio failed to initialise: ") + Pa_GetErrorText(e));
-}
-
-PortAudioSystem::~PortAudioSystem() { Pa_Terminate(); }
-
-std::vector<PortAudioSystem::Device> PortAudioSystem::output_devices() const {
-  std::vector<Device> out;
-  const PaDeviceIndex default_output = Pa_GetDefaultOutputDevice();
-  for (PaDeviceIndex i = 0; i < Pa_GetDeviceCount(); ++i) {
-    const PaDeviceInfo* info = Pa_GetDeviceInfo(i);
-    if (!info || info->maxOutputChannels < 1) continue;
-    const PaHostApiInfo* api = Pa_GetHostApiInfo(info->hostApi);
-    out.push_back({i, info->name ? info->name : "", api && api->name ? api->name : "", info->maxOutputChannels,
-                   info->defaultSampleRate, i == default_output});
-  }
-  return out;
-}
-
 PortAudioSink::PortAudioSink(Options options) : AudioSink(options.sample_rate, 1 << 16) {
-  PaDeviceIndex device = paNoDevice;
-  if (options.device.empty()) {
-    device = Pa_GetDefaultOutputDevice();
-    if (device == paNoDevice) throw std::runtime_error("PortAudio has no default output device");
-  } else {
-    for (const auto& d : system_.output_devices()) {
-      if (d.name == options.device) { device = d.index; break; }
-      if (d.name.find(options.device) != std::string::npos && device == paNoDevice) device = d.index;
-    }
-    if (device == paNoDevice) throw std::runtime_error("no PortAudio output device named \"" + options.device + "\"");
-  }
+  const auto found = system_.find(PortAudioSystem::Direction::output, options.device);
+  if (!found)
+    throw std::runtime_error(options.device.empty() ? "PortAudio has no default output device"
+                                                    : "no PortAudio output device named \"" + options.device + "\"");
+  const PaDeviceIndex device = found->index;
   const PaDeviceInfo* info = Pa_GetDeviceInfo(device);
   PaStreamParameters parameters{};
   parameters.device = device;

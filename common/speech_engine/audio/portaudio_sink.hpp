@@ -5,32 +5,13 @@
 #include <cstdint>
 #include <memory>
 #include <string>
-#include <vector>
 
 #include "common/speech_engine/audio/audio_sink.hpp"
+#include "common/speech_engine/audio/portaudio_system.hpp"
 
 namespace avspeech {
 
 struct PortAudioCallback;
-
-// RAII for Pa_Initialize / Pa_Terminate (reference counted by PortAudio itself).
-class PortAudioSystem {
- public:
-  PortAudioSystem();  // throws if PortAudio cannot initialise
-  ~PortAudioSystem();
-  PortAudioSystem(const PortAudioSystem&) = delete;
-  PortAudioSystem& operator=(const PortAudioSystem&) = delete;
-
-  struct Device {
-    int index;
-    std::string name;
-    std::string host_api;
-    int max_output_channels;
-    double default_sample_rate;
-    bool is_default;
-  };
-  std::vector<Device> output_devices() const;
-};
 
 class PortAudioSink final : public AudioSink {
  public:
