@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
       "  voices         list the installed voices (the server's with --server)\n"
       "  say TEXT       ask avspeechd to speak (--wait: until it has been heard)\n"
       "  say --stream   speak standard input as it arrives, as one utterance (some-chat-tool | avspeech say --stream)\n"
+      "  say --audio FILE.wav [TRANSCRIPT]\n"
+      "                 play audio from elsewhere (a file, - for a pipe) with a face that follows it\n"
       "  stop | pause | resume | status\n"
       "                 control avspeechd and ask what it is doing\n"
       "  expression EMOTION [--intensity N]\n"

@@ -1,7 +1,9 @@
 // The scripting commands: they talk to a running avspeechd and print what it answers as
 // JSON lines (the protocol's own canonical JSON). Exit status 0 = it worked.
 #include <iostream>
+#include <optional>
 
+#include "client/cli/audio_sender.hpp"
 #include "client/cli/commands.hpp"
 #include "client/cli/local_speech.hpp"
 #include "client/cli/remote_options.hpp"
@@ -44,7 +46,7 @@ v1::Envelope ask(ServerConnection& connection, const v1::Request& request, const
 int say_command(const std::vector<std::string>& args) {
   RemoteOptions remote;
   VoiceOptions voice;
-  std::string text;
+  std::string text, audio_path, audio_format;
   bool wait = false, stream = false, words = false;
   po::options_description options("say options");
   add_remote_options(options, remote);
@@ -53,21 +55,37 @@ int say_command(const std::vector<std::string>& args) {
       ("text", po::value(&text), "the text (or SSML with --ssml); with --stream, a first fragment")
       ("stream", po::bool_switch(&stream), "speak standard input as it arrives, as one utterance, until its end "
        "(waits as --wait does)")
+      ("audio", po::value(&audio_path), "play this audio instead (a WAV file, or - for standard input) with a face that "
+       "follows it; TEXT, if given, is its transcript (waits as --wait does)")
+      ("audio-format", po::value(&audio_format), "with --audio: the input is raw PCM of this format, "
+       "RATE[:CHANNELS[:s16le|f32le]] (e.g. 16000 or 48000:2:f32le)")
       ("wait", po::bool_switch(&wait), "print the utterance's events until it has been heard to the end")
       ("words", po::bool_switch(&words), "with --wait or --stream: also print an event for every word heard");
   po::positional_options_description positional;
   positional.add("text", 1);
   int status = 0;
-  const std::string usage = "usage: avspeech say TEXT [options]\n       some-chat-tool | avspeech say --stream [options]";
+  const std::string usage =
+      "usage: avspeech say TEXT [options]\n       some-chat-tool | avspeech say --stream [options]\n"
+      "       avspeech say --audio FILE.wav [TRANSCRIPT] [options]\n"
+      "       parec --rate 16000 --channels 1 | avspeech say --audio - --audio-format 16000 [options]";
   if (!parse_command_line(args, usage, options, positional, status)) return status;
-  if (text.empty() && !stream) {
+  std::optional<AudioInput> audio;
+  if (!audio_path.empty()) {
+    try {
+      audio.emplace(audio_path, audio_format);
+    } catch (const std::exception& e) {
+      std::cerr << "avspeech say: " << e.what() << "\n";
+      return 2;
+    }
+  }
+  if (text.empty() && !stream && !audio) {
     std::cerr << "avspeech say: no text (give TEXT, or --stream to read standard input)\n" << usage << "\n";
     return 2;
   }
 
   ServerConnection connection(remote.server, connection_options(remote, "avspeech say"));
   std::vector<v1::Envelope> early_events;
-  if (words && (wait || stream)) {
+  if (words && (wait || stream || audio)) {
     v1::Request subscribe;
     subscribe.mutable_subscribe()->set_words(true);
     const v1::Envelope answer = ask(connection, subscribe, remote, early_events);
@@ -77,7 +95,17 @@ int say_command(const std::vector<std::string>& args) {
     }
   }
   v1::Request request;
-  if (stream) {
+  if (audio) {
+    v1::OpenAudio& open = *request.mutable_open_audio();
+    open.mutable_format()->set_sample_rate(audio->format().sample_rate);
+    open.mutable_format()->set_channels(static_cast<std::uint32_t>(audio->format().channels));
+    open.mutable_format()->set_encoding(audio->format().encoding == PcmFormat::Encoding::f32le ? v1::AudioFormat::F32LE
+                                                                                              : v1::AudioFormat::S16LE);
+    open.set_transcript(text);
+    open.set_ssml(voice.ssml);
+    open.set_voice(voice.voice);
+    open.set_interrupt(voice.interrupt);
+  } else if (stream) {
     set_voice_fields(voice, *request.mutable_open_stream());
     request.mutable_open_stream()->set_text(text);
   } else {
@@ -87,6 +115,7 @@ int say_command(const std::vector<std::string>& args) {
   const v1::Envelope answer = ask(connection, request, remote, early_events);
   print(answer);
   if (!answer.has_result()) return refused(answer);
+  if (audio) return send_audio(connection, *audio, answer.result().audio().utterance(), early_events, remote.timeout());
   if (stream) return stream_standard_input(connection, answer.result().stream().utterance(), early_events, remote.timeout());
   if (!wait) return 0;
   return wait_until_heard(connection, answer.result().speak().utterance(), early_events);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <thread>
 
 #include <google/protobuf/util/json_util.h>
 
@@ -12,7 +13,10 @@
 #include "client/core/frame_composer.hpp"
 #include "common/data_files.hpp"
 #include "client/cli/local_speech.hpp"
+#include "client/cli/audio_input.hpp"
+#include "client/cli/audio_sender.hpp"
 #include "common/timeline_proto.hpp"
+#include "common/speech_engine/listen/audio_utterance.hpp"
 #include "common/speech_engine/audio/wav_file_sink.hpp"
 #include "common/speech_engine/playback/timeline_store.hpp"
 
@@ -83,17 +87,46 @@ int write_frames(const UtteranceTimeline& timeline, const FrameOptions& o, const
   return 0;
 }
 
+// Queues `input` as an utterance of audio from elsewhere, analysed as fast as it is read (nothing
+// plays, so nothing is held back), and feeds it in. Returns its id once all of it is in.
+UtteranceId analyse_audio(SpeechEngine& engine, AudioInput& input, std::optional<SpeechRequest> transcript,
+                          const std::string& voice, std::shared_ptr<UtteranceConsumer> consumer) {
+  AudioUtteranceOptions options;
+  const AudioStreamLimits limits{options.settings.max_buffered, options.settings.max_total};
+  options.stream = std::make_shared<AudioStream>(input.format(), limits);
+  options.transcript = std::move(transcript);
+  options.paced_by_playback = false;
+  if (!options.transcript) options.recognizer_language = recognizer_knows_language(voice);
+  if (options.transcript) engine.check(*options.transcript);
+  AudioStream& stream = *options.stream;
+  const UtteranceId id = engine.enqueue_task(std::make_shared<AudioUtterance>(std::move(options)), std::move(consumer));
+  const std::size_t piece = audio_piece_bytes(input);
+  for (std::string pcm = input.read(piece); !pcm.empty(); pcm = input.read(piece)) {
+    while (auto refused = stream.append(pcm)) {
+      if (refused->kind == StreamRefusal::Kind::not_open) return id;  // it ended early: its outcome says why
+      if (refused->kind != StreamRefusal::Kind::buffer_full) throw std::runtime_error(refused->message);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));  // the engine takes it as it works
+    }
+  }
+  stream.close();
+  return id;
+}
+
 }  // namespace
 
 int render_command(const std::vector<std::string>& args) {
   SpeechOptions speech;
-  std::string text, wav_path, timeline_path;
+  std::string text, wav_path, timeline_path, audio_path, audio_format;
   FrameOptions frames;
   po::options_description options("render options");
   add_speech_options(options, speech);
   options.add_options()
-      ("text", po::value(&text)->required(), "the text (or SSML with --ssml)")
-      ("wav", po::value(&wav_path), "write the audio to this WAV file")
+      ("text", po::value(&text), "the text (or SSML with --ssml); with --audio, its transcript (optional)")
+      ("audio", po::value(&audio_path), "instead of synthesizing TEXT, find the phonemes of this audio (a WAV file, "
+       "or - for standard input): aligned to TEXT when given, recognized when not")
+      ("audio-format", po::value(&audio_format), "with --audio: the input is raw PCM of this format, "
+       "RATE[:CHANNELS[:s16le|f32le]]")
+      ("wav", po::value(&wav_path), "write the audio to this WAV file (with --audio: at the engine's rate)")
       ("timeline", po::value(&timeline_path), "write the timeline to this JSON file (- for stdout)")
       ("frames", po::value(&frames.dir), "write one PNG per video frame into this directory")
       ("poses", po::value(&frames.poses), "write each frame's phoneme, viseme and pose to this TSV file")
@@ -107,9 +140,15 @@ int render_command(const std::vector<std::string>& args) {
   po::positional_options_description positional;
   positional.add("text", 1);
   int status = 0;
-  if (!parse_command_line(args, "usage: avspeech render TEXT --wav OUT.wav --timeline OUT.json", options, positional,
-                          status))
+  if (!parse_command_line(args,
+                          "usage: avspeech render TEXT --wav OUT.wav --timeline OUT.json\n"
+                          "       avspeech render --audio IN.wav [TRANSCRIPT] --timeline OUT.json",
+                          options, positional, status))
     return status;
+  if (text.empty() && audio_path.empty()) {
+    std::cerr << "avspeech render: no text (give TEXT, or --audio)\n";
+    return 2;
+  }
   if (wav_path.empty() && timeline_path.empty() && frames.dir.empty() && frames.poses.empty()) {
     std::cerr << "avspeech render: give --wav, --timeline, --frames, --poses or several\n";
     return 2;
@@ -124,12 +163,19 @@ int render_command(const std::vector<std::string>& args) {
   auto store = std::make_shared<TimelineStore>();
   UtteranceId id = 0;
   try {
-    id = local.engine->submit(make_request(speech, text), std::make_shared<SinkWriter>(wav, store));
-  } catch (const std::invalid_argument& e) {
+    if (audio_path.empty()) {
+      id = local.engine->submit(make_request(speech, text), std::make_shared<SinkWriter>(wav, store));
+    } else {
+      AudioInput input(audio_path, audio_format);
+      id = analyse_audio(*local.engine, input, text.empty() ? std::nullopt : std::optional(make_request(speech, text)),
+                         speech.voice, std::make_shared<SinkWriter>(wav, store));
+    }
+  } catch (const std::exception& e) {
     std::cerr << "avspeech render: " << e.what() << "\n";
     return 1;
   }
   const SynthesisOutcome outcome = store->wait_finished(id);
+  for (const auto& note : outcome.notes) local.log.info(note);
   wav.close();
   if (outcome.end != SynthesisOutcome::End::completed) {
     std::cerr << "avspeech render: " << (outcome.error.empty() ? "cancelled" : outcome.error) << "\n";

@@ -35,10 +35,10 @@ class SignalWaiter {
   sigset_t set_;
 };
 
-void print(const JsonLine& line) { std::cout << line.str() << std::endl; }
+void print_line(const JsonLine& line) { std::cout << line.str() << std::endl; }
 
 void print_anchor(const AudioAnchor& a) {
-  print(JsonLine()
+  print_line(JsonLine()
             .add("event", "anchor")
             .add("reason", reason_name(a.reason))
             .add("state", state_name(a.state))
@@ -78,11 +78,11 @@ class AudibleReporter {
       };
       for (; next_phoneme_ < t.phonemes().size() && t.phonemes()[next_phoneme_].start <= heard; ++next_phoneme_) {
         const auto& p = t.phonemes()[next_phoneme_];
-        print(line("phoneme", p.start, p.duration).add("ipa", p.ipa).add("closure_ms", samples_to_ms(p.closure, rate)));
+        print_line(line("phoneme", p.start, p.duration).add("ipa", p.ipa).add("closure_ms", samples_to_ms(p.closure, rate)));
       }
       for (; next_viseme_ < t.visemes().size() && t.visemes()[next_viseme_].start <= heard; ++next_viseme_) {
         const auto& v = t.visemes()[next_viseme_];
-        print(line("viseme", v.start, v.duration).add("viseme", viseme_name(v.viseme)));
+        print_line(line("viseme", v.start, v.duration).add("viseme", viseme_name(v.viseme)));
       }
     });
   }
@@ -123,7 +123,7 @@ int speak_command(const std::vector<std::string>& args) {
   try {
     id = local.engine->submit(make_request(speech, text), std::make_shared<SinkWriter>(*sink, store));
   } catch (const std::invalid_argument& e) {
-    print(JsonLine().add("event", "error").add("message", e.what()));
+    print_line(JsonLine().add("event", "error").add("message", e.what()));
     return 1;
   }
 
@@ -145,7 +145,7 @@ int speak_command(const std::vector<std::string>& args) {
     reporter.report(sink->clock(), server_now());
     if (const auto outcome = store->outcome(id)) {
       if (outcome->end == SynthesisOutcome::End::failed) {
-        print(JsonLine().add("event", "error").add("message", outcome->error));
+        print_line(JsonLine().add("event", "error").add("message", outcome->error));
         return 1;
       }
       // Nothing was ever queued (the text made no sound): nothing will play.
@@ -164,7 +164,7 @@ int speak_command(const std::vector<std::string>& args) {
     for (const auto& p : outcome.unmapped) list += (list.empty() ? "" : ",") + json_quote(p);
     done.add_raw("unmapped_phonemes", "[" + list + "]");
   }
-  print(done);
+  print_line(done);
   return outcome.end == SynthesisOutcome::End::completed ? 0 : 1;
 }
 

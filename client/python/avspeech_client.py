@@ -26,6 +26,7 @@ import select
 import socket
 import sys
 import time
+import wave
 
 PROTOCOL_VERSION = 1
 DEFAULT_PORT = 5710
@@ -232,15 +233,60 @@ class Connection:
                        start_at_server_ns=start_at_server_ns)
         request = pb.Request(speak=pb.Speak(text=text, **{k: v for k, v in options.items() if v is not None}))
         accepted = self.ask(request, timeout).speak
-        if not wait:
-            return accepted
+        return self._wait_until_heard(accepted.utterance, wait_timeout) if wait else accepted
+
+    def speak_audio(self, audio, transcript="", rate=None, channels=1, encoding="s16le", ssml=False, voice="",
+                    interrupt=False, start_at_server_ns=None, wait=True, timeout=5.0, wait_timeout=None,
+                    retry_interval=0.1):
+        """Plays audio from elsewhere (another synthesizer, a recording) through the server, with
+        a face that follows it (docs/protocol.md, section 8.3). `audio` is a 16-bit WAV file (a
+        path or a binary file object), or, with `rate` given, raw PCM: bytes, or an iterable of
+        bytes pieces (sent as they come, so a generator can stream live audio) of `channels`
+        interleaved channels in `encoding` ("s16le" or "f32le"). `transcript` (SSML if `ssml`):
+        the words spoken, in the language of `voice`; without it the server recognizes phones.
+        Returns the SpeakAccepted, or with `wait` the FINISHED event once the last sample has been
+        heard (raising UtteranceEnded, ProtocolError or ServerError as speak() does). A piece the
+        server cannot hold yet (ERROR_QUEUE_FULL) is sent again `retry_interval` s later."""
+        if rate is None:
+            with wave.open(audio, "rb") as w:
+                if w.getsampwidth() != 2:
+                    raise ValueError("speak_audio: a WAV file of %d-bit samples; give 16-bit ones (or raw PCM with "
+                                     "rate=...)" % (8 * w.getsampwidth()))
+                rate, channels, encoding = w.getframerate(), w.getnchannels(), "s16le"
+                audio = w.readframes(w.getnframes())
+        frame = channels * (2 if encoding == "s16le" else 4)
+        if isinstance(audio, (bytes, bytearray, memoryview)):
+            step = max(frame, rate // 10 * frame)  # 100 ms a piece
+            audio = [bytes(audio[i:i + step]) for i in range(0, len(audio), step)]
+        audio_format = pb.AudioFormat(sample_rate=rate, channels=channels,
+                                      encoding=pb.AudioFormat.F32LE if encoding == "f32le" else pb.AudioFormat.S16LE)
+        options = dict(transcript=transcript, ssml=ssml, voice=voice, interrupt=interrupt,
+                       start_at_server_ns=start_at_server_ns)
+        request = pb.Request(open_audio=pb.OpenAudio(format=audio_format,
+                                                     **{k: v for k, v in options.items() if v is not None}))
+        accepted = self.ask(request, timeout).audio
+        for piece in audio:
+            while True:
+                try:
+                    self.ask(pb.Request(append_audio=pb.AppendAudio(stream=accepted.utterance, pcm=bytes(piece))),
+                             timeout)
+                    break
+                except ServerError as e:
+                    if e.code != "ERROR_QUEUE_FULL":
+                        raise
+                    time.sleep(retry_interval)
+        self.ask(pb.Request(close_audio=pb.CloseAudio(stream=accepted.utterance)), timeout)
+        return self._wait_until_heard(accepted.utterance, wait_timeout) if wait else accepted
+
+    def _wait_until_heard(self, utterance, wait_timeout):
+        """The utterance's FINISHED event; UtteranceEnded if it is cancelled or fails, ProtocolError if
+        it has not ended within `wait_timeout` seconds (None: as long as it takes)."""
         deadline = None if wait_timeout is None else time.monotonic() + wait_timeout
         while True:
             left = None if deadline is None else max(deadline - time.monotonic(), 0.0)
-            event = self._next_event(left, accepted.utterance)
+            event = self._next_event(left, utterance)
             if event is None:
-                raise ProtocolError("%s: utterance %d did not end within %.1f s" % (self.name, accepted.utterance,
-                                                                                   wait_timeout))
+                raise ProtocolError("%s: utterance %d did not end within %.1f s" % (self.name, utterance, wait_timeout))
             if event.kind == pb.UtteranceEvent.FINISHED:
                 return event
             if event.kind in (pb.UtteranceEvent.CANCELLED, pb.UtteranceEvent.FAILED):
