@@ -48,6 +48,10 @@ target_link_libraries(avspeech_test_pch PRIVATE avspeech_test_main avspeech_warn
 target_precompile_headers(avspeech_test_pch PRIVATE <catch2/catch.hpp>)
 target_include_directories(avspeech_test_main PUBLIC ${CATCH2_INCLUDE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(avspeech_test_main PUBLIC avspeech_speech)
+# Speech from festival with its phone times (the ground truth for audio from elsewhere), for the
+# tests that include it: it reads WAV files with the listen library.
+add_library(avspeech_test_festival STATIC support/festival_speech.cpp)
+target_link_libraries(avspeech_test_festival PUBLIC avspeech_test_main avspeech_listen PRIVATE avspeech_warnings)
 target_compile_definitions(avspeech_test_main PUBLIC
   AVSPEECH_SOURCE_DATA_DIR="${AVSPEECH_SOURCE_DATA_DIR}"
   AVSPEECH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -69,7 +73,9 @@ set(included_libraries
   "#include \"client/core/" avspeech_client_core
   "#include \"common/speech_engine/(audio|playback)/" avspeech_playback
   "#include \"server/(net|service)/" avspeech_server
-  "#include \"tests/support/shipped_look.hpp\"" avspeech_face_paint)
+  "#include \"tests/support/shipped_look.hpp\"" avspeech_face_paint
+  "#include \"common/speech_engine/listen/" avspeech_listen
+  "#include \"tests/support/festival_speech.hpp\"" avspeech_test_festival)
 # Program -> what in a test's source runs it.
 set(run_programs
   avspeechd "AVSPEECH_DAEMON|tests/support/server_process.hpp"
