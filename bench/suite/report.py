@@ -4,13 +4,15 @@ import math
 import os
 
 import acoustic_step
+import any_voice_step
 import life_step
 import soak_step
 import stream_report
 
 
 # The order of the steps' sections.
-STEP_ORDER = ["sync", "engine", "render", "many_displays", "soak", "fleet", "picture", "acoustic", "stream", "life"]
+STEP_ORDER = ["sync", "engine", "render", "many_displays", "soak", "fleet", "picture", "acoustic", "stream", "life",
+              "any_voice"]
 
 
 def _ms(value, digits=3):
@@ -84,7 +86,7 @@ def checks(figures):
         rows.append(("%d kiosks, startAt: latest start − the time asked for" % fleet["kiosks"], _ms(worst),
                      "≤ 5 ms", worst <= 5.0))
     return (rows + acoustic_step.checks(steps.get("acoustic")) + stream_report.checks(steps.get("stream")) +
-            life_step.checks(steps.get("life")))
+            life_step.checks(steps.get("life")) + any_voice_step.checks(steps.get("any_voice")))
 
 
 def summary(figures):
@@ -301,4 +303,6 @@ def sections(steps, out):
         lines += stream_report.section(steps["stream"], out)
     if "life" in steps:
         lines += life_step.section(steps["life"], out)
+    if "any_voice" in steps:
+        lines += any_voice_step.section(steps["any_voice"], out)
     return lines

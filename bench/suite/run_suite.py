@@ -21,6 +21,7 @@ sys.path.insert(0, os.path.join(SOURCE, "bench", "stream"))
 sys.path.insert(0, os.path.join(SOURCE, "client", "python"))
 
 import acoustic_step  # noqa: E402
+import any_voice_step  # noqa: E402
 import docs_page  # noqa: E402
 import machine  # noqa: E402
 import plots  # noqa: E402
@@ -195,7 +196,8 @@ def step_fleet(args, binaries, out):
 STEPS = [("sync", step_sync), ("engine", step_engine), ("render", step_render), ("many_displays", step_many),
          ("fleet", step_fleet), ("picture", step_picture), ("acoustic", lambda a, b, o: acoustic_step.run(a, b, o, SOURCE, log)),
          ("stream", lambda a, b, o: stream_step.run(a, b, o, SOURCE, log)),
-         ("life", lambda a, b, o: life_step.run(a, b, o, SOURCE, log))]
+         ("life", lambda a, b, o: life_step.run(a, b, o, SOURCE, log)),
+         ("any_voice", lambda a, b, o: any_voice_step.run(a, b, o, SOURCE, log))]
 # Run only when --only names them (an hour by default).
 ON_DEMAND = [("soak", lambda args, binaries, out: soak_step.run(args, binaries, out, log))]
 
