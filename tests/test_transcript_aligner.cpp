@@ -414,7 +414,10 @@ TEST_CASE("pieces of any size give the same events, and a quieter recording much
   const Errors loud_errors = compare(whole.events, s.festival);
   const Errors quiet_errors = compare(align(reference, quiet, 1, 2000, options).events, s.festival);
   CHECK(percentile(quiet_errors.all(), 0.5) <= percentile(loud_errors.all(), 0.5) + 3);
-  CHECK(percentile(quiet_errors.all(), 0.9) <= percentile(loud_errors.all(), 0.9) + 10);
+  // (15 ms: until its first syllable a much quieter recording is judged by a loudest taken 12 dB
+  // under the reference's, so that a recording's noisy leading silence counts as silence:
+  // data/speech/transcript-alignment.json, loudest_prior_below_db.)
+  CHECK(percentile(quiet_errors.all(), 0.9) <= percentile(loud_errors.all(), 0.9) + 15);
 }
 
 TEST_CASE("words and sentences come with their first phoneme, phonemes are apart, stops keep a closure") {

@@ -430,6 +430,7 @@ struct TranscriptAligner::State {
     // The spans the reference pauses over: before its first sound, at each pause, after its last.
     std::vector<std::pair<SampleIndex, SampleIndex>> pauses;
     std::vector<SampleIndex> optional;  // boundaries where an optional pause goes
+    bool leading_optional = false;      // the first of them is before the first sound
     {
       SampleIndex pause_from = 0;
       bool in_pause = true, sounded = false, word_pending = false;
@@ -442,7 +443,11 @@ struct TranscriptAligner::State {
           continue;
         }
         if (in_pause) pauses.emplace_back(pause_from, e.sample);
-        else if (word_pending && sounded) optional.push_back(e.sample);
+        // Before the first sound too: eSpeak NG's rendition sounds at once, where a recording or
+        // another synthesizer may start with silence (festival: 220 ms), which the first
+        // phoneme would otherwise be stretched over.
+        if (!sounded) leading_optional = true;
+        if (!sounded || (!in_pause && word_pending)) optional.push_back(e.sample);
         in_pause = false;
         sounded = true;
         word_pending = false;
@@ -463,6 +468,14 @@ struct TranscriptAligner::State {
       maker.make_silence(quiet.cepstra(quiet.frames() - 1), reference_normal, silence);
     }
     std::size_t next_optional = 0;
+    if (leading_optional) {
+      // The first row, before every frame (at time 0), so the path may start in it.
+      optional_rows.push_back(0);
+      row_time.push_back(0.0);
+      pause_rows.push_back(true);
+      features.insert(features.end(), silence.begin(), silence.end());
+      next_optional = 1;
+    }
     const auto insert_optional_rows = [&](SampleIndex before) {
       // Optional pauses whose boundary lies at or before `before`.
       while (next_optional < optional.size() && optional[next_optional] <= before) {
