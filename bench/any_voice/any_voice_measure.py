@@ -454,9 +454,13 @@ def frames(truth, timeline, track, mapping):
 # --- running --------------------------------------------------------------------------------
 
 def render(cli, data_dir, wav, transcript, voice, timeline):
-    """avspeech render --audio, its own CPU time (user + system) from wait4."""
+    """avspeech render --audio, its own CPU time (user + system) from wait4. Beside the timeline it
+    writes the audio at the engine's rate (.wav) and the face's poses at 200 fps (.tsv), for the
+    acoustic check's lips against the sound."""
+    base = timeline[:-5]
     command = [cli, "render", "--audio", wav] + ([transcript] if transcript else []) + \
-        ["--voice", voice, "--timeline", timeline, "--data-dir", data_dir]
+        ["--voice", voice, "--timeline", timeline, "--wav", base + ".wav", "--poses", base + ".tsv", "--fps", "200",
+         "--data-dir", data_dir]
     err_path = timeline[:-5] + ".err"
     started = time.monotonic()
     with open(err_path, "w") as err:
@@ -615,6 +619,24 @@ def run(cli, data_dir, acoustic_check, source, directory, smoke=False, log=print
                                 tasks))
     log("  rendered in %.1f s" % (time.monotonic() - started))
 
+    # The lips against the sound itself, as the acoustic step judges eSpeak NG's (frames with the
+    # lips shut while a vowel sounds, bilabials never shut), on each mode's timelines.
+    lips = {m: {"vowel_frames": 0, "shut_on_vowel": 0, "bilabials": 0, "never_shut": 0} for m in MODES}
+    command = [acoustic_check]
+    for (u, mode, timeline), result in zip(tasks, results):
+        if "error" not in result:
+            base, label = timeline[:-5], "%s.%s" % (u["label"], mode)
+            command += ["--case", label, base + ".wav", timeline, "--poses", label, "coarticulation", base + ".tsv"]
+    lips_json = os.path.join(directory, "lips.json")
+    with open(os.path.join(directory, "lips-check.log"), "w") as out:
+        subprocess.run(command + ["--json", lips_json], check=True, stdout=out, stderr=subprocess.STDOUT)
+    with open(lips_json) as f:
+        for case in json.load(f)["cases"]:
+            mode = case["label"].split(".", 1)[1]
+            for l in case["lips"]:
+                for key in lips[mode]:
+                    lips[mode][key] += l[key]
+
     tallies = {}
     costs = {m: [] for m in MODES}
     failures = {m: [] for m in MODES}
@@ -668,7 +690,8 @@ def run(cli, data_dir, acoustic_check, source, directory, smoke=False, log=print
                                "cpu_per_audio_s": cpu / audio if audio else None,
                                "rtf_audio_per_cpu": audio / cpu if cpu else None,
                                "wall_per_audio_s": wall / audio if audio else None,
-                               "fit_start_cpu_s": intercept, "fit_cpu_per_audio_s": slope}
+                               "fit_start_cpu_s": intercept, "fit_cpu_per_audio_s": slope,
+                               "lips": lips[m]}
     for v, stats in festival_vs_sound.items():
         out = {"boundaries": sum(len(x) for x in stats.values()),
                "moved": sum(applied for x in stats.values() for _, applied in x), "classes": {}}

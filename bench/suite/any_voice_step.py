@@ -100,6 +100,13 @@ def checks(any_voice):
     rows.append(("any voice, without transcript: true p b m showing PP, held-out%s" % (
         " (n %d)" % m["bilabials"] if m else ""), _share(value) if value is not None else "not measured",
                  "≥ %g %%" % (100 * TARGET_BILABIALS_PP), value is not None and value >= TARGET_BILABIALS_PP))
+    # The lips against the sound itself, as the acoustic step judges eSpeak NG's: all voices.
+    for mode, title in MODE_TITLES.items():
+        lips = any_voice["modes"].get(mode, {}).get("lips")
+        if lips:
+            rows.append(("any voice, %s: lips shut on a sounding vowel (all voices, the acoustic check)" % title,
+                         "%d of %d frames" % (lips["shut_on_vowel"], lips["vowel_frames"]), "0",
+                         lips["shut_on_vowel"] == 0))
     return rows
 
 
@@ -214,6 +221,18 @@ def section(any_voice, out):
             MODE_TITLES[mode], m["renders"], m["audio_s"], m["cpu_per_audio_s"], m["rtf_audio_per_cpu"],
             m["wall_per_audio_s"], _num(m["fit_start_cpu_s"], "%.3f"), _num(m["fit_cpu_per_audio_s"], "%.4f"),
             failed))
+    lines += ["", "### The lips against the sound", "",
+              "Each render's poses (the coarticulation model, 200 frames a second, `render --poses`) against "
+              "its audio, by the acoustic step's check (bench/acoustic/): a frame's lips are shut at a lip closure "
+              "of 0.8 or more; a vowel sounds while the audio is within 15 dB of its peak. All three voices.", "",
+              "| mode | frames on sounding vowels | lips shut on them | bilabials | never fully shut |",
+              "|---|---:|---:|---:|---:|"]
+    for mode in [m for m in MODE_TITLES if m in any_voice["modes"]]:
+        lips = any_voice["modes"][mode].get("lips")
+        if lips:
+            lines.append("| %s | %d | %d | %d | %d |" % (MODE_TITLES[mode], lips["vowel_frames"],
+                                                         lips["shut_on_vowel"], lips["bilabials"],
+                                                         lips["never_shut"]))
     measured = sorted({c for f in any_voice["festival_vs_sound"].values() for c in f["classes"]})
     lines += ["", "### The truth: festival's boundaries against the sound", "",
               "Per kind of boundary the acoustic check measures: festival's time − the sound's landmark, p50 (ms), "
