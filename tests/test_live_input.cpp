@@ -51,6 +51,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// PortAudio's ALSA probing loads ALSA's a52 plugin (hence libavcodec, libgomp and libpixman)
+// and Pa_Terminate unloads it again, so under LeakSanitizer what those libraries' constructors
+// allocated shows as ~12 KB leaked from "<unknown module>" at avspeechd's exit, with
+// --output portaudio as with --input-device (tests/test_portaudio_pulse.cpp pins them in its
+// own process; avspeechd has no reason to). Leak checking is off for the daemons that open a
+// PortAudio device here; the other tests check avspeechd's own leaks on the virtual sink.
+constexpr const char* kPortAudioLeaksOff = "ASAN_OPTIONS=detect_leaks=0:halt_on_error=1";
+
+
 constexpr int kRate = 16000;      // the capture's (avspeechd's --input-rate default)
 constexpr int kSinkRate = 22050;  // the virtual sink's, which the timelines count in
 
@@ -396,6 +405,7 @@ TEST_CASE("live input: speech played into a PulseAudio sink is captured, played 
 
   test::Launch launch;
   launch.environment.push_back("PULSE_SOURCE=" + sink.name() + ".monitor");
+  launch.environment.push_back(kPortAudioLeaksOff);
   std::vector<std::string> arguments = {"--input-device", "pulse"};
   if (*kInputVoice) arguments.insert(arguments.end(), {"--input-voice", kInputVoice});
   // The virtual sink unless AVSPEECH_TEST_LIVE_OUTPUT=portaudio asks for the sound server's
@@ -553,6 +563,7 @@ TEST_CASE("live input: what the service refuses (its queue is full) is dropped, 
   const test::FestivalSpeech speech = test::festival_say("Please take a seat.", "kal", dir.path(), "receptionist");
   test::Launch launch;
   launch.environment.push_back("PULSE_SOURCE=" + sink.name() + ".monitor");
+  launch.environment.push_back(kPortAudioLeaksOff);
   test::ServerProcess server({"--input-device", "pulse", "--max-queued-utterances", "1"}, launch);
   REQUIRE(test::wait_until([&] { return server.log().find("live: capturing from") != std::string::npos; }, 5s));
   // The kiosk's own speech fills the queue for longer than the live voice lasts.
@@ -584,7 +595,8 @@ TEST_CASE("live input: what the service refuses (its queue is full) is dropped, 
 
 TEST_CASE("live input: an input device that does not exist stops avspeechd at start with a clear error") {
   start_pulseaudio();
-  const auto run = test::run_daemon_briefly("--input-device no-such-microphone-here");
+  const auto run = test::run_command(std::string(kPortAudioLeaksOff) + " timeout 20 " + test::daemon_path() +
+                                     " --input-device no-such-microphone-here --output virtual --listen 127.0.0.1:0 2>&1");
   INFO(run.out);
   CHECK(run.status == 2);
   CHECK(run.out.find("--input-device: no PortAudio input device named \"no-such-microphone-here\"") !=
