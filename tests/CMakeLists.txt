@@ -34,7 +34,7 @@ endif()
 set(test_timeout 300)
 add_library(avspeech_test_main STATIC catch_main.cpp support/test_support.cpp support/server_process.cpp
   support/piped_process.cpp support/bounds.cpp support/process_stats.cpp
-  support/mosquitto_broker.cpp support/hang_watchdog.cpp)
+  support/mosquitto_broker.cpp support/hang_watchdog.cpp support/private_pulseaudio.cpp)
 target_compile_definitions(avspeech_test_main PRIVATE AVSPEECH_TEST_TIMEOUT_S=${test_timeout})
 # Catch2's header, parsed once per build: every test program reuses this target's
 # precompiled copy (about a second of each one's compile at -O0). Made from a target of its

@@ -38,6 +38,7 @@
 #include "tests/support/bounds.hpp"
 #include "tests/support/client_options.hpp"
 #include "tests/support/festival_speech.hpp"
+#include "tests/support/private_pulseaudio.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -118,34 +119,6 @@ std::vector<Utterance> utterances_of(const std::vector<SegmentStep>& steps) {
 std::string trim(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
   return s;
-}
-
-// Runs start-pulseaudio.sh and takes over the environment it prints, so that libpulse, ALSA's
-// pulse plugin (and with it PortAudio, in avspeechd too) and paplay all reach the test server.
-// Skips the test when PulseAudio cannot start here.
-void start_pulseaudio() {
-  const std::string command =
-      std::string("bash '") + AVSPEECH_TEST_SCRIPTS_DIR + "/start-pulseaudio.sh' --print-env 2>&1";
-  const test::CommandResult started = test::run_command(command);
-  std::vector<std::pair<std::string, std::string>> exports;
-  std::string status_lines;
-  std::size_t at = 0;
-  while (at < started.out.size()) {
-    const std::size_t end = std::min(started.out.find('\n', at), started.out.size());
-    const std::string line = trim(started.out.substr(at, end - at));
-    at = end + 1;
-    if (line.rfind("export ", 0) == 0) {
-      const std::string assignment = line.substr(7);
-      if (const auto eq = assignment.find('='); eq != std::string::npos)
-        exports.emplace_back(assignment.substr(0, eq), assignment.substr(eq + 1));
-    } else if (!line.empty()) {
-      status_lines += (status_lines.empty() ? "" : " / ") + line;
-    }
-  }
-  if (started.status != 0 || exports.empty())
-    test::skip_test("PulseAudio could not start: " + (status_lines.empty() ? "no output from " + command : status_lines));
-  std::printf("%s\n", status_lines.c_str());
-  for (const auto& [name, value] : exports) setenv(name.c_str(), value.c_str(), 1);
 }
 
 // A null sink of this test's own in the shared test server, removed again at the end: the
@@ -388,7 +361,7 @@ TEST_CASE("the segmenter: a pre-roll never reaches back into the utterance befor
 }
 
 TEST_CASE("live input: speech played into a PulseAudio sink is captured, played and lip-synced as an utterance") {
-  start_pulseaudio();
+  test::start_private_pulseaudio();
   const NullSink sink("avspeech_live_" + std::to_string(getpid()));
   const TempDir dir("avspeech-live");
   const test::FestivalSpeech speech = test::festival_say(
@@ -557,7 +530,7 @@ TEST_CASE("live input: speech played into a PulseAudio sink is captured, played 
 }
 
 TEST_CASE("live input: what the service refuses (its queue is full) is dropped, said once in the log and counted") {
-  start_pulseaudio();
+  test::start_private_pulseaudio();
   const NullSink sink("avspeech_live_refused_" + std::to_string(getpid()));
   const TempDir dir("avspeech-live-refused");
   const test::FestivalSpeech speech = test::festival_say("Please take a seat.", "kal", dir.path(), "receptionist");
@@ -594,7 +567,7 @@ TEST_CASE("live input: what the service refuses (its queue is full) is dropped, 
 }
 
 TEST_CASE("live input: an input device that does not exist stops avspeechd at start with a clear error") {
-  start_pulseaudio();
+  test::start_private_pulseaudio();
   const auto run = test::run_command(std::string(kPortAudioLeaksOff) + " timeout 20 " + test::daemon_path() +
                                      " --input-device no-such-microphone-here --output virtual --listen 127.0.0.1:0 2>&1");
   INFO(run.out);

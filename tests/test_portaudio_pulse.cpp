@@ -36,6 +36,7 @@
 #include "common/speech_engine/playback/sink_writer.hpp"
 #include "common/speech_engine/playback/timeline_store.hpp"
 #include "tests/support/bounds.hpp"
+#include "tests/support/private_pulseaudio.hpp"
 #include "tests/support/test_support.hpp"
 
 extern char** environ;
@@ -48,34 +49,6 @@ namespace {
 std::string trim(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
   return s;
-}
-
-// Runs start-pulseaudio.sh and takes over the environment it prints ("export VAR=value"),
-// so that libpulse, ALSA's pulse plugin (and with it PortAudio) and parec all reach the
-// test server. Skips the test when PulseAudio cannot start here.
-void start_pulseaudio() {
-  const std::string command =
-      std::string("bash '") + AVSPEECH_TEST_SCRIPTS_DIR + "/start-pulseaudio.sh' --print-env 2>&1";
-  std::FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) test::skip_test("PulseAudio could not start: cannot run " + command);
-  std::string status_lines;
-  std::vector<std::pair<std::string, std::string>> exports;
-  char line[4096];
-  while (std::fgets(line, sizeof line, pipe)) {
-    const std::string l = trim(line);
-    if (l.rfind("export ", 0) == 0) {
-      const std::string assignment = l.substr(7);
-      const auto eq = assignment.find('=');
-      if (eq != std::string::npos) exports.emplace_back(assignment.substr(0, eq), assignment.substr(eq + 1));
-    } else if (!l.empty()) {
-      status_lines += (status_lines.empty() ? "" : " / ") + l;
-    }
-  }
-  const int status = pclose(pipe);
-  if (status != 0 || exports.empty())
-    test::skip_test("PulseAudio could not start: " + (status_lines.empty() ? "no output from " + command : status_lines));
-  std::printf("%s\n", status_lines.c_str());
-  for (const auto& [name, value] : exports) setenv(name.c_str(), value.c_str(), 1);
 }
 
 // PortAudio's ALSA probing (Pa_Initialize) loads ALSA's a52 plugin, hence libavcodec and
@@ -404,7 +377,7 @@ constexpr int kAttempts = 3;
 }  // namespace
 
 TEST_CASE("PortAudio plays through PulseAudio: the null sink hears the utterance and the clock keeps real time") {
-  start_pulseaudio();
+  test::start_private_pulseaudio();
   pin_unloaded_libraries();
 
   SpeechEngine& engine = test::shared_engine();

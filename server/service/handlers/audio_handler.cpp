@@ -7,17 +7,6 @@
 namespace avspeech {
 namespace {
 
-v1::ErrorCode error_code(StreamRefusal::Kind kind) {
-  switch (kind) {
-    case StreamRefusal::Kind::buffer_full: return v1::ERROR_QUEUE_FULL;
-    case StreamRefusal::Kind::too_large: return v1::ERROR_TOO_LARGE;
-    case StreamRefusal::Kind::invalid_text:
-    case StreamRefusal::Kind::too_long:
-    case StreamRefusal::Kind::not_open: break;
-  }
-  return v1::ERROR_INVALID_ARGUMENT;
-}
-
 PcmFormat format_of(const v1::AudioFormat& f) {
   PcmFormat format;
   format.sample_rate = f.sample_rate();
@@ -76,7 +65,7 @@ void AudioHandler::open(ServiceClient& client, const v1::OpenAudio& request, Rep
                                                        " bytes; the limit is " + std::to_string(max_text_bytes_));
   auto audio = std::make_shared<AudioStream>(
       format, AudioStreamLimits{options_.input.max_buffered, options_.input.max_total});
-  if (auto refused = audio->append(request.pcm())) return reply.error(error_code(refused->kind), refused->message);
+  if (auto refused = audio->append(request.pcm())) return reply.error(refusal_code(refused->kind), refused->message);
   if (request.close()) audio->close();
 
   AudioUtteranceOptions task;
@@ -102,7 +91,7 @@ void AudioHandler::append(ServiceClient& client, std::uint64_t id, const std::st
   AudioStream& audio = *stream;
   if (!piece_fits(pcm, reply)) return;
   if (!pcm.empty())
-    if (auto refused = audio.append(pcm)) return reply.error(error_code(refused->kind), refused->message);
+    if (auto refused = audio.append(pcm)) return reply.error(refusal_code(refused->kind), refused->message);
   if (close)
     if (const std::size_t dropped = audio.close())
       return reply.error(v1::ERROR_INVALID_ARGUMENT,

@@ -14,11 +14,24 @@
 
 #include <boost/asio.hpp>
 
+#include "common/speech_engine/stream/text_stream.hpp"
 #include "server/service/clients.hpp"
 #include "server/service/reply.hpp"
 #include "common/timeline.hpp"
 
 namespace avspeech {
+
+// The Error code for a piece a stream refused.
+inline v1::ErrorCode refusal_code(StreamRefusal::Kind kind) {
+  switch (kind) {
+    case StreamRefusal::Kind::buffer_full: return v1::ERROR_QUEUE_FULL;  // send it again later
+    case StreamRefusal::Kind::too_large: return v1::ERROR_TOO_LARGE;
+    case StreamRefusal::Kind::invalid_text:
+    case StreamRefusal::Kind::too_long:
+    case StreamRefusal::Kind::not_open: break;
+  }
+  return v1::ERROR_INVALID_ARGUMENT;
+}
 
 // Stream: TextStream or AudioStream, with state() (.closed, .over), close() and idle_for().
 template <typename Stream>

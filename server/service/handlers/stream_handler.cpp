@@ -12,17 +12,6 @@ std::string_view fragment_of(const Message& m) {
   return m.fragment_case() == Message::kUtf8 ? std::string_view(m.utf8()) : std::string_view(m.text());
 }
 
-v1::ErrorCode error_code(StreamRefusal::Kind kind) {
-  switch (kind) {
-    case StreamRefusal::Kind::buffer_full: return v1::ERROR_QUEUE_FULL;
-    case StreamRefusal::Kind::too_large: return v1::ERROR_TOO_LARGE;
-    case StreamRefusal::Kind::invalid_text:
-    case StreamRefusal::Kind::too_long:
-    case StreamRefusal::Kind::not_open: break;
-  }
-  return v1::ERROR_INVALID_ARGUMENT;
-}
-
 }  // namespace
 
 StreamHandler::StreamHandler(boost::asio::io_context& io, SpeechQueue& queue, Logger& log, StreamOptions options,
@@ -61,7 +50,7 @@ void StreamHandler::open(ServiceClient& client, const v1::OpenStream& request, R
   if (!fragment_fits(request.text(), reply)) return;
   auto text = std::make_shared<TextStream>(options_.rules, StreamLimits{options_.max_unspoken_bytes, max_text_bytes_},
                                            request.ssml());
-  if (auto refused = text->append(request.text())) return reply.error(error_code(refused->kind), refused->message);
+  if (auto refused = text->append(request.text())) return reply.error(refusal_code(refused->kind), refused->message);
   const auto start = request.has_start_at_server_ns() ? std::optional(request.start_at_server_ns()) : std::nullopt;
   auto accepted = queue_.enqueue(reply, SpeechQueue::StreamWork{speech_settings(request, default_voice_), text},
                                  request.interrupt(), start);
@@ -76,7 +65,7 @@ void StreamHandler::append(ServiceClient& client, std::uint64_t id, std::string_
   const auto [found, text] = streams_.find(client, id, reply);
   if (!text) return;
   if (!fragment_fits(fragment, reply)) return;
-  if (auto refused = text->append(fragment)) return reply.error(error_code(refused->kind), refused->message);
+  if (auto refused = text->append(fragment)) return reply.error(refusal_code(refused->kind), refused->message);
   answer_state(found, *text, reply);
 }
 
@@ -86,7 +75,7 @@ void StreamHandler::close(ServiceClient& client, std::uint64_t id, std::string_v
   TextStream& text = *stream;
   if (!fragment_fits(fragment, reply)) return;
   if (!fragment.empty())
-    if (auto refused = text.append(fragment)) return reply.error(error_code(refused->kind), refused->message);
+    if (auto refused = text.append(fragment)) return reply.error(refusal_code(refused->kind), refused->message);
   if (const std::size_t dropped = text.close())
     return reply.error(v1::ERROR_INVALID_ARGUMENT,
                        "the stream's text ended inside a UTF-8 character: its last " + std::to_string(dropped) +
