@@ -277,6 +277,12 @@ TEST_CASE("bad audio input gets a clear error and disturbs nothing") {
     CHECK_THAT(refusal(r).message(), Catch::Contains("9 channels"));
     r.mutable_open_audio()->clear_format();
     CHECK_THAT(refusal(r).message(), Catch::Contains("needs its format"));
+    // A look-ahead too short for any finder, or one that would keep a caller waiting for seconds.
+    r = open_request(16000);
+    r.mutable_open_audio()->set_look_ahead_ms(50);
+    CHECK_THAT(refusal(r).message(), Catch::Contains("look_ahead_ms is 50; it must be 100 to 2000"));
+    r.mutable_open_audio()->set_look_ahead_ms(60000);
+    CHECK(refusal(r).code() == v1::ERROR_INVALID_ARGUMENT);
     r = open_request(16000, "Hello.", "no-such-voice");
     CHECK(refusal(r).code() == v1::ERROR_INVALID_ARGUMENT);
     CHECK_THAT(refusal(r).message(), Catch::Contains("unknown voice"));

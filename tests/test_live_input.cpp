@@ -491,7 +491,8 @@ TEST_CASE("live input: speech played into a PulseAudio sink is captured, played 
               utterance_from, delay_s * 1000, said == std::string::npos ? "" : "; the server says: ",
               said == std::string::npos ? "" : log.substr(said, log.find('\n', said) - said).c_str());
   CHECK(test::below("live input: delay from the monitored sink to the DAC", delay_s, 0.8, "s"));
-  CHECK(delay_s > 0.25);  // the look-ahead at least
+  // The look-ahead at least (or the pre-roll, when it is the longer).
+  CHECK(delay_s > static_cast<double>(std::max(shipped().look_ahead, shipped().pre_roll).count()) / 1000);
 
   // It finished after the speech ended and the hangover passed, and not long after.
   const ServerTime speech_end = file_start + Nanoseconds(static_cast<std::int64_t>(sound_to * 1e9));

@@ -3,7 +3,9 @@ phones' times are known, through `avspeech render --audio`, in its two modes:
 
   transcript     the sentence given: eSpeak NG renders it and the rendition is aligned
                  onto the audio;
-  no-transcript  the audio alone: phone recognition.
+  no-transcript  the audio alone: phone recognition;
+  live           the same at the look-ahead live capture asks for (audio-input.json's
+                 live.look_ahead_ms): the recognizer decides on less of what follows.
 
 The audio and its truth come from festival (tests/scripts/festival_say.sh's voices: kal with
 texts/tuning.txt, the set the analysers may be tuned on; ked and slt with texts/heldout.txt,
@@ -34,7 +36,7 @@ import wave
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 SETS = [("tuning", "tuning.txt", ["kal"]), ("held-out", "heldout.txt", ["ked", "slt"])]
-MODES = ["transcript", "no-transcript"]
+MODES = ["transcript", "no-transcript", "live"]
 PHONE_CLASSES = ["stops", "fricatives/affricates", "nasals", "vowels/diphthongs", "liquids/glides", "pauses"]
 LANGUAGE = "en-us"
 FRAME_S = 0.010
@@ -453,14 +455,19 @@ def frames(truth, timeline, track, mapping):
 
 # --- running --------------------------------------------------------------------------------
 
-def render(cli, data_dir, wav, transcript, voice, timeline):
+def live_look_ahead_ms(data_dir):
+    with open(os.path.join(data_dir, "speech", "audio-input.json"), encoding="utf-8") as f:
+        return json.load(f)["live"]["look_ahead_ms"]
+
+
+def render(cli, data_dir, wav, transcript, voice, timeline, look_ahead_ms=None):
     """avspeech render --audio, its own CPU time (user + system) from wait4. Beside the timeline it
     writes the audio at the engine's rate (.wav) and the face's poses at 200 fps (.tsv), for the
     acoustic check's lips against the sound."""
     base = timeline[:-5]
     command = [cli, "render", "--audio", wav] + ([transcript] if transcript else []) + \
         ["--voice", voice, "--timeline", timeline, "--wav", base + ".wav", "--poses", base + ".tsv", "--fps", "200",
-         "--data-dir", data_dir]
+         "--data-dir", data_dir] + (["--look-ahead", str(look_ahead_ms)] if look_ahead_ms else [])
     err_path = timeline[:-5] + ".err"
     started = time.monotonic()
     with open(err_path, "w") as err:
@@ -610,12 +617,14 @@ def run(cli, data_dir, acoustic_check, source, directory, smoke=False, log=print
             if os.path.exists(timeline):
                 os.remove(timeline)
             tasks.append((u, mode, timeline))
-    log("  rendering %d utterances (%.1f s of audio) in both modes, %d at a time" % (
-        len(utterances), sum(u["audio_s"] for u in utterances), jobs))
+    log("  rendering %d utterances (%.1f s of audio) in %d modes, %d at a time" % (
+        len(utterances), sum(u["audio_s"] for u in utterances), len(MODES), jobs))
     started = time.monotonic()
+    live_ms = live_look_ahead_ms(data_dir)
     with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
         results = list(pool.map(lambda t: render(cli, data_dir, t[0]["prefix"] + ".wav",
-                                                 t[0]["sentence"] if t[1] == "transcript" else None, voice, t[2]),
+                                                 t[0]["sentence"] if t[1] == "transcript" else None, voice, t[2],
+                                                 live_ms if t[1] == "live" else None),
                                 tasks))
     log("  rendered in %.1f s" % (time.monotonic() - started))
 
@@ -667,7 +676,7 @@ def run(cli, data_dir, acoustic_check, source, directory, smoke=False, log=print
         tally.festival_frames[mode] += frames(u["festival"], phones, track, mapping)[0]
     errors_tsv.close()
 
-    figures = {"language": LANGUAGE, "voice_option": voice, "frame_ms": FRAME_S * 1000, "classes": class_names,
+    figures = {"language": LANGUAGE, "voice_option": voice, "live_look_ahead_ms": live_ms, "frame_ms": FRAME_S * 1000, "classes": class_names,
                "phone_classes": PHONE_CLASSES, "sets": {}, "voices": {}, "modes": {}, "festival_vs_sound": {},
                "boundary_errors": os.path.join(directory, "boundary-errors.tsv")}
     for set_name, text_file, voices in SETS:

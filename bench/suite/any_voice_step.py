@@ -16,7 +16,8 @@ TARGET_P50_MS, TARGET_P90_MS = 15.0, 40.0
 TARGET_CLASS_RIGHT = 0.75
 TARGET_BILABIALS_PP = 0.90
 HEADLINE = "held-out"
-MODE_TITLES = {"transcript": "with transcript", "no-transcript": "without transcript"}
+MODE_TITLES = {"transcript": "with transcript", "no-transcript": "without transcript",
+               "live": "without transcript, live look-ahead"}
 CLASS_SHORT = {"stops": "stops", "fricatives/affricates": "fricatives", "nasals": "nasals",
                "vowels/diphthongs": "vowels", "liquids/glides": "liquids", "pauses": "pauses"}
 
@@ -91,15 +92,18 @@ def checks(any_voice):
             what += " (%s%s)" % (voices, "; %d of %d phones paired" % (b["n"], b["truth_n"]) if b else "")
         rows.append((what, _num(value) + " ms" if value is not None else "not measured", "≤ %g ms" % target,
                      value is not None and value <= target))
-    m = s.get("no-transcript")
-    value = m["class_right_share"] if m else None
-    rows.append(("any voice, without transcript: viseme class right, 10 ms frames, held-out (%s)" % voices,
-                 _share(value) if value is not None else "not measured", "≥ %g %%" % (100 * TARGET_CLASS_RIGHT),
-                 value is not None and value >= TARGET_CLASS_RIGHT))
-    value = m["bilabials_pp_share"] if m else None
-    rows.append(("any voice, without transcript: true p b m showing PP, held-out%s" % (
-        " (n %d)" % m["bilabials"] if m else ""), _share(value) if value is not None else "not measured",
-                 "≥ %g %%" % (100 * TARGET_BILABIALS_PP), value is not None and value >= TARGET_BILABIALS_PP))
+    # Without the transcript: at the default look-ahead, and at the live capture's shorter one.
+    for mode in ("no-transcript", "live"):
+        m = s.get(mode)
+        title = MODE_TITLES[mode] + (" (%d ms)" % any_voice["live_look_ahead_ms"] if mode == "live" else "")
+        value = m["class_right_share"] if m else None
+        rows.append(("any voice, %s: viseme class right, 10 ms frames, held-out (%s)" % (title, voices),
+                     _share(value) if value is not None else "not measured", "≥ %g %%" % (100 * TARGET_CLASS_RIGHT),
+                     value is not None and value >= TARGET_CLASS_RIGHT))
+        value = m["bilabials_pp_share"] if m else None
+        rows.append(("any voice, %s: true p b m showing PP, held-out%s" % (
+            title, " (n %d)" % m["bilabials"] if m else ""), _share(value) if value is not None else "not measured",
+                     "≥ %g %%" % (100 * TARGET_BILABIALS_PP), value is not None and value >= TARGET_BILABIALS_PP))
     # The lips against the sound itself, as the acoustic step judges eSpeak NG's: all voices.
     for mode, title in MODE_TITLES.items():
         lips = any_voice["modes"].get(mode, {}).get("lips")
@@ -299,7 +303,7 @@ def _plot_classes(png, figures):
         for name, set_name, g in _groups(figures):
             values = []
             for key in ("class_right_share", "bilabials_pp_share"):
-                for mode in MODE_TITLES:
+                for mode in ("transcript", "no-transcript"):  # the live look-ahead's are in the tables
                     m = g.get(mode)
                     values.append("%.2f" % (100 * m[key]) if m and m[key] is not None else "NaN")
             label = name if "(" in name else "%s (%s)" % (name, set_name)

@@ -7,6 +7,18 @@
 
 namespace avspeech::cli {
 
+void add_audio_options(boost::program_options::options_description& description, AudioOptions& options,
+                       const char* audio_help) {
+  namespace po = boost::program_options;
+  description.add_options()
+      ("audio", po::value(&options.path), audio_help)
+      ("audio-format", po::value(&options.format), "with --audio: the input is raw PCM of this format, "
+       "RATE[:CHANNELS[:s16le|f32le]] (e.g. 16000 or 48000:2:f32le)")
+      ("look-ahead", po::value(&options.look_ahead_ms), "with --audio: how long (ms, 100-2000) the audio is held back "
+       "for its phonemes before it plays; shorter answers sooner, with lips decided on less of what follows "
+       "(default: 300 with a transcript, 220 without)");
+}
+
 AudioInput::AudioInput(const std::string& path, const std::string& raw_format) {
   if (path == "-") {
     in_ = &std::cin;

@@ -7,9 +7,20 @@
 #include <optional>
 #include <string>
 
+#include <boost/program_options.hpp>
+
 #include "common/speech_engine/listen/pcm_format.hpp"
 
 namespace avspeech::cli {
+
+// The audio options `say` and `render` both take.
+struct AudioOptions {
+  std::string path;          // --audio: a WAV file, or - for standard input
+  std::string format;        // --audio-format: raw PCM's, RATE[:CHANNELS[:s16le|f32le]]
+  unsigned look_ahead_ms = 0;  // --look-ahead: OpenAudio.look_ahead_ms (0: the server's default)
+};
+void add_audio_options(boost::program_options::options_description& description, AudioOptions& options,
+                       const char* audio_help);
 
 class AudioInput {
  public:

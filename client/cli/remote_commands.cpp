@@ -46,7 +46,8 @@ v1::Envelope ask(ServerConnection& connection, const v1::Request& request, const
 int say_command(const std::vector<std::string>& args) {
   RemoteOptions remote;
   VoiceOptions voice;
-  std::string text, audio_path, audio_format;
+  std::string text;
+  AudioOptions audio_options;
   bool wait = false, stream = false, words = false;
   po::options_description options("say options");
   add_remote_options(options, remote);
@@ -55,12 +56,11 @@ int say_command(const std::vector<std::string>& args) {
       ("text", po::value(&text), "the text (or SSML with --ssml); with --stream, a first fragment")
       ("stream", po::bool_switch(&stream), "speak standard input as it arrives, as one utterance, until its end "
        "(waits as --wait does)")
-      ("audio", po::value(&audio_path), "play this audio instead (a WAV file, or - for standard input) with a face that "
-       "follows it; TEXT, if given, is its transcript (waits as --wait does)")
-      ("audio-format", po::value(&audio_format), "with --audio: the input is raw PCM of this format, "
-       "RATE[:CHANNELS[:s16le|f32le]] (e.g. 16000 or 48000:2:f32le)")
       ("wait", po::bool_switch(&wait), "print the utterance's events until it has been heard to the end")
       ("words", po::bool_switch(&words), "with --wait or --stream: also print an event for every word heard");
+  add_audio_options(options, audio_options,
+                    "play this audio instead (a WAV file, or - for standard input) with a face that "
+                    "follows it; TEXT, if given, is its transcript (waits as --wait does)");
   po::positional_options_description positional;
   positional.add("text", 1);
   int status = 0;
@@ -70,9 +70,9 @@ int say_command(const std::vector<std::string>& args) {
       "       parec --rate 16000 --channels 1 | avspeech say --audio - --audio-format 16000 [options]";
   if (!parse_command_line(args, usage, options, positional, status)) return status;
   std::optional<AudioInput> audio;
-  if (!audio_path.empty()) {
+  if (!audio_options.path.empty()) {
     try {
-      audio.emplace(audio_path, audio_format);
+      audio.emplace(audio_options.path, audio_options.format);
     } catch (const std::exception& e) {
       std::cerr << "avspeech say: " << e.what() << "\n";
       return 2;
@@ -105,6 +105,7 @@ int say_command(const std::vector<std::string>& args) {
     open.set_ssml(voice.ssml);
     open.set_voice(voice.voice);
     open.set_interrupt(voice.interrupt);
+    if (audio_options.look_ahead_ms > 0) open.set_look_ahead_ms(audio_options.look_ahead_ms);
   } else if (stream) {
     set_voice_fields(voice, *request.mutable_open_stream());
     request.mutable_open_stream()->set_text(text);

@@ -90,8 +90,14 @@ int write_frames(const UtteranceTimeline& timeline, const FrameOptions& o, const
 // Queues `input` as an utterance of audio from elsewhere, analysed as fast as it is read (nothing
 // plays, so nothing is held back), and feeds it in. Returns its id once all of it is in.
 UtteranceId analyse_audio(SpeechEngine& engine, AudioInput& input, std::optional<SpeechRequest> transcript,
-                          const std::string& voice, std::shared_ptr<UtteranceConsumer> consumer) {
+                          const std::string& voice, unsigned look_ahead_ms,
+                          std::shared_ptr<UtteranceConsumer> consumer) {
   AudioUtteranceOptions options;
+  if (look_ahead_ms > 0) {
+    if (auto problem = look_ahead_problem(options.settings, look_ahead_ms))
+      throw std::runtime_error("--look-ahead: " + *problem);
+    options.look_ahead = std::chrono::milliseconds(look_ahead_ms);
+  }
   const AudioStreamLimits limits{options.settings.max_buffered, options.settings.max_total};
   options.stream = std::make_shared<AudioStream>(input.format(), limits);
   options.transcript = std::move(transcript);
@@ -116,16 +122,13 @@ UtteranceId analyse_audio(SpeechEngine& engine, AudioInput& input, std::optional
 
 int render_command(const std::vector<std::string>& args) {
   SpeechOptions speech;
-  std::string text, wav_path, timeline_path, audio_path, audio_format;
+  std::string text, wav_path, timeline_path;
+  AudioOptions audio;
   FrameOptions frames;
   po::options_description options("render options");
   add_speech_options(options, speech);
   options.add_options()
       ("text", po::value(&text), "the text (or SSML with --ssml); with --audio, its transcript (optional)")
-      ("audio", po::value(&audio_path), "instead of synthesizing TEXT, find the phonemes of this audio (a WAV file, "
-       "or - for standard input): aligned to TEXT when given, recognized when not")
-      ("audio-format", po::value(&audio_format), "with --audio: the input is raw PCM of this format, "
-       "RATE[:CHANNELS[:s16le|f32le]]")
       ("wav", po::value(&wav_path), "write the audio to this WAV file (with --audio: at the engine's rate)")
       ("timeline", po::value(&timeline_path), "write the timeline to this JSON file (- for stdout)")
       ("frames", po::value(&frames.dir), "write one PNG per video frame into this directory")
@@ -137,6 +140,10 @@ int render_command(const std::vector<std::string>& args) {
       ("face", po::value(&frames.face), "the face drawn for --frames: a name in faces/ (e.g. photo) or a face file (default: the default face)")
       ("still", po::bool_switch(&frames.still), "no head motion or gaze, blinks on the rest schedule (the face's life off)")
       ("life-seed", po::value(&frames.life_seed)->default_value(0), "the seed the face's life is drawn from");
+  add_audio_options(options, audio,
+                    "instead of synthesizing TEXT, find the phonemes of this audio (a WAV file, or - for "
+                    "standard input): aligned to TEXT when given, recognized when not (with --look-ahead, as the "
+                    "server would with that look-ahead)");
   po::positional_options_description positional;
   positional.add("text", 1);
   int status = 0;
@@ -145,7 +152,7 @@ int render_command(const std::vector<std::string>& args) {
                           "       avspeech render --audio IN.wav [TRANSCRIPT] --timeline OUT.json",
                           options, positional, status))
     return status;
-  if (text.empty() && audio_path.empty()) {
+  if (text.empty() && audio.path.empty()) {
     std::cerr << "avspeech render: no text (give TEXT, or --audio)\n";
     return 2;
   }
@@ -163,12 +170,12 @@ int render_command(const std::vector<std::string>& args) {
   auto store = std::make_shared<TimelineStore>();
   UtteranceId id = 0;
   try {
-    if (audio_path.empty()) {
+    if (audio.path.empty()) {
       id = local.engine->submit(make_request(speech, text), std::make_shared<SinkWriter>(wav, store));
     } else {
-      AudioInput input(audio_path, audio_format);
+      AudioInput input(audio.path, audio.format);
       id = analyse_audio(*local.engine, input, text.empty() ? std::nullopt : std::optional(make_request(speech, text)),
-                         speech.voice, std::make_shared<SinkWriter>(wav, store));
+                         speech.voice, audio.look_ahead_ms, std::make_shared<SinkWriter>(wav, store));
     }
   } catch (const std::exception& e) {
     std::cerr << "avspeech render: " << e.what() << "\n";

@@ -237,13 +237,15 @@ class Connection:
 
     def speak_audio(self, audio, transcript="", rate=None, channels=1, encoding="s16le", ssml=False, voice="",
                     interrupt=False, start_at_server_ns=None, wait=True, timeout=5.0, wait_timeout=None,
-                    retry_interval=0.1):
+                    retry_interval=0.1, look_ahead_ms=None):
         """Plays audio from elsewhere (another synthesizer, a recording) through the server, with
         a face that follows it (docs/protocol.md, section 8.3). `audio` is a 16-bit WAV file (a
         path or a binary file object), or, with `rate` given, raw PCM: bytes, or an iterable of
         bytes pieces (sent as they come, so a generator can stream live audio) of `channels`
         interleaved channels in `encoding` ("s16le" or "f32le"). `transcript` (SSML if `ssml`):
         the words spoken, in the language of `voice`; without it the server recognizes phones.
+        `look_ahead_ms` (100-2000): how long the server holds the audio back for its phonemes
+        before it plays (default: 300 with a transcript, 220 without); shorter is heard sooner.
         Returns the SpeakAccepted, or with `wait` the FINISHED event once the last sample has been
         heard (raising UtteranceEnded, ProtocolError or ServerError as speak() does). A piece the
         server cannot hold yet (ERROR_QUEUE_FULL) is sent again `retry_interval` s later."""
@@ -261,7 +263,7 @@ class Connection:
         audio_format = pb.AudioFormat(sample_rate=rate, channels=channels,
                                       encoding=pb.AudioFormat.F32LE if encoding == "f32le" else pb.AudioFormat.S16LE)
         options = dict(transcript=transcript, ssml=ssml, voice=voice, interrupt=interrupt,
-                       start_at_server_ns=start_at_server_ns)
+                       start_at_server_ns=start_at_server_ns, look_ahead_ms=look_ahead_ms)
         request = pb.Request(open_audio=pb.OpenAudio(format=audio_format,
                                                      **{k: v for k, v in options.items() if v is not None}))
         accepted = self.ask(request, timeout).audio

@@ -194,9 +194,12 @@ int main(int argc, char** argv) {
     if (capture) {
       live::LiveInputOptions l;
       l.settings = live_settings;
-      // Live audio has no transcript: its lips are recognized, or follow the loudness.
-      l.look_ahead = recognizer_knows_language(options.input.voice) ? options.service.audio.input.look_ahead_recognition
-                                                                    : options.service.audio.input.look_ahead_loudness;
+      // Live audio has no transcript: its lips are recognized, or follow the loudness, with the
+      // live look-ahead when the settings give one.
+      const AudioInputSettings& input = options.service.audio.input;
+      l.look_ahead = live_settings.look_ahead.count() > 0            ? live_settings.look_ahead
+                     : recognizer_knows_language(options.input.voice) ? input.look_ahead_recognition
+                                                                      : input.look_ahead_loudness;
       l.voice = options.input.voice;
       l.token = options.service.token;
       l.sink_latency_s = sink_latency_s(*sink, options.audio);

@@ -143,6 +143,8 @@ void LiveInput::carry(SegmentStep& step) {
       open.mutable_format()->set_channels(static_cast<std::uint32_t>(capture_.channels()));
       open.mutable_format()->set_encoding(v1::AudioFormat::S16LE);
       open.set_voice(options_.voice);
+      if (options_.settings.look_ahead.count() > 0)
+        open.set_look_ahead_ms(static_cast<std::uint32_t>(options_.settings.look_ahead.count()));
       open.set_pcm(pcm_bytes(step.samples));
       // The pre-roll's first sample reached this reader as many frames before the newest one
       // as lie between them (the newest arrived within a drain period of now).

@@ -33,6 +33,13 @@ AudioInputSettings parse(const char* text) {
   s.look_ahead_transcript = ms(look_ahead, "transcript", 0, 5000);
   s.look_ahead_recognition = ms(look_ahead, "recognition", 0, 5000);
   s.look_ahead_loudness = ms(look_ahead, "loudness", 0, 5000);
+  const nlohmann::json& requested = j.at("requested_look_ahead_ms");
+  s.requested_look_ahead_min = ms(requested, "min", 10, 5000);
+  s.requested_look_ahead_max = ms(requested, "max", 10, 60000);
+  const nlohmann::json& lead = j.at("finder_lead_ms");
+  s.finder_lead_transcript = ms(lead, "transcript", 0, 5000);
+  s.finder_lead_recognition = ms(lead, "recognition", 0, 5000);
+  s.min_finder_hold = ms(j, "min_finder_hold_ms", 1, 1000);
   s.low_water = ms(j, "low_water_ms", 5, 1000);
   s.forced_step = ms(j, "forced_step_ms", 5, 1000);
   s.take_wait = ms(j, "take_wait_ms", 1, 100);
@@ -44,6 +51,7 @@ AudioInputSettings parse(const char* text) {
                                 number(l, "min_run_ms", 0, 1000)};
   const nlohmann::json& v = j.at("live");
   LiveInputSettings& live = s.live;
+  live.look_ahead = ms(v, "look_ahead_ms", 0, 5000);
   live.frame = ms(v, "frame_ms", 1, 100);
   live.onset_db = number(v, "onset_db", -120, 0);
   live.release_db = number(v, "release_db", -120, 0);
@@ -58,6 +66,11 @@ AudioInputSettings parse(const char* text) {
   // The voice that opened an utterance must be in it, and what keeps it open must be no louder
   // than what opens it; the reader must come round well before the buffer between it and the
   // callback fills.
+  if (s.requested_look_ahead_min > s.requested_look_ahead_max)
+    throw std::runtime_error("data/speech/audio-input.json: requested_look_ahead_ms.min is above its max");
+  if (live.look_ahead.count() != 0 &&
+      (live.look_ahead < s.requested_look_ahead_min || live.look_ahead > s.requested_look_ahead_max))
+    throw std::runtime_error("data/speech/audio-input.json: live.look_ahead_ms is outside requested_look_ahead_ms");
   if (live.pre_roll < live.onset)
     throw std::runtime_error("data/speech/audio-input.json: live.pre_roll_ms must be at least live.onset_ms");
   if (live.release_db > live.onset_db)
@@ -73,6 +86,14 @@ const AudioInputSettings& shipped_audio_input_settings() {
   // Parsed once, on first use; never changed after (a constant, not shared mutable state).
   static const AudioInputSettings shipped = parse(kShippedText);
   return shipped;
+}
+
+std::optional<std::string> look_ahead_problem(const AudioInputSettings& settings, std::uint64_t asked_ms) {
+  const auto low = static_cast<std::uint64_t>(settings.requested_look_ahead_min.count());
+  const auto high = static_cast<std::uint64_t>(settings.requested_look_ahead_max.count());
+  if (asked_ms >= low && asked_ms <= high) return std::nullopt;
+  return "look_ahead_ms is " + std::to_string(asked_ms) + "; it must be " + std::to_string(low) + " to " +
+         std::to_string(high);
 }
 
 }  // namespace avspeech

@@ -2,6 +2,9 @@
 // How the server plays audio from elsewhere and finds its phonemes: data/speech/audio-input.json,
 // compiled in (its note gives each value's reason).
 #include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
 
 namespace avspeech {
 
@@ -16,6 +19,7 @@ struct LoudnessSettings {
 // Live capture (avspeechd --input-device, server/live/): how the captured sound is cut into
 // utterances by its level, and how it is carried to the speech service.
 struct LiveInputSettings {
+  std::chrono::milliseconds look_ahead{0};     // asked for by live utterances; 0: the default
   std::chrono::milliseconds frame{0};          // the level is measured over frames this long
   double onset_db = 0;                         // a frame at least this loud (dBFS) is voice
   double release_db = 0;                       // inside an utterance, a frame below this is silence
@@ -35,6 +39,14 @@ struct AudioInputSettings {
   std::chrono::milliseconds look_ahead_transcript{0};
   std::chrono::milliseconds look_ahead_recognition{0};
   std::chrono::milliseconds look_ahead_loudness{0};
+  // A client may ask for another look-ahead within these (OpenAudio.look_ahead_ms).
+  std::chrono::milliseconds requested_look_ahead_min{0};
+  std::chrono::milliseconds requested_look_ahead_max{0};
+  // With another look-ahead, a finder's hold is that look-ahead less its lead (its own lag
+  // and the margin), at least min_finder_hold.
+  std::chrono::milliseconds finder_lead_transcript{0};
+  std::chrono::milliseconds finder_lead_recognition{0};
+  std::chrono::milliseconds min_finder_hold{0};
   std::chrono::milliseconds low_water{0};
   std::chrono::milliseconds forced_step{0};
   std::chrono::milliseconds take_wait{0};
@@ -45,5 +57,9 @@ struct AudioInputSettings {
 };
 
 const AudioInputSettings& shipped_audio_input_settings();
+
+// Why a look-ahead a client asked for (OpenAudio.look_ahead_ms, --look-ahead) cannot be had,
+// or nothing when it is within the settings' range.
+std::optional<std::string> look_ahead_problem(const AudioInputSettings& settings, std::uint64_t asked_ms);
 
 }  // namespace avspeech

@@ -41,6 +41,12 @@ struct AudioUtterance::Finder {
 
 AudioUtterance::AudioUtterance(AudioUtteranceOptions options) : options_(std::move(options)) {}
 
+SampleIndex AudioUtterance::finder_hold(std::chrono::milliseconds lead, int rate) const {
+  if (!options_.look_ahead) return 0;
+  const auto hold = std::max(options_.settings.min_finder_hold, *options_.look_ahead - lead);
+  return ms_to_samples(static_cast<double>(hold.count()), rate);
+}
+
 AudioUtterance::Finder AudioUtterance::make_finder(EngineThreadTools& tools) const {
   Finder f;
   const int rate = tools.sample_rate;
@@ -49,7 +55,9 @@ AudioUtterance::Finder AudioUtterance::make_finder(EngineThreadTools& tools) con
     f.language = reference.language;
     f.text = options_.transcript->text;
     f.ssml = options_.transcript->ssml;
-    auto aligner = std::make_unique<TranscriptAligner>(std::move(reference), TranscriptAligner::Options{});
+    TranscriptAligner::Options o;
+    o.hold = finder_hold(options_.settings.finder_lead_transcript, rate);
+    auto aligner = std::make_unique<TranscriptAligner>(std::move(reference), o);
     f.aligner = aligner.get();
     f.finder = std::move(aligner);
     f.source = LipSource::transcript;
@@ -58,6 +66,7 @@ AudioUtterance::Finder AudioUtterance::make_finder(EngineThreadTools& tools) con
   if (options_.recognizer_language) {
     PhoneRecognizer::Options o;
     o.sample_rate = rate;
+    o.hold = finder_hold(options_.settings.finder_lead_recognition, rate);
     o.phone_table = find_data_file("visemes/arpabet-ipa.json");
     f.finder = std::make_unique<PhoneRecognizer>(o);
     f.source = LipSource::recognition;
@@ -92,7 +101,8 @@ SynthesisOutcome AudioUtterance::run(EngineThreadTools& tools, UtteranceId id, U
   if (prosody) prosody->restart();
   PcmDecoder decoder(stream.format(), rate);
 
-  const std::chrono::milliseconds wait = found.source == LipSource::transcript    ? settings.look_ahead_transcript
+  const std::chrono::milliseconds wait = options_.look_ahead                       ? *options_.look_ahead
+                                         : found.source == LipSource::transcript    ? settings.look_ahead_transcript
                                          : found.source == LipSource::recognition ? settings.look_ahead_recognition
                                                                                   : settings.look_ahead_loudness;
   const SampleIndex look_ahead = options_.paced_by_playback ? ms_to_samples(static_cast<double>(wait.count()), rate) : 0;

@@ -32,6 +32,9 @@ struct AudioUtteranceOptions {
   // (its language is the audio's); none: recognition.
   std::optional<SpeechRequest> transcript;
   AudioInputSettings settings = shipped_audio_input_settings();
+  // The look-ahead asked for (OpenAudio.look_ahead_ms, within the settings' requested range);
+  // none: the settings' by lip source. Offline it still sets the finder's hold.
+  std::optional<std::chrono::milliseconds> look_ahead;
   // false for offline analysis (nothing plays, so nothing is ever due): the finder is never
   // overtaken and the audio is not held back.
   bool paced_by_playback = true;
@@ -50,6 +53,9 @@ class AudioUtterance final : public EngineTask {
  private:
   struct Finder;
   Finder make_finder(EngineThreadTools& tools) const;
+  // The finder's hold for the look-ahead asked for, at `rate`; 0 (the finder's own default)
+  // when none was asked for.
+  SampleIndex finder_hold(std::chrono::milliseconds lead, int rate) const;
 
   AudioUtteranceOptions options_;
 };

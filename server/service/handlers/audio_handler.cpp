@@ -55,6 +55,9 @@ void AudioHandler::open(ServiceClient& client, const v1::OpenAudio& request, Rep
   const PcmFormat format = format_of(request.format());
   if (auto problem = pcm_format_problem(format)) return reply.error(v1::ERROR_INVALID_ARGUMENT, *problem);
   if (!piece_fits(request.pcm(), reply)) return;
+  if (request.has_look_ahead_ms())
+    if (auto problem = look_ahead_problem(options_.input, request.look_ahead_ms()))
+      return reply.error(v1::ERROR_INVALID_ARGUMENT, *problem);
 
   SpeechRequest settings;
   settings.voice = request.voice().empty() ? default_voice_ : request.voice();
@@ -72,6 +75,7 @@ void AudioHandler::open(ServiceClient& client, const v1::OpenAudio& request, Rep
   task.stream = audio;
   if (!settings.text.empty()) task.transcript = settings;
   task.settings = options_.input;
+  if (request.has_look_ahead_ms()) task.look_ahead = std::chrono::milliseconds(request.look_ahead_ms());
   task.recognizer_language = recognizer_knows_language(settings.voice);
   const auto start = request.has_start_at_server_ns() ? std::optional(request.start_at_server_ns()) : std::nullopt;
   const bool has_text = !settings.text.empty();
