@@ -16,7 +16,6 @@ Prints one line per figure and, with --json FILE, writes them there.
 import argparse
 import json
 import os
-import shlex
 import shutil
 import socket
 import statistics
@@ -31,6 +30,8 @@ BLOCK = 64          # frames per read: 2.9 ms
 THRESHOLD = 500     # |sample| that counts as sound (eSpeak NG's speech peaks near 20000)
 TEXT = "Hello from the desktop."
 SOURCE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(SOURCE_DIR, "bench", "sync"))
+from live_source import start_private_pulseaudio  # noqa: E402
 
 
 def now_ns():
@@ -44,16 +45,8 @@ def free_port():
 
 
 def start_pulseaudio():
-    out = subprocess.run(["bash", os.path.join(SOURCE_DIR, "tests/scripts/start-pulseaudio.sh"), "--print-env"],
-                         capture_output=True, text=True, check=True).stdout
-    env = {}
-    for line in out.splitlines():
-        if line.startswith("export "):
-            name, _, value = line[len("export "):].partition("=")
-            env[name] = shlex.split(value)[0] if value else ""
-    os.environ.update(env)
-    sink = os.environ.get("AVSPEECH_PULSE_SINK", "avspeech_null")
-    return sink
+    os.environ.update(start_private_pulseaudio())
+    return os.environ.get("AVSPEECH_PULSE_SINK", "avspeech_null")
 
 
 class Recorder:

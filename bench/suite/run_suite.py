@@ -28,6 +28,7 @@ import plots  # noqa: E402
 import report  # noqa: E402
 import fleet_run  # noqa: E402
 import life_step  # noqa: E402
+import live_source  # noqa: E402
 import soak_step  # noqa: E402
 import stream_step  # noqa: E402
 import sync_analysis  # noqa: E402
@@ -47,6 +48,9 @@ SYNC_DISPLAYS = [
     # (a session of its own: beside the other browsers, three chromiums on two cores slowed
     # each other's frames)
     ("browser-photo-1920x1080", "browser-photo-1080", 1.0, "photo"),
+    # A live voice captured from a PulseAudio source (avspeechd --input-device), not speech
+    ("live-loopback", "loopback", 1.0, "live"),
+    ("live-browser-640x480", "browser", 1.0, "live"),
 ]
 SYNC_TITLES = {
     "loopback": "loopback",
@@ -56,7 +60,12 @@ SYNC_TITLES = {
     "browser-640x480": "headless chromium, 640×480 (performance.now() to 5 µs, cross-origin isolated)",
     "browser-1920x1080": "headless chromium, 1920×1080",
     "browser-photo-1920x1080": "headless chromium, 1920×1080, the photo face (?face=photo)",
+    "live-loopback": "loopback, a live voice captured from a PulseAudio source (--input-device)",
+    "live-browser-640x480": "headless chromium, 640×480, the same live voice",
 }
+# The live session's voice: festival's (a synthesizer that is not the server's), captured live.
+LIVE_TEXT = ("Good morning, and welcome. The doctor will see you in a few minutes. "
+             "Please take a seat by the window, and help yourself to a cup of tea.")
 
 
 def log(text):
@@ -82,15 +91,27 @@ def step_sync(args, binaries, out):
     if not face_built:
         log("sync: no browser displays: %s/web/avspeech_face.wasm was not built" % args.build_dir)
     figures = {"displays": {}, "sessions": {}, "time_namespaces": namespaces, "browser_face_built": face_built}
-    for session_name, drift in (("main", 0.0), ("drift", 150.0), ("photo", 0.0)):
+    for session_name, drift in (("main", 0.0), ("drift", 150.0), ("photo", 0.0), ("live", 0.0)):
         wanted = [(n, k) for n, k, _, s in SYNC_DISPLAYS
                   if s == session_name and (k != "namespace" or namespaces) and (not k.startswith("browser") or face_built)]
         if not wanted:  # (the photo session without the WebAssembly face)
             continue
+        if session_name == "live" and args.smoke:  # (CI's smoke run: festival and PulseAudio cost 15 s more)
+            continue
         directory = os.path.join(out, "sync", session_name)
         log("sync: session '%s' (%s)" % (session_name, ", ".join(n for n, _ in wanted)))
-        figures["sessions"][session_name] = sync_run.run_session(binaries, directory, wanted, text, drift_ppm=drift,
-                                                                 settle_s=2.0 if args.smoke else 3.0, log=log)
+        # (the voice beside the session's directory, which the session empties first)
+        live = live_source.LiveSource(directory + "-voice", SMOKE_TEXT if args.smoke else LIVE_TEXT) \
+            if session_name == "live" else None
+        try:
+            extra = dict(speaker=live.speaker(tail_s=2.5), server_args=["--input-device", "pulse"],
+                         server_env=live.server_env()) if live else {}
+            figures["sessions"][session_name] = sync_run.run_session(
+                binaries, directory, wanted, text, drift_ppm=drift, settle_s=2.0 if args.smoke else 3.0, log=log,
+                **extra)
+        finally:
+            if live:
+                live.close()
         truth = sync_analysis.Truth(os.path.join(directory, "truth.jsonl"))
         timelines = sync_analysis.Timelines(os.path.join(directory, "timelines.jsonl"))
         for entry in figures["sessions"][session_name]["displays"]:

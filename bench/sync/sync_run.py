@@ -88,17 +88,19 @@ def say_with_cli(binaries, address, text):
 
 
 def run_session(binaries, directory, displays, text, drift_ppm=0.0, latency_ms=50, seed=1, settle_s=3.0,
-                log=print, speaker=say_with_cli):
+                log=print, speaker=say_with_cli, server_args=(), server_env=None):
     """displays: list of (name, kind) with kind in "loopback", "namespace", "proxy".
-    speaker(binaries, address, text) speaks the text and returns once it has been heard."""
+    speaker(binaries, address, text) speaks the text and returns once it has been heard.
+    server_args and server_env: more of avspeechd's options, and its environment (a live
+    input: live_source.py)."""
     os.makedirs(directory, exist_ok=True)
     processes = []
     logs = open(os.path.join(directory, "processes.log"), "w")
 
-    def start(command, name):
+    def start(command, name, env=None):
         logs.write("$ %s\n" % " ".join(command))
         logs.flush()
-        p = subprocess.Popen(command, stdout=logs, stderr=logs)
+        p = subprocess.Popen(command, stdout=logs, stderr=logs, env=env)
         processes.append((name, p))
         return p
 
@@ -110,7 +112,7 @@ def run_session(binaries, directory, displays, text, drift_ppm=0.0, latency_ms=5
                     "--web-listen", "127.0.0.1:0",
                     "--virtual-latency-ms", str(latency_ms), "--virtual-drift-ppm", str(drift_ppm),
                     "--truth-log", os.path.join(directory, "truth.jsonl"), "--data-dir", binaries.data_dir,
-                    "--log-level", "warning"], "server")
+                    "--log-level", "warning"] + list(server_args), "server", server_env)
     try:
         port = int(wait_for_file(port_file, server))
         address = "127.0.0.1:%d" % port
