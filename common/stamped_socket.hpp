@@ -45,7 +45,8 @@ class StampedSocket {
   auto async_read_some(const MutableBufferSequence& buffers, ReadHandler&& handler) {
     return boost::asio::async_initiate<ReadHandler, void(boost::system::error_code, std::size_t)>(
         [this](auto completion, const MutableBufferSequence& into) {
-          wait_and_read(first_buffer(into), std::move(completion));
+          // (this-> spelled out: clang 14 takes the capture for unused in a generic lambda)
+          this->wait_and_read(first_buffer(into), std::move(completion));
         },
         handler, buffers);
   }

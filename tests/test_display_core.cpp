@@ -212,7 +212,7 @@ TEST_CASE("the display's link follows the server's speech, and comes back after 
   const std::string address = "127.0.0.1:" + std::to_string(port);
   auto server = std::make_unique<test::ServerProcess>(std::vector<std::string>{"--listen", address});
   Logger log("test", LogLevel::warning);
-  const ServerLink::Options options{address, "", "test display", 100ms, 400ms};
+  const ServerLink::Options options{address, "", "test display", {100ms, 400ms}};
   SpeechState state(face(), display_engine_config(options, "coarticulation"));
   ServerLink link(options, state, log);
   const auto connected = [&] {

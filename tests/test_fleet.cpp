@@ -182,7 +182,8 @@ TEST_CASE("a kiosk comes online, obeys its own, its group's and the fleet's topi
 
 TEST_CASE("a redelivered command runs once; late, bad, retained and empty commands get an error event and nothing else") {
   HallKiosk hall;
-  auto& [broker, kiosk, fleet, topic] = hall;
+  Observer& fleet = hall.fleet;  // (not a structured binding: clang 14 cannot capture one)
+  const std::string& topic = hall.topic;
 
   SECTION("the same id twice: one utterance") {
     fleet.command(topic, speak_command("twice", "Only once."));
@@ -397,7 +398,9 @@ TEST_CASE("a stream through the fleet topic: opened, fed and closed by three com
 
 TEST_CASE("times at the ends of a Timestamp's range: no overflow, each refused or run as its time says") {
   HallKiosk hall;
-  auto& [broker, kiosk, fleet, topic] = hall;
+  ServerProcess& kiosk = hall.kiosk;
+  Observer& fleet = hall.fleet;
+  const std::string& topic = hall.topic;
   // Publishes a command whose `field` is `when` and returns the first event naming it.
   int sent = 0;
   const auto answer_with = [&](const std::string& field, const std::string& when, const std::string& request) {
@@ -443,7 +446,9 @@ TEST_CASE("times at the ends of a Timestamp's range: no overflow, each refused o
 
 TEST_CASE("command ids are bounded: a huge id is refused, and huge ids do not pile up in the kiosk's memory") {
   HallKiosk hall;
-  auto& [broker, kiosk, fleet, topic] = hall;
+  ServerProcess& kiosk = hall.kiosk;
+  Observer& fleet = hall.fleet;
+  const std::string& topic = hall.topic;
   // Sends `count` getStatus commands with distinct 1 MiB ids, then a marker; returns once
   // the marker is answered (commands are handled in order).
   int batch = 0;
