@@ -537,6 +537,22 @@ TEST_CASE("pieces of any size give the same events, and 16000 and 22050 Hz the s
   CHECK(rates >= 0.90);
 }
 
+TEST_CASE("a decoder lent from the pool, given back and lent again, decodes as a new one does") {
+  const KalRuns& kal = kal_runs();
+  Feed pooled;
+  pooled.options.decoders = std::make_shared<DecoderPool>();
+  PhoneRecognizer::prepare(pooled.options);  // made in the background, as for a live capture
+  const Run first = recognize(kal.at_16k, pooled);
+  // Another voice in between: what the decoder adapted to must not carry over.
+  const auto& other = festival_speech(kTestText).back().festival;
+  const Run between = recognize(first_seconds(other.samples, other.format.sample_rate, kKalSeconds),
+                                [&] { Feed f = pooled; f.rate = other.format.sample_rate; return f; }());
+  const Run again = recognize(kal.at_16k, pooled);
+  CHECK(!between.events.empty());
+  CHECK(same_events(first, kal.plain_16k));
+  CHECK(same_events(again, kal.plain_16k));
+}
+
 TEST_CASE("skip_to: nothing before the point, and the phone sounding there starts at it") {
   const KalRuns& kal = kal_runs();
   const Run& reference = kal.plain_22k;

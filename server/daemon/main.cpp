@@ -105,6 +105,9 @@ int main(int argc, char** argv) {
     if (options.service.life_seed == 0)
       options.service.life_seed = (std::uint64_t{std::random_device{}()} << 32) | std::random_device{}();
     options.service.streams.rules = StreamRules::load(find_data_file("speech/streaming.json", options.data_dir));
+    // A live voice is recognized from its first utterance on: its decoder is made at start-up.
+    options.service.audio.prepare_recognizer =
+        !options.input.device.empty() && recognizer_knows_language(options.input.voice);
     // Destroyed in the reverse order: the engine's thread posts its news to the io_context and
     // writes into the sink until the engine has joined it, so both are declared before it.
     // (With the io_context declared after the engine, an utterance that finished synthesizing

@@ -27,6 +27,8 @@ struct AudioOptions {
   std::size_t max_piece_bytes = 1 << 20;  // per OpenAudio, AppendAudio or CloseAudio
   std::size_t max_per_client = 2;         // open audio streams on one connection
   std::chrono::milliseconds idle_timeout{10'000};  // an open audio stream without a piece this long ends
+  // Make a phone recognizer's decoder at start-up (a live capture will need one at once).
+  bool prepare_recognizer = false;
 };
 
 struct ServiceOptions {

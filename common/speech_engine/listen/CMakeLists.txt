@@ -20,6 +20,7 @@ add_library(avspeech_listen STATIC
   audio_input_settings.cpp
   audio_stream.cpp
   audio_utterance.cpp
+  decoder_pool.cpp
   loudness_finder.cpp
   mfcc_features.cpp
   online_dtw.cpp

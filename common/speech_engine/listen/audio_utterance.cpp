@@ -68,6 +68,7 @@ AudioUtterance::Finder AudioUtterance::make_finder(EngineThreadTools& tools) con
     o.sample_rate = rate;
     o.hold = finder_hold(options_.settings.finder_lead_recognition, rate);
     o.phone_table = find_data_file("visemes/arpabet-ipa.json");
+    o.decoders = options_.decoders;
     f.finder = std::make_unique<PhoneRecognizer>(o);
     f.source = LipSource::recognition;
     return f;

@@ -14,6 +14,7 @@
 
 #include "common/speech_engine/listen/audio_input_settings.hpp"
 #include "common/speech_engine/listen/audio_stream.hpp"
+#include "common/speech_engine/listen/decoder_pool.hpp"
 #include "common/speech_engine/synthesis/speech_engine.hpp"
 
 namespace avspeech {
@@ -41,6 +42,8 @@ struct AudioUtteranceOptions {
   // Phone recognition knows US English only: other languages without a transcript get the
   // loudness alone.
   bool recognizer_language = true;
+  // Where phone recognition borrows its decoder (none: it makes its own, 60-130 ms).
+  std::shared_ptr<DecoderPool> decoders;
 };
 
 class AudioUtterance final : public EngineTask {

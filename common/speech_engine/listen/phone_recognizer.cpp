@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -127,11 +128,55 @@ int frames_of_ms(double ms, int frame_rate) { return std::max(1, static_cast<int
 
 }  // namespace
 
+// The decoder a recognizer's tunables and model call for: how to make it, and the key a pool
+// keeps such decoders under (everything it is made from).
+struct DecoderRecipe {
+  std::vector<std::string> arguments;
+  PocketsphinxDecoder::PhoneLoop loop;
+
+  DecoderRecipe(const std::filesystem::path& model_dir, const Tunables& t)
+      : arguments(decoder_arguments(model_dir, t)), loop{model_dir / "en-us-phone.lm.bin", t.phone_bonus} {}
+  std::string key() const {
+    std::ostringstream out;
+    for (const auto& a : arguments) out << a << '\n';
+    out << loop.language_model.string() << '\n';
+    for (const auto& [phone, bonus] : loop.log10_bonus) out << phone << '=' << bonus << '\n';
+    return out.str();
+  }
+  DecoderPool::Make make() const {
+    return [arguments = arguments, loop = loop] { return std::make_unique<PocketsphinxDecoder>(arguments, loop); };
+  }
+};
+
+// The decoder of one recognizer: borrowed from a pool and given back when the recognizer goes.
+class LentDecoder {
+ public:
+  LentDecoder(std::shared_ptr<DecoderPool> pool, const DecoderRecipe& recipe)
+      : pool_(std::move(pool)), key_(pool_ ? recipe.key() : std::string()),
+        decoder_(pool_ ? pool_->borrow(key_, recipe.make()) : recipe.make()()) {}
+  ~LentDecoder() {
+    if (!pool_) return;
+    try {
+      decoder_->end();
+      pool_->give_back(key_, std::move(decoder_));
+    } catch (const std::exception&) {
+      // (a decoder that cannot end its utterance is not given back: it is freed)
+    }
+  }
+  LentDecoder(const LentDecoder&) = delete;
+  LentDecoder& operator=(const LentDecoder&) = delete;
+  PocketsphinxDecoder& operator*() const { return *decoder_; }
+
+ private:
+  std::shared_ptr<DecoderPool> pool_;
+  std::string key_;
+  std::unique_ptr<PocketsphinxDecoder> decoder_;
+};
+
 struct PhoneRecognizer::State {
   State(const Options& options, Tunables tunables_in, PhoneTable table_in, const std::filesystem::path& model_dir)
       : rate(options.sample_rate), tunables(std::move(tunables_in)), table(std::move(table_in)),
-        decoder(decoder_arguments(model_dir, tunables),
-                PocketsphinxDecoder::PhoneLoop{model_dir / "en-us-phone.lm.bin", tunables.phone_bonus}),
+        lent(options.decoders, DecoderRecipe(model_dir, tunables)), decoder(*lent),
         converter(options.sample_rate, decoder.sample_rate()),
         samples_per_frame(decoder.sample_rate() / decoder.frame_rate()),
         hold_frames(options.hold > 0 ? std::max<std::int64_t>(1, (options.hold * decoder.frame_rate() + rate - 1) / rate)
@@ -165,7 +210,8 @@ struct PhoneRecognizer::State {
   const int rate;
   const Tunables tunables;
   PhoneTable table;
-  PocketsphinxDecoder decoder;
+  LentDecoder lent;
+  PocketsphinxDecoder& decoder;
   RateConverter converter;
   const int samples_per_frame;
   const std::int64_t hold_frames;
@@ -345,15 +391,28 @@ void PhoneRecognizer::State::trim() {
   }
 }
 
+namespace {
+std::filesystem::path model_dir_of(const PhoneRecognizer::Options& o) {
+  return o.model_dir.empty() ? std::filesystem::path(kDefaultModelDir) : o.model_dir;
+}
+Tunables tunables_of(const PhoneRecognizer::Options& o) {
+  return load_tunables(o.tunables.empty() ? find_data_file("speech/phone-recognition.json") : o.tunables);
+}
+}  // namespace
+
 PhoneRecognizer::PhoneRecognizer(Options options) {
   if (options.sample_rate <= 0) throw std::invalid_argument("PhoneRecognizer: no sample rate");
-  const auto model_dir = options.model_dir.empty() ? std::filesystem::path(kDefaultModelDir) : options.model_dir;
   const auto table_file = options.phone_table.empty() ? find_data_file("visemes/arpabet-ipa.json") : options.phone_table;
-  const auto tunables_file = options.tunables.empty() ? find_data_file("speech/phone-recognition.json") : options.tunables;
-  state_ = std::make_unique<State>(options, load_tunables(tunables_file), PhoneTable::load(table_file), model_dir);
+  state_ = std::make_unique<State>(options, tunables_of(options), PhoneTable::load(table_file), model_dir_of(options));
 }
 
 PhoneRecognizer::~PhoneRecognizer() = default;
+
+void PhoneRecognizer::prepare(const Options& options) {
+  if (!options.decoders) return;
+  const DecoderRecipe recipe(model_dir_of(options), tunables_of(options));
+  options.decoders->prepare(recipe.key(), recipe.make());
+}
 
 void PhoneRecognizer::add(std::span<const std::int16_t> audio) {
   if (state_->end >= 0 || audio.empty()) return;

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <memory>
 
+#include "common/speech_engine/listen/decoder_pool.hpp"
+
 #include "common/speech_engine/listen/phoneme_finder.hpp"
 
 namespace avspeech {
@@ -20,8 +22,12 @@ class PhoneRecognizer final : public PhonemeFinder {
     std::filesystem::path model_dir;   // empty: /usr/share/pocketsphinx/model/en-us
     std::filesystem::path phone_table; // empty: data/visemes/arpabet-ipa.json
     std::filesystem::path tunables;    // empty: data/speech/phone-recognition.json
+    // Where its decoder is borrowed from and given back to (none: made for this one alone).
+    std::shared_ptr<DecoderPool> decoders;
   };
   explicit PhoneRecognizer(Options options);  // throws std::runtime_error when the model is missing
+  // Has `options.decoders` make a decoder for recognizers like this one now, in the background.
+  static void prepare(const Options& options);
   ~PhoneRecognizer() override;
 
   void add(std::span<const std::int16_t> audio) override;

@@ -1,19 +1,25 @@
 #include "common/speech_engine/listen/pocketsphinx_decoder.hpp"
 
 #include <pocketsphinx.h>
+#include <sphinxbase/cmn.h>
 #include <sphinxbase/err.h>
+#include <sphinxbase/feat.h>
 #include <sphinxbase/ngram_model.h>
 
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 namespace avspeech {
+
+static_assert(std::is_same_v<mfcc_t, float>, "sphinxbase built with fixed-point features");
 
 void PocketsphinxDecoder::ConfigDeleter::operator()(cmd_ln_s* config) const { cmd_ln_free_r(config); }
 void PocketsphinxDecoder::DecoderDeleter::operator()(ps_decoder_s* decoder) const { ps_free(decoder); }
@@ -111,6 +117,21 @@ PocketsphinxDecoder::PocketsphinxDecoder(std::vector<std::string> arguments, std
   frame_rate_ = static_cast<int>(cmd_ln_int_r(config_.get(), "-frate"));
   if (sample_rate_ <= 0 || frame_rate_ <= 0 || sample_rate_ % frame_rate_ != 0)
     throw std::runtime_error("pocketsphinx: a sample rate that is not a whole number of frames");
+  if (const cmn_t* cmn = ps_get_feat(decoder_.get())->cmn_struct; cmn && cmn->cmn_mean && cmn->sum) {
+    const auto n = static_cast<std::size_t>(cmn->veclen);
+    initial_normalization_ = {std::vector<float>(cmn->cmn_mean, cmn->cmn_mean + n),
+                              std::vector<float>(cmn->sum, cmn->sum + n), cmn->nframe};
+  }
+}
+
+void PocketsphinxDecoder::reset_adaptation() {
+  if (in_utterance_) throw std::logic_error("PocketsphinxDecoder::reset_adaptation inside an utterance");
+  cmn_t* cmn = ps_get_feat(decoder_.get())->cmn_struct;
+  const Normalization& n = initial_normalization_;
+  if (!cmn || n.mean.size() != static_cast<std::size_t>(cmn->veclen)) return;
+  std::copy(n.mean.begin(), n.mean.end(), cmn->cmn_mean);
+  std::copy(n.sum.begin(), n.sum.end(), cmn->sum);
+  cmn->nframe = n.frames;
 }
 
 PocketsphinxDecoder::~PocketsphinxDecoder() {

@@ -56,6 +56,10 @@ class PocketsphinxDecoder {
   // Ends the utterance: the last frames are decoded and the best path is final.
   void end();
   bool in_utterance() const { return in_utterance_; }
+  // Between utterances: forgets what the decoder has adapted to, the cepstral mean it learned
+  // from the audio so far, so that the next utterance is decoded as a new decoder would decode
+  // it (DecoderPool reuses decoders).
+  void reset_adaptation();
 
   // How many frames of the utterance the search has seen (a few fewer than the audio holds:
   // the features' deltas need the frames after).
@@ -72,6 +76,13 @@ class PocketsphinxDecoder {
 
   std::unique_ptr<cmd_ln_s, ConfigDeleter> config_;
   std::unique_ptr<ps_decoder_s, DecoderDeleter> decoder_;
+  // The live cepstral mean normalization as a new decoder starts it: its mean and running sum
+  // and how many frames the sum holds (cmn_t's fields; cmn_live_set alone sets another count).
+  struct Normalization {
+    std::vector<float> mean, sum;
+    int frames = 0;
+  };
+  Normalization initial_normalization_;
   int sample_rate_ = 0;
   int frame_rate_ = 0;
   bool in_utterance_ = false;

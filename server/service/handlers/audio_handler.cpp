@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "common/speech_engine/listen/audio_utterance.hpp"
+#include "common/speech_engine/listen/phone_recognizer.hpp"
 
 namespace avspeech {
 namespace {
@@ -29,7 +30,12 @@ AudioHandler::AudioHandler(boost::asio::io_context& io, SpeechQueue& queue, Logg
                                         std::to_string(s.received_bytes) + " bytes), then it ends"
                                   : "no audio for " + std::to_string(options_.idle_timeout.count()) +
                                         " ms; closed, what arrived plays"));
-                }}) {}
+                }}) {
+  if (!options_.prepare_recognizer) return;
+  PhoneRecognizer::Options recognizer;
+  recognizer.decoders = decoders_;
+  PhoneRecognizer::prepare(recognizer);
+}
 
 void AudioHandler::stop() { streams_.close_all(); }
 
@@ -77,6 +83,7 @@ void AudioHandler::open(ServiceClient& client, const v1::OpenAudio& request, Rep
   task.settings = options_.input;
   if (request.has_look_ahead_ms()) task.look_ahead = std::chrono::milliseconds(request.look_ahead_ms());
   task.recognizer_language = recognizer_knows_language(settings.voice);
+  task.decoders = decoders_;
   const auto start = request.has_start_at_server_ns() ? std::optional(request.start_at_server_ns()) : std::nullopt;
   const bool has_text = !settings.text.empty();
   auto accepted = queue_.enqueue(

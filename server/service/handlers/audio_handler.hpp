@@ -14,6 +14,7 @@
 
 #include "common/log.hpp"
 #include "common/speech_engine/listen/audio_stream.hpp"
+#include "common/speech_engine/listen/decoder_pool.hpp"
 #include "server/service/handlers/owned_streams.hpp"
 #include "server/service/request_handler.hpp"
 #include "server/service/service_options.hpp"
@@ -45,6 +46,8 @@ class AudioHandler final : public RequestHandler {
   const AudioOptions options_;
   const std::string default_voice_;
   const std::size_t max_text_bytes_;
+  // Phone recognition's decoders, made once and lent to each utterance in turn.
+  const std::shared_ptr<DecoderPool> decoders_ = std::make_shared<DecoderPool>();
   OwnedStreams<AudioStream> streams_;
 };
 
