@@ -104,9 +104,13 @@ def _sync_section(sync, out):
              "28–117 ms stall before every frame. Error = the audio position a display used for a frame − the "
              "position at the DAC at the instant the frame is seen (truth: the virtual DAC's own record, "
              "`avspeechd --truth-log`). Every frame follows a stall. " + " ".join(
-                 "Session '%s': %d characters spoken in %.1f s%s." % (
-                     name, session["text_characters"], session["speech_seconds"],
-                     ", the sink's clock drifting %+g ppm" % session["drift_ppm"] if session["drift_ppm"] else "")
+                 "Session '%s': %s in %.1f s%s%s." % (
+                     name, "a live voice (festival's, played into a PulseAudio source that avspeechd captures with "
+                     "`--input-device`)" if name == "live" else "%d characters spoken" % session["text_characters"],
+                     session["speech_seconds"],
+                     ", the sink's clock drifting %+g ppm" % session["drift_ppm"] if session["drift_ppm"] else "",
+                     ", avspeechd using %.1f %% of a core meanwhile" % (100 * session["server_cpu_share"])
+                     if "server_cpu_share" in session else "")
                  for name, session in sync["sessions"].items()), "",
              "| display | frames | \\|error\\| p50 | p99 | max | mean (signed) | frames over 1 ms | over the target | "
              "viseme = true viseme |",

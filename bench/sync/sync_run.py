@@ -87,6 +87,13 @@ def say_with_cli(binaries, address, text):
         raise RuntimeError("avspeech say failed (%d): %s" % (say.returncode, say.stdout[-2000:]))
 
 
+def process_cpu_s(pid):
+    """User + system CPU seconds of a running process, all its threads (/proc/PID/stat)."""
+    with open("/proc/%d/stat" % pid) as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def run_session(binaries, directory, displays, text, drift_ppm=0.0, latency_ms=50, seed=1, settle_s=3.0,
                 log=print, speaker=say_with_cli, server_args=(), server_env=None):
     """displays: list of (name, kind) with kind in "loopback", "namespace", "proxy".
@@ -154,9 +161,11 @@ def run_session(binaries, directory, displays, text, drift_ppm=0.0, latency_ms=5
         time.sleep(settle_s)  # connections made, clock estimates settled
         log("  speaking %d characters to %d display(s)%s" %
             (len(text), len(displays), " with the sink drifting %+g ppm" % drift_ppm if drift_ppm else ""))
-        started = time.monotonic()
+        started, cpu_before = time.monotonic(), process_cpu_s(server.pid)
         speaker(binaries, address, text)
         session["speech_seconds"] = time.monotonic() - started
+        # avspeechd's CPU while it spoke (or, with a live input, listened and played), in cores
+        session["server_cpu_share"] = (process_cpu_s(server.pid) - cpu_before) / session["speech_seconds"]
         time.sleep(1.0)  # the last frames after the end
         for name, p in processes:
             if p is not server and p is not recorder:
