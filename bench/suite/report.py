@@ -106,7 +106,8 @@ def _sync_section(sync, out):
              "`avspeechd --truth-log`). Every frame follows a stall. " + " ".join(
                  "Session '%s': %s in %.1f s%s%s." % (
                      name, "a live voice (festival's, played into a PulseAudio source that avspeechd captures with "
-                     "`--input-device`)" if name == "live" else "%d characters spoken" % session["text_characters"],
+                     "`--input-device`)" if name == "live" else "the same voice sent as a WAV file with its transcript "
+                     "(`avspeech say --audio`)" if name == "file" else "%d characters spoken" % session["text_characters"],
                      session["speech_seconds"],
                      ", the sink's clock drifting %+g ppm" % session["drift_ppm"] if session["drift_ppm"] else "",
                      ", avspeechd using %.1f %% of a core meanwhile" % (100 * session["server_cpu_share"])

@@ -51,6 +51,9 @@ SYNC_DISPLAYS = [
     # A live voice captured from a PulseAudio source (avspeechd --input-device), not speech
     ("live-loopback", "loopback", 1.0, "live"),
     ("live-browser-640x480", "browser", 1.0, "live"),
+    # The same voice sent as a WAV file with its transcript (avspeech say --audio)
+    ("file-loopback", "loopback", 1.0, "file"),
+    ("file-browser-640x480", "browser", 1.0, "file"),
 ]
 SYNC_TITLES = {
     "loopback": "loopback",
@@ -62,8 +65,10 @@ SYNC_TITLES = {
     "browser-photo-1920x1080": "headless chromium, 1920×1080, the photo face (?face=photo)",
     "live-loopback": "loopback, a live voice captured from a PulseAudio source (--input-device)",
     "live-browser-640x480": "headless chromium, 640×480, the same live voice",
+    "file-loopback": "loopback, the same voice as a WAV file with its transcript (say --audio)",
+    "file-browser-640x480": "headless chromium, 640×480, the same WAV file",
 }
-# The live session's voice: festival's (a synthesizer that is not the server's), captured live.
+# The voice of the live and file sessions: festival's (a synthesizer that is not the server's).
 LIVE_TEXT = ("Good morning, and welcome. The doctor will see you in a few minutes. "
              "Please take a seat by the window, and help yourself to a cup of tea.")
 
@@ -91,21 +96,25 @@ def step_sync(args, binaries, out):
     if not face_built:
         log("sync: no browser displays: %s/web/avspeech_face.wasm was not built" % args.build_dir)
     figures = {"displays": {}, "sessions": {}, "time_namespaces": namespaces, "browser_face_built": face_built}
-    for session_name, drift in (("main", 0.0), ("drift", 150.0), ("photo", 0.0), ("live", 0.0)):
+    for session_name, drift in (("main", 0.0), ("drift", 150.0), ("photo", 0.0), ("live", 0.0), ("file", 0.0)):
         wanted = [(n, k) for n, k, _, s in SYNC_DISPLAYS
                   if s == session_name and (k != "namespace" or namespaces) and (not k.startswith("browser") or face_built)]
         if not wanted:  # (the photo session without the WebAssembly face)
             continue
-        if session_name == "live" and args.smoke:  # (CI's smoke run: festival and PulseAudio cost 15 s more)
+        if session_name in ("live", "file") and args.smoke:  # (CI's smoke run: festival and PulseAudio, 30 s more)
             continue
         directory = os.path.join(out, "sync", session_name)
         log("sync: session '%s' (%s)" % (session_name, ", ".join(n for n, _ in wanted)))
-        # (the voice beside the session's directory, which the session empties first)
-        live = live_source.LiveSource(directory + "-voice", SMOKE_TEXT if args.smoke else LIVE_TEXT) \
-            if session_name == "live" else None
-        try:
+        # (festival's voice beside the session's directory, which the session empties first)
+        live, extra = None, {}
+        if session_name == "live":
+            live = live_source.LiveSource(directory + "-voice", LIVE_TEXT)
             extra = dict(speaker=live.speaker(tail_s=2.5), server_args=["--input-device", "pulse"],
-                         server_env=live.server_env()) if live else {}
+                         server_env=live.server_env())
+        elif session_name == "file":
+            extra = dict(speaker=live_source.file_speaker(live_source.festival_wav(directory + "-voice", LIVE_TEXT),
+                                                          LIVE_TEXT))
+        try:
             figures["sessions"][session_name] = sync_run.run_session(
                 binaries, directory, wanted, text, drift_ppm=drift, settle_s=2.0 if args.smoke else 3.0, log=log,
                 **extra)

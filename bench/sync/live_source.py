@@ -1,7 +1,9 @@
-"""A live voice for a sync session: festival's speech played into a PulseAudio null sink whose
-monitor avspeechd captures (--input-device pulse), as a microphone would be. The displays
-follow the live utterances the server makes of it, and the session measures them as it
-measures speech (sync_analysis.py): the same truth record, the same error per frame.
+"""Audio from elsewhere for a sync session, festival's speech (a synthesizer that is not the
+server's): played into a PulseAudio null sink whose monitor avspeechd captures
+(--input-device pulse), as a microphone would be (LiveSource), or sent as a WAV file with its
+transcript (file_speaker). The displays follow the utterances the server makes of it, and the
+session measures them as it measures speech (sync_analysis.py): the same truth record, the
+same error per frame.
 
 The PulseAudio server is the tests' private one (tests/scripts/start-pulseaudio.sh), so a
 desktop's sound server is never touched."""
@@ -25,6 +27,28 @@ def start_private_pulseaudio():
     return env
 
 
+def festival_wav(directory, text, voice="kal"):
+    """festival's speech of `text` (tests/scripts/festival_say.sh): the WAV file's path."""
+    os.makedirs(directory, exist_ok=True)
+    text_file = os.path.join(directory, "voice-text.txt")
+    with open(text_file, "w") as f:
+        f.write(text + "\n")
+    prefix = os.path.join(directory, "voice")
+    subprocess.run(["bash", os.path.join(SOURCE, "tests", "scripts", "festival_say.sh"), text_file, voice, prefix],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return prefix + ".wav"
+
+
+def file_speaker(wav, transcript):
+    """A session's speaker: `avspeech say --audio WAV TRANSCRIPT`, which waits until it is heard."""
+    def speak(binaries, address, text):
+        say = subprocess.run([binaries.cli, "say", "--audio", wav, transcript, "--server", address],
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        if say.returncode != 0:
+            raise RuntimeError("avspeech say --audio failed (%d): %s" % (say.returncode, say.stdout[-2000:]))
+    return speak
+
+
 class LiveSource:
     """A null sink of its own to play the voice into; avspeechd captures its monitor."""
 
@@ -34,14 +58,7 @@ class LiveSource:
         loaded = subprocess.run(["pactl", "load-module", "module-null-sink", "sink_name=" + self.sink],
                                 env=self.env, capture_output=True, text=True, check=True)
         self.module = loaded.stdout.strip()
-        os.makedirs(directory, exist_ok=True)
-        text_file = os.path.join(directory, "live-text.txt")
-        with open(text_file, "w") as f:
-            f.write(text + "\n")
-        prefix = os.path.join(directory, "live-voice")
-        subprocess.run(["bash", os.path.join(SOURCE, "tests", "scripts", "festival_say.sh"), text_file, voice, prefix],
-                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        self.wav = prefix + ".wav"
+        self.wav = festival_wav(directory, text, voice)
 
     def server_env(self):
         """avspeechd's environment: the private server, its default source this sink's monitor."""
