@@ -51,13 +51,15 @@ AudioUtterance::Finder AudioUtterance::make_finder(EngineThreadTools& tools) con
   Finder f;
   const int rate = tools.sample_rate;
   if (options_.transcript) {
-    ReferenceRendition reference = render_reference(tools.library, tools.mapping, *options_.transcript);
+    TranscriptAligner::Options aligner_options =
+        TranscriptAligner::Options::load(find_data_file("speech/transcript-alignment.json"), rate);
+    ReferenceRendition reference = render_reference(tools.library, tools.mapping, *options_.transcript,
+                                                    aligner_options.tunables.alternate_variant);
     f.language = reference.language;
     f.text = options_.transcript->text;
     f.ssml = options_.transcript->ssml;
-    TranscriptAligner::Options o;
-    o.hold = finder_hold(options_.settings.finder_lead_transcript, rate);
-    auto aligner = std::make_unique<TranscriptAligner>(std::move(reference), o);
+    if (const SampleIndex hold = finder_hold(options_.settings.finder_lead_transcript, rate)) aligner_options.hold = hold;
+    auto aligner = std::make_unique<TranscriptAligner>(std::move(reference), std::move(aligner_options));
     f.aligner = aligner.get();
     f.finder = std::move(aligner);
     f.source = LipSource::transcript;

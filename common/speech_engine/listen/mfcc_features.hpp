@@ -8,6 +8,7 @@
 // zeros, whose log energies would otherwise sink to aubio's epsilon and make its silence as
 // unlike a recording's quiet room as it is unlike speech; and relative to the loudest, the
 // floor hides the same detail of a quiet recording as of a loud one.
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -44,6 +45,10 @@ class MfccFeatures {
   std::span<const float> cepstra(std::size_t frame) const;
   // Frame k's level: dB of full scale, of the windowed samples' mean square (floored).
   float level_db(std::size_t frame) const { return levels_[frame - first_kept_]; }
+  // Takes the loudest frame so far to be at least `db` (dB of full scale), before it is heard:
+  // the spectrum's floor then hides as much of a recording's leading noise as it will once its
+  // speech is heard, rather than showing the noise's every detail until then.
+  void assume_loudest(double db) { loudest_db_ = std::max(loudest_db_, db); }
   // Drops the frames before `frame` (a stream's memory stays bounded).
   void forget_before(std::size_t frame);
   std::size_t first_kept() const { return first_kept_; }

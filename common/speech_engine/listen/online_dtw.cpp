@@ -15,9 +15,11 @@ constexpr float kUnreached = std::numeric_limits<float>::infinity();
 
 
 OnlineDtw::OnlineDtw(std::vector<float> reference, std::vector<bool> reference_pause, std::size_t dimension,
-                     Options options)
-    : reference_(std::move(reference)), reference_pause_(std::move(reference_pause)), dimension_(dimension),
-      options_(options) {
+                     Options options, std::vector<float> alternate)
+    : reference_(std::move(reference)), alternate_(std::move(alternate)), reference_pause_(std::move(reference_pause)),
+      dimension_(dimension), options_(options) {
+  if (!alternate_.empty() && alternate_.size() != reference_.size())
+    throw std::invalid_argument("OnlineDtw: the alternate reference must have the reference's rows");
   if (dimension_ == 0 || reference_.size() % dimension_ != 0 || reference_.empty())
     throw std::invalid_argument("OnlineDtw: the reference must be whole frames, at least one");
   if (options_.hold < 0 || options_.reach < 1 || options_.max_rows_per_column < 1)
@@ -28,7 +30,8 @@ OnlineDtw::OnlineDtw(std::vector<float> reference, std::vector<bool> reference_p
 }
 
 float OnlineDtw::distance(int row, std::span<const float> features) const {
-  const float* r = reference_.data() + static_cast<std::size_t>(row) * dimension_;
+  const std::vector<float>& reference = compare_ == Compare::alternate && !alternate_.empty() ? alternate_ : reference_;
+  const float* r = reference.data() + static_cast<std::size_t>(row) * dimension_;
   float sum = 0;
   for (std::size_t k = 0; k < dimension_; ++k) {
     const float diff = r[k] - features[k];
@@ -170,6 +173,25 @@ void OnlineDtw::fix_column(int column, int row, int from, float d) {
       return;
     }
     if (from < fixed) ++disagreements_;
+    // The fixed path moves on at most max_rows_per_column rows of speech a column (pause rows
+    // pass freely), as any path does: where the traced path has jumped further ahead (another
+    // stretch of the reference, far on, matched the newest frames better), it catches up at
+    // that pace instead of passing over every row between at once, and stops as soon as the
+    // traced path comes back. (Passing over them at once put whole words 10 ms apart: with
+    // eSpeak NG's en-us+f3 as the reference for kal's male voice, tuning p90 94 -> 71 ms.)
+    int capped = fixed;
+    for (int speech = 0; capped < row; ++capped) {
+      const bool pause = reference_pause_[static_cast<std::size_t>(capped + 1)];
+      if (!pause && speech == options_.max_rows_per_column) break;
+      if (!pause) ++speech;
+    }
+    if (capped < row) {
+      // (A disagreement too: the traced path left the fixed one faster than any path may.)
+      if (from >= fixed) ++disagreements_;
+      for (int r = fixed + 1; r <= capped; ++r) fixed_.push_back({r, column, 0.0f, true});
+      last_ = fixed_.back();
+      return;
+    }
     // From the fixed row on (the traced path came from `from`; if that is behind the fixed
     // row, the rows between are passed over all the same).
     for (int r = fixed + 1; r < row; ++r) fixed_.push_back({r, column, 0.0f, true});

@@ -8,8 +8,8 @@
 // solved each window afresh from the last fixed cell could not: once 300 ms off, the right
 // rows were out of the window's reach, and the path never came back. Fixed cells never move:
 // where the path traced back lies before the rows already fixed, the fixed path holds its row
-// until the traced path passes it again; where it has jumped ahead, the fixed path passes over
-// the rows between within one column.
+// until the traced path passes it again; where it has jumped ahead, the fixed path follows at
+// most max_rows_per_column rows of speech a column (pause rows freely), as any path may.
 //
 // Rows: a band from `reach` rows before the lower of the previous column's cheapest row and
 // the last fixed row to `reach` rows past the higher, so that the cost per column stays
@@ -54,10 +54,17 @@ class OnlineDtw {
 
   // `reference`: rows x dimension features; distances are Euclidean. `reference_pause`: per
   // row, whether it is (or may be) a pause.
-  OnlineDtw(std::vector<float> reference, std::vector<bool> reference_pause, std::size_t dimension, Options options);
+  // `alternate`: empty, or a second reference of the same rows (the same text in another
+  // voice), which compare_with() may choose for the columns to come.
+  OnlineDtw(std::vector<float> reference, std::vector<bool> reference_pause, std::size_t dimension, Options options,
+            std::vector<float> alternate = {});
 
   // The next column's features (dimension of them), and whether it is silence.
   void add(std::span<const float> column, bool silent);
+  // Which reference the columns from now on are compared with (the alternate only if given):
+  // the path's costs so far stay as they are.
+  enum class Compare { reference, alternate };
+  void compare_with(Compare c) { compare_ = c; }
   // Fixes the rest of the path, ending at the reference's last row if it is within reach (no
   // more columns come).
   void finish();
@@ -81,8 +88,9 @@ class OnlineDtw {
   // order, do not), and how many such columns there were.
   double speech_contrast() const { return nearest_sum_ > 0 ? speech_distance_sum_ / nearest_sum_ : 0.0; }
   std::uint64_t speech_columns() const { return speech_columns_; }
-  // Columns where the path traced back disagreed with what was fixed before (behind it, or
-  // leaving it from behind): other words make the cheapest path wander.
+  // Columns where the path traced back disagreed with what was fixed before (behind it,
+  // leaving it from behind, or ahead of it by more than max_rows_per_column rows of speech):
+  // other words make the cheapest path wander.
   std::uint64_t disagreements() const { return disagreements_; }
 
   // The number of cell costs computed so far (for the CPU figures).
@@ -107,6 +115,8 @@ class OnlineDtw {
   void count_column(const Column& column, float distance);
 
   std::vector<float> reference_;
+  std::vector<float> alternate_;
+  Compare compare_ = Compare::reference;
   std::vector<bool> reference_pause_;
   std::size_t dimension_;
   Options options_;

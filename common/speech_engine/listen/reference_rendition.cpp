@@ -76,16 +76,28 @@ void pauses_where_silence_starts(std::vector<EngineEvent>& events, const HeldAud
 
 }  // namespace reference_rendition
 
-ReferenceRendition render_reference(EspeakLibrary& library, const VisemeMapping& mapping, const SpeechRequest& request) {
-  const VoiceInfo& voice = library.configure(request);
-  const std::string language = voice.languages.empty() ? "" : voice.languages.front();
-  const int rate = library.sample_rate();
-  PhonemeAligner aligner = phoneme_aligner_for(mapping, language, rate);
-  const SpectralEnvelope envelope(rate, static_cast<std::size_t>(ms_to_samples(mapping.boundaries().rise_window_ms, rate)));
-  reference_rendition::Collector collector(aligner, envelope);
-  library.synthesize(request.text, request.ssml, collector);
-  ReferenceRendition r = collector.finish(rate, language);
-  reference_rendition::pauses_where_silence_starts(r.events, collector.audio(), mapping.boundaries(), rate);
+ReferenceRendition render_reference(EspeakLibrary& library, const VisemeMapping& mapping, const SpeechRequest& request,
+                                    const std::string& alternate_variant) {
+  const auto render = [&](const std::string& variant) {
+    const VoiceInfo& voice = library.configure(request, variant);
+    const std::string language = voice.languages.empty() ? "" : voice.languages.front();
+    const int rate = library.sample_rate();
+    PhonemeAligner aligner = phoneme_aligner_for(mapping, language, rate);
+    const SpectralEnvelope envelope(rate,
+                                    static_cast<std::size_t>(ms_to_samples(mapping.boundaries().rise_window_ms, rate)));
+    reference_rendition::Collector collector(aligner, envelope);
+    library.synthesize(request.text, request.ssml, collector);
+    ReferenceRendition r = collector.finish(rate, language);
+    reference_rendition::pauses_where_silence_starts(r.events, collector.audio(), mapping.boundaries(), rate);
+    return r;
+  };
+  ReferenceRendition r = render({});
+  if (!alternate_variant.empty()) {
+    ReferenceRendition alternate = render(alternate_variant);
+    r.alternate_audio = std::move(alternate.audio);
+    r.alternate_events = std::move(alternate.events);
+    library.configure(request);  // the voice as it was asked for, for whoever comes next
+  }
   return r;
 }
 

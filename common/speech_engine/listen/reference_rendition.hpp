@@ -16,10 +16,17 @@ struct ReferenceRendition {
   std::vector<std::int16_t> audio;
   std::vector<EngineEvent> events;  // phonemes, words, sentences, marks; positions in `audio`
   std::string language;             // the voice's first language ("en-us"), for the mapping
+  // The same text in the same voice with an eSpeak NG variant laid over it (a woman's
+  // formants and pitch), when asked for: the warp compares each incoming frame with both
+  // renditions. Its events (the same phonemes) say which of its samples match which of `audio`.
+  std::vector<std::int16_t> alternate_audio;
+  std::vector<EngineEvent> alternate_events;
 };
 
-// Synthesizes request.text (plain text or SSML) on the calling thread, which must own `library`.
-// Throws std::invalid_argument for an unknown voice.
-ReferenceRendition render_reference(EspeakLibrary& library, const VisemeMapping& mapping, const SpeechRequest& request);
+// Synthesizes request.text (plain text or SSML) on the calling thread, which must own `library`;
+// again with `alternate_variant` (an eSpeak NG variant, e.g. "f1") unless it is empty.
+// Throws std::invalid_argument for an unknown voice or variant.
+ReferenceRendition render_reference(EspeakLibrary& library, const VisemeMapping& mapping, const SpeechRequest& request,
+                                    const std::string& alternate_variant = {});
 
 }  // namespace avspeech

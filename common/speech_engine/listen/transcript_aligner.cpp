@@ -16,6 +16,7 @@
 #include "common/json_fields.hpp"
 #include "common/speech_engine/listen/mfcc_features.hpp"
 #include "common/speech_engine/listen/online_dtw.hpp"
+#include "common/speech_engine/synthesis/aubio_objects.hpp"
 
 namespace avspeech {
 // (A named namespace: the listen library is built in unity batches, where anonymous
@@ -29,7 +30,7 @@ struct NumberKey {
   double Tunables::*member;  // none: hold_ms, which is Options::hold
   double low, high;
 };
-constexpr std::array<NumberKey, 35> kNumberKeys{{
+constexpr std::array<NumberKey, 37> kNumberKeys{{
     {"hold_ms", nullptr, 0, 5000},
     {"window_ms", &Tunables::window_ms, 5, 100},
     {"hop_ms", &Tunables::hop_ms, 1, 50},
@@ -65,6 +66,8 @@ constexpr std::array<NumberKey, 35> kNumberKeys{{
     {"mismatch_contrast", &Tunables::mismatch_contrast, 1, 10},
     {"mismatch_disagreement", &Tunables::mismatch_disagreement, 0, 1},
     {"mismatch_min_ms", &Tunables::mismatch_min_ms, 0, 60000},
+    {"alternate_above_hz", &Tunables::alternate_above_hz, 0, 1000},
+    {"alternate_voiced_ms", &Tunables::alternate_voiced_ms, 10, 10000},
 }};
 struct CountKey {
   const char* name;
@@ -315,6 +318,62 @@ class IncomingAudio {
   SampleIndex base_ = 0;
 };
 
+// The incoming voice's pitch over its first voiced frames, which says whether the second
+// rendition (a woman's) is the nearer one: aubio's YIN (yinfast) on the 40 ms centred on each
+// 10 ms block (two periods of a low man's voice), as the prosody track measures eSpeak NG's.
+class PitchVote {
+ public:
+  PitchVote(int sample_rate, double voiced_ms)
+      : hop_(std::max(1, sample_rate / 100)),
+        window_(std::max(2, sample_rate / 25 / 2 * 2)),
+        wanted_(static_cast<std::size_t>(std::max(1.0, voiced_ms / 10.0))),
+        pitch_(new_aubio_pitch("yinfast", static_cast<uint_t>(window_), static_cast<uint_t>(window_),
+                               static_cast<uint_t>(sample_rate))),
+        out_(new_fvec(1)),
+        in_(new_fvec(static_cast<uint_t>(window_))) {
+    if (!pitch_ || !out_ || !in_) throw std::runtime_error("aubio cannot make a yinfast pitch detector");
+    aubio_pitch_set_unit(pitch_.get(), "Hz");
+    aubio_pitch_set_silence(pitch_.get(), -50.0f);
+  }
+  // The next samples; `end` is the sample after them.
+  void add(std::span<const std::int16_t> samples, SampleIndex end) {
+    SampleIndex at = end - static_cast<SampleIndex>(samples.size());
+    for (const std::int16_t s : samples) {
+      if (decided()) return;
+      recent_.push_back(static_cast<float>(s) / 32768.0f);
+      ++at;
+      const auto window = static_cast<std::size_t>(window_);
+      if (at % hop_ != 0 || recent_.size() < window) continue;
+      std::copy(recent_.end() - static_cast<std::ptrdiff_t>(window), recent_.end(), in_->data);
+      if (recent_.size() > 4 * window)
+        recent_.erase(recent_.begin(), recent_.end() - static_cast<std::ptrdiff_t>(window));
+      aubio_pitch_do(pitch_.get(), in_.get(), out_.get());
+      const double f0 = out_->data[0], confidence = aubio_pitch_get_confidence(pitch_.get());
+      // Voiced: confident, and within the range of speaking voices.
+      if (confidence >= 0.7 && f0 >= 60 && f0 <= 500) voiced_.push_back(f0);
+      if (voiced_.size() >= wanted_) {
+        const auto middle = voiced_.begin() + static_cast<std::ptrdiff_t>(voiced_.size() / 2);
+        std::nth_element(voiced_.begin(), middle, voiced_.end());
+        median_ = voiced_[voiced_.size() / 2];
+        decided_at_ = at;
+      }
+    }
+  }
+  bool decided() const { return decided_at_ >= 0; }
+  SampleIndex decided_at() const { return decided_at_; }
+  double median_hz() const { return median_; }
+
+ private:
+  int hop_, window_;
+  std::size_t wanted_;
+  aubio::Pitch pitch_;
+  aubio::Vector out_, in_;
+  std::vector<float> recent_;
+  std::vector<double> voiced_;
+  double median_ = 0;
+  SampleIndex decided_at_ = -1;
+};
+
 }  // namespace transcript_alignment
 
 TranscriptAligner::Options TranscriptAligner::Options::load(const std::filesystem::path& file, int sample_rate) {
@@ -333,6 +392,11 @@ TranscriptAligner::Options TranscriptAligner::Options::load(const std::filesyste
   for (const auto& item : json.items()) {
     const std::string& key = item.key();
     if (key == "note" || key == "why") continue;
+    if (key == "alternate_variant") {
+      options.tunables.alternate_variant = fields.text(item.value(), key);
+      given.insert(key);
+      continue;
+    }
     const auto& counts = transcript_alignment::kCountKeys;
     const auto& numbers = transcript_alignment::kNumberKeys;
     const auto named = [&](const auto& k) { return key == k.name; };
@@ -351,6 +415,7 @@ TranscriptAligner::Options TranscriptAligner::Options::load(const std::filesyste
     if (!given.count(k.name)) fields.bad(k.name, "missing");
   for (const transcript_alignment::CountKey& k : transcript_alignment::kCountKeys)
     if (!given.count(k.name)) fields.bad(k.name, "missing");
+  if (!given.count("alternate_variant")) fields.bad("alternate_variant", "missing");
   const TranscriptAlignmentTunables& t = options.tunables;
   if (t.coefficients > t.filters) fields.bad("coefficients", "more than filters");
   if (t.low_hz >= t.high_hz) fields.bad("high_hz", "must be above low_hz");
@@ -397,7 +462,9 @@ struct TranscriptAligner::State {
     warp.max_rows_per_column = t.max_rows_per_column;
     warp.hold_cost = static_cast<float>(t.hold_cost);
     warp.skip_cost = static_cast<float>(t.skip_cost);
-    dtw.emplace(std::move(features), std::move(pause_rows), maker.dimension(), warp);
+    has_alternate = !alternate.empty();
+    dtw.emplace(std::move(features), std::move(pause_rows), maker.dimension(), warp, std::move(alternate));
+    if (has_alternate) pitch_vote.emplace(rate, t.alternate_voiced_ms);
     first_column.assign(row_time.size(), -1);
     last_column.assign(row_time.size(), -1);
     incoming_normal = reference_normal;
@@ -405,6 +472,10 @@ struct TranscriptAligner::State {
     // The incoming loudness is unknown: until its speech is heard, its loudest is taken as the
     // reference's less loudest_prior_below_db (a quiet recording is not heard as all silence).
     incoming_loudest = reference_loudest - static_cast<float>(t.loudest_prior_below_db);
+    // The spectrum's floor too: else a recording's leading noise, with nothing louder heard yet,
+    // showed in every detail under a floor 40 dB below itself, unlike the reference's flat
+    // floor in its pause rows, and the first words' rows matched it better than the pause.
+    incoming.assume_loudest(incoming_loudest);
   }
 
   bool is_silent(float level, float loudest) const { return level < loudest - t.silence_db; }
@@ -493,6 +564,7 @@ struct TranscriptAligner::State {
       maker.make(mfcc, k, reference_normal, loudest, features);
     }
     insert_optional_rows(std::numeric_limits<SampleIndex>::max());
+    alternate_rows(silence, pause_rows.size());
 
     std::size_t optional_index = 0;
     for (std::size_t i = 0; i < reference.events.size(); ++i) {
@@ -515,6 +587,66 @@ struct TranscriptAligner::State {
     return features;
   }
 
+  // The second rendition's features, one per reference row: each row's time mapped onto it
+  // piecewise linearly between the two renditions' phoneme starts (the same phonemes), its
+  // cepstra less its own speech mean and scaled to the first rendition's spread, so that both
+  // are compared with the incoming frames normalised alike. None if the phonemes differ.
+  void alternate_rows(const std::vector<float>& silence, std::size_t rows) {
+    if (reference.alternate_audio.empty()) return;
+    std::vector<std::pair<double, double>> anchors{{0.0, 0.0}};
+    {
+      std::vector<const EngineEvent*> a, b;
+      for (const EngineEvent& e : reference.events)
+        if (e.type == EngineEvent::Type::phoneme) a.push_back(&e);
+      for (const EngineEvent& e : reference.alternate_events)
+        if (e.type == EngineEvent::Type::phoneme) b.push_back(&e);
+      if (a.size() != b.size()) return;
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        if (a[i]->name != b[i]->name) return;
+        const auto x = static_cast<double>(a[i]->sample), y = static_cast<double>(b[i]->sample);
+        if (x > anchors.back().first && y > anchors.back().second) anchors.emplace_back(x, y);
+      }
+      const auto x = static_cast<double>(reference.audio.size());
+      const auto y = static_cast<double>(reference.alternate_audio.size());
+      if (x > anchors.back().first && y > anchors.back().second) anchors.emplace_back(x, y);
+    }
+    MfccFeatures mfcc(settings);
+    mfcc.add(reference.alternate_audio);
+    mfcc.add(std::vector<std::int16_t>(static_cast<std::size_t>(settings.window), 0));
+    const auto n = static_cast<std::size_t>(t.coefficients);
+    float loudest = -std::numeric_limits<float>::infinity();
+    for (std::size_t k = 0; k < mfcc.frames(); ++k) loudest = std::max(loudest, mfcc.level_db(k));
+    transcript_alignment::CepstralStatistics statistics(n, 0);
+    for (std::size_t k = 0; k < mfcc.frames(); ++k)
+      if (mfcc.level_db(k) >= loudest - t.speech_level_db) statistics.add(mfcc.cepstra(k));
+    transcript_alignment::Normalisation normal;
+    normal.mean = statistics.mean();
+    normal.scale.assign(n, 1.0);
+    if (t.variance_normalisation > 0) {
+      const std::vector<double> variance = statistics.variance();
+      for (std::size_t c = 0; c < n; ++c)
+        if (variance[c] > 1e-9) normal.scale[c] = std::sqrt(reference_variance[c] / variance[c]);
+    }
+    const std::set<int> optional(optional_rows.begin(), optional_rows.end());
+    alternate.reserve(rows * maker.dimension());
+    for (std::size_t row = 0; row < rows; ++row) {
+      if (optional.count(static_cast<int>(row))) {
+        alternate.insert(alternate.end(), silence.begin(), silence.end());
+        continue;
+      }
+      const double x = row_time[row];
+      const auto before = [](double v, const std::pair<double, double>& p) { return v < p.first; };
+      auto hi = std::upper_bound(anchors.begin(), anchors.end(), x, before);
+      if (hi == anchors.end()) --hi;
+      const auto lo = hi == anchors.begin() ? hi : hi - 1;
+      const double span = hi->first - lo->first;
+      const double y = span > 0 ? lo->second + (x - lo->first) / span * (hi->second - lo->second) : lo->second;
+      const double nearest = std::round(mfcc.frame_at(static_cast<SampleIndex>(y)));
+      const auto frame = static_cast<std::size_t>(std::clamp<double>(nearest, 0.0, static_cast<double>(mfcc.frames() - 1)));
+      maker.make(mfcc, frame, normal, loudest, alternate);
+    }
+  }
+
   // Feeds the incoming frames whose deltas can be computed (all of them once the audio ended).
   void feed_frames(bool ended) {
     const auto ahead = static_cast<std::size_t>(t.delta_frames);
@@ -526,6 +658,12 @@ struct TranscriptAligner::State {
         incoming_statistics->add(incoming.cepstra(fed_frames));
       incoming_statistics->normalisation(reference_normal, reference_variance, t.variance_normalisation > 0,
                                          incoming_normal);
+      if (pitch_vote && pitch_vote->decided() &&
+          static_cast<SampleIndex>(newest + 1) * settings.hop >= pitch_vote->decided_at()) {
+        // From the first frame fed after the vote (whatever pieces the audio came in).
+        if (pitch_vote->median_hz() > t.alternate_above_hz) dtw->compare_with(OnlineDtw::Compare::alternate);
+        pitch_vote.reset();
+      }
       features.clear();
       maker.make(incoming, fed_frames, incoming_normal, incoming_loudest, features);
       dtw->add(features, is_silent(incoming.level_db(fed_frames), incoming_loudest));
@@ -778,9 +916,19 @@ struct TranscriptAligner::State {
           if (released) {
             // The release: where the level rises into the burst, after the closure's start.
             const auto warped_release = static_cast<SampleIndex>(std::lround(*released));
-            const SampleIndex earliest = position + min_gap;
+            // After another stop, a stop's closure is as silent as the one before it (whose
+            // release is often too weak to see), and the level's fall is no landmark: the
+            // closure starts the reference's closure before the burst. (Stop to stop p50 +42 ->
+            // +27 ms on the tuning voice; the same rule after a pause was worse, since there
+            // the warp's release itself strays over the silence.)
+            // (Within refine_ms of the warped start, as any landmark.)
+            const bool silent_closure = sound == Sound::stop && previous_sound == Sound::stop;
+            const SampleIndex lowest = std::max(low, warped - refine);
+            const SampleIndex earliest = (silent_closure ? lowest : position) + min_gap;
             release_at = refined(std::max(warped_release, earliest), {transcript_alignment::Change::rise}, earliest,
                                  std::max(earliest, warped_release + refine));
+            if (silent_closure)
+              position = std::max(lowest, release_at - std::max(item.event.closure, min_gap));
           }
         }
       } else {
@@ -879,6 +1027,9 @@ struct TranscriptAligner::State {
   transcript_alignment::Normalisation reference_normal;
   std::vector<double> reference_variance;
   float reference_loudest = 0;
+  std::vector<float> alternate;    // the second rendition's features per row (if any), until the warp has them
+  bool has_alternate = false;
+  std::optional<transcript_alignment::PitchVote> pitch_vote;  // while the alternate's use is undecided
   std::vector<double> row_time;   // each reference row's sample in the reference
   std::vector<int> optional_rows;
   std::vector<Item> plan;
@@ -920,6 +1071,7 @@ void TranscriptAligner::add(std::span<const std::int16_t> audio) {
   s.incoming.add(audio);
   s.audio.append(audio);
   s.received += static_cast<SampleIndex>(audio.size());
+  if (s.pitch_vote) s.pitch_vote->add(audio, s.received);
   s.feed_frames(false);
   // The refinement looks back at most refine_ms and a span (and its filters' 10 ms to settle)
   // from any point still to come.

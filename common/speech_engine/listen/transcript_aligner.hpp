@@ -11,8 +11,11 @@
 // level below the loudest so far (silence against speech). The reference gets an optional
 // pause between each two words that it runs together: a speaker pauses there, eSpeak NG often
 // does not; where the incoming speaker does, a pause is handed out. The warp (online_dtw.hpp)
-// is decided `hold` behind the newest audio. A boundary warped onto the incoming audio then
-// moves, within refine_ms, to its kind of landmark on the incoming audio:
+// is decided `hold` behind the newest audio. A second rendition with a woman's voice variant,
+// row for row the same (alternate_variant), takes the first's place in the comparison once the
+// incoming voice's first voiced 100 ms have a median pitch above alternate_above_hz: a woman's
+// spectrum is far from eSpeak NG's male en-us, whatever the normalisation. A boundary warped
+// onto the incoming audio then moves, within refine_ms, to its kind of landmark on it:
 //   - into a pause, out of one: where the level falls to (rises above) the pause's floor;
 //   - into a stop or a fricative, or from a vowel into a nasal: where the level starts to fall
 //     (the closure; the end of the voicing's formants); a stop's release: where it rises;
@@ -24,6 +27,7 @@
 // Every decision depends on positions in the audio alone, never on how it was cut into
 // pieces. The tunables are in data/speech/transcript-alignment.json, each with its reason.
 #include <filesystem>
+#include <string>
 #include <memory>
 
 #include "common/speech_engine/listen/phoneme_finder.hpp"
@@ -33,6 +37,10 @@ namespace avspeech {
 
 // data/speech/transcript-alignment.json's values (its "why" entries give each one's reason).
 struct TranscriptAlignmentTunables {
+  // The reference: eSpeak NG's variant for its second rendition ("" for none).
+  std::string alternate_variant;
+  double alternate_above_hz = 0;   // the incoming median pitch above which it is compared with
+  double alternate_voiced_ms = 0;  // over this much of its first voiced audio
   // Features.
   double window_ms = 0, hop_ms = 0;
   int filters = 0, coefficients = 0;

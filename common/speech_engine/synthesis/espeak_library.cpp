@@ -148,13 +148,18 @@ EspeakLibrary::EspeakLibrary(int buffer_ms, const std::filesystem::path& data_di
 
 EspeakLibrary::~EspeakLibrary() { espeak_Terminate(); }
 
-const VoiceInfo& EspeakLibrary::configure(const SpeechRequest& request) {
+const VoiceInfo& EspeakLibrary::configure(const SpeechRequest& request, const std::string& variant) {
   const std::string wanted = request.voice.empty() ? "en-us" : request.voice;
   const VoiceInfo* voice = find_voice(voices_, wanted);
   if (!voice) throw std::invalid_argument("unknown voice \"" + wanted + "\" (list the installed voices with `avspeech voices`)");
-  if (voice != loaded_voice_) {
+  if (voice != loaded_voice_ || variant != loaded_variant_) {
     loaded_voice_ = nullptr;
-    if (espeak_SetVoiceByName(voice->identifier.c_str()) != EE_OK &&
+    if (!variant.empty()) {
+      // eSpeak NG's "voice+variant" name.
+      if (espeak_SetVoiceByName((voice->identifier + "+" + variant).c_str()) != EE_OK)
+        throw std::invalid_argument("eSpeak NG could not load voice \"" + voice->identifier + "\" with variant \"" +
+                                    variant + "\"");
+    } else if (espeak_SetVoiceByName(voice->identifier.c_str()) != EE_OK &&
         espeak_SetVoiceByName(voice->name.c_str()) != EE_OK) {
       espeak_VOICE properties{};
       properties.languages = voice->languages.empty() ? nullptr : voice->languages.front().c_str();
@@ -162,6 +167,7 @@ const VoiceInfo& EspeakLibrary::configure(const SpeechRequest& request) {
         throw std::invalid_argument("eSpeak NG could not load voice \"" + voice->identifier + "\"");
     }
     loaded_voice_ = voice;
+    loaded_variant_ = variant;
   }
   const int rate = std::clamp(request.rate_wpm, SpeechLimits::kMinRateWpm, SpeechLimits::kMaxRateWpm);
   espeak_SetParameter(espeakRATE, rate, 0);

@@ -68,7 +68,9 @@ class EspeakLibrary {
   const std::vector<VoiceInfo>& voices() const { return voices_; }
 
   // Selects the voice and the prosody. Throws std::invalid_argument for an unknown voice.
-  const VoiceInfo& configure(const SpeechRequest& request);
+  // `variant`: one of eSpeak NG's voice variants (espeak-ng-data/voices/!v, e.g. "f1", a
+  // woman's formants and pitch) laid over the voice; empty for none.
+  const VoiceInfo& configure(const SpeechRequest& request, const std::string& variant = {});
 
   // Synthesizes `text` in one library call, so audio, events and phoneme starts always come
   // from the same call. Returns false when the handler cancelled.
@@ -80,6 +82,7 @@ class EspeakLibrary {
   int sample_rate_ = 0;
   std::vector<VoiceInfo> voices_;
   const VoiceInfo* loaded_voice_ = nullptr;  // loading a voice re-reads its dictionary: only on change
+  std::string loaded_variant_;               // with this variant
 };
 
 }  // namespace avspeech
