@@ -52,9 +52,11 @@ constexpr const char* kTestText =
     "Glue the sheet to the dark blue background. A pot of tea helps to pass the evening. "
     "Smoky fires lack flame and heat. The box was thrown beside the parked truck.";
 
-// The floors: what this test measured (the report it prints: 77.7 % of frames, kal 77.1, ked 74.9,
-// slt 81.5; lips shut in 62 of 66 p, b, m) less a margin for other builds of festival and
-// PocketSphinx, and for the few bilabials (a miss is 1.5 points).
+// The floors: what this test measured (the report it prints: 76.3 % of frames, kal 76.6, ked 76.4,
+// slt 75.8; lips shut in 61 of 66 p, b, m) less a margin for other builds of festival and
+// PocketSphinx, and for the few bilabials (a miss is 1.5 points). Its truth is festival's own
+// boundaries, 10-35 ms early against the sound: placing the events at their frames' windows
+// (7.8 ms later) cost it 1-1.5 points that the sound's truth (bench/any_voice) gains.
 constexpr double kVoiceClassFloor = 0.70;
 constexpr double kClassFloor = 0.74;
 constexpr double kBilabialFloor = 0.85;
@@ -433,36 +435,70 @@ TEST_CASE("the PocketSphinx decoder refuses bad options and reads its best path 
   CHECK_THROWS_AS(PhoneRecognizer(missing), std::runtime_error);
 
   const std::string model = "/usr/share/pocketsphinx/model/en-us";
-  PocketsphinxDecoder decoder({"-hmm", model + "/en-us", "-allphone", model + "/en-us-phone.lm.bin", "-allphone_ci",
-                               "yes", "-remove_silence", "no"});
-  REQUIRE(decoder.sample_rate() == kModelRate);
-  REQUIRE(decoder.frame_rate() == 100);
+  const std::vector<std::string> arguments{"-hmm", model + "/en-us", "-allphone", model + "/en-us-phone.lm.bin",
+                                           "-allphone_ci", "yes", "-remove_silence", "no"};
+  CHECK_THROWS_AS(PocketsphinxDecoder(arguments, std::nullopt, PocketsphinxDecoder::MeanNormalization{0, 100, 0}),
+                  std::invalid_argument);
+  CHECK_THROWS_AS(PocketsphinxDecoder(arguments, std::nullopt, PocketsphinxDecoder::MeanNormalization{200, 100, 0}),
+                  std::invalid_argument);
+  // Normalizing here (the features then go to the search as features) or in PocketSphinx: the
+  // same kind of path; with the model's mean held fixed, the same phones (99 % of the frames
+  // measured: PocketSphinx's live normalization does not hold it quite fixed).
+  PocketsphinxDecoder plain(arguments);
+  PocketsphinxDecoder normalized(arguments, std::nullopt, PocketsphinxDecoder::MeanNormalization{1000, 5000, 45});
+  for (PocketsphinxDecoder* d : {&plain, &normalized}) {
+    REQUIRE(d->sample_rate() == kModelRate);
+    REQUIRE(d->frame_rate() == 100);
+    REQUIRE(d->window_samples() == 410);
+  }
   const Spoken& kal = festival_speech(kTestText).front();
   REQUIRE(kal.festival.format.sample_rate == kModelRate);
   const std::vector<std::int16_t> audio = first_seconds(kal.festival.samples, kModelRate, 3);
-  for (int round = 0; round < 2; ++round) {  // a second utterance counts its frames from 0 again
-    decoder.start();
-    decoder.process(std::span(audio).first(audio.size() / 2));
-    const int searched = decoder.frames_searched();
-    CHECK(searched > static_cast<int>(audio.size() / 2 / 160) - 10);
-    const auto middle = decoder.best_path();
-    REQUIRE(middle.size() > 10);
-    CHECK(middle.front().first_frame == 0);
-    // The backtrace starts from the last frame with a phone ending in it, a frame or two back.
-    CHECK(middle.back().last_frame >= searched - 3);
-    CHECK(middle.back().last_frame <= searched - 1);
-    for (std::size_t i = 1; i < middle.size(); ++i) CHECK(middle[i].first_frame == middle[i - 1].last_frame + 1);
-    decoder.process(std::span(audio).subspan(audio.size() / 2));
-    decoder.end();
-    const auto whole = decoder.best_path();
-    CHECK(whole.front().first_frame == 0);
-    // (The path ends with the last phone that ended: cut off mid-word, a few frames before.)
-    CHECK(whole.back().last_frame >= static_cast<int>(audio.size() / 160) - 15);
-    // The first half's phones, all but the last few, stay as the whole utterance has them.
-    std::size_t kept = 0;
-    for (std::size_t i = 0; i + 3 < middle.size(); ++i)
-      kept += std::find(whole.begin(), whole.end(), middle[i]) != whole.end();
-    CHECK(kept >= (middle.size() - 3) * 8 / 10);
+  {
+    PocketsphinxDecoder fixed(arguments, std::nullopt, PocketsphinxDecoder::MeanNormalization{1e6, 1e6, 0});
+    for (PocketsphinxDecoder* d : {&plain, &fixed}) {
+      d->start();
+      d->process(audio);
+      d->end();
+    }
+    const auto ours = fixed.best_path(), theirs = plain.best_path();
+    const auto frames_alike = [](const std::vector<PocketsphinxDecoder::Segment>& a,
+                                 const std::vector<PocketsphinxDecoder::Segment>& b) {
+      int same = 0, frames = 0;
+      for (const auto& s : a)
+        for (int f = s.first_frame; f <= s.last_frame; ++f, ++frames)
+          for (const auto& t : b)
+            if (t.first_frame <= f && f <= t.last_frame) same += t.phone == s.phone;
+      return frames ? static_cast<double>(same) / frames : 0.0;
+    };
+    CHECK(frames_alike(ours, theirs) >= 0.9);
+  }
+  for (PocketsphinxDecoder* d : {&plain, &normalized}) {
+    for (int round = 0; round < 2; ++round) {  // a second utterance counts its frames from 0 again
+      PocketsphinxDecoder& decoder = *d;  // each, as PocketSphinx normalizes and as it is normalized here
+      decoder.start();
+      decoder.process(std::span(audio).first(audio.size() / 2));
+      const int searched = decoder.frames_searched();
+      CHECK(searched > static_cast<int>(audio.size() / 2 / 160) - 10);
+      const auto middle = decoder.best_path();
+      REQUIRE(middle.size() > 10);
+      CHECK(middle.front().first_frame == 0);
+      // The backtrace starts from the last frame with a phone ending in it, a frame or two back.
+      CHECK(middle.back().last_frame >= searched - 3);
+      CHECK(middle.back().last_frame <= searched - 1);
+      for (std::size_t i = 1; i < middle.size(); ++i) CHECK(middle[i].first_frame == middle[i - 1].last_frame + 1);
+      decoder.process(std::span(audio).subspan(audio.size() / 2));
+      decoder.end();
+      const auto whole = decoder.best_path();
+      CHECK(whole.front().first_frame == 0);
+      // (The path ends with the last phone that ended: cut off mid-word, a few frames before.)
+      CHECK(whole.back().last_frame >= static_cast<int>(audio.size() / 160) - 15);
+      // The first half's phones, all but the last few, stay as the whole utterance has them.
+      std::size_t kept = 0;
+      for (std::size_t i = 0; i + 3 < middle.size(); ++i)
+        kept += std::find(whole.begin(), whole.end(), middle[i]) != whole.end();
+      CHECK(kept >= (middle.size() - 3) * 8 / 10);
+    }
   }
 }
 
@@ -637,7 +673,7 @@ TEST_CASE("long input is cut into utterances, at its pauses or without one, and 
   CHECK(cut.contract_error.empty());
   const double alike = agreement(kal.plain_16k, kModelRate, cut, kModelRate, kKalSeconds);
   std::cout << "cut every second regardless of pauses: " << percent(alike) << " of frames as in one utterance\n";
-  CHECK(alike >= 0.85);
+  CHECK(alike >= 0.9);  // 98 % measured: the utterance cut goes on with the same features
   // The forced cuts' leading silence (PocketSphinx starts each utterance in SIL) is not shown.
   const auto rests = [](const Run& r) {
     return std::count_if(r.events.begin(), r.events.end(), [](const EngineEvent& e) { return e.name.empty(); });

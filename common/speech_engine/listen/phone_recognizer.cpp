@@ -17,15 +17,18 @@
 #include "common/speech_engine/listen/pocketsphinx_decoder.hpp"
 
 // How it works. The audio, converted to the model's 16 kHz, goes to PocketSphinx's phone loop as
-// it arrives. At fixed points of the audio (every update_ms, however the pieces come, so the same
-// audio always gives the same events) the recognizer reads the decoder's best path: the allphone
-// search backtraces from its newest frame, which works mid-utterance. The frames more than the
-// hold behind the newest frame searched become final, each with the phone the path gives it
-// then, as IPA (silence where the signal has been far under its peak for longer than a stop's
-// closure), and an event marks each change. A later reading that disagrees about final frames
-// changes nothing there: it only decides the frames after them. Since each reading backtraces
-// the whole utterance, a long one is restarted at a final pause (or, failing one, anywhere),
-// fed again from the first frame not final.
+// it arrives (its features normalized by a running mean of the speech so far, see
+// PocketsphinxDecoder::MeanNormalization). At fixed points of the audio (every update_ms, however
+// the pieces come, so the same audio always gives the same events) the recognizer reads the
+// decoder's best path: the allphone search backtraces from its newest frame, which works
+// mid-utterance. The frames more than the hold behind the newest frame searched become final,
+// each with the phone the path gives it then, as IPA (silence where the signal has been far under
+// its peak for longer than a stop's closure; a bilabial already in the silence just before it,
+// where the lips shut), and an event marks each change, placed between the centres of its
+// frame's window and the one before. A later reading that disagrees about final frames changes
+// nothing there: it only decides the frames after them. Since each reading backtraces the whole
+// utterance, a long one is restarted at a final pause (or, failing one, anywhere), fed again
+// the features from the first frame not final.
 
 namespace avspeech {
 namespace {
@@ -44,6 +47,11 @@ struct Tunables {
   double restart_after_ms = 0;
   double restart_pause_ms = 0;
   double restart_max_ms = 0;
+  double mean_prior_ms = 0;       // cepstral_mean: see PocketsphinxDecoder::MeanNormalization
+  double mean_window_ms = 0;
+  double mean_speech_within = 0;
+  double lead_ms = 0;                 // how long the lips close before a bilabial after silence
+  std::vector<std::string> lead_phones;
 };
 
 double number(const nlohmann::json& object, const char* key, double low, double high, const std::string& file) {
@@ -97,6 +105,18 @@ Tunables load_tunables(const std::filesystem::path& path) {
   t.restart_after_ms = number(restart, "after_ms", 1000, 600000, file);
   t.restart_pause_ms = number(restart, "pause_ms", 30, 5000, file);
   t.restart_max_ms = number(restart, "max_ms", t.restart_after_ms, 600000, file);
+  const nlohmann::json& mean = object(j, "cepstral_mean", file);
+  t.mean_prior_ms = number(mean, "prior_ms", 10, 600000, file);
+  t.mean_window_ms = number(mean, "window_ms", t.mean_prior_ms, 600000, file);
+  t.mean_speech_within = number(mean, "speech_within", 0, 1000, file);
+  const nlohmann::json& lead = object(j, "lips_close_before", file);
+  t.lead_ms = number(lead, "ms", 0, 500, file);
+  const auto phones = lead.find("phones");
+  if (phones == lead.end() || !phones->is_array()) throw std::runtime_error(file + ": lips_close_before.phones must be a list");
+  for (const auto& phone : *phones) {
+    if (!phone.is_string()) throw std::runtime_error(file + ": lips_close_before.phones lists strings");
+    t.lead_phones.push_back(phone.get<std::string>());
+  }
   return t;
 }
 
@@ -133,18 +153,23 @@ int frames_of_ms(double ms, int frame_rate) { return std::max(1, static_cast<int
 struct DecoderRecipe {
   std::vector<std::string> arguments;
   PocketsphinxDecoder::PhoneLoop loop;
+  PocketsphinxDecoder::MeanNormalization normalization;
 
   DecoderRecipe(const std::filesystem::path& model_dir, const Tunables& t)
-      : arguments(decoder_arguments(model_dir, t)), loop{model_dir / "en-us-phone.lm.bin", t.phone_bonus} {}
+      : arguments(decoder_arguments(model_dir, t)), loop{model_dir / "en-us-phone.lm.bin", t.phone_bonus},
+        normalization{t.mean_prior_ms, t.mean_window_ms, t.mean_speech_within} {}
   std::string key() const {
     std::ostringstream out;
     for (const auto& a : arguments) out << a << '\n';
     out << loop.language_model.string() << '\n';
     for (const auto& [phone, bonus] : loop.log10_bonus) out << phone << '=' << bonus << '\n';
+    out << normalization.prior_ms << ' ' << normalization.window_ms << ' ' << normalization.speech_within << '\n';
     return out.str();
   }
   DecoderPool::Make make() const {
-    return [arguments = arguments, loop = loop] { return std::make_unique<PocketsphinxDecoder>(arguments, loop); };
+    return [arguments = arguments, loop = loop, normalization = normalization] {
+      return std::make_unique<PocketsphinxDecoder>(arguments, loop, normalization);
+    };
   }
 };
 
@@ -179,20 +204,27 @@ struct PhoneRecognizer::State {
         lent(options.decoders, DecoderRecipe(model_dir, tunables)), decoder(*lent),
         converter(options.sample_rate, decoder.sample_rate()),
         samples_per_frame(decoder.sample_rate() / decoder.frame_rate()),
+        boundary_offset(std::max(0, (decoder.window_samples() - samples_per_frame) / 2)),
         hold_frames(options.hold > 0 ? std::max<std::int64_t>(1, (options.hold * decoder.frame_rate() + rate - 1) / rate)
                                      : frames_of_ms(tunables.hold_ms, decoder.frame_rate())),
         update_frames(frames_of_ms(tunables.update_ms, decoder.frame_rate())),
         quiet_min_frames(frames_of_ms(tunables.quiet_min_ms, decoder.frame_rate())),
+        lead_frames(tunables.lead_ms > 0 ? frames_of_ms(tunables.lead_ms, decoder.frame_rate()) : 0),
         restart_after_frames(frames_of_ms(tunables.restart_after_ms, decoder.frame_rate())),
         restart_pause_frames(frames_of_ms(tunables.restart_pause_ms, decoder.frame_rate())),
         restart_max_frames(frames_of_ms(tunables.restart_max_ms, decoder.frame_rate())),
         next_read(static_cast<std::int64_t>(update_frames) * samples_per_frame), peak_db(tunables.least_peak_db) {
     for (const auto& [phone, ipa] : tunables.model_phones) table.set(phone, ipa);
+    for (const auto& phone : tunables.lead_phones)
+      if (const auto ipa = table.ipa(phone); ipa && !ipa->empty()) lead_ipa.push_back(*ipa);
     decoder.start();
   }
 
-  // Frame (10 ms at the model's rate, counted from the first sample added) -> input sample.
-  SampleIndex sample_of(std::int64_t frame) const { return frame * rate / decoder.frame_rate(); }
+  // Frame (10 ms at the model's rate, counted from the first sample added) -> the input sample
+  // where a phone starting at it starts.
+  SampleIndex sample_of(std::int64_t frame) const {
+    return (frame * samples_per_frame + boundary_offset) * rate / decoder.sample_rate();
+  }
 
   void add(std::span<const std::int16_t> audio, bool last);
   void measure(std::span<const std::int16_t> audio16);
@@ -201,6 +233,7 @@ struct PhoneRecognizer::State {
   void read_path();
   void commit(std::int64_t horizon);
   std::string label_at(std::int64_t frame, std::size_t& segment) const;
+  std::string shown_at(std::int64_t frame, std::size_t& segment) const;
   bool in_quiet_run(std::int64_t frame) const;
   bool silent_at(std::int64_t frame) const;
   void maybe_restart();
@@ -210,18 +243,23 @@ struct PhoneRecognizer::State {
   const int rate;
   const Tunables tunables;
   PhoneTable table;
+  std::vector<std::string> lead_ipa;  // lips_close_before's phones as IPA
   LentDecoder lent;
   PocketsphinxDecoder& decoder;
   RateConverter converter;
   const int samples_per_frame;
+  // Where, in model-rate samples after a frame's first sample, a phone that starts at the frame
+  // is taken to start: half-way between the centres of its window and the one before (7.8 ms
+  // for en-us). Frame f's features describe a 25.6 ms window centred 12.8 ms after f's start,
+  // so the frame's first sample is early. Bench kal (data/speech/phone-recognition.json's note):
+  // 75.9 % of frames rather than 75.1 % so (10 ms later 76.0 %, 20 ms 73.4 %); against
+  // festival's own boundaries, which are early, the test's paragraph lost 1.3 points.
+  const int boundary_offset;
   const std::int64_t hold_frames;
-  const int update_frames, quiet_min_frames, restart_after_frames, restart_pause_frames, restart_max_frames;
+  const int update_frames, quiet_min_frames, lead_frames, restart_after_frames, restart_pause_frames, restart_max_frames;
 
   std::vector<float> in_float, out_float;  // scratch for the converter
   std::vector<std::int16_t> converted;     // scratch
-  // The model-rate audio from audio_base on: what a restarted utterance is fed again.
-  std::vector<std::int16_t> audio;
-  std::int64_t audio_base = 0;
   std::int64_t audio_total = 0;  // model-rate samples so far
   std::int64_t next_read;        // where the best path is read next, in model-rate samples
 
@@ -267,7 +305,6 @@ void PhoneRecognizer::State::add(std::span<const std::int16_t> input, bool last)
     const auto piece = rest.first(std::min(to_read, rest.size()));
     rest = rest.subspan(piece.size());
     measure(piece);
-    audio.insert(audio.end(), piece.begin(), piece.end());
     audio_total += static_cast<std::int64_t>(piece.size());
     decoder.process(piece);
     if (audio_total == next_read && !last) {
@@ -316,6 +353,22 @@ std::string PhoneRecognizer::State::label_at(std::int64_t frame, std::size_t& se
   return table.ipa(s.phone).value_or("");
 }
 
+// The phone shown at a frame: the best path's, silence in a quiet run, and before a bilabial
+// that follows silence the bilabial already (lips_close_before: the lips shut before the sound
+// starts; the frames looked at are all searched, the lead being shorter than the hold).
+std::string PhoneRecognizer::State::shown_at(std::int64_t frame, std::size_t& segment) const {
+  std::string label = in_quiet_run(frame) ? std::string() : label_at(frame, segment);
+  if (!label.empty() || lead_frames == 0) return label;
+  std::size_t ahead = segment;
+  for (std::int64_t next = frame + 1; next <= frame + lead_frames; ++next) {
+    if (in_quiet_run(next)) continue;
+    const std::string coming = label_at(next, ahead);
+    if (coming.empty()) continue;
+    return std::find(lead_ipa.begin(), lead_ipa.end(), coming) != lead_ipa.end() ? coming : label;
+  }
+  return label;
+}
+
 bool PhoneRecognizer::State::in_quiet_run(std::int64_t frame) const {
   const auto is_quiet = [&](std::int64_t f) {
     return f >= quiet_base && f - quiet_base < static_cast<std::int64_t>(quiet.size()) && quiet[static_cast<std::size_t>(f - quiet_base)];
@@ -334,7 +387,7 @@ void PhoneRecognizer::State::emit(SampleIndex at, const std::string& ipa) { pend
 void PhoneRecognizer::State::commit(std::int64_t horizon) {
   std::size_t segment = 0;
   for (std::int64_t frame = committed; frame < horizon; ++frame) {
-    const std::string label = in_quiet_run(frame) ? std::string() : label_at(frame, segment);
+    const std::string label = shown_at(frame, segment);
     const SampleIndex at = sample_of(frame);
     if (event_at_skip_due) {
       // The caller filled in everything before `skip`: the phone sounding there starts at it.
@@ -362,27 +415,17 @@ void PhoneRecognizer::State::maybe_restart() {
   const std::int64_t length = committed - utterance_start;
   const bool at_pause = length >= restart_after_frames && rest_run >= restart_pause_frames && silent_at(committed);
   if (!at_pause && length < restart_max_frames) return;
-  decoder.end();
-  decoder.start();
   forced_restart = !at_pause;
   label_before_utterance = last_label.value_or("");
   utterance_start = committed;
   path.clear();
   searched_at_read = 0;
-  const std::int64_t from = committed * samples_per_frame - audio_base;
-  decoder.process(std::span<const std::int16_t>(audio).subspan(static_cast<std::size_t>(std::clamp<std::int64_t>(
-      from, 0, static_cast<std::int64_t>(audio.size())))));
+  // Fed again from the first frame not final: the same features as before.
+  decoder.restart_at(committed);
 }
 
 void PhoneRecognizer::State::trim() {
-  // Kept from the final frames on (a restart starts there); dropped in large steps so that the
-  // erasing costs little.
-  const std::int64_t keep_audio = committed * samples_per_frame;
-  if (keep_audio - audio_base > 4 * std::int64_t{decoder.sample_rate()}) {
-    const std::int64_t drop = std::min<std::int64_t>(keep_audio - audio_base, static_cast<std::int64_t>(audio.size()));
-    audio.erase(audio.begin(), audio.begin() + drop);
-    audio_base += drop;
-  }
+  decoder.keep_from(committed);  // a restart starts there
   const std::int64_t keep_frames = committed - quiet_min_frames;  // a run reaching back before the final frames
   if (keep_frames - quiet_base > 400) {
     const std::int64_t drop = std::min<std::int64_t>(keep_frames - quiet_base, static_cast<std::int64_t>(quiet.size()));

@@ -3,6 +3,7 @@
 #include <pocketsphinx.h>
 #include <sphinxbase/cmn.h>
 #include <sphinxbase/err.h>
+#include <sphinxbase/fe.h>
 #include <sphinxbase/feat.h>
 #include <sphinxbase/ngram_model.h>
 
@@ -19,11 +20,14 @@
 
 namespace avspeech {
 
-static_assert(std::is_same_v<mfcc_t, float>, "sphinxbase built with fixed-point features");
+// The front end's frames are handed to the search as they come (Debian's sphinxbase is built
+// without FIXED_POINT).
+static_assert(std::is_same_v<mfcc_t, float>);
 
 void PocketsphinxDecoder::ConfigDeleter::operator()(cmd_ln_s* config) const { cmd_ln_free_r(config); }
 void PocketsphinxDecoder::DecoderDeleter::operator()(ps_decoder_s* decoder) const { ps_free(decoder); }
 void PocketsphinxDecoder::ModelDeleter::operator()(ngram_model_s* model) const { ngram_model_free(model); }
+void PocketsphinxDecoder::FrontEndDeleter::operator()(fe_s* fe) const { fe_free(fe); }
 
 namespace {
 
@@ -101,7 +105,8 @@ std::string joined(const std::vector<std::string>& arguments) {
 
 }  // namespace
 
-PocketsphinxDecoder::PocketsphinxDecoder(std::vector<std::string> arguments, std::optional<PhoneLoop> phone_loop) {
+PocketsphinxDecoder::PocketsphinxDecoder(std::vector<std::string> arguments, std::optional<PhoneLoop> phone_loop,
+                                         std::optional<MeanNormalization> normalization) {
   // Before parsing: the parser itself logs the whole configuration.
   err_set_logfp(nullptr);
   // The parser copies the values it keeps, so the strings need only outlive this call.
@@ -113,8 +118,10 @@ PocketsphinxDecoder::PocketsphinxDecoder(std::vector<std::string> arguments, std
   decoder_.reset(ps_init(config_.get()));
   if (!decoder_) throw std::runtime_error("pocketsphinx could not load its model (" + joined(arguments) + ")");
   if (phone_loop) use_phone_loop(*phone_loop);
+  if (normalization) use_normalization(*normalization);
   sample_rate_ = static_cast<int>(cmd_ln_float_r(config_.get(), "-samprate"));
   frame_rate_ = static_cast<int>(cmd_ln_int_r(config_.get(), "-frate"));
+  window_samples_ = static_cast<int>(std::lround(cmd_ln_float_r(config_.get(), "-wlen") * sample_rate_));
   if (sample_rate_ <= 0 || frame_rate_ <= 0 || sample_rate_ % frame_rate_ != 0)
     throw std::runtime_error("pocketsphinx: a sample rate that is not a whole number of frames");
   if (const cmn_t* cmn = ps_get_feat(decoder_.get())->cmn_struct; cmn && cmn->cmn_mean && cmn->sum) {
@@ -126,6 +133,15 @@ PocketsphinxDecoder::PocketsphinxDecoder(std::vector<std::string> arguments, std
 
 void PocketsphinxDecoder::reset_adaptation() {
   if (in_utterance_) throw std::logic_error("PocketsphinxDecoder::reset_adaptation inside an utterance");
+  if (front_end_) {
+    // A new front end too (a millisecond's work, unlike the model): its noise estimate goes on
+    // from one utterance to the next.
+    front_end_.reset(fe_init_auto_r(config_.get()));
+    if (!front_end_) throw std::runtime_error("pocketsphinx could not make a front end");
+    mean_sum_ = initial_mean_sum_;
+    mean_weight_ = initial_mean_weight_;
+    peak_c0_ = initial_peak_c0_;
+  }
   cmn_t* cmn = ps_get_feat(decoder_.get())->cmn_struct;
   const Normalization& n = initial_normalization_;
   if (!cmn || n.mean.size() != static_cast<std::size_t>(cmn->veclen)) return;
@@ -169,18 +185,108 @@ void PocketsphinxDecoder::use_phone_loop(const PhoneLoop& loop) {
     throw std::runtime_error("pocketsphinx could not set up the phone loop");
 }
 
+void PocketsphinxDecoder::use_normalization(const MeanNormalization& normalization) {
+  if (!(normalization.prior_ms > 0) || !(normalization.window_ms >= normalization.prior_ms))
+    throw std::invalid_argument("pocketsphinx: a mean normalization needs 0 < prior_ms <= window_ms");
+  const double frames_per_ms = cmd_ln_int_r(config_.get(), "-frate") / 1000.0;
+  prior_frames_ = normalization.prior_ms * frames_per_ms;
+  window_frames_ = normalization.window_ms * frames_per_ms;
+  // The same front end as the decoder's own (the configuration holds the model's feat.params by
+  // now), whose frames reach the search unnormalized: its feature computation does no CMN.
+  front_end_.reset(fe_init_auto_r(config_.get()));
+  if (!front_end_) throw std::runtime_error("pocketsphinx could not make a front end");
+  // (feat.params's -cmn overrides any given as an option, so the feature object is told.)
+  ps_get_feat(decoder_.get())->cmn = CMN_NONE;
+  normalization_ = normalization;
+  ceplen_ = fe_get_output_size(front_end_.get());
+  mean_sum_.assign(static_cast<std::size_t>(ceplen_), 0.0);
+  // The model's -cmninit ("41.00,-5.29,..."), missing values 0 as PocketSphinx takes them.
+  if (const char* init = cmd_ln_str_r(config_.get(), "-cmninit")) {
+    std::istringstream in(init);
+    std::string value;
+    for (std::size_t i = 0; i < mean_sum_.size() && std::getline(in, value, ','); ++i)
+      mean_sum_[i] = std::stod(value) * prior_frames_;
+  }
+  mean_weight_ = prior_frames_;
+  peak_c0_ = mean_sum_[0] / mean_weight_;
+  initial_mean_sum_ = mean_sum_;
+  initial_mean_weight_ = mean_weight_;
+  initial_peak_c0_ = peak_c0_;
+}
+
+void PocketsphinxDecoder::search_cepstra(int frames) {
+  if (frames <= 0) return;
+  const auto n = static_cast<std::size_t>(ceplen_);
+  std::vector<mfcc_t*> rows(static_cast<std::size_t>(frames));
+  for (std::size_t f = 0; f < rows.size(); ++f) {
+    float* c = cepstra_.data() + f * n;
+    rows[f] = c;
+    peak_c0_ = std::max(peak_c0_, static_cast<double>(c[0]));
+    if (normalization_.speech_within <= 0 || c[0] >= peak_c0_ - normalization_.speech_within) {
+      for (std::size_t i = 0; i < n; ++i) mean_sum_[i] += c[i];
+      mean_weight_ += 1;
+    }
+    for (std::size_t i = 0; i < n; ++i) c[i] = static_cast<float>(c[i] - mean_sum_[i] / mean_weight_);
+    if (mean_weight_ > window_frames_) {
+      const double keep = window_frames_ / mean_weight_;
+      for (double& x : mean_sum_) x *= keep;
+      mean_weight_ = window_frames_;
+    }
+  }
+  kept_.insert(kept_.end(), cepstra_.begin(), cepstra_.begin() + static_cast<std::ptrdiff_t>(rows.size() * n));
+  stream_frames_ += frames;
+  search_rows(rows);
+}
+
+void PocketsphinxDecoder::search_rows(std::vector<mfcc_t*>& rows) {
+  // A few frames at a time, as the audio comes: given many at once at the start of an utterance
+  // (the 18 or more frames a restart feeds again), this PocketSphinx decoded the rest of the
+  // utterance differently from the way it had the first time, and worse (with a hold of 140 ms
+  // the paragraph of tests/test_phone_recognizer.cpp lost 4.7 points of frames); two at a time,
+  // a restart at a pause decodes the frames after it as before. (The search reads the frames and
+  // does not write them.)
+  constexpr std::size_t kAtOnce = 2;
+  for (std::size_t at = 0; at < rows.size(); at += kAtOnce)
+    if (ps_process_cep(decoder_.get(), rows.data() + at, static_cast<int>(std::min(kAtOnce, rows.size() - at)), FALSE,
+                       FALSE) < 0)
+      throw std::runtime_error("pocketsphinx failed to decode features");
+}
+
 void PocketsphinxDecoder::start() {
   if (in_utterance_) end();
   // A new stream as well as a new utterance: otherwise the segments' frames count on from the
   // previous utterance's (ps_seg_frames adds the stream's offset).
   if (ps_start_stream(decoder_.get()) < 0 || ps_start_utt(decoder_.get()) < 0)
     throw std::runtime_error("pocketsphinx could not start an utterance");
+  if (front_end_) {
+    if (fe_start_utt(front_end_.get()) < 0) throw std::runtime_error("pocketsphinx's front end could not start");
+    kept_.clear();
+    kept_first_ = 0;
+    stream_frames_ = 0;
+  }
   in_utterance_ = true;
 }
 
 void PocketsphinxDecoder::process(std::span<const std::int16_t> audio) {
   if (!in_utterance_) throw std::logic_error("PocketsphinxDecoder::process outside an utterance");
   if (audio.empty()) return;
+  if (front_end_) {
+    // The front end keeps what does not fill a frame for the next call.
+    const std::int16_t* samples = audio.data();
+    std::size_t left = audio.size();
+    while (left > 0) {
+      int frames = static_cast<int>(left / static_cast<std::size_t>(sample_rate_ / frame_rate_)) + 2;
+      cepstra_.resize(static_cast<std::size_t>(frames) * static_cast<std::size_t>(ceplen_));
+      std::vector<mfcc_t*> rows(static_cast<std::size_t>(frames));
+      for (std::size_t f = 0; f < rows.size(); ++f) rows[f] = cepstra_.data() + f * static_cast<std::size_t>(ceplen_);
+      const std::size_t before = left;
+      if (fe_process_frames(front_end_.get(), &samples, &left, rows.data(), &frames, nullptr) < 0)
+        throw std::runtime_error("pocketsphinx's front end failed");
+      search_cepstra(frames);
+      if (left == before && frames == 0) break;
+    }
+    return;
+  }
   if (ps_process_raw(decoder_.get(), audio.data(), audio.size(), FALSE, FALSE) < 0)
     throw std::runtime_error("pocketsphinx failed to decode audio");
 }
@@ -188,7 +294,38 @@ void PocketsphinxDecoder::process(std::span<const std::int16_t> audio) {
 void PocketsphinxDecoder::end() {
   if (!in_utterance_) return;
   in_utterance_ = false;
+  if (front_end_) {
+    // The last samples, padded to a frame.
+    cepstra_.resize(static_cast<std::size_t>(ceplen_));
+    int32 frames = 0;
+    if (fe_end_utt(front_end_.get(), cepstra_.data(), &frames) < 0) throw std::runtime_error("pocketsphinx's front end failed");
+    search_cepstra(frames);
+  }
   if (ps_end_utt(decoder_.get()) < 0) throw std::runtime_error("pocketsphinx could not end its utterance");
+}
+
+void PocketsphinxDecoder::restart_at(std::int64_t frame) {
+  if (!front_end_ || !in_utterance_)
+    throw std::logic_error("PocketsphinxDecoder::restart_at without a normalization or an utterance");
+  // The search's utterance ends (its last frames padded as at any end); the front end's does not.
+  in_utterance_ = false;
+  if (ps_end_utt(decoder_.get()) < 0) throw std::runtime_error("pocketsphinx could not end its utterance");
+  if (ps_start_stream(decoder_.get()) < 0 || ps_start_utt(decoder_.get()) < 0)
+    throw std::runtime_error("pocketsphinx could not start an utterance");
+  in_utterance_ = true;
+  const auto n = static_cast<std::size_t>(ceplen_);
+  const std::int64_t first = std::clamp(frame, kept_first_, stream_frames_);
+  std::vector<mfcc_t*> rows(static_cast<std::size_t>(stream_frames_ - first));
+  for (std::size_t f = 0; f < rows.size(); ++f) rows[f] = kept_.data() + (static_cast<std::size_t>(first - kept_first_) + f) * n;
+  search_rows(rows);
+}
+
+void PocketsphinxDecoder::keep_from(std::int64_t frame) {
+  // Dropped in large steps, so that the erasing costs little.
+  const std::int64_t drop = std::min(frame, stream_frames_) - kept_first_;
+  if (drop < 400) return;
+  kept_.erase(kept_.begin(), kept_.begin() + static_cast<std::ptrdiff_t>(drop * ceplen_));
+  kept_first_ += drop;
 }
 
 int PocketsphinxDecoder::frames_searched() const { return ps_get_n_frames(decoder_.get()); }

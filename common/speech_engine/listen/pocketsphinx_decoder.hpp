@@ -1,6 +1,7 @@
 #pragma once
 // RAII ownership of one PocketSphinx decoder (Debian's 0.8+5prealpha C API): its configuration
-// and its decoder, an utterance at a time, its best path readable while audio still arrives.
+// and its decoder (and, normalizing the features itself, a front end of its own), an utterance at
+// a time, its best path readable while audio still arrives.
 //
 // PocketSphinx logs through one process-wide sink of sphinxbase; the constructor switches that
 // sink off (err_set_logfp(NULL), the documented way; decoders made on several threads at once
@@ -17,6 +18,7 @@
 struct cmd_ln_s;
 struct ps_decoder_s;
 struct ngram_model_s;
+struct fe_s;
 
 namespace avspeech {
 
@@ -37,10 +39,28 @@ class PocketsphinxDecoder {
     std::vector<std::pair<std::string, double>> log10_bonus;
   };
 
+  // The cepstral mean normalization done here instead of PocketSphinx's. Decoding live, its own
+  // subtracts the model's -cmninit mean and only starts moving it after 3 s (and at the end of
+  // each utterance), so a voice unlike the model's training speakers is heard through the wrong
+  // mean for its first seconds. This one subtracts a running mean that starts as -cmninit,
+  // weighted as prior_ms of frames, and follows the speech: it takes in the frames whose c0 (the
+  // log energy, in the front end's units) is within speech_within of the loudest frame's so far
+  // (and of -cmninit's), and forgets them beyond window_ms (their weight decays so). Silence,
+  // whose cepstrum says little of the voice and the channel, would pull the mean its way. It
+  // carries over from one utterance to the next, as PocketSphinx's does.
+  struct MeanNormalization {
+    double prior_ms = 0;
+    double window_ms = 0;
+    double speech_within = 0;  // 0: every frame
+  };
+
   // `arguments`: "-name", "value" pairs (pocketsphinx's own options, such as "-hmm" and
   // "-allphone"). With `phone_loop`, the search is that phone loop instead of what the arguments
-  // name. Throws std::runtime_error when pocketsphinx refuses them or cannot load the model.
-  explicit PocketsphinxDecoder(std::vector<std::string> arguments, std::optional<PhoneLoop> phone_loop = std::nullopt);
+  // name; with `normalization`, the features are normalized so (the audio goes through a front
+  // end of the same configuration here, then to the search as features). Throws
+  // std::runtime_error when pocketsphinx refuses them or cannot load the model.
+  explicit PocketsphinxDecoder(std::vector<std::string> arguments, std::optional<PhoneLoop> phone_loop = std::nullopt,
+                               std::optional<MeanNormalization> normalization = std::nullopt);
   ~PocketsphinxDecoder();
   PocketsphinxDecoder(const PocketsphinxDecoder&) = delete;
   PocketsphinxDecoder& operator=(const PocketsphinxDecoder&) = delete;
@@ -48,6 +68,9 @@ class PocketsphinxDecoder {
   // The audio rate and frame rate the configuration gives (16000 and 100 for en-us).
   int sample_rate() const { return sample_rate_; }
   int frame_rate() const { return frame_rate_; }
+  // How many samples each frame's analysis window spans (410 for en-us: 25.6 ms, frames 10 ms
+  // apart), so frame f's sound is centred (window_samples() - 1) / 2 samples after its start.
+  int window_samples() const { return window_samples_; }
 
   // Starts an utterance whose frame 0 begins at the next sample processed.
   void start();
@@ -55,10 +78,17 @@ class PocketsphinxDecoder {
   void process(std::span<const std::int16_t> audio);
   // Ends the utterance: the last frames are decoded and the best path is final.
   void end();
+  // With a MeanNormalization only: ends the utterance and starts another at `frame` (counted from
+  // the first sample processed since start()), fed again the normalized features kept from there
+  // (see keep_from()). The front end and the running mean go on as if nothing happened, so the
+  // frames fed again are exactly those decoded before.
+  void restart_at(std::int64_t frame);
+  // The features before `frame` are no longer needed for restart_at().
+  void keep_from(std::int64_t frame);
   bool in_utterance() const { return in_utterance_; }
   // Between utterances: forgets what the decoder has adapted to, the cepstral mean it learned
-  // from the audio so far, so that the next utterance is decoded as a new decoder would decode
-  // it (DecoderPool reuses decoders).
+  // from the audio so far (its own running mean, or PocketSphinx's), so that the next utterance
+  // is decoded as a new decoder would decode it (DecoderPool reuses decoders).
   void reset_adaptation();
 
   // How many frames of the utterance the search has seen (a few fewer than the audio holds:
@@ -71,8 +101,13 @@ class PocketsphinxDecoder {
   struct ConfigDeleter { void operator()(cmd_ln_s* config) const; };
   struct DecoderDeleter { void operator()(ps_decoder_s* decoder) const; };
   struct ModelDeleter { void operator()(ngram_model_s* model) const; };
+  struct FrontEndDeleter { void operator()(fe_s* fe) const; };
 
   void use_phone_loop(const PhoneLoop& loop);
+  void use_normalization(const MeanNormalization& normalization);
+  // The front end's frames in `cepstra_` (ceplen values each), normalized and searched.
+  void search_cepstra(int frames);
+  void search_rows(std::vector<float*>& rows);
 
   std::unique_ptr<cmd_ln_s, ConfigDeleter> config_;
   std::unique_ptr<ps_decoder_s, DecoderDeleter> decoder_;
@@ -83,8 +118,24 @@ class PocketsphinxDecoder {
     int frames = 0;
   };
   Normalization initial_normalization_;
+  // With a MeanNormalization: the front end, its frames' scratch and the running mean's state.
+  std::unique_ptr<fe_s, FrontEndDeleter> front_end_;
+  MeanNormalization normalization_;
+  double prior_frames_ = 0, window_frames_ = 0;
+  int ceplen_ = 0;
+  std::vector<float> cepstra_;
+  std::vector<double> mean_sum_;
+  std::vector<float> kept_;           // normalized frames from kept_first_ on
+  std::int64_t kept_first_ = 0;
+  std::int64_t stream_frames_ = 0;    // frames the front end has made since start()
+  double mean_weight_ = 0;
+  double peak_c0_ = 0;
+  // The running mean as use_normalization() starts it, for reset_adaptation().
+  std::vector<double> initial_mean_sum_;
+  double initial_mean_weight_ = 0, initial_peak_c0_ = 0;
   int sample_rate_ = 0;
   int frame_rate_ = 0;
+  int window_samples_ = 0;
   bool in_utterance_ = false;
 };
 
