@@ -435,6 +435,7 @@ TEST_CASE("live input: speech played into a PulseAudio sink is captured, played 
   REQUIRE(started);
   REQUIRE(ended);
   INFO("the utterance ended: " << ended->message());
+  std::printf("live input: FINISHED says: %s\n", ended->message().c_str());
   REQUIRE(ended->kind() == v1::UtteranceEvent::FINISHED);
   CHECK(others.empty());  // one sentence pause (0.45 s) is shorter than the hangover: one utterance
   INFO("the timeline covers " << timeline.covered_end() << " samples");

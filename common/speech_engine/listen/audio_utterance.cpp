@@ -41,9 +41,9 @@ struct AudioUtterance::Finder {
 
 AudioUtterance::AudioUtterance(AudioUtteranceOptions options) : options_(std::move(options)) {}
 
-SampleIndex AudioUtterance::finder_hold(std::chrono::milliseconds lead, int rate) const {
-  if (!options_.look_ahead) return 0;
-  const auto hold = std::max(options_.settings.min_finder_hold, *options_.look_ahead - lead);
+SampleIndex AudioUtterance::finder_hold(std::chrono::milliseconds default_look_ahead, std::chrono::milliseconds lead,
+                                        int rate) const {
+  const auto hold = std::max(options_.settings.min_finder_hold, options_.look_ahead.value_or(default_look_ahead) - lead);
   return ms_to_samples(static_cast<double>(hold.count()), rate);
 }
 
@@ -58,7 +58,8 @@ AudioUtterance::Finder AudioUtterance::make_finder(EngineThreadTools& tools) con
     f.language = reference.language;
     f.text = options_.transcript->text;
     f.ssml = options_.transcript->ssml;
-    if (const SampleIndex hold = finder_hold(options_.settings.finder_lead_transcript, rate)) aligner_options.hold = hold;
+    aligner_options.hold =
+        finder_hold(options_.settings.look_ahead_transcript, options_.settings.finder_lead_transcript, rate);
     auto aligner = std::make_unique<TranscriptAligner>(std::move(reference), std::move(aligner_options));
     f.aligner = aligner.get();
     f.finder = std::move(aligner);
@@ -68,7 +69,7 @@ AudioUtterance::Finder AudioUtterance::make_finder(EngineThreadTools& tools) con
   if (options_.recognizer_language) {
     PhoneRecognizer::Options o;
     o.sample_rate = rate;
-    o.hold = finder_hold(options_.settings.finder_lead_recognition, rate);
+    o.hold = finder_hold(options_.settings.look_ahead_recognition, options_.settings.finder_lead_recognition, rate);
     o.phone_table = find_data_file("visemes/arpabet-ipa.json");
     o.decoders = options_.decoders;
     f.finder = std::make_unique<PhoneRecognizer>(o);

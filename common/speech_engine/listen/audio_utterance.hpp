@@ -56,9 +56,9 @@ class AudioUtterance final : public EngineTask {
  private:
   struct Finder;
   Finder make_finder(EngineThreadTools& tools) const;
-  // The finder's hold for the look-ahead asked for, at `rate`; 0 (the finder's own default)
-  // when none was asked for.
-  SampleIndex finder_hold(std::chrono::milliseconds lead, int rate) const;
+  // The finder's hold, at `rate`: the look-ahead (the one asked for, or the finder's default)
+  // less its lead, so that what it settles reaches the sink with low_water to spare.
+  SampleIndex finder_hold(std::chrono::milliseconds default_look_ahead, std::chrono::milliseconds lead, int rate) const;
 
   AudioUtteranceOptions options_;
 };
