@@ -74,6 +74,17 @@ def pattern(line):
     return re.compile("".join("(?:%s)?" % regex_of(p) if i % 2 else regex_of(p) for i, p in enumerate(parts)) + r"\Z")
 
 
+def _without_omissible(line):
+    """A line without the timed counts that protobuf's JSON leaves out at 0, on the page (where
+    the field shows a count) and in this run (where it may be absent) alike: a run whose engine
+    had spoken a stream's text sooner says nothing of it."""
+    for key in OMITTED_WHEN_ZERO:
+        value = '"%s":"(?:\x01[^\x02]*\x02|[^"]*)"' % key
+        line = re.sub("," + value, "", line)
+        line = re.sub(value + ",?", "", line)
+    return line
+
+
 def _without_chunks(lines):
     """The lines but timeline chunks: how many chunks there are, and where they fall among the
     anchors, depends on timing (their items are checked by items_of)."""
@@ -127,7 +138,8 @@ def differences(doc, measured, timeline_items):
     wrong = []
     if is_prose(measured):
         doc, measured = _unwrapped(doc), _unwrapped(measured)
-    doc_lines, measured_lines = _without_chunks(doc.splitlines()), _without_chunks(measured.splitlines())
+    doc_lines = [_without_omissible(l) for l in _without_chunks(doc.splitlines())]
+    measured_lines = [_without_omissible(l) for l in _without_chunks(measured.splitlines())]
     if len(doc_lines) != len(measured_lines):
         wrong.append("the page has %d lines, this run %d" % (len(doc_lines), len(measured_lines)))
     left = list(doc_lines)
