@@ -480,20 +480,31 @@ struct TranscriptAligner::State {
 
   bool is_silent(float level, float loudest) const { return level < loudest - t.silence_db; }
 
+  // A rendition's features into `mfcc`, its loudest frame and the statistics of its speech
+  // frames (those within speech_level_db of the loudest), for either rendition alike.
+  struct RenditionLevels {
+    float loudest;
+    transcript_alignment::CepstralStatistics speech;
+  };
+  RenditionLevels measure_rendition(MfccFeatures& mfcc, const std::vector<std::int16_t>& rendition) const {
+    mfcc.add(rendition);
+    // The last frames' windows and deltas see the end: the incoming audio's do too, once ended.
+    mfcc.add(std::vector<std::int16_t>(static_cast<std::size_t>(settings.window), 0));
+    float loudest = -std::numeric_limits<float>::infinity();
+    for (std::size_t k = 0; k < mfcc.frames(); ++k) loudest = std::max(loudest, mfcc.level_db(k));
+    transcript_alignment::CepstralStatistics statistics(static_cast<std::size_t>(t.coefficients), 0);
+    for (std::size_t k = 0; k < mfcc.frames(); ++k)
+      if (mfcc.level_db(k) >= loudest - t.speech_level_db) statistics.add(mfcc.cepstra(k));
+    return {loudest, statistics};
+  }
+
   // The reference's rows (its frames, and an optional pause at each word boundary it runs
   // through), their times, and which are pauses. Also makes the plan of items to hand out.
   std::vector<float> reference_rows(std::vector<bool>& pause_rows) {
     MfccFeatures mfcc(settings);
-    mfcc.add(reference.audio);
-    // The last frames' windows and deltas see the end: the incoming audio's do too, once ended.
-    mfcc.add(std::vector<std::int16_t>(static_cast<std::size_t>(settings.window), 0));
+    const auto [loudest, statistics] = measure_rendition(mfcc, reference.audio);
     const auto n = static_cast<std::size_t>(t.coefficients);
-    float loudest = -std::numeric_limits<float>::infinity();
-    for (std::size_t k = 0; k < mfcc.frames(); ++k) loudest = std::max(loudest, mfcc.level_db(k));
     reference_loudest = loudest;
-    transcript_alignment::CepstralStatistics statistics(n, 0);
-    for (std::size_t k = 0; k < mfcc.frames(); ++k)
-      if (mfcc.level_db(k) >= loudest - t.speech_level_db) statistics.add(mfcc.cepstra(k));
     reference_normal.mean = statistics.mean();
     reference_normal.scale.assign(n, 1.0);
     reference_variance = statistics.variance();
@@ -611,14 +622,8 @@ struct TranscriptAligner::State {
       if (x > anchors.back().first && y > anchors.back().second) anchors.emplace_back(x, y);
     }
     MfccFeatures mfcc(settings);
-    mfcc.add(reference.alternate_audio);
-    mfcc.add(std::vector<std::int16_t>(static_cast<std::size_t>(settings.window), 0));
+    const auto [loudest, statistics] = measure_rendition(mfcc, reference.alternate_audio);
     const auto n = static_cast<std::size_t>(t.coefficients);
-    float loudest = -std::numeric_limits<float>::infinity();
-    for (std::size_t k = 0; k < mfcc.frames(); ++k) loudest = std::max(loudest, mfcc.level_db(k));
-    transcript_alignment::CepstralStatistics statistics(n, 0);
-    for (std::size_t k = 0; k < mfcc.frames(); ++k)
-      if (mfcc.level_db(k) >= loudest - t.speech_level_db) statistics.add(mfcc.cepstra(k));
     transcript_alignment::Normalisation normal;
     normal.mean = statistics.mean();
     normal.scale.assign(n, 1.0);
