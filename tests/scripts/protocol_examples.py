@@ -69,9 +69,8 @@ def pattern(line):
         pieces = re.split("(\x01[^\x02]*\x02|\x05[^\x06]*\x06)", text)
         return "".join("-?[0-9][-0-9.]*" if p.startswith("\x01") else ".*?" if p.startswith("\x05")
                        else re.escape(p) for p in pieces)
-    optional = "(" + "|".join('"%s":"\x01[^\x02]*\x02",?' % key for key in OMITTED_WHEN_ZERO) + ")"
-    parts = re.split(optional, line)  # the optional fields at the odd places
-    return re.compile("".join("(?:%s)?" % regex_of(p) if i % 2 else regex_of(p) for i, p in enumerate(parts)) + r"\Z")
+    # (the counts protobuf leaves out at 0 are gone from both sides already: _without_omissible)
+    return re.compile(regex_of(line) + r"\Z")
 
 
 def _without_omissible(line):
