@@ -311,7 +311,11 @@ TEST_CASE("bad audio input gets a clear error and disturbs nothing") {
     const std::string second(16000, '\0');  // 1 s at 8 kHz
     std::uint64_t taken = 0;
     std::optional<v1::Error> full;
-    for (int i = 0; i < 60 && !full; ++i) {
+    // Besides the stream's 30 s, the engine holds what it took last (up to 30 s more, sent
+    // while it was busy with the piece before) and the sink's ring (3 s) before it waits for
+    // the sound to play. So up to about 63 s can be accepted: 60 once were, under the
+    // sanitizers, where the engine is slower (a clean clone's CI failed so). 120 s cannot be.
+    for (int i = 0; i < 120 && !full; ++i) {
       const v1::Envelope answer = append(control, id, second);
       if (answer.has_error()) full = answer.error();
       else taken = answer.result().audio_state().received_ms();
