@@ -86,6 +86,17 @@ std::vector<LoggedFrame> read_frame_log(const std::string& path) {
   return frames;
 }
 
+// Whether a display's frame log shows it following the server's clock yet (a frame with a
+// server time: before its estimate is ready a display logs 0). Complete lines only: the
+// display is still writing.
+bool follows_server_clock(const std::string& path) {
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (std::size_t begin = 0, end; (end = text.find('\n', begin)) != std::string::npos; begin = end + 1)
+    if (std::stoll(field(text.substr(begin, end - begin), "server_ns")) != 0) return true;
+  return false;
+}
+
 // The virtual DAC's record (--truth-log): when was sample `s` of utterance `u` heard?
 struct Truth {
   explicit Truth(const std::string& path) {
@@ -221,14 +232,23 @@ TEST_CASE("calibration clicks: a silent timeline with a mark at each click, and 
   // irregular frames for the alignment alone.
   const std::string steady_log = temp_path("steady.jsonl"), stalled_log = temp_path("stalled.jsonl");
   const std::vector<std::string> common = {"--server", server.address(), "--headless", "--width", "96", "--height",
-                                           "72", "--calibrate", "--duration", "9", "--log-level", "warning"};
+                                           "72", "--calibrate", "--duration", "10", "--log-level", "warning"};
   auto steady_args = common, stalled_args = common;
   steady_args.insert(steady_args.end(), {"--fps", "50", "--flash-ms", "250", "--frame-log", steady_log});
   stalled_args.insert(stalled_args.end(), {"--fps", "50", "--flash-ms", "80", "--simulate-stalls", "--seed", "7",
                                            "--frame-log", stalled_log});
   const pid_t steady = start_display(steady_args);
   const pid_t stalled = start_display(stalled_args);
-  std::this_thread::sleep_for(1500ms);
+  // The first click sounds 0.5 s into the utterance: both displays must be following the
+  // server's clock before it is asked for (a fixed 1.5 s was once too short for the steady
+  // display, under the sanitizers on a busy machine, and its first click had no flash).
+  // The displays run 10 s, the clicks take 4.7 s from the request: so within 4 s.
+  const auto ready_by = std::chrono::steady_clock::now() + 4s;
+  while (!(follows_server_clock(steady_log) && follows_server_clock(stalled_log)) &&
+         std::chrono::steady_clock::now() < ready_by)
+    std::this_thread::sleep_for(50ms);
+  REQUIRE(follows_server_clock(steady_log));
+  REQUIRE(follows_server_clock(stalled_log));
 
   ServerConnection control(server.address(), {});
   const auto answer = control.await_answer(control.send(calibrate_request(6, 700)), 5s);
