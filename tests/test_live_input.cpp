@@ -455,6 +455,20 @@ TEST_CASE("live input: speech played into a PulseAudio sink is captured, played 
               sound_from, sound_to, sound_to - sound_from, phonemes.size(), sounding, heard_from, heard_to,
               heard_to - heard_from, static_cast<double>(timeline.covered_end()) / kSinkRate);
   CHECK(sounding >= 5);
+
+  // Its lips were recognized in time: the look-ahead (live.look_ahead_ms) is all the
+  // recognizer has, and where it ran out the lips follow the loudness alone, which the
+  // FINISHED event counts. Seen: none, in the normal build and under the sanitizers alike
+  // (before the finder's hold was fitted to the look-ahead, 4,052 ms of a 5 s utterance).
+  CHECK_THAT(ended->message(), Catch::Contains("lips from phone recognition"));
+  const std::string& ended_note = ended->message();
+  const std::size_t too_late = ended_note.find(" ms of its audio came too late");
+  const double forced_ms = too_late == std::string::npos
+                               ? 0.0
+                               : std::stod(ended_note.substr(ended_note.find_last_not_of("0123456789", too_late - 1) + 1));
+  const double utterance_ms = static_cast<double>(timeline.covered_end()) * 1000 / kSinkRate;
+  CHECK(test::below("live input: share of the utterance whose lips came too late for the look-ahead",
+                    forced_ms / utterance_ms, 0.10, ""));
   CHECK(test::below("live input: |audible span - speech span|", std::abs((heard_to - heard_from) - (sound_to - sound_from)),
                     0.25, "s"));
 
