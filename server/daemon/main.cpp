@@ -199,10 +199,12 @@ int main(int argc, char** argv) {
       l.settings = live_settings;
       // Live audio has no transcript: its lips are recognized, or follow the loudness, with the
       // live look-ahead when the settings give one.
-      const AudioInputSettings& input = options.service.audio.input;
-      l.look_ahead = live_settings.look_ahead.count() > 0            ? live_settings.look_ahead
-                     : recognizer_knows_language(options.input.voice) ? input.look_ahead_recognition
-                                                                      : input.look_ahead_loudness;
+      const LipSource source =
+          recognizer_knows_language(options.input.voice) ? LipSource::recognition : LipSource::loudness;
+      l.look_ahead = look_ahead_for(options.service.audio.input, source,
+                                    live_settings.look_ahead.count() > 0
+                                        ? std::optional<std::chrono::milliseconds>(live_settings.look_ahead)
+                                        : std::nullopt);
       l.voice = options.input.voice;
       l.token = options.service.token;
       l.sink_latency_s = sink_latency_s(*sink, options.audio);

@@ -41,6 +41,17 @@ struct AudioUtterance::Finder {
 
 AudioUtterance::AudioUtterance(AudioUtteranceOptions options) : options_(std::move(options)) {}
 
+std::chrono::milliseconds look_ahead_for(const AudioInputSettings& settings, LipSource source,
+                                         std::optional<std::chrono::milliseconds> asked) {
+  if (asked) return *asked;
+  switch (source) {
+    case LipSource::transcript: return settings.look_ahead_transcript;
+    case LipSource::recognition: return settings.look_ahead_recognition;
+    case LipSource::loudness: break;
+  }
+  return settings.look_ahead_loudness;
+}
+
 SampleIndex AudioUtterance::finder_hold(std::chrono::milliseconds default_look_ahead, std::chrono::milliseconds lead,
                                         int rate) const {
   const auto hold = std::max(options_.settings.min_finder_hold, options_.look_ahead.value_or(default_look_ahead) - lead);
@@ -105,10 +116,7 @@ SynthesisOutcome AudioUtterance::run(EngineThreadTools& tools, UtteranceId id, U
   if (prosody) prosody->restart();
   PcmDecoder decoder(stream.format(), rate);
 
-  const std::chrono::milliseconds wait = options_.look_ahead                       ? *options_.look_ahead
-                                         : found.source == LipSource::transcript    ? settings.look_ahead_transcript
-                                         : found.source == LipSource::recognition ? settings.look_ahead_recognition
-                                                                                  : settings.look_ahead_loudness;
+  const std::chrono::milliseconds wait = look_ahead_for(settings, found.source, options_.look_ahead);
   const SampleIndex look_ahead = options_.paced_by_playback ? ms_to_samples(static_cast<double>(wait.count()), rate) : 0;
   const auto low_water = static_cast<std::size_t>(ms_to_samples(settings.low_water.count(), rate));
   const SampleIndex forced_step = std::max<SampleIndex>(1, ms_to_samples(settings.forced_step.count(), rate));

@@ -27,6 +27,11 @@ std::string_view lip_source_name(LipSource source);
 // as Speak.voice; empty: the default, English): it has a US English model only.
 bool recognizer_knows_language(const std::string& voice);
 
+// How long an utterance's audio is held back before its first sample plays: the one asked
+// for, or the settings' for where its lips come from.
+std::chrono::milliseconds look_ahead_for(const AudioInputSettings& settings, LipSource source,
+                                         std::optional<std::chrono::milliseconds> asked);
+
 struct AudioUtteranceOptions {
   std::shared_ptr<AudioStream> stream;
   // The words spoken, with the voice and prosody eSpeak NG renders them in for the alignment
