@@ -366,7 +366,11 @@ TEST_CASE("festival's speech is aligned to eSpeak NG's rendition of its transcri
   // the fixed path's pace: 8.6/48.3, 15.9/51.0, 9.2/48.5, by which the floors were set, a
   // quarter more). (The paragraph of the hidden evaluation, 2681 starts: 9.4/39.7.)
   const std::map<std::string, std::pair<double, double>> floors{
-      {"kal", {11, 60}}, {"ked", {20, 64}}, {"slt", {12, 61}}};
+      {"kal", {13, 60}}, {"ked", {22, 64}}, {"slt", {19, 61}}};
+  // (fall_fraction 0.9: closures where the sound before stops, as the benchmark's truth,
+  // bench/acoustic, has them, 20-29 ms after festival's labels, which this test compares
+  // with: kal 10.1/48.1, ked 17.6/49.9, slt 15.0/49.3; the p50 floors raised to a quarter
+  // more.)
   const ReferenceRendition reference = reference_of(kSentences);
   const auto& spoken = festival_speech(kSentences, kVoices);
   Errors total;

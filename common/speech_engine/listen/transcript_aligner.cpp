@@ -30,7 +30,7 @@ struct NumberKey {
   double Tunables::*member;  // none: hold_ms, which is Options::hold
   double low, high;
 };
-constexpr std::array<NumberKey, 37> kNumberKeys{{
+constexpr std::array<NumberKey, 38> kNumberKeys{{
     {"hold_ms", nullptr, 0, 5000},
     {"window_ms", &Tunables::window_ms, 5, 100},
     {"hop_ms", &Tunables::hop_ms, 1, 50},
@@ -56,6 +56,7 @@ constexpr std::array<NumberKey, 37> kNumberKeys{{
     {"landmark_span_ms", &Tunables::landmark_span_ms, 1, 100},
     {"landmark_min_db", &Tunables::landmark_min_db, 0, 100},
     {"landmark_fraction", &Tunables::landmark_fraction, 0, 0.5},
+    {"fall_fraction", &Tunables::fall_fraction, 0, 1},
     {"landmark_distance_db_per_ms", &Tunables::landmark_distance_db_per_ms, 0, 100},
     {"pause_floor_ms", &Tunables::pause_floor_ms, 0, 1000},
     {"approach_fraction", &Tunables::approach_fraction, 0, 1},
@@ -752,9 +753,10 @@ struct TranscriptAligner::State {
   }
 
   // The steepest rise (fall) of the band's level in [first, last] (the level over a span after
-  // each point against the span before), the nearer the warped point the better; then walked
-  // back to where the change has gone landmark_fraction of the way. `warped` if none is large
-  // enough.
+  // each point against the span before), the nearer the warped point the better; then a rise
+  // walked back to where it has gone landmark_fraction of the way (where it starts), a fall
+  // walked on to where it has gone fall_fraction of the way (where the sound before has
+  // stopped: the closure). `warped` if none is large enough.
   SampleIndex steepest_change(SampleIndex warped, SampleIndex first, SampleIndex last, Landmark landmark) const {
     const SampleIndex span = std::max<SampleIndex>(1, ms_to_samples(t.landmark_span_ms, rate));
     const SampleIndex step = std::max<SampleIndex>(1, rate / 1000);
@@ -778,7 +780,8 @@ struct TranscriptAligner::State {
         best_index = i + offset;
       }
     }
-    if (best_score == -std::numeric_limits<double>::infinity() || t.landmark_fraction >= 0.5) return best;
+    const double fraction = direction > 0 ? t.landmark_fraction : t.fall_fraction;
+    if (best_score == -std::numeric_limits<double>::infinity() || fraction == 0.5) return best;
     // The steepest point is the change's middle. Before it: the plateau the change leaves (the
     // extreme level of the spans up to a span back; the span just before already holds part
     // of the change); after it, the span after.
@@ -786,9 +789,28 @@ struct TranscriptAligner::State {
     const auto plateau = level.begin() + static_cast<std::ptrdiff_t>(back);
     const auto plateau_end = level.begin() + static_cast<std::ptrdiff_t>(best_index - offset + 1);
     const double before = direction < 0 ? *std::max_element(plateau, plateau_end) : *std::min_element(plateau, plateau_end);
-    const double threshold = before + t.landmark_fraction * (level[best_index] - before);
-    // The level over half a span centred on each point from a span before the steepest on.
     const SampleIndex half = std::max<SampleIndex>(1, span / 2);
+    if (fraction > 0.5) {
+      // Walked on to where the change has gone `fraction` of the way to the plateau it reaches
+      // (the extreme level of the spans from the steepest point up to a span on): where the
+      // sound before has stopped.
+      const std::vector<double> ahead = audio.levels(landmark.band, best, best + span, span, step, rate);
+      const double after = direction < 0 ? *std::min_element(ahead.begin(), ahead.end())
+                                         : *std::max_element(ahead.begin(), ahead.end());
+      const double threshold = before + fraction * (after - before);
+      // The level over half a span centred on each point from the steepest to a span on.
+      const std::vector<double> fine = audio.levels(landmark.band, best - half / 2, best + span - half / 2, half, step, rate);
+      SampleIndex reached = best;
+      for (std::size_t i = 0; i < fine.size(); ++i) {
+        const SampleIndex centre = best + static_cast<SampleIndex>(i) * step;
+        if (centre > last) break;
+        reached = centre;
+        if (direction * (fine[i] - threshold) >= 0) break;
+      }
+      return reached;
+    }
+    const double threshold = before + fraction * (level[best_index] - before);
+    // The level over half a span centred on each point from a span before the steepest on.
     const std::vector<double> fine = audio.levels(landmark.band, best - span - half / 2, best - half / 2, half, step, rate);
     SampleIndex start = best;
     for (std::size_t i = fine.size(); i-- > 0;) {

@@ -17,8 +17,9 @@
 // spectrum is far from eSpeak NG's male en-us, whatever the normalisation. A boundary warped
 // onto the incoming audio then moves, within refine_ms, to its kind of landmark on it:
 //   - into a pause, out of one: where the level falls to (rises above) the pause's floor;
-//   - into a stop or a fricative, or from a vowel into a nasal: where the level starts to fall
-//     (the closure; the end of the voicing's formants); a stop's release: where it rises;
+//   - into a stop or a fricative, or from a vowel into a nasal: where the level's fall has
+//     (nearly) ended (the closure; the end of the voicing's formants: fall_fraction); a stop's
+//     release: where it starts to rise;
 //   - out of a stop or a fricative into a vowel or glide: where the voicing's band rises; out
 //     of a nasal: where the level rises;
 //   - from a vowel into a liquid or glide: where the spectrum starts moving toward it; other
@@ -63,7 +64,8 @@ struct TranscriptAlignmentTunables {
   double refine_ms = 0;       // how far a boundary may move
   double landmark_span_ms = 0;  // the level either side of a point is its mean over this
   double landmark_min_db = 0;   // a level change smaller than this is no landmark
-  double landmark_fraction = 0; // a rise or fall starts where it has gone this far (0.5: its middle)
+  double landmark_fraction = 0; // a rise starts where it has gone this far (0.5: its middle)
+  double fall_fraction = 0;     // a fall is placed where it has gone this far (0.5: its middle; above: toward its end)
   double landmark_distance_db_per_ms = 0;  // a landmark further from the warped point must be larger by this
   double midpoint_ms = 0;      // a glide's two sounds are their spectra this far either side
   double approach_fraction = 0;  // a glide starts where its distance from what it glides to has fallen by this share
