@@ -1,6 +1,7 @@
 #include "client/display/coverage_raster.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 
@@ -24,7 +25,8 @@ std::uint32_t opaque_pixel(Rgba c) {
 // stays opaque. Two channels per multiplication, each in 16 bits of its own: a channel's
 // c * weight + p * (256 - weight) is at most 255 * 256, so it never reaches the next one,
 // and each byte comes out as (c * weight + p * (256 - weight)) >> 8, as one at a time.
-void blend(std::uint8_t* p, std::uint32_t colour, int weight) {
+// (`inline`, as mark_changed: without it GCC -O2 called it per pixel, a tenth of a frame.)
+inline void blend(std::uint8_t* p, std::uint32_t colour, int weight) {
   constexpr std::uint32_t kEven = 0x00FF00FF;  // bytes 0 and 2 (red, blue); shifted: 1 and 3
   const auto w = static_cast<std::uint32_t>(weight), keep = 256 - w;
   std::uint32_t v;
@@ -36,13 +38,38 @@ void blend(std::uint8_t* p, std::uint32_t colour, int weight) {
 }
 
 // `count` pixels from `p` set to `pixel`: eight at a time as one 32-byte copy (wide stores;
-// a loop of 4-byte stores is not vectorized at -O2), then one at a time.
+// a loop of 4-byte stores is not vectorized at -O2), the last eight over some of the ones
+// before when `count` is not a multiple of eight (the same pixel: no loop of single ones).
 void put_run(std::uint8_t* p, int count, std::uint32_t pixel) {
+  if (count < 8) {
+    for (int i = 0; i < count; ++i, p += 4) std::memcpy(p, &pixel, 4);
+    return;
+  }
   std::uint32_t eight[8];
   std::fill_n(eight, 8, pixel);
-  int i = 0;
-  for (; i + 8 <= count; i += 8, p += 32) std::memcpy(p, eight, 32);
-  for (; i < count; ++i, p += 4) std::memcpy(p, &pixel, 4);
+  std::uint8_t* const end = p + static_cast<std::size_t>(count) * 4;
+  for (; end - p > 32; p += 32) std::memcpy(p, eight, 32);
+  std::memcpy(end - 32, eight, 32);
+}
+
+// Which cells of a row an edge changed: one bit per cell, cell k in bit k % 64 of word k / 64.
+constexpr int kCellsPerWord = 64;
+constexpr std::uint64_t kAllCells = ~std::uint64_t{0};
+
+int words_per_row(int stride) { return (stride + kCellsPerWord - 1) / kCellsPerWord; }
+
+// Marks cells first..last of a row (0 <= first <= last) as changed.
+inline void mark_changed(std::uint64_t* row_words, int first, int last) {
+  const int first_word = first / kCellsPerWord, last_word = last / kCellsPerWord;
+  const std::uint64_t from_first = kAllCells << (first % kCellsPerWord);
+  const std::uint64_t up_to_last = kAllCells >> (kCellsPerWord - 1 - last % kCellsPerWord);
+  if (first_word == last_word) {
+    row_words[first_word] |= from_first & up_to_last;
+    return;
+  }
+  row_words[first_word] |= from_first;
+  for (int word = first_word + 1; word < last_word; ++word) row_words[word] = kAllCells;
+  row_words[last_word] |= up_to_last;
 }
 
 double signed_area(std::span<const FPoint> pts) {
@@ -84,7 +111,7 @@ void CoverageRaster::fill(Rgba colour) {
   painted_ |= {0, 0, canvas_.width, canvas_.height};
 }
 
-FPoint CoverageRaster::to_pixels(FPoint q) const {
+inline FPoint CoverageRaster::to_pixels(FPoint q) const {
   const FPoint p = projection_(q);
   return {place_.cx + p.x * place_.scale, place_.cy + p.y * place_.scale};
 }
@@ -94,25 +121,11 @@ FPoint CoverageRaster::to_pixels(FPoint q) const {
 // the coverage of the row changes from the cell before; a running sum along the row then
 // gives each pixel's covered area (non-zero winding, clamped to 1).
 
-void CoverageRaster::add_contour(std::span<const FPoint> pts, bool reversed) {
+// Every point of every shape goes through here: one loop into which to_pixels and the head's
+// projection are inlined.
+void CoverageRaster::add_points(std::span<const FPoint> pts, bool reversed) {
   const std::size_t n = pts.size();
   for (std::size_t i = 0; i < n; ++i) path_.push_back(to_pixels(pts[reversed ? n - 1 - i : i]));
-  ends_.push_back(path_.size());
-}
-
-// A contour's next edge mostly starts in the row where the one before ended, in the cells
-// next to its: one span then holds both. (Painting merges touching spans of a row anyway,
-// so fewer only means less to sort.)
-void CoverageRaster::add_span(int row, int first, int last) {
-  if (!spans_.empty()) {
-    CellSpan& before = spans_.back();
-    if (before.row == row && first <= before.last + 1 && last + 1 >= before.first) {
-      before.first = std::min(before.first, first);
-      before.last = std::max(before.last, last);
-      return;
-    }
-  }
-  spans_.push_back({row, first, last});
 }
 
 void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows,
@@ -131,6 +144,7 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
   if (by <= 0) return;
   const int by_floor = static_cast<int>(std::min(by, static_cast<double>(rows)));
   const int last = std::min(rows, by_floor + (by_floor < by ? 1 : 0));
+  const int words = words_per_row(stride);
   for (int y = first; y < last; ++y) {
     const double top = std::max<double>(y, ay), bottom = std::min<double>(y + 1, by);
     if (bottom <= top) continue;
@@ -140,6 +154,7 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
     const double lo = std::min(x0, x1), hi = std::max(x0, x1);
     const double d = (bottom - top) * dir;
     float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
+    std::uint64_t* row_changed = changed_.data() + static_cast<std::size_t>(y) * words;
     // Area right of the edge from -inf to X, per unit of d: the edge crosses the scanline's
     // height linearly from lo to hi.
     const double span = hi - lo;
@@ -150,7 +165,7 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
       const double cell = k0 + 1 - (lo + hi) / 2;
       row[k0] += static_cast<float>(d * cell);
       row[k1] += static_cast<float>(d - d * cell);
-      add_span(y, k0, k1);
+      mark_changed(row_changed, k0, k1);
       continue;
     }
     double before = 0;
@@ -176,7 +191,7 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
         before = d * cell;
       }
     }
-    if (k0 <= k1) add_span(y, k0, k1);
+    if (k0 <= k1) mark_changed(row_changed, k0, k1);
   }
 }
 
@@ -199,7 +214,8 @@ void CoverageRaster::fill_path(Rgba colour) {
     const int w = box.x1 - box.x0, h = box.y1 - box.y0, stride = w + 2;
     const std::size_t cells = static_cast<std::size_t>(stride) * h;
     if (coverage_.size() < cells) coverage_.resize(cells, 0.0f);  // zero past what was zeroed after use
-    spans_.clear();
+    const std::size_t words = static_cast<std::size_t>(words_per_row(stride)) * h;
+    if (changed_.size() < words) changed_.resize(words, 0);
     std::size_t begin = 0;
     for (const std::size_t end : ends_) {
       for (std::size_t i = begin; i < end; ++i) {
@@ -216,17 +232,18 @@ void CoverageRaster::fill_path(Rgba colour) {
   ends_.clear();
 }
 
-// Each row's coverage is the running sum of its cells' deltas from the left; only the cells in
-// spans_ can be other than zero, so the sum is constant from the end of one span to the start
-// of the next, and those pixels are painted as one run of one weight. The sums are the ones
-// a cell-by-cell walk gives (adding a zero changes no float), so are the pixels.
+// Each row's coverage is the running sum of its cells' deltas from the left; only the cells
+// marked in changed_ can be other than zero, so the sum is constant from one run of marked
+// cells to the next, and those pixels are painted as one run of one weight. The sums are the
+// ones a cell-by-cell walk gives (adding a zero changes no float), so are the pixels.
 void CoverageRaster::paint_coverage(const PixelBox& box, int stride, Rgba colour) {
   const Canvas& cv = canvas_;
   const int w = box.x1 - box.x0;
   const int opacity = colour.a + (colour.a >> 7);  // 0..256
+  const bool antialias = antialias_;  // (a local: the pixels' stores could alias the member)
   const auto weight_of = [&](float sum) {
     const float covered = std::min(1.0f, std::fabs(sum));
-    return antialias_ ? static_cast<int>(covered * static_cast<float>(opacity) + 0.5f) : (covered >= 0.5f ? opacity : 0);
+    return antialias ? static_cast<int>(covered * static_cast<float>(opacity) + 0.5f) : (covered >= 0.5f ? opacity : 0);
   };
   const std::uint32_t pixel = opaque_pixel(colour);
   const auto paint_run = [&](std::uint8_t* row_pixels, int from, int to, int weight) {
@@ -236,48 +253,37 @@ void CoverageRaster::paint_coverage(const PixelBox& box, int stride, Rgba colour
     else
       for (int x = from; x < to; ++x, px += 4) blend(px, pixel, weight);
   };
-  // The spans row by row (a counting sort), each row's few by their first cell.
-  const int h = box.y1 - box.y0;
-  row_spans_.assign(static_cast<std::size_t>(h) + 1, 0);
-  for (const CellSpan& span : spans_) ++row_spans_[static_cast<std::size_t>(span.row) + 1];
-  for (int y = 0; y < h; ++y) row_spans_[y + 1] += row_spans_[y];
-  sorted_spans_.resize(spans_.size());
-  for (const CellSpan& span : spans_) sorted_spans_[row_spans_[span.row]++] = span;  // row_spans_[y]: row y's end
-  std::size_t s = 0;
+  const int h = box.y1 - box.y0, words = words_per_row(stride);
   for (int y = 0; y < h; ++y) {
-    const std::size_t end = row_spans_[y];
-    if (s == end) continue;  // no edge in this row: nothing covered
-    // A row holds a few spans (two for a convex shape): an insertion sort, not std::sort.
-    for (std::size_t i = s + 1; i < end; ++i) {
-      const CellSpan next = sorted_spans_[i];
-      std::size_t j = i;
-      for (; j > s && sorted_spans_[j - 1].first > next.first; --j) sorted_spans_[j] = sorted_spans_[j - 1];
-      sorted_spans_[j] = next;
-    }
     float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
+    std::uint64_t* row_changed = changed_.data() + static_cast<std::size_t>(y) * words;
     std::uint8_t* row_pixels = cv.pixels + static_cast<std::size_t>(box.y0 + y) * cv.pitch + static_cast<std::size_t>(box.x0) * 4;
     float sum = 0;
     int x = 0;  // the pixels before x are painted
-    while (s < end) {
-      const int first = sorted_spans_[s].first;
-      int last = sorted_spans_[s].last;
-      for (++s; s < end && sorted_spans_[s].first <= last + 1; ++s) last = std::max(last, sorted_spans_[s].last);
-      paint_run(row_pixels, x, std::min(first, w), weight_of(sum));
-      for (int k = first; k <= last; ++k) {
-        if (k < w) {
-          sum += row[k];
-          const int weight = weight_of(sum);
-          std::uint8_t* px = row_pixels + static_cast<std::size_t>(k) * 4;
-          if (weight >= 256) std::memcpy(px, &pixel, 4);
-          else if (weight > 0) blend(px, pixel, weight);
+    for (int word = 0; word < words; ++word) {
+      std::uint64_t marked = row_changed[word];
+      if (marked == 0) continue;
+      row_changed[word] = 0;
+      for (; marked != 0; marked &= marked + (marked & -marked)) {  // (clears the lowest run of ones)
+        const int run_start = std::countr_zero(marked);
+        const int first = word * kCellsPerWord + run_start;
+        const int last = first + std::countr_one(marked >> run_start) - 1;
+        paint_run(row_pixels, x, std::min(first, w), weight_of(sum));
+        for (int k = first; k <= last; ++k) {
+          if (k < w) {
+            sum += row[k];
+            const int weight = weight_of(sum);
+            std::uint8_t* px = row_pixels + static_cast<std::size_t>(k) * 4;
+            if (weight >= 256) std::memcpy(px, &pixel, 4);
+            else if (weight > 0) blend(px, pixel, weight);
+          }
+          row[k] = 0.0f;
         }
-        row[k] = 0.0f;
+        x = std::min(last + 1, w);
       }
-      x = std::min(last + 1, w);
     }
     paint_run(row_pixels, x, w, weight_of(sum));
   }
-  spans_.clear();
 }
 
 // ---------------------------------------------------------------------------------------
@@ -368,9 +374,9 @@ void CoverageRaster::fill_convex(std::span<const FPoint> pts, Rgba colour) {
 void CoverageRaster::fill_strip(std::span<const FPoint> a, std::span<const FPoint> b, Rgba colour) {
   const std::size_t n = std::min(a.size(), b.size());
   if (n < 2) return;
-  for (std::size_t i = 0; i < n; ++i) path_.push_back(to_pixels(a[i]));
-  for (std::size_t i = n; i-- > 0;) path_.push_back(to_pixels(b[i]));
-  ends_.push_back(path_.size());
+  add_points(a.first(n));
+  add_points(b.first(n), true);
+  end_contour();
   fill_path(colour);
 }
 
@@ -388,7 +394,9 @@ void CoverageRaster::fill_ring(std::span<const FPoint> inner, std::span<const FP
 void CoverageRaster::stroke(std::span<const FPoint> pts, std::span<const double> half_widths, Rgba colour) {
   const int n = static_cast<int>(std::min(pts.size(), half_widths.size()));
   if (n < 2) return;
-  outline_.clear();
+  // the left side in outline_[0, n), the right side in outline_[n, 2n)
+  outline_.resize(2 * static_cast<std::size_t>(n));
+  const std::span<FPoint> left(outline_.data(), static_cast<std::size_t>(n)), right(outline_.data() + n, static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     const FPoint& p0 = pts[std::max(i - 1, 0)];
     const FPoint& p1 = pts[std::min(i + 1, n - 1)];
@@ -396,12 +404,12 @@ void CoverageRaster::stroke(std::span<const FPoint> pts, std::span<const double>
     const double len = std::hypot(tx, ty);
     if (len > 0) tx /= len, ty /= len;
     const double w = half_widths[i];
-    outline_.push_back({pts[i].x - ty * w, pts[i].y + tx * w});  // left side, forwards
-    outline_.push_back({pts[i].x + ty * w, pts[i].y - tx * w});  // right side
+    left[i] = {pts[i].x - ty * w, pts[i].y + tx * w};
+    right[i] = {pts[i].x + ty * w, pts[i].y - tx * w};
   }
-  for (int i = 0; i < n; ++i) path_.push_back(to_pixels(outline_[2 * i]));
-  for (int i = n; i-- > 0;) path_.push_back(to_pixels(outline_[2 * i + 1]));
-  ends_.push_back(path_.size());
+  add_points(left);  // forwards
+  add_points(right, true);
+  end_contour();
   fill_path(colour);
 }
 

@@ -84,10 +84,16 @@ class CoverageRaster {
  private:
   FPoint to_pixels(FPoint q) const;
   // the path being filled: closed contours in pixels
-  void add_contour(std::span<const FPoint> pts, bool reversed = false);
+  void add_contour(std::span<const FPoint> pts, bool reversed = false) {
+    add_points(pts, reversed);
+    end_contour();
+  }
+  // `pts` in pixels (last to first if `reversed`) after the contour's points so far.
+  void add_points(std::span<const FPoint> pts, bool reversed = false);
+  // The contour's last point joins its first; the next point starts another.
+  void end_contour() { ends_.push_back(path_.size()); }
   void fill_path(Rgba colour);
   void accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows, double max_x);
-  void add_span(int row, int first, int last);
   // Paints the rows of the path's box from the coverage deltas, and leaves coverage_ zero.
   void paint_coverage(const PixelBox& box, int stride, Rgba colour);
 
@@ -97,21 +103,15 @@ class CoverageRaster {
   bool antialias_ = true;
   PixelBox painted_;
 
-  // Cells of one row, first..last, that an edge changed: all other cells of coverage_ are
-  // zero, so a row's coverage is constant between them and only they are read (and zeroed
-  // again) when the row is painted.
-  struct CellSpan {
-    int row, first, last;
-  };
-
   // reused between shapes
   std::vector<FPoint> path_;        // every contour's points, in pixels
   std::vector<std::size_t> ends_;   // where each contour ends in path_
   std::vector<float> coverage_;     // per-cell coverage deltas over the path's box; zero between shapes
-  std::vector<CellSpan> spans_;     // the cells of coverage_ the path's edges changed
-  std::vector<CellSpan> sorted_spans_;     // the same, row by row
-  std::vector<std::size_t> row_spans_;     // where each row's spans start (then end) in sorted_spans_
-  std::vector<FPoint> outline_;     // an ellipse's or a stroke's outline, before mapping
+  // One bit per cell of coverage_, set for the cells an edge changed (rows of whole words):
+  // all other cells are zero, so a row's coverage is constant between the marked cells and
+  // only they are read (and zeroed again) when the row is painted. Zero between shapes.
+  std::vector<std::uint64_t> changed_;
+  std::vector<FPoint> outline_;     // an ellipse's or a stroke's outline (both sides), before mapping
 };
 
 }  // namespace avspeech::display

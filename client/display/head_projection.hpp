@@ -18,7 +18,23 @@ class HeadProjection {
   HeadProjection(const animation::Pose& pose, const FaceLook& look);
 
   bool identity() const { return identity_; }
-  FPoint operator()(FPoint p) const;
+  // (In the header, so that the raster's loop over a shape's points inlines it: called out
+  // of line, its two-double result went through memory into one register, a store-to-load
+  // forwarding stall per point.)
+  FPoint operator()(FPoint p) const {
+    if (identity_) return p;
+    const double z = depth(p);
+    // yaw: the front turns towards +x (the face's own left, the viewer's right)
+    const double x1 = p.x * cos_yaw_ + z * sin_yaw_;
+    const double z1 = z * cos_yaw_ - p.x * sin_yaw_;
+    // pitch about the pivot: raising the face moves its front up (-y)
+    const double y0 = p.y - pivot_y_;
+    const double y1 = y0 * cos_pitch_ - z1 * sin_pitch_;
+    // roll about the pivot: the top goes towards +x
+    const double x2 = x1 * cos_roll_ - y1 * sin_roll_;
+    const double y2 = x1 * sin_roll_ + y1 * cos_roll_;
+    return {x2, y2 + pivot_y_ - rise_};
+  }
   // How much the projection stretches a small shape at `p` along x and along y (for the soft
   // shapes the raster fills by their centre and radii).
   FPoint scale_at(FPoint p) const;
