@@ -59,17 +59,27 @@ constexpr std::uint64_t kAllCells = ~std::uint64_t{0};
 int words_per_row(int stride) { return (stride + kCellsPerWord - 1) / kCellsPerWord; }
 
 // Marks cells first..last of a row (0 <= first <= last) as changed.
-inline void mark_changed(std::uint64_t* row_words, int first, int last) {
-  const int first_word = first / kCellsPerWord, last_word = last / kCellsPerWord;
-  const std::uint64_t from_first = kAllCells << (first % kCellsPerWord);
-  const std::uint64_t up_to_last = kAllCells >> (kCellsPerWord - 1 - last % kCellsPerWord);
+// (Unsigned: a signed division and remainder by 64 are a few instructions more each, per row of an edge.)
+inline void mark_changed(std::uint64_t* row_words, int first_cell, int last_cell) {
+  constexpr unsigned kCells = kCellsPerWord;
+  const auto first = static_cast<unsigned>(first_cell), last = static_cast<unsigned>(last_cell);
+  const unsigned first_word = first / kCells, last_word = last / kCells;
+  const std::uint64_t from_first = kAllCells << (first % kCells);
+  const std::uint64_t up_to_last = kAllCells >> (kCells - 1 - last % kCells);
   if (first_word == last_word) {
     row_words[first_word] |= from_first & up_to_last;
     return;
   }
   row_words[first_word] |= from_first;
-  for (int word = first_word + 1; word < last_word; ++word) row_words[word] = kAllCells;
+  for (unsigned word = first_word + 1; word < last_word; ++word) row_words[word] = kAllCells;
   row_words[last_word] |= up_to_last;
+}
+
+// Marks cells `cell` and `cell` + 1 (most rows of an edge: mark_changed's work without its choices).
+inline void mark_pair_changed(std::uint64_t* row_words, int cell) {
+  const auto first = static_cast<unsigned>(cell), word = first / kCellsPerWord, bit = first % kCellsPerWord;
+  row_words[word] |= std::uint64_t{3} << bit;  // (the second bit is lost when the first is a word's last)
+  if (bit == kCellsPerWord - 1) row_words[word + 1] |= 1;
 }
 
 double signed_area(std::span<const FPoint> pts) {
@@ -128,8 +138,23 @@ void CoverageRaster::add_points(std::span<const FPoint> pts, bool reversed) {
   for (std::size_t i = 0; i < n; ++i) path_.push_back(to_pixels(pts[reversed ? n - 1 - i : i]));
 }
 
-void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows,
-                                   double max_x) {
+namespace {
+
+// The cells of a path's box, as fill_path gives them to accumulate_edge: coverage deltas, rows
+// of `stride` cells (the box's width and two: the deltas right of it), and the changed ones.
+struct Cells {
+  float* coverage;
+  std::uint64_t* changed;  // rows of `words` words
+  int stride, words, rows;
+  double max_x;  // the box's width
+};
+
+// Adds the edge from a to b (in the box's pixels) to the cells' coverage deltas. (Not a member:
+// fill_path is the one caller, into which it is then inlined, with what is the same for all a
+// path's edges worked out there once.)
+void accumulate_edge(const Cells& cells, double ax, double ay, double bx, double by) {
+  const int stride = cells.stride, rows = cells.rows;
+  const double max_x = cells.max_x;
   if (ay == by) return;
   double dir = 1;
   if (ay > by) {
@@ -144,17 +169,23 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
   if (by <= 0) return;
   const int by_floor = static_cast<int>(std::min(by, static_cast<double>(rows)));
   const int last = std::min(rows, by_floor + (by_floor < by ? 1 : 0));
-  const int words = words_per_row(stride);
-  for (int y = first; y < last; ++y) {
-    const double top = std::max<double>(y, ay), bottom = std::min<double>(y + 1, by);
-    if (bottom <= top) continue;
+  if (first >= last) return;
+  const int words = cells.words;
+  float* row = cells.coverage + static_cast<std::size_t>(first) * stride;
+  std::uint64_t* row_changed = cells.changed + static_cast<std::size_t>(first) * words;
+  // The edge's part in each row runs from `top` to `bottom` (the first row's top is ay, or 0,
+  // the last one's bottom by; the others' are the row's own: each row has some of the edge).
+  // A row's top is the row before's bottom, and so is the edge's x there: worked out once.
+  double top = std::max<double>(first, ay);
+  double x_top = std::clamp(ax + (top - ay) * dxdy, 0.0, max_x);
+  for (int y = first; y < last; ++y, row += stride, row_changed += words) {
+    const double bottom = std::min<double>(y + 1, by);
     // Left of x = 0 and right of the box all cells are alike: clamping keeps the coverage.
-    const double x0 = std::clamp(ax + (top - ay) * dxdy, 0.0, max_x);
-    const double x1 = std::clamp(ax + (bottom - ay) * dxdy, 0.0, max_x);
-    const double lo = std::min(x0, x1), hi = std::max(x0, x1);
+    const double x_bottom = std::clamp(ax + (bottom - ay) * dxdy, 0.0, max_x);
+    const double lo = std::min(x_top, x_bottom), hi = std::max(x_top, x_bottom);
     const double d = (bottom - top) * dir;
-    float* row = coverage_.data() + static_cast<std::size_t>(y) * stride;
-    std::uint64_t* row_changed = changed_.data() + static_cast<std::size_t>(y) * words;
+    top = bottom;
+    x_top = x_bottom;
     // Area right of the edge from -inf to X, per unit of d: the edge crosses the scanline's
     // height linearly from lo to hi.
     const double span = hi - lo;
@@ -165,35 +196,45 @@ void CoverageRaster::accumulate_edge(double ax, double ay, double bx, double by,
       const double cell = k0 + 1 - (lo + hi) / 2;
       row[k0] += static_cast<float>(d * cell);
       row[k1] += static_cast<float>(d - d * cell);
-      mark_changed(row_changed, k0, k1);
+      mark_pair_changed(row_changed, k0);
       continue;
     }
     double before = 0;
+    const auto add_cell = [&](int k, double cell) {
+      row[k] += static_cast<float>(d * cell - before);
+      before = d * cell;
+    };
     if (span > 1e-9) {
-      const double per_span = 1 / (2 * span);
-      auto right_of_edge = [&](double X) {
-        if (X <= lo) return 0.0;
-        if (X >= hi) return span / 2 + (X - hi);
-        return (X - lo) * (X - lo) * per_span;
-      };
-      double right_of_k = right_of_edge(k0);  // each cell's left side is the one before's right
-      for (int k = k0; k <= k1; ++k) {
-        const double right_of_next = right_of_edge(k + 1);
-        const double cell = right_of_next - right_of_k;
+      // The area right of the edge up to X is 0 up to lo, (X - lo)^2 / (2 span) from lo to hi,
+      // and span / 2 + (X - hi) past hi. Each cell's share is its right side's area less its
+      // left side's (the cell before's right side), from k0's left side, at or left of lo (0),
+      // through the right sides left of hi (the quadratic, while X < hi), to the one or two
+      // from hi on (the line). (Two loops, not the choice per cell; and no division when the
+      // quadratic is not needed, the edge crossing only into the next cell.)
+      double right_of_k = 0;
+      int k = k0;
+      double X = k0 + 1;  // cell k's right side (integers: counting by 1 is exact)
+      if (X < hi) {
+        const double per_span = 1 / (2 * span);
+        for (; X < hi; ++k, X += 1) {
+          const double right_of_next = (X - lo) * (X - lo) * per_span;
+          add_cell(k, right_of_next - right_of_k);
+          right_of_k = right_of_next;
+        }
+      }
+      for (; k <= k1; ++k, X += 1) {
+        const double right_of_next = span / 2 + (X - hi);
+        add_cell(k, right_of_next - right_of_k);
         right_of_k = right_of_next;
-        row[k] += static_cast<float>(d * cell - before);
-        before = d * cell;
       }
     } else {  // vertical within the row
-      for (int k = k0; k <= k1; ++k) {
-        const double cell = std::clamp(k + 1 - lo, 0.0, 1.0);
-        row[k] += static_cast<float>(d * cell - before);
-        before = d * cell;
-      }
+      for (int k = k0; k <= k1; ++k) add_cell(k, std::clamp(k + 1 - lo, 0.0, 1.0));
     }
     if (k0 <= k1) mark_changed(row_changed, k0, k1);
   }
 }
+
+}  // namespace
 
 void CoverageRaster::fill_path(Rgba colour) {
   const Canvas& cv = canvas_;
@@ -214,14 +255,16 @@ void CoverageRaster::fill_path(Rgba colour) {
     const int w = box.x1 - box.x0, h = box.y1 - box.y0, stride = w + 2;
     const std::size_t cells = static_cast<std::size_t>(stride) * h;
     if (coverage_.size() < cells) coverage_.resize(cells, 0.0f);  // zero past what was zeroed after use
-    const std::size_t words = static_cast<std::size_t>(words_per_row(stride)) * h;
+    const int row_words = words_per_row(stride);
+    const std::size_t words = static_cast<std::size_t>(row_words) * h;
     if (changed_.size() < words) changed_.resize(words, 0);
+    const Cells box_cells{coverage_.data(), changed_.data(), stride, row_words, h, static_cast<double>(w)};
     std::size_t begin = 0;
     for (const std::size_t end : ends_) {
       for (std::size_t i = begin; i < end; ++i) {
         const FPoint& p = path_[i];
         const FPoint& q = path_[i + 1 < end ? i + 1 : begin];
-        accumulate_edge(p.x - box.x0, p.y - box.y0, q.x - box.x0, q.y - box.y0, stride, h, w);
+        accumulate_edge(box_cells, p.x - box.x0, p.y - box.y0, q.x - box.x0, q.y - box.y0);
       }
       begin = end;
     }
@@ -246,8 +289,12 @@ void CoverageRaster::paint_coverage(const PixelBox& box, int stride, Rgba colour
     return antialias ? static_cast<int>(covered * static_cast<float>(opacity) + 0.5f) : (covered >= 0.5f ? opacity : 0);
   };
   const std::uint32_t pixel = opaque_pixel(colour);
-  const auto paint_run = [&](std::uint8_t* row_pixels, int from, int to, int weight) {
-    if (from >= to || weight <= 0) return;
+  // (the run's coverage, not its weight: most runs between marked cells are empty, and then
+  // no weight is worked out)
+  const auto paint_run = [&](std::uint8_t* row_pixels, int from, int to, float sum) {
+    if (from >= to) return;
+    const int weight = weight_of(sum);
+    if (weight <= 0) return;
     std::uint8_t* px = row_pixels + static_cast<std::size_t>(from) * 4;
     if (weight >= 256) put_run(px, to - from, pixel);
     else
@@ -268,7 +315,7 @@ void CoverageRaster::paint_coverage(const PixelBox& box, int stride, Rgba colour
         const int run_start = std::countr_zero(marked);
         const int first = word * kCellsPerWord + run_start;
         const int last = first + std::countr_one(marked >> run_start) - 1;
-        paint_run(row_pixels, x, std::min(first, w), weight_of(sum));
+        paint_run(row_pixels, x, std::min(first, w), sum);
         for (int k = first; k <= last; ++k) {
           if (k < w) {
             sum += row[k];
@@ -282,7 +329,7 @@ void CoverageRaster::paint_coverage(const PixelBox& box, int stride, Rgba colour
         x = std::min(last + 1, w);
       }
     }
-    paint_run(row_pixels, x, w, weight_of(sum));
+    paint_run(row_pixels, x, w, sum);
   }
 }
 
@@ -334,19 +381,29 @@ void CoverageRaster::fill_radial(FPoint c, double rx, double ry, Rgba inner, Rgb
     const double dy2 = dy * dy;
     if (dy2 >= 1) continue;
     // Only the pixels about the row's chord of the ellipse can be inside it (a pixel either
-    // side to spare: each one is still tested).
+    // side to spare: the ends are tested below).
     const double half = std::sqrt(1 - dy2) * rxp;
-    const int from = std::max(x0, static_cast<int>(std::floor(cx - half)) - 1);
-    const int to = std::min(x1, static_cast<int>(std::ceil(cx + half)) + 1);
+    int from = std::max(x0, static_cast<int>(std::floor(cx - half)) - 1);
+    int to = std::min(x1, static_cast<int>(std::ceil(cx + half)) + 1);
+    // A pixel is inside when r2 < 1; r2 only falls towards the centre and rises after it
+    // (each rounded operation keeps the order of its operands), so the pixels inside are one
+    // run: the ones outside are dropped from its ends, and no pixel is tested in the loop.
+    const auto r2_at = [&](int x) {
+      const double dx = (x + 0.5 - cx) * per_x;
+      return dx * dx + dy2;
+    };
+    while (from < to && r2_at(from) >= 1) ++from;
+    while (from < to && r2_at(to - 1) >= 1) --to;
     if (from >= to) continue;
     std::uint8_t* px = cv.pixels + static_cast<std::size_t>(y) * cv.pitch + static_cast<std::size_t>(from) * 4;
     // (two loops, so that the one-colour one works out no colour at all: with the choice
     // inside, the compiler computed both)
     const auto each_pixel = [&](auto&& paint) {
-      for (int x = from; x < to; ++x, px += 4) {
-        const double dx = (x + 0.5 - cx) * per_x;
+      // x + 0.5 counted in doubles: adding 1 to a half-integer is exact, no conversion per pixel
+      double x_centre = from + 0.5;
+      for (int x = from; x < to; ++x, px += 4, x_centre += 1) {
+        const double dx = (x_centre - cx) * per_x;
         const double r2 = dx * dx + dy2;
-        if (r2 >= 1) continue;
         const double t = std::sqrt(r2);
         const int weight = static_cast<int>(weight_at_centre + weight_per_t * t);
         if (weight > 0) paint(px, t, std::min(weight, 256));

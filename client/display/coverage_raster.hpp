@@ -93,7 +93,6 @@ class CoverageRaster {
   // The contour's last point joins its first; the next point starts another.
   void end_contour() { ends_.push_back(path_.size()); }
   void fill_path(Rgba colour);
-  void accumulate_edge(double ax, double ay, double bx, double by, int stride, int rows, double max_x);
   // Paints the rows of the path's box from the coverage deltas, and leaves coverage_ zero.
   void paint_coverage(const PixelBox& box, int stride, Rgba colour);
 
