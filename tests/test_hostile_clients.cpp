@@ -141,6 +141,15 @@ void check_serving(const ServerProcess& server, const std::string& token = {}) {
   CHECK(c.await_answer(c.send(status), 15s).has_result());
 }
 
+// The server's open descriptors once it has served a client, so that what it opens as it
+// starts up is in the count (counted at once, a clean-clone CI run found 2 more later on,
+// and a sanitizer build at -Og 3).
+std::size_t descriptors_once_serving(const ServerProcess& server, const std::string& token = {}) {
+  check_serving(server, token);
+  std::this_thread::sleep_for(200ms);
+  return test::open_descriptors(server.pid());
+}
+
 // For the tests that weigh the server's memory: in a sanitizer build, AddressSanitizer keeps
 // freed memory in quarantine (256 MiB by default), which would count as growth.
 const test::Launch kMeasurableMemory{0, {"ASAN_OPTIONS=quarantine_size_mb=1:halt_on_error=1:detect_leaks=1"}};
@@ -152,7 +161,7 @@ TEST_CASE("subscribed control clients that stop reading are dropped, and the ser
   // pull them out of the client list the event loop is walking. (A plain build may survive
   // that by luck; the sanitizer build reports the use after free.)
   ServerProcess server({"--max-queue-kb", "4"});
-  const std::size_t baseline = test::open_descriptors(server.pid());
+  const std::size_t baseline = descriptors_once_serving(server);
   std::vector<std::unique_ptr<RawSocket>> sleepers;
   for (int i = 0; i < 12; ++i) {
     sleepers.push_back(std::make_unique<RawSocket>(server.port(), 2048));
@@ -222,11 +231,7 @@ TEST_CASE("idle sockets do not count as clients: they cannot lock out a display 
 TEST_CASE("idle and half-open sockets are closed by deadlines, and a token holder always gets in") {
   ServerProcess server({"--token", "sesame", "--max-connections", "4", "--max-unauthenticated", "8",
                         "--hello-timeout-ms", "1000", "--frame-timeout-ms", "1000"});
-  // Counted once the server has served a client, so that what it opens as it starts up is in
-  // the baseline (counted at once, a clean-clone CI run found 2 more descriptors later on).
-  { ServerConnection first(server.address(), as(v1::ROLE_DISPLAY)); }
-  std::this_thread::sleep_for(200ms);
-  const std::size_t baseline = test::open_descriptors(server.pid());
+  const std::size_t baseline = descriptors_once_serving(server, "sesame");
   std::vector<std::unique_ptr<RawSocket>> idle;
   for (int i = 0; i < 50; ++i) idle.push_back(std::make_unique<RawSocket>(server.port()));
   std::this_thread::sleep_for(200ms);
