@@ -30,8 +30,12 @@ while [ $# -gt 0 ]; do
 done
 if [ "$sanitize" = 1 ]; then
   build_dir=build-sanitize
+  # -Og, not -O0: the same compile time (a server batch 9.4 against 9.7 CPU s), and the
+  # CPU-bound tests run in about half the time (test_clock_estimator 19.1 -> 10.9 s,
+  # test_photo_face 18.9 -> 10.4; all the sanitizer tests 439 -> 356 CPU s; docs/ci.md).
+  # The tests' own sources stay at -O0 (tests/CMakeLists.txt).
   cmake_flags=(-DAVSPEECH_WERROR=ON -DAVSPEECH_UNITY_BUILD=ON -DAVSPEECH_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DAVSPEECH_BENCHMARKS=OFF
-               "-DCMAKE_CXX_FLAGS_DEBUG=-g1")
+               "-DCMAKE_CXX_FLAGS_DEBUG=-Og -g1")
   # (and not the browser and WebAssembly tests: the WebAssembly face is not built with the
   # sanitizers, which check native code; the native half of the browser display is tested by
   # test_browser_display, the display model's native build by test_display_core)
