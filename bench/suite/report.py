@@ -62,11 +62,19 @@ def checks(figures):
                          rtf["overhead_cpu_without_prosody_percent"] <= 10.0))
     render = steps.get("render")
     if render:
+        # The face that lives (issue 22) may cost at most 10 % over the still face before it
+        # moved: 0.28 ms at 640×480, 0.98 ms at 1920×1080.
+        moving_limit_ms = {(640, 480): 0.28 * 1.1, (1920, 1080): 0.98 * 1.1}
         for r in render.get("results", []):
             p50 = r["render_ms"]["p50"]
-            if r.get("width") == 640 and r.get("height") == 480:
+            size = (r.get("width"), r.get("height"))
+            if size == (640, 480):
                 rows.append(("render p50 640×480, %s" % r["motion"], _ms(p50), "≤ 2 ms", p50 <= 2.0))
-            elif r.get("width") == 1920 and r.get("motion") == "photo":  # issue 23
+            if r.get("motion") == "coarticulation" and size in moving_limit_ms:
+                limit = moving_limit_ms[size]
+                rows.append(("render p50 %d×%d, the head moving (coarticulation)" % size, _ms(p50),
+                             "≤ %.3f ms" % limit, p50 <= limit))
+            if size == (1920, 1080) and r.get("motion") == "photo":  # issue 23
                 rows.append(("render p50 1920×1080, photo", _ms(p50), "≤ 5 ms", p50 <= 5.0))
     many = steps.get("many_displays")
     if many:
