@@ -12,7 +12,7 @@ find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 # The tests' own code is compiled without optimization: what they test (the libraries and
 # programs) keeps the build's flags, and a test's Catch2 assertions and Asio glue compiled
 # at -O0 take about 40 % less compile time than at -O2 (tests/test_server.cpp: 4.9 against
-# 8.0 CPU seconds; docs/ci.md). The sanitizer build compiles them so already.
+# 8.0 CPU seconds; docs/ci.md). In the sanitizer build (-Og) as well.
 add_compile_options(-O0)
 
 # A Python process that loads the engine's library (client/python/avspeech_engine.py) from a
