@@ -138,9 +138,7 @@ void PocketsphinxDecoder::reset_adaptation() {
     // from one utterance to the next.
     front_end_.reset(fe_init_auto_r(config_.get()));
     if (!front_end_) throw std::runtime_error("pocketsphinx could not make a front end");
-    mean_sum_ = initial_mean_sum_;
-    mean_weight_ = initial_mean_weight_;
-    peak_c0_ = initial_peak_c0_;
+    mean_ = initial_mean_;
   }
   cmn_t* cmn = ps_get_feat(decoder_.get())->cmn_struct;
   const Normalization& n = initial_normalization_;
@@ -199,19 +197,17 @@ void PocketsphinxDecoder::use_normalization(const MeanNormalization& normalizati
   ps_get_feat(decoder_.get())->cmn = CMN_NONE;
   normalization_ = normalization;
   ceplen_ = fe_get_output_size(front_end_.get());
-  mean_sum_.assign(static_cast<std::size_t>(ceplen_), 0.0);
+  mean_.sum.assign(static_cast<std::size_t>(ceplen_), 0.0);
   // The model's -cmninit ("41.00,-5.29,..."), missing values 0 as PocketSphinx takes them.
   if (const char* init = cmd_ln_str_r(config_.get(), "-cmninit")) {
     std::istringstream in(init);
     std::string value;
-    for (std::size_t i = 0; i < mean_sum_.size() && std::getline(in, value, ','); ++i)
-      mean_sum_[i] = std::stod(value) * prior_frames_;
+    for (std::size_t i = 0; i < mean_.sum.size() && std::getline(in, value, ','); ++i)
+      mean_.sum[i] = std::stod(value) * prior_frames_;
   }
-  mean_weight_ = prior_frames_;
-  peak_c0_ = mean_sum_[0] / mean_weight_;
-  initial_mean_sum_ = mean_sum_;
-  initial_mean_weight_ = mean_weight_;
-  initial_peak_c0_ = peak_c0_;
+  mean_.weight = prior_frames_;
+  mean_.peak_c0 = mean_.sum[0] / mean_.weight;
+  initial_mean_ = mean_;
 }
 
 void PocketsphinxDecoder::search_cepstra(int frames) {
@@ -221,16 +217,16 @@ void PocketsphinxDecoder::search_cepstra(int frames) {
   for (std::size_t f = 0; f < rows.size(); ++f) {
     float* c = cepstra_.data() + f * n;
     rows[f] = c;
-    peak_c0_ = std::max(peak_c0_, static_cast<double>(c[0]));
-    if (normalization_.speech_within <= 0 || c[0] >= peak_c0_ - normalization_.speech_within) {
-      for (std::size_t i = 0; i < n; ++i) mean_sum_[i] += c[i];
-      mean_weight_ += 1;
+    mean_.peak_c0 = std::max(mean_.peak_c0, static_cast<double>(c[0]));
+    if (normalization_.speech_within <= 0 || c[0] >= mean_.peak_c0 - normalization_.speech_within) {
+      for (std::size_t i = 0; i < n; ++i) mean_.sum[i] += c[i];
+      mean_.weight += 1;
     }
-    for (std::size_t i = 0; i < n; ++i) c[i] = static_cast<float>(c[i] - mean_sum_[i] / mean_weight_);
-    if (mean_weight_ > window_frames_) {
-      const double keep = window_frames_ / mean_weight_;
-      for (double& x : mean_sum_) x *= keep;
-      mean_weight_ = window_frames_;
+    for (std::size_t i = 0; i < n; ++i) c[i] = static_cast<float>(c[i] - mean_.sum[i] / mean_.weight);
+    if (mean_.weight > window_frames_) {
+      const double keep = window_frames_ / mean_.weight;
+      for (double& x : mean_.sum) x *= keep;
+      mean_.weight = window_frames_;
     }
   }
   kept_.insert(kept_.end(), cepstra_.begin(), cepstra_.begin() + static_cast<std::ptrdiff_t>(rows.size() * n));

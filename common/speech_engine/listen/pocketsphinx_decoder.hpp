@@ -124,15 +124,18 @@ class PocketsphinxDecoder {
   double prior_frames_ = 0, window_frames_ = 0;
   int ceplen_ = 0;
   std::vector<float> cepstra_;
-  std::vector<double> mean_sum_;
+  // The running cepstral mean: the sums of the loud frames' cepstra, their weight, and the
+  // loudest c0 so far.
+  struct RunningMean {
+    std::vector<double> sum;
+    double weight = 0;
+    double peak_c0 = 0;
+  };
+  RunningMean mean_;
+  RunningMean initial_mean_;  // as use_normalization() starts it, for reset_adaptation()
   std::vector<float> kept_;           // normalized frames from kept_first_ on
   std::int64_t kept_first_ = 0;
   std::int64_t stream_frames_ = 0;    // frames the front end has made since start()
-  double mean_weight_ = 0;
-  double peak_c0_ = 0;
-  // The running mean as use_normalization() starts it, for reset_adaptation().
-  std::vector<double> initial_mean_sum_;
-  double initial_mean_weight_ = 0, initial_peak_c0_ = 0;
   int sample_rate_ = 0;
   int frame_rate_ = 0;
   int window_samples_ = 0;

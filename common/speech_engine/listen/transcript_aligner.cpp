@@ -16,7 +16,7 @@
 #include "common/json_fields.hpp"
 #include "common/speech_engine/listen/mfcc_features.hpp"
 #include "common/speech_engine/listen/online_dtw.hpp"
-#include "common/speech_engine/synthesis/aubio_objects.hpp"
+#include "common/speech_engine/synthesis/prosody_tracker.hpp"
 
 namespace avspeech {
 // (A named namespace: the listen library is built in unity batches, where anonymous
@@ -320,44 +320,26 @@ class IncomingAudio {
 };
 
 // The incoming voice's pitch over its first voiced frames, which says whether the second
-// rendition (a woman's) is the nearer one: aubio's YIN (yinfast) on the 40 ms centred on each
-// 10 ms block (two periods of a low man's voice), as the prosody track measures eSpeak NG's.
+// rendition (a woman's) is the nearer one: measured as the prosody track measures eSpeak NG's
+// (ProsodyTracker, data/speech/prosody.json: aubio's detector on 40 ms every 10 ms, voiced
+// frames only).
 class PitchVote {
  public:
   PitchVote(int sample_rate, double voiced_ms)
-      : hop_(std::max(1, sample_rate / 100)),
-        window_(std::max(2, sample_rate / 25 / 2 * 2)),
-        wanted_(static_cast<std::size_t>(std::max(1.0, voiced_ms / 10.0))),
-        pitch_(new_aubio_pitch("yinfast", static_cast<uint_t>(window_), static_cast<uint_t>(window_),
-                               static_cast<uint_t>(sample_rate))),
-        out_(new_fvec(1)),
-        in_(new_fvec(static_cast<uint_t>(window_))) {
-    if (!pitch_ || !out_ || !in_) throw std::runtime_error("aubio cannot make a yinfast pitch detector");
-    aubio_pitch_set_unit(pitch_.get(), "Hz");
-    aubio_pitch_set_silence(pitch_.get(), -50.0f);
-  }
-  // The next samples; `end` is the sample after them.
-  void add(std::span<const std::int16_t> samples, SampleIndex end) {
-    SampleIndex at = end - static_cast<SampleIndex>(samples.size());
-    for (const std::int16_t s : samples) {
-      if (decided()) return;
-      recent_.push_back(static_cast<float>(s) / 32768.0f);
-      ++at;
-      const auto window = static_cast<std::size_t>(window_);
-      if (at % hop_ != 0 || recent_.size() < window) continue;
-      std::copy(recent_.end() - static_cast<std::ptrdiff_t>(window), recent_.end(), in_->data);
-      if (recent_.size() > 4 * window)
-        recent_.erase(recent_.begin(), recent_.end() - static_cast<std::ptrdiff_t>(window));
-      aubio_pitch_do(pitch_.get(), in_.get(), out_.get());
-      const double f0 = out_->data[0], confidence = aubio_pitch_get_confidence(pitch_.get());
-      // Voiced: confident, and within the range of speaking voices.
-      if (confidence >= 0.7 && f0 >= 60 && f0 <= 500) voiced_.push_back(f0);
-      if (voiced_.size() >= wanted_) {
-        const auto middle = voiced_.begin() + static_cast<std::ptrdiff_t>(voiced_.size() / 2);
-        std::nth_element(voiced_.begin(), middle, voiced_.end());
-        median_ = voiced_[voiced_.size() / 2];
-        decided_at_ = at;
-      }
+      : tracker_(shipped_prosody_settings(), sample_rate),
+        wanted_(static_cast<std::size_t>(std::max(1.0, voiced_ms / shipped_prosody_settings().hop_ms))) {}
+  // The utterance's next samples.
+  void add(std::span<const std::int16_t> samples) {
+    if (decided()) return;
+    tracker_.add(samples);
+    for (const ProsodyFrame& frame : tracker_.take_before(tracker_.ready_before())) {
+      if (frame.f0_hz > 0) voiced_.push_back(frame.f0_hz);
+      if (voiced_.size() < wanted_) continue;
+      const auto middle = voiced_.begin() + static_cast<std::ptrdiff_t>(voiced_.size() / 2);
+      std::nth_element(voiced_.begin(), middle, voiced_.end());
+      median_ = *middle;
+      decided_at_ = frame.position + tracker_.window() / 2;  // where the frame's window ends
+      return;
     }
   }
   bool decided() const { return decided_at_ >= 0; }
@@ -365,11 +347,8 @@ class PitchVote {
   double median_hz() const { return median_; }
 
  private:
-  int hop_, window_;
+  ProsodyTracker tracker_;
   std::size_t wanted_;
-  aubio::Pitch pitch_;
-  aubio::Vector out_, in_;
-  std::vector<float> recent_;
   std::vector<double> voiced_;
   double median_ = 0;
   SampleIndex decided_at_ = -1;
@@ -463,9 +442,8 @@ struct TranscriptAligner::State {
     warp.max_rows_per_column = t.max_rows_per_column;
     warp.hold_cost = static_cast<float>(t.hold_cost);
     warp.skip_cost = static_cast<float>(t.skip_cost);
-    has_alternate = !alternate.empty();
+    if (!alternate.empty()) pitch_vote.emplace(rate, t.alternate_voiced_ms);
     dtw.emplace(std::move(features), std::move(pause_rows), maker.dimension(), warp, std::move(alternate));
-    if (has_alternate) pitch_vote.emplace(rate, t.alternate_voiced_ms);
     first_column.assign(row_time.size(), -1);
     last_column.assign(row_time.size(), -1);
     incoming_normal = reference_normal;
@@ -1055,7 +1033,6 @@ struct TranscriptAligner::State {
   std::vector<double> reference_variance;
   float reference_loudest = 0;
   std::vector<float> alternate;    // the second rendition's features per row (if any), until the warp has them
-  bool has_alternate = false;
   std::optional<transcript_alignment::PitchVote> pitch_vote;  // while the alternate's use is undecided
   std::vector<double> row_time;   // each reference row's sample in the reference
   std::vector<int> optional_rows;
@@ -1098,7 +1075,7 @@ void TranscriptAligner::add(std::span<const std::int16_t> audio) {
   s.incoming.add(audio);
   s.audio.append(audio);
   s.received += static_cast<SampleIndex>(audio.size());
-  if (s.pitch_vote) s.pitch_vote->add(audio, s.received);
+  if (s.pitch_vote) s.pitch_vote->add(audio);
   s.feed_frames(false);
   // The refinement looks back at most refine_ms and a span (and its filters' 10 ms to settle)
   // from any point still to come.
