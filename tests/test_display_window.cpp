@@ -80,8 +80,11 @@ TEST_CASE("the display draws the face in a real window under Xvfb, frame after f
   std::filesystem::create_directories(dir);
   const std::string log = (dir / "frames.jsonl").string();
   constexpr int kWidth = 400, kHeight = 300;
-  // The screen is copied 2 s into the display's 3 s, while its window is up.
+  // The screen is copied 2 s into the display's 3 s, while its window is up. No session bus:
+  // with none named and an X display, SDL's libdbus forks to launch one, and under the
+  // sanitizers that fork of a threaded process once spun at full CPU until the watchdog.
   const auto r = test::run_command(
+      "DBUS_SESSION_BUS_ADDRESS=unix:path=/nonexistent/avspeech-test-no-bus "
       "xvfb-run -a -s '-screen 0 800x600x24 -fbdir " + dir.string() + "' sh -c '" + std::string(AVSPEECH_DISPLAY) +
       " --server " + server.address() + " --width " + std::to_string(kWidth) + " --height " + std::to_string(kHeight) +
       " --duration 3 --still --status --captions --frame-log " + log + " & sleep 2; cp " + (dir / "Xvfb_screen0").string() + " " +
