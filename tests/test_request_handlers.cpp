@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
@@ -88,8 +89,9 @@ bool run_until(boost::asio::io_context& io, const std::function<bool()>& conditi
 // The parts SpeakHandler, CalibrateHandler and StopHandler act on.
 struct QueueWorld {
   explicit QueueWorld(std::size_t max_queued = 64)
-      : sink(quick_sink()), utterances(io, clients), anchors(io, sink.clock(), utterances, clients,
-                                                              std::chrono::milliseconds(5)),
+      : sink(quick_sink()),
+        utterances(io, clients),
+        anchors(io, sink.clock(), utterances, clients, std::chrono::milliseconds(5), [this] { queue.publish_pending(); }),
         queue(io, test::shared_engine(), sink, utterances, clients, log, max_queued) {
     anchors.start();
   }
@@ -336,6 +338,34 @@ TEST_CASE("Speak: accepted, its timeline to the displays, its events to the aske
   CHECK(final_chunk);
   // Forgotten once over: a later joiner gets no timeline of it.
   CHECK(run_until(w.io, [&] { return w.utterances.find(id) == nullptr; }, std::chrono::seconds(2)));
+}
+
+TEST_CASE("Speak: no anchor reaches a display before the timeline of the sound it tells of") {
+  // The network thread is held up while the sound already plays, as on a busy machine: the
+  // engine's chunks and the clock's first anchors then wait for it together, and the
+  // anchors must still go out after the chunks they follow.
+  QueueWorld w;
+  FakeClientLink control_link(1), display_link(2);
+  ServiceClient& control = admitted(w.clients, control_link, v1::ROLE_CONTROL);
+  admitted(w.clients, display_link, v1::ROLE_DISPLAY);
+  SpeakHandler handler(w.queue, "", 1 << 20);
+  Reply reply(control_link, 9);
+  handler.handle(control, speak(9, "Held up, and heard all the same."), reply);
+  const std::uint64_t id = only_answer(control_link, 9).result().speak().utterance();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // synthesis is ~1000x real time; the sink plays
+  REQUIRE(run_until(w.io, [&] { return has_event(control_link, id, v1::UtteranceEvent::FINISHED); }));
+  std::int64_t published = 0;
+  int anchors = 0;
+  for (const auto& m : display_link.received) {
+    if (m.has_timeline() && m.timeline().utterance() == id) published = std::max(published, m.timeline().end());
+    if (m.has_anchor() && m.anchor().utterance() == id) {
+      ++anchors;
+      INFO("anchor at sample " << m.anchor().position() << ", reason " << m.anchor().reason());
+      CHECK(m.anchor().position() <= published);
+      if (m.anchor().reason() == v1::ANCHOR_STARTED) CHECK(published > 0);
+    }
+  }
+  CHECK(anchors >= 2);  // started and ended at least
 }
 
 TEST_CASE("Speak: the queue's limit, which an interrupting request does not count against") {

@@ -173,9 +173,16 @@ class WebSocketClient {
     REQUIRE(r.kind == FrameDecoder::Result::Kind::message);
     return e;
   }
+  // The next message that is `wanted`, or nullopt when the server closed first; an exception
+  // when none comes within kAnswerLimit, however many others do (periodic anchors come on).
   std::optional<v1::Envelope> receive_where(const std::function<bool(const v1::Envelope&)>& wanted) {
+    const auto deadline = std::chrono::steady_clock::now() + kAnswerLimit;
     for (;;) {
-      auto m = receive();
+      const auto left = std::chrono::ceil<std::chrono::seconds>(deadline - std::chrono::steady_clock::now());
+      if (left <= std::chrono::seconds::zero())
+        throw std::runtime_error("the server sent no message of the kind awaited within " +
+                                 std::to_string(kAnswerLimit.count()) + " s");
+      auto m = receive(left);
       if (!m || wanted(*m)) return m;
     }
   }

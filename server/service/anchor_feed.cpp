@@ -6,8 +6,13 @@
 namespace avspeech {
 
 AnchorFeed::AnchorFeed(boost::asio::io_context& io, AudioClock& clock, Utterances& utterances, Clients& clients,
-                       std::chrono::milliseconds poll_every)
-    : timer_(io), clock_(clock), utterances_(utterances), clients_(clients), poll_every_(poll_every) {}
+                       std::chrono::milliseconds poll_every, std::function<void()> publish_timelines)
+    : timer_(io),
+      clock_(clock),
+      utterances_(utterances),
+      clients_(clients),
+      poll_every_(poll_every),
+      publish_timelines_(std::move(publish_timelines)) {}
 
 void AnchorFeed::start() { poll(); }
 
@@ -26,7 +31,9 @@ void AnchorFeed::send_recent(ClientLink& link) const {
 
 void AnchorFeed::poll() {
   if (stopped_) return;
-  for (const AudioAnchor& a : clock_.poll()) on_anchor(a);
+  const std::vector<AudioAnchor> anchors = clock_.poll();
+  if (!anchors.empty()) publish_timelines_();
+  for (const AudioAnchor& a : anchors) on_anchor(a);
   const ServerTime now = server_now();
   const AudioClock::Reading heard = clock_.at(now);
   utterances_.report_heard(heard.utterance, heard.position, now);

@@ -5,6 +5,7 @@
 // reached, become its events.
 #include <chrono>
 #include <deque>
+#include <functional>
 
 #include <utility>  // before Boost 1.74 asio, which uses std::exchange without it
 
@@ -18,8 +19,11 @@ namespace avspeech {
 
 class AnchorFeed {
  public:
+  // `publish_timelines`: sends the timeline chunks still waiting to go out. It runs before
+  // any anchor is sent, since an anchor may tell of sound whose chunk waits behind it on
+  // the network thread, and a display must have a sound's timeline before the sound.
   AnchorFeed(boost::asio::io_context& io, AudioClock& clock, Utterances& utterances, Clients& clients,
-             std::chrono::milliseconds poll_every);
+             std::chrono::milliseconds poll_every, std::function<void()> publish_timelines);
 
   void start();
   void stop();
@@ -35,6 +39,7 @@ class AnchorFeed {
   Utterances& utterances_;
   Clients& clients_;
   std::chrono::milliseconds poll_every_;
+  std::function<void()> publish_timelines_;
   std::deque<v1::AudioAnchor> recent_;
   bool stopped_ = false;
 };

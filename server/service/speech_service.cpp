@@ -26,7 +26,7 @@ SpeechService::SpeechService(boost::asio::io_context& io, SpeechEngine& engine, 
       expression_(clients_),
       look_(clients_, v1::Look{}),
       queue_(io, engine, sink, utterances_, clients_, log, options_.max_queued_utterances),
-      anchors_(io, sink.clock(), utterances_, clients_, options_.clock_poll),
+      anchors_(io, sink.clock(), utterances_, clients_, options_.clock_poll, [this] { queue_.publish_pending(); }),
       status_(sink, utterances_, expression_, look_, clients_) {
   add(std::make_unique<SpeakHandler>(queue_, options_.default_voice, options_.max_text_bytes));
   add(std::make_unique<StreamHandler>(io, queue_, log, options_.streams, options_.default_voice,
