@@ -359,3 +359,34 @@ TEST_CASE("bad audio input gets a clear error and disturbs nothing") {
   speak.mutable_speak()->set_text("Still here.");
   CHECK(control.await_answer(control.send(speak), 5s).has_result());
 }
+
+TEST_CASE("the aligner's and the recognizer's data files come from --data-dir, and a broken one stops the start") {
+  // A copy of the data directory with one of the two files broken: avspeech render and avspeechd
+  // given it must refuse at once, naming the file (before, both read the shipped files whatever
+  // --data-dir said, and a broken file failed each utterance that needed it).
+  const FestivalSpeech& speech = festival("Data from the directory given.", "kal");
+  for (const std::string file : {"speech/phone-recognition.json", "speech/transcript-alignment.json"}) {
+    INFO(file);
+    const fs::path data = work_dir() / ("data-broken-" + fs::path(file).stem().string());
+    fs::remove_all(data);
+    fs::copy(AVSPEECH_SOURCE_DATA_DIR, data, fs::copy_options::recursive);
+    std::ofstream(data / file) << "{ \"hold_ms\": ";
+    const auto render = test::run_command(std::string(AVSPEECH_CLI) + " render --audio " + speech.wav.string() +
+                                          " --timeline " + (work_dir() / "broken.json").string() + " --data-dir " +
+                                          data.string() + " 2>&1");
+    CHECK(render.status != 0);
+    CHECK_THAT(render.out, Catch::Contains(fs::path(file).filename().string()));
+    const auto daemon = test::run_daemon_briefly("--data-dir " + data.string());
+    CHECK(daemon.status != 0);
+    CHECK_THAT(daemon.out, Catch::Contains(fs::path(file).filename().string()));
+  }
+  // The same copy mended renders as the shipped data does.
+  const fs::path data = work_dir() / "data-mended";
+  fs::remove_all(data);
+  fs::copy(AVSPEECH_SOURCE_DATA_DIR, data, fs::copy_options::recursive);
+  const auto render = test::run_command(std::string(AVSPEECH_CLI) + " render --audio " + speech.wav.string() +
+                                        " --timeline " + (work_dir() / "mended.json").string() + " --data-dir " +
+                                        data.string() + " 2>&1");
+  INFO(render.out);
+  CHECK(render.status == 0);
+}

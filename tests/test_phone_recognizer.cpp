@@ -245,8 +245,8 @@ Run recognize(const std::vector<std::int16_t>& audio, Feed feed) {
   Run run;
   PhoneRecognizer::Options options = feed.options;
   options.sample_rate = feed.rate;
-  if (const char* tunables = std::getenv("AVSPEECH_PHONE_TUNABLES"); tunables && options.tunables.empty())
-    options.tunables = tunables;
+  if (const char* tunables = std::getenv("AVSPEECH_PHONE_TUNABLES"); tunables && !options.data)
+    options.data = PhoneRecognizer::load_data(tunables, find_data_file("visemes/arpabet-ipa.json"));
   const double began = thread_cpu_seconds();
   PhoneRecognizer recognizer(options);
   std::mt19937 random(feed.seed);
@@ -301,13 +301,17 @@ double agreement(const Run& a, int rate_a, const Run& b, int rate_b, double seco
   return static_cast<double>(same) / static_cast<double>(frames);
 }
 
-fs::path write_tunables(const std::string& name, const std::function<void(std::string&)>& edit) {
+// The shipped data with the tunables' text edited so.
+std::shared_ptr<const PhoneRecognizer::Data> edited_data(const std::string& name,
+                                                         const std::function<void(std::string&)>& edit) {
   std::ifstream in(find_data_file("speech/phone-recognition.json"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   edit(text);
   const fs::path file = fs::temp_directory_path() / ("avspeech_phone_tunables_" + std::to_string(::getpid()) + name + ".json");
   std::ofstream(file) << text;
-  return file;
+  auto data = PhoneRecognizer::load_data(file, find_data_file("visemes/arpabet-ipa.json"));
+  fs::remove(file);
+  return data;
 }
 
 void replace(std::string& text, const std::string& from, const std::string& to) {
@@ -662,13 +666,12 @@ TEST_CASE("long input is cut into utterances, at its pauses or without one, and 
   // second whatever is spoken there.
   const KalRuns& kal = kal_runs();
   Feed forced;
-  forced.options.tunables = write_tunables("forced", [](std::string& t) {
+  forced.options.data = edited_data("forced", [](std::string& t) {
     replace(t, "\"after_ms\": 5000", "\"after_ms\": 1000");
     replace(t, "\"pause_ms\": 150", "\"pause_ms\": 5000");
     replace(t, "\"max_ms\": 20000", "\"max_ms\": 1000");
   });
   const Run cut = recognize(kal.at_16k, forced);
-  fs::remove(forced.options.tunables);
   INFO(cut.contract_error);
   CHECK(cut.contract_error.empty());
   const double alike = agreement(kal.plain_16k, kModelRate, cut, kModelRate, kKalSeconds);

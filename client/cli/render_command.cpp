@@ -90,9 +90,10 @@ int write_frames(const UtteranceTimeline& timeline, const FrameOptions& o, const
 // Queues `input` as an utterance of audio from elsewhere, analysed as fast as it is read (nothing
 // plays, so nothing is held back), and feeds it in. Returns its id once all of it is in.
 UtteranceId analyse_audio(SpeechEngine& engine, AudioInput& input, std::optional<SpeechRequest> transcript,
-                          const std::string& voice, unsigned look_ahead_ms,
+                          const SpeechOptions& speech, unsigned look_ahead_ms,
                           std::shared_ptr<UtteranceConsumer> consumer) {
   AudioUtteranceOptions options;
+  options.data = ListenData::load(speech.data_dir, engine.sample_rate());
   if (look_ahead_ms > 0) {
     if (auto problem = look_ahead_problem(options.settings, look_ahead_ms))
       throw std::runtime_error("--look-ahead: " + *problem);
@@ -102,7 +103,7 @@ UtteranceId analyse_audio(SpeechEngine& engine, AudioInput& input, std::optional
   options.stream = std::make_shared<AudioStream>(input.format(), limits);
   options.transcript = std::move(transcript);
   options.paced_by_playback = false;
-  if (!options.transcript) options.recognizer_language = recognizer_knows_language(voice);
+  if (!options.transcript) options.recognizer_language = recognizer_knows_language(speech.voice);
   if (options.transcript) engine.check(*options.transcript);
   AudioStream& stream = *options.stream;
   const UtteranceId id = engine.enqueue_task(std::make_shared<AudioUtterance>(std::move(options)), std::move(consumer));
@@ -175,7 +176,7 @@ int render_command(const std::vector<std::string>& args) {
     } else {
       AudioInput input(audio.path, audio.format);
       id = analyse_audio(*local.engine, input, text.empty() ? std::nullopt : std::optional(make_request(speech, text)),
-                         speech.voice, audio.look_ahead_ms, std::make_shared<SinkWriter>(wav, store));
+                         speech, audio.look_ahead_ms, std::make_shared<SinkWriter>(wav, store));
     }
   } catch (const std::exception& e) {
     std::cerr << "avspeech render: " << e.what() << "\n";

@@ -117,6 +117,7 @@ int main(int argc, char** argv) {
     SpeechEngine::Options engine_options;
     engine_options.limits.max_text_bytes = options.service.max_text_bytes;
     SpeechEngine engine(mapping, engine_options);
+    options.service.audio.data = ListenData::load(options.data_dir, engine.sample_rate());
     if (!options.service.default_voice.empty()) {
       SpeechRequest probe;
       probe.text = "a";

@@ -3,9 +3,11 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "common/speech_engine/listen/audio_input_settings.hpp"
+#include "common/speech_engine/listen/listen_data.hpp"
 #include "common/speech_engine/playback/click_track.hpp"
 #include "server/service/token_guard.hpp"
 #include "common/speech_engine/stream/stream_rules.hpp"
@@ -29,6 +31,9 @@ struct AudioOptions {
   std::chrono::milliseconds idle_timeout{10'000};  // an open audio stream without a piece this long ends
   // Make a phone recognizer's decoder at start-up (a live capture will need one at once).
   bool prepare_recognizer = false;
+  // The aligner's and the recognizer's data files, read at start-up (none: the shipped ones,
+  // read when the service starts).
+  std::shared_ptr<const ListenData> data;
 };
 
 struct ServiceOptions {

@@ -21,6 +21,7 @@ add_library(avspeech_listen STATIC
   audio_stream.cpp
   audio_utterance.cpp
   decoder_pool.cpp
+  listen_data.cpp
   loudness_finder.cpp
   mfcc_features.cpp
   online_dtw.cpp

@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
-#include "common/data_files.hpp"
 #include "common/speech_engine/listen/loudness_finder.hpp"
 #include "common/speech_engine/listen/pcm_decoder.hpp"
 #include "common/speech_engine/listen/phone_recognizer.hpp"
@@ -39,7 +40,9 @@ struct AudioUtterance::Finder {
   const TranscriptAligner* aligner = nullptr;  // when source is transcript
 };
 
-AudioUtterance::AudioUtterance(AudioUtteranceOptions options) : options_(std::move(options)) {}
+AudioUtterance::AudioUtterance(AudioUtteranceOptions options) : options_(std::move(options)) {
+  if (!options_.data) throw std::invalid_argument("AudioUtterance: no ListenData");
+}
 
 std::chrono::milliseconds look_ahead_for(const AudioInputSettings& settings, LipSource source,
                                          std::optional<std::chrono::milliseconds> asked) {
@@ -62,8 +65,10 @@ AudioUtterance::Finder AudioUtterance::make_finder(EngineThreadTools& tools) con
   Finder f;
   const int rate = tools.sample_rate;
   if (options_.transcript) {
-    TranscriptAligner::Options aligner_options =
-        TranscriptAligner::Options::load(find_data_file("speech/transcript-alignment.json"), rate);
+    if (options_.data->sample_rate != rate)
+      throw std::logic_error("AudioUtterance: its ListenData is for " + std::to_string(options_.data->sample_rate) +
+                             " Hz, the engine runs at " + std::to_string(rate));
+    TranscriptAligner::Options aligner_options = options_.data->aligner;
     ReferenceRendition reference = render_reference(tools.library, tools.mapping, *options_.transcript,
                                                     aligner_options.tunables.alternate_variant);
     f.language = reference.language;
@@ -81,7 +86,7 @@ AudioUtterance::Finder AudioUtterance::make_finder(EngineThreadTools& tools) con
     PhoneRecognizer::Options o;
     o.sample_rate = rate;
     o.hold = finder_hold(options_.settings.look_ahead_recognition, options_.settings.finder_lead_recognition, rate);
-    o.phone_table = find_data_file("visemes/arpabet-ipa.json");
+    o.data = options_.data->recognizer;
     o.decoders = options_.decoders;
     f.finder = std::make_unique<PhoneRecognizer>(o);
     f.source = LipSource::recognition;

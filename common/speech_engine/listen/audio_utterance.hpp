@@ -15,6 +15,7 @@
 #include "common/speech_engine/listen/audio_input_settings.hpp"
 #include "common/speech_engine/listen/audio_stream.hpp"
 #include "common/speech_engine/listen/decoder_pool.hpp"
+#include "common/speech_engine/listen/listen_data.hpp"
 #include "common/speech_engine/synthesis/speech_engine.hpp"
 
 namespace avspeech {
@@ -49,6 +50,8 @@ struct AudioUtteranceOptions {
   bool recognizer_language = true;
   // Where phone recognition borrows its decoder (none: it makes its own, 60-130 ms).
   std::shared_ptr<DecoderPool> decoders;
+  // The aligner's and the recognizer's data, read at start-up (required).
+  std::shared_ptr<const ListenData> data;
 };
 
 class AudioUtterance final : public EngineTask {

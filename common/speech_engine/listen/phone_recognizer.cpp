@@ -31,9 +31,7 @@
 // the features from the first frame not final.
 
 namespace avspeech {
-namespace {
-
-constexpr const char* kDefaultModelDir = "/usr/share/pocketsphinx/model/en-us";
+namespace phone_recognition {
 
 struct Tunables {
   double hold_ms = 0;
@@ -53,6 +51,20 @@ struct Tunables {
   double lead_ms = 0;                 // how long the lips close before a bilabial after silence
   std::vector<std::string> lead_phones;
 };
+
+}  // namespace phone_recognition
+
+class PhoneRecognizer::Data {
+ public:
+  phone_recognition::Tunables tunables;
+  PhoneTable table;
+};
+
+namespace {
+
+using phone_recognition::Tunables;
+
+constexpr const char* kDefaultModelDir = "/usr/share/pocketsphinx/model/en-us";
 
 double number(const nlohmann::json& object, const char* key, double low, double high, const std::string& file) {
   const auto it = object.find(key);
@@ -438,22 +450,32 @@ namespace {
 std::filesystem::path model_dir_of(const PhoneRecognizer::Options& o) {
   return o.model_dir.empty() ? std::filesystem::path(kDefaultModelDir) : o.model_dir;
 }
-Tunables tunables_of(const PhoneRecognizer::Options& o) {
-  return load_tunables(o.tunables.empty() ? find_data_file("speech/phone-recognition.json") : o.tunables);
+std::shared_ptr<const PhoneRecognizer::Data> data_of(const PhoneRecognizer::Options& o) {
+  return o.data ? o.data : PhoneRecognizer::load_data();
 }
 }  // namespace
 
+std::shared_ptr<const PhoneRecognizer::Data> PhoneRecognizer::load_data(const std::filesystem::path& tunables,
+                                                                        const std::filesystem::path& phone_table) {
+  return std::make_shared<const Data>(Data{load_tunables(tunables), PhoneTable::load(phone_table)});
+}
+
+std::shared_ptr<const PhoneRecognizer::Data> PhoneRecognizer::load_data(const std::filesystem::path& data_dir) {
+  return load_data(find_data_file("speech/phone-recognition.json", data_dir),
+                   find_data_file("visemes/arpabet-ipa.json", data_dir));
+}
+
 PhoneRecognizer::PhoneRecognizer(Options options) {
   if (options.sample_rate <= 0) throw std::invalid_argument("PhoneRecognizer: no sample rate");
-  const auto table_file = options.phone_table.empty() ? find_data_file("visemes/arpabet-ipa.json") : options.phone_table;
-  state_ = std::make_unique<State>(options, tunables_of(options), PhoneTable::load(table_file), model_dir_of(options));
+  const auto data = data_of(options);
+  state_ = std::make_unique<State>(options, data->tunables, data->table, model_dir_of(options));
 }
 
 PhoneRecognizer::~PhoneRecognizer() = default;
 
 void PhoneRecognizer::prepare(const Options& options) {
   if (!options.decoders) return;
-  const DecoderRecipe recipe(model_dir_of(options), tunables_of(options));
+  const DecoderRecipe recipe(model_dir_of(options), data_of(options)->tunables);
   options.decoders->prepare(recipe.key(), recipe.make());
 }
 

@@ -14,14 +14,23 @@ namespace avspeech {
 
 class PhoneRecognizer final : public PhonemeFinder {
  public:
+  // Its data files, read and checked once (a program does it at start-up, so that a broken
+  // file stops it there) and shared by every recognizer made with them.
+  class Data;
+  // `tunables`: phone-recognition.json; `phone_table`: arpabet-ipa.json. Throws
+  // std::runtime_error when one is missing or malformed.
+  static std::shared_ptr<const Data> load_data(const std::filesystem::path& tunables,
+                                               const std::filesystem::path& phone_table);
+  // The shipped files, found as find_data_file finds them (data_dir first, when given).
+  static std::shared_ptr<const Data> load_data(const std::filesystem::path& data_dir = {});
+
   struct Options {
     int sample_rate = 0;               // of the audio fed to add()
     SampleIndex hold = 0;              // at that rate: how long a phone must stay in the best path
                                        // (0: the data file's hold_ms), counted behind the newest
                                        // frame searched, itself 30-40 ms behind the audio added
     std::filesystem::path model_dir;   // empty: /usr/share/pocketsphinx/model/en-us
-    std::filesystem::path phone_table; // empty: data/visemes/arpabet-ipa.json
-    std::filesystem::path tunables;    // empty: data/speech/phone-recognition.json
+    std::shared_ptr<const Data> data;  // none: load_data() (the shipped files, read now)
     // Where its decoder is borrowed from and given back to (none: made for this one alone).
     std::shared_ptr<DecoderPool> decoders;
   };

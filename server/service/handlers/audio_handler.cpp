@@ -16,11 +16,17 @@ PcmFormat format_of(const v1::AudioFormat& f) {
   return format;
 }
 
+// The options with their data files read, if they came without.
+AudioOptions with_data(AudioOptions options, int sample_rate) {
+  if (!options.data) options.data = ListenData::load({}, sample_rate);
+  return options;
+}
+
 }  // namespace
 
 AudioHandler::AudioHandler(boost::asio::io_context& io, SpeechQueue& queue, Logger& log, AudioOptions options,
                            std::string default_voice, std::size_t max_text_bytes)
-    : queue_(queue), log_(log), options_(std::move(options)), default_voice_(std::move(default_voice)),
+    : queue_(queue), log_(log), options_(with_data(std::move(options), queue.sample_rate())), default_voice_(std::move(default_voice)),
       max_text_bytes_(max_text_bytes),
       streams_(io, options_.idle_timeout,
                {"audio stream", [](const AudioStream::State& s) { return s.buffered_bytes > 0; },
@@ -34,6 +40,7 @@ AudioHandler::AudioHandler(boost::asio::io_context& io, SpeechQueue& queue, Logg
   if (!options_.prepare_recognizer) return;
   PhoneRecognizer::Options recognizer;
   recognizer.decoders = decoders_;
+  recognizer.data = options_.data->recognizer;
   PhoneRecognizer::prepare(recognizer);
 }
 
@@ -84,6 +91,7 @@ void AudioHandler::open(ServiceClient& client, const v1::OpenAudio& request, Rep
   if (request.has_look_ahead_ms()) task.look_ahead = std::chrono::milliseconds(request.look_ahead_ms());
   task.recognizer_language = recognizer_knows_language(settings.voice);
   task.decoders = decoders_;
+  task.data = options_.data;
   const auto start = request.has_start_at_server_ns() ? std::optional(request.start_at_server_ns()) : std::nullopt;
   const bool has_text = !settings.text.empty();
   auto accepted = queue_.enqueue(
