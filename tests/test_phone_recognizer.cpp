@@ -52,8 +52,9 @@ constexpr const char* kTestText =
     "Glue the sheet to the dark blue background. A pot of tea helps to pass the evening. "
     "Smoky fires lack flame and heat. The box was thrown beside the parked truck.";
 
-// The floors: what this test measured (the report it prints: 76.3 % of frames, kal 76.6, ked 76.4,
-// slt 75.8; lips shut in 61 of 66 p, b, m) less a margin for other builds of festival and
+// The floors: what this test measured (the report it prints: 77.0 % of frames, kal 76.6, ked 76.4,
+// slt 78.0 (75.8 before its voice was heard as high and warped, vocal_tract); lips shut in 61 of
+// 66 p, b, m) less a margin for other builds of festival and
 // PocketSphinx, and for the few bilabials (a miss is 1.5 points). Its truth is festival's own
 // boundaries, 10-35 ms early against the sound: placing the events at their frames' windows
 // (7.8 ms later) cost it 1-1.5 points that the sound's truth (bench/any_voice) gains.
@@ -504,6 +505,46 @@ TEST_CASE("the PocketSphinx decoder refuses bad options and reads its best path 
       CHECK(kept >= (middle.size() - 3) * 8 / 10);
     }
   }
+}
+
+TEST_CASE("a warp offered and taken decodes the warped features, every time; dropped, nothing changes") {
+  const std::string model = "/usr/share/pocketsphinx/model/en-us";
+  const std::vector<std::string> arguments{"-hmm", model + "/en-us", "-allphone", model + "/en-us-phone.lm.bin",
+                                           "-allphone_ci", "yes", "-remove_silence", "no"};
+  const PocketsphinxDecoder::MeanNormalization mean{1000, 5000, 45};
+  const auto audio = first_seconds(festival_speech(kTestText).front().festival.samples, kModelRate, 3);
+  // `warp`: offered right after the start; taken (at frame 0, or half-way) or dropped half-way.
+  enum class Then { nothing, take_at_start, take_half_way, drop_half_way };
+  int restarted_at = 0;
+  const auto decode = [&](double warp, Then then) {
+    PocketsphinxDecoder decoder(arguments, std::nullopt, mean);
+    decoder.start();
+    if (then != Then::nothing) decoder.offer_warp(warp);
+    const auto half = std::span(audio).first(audio.size() / 2);
+    decoder.process(half);
+    if (then == Then::take_at_start) decoder.take_warp(0);
+    if (then == Then::take_half_way) decoder.take_warp(restarted_at = decoder.frames_searched() / 2);
+    if (then == Then::drop_half_way) decoder.drop_warp();
+    CHECK(decoder.warp_offered() == false);
+    decoder.process(std::span(audio).subspan(half.size()));
+    decoder.end();
+    return decoder.best_path();
+  };
+  const auto plain = decode(1.2, Then::nothing);
+  const auto warped = decode(1.2, Then::take_at_start);
+  CHECK(warped != plain);
+  // Made again after a front end without a warp: sphinxbase re-reads a warp only when its
+  // parameters differ from the last it read, and the unwarped one in between had left it off.
+  CHECK(decode(1.2, Then::nothing) == plain);
+  CHECK(decode(1.2, Then::take_at_start) == warped);
+  CHECK(decode(1.2, Then::drop_half_way) == plain);
+  // Taken half-way: a new utterance from there (its frames counted from it), warped to its end.
+  const auto switched = decode(1.2, Then::take_half_way);
+  REQUIRE(restarted_at > 50);
+  REQUIRE_FALSE(switched.empty());
+  CHECK(switched.front().first_frame == 0);
+  CHECK(std::abs(restarted_at + switched.back().last_frame - warped.back().last_frame) <= 15);
+  CHECK_THROWS_AS(PocketsphinxDecoder(arguments, std::nullopt, mean).take_warp(0), std::logic_error);
 }
 
 TEST_CASE("the phone loop read, or rewritten with a bonus of 0, decodes as -allphone does; a bonus favours its phones") {

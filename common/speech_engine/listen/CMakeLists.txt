@@ -29,6 +29,7 @@ add_library(avspeech_listen STATIC
   pcm_format.cpp
   phone_recognizer.cpp
   phone_table.cpp
+  pitch_vote.cpp
   pocketsphinx_decoder.cpp
   reference_rendition.cpp
   transcript_aligner.cpp

@@ -14,6 +14,7 @@
 #include "common/data_files.hpp"
 #include "common/speech_engine/listen/pcm_decoder.hpp"
 #include "common/speech_engine/listen/phone_table.hpp"
+#include "common/speech_engine/listen/pitch_vote.hpp"
 #include "common/speech_engine/listen/pocketsphinx_decoder.hpp"
 
 // How it works. The audio, converted to the model's 16 kHz, goes to PocketSphinx's phone loop as
@@ -50,6 +51,10 @@ struct Tunables {
   double mean_speech_within = 0;
   double lead_ms = 0;                 // how long the lips close before a bilabial after silence
   std::vector<std::string> lead_phones;
+  double warp = 1;                    // vocal_tract: the warp for a high voice (1: none)
+  double warp_above_hz = 0;
+  double warp_voiced_ms = 0;
+  double warp_decide_within_ms = 0;
 };
 
 }  // namespace phone_recognition
@@ -129,6 +134,11 @@ Tunables load_tunables(const std::filesystem::path& path) {
     if (!phone.is_string()) throw std::runtime_error(file + ": lips_close_before.phones lists strings");
     t.lead_phones.push_back(phone.get<std::string>());
   }
+  const nlohmann::json& tract = object(j, "vocal_tract", file);
+  t.warp = number(tract, "warp", 1, 2, file);
+  t.warp_above_hz = number(tract, "above_hz", 50, 1000, file);
+  t.warp_voiced_ms = number(tract, "voiced_ms", 10, 5000, file);
+  t.warp_decide_within_ms = number(tract, "decide_within_ms", t.warp_voiced_ms, 600000, file);
   return t;
 }
 
@@ -230,6 +240,10 @@ struct PhoneRecognizer::State {
     for (const auto& phone : tunables.lead_phones)
       if (const auto ipa = table.ipa(phone); ipa && !ipa->empty()) lead_ipa.push_back(*ipa);
     decoder.start();
+    if (tunables.warp > 1) {
+      decoder.offer_warp(tunables.warp);
+      warp_vote.emplace(decoder.sample_rate(), tunables.warp_voiced_ms);
+    }
   }
 
   // Frame (10 ms at the model's rate, counted from the first sample added) -> the input sample
@@ -249,6 +263,8 @@ struct PhoneRecognizer::State {
   bool in_quiet_run(std::int64_t frame) const;
   bool silent_at(std::int64_t frame) const;
   void maybe_restart();
+  bool settle_warp();
+  void restart_here(bool mid_speech);
   void emit(SampleIndex at, const std::string& ipa);
   void trim();
 
@@ -292,6 +308,9 @@ struct PhoneRecognizer::State {
   std::optional<std::string> last_label;
   std::int64_t rest_run = 0;   // final frames of silence in a row, up to `committed`
 
+  // While it is undecided whether the voice is high (its features then warped, vocal_tract).
+  std::optional<PitchVote> warp_vote;
+
   std::vector<EngineEvent> pending;  // final, not yet taken
   SampleIndex last_taken = -1;
   std::string last_taken_label;
@@ -317,6 +336,7 @@ void PhoneRecognizer::State::add(std::span<const std::int16_t> input, bool last)
     const auto piece = rest.first(std::min(to_read, rest.size()));
     rest = rest.subspan(piece.size());
     measure(piece);
+    if (warp_vote) warp_vote->add(piece);
     audio_total += static_cast<std::int64_t>(piece.size());
     decoder.process(piece);
     if (audio_total == next_read && !last) {
@@ -346,8 +366,27 @@ void PhoneRecognizer::State::measure(std::span<const std::int16_t> audio16) {
 void PhoneRecognizer::State::update() {
   read_path();
   commit(utterance_start + searched_at_read - hold_frames);
-  maybe_restart();
+  if (!settle_warp()) maybe_restart();
   trim();
+}
+
+// Once the voice's pitch is known: a high voice is searched from the first frame not final on
+// in the warped features (the decoder has made them beside the others from the start), a low
+// one drops them. Decided at the fixed points of update(), so the same audio gives the same
+// events whatever pieces it comes in. True when the search restarted.
+bool PhoneRecognizer::State::settle_warp() {
+  if (!warp_vote) return false;
+  const bool in_time = audio_total * 1000 < static_cast<std::int64_t>(tunables.warp_decide_within_ms * decoder.sample_rate());
+  if (!warp_vote->decided() && in_time) return false;
+  const bool high = warp_vote->decided() && warp_vote->median_hz() > tunables.warp_above_hz;
+  warp_vote.reset();
+  if (!high) {
+    decoder.drop_warp();
+    return false;
+  }
+  restart_here(true);
+  decoder.take_warp(committed);
+  return true;
 }
 
 void PhoneRecognizer::State::read_path() {
@@ -427,13 +466,19 @@ void PhoneRecognizer::State::maybe_restart() {
   const std::int64_t length = committed - utterance_start;
   const bool at_pause = length >= restart_after_frames && rest_run >= restart_pause_frames && silent_at(committed);
   if (!at_pause && length < restart_max_frames) return;
-  forced_restart = !at_pause;
+  restart_here(!at_pause);
+  // Fed again from the first frame not final: the same features as before.
+  decoder.restart_at(committed);
+}
+
+// A new utterance of the search from the first frame not final (the decoder's part is the
+// caller's); `mid_speech`: its leading silence stands for the phone before it.
+void PhoneRecognizer::State::restart_here(bool mid_speech) {
+  forced_restart = mid_speech;
   label_before_utterance = last_label.value_or("");
   utterance_start = committed;
   path.clear();
   searched_at_read = 0;
-  // Fed again from the first frame not final: the same features as before.
-  decoder.restart_at(committed);
 }
 
 void PhoneRecognizer::State::trim() {

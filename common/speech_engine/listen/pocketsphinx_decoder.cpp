@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -97,6 +98,14 @@ std::string biased_arpa(const std::string& arpa, const std::map<std::string, dou
   return out.str();
 }
 
+// sphinxbase's frequency warps keep their parameters in file-scope statics, which the making of
+// every front end writes (a decoder makes one of its own too): front ends are made one at a time,
+// whichever thread makes them (the decoder pool makes decoders in the background).
+std::mutex& front_end_making() {
+  static std::mutex lock;
+  return lock;
+}
+
 std::string joined(const std::vector<std::string>& arguments) {
   std::string text;
   for (const auto& a : arguments) text += (text.empty() ? "" : " ") + a;
@@ -115,7 +124,10 @@ PocketsphinxDecoder::PocketsphinxDecoder(std::vector<std::string> arguments, std
   for (auto& a : arguments) argv.push_back(a.data());
   config_.reset(cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()), argv.data(), TRUE));
   if (!config_) throw std::runtime_error("pocketsphinx refused its options: " + joined(arguments));
-  decoder_.reset(ps_init(config_.get()));
+  {
+    const std::lock_guard<std::mutex> making(front_end_making());
+    decoder_.reset(ps_init(config_.get()));
+  }
   if (!decoder_) throw std::runtime_error("pocketsphinx could not load its model (" + joined(arguments) + ")");
   if (phone_loop) use_phone_loop(*phone_loop);
   if (normalization) use_normalization(*normalization);
@@ -133,12 +145,12 @@ PocketsphinxDecoder::PocketsphinxDecoder(std::vector<std::string> arguments, std
 
 void PocketsphinxDecoder::reset_adaptation() {
   if (in_utterance_) throw std::logic_error("PocketsphinxDecoder::reset_adaptation inside an utterance");
-  if (front_end_) {
+  if (features_) {
     // A new front end too (a millisecond's work, unlike the model): its noise estimate goes on
     // from one utterance to the next.
-    front_end_.reset(fe_init_auto_r(config_.get()));
-    if (!front_end_) throw std::runtime_error("pocketsphinx could not make a front end");
-    mean_ = initial_mean_;
+    features_->front_end = make_front_end();
+    features_->mean = initial_mean_;
+    warped_.reset();
   }
   cmn_t* cmn = ps_get_feat(decoder_.get())->cmn_struct;
   const Normalization& n = initial_normalization_;
@@ -191,47 +203,65 @@ void PocketsphinxDecoder::use_normalization(const MeanNormalization& normalizati
   window_frames_ = normalization.window_ms * frames_per_ms;
   // The same front end as the decoder's own (the configuration holds the model's feat.params by
   // now), whose frames reach the search unnormalized: its feature computation does no CMN.
-  front_end_.reset(fe_init_auto_r(config_.get()));
-  if (!front_end_) throw std::runtime_error("pocketsphinx could not make a front end");
+  features_.emplace();
+  features_->front_end = make_front_end();
   // (feat.params's -cmn overrides any given as an option, so the feature object is told.)
   ps_get_feat(decoder_.get())->cmn = CMN_NONE;
   normalization_ = normalization;
-  ceplen_ = fe_get_output_size(front_end_.get());
-  mean_.sum.assign(static_cast<std::size_t>(ceplen_), 0.0);
+  ceplen_ = fe_get_output_size(features_->front_end.get());
+  RunningMean& mean = initial_mean_;
+  mean.sum.assign(static_cast<std::size_t>(ceplen_), 0.0);
   // The model's -cmninit ("41.00,-5.29,..."), missing values 0 as PocketSphinx takes them.
   if (const char* init = cmd_ln_str_r(config_.get(), "-cmninit")) {
     std::istringstream in(init);
     std::string value;
-    for (std::size_t i = 0; i < mean_.sum.size() && std::getline(in, value, ','); ++i)
-      mean_.sum[i] = std::stod(value) * prior_frames_;
+    for (std::size_t i = 0; i < mean.sum.size() && std::getline(in, value, ','); ++i)
+      mean.sum[i] = std::stod(value) * prior_frames_;
   }
-  mean_.weight = prior_frames_;
-  mean_.peak_c0 = mean_.sum[0] / mean_.weight;
-  initial_mean_ = mean_;
+  mean.weight = prior_frames_;
+  mean.peak_c0 = mean.sum[0] / mean.weight;
+  features_->mean = initial_mean_;
 }
 
-void PocketsphinxDecoder::search_cepstra(int frames) {
+std::unique_ptr<fe_s, PocketsphinxDecoder::FrontEndDeleter> PocketsphinxDecoder::make_front_end(const char* warp_params) {
+  const std::lock_guard<std::mutex> making(front_end_making());
+  std::unique_ptr<fe_s, FrontEndDeleter> made;
+  if (warp_params) {
+    // The warp reads its parameters only when they differ from the last ones it read, and a
+    // front end made without a warp since then left it unwarped: so another value first.
+    cmd_ln_set_str_r(config_.get(), "-warp_type", "inverse_linear");
+    cmd_ln_set_str_r(config_.get(), "-warp_params", "0");
+    made.reset(fe_init_auto_r(config_.get()));
+    cmd_ln_set_str_r(config_.get(), "-warp_params", warp_params);
+    made.reset(fe_init_auto_r(config_.get()));
+    cmd_ln_set_str_r(config_.get(), "-warp_params", nullptr);
+  } else {
+    made.reset(fe_init_auto_r(config_.get()));
+  }
+  if (!made) throw std::runtime_error("pocketsphinx could not make a front end");
+  return made;
+}
+
+void PocketsphinxDecoder::normalize_and_keep(FeaturePath& path, int frames) {
   if (frames <= 0) return;
   const auto n = static_cast<std::size_t>(ceplen_);
-  std::vector<mfcc_t*> rows(static_cast<std::size_t>(frames));
-  for (std::size_t f = 0; f < rows.size(); ++f) {
+  RunningMean& mean = path.mean;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
     float* c = cepstra_.data() + f * n;
-    rows[f] = c;
-    mean_.peak_c0 = std::max(mean_.peak_c0, static_cast<double>(c[0]));
-    if (normalization_.speech_within <= 0 || c[0] >= mean_.peak_c0 - normalization_.speech_within) {
-      for (std::size_t i = 0; i < n; ++i) mean_.sum[i] += c[i];
-      mean_.weight += 1;
+    mean.peak_c0 = std::max(mean.peak_c0, static_cast<double>(c[0]));
+    if (normalization_.speech_within <= 0 || c[0] >= mean.peak_c0 - normalization_.speech_within) {
+      for (std::size_t i = 0; i < n; ++i) mean.sum[i] += c[i];
+      mean.weight += 1;
     }
-    for (std::size_t i = 0; i < n; ++i) c[i] = static_cast<float>(c[i] - mean_.sum[i] / mean_.weight);
-    if (mean_.weight > window_frames_) {
-      const double keep = window_frames_ / mean_.weight;
-      for (double& x : mean_.sum) x *= keep;
-      mean_.weight = window_frames_;
+    for (std::size_t i = 0; i < n; ++i) c[i] = static_cast<float>(c[i] - mean.sum[i] / mean.weight);
+    if (mean.weight > window_frames_) {
+      const double keep = window_frames_ / mean.weight;
+      for (double& x : mean.sum) x *= keep;
+      mean.weight = window_frames_;
     }
   }
-  kept_.insert(kept_.end(), cepstra_.begin(), cepstra_.begin() + static_cast<std::ptrdiff_t>(rows.size() * n));
-  stream_frames_ += frames;
-  search_rows(rows);
+  path.kept.insert(path.kept.end(), cepstra_.begin(), cepstra_.begin() + static_cast<std::ptrdiff_t>(frames) * ceplen_);
+  path.frames += frames;
 }
 
 void PocketsphinxDecoder::search_rows(std::vector<mfcc_t*>& rows) {
@@ -254,33 +284,63 @@ void PocketsphinxDecoder::start() {
   // previous utterance's (ps_seg_frames adds the stream's offset).
   if (ps_start_stream(decoder_.get()) < 0 || ps_start_utt(decoder_.get()) < 0)
     throw std::runtime_error("pocketsphinx could not start an utterance");
-  if (front_end_) {
-    if (fe_start_utt(front_end_.get()) < 0) throw std::runtime_error("pocketsphinx's front end could not start");
-    kept_.clear();
-    kept_first_ = 0;
-    stream_frames_ = 0;
+  if (features_) {
+    if (fe_start_utt(features_->front_end.get()) < 0) throw std::runtime_error("pocketsphinx's front end could not start");
+    features_->kept.clear();
+    features_->kept_first = 0;
+    features_->frames = 0;
+    warped_.reset();
   }
   in_utterance_ = true;
+}
+
+void PocketsphinxDecoder::offer_warp(double factor) {
+  if (!features_ || !in_utterance_ || features_->frames > 0 || !(factor > 0))
+    throw std::logic_error("PocketsphinxDecoder::offer_warp: a positive factor, right after start()");
+  char params[32];
+  std::snprintf(params, sizeof params, "%.4f", factor);
+  FeaturePath warped;
+  warped.front_end = make_front_end(params);
+  warped.mean = initial_mean_;
+  if (fe_start_utt(warped.front_end.get()) < 0) throw std::runtime_error("pocketsphinx's front end could not start");
+  warped_ = std::move(warped);
+}
+
+void PocketsphinxDecoder::take_warp(std::int64_t frame) {
+  if (!warped_) throw std::logic_error("PocketsphinxDecoder::take_warp without a warp offered");
+  features_ = std::move(warped_);
+  warped_.reset();
+  restart_at(frame);
+}
+
+void PocketsphinxDecoder::drop_warp() { warped_.reset(); }
+
+void PocketsphinxDecoder::feed(FeaturePath& path, std::span<const std::int16_t> audio, bool search) {
+  // The front end keeps what does not fill a frame for the next call.
+  const std::int16_t* samples = audio.data();
+  std::size_t left = audio.size();
+  const auto n = static_cast<std::size_t>(ceplen_);
+  while (left > 0) {
+    int frames = static_cast<int>(left / static_cast<std::size_t>(sample_rate_ / frame_rate_)) + 2;
+    cepstra_.resize(static_cast<std::size_t>(frames) * n);
+    std::vector<mfcc_t*> rows(static_cast<std::size_t>(frames));
+    for (std::size_t f = 0; f < rows.size(); ++f) rows[f] = cepstra_.data() + f * n;
+    const std::size_t before = left;
+    if (fe_process_frames(path.front_end.get(), &samples, &left, rows.data(), &frames, nullptr) < 0)
+      throw std::runtime_error("pocketsphinx's front end failed");
+    normalize_and_keep(path, frames);
+    rows.resize(static_cast<std::size_t>(std::max(frames, 0)));
+    if (search) search_rows(rows);
+    if (left == before && frames == 0) break;
+  }
 }
 
 void PocketsphinxDecoder::process(std::span<const std::int16_t> audio) {
   if (!in_utterance_) throw std::logic_error("PocketsphinxDecoder::process outside an utterance");
   if (audio.empty()) return;
-  if (front_end_) {
-    // The front end keeps what does not fill a frame for the next call.
-    const std::int16_t* samples = audio.data();
-    std::size_t left = audio.size();
-    while (left > 0) {
-      int frames = static_cast<int>(left / static_cast<std::size_t>(sample_rate_ / frame_rate_)) + 2;
-      cepstra_.resize(static_cast<std::size_t>(frames) * static_cast<std::size_t>(ceplen_));
-      std::vector<mfcc_t*> rows(static_cast<std::size_t>(frames));
-      for (std::size_t f = 0; f < rows.size(); ++f) rows[f] = cepstra_.data() + f * static_cast<std::size_t>(ceplen_);
-      const std::size_t before = left;
-      if (fe_process_frames(front_end_.get(), &samples, &left, rows.data(), &frames, nullptr) < 0)
-        throw std::runtime_error("pocketsphinx's front end failed");
-      search_cepstra(frames);
-      if (left == before && frames == 0) break;
-    }
+  if (features_) {
+    feed(*features_, audio, true);
+    if (warped_) feed(*warped_, audio, false);
     return;
   }
   if (ps_process_raw(decoder_.get(), audio.data(), audio.size(), FALSE, FALSE) < 0)
@@ -290,18 +350,22 @@ void PocketsphinxDecoder::process(std::span<const std::int16_t> audio) {
 void PocketsphinxDecoder::end() {
   if (!in_utterance_) return;
   in_utterance_ = false;
-  if (front_end_) {
+  if (features_) {
     // The last samples, padded to a frame.
+    warped_.reset();
     cepstra_.resize(static_cast<std::size_t>(ceplen_));
     int32 frames = 0;
-    if (fe_end_utt(front_end_.get(), cepstra_.data(), &frames) < 0) throw std::runtime_error("pocketsphinx's front end failed");
-    search_cepstra(frames);
+    if (fe_end_utt(features_->front_end.get(), cepstra_.data(), &frames) < 0)
+      throw std::runtime_error("pocketsphinx's front end failed");
+    normalize_and_keep(*features_, frames);
+    std::vector<mfcc_t*> rows(static_cast<std::size_t>(std::max(frames, 0)), cepstra_.data());
+    search_rows(rows);
   }
   if (ps_end_utt(decoder_.get()) < 0) throw std::runtime_error("pocketsphinx could not end its utterance");
 }
 
 void PocketsphinxDecoder::restart_at(std::int64_t frame) {
-  if (!front_end_ || !in_utterance_)
+  if (!features_ || !in_utterance_)
     throw std::logic_error("PocketsphinxDecoder::restart_at without a normalization or an utterance");
   // The search's utterance ends (its last frames padded as at any end); the front end's does not.
   in_utterance_ = false;
@@ -310,18 +374,22 @@ void PocketsphinxDecoder::restart_at(std::int64_t frame) {
     throw std::runtime_error("pocketsphinx could not start an utterance");
   in_utterance_ = true;
   const auto n = static_cast<std::size_t>(ceplen_);
-  const std::int64_t first = std::clamp(frame, kept_first_, stream_frames_);
-  std::vector<mfcc_t*> rows(static_cast<std::size_t>(stream_frames_ - first));
-  for (std::size_t f = 0; f < rows.size(); ++f) rows[f] = kept_.data() + (static_cast<std::size_t>(first - kept_first_) + f) * n;
+  FeaturePath& f = *features_;
+  const std::int64_t first = std::clamp(frame, f.kept_first, f.frames);
+  std::vector<mfcc_t*> rows(static_cast<std::size_t>(f.frames - first));
+  for (std::size_t r = 0; r < rows.size(); ++r) rows[r] = f.kept.data() + (static_cast<std::size_t>(first - f.kept_first) + r) * n;
   search_rows(rows);
 }
 
 void PocketsphinxDecoder::keep_from(std::int64_t frame) {
-  // Dropped in large steps, so that the erasing costs little.
-  const std::int64_t drop = std::min(frame, stream_frames_) - kept_first_;
-  if (drop < 400) return;
-  kept_.erase(kept_.begin(), kept_.begin() + static_cast<std::ptrdiff_t>(drop * ceplen_));
-  kept_first_ += drop;
+  for (FeaturePath* path : {features_ ? &*features_ : nullptr, warped_ ? &*warped_ : nullptr}) {
+    if (!path) continue;
+    // Dropped in large steps, so that the erasing costs little.
+    const std::int64_t drop = std::min(frame, path->frames) - path->kept_first;
+    if (drop < 400) continue;
+    path->kept.erase(path->kept.begin(), path->kept.begin() + static_cast<std::ptrdiff_t>(drop * ceplen_));
+    path->kept_first += drop;
+  }
 }
 
 int PocketsphinxDecoder::frames_searched() const { return ps_get_n_frames(decoder_.get()); }

@@ -83,8 +83,20 @@ class PocketsphinxDecoder {
   // (see keep_from()). The front end and the running mean go on as if nothing happened, so the
   // frames fed again are exactly those decoded before.
   void restart_at(std::int64_t frame);
-  // The features before `frame` are no longer needed for restart_at().
+  // The features before `frame` are no longer needed for restart_at() or take_warp().
   void keep_from(std::int64_t frame);
+
+  // Vocal tract length normalization, with a MeanNormalization only. offer_warp(), right after
+  // start(): the audio also goes through a second front end whose filters are warped by
+  // `factor` (PocketSphinx's inverse_linear warp: a frequency f is read as f / factor, so a
+  // factor above 1 brings a shorter vocal tract's formants, a woman's or a child's, down to the
+  // model's), normalized by a running mean of its own, and kept beside the features searched.
+  // take_warp(): as restart_at(frame), but the new utterance searches the warped features, and
+  // only they are made from then on; drop_warp(): the warped ones are no longer made.
+  void offer_warp(double factor);
+  void take_warp(std::int64_t frame);
+  void drop_warp();
+  bool warp_offered() const { return warped_.has_value(); }
   bool in_utterance() const { return in_utterance_; }
   // Between utterances: forgets what the decoder has adapted to, the cepstral mean it learned
   // from the audio so far (its own running mean, or PocketSphinx's), so that the next utterance
@@ -103,10 +115,31 @@ class PocketsphinxDecoder {
   struct ModelDeleter { void operator()(ngram_model_s* model) const; };
   struct FrontEndDeleter { void operator()(fe_s* fe) const; };
 
+  // The running cepstral mean: the sums of the loud frames' cepstra, their weight, and the
+  // loudest c0 so far.
+  struct RunningMean {
+    std::vector<double> sum;
+    double weight = 0;
+    double peak_c0 = 0;
+  };
+  // A front end, the running mean that normalizes its frames, and the normalized frames kept
+  // from kept_first on (for a restart).
+  struct FeaturePath {
+    std::unique_ptr<fe_s, FrontEndDeleter> front_end;
+    RunningMean mean;
+    std::vector<float> kept;
+    std::int64_t kept_first = 0;
+    std::int64_t frames = 0;  // made since start()
+  };
+
   void use_phone_loop(const PhoneLoop& loop);
   void use_normalization(const MeanNormalization& normalization);
-  // The front end's frames in `cepstra_` (ceplen values each), normalized and searched.
-  void search_cepstra(int frames);
+  // A front end of this configuration; `warp_params`: with that inverse_linear warp.
+  std::unique_ptr<fe_s, FrontEndDeleter> make_front_end(const char* warp_params = nullptr);
+  // `audio` through `path`'s front end, its frames normalized and kept, and searched if `search`.
+  void feed(FeaturePath& path, std::span<const std::int16_t> audio, bool search);
+  // The front end's frames in `cepstra_` (ceplen values each), normalized and kept.
+  void normalize_and_keep(FeaturePath& path, int frames);
   void search_rows(std::vector<float*>& rows);
 
   std::unique_ptr<cmd_ln_s, ConfigDeleter> config_;
@@ -118,24 +151,14 @@ class PocketsphinxDecoder {
     int frames = 0;
   };
   Normalization initial_normalization_;
-  // With a MeanNormalization: the front end, its frames' scratch and the running mean's state.
-  std::unique_ptr<fe_s, FrontEndDeleter> front_end_;
+  // With a MeanNormalization: the features searched, and the warped ones while offered.
+  std::optional<FeaturePath> features_;
+  std::optional<FeaturePath> warped_;
   MeanNormalization normalization_;
   double prior_frames_ = 0, window_frames_ = 0;
   int ceplen_ = 0;
-  std::vector<float> cepstra_;
-  // The running cepstral mean: the sums of the loud frames' cepstra, their weight, and the
-  // loudest c0 so far.
-  struct RunningMean {
-    std::vector<double> sum;
-    double weight = 0;
-    double peak_c0 = 0;
-  };
-  RunningMean mean_;
-  RunningMean initial_mean_;  // as use_normalization() starts it, for reset_adaptation()
-  std::vector<float> kept_;           // normalized frames from kept_first_ on
-  std::int64_t kept_first_ = 0;
-  std::int64_t stream_frames_ = 0;    // frames the front end has made since start()
+  std::vector<float> cepstra_;  // the front end's frames' scratch
+  RunningMean initial_mean_;    // as use_normalization() starts it, for reset_adaptation()
   int sample_rate_ = 0;
   int frame_rate_ = 0;
   int window_samples_ = 0;

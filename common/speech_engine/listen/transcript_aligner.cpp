@@ -16,7 +16,7 @@
 #include "common/json_fields.hpp"
 #include "common/speech_engine/listen/mfcc_features.hpp"
 #include "common/speech_engine/listen/online_dtw.hpp"
-#include "common/speech_engine/synthesis/prosody_tracker.hpp"
+#include "common/speech_engine/listen/pitch_vote.hpp"
 
 namespace avspeech {
 // (A named namespace: the listen library is built in unity batches, where anonymous
@@ -317,41 +317,6 @@ class IncomingAudio {
  private:
   std::vector<std::int16_t> samples_;
   SampleIndex base_ = 0;
-};
-
-// The incoming voice's pitch over its first voiced frames, which says whether the second
-// rendition (a woman's) is the nearer one: measured as the prosody track measures eSpeak NG's
-// (ProsodyTracker, data/speech/prosody.json: aubio's detector on 40 ms every 10 ms, voiced
-// frames only).
-class PitchVote {
- public:
-  PitchVote(int sample_rate, double voiced_ms)
-      : tracker_(shipped_prosody_settings(), sample_rate),
-        wanted_(static_cast<std::size_t>(std::max(1.0, voiced_ms / shipped_prosody_settings().hop_ms))) {}
-  // The utterance's next samples.
-  void add(std::span<const std::int16_t> samples) {
-    if (decided()) return;
-    tracker_.add(samples);
-    for (const ProsodyFrame& frame : tracker_.take_before(tracker_.ready_before())) {
-      if (frame.f0_hz > 0) voiced_.push_back(frame.f0_hz);
-      if (voiced_.size() < wanted_) continue;
-      const auto middle = voiced_.begin() + static_cast<std::ptrdiff_t>(voiced_.size() / 2);
-      std::nth_element(voiced_.begin(), middle, voiced_.end());
-      median_ = *middle;
-      decided_at_ = frame.position + tracker_.window() / 2;  // where the frame's window ends
-      return;
-    }
-  }
-  bool decided() const { return decided_at_ >= 0; }
-  SampleIndex decided_at() const { return decided_at_; }
-  double median_hz() const { return median_; }
-
- private:
-  ProsodyTracker tracker_;
-  std::size_t wanted_;
-  std::vector<double> voiced_;
-  double median_ = 0;
-  SampleIndex decided_at_ = -1;
 };
 
 }  // namespace transcript_alignment
@@ -1033,7 +998,7 @@ struct TranscriptAligner::State {
   std::vector<double> reference_variance;
   float reference_loudest = 0;
   std::vector<float> alternate;    // the second rendition's features per row (if any), until the warp has them
-  std::optional<transcript_alignment::PitchVote> pitch_vote;  // while the alternate's use is undecided
+  std::optional<PitchVote> pitch_vote;  // while the alternate's use is undecided
   std::vector<double> row_time;   // each reference row's sample in the reference
   std::vector<int> optional_rows;
   std::vector<Item> plan;
