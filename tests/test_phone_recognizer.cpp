@@ -232,6 +232,7 @@ struct Run {
   std::string contract_error;     // the first breach of PhonemeFinder's promises, if any
   SampleIndex most_unsettled = 0; // the largest (received - settled) once the hold has passed
   double cpu_s = 0;               // the recognizer's, on this thread
+  bool warped = false;            // the voice heard as high (vocal_tract)
 };
 
 struct Feed {
@@ -247,7 +248,7 @@ Run recognize(const std::vector<std::int16_t>& audio, Feed feed) {
   PhoneRecognizer::Options options = feed.options;
   options.sample_rate = feed.rate;
   if (const char* tunables = std::getenv("AVSPEECH_PHONE_TUNABLES"); tunables && !options.data)
-    options.data = PhoneRecognizer::load_data(tunables, find_data_file("visemes/arpabet-ipa.json"));
+    options.data = PhoneRecognizer::load_data_files(tunables, find_data_file("visemes/arpabet-ipa.json"));
   const double began = thread_cpu_seconds();
   PhoneRecognizer recognizer(options);
   std::mt19937 random(feed.seed);
@@ -290,6 +291,7 @@ Run recognize(const std::vector<std::int16_t>& audio, Feed feed) {
   for (const auto& e : run.events)
     if (e.sample >= static_cast<SampleIndex>(audio.size())) fail("an event at or past the end");
   run.cpu_s = thread_cpu_seconds() - began;
+  run.warped = recognizer.warped();
   return run;
 }
 
@@ -310,7 +312,7 @@ std::shared_ptr<const PhoneRecognizer::Data> edited_data(const std::string& name
   edit(text);
   const fs::path file = fs::temp_directory_path() / ("avspeech_phone_tunables_" + std::to_string(::getpid()) + name + ".json");
   std::ofstream(file) << text;
-  auto data = PhoneRecognizer::load_data(file, find_data_file("visemes/arpabet-ipa.json"));
+  auto data = PhoneRecognizer::load_data_files(file, find_data_file("visemes/arpabet-ipa.json"));
   fs::remove(file);
   return data;
 }
@@ -616,6 +618,20 @@ TEST_CASE("pieces of any size give the same events, and 16000 and 22050 Hz the s
             << percent(rates) << "\n";
   CHECK(pieces22 >= 0.98);  // the converter's output may differ in its last bits with its pieces
   CHECK(rates >= 0.90);
+
+  // A woman's voice, whose features are warped from the pitch vote on: the switch too comes at
+  // the same point of the audio however it comes.
+  const auto& slt = festival_speech(kTestText).back().festival;
+  const auto slt_16k = converted(first_seconds(slt.samples, slt.format.sample_rate, kKalSeconds),
+                                 slt.format.sample_rate, kModelRate);
+  const Run whole = recognize(slt_16k, Feed{});
+  const Run pieces = recognize(slt_16k, random16);
+  INFO(pieces.contract_error);
+  CHECK(pieces.contract_error.empty());
+  CHECK(whole.warped);
+  CHECK(pieces.warped);
+  CHECK(same_events(whole, pieces));
+  CHECK_FALSE(kal.plain_16k.warped);
 }
 
 TEST_CASE("a decoder lent from the pool, given back and lent again, decodes as a new one does") {
@@ -624,12 +640,14 @@ TEST_CASE("a decoder lent from the pool, given back and lent again, decodes as a
   pooled.options.decoders = std::make_shared<DecoderPool>();
   PhoneRecognizer::prepare(pooled.options);  // made in the background, as for a live capture
   const Run first = recognize(kal.at_16k, pooled);
-  // Another voice in between: what the decoder adapted to must not carry over.
+  // Another voice in between, slt's, a woman's (its features warped from its pitch vote on): what
+  // the decoder adapted to, and the warp it took, must not carry over.
   const auto& other = festival_speech(kTestText).back().festival;
   const Run between = recognize(first_seconds(other.samples, other.format.sample_rate, kKalSeconds),
                                 [&] { Feed f = pooled; f.rate = other.format.sample_rate; return f; }());
   const Run again = recognize(kal.at_16k, pooled);
   CHECK(!between.events.empty());
+  CHECK(between.warped);
   CHECK(same_events(first, kal.plain_16k));
   CHECK(same_events(again, kal.plain_16k));
 }

@@ -86,7 +86,8 @@ bool run_until(boost::asio::io_context& io, const std::function<bool()>& conditi
   return condition();
 }
 
-// The parts SpeakHandler, CalibrateHandler and StopHandler act on.
+// The parts SpeakHandler, CalibrateHandler and StopHandler act on. (The anchor feed's callback
+// reaches `queue`, declared after it, only once io runs, after construction.)
 struct QueueWorld {
   explicit QueueWorld(std::size_t max_queued = 64)
       : sink(quick_sink()),

@@ -17,6 +17,7 @@
 #include "client/cli/audio_sender.hpp"
 #include "common/timeline_proto.hpp"
 #include "common/speech_engine/listen/audio_utterance.hpp"
+#include "common/speech_engine/listen/listen_data.hpp"
 #include "common/speech_engine/audio/wav_file_sink.hpp"
 #include "common/speech_engine/playback/timeline_store.hpp"
 

@@ -18,6 +18,7 @@
 #include "common/speech_engine/audio/virtual_sink.hpp"
 #include "server/fleet/fleet_bridge.hpp"
 #include "common/speech_engine/listen/audio_utterance.hpp"
+#include "common/speech_engine/listen/listen_data.hpp"
 #include "server/live/live_input.hpp"
 #include "server/net/tcp_server.hpp"
 #include "server/web/web_content.hpp"

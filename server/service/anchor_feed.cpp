@@ -1,5 +1,7 @@
 #include "server/service/anchor_feed.hpp"
 
+#include <stdexcept>
+
 #include "common/anchor_proto.hpp"
 #include "common/protocol_constants.hpp"
 
@@ -12,7 +14,9 @@ AnchorFeed::AnchorFeed(boost::asio::io_context& io, AudioClock& clock, Utterance
       utterances_(utterances),
       clients_(clients),
       poll_every_(poll_every),
-      publish_timelines_(std::move(publish_timelines)) {}
+      publish_timelines_(std::move(publish_timelines)) {
+  if (!publish_timelines_) throw std::invalid_argument("AnchorFeed: no publish_timelines");
+}
 
 void AnchorFeed::start() { poll(); }
 

@@ -7,12 +7,13 @@
 #include <string>
 
 #include "common/speech_engine/listen/audio_input_settings.hpp"
-#include "common/speech_engine/listen/listen_data.hpp"
 #include "common/speech_engine/playback/click_track.hpp"
 #include "server/service/token_guard.hpp"
 #include "common/speech_engine/stream/stream_rules.hpp"
 
 namespace avspeech {
+
+struct ListenData;
 
 // Streamed speech (OpenStream): the limits that keep one streamer from hurting the others.
 struct StreamOptions {

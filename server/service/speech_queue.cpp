@@ -2,6 +2,9 @@
 
 #include <sched.h>
 
+#include <mutex>
+#include <vector>
+
 #include "common/protocol_constants.hpp"
 #include "common/saturating_time.hpp"
 #include "common/timeline_proto.hpp"
@@ -12,7 +15,10 @@ namespace avspeech {
 namespace asio = boost::asio;
 
 // Carries the engine thread's news to the network thread. Shared with every SinkWriter so
-// it outlives the queue if the engine is still finishing an utterance.
+// it outlives the queue if the engine is still finishing an utterance. Timeline chunks wait in
+// a mailbox as well as being posted: the engine hands a chunk over before its audio, but the
+// network thread may poll the clock (an anchor of that audio) before the posted chunk's turn
+// comes, so the anchor feed empties the mailbox first (SpeechQueue::publish_pending).
 class SpeechQueue::EngineBridge final : public TimelineListener,
                                         public std::enable_shared_from_this<EngineBridge> {
  public:
@@ -20,7 +26,11 @@ class SpeechQueue::EngineBridge final : public TimelineListener,
   void detach() { queue_ = nullptr; }  // network thread only
 
   void on_timeline(UtteranceId id, const TimelineChunk& chunk) override {
-    post([id, chunk](SpeechQueue& q) { q.on_timeline(id, chunk); });
+    {
+      const std::lock_guard lock(mutex_);
+      arrived_.emplace_back(id, chunk);
+    }
+    post([this](SpeechQueue& q) { deliver(q); });
     // The engine thread goes on synthesizing at full speed. The network thread it has just
     // woken is often queued on this very CPU (the scheduler places a wakee near its waker),
     // and the kernel's scheduler (EEVDF, Linux 6.6 on) lets the running thread finish its
@@ -35,6 +45,15 @@ class SpeechQueue::EngineBridge final : public TimelineListener,
   void on_utterance_finished(UtteranceId id, const SynthesisOutcome& outcome) override {
     post([id, outcome](SpeechQueue& q) { q.on_synthesized(id, outcome); });
   }
+  // Network thread: the chunks arrived so far, in their order, to the queue.
+  void deliver(SpeechQueue& q) {
+    std::vector<std::pair<UtteranceId, TimelineChunk>> taken;
+    {
+      const std::lock_guard lock(mutex_);
+      taken.swap(arrived_);
+    }
+    for (const auto& [id, chunk] : taken) q.on_timeline(id, chunk);
+  }
 
  private:
   template <typename F>
@@ -47,6 +66,8 @@ class SpeechQueue::EngineBridge final : public TimelineListener,
   asio::io_context& io_;
   SpeechQueue* queue_;
   UtteranceId last_yielded_for_ = 0;  // engine thread only
+  std::mutex mutex_;
+  std::vector<std::pair<UtteranceId, TimelineChunk>> arrived_;  // guarded by mutex_
 };
 
 SpeechQueue::SpeechQueue(asio::io_context& io, SpeechEngine& engine, AudioSink& sink, Utterances& utterances,
@@ -159,6 +180,7 @@ void SpeechQueue::on_timeline(UtteranceId id, const TimelineChunk& chunk) {
 }
 
 void SpeechQueue::publish_pending() {
+  bridge_->deliver(*this);
   while (!unpublished_.empty()) publish_timeline(unpublished_.begin()->first);
 }
 

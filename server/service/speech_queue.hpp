@@ -58,9 +58,10 @@ class SpeechQueue {
   // Stop naming one utterance: it alone is cancelled, wherever it is (synthesizing, queued,
   // playing); what plays or waits besides it goes on. false when it is unknown or over.
   bool stop(UtteranceId id);
-  // Broadcasts the chunks waiting to go out. Called before a display is added (a joiner
-  // gets each timeline whole, so what waits must reach the others first, not it twice) and
-  // before anchors go out (a display has a sound's timeline before any anchor of the sound).
+  // Broadcasts the chunks waiting to go out, those the engine has handed over but the network
+  // thread has not yet taken included. Called before a display is added (a joiner gets each
+  // timeline whole, so what waits must reach the others first, not it twice) and before
+  // anchors go out (a display has a sound's timeline before any anchor of the sound).
   void publish_pending();
   // The service is stopping: the engine's work is cancelled and the sink emptied.
   void shut_down();

@@ -221,8 +221,8 @@ class LentDecoder {
 };
 
 struct PhoneRecognizer::State {
-  State(const Options& options, Tunables tunables_in, PhoneTable table_in, const std::filesystem::path& model_dir)
-      : rate(options.sample_rate), tunables(std::move(tunables_in)), table(std::move(table_in)),
+  State(const Options& options, std::shared_ptr<const Data> data_in, const std::filesystem::path& model_dir)
+      : rate(options.sample_rate), data(std::move(data_in)), tunables(data->tunables), table(data->table),
         lent(options.decoders, DecoderRecipe(model_dir, tunables)), decoder(*lent),
         converter(options.sample_rate, decoder.sample_rate()),
         samples_per_frame(decoder.sample_rate() / decoder.frame_rate()),
@@ -236,7 +236,6 @@ struct PhoneRecognizer::State {
         restart_pause_frames(frames_of_ms(tunables.restart_pause_ms, decoder.frame_rate())),
         restart_max_frames(frames_of_ms(tunables.restart_max_ms, decoder.frame_rate())),
         next_read(static_cast<std::int64_t>(update_frames) * samples_per_frame), peak_db(tunables.least_peak_db) {
-    for (const auto& [phone, ipa] : tunables.model_phones) table.set(phone, ipa);
     for (const auto& phone : tunables.lead_phones)
       if (const auto ipa = table.ipa(phone); ipa && !ipa->empty()) lead_ipa.push_back(*ipa);
     decoder.start();
@@ -269,8 +268,9 @@ struct PhoneRecognizer::State {
   void trim();
 
   const int rate;
-  const Tunables tunables;
-  PhoneTable table;
+  const std::shared_ptr<const Data> data;
+  const Tunables& tunables;
+  const PhoneTable& table;  // with the tunables' model_phones
   std::vector<std::string> lead_ipa;  // lips_close_before's phones as IPA
   LentDecoder lent;
   PocketsphinxDecoder& decoder;
@@ -310,6 +310,7 @@ struct PhoneRecognizer::State {
 
   // While it is undecided whether the voice is high (its features then warped, vocal_tract).
   std::optional<PitchVote> warp_vote;
+  bool warp_taken = false;
 
   std::vector<EngineEvent> pending;  // final, not yet taken
   SampleIndex last_taken = -1;
@@ -386,6 +387,7 @@ bool PhoneRecognizer::State::settle_warp() {
   }
   restart_here(true);
   decoder.take_warp(committed);
+  warp_taken = true;
   return true;
 }
 
@@ -500,20 +502,21 @@ std::shared_ptr<const PhoneRecognizer::Data> data_of(const PhoneRecognizer::Opti
 }
 }  // namespace
 
-std::shared_ptr<const PhoneRecognizer::Data> PhoneRecognizer::load_data(const std::filesystem::path& tunables,
-                                                                        const std::filesystem::path& phone_table) {
-  return std::make_shared<const Data>(Data{load_tunables(tunables), PhoneTable::load(phone_table)});
+std::shared_ptr<const PhoneRecognizer::Data> PhoneRecognizer::load_data_files(const std::filesystem::path& tunables,
+                                                                              const std::filesystem::path& phone_table) {
+  Data data{load_tunables(tunables), PhoneTable::load(phone_table)};
+  for (const auto& [phone, ipa] : data.tunables.model_phones) data.table.set(phone, ipa);
+  return std::make_shared<const Data>(std::move(data));
 }
 
 std::shared_ptr<const PhoneRecognizer::Data> PhoneRecognizer::load_data(const std::filesystem::path& data_dir) {
-  return load_data(find_data_file("speech/phone-recognition.json", data_dir),
-                   find_data_file("visemes/arpabet-ipa.json", data_dir));
+  return load_data_files(find_data_file("speech/phone-recognition.json", data_dir),
+                         find_data_file("visemes/arpabet-ipa.json", data_dir));
 }
 
 PhoneRecognizer::PhoneRecognizer(Options options) {
   if (options.sample_rate <= 0) throw std::invalid_argument("PhoneRecognizer: no sample rate");
-  const auto data = data_of(options);
-  state_ = std::make_unique<State>(options, data->tunables, data->table, model_dir_of(options));
+  state_ = std::make_unique<State>(options, data_of(options), model_dir_of(options));
 }
 
 PhoneRecognizer::~PhoneRecognizer() = default;
@@ -565,6 +568,8 @@ void PhoneRecognizer::skip_to(SampleIndex until) {
   if (s.pending.empty() || s.pending.front().sample != until)
     s.pending.insert(s.pending.begin(), phoneme_event(until, in_force));
 }
+
+bool PhoneRecognizer::warped() const { return state_->warp_taken; }
 
 void PhoneRecognizer::finish(SampleIndex end) {
   State& s = *state_;

@@ -19,8 +19,8 @@ class PhoneRecognizer final : public PhonemeFinder {
   class Data;
   // `tunables`: phone-recognition.json; `phone_table`: arpabet-ipa.json. Throws
   // std::runtime_error when one is missing or malformed.
-  static std::shared_ptr<const Data> load_data(const std::filesystem::path& tunables,
-                                               const std::filesystem::path& phone_table);
+  static std::shared_ptr<const Data> load_data_files(const std::filesystem::path& tunables,
+                                                     const std::filesystem::path& phone_table);
   // The shipped files, found as find_data_file finds them (data_dir first, when given).
   static std::shared_ptr<const Data> load_data(const std::filesystem::path& data_dir = {});
 
@@ -44,6 +44,9 @@ class PhoneRecognizer final : public PhonemeFinder {
   SampleIndex settled() const override;
   void skip_to(SampleIndex until) override;
   void finish(SampleIndex end) override;
+
+  // Whether the voice was heard as high and is searched in warped features (vocal_tract).
+  bool warped() const;
 
  private:
   struct State;

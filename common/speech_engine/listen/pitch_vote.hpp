@@ -4,6 +4,7 @@
 // recognizer's vocal-tract warp). Measured as the prosody track measures eSpeak NG's
 // (ProsodyTracker, data/speech/prosody.json: aubio's detector on 40 ms every 10 ms), voiced
 // frames only; the median of the first `voiced_ms` of them.
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>

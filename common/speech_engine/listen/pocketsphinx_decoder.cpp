@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -100,10 +101,19 @@ std::string biased_arpa(const std::string& arpa, const std::map<std::string, dou
 
 // sphinxbase's frequency warps keep their parameters in file-scope statics, which the making of
 // every front end writes (a decoder makes one of its own too): front ends are made one at a time,
-// whichever thread makes them (the decoder pool makes decoders in the background).
+// whichever thread makes them (the decoder pool makes decoders in the background). ps_init holds
+// the lock as well, so a front end wanted meanwhile waits for a model's loading (60-130 ms; at
+// the start of an utterance the look-ahead covers it).
 std::mutex& front_end_making() {
   static std::mutex lock;
   return lock;
+}
+
+// Pointers to each frame's row of `frames` (ceplen values each).
+std::vector<mfcc_t*> rows_of(float* frames, std::size_t count, int ceplen) {
+  std::vector<mfcc_t*> rows(count);
+  for (std::size_t f = 0; f < count; ++f) rows[f] = frames + f * static_cast<std::size_t>(ceplen);
+  return rows;
 }
 
 std::string joined(const std::vector<std::string>& arguments) {
@@ -124,6 +134,7 @@ PocketsphinxDecoder::PocketsphinxDecoder(std::vector<std::string> arguments, std
   for (auto& a : arguments) argv.push_back(a.data());
   config_.reset(cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()), argv.data(), TRUE));
   if (!config_) throw std::runtime_error("pocketsphinx refused its options: " + joined(arguments));
+  arguments_ = arguments;
   {
     const std::lock_guard<std::mutex> making(front_end_making());
     decoder_.reset(ps_init(config_.get()));
@@ -223,23 +234,52 @@ void PocketsphinxDecoder::use_normalization(const MeanNormalization& normalizati
   features_->mean = initial_mean_;
 }
 
-std::unique_ptr<fe_s, PocketsphinxDecoder::FrontEndDeleter> PocketsphinxDecoder::make_front_end(const char* warp_params) {
+std::unique_ptr<fe_s, PocketsphinxDecoder::FrontEndDeleter> PocketsphinxDecoder::make_front_end() {
   const std::lock_guard<std::mutex> making(front_end_making());
-  std::unique_ptr<fe_s, FrontEndDeleter> made;
-  if (warp_params) {
-    // The warp reads its parameters only when they differ from the last ones it read, and a
-    // front end made without a warp since then left it unwarped: so another value first.
-    cmd_ln_set_str_r(config_.get(), "-warp_type", "inverse_linear");
-    cmd_ln_set_str_r(config_.get(), "-warp_params", "0");
-    made.reset(fe_init_auto_r(config_.get()));
-    cmd_ln_set_str_r(config_.get(), "-warp_params", warp_params);
-    made.reset(fe_init_auto_r(config_.get()));
-    cmd_ln_set_str_r(config_.get(), "-warp_params", nullptr);
-  } else {
-    made.reset(fe_init_auto_r(config_.get()));
-  }
+  std::unique_ptr<fe_s, FrontEndDeleter> made(fe_init_auto_r(config_.get()));
   if (!made) throw std::runtime_error("pocketsphinx could not make a front end");
   return made;
+}
+
+std::unique_ptr<cmd_ln_s, PocketsphinxDecoder::ConfigDeleter> PocketsphinxDecoder::warped_config(
+    const std::string& warp_params) const {
+  // The decoder's own arguments and its model's feat.params, as ps_init merged them into
+  // config_, with the warp: config_ itself is never changed, since its front ends keep
+  // pointers to its strings.
+  std::vector<std::string> arguments = arguments_;
+  arguments.insert(arguments.end(), {"-warp_type", "inverse_linear", "-warp_params", warp_params});
+  std::vector<char*> argv;
+  for (auto& a : arguments) argv.push_back(a.data());
+  std::unique_ptr<cmd_ln_s, ConfigDeleter> config(
+      cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()), argv.data(), FALSE));
+  if (!config) throw std::runtime_error("pocketsphinx refused a warp of " + warp_params);
+  const char* given = cmd_ln_str_r(config_.get(), "-featparams");
+  const char* model = cmd_ln_str_r(config_.get(), "-hmm");
+  const std::string feat_params = given ? std::string(given) : model ? std::string(model) + "/feat.params" : std::string();
+  if (!feat_params.empty() && ::access(feat_params.c_str(), R_OK) == 0 &&
+      !cmd_ln_parse_file_r(config.get(), ps_args(), feat_params.c_str(), FALSE))
+    throw std::runtime_error("pocketsphinx could not read " + feat_params);
+  return config;
+}
+
+PocketsphinxDecoder::FeaturePath PocketsphinxDecoder::warped_path(double factor) {
+  char text[32];
+  const auto written = std::to_chars(text, text + sizeof text, factor, std::chars_format::fixed, 4);
+  const std::string params(text, written.ptr);
+  FeaturePath path;
+  path.config = warped_config(params);
+  {
+    const std::lock_guard<std::mutex> making(front_end_making());
+    // The warp reads its parameters only when they differ from the last ones it read, and a
+    // front end made without a warp since then has left it off: so first a neutral warp of 1.
+    const auto neutral = warped_config("1");
+    std::unique_ptr<fe_s, FrontEndDeleter> primer(fe_init_auto_r(neutral.get()));
+    path.front_end.reset(fe_init_auto_r(path.config.get()));
+  }
+  if (!path.front_end) throw std::runtime_error("pocketsphinx could not make a warped front end");
+  path.warped = true;
+  path.mean = initial_mean_;
+  return path;
 }
 
 void PocketsphinxDecoder::normalize_and_keep(FeaturePath& path, int frames) {
@@ -285,6 +325,13 @@ void PocketsphinxDecoder::start() {
   if (ps_start_stream(decoder_.get()) < 0 || ps_start_utt(decoder_.get()) < 0)
     throw std::runtime_error("pocketsphinx could not start an utterance");
   if (features_) {
+    if (features_->warped) {
+      // The warp taken was the last utterance's voice's: this one starts unwarped, as new.
+      features_->front_end = make_front_end();
+      features_->config.reset();
+      features_->warped = false;
+      features_->mean = initial_mean_;
+    }
     if (fe_start_utt(features_->front_end.get()) < 0) throw std::runtime_error("pocketsphinx's front end could not start");
     features_->kept.clear();
     features_->kept_first = 0;
@@ -297,11 +344,7 @@ void PocketsphinxDecoder::start() {
 void PocketsphinxDecoder::offer_warp(double factor) {
   if (!features_ || !in_utterance_ || features_->frames > 0 || !(factor > 0))
     throw std::logic_error("PocketsphinxDecoder::offer_warp: a positive factor, right after start()");
-  char params[32];
-  std::snprintf(params, sizeof params, "%.4f", factor);
-  FeaturePath warped;
-  warped.front_end = make_front_end(params);
-  warped.mean = initial_mean_;
+  FeaturePath warped = warped_path(factor);
   if (fe_start_utt(warped.front_end.get()) < 0) throw std::runtime_error("pocketsphinx's front end could not start");
   warped_ = std::move(warped);
 }
@@ -323,8 +366,7 @@ void PocketsphinxDecoder::feed(FeaturePath& path, std::span<const std::int16_t> 
   while (left > 0) {
     int frames = static_cast<int>(left / static_cast<std::size_t>(sample_rate_ / frame_rate_)) + 2;
     cepstra_.resize(static_cast<std::size_t>(frames) * n);
-    std::vector<mfcc_t*> rows(static_cast<std::size_t>(frames));
-    for (std::size_t f = 0; f < rows.size(); ++f) rows[f] = cepstra_.data() + f * n;
+    std::vector<mfcc_t*> rows = rows_of(cepstra_.data(), static_cast<std::size_t>(frames), ceplen_);
     const std::size_t before = left;
     if (fe_process_frames(path.front_end.get(), &samples, &left, rows.data(), &frames, nullptr) < 0)
       throw std::runtime_error("pocketsphinx's front end failed");
@@ -358,7 +400,7 @@ void PocketsphinxDecoder::end() {
     if (fe_end_utt(features_->front_end.get(), cepstra_.data(), &frames) < 0)
       throw std::runtime_error("pocketsphinx's front end failed");
     normalize_and_keep(*features_, frames);
-    std::vector<mfcc_t*> rows(static_cast<std::size_t>(std::max(frames, 0)), cepstra_.data());
+    std::vector<mfcc_t*> rows = rows_of(cepstra_.data(), static_cast<std::size_t>(std::max(frames, 0)), ceplen_);
     search_rows(rows);
   }
   if (ps_end_utt(decoder_.get()) < 0) throw std::runtime_error("pocketsphinx could not end its utterance");
@@ -376,8 +418,8 @@ void PocketsphinxDecoder::restart_at(std::int64_t frame) {
   const auto n = static_cast<std::size_t>(ceplen_);
   FeaturePath& f = *features_;
   const std::int64_t first = std::clamp(frame, f.kept_first, f.frames);
-  std::vector<mfcc_t*> rows(static_cast<std::size_t>(f.frames - first));
-  for (std::size_t r = 0; r < rows.size(); ++r) rows[r] = f.kept.data() + (static_cast<std::size_t>(first - f.kept_first) + r) * n;
+  std::vector<mfcc_t*> rows = rows_of(f.kept.data() + static_cast<std::size_t>(first - f.kept_first) * n,
+                                      static_cast<std::size_t>(f.frames - first), ceplen_);
   search_rows(rows);
 }
 

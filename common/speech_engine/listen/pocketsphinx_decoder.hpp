@@ -92,7 +92,8 @@ class PocketsphinxDecoder {
   // factor above 1 brings a shorter vocal tract's formants, a woman's or a child's, down to the
   // model's), normalized by a running mean of its own, and kept beside the features searched.
   // take_warp(): as restart_at(frame), but the new utterance searches the warped features, and
-  // only they are made from then on; drop_warp(): the warped ones are no longer made.
+  // only they are made from then on, until the next start() (or reset_adaptation()), which
+  // starts unwarped again; drop_warp(): the warped ones are no longer made.
   void offer_warp(double factor);
   void take_warp(std::int64_t frame);
   void drop_warp();
@@ -125,6 +126,8 @@ class PocketsphinxDecoder {
   // A front end, the running mean that normalizes its frames, and the normalized frames kept
   // from kept_first on (for a restart).
   struct FeaturePath {
+    std::unique_ptr<cmd_ln_s, ConfigDeleter> config;  // a warped one's own (none: the decoder's)
+    bool warped = false;
     std::unique_ptr<fe_s, FrontEndDeleter> front_end;
     RunningMean mean;
     std::vector<float> kept;
@@ -134,14 +137,17 @@ class PocketsphinxDecoder {
 
   void use_phone_loop(const PhoneLoop& loop);
   void use_normalization(const MeanNormalization& normalization);
-  // A front end of this configuration; `warp_params`: with that inverse_linear warp.
-  std::unique_ptr<fe_s, FrontEndDeleter> make_front_end(const char* warp_params = nullptr);
+  // A front end of the decoder's configuration, unwarped.
+  std::unique_ptr<fe_s, FrontEndDeleter> make_front_end();
+  std::unique_ptr<cmd_ln_s, ConfigDeleter> warped_config(const std::string& warp_params) const;
+  FeaturePath warped_path(double factor);
   // `audio` through `path`'s front end, its frames normalized and kept, and searched if `search`.
   void feed(FeaturePath& path, std::span<const std::int16_t> audio, bool search);
   // The front end's frames in `cepstra_` (ceplen values each), normalized and kept.
   void normalize_and_keep(FeaturePath& path, int frames);
   void search_rows(std::vector<float*>& rows);
 
+  std::vector<std::string> arguments_;
   std::unique_ptr<cmd_ln_s, ConfigDeleter> config_;
   std::unique_ptr<ps_decoder_s, DecoderDeleter> decoder_;
   // The live cepstral mean normalization as a new decoder starts it: its mean and running sum

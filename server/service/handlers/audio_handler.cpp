@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "common/speech_engine/listen/audio_utterance.hpp"
+#include "common/speech_engine/listen/listen_data.hpp"
 #include "common/speech_engine/listen/phone_recognizer.hpp"
 
 namespace avspeech {
@@ -16,7 +17,8 @@ PcmFormat format_of(const v1::AudioFormat& f) {
   return format;
 }
 
-// The options with their data files read, if they came without.
+// The options with their data files read, if they came without (tests; avspeechd reads them
+// from its --data-dir at start-up).
 AudioOptions with_data(AudioOptions options, int sample_rate) {
   if (!options.data) options.data = ListenData::load({}, sample_rate);
   return options;
