@@ -34,9 +34,17 @@ constexpr int kSinkRate = 22050;  // eSpeak NG's, which the virtual sink plays a
 
 ServerConnection::Options as(v1::Role role) { return test::client_options(role, "any voice"); }
 
+// Festival's files and the test's own, removed when the binary exits.
 const fs::path& work_dir() {
-  static const fs::path dir = fs::temp_directory_path() / ("avspeech-any-voice-" + std::to_string(::getpid()));
-  return dir;
+  struct Folder {
+    fs::path path = fs::temp_directory_path() / ("avspeech-any-voice-" + std::to_string(::getpid()));
+    ~Folder() {
+      std::error_code ignored;
+      fs::remove_all(path, ignored);
+    }
+  };
+  static const Folder folder;
+  return folder.path;
 }
 
 // Festival's speech, made once per text and voice for the whole run.

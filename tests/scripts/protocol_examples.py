@@ -19,6 +19,7 @@ import os
 import re
 import signal
 import socket
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -350,6 +351,7 @@ class Run:
         self.server.terminate()
         self.server.wait(10)
         self.log.close()
+        shutil.rmtree(self.directory, ignore_errors=True)
 
     def first_sessions(self):
         """13.2 and 13.3: a display, then 0.7 s later a control client that speaks."""
