@@ -214,7 +214,7 @@ void PocketsphinxDecoder::use_normalization(const MeanNormalization& normalizati
   window_frames_ = normalization.window_ms * frames_per_ms;
   // The same front end as the decoder's own (the configuration holds the model's feat.params by
   // now), whose frames reach the search unnormalized: its feature computation does no CMN.
-  features_.emplace();
+  features_ = std::make_unique<FeaturePath>();
   features_->front_end = make_front_end();
   // (feat.params's -cmn overrides any given as an option, so the feature object is told.)
   ps_get_feat(decoder_.get())->cmn = CMN_NONE;
@@ -346,7 +346,7 @@ void PocketsphinxDecoder::offer_warp(double factor) {
     throw std::logic_error("PocketsphinxDecoder::offer_warp: a positive factor, right after start()");
   FeaturePath warped = warped_path(factor);
   if (fe_start_utt(warped.front_end.get()) < 0) throw std::runtime_error("pocketsphinx's front end could not start");
-  warped_ = std::move(warped);
+  warped_ = std::make_unique<FeaturePath>(std::move(warped));
 }
 
 void PocketsphinxDecoder::take_warp(std::int64_t frame) {
@@ -424,7 +424,7 @@ void PocketsphinxDecoder::restart_at(std::int64_t frame) {
 }
 
 void PocketsphinxDecoder::keep_from(std::int64_t frame) {
-  for (FeaturePath* path : {features_ ? &*features_ : nullptr, warped_ ? &*warped_ : nullptr}) {
+  for (FeaturePath* path : {features_.get(), warped_.get()}) {
     if (!path) continue;
     // Dropped in large steps, so that the erasing costs little.
     const std::int64_t drop = std::min(frame, path->frames) - path->kept_first;

@@ -97,7 +97,7 @@ class PocketsphinxDecoder {
   void offer_warp(double factor);
   void take_warp(std::int64_t frame);
   void drop_warp();
-  bool warp_offered() const { return warped_.has_value(); }
+  bool warp_offered() const { return warped_ != nullptr; }
   bool in_utterance() const { return in_utterance_; }
   // Between utterances: forgets what the decoder has adapted to, the cepstral mean it learned
   // from the audio so far (its own running mean, or PocketSphinx's), so that the next utterance
@@ -158,8 +158,10 @@ class PocketsphinxDecoder {
   };
   Normalization initial_normalization_;
   // With a MeanNormalization: the features searched, and the warped ones while offered.
-  std::optional<FeaturePath> features_;
-  std::optional<FeaturePath> warped_;
+  // (Held by pointer: clang checks std::optional's constructibility of a nested struct with
+  // default member initializers before the enclosing class is complete, and refuses it.)
+  std::unique_ptr<FeaturePath> features_;
+  std::unique_ptr<FeaturePath> warped_;
   MeanNormalization normalization_;
   double prior_frames_ = 0, window_frames_ = 0;
   int ceplen_ = 0;
