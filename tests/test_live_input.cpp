@@ -469,8 +469,6 @@ TEST_CASE("live input: speech played into a PulseAudio sink is captured, played 
   const double utterance_ms = static_cast<double>(timeline.covered_end()) * 1000 / kSinkRate;
   CHECK(test::below("live input: share of the utterance whose lips came too late for the look-ahead",
                     forced_ms / utterance_ms, 0.10, ""));
-  CHECK(test::below("live input: |audible span - speech span|", std::abs((heard_to - heard_from) - (sound_to - sound_from)),
-                    0.25, "s"));
 
   // When the speech entered the sink: its loud frames as the reference recording dates them,
   // matched to the same frames of the file.
@@ -483,10 +481,16 @@ TEST_CASE("live input: speech played into a PulseAudio sink is captured, played 
   const ServerTime file_start = first_loud->at - Nanoseconds(static_cast<std::int64_t>(file_first * 1e9));
   const ServerTime file_start_by_end = last_loud->at - Nanoseconds(static_cast<std::int64_t>(file_last * 1e9));
   std::printf("live input: the reference recording dates the file's start %.0f ms after paplay started (%.0f ms by its "
-              "end: the sink played in real time)\n",
+              "end)\n",
               seconds_between(player.started(), file_start) * 1000,
               seconds_between(player.started(), file_start_by_end) * 1000);
-  CHECK(std::abs(seconds_between(file_start, file_start_by_end)) < 0.2);
+  // The sound server may fall behind real time on a busy machine (seen: 249 ms over this 5 s
+  // file, under the sanitizers with a build beside them): what is captured is then that much
+  // longer, and so is the utterance. More than a second means the recording is broken.
+  const double slip = seconds_between(file_start, file_start_by_end);
+  CHECK(std::abs(slip) < 1.0);
+  CHECK(test::below("live input: |audible span - speech span as the sink played it|",
+                    std::abs((heard_to - heard_from) - (sound_to - sound_from + slip)), 0.25, "s"));
 
   // The delay from capture to the DAC: where the utterance's first sample lies in the file (the
   // segmenter run on the file itself, after silence, as it ran on the capture, to within a

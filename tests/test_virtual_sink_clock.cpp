@@ -4,6 +4,7 @@
 // ctest-labels: audio
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
 
@@ -19,6 +20,7 @@ struct Comparison {
   int compared = 0;         // readings where the truth was an utterance sample
   int wrong_utterance = 0;  // readings naming another utterance than the truth
   std::vector<AudioAnchor> anchors;
+  Nanoseconds longest_poll_gap{0};  // between two of the test's polls of the clock
 };
 
 // Writes a 10 s utterance (with a 300 ms gap in the writing: an underrun) and pauses the
@@ -53,9 +55,12 @@ Comparison run(double drift_ppm) {
   Comparison c;
   const ServerTime start = server_now();
   bool paused = false, resumed = false, ended = false;
+  ServerTime polled = start;
   while (!ended && server_now() - start < 20s) {
     std::this_thread::sleep_for(3ms);
     const ServerTime now = server_now();
+    c.longest_poll_gap = std::max(c.longest_poll_gap, now - polled);
+    polled = now;
     for (const auto& a : sink.clock().poll(now)) {
       c.anchors.push_back(a);
       if (a.reason == AudioAnchor::Reason::ended) ended = true;
@@ -108,9 +113,13 @@ void check(const Comparison& c) {
     if (a.reason != AudioAnchor::Reason::periodic) discontinuities.push_back(a.reason);
   using R = AudioAnchor::Reason;
   CHECK(discontinuities == std::vector<R>{R::started, R::paused, R::resumed, R::underrun, R::recovered, R::ended});
-  // At least one anchor a second, whatever the state.
+  // At least one anchor a second, whatever the state: issued at the first poll past the
+  // second, so within a second and the longest wait between two polls (3 ms asked; over
+  // 100 ms seen under the sanitizers on a busy machine), with 50 ms for the device's ticks.
+  const double longest_ms = std::chrono::duration<double, std::milli>(c.longest_poll_gap).count();
+  INFO("longest gap between two polls: " << longest_ms << " ms");
   for (std::size_t i = 1; i < c.anchors.size(); ++i)
-    CHECK(c.anchors[i].server_time - c.anchors[i - 1].server_time <= 1100ms);
+    CHECK(c.anchors[i].server_time - c.anchors[i - 1].server_time <= 1000ms + c.longest_poll_gap + 50ms);
 }
 
 }  // namespace
