@@ -165,12 +165,14 @@ endforeach()
 # per core, since most tests wait on the audio clock while speech plays in real time and use
 # little CPU). Two slots: a test that keeps a core busy (chromium, em++, the benchmarks' smoke
 # run, analyses that are slow under the sanitizers) or whose bounds are about a wall-clock
-# time (the gap between anchors of a flooded server, frame gaps under Xvfb). Alone: the
+# time (the gap between anchors of a flooded server, frame gaps under Xvfb, PulseAudio
+# playing and capturing in real time: test_portaudio_pulse saw device stalls of 52-135 ms
+# in all three of its attempts at load 5.5, beside three other tests). Alone: the
 # bounds of a few microseconds (a scheduled start, the time per evaluation of a motion model).
 # docs/ci.md has the figures behind these.
 set(two_slot_tests test_browser_page test_bench_smoke test_display_model_wasm test_hostile_clients test_server
   test_display_window test_lips_follow_sound test_clock_estimator test_acoustic_detector test_voice_coverage
-  test_package)
+  test_package test_portaudio_pulse test_live_input)
 set(lone_tests test_scheduled_start test_motion_models)
 foreach(name IN LISTS two_slot_tests)
   if(TEST ${name})
