@@ -21,6 +21,7 @@
 #include "tests/support/festival_speech.hpp"
 #include "tests/support/piped_process.hpp"
 #include "tests/support/server_process.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace avspeech;
 using namespace std::chrono_literals;
@@ -36,15 +37,8 @@ ServerConnection::Options as(v1::Role role) { return test::client_options(role, 
 
 // Festival's files and the test's own, removed when the binary exits.
 const fs::path& work_dir() {
-  struct Folder {
-    fs::path path = fs::temp_directory_path() / ("avspeech-any-voice-" + std::to_string(::getpid()));
-    ~Folder() {
-      std::error_code ignored;
-      fs::remove_all(path, ignored);
-    }
-  };
-  static const Folder folder;
-  return folder.path;
+  static const test::TempDir folder("avspeech-any-voice");
+  return folder.path();
 }
 
 // Festival's speech, made once per text and voice for the whole run.

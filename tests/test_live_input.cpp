@@ -40,6 +40,7 @@
 #include "tests/support/festival_speech.hpp"
 #include "tests/support/private_pulseaudio.hpp"
 #include "tests/support/server_process.hpp"
+#include "tests/support/temp_dir.hpp"
 #include "tests/support/test_support.hpp"
 
 extern char** environ;
@@ -276,23 +277,6 @@ std::pair<double, double> loud_span(const std::vector<std::int16_t>& samples, do
   return {first, last};
 }
 
-// A folder of this test's own, removed at the end whatever the outcome.
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() / (name + "-" + std::to_string(getpid()))) {}
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
 double seconds_between(ServerTime from, ServerTime to) { return static_cast<double>((to - from).count()) * 1e-9; }
 
 }  // namespace
@@ -363,7 +347,7 @@ TEST_CASE("the segmenter: a pre-roll never reaches back into the utterance befor
 TEST_CASE("live input: speech played into a PulseAudio sink is captured, played and lip-synced as an utterance") {
   test::start_private_pulseaudio();
   const NullSink sink("avspeech_live_" + std::to_string(getpid()));
-  const TempDir dir("avspeech-live");
+  const test::TempDir dir("avspeech-live");
   const test::FestivalSpeech speech = test::festival_say(
       "Good morning. The doctor will see you in five minutes, please take a seat.", "kal", dir.path(), "receptionist");
   REQUIRE(speech.format.sample_rate == kRate);
@@ -552,7 +536,7 @@ TEST_CASE("live input: speech played into a PulseAudio sink is captured, played 
 TEST_CASE("live input: what the service refuses (its queue is full) is dropped, said once in the log and counted") {
   test::start_private_pulseaudio();
   const NullSink sink("avspeech_live_refused_" + std::to_string(getpid()));
-  const TempDir dir("avspeech-live-refused");
+  const test::TempDir dir("avspeech-live-refused");
   const test::FestivalSpeech speech = test::festival_say("Please take a seat.", "kal", dir.path(), "receptionist");
   test::Launch launch;
   launch.environment.push_back("PULSE_SOURCE=" + sink.name() + ".monitor");

@@ -37,6 +37,7 @@
 #include "tests/support/festival_speech.hpp"
 #include "tests/support/sample_texts.hpp"
 #include "tests/support/test_support.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace avspeech;
 namespace fs = std::filesystem;
@@ -89,15 +90,8 @@ const std::vector<Spoken>& festival_speech(const std::string& text) {
   static std::map<std::string, std::vector<Spoken>> made;
   if (auto it = made.find(text); it != made.end()) return it->second;
   // Festival's files, removed when the binary exits (the samples are kept in memory).
-  struct Folder {
-    fs::path path = fs::temp_directory_path() / ("avspeech_phone_recognizer_" + std::to_string(::getpid()));
-    ~Folder() {
-      std::error_code ignored;
-      fs::remove_all(path, ignored);
-    }
-  };
-  static const Folder folder;
-  const fs::path dir = folder.path;
+  static const test::TempDir folder("avspeech_phone_recognizer");
+  const fs::path dir = folder.path();
   std::vector<std::future<Spoken>> futures;
   for (const char* voice : {"kal", "ked", "slt"})
     futures.push_back(std::async(std::launch::async, [=] {

@@ -33,6 +33,7 @@
 
 #include "tests/support/bounds.hpp"
 #include "tests/support/server_process.hpp"
+#include "tests/support/temp_dir.hpp"
 #include "tests/support/test_support.hpp"
 
 extern char** environ;
@@ -50,22 +51,6 @@ std::string read_file(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
-
-// A scratch directory, removed at the end.
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name)
-      : path(fs::temp_directory_path() / (name + "-" + std::to_string(getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-};
 
 // This process's environment for a Python that loads the engine's library: in a sanitized
 // build, with the sanitizers' runtimes preloaded (/usr/bin/python3 is not linked with them)
@@ -184,11 +169,11 @@ std::string text(const std::string& line, const std::string& key) {
 }  // namespace
 
 TEST_CASE("the Python client speaks through avspeechd and prints each phoneme when it is heard") {
-  TempDir dir("avspeech-python-client");
-  require_python_protobuf(dir.path);
+  avspeech::test::TempDir dir("avspeech-python-client");
+  require_python_protobuf(dir.path());
   avspeech::test::ServerProcess server;
 
-  const Run r = run_client(dir.path, server.port(), {"speak", "First, a few practice questions."});
+  const Run r = run_client(dir.path(), server.port(), {"speak", "First, a few practice questions."});
   INFO("client stdout:\n" << r.out << "\nclient stderr:\n" << r.err << "\nserver log:\n" << server.log());
   REQUIRE(r.status == 0);
 
@@ -204,7 +189,7 @@ TEST_CASE("the Python client speaks through avspeechd and prints each phoneme wh
   CHECK(chunks.back().find("\"final\":true") != std::string::npos);
 
   // Calibration clicks: accepted, played through the speech queue, finished.
-  const Run c = run_client(dir.path, server.port(), {"calibrate", "--clicks", "2", "--interval-ms", "300"});
+  const Run c = run_client(dir.path(), server.port(), {"calibrate", "--clicks", "2", "--interval-ms", "300"});
   INFO("calibrate stdout:\n" << c.out << "\ncalibrate stderr:\n" << c.err);
   CHECK(c.status == 0);
   CHECK(lines_with(c.out, "\"event\":\"finished\"").size() == 1);
@@ -270,11 +255,11 @@ TEST_CASE("the Python client speaks through avspeechd and prints each phoneme wh
 }
 
 TEST_CASE("the Python library alone: a display connection run by the engine, its clock, the timeline of a spoken text") {
-  TempDir dir("avspeech-python-library");
-  require_python_protobuf(dir.path);
+  avspeech::test::TempDir dir("avspeech-python-library");
+  require_python_protobuf(dir.path());
   avspeech::test::ServerProcess server;
   // A program of its own, as README.md's "As a library" shows: nothing of avspeech_cli.py.
-  const fs::path program = dir.path / "use_library.py";
+  const fs::path program = dir.path() / "use_library.py";
   std::ofstream(program) << R"(import sys, time
 sys.path.insert(0, sys.argv[1])
 import avspeech_client as av
@@ -300,7 +285,7 @@ clock = display.view()["clock"]
 print("ready %s offset_ns %d phonemes %d final %s" % (clock["ready"], clock["offset_ns"], len(timeline["phonemes"]),
                                                        timeline["finished"]))
 )";
-  const fs::path out = dir.path / "library.out", err = dir.path / "library.err";
+  const fs::path out = dir.path() / "library.out", err = dir.path() / "library.err";
   const int status = wait_for(spawn({kPython, program.string(), AVSPEECH_PYTHON_DIR, AVSPEECH_PYTHON_GENERATED,
                                      std::to_string(server.port()), AVSPEECH_ENGINE_LIBRARY},
                                     out, err),
@@ -316,12 +301,12 @@ print("ready %s offset_ns %d phonemes %d final %s" % (clock["ready"], clock["off
 }
 
 TEST_CASE("the Python library speaks, subscribes and iterates over the events as they are heard") {
-  TempDir dir("avspeech-python-speak");
-  require_python_protobuf(dir.path);
+  avspeech::test::TempDir dir("avspeech-python-speak");
+  require_python_protobuf(dir.path());
   avspeech::test::ServerProcess server;
   // Two control connections: one speaks, the other subscribes with words and sees both of
   // its utterances; speak(wait=True) returns the FINISHED event once heard.
-  const fs::path program = dir.path / "speak.py";
+  const fs::path program = dir.path() / "speak.py";
   std::ofstream(program) << R"(import sys
 sys.path.insert(0, sys.argv[1])
 import avspeech_client as av
@@ -361,7 +346,7 @@ try:
 except av.ProtocolError as e:
     print("gave up: %s" % e)
 )";
-  const fs::path out = dir.path / "speak.out", err = dir.path / "speak.err";
+  const fs::path out = dir.path() / "speak.out", err = dir.path() / "speak.err";
   const int status = wait_for(spawn({kPython, program.string(), AVSPEECH_PYTHON_DIR, AVSPEECH_PYTHON_GENERATED,
                                      std::to_string(server.port())},
                                     out, err),
@@ -400,19 +385,19 @@ except av.ProtocolError as e:
 }
 
 TEST_CASE("the Python client reports the server's errors and exits non-zero") {
-  TempDir dir("avspeech-python-client-errors");
-  require_python_protobuf(dir.path);
+  avspeech::test::TempDir dir("avspeech-python-client-errors");
+  require_python_protobuf(dir.path());
   avspeech::test::ServerProcess server({"--token", "sesame"});
 
   SECTION("a control connection without the token is refused") {
-    const Run r = run_client(dir.path, server.port(), {"speak", "hello"});
+    const Run r = run_client(dir.path(), server.port(), {"speak", "hello"});
     INFO("client stdout:\n" << r.out << "\nclient stderr:\n" << r.err);
     CHECK(r.status == 1);
     CHECK(r.out.find("\"code\":\"ERROR_UNAUTHORIZED\"") != std::string::npos);
     CHECK(r.err.find("needs an access token") != std::string::npos);
   }
   SECTION("an unknown voice is refused with the server's message") {
-    const Run r = run_client(dir.path, server.port(), {"--token", "sesame", "speak", "hello", "--voice", "xx-nowhere"});
+    const Run r = run_client(dir.path(), server.port(), {"--token", "sesame", "speak", "hello", "--voice", "xx-nowhere"});
     INFO("client stdout:\n" << r.out << "\nclient stderr:\n" << r.err);
     CHECK(r.status == 1);
     CHECK(r.out.find("\"code\":\"ERROR_INVALID_ARGUMENT\"") != std::string::npos);
@@ -420,7 +405,7 @@ TEST_CASE("the Python client reports the server's errors and exits non-zero") {
   }
   SECTION("no server: a clear message and status 3") {
     // Nothing listens on port 1 (it would take root to).
-    const Run r = run_client(dir.path, 1, {"--timeout", "2", "speak", "hello"});
+    const Run r = run_client(dir.path(), 1, {"--timeout", "2", "speak", "hello"});
     INFO("client stdout:\n" << r.out << "\nclient stderr:\n" << r.err);
     CHECK(r.status == 3);
     CHECK(r.err.find("cannot connect") != std::string::npos);
